@@ -1,0 +1,184 @@
+"""The capture dir: one RGB-D frame of the workcell with its camera model.
+
+Layout (docs/formats.md):
+- ``rgb.png``: H x W x 3 uint8.
+- ``depth.png`` (uint16 millimetres, 0 = invalid) or ``depth.npy`` (float32 metres).
+- ``camera.json``: ``width``, ``height``, ``K`` (3x3), ``T_world_camera`` (4x4, OpenCV axes:
+  x right, y down, z forward).
+- optional ``meta.json`` (task, cell, orientation index, instance names) and
+  ``robot_state.json`` (``{"joints": {"left": [...], "right": [...]}}``, radians).
+- twin captures only: ``gt.json``. The pipeline never reads it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from ._validate import as_array, as_transform, read_json, require, write_json_atomic
+from .errors import InputError
+
+DEPTH_PNG_SCALE = 1000.0  # depth.png stores millimetres
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera.
+
+    Attributes:
+        width, height: image size in pixels.
+        K: intrinsics (3, 3).
+        T_world_camera: camera pose (4, 4) in the world frame, OpenCV axes.
+    """
+
+    width: int
+    height: int
+    K: np.ndarray
+    T_world_camera: np.ndarray
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "width": int(self.width),
+            "height": int(self.height),
+            "K": np.asarray(self.K).tolist(),
+            "T_world_camera": np.asarray(self.T_world_camera).tolist(),
+        }
+
+    @staticmethod
+    def from_json(data: Any, path: Path) -> "Camera":
+        width = require(data, "width", path, "")
+        height = require(data, "height", path, "")
+        for key, val in (("width", width), ("height", height)):
+            if not isinstance(val, int) or val <= 0:
+                raise InputError(f"expected a positive integer, got {val!r}", path, key)
+        K = as_array(require(data, "K", path, ""), (3, 3), path, "K")
+        if K[0, 0] <= 0 or K[1, 1] <= 0 or not np.allclose(K[2], [0, 0, 1]):
+            raise InputError("expected positive focal lengths and last row [0, 0, 1]", path, "K")
+        T = as_transform(require(data, "T_world_camera", path, ""), path, "T_world_camera")
+        return Camera(width, height, K, T)
+
+
+@dataclass
+class Capture:
+    """One RGB-D frame.
+
+    Attributes:
+        rgb: (H, W, 3) uint8.
+        depth: (H, W) float32 metres, NaN where invalid.
+        camera: the camera model.
+        meta: contents of ``meta.json`` (may be empty).
+        robot_joints: arm name -> joint positions (rad) at capture time, if recorded.
+        path: the directory it was loaded from, if any.
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    camera: Camera
+    meta: dict[str, Any] = field(default_factory=dict)
+    robot_joints: dict[str, np.ndarray] | None = None
+    path: Path | None = None
+
+    @property
+    def name(self) -> str:
+        return self.path.name if self.path is not None else "<memory>"
+
+
+def load_capture(directory: str | Path) -> Capture:
+    """Load and validate a capture dir; every problem raises :class:`InputError`."""
+    d = Path(directory)
+    if not d.is_dir():
+        raise InputError("capture directory not found", d)
+    camera = Camera.from_json(read_json(d / "camera.json"), d / "camera.json")
+    rgb = _read_rgb(d / "rgb.png", camera)
+    depth = _read_depth(d, camera)
+    meta: dict[str, Any] = {}
+    if (d / "meta.json").exists():
+        meta = read_json(d / "meta.json")
+        if not isinstance(meta, dict):
+            raise InputError("expected a JSON object", d / "meta.json")
+    joints = None
+    rs = d / "robot_state.json"
+    if rs.exists():
+        data = require(read_json(rs), "joints", rs, "")
+        if not isinstance(data, dict):
+            raise InputError("expected an object mapping arm name to joint list", rs, "joints")
+        joints = {k: as_array(v, (None,), rs, f"joints.{k}") for k, v in data.items()}
+    return Capture(rgb=rgb, depth=depth, camera=camera, meta=meta, robot_joints=joints, path=d)
+
+
+def save_capture(capture: Capture, directory: str | Path, *, depth_format: str = "png") -> Path:
+    """Write a capture dir. ``depth_format`` is ``png`` (uint16 mm) or ``npy`` (float32 m)."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(np.ascontiguousarray(capture.rgb, dtype=np.uint8)).save(d / "rgb.png")
+    depth = np.asarray(capture.depth, dtype=np.float32)
+    if depth_format == "png":
+        mm = np.where(np.isfinite(depth), np.round(depth * DEPTH_PNG_SCALE), 0)
+        Image.fromarray(np.clip(mm, 0, 65535).astype(np.uint16)).save(d / "depth.png")
+    elif depth_format == "npy":
+        np.save(d / "depth.npy", depth)
+    else:
+        raise InputError(f"depth_format must be 'png' or 'npy', got {depth_format!r}")
+    write_json_atomic(d / "camera.json", capture.camera.to_json())
+    if capture.meta:
+        write_json_atomic(d / "meta.json", capture.meta)
+    if capture.robot_joints is not None:
+        joints = {k: np.asarray(v).tolist() for k, v in capture.robot_joints.items()}
+        write_json_atomic(d / "robot_state.json", {"joints": joints})
+    return d
+
+
+def _read_rgb(path: Path, camera: Camera) -> np.ndarray:
+    if not path.is_file():
+        raise InputError("file not found", path)
+    try:
+        with Image.open(path) as im:
+            rgb = np.asarray(im.convert("RGB"))
+    except (UnidentifiedImageError, OSError) as exc:
+        raise InputError(f"not a readable PNG image ({exc})", path) from None
+    if rgb.shape[:2] != (camera.height, camera.width):
+        raise InputError(
+            f"image is {rgb.shape[1]}x{rgb.shape[0]}, camera.json says "
+            f"{camera.width}x{camera.height}",
+            path,
+        )
+    return rgb
+
+
+def _read_depth(d: Path, camera: Camera) -> np.ndarray:
+    png, npy = d / "depth.png", d / "depth.npy"
+    if png.is_file():
+        try:
+            with Image.open(png) as im:
+                raw = np.asarray(im)
+        except (UnidentifiedImageError, OSError) as exc:
+            raise InputError(f"not a readable PNG image ({exc})", png) from None
+        if raw.ndim != 2 or raw.dtype not in (np.uint16, np.int32, np.uint8):
+            raise InputError(f"expected a single-channel uint16 PNG, got {raw.dtype} {raw.shape}", png)
+        depth = raw.astype(np.float32) / DEPTH_PNG_SCALE
+        depth[raw == 0] = np.nan
+        src = png
+    elif npy.is_file():
+        try:
+            depth = np.load(npy, allow_pickle=False).astype(np.float32)
+        except (ValueError, OSError) as exc:
+            raise InputError(f"not a readable .npy array ({exc})", npy) from None
+        if depth.ndim != 2:
+            raise InputError(f"expected a 2-D float array, got shape {depth.shape}", npy)
+        depth = np.where(depth > 0, depth, np.nan).astype(np.float32)
+        src = npy
+    else:
+        raise InputError("missing depth: expected depth.png (uint16 mm) or depth.npy (float32 m)", d)
+    if depth.shape != (camera.height, camera.width):
+        raise InputError(
+            f"depth is {depth.shape[1]}x{depth.shape[0]}, camera.json says "
+            f"{camera.width}x{camera.height}",
+            src,
+        )
+    if not np.any(np.isfinite(depth)):
+        raise InputError("depth has no valid pixel", src)
+    return depth
