@@ -1,0 +1,92 @@
+"""Classify contacts in a twin scene: which ones a real controller must treat as failures.
+
+Unexpected collisions are: arm (non-finger) against the table, left arm against right arm,
+fingers pressing the table hard, and an arm link (not a finger) pushing an object hard.
+Finger-object contacts are grasps and never count.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class CollisionLimits:
+    """Normal-force thresholds (N) above which a contact counts as a collision."""
+
+    link_object: float = 8.0
+    finger_table: float = 25.0
+
+    def __post_init__(self) -> None:
+        if self.link_object <= 0 or self.finger_table <= 0:
+            raise ValueError("collision force limits must be positive (newtons)")
+
+
+class Collision(NamedTuple):
+    kind: str
+    geom1: str
+    geom2: str
+    force: float
+
+
+class ContactClassifier:
+    """Precomputed geom classes of one scene."""
+
+    def __init__(self, scene: Scene, limits: CollisionLimits | None = None):
+        m = scene.model
+        self.scene = scene
+        self.limits = limits or CollisionLimits()
+        self.side = np.full(m.ngeom, "", dtype=object)
+        self.finger = np.zeros(m.ngeom, bool)
+        for arm, idx in scene.arms.items():
+            for g in idx.geoms:
+                self.side[g] = arm
+            for g in idx.finger_geoms:
+                self.finger[g] = True
+        root = m.body_rootid[m.geom_bodyid]
+        object_roots = {m.body(h.body).id for h in scene.objects.values()}
+        self.is_object = np.array([r in object_roots for r in root])
+        self.table = scene.table_geom
+        self._force = np.zeros(6)
+
+    def first_collision(self) -> Collision | None:
+        """The first unexpected collision among the current contacts, if any."""
+        import mujoco
+
+        m, d = self.scene.model, self.scene.data
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            s1, s2 = self.side[g1], self.side[g2]
+            if not s1 and not s2:
+                continue
+            if s1 and s2:
+                if s1 != s2:
+                    return self._hit("arm-arm", g1, g2, i)
+                continue
+            arm_g, other = (g1, g2) if s1 else (g2, g1)
+            finger = self.finger[arm_g]
+            if other == self.table:
+                if not finger:
+                    return self._hit("arm-table", arm_g, other, i)
+                mujoco.mj_contactForce(m, d, i, self._force)
+                if self._force[0] > self.limits.finger_table:
+                    return self._hit("finger-table", arm_g, other, i)
+            elif self.is_object[other] and not finger:
+                mujoco.mj_contactForce(m, d, i, self._force)
+                if self._force[0] > self.limits.link_object:
+                    return self._hit("arm-object", arm_g, other, i)
+        return None
+
+    def _hit(self, kind: str, g1: int, g2: int, i: int) -> Collision:
+        import mujoco
+
+        m, d = self.scene.model, self.scene.data
+        mujoco.mj_contactForce(m, d, i, self._force)
+        name = lambda g: m.geom(g).name or f"geom{g}"  # noqa: E731
+        return Collision(kind, name(g1), name(g2), float(self._force[0]))

@@ -1,0 +1,158 @@
+"""The quasi-static executor: plays a dual-arm keypose sequence on a twin scene.
+
+Per keypose it solves IK for both arms (nearest to the current joint targets, with the
+robot's own solver in :mod:`bidemosyn.robot`), interpolates joint targets with a smooth
+(cubic) time scaling, sends them through the position actuators, holds briefly, then
+applies a changed binary gripper command and waits until the fingers stop. That is all a
+real position-controlled arm can do: objects are never welded, attached or moved by hand,
+so a grasp holds by contact and friction alone. Failures are reported, not raised.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any, NamedTuple, Sequence
+
+import numpy as np
+
+from ..demo import Keypose
+from .contacts import CollisionLimits, ContactClassifier
+from .scene import Scene
+
+
+class Failure(str, Enum):
+    """Why an execution stopped early."""
+
+    IK = "ik_failure"
+    JOINT_LIMIT = "joint_limit"
+    COLLISION = "collision"
+    UNSTABLE = "unstable_simulation"
+
+
+class ExecutionResult(NamedTuple):
+    """Outcome of :func:`execute`. ``keypose`` is the index being approached at a failure."""
+
+    ok: bool
+    failure: Failure | None
+    detail: str
+    keypose: int | None
+    sim_time: float
+    wall_time: float
+
+    @property
+    def reason(self) -> str | None:
+        return None if self.failure is None else self.failure.value
+
+
+@dataclass(frozen=True)
+class ExecutorConfig:
+    """Timing of the quasi-static controller (seconds, rad/s)."""
+
+    max_joint_speed: float = 1.0
+    min_segment: float = 0.5
+    hold: float = 0.12
+    gripper_min: float = 0.15
+    gripper_timeout: float = 0.8
+    chunk: float = 0.02
+    limits: CollisionLimits = CollisionLimits()
+
+    def __post_init__(self) -> None:
+        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"ExecutorConfig.{name} must be positive")
+
+
+_SOLVERS: dict[str, Any] = {}
+
+
+def ik_solver(scene: Scene) -> Any:
+    """The IK solver (``bidemosyn.robot``) of the scene's workcell, cached per workcell file."""
+    key = str(scene.workcell.path)
+    if key not in _SOLVERS:
+        from ..robot.ik import IKSolver
+        from ..robot.model import RobotModel
+
+        _SOLVERS[key] = IKSolver(RobotModel.from_workcell(scene.workcell))
+    return _SOLVERS[key]
+
+
+def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray) -> tuple[np.ndarray | None, str]:
+    """Joint angles (6,) reaching ``T_world_tcp`` nearest to ``q_ref``, or None and why."""
+    res = ik_solver(scene).solve(arm, T_world_tcp, q_ref)
+    if not res.success:
+        return None, str(getattr(res, "reason", "") or "no solution")
+    return np.asarray(res.q, float), ""
+
+
+def execute(scene: Scene, keyposes: Sequence[Keypose], config: ExecutorConfig | None = None) -> ExecutionResult:
+    """Play ``keyposes`` (world-frame TCP poses and binary grippers) on ``scene``."""
+    cfg = config or ExecutorConfig()
+    m, d = scene.model, scene.data
+    t_wall, t0 = time.perf_counter(), d.time
+    chunk = max(1, int(round(cfg.chunk / m.opt.timestep)))
+    contacts = ContactClassifier(scene, cfg.limits)
+    arms = list(scene.arms)
+    q_cmd = {a: d.ctrl[scene.arms[a].actuators].copy() for a in arms}
+    grip = {a: int(round(d.ctrl[scene.arms[a].gripper])) for a in arms}
+
+    def result(failure: Failure | None, detail: str, k: int | None) -> ExecutionResult:
+        return ExecutionResult(failure is None, failure, detail, k, d.time - t0, time.perf_counter() - t_wall)
+
+    def run(steps: int) -> ExecutionResult | None:
+        scene.step(steps)
+        if not np.all(np.isfinite(d.qacc)) or d.warning[1].number or d.warning[2].number:
+            return result(Failure.UNSTABLE, "simulation diverged", k)
+        hit = contacts.first_collision()
+        if hit is not None:
+            return result(Failure.COLLISION, f"{hit.kind}: {hit.geom1} / {hit.geom2} ({hit.force:.1f} N)", k)
+        return None
+
+    for k, kp in enumerate(keyposes):
+        goal = {}
+        for a in arms:
+            idx = scene.arms[a]
+            q, why = solve_ik(scene, a, kp.arm(a).T_world_tcp, q_cmd[a])
+            if q is None:
+                return result(Failure.IK, f"{a} arm: {why}", k)
+            bad = np.flatnonzero((q < idx.lower - 1e-6) | (q > idx.upper + 1e-6))
+            if bad.size:
+                return result(Failure.JOINT_LIMIT, f"{a} arm joint {bad[0] + 1} at {q[bad[0]]:.3f} rad", k)
+            goal[a] = q
+        span = max(float(np.max(np.abs(goal[a] - q_cmd[a]))) for a in arms)
+        n = max(1, int(np.ceil(max(cfg.min_segment, span / cfg.max_joint_speed) / (chunk * m.opt.timestep))))
+        start = {a: q_cmd[a].copy() for a in arms}
+        for i in range(1, n + 1):
+            s = i / n
+            s = s * s * (3 - 2 * s)
+            for a in arms:
+                q_cmd[a] = start[a] + s * (goal[a] - start[a])
+                d.ctrl[scene.arms[a].actuators] = q_cmd[a]
+            if (fail := run(chunk)) is not None:
+                return fail
+        if (fail := run(max(1, int(cfg.hold / m.opt.timestep)))) is not None:
+            return fail
+        changed = [a for a in arms if kp.arm(a).gripper != grip[a]]
+        if changed:
+            for a in changed:
+                grip[a] = kp.arm(a).gripper
+                d.ctrl[scene.arms[a].gripper] = float(grip[a])
+            if (fail := _wait_fingers(scene, changed, cfg, chunk, run)) is not None:
+                return fail
+    return result(None, "", None)
+
+
+def _wait_fingers(scene: Scene, arms: list[str], cfg: ExecutorConfig, chunk: int, run: Any) -> ExecutionResult | None:
+    """Step until the fingers of ``arms`` stop moving (after ``gripper_min``, at most ``gripper_timeout``)."""
+    d, dt = scene.data, scene.model.opt.timestep
+    dofs = np.concatenate([scene.arms[a].finger_dadr for a in arms])
+    t_start, still = d.time, 0
+    while d.time - t_start < cfg.gripper_timeout:
+        if (fail := run(chunk)) is not None:
+            return fail
+        still = still + 1 if np.max(np.abs(d.qvel[dofs])) < 2e-3 else 0
+        if d.time - t_start >= cfg.gripper_min and still >= 3:
+            break
+    _ = dt
+    return None

@@ -1,0 +1,55 @@
+"""Small helpers for writing scripted demos: gripper frames and keypose builders.
+
+TCP frames: z is the approach direction (out of the flange), the fingers close along x.
+``down(arm, p, yaw)`` is a top-down grasp whose fingers close across an object lying at
+``yaw``; each arm uses the wrist roll nearest its home pose.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...demo import ArmState, Keypose
+from ...geometry import make_T, rot_x, rot_y, rot_z
+from .base import Anchor
+
+# x_tcp, y_tcp, z_tcp as columns; fingers close along world y for yaw 0
+_DOWN = {
+    "left": np.column_stack([[0, -1, 0], [-1, 0, 0], [0, 0, -1]]).astype(float),
+    "right": np.column_stack([[0, 1, 0], [1, 0, 0], [0, 0, -1]]).astype(float),
+}
+WORLD = Anchor("world")
+
+
+def down(arm: str, p: np.ndarray, yaw: float = 0.0) -> np.ndarray:
+    """Top-down TCP pose (4, 4) at ``p`` (3,), fingers closing across world y rotated by ``yaw``."""
+    return make_T(rot_z(yaw) @ _DOWN[arm], p)
+
+
+def side(arm: str, p: np.ndarray, toward: float, tilt: float = 0.0) -> np.ndarray:
+    """Horizontal TCP pose (4, 4) at ``p`` approaching along world yaw ``toward`` (rad),
+    fingers closing horizontally; ``tilt`` then rolls the tool about world x by that angle."""
+    z = np.array([np.cos(toward), np.sin(toward), 0.0])
+    x = np.array([-np.sin(toward), np.cos(toward), 0.0]) * (1 if arm == "left" else -1)
+    y = np.cross(z, x)
+    return make_T(rot_x(tilt) @ np.column_stack([x, y, z]), p)
+
+
+def kp(t: float, left: np.ndarray, lg: int, right: np.ndarray, rg: int) -> Keypose:
+    return Keypose(float(t), ArmState(left, int(lg)), ArmState(right, int(rg)))
+
+
+def lifted(T: np.ndarray, dz: float) -> np.ndarray:
+    """``T`` moved up by ``dz`` metres in the world frame."""
+    out = T.copy()
+    out[2, 3] += dz
+    return out
+
+
+def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
+    out = T.copy()
+    out[:3, 3] += np.asarray(d, float)
+    return out
+
+
+__all__ = ["WORLD", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
