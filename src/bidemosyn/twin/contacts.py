@@ -2,7 +2,8 @@
 
 Unexpected collisions are: arm (non-finger) against the table, left arm against right arm,
 fingers pressing the table hard, and an arm link (not a finger) pushing an object hard.
-Finger-object contacts are grasps and never count.
+An open gripper's finger pushing an object hard counts too; a closed gripper's finger-object
+contacts are grasps and never count.
 """
 
 from __future__ import annotations
@@ -21,9 +22,10 @@ class CollisionLimits:
 
     link_object: float = 8.0
     finger_table: float = 25.0
+    open_finger_object: float = 15.0
 
     def __post_init__(self) -> None:
-        if self.link_object <= 0 or self.finger_table <= 0:
+        if min(self.link_object, self.finger_table, self.open_finger_object) <= 0:
             raise ValueError("collision force limits must be positive (newtons)")
 
 
@@ -54,8 +56,9 @@ class ContactClassifier:
         self.table = scene.table_geom
         self._force = np.zeros(6)
 
-    def first_collision(self) -> Collision | None:
-        """The first unexpected collision among the current contacts, if any."""
+    def first_collision(self, open_arms: frozenset[str] = frozenset()) -> Collision | None:
+        """The first unexpected collision among the current contacts, if any; ``open_arms``
+        are the arms whose gripper is commanded open."""
         import mujoco
 
         m, d = self.scene.model, self.scene.data
@@ -77,10 +80,14 @@ class ContactClassifier:
                 mujoco.mj_contactForce(m, d, i, self._force)
                 if self._force[0] > self.limits.finger_table:
                     return self._hit("finger-table", arm_g, other, i)
-            elif self.is_object[other] and not finger:
+            elif self.is_object[other]:
+                if finger and self.side[arm_g] not in open_arms:
+                    continue
                 mujoco.mj_contactForce(m, d, i, self._force)
-                if self._force[0] > self.limits.link_object:
+                if not finger and self._force[0] > self.limits.link_object:
                     return self._hit("arm-object", arm_g, other, i)
+                if finger and self._force[0] > self.limits.open_finger_object:
+                    return self._hit("open-finger-object", arm_g, other, i)
         return None
 
     def _hit(self, kind: str, g1: int, g2: int, i: int) -> Collision:

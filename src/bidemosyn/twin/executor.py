@@ -28,6 +28,7 @@ class Failure(str, Enum):
     IK = "ik_failure"
     JOINT_LIMIT = "joint_limit"
     COLLISION = "collision"
+    BLOCKED = "blocked"
     UNSTABLE = "unstable_simulation"
 
 
@@ -56,6 +57,7 @@ class ExecutorConfig:
     gripper_min: float = 0.15
     gripper_timeout: float = 0.8
     chunk: float = 0.02
+    max_tracking_error: float = 0.05
     limits: CollisionLimits = CollisionLimits()
 
     def __post_init__(self) -> None:
@@ -104,7 +106,7 @@ def execute(scene: Scene, keyposes: Sequence[Keypose], config: ExecutorConfig | 
         scene.step(steps)
         if not np.all(np.isfinite(d.qacc)) or d.warning[1].number or d.warning[2].number:
             return result(Failure.UNSTABLE, "simulation diverged", k)
-        hit = contacts.first_collision()
+        hit = contacts.first_collision(frozenset(a for a in arms if grip[a] == 0))
         if hit is not None:
             return result(Failure.COLLISION, f"{hit.kind}: {hit.geom1} / {hit.geom2} ({hit.force:.1f} N)", k)
         return None
@@ -133,6 +135,11 @@ def execute(scene: Scene, keyposes: Sequence[Keypose], config: ExecutorConfig | 
                 return fail
         if (fail := run(max(1, int(cfg.hold / m.opt.timestep)))) is not None:
             return fail
+        for a in arms:  # a position controller knows when it cannot reach its target
+            err = np.abs(d.qpos[scene.arms[a].qadr] - goal[a])
+            if err.max() > cfg.max_tracking_error:
+                j = int(err.argmax())
+                return result(Failure.BLOCKED, f"{a} arm joint {j + 1} is {err[j]:.3f} rad off its target", k)
         changed = [a for a in arms if kp.arm(a).gripper != grip[a]]
         if changed:
             for a in changed:

@@ -216,7 +216,8 @@ def bottle_fill(bottle: Bottle, radius: float, fraction: float, max_count: int) 
     lower ``fraction`` of the interior, at most ``max_count`` particles."""
     gap = 2 * radius + 0.001
     limit = bottle.inner_r - radius - 0.001
-    offsets = np.arange(-limit, limit + 1e-9, gap)
+    n = int(np.floor(2 * limit / gap)) + 1
+    offsets = (np.arange(n) - (n - 1) / 2) * gap
     ring = [(x, y) for x in offsets for y in offsets if bottle.sides == 4 or np.hypot(x, y) <= limit]
     z_bottom = -bottle.height / 2 + bottle.wall + radius + 0.0005
     z_top = -bottle.height / 2 + fraction * bottle.height

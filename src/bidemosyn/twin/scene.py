@@ -23,6 +23,7 @@ from .thread import Thread, find_thread, update_thread
 if TYPE_CHECKING:
     from .tasks.base import Task
 
+THREAD_CHECK = 2
 DROP_CLEARANCE = 0.002  # objects start this far above the table and settle onto it
 
 
@@ -78,8 +79,10 @@ class Scene:
         if not self.threads:
             mujoco.mj_step(self.model, self.data, nstep=n)
             return
-        for _ in range(n):
-            mujoco.mj_step(self.model, self.data)
+        while n > 0:  # threads are checked every THREAD_CHECK steps (<= 4 ms of overshoot)
+            k = min(n, THREAD_CHECK)
+            mujoco.mj_step(self.model, self.data, nstep=k)
+            n -= k
             for th in self.threads.values():
                 update_thread(self.data, th)
 

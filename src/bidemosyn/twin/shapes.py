@@ -84,6 +84,6 @@ def add_tube(
         th = 2 * np.pi * k / sides
         T = make_T(rot_z(th), [r_mid * np.cos(th), r_mid * np.sin(th), zc])
         geoms.append(add_box(body, T_body_shape @ T, (wall / 2, half_w, half_h), **kw))
-    if bottom is not None:
-        geoms += add_prism(body, T_body_shape, sides, inradius + wall * 0.5, z0, z0 + bottom, **kw)
+    if bottom is not None:  # one cylinder: cheap contacts for the liquid particles resting on it
+        geoms += add_prism(body, T_body_shape, 0, inradius + wall * 0.5, z0, z0 + bottom, **kw)
     return geoms

@@ -46,10 +46,17 @@ def lifted(T: np.ndarray, dz: float) -> np.ndarray:
     return out
 
 
+def backed(T: np.ndarray, d: float) -> np.ndarray:
+    """``T`` moved ``d`` metres back along its own approach axis (TCP z)."""
+    out = T.copy()
+    out[:3, 3] -= d * T[:3, 2]
+    return out
+
+
 def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     out = T.copy()
     out[:3, 3] += np.asarray(d, float)
     return out
 
 
-__all__ = ["WORLD", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["WORLD", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

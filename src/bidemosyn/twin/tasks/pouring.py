@@ -1,0 +1,114 @@
+"""pouring: the left arm lifts an open bottle (3/4 full of liquid particles) and tilts it
+about 105 deg over a mug that the right arm has brought by its handle to the pour point
+(appendix A).
+
+Physics: the liquid is ``N`` frictionless spheres of radius ``DROP_R`` (bit-1 collisions:
+they touch the containers and each other, never the robot or the table).
+Success: at least half of the particles are inside the mug (within its inner radius,
+between its floor and rim).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...demo import Arm
+from ...geometry import T_inv, make_T, rot_y, transform_points
+from ..grid import Grid
+from ..instances import Bottle, Mug, bottle_fill, get_instance
+from ..objects import add_particles
+from ..scene import ObjectPlacement, Scene, resting_pose
+from .base import Anchor, Script, Task, TaskObject
+from .poses import WORLD, backed, down, kp, lifted, side
+
+DROP_R = 0.0075
+FILL = 0.75
+MAX_DROPS = 40
+MUG_TARGET = np.array([0.07, 0.0])      # cup axis at the pour point (world x, y)
+MUG_LIFT, MUG_HOVER = 0.015, 0.008
+POUR_DEG = 105.0
+MOUTH_ABOVE_RIM = 0.035
+BOTTLE_GRASP_Z = 0.07
+SUCCESS_FRACTION = 0.5
+
+
+def bottle_grasp(p_axis: np.ndarray) -> np.ndarray:
+    """Left TCP pose (4, 4): a horizontal pinch approaching along +y (from the camera side),
+    so that pouring is a roll about the approach axis and the wrist stays clear of the mug."""
+    return side("left", p_axis, np.pi / 2)
+
+
+def handle_grasp_point(m: Mug) -> np.ndarray:
+    """Centre (3,) of the handle's vertical bar, upper part, in the mug's object frame."""
+    return np.array([m.size[0] / 2 - 0.005, 0.0, m.height / 2 - 0.014])
+
+
+def particles_in_mug(scene: Scene) -> int:
+    """How many liquid particles are inside the mug now."""
+    m = get_instance(scene.instances["mug"])
+    p_world = scene.data.xpos[scene.particles]
+    p = transform_points(T_inv(scene.object_pose("mug")), p_world)
+    r = np.hypot(p[:, 0] - m.axis_x, p[:, 1])
+    inside = (r < m.inner_r) & (p[:, 2] > -m.height / 2 + m.wall) & (p[:, 2] < m.height / 2 + 0.005)
+    return int(np.count_nonzero(inside))
+
+
+class Pouring(Task):
+    name = "pouring"
+    objects = (
+        TaskObject("bottle", "bottle", "bottle", Arm.LEFT, "axial", "upright", "bottle_round",
+                   ("bottle_round", "bottle_square"), ("bottle_hex",), "left", ObjectPlacement(-0.17, 0.03, 0.0)),
+        TaskObject("mug", "mug", "mug", Arm.RIGHT, "none", "upright", "mug_round",
+                   ("mug_round", "mug_octo"), ("mug_square",), "right", ObjectPlacement(0.19, 0.03, 0.0)),
+    )
+    grid = Grid(rows=6, cols=3, split=True)
+    success_rule = f"at least {SUCCESS_FRACTION:.0%} of the liquid particles inside the mug"
+
+    def add_extras(self, spec, workcell, handles, places):
+        b = handles["bottle"].instance
+        assert isinstance(b, Bottle)
+        T_b = resting_pose(workcell, b, places["bottle"])
+        return add_particles(spec, transform_points(T_b, bottle_fill(b, DROP_R, FILL, MAX_DROPS)), DROP_R)
+
+    def script(self, scene: Scene) -> Script:
+        T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
+        b, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
+        z0 = scene.workcell.table_height
+        # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z])
+        in_hand = T_inv(T_b) @ gl
+        rim_z = z0 + MUG_HOVER + m.height
+        mouth = np.array([MUG_TARGET[0] - 0.005, MUG_TARGET[1], rim_z + MOUTH_ABOVE_RIM])
+
+        def bottle_at(tilt_deg: float) -> np.ndarray:
+            R = rot_y(np.deg2rad(tilt_deg)) @ T_b[:3, :3]
+            return make_T(R, mouth - R @ np.array([0, 0, b.height / 2]))
+
+        upright = bottle_at(0.0)
+        upright[2, 3] += 0.02
+        upright[0, 3] -= 0.06
+        tcp = lambda B: B @ in_hand  # noqa: E731
+        # right: pinch the handle from above, lift, bring the cup axis to the pour point, hover
+        gr = down("right", transform_points(T_m, handle_grasp_point(m)), 0.0)
+        M_goal = make_T(T_m[:3, :3], [MUG_TARGET[0] - m.axis_x, MUG_TARGET[1], z0 + MUG_HOVER + m.height / 2])
+        mug_hover = M_goal @ T_inv(T_m) @ gr
+        ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
+        keyposes = [
+            kp(0.0, lifted(backed(gl, 0.10), 0.14), 0, lifted(gr, 0.10), 0),
+            kp(1.5, lifted(backed(gl, 0.08), 0.02), 0, lifted(gr, 0.06), 0),
+            kp(2.5, gl, 0, gr, 0),
+            kp(3.5, gl, 1, gr, 1),
+            kp(4.5, lifted(gl, 0.10), 1, lifted(gr, MUG_LIFT), 1),
+            kp(6.0, tcp(upright), 1, lifted(mug_hover, MUG_LIFT), 1),
+            kp(7.0, tcp(upright), 1, mug_hover, 1),
+            kp(8.5, tcp(bottle_at(60.0)), 1, mug_hover, 1),
+            kp(10.0, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
+            kp(12.0, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
+            kp(14.0, tcp(lifted(bottle_at(60.0), 0.06)), 1, mug_hover, 1),
+        ]
+        anchors = [(ob, om)] * 5 + [(WORLD, WORLD)] * 6
+        return Script(keyposes, anchors)
+
+    def check_success(self, scene: Scene) -> bool:
+        n = len(scene.particles)
+        return n > 0 and particles_in_mug(scene) >= SUCCESS_FRACTION * n
