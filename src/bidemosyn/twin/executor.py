@@ -13,7 +13,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any, NamedTuple, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -41,6 +42,7 @@ class ExecutionResult(NamedTuple):
     keypose: int | None
     sim_time: float
     wall_time: float
+    success: bool | None = None  # set by callers that also ran the task's checker
 
     @property
     def reason(self) -> str | None:
@@ -57,7 +59,7 @@ class ExecutorConfig:
     gripper_min: float = 0.15
     gripper_timeout: float = 0.8
     chunk: float = 0.02
-    max_tracking_error: float = 0.05
+    max_tracking_error: float = 0.08
     limits: CollisionLimits = CollisionLimits()
 
     def __post_init__(self) -> None:
@@ -88,8 +90,17 @@ def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray)
     return np.asarray(res.q, float), ""
 
 
-def execute(scene: Scene, keyposes: Sequence[Keypose], config: ExecutorConfig | None = None) -> ExecutionResult:
-    """Play ``keyposes`` (world-frame TCP poses and binary grippers) on ``scene``."""
+def execute(
+    scene: Scene,
+    keyposes: Sequence[Keypose],
+    config: ExecutorConfig | None = None,
+    on_chunk: Callable[[Scene], None] | None = None,
+    on_keypose: Callable[[int, Scene], None] | None = None,
+) -> ExecutionResult:
+    """Play ``keyposes`` (world-frame TCP poses and binary grippers) on ``scene``.
+
+    ``on_chunk(scene)`` is called every ``config.chunk`` seconds of simulation (e.g. to log a
+    stream) and ``on_keypose(k, scene)`` when keypose ``k`` has been reached and held."""
     cfg = config or ExecutorConfig()
     m, d = scene.model, scene.data
     t_wall, t0 = time.perf_counter(), d.time
@@ -103,7 +114,12 @@ def execute(scene: Scene, keyposes: Sequence[Keypose], config: ExecutorConfig | 
         return ExecutionResult(failure is None, failure, detail, k, d.time - t0, time.perf_counter() - t_wall)
 
     def run(steps: int) -> ExecutionResult | None:
-        scene.step(steps)
+        while steps > 0:
+            n = min(steps, chunk)
+            scene.step(n)
+            steps -= n
+            if on_chunk is not None:
+                on_chunk(scene)
         if not np.all(np.isfinite(d.qacc)) or d.warning[1].number or d.warning[2].number:
             return result(Failure.UNSTABLE, "simulation diverged", k)
         hit = contacts.first_collision(frozenset(a for a in arms if grip[a] == 0))
@@ -147,6 +163,10 @@ def execute(scene: Scene, keyposes: Sequence[Keypose], config: ExecutorConfig | 
                 d.ctrl[scene.arms[a].gripper] = float(grip[a])
             if (fail := _wait_fingers(scene, changed, cfg, chunk, run)) is not None:
                 return fail
+            if (fail := run(max(1, int(cfg.hold / m.opt.timestep)))) is not None:
+                return fail
+        if on_keypose is not None:
+            on_keypose(k, scene)
     return result(None, "", None)
 
 

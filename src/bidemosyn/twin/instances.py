@@ -185,8 +185,8 @@ _ALL: tuple[Instance, ...] = (
     Mug("mug_octo", 8, 0.043, 0.004, 0.085, 0.032, "teal"),
     Mug("mug_square", 4, 0.038, 0.004, 0.095, 0.030, "red"),
     CappedBottle("cbottle_round", 0, 0.031, 0.150, 0.012, 0.015, 0.0150, 0.020, "blue", "white"),
-    CappedBottle("cbottle_square", 4, 0.029, 0.140, 0.011, 0.014, 0.0140, 0.018, "green", "red"),
-    CappedBottle("cbottle_octo", 8, 0.033, 0.165, 0.013, 0.016, 0.0160, 0.022, "purple", "yellow"),
+    CappedBottle("cbottle_square", 4, 0.024, 0.140, 0.011, 0.014, 0.0140, 0.018, "green", "red"),
+    CappedBottle("cbottle_octo", 8, 0.030, 0.165, 0.013, 0.016, 0.0160, 0.022, "purple", "yellow"),
     CappedBottle("cbottle_tall", 0, 0.028, 0.180, 0.011, 0.015, 0.0145, 0.020, "white", "blue"),
 )
 INSTANCES: dict[str, Instance] = {i.name: i for i in _ALL}

@@ -25,7 +25,7 @@ DROP_R = 0.0075
 FILL = 0.75
 MAX_DROPS = 40
 MUG_TARGET = np.array([0.07, 0.0])      # cup axis at the pour point (world x, y)
-MUG_LIFT, MUG_HOVER = 0.015, 0.008
+MUG_LIFT, MUG_HOVER = 0.015, 0.012
 POUR_DEG = 105.0
 MOUTH_ABOVE_RIM = 0.035
 BOTTLE_GRASP_Z = 0.07
@@ -94,7 +94,7 @@ class Pouring(Task):
         mug_hover = M_goal @ T_inv(T_m) @ gr
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [
-            kp(0.0, lifted(backed(gl, 0.10), 0.14), 0, lifted(gr, 0.10), 0),
+            kp(0.0, lifted(backed(gl, 0.07), 0.12), 0, lifted(gr, 0.10), 0),
             kp(1.5, lifted(backed(gl, 0.08), 0.02), 0, lifted(gr, 0.06), 0),
             kp(2.5, gl, 0, gr, 0),
             kp(3.5, gl, 1, gr, 1),

@@ -23,16 +23,16 @@ from ..objects import CAP_GAP
 from ..scene import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, down, kp, lifted, side
+from .poses import WORLD, backed, down, kp, lifted, side
 
 HOLD_XY = np.array([-0.03, -0.02])
 HOLD_LIFT = 0.02
-GRASP_SHALLOW = 0.012
-GRASP_Z = 0.07           # left TCP height above the table in the demo
-APPROACH_DEG, PITCH_DEG = 35.0, 38.0
-TWIST_DEG, N_TWISTS = 120.0, 3
-CAP_YAW_DEG = -25.0      # right wrist roll at the first cap grasp (keeps joint 6 inside its limits)
-CAP_GRIP_UP = 0.006      # right TCP above the cap centre: pads clear the shoulder
+GRASP_SHALLOW = 0.015
+GRASP_Z = 0.045          # left TCP height above the table in the demo
+APPROACH_DEG, PITCH_DEG = 60.0, 50.0
+TWIST_DEG, N_TWISTS = 125.0, 3  # 3 x 125 deg: a little past one turn, as a person would
+CAP_YAW_DEG = 5.0        # right wrist roll at the first cap grasp (keeps joint 6 inside its limits)
+CAP_GRIP_UP = 0.013      # right TCP above the cap centre: pads clear the shoulder
 LIFT_OFF = 0.015
 TURN_TOL_DEG = 5.0
 
@@ -80,12 +80,13 @@ class Unscrew(Task):
             ks.append(kp(t, left, lg, right, rg))
             an.append((la, ra))
 
-        add(0.0, lifted(gl, 0.06), 0, ready, 0, obj, WORLD)
-        add(1.5, gl, 0, ready, 0, obj, WORLD)
-        add(2.5, gl, 1, ready, 0, obj, WORLD)
-        add(3.5, lifted(gl, 0.03), 1, ready, 0, obj, WORLD)
-        add(5.5, carry, 1, ready, 0, WORLD, WORLD)
-        t = 6.5
+        add(0.0, lifted(backed(gl, 0.12), 0.12), 0, ready, 0, obj, WORLD)
+        add(1.5, backed(gl, 0.06), 0, ready, 0, obj, WORLD)
+        add(2.5, gl, 0, ready, 0, obj, WORLD)
+        add(3.5, gl, 1, ready, 0, obj, WORLD)
+        add(4.5, lifted(gl, 0.03), 1, ready, 0, obj, WORLD)
+        add(6.5, carry, 1, ready, 0, WORLD, WORLD)
+        t = 7.5
         grip = lambda k, yaw: down("right", cap_w + [0, 0, CAP_GRIP_UP + k * rise], np.deg2rad(yaw))  # noqa: E731
         add(t, hold, 1, lifted(grip(0, CAP_YAW_DEG), 0.06), 0, WORLD, carried)
         add(t := t + 1.5, hold, 1, grip(0, CAP_YAW_DEG), 0, WORLD, carried)

@@ -1,0 +1,60 @@
+"""Twin-only ground truth and capture dirs: ``gt.json``, ``meta.json``, ``robot_state.json``.
+
+``gt.json`` = ``{"objects": {name: {"pose": pose7, "instance": str, "size": [l, w, h]}}}``,
+recorded after the objects have settled. The synthesis pipeline never reads it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validate import read_json, write_json_atomic
+from ..capture import save_capture
+from ..errors import InputError
+from ..geometry import T_to_pose7
+from .render import render_capture
+from .scene import ObjectPlacement, Scene
+
+
+def ground_truth(scene: Scene) -> dict[str, Any]:
+    """The ``gt.json`` document of the scene as it is now."""
+    return {"objects": {
+        name: {"pose": T_to_pose7(scene.object_pose(name)).tolist(), "instance": h.instance.name,
+               "size": [float(v) for v in h.instance.size]}
+        for name, h in scene.objects.items()
+    }}
+
+
+def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any]) -> Path:
+    """Render the scene and write a complete twin capture dir (with ``gt.json``)."""
+    d = save_capture(render_capture(scene, meta), directory)
+    write_json_atomic(d / "gt.json", ground_truth(scene))
+    return d
+
+
+def scene_args_from_capture(directory: str | Path) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
+    """(task, instances, placement, platform) that rebuild the scene of a twin capture dir."""
+    d = Path(directory)
+    meta = read_json(d / "meta.json")
+    if not isinstance(meta, dict) or "task" not in meta:
+        raise InputError("not a twin capture: meta.json lacks 'task'", d / "meta.json")
+    gt = read_json(d / "gt.json")
+    objects = gt.get("objects") if isinstance(gt, dict) else None
+    if not isinstance(objects, dict):
+        raise InputError("expected an 'objects' mapping", d / "gt.json", "objects")
+    instances = {n: str(o["instance"]) for n, o in objects.items()}
+    if "placement" in meta:
+        placement = {n: ObjectPlacement(*map(float, v)) for n, v in meta["placement"].items()}
+    else:  # fall back to the settled poses: position and yaw about z
+        placement = {}
+        for n, o in objects.items():
+            x, y, _, qw, qx, qy, qz = o["pose"]
+            placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
+    return str(meta["task"]), instances, placement, str(meta.get("platform", "primary"))
+
+
+_ = json

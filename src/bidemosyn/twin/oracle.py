@@ -1,0 +1,138 @@
+"""The oracle: re-target the scripted demo with ground-truth object poses and execute it.
+
+Each keypose of the script carries, per arm, an :class:`~bidemosyn.twin.tasks.base.Anchor`:
+``object`` keyposes follow their object by Eq. 11 (``T_demo_capture @ T_world_tcp``),
+``world`` keyposes stay, and task-specific anchors correct for instance geometry (e.g. the
+cap socket meeting another marker's tip). A scene succeeds when the execution reports no
+failure and the task's physical checker says yes. ``replay`` runs the script unchanged:
+the negative control.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..demo import ArmState, Keypose
+from .executor import ExecutionResult, execute
+from .sampler import SceneSpec
+from .scene import Scene, build_scene
+from .tasks import get_task
+from .tasks.base import Script, Task
+
+
+class DemoReference(NamedTuple):
+    """The scripted demo in the default scene: its script, object poses and instances."""
+
+    script: Script
+    gt: dict[str, np.ndarray]
+    instances: dict[str, str]
+
+
+@lru_cache(maxsize=8)
+def demo_reference(task_name: str, platform: str = "primary") -> DemoReference:
+    """Build the default scene of a task (once per process) and script its demo."""
+    task = get_task(task_name)
+    scene = build_scene(task, platform=platform)
+    return DemoReference(task.script(scene), {n: scene.object_pose(n) for n in scene.objects}, scene.instances)
+
+
+def retarget(task: Task, ref: DemoReference, scene: Scene) -> list[Keypose]:
+    """The demo's keyposes re-targeted to the objects of ``scene`` (ground truth)."""
+    out = []
+    for k, (anc_l, anc_r) in zip(ref.script.keyposes, ref.script.anchors):
+        states = []
+        for arm, anc in (("left", anc_l), ("right", anc_r)):
+            T = task.retarget_anchor(anc, ref.gt, scene, ref.instances)
+            st = k.arm(arm)
+            states.append(ArmState(T @ st.T_world_tcp, st.gripper))
+        out.append(Keypose(k.t, states[0], states[1]))
+    return out
+
+
+class CellOutcome(NamedTuple):
+    spec: SceneSpec
+    result: ExecutionResult
+
+
+@dataclass
+class OracleReport:
+    """Outcome of an oracle (or negative-control) sweep."""
+
+    task: str
+    outcomes: list[CellOutcome] = field(default_factory=list)
+
+    @property
+    def cells(self) -> int:
+        return len(self.outcomes)
+
+    @property
+    def succeeded(self) -> int:
+        return sum(bool(o.result.success) for o in self.outcomes)
+
+    @property
+    def rate(self) -> float:
+        return self.succeeded / self.cells if self.cells else 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        failures: dict[str, int] = {}
+        for o in self.outcomes:
+            if not o.result.success:
+                key = o.result.reason or "task not achieved"
+                failures[key] = failures.get(key, 0) + 1
+        return {"task": self.task, "cells": self.cells, "succeeded": self.succeeded, "rate": self.rate,
+                "failures": failures}
+
+
+def run_scene(task: Task, spec: SceneSpec, keyposes_for: Callable[[Scene], Sequence[Keypose]],
+              platform: str = "primary") -> ExecutionResult:
+    """Build the scene of ``spec``, execute ``keyposes_for(scene)`` and check success."""
+    scene = build_scene(task, spec.instances, spec.placement, platform=platform)
+    res = execute(scene, keyposes_for(scene))
+    return res._replace(success=res.ok and task.check_success(scene))
+
+
+def sweep(task: Task, specs: Sequence[SceneSpec], *, unchanged: bool = False, platform: str = "primary",
+          progress: Callable[[int], None] | None = None) -> OracleReport:
+    """Run the oracle over ``specs``; with ``unchanged`` replay the demo as it is (negative control)."""
+    ref = demo_reference(task.name, platform)
+    report = OracleReport(task.name)
+    for spec in specs:
+        fn = (lambda s: ref.script.keyposes) if unchanged else (lambda s: retarget(task, ref, s))
+        report.outcomes.append(CellOutcome(spec, run_scene(task, spec, fn, platform)))
+        if progress is not None:
+            progress(1)
+    return report
+
+
+def success_map(report: OracleReport, task: Task, path: str) -> None:
+    """Write a PNG of the success rate per grid cell (of the first object's region)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    g = task.grid
+    ok = np.zeros(g.cells)
+    n = np.zeros(g.cells)
+    for o in report.outcomes:
+        n[o.spec.cell] += 1
+        ok[o.spec.cell] += bool(o.result.success)
+    rate = np.where(n > 0, ok / np.maximum(n, 1), np.nan).reshape(g.rows, g.cols)
+    fig, ax = plt.subplots(figsize=(1.2 * g.cols + 1.5, 1.0 * g.rows + 1))
+    im = ax.imshow(rate, origin="lower", vmin=0, vmax=1, cmap="RdYlGn")
+    for r in range(g.rows):
+        for c in range(g.cols):
+            i = r * g.cols + c
+            ax.text(c, r, f"{int(ok[i])}/{int(n[i])}", ha="center", va="center", fontsize=8)
+    ax.set_xlabel("column (world x)")
+    ax.set_ylabel("row (world y)")
+    ax.set_title(f"{task.name}: oracle {report.succeeded}/{report.cells} ({report.rate:.0%})")
+    fig.colorbar(im, ax=ax, label="success rate")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
