@@ -1,0 +1,32 @@
+"""Datasets of synthesized demonstrations: crash-safe writing, DP3 zarr, LeRobot v3, robomimic HDF5.
+
+- :class:`Episode` / :class:`Rejection`: what the pipeline produces for one capture.
+- :func:`fps_sample`: compiled farthest-point sampling of object clouds.
+- :class:`DatasetWriter`: atomic per-episode shards + ``episodes.jsonl``, ``resume``, and
+  ``finalize`` into the formats, ``report.json`` and the figures.
+- :func:`open_dataset`: read any format back as :class:`EpisodeData`.
+
+See docs/datasets.md.
+"""
+
+from .build import FORMATS
+from .episode import Episode, EpisodeArrays, EpisodeProblem, Rejection, episode_arrays
+from .fps import fps_sample
+from .reader import EpisodeData, open_dataset
+from .report import Report
+from .writer import DatasetWriter, WriterConfig
+
+__all__ = [
+    "FORMATS",
+    "DatasetWriter",
+    "Episode",
+    "EpisodeArrays",
+    "EpisodeData",
+    "EpisodeProblem",
+    "Rejection",
+    "Report",
+    "WriterConfig",
+    "episode_arrays",
+    "fps_sample",
+    "open_dataset",
+]

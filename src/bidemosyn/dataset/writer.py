@@ -1,0 +1,250 @@
+"""The dataset writer: crash-safe per-episode shards, then formats on ``finalize``.
+
+Protocol, for each capture (one call to :meth:`DatasetWriter.add`):
+
+1. an accepted episode is checked and written to ``shards/<capture>.npz`` atomically
+   (temporary name, fsync, ``os.replace``);
+2. only then is its line appended to ``episodes.jsonl`` (one write, flush, fsync).
+
+A kill at any moment therefore leaves complete shards and complete lines, at most one torn
+last line and perhaps an orphan shard or temporary file. ``resume=True`` cuts the torn
+line, deletes orphans and temporaries, and re-offers exactly the captures without a line
+(:meth:`done_captures`), so the resumed run has no duplicate and no gap.
+:meth:`finalize` builds the formats from the shards in capture-name order, which makes the
+output independent of worker scheduling.
+
+The writer lives in one process (the parent of the pipeline's workers); an exclusive
+``flock`` on ``<out>/.lock`` stops a second writer from opening the same directory, and a
+thread lock serialises :meth:`add`.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import threading
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .._validate import write_json_atomic
+from ..errors import BiDemoSynError, InputError, UnknownNameError
+from .build import FORMATS, build_outputs
+from .episode import Episode, EpisodeProblem, Rejection, episode_arrays
+from .journal import JOURNAL_NAME, Journal, make_record, read_journal, rewrite_journal, to_jsonable
+from .report import Report
+from .shard import SHARD_DIR, SHARD_SUFFIX, clean_temporaries, shard_path, write_shard
+
+WRITE_STAGE = "write"
+DATASET_JSON = "dataset.json"
+
+
+@dataclass(frozen=True)
+class WriterConfig:
+    """How a :class:`DatasetWriter` stores data.
+
+    Attributes:
+        formats: any of ``"zarr"``, ``"lerobot"``, ``"hdf5"``.
+        durable: fsync every shard and line (survives power loss, ~1.5 ms per episode);
+            without it a killed *process* still leaves a consistent dataset.
+    """
+
+    formats: tuple[str, ...] = FORMATS
+    durable: bool = True
+
+    def __post_init__(self) -> None:
+        formats = (self.formats,) if isinstance(self.formats, str) else tuple(self.formats)
+        for f in formats:
+            if f not in FORMATS:
+                raise UnknownNameError("dataset format", f, FORMATS)
+        if len(set(formats)) != len(formats):
+            raise InputError(f"formats listed twice in {list(formats)}", field="formats")
+        object.__setattr__(self, "formats", formats)
+
+
+class DatasetWriter:
+    """Write a dataset dir capture by capture; see the module doc for the crash protocol.
+
+    Args:
+        out_dir: the dataset dir (created if needed).
+        formats: formats built by :meth:`finalize` (``zarr``, ``lerobot``, ``hdf5``).
+        resume: continue a dataset dir left by an earlier (possibly killed) run. Without
+            it the dir must hold no dataset yet.
+        meta: dataset-level metadata: ``task``, ``workcell``, ``base_poses``
+            (``{"left": pose7, "right": pose7}``), ``fps`` (LeRobot frame rate), and any
+            JSON-able extra; stored in ``dataset.json``.
+        durable: see :class:`WriterConfig`.
+    """
+
+    def __init__(
+        self,
+        out_dir: str | Path,
+        formats: Iterable[str] = FORMATS,
+        resume: bool = False,
+        meta: dict[str, Any] | None = None,
+        durable: bool = True,
+    ):
+        self.config = WriterConfig(tuple(formats), durable)
+        self.out_dir = Path(out_dir)
+        self.meta = dict(meta or {})
+        self._t0 = time.perf_counter()
+        self._mutex = threading.Lock()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self._lock_file = open(self.out_dir / ".lock", "w")
+        try:
+            fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock_file.close()
+            raise InputError("another process is writing this dataset dir", self.out_dir) from None
+        try:
+            self._records = self._open(resume)
+        except BaseException:
+            self.close()
+            raise
+        self._done = {r["capture"] for r in self._records}
+        self._shape = next((r["shape"] for r in self._records if r["accepted"] and "shape" in r), None)
+        self._journal = Journal(self.out_dir / JOURNAL_NAME, durable)
+        self.resumed = len(self._records)
+        write_json_atomic(self.out_dir / DATASET_JSON, {"formats": list(self.config.formats), **to_jsonable(self.meta)})
+
+    # ------------------------------------------------------------------ opening and resume
+    def _open(self, resume: bool) -> list[dict[str, Any]]:
+        shards = self.out_dir / SHARD_DIR
+        journal = self.out_dir / JOURNAL_NAME
+        has_data = journal.exists() and journal.stat().st_size > 0 or any(shards.glob(f"*{SHARD_SUFFIX}"))
+        if has_data and not resume:
+            raise InputError(
+                "already holds a dataset; pass --resume to continue it or choose an empty --out", self.out_dir
+            )
+        shards.mkdir(exist_ok=True)
+        if not resume:
+            journal.write_bytes(b"")
+            return []
+        clean_temporaries(shards)
+        contents = read_journal(journal)
+        kept, seen = [], set()
+        for rec in contents.records:  # keep the first line of a capture, drop lines whose shard is gone
+            if rec["capture"] in seen:
+                continue
+            if rec["accepted"] and not shard_path(self.out_dir, rec["capture"]).exists():
+                continue
+            seen.add(rec["capture"])
+            kept.append(rec)
+        if len(kept) != len(contents.records) or (journal.exists() and contents.valid_bytes != journal.stat().st_size):
+            rewrite_journal(journal, kept)
+        accepted = {r["capture"] for r in kept if r["accepted"]}
+        for path in shards.glob(f"*{SHARD_SUFFIX}"):  # orphans: shard complete but no line
+            if path.name[: -len(SHARD_SUFFIX)] not in accepted:
+                path.unlink()
+        return kept
+
+    def done_captures(self) -> set[str]:
+        """Capture names that already have their line (skip them when resuming)."""
+        with self._mutex:
+            return set(self._done)
+
+    # ------------------------------------------------------------------ adding
+    def add(self, item: Episode | Rejection) -> dict[str, Any]:
+        """Store one capture's outcome and return its ``episodes.jsonl`` line.
+
+        An :class:`Episode` that cannot be stored (NaN, missing joints, a point count or
+        joint count unlike the dataset's) becomes a rejection at stage ``"write"``, reason
+        ``"invalid_episode"``; it never raises. Any object with ``capture``, ``stage``,
+        ``reason`` (and optionally ``detail``, ``objects``, ``timing_ms``, ``meta``) counts
+        as a rejection. Adding a capture twice raises :class:`BiDemoSynError`.
+        """
+        with self._mutex:
+            capture = getattr(item, "capture", None)
+            if capture in self._done:
+                raise BiDemoSynError(
+                    f"capture {capture!r} is already in {self.out_dir / JOURNAL_NAME}; "
+                    "skip the names in done_captures()"
+                )
+            if isinstance(item, Episode):
+                record = self._add_episode(item)
+            else:
+                record = make_record(
+                    str(capture),
+                    False,
+                    str(item.stage),
+                    str(item.reason),
+                    getattr(item, "objects", None) or {},
+                    getattr(item, "timing_ms", None) or {},
+                    getattr(item, "detail", ""),
+                    getattr(item, "meta", None) or {},
+                )
+            self._journal.append(record)
+            self._records.append(record)
+            self._done.add(record["capture"])
+            return record
+
+    def _add_episode(self, ep: Episode) -> dict[str, Any]:
+        t0 = time.perf_counter()
+        try:
+            arrays = episode_arrays(ep)
+            shape = {
+                "K": arrays.state.shape[0],
+                "P": arrays.point_cloud.shape[0],
+                "J": arrays.joints.shape[2],
+                "T": arrays.dense_joints.shape[0],
+            }
+            if self._shape is not None:
+                for key, what in (("P", "points"), ("J", "joints per arm")):
+                    if shape[key] != self._shape[key]:
+                        raise EpisodeProblem(key, f"{shape[key]} {what}, the dataset has {self._shape[key]}")
+        except EpisodeProblem as exc:
+            timing = {**ep.timing_ms, WRITE_STAGE: _ms(t0)}
+            return make_record(
+                str(ep.capture), False, WRITE_STAGE, "invalid_episode", ep.objects, timing, str(exc), ep.meta
+            )
+        header = {
+            "capture": ep.capture,
+            "task": ep.task,
+            "objects": to_jsonable(ep.objects),
+            "meta": to_jsonable(ep.meta),
+            "dense_dt": float(ep.dense_dt),
+        }
+        write_shard(shard_path(self.out_dir, ep.capture), arrays, header, self.config.durable)
+        if self._shape is None:
+            self._shape = shape
+        record = make_record(ep.capture, True, None, None, ep.objects, {**ep.timing_ms, WRITE_STAGE: _ms(t0)}, "", ep.meta)
+        record["shape"] = shape
+        return record
+
+    # ------------------------------------------------------------------ finishing
+    def finalize(self, report_extra: dict[str, Any] | None = None) -> Report:
+        """Build the formats, ``report.json`` and the figures; then close the writer.
+
+        ``report_extra`` adds keys to ``report.json``; a ``wall_s`` there replaces the
+        writer's own (time since it was opened).
+        """
+        with self._mutex:
+            self._journal.close()
+            records = read_journal(self.out_dir / JOURNAL_NAME).records
+            wall = time.perf_counter() - self._t0
+            report = build_outputs(self.out_dir, records, self.config.formats, self.meta, wall, report_extra)
+        self.close()
+        return report
+
+    def close(self) -> None:
+        """Release the directory (without building formats); safe to call twice."""
+        journal = getattr(self, "_journal", None)
+        if journal is not None:
+            journal.close()
+        if not self._lock_file.closed:
+            fcntl.flock(self._lock_file, fcntl.LOCK_UN)
+            self._lock_file.close()
+
+    def __enter__(self) -> "DatasetWriter":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __len__(self) -> int:
+        return len(self._records)
+
+
+def _ms(t0: float) -> float:
+    return (time.perf_counter() - t0) * 1e3
