@@ -51,3 +51,30 @@ def test_bad_episodes_name_the_field(make_episode, change, field):
     with pytest.raises(EpisodeProblem) as info:
         episode_arrays(replace(ep, **change(ep)))
     assert info.value.field == field
+
+
+def test_shard_bytes_round_trip_and_truncation_is_detected(make_episode):
+    from bidemosyn.dataset import prepare_episode
+    from bidemosyn.dataset.shard import decode_shard, encode_shard
+
+    prep = prepare_episode(make_episode("c0"))
+    blob = encode_shard(prep.shard)
+    back = decode_shard(blob)
+    assert back.header == prep.shard.header
+    for a, b in zip(back.arrays, prep.shard.arrays):
+        np.testing.assert_array_equal(a, b)
+    flipped = bytearray(blob)
+    flipped[-5] ^= 0xFF  # same size, garbled data
+    for bad in (blob[:-1], b"XXXXXXXX" + blob[8:], blob[:20], bytes(flipped)):
+        with pytest.raises(ValueError, match="unreadable shard"):
+            decode_shard(bad)
+
+
+def test_prepare_turns_a_bad_episode_into_a_write_rejection(make_episode):
+    from dataclasses import replace
+
+    from bidemosyn.dataset import Rejection, prepare_episode
+
+    rej = prepare_episode(replace(make_episode("c0"), dense_dt=-1.0))
+    assert isinstance(rej, Rejection) and (rej.stage, rej.reason) == ("write", "invalid_episode")
+    assert rej.capture == "c0" and "dense_dt" in rej.detail and "perceive" in rej.timing_ms

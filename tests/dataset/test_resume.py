@@ -1,7 +1,6 @@
 """Atomic writes and --resume: a kill at any moment leaves no half episode, no duplicate, no gap."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -41,16 +40,14 @@ def test_resume_after_simulated_kill_has_no_duplicates_or_gaps(tmp_path):
     w.close()  # "killed": no finalize
     # the kill left: an orphan shard (written, line not yet appended), a torn temp shard,
     # and a torn journal line
-    os.replace(out / "shards" / "c004.npz", out / "shards" / "keep.npz")
     lines = (out / "episodes.jsonl").read_bytes().splitlines(keepends=True)
-    (out / "episodes.jsonl").write_bytes(b"".join(lines[:4]) + lines[4][:25])
-    os.replace(out / "shards" / "keep.npz", out / "shards" / "c004.npz")  # orphan of c004's torn line
-    (out / "shards" / ".tmp-123-c005.npz").write_bytes(b"PK\x03\x04 half a zip")
-    (out / "shards" / "c099.npz").write_bytes(b"orphan from a capture never journaled")
+    (out / "episodes.jsonl").write_bytes(b"".join(lines[:4]) + lines[4][:25])  # c004's shard is now an orphan
+    (out / "shards" / ".tmp-123-c005.shard").write_bytes(b"PK\x03\x04 half a zip")
+    (out / "shards" / "c099.shard").write_bytes(b"orphan from a capture never journaled")
 
     w2 = DatasetWriter(out, formats=("zarr",), resume=True)
     assert w2.done_captures() == set(NAMES[:4])
-    assert not (out / "shards" / "c099.npz").exists() and not (out / "shards" / ".tmp-123-c005.npz").exists()
+    assert not (out / "shards" / "c099.shard").exists() and not (out / "shards" / ".tmp-123-c005.shard").exists()
     w2.close()
     report = _run(out, NAMES, resume=True)
     caps = [r["capture"] for r in _lines(out)]
@@ -60,13 +57,17 @@ def test_resume_after_simulated_kill_has_no_duplicates_or_gaps(tmp_path):
     assert list(ds.captures) == [n for n in NAMES if n not in ("c007", "c011")]
 
 
-def test_accepted_line_whose_shard_vanished_is_redone(tmp_path):
+def test_accepted_line_whose_shard_vanished_or_tore_is_redone(tmp_path):
     out = tmp_path / "ds"
-    _run(out, NAMES[:3], resume=False)
-    (out / "shards" / "c001.npz").unlink()
+    _run(out, NAMES[:4], resume=False)
+    (out / "shards" / "c001.shard").unlink()
+    torn = out / "shards" / "c002.shard"  # e.g. a power loss with durable=False
+    torn.write_bytes(torn.read_bytes()[:-100])
     w = DatasetWriter(out, resume=True)
-    assert w.done_captures() == {"c000", "c002"}
+    assert w.done_captures() == {"c000", "c003"} and not torn.exists()
     w.close()
+    _run(out, NAMES[:4], resume=True)
+    assert sorted(r["capture"] for r in _lines(out)) == NAMES[:4]
 
 
 def test_resumed_dataset_equals_uninterrupted_one(tmp_path):
@@ -131,5 +132,5 @@ def test_real_sigkill_then_resume(tmp_path):
     report = w.finalize()
     caps = [r["capture"] for r in _lines(out)]
     assert len(caps) == len(set(caps)) == n + 5 == report.accepted
-    assert sorted(p.stem for p in (out / "shards").glob("*.npz")) == sorted(caps)
+    assert sorted(p.stem for p in (out / "shards").glob("*.shard")) == sorted(caps)
     assert len(open_dataset(out)) == n + 5

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import synthetic_episode
 
-from bidemosyn.dataset import DatasetWriter, Rejection, WriterConfig, open_dataset
+from bidemosyn.dataset import DatasetWriter, Rejection, WriterConfig, open_dataset, prepare_episode
 from bidemosyn.errors import UnknownNameError
 
 
@@ -22,7 +22,7 @@ def test_corrupt_episode_becomes_a_write_rejection(tmp_path):
     rec_p = w.add(synthetic_episode("c", P=32))  # unlike the dataset's 64 points
     rec_empty = w.add(replace(synthetic_episode("d"), keyposes=[]))
     report = w.finalize()
-    assert rec_ok["accepted"] and not (tmp_path / "ds" / "shards" / "b.npz").exists()
+    assert rec_ok["accepted"] and not (tmp_path / "ds" / "shards" / "b.shard").exists()
     assert (rec_nan["stage"], rec_nan["reason"]) == ("write", "invalid_episode")
     assert "point_cloud" in rec_nan["detail"] and "NaN" in rec_nan["detail"]
     assert "32 points, the dataset has 64" in rec_p["detail"] and "keyposes" in rec_empty["detail"]
@@ -50,7 +50,8 @@ def test_config_names_valid_formats():
 
 
 def _produce(i: int):
-    return synthetic_episode(f"w{i:03d}", seed=i) if i % 5 else Rejection(f"w{i:03d}", "validate", "collision")
+    """What a pipeline worker returns: a prepared episode (made in the worker) or a rejection."""
+    return prepare_episode(synthetic_episode(f"w{i:03d}", seed=i)) if i % 5 else Rejection(f"w{i:03d}", "validate", "collision")
 
 
 def test_two_worker_processes_feed_one_writer(tmp_path):
@@ -62,4 +63,4 @@ def test_two_worker_processes_feed_one_writer(tmp_path):
     assert report.captures == 30 and report.accepted == 24
     ds = open_dataset(tmp_path / "ds", "hdf5")
     assert ds.captures == [f"w{i:03d}" for i in range(30) if i % 5]
-    np.testing.assert_array_equal(ds.episode(0).joints[:, 0], np.stack([k.left.joints for k in _produce(1).keyposes]).astype(np.float32))
+    np.testing.assert_array_equal(ds.episode(0).joints[:, 0], np.stack([k.left.joints for k in synthetic_episode('w001', seed=1).keyposes]).astype(np.float32))

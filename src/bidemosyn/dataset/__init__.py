@@ -12,6 +12,7 @@ See docs/datasets.md.
 from .build import FORMATS
 from .episode import Episode, EpisodeArrays, EpisodeProblem, Rejection, episode_arrays
 from .fps import fps_sample
+from .prepare import PreparedEpisode, prepare_episode
 from .reader import EpisodeData, open_dataset
 from .report import Report
 from .writer import DatasetWriter, WriterConfig
@@ -23,10 +24,12 @@ __all__ = [
     "EpisodeArrays",
     "EpisodeData",
     "EpisodeProblem",
+    "PreparedEpisode",
     "Rejection",
     "Report",
     "WriterConfig",
     "episode_arrays",
     "fps_sample",
     "open_dataset",
+    "prepare_episode",
 ]

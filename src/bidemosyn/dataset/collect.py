@@ -11,7 +11,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .shard import read_shard, shard_path
+from .shard import Shard, read_shard, shard_path
 
 
 class Collected(NamedTuple):
@@ -51,15 +51,16 @@ class Collected(NamedTuple):
 ROW_KEYS = ("state", "action", "tcp_pose", "gripper", "joints")
 
 
-def collect(out_dir: Path, captures: list[str]) -> Collected:
-    """Read the shards of ``captures`` (sorted here) and concatenate them."""
+def collect(out_dir: Path, captures: list[str], cache: dict[str, Shard] | None = None) -> Collected:
+    """Read the shards of ``captures`` (sorted here; from ``cache`` when there) and concatenate them."""
+    cache = cache or {}
     names = sorted(captures)
     rows: dict[str, list[np.ndarray]] = {k: [] for k in ROW_KEYS}
     dense: dict[str, list[np.ndarray]] = {"dense_joints": [], "dense_gripper": []}
     clouds, headers, ends, dends = [], [], [], []
     n = d = 0
     for name in names:
-        shard = read_shard(shard_path(out_dir, name))
+        shard = cache.get(name) or read_shard(shard_path(out_dir, name))
         a = shard.arrays
         for k in ROW_KEYS:
             rows[k].append(getattr(a, k))

@@ -30,6 +30,7 @@ CODEBASE_VERSION = "v3.0"
 CHUNKS_SIZE = 1000
 DATA_FILE_MB = 100
 QUANTILES = {"q01": 0.01, "q10": 0.10, "q50": 0.50, "q90": 0.90, "q99": 0.99}
+QUANTILE_ROWS = 50_000  # quantiles from an evenly strided subsample of at most ~this many rows
 DATA_PATH = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 
@@ -83,7 +84,7 @@ def write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
         table = pa.table({k: _arrow(v[r0:r1]) for k, v in cols.items()})
         path = root / DATA_PATH.format(chunk_index=chunk, file_index=file)
         path.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(table, path, compression="snappy")
+        pq.write_table(table, path, compression="none", use_dictionary=False)  # floats: ~2x faster
         for e in eps:
             s = col.episode_slice(e)
             for k, v in zip(
@@ -155,7 +156,7 @@ def _stats(v: np.ndarray, count: int) -> dict[str, list]:
         "max": x.max(0),
         "mean": x.mean(0),
         "std": x.std(0),
-        **{k: np.quantile(x, q, axis=0) for k, q in QUANTILES.items()},
+        **dict(zip(QUANTILES, np.quantile(x[:: max(1, len(x) // QUANTILE_ROWS)], list(QUANTILES.values()), axis=0))),
     }
     res: dict[str, list] = {k: np.asarray(s).tolist() for k, s in out.items()}
     res["count"] = [int(count)]

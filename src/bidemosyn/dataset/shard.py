@@ -1,16 +1,22 @@
 """Per-episode shard files: the unit of atomic writing.
 
-A shard ``shards/<capture>.npz`` holds the :class:`~bidemosyn.dataset.episode.EpisodeArrays`
-of one episode plus a JSON header (capture, task, objects, meta, dense_dt). It is written to
-a hidden temporary name, flushed (and fsync'd when ``durable``) and renamed into place with
-``os.replace``, so a reader never sees a partial shard. Format builders read only shards.
+A shard ``shards/<capture>.shard`` holds the :class:`~bidemosyn.dataset.episode.EpisodeArrays`
+of one episode plus a JSON header (capture, task, objects, meta, dense_dt). Layout::
+
+    b"BDSHARD1" | uint64 little-endian header length | header JSON | raw C-order arrays
+
+The header lists each array's dtype, shape and byte offset, the data size and a CRC-32 of
+the data, so a truncated or garbled file is detected (resume re-checks every shard). A shard
+is written to a hidden temporary name in one ``write`` and renamed into place with
+``os.replace``: a reader never sees a partial shard. Format builders read only shards (or the writer's copy of them).
 """
 
 from __future__ import annotations
 
 import json
 import os
-import zipfile
+import struct
+import zlib
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -19,13 +25,14 @@ import numpy as np
 from .episode import EpisodeArrays
 
 SHARD_DIR = "shards"
-SHARD_SUFFIX = ".npz"
+SHARD_SUFFIX = ".shard"
 TMP_PREFIX = ".tmp-"
-_HEADER = "header_json"
+_MAGIC = b"BDSHARD1"
+_LEN = struct.Struct("<Q")
 
 
 class Shard(NamedTuple):
-    """A shard read back: its arrays and its JSON header."""
+    """A shard: its arrays and its JSON header."""
 
     arrays: EpisodeArrays
     header: dict[str, Any]
@@ -35,13 +42,55 @@ def shard_path(out_dir: Path, capture: str) -> Path:
     return out_dir / SHARD_DIR / f"{capture}{SHARD_SUFFIX}"
 
 
-def write_shard(path: Path, arrays: EpisodeArrays, header: dict[str, Any], durable: bool = True) -> None:
-    """Write one shard atomically (temp file, fsync if ``durable``, ``os.replace``)."""
+def encode_shard(shard: Shard) -> bytes:
+    """The bytes of a shard file."""
+    parts, layout, offset = [], {}, 0
+    for name, arr in shard.arrays._asdict().items():
+        arr = np.ascontiguousarray(arr)
+        layout[name] = {"dtype": arr.dtype.str, "shape": list(arr.shape), "offset": offset}
+        parts.append(arr.tobytes())
+        offset += arr.nbytes
+    crc = 0
+    for part in parts:
+        crc = zlib.crc32(part, crc)
+    head = json.dumps(
+        {"header": shard.header, "arrays": layout, "data_bytes": offset, "crc32": crc}, sort_keys=True
+    ).encode()
+    return b"".join([_MAGIC, _LEN.pack(len(head)), head, *parts])
+
+
+def decode_shard(blob: bytes, where: str = "shard") -> Shard:
+    """Parse shard bytes; raises ``ValueError`` naming ``where`` if truncated or foreign."""
+    try:
+        if blob[:8] != _MAGIC:
+            raise ValueError("bad magic")
+        (n,) = _LEN.unpack_from(blob, 8)
+        meta = json.loads(blob[16 : 16 + n])
+        base = 16 + n
+        if len(blob) != base + meta["data_bytes"]:
+            raise ValueError(f"{len(blob)} bytes, expected {base + meta['data_bytes']}")
+        if zlib.crc32(memoryview(blob)[base:]) != meta["crc32"]:
+            raise ValueError("checksum mismatch")
+        arrays = {}
+        for name in EpisodeArrays._fields:
+            a = meta["arrays"][name]
+            count = int(np.prod(a["shape"], dtype=np.int64))
+            arrays[name] = np.frombuffer(blob, a["dtype"], count, base + a["offset"]).reshape(a["shape"])
+    except (ValueError, KeyError, TypeError, struct.error) as exc:
+        raise ValueError(f"{where}: unreadable shard ({exc})") from None
+    return Shard(EpisodeArrays(**arrays), meta["header"])
+
+
+def write_shard(path: Path, shard: Shard, durable: bool = False) -> None:
+    """Write one shard atomically (temp file, fsync if ``durable``, ``os.replace``).
+
+    The writer does not fsync shards: their checksum catches a shard torn by a power loss.
+    """
     tmp = path.with_name(f"{TMP_PREFIX}{os.getpid()}-{path.name}")
-    blob = np.frombuffer(json.dumps(header, sort_keys=True).encode(), dtype=np.uint8)
+    blob = encode_shard(shard)
     try:
         with open(tmp, "wb") as f:
-            np.savez(f, **arrays._asdict(), **{_HEADER: blob})
+            f.write(blob)
             f.flush()
             if durable:
                 os.fsync(f.fileno())
@@ -54,12 +103,10 @@ def write_shard(path: Path, arrays: EpisodeArrays, header: dict[str, Any], durab
 def read_shard(path: Path) -> Shard:
     """Read one shard; a truncated or foreign file raises ``ValueError`` naming it."""
     try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = EpisodeArrays(**{k: npz[k] for k in EpisodeArrays._fields})
-            header = json.loads(npz[_HEADER].tobytes().decode())
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise ValueError(f"{path}: unreadable shard ({type(exc).__name__}: {exc})") from None
-    return Shard(arrays, header)
+        blob = path.read_bytes()
+    except OSError as exc:
+        raise ValueError(f"{path}: unreadable shard ({exc})") from None
+    return decode_shard(blob, str(path))
 
 
 def clean_temporaries(shard_dir: Path) -> int:

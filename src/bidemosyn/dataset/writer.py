@@ -2,8 +2,8 @@
 
 Protocol, for each capture (one call to :meth:`DatasetWriter.add`):
 
-1. an accepted episode is checked and written to ``shards/<capture>.npz`` atomically
-   (temporary name, fsync, ``os.replace``);
+1. an accepted episode is checked and written to ``shards/<capture>.shard`` atomically
+   (temporary name, ``os.replace``; a CRC-32 guards its content);
 2. only then is its line appended to ``episodes.jsonl`` (one write, flush, fsync).
 
 A kill at any moment therefore leaves complete shards and complete lines, at most one torn
@@ -31,13 +31,14 @@ from typing import Any
 from .._validate import write_json_atomic
 from ..errors import BiDemoSynError, InputError, UnknownNameError
 from .build import FORMATS, build_outputs
-from .episode import Episode, EpisodeProblem, Rejection, episode_arrays
+from .episode import Episode, Rejection
 from .journal import JOURNAL_NAME, Journal, make_record, read_journal, rewrite_journal, to_jsonable
+from .prepare import INVALID, WRITE_STAGE, PreparedEpisode, prepare_episode
 from .report import Report
-from .shard import SHARD_DIR, SHARD_SUFFIX, clean_temporaries, shard_path, write_shard
+from .shard import SHARD_DIR, SHARD_SUFFIX, Shard, clean_temporaries, read_shard, shard_path, write_shard
 
-WRITE_STAGE = "write"
 DATASET_JSON = "dataset.json"
+CACHE_BYTES = 1 << 30  # keep up to 1 GiB of written shards in memory for finalize
 
 
 @dataclass(frozen=True)
@@ -46,8 +47,10 @@ class WriterConfig:
 
     Attributes:
         formats: any of ``"zarr"``, ``"lerobot"``, ``"hdf5"``.
-        durable: fsync every shard and line (survives power loss, ~1.5 ms per episode);
-            without it a killed *process* still leaves a consistent dataset.
+        durable: fsync ``episodes.jsonl`` after every line (~1-4 ms of I/O wait per
+            capture), so a power loss loses no finished line. A killed *process* loses nothing
+            either way (lines are flushed to the OS at once). Shards are not fsync'd: a shard
+            torn by a power loss fails its checksum on resume and is redone.
     """
 
     formats: tuple[str, ...] = FORMATS
@@ -90,6 +93,8 @@ class DatasetWriter:
         self.meta = dict(meta or {})
         self._t0 = time.perf_counter()
         self._mutex = threading.Lock()
+        self._cache: dict[str, Shard] = {}  # shards written by this process, kept for finalize
+        self._cache_bytes = 0
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self._lock_file = open(self.out_dir / ".lock", "w")
         try:
@@ -124,11 +129,17 @@ class DatasetWriter:
         clean_temporaries(shards)
         contents = read_journal(journal)
         kept, seen = [], set()
-        for rec in contents.records:  # keep the first line of a capture, drop lines whose shard is gone
+        for rec in contents.records:  # keep the first line of a capture, drop lines whose shard is bad
             if rec["capture"] in seen:
                 continue
-            if rec["accepted"] and not shard_path(self.out_dir, rec["capture"]).exists():
-                continue
+            if rec["accepted"]:
+                path = shard_path(self.out_dir, rec["capture"])
+                try:
+                    shard = read_shard(path)
+                except ValueError:  # missing, or torn by a power loss without fsync
+                    path.unlink(missing_ok=True)
+                    continue
+                self._remember(rec["capture"], shard)
             seen.add(rec["capture"])
             kept.append(rec)
         if len(kept) != len(contents.records) or (journal.exists() and contents.valid_bytes != journal.stat().st_size):
@@ -145,14 +156,16 @@ class DatasetWriter:
             return set(self._done)
 
     # ------------------------------------------------------------------ adding
-    def add(self, item: Episode | Rejection) -> dict[str, Any]:
+    def add(self, item: Episode | PreparedEpisode | Rejection) -> dict[str, Any]:
         """Store one capture's outcome and return its ``episodes.jsonl`` line.
 
-        An :class:`Episode` that cannot be stored (NaN, missing joints, a point count or
-        joint count unlike the dataset's) becomes a rejection at stage ``"write"``, reason
-        ``"invalid_episode"``; it never raises. Any object with ``capture``, ``stage``,
-        ``reason`` (and optionally ``detail``, ``objects``, ``timing_ms``, ``meta``) counts
-        as a rejection. Adding a capture twice raises :class:`BiDemoSynError`.
+        ``item`` is an :class:`Episode`, a :class:`PreparedEpisode` (from
+        :func:`prepare_episode` in a worker) or a rejection: any object with ``capture``,
+        ``stage``, ``reason`` (optionally ``detail``, ``objects``, ``timing_ms``, ``meta``).
+        An episode that cannot be stored (NaN, missing joints, a point or joint count unlike
+        the dataset's) becomes a rejection at stage ``"write"``, reason
+        ``"invalid_episode"``; it never raises. Adding a capture twice raises
+        :class:`BiDemoSynError`.
         """
         with self._mutex:
             capture = getattr(item, "capture", None)
@@ -162,7 +175,18 @@ class DatasetWriter:
                     "skip the names in done_captures()"
                 )
             if isinstance(item, Episode):
-                record = self._add_episode(item)
+                item = prepare_episode(item)
+            if isinstance(item, PreparedEpisode):
+                item = self._check_shape(item)
+            if isinstance(item, PreparedEpisode):
+                t0 = time.perf_counter()
+                write_shard(shard_path(self.out_dir, item.capture), item.shard)
+                if self._shape is None:
+                    self._shape = item.shape
+                self._remember(item.capture, item.shard)
+                timing = {**item.timing_ms, WRITE_STAGE: _ms(t0)}
+                record = make_record(item.capture, True, None, None, item.objects, timing, "", item.meta)
+                record["shape"] = item.shape
             else:
                 record = make_record(
                     str(capture),
@@ -179,38 +203,19 @@ class DatasetWriter:
             self._done.add(record["capture"])
             return record
 
-    def _add_episode(self, ep: Episode) -> dict[str, Any]:
-        t0 = time.perf_counter()
-        try:
-            arrays = episode_arrays(ep)
-            shape = {
-                "K": arrays.state.shape[0],
-                "P": arrays.point_cloud.shape[0],
-                "J": arrays.joints.shape[2],
-                "T": arrays.dense_joints.shape[0],
-            }
-            if self._shape is not None:
-                for key, what in (("P", "points"), ("J", "joints per arm")):
-                    if shape[key] != self._shape[key]:
-                        raise EpisodeProblem(key, f"{shape[key]} {what}, the dataset has {self._shape[key]}")
-        except EpisodeProblem as exc:
-            timing = {**ep.timing_ms, WRITE_STAGE: _ms(t0)}
-            return make_record(
-                str(ep.capture), False, WRITE_STAGE, "invalid_episode", ep.objects, timing, str(exc), ep.meta
-            )
-        header = {
-            "capture": ep.capture,
-            "task": ep.task,
-            "objects": to_jsonable(ep.objects),
-            "meta": to_jsonable(ep.meta),
-            "dense_dt": float(ep.dense_dt),
-        }
-        write_shard(shard_path(self.out_dir, ep.capture), arrays, header, self.config.durable)
-        if self._shape is None:
-            self._shape = shape
-        record = make_record(ep.capture, True, None, None, ep.objects, {**ep.timing_ms, WRITE_STAGE: _ms(t0)}, "", ep.meta)
-        record["shape"] = shape
-        return record
+    def _remember(self, capture: str, shard: Shard) -> None:
+        if self._cache_bytes < CACHE_BYTES:
+            self._cache[capture] = shard
+            self._cache_bytes += sum(a.nbytes for a in shard.arrays)
+
+    def _check_shape(self, item: PreparedEpisode) -> PreparedEpisode | Rejection:
+        """The dataset's arrays need one point count and one joint count."""
+        if self._shape is not None:
+            for key, what in (("P", "points"), ("J", "joints per arm")):
+                if item.shape[key] != self._shape[key]:
+                    detail = f"{key}: {item.shape[key]} {what}, the dataset has {self._shape[key]}"
+                    return Rejection(item.capture, WRITE_STAGE, INVALID, detail, item.objects, item.timing_ms, item.meta)
+        return item
 
     # ------------------------------------------------------------------ finishing
     def finalize(self, report_extra: dict[str, Any] | None = None) -> Report:
@@ -223,7 +228,9 @@ class DatasetWriter:
             self._journal.close()
             records = read_journal(self.out_dir / JOURNAL_NAME).records
             wall = time.perf_counter() - self._t0
-            report = build_outputs(self.out_dir, records, self.config.formats, self.meta, wall, report_extra)
+            report = build_outputs(
+                self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache
+            )
         self.close()
         return report
 
