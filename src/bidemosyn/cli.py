@@ -18,6 +18,9 @@ def _register() -> None:
     from .commands import register as register_core
 
     register_core(app)
+    from .dataset.cli import register as register_dataset
+
+    register_dataset(app)
 
 
 _register()

@@ -134,3 +134,14 @@ def test_real_sigkill_then_resume(tmp_path):
     assert len(caps) == len(set(caps)) == n + 5 == report.accepted
     assert sorted(p.stem for p in (out / "shards").glob("*.shard")) == sorted(caps)
     assert len(open_dataset(out)) == n + 5
+
+
+def test_resume_keeps_dataset_meta_and_can_rebuild_other_formats(tmp_path):
+    out = tmp_path / "ds"
+    w = DatasetWriter(out, formats=("zarr",), meta={"task": "pouring", "base_poses": {"left": [0] * 7}})
+    w.add(synthetic_episode("a"))
+    w.finalize()
+    report = DatasetWriter(out, formats=("hdf5",), resume=True).finalize()  # nothing new: rebuild only
+    assert report.extra["formats"] == {"hdf5": "hdf5/data.hdf5"} and report.captures == 1
+    assert json.loads((out / "dataset.json").read_text())["task"] == "pouring"
+    assert open_dataset(out, "hdf5").captures == ["a"]

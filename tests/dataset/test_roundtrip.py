@@ -99,3 +99,10 @@ def test_dataset_without_accepted_episodes_still_reports(write_dataset):
 def test_arrays_helper_matches_factory(make_episode):
     # guard for the helper used above
     np.testing.assert_array_equal(expected("cap_01").state, episode_arrays(make_episode("cap_01", seed=1)).state)
+
+
+def test_readers_iterate_and_close(dataset):
+    out, _ = dataset
+    for fmt in ("zarr", "hdf5", "lerobot"):
+        with open_dataset(out, fmt) as ds:
+            assert [ep.capture for ep in ds] == ds.captures

@@ -67,6 +67,24 @@ def open_dataset(path: str | Path, format: str | None = None) -> "ZarrDataset | 
     raise InputError(f"no finalized {format or 'zarr, hdf5 or lerobot'} dataset here (run finalize first)", p)
 
 
+class _Reader:
+    """Shared by the readers: ``with open_dataset(d) as ds: ...`` closes open files."""
+
+    captures: list[str]
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __iter__(self):
+        return (self.episode(i) for i in range(len(self)))  # type: ignore[attr-defined]
+
+
 class _Ends:
     def __init__(self, ends: np.ndarray):
         self.ends = np.asarray(ends, np.int64)
@@ -77,7 +95,7 @@ class _Ends:
         return slice(0 if i == 0 else int(self.ends[i - 1]), int(self.ends[i]))
 
 
-class ZarrDataset:
+class ZarrDataset(_Reader):
     """The DP3 zarr store (see :mod:`bidemosyn.dataset.zarr_format`)."""
 
     def __init__(self, path: Path):
@@ -118,7 +136,7 @@ class ZarrDataset:
         )
 
 
-class Hdf5Dataset:
+class Hdf5Dataset(_Reader):
     """The robomimic HDF5 file (see :mod:`bidemosyn.dataset.hdf5_format`)."""
 
     def __init__(self, path: Path):
@@ -161,7 +179,7 @@ class Hdf5Dataset:
         self.file.close()
 
 
-class LeRobotReader:
+class LeRobotReader(_Reader):
     """A LeRobot v3.0 dir written by this package, read with pyarrow (no lerobot needed).
 
     It has no dense trajectory, objects or meta (those live in the other formats).

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._validate import write_json_atomic
+from .._validate import read_json, write_json_atomic
 from ..errors import BiDemoSynError, InputError, UnknownNameError
 from .build import FORMATS, build_outputs
 from .episode import Episode, Rejection
@@ -76,7 +76,8 @@ class DatasetWriter:
             it the dir must hold no dataset yet.
         meta: dataset-level metadata: ``task``, ``workcell``, ``base_poses``
             (``{"left": pose7, "right": pose7}``), ``fps`` (LeRobot frame rate), and any
-            JSON-able extra; stored in ``dataset.json``.
+            JSON-able extra; stored in ``dataset.json`` (on resume, merged over what the
+            first run stored).
         durable: see :class:`WriterConfig`.
     """
 
@@ -111,6 +112,10 @@ class DatasetWriter:
         self._shape = next((r["shape"] for r in self._records if r["accepted"] and "shape" in r), None)
         self._journal = Journal(self.out_dir / JOURNAL_NAME, durable)
         self.resumed = len(self._records)
+        if resume and (self.out_dir / DATASET_JSON).exists():  # keep what the first run recorded
+            previous = read_json(self.out_dir / DATASET_JSON)
+            self.meta = {**(previous if isinstance(previous, dict) else {}), **self.meta}
+        self.meta.pop("formats", None)
         write_json_atomic(self.out_dir / DATASET_JSON, {"formats": list(self.config.formats), **to_jsonable(self.meta)})
 
     # ------------------------------------------------------------------ opening and resume

@@ -1,0 +1,80 @@
+"""``bidemosyn dataset``: inspect a dataset dir, or rebuild its formats from the shards."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ..cli_common import emit_json, err_console, handle_errors
+
+
+def register(app: typer.Typer) -> None:
+    group = typer.Typer(help="Inspect or rebuild synthesized datasets.", no_args_is_help=True)
+    app.add_typer(group, name="dataset")
+
+    @group.command("info")
+    @handle_errors
+    def info(
+        directory: Path = typer.Argument(..., help="dataset dir (holds episodes.jsonl)"),
+        as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+    ) -> None:
+        """Counts, formats and the first episode's shapes of a finalized dataset."""
+        summary = dataset_summary(directory)
+        if as_json:
+            emit_json(summary)
+            return
+        err_console.print(f"[bold]{directory}[/]: {summary['accepted']}/{summary['captures']} accepted")
+        for fmt, n in summary["formats"].items():
+            err_console.print(f"  {fmt}: {n} episodes")
+        for key, shape in summary.get("shapes", {}).items():
+            err_console.print(f"  {key}: {tuple(shape)}")
+
+    @group.command("build")
+    @handle_errors
+    def build(
+        directory: Path = typer.Argument(..., help="dataset dir written by synthesize"),
+        formats: str = typer.Option("zarr,lerobot,hdf5", help="comma-separated: zarr, lerobot, hdf5"),
+        as_json: bool = typer.Option(False, "--json", help="print report.json's content"),
+    ) -> None:
+        """Rebuild formats, report.json and figures from the shards (no new capture)."""
+        from .journal import JOURNAL_NAME
+        from .writer import DatasetWriter
+
+        if not (directory / JOURNAL_NAME).exists():
+            from ..errors import InputError
+
+            raise InputError(f"not a dataset dir (no {JOURNAL_NAME})", directory)
+        names = tuple(f.strip() for f in formats.split(",") if f.strip())
+        report = DatasetWriter(directory, formats=names, resume=True).finalize()
+        if as_json:
+            emit_json(report.to_json())
+        else:
+            err_console.print(f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes")
+
+
+def dataset_summary(directory: Path) -> dict:
+    """What ``dataset info`` prints: counts from episodes.jsonl and each built format."""
+    from ..errors import InputError
+    from .journal import JOURNAL_NAME, read_journal
+    from .reader import READ_FORMATS, open_dataset
+
+    journal = Path(directory) / JOURNAL_NAME
+    if not journal.exists():
+        raise InputError(f"not a dataset dir (no {JOURNAL_NAME})", directory)
+    records = read_journal(journal).records
+    out: dict = {
+        "captures": len(records),
+        "accepted": sum(1 for r in records if r["accepted"]),
+        "formats": {},
+    }
+    for fmt in READ_FORMATS:
+        try:
+            ds = open_dataset(directory, fmt)
+        except InputError:
+            continue
+        out["formats"][fmt] = len(ds)
+        if len(ds) and "shapes" not in out:
+            ep = ds.episode(0)
+            out["shapes"] = {k: list(getattr(ep, k).shape) for k in ("point_cloud", "state", "action", "tcp_pose", "joints")}
+    return out
