@@ -17,7 +17,7 @@ def _rows_of(sample, cloud):
     return np.array([lookup[r.tobytes()] for r in sample])
 
 
-@pytest.mark.parametrize("n_points", [3000, 20000])  # vanilla and bucket code paths
+@pytest.mark.parametrize("n_points", [3000, 30000])  # both kd-tree heights
 def test_fps_returns_distinct_input_rows_deterministically(n_points):
     cloud = _cloud(n_points)
     a, b = fps_sample(cloud, 256, seed=3), fps_sample(cloud, 256, seed=3)
@@ -36,9 +36,19 @@ def test_fps_spreads_points_better_than_random():
     assert cover_fps < 0.7 * cover_rand
 
 
-def test_fps_matches_numpy_reference():
-    cloud = _cloud(2000, seed=1)
-    np.testing.assert_array_equal(fps_sample(cloud, 64, seed=5), fps_sample_numpy(cloud, 64, seed=5))
+def _cover_and_separation(sample, cloud):
+    cover = cKDTree(sample[:, :3]).query(cloud[:, :3])[0].max()
+    sep = cKDTree(sample[:, :3]).query(sample[:, :3], k=2)[0][:, 1].min()
+    return cover, sep
+
+
+@pytest.mark.parametrize("n_points", [2000, 25000])
+def test_fps_has_the_farthest_point_property_like_the_numpy_reference(n_points):
+    cloud = _cloud(n_points, seed=1)
+    cover, sep = _cover_and_separation(fps_sample(cloud, 128, seed=5), cloud)
+    ref_cover, ref_sep = _cover_and_separation(fps_sample_numpy(cloud, 128, seed=5), cloud)
+    assert ref_cover <= ref_sep * (1 + 1e-5)  # exact FPS: nothing farther than the closest pair
+    assert cover <= sep * 1.02 and cover <= ref_cover * 1.1
 
 
 def test_fps_pads_small_clouds_by_repetition():

@@ -1,8 +1,9 @@
 """Farthest-point sampling of object point clouds with the compiled ``fpsample`` package.
 
-Clouds up to 8192 points use vanilla FPS; bigger ones the bucket-based variant (QuickFPS),
-which picks a different but equally spread subset about 8x faster (20k points -> 1024:
-~8 ms instead of ~60 ms here).
+It uses fpsample's bucket-based FPS on a kd-tree (QuickFPS), which keeps the FPS property
+(the largest distance from any point to the sample equals the smallest distance between
+sampled points, up to float ties) and is 3-10x faster than vanilla FPS here: 5000 -> 1024
+points in ~2 ms instead of ~18 ms, 20000 -> 1024 in ~8 ms instead of ~70 ms.
 
 Distances use the xyz columns only; the other columns (rgb) travel with their points.
 """
@@ -35,10 +36,8 @@ def fps_sample(points: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
 
     xyz = np.asarray(pts[:, :3], dtype=np.float32)
     start = int(rng.integers(0, N))
-    if N > 8192:  # bucket-based FPS (QuickFPS, kd-tree lines): ~8x faster on big clouds
-        idx = fpsample.bucket_fps_kdline_sampling(xyz, n, h=7, start_idx=start)
-    else:
-        idx = fpsample.fps_sampling(xyz, n, start_idx=start)
+    h = 5 if N <= 20000 else 7  # kd-tree height: the faster of the two at each size here
+    idx = fpsample.bucket_fps_kdline_sampling(xyz, n, h=h, start_idx=start)
     return pts[np.asarray(idx, dtype=np.int64)]
 
 

@@ -2,7 +2,7 @@
 
 Layout (demo ``i`` in capture-name order, K_i keyposes)::
 
-    data                 attrs: total (rows), env_args (JSON), format, task, captures
+    data                 attrs: total (rows), env_args (JSON), format, task
     data/demo_i          attrs: num_samples K_i, capture, meta (JSON), objects (JSON), dense_dt
     data/demo_i/obs/point_cloud (K_i, P, 6)   obs/state (K_i, 26)   obs/tcp_pose (K_i, 2, 7)
     data/demo_i/obs/gripper (K_i, 2)          obs/joints (K_i, 2, J)
