@@ -16,8 +16,10 @@ app = typer.Typer(
 def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
+    from .quickstart import register as register_quickstart
 
     register_core(app)
+    register_quickstart(app)
 
 
 _register()

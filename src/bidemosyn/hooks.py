@@ -1,0 +1,23 @@
+"""Optional inputs of the deconstruction: the collision hook from the demo's workcell."""
+
+from __future__ import annotations
+
+from .deconstruct import CollisionFree, always_free
+from .demo import Demonstration
+from .errors import BiDemoSynError
+
+
+def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
+    """The workcell's collision hook for Eq. 6, or the always-free hook and a note saying why.
+
+    Deconstruction needs only ``demo.json``: a workcell that cannot be loaded never makes it
+    fail, it only disables the collision check.
+    """
+    try:
+        from .robot import make_collision_free_hook  # type: ignore[attr-defined]
+        from .workcell import load_workcell
+
+        wc = load_workcell(demo.workcell)
+    except (ImportError, BiDemoSynError) as exc:
+        return always_free, f"AEPs without collision check ({exc})"
+    return make_collision_free_hook(wc), None

@@ -1,0 +1,72 @@
+"""Small factories shared by the tests: hand-made demos and captures."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bidemosyn.demo import Arm, ArmState, DemoObject, Demonstration, Keypose
+from bidemosyn.geometry import axis_angle_to_R, make_T, rot_x
+
+DOWN = rot_x(np.pi)  # TCP z pointing down
+
+
+class DemoBuilder:
+    """Script a kinesthetic demo step by step; each step adds one keypose (one pause)."""
+
+    def __init__(self, objects: list[tuple[str, str]], task: str = "test"):
+        self.objects = [DemoObject(n, n, Arm(a)) for n, a in objects]
+        self.task = task
+        self.state = {
+            "left": [make_T(DOWN, [-0.35, 0.0, 0.35]), 0],
+            "right": [make_T(DOWN, [0.35, 0.0, 0.35]), 0],
+        }
+        self.keyposes: list[Keypose] = []
+        self.t = 0.0
+        self._emit()
+
+    def _emit(self) -> None:
+        self.keyposes.append(
+            Keypose(self.t, *(ArmState(self.state[a][0].copy(), self.state[a][1]) for a in ("left", "right")))
+        )
+        self.t += 1.0
+
+    def move(self, arm: str, dp=(0, 0, 0), rot=(0, 0, 0), other_dp=None) -> "DemoBuilder":
+        """Move ``arm`` by ``dp`` (world, m) and rotate it by axis-angle ``rot`` (world)."""
+        self._apply(arm, dp, rot)
+        if other_dp is not None:
+            self._apply("right" if arm == "left" else "left", other_dp, (0, 0, 0))
+        self._emit()
+        return self
+
+    def both(self, dp_left=(0, 0, 0), dp_right=(0, 0, 0), rot_left=(0, 0, 0), rot_right=(0, 0, 0)) -> "DemoBuilder":
+        self._apply("left", dp_left, rot_left)
+        self._apply("right", dp_right, rot_right)
+        self._emit()
+        return self
+
+    def grip(self, arm: str, closed: int) -> "DemoBuilder":
+        self.state[arm][1] = closed
+        self._emit()
+        return self
+
+    def pause(self) -> "DemoBuilder":
+        self._emit()
+        return self
+
+    def _apply(self, arm: str, dp, rot) -> None:
+        T = self.state[arm][0]
+        R = axis_angle_to_R(np.asarray(rot, float)) @ T[:3, :3]
+        self.state[arm][0] = make_T(R, T[:3, 3] + np.asarray(dp, float))
+
+    def build(self) -> Demonstration:
+        return Demonstration(self.task, "primary", self.objects, self.keyposes)
+
+
+def approach_grasp_lift(b: DemoBuilder, arm: str, target_dp, lift: float = 0.1) -> DemoBuilder:
+    """Pre-grasp above the object, descend, close, lift (4 keyposes)."""
+    b.move(arm, dp=(target_dp[0], target_dp[1], 0.0))
+    b.move(arm, dp=(0, 0, target_dp[2]))
+    b.grip(arm, 1)
+    if lift:
+        b.move(arm, dp=(0, 0, lift))
+    return b

@@ -1,0 +1,65 @@
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from bidemosyn.capture import Camera, Capture, load_capture, save_capture
+from bidemosyn.errors import InputError
+
+
+def make_capture(h=24, w=32):
+    K = np.array([[30.0, 0, w / 2], [0, 30.0, h / 2], [0, 0, 1]])
+    T = np.eye(4)
+    T[2, 3] = 1.0
+    depth = np.full((h, w), 0.8, np.float32)
+    depth[0, 0] = np.nan
+    rgb = np.random.default_rng(0).integers(0, 255, (h, w, 3), dtype=np.uint8)
+    return Capture(rgb, depth, Camera(w, h, K, T), meta={"cell": 3}, robot_joints={"left": np.zeros(6)})
+
+
+@pytest.mark.parametrize("fmt", ["png", "npy"])
+def test_round_trip(tmp_path, fmt):
+    cap = make_capture()
+    d = save_capture(cap, tmp_path / "c", depth_format=fmt)
+    back = load_capture(d)
+    assert np.array_equal(back.rgb, cap.rgb)
+    assert np.isnan(back.depth[0, 0]) and np.allclose(back.depth[1:, 1:], 0.8, atol=1e-3)
+    assert back.meta == {"cell": 3} and np.allclose(back.robot_joints["left"], 0)
+    assert np.allclose(back.camera.K, cap.camera.K)
+
+
+def test_bad_captures(tmp_path):
+    d = save_capture(make_capture(), tmp_path / "c")
+    cam = json.loads((d / "camera.json").read_text())
+    (d / "camera.json").write_text(json.dumps({**cam, "K": [[1, 0], [0, 1]]}))
+    with pytest.raises(InputError, match=r"camera.json: field 'K': expected shape \(3, 3\)"):
+        load_capture(d)
+    bad_T = np.eye(4)
+    bad_T[0, 0] = 2
+    (d / "camera.json").write_text(json.dumps({**cam, "T_world_camera": bad_T.tolist()}))
+    with pytest.raises(InputError, match="T_world_camera.*rotation"):
+        load_capture(d)
+    (d / "camera.json").write_text(json.dumps(cam))
+    (d / "rgb.png").write_bytes(b"garbage")
+    with pytest.raises(InputError, match="rgb.png: not a readable PNG"):
+        load_capture(d)
+    Image.fromarray(np.zeros((10, 10, 3), np.uint8)).save(d / "rgb.png")
+    with pytest.raises(InputError, match="rgb.png: image is 10x10, camera.json says 32x24"):
+        load_capture(d)
+    Image.fromarray(np.zeros((24, 32, 3), np.uint8)).save(d / "rgb.png")
+    Image.fromarray(np.zeros((24, 32), np.uint16)).save(d / "depth.png")
+    with pytest.raises(InputError, match="depth.png: depth has no valid pixel"):
+        load_capture(d)
+    (d / "depth.png").unlink()
+    with pytest.raises(InputError, match="missing depth"):
+        load_capture(d)
+
+
+def test_nan_depth_npy_is_invalid_not_error(tmp_path):
+    cap = make_capture()
+    cap.depth[5:10] = np.nan
+    back = load_capture(save_capture(cap, tmp_path / "c", depth_format="npy"))
+    assert np.isnan(back.depth[5:10]).all() and np.isfinite(back.depth[12:]).all()

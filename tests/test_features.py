@@ -1,0 +1,28 @@
+import numpy as np
+
+from bidemosyn.features import STATE_DIM, integrate_actions, keypose_actions, keypose_state, proprio_to_pose
+from factories import DemoBuilder, approach_grasp_lift
+
+
+def test_actions_integrate_back_to_keyposes():
+    b = DemoBuilder([("bottle", "left")])
+    approach_grasp_lift(b, "left", (0.1, 0.05, -0.2))
+    b.move("left", rot=(0.3, 1.2, -0.4))
+    kps = b.build().keyposes
+    acts = keypose_actions(kps)
+    assert acts.shape == (len(kps), 14)
+    assert np.allclose(acts[0, :6], 0) and np.allclose(acts[0, 7:13], 0)
+    assert acts[3, 6] == 1.0  # gripper closed into keypose 3
+    out = integrate_actions(kps[0], acts)
+    for o, k in zip(out, kps):
+        assert np.allclose(o.left.T_world_tcp, k.left.T_world_tcp, atol=1e-9)
+        assert o.left.gripper == k.left.gripper
+
+
+def test_state_layout():
+    kp = DemoBuilder([("x", "left")]).grip("left", 1).build().keyposes[-1]
+    s = keypose_state(kp)
+    assert s.shape == (STATE_DIM,)
+    assert np.allclose(proprio_to_pose(s[:13]), kp.left.T_world_tcp)
+    assert np.allclose(s[9:12], [0, 0, 1])  # TCP points down: gravity along +z_tcp
+    assert s[12] == 0.0 and s[25] == 1.0  # left closed, right open
