@@ -1,0 +1,131 @@
+"""Alignment of a demo to a new scene (Eq. 11 and Eq. 12) and recombination of blocks.
+
+Each arm's state at keypose k is set by the label of the transition k-1 -> k that brought
+the arm there (``Deconstruction.transitions``); an arm that does not move on that
+transition keeps its adapted state from keypose k-1. Then:
+
+- anchored to object ``o``: ``T_world_tcp' = T_demo_capture[o] · T_world_tcp`` (Eq. 11),
+  plus the instance offset of Eq. 12 (below);
+- anchored to ``world``: the demo's pose, except that while the arm carries an object whose
+  grasp was adapted, the TCP is corrected so that the *object* follows its demo path
+  (``carry_compensation``); with an exact alignment the correction is the identity.
+
+Eq. 12 reads ``s' = s + λ(Δl, Δw, Δh)``. Taken literally it adds box-size differences to a
+position; here it is applied per object axis in proportion to where the TCP sits in the
+demo object's box: ``p_obj' = p_obj + λ · Δsize/2 · clip(p_obj / (size_demo/2), -1, 1)``,
+so a grasp at the top of a bottle that is 4 cm taller rises by 2 cm beyond the centre's
+own 2 cm, and a grasp at mid-height moves with the centre only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .deconstruct import WORLD, Deconstruction
+from .demo import ARMS, ArmState, Keypose
+from .geometry import T_inv
+
+
+class ObjectPose(NamedTuple):
+    """An object's estimated pose ``T_world_obj`` (4, 4) and box size ``(l, w, h)`` (3,)."""
+
+    T_world_obj: np.ndarray
+    size: np.ndarray
+
+
+@dataclass(frozen=True)
+class AlignParams:
+    """``lam``: the λ of Eq. 12 (the paper uses 0.8-1.0); ``carry_compensation``: see module doc."""
+
+    lam: float = 1.0
+    carry_compensation: bool = True
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.lam <= 2.0:
+            raise ValueError(f"lambda must lie in [0, 2] (the paper uses 0.8-1.0), got {self.lam}")
+
+
+def T_demo_capture(demo: ObjectPose, capture: ObjectPose) -> np.ndarray:
+    """Eq. 11: ``T_world_obj(capture) · T_world_obj(demo)⁻¹`` (4, 4)."""
+    return capture.T_world_obj @ T_inv(demo.T_world_obj)
+
+
+def instance_offset(T_world_tcp_aligned: np.ndarray, demo: ObjectPose, capture: ObjectPose, lam: float) -> np.ndarray:
+    """Eq. 12 applied to an aligned TCP pose (4, 4): returns the shifted pose."""
+    T_obj_tcp = T_inv(capture.T_world_obj) @ T_world_tcp_aligned
+    half = np.maximum(np.asarray(demo.size, float) / 2, 1e-6)
+    delta = (np.asarray(capture.size, float) - np.asarray(demo.size, float)) / 2
+    shift_obj = lam * delta * np.clip(T_obj_tcp[:3, 3] / half, -1.0, 1.0)
+    out = T_world_tcp_aligned.copy()
+    out[:3, 3] += capture.T_world_obj[:3, :3] @ shift_obj
+    return out
+
+
+def align_keyposes(
+    keyposes: list[Keypose],
+    deco: Deconstruction,
+    demo_objects: Mapping[str, ObjectPose],
+    capture_objects: Mapping[str, ObjectPose],
+    params: AlignParams = AlignParams(),
+) -> list[Keypose]:
+    """Adapted keyposes (world frame) for a scene whose objects are at ``capture_objects``.
+
+    Raises KeyError when an anchor object has no pose in either mapping.
+    """
+    missing = {lab.anchor for t in deco.transitions for lab in t.arms.values() if lab.anchor != WORLD} - (
+        set(demo_objects) & set(capture_objects)
+    )
+    if missing:
+        raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
+    T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
+    out = [keyposes[0]]
+    # carried[arm] = (object, T_world_tcp demo at grasp, T_world_tcp adapted at grasp)
+    carried: dict[str, tuple[str, np.ndarray, np.ndarray] | None] = {a.value: None for a in ARMS}
+    for k in range(1, len(keyposes)):
+        states = []
+        for arm in ARMS:
+            a = arm.value
+            demo_state = keyposes[k].arm(arm)
+            prev = out[k - 1].arm(arm)
+            lab = deco.arm_label(k - 1, a)
+            if lab is None:
+                T = prev.T_world_tcp
+            elif lab.anchor != WORLD:
+                o = lab.anchor
+                T = instance_offset(T_dc[o] @ demo_state.T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
+                if lab.label == "variable" and demo_state.gripper == 1 and keyposes[k - 1].arm(arm).gripper == 0:
+                    carried[a] = (o, demo_state.T_world_tcp, T)
+            else:
+                T = demo_state.T_world_tcp
+                if params.carry_compensation and carried[a] is not None and demo_state.gripper == 1:
+                    _, T_grasp_demo, T_grasp_cap = carried[a]
+                    T = T @ _carry_correction(T_grasp_demo, T_grasp_cap, carried[a][0], T_dc)
+            if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
+                carried[a] = None
+            states.append(ArmState(T, demo_state.gripper))
+        out.append(Keypose(keyposes[k].t, states[0], states[1]))
+    return out
+
+
+def _carry_correction(T_grasp_demo: np.ndarray, T_grasp_cap: np.ndarray, obj: str, T_dc: Mapping[str, np.ndarray]) -> np.ndarray:
+    """TCP-frame correction ``C`` keeping a carried object on its demo path.
+
+    The object sits at ``T_tcp_obj = T_grasp⁻¹ · T_world_obj`` in the gripper. Requiring
+    ``T_world_tcp' · T_tcp_obj(capture) = T_world_tcp · T_tcp_obj(demo)`` gives
+    ``T_world_tcp' = T_world_tcp · C`` with ``C = (T_demo_capture · T_grasp_demo)⁻¹ · T_grasp_capture``,
+    the identity when the grasp was aligned by Eq. 11 alone.
+    """
+    expected = T_dc[obj] @ T_grasp_demo  # the grasp with Eq. 11 only
+    return T_inv(expected) @ T_grasp_cap
+
+
+def identity_alignment(keyposes: list[Keypose]) -> list[Keypose]:
+    """The ``--no-align`` ablation: the demo keyposes unchanged."""
+    return [Keypose(k.t, ArmState(k.left.T_world_tcp, k.left.gripper), ArmState(k.right.T_world_tcp, k.right.gripper)) for k in keyposes]
+
+
+__all__ = ["AlignParams", "ObjectPose", "T_demo_capture", "align_keyposes", "identity_alignment", "instance_offset"]

@@ -1,0 +1,75 @@
+"""Eq. 11 / Eq. 12 alignment on a hand-made pouring demo."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bidemosyn.align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, instance_offset
+from bidemosyn.deconstruct import deconstruct
+from bidemosyn.geometry import make_T, rot_z, T_inv
+from factories import DemoBuilder, approach_grasp_lift
+
+
+@pytest.fixture
+def pouring():
+    b = DemoBuilder([("bottle", "left"), ("mug", "right")], task="pouring")
+    approach_grasp_lift(b, "left", (0.1, 0.05, -0.2))  # 0..4
+    approach_grasp_lift(b, "right", (-0.1, -0.05, -0.2))  # 4..8
+    b.both((0.15, 0, 0.1), (-0.1, 0, 0.05))  # 8..9
+    demo = b.build()
+    objs = {
+        "bottle": ObjectPose(make_T(p=demo.keyposes[2].left.position - [0, 0, 0.06]), np.array([0.06, 0.06, 0.2])),
+        "mug": ObjectPose(make_T(p=demo.keyposes[6].right.position), np.array([0.08, 0.08, 0.1])),
+    }
+    return demo, deconstruct(demo), objs
+
+
+def test_identity_scene_gives_the_demo(pouring):
+    demo, deco, objs = pouring
+    out = align_keyposes(demo.keyposes, deco, objs, objs)
+    for a, b in zip(out, demo.keyposes):
+        assert np.allclose(a.left.T_world_tcp, b.left.T_world_tcp) and np.allclose(a.right.T_world_tcp, b.right.T_world_tcp)
+
+
+def test_moved_objects_move_variable_blocks_only(pouring):
+    demo, deco, objs = pouring
+    T_move = make_T(rot_z(0.4), [0.05, -0.08, 0.0])
+    moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
+    out = align_keyposes(demo.keyposes, deco, objs, moved)
+    T_dc = T_demo_capture(objs["bottle"], moved["bottle"])
+    assert np.allclose(T_dc, T_move)
+    for k in range(1, 5):  # left approach, grasp, lift follow the bottle
+        assert np.allclose(out[k].left.T_world_tcp, T_move @ demo.keyposes[k].left.T_world_tcp)
+    for k in range(5, 9):  # the left arm stays where it lifted the bottle
+        assert np.allclose(out[k].left.T_world_tcp, out[4].left.T_world_tcp)
+    for k in range(5, 9):  # the mug did not move
+        assert np.allclose(out[k].right.T_world_tcp, demo.keyposes[k].right.T_world_tcp)
+    # carrying to the pour pose is world-anchored: the demo pose
+    assert np.allclose(out[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)
+    assert out[3].left.gripper == 1 and out[2].left.gripper == 0
+
+
+def test_instance_offset_scales_with_position_in_box():
+    demo = ObjectPose(np.eye(4), np.array([0.06, 0.06, 0.20]))
+    taller = ObjectPose(make_T(p=[0, 0, 0.02]), np.array([0.06, 0.06, 0.24]))
+    top_grasp = make_T(p=[0, 0, 0.10 + 0.02])  # at the top of the demo box, aligned by Eq. 11
+    shifted = instance_offset(top_grasp, demo, taller, lam=1.0)
+    assert np.isclose(shifted[2, 3], 0.10 + 0.02 + 0.02)  # centre rise + half the height gain
+    mid = instance_offset(make_T(p=[0, 0, 0.02]), demo, taller, lam=1.0)
+    assert np.isclose(mid[2, 3], 0.02)
+    with pytest.raises(ValueError, match="lambda"):
+        AlignParams(lam=-1)
+
+
+def test_carry_compensation_keeps_object_on_demo_path(pouring):
+    demo, deco, objs = pouring
+    bigger = dict(objs, bottle=ObjectPose(objs["bottle"].T_world_obj, np.array([0.06, 0.06, 0.28])))
+    out = align_keyposes(demo.keyposes, deco, objs, bigger)
+    grasp_demo, grasp_cap = demo.keyposes[3].left.T_world_tcp, out[3].left.T_world_tcp
+    obj_in_hand_demo = T_inv(grasp_demo) @ objs["bottle"].T_world_obj
+    obj_in_hand_cap = T_inv(grasp_cap) @ bigger["bottle"].T_world_obj
+    carried_demo = demo.keyposes[9].left.T_world_tcp @ obj_in_hand_demo
+    carried_cap = out[9].left.T_world_tcp @ obj_in_hand_cap
+    assert np.allclose(carried_demo, carried_cap)
+    assert not np.allclose(out[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)
