@@ -21,6 +21,23 @@ def read_json(path: Path) -> Any:
         raise InputError(f"not valid JSON ({exc})", path) from None
 
 
+def read_yaml_document(path: Path, fmt: str) -> dict:
+    """Parse a YAML config file (safe loader: never executes code) whose ``format`` is ``fmt``."""
+    import yaml
+
+    if not path.is_file():
+        raise InputError("file not found", path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise InputError(f"not valid YAML ({exc})", path) from None
+    if not isinstance(data, dict):
+        raise InputError("expected a mapping at the top level", path)
+    if data.get("format") != fmt:
+        raise InputError(f"expected '{fmt}', got {data.get('format')!r}", path, "format")
+    return data
+
+
 def require(obj: Any, key: str, path: Path, field: str) -> Any:
     """``obj[key]``, or an error naming ``field.key`` when ``obj`` is no dict or lacks it."""
     if not isinstance(obj, dict):

@@ -21,8 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from ._validate import read_yaml_document
 from .errors import InputError
 
 TASK_FORMAT = "bidemosyn.task/1"
@@ -74,16 +73,7 @@ class TaskSpec:
 def load_task_spec(path: str | Path) -> TaskSpec:
     """Load and validate a ``task.yaml``."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError("task spec not found", path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise InputError(f"not valid YAML ({exc})", path) from None
-    if not isinstance(data, dict):
-        raise InputError("expected a mapping at the top level", path)
-    if data.get("format") != TASK_FORMAT:
-        raise InputError(f"expected '{TASK_FORMAT}', got {data.get('format')!r}", path, "format")
+    data = read_yaml_document(path, TASK_FORMAT)
     if not isinstance(data.get("task"), str):
         raise InputError("expected the task name as a string", path, "task")
     objects = {}

@@ -30,8 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
-
+from ._validate import read_yaml_document
 from .errors import InputError, UnknownNameError
 
 WORKCELL_FORMAT = "bidemosyn.workcell/1"
@@ -117,14 +116,7 @@ def resolve_workcell(name_or_path: str | Path) -> Path:
 def load_workcell(name_or_path: str | Path) -> Workcell:
     """Load and validate a workcell file."""
     path = resolve_workcell(name_or_path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise InputError(f"not valid YAML ({exc})", path) from None
-    if not isinstance(data, dict):
-        raise InputError("expected a mapping at the top level", path)
-    if data.get("format") != WORKCELL_FORMAT:
-        raise InputError(f"expected '{WORKCELL_FORMAT}', got {data.get('format')!r}", path, "format")
+    data = read_yaml_document(path, WORKCELL_FORMAT)
     model = path.parent / _get(data, "model", path, "")
     if not model.is_file():
         raise InputError(f"robot model file not found: {model}", path, "model")
