@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "dataset"))
-from conftest import synthetic_episode  # noqa: E402  (the tests' factory)
+from dataset_factory import synthetic_episode  # noqa: E402  (the tests' factory)
 
 from bidemosyn.dataset import DatasetWriter, fps_sample, prepare_episode  # noqa: E402
 from bidemosyn.dataset.fps import fps_sample_numpy  # noqa: E402

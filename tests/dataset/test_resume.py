@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import synthetic_episode, synthetic_rejection
+from dataset_factory import synthetic_episode, synthetic_rejection
 
 from bidemosyn.dataset import DatasetWriter, open_dataset
 from bidemosyn.errors import BiDemoSynError, InputError
@@ -102,7 +102,7 @@ _KILLED_WRITER = textwrap.dedent(
     """
     import sys
     sys.path[:0] = [{src!r}, {tests!r}]
-    from conftest import synthetic_episode
+    from dataset_factory import synthetic_episode
     from bidemosyn.dataset import DatasetWriter
     w = DatasetWriter({out!r}, formats=("zarr",))
     for i in range(100000):

@@ -7,7 +7,7 @@ import pytest
 import zarr
 
 from bidemosyn.dataset import episode_arrays, open_dataset
-from tests_dataset_helpers import NAMES, expected
+from dataset_factory import NAMES, expected
 
 
 @pytest.fixture

@@ -3,7 +3,7 @@ import json
 from typer.testing import CliRunner
 
 from bidemosyn.cli import app
-from tests_dataset_helpers import NAMES
+from dataset_factory import NAMES
 
 
 def test_dataset_info_and_build(write_dataset):
