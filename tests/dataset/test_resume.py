@@ -94,6 +94,8 @@ def test_fresh_writer_refuses_an_existing_dataset_and_a_second_writer(tmp_path):
     with pytest.raises(BiDemoSynError, match="already in"):
         w.add(synthetic_episode("a"))
     w.close()
+    with pytest.raises(BiDemoSynError, match="closed"):
+        w.add(synthetic_episode("b"))
     with pytest.raises(InputError, match="--resume"):
         DatasetWriter(out)
 

@@ -91,6 +91,10 @@ class Journal:
         if self.durable:
             os.fsync(self._f.fileno())
 
+    @property
+    def closed(self) -> bool:
+        return self._f.closed
+
     def close(self) -> None:
         if not self._f.closed:
             self._f.close()

@@ -173,6 +173,8 @@ class DatasetWriter:
         :class:`BiDemoSynError`.
         """
         with self._mutex:
+            if self._journal.closed:
+                raise BiDemoSynError(f"the writer of {self.out_dir} is closed (finalize or close was called)")
             capture = getattr(item, "capture", None)
             if capture in self._done:
                 raise BiDemoSynError(
