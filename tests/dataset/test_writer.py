@@ -64,3 +64,8 @@ def test_two_worker_processes_feed_one_writer(tmp_path):
     ds = open_dataset(tmp_path / "ds", "hdf5")
     assert ds.captures == [f"w{i:03d}" for i in range(30) if i % 5]
     np.testing.assert_array_equal(ds.episode(0).joints[:, 0], np.stack([k.left.joints for k in synthetic_episode('w001', seed=1).keyposes]).astype(np.float32))
+
+
+def test_formats_may_be_one_string(tmp_path):
+    with DatasetWriter(tmp_path / "ds", formats="hdf5") as w:
+        assert w.config.formats == ("hdf5",)

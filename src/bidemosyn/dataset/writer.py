@@ -4,7 +4,8 @@ Protocol, for each capture (one call to :meth:`DatasetWriter.add`):
 
 1. an accepted episode is checked and written to ``shards/<capture>.shard`` atomically
    (temporary name, ``os.replace``; a CRC-32 guards its content);
-2. only then is its line appended to ``episodes.jsonl`` (one write, flush, fsync).
+2. only then is its line appended to ``episodes.jsonl`` (one write, flushed, fsync'd when
+   ``durable``).
 
 A kill at any moment therefore leaves complete shards and complete lines, at most one torn
 last line and perhaps an orphan shard or temporary file. ``resume=True`` cuts the torn
@@ -47,8 +48,8 @@ class WriterConfig:
 
     Attributes:
         formats: any of ``"zarr"``, ``"lerobot"``, ``"hdf5"``.
-        durable: fsync ``episodes.jsonl`` after every line (~1-4 ms of I/O wait per
-            capture), so a power loss loses no finished line. A killed *process* loses nothing
+        durable: fsync ``episodes.jsonl`` after every line (a few ms of I/O wait per
+            capture, no CPU), so a power loss loses no finished line. A killed *process* loses nothing
             either way (lines are flushed to the OS at once). Shards are not fsync'd: a shard
             torn by a power loss fails its checksum on resume and is redone.
     """
@@ -84,12 +85,12 @@ class DatasetWriter:
     def __init__(
         self,
         out_dir: str | Path,
-        formats: Iterable[str] = FORMATS,
+        formats: Iterable[str] | str = FORMATS,
         resume: bool = False,
         meta: dict[str, Any] | None = None,
         durable: bool = True,
     ):
-        self.config = WriterConfig(tuple(formats), durable)
+        self.config = WriterConfig(formats if isinstance(formats, str) else tuple(formats), durable)
         self.out_dir = Path(out_dir)
         self.meta = dict(meta or {})
         self._t0 = time.perf_counter()
@@ -111,7 +112,7 @@ class DatasetWriter:
         self._done = {r["capture"] for r in self._records}
         self._shape = next((r["shape"] for r in self._records if r["accepted"] and "shape" in r), None)
         self._journal = Journal(self.out_dir / JOURNAL_NAME, durable)
-        self.resumed = len(self._records)
+        self.resumed = len(self._records)  # lines kept from earlier runs
         if resume and (self.out_dir / DATASET_JSON).exists():  # keep what the first run recorded
             previous = read_json(self.out_dir / DATASET_JSON)
             self.meta = {**(previous if isinstance(previous, dict) else {}), **self.meta}
