@@ -106,3 +106,22 @@ def test_readers_iterate_and_close(dataset):
     for fmt in ("zarr", "hdf5", "lerobot"):
         with open_dataset(out, fmt) as ds:
             assert [ep.capture for ep in ds] == ds.captures
+
+
+def test_episodes_of_different_lengths(tmp_path):
+    from bidemosyn.dataset import DatasetWriter
+    from dataset_factory import synthetic_episode
+
+    w = DatasetWriter(tmp_path / "ds", meta={"task": "pouring"})
+    eps = {"a": synthetic_episode("a", K=3, T=7), "b": synthetic_episode("b", seed=1, K=6, T=30)}
+    for ep in eps.values():
+        w.add(ep)
+    w.finalize()
+    root = zarr.open_group(str(tmp_path / "ds" / "zarr" / "data.zarr"), mode="r")
+    assert root.attrs["keyposes_per_episode"] is None
+    np.testing.assert_array_equal(root["meta/episode_ends"][:], [3, 9])
+    np.testing.assert_array_equal(root["dense/episode_ends"][:], [7, 37])
+    for fmt in ("zarr", "hdf5", "lerobot"):
+        ds = open_dataset(tmp_path / "ds", fmt)
+        for i, name in enumerate("ab"):
+            np.testing.assert_array_equal(ds.episode(i).action, episode_arrays(eps[name]).action)
