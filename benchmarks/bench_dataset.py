@@ -36,7 +36,7 @@ def bench_writer(n: int, durable: bool, formats: tuple[str, ...], prepared: bool
         c = time.process_time()
         eps = [prepare_episode(ep) for ep in eps]
         prep_ms = (time.process_time() - c) / n * 1e3
-    with tempfile.TemporaryDirectory(dir=Path.cwd()) as tmp:
+    with tempfile.TemporaryDirectory() as tmp:
         w = DatasetWriter(Path(tmp) / "ds", formats=formats, durable=durable, meta={"task": "pouring"})
         per = []
         t0, c0 = time.perf_counter(), time.process_time()
