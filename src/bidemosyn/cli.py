@@ -18,6 +18,9 @@ def _register() -> None:
     from .commands import register as register_core
 
     register_core(app)
+    from .robot.cli import register as register_robot
+
+    register_robot(app)
 
 
 _register()

@@ -22,7 +22,7 @@ at the centre of the finger pads.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 ASSETS = Path(__file__).resolve().parents[1] / "twin" / "assets"
@@ -58,7 +58,7 @@ class ArmMount:
     pos: tuple[float, float, float]
     yaw: float  # rad, rotation of the base about world z
     color: str = "0.75 0.77 0.8 1"
-    extra: dict = field(default_factory=dict)
+    quat: tuple[float, float, float, float] | None = None  # overrides yaw when given (wxyz)
 
 
 def _f(*v: float) -> str:
@@ -80,7 +80,7 @@ def arm_body(spec: ArmSpec, mount: ArmMount, indent: str = "    ") -> str:
     col = f'rgba="{mount.color}"'
     dark = 'rgba="0.15 0.15 0.17 1"'
     lines = [
-        f'<body name="{p}base" pos="{_f(*mount.pos)}" quat="{_yaw_quat(mount.yaw)}">',
+        f'<body name="{p}base" pos="{_f(*mount.pos)}" quat="{_f(*mount.quat) if mount.quat else _yaw_quat(mount.yaw)}">',
         f'  <geom name="{p}base_geom" type="cylinder" size="{_f(r[0] + 0.01, spec.d1 / 2)}" pos="0 0 {spec.d1 / 2:.6g}" {col} mass="2"/>',
         f'  <body name="{p}link1" pos="0 0 {spec.d1:.6g}" gravcomp="1">',
         f'    <joint name="{p}j1" axis="0 0 1" range="{_f(-spec.limit, spec.limit)}" armature="{spec.armature[0]}" damping="2"/>',
@@ -155,13 +155,13 @@ def arm_extras(spec: ArmSpec, prefix: str) -> tuple[str, str, str]:
     return tendon, equality, "\n".join(acts)
 
 
-def look_at_xyaxes(pos: tuple[float, float, float], target: tuple[float, float, float]) -> str:
-    """MJCF ``xyaxes`` of a camera at ``pos`` looking at ``target`` with image x along world +x."""
+def look_at_xyaxes(pos: tuple[float, float, float], target: tuple[float, float, float], right=(1.0, 0.0, 0.0)) -> str:
+    """MJCF ``xyaxes`` of a camera at ``pos`` looking at ``target``, image x along ``right``."""
     f = [t - p for t, p in zip(target, pos)]
     n = math.sqrt(sum(c * c for c in f))
     f = [c / n for c in f]
     z = [-c for c in f]
-    x = [1.0, 0.0, 0.0]
+    x = list(right)
     d = sum(a * b for a, b in zip(x, z))
     x = [a - d * b for a, b in zip(x, z)]
     n = math.sqrt(sum(c * c for c in x))
@@ -251,8 +251,62 @@ def primary_xml() -> str:
     return scene_xml("bidemosyn_primary", AUBO_I5, mounts, cam, PRIMARY_HOME)
 
 
+CR7 = ArmSpec(
+    d1=0.15, a2=0.47, a3=0.42, d4=0.13, d5=0.10, d6=0.09, s2=0.13, s3=0.11,
+    masses=(4.0, 7.0, 3.5, 1.3, 1.3, 0.6), max_opening=0.075,
+)
+HUMANOID_SHOULDER = (0.22, 0.42, 0.30)  # |x|, y, z of the arm bases on the torso
+HUMANOID_HOME = {
+    "left_": (0.976, -0.381, 2.471, 1.052, -2.166, -0.524),
+    "right_": (-0.976, 0.381, -2.471, -1.052, 2.166, 0.524),
+}
+HEAD_CAMERA_POS = (0.0, 0.42, 1.0)
+HEAD_CAMERA_TARGET = (0.0, 0.04, 0.0)
+
+
+def _shoulder_quat(side: int) -> tuple[float, float, float, float]:
+    """Base orientation: z (the first joint axis) points forward (world -y) and 30 deg
+    outward (towards ``side`` * x), so the elbows swing out to the sides."""
+    out = math.radians(30) * side
+    qx = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)  # base z -> world -y
+    qz = (math.cos(out / 2), 0.0, 0.0, math.sin(out / 2))  # then yaw about world z
+    w1, x1, y1, z1 = qz
+    w2, x2, y2, z2 = qx
+    return (
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    )
+
+
+def humanoid_xml() -> str:
+    """Two CR7-like arms side by side on a torso behind the far long edge (y > 0), their
+    bases facing the table (base z axis along world -y), and a head camera."""
+    sx, sy, sz = HUMANOID_SHOULDER
+    mounts = (
+        ArmMount("left_", (-sx, sy, sz), 0.0, quat=_shoulder_quat(-1)),
+        ArmMount("right_", (sx, sy, sz), 0.0, quat=_shoulder_quat(1)),
+    )
+    torso = (
+        '    <body name="torso_link" pos="0 0.5 0">\n'
+        '      <geom name="torso_body" type="box" pos="0 0.02 0.1" size="0.17 0.07 0.35" rgba="0.3 0.32 0.36 1"/>\n'
+        '      <geom name="torso_shoulders" type="box" pos="0 0.0 0.3" size="0.26 0.06 0.07" rgba="0.3 0.32 0.36 1"/>\n'
+        '      <geom name="torso_neck" type="cylinder" pos="0 0.02 0.5" size="0.04 0.13" rgba="0.3 0.32 0.36 1"/>\n'
+        '      <geom name="torso_head" type="box" pos="0 0.04 0.96" size="0.09 0.07 0.1" rgba="0.85 0.86 0.88 1"/>\n'
+        '      <geom name="torso_headpost" type="cylinder" pos="0 0.06 0.73" size="0.025 0.14" rgba="0.3 0.32 0.36 1"/>\n'
+        "    </body>"
+    )
+    cam = (
+        f'    <camera name="head_cam" pos="{_f(*HEAD_CAMERA_POS)}" '
+        f'xyaxes="{look_at_xyaxes(HEAD_CAMERA_POS, HEAD_CAMERA_TARGET, right=(-1.0, 0.0, 0.0))}" fovy="60"/>'
+    )
+    return scene_xml("bidemosyn_humanoid", CR7, mounts, cam, HUMANOID_HOME, extra_bodies=torso)
+
+
 def main() -> None:
     (ASSETS / "primary" / "robot.xml").write_text(primary_xml())
+    (ASSETS / "humanoid" / "robot.xml").write_text(humanoid_xml())
 
 
 if __name__ == "__main__":

@@ -1,0 +1,50 @@
+"""``bidemosyn robot ...``: check a workcell's IK, validation and planning figures."""
+
+from __future__ import annotations
+
+import typer
+
+from ..cli_common import emit_json, err_console, handle_errors
+
+
+def register(app: typer.Typer) -> None:
+    robot_app = typer.Typer(help="Robot model, IK, collision checking and planning.", no_args_is_help=True)
+    app.add_typer(robot_app, name="robot")
+
+    @robot_app.command("check")
+    @handle_errors
+    def check(
+        workcell: str = typer.Argument(..., help="Built-in workcell name (primary, humanoid) or a workcell.yaml path."),
+        samples: int = typer.Option(200, "--samples", min=1, help="IK targets; trajectories and blocked scenes: samples // 10 (at least 5)."),
+        seed: int = typer.Option(0, "--seed", help="Random seed of every sampled configuration and scene."),
+        json_out: bool = typer.Option(False, "--json", help="Print only the JSON figures on stdout."),
+    ) -> None:
+        """Measure IK success and speed, trajectory validation and planning times (issue #6 protocol)."""
+        from rich.progress import Progress
+
+        from .check import run_check
+
+        with Progress(console=err_console, transient=True) as bar:
+            tasks: dict[str, int] = {}
+
+            def tick(stage: str, i: int, n: int) -> None:
+                if stage not in tasks:
+                    tasks[stage] = bar.add_task(stage, total=n)
+                bar.update(tasks[stage], completed=i)
+
+            report = run_check(workcell, samples=samples, seed=seed, progress=tick)
+        if json_out:
+            emit_json(report.summary())
+            return
+        from rich.console import Console
+        from rich.table import Table
+
+        table = Table(title=f"robot check: {workcell} (seed {seed})")
+        for col in ("figure", "value", "cases", "target"):
+            table.add_column(col)
+        table.add_row("IK success (1 mm, 0.5 deg)", f"{report.ik_success:.1%}", str(report.n_ik), ">= 99%")
+        table.add_row("IK median", f"{report.ik_ms_median:.3f} ms", str(report.n_ik), "<= 0.5 ms")
+        table.add_row("validation median (8 keyposes)", f"{report.validate_ms_median:.2f} ms", str(report.n_validate), "<= 10 ms")
+        table.add_row("planning median (blocked)", f"{report.plan_ms_median:.1f} ms", str(report.n_plan), "<= 100 ms")
+        table.add_row("planning success", f"{report.plan_success:.1%}", str(report.n_plan), "")
+        Console().print(table)

@@ -1,0 +1,272 @@
+"""The collision world: both arms, grippers, the table and perceived scene objects.
+
+A copy of the robot scene gets one free-floating body per obstacle; their poses are written
+into qpos, so attaching a grasped object to a gripper needs no recompilation. Collision
+bitmasks keep the work small: robot geoms (contype 1, conaffinity 3) collide with
+everything; resting objects (contype 2, conaffinity 0) only with the robot; a carried object
+(conaffinity 3) also with the table and the other objects. Every contact is then filtered by
+the allowed-contact rules:
+
+* pairs already touching at the home configuration (mounting overlaps) are allowed;
+* a gripper may touch the object it carries (and any object named in ``allow``);
+* a carried object may touch the table (placing) and partners named in ``allow`` (insertion).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from ..demo import ARMS, Arm
+from ..errors import UnknownNameError
+from .model import RobotModel, subtree
+from .obstacles import Obstacle
+
+_ROBOT, _OBJECT, _ALL = 1, 2, 3
+
+
+class CollisionReport(NamedTuple):
+    """``free`` is True when no disallowed contact exists; ``pairs`` names the offending
+    (body, body) pairs, deepest first."""
+
+    free: bool
+    pairs: tuple[tuple[str, str], ...]
+
+
+class CollisionWorld:
+    """Collision checks of dual-arm configurations against self, each other and the scene.
+
+    Args:
+        robot: the robot model.
+        obstacles: scene objects (boxes or hulls).
+        allow: extra allowed pairs of names; a name is an obstacle, a body of the model, or
+            ``"<arm>_gripper"`` (e.g. ``left_gripper``) for all bodies of that gripper.
+        margin: geoms closer than this (m) already count as colliding.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        obstacles: tuple[Obstacle, ...] | list[Obstacle] = (),
+        allow: tuple[tuple[str, str], ...] | list[tuple[str, str]] = (),
+        margin: float = 0.0,
+    ):
+        self.robot = robot
+        names = [o.name for o in obstacles]
+        if len(set(names)) != len(names):
+            raise ValueError(f"obstacle names must be unique, got {names}")
+        spec = robot.spec.copy()
+        for o in obstacles:
+            _add_obstacle(spec, o)
+        self.model = m = spec.compile()
+        self.data = mujoco.MjData(m)
+        self.obstacles = {o.name: o for o in obstacles}
+        self._obj_body = {o.name: m.body(f"obstacle_{o.name}").id for o in obstacles}
+        self._obj_qadr = {o.name: int(m.jnt_qposadr[m.body_jntadr[b]]) for o, b in zip(obstacles, self._obj_body.values())}
+        self._robot_bodies = {a: robot.arms[a].bodies for a in ARMS}
+        self._gripper_bodies = {
+            a: frozenset(subtree(m, int(m.site_bodyid[robot.arms[a].tcp_site]))) for a in ARMS
+        }
+        robot_all = self._robot_bodies[Arm.LEFT] | self._robot_bodies[Arm.RIGHT]
+        self._obj_geoms: dict[str, np.ndarray] = {}
+        for g in range(m.ngeom):
+            b = int(m.geom_bodyid[g])
+            if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
+                continue
+            if b in robot_all:
+                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _ALL
+            elif b in self._obj_body.values():
+                m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
+            else:
+                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _ROBOT
+            m.geom_margin[g] = margin
+        for name, b in self._obj_body.items():
+            self._obj_geoms[name] = np.flatnonzero(m.geom_bodyid == b)
+        self._table_bodies = frozenset(int(m.geom_bodyid[g]) for g in range(m.ngeom) if int(m.geom_bodyid[g]) not in robot_all and int(m.geom_bodyid[g]) not in self._obj_body.values())
+        self._allowed_static: set[frozenset[int]] = set()
+        for a, b in allow:
+            for ba in self._bodies_of(a):
+                for bb in self._bodies_of(b):
+                    self._allowed_static.add(frozenset((ba, bb)))
+        self._n_left = robot.arms[ARMS[0]].n
+        self._stack_adr = np.concatenate([robot.arms[a].qpos_adr for a in ARMS])
+        self.attached: dict[Arm, tuple[str, np.ndarray] | None] = {a: None for a in ARMS}
+        self._gripper_q = {a: None for a in ARMS}
+        self.data.qpos[: len(robot.qpos0)] = robot.qpos0
+        self._place_obstacles()
+        self._refresh_allowed()
+        # robot contacts at home are mounting overlaps, never motion collisions
+        self._pose({})
+        for i in range(self.data.ncon):
+            b1, b2 = (int(m.geom_bodyid[g]) for g in self.data.contact[i].geom)
+            if {b1, b2} <= robot_all | self._table_bodies:
+                self._allowed_static.add(frozenset((b1, b2)))
+        self._refresh_allowed()
+
+    # -- state -------------------------------------------------------------------------------
+    def attach(self, arm: Arm, name: str, T_tcp_obj: np.ndarray | None = None) -> None:
+        """Carry obstacle ``name`` with ``arm``'s gripper, at ``T_tcp_obj`` (4, 4) (default:
+        its current pose relative to the TCP at the current configuration)."""
+        if name not in self.obstacles:
+            raise UnknownNameError("obstacle", name, self.obstacles)
+        arm = Arm(arm)
+        if T_tcp_obj is None:
+            raise ValueError("attach needs T_tcp_obj (4, 4): the object pose in the TCP frame")
+        self.attached[arm] = (name, np.asarray(T_tcp_obj, float))
+        self._refresh_allowed()
+
+    def detach(self, arm: Arm, T_world_obj: np.ndarray | None = None) -> None:
+        """Release what ``arm`` carries; it rests at ``T_world_obj`` (default: where it was)."""
+        arm = Arm(arm)
+        held = self.attached[arm]
+        if held is not None and T_world_obj is not None:
+            o = self.obstacles[held[0]]
+            self.obstacles[held[0]] = Obstacle(o.name, np.asarray(T_world_obj, float), o.half_size, o.points)
+        self.attached[arm] = None
+        self._refresh_allowed()
+        self._place_obstacles()
+
+    def set_gripper(self, arm: Arm, closed: float) -> None:
+        """Finger positions used by the checks: 0 open, 1 closed (linear in between)."""
+        a = self.robot.arms[Arm(arm)]
+        if len(a.gripper_qpos_adr):
+            gq = a.gripper_open + float(closed) * (a.gripper_closed - a.gripper_open)
+            self._gripper_q[Arm(arm)] = gq
+            self.data.qpos[a.gripper_qpos_adr] = gq
+
+    # -- queries -----------------------------------------------------------------------------
+    def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
+        """True when the arms at ``q`` ({arm: (n,)}, others at home) touch nothing forbidden."""
+        self._pose(q)
+        return self._contacts_allowed()
+
+    def is_free_stacked(self, x: np.ndarray) -> bool:
+        """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
+        path validation and planning: one qpos write, kinematics, collision)."""
+        if any(self.attached.values()):
+            return self.is_free({ARMS[0]: x[: self._n_left], ARMS[1]: x[self._n_left :]})
+        d = self.data
+        d.qpos[self._stack_adr] = x
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_collision(self.model, d)
+        return self._contacts_allowed()
+
+    def _contacts_allowed(self) -> bool:
+        d = self.data
+        if d.ncon == 0:
+            return True
+        allowed = self._allowed_geoms
+        g = d.contact.geom
+        for i in range(d.ncon):
+            if (int(g[i, 0]), int(g[i, 1])) not in allowed:
+                return False
+        return True
+
+    def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
+        """Like :meth:`is_free`, naming the colliding body pairs."""
+        self._pose(q)
+        m, d = self.model, self.data
+        bad = []
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = int(m.geom_bodyid[c.geom[0]]), int(m.geom_bodyid[c.geom[1]])
+            if frozenset((b1, b2)) not in self._allowed:
+                bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
+        bad.sort()
+        pairs = tuple(dict.fromkeys(p for _, p in bad))
+        return CollisionReport(not pairs, pairs)
+
+    # -- internals ---------------------------------------------------------------------------
+    def _pose(self, q: dict[Arm, np.ndarray]) -> None:
+        m, d = self.model, self.data
+        for a in ARMS:
+            arm = self.robot.arms[a]
+            d.qpos[arm.qpos_adr] = q[a] if a in q else arm.home
+            gq = self._gripper_q[a]
+            if gq is not None:
+                d.qpos[arm.gripper_qpos_adr] = gq
+        if any(self.attached.values()):
+            mujoco.mj_kinematics(m, d)
+            for a, held in self.attached.items():
+                if held is None:
+                    continue
+                name, T_tcp_obj = held
+                site = self.robot.arms[a].tcp_site
+                T = np.eye(4)
+                T[:3, :3] = d.site_xmat[site].reshape(3, 3)
+                T[:3, 3] = d.site_xpos[site]
+                self._write_pose(name, T @ T_tcp_obj)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_collision(m, d)
+
+    def _label(self, geom: int) -> str:
+        """Body name of a geom; for static geoms (table, floor) the geom's own name."""
+        m = self.model
+        b = int(m.geom_bodyid[geom])
+        if b == 0 or b in self._table_bodies:
+            return m.geom(geom).name or m.body(b).name
+        name = m.body(b).name
+        return name[len("obstacle_") :] if b in self._obj_body.values() else name
+
+    def _write_pose(self, name: str, T: np.ndarray) -> None:
+        adr = self._obj_qadr[name]
+        self.data.qpos[adr : adr + 3] = T[:3, 3]
+        mujoco.mju_mat2Quat(self.data.qpos[adr + 3 : adr + 7], np.ascontiguousarray(T[:3, :3]).ravel())
+
+    def _place_obstacles(self) -> None:
+        carried = {h[0] for h in self.attached.values() if h is not None}
+        for name, o in self.obstacles.items():
+            if name not in carried:
+                self._write_pose(name, o.T_world_obj)
+
+    def _bodies_of(self, name: str) -> frozenset[int]:
+        for a in ARMS:
+            if name == f"{a.value}_gripper":
+                return self._gripper_bodies[a]
+            if name == f"{a.value}_arm":
+                return self._robot_bodies[a]
+        if name in self._obj_body:
+            return frozenset({self._obj_body[name]})
+        if name == "table":
+            return self._table_bodies
+        b = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if b < 0:
+            valid = list(self.obstacles) + [f"{a.value}_{k}" for a in ARMS for k in ("arm", "gripper")] + ["table", "<any body name>"]
+            raise UnknownNameError("collision name", name, valid)
+        return frozenset({b})
+
+    def _refresh_allowed(self) -> None:
+        m = self.model
+        allowed = set(self._allowed_static)
+        for name, g in self._obj_geoms.items():
+            m.geom_conaffinity[g] = 0
+        for a, held in self.attached.items():
+            if held is None:
+                continue
+            ob = self._obj_body[held[0]]
+            m.geom_conaffinity[self._obj_geoms[held[0]]] = _ALL
+            allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
+            allowed |= {frozenset((ob, b)) for b in self._table_bodies}
+        self._allowed = allowed
+        body_geoms: dict[int, list[int]] = {}
+        for g in range(m.ngeom):
+            body_geoms.setdefault(int(m.geom_bodyid[g]), []).append(g)
+        pairs: set[tuple[int, int]] = set()
+        for pair in allowed:
+            b1, b2 = tuple(pair) if len(pair) == 2 else (next(iter(pair)),) * 2
+            for g1 in body_geoms.get(b1, []):
+                for g2 in body_geoms.get(b2, []):
+                    pairs |= {(g1, g2), (g2, g1)}
+        self._allowed_geoms = pairs
+
+
+def _add_obstacle(spec: mujoco.MjSpec, o: Obstacle) -> None:
+    body = spec.worldbody.add_body(name=f"obstacle_{o.name}")
+    body.add_freejoint(name=f"obstacle_{o.name}_free")
+    if o.half_size is not None:
+        body.add_geom(name=f"obstacle_{o.name}", type=mujoco.mjtGeom.mjGEOM_BOX, size=o.half_size, mass=0.1)
+    else:
+        spec.add_mesh(name=f"obstacle_{o.name}_hull", uservert=np.asarray(o.points, float).ravel().tolist())
+        body.add_geom(name=f"obstacle_{o.name}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"obstacle_{o.name}_hull", mass=0.1)

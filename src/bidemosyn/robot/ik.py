@@ -1,0 +1,270 @@
+"""Inverse kinematics: Levenberg-Marquardt on the arm's joints, limits, seeds, reasons.
+
+The solver works on a private MjData and touches only the arm's own joints: per
+iteration one ``mj_kinematics`` and a geometric Jacobian built from the joint axes and
+anchors (``xaxis``/``xanchor``), then an n x n linear solve. The damping follows
+Sugihara's rule (lambda = error energy + a small bias), which converges from far seeds and
+quadratically near the solution.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from ..demo import Arm
+from .model import ArmModel, RobotModel
+
+DAMPING = 0.1  # lambda = DAMPING * error energy + 1e-6 (Sugihara-style)
+REASONS = ("ok", "unreachable", "joint-limit", "singular", "collision")
+
+
+class IKResult(NamedTuple):
+    """Outcome of one IK query.
+
+    Attributes:
+        success: a valid solution was found.
+        q: (n,) the solution, or the best attempt when ``success`` is False.
+        reason: one of ``REASONS``: ``ok``, ``unreachable`` (no configuration reaches the
+            pose), ``joint-limit`` (only configurations outside the limits reach it),
+            ``singular`` (every solution is below the manipulability threshold),
+            ``collision`` (every solution collides).
+        pos_error: metres, ``rot_error``: radians, of ``q``.
+        iterations: LM iterations over all seeds.
+    """
+
+    success: bool
+    q: np.ndarray
+    reason: str
+    pos_error: float
+    rot_error: float
+    iterations: int
+
+
+@dataclass(frozen=True)
+class IKConfig:
+    """Tolerances and effort of the solver.
+
+    Attributes:
+        pos_tol: metres; rot_tol: radians. The protocol of issue #6 accepts 1 mm / 0.5 deg;
+            the solver converges tighter by default.
+        rot_weight: metres per radian weighting the orientation error against position.
+        max_iters: LM iterations per seed.
+        n_seeds: seeds tried in total (the reference, home, then fixed random ones).
+        max_solutions: when the reference seed itself fails, collect up to this many valid
+            solutions from the other seeds and return the one nearest the reference.
+        min_manipulability: sqrt(det(J J^T)) below this counts as singular.
+        max_step: largest joint change (rad) of one iteration.
+        seed: random seed of the fixed random seeds.
+    """
+
+    pos_tol: float = 1e-4
+    rot_tol: float = 1e-3
+    rot_weight: float = 0.3
+    max_iters: int = 80
+    n_seeds: int = 20
+    max_solutions: int = 1
+    min_manipulability: float = 1e-3
+    max_step: float = 1.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.pos_tol <= 0 or self.rot_tol <= 0:
+            raise ValueError("pos_tol and rot_tol must be positive (metres, radians)")
+        if self.max_iters < 1 or self.n_seeds < 1 or self.max_solutions < 1:
+            raise ValueError("max_iters, n_seeds and max_solutions must be at least 1")
+
+
+class IKSolver:
+    """IK for both arms of a :class:`RobotModel`; reuse one solver for many queries."""
+
+    def __init__(self, robot: RobotModel, config: IKConfig = IKConfig()):
+        self.robot, self.config = robot, config
+        self.model = robot.model
+        self.data = mujoco.MjData(self.model)
+        self.data.qpos[:] = robot.qpos0
+        rng = np.random.default_rng(config.seed)
+        self._seeds = {a: [arm.random_q(rng) for _ in range(config.n_seeds)] for a, arm in robot.arms.items()}
+        self._quat = np.zeros(4)
+        self._qerr = np.zeros(4)
+        self._qneg = np.zeros(4)
+        self._vel = np.zeros(3)
+        self._e = np.zeros(6)
+        self._jacp = np.zeros((3, self.model.nv))
+        self._jacr = np.zeros((3, self.model.nv))
+
+    def solve(
+        self,
+        arm: Arm,
+        T_world_tcp: np.ndarray,
+        q_ref: np.ndarray | None = None,
+        is_free: Callable[[np.ndarray], bool] | None = None,
+    ) -> IKResult:
+        """Joint configuration of ``arm`` putting its TCP at ``T_world_tcp`` (4, 4).
+
+        ``q_ref`` (n,) is tried first and the returned solution is the valid one nearest
+        to it (default: home). ``is_free(q)`` optionally rejects colliding solutions.
+        """
+        a = self.robot.arms[Arm(arm)]
+        cfg = self.config
+        q_ref = a.home if q_ref is None else np.clip(np.asarray(q_ref, float), a.lower, a.upper)
+        p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
+        quat_t = np.zeros(4)
+        mujoco.mju_mat2Quat(quat_t, np.ascontiguousarray(T_world_tcp[:3, :3], dtype=float).ravel())
+        if np.linalg.norm(p_t - a.T_world_base[:3, 3]) > a.reach:
+            return IKResult(False, q_ref.copy(), "unreachable", np.inf, np.inf, 0)
+        seeds = [q_ref] + ([a.home] if not np.array_equal(q_ref, a.home) else []) + self._seeds[a.arm]
+        seeds = seeds[: cfg.n_seeds]
+        found: list[np.ndarray] = []
+        failures: list[str] = []
+        best = (np.inf, q_ref, np.inf, np.inf)
+        iters = 0
+        for i, s in enumerate(seeds):
+            q, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=True)
+            iters += k
+            cost = ep + cfg.rot_weight * er
+            if cost < best[0]:
+                best = (cost, q, ep, er)
+            if ep > cfg.pos_tol or er > cfg.rot_tol:
+                continue
+            if self.manipulability(a, q) < cfg.min_manipulability:
+                failures.append("singular")
+                continue
+            if is_free is not None and not is_free(q):
+                failures.append("collision")
+                continue
+            found.append(q)
+            if i == 0 or len(found) >= cfg.max_solutions:
+                break  # the reference seed's own solution is the continuous one
+        if found:
+            q = min(found, key=lambda x: float(np.sum((x - q_ref) ** 2)))
+            ep, er = self._error(a, p_t, quat_t, q)
+            return IKResult(True, q, "ok", ep, er, iters)
+        if failures:
+            reason = "singular" if failures.count("singular") >= failures.count("collision") else "collision"
+            return IKResult(False, best[1], reason, best[2], best[3], iters)
+        # nothing converged inside the limits: does anything converge outside them?
+        q, ep, er, k = self._lm(a, p_t, quat_t, seeds[0], clamp=False)
+        reason = "joint-limit" if ep <= cfg.pos_tol and er <= cfg.rot_tol else "unreachable"
+        return IKResult(False, best[1], reason, best[2], best[3], iters + k)
+
+    def manipulability(self, a: ArmModel, q: np.ndarray) -> float:
+        """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``."""
+        self.data.qpos[a.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        J = self._jacobian(a)
+        return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+
+    # -- internals ------------------------------------------------------------------------
+    def _jacobian(self, a: ArmModel) -> np.ndarray:
+        """(6, n) TCP Jacobian (linear rows first, world frame); needs mj_kinematics."""
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, a.tcp_site)
+        return np.vstack((self._jacp[:, a.dof_adr], self._jacr[:, a.dof_adr]))
+
+    def _error(self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray, q: np.ndarray) -> tuple[float, float]:
+        self.data.qpos[a.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        e = self._residual(a, p_t, quat_t)
+        return float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+
+    def _residual(self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray) -> np.ndarray:
+        """(6,) [position error, world-frame rotation vector] target minus current."""
+        d = self.data
+        e = self._e
+        mujoco.mju_mat2Quat(self._quat, d.site_xmat[a.tcp_site])
+        mujoco.mju_negQuat(self._qneg, self._quat)
+        mujoco.mju_mulQuat(self._qerr, quat_t, self._qneg)
+        mujoco.mju_quat2Vel(e[3:], self._qerr, 1.0)
+        np.subtract(p_t, d.site_xpos[a.tcp_site], out=e[:3])
+        return e
+
+    def _lm(
+        self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray, seed: np.ndarray, clamp: bool
+    ) -> tuple[np.ndarray, float, float, int]:
+        """One LM descent from ``seed``: (q, position error, rotation error, iterations).
+
+        Written for speed: every buffer and view is prepared once and the loop calls
+        MuJoCo's small-matrix routines (cheaper than numpy for 6 x 6 work)."""
+        cfg, m, d = self.config, self.model, self.data
+        rw, n = cfg.rot_weight, a.n
+        J = np.empty((6, n))
+        H = np.empty((n, n))
+        H_flat = H.reshape(-1)  # a view: 1-D for mju_addToScl
+        eye = np.eye(n).reshape(-1)
+        g, dq = np.zeros(n), np.zeros(n)
+        e = np.zeros(6)
+        ep, er = e[:3], e[3:]
+        quat, qneg, qerr = np.zeros(4), np.zeros(4), np.zeros(4)
+        jp, jr = self._jacp, self._jacr
+        cols, qcols = _columns(a.dof_adr), _columns(a.qpos_adr)
+        qview = d.qpos[qcols] if isinstance(qcols, slice) else None
+        xpos, xmat = d.site_xpos[a.tcp_site], d.site_xmat[a.tcp_site]
+        site, lo, hi = a.tcp_site, a.lower, a.upper
+        lo_min, hi_max = float(lo.max()), float(hi.min())  # cheap first test for the limits
+        q = np.array(seed, float)
+        ep2 = er2 = np.inf
+        best, stall, k = np.inf, 0, 0
+        pos2, rot2, rw2 = cfg.pos_tol**2, cfg.rot_tol**2, rw * rw
+        max_step = cfg.max_step
+        for k in range(1, cfg.max_iters + 1):
+            if qview is not None:
+                mujoco.mju_copy(qview, q)
+            else:
+                d.qpos[qcols] = q
+            mujoco.mj_kinematics(m, d)
+            mujoco.mju_mat2Quat(quat, xmat)
+            mujoco.mju_negQuat(qneg, quat)
+            mujoco.mju_mulQuat(qerr, quat_t, qneg)
+            mujoco.mju_quat2Vel(er, qerr, 1.0)
+            mujoco.mju_sub3(ep, p_t, xpos)
+            ep2, er2 = mujoco.mju_dot3(ep, ep), mujoco.mju_dot3(er, er)
+            if ep2 <= pos2 and er2 <= rot2:
+                return q, ep2**0.5, er2**0.5, k
+            energy = 0.5 * (ep2 + rw2 * er2)
+            if energy < best * 0.999:
+                best, stall = energy, 0
+            else:
+                stall += 1
+                if stall > 8:
+                    break
+            mujoco.mju_scl3(er, er, rw)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, jp, jr, site)
+            J[:3] = jp[:, cols]
+            np.multiply(jr[:, cols], rw, out=J[3:])
+            mujoco.mju_mulMatTMat(H, J, J)
+            mujoco.mju_addToScl(H_flat, eye, DAMPING * energy + 1e-6)
+            mujoco.mju_mulMatTVec(g, J, e)
+            mujoco.mju_cholFactor(H, 0.0)
+            mujoco.mju_cholSolve(dq, H, g)
+            step = mujoco.mju_norm(dq)
+            if step > max_step:
+                mujoco.mju_scl(dq, dq, max_step / step)
+            mujoco.mju_addTo(q, dq)
+            if clamp and (q.max() > hi_max or q.min() < lo_min or (q > hi).any() or (q < lo).any()):
+                _wrap_clamp(q, lo, hi, a.hinge)
+        return q, ep2**0.5, er2**0.5, k
+
+
+def _wrap_clamp(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, hinge: np.ndarray) -> None:
+    """Bring ``q`` into [lo, hi] in place: a hinge angle past a limit first tries the same
+    angle one turn the other way (identical FK), then is clamped."""
+    for i in np.flatnonzero((q > hi) | (q < lo)):
+        if hinge[i]:
+            turn = -2 * np.pi if q[i] > hi[i] else 2 * np.pi
+            if lo[i] <= q[i] + turn <= hi[i]:
+                q[i] += turn
+                continue
+        q[i] = min(max(q[i], lo[i]), hi[i])
+
+
+def _columns(adr: np.ndarray) -> slice | np.ndarray:
+    """A slice when the addresses are contiguous (cheaper indexing), else the array."""
+    if len(adr) and np.all(np.diff(adr) == 1):
+        return slice(int(adr[0]), int(adr[-1]) + 1)
+    return adr

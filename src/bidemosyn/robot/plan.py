@@ -1,0 +1,133 @@
+"""Collision-free joint-space planning with OMPL RRT-Connect plus shortcutting.
+
+Only the joints that differ between start and goal are planned (a segment where one arm
+moves is a 6-D problem, not 12-D); the other joints stay fixed. The validity checker is a
+plain Python callable around :class:`~bidemosyn.robot.collision.CollisionWorld`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .path import RESOLUTION, first_invalid, interpolate
+
+
+class PlanResult(NamedTuple):
+    """``path`` (M, dim) from start to goal when ``success``; ``reason`` is ``ok``,
+    ``start-invalid``, ``goal-invalid`` or ``no-path`` (nothing found within the time limit)."""
+
+    success: bool
+    path: np.ndarray
+    reason: str
+    seconds: float
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Attributes:
+    timeout: seconds for RRT-Connect.
+    resolution: largest joint step (rad) between checked states along motions.
+    range_: RRT-Connect extension length (rad, L2); 0 lets OMPL choose.
+    simplify: shortcut and smooth the raw path.
+    seed: OMPL's process-wide random seed; OMPL accepts it only before its first random
+        number, so the first plan of a process fixes it and later plans continue that stream
+        (a process that runs the same plans in the same order gets the same paths).
+    """
+
+    timeout: float = 1.0
+    resolution: float = RESOLUTION
+    range_: float = 0.0
+    simplify: bool = True
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.timeout <= 0 or self.resolution <= 0 or self.range_ < 0:
+            raise ValueError("timeout and resolution must be positive and range_ non-negative")
+
+
+_SEEDED: list[int] = []
+
+
+def _seed_once(ou, seed: int) -> None:
+    if not _SEEDED:
+        ou.RNG.setSeed(int(seed) + 1)
+        _SEEDED.append(seed)
+
+
+def plan(
+    start: np.ndarray,
+    goal: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    valid: Callable[[np.ndarray], bool],
+    config: PlannerConfig = PlannerConfig(),
+) -> PlanResult:
+    """Plan from ``start`` to ``goal`` ((dim,) each) inside ``[lower, upper]``."""
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    t0 = time.perf_counter()
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if not valid(start):
+        return PlanResult(False, start[None], "start-invalid", time.perf_counter() - t0)
+    if not valid(goal):
+        return PlanResult(False, start[None], "goal-invalid", time.perf_counter() - t0)
+    moving = np.flatnonzero(np.abs(goal - start) > 1e-9)
+    if len(moving) == 0:
+        return PlanResult(True, start[None], "ok", time.perf_counter() - t0)
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
+    _seed_once(ou, config.seed)
+    k = len(moving)
+    space = ob.RealVectorStateSpace(k)
+    bounds = ob.RealVectorBounds(k)
+    lo = np.minimum(lower[moving], np.minimum(start[moving], goal[moving]))
+    hi = np.maximum(upper[moving], np.maximum(start[moving], goal[moving]))
+    for i in range(k):
+        bounds.setLow(i, float(lo[i]))
+        bounds.setHigh(i, float(hi[i]))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    x = start.copy()
+
+    def full(state) -> np.ndarray:
+        for i in range(k):
+            x[moving[i]] = state[i]
+        return x
+
+    ss.setStateValidityChecker(lambda s: bool(valid(full(s))))
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(config.resolution / space.getMaximumExtent())
+    planner = og.RRTConnect(si)
+    if config.range_ > 0:
+        planner.setRange(config.range_)
+    ss.setPlanner(planner)
+    s, g = space.allocState(), space.allocState()
+    for i in range(k):
+        s[i], g[i] = float(start[moving[i]]), float(goal[moving[i]])
+    ss.setStartAndGoalStates(s, g)
+    solved = ss.solve(config.timeout)
+    if not solved or not ss.haveExactSolutionPath():
+        return PlanResult(False, start[None], "no-path", time.perf_counter() - t0)
+    path = ss.getSolutionPath()
+    if config.simplify:
+        simplifier = og.PathSimplifier(si)
+        simplifier.reduceVertices(path)
+        simplifier.partialShortcutPath(path)
+        simplifier.reduceVertices(path)
+    out = np.repeat(start[None], path.getStateCount(), axis=0)
+    for j in range(path.getStateCount()):
+        st = path.getState(j)
+        for i in range(k):
+            out[j, moving[i]] = st[i]
+    out[0], out[-1] = start, goal
+    # OMPL checks motions at an L2 resolution; confirm every segment at ours (L-inf)
+    for a, b in zip(out[:-1], out[1:]):
+        if first_invalid(interpolate(a, b, config.resolution), valid) >= 0:
+            return PlanResult(False, start[None], "no-path", time.perf_counter() - t0)
+    return PlanResult(True, out, "ok", time.perf_counter() - t0)
