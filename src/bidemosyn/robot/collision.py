@@ -7,7 +7,8 @@ everything; resting objects (contype 2, conaffinity 0) only with the robot; a ca
 (conaffinity 3) also with the table and the other objects. Every contact is then filtered by
 the allowed-contact rules:
 
-* pairs already touching at the home configuration (mounting overlaps) are allowed;
+* pairs already touching at the home configuration (mounting overlaps) are allowed, and so
+  are contacts among the bodies of one gripper (fingers closing on nothing);
 * a gripper may touch the object it carries (and any object named in ``allow``);
 * a carried object may touch the table (placing) and partners named in ``allow`` (insertion).
 """
@@ -86,6 +87,9 @@ class CollisionWorld:
             self._obj_geoms[name] = np.flatnonzero(m.geom_bodyid == b)
         self._table_bodies = frozenset(int(m.geom_bodyid[g]) for g in range(m.ngeom) if int(m.geom_bodyid[g]) not in robot_all and int(m.geom_bodyid[g]) not in self._obj_body.values())
         self._allowed_static: set[frozenset[int]] = set()
+        for a in ARMS:  # fingers of one gripper may touch each other (a closed, empty grasp)
+            gb = sorted(self._gripper_bodies[a])
+            self._allowed_static |= {frozenset((b1, b2)) for i, b1 in enumerate(gb) for b2 in gb[i + 1 :]}
         for a, b in allow:
             for ba in self._bodies_of(a):
                 for bb in self._bodies_of(b):

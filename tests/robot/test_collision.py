@@ -1,0 +1,100 @@
+"""Collision world: self, table, other arm, obstacles, attachments and allowed contacts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bidemosyn.demo import Arm
+from bidemosyn.errors import UnknownNameError
+from bidemosyn.geometry import T_inv, make_T, rot_x
+from bidemosyn.robot import CollisionWorld, IKSolver, Obstacle, RobotModel
+
+
+def _down(p) -> np.ndarray:
+    return make_T(rot_x(np.pi), p)
+
+
+def _q(robot: RobotModel, arm: Arm, p) -> np.ndarray:
+    res = IKSolver(robot).solve(arm, _down(p))
+    assert res.success, res
+    return res.q
+
+
+def test_home_is_free_and_table_penetration_is_not(robot: RobotModel) -> None:
+    world = CollisionWorld(robot)
+    assert world.check({}).free
+    q = _q(robot, Arm.LEFT, [-0.2, 0.0, -0.03])  # TCP 3 cm below the table top
+    rep = world.check({Arm.LEFT: q})
+    assert not rep.free and any("table" in pair for pair in rep.pairs)
+    assert not world.is_free({Arm.LEFT: q})
+
+
+def test_arms_are_checked_against_each_other(primary: RobotModel) -> None:
+    world = CollisionWorld(primary)
+    ql = _q(primary, Arm.LEFT, [0.0, 0.0, 0.15])
+    qr = _q(primary, Arm.RIGHT, [0.0, 0.0, 0.17])  # both TCPs at the same spot
+    assert world.is_free({Arm.LEFT: ql}) and world.is_free({Arm.RIGHT: qr})
+    rep = world.check({Arm.LEFT: ql, Arm.RIGHT: qr})
+    assert not rep.free
+    assert any(a.startswith("left_") and b.startswith("right_") or a.startswith("right_") and b.startswith("left_") for a, b in rep.pairs)
+
+
+@pytest.mark.parametrize("kind", ["box", "hull"])
+def test_obstacle_blocks_the_gripper(primary: RobotModel, kind: str) -> None:
+    p = np.array([-0.2, 0.0, 0.06])
+    if kind == "box":
+        ob = Obstacle.box("bottle", make_T(np.eye(3), p), [0.05, 0.05, 0.06])
+    else:
+        rng = np.random.default_rng(0)
+        ob = Obstacle.hull("bottle", p + rng.uniform(-0.05, 0.05, (60, 3)) * [1, 1, 1.2])
+    world = CollisionWorld(primary, [ob])
+    above = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.3])
+    into = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.12])  # 100 mm wide: the open fingers land on it
+    assert world.is_free({Arm.LEFT: above})
+    rep = world.check({Arm.LEFT: into})
+    assert not rep.free and any("bottle" in pair for pair in rep.pairs)
+    # the same contact is fine when the rules allow the gripper to touch this object
+    allowed = CollisionWorld(primary, [ob], allow=[("left_gripper", "bottle")])
+    assert allowed.check({Arm.LEFT: into}).free
+
+
+def test_attached_object_moves_with_the_gripper(primary: RobotModel) -> None:
+    p_obj = np.array([-0.2, 0.0, 0.06])
+    box = Obstacle.box("block", make_T(np.eye(3), p_obj), [0.025, 0.025, 0.06])
+    wall = Obstacle.box("wall", make_T(np.eye(3), [-0.2, 0.15, 0.1]), [0.1, 0.01, 0.1])
+    world = CollisionWorld(primary, [box, wall])
+    grasp = _q(primary, Arm.LEFT, p_obj)
+    world.set_gripper(Arm.LEFT, 1.0)
+    assert not world.is_free({Arm.LEFT: grasp}), "closed fingers inside a resting object collide"
+    T_tcp_obj = T_inv(primary.fk(Arm.LEFT, grasp)) @ box.T_world_obj
+    world.attach(Arm.LEFT, "block", T_tcp_obj)
+    assert world.is_free({Arm.LEFT: grasp}), "the gripper may touch what it carries; so may the table"
+    lifted = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.3])
+    assert world.is_free({Arm.LEFT: lifted})
+    # carried low next to the wall, the block (not the gripper) hits it
+    near = _q(primary, Arm.LEFT, [-0.2, 0.125, 0.2])
+    rep = world.check({Arm.LEFT: near})
+    assert ("block", "wall") in rep.pairs or ("wall", "block") in rep.pairs
+    world.detach(Arm.LEFT)
+    assert world.is_free({Arm.LEFT: near}), "without the block the gripper passes"
+
+
+def test_insertion_pairs_can_be_allowed(primary: RobotModel) -> None:
+    pen = Obstacle.box("pen", make_T(np.eye(3), [-0.2, 0.0, 0.06]), [0.006, 0.006, 0.06])
+    cap = Obstacle.box("cap", make_T(np.eye(3), [-0.2, 0.0, 0.125]), [0.01, 0.01, 0.02])
+    T_tcp_cap = T_inv(primary.fk(Arm.LEFT, _q(primary, Arm.LEFT, [-0.2, 0.0, 0.125]))) @ cap.T_world_obj
+    strict = CollisionWorld(primary, [pen, cap])
+    loose = CollisionWorld(primary, [pen, cap], allow=[("cap", "pen")])
+    q = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.115])  # cap pushed 1 cm over the pen
+    for w in (strict, loose):
+        w.attach(Arm.LEFT, "cap", T_tcp_cap)
+    assert not strict.is_free({Arm.LEFT: q})
+    assert loose.is_free({Arm.LEFT: q})
+
+
+def test_unknown_names_list_the_valid_ones(primary: RobotModel) -> None:
+    with pytest.raises(UnknownNameError, match="left_gripper"):
+        CollisionWorld(primary, allow=[("nosuch", "table")])
+    with pytest.raises(ValueError, match="coplanar"):
+        Obstacle.hull("flat", np.c_[np.random.default_rng(0).uniform(size=(10, 2)), np.zeros(10)])

@@ -1,0 +1,64 @@
+"""RobotModel: loading, addresses, FK, and error messages that name the field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from bidemosyn.demo import ARMS, Arm
+from bidemosyn.errors import InputError
+from bidemosyn.robot import RobotModel
+from bidemosyn.workcell import resolve_workcell
+
+
+def test_fk_matches_the_site_and_arms_are_separate(robot: RobotModel) -> None:
+    for a in ARMS:
+        arm = robot.arms[a]
+        assert arm.n == len(arm.joints) and len(arm.qpos_adr) == arm.n
+        T = robot.fk(a, arm.home)
+        assert np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-9)
+        assert 0.3 < arm.reach < 2.0
+    assert not robot.arms[Arm.LEFT].bodies & robot.arms[Arm.RIGHT].bodies
+    q = robot.arms[Arm.LEFT].home + 0.2
+    T_left = robot.fk(Arm.LEFT, q)
+    robot.fk(Arm.RIGHT, robot.arms[Arm.RIGHT].home + 0.3)
+    assert np.allclose(robot.fk(Arm.LEFT, q), T_left), "FK of one arm ignores the other"
+
+
+def _edited(tmp_path: Path, edit) -> Path:
+    src = resolve_workcell("primary")
+    data = yaml.safe_load(src.read_text())
+    edit(data)
+    data["model"] = str(src.parent / data["model"])
+    p = tmp_path / "workcell.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_bad_joint_name_lists_valid_names(tmp_path: Path) -> None:
+    p = _edited(tmp_path, lambda d: d["arms"]["left"]["joints"].__setitem__(0, "left_shoulder"))
+    with pytest.raises(InputError, match=r"arms.left.joints.*left_j1"):
+        RobotModel.from_workcell(p)
+
+
+def test_home_outside_limits_is_an_input_error(tmp_path: Path) -> None:
+    p = _edited(tmp_path, lambda d: d["arms"]["right"]["home"].__setitem__(2, 4.0))
+    with pytest.raises(InputError, match=r"arms.right.home"):
+        RobotModel.from_workcell(p)
+
+
+def test_joint_that_does_not_move_the_tcp_is_rejected(tmp_path: Path) -> None:
+    p = _edited(tmp_path, lambda d: d["arms"]["left"]["joints"].__setitem__(5, "right_j6"))
+    with pytest.raises(InputError, match="does not move the TCP"):
+        RobotModel.from_workcell(p)
+
+
+def test_panda_pair_is_two_seven_joint_arms(panda_workcell: Path) -> None:
+    robot = RobotModel.from_workcell(panda_workcell)
+    assert [robot.arms[a].n for a in ARMS] == [7, 7]
+    left, right = (robot.fk(a, robot.home(a))[:3, 3] for a in ARMS)
+    assert left[0] < 0 < right[0], "the copies face each other across the table"
+    assert robot.arms[Arm.LEFT].gripper_open.tolist() == [0.04, 0.04]
