@@ -26,6 +26,8 @@ OBJECT_FRICTION = [1.2, 0.02, 0.002]
 DENSITY = {"marker": 700.0, "marker_cap": 700.0, "bottle": 900.0, "mug": 900.0, "capped_bottle": 350.0}
 CAP_GAP = 0.0015  # the seated cap floats this far above the neck: the thread carries it
 CAP_JOINTS = ("slide_x", "slide_y", "slide_z", "hinge_z", "hinge_x", "hinge_y")
+# Builders for instance types defined elsewhere (e.g. objects2): type -> fn(spec, body, name, inst, kw)
+BUILDERS: dict[type, Any] = {}
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,8 @@ def add_object(spec: Any, name: str, instance: Instance, T_world_obj: np.ndarray
     body.add_freejoint(name=f"{name}_free")
     kw = {"rgba": rgba(instance.colour), "friction": OBJECT_FRICTION, "condim": 4,
           "density": DENSITY[instance.category]}
+    if type(instance) in BUILDERS:
+        return BUILDERS[type(instance)](spec, body, name, instance, kw)
     if isinstance(instance, Marker):
         _marker(body, instance, kw)
     elif isinstance(instance, MarkerCap):

@@ -67,6 +67,7 @@ class Scene:
     threads: dict[str, Thread] = field(default_factory=dict)
     table_geom: int = -1
     robot: Any = None
+    hooks: list = field(default_factory=list)  # per-step object physics, fn(scene) (e.g. a pump)
 
     @property
     def instances(self) -> dict[str, str]:
@@ -76,7 +77,7 @@ class Scene:
         """Advance ``n`` physics steps (threads are updated every step)."""
         import mujoco
 
-        if not self.threads:
+        if not self.threads and not self.hooks:
             mujoco.mj_step(self.model, self.data, nstep=n)
             return
         while n > 0:  # threads are checked every THREAD_CHECK steps (<= 4 ms of overshoot)
@@ -85,6 +86,8 @@ class Scene:
             n -= k
             for th in self.threads.values():
                 update_thread(self.data, th)
+            for hook in self.hooks:
+                hook(self)
 
     def body_pose(self, body: str) -> np.ndarray:
         """World pose (4, 4) of a body by name."""
@@ -164,6 +167,7 @@ def build_scene(
     scene.particles = np.array([model.body(n).id for n in particle_names], int)
     scene.threads = {n: find_thread(model, h) for n, h in handles.items() if h.parts.get("cap")}
     scene.table_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "table")
+    task.attach(scene)
     go_home(scene)
     if settle:
         scene.settle()

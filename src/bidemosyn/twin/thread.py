@@ -28,7 +28,7 @@ class Thread(NamedTuple):
 
 def find_thread(model: Any, handle: ObjectHandle) -> Thread:
     """The thread of a capped-bottle object in a compiled model."""
-    inst = handle.instance
+    inst = getattr(handle.instance, "upright", handle.instance)  # a lying bottle's upright instance
     if not isinstance(inst, CappedBottle):
         raise TypeError(f"object {handle.name!r} is a {inst.category}, not a capped_bottle")
     import mujoco

@@ -20,7 +20,14 @@ def _registry() -> dict[str, type[Task]]:
         out[Unscrew.name] = Unscrew
     except ImportError:
         pass
+    out.update(_part2())
     return out
+
+
+def _part2() -> dict[str, type[Task]]:
+    from .part2 import part2_tasks
+
+    return part2_tasks()
 
 
 def task_names() -> list[str]:

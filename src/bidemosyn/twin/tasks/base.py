@@ -95,6 +95,9 @@ class Task(ABC):
         """Add task bodies other than the objects (e.g. liquid); returns particle body names."""
         return []
 
+    def attach(self, scene: Scene) -> None:
+        """Install per-step object physics on the compiled ``scene`` (``scene.hooks``)."""
+
     def task_yaml(self) -> dict[str, Any]:
         """The ``task.yaml`` of a demo dir: category-level knowledge only."""
         return {
