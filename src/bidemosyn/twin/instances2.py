@@ -52,7 +52,8 @@ class Spoon:
 
 @dataclass(frozen=True)
 class Cup:
-    """A handle-free cup (an open polygonal tube with a floor) resting upside down."""
+    """A handle-free cup (an open polygonal tube with a floor), resting upside down (opening
+    towards object -z) or, with ``upside_down=False``, upright (opening towards +z)."""
 
     name: str
     sides: int
@@ -60,6 +61,7 @@ class Cup:
     wall: float
     height: float
     colour: str
+    upside_down: bool = True
     category: str = "cup"
 
     def __post_init__(self) -> None:
@@ -147,10 +149,14 @@ _ALL2 = (
     Cup("cup_octo", 8, 0.0145, 0.003, 0.080, "red"),
     Cup("cup_square", 4, 0.0140, 0.003, 0.090, "teal"),
     Cup("cup_wide", 12, 0.0160, 0.003, 0.075, "blue"),
-    PumpBottle("pump_round", 0, 0.032, 0.150, 0.014, 0.016, 0.035, 0.012, 250.0, "white", "blue"),
-    PumpBottle("pump_square", 4, 0.030, 0.140, 0.013, 0.015, 0.032, 0.012, 300.0, "purple", "white"),
-    PumpBottle("pump_octo", 8, 0.034, 0.160, 0.015, 0.017, 0.038, 0.012, 220.0, "green", "yellow"),
-    PumpBottle("pump_tall", 0, 0.030, 0.175, 0.014, 0.016, 0.036, 0.012, 270.0, "orange", "black"),
+    Cup("tumbler_round", 12, 0.020, 0.003, 0.080, "yellow", False),
+    Cup("tumbler_octo", 8, 0.021, 0.003, 0.075, "purple", False),
+    Cup("tumbler_square", 4, 0.017, 0.003, 0.085, "green", False),
+    Cup("tumbler_tall", 12, 0.019, 0.003, 0.100, "black", False),
+    PumpBottle("pump_round", 0, 0.032, 0.150, 0.014, 0.016, 0.072, 0.012, 250.0, "white", "blue"),
+    PumpBottle("pump_square", 4, 0.030, 0.140, 0.013, 0.015, 0.068, 0.012, 300.0, "purple", "white"),
+    PumpBottle("pump_octo", 8, 0.033, 0.160, 0.015, 0.017, 0.075, 0.012, 220.0, "green", "yellow"),
+    PumpBottle("pump_tall", 0, 0.030, 0.175, 0.014, 0.016, 0.070, 0.012, 270.0, "orange", "black"),
     LyingBottle("lbottle_round", "cbottle_round"),
     LyingBottle("lbottle_square", "cbottle_square"),
     LyingBottle("lbottle_octo", "cbottle_octo"),

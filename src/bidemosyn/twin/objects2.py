@@ -39,7 +39,7 @@ def _spoon(spec: Any, body: Any, name: str, s: Spoon, kw: dict) -> ObjectHandle:
 
 
 def _cup(spec: Any, body: Any, name: str, c: Cup, kw: dict) -> ObjectHandle:
-    add_tube(body, make_T(rot_x(np.pi)), c.sides, c.inner_r, c.wall, -c.height / 2, c.height / 2, bottom=c.wall,
+    add_tube(body, make_T(rot_x(np.pi) if c.upside_down else np.eye(3)), c.sides, c.inner_r, c.wall, -c.height / 2, c.height / 2, bottom=c.wall,
              **kw, **CONTAINER)
     return ObjectHandle(name, c, name)
 
