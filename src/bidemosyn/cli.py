@@ -18,6 +18,7 @@ def _register() -> None:
     from .commands import register as register_core
 
     register_core(app)
+    from .twin.cli import register as register_twin; register_twin(app)  # noqa: E702
 
 
 _register()

@@ -173,7 +173,7 @@ _ALL: tuple[Instance, ...] = (
     Marker("marker_round", 0, 0.0085, 0.115, 0.0055, 0.020, "red"),
     Marker("marker_octo", 8, 0.0095, 0.125, 0.0060, 0.022, "blue"),
     Marker("marker_square", 4, 0.0080, 0.105, 0.0050, 0.018, "green"),
-    Marker("marker_thick", 0, 0.0105, 0.130, 0.0065, 0.022, "yellow"),
+    Marker("marker_thick", 0, 0.0105, 0.130, 0.0065, 0.022, "teal"),
     MarkerCap("cap_round", 12, 0.0085, 0.0025, 0.050, "blue"),
     MarkerCap("cap_octo", 8, 0.0090, 0.0030, 0.055, "green"),
     MarkerCap("cap_square", 4, 0.0080, 0.0030, 0.046, "red"),
@@ -186,7 +186,7 @@ _ALL: tuple[Instance, ...] = (
     Mug("mug_square", 4, 0.038, 0.004, 0.095, 0.030, "red"),
     CappedBottle("cbottle_round", 0, 0.031, 0.150, 0.012, 0.015, 0.0150, 0.020, "blue", "white"),
     CappedBottle("cbottle_square", 4, 0.024, 0.140, 0.011, 0.014, 0.0140, 0.018, "green", "red"),
-    CappedBottle("cbottle_octo", 8, 0.030, 0.165, 0.013, 0.016, 0.0160, 0.022, "purple", "yellow"),
+    CappedBottle("cbottle_octo", 8, 0.030, 0.165, 0.013, 0.016, 0.0160, 0.022, "orange", "yellow"),
     CappedBottle("cbottle_tall", 0, 0.028, 0.180, 0.011, 0.015, 0.0145, 0.020, "white", "blue"),
 )
 INSTANCES: dict[str, Instance] = {i.name: i for i in _ALL}

@@ -1,0 +1,112 @@
+"""``bidemosyn twin ...``: the MuJoCo twin's demo, capture and oracle commands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..cli_common import emit_json, err_console, handle_errors
+
+twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captures and the oracle.",
+                       no_args_is_help=True, add_completion=False)
+
+TASK = typer.Option(..., "--task", help="plugpen, pouring or unscrew")
+PLATFORM = typer.Option("primary", "--platform", help="workcell name or path (primary)")
+
+
+def register(app: typer.Typer) -> None:
+    """Attach ``twin`` to the main app."""
+    app.add_typer(twin_app, name="twin")
+
+
+def _progress(total: int, label: str):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    return Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                    console=err_console, transient=True)
+
+
+def _specs(task_name: str, platform: str, split: str, count: Optional[int], cells: Optional[str], seed: int):
+    from ..errors import InputError
+    from ..workcell import load_workcell
+    from .sampler import sample_scenes
+    from .tasks import get_task
+
+    task = get_task(task_name)
+    if cells is not None and cells != "all":
+        raise InputError(f"--cells accepts only 'all', got {cells!r}")
+    task.objects[0].split(split)  # validates the split name
+    wc = load_workcell(platform)
+    return task, sample_scenes(task, wc, split, count=count, all_cells=cells == "all", seed=seed)
+
+
+@twin_app.command()
+@handle_errors
+def demo(task: str = TASK, out: Path = typer.Option(..., "--out", help="demo dir to write"),
+         platform: str = PLATFORM, json: bool = typer.Option(False, "--json")) -> None:
+    """Write the task's scripted one-shot demo (demo.json, stream.npz, observation/, task.yaml)."""
+    from .demo_writer import write_demo
+    from .tasks import get_task
+
+    res = write_demo(get_task(task), out, platform)
+    summary = {"task": task, "demo": str(res.path), "keyposes": res.keyposes, "sim_s": res.execution.sim_time}
+    if json:
+        emit_json(summary)
+    else:
+        err_console.print(f"wrote {res.path} ({res.keyposes} keyposes)")
+
+
+@twin_app.command()
+@handle_errors
+def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folder for the capture dirs"),
+            count: Optional[int] = typer.Option(None, "--count", help="number of sampled scenes"),
+            cells: Optional[str] = typer.Option(None, "--cells", help="'all': every grid cell x orientation"),
+            split: str = typer.Option("id", "--split", help="id or ood instances"),
+            seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM,
+            json: bool = typer.Option(False, "--json")) -> None:
+    """Render one capture dir (rgb, depth, camera, meta, gt, robot_state) per sampled scene."""
+    from .groundtruth import write_capture_dir
+    from .scene import build_scene
+
+    task_obj, specs = _specs(task, platform, split, count, cells, seed)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    with _progress(len(specs), f"capture {task}") as bar:
+        job = bar.add_task("", total=len(specs))
+        for spec in specs:
+            scene = build_scene(task_obj, spec.instances, spec.placement, platform=platform)
+            name = f"{task}_{split}_{spec.index:04d}"
+            write_capture_dir(scene, out / name, spec.meta(task_obj, platform, seed))
+            written.append(name)
+            bar.advance(job)
+    if json:
+        emit_json({"task": task, "split": split, "captures": len(written), "out": str(out)})
+    else:
+        err_console.print(f"wrote {len(written)} captures to {out}")
+
+
+@twin_app.command()
+@handle_errors
+def oracle(task: str = TASK, split: str = typer.Option("id", "--split"),
+           count: Optional[int] = typer.Option(None, "--count", help="sample N scenes instead of every cell"),
+           seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM,
+           map_path: Optional[Path] = typer.Option(None, "--map", help="success-map PNG (default oracle_<task>_<split>.png)"),
+           unchanged: bool = typer.Option(False, "--unchanged", help="replay the demo unchanged (negative control)"),
+           json: bool = typer.Option(False, "--json")) -> None:
+    """Execute the demo re-targeted with ground-truth poses over every grid cell (or N scenes)."""
+    from .oracle import success_map, sweep
+
+    task_obj, specs = _specs(task, platform, split, count, None if count else "all", seed)
+    with _progress(len(specs), f"oracle {task}") as bar:
+        job = bar.add_task("", total=len(specs))
+        report = sweep(task_obj, specs, unchanged=unchanged, platform=platform,
+                       progress=lambda n: bar.advance(job, n))
+    path = map_path or Path(f"oracle_{task}_{split}.png")
+    success_map(report, task_obj, str(path))
+    summary = report.to_json() | {"split": split, "map": str(path), "unchanged": unchanged}
+    if json:
+        emit_json(summary)
+    else:
+        err_console.print(f"{task} ({split}): {report.succeeded}/{report.cells} = {report.rate:.1%}; map {path}")
