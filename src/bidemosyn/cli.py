@@ -16,9 +16,16 @@ app = typer.Typer(
 def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
+    from .dataset.cli import register as register_dataset
+    from .quickstart import register as register_quickstart
+    from .robot.cli import register as register_robot
+    from .twin.cli import register as register_twin
 
     register_core(app)
-    from .twin.cli import register as register_twin; register_twin(app)  # noqa: E702
+    register_quickstart(app)
+    register_dataset(app)
+    register_robot(app)
+    register_twin(app)
 
 
 _register()
