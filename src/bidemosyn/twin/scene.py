@@ -102,8 +102,9 @@ class Scene:
         s = self.arms[arm].tcp_site
         return make_T(self.data.site_xmat[s].reshape(3, 3), self.data.site_xpos[s])
 
-    def settle(self, max_time: float = 0.6, tol: float = 2e-3) -> float:
-        """Step until every free body is at rest (speeds below ``tol``) or ``max_time`` (s)."""
+    def settle(self, max_time: float = 0.6, tol: float = 2e-3, min_time: float = 0.1) -> float:
+        """Step at least ``min_time`` (s, objects drop onto the table), then until every free
+        body is at rest (speeds below ``tol``) or ``max_time``."""
         m, d = self.model, self.data
         chunk = max(1, int(round(0.02 / m.opt.timestep)))
         free_dofs = np.concatenate([np.arange(m.jnt_dofadr[j], m.jnt_dofadr[j] + 6)
@@ -111,7 +112,7 @@ class Scene:
         t0 = d.time
         while d.time - t0 < max_time:
             self.step(chunk)
-            if free_dofs.size == 0 or np.max(np.abs(d.qvel[free_dofs])) < tol:
+            if d.time - t0 >= min_time and (free_dofs.size == 0 or np.max(np.abs(d.qvel[free_dofs])) < tol):
                 break
         return d.time - t0
 
