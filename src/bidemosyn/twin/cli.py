@@ -110,3 +110,21 @@ def oracle(task: str = TASK, split: str = typer.Option("id", "--split"),
         emit_json(summary)
     else:
         err_console.print(f"{task} ({split}): {report.succeeded}/{report.cells} = {report.rate:.1%}; map {path}")
+
+
+@twin_app.command()
+@handle_errors
+def replay(dataset: Path = typer.Argument(..., help="a synthesized dataset dir"),
+           captures: Optional[Path] = typer.Option(None, "--captures", help="folder of the capture dirs"),
+           json: bool = typer.Option(False, "--json")) -> None:
+    """Execute every accepted episode of a dataset in the twin scene of its capture."""
+    from .replay import replay_dataset
+
+    with _progress(0, "replay") as bar:
+        job = bar.add_task("", total=None)
+        report = replay_dataset(dataset, captures, progress=lambda i, n: bar.update(job, completed=i, total=n))
+    doc = report.to_json()
+    if json:
+        emit_json(doc)
+    else:
+        err_console.print(f"replayed {doc['episodes']} episodes: {doc['succeeded']} succeeded ({doc['rate']:.1%})")

@@ -36,24 +36,32 @@ def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any])
     return d
 
 
+def scene_args_from_meta(meta: dict[str, Any], where: Path | None = None) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
+    """(task, instances, placement, platform) from a twin capture's ``meta.json`` contents."""
+    missing = [k for k in ("task", "instances", "placement") if k not in meta]
+    if missing:
+        raise InputError(f"not a twin capture's meta: missing {', '.join(missing)}", where)
+    placement = {n: ObjectPlacement(*map(float, v)) for n, v in meta["placement"].items()}
+    return str(meta["task"]), {n: str(v) for n, v in meta["instances"].items()}, placement, str(meta.get("platform", "primary"))
+
+
 def scene_args_from_capture(directory: str | Path) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
     """(task, instances, placement, platform) that rebuild the scene of a twin capture dir."""
     d = Path(directory)
     meta = read_json(d / "meta.json")
     if not isinstance(meta, dict) or "task" not in meta:
         raise InputError("not a twin capture: meta.json lacks 'task'", d / "meta.json")
+    if "instances" in meta and "placement" in meta:
+        return scene_args_from_meta(meta, d / "meta.json")
     gt = read_json(d / "gt.json")
     objects = gt.get("objects") if isinstance(gt, dict) else None
     if not isinstance(objects, dict):
         raise InputError("expected an 'objects' mapping", d / "gt.json", "objects")
     instances = {n: str(o["instance"]) for n, o in objects.items()}
-    if "placement" in meta:
-        placement = {n: ObjectPlacement(*map(float, v)) for n, v in meta["placement"].items()}
-    else:  # fall back to the settled poses: position and yaw about z
-        placement = {}
-        for n, o in objects.items():
-            x, y, _, qw, qx, qy, qz = o["pose"]
-            placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
+    placement = {}  # no placement recorded: use the settled poses (position and yaw about z)
+    for n, o in objects.items():
+        x, y, _, qw, qx, qy, qz = o["pose"]
+        placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
     return str(meta["task"]), instances, placement, str(meta.get("platform", "primary"))
 
 

@@ -35,7 +35,8 @@ class SceneSpec(NamedTuple):
     def meta(self, task: Task, platform: str, seed: int) -> dict[str, Any]:
         return {
             "task": task.name, "platform": platform, "split": self.split, "seed": seed, "index": self.index,
-            "cell": self.cell, "cells": self.cells, "orientation": next(iter(self.orientations.values())),
+            "cell": self.cells if len(self.cells) > 1 else self.cell, "grid": [task.grid.rows, task.grid.cols],
+            "orientation": next(iter(self.orientations.values())),
             "orientations": self.orientations, "instances": self.instances,
             "placement": {n: [p.x, p.y, p.yaw] for n, p in self.placement.items()},
         }
