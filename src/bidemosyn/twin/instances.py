@@ -180,7 +180,7 @@ _ALL: tuple[Instance, ...] = (
     MarkerCap("cap_long", 12, 0.0095, 0.0025, 0.062, "orange"),
     Bottle("bottle_round", 12, 0.030, 0.003, 0.160, "teal"),
     Bottle("bottle_square", 4, 0.027, 0.003, 0.150, "orange"),
-    Bottle("bottle_hex", 8, 0.032, 0.003, 0.175, "blue"),
+    Bottle("bottle_octo", 8, 0.032, 0.003, 0.175, "blue"),
     Mug("mug_round", 16, 0.040, 0.004, 0.090, 0.030, "white"),
     Mug("mug_octo", 8, 0.043, 0.004, 0.085, 0.032, "teal"),
     Mug("mug_square", 4, 0.038, 0.004, 0.095, 0.030, "red"),

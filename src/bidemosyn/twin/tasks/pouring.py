@@ -57,7 +57,7 @@ class Pouring(Task):
     name = "pouring"
     objects = (
         TaskObject("bottle", "bottle", "bottle", Arm.LEFT, "axial", "upright", "bottle_round",
-                   ("bottle_round", "bottle_square"), ("bottle_hex",), "left", ObjectPlacement(-0.17, 0.03, 0.0)),
+                   ("bottle_round", "bottle_square"), ("bottle_octo",), "left", ObjectPlacement(-0.17, 0.03, 0.0)),
         TaskObject("mug", "mug", "mug", Arm.RIGHT, "none", "upright", "mug_round",
                    ("mug_round", "mug_octo"), ("mug_square",), "right", ObjectPlacement(0.19, 0.03, 0.0)),
     )
