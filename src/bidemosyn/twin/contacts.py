@@ -1,6 +1,7 @@
 """Classify contacts in a twin scene: which ones a real controller must treat as failures.
 
 Unexpected collisions are: arm (non-finger) against the table, left arm against right arm,
+an arm against itself (other than its two fingers),
 fingers pressing the table hard, and an arm link (not a finger) pushing an object hard.
 An open gripper's finger pushing an object hard counts too; a closed gripper's finger-object
 contacts are grasps and never count.
@@ -71,6 +72,8 @@ class ContactClassifier:
             if s1 and s2:
                 if s1 != s2:
                     return self._hit("arm-arm", g1, g2, i)
+                if not (self.finger[g1] and self.finger[g2]):  # fingers may touch each other
+                    return self._hit("arm-self", g1, g2, i)
                 continue
             arm_g, other = (g1, g2) if s1 else (g2, g1)
             finger = self.finger[arm_g]

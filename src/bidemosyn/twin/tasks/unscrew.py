@@ -81,8 +81,8 @@ class Unscrew(Task):
             an.append((la, ra))
 
         add(0.0, lifted(backed(gl, 0.12), 0.12), 0, ready, 0, obj, WORLD)
-        add(1.5, backed(gl, 0.06), 0, ready, 0, obj, WORLD)
-        add(2.0, backed(gl, 0.025), 0, ready, 0, obj, WORLD)
+        add(1.5, lifted(backed(gl, 0.07), 0.03), 0, ready, 0, obj, WORLD)
+        add(2.0, backed(gl, 0.03), 0, ready, 0, obj, WORLD)
         add(2.5, gl, 0, ready, 0, obj, WORLD)
         add(3.5, gl, 1, ready, 0, obj, WORLD)
         add(4.5, lifted(gl, 0.03), 1, ready, 0, obj, WORLD)
