@@ -184,7 +184,7 @@ def execute(
 
 def _wait_fingers(scene: Scene, arms: list[str], cfg: ExecutorConfig, chunk: int, run: Any) -> ExecutionResult | None:
     """Step until the fingers of ``arms`` stop moving (after ``gripper_min``, at most ``gripper_timeout``)."""
-    d, dt = scene.data, scene.model.opt.timestep
+    d = scene.data
     dofs = np.concatenate([scene.arms[a].finger_dadr for a in arms])
     t_start, still = d.time, 0
     while d.time - t_start < cfg.gripper_timeout:
@@ -193,5 +193,4 @@ def _wait_fingers(scene: Scene, arms: list[str], cfg: ExecutorConfig, chunk: int
         still = still + 1 if np.max(np.abs(d.qvel[dofs])) < 2e-3 else 0
         if d.time - t_start >= cfg.gripper_min and still >= 3:
             break
-    _ = dt
     return None

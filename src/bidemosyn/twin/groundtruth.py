@@ -6,7 +6,6 @@ recorded after the objects have settled. The synthesis pipeline never reads it.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -64,5 +63,3 @@ def scene_args_from_capture(directory: str | Path) -> tuple[str, dict[str, str],
         placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
     return str(meta["task"]), instances, placement, str(meta.get("platform", "primary"))
 
-
-_ = json

@@ -129,6 +129,8 @@ def success_map(report: OracleReport, task: Task, path: str) -> None:
         for c in range(g.cols):
             i = r * g.cols + c
             ax.text(c, r, f"{int(ok[i])}/{int(n[i])}", ha="center", va="center", fontsize=8)
+    ax.set_xticks(range(g.cols))
+    ax.set_yticks(range(g.rows))
     ax.set_xlabel("column (world x)")
     ax.set_ylabel("row (world y)")
     ax.set_title(f"{task.name}: oracle {report.succeeded}/{report.cells} ({report.rate:.0%})")

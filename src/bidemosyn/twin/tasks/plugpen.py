@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...demo import Arm
-from ...geometry import T_inv, make_T, rotation_angle, transform_points
+from ...geometry import T_inv, make_T, transform_points
 from ..grid import Grid
 from ..instances import Marker, MarkerCap, get_instance
 from ..scene import ObjectPlacement, Scene
@@ -98,5 +98,3 @@ class PlugPen(Task):
         shift = (tip_end(mC) - tip_end(mD)) + (socket(cD) - socket(cC))
         return make_T(p=shift)
 
-
-_ = rotation_angle

@@ -66,7 +66,8 @@ class Pouring(Task):
 
     def add_extras(self, spec, workcell, handles, places):
         b = handles["bottle"].instance
-        assert isinstance(b, Bottle)
+        if not isinstance(b, Bottle):
+            raise TypeError(f"pouring needs an open bottle, got a {b.category}")
         T_b = resting_pose(workcell, b, places["bottle"])
         return add_particles(spec, transform_points(T_b, bottle_fill(b, DROP_R, FILL, MAX_DROPS)), DROP_R)
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...demo import Arm
-from ...geometry import T_inv, make_T, rot_x, rot_z, transform_points
+from ...geometry import T_inv, make_T, rot_x, transform_points
 from ..grid import Grid
 from ..instances import CappedBottle, get_instance
 from ..objects import CAP_GAP
@@ -120,5 +120,3 @@ class Unscrew(Task):
         bD, bC = get_instance(demo_instances["bottle"]), get_instance(scene.instances["bottle"])
         return make_T(p=cap_seat(bC) - cap_seat(bD))
 
-
-_ = rot_z
