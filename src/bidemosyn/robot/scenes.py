@@ -6,7 +6,6 @@ half, right arm in the other), so the same code serves every platform.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -90,11 +89,3 @@ def blocked_scene(name: str, rng: np.random.Generator, workcell: Workcell, arm: 
     box = Obstacle.box(name, make_T(np.eye(3), [cx, cy, z0 + half[2]]), half)
     return BlockedScene(name, arm, T_start, T_goal, box)
 
-
-def sample_until(make: Callable[[], object | None], tries: int = 200) -> object | None:
-    """The first non-None result of ``make()`` within ``tries`` calls."""
-    for _ in range(tries):
-        out = make()
-        if out is not None:
-            return out
-    return None
