@@ -16,10 +16,13 @@ app = typer.Typer(
 def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
-
-    register_core(app)
+    from .dataset.cli import register as register_dataset
+    from .quickstart import register as register_quickstart
     from .robot.cli import register as register_robot
 
+    register_core(app)
+    register_quickstart(app)
+    register_dataset(app)
     register_robot(app)
 
 
