@@ -25,10 +25,10 @@ def make_collision_free_hook(
 ) -> CollisionFreeHook:
     """A callable ``collision_free(arm, states) -> bool`` for the deconstruction.
 
-    It solves IK for every state (each seeded from the previous solution, or from the
-    state's recorded joints), then checks the straight joint-space motion from the first
-    to the last state, the motion a merged primitive would make, and each state on the
-    way, at ``resolution``. The other arm is not part of the check (the hook does not know
+    It solves collision-aware IK for every state (each seeded from the previous solution,
+    or from the state's recorded joints), then checks the straight joint-space motion from
+    the first to the last state, the motion a merged primitive would make, at
+    ``resolution``. The other arm is not part of the check (the hook does not know
     where it is); table, scene ``obstacles`` and self-collision are. Unreachable states
     make the motion infeasible (False).
     """
@@ -45,24 +45,21 @@ def make_collision_free_hook(
         a = robot.arms[arm]
         if not states:
             return True
-        qs: list[np.ndarray] = []
-        q_ref = a.home
-        for s in states:
-            seed = s.joints if s.joints is not None and len(s.joints) == a.n else q_ref
-            res = solver.solve(arm, s.T_world_tcp, q_ref=seed)
-            if not res.success:
-                return False
-            qs.append(res.q)
-            q_ref = res.q
-
         world = worlds[arm]
         world.set_gripper(arm, float(states[0].gripper))
 
         def free(q: np.ndarray) -> bool:
             return world.is_free({arm: q})
 
-        if not all(free(q) for q in qs):
-            return False
+        qs: list[np.ndarray] = []
+        q_ref = a.home
+        for s in states:
+            seed = s.joints if s.joints is not None and len(s.joints) == a.n else q_ref
+            res = solver.solve(arm, s.T_world_tcp, q_ref=seed, is_free=free)
+            if not res.success:  # unreachable, past the limits, singular, or colliding
+                return False
+            qs.append(res.q)
+            q_ref = res.q
         return first_invalid(interpolate(qs[0], qs[-1], resolution), free) < 0
 
     return collision_free
