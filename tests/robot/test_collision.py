@@ -76,7 +76,7 @@ def test_attached_object_moves_with_the_gripper(primary: RobotModel) -> None:
     near = _q(primary, Arm.LEFT, [-0.2, 0.125, 0.2])
     rep = world.check({Arm.LEFT: near})
     assert ("block", "wall") in rep.pairs or ("wall", "block") in rep.pairs
-    world.detach(Arm.LEFT)
+    world.detach(Arm.LEFT, box.T_world_obj)  # put back where it was picked
     assert world.is_free({Arm.LEFT: near}), "without the block the gripper passes"
 
 
@@ -98,3 +98,17 @@ def test_unknown_names_list_the_valid_ones(primary: RobotModel) -> None:
         CollisionWorld(primary, allow=[("nosuch", "table")])
     with pytest.raises(ValueError, match="coplanar"):
         Obstacle.hull("flat", np.c_[np.random.default_rng(0).uniform(size=(10, 2)), np.zeros(10)])
+
+
+def test_detach_leaves_the_object_where_it_was_carried(primary: RobotModel) -> None:
+    box = Obstacle.box("block", make_T(np.eye(3), [-0.2, 0.0, 0.06]), [0.02, 0.02, 0.05])
+    world = CollisionWorld(primary, [box])
+    grasp = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.06])
+    world.attach(Arm.LEFT, "block", T_inv(primary.fk(Arm.LEFT, grasp)) @ box.T_world_obj)
+    moved = _q(primary, Arm.LEFT, [-0.25, 0.1, 0.06])
+    assert world.is_free({Arm.LEFT: moved})
+    world.detach(Arm.LEFT)
+    np.testing.assert_allclose(world.obstacles["block"].T_world_obj[:3, 3], [-0.25, 0.1, 0.06], atol=1e-4)
+    # back at the old spot the arm is clear of it; at the new spot, closed fingers collide
+    world.set_gripper(Arm.LEFT, 1.0)
+    assert world.is_free({Arm.LEFT: grasp}) and not world.is_free({Arm.LEFT: moved})

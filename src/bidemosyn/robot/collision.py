@@ -42,8 +42,9 @@ class CollisionWorld:
     Args:
         robot: the robot model.
         obstacles: scene objects (boxes or hulls).
-        allow: extra allowed pairs of names; a name is an obstacle, a body of the model, or
-            ``"<arm>_gripper"`` (e.g. ``left_gripper``) for all bodies of that gripper.
+        allow: extra allowed pairs of names; a name is an obstacle, a body of the model,
+            ``table`` (every fixed scene body), ``<arm>_gripper`` (e.g. ``left_gripper``,
+            the TCP body and below) or ``<arm>_arm`` (every body of that arm).
         margin: geoms closer than this (m) already count as colliding.
     """
 
@@ -85,7 +86,8 @@ class CollisionWorld:
             m.geom_margin[g] = margin
         for name, b in self._obj_body.items():
             self._obj_geoms[name] = np.flatnonzero(m.geom_bodyid == b)
-        self._table_bodies = frozenset(int(m.geom_bodyid[g]) for g in range(m.ngeom) if int(m.geom_bodyid[g]) not in robot_all and int(m.geom_bodyid[g]) not in self._obj_body.values())
+        static = {int(b) for b in m.geom_bodyid} - robot_all - set(self._obj_body.values())
+        self._table_bodies = frozenset(static)  # the table and anything else fixed in the scene
         self._allowed_static: set[frozenset[int]] = set()
         for a in ARMS:  # fingers of one gripper may touch each other (a closed, empty grasp)
             gb = sorted(self._gripper_bodies[a])
@@ -110,22 +112,29 @@ class CollisionWorld:
         self._refresh_allowed()
 
     # -- state -------------------------------------------------------------------------------
-    def attach(self, arm: Arm, name: str, T_tcp_obj: np.ndarray | None = None) -> None:
-        """Carry obstacle ``name`` with ``arm``'s gripper, at ``T_tcp_obj`` (4, 4) (default:
-        its current pose relative to the TCP at the current configuration)."""
+    def attach(self, arm: Arm, name: str, T_tcp_obj: np.ndarray) -> None:
+        """Carry obstacle ``name`` with ``arm``'s gripper at ``T_tcp_obj`` (4, 4), the object
+        pose in the TCP frame (the grasp)."""
         if name not in self.obstacles:
             raise UnknownNameError("obstacle", name, self.obstacles)
-        arm = Arm(arm)
-        if T_tcp_obj is None:
-            raise ValueError("attach needs T_tcp_obj (4, 4): the object pose in the TCP frame")
-        self.attached[arm] = (name, np.asarray(T_tcp_obj, float))
+        T = np.asarray(T_tcp_obj, float)
+        if T.shape != (4, 4):
+            raise ValueError(f"T_tcp_obj must be (4, 4), got {T.shape}")
+        self.attached[Arm(arm)] = (name, T)
         self._refresh_allowed()
 
     def detach(self, arm: Arm, T_world_obj: np.ndarray | None = None) -> None:
-        """Release what ``arm`` carries; it rests at ``T_world_obj`` (default: where it was)."""
+        """Release what ``arm`` carries; it rests at ``T_world_obj`` (4, 4) (default: where
+        the last checked configuration put it)."""
         arm = Arm(arm)
         held = self.attached[arm]
-        if held is not None and T_world_obj is not None:
+        if held is not None:
+            if T_world_obj is None:
+                adr = self._obj_qadr[held[0]]
+                T_world_obj = np.eye(4)
+                mat = np.zeros(9)
+                mujoco.mju_quat2Mat(mat, self.data.qpos[adr + 3 : adr + 7])
+                T_world_obj[:3, :3], T_world_obj[:3, 3] = mat.reshape(3, 3), self.data.qpos[adr : adr + 3]
             o = self.obstacles[held[0]]
             self.obstacles[held[0]] = Obstacle(o.name, np.asarray(T_world_obj, float), o.half_size, o.points)
         self.attached[arm] = None
