@@ -92,7 +92,6 @@ class IKSolver:
         self._quat = np.zeros(4)
         self._qerr = np.zeros(4)
         self._qneg = np.zeros(4)
-        self._vel = np.zeros(3)
         self._e = np.zeros(6)
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
@@ -111,6 +110,11 @@ class IKSolver:
         """
         a = self.robot.arms[Arm(arm)]
         cfg = self.config
+        T_world_tcp = np.asarray(T_world_tcp, float)
+        if T_world_tcp.shape != (4, 4):
+            raise ValueError(f"T_world_tcp must be (4, 4), got {T_world_tcp.shape}")
+        if q_ref is not None and np.shape(q_ref) != (a.n,):
+            raise ValueError(f"q_ref must have the {a.n} joints of the {a.arm.value} arm, got shape {np.shape(q_ref)}")
         q_ref = a.home if q_ref is None else np.clip(np.asarray(q_ref, float), a.lower, a.upper)
         p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
         quat_t = np.zeros(4)
@@ -153,11 +157,13 @@ class IKSolver:
         return IKResult(False, best[1], reason, best[2], best[3], iters + k)
 
     def manipulability(self, a: ArmModel, q: np.ndarray) -> float:
-        """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``."""
+        """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``
+        (sqrt(det(J^T J)) for arms with fewer than 6 joints)."""
         self.data.qpos[a.qpos_adr] = q
         mujoco.mj_kinematics(self.model, self.data)
         J = self._jacobian(a)
-        return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+        M = J @ J.T if a.n >= 6 else J.T @ J
+        return float(np.sqrt(max(np.linalg.det(M), 0.0)))
 
     # -- internals ------------------------------------------------------------------------
     def _jacobian(self, a: ArmModel) -> np.ndarray:

@@ -181,10 +181,15 @@ class RobotModel:
         return (lo, hi) if spread(lo) > spread(hi) else (hi, lo)
 
     def _with_reach(self, a: ArmModel) -> ArmModel:
-        rng = np.random.default_rng(0)
-        p0 = a.T_world_base[:3, 3]
-        r = max(np.linalg.norm(self.fk(a.arm, a.random_q(rng))[:3, 3] - p0) for _ in range(300))
-        return replace(a, reach=float(1.05 * r))
+        """A strict reach bound by the triangle inequality: base origin to the first joint
+        anchor, anchor to anchor, last anchor to the TCP (plus the stroke of slide joints)."""
+        m, d = self.model, mujoco.MjData(self.model)
+        d.qpos[:] = self.qpos0
+        mujoco.mj_kinematics(m, d)
+        pts = [a.T_world_base[:3, 3]] + [d.xanchor[j] for j in a.joint_ids] + [d.site_xpos[a.tcp_site]]
+        reach = sum(float(np.linalg.norm(p1 - p0)) for p0, p1 in zip(pts[:-1], pts[1:]))
+        reach += float(np.sum(np.where(a.hinge, 0.0, np.maximum(np.abs(a.lower), np.abs(a.upper)))))
+        return replace(a, reach=reach + 1e-6)
 
     def _id(self, kind: mujoco.mjtObj, name: str, field: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
