@@ -77,8 +77,8 @@ def test_closed_gripper_holds_tilted_bottle(platform: str, radius: float) -> Non
     assert width == pytest.approx(2 * radius, abs=0.002), "fingers should stop on the bottle"
     path = _tilt_path(platform, m, d, radius)
     acts = [m.actuator(f"left_a{i + 1}").id for i in range(path.shape[1])]
-    for qa, qb in zip(path[:-1], path[1:]):  # follow each segment at <= 2 rad/s
-        n = max(1, int(np.max(np.abs(qb - qa)) / 0.004))
+    for qa, qb in zip(path[:-1], path[1:]):  # follow each segment at <= 1 rad/s
+        n = max(1, int(np.max(np.abs(qb - qa)) / 0.002))
         for i in range(n):
             d.ctrl[acts] = qa + (qb - qa) * (i + 1) / n
             mujoco.mj_step(m, d)

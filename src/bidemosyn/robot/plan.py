@@ -32,7 +32,8 @@ class PlannerConfig:
     """Attributes:
     timeout: seconds for RRT-Connect.
     resolution: largest joint step (rad) between checked states along motions.
-    range_: RRT-Connect extension length (rad, L2); 0 lets OMPL choose.
+    range_: RRT-Connect extension length (rad, L2); 0 lets OMPL choose (20 % of the
+        space diagonal, several radians for arms: longer edges and paths, slower here).
     simplify: shortcut and smooth the raw path.
     seed: OMPL's process-wide random seed; OMPL accepts it only before its first random
         number, so the first plan of a process fixes it and later plans continue that stream
@@ -41,7 +42,7 @@ class PlannerConfig:
 
     timeout: float = 1.0
     resolution: float = RESOLUTION
-    range_: float = 0.0
+    range_: float = 1.2
     simplify: bool = True
     seed: int = 0
 
@@ -111,23 +112,23 @@ def plan(
     for i in range(k):
         s[i], g[i] = float(start[moving[i]]), float(goal[moving[i]])
     ss.setStartAndGoalStates(s, g)
-    solved = ss.solve(config.timeout)
-    if not solved or not ss.haveExactSolutionPath():
-        return PlanResult(False, start[None], "no-path", time.perf_counter() - t0)
-    path = ss.getSolutionPath()
-    if config.simplify:
-        simplifier = og.PathSimplifier(si)
-        simplifier.reduceVertices(path)
-        simplifier.partialShortcutPath(path)
-        simplifier.reduceVertices(path)
-    out = np.repeat(start[None], path.getStateCount(), axis=0)
-    for j in range(path.getStateCount()):
-        st = path.getState(j)
-        for i in range(k):
-            out[j, moving[i]] = st[i]
-    out[0], out[-1] = start, goal
-    # OMPL checks motions at an L2 resolution; confirm every segment at ours (L-inf)
-    for a, b in zip(out[:-1], out[1:]):
-        if first_invalid(interpolate(a, b, config.resolution), valid) >= 0:
-            return PlanResult(False, start[None], "no-path", time.perf_counter() - t0)
-    return PlanResult(True, out, "ok", time.perf_counter() - t0)
+    simplifier = og.PathSimplifier(si)
+    while (left := config.timeout - (time.perf_counter() - t0)) > 0:
+        ss.clear()  # a retry starts a fresh search
+        if not ss.solve(left) or not ss.haveExactSolutionPath():
+            break
+        path = ss.getSolutionPath()
+        if config.simplify:
+            simplifier.reduceVertices(path)
+            simplifier.partialShortcutPath(path)
+            simplifier.reduceVertices(path)
+        out = np.repeat(start[None], path.getStateCount(), axis=0)
+        for j in range(path.getStateCount()):
+            st = path.getState(j)
+            for i in range(k):
+                out[j, moving[i]] = st[i]
+        out[0], out[-1] = start, goal
+        # OMPL checks motions at an L2 resolution; confirm every segment at ours (L-inf)
+        if all(first_invalid(interpolate(a, b, config.resolution), valid) < 0 for a, b in zip(out[:-1], out[1:])):
+            return PlanResult(True, out, "ok", time.perf_counter() - t0)
+    return PlanResult(False, start[None], "no-path", time.perf_counter() - t0)
