@@ -152,9 +152,14 @@ class IKSolver:
             reason = "singular" if failures.count("singular") >= failures.count("collision") else "collision"
             return IKResult(False, best[1], reason, best[2], best[3], iters)
         # nothing converged inside the limits: does anything converge outside them?
-        q, ep, er, k = self._lm(a, p_t, quat_t, seeds[0], clamp=False)
-        reason = "joint-limit" if ep <= cfg.pos_tol and er <= cfg.rot_tol else "unreachable"
-        return IKResult(False, best[1], reason, best[2], best[3], iters + k)
+        reason = "unreachable"
+        for s in seeds[:3]:
+            _, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=False)
+            iters += k
+            if ep <= cfg.pos_tol and er <= cfg.rot_tol:
+                reason = "joint-limit"
+                break
+        return IKResult(False, best[1], reason, best[2], best[3], iters)
 
     def manipulability(self, a: ArmModel, q: np.ndarray) -> float:
         """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``
