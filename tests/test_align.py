@@ -39,7 +39,7 @@ def test_moved_objects_move_variable_blocks_only(pouring):
     out = align_keyposes(demo.keyposes, deco, objs, moved)
     T_dc = T_demo_capture(objs["bottle"], moved["bottle"])
     assert np.allclose(T_dc, T_move)
-    for k in range(1, 5):  # left approach, grasp, lift follow the bottle
+    for k in range(0, 5):  # the left start state, approach, grasp and lift follow the bottle
         assert np.allclose(out[k].left.T_world_tcp, T_move @ demo.keyposes[k].left.T_world_tcp)
     for k in range(5, 9):  # the left arm stays where it lifted the bottle
         assert np.allclose(out[k].left.T_world_tcp, out[4].left.T_world_tcp)

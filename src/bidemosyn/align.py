@@ -1,8 +1,9 @@
 """Alignment of a demo to a new scene (Eq. 11 and Eq. 12) and recombination of blocks.
 
-Each arm's state at keypose k is set by the label of the transition k-1 -> k that brought
+Each arm's state at keypose k > 0 is set by the label of the transition k-1 -> k that brought
 the arm there (``Deconstruction.transitions``); an arm that does not move on that
-transition keeps its adapted state from keypose k-1. Then:
+transition keeps its adapted state from keypose k-1. The start state (keypose 0) belongs
+to the block of the arm's first motion. Then:
 
 - anchored to object ``o``: ``T_world_tcp' = T_demo_capture[o] · T_world_tcp`` (Eq. 11),
   plus the instance offset of Eq. 12 (below);
@@ -82,7 +83,11 @@ def align_keyposes(
     if missing:
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
-    out = [keyposes[0]]
+
+    def anchored(T_world_tcp: np.ndarray, o: str) -> np.ndarray:
+        return instance_offset(T_dc[o] @ T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
+
+    out = [_aligned_start(keyposes[0], deco, anchored)]
     # carried[arm] = (object, T_world_tcp demo at grasp, T_world_tcp adapted at grasp)
     carried: dict[str, tuple[str, np.ndarray, np.ndarray] | None] = {a.value: None for a in ARMS}
     for k in range(1, len(keyposes)):
@@ -95,10 +100,9 @@ def align_keyposes(
             if lab is None:
                 T = prev.T_world_tcp
             elif lab.anchor != WORLD:
-                o = lab.anchor
-                T = instance_offset(T_dc[o] @ demo_state.T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
+                T = anchored(demo_state.T_world_tcp, lab.anchor)
                 if lab.label == "variable" and demo_state.gripper == 1 and keyposes[k - 1].arm(arm).gripper == 0:
-                    carried[a] = (o, demo_state.T_world_tcp, T)
+                    carried[a] = (lab.anchor, demo_state.T_world_tcp, T)
             else:
                 T = demo_state.T_world_tcp
                 if params.carry_compensation and carried[a] is not None and demo_state.gripper == 1:
@@ -109,6 +113,21 @@ def align_keyposes(
             states.append(ArmState(T, demo_state.gripper))
         out.append(Keypose(keyposes[k].t, states[0], states[1]))
     return out
+
+
+def _aligned_start(k0: Keypose, deco: Deconstruction, anchored) -> Keypose:
+    """The first keypose: each arm's start state belongs to the block of its first motion,
+    so it follows that block's object when the block is variable (a demo that starts at
+    a pre-grasp pose); a start before a world-anchored or invariant motion stays."""
+    states = []
+    for arm in ARMS:
+        st = k0.arm(arm)
+        first = next((t.arms[arm.value] for t in deco.transitions if arm.value in t.arms), None)
+        T = st.T_world_tcp
+        if first is not None and first.label == "variable" and first.anchor != WORLD:
+            T = anchored(T, first.anchor)
+        states.append(ArmState(T, st.gripper))
+    return Keypose(k0.t, states[0], states[1])
 
 
 def _carry_correction(T_grasp_demo: np.ndarray, T_grasp_cap: np.ndarray, obj: str, T_dc: Mapping[str, np.ndarray]) -> np.ndarray:
