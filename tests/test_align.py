@@ -73,3 +73,26 @@ def test_carry_compensation_keeps_object_on_demo_path(pouring):
     carried_cap = out[9].left.T_world_tcp @ obj_in_hand_cap
     assert np.allclose(carried_demo, carried_cap)
     assert not np.allclose(out[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)
+
+
+def test_acting_on_an_object_the_other_arm_carries_follows_its_size():
+    """Unscrew with a lifted bottle: the right arm grips the cap of the bottle the left arm
+    carries, so a taller bottle moves the cap grasp with the bottle and by its extra half height."""
+    b = DemoBuilder([("bottle", "left")], task="unscrew")
+    approach_grasp_lift(b, "left", (0.15, 0.0, -0.25), lift=0.1)  # 0..4, grasp at mid-height
+    b.move("right", dp=(-0.55, 0.0, 0.0))  # 4..5 above the cap
+    b.grip("right", 1)  # 5..6 takes the cap of the carried bottle
+    b.move("right", rot=(0, 0, np.pi / 2))  # 6..7 twist
+    demo = b.build()
+    deco = deconstruct(demo)
+    assert deco.arm_label(5, "right").rule == "handover" and deco.arm_label(5, "right").obj == "bottle"
+    T_b = make_T(p=demo.keyposes[3].left.position)
+    objs = {"bottle": ObjectPose(T_b, np.array([0.06, 0.06, 0.20]))}
+    taller = {"bottle": ObjectPose(make_T(p=T_b[:3, 3] + [0, 0, 0.02]), np.array([0.06, 0.06, 0.24]))}
+    demo_top = demo.keyposes[6].right.position
+    assert demo_top[2] > T_b[2, 3] + 0.1  # the cap grasp lies above the bottle's box
+    out = align_keyposes(demo.keyposes, deco, objs, taller)
+    assert np.allclose(out[3].left.position, demo.keyposes[3].left.position + [0, 0, 0.02])
+    assert np.allclose(out[4].left.position, demo.keyposes[4].left.position + [0, 0, 0.02])  # the lift follows
+    for k in (6, 7):  # centre 2 cm higher, and the cap 2 cm further above the centre
+        assert np.allclose(out[k].right.position, demo.keyposes[k].right.position + [0, 0, 0.04])

@@ -6,10 +6,12 @@ transition keeps its adapted state from keypose k-1. The start state (keypose 0)
 to the block of the arm's first motion. Then:
 
 - anchored to object ``o``: ``T_world_tcp' = T_demo_capture[o] · T_world_tcp`` (Eq. 11),
-  plus the instance offset of Eq. 12 (below);
+  plus the instance offset of Eq. 12 (below); once the arm holds ``o`` (a lift, a twist)
+  the offset of its grasp is kept, since the object is rigid in the hand;
 - anchored to ``world``: the demo's pose, except that while the arm carries an object whose
   grasp was adapted, the TCP is corrected so that the *object* follows its demo path
-  (``carry_compensation``); with an exact alignment the correction is the identity.
+  (``carry_compensation``; with an exact alignment the correction is the identity), and
+  an arm acting on an object the other arm carries follows that object with Eq. 12.
 
 Eq. 12 reads ``s' = s + λ(Δl, Δw, Δh)``. Taken literally it adds box-size differences to a
 position; here it is applied per object axis in proportion to where the TCP sits in the
@@ -100,7 +102,12 @@ def align_keyposes(
             if lab is None:
                 T = prev.T_world_tcp
             elif lab.anchor != WORLD:
-                T = anchored(demo_state.T_world_tcp, lab.anchor)
+                held = carried[a]
+                if held is not None and held[0] == lab.anchor and keyposes[k - 1].arm(arm).gripper == 1:
+                    # the object is rigid in the hand: keep the grasp's offset (lift, twist)
+                    T = T_dc[lab.anchor] @ demo_state.T_world_tcp @ _carry_correction(held[1], held[2], held[0], T_dc)
+                else:
+                    T = anchored(demo_state.T_world_tcp, lab.anchor)
                 if lab.label == "variable" and demo_state.gripper == 1 and keyposes[k - 1].arm(arm).gripper == 0:
                     carried[a] = (lab.anchor, demo_state.T_world_tcp, T)
             else:
@@ -111,7 +118,28 @@ def align_keyposes(
             if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
                 carried[a] = None
             states.append(ArmState(T, demo_state.gripper))
+        states = _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, params.lam)
         out.append(Keypose(keyposes[k].t, states[0], states[1]))
+    return out
+
+
+def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, lam) -> list[ArmState]:
+    """An arm acting on an object the *other* arm carries (twisting the cap of a lifted
+    bottle, taking it in a handover) follows that object's adapted pose, with Eq. 12."""
+    out = list(states)
+    for i, arm in enumerate(ARMS):
+        lab = deco.arm_label(k - 1, arm.value)
+        held = carried[arm.other.value]
+        if lab is None or lab.anchor != WORLD or lab.obj is None or held is None or held[0] != lab.obj:
+            continue
+        o, T_grasp_demo, T_grasp_cap = held
+        j = 1 - i
+        T_obj_demo = keyposes[k].arm(arm.other).T_world_tcp @ T_inv(T_grasp_demo) @ demo_objects[o].T_world_obj
+        T_obj_cap = states[j].T_world_tcp @ T_inv(T_grasp_cap) @ capture_objects[o].T_world_obj
+        T_obj_tcp = T_inv(T_obj_demo) @ keyposes[k].arm(arm).T_world_tcp
+        here = ObjectPose(T_obj_cap, capture_objects[o].size)
+        T = instance_offset(T_obj_cap @ T_obj_tcp, ObjectPose(T_obj_demo, demo_objects[o].size), here, lam)
+        out[i] = ArmState(T, states[i].gripper)
     return out
 
 

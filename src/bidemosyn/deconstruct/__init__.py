@@ -118,40 +118,55 @@ def _fill_pauses(transitions: list[Transition]) -> list[Transition]:
     return out
 
 
-def _key(t: Transition) -> tuple[str, str, str]:
-    """Block-level (label, anchor, rule) of one transition."""
+def _key(t: Transition) -> tuple[str, str, dict[str, str]]:
+    """Block-level (label, anchor) of one transition and the rule of each moving arm."""
     labs = [(arm, t.arms[arm]) for arm in ("left", "right") if arm in t.arms]
     if not labs:
-        return ("", "", "pause")
+        return ("", "", {})
     variable = [lab for _, lab in labs if lab.label == VARIABLE]
     label = VARIABLE if variable else INVARIANT
     objects = [lab.anchor for lab in (variable or [lab for _, lab in labs]) if lab.anchor != WORLD]
-    anchor = objects[0] if objects else WORLD
-    if len(labs) == 1:
-        rule = labs[0][1].rule
-    else:
-        rule = ",".join(f"{arm}:{lab.rule}" for arm, lab in labs)
-    return (label, anchor, rule)
+    return (label, objects[0] if objects else WORLD, {arm: lab.rule for arm, lab in labs})
+
+
+def _rule_text(rules: dict[str, list[str]], anchors: dict[str, set[str]]) -> str:
+    """``a+b`` for one arm; ``left: a+b; right: c`` for both, naming differing anchors."""
+    parts = {arm: "+".join(dict.fromkeys(r)) for arm, r in rules.items() if r}
+    if len(parts) == 1:
+        return next(iter(parts.values()))
+    mixed = len({a for s in anchors.values() for a in s}) > 1
+    return "; ".join(
+        f"{arm}: {text}" + (f" @{','.join(sorted(anchors[arm]))}" if mixed else "") for arm, text in parts.items()
+    )
 
 
 def _runs(transitions: list[Transition]) -> list[tuple[int, int, Kind, str, str, str]]:
-    """Maximal runs of transitions with the same kind, label and anchor."""
-    runs: list[list] = []
+    """Maximal runs of transitions with the same kind, label and anchor.
+
+    A still transition joins the run before it (or the first run)."""
+    runs: list[dict] = []
+    pending_first: list[int] = []  # still transitions before any motion
     for t in transitions:
-        label, anchor, rule = _key(t)
-        if runs and (rule == "pause" or (runs[-1][2] == t.kind and runs[-1][3] == label and runs[-1][4] == anchor)):
-            runs[-1][1] = t.index + 1
-            if rule != "pause" and rule not in runs[-1][5]:
-                runs[-1][5].append(rule)
+        label, anchor, rules = _key(t)
+        if not rules:
+            if runs:
+                runs[-1]["last"] = t.index + 1
+            else:
+                pending_first.append(t.index)
             continue
-        if rule == "pause":  # a still transition before any motion: join the next block
-            runs.append([t.index, t.index + 1, t.kind, None, None, []])
-            continue
-        if runs and runs[-1][3] is None:  # complete a leading pause run
-            runs[-1][1:] = [t.index + 1, t.kind, label, anchor, [rule]]
-            continue
-        runs.append([t.index, t.index + 1, t.kind, label, anchor, [rule]])
-    return [(r[0], r[1], r[2], r[3] or INVARIANT, r[4] or WORLD, "+".join(r[5]) or "pause") for r in runs]
+        if runs and runs[-1]["kind"] == t.kind and runs[-1]["label"] == label and runs[-1]["anchor"] == anchor:
+            run = runs[-1]
+        else:
+            first = pending_first[0] if not runs and pending_first else t.index
+            run = {"first": first, "kind": t.kind, "label": label, "anchor": anchor, "rules": {}, "anchors": {}}
+            runs.append(run)
+        run["last"] = t.index + 1
+        for arm, rule in rules.items():
+            run["rules"].setdefault(arm, []).append(rule)
+            run["anchors"].setdefault(arm, set()).add(t.arms[arm].anchor)
+    return [
+        (r["first"], r["last"], r["kind"], r["label"], r["anchor"], _rule_text(r["rules"], r["anchors"])) for r in runs
+    ]
 
 
 def _apply_overrides(
@@ -172,6 +187,6 @@ def _apply_overrides(
         anchor = ov.anchor or b.anchor
         blocks[ov.index] = b._replace(label=label, anchor=anchor, rule=f"override:{spec.path.name if spec.path else 'task spec'}[{i}]")
         for t in range(b.first, b.last):
-            arms = {a: ArmLabel(label, anchor, "override") for a in transitions[t].arms}
+            arms = {a: lab._replace(label=label, anchor=anchor, rule="override") for a, lab in transitions[t].arms.items()}
             transitions[t] = transitions[t]._replace(arms=arms)
     return blocks, transitions

@@ -33,9 +33,13 @@ VARIABLE, INVARIANT = "variable", "invariant"
 
 
 class ArmLabel(NamedTuple):
+    """``label`` variable|invariant, ``anchor`` world|object, the deciding ``rule``, and
+    ``obj``: the object the arm's gripper holds, grips or approaches (None if none)."""
+
     label: str
     anchor: str
     rule: str
+    obj: str | None = None
 
 
 class Transition(NamedTuple):
@@ -52,7 +56,7 @@ class _World:
 
     ``holding[arm]``: the object the arm grasped and carries; ``contact[arm]``: an object the
     arm grips while the other arm holds it (a cap on a held bottle); ``lifting[arm]``: the
-    arm is right after a first grasp, ``lifted[arm]``: it has lifted the object since.
+    arm is right after a first grasp (a lift may follow).
     """
 
     objects: list[DemoObject]
@@ -62,7 +66,6 @@ class _World:
     holding: dict[str, str | None] = field(default_factory=lambda: {"left": None, "right": None})
     contact: dict[str, str | None] = field(default_factory=lambda: {"left": None, "right": None})
     lifting: dict[str, bool] = field(default_factory=lambda: {"left": False, "right": False})
-    lifted: dict[str, bool] = field(default_factory=lambda: {"left": False, "right": False})
     pressing: dict[str, bool] = field(default_factory=lambda: {"left": False, "right": False})
     last_object: dict[str, str | None] = field(default_factory=lambda: {"left": None, "right": None})
 
@@ -100,7 +103,7 @@ def label_transitions(
                 lab = _on_close(world, arm)
                 for j in pending[arm]:
                     rule = "first-grasp-approach" if lab.rule == "first-grasp" else lab.rule
-                    labels[j][arm] = ArmLabel(lab.label, lab.anchor, rule)
+                    labels[j][arm] = ArmLabel(lab.label, lab.anchor, rule, lab.obj)  # heading for it
                 pending[arm] = []
                 labels[i][arm] = lab
                 continue
@@ -124,8 +127,8 @@ def _on_close(world: _World, arm: str) -> ArmLabel:
         world.grasped_once.add(own)
         world.touched_once.add(arm)
         world.holding[arm], world.last_object[arm] = own, own
-        world.lifting[arm], world.lifted[arm] = True, False
-        return ArmLabel(VARIABLE, own, "first-grasp")
+        world.lifting[arm] = True
+        return ArmLabel(VARIABLE, own, "first-grasp", own)
     last = world.last_object[arm]
     by_other = world.holding[other] or world.contact[other]
     target = last if last is not None and world.placed[last] else (by_other or last)
@@ -135,13 +138,13 @@ def _on_close(world: _World, arm: str) -> ArmLabel:
     if target == by_other:
         world.contact[arm] = target
         if not world.placed[target]:
-            return ArmLabel(INVARIANT, WORLD, "handover")
+            return ArmLabel(INVARIANT, WORLD, "handover", target)
         if arm not in world.touched_once:
             world.touched_once.add(arm)
-            return ArmLabel(VARIABLE, target, "first-grasp")
-        return ArmLabel(INVARIANT, target, "act-on-placed")
+            return ArmLabel(VARIABLE, target, "first-grasp", target)
+        return ArmLabel(INVARIANT, target, "act-on-placed", target)
     world.holding[arm] = target
-    return ArmLabel(INVARIANT, world.anchor_of(target), "regrasp")
+    return ArmLabel(INVARIANT, world.anchor_of(target), "regrasp", target)
 
 
 def _on_open(world: _World, arm: str) -> ArmLabel:
@@ -153,7 +156,7 @@ def _on_open(world: _World, arm: str) -> ArmLabel:
     if world.holding[arm] is not None and world.contact[other] == obj:
         world.holding[other], world.contact[other] = obj, None  # a handover completes
     world.holding[arm] = world.contact[arm] = None
-    return ArmLabel(INVARIANT, anchor, "release")
+    return ArmLabel(INVARIANT, anchor, "release", obj)
 
 
 def _while_closed(
@@ -166,25 +169,23 @@ def _while_closed(
     if held is None:  # gripping an object the other arm holds, or nothing
         touched = world.contact[arm]
         if touched is not None and world.placed[touched]:
-            return ArmLabel(INVARIANT, touched, "act-on-placed")
-        return ArmLabel(INVARIANT, WORLD, "carry")
+            return ArmLabel(INVARIANT, touched, "act-on-placed", touched)
+        return ArmLabel(INVARIANT, WORLD, "carry", touched)
     dp = k1.arm(arm).T_world_tcp[:3, 3] - k0.arm(arm).T_world_tcp[:3, 3]
     dist = float(np.linalg.norm(dp))
     turn = rotation_angle(k0.arm(arm).T_world_tcp[:3, :3].T @ k1.arm(arm).T_world_tcp[:3, :3])
     is_lift = dist > params.zeta and dp[2] >= params.lift_ratio * dist and turn <= params.lift_max_rotation
     if world.lifting[arm] and is_lift:
-        world.lifted[arm] = True
-        return ArmLabel(VARIABLE, held, "first-grasp-lift")
+        world.placed[held] = False  # the lift takes it off its placement
+        return ArmLabel(VARIABLE, held, "first-grasp-lift", held)
     world.lifting[arm] = False
-    if world.lifted[arm]:
-        world.placed[held], world.lifted[arm] = False, False  # the lift took it off its placement
     if world.placed[held]:
         down = dp[2] <= -params.lift_ratio * dist
         if down or world.pressing[arm]:  # pushing down on it (pressing) and retracting
             world.pressing[arm] = down
-            return ArmLabel(INVARIANT, held, "act-on-placed")
+            return ArmLabel(INVARIANT, held, "act-on-placed", held)
         if dist > params.carry_tol:
             world.placed[held] = False
-            return ArmLabel(INVARIANT, held, "lift-off")
-        return ArmLabel(INVARIANT, held, "act-on-placed")
-    return ArmLabel(INVARIANT, WORLD, "carry")
+            return ArmLabel(INVARIANT, held, "lift-off", held)
+        return ArmLabel(INVARIANT, held, "act-on-placed", held)
+    return ArmLabel(INVARIANT, WORLD, "carry", held)
