@@ -112,3 +112,21 @@ def test_detach_leaves_the_object_where_it_was_carried(primary: RobotModel) -> N
     # back at the old spot the arm is clear of it; at the new spot, closed fingers collide
     world.set_gripper(Arm.LEFT, 1.0)
     assert world.is_free({Arm.LEFT: grasp}) and not world.is_free({Arm.LEFT: moved})
+
+
+def test_set_box_moves_and_resizes_without_recompiling():
+    from bidemosyn.demo import Arm
+    from bidemosyn.geometry import make_T
+    from bidemosyn.robot import CollisionWorld, Obstacle, RobotModel
+
+    robot = RobotModel.from_workcell("primary")
+    world = CollisionWorld(robot, [Obstacle.box("thing", make_T(p=[0, 0, -0.5]), [0.01, 0.01, 0.01])])
+    T_tcp = robot.fk(Arm.LEFT, robot.home(Arm.LEFT))
+    q = {Arm.LEFT: robot.home(Arm.LEFT)}
+    assert world.is_free(q)
+    world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.2]), [0.02, 0.02, 0.02])
+    assert world.is_free(q)  # small, 20 cm below the TCP
+    world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.2]), [0.05, 0.05, 0.25])
+    assert not world.is_free(q)  # grown up into the gripper
+    world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.5]), [0.05, 0.05, 0.25])
+    assert world.is_free(q)  # and moved away again

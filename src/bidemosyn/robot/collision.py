@@ -141,6 +141,29 @@ class CollisionWorld:
         self._refresh_allowed()
         self._place_obstacles()
 
+    def set_box(self, name: str, T_world_obj: np.ndarray, half_size) -> None:
+        """Move and resize box obstacle ``name`` (half extents (3,), metres) without
+        recompiling the model: one world serves many scenes with the same objects."""
+        o = self.obstacles.get(name)
+        if o is None or o.half_size is None:
+            valid = [n for n, ob in self.obstacles.items() if ob.half_size is not None]
+            raise UnknownNameError("box obstacle", name, valid)
+        half = np.asarray(half_size, float)
+        if half.shape != (3,) or np.any(half <= 0):
+            raise ValueError(f"obstacle '{name}': half_size must be 3 positive numbers (m)")
+        m = self.model
+        aabb = np.concatenate([np.zeros(3), half])
+        for g in self._obj_geoms[name]:
+            m.geom_size[g] = half
+            m.geom_rbound[g] = float(np.linalg.norm(half))
+            m.geom_aabb[g] = aabb
+        b = self._obj_body[name]  # the body's bounding-volume hierarchy (mid-phase)
+        adr, num = int(m.body_bvhadr[b]), int(m.body_bvhnum[b])
+        if adr >= 0:
+            m.bvh_aabb[adr : adr + num] = aabb
+        self.obstacles[name] = Obstacle(name, np.asarray(T_world_obj, float), half_size=half)
+        self._place_obstacles()
+
     def set_gripper(self, arm: Arm, closed: float) -> None:
         """Finger positions used by the checks: 0 open, 1 closed (linear in between)."""
         a = self.robot.arms[Arm(arm)]
