@@ -18,6 +18,7 @@ def _register() -> None:
     from .commands import register as register_core
 
     register_core(app)
+    from .perception.cli import register as register_perception; register_perception(app)
 
 
 _register()

@@ -1,0 +1,81 @@
+"""``bidemosyn perceive``: masks, poses, boxes and ``T_demo_capture`` of a capture's objects."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..cli_common import emit_json, err_console, handle_errors
+
+
+def _workcell(name: str):
+    from ..errors import BiDemoSynError
+    from ..workcell import load_workcell
+
+    try:
+        return load_workcell(name)
+    except BiDemoSynError as exc:
+        err_console.print(f"[yellow]warning:[/] workcell '{name}' not loaded ({exc}); using the default "
+                          "workspace and no robot mask", highlight=False, soft_wrap=True)
+        return None
+
+
+def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None,
+                 weights: Path | None = None) -> tuple[dict, object, dict]:
+    """Perceive the demo's observation and the capture; returns (json doc, capture, estimates)."""
+    from ..capture import load_capture
+    from ..demo import load_demo
+    from ..errors import InputError
+    from ..geometry import T_to_pose7
+    from . import align, perceive
+    from .specs import specs_from_demo
+
+    demo = load_demo(demo_dir)
+    specs, task_seg = specs_from_demo(demo)
+    name = segmenter or task_seg or "classic"
+    obs = demo.observation_dir
+    if obs is None:
+        raise InputError("the demo has no observation/ capture dir (its first RGB-D frame)", Path(demo_dir))
+    wc = _workcell(demo.workcell) if demo.workcell else None
+    options = {"weights": weights} if weights is not None and name in ("florence2-sam2", "yoloe") else {}
+    demo_est = perceive(load_capture(obs), specs, name, workcell=wc, **options)
+    capture = load_capture(capture_dir)
+    est = perceive(capture, specs, name, reference=demo_est, workcell=wc, **options)
+    doc = {"objects": {n: {"pose": T_to_pose7(e.T_world_obj).tolist(), "size": e.size.tolist(),
+                           "points": int(len(e.points)),
+                           "T_demo_capture": align(demo_est[n], e).tolist()} for n, e in est.items()}}
+    return doc, capture, est
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("perceive")
+    @handle_errors
+    def perceive_cmd(
+        capture_dir: Path = typer.Argument(..., help="Capture dir (rgb.png, depth, camera.json)."),
+        demo: Path = typer.Option(..., "--demo", help="Demo dir; its observation/ gives the reference poses."),
+        segmenter: Optional[str] = typer.Option(None, "--segmenter",
+                                                help="classic (default), masks, florence2-sam2, yoloe."),
+        weights: Optional[Path] = typer.Option(None, "--weights", help="Local weights for florence2-sam2/yoloe."),
+        json_out: bool = typer.Option(False, "--json", help="Print one JSON document on stdout."),
+        viz: Optional[Path] = typer.Option(None, "--viz", help="Write masks, centroids and axes over the RGB."),
+    ) -> None:
+        """Segment the objects, estimate pose (Eq. 8-9) and box, and align to the demo (Eq. 11)."""
+        doc, capture, est = run_perceive(capture_dir, demo, segmenter, weights)
+        if viz is not None:
+            from .viz import save_overlay
+
+            save_overlay(capture, est, viz)
+        if json_out:
+            emit_json(doc)
+            return
+        from rich.console import Console
+        from rich.table import Table
+
+        t = Table("object", "x, y, z (m)", "quat wxyz", "size l, w, h (m)", "points")
+        for n, o in doc["objects"].items():
+            p = o["pose"]
+            t.add_row(n, " ".join(f"{v:.4f}" for v in p[:3]), " ".join(f"{v:.3f}" for v in p[3:]),
+                      " ".join(f"{v:.3f}" for v in o["size"]), str(o["points"]))
+        Console().print(t)

@@ -1,0 +1,153 @@
+"""Camera geometry: depth image -> world points, the workspace crop and the table plane.
+
+All functions are vectorised; a 960x540 depth image back-projects in a few milliseconds
+at stride 2.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..capture import Camera, Capture
+from ..errors import InputError
+
+DEPTH_RANGE = (0.05, 5.0)  # metres; depth outside is invalid
+
+
+class Plane(NamedTuple):
+    """The plane ``normal . p = offset`` (world frame); ``normal`` (3,) is unit, pointing up."""
+
+    normal: np.ndarray
+    offset: float
+
+    def height(self, p_world: np.ndarray) -> np.ndarray:
+        """Signed distance (..., ) of points (..., 3) above the plane."""
+        return p_world @ self.normal - self.offset
+
+
+class SceneCloud(NamedTuple):
+    """The capture's points on a pixel grid subsampled by ``stride``.
+
+    Attributes:
+        stride: grid step in pixels; grid cell (i, j) is pixel (i*stride, j*stride).
+        points: (h, w, 3) float32 world points, NaN where invalid.
+        valid: (h, w) bool, finite depth inside :data:`DEPTH_RANGE`.
+        height: (h, w) float32 height above the table plane, NaN where invalid.
+        in_workspace: (h, w) bool, valid and inside the workspace rectangle.
+        plane: the table plane.
+    """
+
+    stride: int
+    points: np.ndarray
+    valid: np.ndarray
+    height: np.ndarray
+    in_workspace: np.ndarray
+    plane: Plane
+
+
+def _rays(camera: Camera, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    K = np.asarray(camera.K, float)
+    return (u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1]
+
+
+def pixels_to_world(depth: np.ndarray, camera: Camera, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """World points (N, 3) of pixels (row ``v``, column ``u``), NaN where depth is invalid."""
+    z = depth[v, u].astype(np.float64)
+    z = np.where((z > DEPTH_RANGE[0]) & (z < DEPTH_RANGE[1]), z, np.nan)
+    x, y = _rays(camera, v.astype(np.float64), u.astype(np.float64))
+    p_cam = np.stack([x * z, y * z, z], axis=-1)
+    T = np.asarray(camera.T_world_camera, float)
+    return p_cam @ T[:3, :3].T + T[:3, 3]
+
+
+def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Back-project a depth image (H, W) metres to world points.
+
+    Returns:
+        points: (h, w, 3) float32 world points on the stride grid, NaN where invalid.
+        valid: (h, w) bool.
+    """
+    if depth.shape != (camera.height, camera.width):
+        raise InputError(f"depth is {depth.shape[::-1]} but the camera is {camera.width}x{camera.height}")
+    d = depth[::stride, ::stride].astype(np.float32)
+    valid = np.isfinite(d) & (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])
+    v = np.arange(0, camera.height, stride, dtype=np.float32)
+    u = np.arange(0, camera.width, stride, dtype=np.float32)
+    x, y = _rays(camera, v[:, None], u[None, :])
+    T = np.asarray(camera.T_world_camera, np.float32)
+    # p_world = R @ [x z, y z, z] + t, as three broadcasted image planes
+    R, t = T[:3, :3], T[:3, 3]
+    dz = np.where(valid, d, np.nan)
+    pts = np.empty(d.shape + (3,), np.float32)
+    for k in range(3):
+        pts[..., k] = (R[k, 0] * x + R[k, 1] * y + R[k, 2]) * dz + t[k]
+    return pts, valid
+
+
+def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int = 96, seed: int = 0,
+              up: np.ndarray | None = None, max_tilt_deg: float = 30.0) -> Plane:
+    """Robust plane through (N, 3) points: RANSAC (vectorised over hypotheses) and a
+    least-squares refit on the inliers.
+
+    Args:
+        threshold: inlier distance (m).
+        iterations: number of 3-point hypotheses.
+        seed: RNG seed (deterministic result).
+        up: (3,) expected normal direction (world +z by default); hypotheses tilted more
+            than ``max_tilt_deg`` from it are discarded and the normal is oriented along it.
+    """
+    pts = np.asarray(points, np.float64)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if len(pts) < 3:
+        raise InputError("table plane: fewer than 3 valid depth points in the workspace")
+    up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float) / np.linalg.norm(up)
+    rng = np.random.default_rng(seed)
+    if len(pts) > 20000:  # the refit needs no more
+        pts = pts[rng.choice(len(pts), size=20000, replace=False)]
+    sub = pts[rng.choice(len(pts), size=min(len(pts), 3000), replace=False)]
+    idx = rng.integers(0, len(sub), size=(iterations, 3))
+    a, b, c = sub[idx[:, 0]], sub[idx[:, 1]], sub[idx[:, 2]]
+    n = np.cross(b - a, c - a)
+    norm = np.linalg.norm(n, axis=1)
+    ok = norm > 1e-9
+    n[ok] /= norm[ok, None]
+    n *= np.sign(n @ up)[:, None] + (n @ up == 0)[:, None]
+    ok &= n @ up > np.cos(np.radians(max_tilt_deg))
+    if not np.any(ok):
+        raise InputError("table plane: no horizontal plane found in the workspace points")
+    n, a = n[ok], a[ok]
+    offs = np.sum(n * a, axis=1)
+    counts = np.sum(np.abs(sub @ n.T - offs) < threshold, axis=0)
+    best = int(np.argmax(counts))
+    normal, offset = n[best], offs[best]
+    for _ in range(2):  # refit on all inliers
+        inl = pts[np.abs(pts @ normal - offset) < threshold]
+        if len(inl) < 3:
+            break
+        centre = inl.mean(axis=0)
+        d = inl - centre
+        _, vec = np.linalg.eigh(d.T @ d)
+        normal = vec[:, 0] * np.sign(vec[:, 0] @ up)
+        offset = float(normal @ centre)
+    return Plane(normal, float(offset))
+
+
+def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.0, 0.0),
+                workspace_size: tuple[float, float] = (0.675, 0.615), margin: float = 0.03,
+                stride: int = 2, seed: int = 0, plane: Plane | None = None) -> SceneCloud:
+    """Back-project ``capture`` on a stride grid, crop to the workspace rectangle (plus
+    ``margin``) and estimate the table plane from the cropped points (unless given)."""
+    pts, valid = backproject(capture.depth, capture.camera, stride)
+    half = np.asarray(workspace_size) / 2 + margin
+    with np.errstate(invalid="ignore"):
+        inws = valid & (np.abs(pts[..., 0] - workspace_center[0]) <= half[0]) & (
+            np.abs(pts[..., 1] - workspace_center[1]) <= half[1])
+    if inws.sum() < 50:
+        raise InputError(f"capture {capture.name}: fewer than 50 valid depth points inside the workspace; "
+                         "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
+    if plane is None:
+        plane = fit_plane(pts[inws], seed=seed)
+    height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
+    return SceneCloud(stride, pts, valid, height, inws, plane)

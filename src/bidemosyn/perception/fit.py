@@ -1,0 +1,159 @@
+"""Primitive fits used to remove the visible-surface bias of the centroid.
+
+A camera sees only the near half of a cylinder, so the centroid of its points sits about
+2r/pi in front of the axis, in a direction that changes across the workspace. Fitting the
+primitive recovers the axis itself. All fits are linear least squares with robust
+re-weighting (Tukey biweight), so a mug handle or stray points do not pull them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _tukey(res: np.ndarray, scale: float) -> np.ndarray:
+    s = max(scale, 1e-4)
+    w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None)
+    return w * w
+
+
+def concentric_circles(xy: np.ndarray, band: np.ndarray, *, weights: np.ndarray | None = None,
+                       iterations: int = 4, min_scale: float = 0.0015) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fit circles sharing one centre, one radius per band, to 2-D points.
+
+    Solves ``x^2 + y^2 = 2 cx x + 2 cy y + c_k`` (linear in ``cx, cy, c_k``) for points of
+    band ``k``: slices of a bottle (body, shoulder, neck) each get their own radius.
+
+    Args:
+        xy: (N, 2) points.
+        band: (N,) int band index in ``[0, K)``.
+        weights: (N,) prior weights (default 1).
+        min_scale: floor of the robust residual scale (m).
+
+    Returns:
+        centre (2,), radii (K,) (NaN for empty bands), final weights (N,).
+    """
+    xy = np.asarray(xy, float)
+    band = np.asarray(band, int)
+    K = int(band.max()) + 1 if len(band) else 0
+    if len(xy) < 3 or K == 0:
+        raise ValueError("circle fit needs at least 3 points")
+    w0 = np.ones(len(xy)) if weights is None else np.asarray(weights, float)
+    origin = np.average(xy, axis=0, weights=w0)
+    p = xy - origin
+    A = np.zeros((len(p), 2 + K))
+    A[:, 0:2] = 2 * p
+    A[np.arange(len(p)), 2 + band] = 1.0
+    b = np.sum(p * p, axis=1)
+    w = w0.copy()
+    sol = None
+    for _ in range(iterations):
+        Aw = A * w[:, None]
+        sol = np.linalg.solve(Aw.T @ A + 1e-12 * np.eye(A.shape[1]), Aw.T @ b)
+        c = sol[:2]
+        r2 = sol[2:] + c @ c
+        radii = np.sqrt(np.clip(r2, 0, None))
+        res = np.abs(np.linalg.norm(p - c, axis=1) - radii[band])
+        scale = max(1.4826 * np.median(res[w0 > 0]), min_scale)
+        w = w0 * _tukey(res, scale)
+        if np.count_nonzero(w) < 3:
+            w = w0
+            break
+    c = sol[:2]
+    radii = np.sqrt(np.clip(sol[2:] + c @ c, 0, None))
+    counts = np.bincount(band, minlength=K)
+    radii[counts == 0] = np.nan
+    return c + origin, radii, w
+
+
+def tangent_circle(u: np.ndarray, h: np.ndarray, *, iterations: int = 8,
+                   min_scale: float = 0.0015) -> tuple[float, float]:
+    """Fit a circle tangent to the line ``h = 0`` (a cylinder lying on the table, seen in
+    its cross-section): centre ``(u0, r)``, radius ``r``. Returns ``(u0, r)``.
+
+    Starts from the algebraic general circle, then Gauss-Newton on the geometric residual
+    ``|(u, h) - (u0, r)| - r`` with Tukey re-weighting.
+    """
+    u, h = np.asarray(u, float), np.asarray(h, float)
+    if len(u) < 3:
+        raise ValueError("tangent circle fit needs at least 3 points")
+    m = float(np.median(u))
+    uu = u - m
+    A = np.stack([2 * uu, 2 * h, np.ones_like(uu)], axis=1)
+    sol = np.linalg.solve(A.T @ A + 1e-12 * np.eye(3), A.T @ (uu * uu + h * h))
+    u0, r = float(sol[0]), float(np.clip(abs(sol[1]), 1e-3, None))
+    w = np.ones(len(u))
+    for _ in range(iterations):
+        du, dh = uu - u0, h - r
+        dist = np.maximum(np.hypot(du, dh), 1e-9)
+        res = dist - r
+        J = np.stack([-du / dist, -dh / dist - 1.0], axis=1)
+        scale = max(1.4826 * float(np.median(np.abs(res))), min_scale)
+        w = _tukey(np.abs(res), scale)
+        JW = J * w[:, None]
+        step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(2), -JW.T @ res)
+        u0, r = u0 + step[0], max(r + step[1], 1e-3)
+        if np.max(np.abs(step)) < 1e-6:
+            break
+    return u0 + m, r
+
+
+def min_area_rect(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Smallest rectangle around 2-D points (N, 2): centre (2,), size (2,) with
+    ``size[0] >= size[1]``, and the angle (rad) of the longer side."""
+    import cv2
+
+    (cx, cy), (a, b), ang = cv2.minAreaRect(np.ascontiguousarray(xy, np.float32))
+    theta = np.radians(ang)
+    if b > a:
+        a, b, theta = b, a, theta + np.pi / 2
+    return np.array([cx, cy]), np.array([a, b]), float(theta)
+
+
+def weighted_skew(t: np.ndarray, w: np.ndarray) -> float:
+    """Standardised third moment of ``t`` (N,) under weights ``w`` (N,); 0 when degenerate."""
+    sw = float(np.sum(w))
+    if sw <= 0 or len(t) < 3:
+        return 0.0
+    mu = float(np.sum(w * t) / sw)
+    d = t - mu
+    var = float(np.sum(w * d * d) / sw)
+    if var <= 1e-12:
+        return 0.0
+    return float(np.sum(w * d**3) / sw / var**1.5)
+
+
+def height_profile(t: np.ndarray, h: np.ndarray, bin_size: float = 0.004) -> tuple[np.ndarray, np.ndarray]:
+    """Silhouette along an axis: bin centres (B,) and the highest point of each bin (B,)
+    (NaN for empty bins). Independent of point density (distance, end faces)."""
+    k = np.floor((t - t.min()) / bin_size).astype(int)
+    n = int(k.max()) + 1
+    top = np.full(n, -np.inf)
+    np.maximum.at(top, k, h)
+    top[~np.isfinite(top)] = np.nan
+    return t.min() + (np.arange(n) + 0.5) * bin_size, top
+
+
+def profile_skew(t: np.ndarray, h: np.ndarray, *, bin_size: float = 0.004) -> float:
+    """Third moment of the cross-section "mass" along an axis (mass of a bin = square of
+    its height): positive when the lighter end lies at +t. Weak for long objects whose
+    ends differ over a short length; see :func:`end_contrast`."""
+    if len(t) < 3:
+        return 0.0
+    c, top = height_profile(t, h, bin_size)
+    return weighted_skew(c, np.nan_to_num(np.clip(top, 0, None)) ** 2)
+
+
+def end_contrast(t: np.ndarray, h: np.ndarray, *, fraction: float = 0.2, bin_size: float = 0.004) -> float:
+    """Shape asymmetry between the two ends of an axis, in [-1, 1]: the relative
+    difference of the silhouette height over the first and last ``fraction`` of the
+    length. Positive when the +t end is lower (a marker's tip, a cap's open end)."""
+    if len(t) < 3:
+        return 0.0
+    _, top = height_profile(t, h, bin_size)
+    n = max(1, int(round(fraction * len(top))))
+    lo, hi = np.nanmean(top[:n]) if np.any(np.isfinite(top[:n])) else np.nan, \
+        np.nanmean(top[-n:]) if np.any(np.isfinite(top[-n:])) else np.nan
+    if not (np.isfinite(lo) and np.isfinite(hi)) or max(lo, hi) <= 0:
+        return 0.0
+    return float((lo - hi) / max(lo, hi))

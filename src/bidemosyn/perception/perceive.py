@@ -1,0 +1,107 @@
+"""From a capture to per-object estimates: segment, lift to 3-D, estimate pose and box."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from ..capture import Capture
+from ..errors import InputError
+from .cloud import SceneCloud, pixels_to_world, scene_cloud
+from .pose import MIN_POINTS, estimate_pose
+from .segment import Segmenter, make_segmenter
+from .spec import ObjectEstimate, ObjectSpec
+
+DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
+MIN_HEIGHT = 0.004
+
+
+def _workspace(workcell: Any) -> tuple[tuple[float, float], tuple[float, float]]:
+    if workcell is None:
+        return DEFAULT_WORKSPACE
+    ws = workcell.workspace
+    return tuple(ws.center), tuple(ws.size)
+
+
+def build_segmenter(name: str, workcell: Any = None, **options: Any) -> Segmenter:
+    """A segmenter by name; ``classic`` gets the workcell's workspace split and, when the
+    workcell's robot model loads, a robot masker."""
+    if name == "classic":
+        from .segment.classic import ClassicConfig
+
+        if "config" not in options:
+            keys = set(ClassicConfig.__dataclass_fields__)
+            cfg = {k: options.pop(k) for k in list(options) if k in keys}
+            cfg.setdefault("workspace_center_x", _workspace(workcell)[0][0])
+            options["config"] = ClassicConfig(**cfg)
+        if workcell is not None and "robot" not in options:
+            from .robot_mask import robot_masker
+
+            options["robot"] = robot_masker(workcell.model_path, {a: c.joints for a, c in workcell.arms.items()})
+    return make_segmenter(name, **options)
+
+
+def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 6000,
+                  min_height: float = MIN_HEIGHT) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points of a mask: world points (N, 3), colours (N, 3) uint8 and the refined mask
+    (H, W) (pixels with valid depth above the table). At most ``max_points`` are kept,
+    evenly spread over the mask."""
+    v, u = np.nonzero(mask)
+    p = pixels_to_world(capture.depth, capture.camera, v, u)
+    with np.errstate(invalid="ignore"):
+        keep = np.all(np.isfinite(p), axis=1) & (scene.plane.height(p) > min_height)
+    v, u, p = v[keep], u[keep], p[keep]
+    refined = np.zeros(mask.shape, bool)
+    refined[v, u] = True
+    if len(p) > max_points:
+        sel = np.linspace(0, len(p) - 1, max_points).astype(int)
+        v, u, p = v[sel], u[sel], p[sel]
+    return p, capture.rgb[v, u], refined
+
+
+def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
+             reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int = 2,
+             seed: int = 0, max_points: int = 6000, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
+    """Perceive every object of ``specs`` in ``capture``.
+
+    Args:
+        capture: the RGB-D frame.
+        specs: the objects (names unique).
+        segmenter: a segmenter name (see :func:`~.segment.segmenter_names`) or instance.
+        reference: the demo's own estimates by name: axis signs and the yaw of symmetric
+            objects follow them. None when perceiving the demo itself.
+        workcell: a :class:`~bidemosyn.workcell.Workcell` (workspace, robot model) or None.
+        stride: pixel step of the segmentation grid.
+        seed: seed of every random choice (plane RANSAC, cluster splits).
+        max_points: points per object used by the pose fit.
+
+    Returns:
+        name -> :class:`ObjectEstimate`, in the order of ``specs``.
+
+    Raises:
+        InputError: an object is not found or its mask has too few valid 3-D points (the
+            message names the object).
+    """
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise InputError(f"object names must be unique, got {names}")
+    centre, size = _workspace(workcell)
+    scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
+    seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
+        else segmenter
+    masks = seg.segment(capture, specs, scene)
+    cam_pos = np.asarray(capture.camera.T_world_camera)[:3, 3]
+    out: dict[str, ObjectEstimate] = {}
+    for spec in specs:
+        if spec.name not in masks:
+            raise InputError(f"object '{spec.name}': the {seg.name} segmenter returned no mask", capture.path)
+        pts, cols, mask = object_points(capture, scene, masks[spec.name], max_points=max_points)
+        if len(pts) < MIN_POINTS:
+            raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
+                             f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
+        ref = None if reference is None or spec.name not in reference else reference[spec.name].T_world_obj
+        res = estimate_pose(pts, spec, scene.plane, cam_pos, ref)
+        out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
+    return out

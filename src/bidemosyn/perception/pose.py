@@ -1,0 +1,224 @@
+"""Object pose and box size from masked 3-D points (Eq. 8-9 of the paper, made unbiased).
+
+Eq. 8-9 take the centroid and the principal axes (PCA) of the object's points. The
+visible-surface centroid is biased toward the camera, so for known shapes the position
+comes from a primitive fit (:mod:`.fit`) instead, in a table frame whose z axis is the
+estimated table normal:
+
+- ``cylinder`` upright: concentric circle fit of the near-side wall, height from the
+  lowest point on the table (or bottom) to the top.
+- ``cylinder`` lying: horizontal PCA gives the axis, a circle tangent to the table gives
+  the cross-section; the axis sign comes from the silhouette's third moment.
+- ``mug``: an upright cylinder whose x axis points to the handle.
+- ``box``: minimum-area rectangle of the footprint.
+- ``generic``: Eq. 8-9 literally (centroid + PCA, signs by third moments), with the
+  centre moved to the middle of the extents.
+
+Where the shape cannot tell an axis sign (an axial object's yaw, a box's 180 degrees, a
+plain cylinder's ends), it follows ``T_ref_obj``: the demo's own estimate of the object.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .categories import category_prior
+from .cloud import Plane
+from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
+from .spec import ObjectSpec
+
+SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
+BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table stands on it
+TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
+MIN_POINTS = 20
+
+
+class PoseResult(NamedTuple):
+    """``T_world_obj`` (4, 4), ``size`` (3,) and whether the x-axis sign came from the
+    object's own shape (``axis_confident``)."""
+
+    T_world_obj: np.ndarray
+    size: np.ndarray
+    axis_confident: bool
+
+
+def table_frame(plane: Plane) -> np.ndarray:
+    """``T_world_table`` (4, 4): z the table normal, x world x projected, origin on the
+    plane below the world origin."""
+    z = plane.normal / np.linalg.norm(plane.normal)
+    x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    if np.linalg.norm(x) < 1e-6:
+        x = np.array([0.0, 1.0, 0.0]) - z[1] * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
+    T[:3, 3] = z * plane.offset
+    return T
+
+
+def _frame(x_t: np.ndarray) -> np.ndarray:
+    """Rotation (table frame) with z up and x the horizontal direction ``x_t`` (2,)."""
+    x = np.array([x_t[0], x_t[1], 0.0]) / np.linalg.norm(x_t)
+    return np.stack([x, np.cross([0.0, 0.0, 1.0], x), [0.0, 0.0, 1.0]], axis=1)
+
+
+def _ref_R_table(T_ref: np.ndarray | None, T_wt: np.ndarray) -> np.ndarray | None:
+    return None if T_ref is None else T_wt[:3, :3].T @ np.asarray(T_ref)[:3, :3]
+
+
+def _yaw_from_ref(R_ref_t: np.ndarray | None) -> np.ndarray:
+    """The reference's x axis projected on the table (2,), or table x."""
+    if R_ref_t is not None:
+        for col in (0, 1):
+            v = R_ref_t[:2, col]
+            if np.linalg.norm(v) > 0.2:
+                return v if col == 0 else np.array([v[1], -v[0]])
+    return np.array([1.0, 0.0])
+
+
+def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: int = 0) -> tuple[float, bool]:
+    """Sign of ``axis``: from the shape's skew when strong, else the reference's column
+    ``col``, else a canonical choice (positive table x, then y)."""
+    if abs(skew) >= SKEW_MIN:
+        return (1.0 if skew > 0 else -1.0), True
+    ref = R_ref_t[: len(axis), col] if R_ref_t is not None else None
+    if ref is not None and abs(axis @ ref) > 1e-3:
+        return float(np.sign(axis @ ref)), False
+    lead = axis[np.argmax(np.abs(axis) > 1e-3)]
+    return float(np.sign(lead) or 1.0), False
+
+
+def _heights(h: np.ndarray) -> tuple[float, float]:
+    top = float(np.percentile(h, 99.5))
+    bottom = float(np.percentile(h, 0.5))
+    return (0.0 if bottom < BOTTOM_SNAP else bottom), top
+
+
+def _upright_cylinder(q, cam_t, band_size=0.01):
+    xy, h = q[:, :2], q[:, 2]
+    bottom, top = _heights(h)
+    top_band = h >= top - TOP_BAND
+    c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
+    radii = np.array([np.nan])
+    for _ in range(2):
+        d = cam_t[:2] - c
+        d /= max(np.linalg.norm(d), 1e-9)
+        wall = (~top_band) & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
+        if wall.sum() < MIN_POINTS:  # a flat object: use everything
+            wall = np.ones(len(h), bool)
+        band = np.floor((h[wall] - bottom) / band_size).astype(int)
+        band -= band.min()
+        c, radii, _ = concentric_circles(xy[wall], band)
+        counts = np.bincount(band, minlength=len(radii))
+    r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
+    return c, r, bottom, top
+
+
+def _upright(spec_shape, q, cam_t, R_ref_t, symmetric):
+    c, r, bottom, top = _upright_cylinder(q, cam_t)
+    size = np.array([2 * r, 2 * r, top - bottom])
+    confident = False
+    x_t = _yaw_from_ref(R_ref_t)
+    if spec_shape == "mug":
+        xy, h = q[:, :2], q[:, 2]
+        rel = xy - c
+        dist = np.linalg.norm(rel, axis=1)
+        handle = (dist > r + 0.006) & (dist < r + 0.08) & (h > bottom + 0.004)
+        if handle.sum() >= MIN_POINTS:
+            v = np.mean(rel[handle] / dist[handle, None], axis=0)
+            if np.linalg.norm(v) > 0.3:
+                x_t, confident = v / np.linalg.norm(v), True
+                size[0] = r + float(np.percentile(dist[handle], 98))
+    elif symmetric:
+        confident = True  # nothing to resolve: the yaw is the reference's by definition
+    return c, bottom, top, _frame(x_t), size, confident
+
+
+def _lying_cylinder(q, R_ref_t):
+    xy, h = q[:, :2], q[:, 2]
+    mu = xy.mean(axis=0)
+    evals, evecs = np.linalg.eigh(np.cov((xy - mu).T))
+    a = evecs[:, 1]
+    b = np.array([-a[1], a[0]])
+    t, u = xy @ a, xy @ b
+    t0, t1 = np.percentile(t, [0.3, 99.7])
+    u0, r = tangent_circle(u, h)
+    top = float(np.percentile(h, 99.5))
+    r = min(r, top)  # never float above the top
+    centre = ((t0 + t1) / 2) * a + u0 * b
+    cue = end_contrast(t, h)
+    if abs(cue) < SKEW_MIN:  # ends alike: try the third moment of the silhouette
+        cue = profile_skew(t, h)
+    s, confident = _pick_sign(a, cue, R_ref_t)
+    a, b = s * a, s * b
+    R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
+    return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident
+
+
+def _box(q, R_ref_t):
+    bottom, top = _heights(q[:, 2])
+    c, lw, theta = min_area_rect(q[:, :2])
+    x = np.array([np.cos(theta), np.sin(theta)])
+    s, _ = _pick_sign(x, 0.0, R_ref_t)
+    return c, bottom, top, _frame(s * x), np.array([lw[0], lw[1], top - bottom])
+
+
+def _generic(q, w, R_ref_t):
+    c = np.average(q, axis=0, weights=w)
+    d = q - c
+    cov = (d * w[:, None]).T @ d / w.sum()
+    evals, evecs = np.linalg.eigh(cov)
+    E = evecs[:, ::-1].copy()
+    confident = True
+    for k in range(2):
+        s, conf = _pick_sign(E[:, k], weighted_skew(d @ E[:, k], w), R_ref_t, col=k)
+        E[:, k] *= s
+        confident &= conf if k == 0 else True
+    E[:, 2] = np.cross(E[:, 0], E[:, 1])
+    t = d @ E
+    lo, hi = np.percentile(t, 0.5, axis=0), np.percentile(t, 99.5, axis=0)
+    return c + E @ ((lo + hi) / 2), E, hi - lo, confident
+
+
+def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
+                  T_ref_obj: np.ndarray | None = None) -> PoseResult:
+    """Pose and box of one object.
+
+    Args:
+        points: (N, 3) world points of the object's visible surface.
+        spec: the object (category, symmetry, rests, shape, origin).
+        plane: the table plane.
+        camera_position: (3,) camera centre, world frame (to tell near from far side).
+        T_ref_obj: (4, 4) the demo's estimate of this object, the reference for axis signs
+            and for the yaw of symmetric objects; None for the demo itself.
+    """
+    pts = np.asarray(points, float)
+    if len(pts) < MIN_POINTS:
+        raise ValueError(f"object '{spec.name}': only {len(pts)} points (need {MIN_POINTS})")
+    prior = category_prior(spec.category)
+    shape = spec.shape or prior.shape
+    T_wt = table_frame(plane)
+    q = (pts - T_wt[:3, 3]) @ T_wt[:3, :3]
+    cam_t = (np.asarray(camera_position, float) - T_wt[:3, 3]) @ T_wt[:3, :3]
+    R_ref_t = _ref_R_table(T_ref_obj, T_wt)
+    if shape in ("cylinder", "mug") and spec.rests == "upright":
+        c, bottom, top, R, size, confident = _upright(shape, q, cam_t, R_ref_t,
+                                                      spec.symmetry == "axial" or shape == "cylinder")
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    elif shape in ("cylinder", "mug"):
+        p, R, size, confident = _lying_cylinder(q, R_ref_t)
+    elif shape == "box":
+        c, bottom, top, R, size = _box(q, R_ref_t)
+        confident = False
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    else:
+        w = np.sum((pts - camera_position) ** 2, axis=1)  # pixel footprint grows with depth^2
+        p, R, size, confident = _generic(q, w, R_ref_t)
+        if spec.origin == "contact":
+            p = np.array([p[0], p[1], max(float(np.percentile(q[:, 2], 0.5)), 0.0)])
+    T = np.eye(4)
+    T[:3, :3] = T_wt[:3, :3] @ R
+    T[:3, 3] = T_wt[:3, :3] @ p + T_wt[:3, 3]
+    return PoseResult(T, np.asarray(size, float), bool(confident))

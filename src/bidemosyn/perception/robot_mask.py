@@ -1,0 +1,153 @@
+"""Mask the robot's own arms and grippers out of a capture.
+
+The workcell's robot model is rendered from the capture's camera at the recorded joint
+state (MuJoCo segmentation + depth). A pixel belongs to the robot when a robot geom (a
+geom of a body whose name, or an ancestor's, starts with ``left_`` or ``right_``) is
+visible there and the capture's depth is not clearly in front of it (an object between the
+camera and the arm stays the object's). A render costs ~0.1 s at full size, so results are
+cached per (camera, joint state, stride).
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..capture import Camera
+from ..errors import InputError, SystemSetupError
+
+PREFIXES = ("left_", "right_")
+_CAM = "_bidemosyn_capture_cam"
+
+
+class RobotMasker:
+    """Renders the robot of a model file from any capture camera.
+
+    Args:
+        model_path: MJCF of the workcell (or the robot alone).
+        arm_joints: arm name -> joint names, in the order of ``robot_state.json``.
+        prefixes: body-name prefixes that mark robot bodies.
+        cache_size: number of renders kept.
+    """
+
+    def __init__(self, model_path: str | Path, arm_joints: Mapping[str, Sequence[str]],
+                 prefixes: Sequence[str] = PREFIXES, cache_size: int = 64):
+        import mujoco
+
+        self.model_path = Path(model_path)
+        try:
+            spec = mujoco.MjSpec.from_file(str(self.model_path))
+        except Exception as exc:  # mujoco raises ValueError with the parser's message
+            raise InputError(f"robot model does not load ({exc})", self.model_path) from None
+        spec.worldbody.add_camera(name=_CAM, pos=[0, 0, 1], quat=[1, 0, 0, 0], fovy=45)
+        spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, 4096)
+        spec.visual.global_.offheight = max(spec.visual.global_.offheight, 4096)
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._qadr: dict[str, list[int]] = {}
+        for arm, names in arm_joints.items():
+            adr = []
+            for n in names:
+                jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)
+                if jid < 0:
+                    raise InputError(f"joint '{n}' of arm '{arm}' is not in the robot model", self.model_path)
+                adr.append(int(m.jnt_qposadr[jid]))
+            self._qadr[arm] = adr
+        robot_body = np.zeros(m.nbody, bool)
+        for b in range(1, m.nbody):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or ""
+            robot_body[b] = name.startswith(tuple(prefixes)) or robot_body[m.body_parentid[b]]
+        self.robot_geom = np.append(robot_body[m.geom_bodyid], False)  # index -1 -> False
+        self._cache: OrderedDict = OrderedDict()
+        self._cache_size = cache_size
+        self._renderers: dict[tuple[int, int], object] = {}
+
+    def _renderer(self, w: int, h: int):
+        import mujoco
+
+        key = (w, h)
+        if key not in self._renderers:
+            try:
+                self._renderers[key] = mujoco.Renderer(self.model, height=h, width=w)
+            except Exception as exc:
+                raise SystemSetupError(f"cannot open an offscreen renderer for the robot mask ({exc}); "
+                                       "set MUJOCO_GL=egl (or osmesa) on a headless machine") from None
+        return self._renderers[key]
+
+    def render(self, camera: Camera, joints: Mapping[str, Sequence[float]], stride: int = 1) -> np.ndarray:
+        """Depth (h, w) float32 of the robot's visible surface on the capture's stride grid,
+        NaN where no robot geom is visible. Cached per (camera, joints, stride)."""
+        import mujoco
+
+        key = (np.asarray(camera.K).tobytes(), np.asarray(camera.T_world_camera).tobytes(), stride,
+               tuple((a, tuple(np.round(np.asarray(v, float), 5))) for a, v in sorted(joints.items())))
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        m, d = self.model, self.data
+        for arm, adr in self._qadr.items():
+            if arm in joints:
+                vals = np.asarray(joints[arm], float)
+                n = min(len(adr), len(vals))
+                d.qpos[adr[:n]] = vals[:n]
+        mujoco.mj_kinematics(m, d)
+        h, w = -(-camera.height // stride), -(-camera.width // stride)
+        cid = m.camera(_CAM).id
+        R_mj = np.asarray(camera.T_world_camera)[:3, :3] @ np.diag([1.0, -1.0, -1.0])
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, R_mj.flatten())
+        m.cam_pos[cid] = np.asarray(camera.T_world_camera)[:3, 3]
+        m.cam_quat[cid] = quat
+        m.cam_fovy[cid] = np.degrees(2 * np.arctan((camera.height / 2) / camera.K[1, 1]))
+        r = self._renderer(w, h)
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        r.update_scene(d, camera=cid)
+        seg = r.render().copy()
+        r.disable_segmentation_rendering()
+        r.enable_depth_rendering()
+        r.update_scene(d, camera=cid)
+        depth = r.render().astype(np.float32)
+        r.disable_depth_rendering()
+        is_geom = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (seg[..., 0] >= 0)
+        is_robot = self.robot_geom[np.where(is_geom, seg[..., 0], -1)]
+        out = np.where(is_robot, depth, np.nan).astype(np.float32)
+        self._cache[key] = out
+        if len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return out
+
+    def mask(self, camera: Camera, joints: Mapping[str, Sequence[float]], depth_grid: np.ndarray,
+             stride: int = 1, tolerance: float = 0.02, dilate: int = 2) -> np.ndarray:
+        """(h, w) bool: robot pixels on the stride grid, where the capture's depth
+        ``depth_grid`` (h, w) is not more than ``tolerance`` in front of the robot."""
+        import cv2
+
+        rd = self.render(camera, joints, stride)
+        rd = rd[: depth_grid.shape[0], : depth_grid.shape[1]]
+        with np.errstate(invalid="ignore"):
+            robot = np.isfinite(rd) & ~(depth_grid < rd - tolerance)
+        if dilate:
+            robot = cv2.dilate(robot.astype(np.uint8), np.ones((2 * dilate + 1,) * 2, np.uint8)) > 0
+        return robot
+
+    def close(self) -> None:
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()
+
+
+_MASKERS: dict[tuple, RobotMasker] = {}
+
+
+def robot_masker(model_path: str | Path, arm_joints: Mapping[str, Sequence[str]]) -> RobotMasker:
+    """A shared :class:`RobotMasker` per (model, joints): compiling and the GL context are
+    paid once per process."""
+    key = (str(Path(model_path).resolve()), tuple((a, tuple(j)) for a, j in sorted(arm_joints.items())))
+    if key not in _MASKERS:
+        _MASKERS[key] = RobotMasker(model_path, arm_joints)
+    return _MASKERS[key]

@@ -1,0 +1,222 @@
+"""The ``classic`` segmenter: geometry first, no weights.
+
+1. Keep workspace points higher than ``min_height`` above the table plane, minus the
+   robot's own pixels (rendered from the workcell model at the recorded joint state).
+2. Cluster them by connectivity on a top-down grid (``cell`` metres).
+3. Describe each cluster (footprint extents, height, colour) and match clusters to objects
+   with the Hungarian algorithm on a cost made of the category's size prior, the colour
+   word of the prompt (if any) and the arm's workspace half (left arm: x < centre).
+4. An object left without a cluster splits a cluster in two (2-means on position and
+   colour) when that lowers the total cost: touching or stacked objects separate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from ...capture import Capture
+from ...errors import InputError
+from ..categories import category_prior, prompt_color, size_cost
+from ..cloud import SceneCloud
+from ..robot_mask import RobotMasker
+from ..spec import ObjectSpec
+from .kmeans import kmeans2, rgb_to_lab
+
+
+@dataclass(frozen=True)
+class ClassicConfig:
+    """Parameters of the classic segmenter.
+
+    Attributes:
+        min_height: points lower than this above the table plane are table (m).
+        cell: top-down clustering grid (m); clusters closer than ~2 cells merge.
+        min_points: smallest cluster kept (grid points).
+        max_cost: a cluster whose size + colour cost exceeds this matches no object.
+        zone_weight: cost per 5 cm an object lies inside the other arm's half.
+        color_weight: weight of the prompt's colour word.
+        workspace_center_x: x of the line between the left and right halves (m).
+        seed: seed of the 2-means splits.
+    """
+
+    min_height: float = 0.005
+    cell: float = 0.004
+    min_points: int = 25
+    max_cost: float = 2.5
+    zone_weight: float = 1.0
+    color_weight: float = 1.0
+    workspace_center_x: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("min_height", "cell", "max_cost"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}")
+        if self.min_points < 3:
+            raise ValueError("ClassicConfig.min_points must be >= 3")
+
+
+class Cluster(NamedTuple):
+    """A group of grid points: ``index`` (M,) flat grid indices, and its description."""
+
+    index: np.ndarray
+    xy: np.ndarray
+    size: np.ndarray
+    lab: np.ndarray
+
+
+def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.ndarray) -> Cluster:
+    p = pts[index]
+    xy = p[:, :2]
+    mu = xy.mean(axis=0)
+    if len(xy) >= 3:
+        _, vec = np.linalg.eigh(np.cov((xy - mu).T))
+        proj = (xy - mu) @ vec[:, ::-1]
+        lo, hi = np.percentile(proj, [1, 99], axis=0)
+        lw = hi - lo
+    else:
+        lw = np.zeros(2)
+    h = float(np.percentile(height[index], 99)) - max(float(np.percentile(height[index], 1)) - 0.02, 0.0)
+    return Cluster(index, mu, np.array([lw[0], lw[1], h]), np.median(lab[index], axis=0))
+
+
+class ClassicSegmenter:
+    """See the module docstring. ``robot``: a :class:`RobotMasker` (optional) used when the
+    capture has ``robot_joints``."""
+
+    name = "classic"
+
+    def __init__(self, config: ClassicConfig | None = None, robot: RobotMasker | None = None, **kwargs):
+        self.config = config or ClassicConfig(**kwargs)
+        self.robot = robot
+
+    def foreground(self, capture: Capture, scene: SceneCloud) -> np.ndarray:
+        """(h, w) bool grid of object candidates."""
+        with np.errstate(invalid="ignore"):
+            fg = scene.in_workspace & (scene.height > self.config.min_height)
+        if self.robot is not None and capture.robot_joints:
+            s = scene.stride
+            fg &= ~self.robot.mask(capture.camera, capture.robot_joints, capture.depth[::s, ::s], stride=s)
+        return fg
+
+    def clusters(self, capture: Capture, scene: SceneCloud) -> tuple[list[Cluster], np.ndarray]:
+        """Clusters of the foreground and the grid's (M, 3) Lab colours (flat index)."""
+        import cv2
+
+        cfg = self.config
+        fg = self.foreground(capture, scene).ravel()
+        pts = scene.points.reshape(-1, 3)
+        height = scene.height.ravel()
+        s = scene.stride
+        rgb = capture.rgb[::s, ::s].reshape(-1, 3)
+        lab = np.zeros((len(fg), 3), np.float32)
+        idx = np.flatnonzero(fg)
+        if len(idx) == 0:
+            return [], lab
+        lab[idx] = rgb_to_lab(rgb[idx])
+        xy = pts[idx, :2]
+        lo = xy.min(axis=0)
+        cells = np.floor((xy - lo) / cfg.cell).astype(np.int64)
+        shape = tuple(cells.max(axis=0) + 1)
+        occ = np.zeros(shape[::-1], np.uint8)
+        occ[cells[:, 1], cells[:, 0]] = 1
+        occ = cv2.dilate(occ, np.ones((3, 3), np.uint8))
+        n, labels = cv2.connectedComponents(occ, connectivity=8)
+        point_label = labels[cells[:, 1], cells[:, 0]]
+        order = np.argsort(point_label, kind="stable")
+        bounds = np.searchsorted(point_label[order], np.arange(1, n + 1))
+        out = []
+        for k in range(1, n):
+            members = idx[order[bounds[k - 1]: bounds[k]]]
+            if len(members) >= cfg.min_points:
+                out.append(_describe(members, pts, height, lab))
+        return out, lab
+
+    def _costs(self, specs: Sequence[ObjectSpec], clusters: list[Cluster]) -> tuple[np.ndarray, np.ndarray]:
+        """(S, C) match cost (size + colour) and (S, C) zone cost."""
+        cfg = self.config
+        match = np.zeros((len(specs), len(clusters)))
+        zone = np.zeros_like(match)
+        for i, spec in enumerate(specs):
+            prior = category_prior(spec.category)
+            col = prompt_color(spec.prompt)
+            col_lab = None if col is None else rgb_to_lab(np.array([col], np.uint8))[0]
+            for j, c in enumerate(clusters):
+                match[i, j] = size_cost(c.size, prior)
+                if col_lab is not None:
+                    match[i, j] += cfg.color_weight * min(float(np.linalg.norm(c.lab - col_lab)) / 60.0, 2.0)
+                if spec.arm is not None:
+                    dx = c.xy[0] - cfg.workspace_center_x
+                    wrong = max(dx, 0.0) if spec.arm == "left" else max(-dx, 0.0)
+                    zone[i, j] = cfg.zone_weight * wrong / 0.05
+        return match, zone
+
+    def _assign(self, specs, clusters):
+        from scipy.optimize import linear_sum_assignment
+
+        match, zone = self._costs(specs, clusters)
+        total = match + zone
+        big = 1e6
+        cost = np.where(match <= self.config.max_cost, total, big)
+        rows, cols = linear_sum_assignment(cost) if cost.size else (np.zeros(0, int), np.zeros(0, int))
+        pairs = {int(r): int(c) for r, c in zip(rows, cols) if cost[r, c] < big}
+        score = sum(total[r, c] for r, c in pairs.items()) + big * (len(specs) - len(pairs))
+        return pairs, score, match
+
+    def _split(self, c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray) -> list[Cluster]:
+        feat = np.concatenate([pts[c.index], lab[c.index] * 0.0004], axis=1)
+        labels = kmeans2(feat, seed=self.config.seed)
+        parts = [c.index[labels == k] for k in (0, 1)]
+        if min(len(p) for p in parts) < self.config.min_points:
+            return [c]
+        return [_describe(p, pts, height, lab) for p in parts]
+
+    def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
+        clusters, lab = self.clusters(capture, scene)
+        pts = scene.points.reshape(-1, 3)
+        height = scene.height.ravel()
+        pairs, score, match = self._assign(specs, clusters)
+        for _ in range(len(specs)):
+            if len(pairs) == len(specs):
+                break
+            best = None
+            for j in range(len(clusters)):
+                parts = self._split(clusters[j], pts, lab, height)
+                if len(parts) < 2:
+                    continue
+                trial = clusters[:j] + parts + clusters[j + 1:]
+                p2, s2, _ = self._assign(specs, trial)
+                if s2 < score and (best is None or s2 < best[1]):
+                    best = (trial, s2, p2)
+            if best is None:
+                break
+            clusters, score, pairs = best
+        missing = [s for i, s in enumerate(specs) if i not in pairs]
+        if missing:
+            desc = ", ".join(f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at "
+                             f"({c.xy[0]:.2f}, {c.xy[1]:.2f})" for c in clusters) or "none"
+            names = ", ".join(f"'{s.name}' ({s.category})" for s in missing)
+            raise InputError(f"classic segmenter: no point cluster matches object {names}; clusters found: {desc}",
+                             capture.path)
+        return self._masks(capture, scene, clusters, pairs, specs)
+
+    def _masks(self, capture, scene, clusters, pairs, specs) -> dict[str, np.ndarray]:
+        import cv2
+
+        s = scene.stride
+        gh, gw = scene.valid.shape
+        H, W = capture.camera.height, capture.camera.width
+        grid = np.zeros(gh * gw, np.int32)
+        for j, c in enumerate(clusters):
+            grid[c.index] = j + 1
+        grid = grid.reshape(gh, gw)
+        out = {}
+        for i, spec in enumerate(specs):
+            mine = (grid == pairs[i] + 1).astype(np.uint8)
+            grown = (cv2.dilate(mine, np.ones((3, 3), np.uint8)) > 0) & ((grid == 0) | (mine > 0))
+            full = np.repeat(np.repeat(grown, s, axis=0), s, axis=1)[:H, :W]
+            out[spec.name] = full
+        return out

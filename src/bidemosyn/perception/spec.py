@@ -1,0 +1,95 @@
+"""What perception is asked for (:class:`ObjectSpec`) and what it returns (:class:`ObjectEstimate`).
+
+An object's frame (the ``T_world_obj`` of an estimate) is fixed by its shape model
+(see :mod:`bidemosyn.perception.categories` and docs/perception.md):
+
+- ``cylinder`` upright (bottle, cup, capped bottle, cap): origin on the axis at half
+  height, z up the axis, x a horizontal axis (yaw follows the reference when axial).
+- ``cylinder`` lying (marker, pen): origin on the axis at half length, x along the axis
+  (sign from the shape's mass asymmetry), z the up direction orthogonal to x.
+- ``mug``: a cylinder whose x axis points from the body axis to the handle.
+- ``box``: origin at the box centre, x along the longer horizontal side, z up.
+- ``generic``: centroid + PCA (Eq. 8-9) with the extent-centre correction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+SYMMETRIES = ("none", "axial")
+RESTS = ("upright", "lying")
+ORIGINS = ("center", "contact")
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """One object to perceive.
+
+    Attributes:
+        name: the object's key (demo.json, gt.json, perceive's output).
+        prompt: category-level text prompt, e.g. "bottle" or "blue bottle".
+        category: the category, e.g. "bottle", "mug", "marker", "cap", "box".
+        arm: "left" or "right" (the arm that acts on it) or None; in two-object tasks the
+            left-arm object lies in the x<0 half of the workspace.
+        symmetry: "axial" for rotationally symmetric objects (their yaw follows the
+            reference) or "none".
+        rests: "upright" or "lying" on the table.
+        shape: shape model name; None picks the category's default.
+        origin: "center" (box centre on the axis) or "contact" (the point where the
+            object touches the table, as the paper's collection tool does for cups and
+            bottles; upright objects only).
+    """
+
+    name: str
+    prompt: str
+    category: str
+    arm: str | None = None
+    symmetry: str = "none"
+    rests: str = "upright"
+    shape: str | None = None
+    origin: str = "center"
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            raise ValueError("ObjectSpec.name must be a non-empty string")
+        if not self.category:
+            raise ValueError(f"object '{self.name}': category must be a non-empty string, e.g. 'bottle'")
+        if self.arm not in (None, "left", "right"):
+            raise ValueError(f"object '{self.name}': arm must be 'left', 'right' or None, got {self.arm!r}")
+        if self.symmetry not in SYMMETRIES:
+            raise ValueError(f"object '{self.name}': symmetry must be one of {SYMMETRIES}, got {self.symmetry!r}")
+        if self.rests not in RESTS:
+            raise ValueError(f"object '{self.name}': rests must be one of {RESTS}, got {self.rests!r}")
+        if self.origin not in ORIGINS:
+            raise ValueError(f"object '{self.name}': origin must be one of {ORIGINS}, got {self.origin!r}")
+        if self.origin == "contact" and self.rests != "upright":
+            raise ValueError(f"object '{self.name}': origin 'contact' needs rests 'upright'")
+        if self.shape is not None:
+            from .categories import SHAPES
+
+            if self.shape not in SHAPES:
+                raise ValueError(f"object '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}")
+
+
+class ObjectEstimate(NamedTuple):
+    """The perceived state of one object.
+
+    Attributes:
+        T_world_obj: (4, 4) object pose in the world frame (frame per shape model).
+        size: (3,) oriented box size ``l, w, h`` along the object's x, y, z, metres.
+        points: (N, 3) world points of the object's visible surface.
+        colors: (N, 3) uint8 RGB of those points.
+        mask: (H, W) bool image mask.
+        axis_confident: False when the x-axis sign came from the reference or a canonical
+            rule rather than the object's own shape.
+    """
+
+    T_world_obj: np.ndarray
+    size: np.ndarray
+    points: np.ndarray
+    colors: np.ndarray
+    mask: np.ndarray
+    axis_confident: bool = True

@@ -1,0 +1,247 @@
+"""Small synthetic tabletop scenes rendered with MuJoCo, with exact ground truth.
+
+Used by the tests and the benchmark, and useful to check a perception setup without a
+twin: primitives (bottles, hollow mugs and cups, markers with a tip, caps with a clip,
+boxes) placed at known poses on a table, an optional toy two-arm robot whose bodies are
+prefixed ``left_``/``right_``, and a camera 1 m above the table's long edge.
+
+Every object's body frame is the frame documented in :mod:`bidemosyn.perception.spec`,
+so its ``T_world_obj`` is the ground truth of the estimator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..capture import Camera, Capture
+from ..geometry import R_to_quat, make_T, rot_z
+
+WIDTH, HEIGHT, FOVY_DEG = 960, 540, 45.0
+CAMERA_POS = (0.0, -0.45, 1.0)
+CAMERA_TARGET = (0.0, 0.02, 0.0)
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """One synthetic object.
+
+    Attributes:
+        name: body name (also the object's key).
+        kind: bottle, capped_bottle, cup, mug, marker, cap or box.
+        xy: (2,) position on the table (m).
+        yaw: rotation about world z (rad).
+        rgb: colour in [0, 1].
+        dims: kind-specific sizes (see :func:`object_size`); defaults per kind.
+    """
+
+    name: str
+    kind: str
+    xy: tuple[float, float]
+    yaw: float = 0.0
+    rgb: tuple[float, float, float] = (0.2, 0.4, 0.8)
+    dims: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in DEFAULT_DIMS:
+            raise ValueError(f"kind must be one of {sorted(DEFAULT_DIMS)}, got {self.kind!r}")
+
+
+# bottle: (radius, body height, neck radius, neck height); cup/mug: (radius, height, wall);
+# marker: (radius, length, tip length); cap: (radius, length); box: (l, w, h)
+DEFAULT_DIMS: dict[str, tuple[float, ...]] = {
+    "bottle": (0.035, 0.15, 0.014, 0.04),
+    "capped_bottle": (0.033, 0.14, 0.015, 0.035),
+    "cup": (0.04, 0.09, 0.004),
+    "mug": (0.042, 0.095, 0.005),
+    "marker": (0.008, 0.12, 0.018),
+    "cap": (0.009, 0.05),
+    "box": (0.12, 0.07, 0.05),
+}
+
+
+def object_dims(obj: SceneObject) -> tuple[float, ...]:
+    return obj.dims or DEFAULT_DIMS[obj.kind]
+
+
+def object_size(obj: SceneObject) -> np.ndarray:
+    """The true oriented box size ``l, w, h`` (3,) in the object frame."""
+    d = object_dims(obj)
+    if obj.kind in ("bottle", "capped_bottle"):
+        return np.array([2 * d[0], 2 * d[0], d[1] + d[3]])
+    if obj.kind == "cup":
+        return np.array([2 * d[0], 2 * d[0], d[1]])
+    if obj.kind == "mug":
+        return np.array([2 * d[0] + 0.03, 2 * d[0], d[1]])
+    if obj.kind == "marker":
+        return np.array([d[1], 2 * d[0], 2 * d[0]])
+    if obj.kind == "cap":
+        return np.array([d[1], 2 * d[0], 2 * d[0] + 0.004])
+    return np.array(d[:3], float)
+
+
+def object_pose(obj: SceneObject) -> np.ndarray:
+    """The true ``T_world_obj`` (4, 4)."""
+    h = object_size(obj)[2]
+    if obj.kind == "cap":
+        h = 2 * object_dims(obj)[0]  # the clip sticks out above the axis
+    return make_T(rot_z(obj.yaw), [obj.xy[0], obj.xy[1], h / 2])
+
+
+def _geom(kind: str, rgb, **attrs) -> str:
+    a = " ".join(f'{k}="{v}"' for k, v in attrs.items())
+    return f'<geom type="{kind}" rgba="{rgb[0]} {rgb[1]} {rgb[2]} 1" {a}/>'
+
+
+def _ring(rgb, radius: float, z0: float, z1: float, wall: float, n: int = 32) -> list[str]:
+    out = []
+    half_len = radius * np.tan(np.pi / n) * 1.02
+    for k in range(n):
+        a = 2 * np.pi * k / n
+        c = radius - wall / 2
+        out.append(_geom("box", rgb, size=f"{wall / 2} {half_len} {(z1 - z0) / 2}",
+                         pos=f"{c * np.cos(a)} {c * np.sin(a)} {(z0 + z1) / 2}", euler=f"0 0 {a}"))
+    return out
+
+
+def _object_geoms(obj: SceneObject) -> list[str]:
+    d, rgb = object_dims(obj), obj.rgb
+    h = object_size(obj)[2]
+    if obj.kind in ("bottle", "capped_bottle"):
+        r, hb, rn, hn = d
+        g = [_geom("cylinder", rgb, size=f"{r} {hb / 2}", pos=f"0 0 {-h / 2 + hb / 2}"),
+             _geom("cylinder", rgb, size=f"{rn} {hn / 2}", pos=f"0 0 {h / 2 - hn / 2}")]
+        if obj.kind == "capped_bottle":
+            g[-1] = _geom("cylinder", (0.9, 0.9, 0.9), size=f"{rn * 1.15} {hn / 2}", pos=f"0 0 {h / 2 - hn / 2}")
+        return g
+    if obj.kind in ("cup", "mug"):
+        r, hh, wall = d
+        g = _ring(rgb, r, -h / 2, h / 2, wall)
+        g.append(_geom("cylinder", rgb, size=f"{r - wall / 2} {0.004}", pos=f"0 0 {-h / 2 + 0.004}"))
+        if obj.kind == "mug":  # a C-shaped handle on +x
+            t = 0.006
+            g += [_geom("box", rgb, size=f"0.016 {t} {t / 2}", pos=f"{r + 0.014} 0 {h / 2 - 0.015}"),
+                  _geom("box", rgb, size=f"0.016 {t} {t / 2}", pos=f"{r + 0.014} 0 {-h / 2 + 0.02}"),
+                  _geom("box", rgb, size=f"{t / 2} {t} {(h - 0.035) / 2 + t / 2}",
+                        pos=f"{r + 0.03 - t / 2} 0 {(0.005) / 2 - 0.0025 + (h / 2 - 0.015 - h / 2 + 0.02) / 2}")]
+        return g
+    if obj.kind == "marker":  # body along x, a thinner tip at +x
+        r, length, tip = d
+        body = length - tip
+        return [_geom("cylinder", rgb, size=f"{r} {body / 2}", pos=f"{-length / 2 + body / 2} 0 0", euler="0 90 0"),
+                _geom("cylinder", (0.1, 0.1, 0.1), size=f"{r * 0.45} {tip / 2}",
+                      pos=f"{length / 2 - tip / 2} 0 {-r * 0.55}", euler="0 90 0")]
+    if obj.kind == "cap":  # lying cylinder, a clip on top near -x
+        r, length = d
+        return [_geom("cylinder", rgb, size=f"{r} {length / 2}", euler="0 90 0"),
+                _geom("box", rgb, size=f"{length * 0.3} 0.003 0.002", pos=f"{-length * 0.15} 0 {r + 0.002}")]
+    l, w, hh = d
+    return [_geom("box", rgb, size=f"{l / 2} {w / 2} {hh / 2}")]
+
+
+def robot_xml_bodies() -> str:
+    """A toy two-arm robot: on each short edge a base, a yaw joint and a link reaching over
+    the table with a gripper block; every body name is prefixed ``left_``/``right_``."""
+    out = []
+    for side, x0, sgn in (("left", -0.62, 1.0), ("right", 0.62, -1.0)):
+        out.append(f"""
+    <body name="{side}_base" pos="{x0} 0 0">
+      <geom type="cylinder" size="0.06 0.05" pos="0 0 0.05" rgba="0.7 0.7 0.72 1"/>
+      <body name="{side}_link1" pos="0 0 0.25">
+        <joint name="{side}_j1" type="hinge" axis="0 0 1" range="-3 3"/>
+        <joint name="{side}_j2" type="slide" axis="0 0 1" range="-0.2 0.2"/>
+        <geom type="box" size="0.2 0.025 0.025" pos="{sgn * 0.2} 0 0" rgba="0.7 0.7 0.72 1"/>
+        <body name="{side}_gripper" pos="{sgn * 0.4} 0 -0.05">
+          <geom type="box" size="0.02 0.045 0.04" rgba="0.15 0.15 0.15 1"/>
+        </body>
+      </body>
+    </body>""")
+    return "".join(out)
+
+
+def robot_xml() -> str:
+    """The toy robot alone (the model a :class:`~.robot_mask.RobotMasker` renders)."""
+    return f"""<mujoco model="toy_robot"><visual><global offwidth="{WIDTH}" offheight="{HEIGHT}"/></visual>
+  <worldbody>{robot_xml_bodies()}</worldbody></mujoco>"""
+
+
+def _camera_R() -> np.ndarray:
+    """OpenCV-axes rotation of the camera (x right, y down, z forward)."""
+    pos, tgt = np.asarray(CAMERA_POS), np.asarray(CAMERA_TARGET)
+    z = tgt - pos
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+def camera(width: int = WIDTH, height: int = HEIGHT, fovy_deg: float = FOVY_DEG) -> Camera:
+    f = (height / 2) / np.tan(np.radians(fovy_deg) / 2)
+    K = np.array([[f, 0, width / 2 - 0.5], [0, f, height / 2 - 0.5], [0, 0, 1.0]])
+    return Camera(width, height, K, make_T(_camera_R(), CAMERA_POS))
+
+
+def scene_xml(objects: list[SceneObject], with_robot: bool = False) -> str:
+    R_mj = _camera_R() @ np.diag([1.0, -1.0, -1.0])  # MuJoCo cameras look along -z, y up
+    q = R_to_quat(R_mj)
+    bodies = []
+    for obj in objects:
+        T = object_pose(obj)
+        qo = R_to_quat(T[:3, :3])
+        bodies.append(f'<body name="{obj.name}" pos="{T[0, 3]} {T[1, 3]} {T[2, 3]}" '
+                      f'quat="{qo[0]} {qo[1]} {qo[2]} {qo[3]}">{"".join(_object_geoms(obj))}</body>')
+    return f"""<mujoco model="synthetic_scene">
+  <visual><global offwidth="{WIDTH}" offheight="{HEIGHT}"/><headlight ambient="0.4 0.4 0.4" diffuse="0.5 0.5 0.5"/></visual>
+  <worldbody>
+    <light pos="0 0 2" dir="0 0 -1" diffuse="0.5 0.5 0.5"/>
+    <geom name="table" type="box" size="0.55 0.35 0.02" pos="0 0 -0.02" rgba="0.78 0.72 0.62 1"/>
+    <camera name="cam" pos="{CAMERA_POS[0]} {CAMERA_POS[1]} {CAMERA_POS[2]}" quat="{q[0]} {q[1]} {q[2]} {q[3]}" fovy="{FOVY_DEG}"/>
+    {"".join(bodies)}{robot_xml_bodies() if with_robot else ""}
+  </worldbody>
+</mujoco>"""
+
+
+@dataclass
+class SceneRenderer:
+    """Renders scenes; keeps one MuJoCo renderer (GL context) for many scenes."""
+
+    width: int = WIDTH
+    height: int = HEIGHT
+    _renderer: object = field(default=None, repr=False)
+
+    def render(self, objects: list[SceneObject], robot_joints: dict[str, list[float]] | None = None,
+               ) -> Capture:
+        """Render ``objects`` (and the toy robot at ``robot_joints`` when given) to a Capture
+        whose ``meta['gt']`` holds each object's true pose (4, 4), size (3,) and visible
+        mask (H, W)."""
+        import mujoco
+
+        model = mujoco.MjModel.from_xml_string(scene_xml(objects, robot_joints is not None))
+        data = mujoco.MjData(model)
+        if robot_joints is not None:
+            for arm, values in robot_joints.items():
+                for k, val in enumerate(values):
+                    data.qpos[model.jnt_qposadr[model.joint(f"{arm}_j{k + 1}").id]] = val
+        mujoco.mj_forward(model, data)
+        r = mujoco.Renderer(model, height=self.height, width=self.width)
+        try:
+            r.update_scene(data, camera="cam")
+            rgb = r.render().copy()
+            r.enable_depth_rendering()
+            r.update_scene(data, camera="cam")
+            depth = r.render().astype(np.float32).copy()
+            r.disable_depth_rendering()
+            r.enable_segmentation_rendering()
+            r.update_scene(data, camera="cam")
+            seg = r.render()[..., 0].copy()
+        finally:
+            r.close()
+        depth[depth > 4.0] = np.nan
+        body_of_geom = np.append(model.geom_bodyid, -1)
+        seg_body = body_of_geom[np.where(seg >= 0, seg, model.ngeom)]
+        gt = {o.name: {"T_world_obj": object_pose(o), "size": object_size(o),
+                       "mask": seg_body == model.body(o.name).id} for o in objects}
+        joints = None if robot_joints is None else {k: np.asarray(v, float) for k, v in robot_joints.items()}
+        return Capture(rgb=rgb, depth=depth, camera=camera(self.width, self.height),
+                       meta={"gt": gt}, robot_joints=joints)

@@ -1,0 +1,61 @@
+import numpy as np
+import pytest
+
+from bidemosyn.capture import Camera
+from bidemosyn.errors import InputError
+from bidemosyn.geometry import make_T, rot_x
+from bidemosyn.perception import backproject, fit_plane, pixels_to_world
+
+
+def _camera(w=64, h=48):
+    K = np.array([[50.0, 0, w / 2 - 0.5], [0, 50.0, h / 2 - 0.5], [0, 0, 1]])
+    # looking straight down from 1 m: OpenCV z forward = world -z
+    return Camera(w, h, K, make_T(rot_x(np.pi), [0.1, -0.2, 1.0]))
+
+
+def test_backproject_flat_table_and_invalid_depth():
+    cam = _camera()
+    depth = np.full((48, 64), 1.0, np.float32)
+    depth[0, 0], depth[1, 1], depth[2, 2] = 0.0, np.nan, 10.0
+    pts, valid = backproject(depth, cam)
+    assert not valid[0, 0] and not valid[1, 1] and not valid[2, 2]
+    assert np.all(np.isnan(pts[0, 0])) and valid.sum() == 48 * 64 - 3
+    assert np.allclose(pts[valid][:, 2], 0.0, atol=1e-6)
+    # the principal point maps to the spot below the camera
+    assert np.allclose(pixels_to_world(depth, cam, np.array([23.5]).astype(int) * 0 + 24, np.array([32]))[0, :2],
+                       [0.1 + 0.5 / 50, -0.2 - 0.5 / 50], atol=1e-6)
+
+
+def test_backproject_stride_matches_full_grid():
+    cam = _camera()
+    rng = np.random.default_rng(0)
+    depth = rng.uniform(0.8, 1.2, (48, 64)).astype(np.float32)
+    full, _ = backproject(depth, cam, 1)
+    half, _ = backproject(depth, cam, 2)
+    assert half.shape == (24, 32, 3)
+    assert np.allclose(half, full[::2, ::2], atol=1e-6)
+
+
+def test_backproject_rejects_wrong_shape():
+    with pytest.raises(InputError):
+        backproject(np.ones((10, 10), np.float32), _camera())
+
+
+def test_fit_plane_with_outliers_is_robust_and_deterministic():
+    rng = np.random.default_rng(1)
+    xy = rng.uniform(-0.3, 0.3, (4000, 2))
+    tilt = np.radians(2.0)
+    z = 0.05 + np.tan(tilt) * xy[:, 0] + rng.normal(0, 0.001, len(xy))
+    table = np.column_stack([xy, z])
+    objects = np.column_stack([rng.uniform(-0.1, 0.1, (1500, 2)), rng.uniform(0.06, 0.3, 1500)])
+    pts = np.vstack([table, objects])
+    p1, p2 = fit_plane(pts, seed=3), fit_plane(pts, seed=3)
+    assert np.array_equal(p1.normal, p2.normal)
+    expected = np.array([-np.sin(tilt), 0, np.cos(tilt)])
+    assert np.degrees(np.arccos(p1.normal @ expected)) < 0.3
+    assert abs(p1.height(np.array([0.0, 0.0, 0.05]))) < 0.001
+
+
+def test_fit_plane_needs_points():
+    with pytest.raises(InputError, match="table plane"):
+        fit_plane(np.full((5, 3), np.nan))
