@@ -37,6 +37,8 @@ class SceneCloud(NamedTuple):
         height: (h, w) float32 height above the table plane, NaN where invalid.
         in_workspace: (h, w) bool, valid and inside the workspace rectangle.
         plane: the table plane.
+        noise_k: depth noise model ``sigma(z) = noise_k * z^2`` (m^-1), measured on the
+            table's residuals (stereo-like noise grows with depth squared).
     """
 
     stride: int
@@ -45,6 +47,11 @@ class SceneCloud(NamedTuple):
     height: np.ndarray
     in_workspace: np.ndarray
     plane: Plane
+    noise_k: float = 0.0
+
+    def min_height(self, depth: np.ndarray, floor: float = 0.004, sigmas: float = 3.5) -> np.ndarray:
+        """Height above which a point at camera depth ``depth`` is not table noise."""
+        return np.maximum(floor, sigmas * self.noise_k * np.asarray(depth, np.float32) ** 2)
 
 
 def _rays(camera: Camera, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -150,4 +157,8 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     if plane is None:
         plane = fit_plane(pts[inws], seed=seed)
     height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
-    return SceneCloud(stride, pts, valid, height, inws, plane)
+    d = capture.depth[::stride, ::stride]
+    res, z = height[inws], d[inws]
+    near = np.abs(res) < 0.015  # table points (objects are far above)
+    noise_k = float(1.4826 * np.median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
+    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k)

@@ -16,6 +16,18 @@ from .spec import ObjectEstimate, ObjectSpec
 
 DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
 MIN_HEIGHT = 0.004
+DENOISE_K = 0.0006  # depth noise (sigma at 1 m, metres) above which depth is median-filtered
+
+
+def denoised(capture: Capture, ksize: int = 5) -> Capture:
+    """A copy of ``capture`` with its depth median-filtered (``ksize`` 3 or 5); invalid
+    pixels stay invalid."""
+    import cv2
+
+    d = np.nan_to_num(capture.depth, nan=0.0).astype(np.float32)
+    f = cv2.medianBlur(d, ksize)
+    f = np.where((f > 0) & np.isfinite(capture.depth), f, np.nan).astype(np.float32)
+    return Capture(capture.rgb, f, capture.camera, capture.meta, capture.robot_joints, capture.path)
 
 
 def _workspace(workcell: Any) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -25,7 +37,7 @@ def _workspace(workcell: Any) -> tuple[tuple[float, float], tuple[float, float]]
     return tuple(ws.center), tuple(ws.size)
 
 
-def build_segmenter(name: str, workcell: Any = None, **options: Any) -> Segmenter:
+def build_segmenter(name: str, workcell: Any = None, seed: int = 0, **options: Any) -> Segmenter:
     """A segmenter by name; ``classic`` gets the workcell's workspace split and, when the
     workcell's robot model loads, a robot masker."""
     if name == "classic":
@@ -35,6 +47,7 @@ def build_segmenter(name: str, workcell: Any = None, **options: Any) -> Segmente
             keys = set(ClassicConfig.__dataclass_fields__)
             cfg = {k: options.pop(k) for k in list(options) if k in keys}
             cfg.setdefault("workspace_center_x", _workspace(workcell)[0][0])
+            cfg.setdefault("seed", seed)
             options["config"] = ClassicConfig(**cfg)
         if workcell is not None and "robot" not in options:
             from .robot_mask import robot_masker
@@ -51,7 +64,8 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     v, u = np.nonzero(mask)
     p = pixels_to_world(capture.depth, capture.camera, v, u)
     with np.errstate(invalid="ignore"):
-        keep = np.all(np.isfinite(p), axis=1) & (scene.plane.height(p) > min_height)
+        keep = np.all(np.isfinite(p), axis=1) & (
+            scene.plane.height(p) > scene.min_height(capture.depth[v, u], floor=min_height))
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
@@ -63,7 +77,7 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
 
 def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
              reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int = 2,
-             seed: int = 0, max_points: int = 6000, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
+             seed: int = 0, max_points: int = 6000, denoise: bool = True, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
     """Perceive every object of ``specs`` in ``capture``.
 
     Args:
@@ -76,6 +90,8 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
         stride: pixel step of the segmentation grid.
         seed: seed of every random choice (plane RANSAC, cluster splits).
         max_points: points per object used by the pose fit.
+        denoise: median-filter the depth (5x5) when the table shows noise above
+            :data:`DENOISE_K` (sigma at 1 m); the estimates' masks and colours are unchanged.
 
     Returns:
         name -> :class:`ObjectEstimate`, in the order of ``specs``.
@@ -89,6 +105,9 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
         raise InputError(f"object names must be unique, got {names}")
     centre, size = _workspace(workcell)
     scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
+    if denoise and scene.noise_k > DENOISE_K:
+        capture = denoised(capture, 3)
+        scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
     seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
         else segmenter
     masks = seg.segment(capture, specs, scene)

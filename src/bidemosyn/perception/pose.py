@@ -148,9 +148,11 @@ def _lying_cylinder(q, R_ref_t):
     top = float(np.percentile(h, 99.5))
     r = min(r, top)  # never float above the top
     centre = ((t0 + t1) / 2) * a + u0 * b
-    cue = end_contrast(t, h)
-    if abs(cue) < SKEW_MIN:  # ends alike: try the third moment of the silhouette
-        cue = profile_skew(t, h)
+    contrast, skew = end_contrast(t, h), profile_skew(t, h)
+    # the ends' contrast first; the silhouette's third moment when they are alike; two
+    # weak cues that agree count as one strong cue
+    cue = contrast if abs(contrast) >= SKEW_MIN else skew if abs(skew) >= SKEW_MIN else \
+        (contrast + skew if contrast * skew > 0 else 0.0)
     s, confident = _pick_sign(a, cue, R_ref_t)
     a, b = s * a, s * b
     R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)

@@ -94,7 +94,6 @@ class RobotMasker:
                 vals = np.asarray(joints[arm], float)
                 n = min(len(adr), len(vals))
                 d.qpos[adr[:n]] = vals[:n]
-        mujoco.mj_kinematics(m, d)
         h, w = -(-camera.height // stride), -(-camera.width // stride)
         cid = m.camera(_CAM).id
         R_mj = np.asarray(camera.T_world_camera)[:3, :3] @ np.diag([1.0, -1.0, -1.0])
@@ -103,6 +102,8 @@ class RobotMasker:
         m.cam_pos[cid] = np.asarray(camera.T_world_camera)[:3, 3]
         m.cam_quat[cid] = quat
         m.cam_fovy[cid] = np.degrees(2 * np.arctan((camera.height / 2) / camera.K[1, 1]))
+        mujoco.mj_kinematics(m, d)  # after the camera: it places cam_xpos too
+        mujoco.mj_camlight(m, d)
         r = self._renderer(w, h)
         r.disable_depth_rendering()
         r.enable_segmentation_rendering()

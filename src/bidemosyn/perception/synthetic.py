@@ -245,3 +245,28 @@ class SceneRenderer:
         joints = None if robot_joints is None else {k: np.asarray(v, float) for k, v in robot_joints.items()}
         return Capture(rgb=rgb, depth=depth, camera=camera(self.width, self.height),
                        meta={"gt": gt}, robot_joints=joints)
+
+
+def save_synthetic(capture: Capture, directory, *, masks: bool = False):
+    """Write a rendered capture as a capture dir with a twin-style ``gt.json``
+    (``{"objects": {name: {"pose", "instance", "size"}}}``) and, if ``masks``, the true
+    masks as ``masks/<name>.png`` (input of the ``masks`` segmenter)."""
+    from pathlib import Path
+
+    from PIL import Image
+
+    from .._validate import write_json_atomic
+    from ..capture import save_capture
+    from ..geometry import T_to_pose7
+
+    gt = capture.meta.get("gt", {})
+    meta = {k: v for k, v in capture.meta.items() if k != "gt"}
+    d = save_capture(Capture(capture.rgb, capture.depth, capture.camera, meta, capture.robot_joints), directory)
+    write_json_atomic(Path(d) / "gt.json", {"objects": {
+        n: {"pose": T_to_pose7(g["T_world_obj"]).tolist(), "instance": n, "size": np.asarray(g["size"]).tolist()}
+        for n, g in gt.items()}})
+    if masks:
+        (Path(d) / "masks").mkdir(exist_ok=True)
+        for n, g in gt.items():
+            Image.fromarray((g["mask"] * 255).astype(np.uint8)).save(Path(d) / "masks" / f"{n}.png")
+    return d

@@ -7,7 +7,8 @@
    with the Hungarian algorithm on a cost made of the category's size prior, the colour
    word of the prompt (if any) and the arm's workspace half (left arm: x < centre).
 4. An object left without a cluster splits a cluster in two (2-means on position and
-   colour) when that lowers the total cost: touching or stacked objects separate.
+   colour) when that lowers the total cost and the parts differ in colour: touching or
+   stacked objects separate.
 """
 
 from __future__ import annotations
@@ -32,23 +33,30 @@ class ClassicConfig:
     """Parameters of the classic segmenter.
 
     Attributes:
-        min_height: points lower than this above the table plane are table (m).
+        min_height: points lower than this above the table plane are table (m); raised
+            to 3.5 sigma of the measured depth noise.
         cell: top-down clustering grid (m); clusters closer than ~2 cells merge.
         min_points: smallest cluster kept (grid points).
         max_cost: a cluster whose size + colour cost exceeds this matches no object.
         zone_weight: cost per 5 cm an object lies inside the other arm's half.
         color_weight: weight of the prompt's colour word.
         workspace_center_x: x of the line between the left and right halves (m).
+        split_color_scale: metres per CIE Lab unit in the 2-means features of a split.
+        split_min_color: a split is kept only if its parts' median colours differ (see
+            :func:`colours_differ`, threshold in CIE chroma units): touching instances differ
+            in colour, halves of one object rarely do.
         seed: seed of the 2-means splits.
     """
 
     min_height: float = 0.005
     cell: float = 0.004
     min_points: int = 25
-    max_cost: float = 2.5
+    max_cost: float = 1.0
     zone_weight: float = 1.0
     color_weight: float = 1.0
     workspace_center_x: float = 0.0
+    split_color_scale: float = 0.001
+    split_min_color: float = 15.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -57,6 +65,17 @@ class ClassicConfig:
                 raise ValueError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}")
         if self.min_points < 3:
             raise ValueError("ClassicConfig.min_points must be >= 3")
+
+
+def colours_differ(lab1: np.ndarray, lab2: np.ndarray, min_chroma: float = 15.0) -> bool:
+    """Whether two CIE Lab colours (3,) are different paints rather than one paint under
+    different shading: hues at least 25 degrees apart when both are saturated, else
+    chromas at least ``min_chroma`` apart. Lightness is ignored (shading changes it)."""
+    c1, c2 = float(np.hypot(lab1[1], lab1[2])), float(np.hypot(lab2[1], lab2[2]))
+    if min(c1, c2) >= min_chroma:
+        dh = abs(np.degrees(np.arctan2(lab1[2], lab1[1]) - np.arctan2(lab2[2], lab2[1])))
+        return min(dh, 360 - dh) >= 25.0
+    return abs(c1 - c2) >= min_chroma
 
 
 class Cluster(NamedTuple):
@@ -96,9 +115,10 @@ class ClassicSegmenter:
     def foreground(self, capture: Capture, scene: SceneCloud) -> np.ndarray:
         """(h, w) bool grid of object candidates."""
         with np.errstate(invalid="ignore"):
-            fg = scene.in_workspace & (scene.height > self.config.min_height)
-        if self.robot is not None and capture.robot_joints:
             s = scene.stride
+            thresh = scene.min_height(capture.depth[::s, ::s], floor=self.config.min_height)
+            fg = scene.in_workspace & (scene.height > thresh)
+        if self.robot is not None and capture.robot_joints:
             fg &= ~self.robot.mask(capture.camera, capture.robot_joints, capture.depth[::s, ::s], stride=s)
         return fg
 
@@ -167,12 +187,15 @@ class ClassicSegmenter:
         return pairs, score, match
 
     def _split(self, c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray) -> list[Cluster]:
-        feat = np.concatenate([pts[c.index], lab[c.index] * 0.0004], axis=1)
+        feat = np.concatenate([pts[c.index], lab[c.index] * self.config.split_color_scale], axis=1)
         labels = kmeans2(feat, seed=self.config.seed)
         parts = [c.index[labels == k] for k in (0, 1)]
         if min(len(p) for p in parts) < self.config.min_points:
             return [c]
-        return [_describe(p, pts, height, lab) for p in parts]
+        out = [_describe(p, pts, height, lab) for p in parts]
+        if not colours_differ(out[0].lab, out[1].lab, self.config.split_min_color):
+            return [c]  # one colour: more likely one object than two touching ones
+        return out
 
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
         clusters, lab = self.clusters(capture, scene)

@@ -1,0 +1,193 @@
+"""Perception accuracy and speed benchmark (issue #5).
+
+For every task, instance, grid cell and orientation: perceive the demo's observation and
+the capture, apply the estimated and the true ``T_demo_capture`` to the demo's grasp TCP
+pose, and compare the two results (position mm, rotation deg, axis flips = rotation error
+over 90 deg). Conditions: clean depth, stereo-like noise (sigma = k z^2), and 20% of each
+object's pixels occluded (a contiguous band, depth removed).
+
+Scenes come from bidemosyn.perception.synthetic (MuJoCo renders, exact ground truth)
+until twin captures are given with --captures (dirs with gt.json; the demo with --demo).
+
+    OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from bidemosyn.capture import Capture  # noqa: E402
+from bidemosyn.geometry import T_inv, make_T, rot_x, rot_y, rotation_angle  # noqa: E402
+from bidemosyn.perception import ObjectSpec, align, perceive  # noqa: E402
+from bidemosyn.perception.synthetic import SceneObject, SceneRenderer  # noqa: E402
+
+# grasp TCP pose in the object frame (demo), per kind: a lever arm from the origin
+GRASPS = {
+    "bottle": make_T(rot_y(np.pi / 2), [0.0, -0.03, 0.04]),
+    "capped_bottle": make_T(rot_y(np.pi / 2), [0.0, -0.03, 0.05]),
+    "mug": make_T(rot_x(np.pi), [0.057, 0.0, 0.03]),
+    "marker": make_T(rot_x(np.pi), [0.03, 0.0, 0.01]),
+    "cap": make_T(rot_x(np.pi), [0.0, 0.0, 0.01]),
+}
+
+TASKS = {
+    # name: [(object name, kind, arm, spec kwargs)], zones, yaws
+    "pouring": dict(objects=[("bottle", "bottle", "left", dict(category="bottle", symmetry="axial")),
+                             ("mug", "mug", "right", dict(category="mug"))], yaws=[0.0]),
+    "plugpen": dict(objects=[("marker", "marker", "left", dict(category="marker", rests="lying")),
+                             ("cap", "cap", "right", dict(category="cap", rests="lying"))],
+                    yaws=[0.0, np.pi / 2, np.pi, -np.pi / 4]),
+    "unscrew": dict(objects=[("bottle", "capped_bottle", "left", dict(category="capped bottle", symmetry="axial"))],
+                    yaws=[0.0]),
+}
+INSTANCES = {  # kind -> [(label, rgb, dims)], first ones id, last one ood
+    "bottle": [("id0", (0.1, 0.3, 0.85), (0.035, 0.15, 0.014, 0.04)), ("id1", (0.15, 0.6, 0.2), (0.03, 0.13, 0.012, 0.05)),
+               ("ood", (0.85, 0.5, 0.1), (0.04, 0.17, 0.016, 0.035))],
+    "capped_bottle": [("id0", (0.1, 0.3, 0.85), ()), ("id1", (0.7, 0.2, 0.6), (0.03, 0.12, 0.014, 0.03)),
+                      ("ood", (0.2, 0.6, 0.6), (0.037, 0.16, 0.017, 0.035))],
+    "mug": [("id0", (0.15, 0.65, 0.2), ()), ("id1", (0.8, 0.8, 0.2), (0.04, 0.09, 0.005)),
+            ("ood", (0.6, 0.3, 0.7), (0.045, 0.1, 0.006))],
+    "marker": [("id0", (0.8, 0.15, 0.15), ()), ("id1", (0.1, 0.3, 0.8), (0.0085, 0.13, 0.02)),
+               ("ood", (0.1, 0.6, 0.2), (0.0075, 0.11, 0.016))],
+    "cap": [("id0", (0.85, 0.7, 0.1), ()), ("id1", (0.1, 0.3, 0.8), (0.0095, 0.055)),
+            ("ood", (0.1, 0.6, 0.2), (0.0085, 0.045))],
+}
+
+
+def _cells(arm: str | None, n: int, single: bool) -> list[tuple[float, float]]:
+    xs = np.linspace(-0.28, 0.28, 2 * n) if single else (np.linspace(-0.28, -0.06, n) if arm == "left"
+                                                            else np.linspace(0.06, 0.28, n))
+    ys = np.linspace(-0.24, 0.24, n)
+    return [(float(x), float(y)) for x in xs for y in ys]
+
+
+def _noisy(cap: Capture, k: float, rng) -> Capture:
+    d = cap.depth + rng.normal(0.0, 1.0, cap.depth.shape).astype(np.float32) * (k * cap.depth**2)
+    return Capture(cap.rgb, d.astype(np.float32), cap.camera, cap.meta, cap.robot_joints)
+
+
+def _occluded(cap: Capture, names: list[str], frac: float, rng) -> Capture:
+    d = cap.depth.copy()
+    for n in names:
+        v, u = np.nonzero(cap.meta["gt"][n]["mask"])
+        a = rng.uniform(0, 2 * np.pi)
+        proj = u * np.cos(a) + v * np.sin(a)
+        cut = proj >= np.quantile(proj, 1 - frac)
+        d[v[cut], u[cut]] = np.nan
+    return Capture(cap.rgb, d, cap.camera, cap.meta, cap.robot_joints)
+
+
+def _errors(T_dc_est, T_dc_true, G_demo):
+    a, b = T_dc_est @ G_demo, T_dc_true @ G_demo
+    return 1000 * float(np.linalg.norm(a[:3, 3] - b[:3, 3])), float(np.degrees(rotation_angle(a[:3, :3].T @ b[:3, :3])))
+
+
+def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    renderer = SceneRenderer()
+    conds = ("clean", "noise", "occluded")
+    rec = {c: {"pos": [], "rot": [], "flip": 0, "n": 0, "fail": 0} for c in conds}
+    per_kind: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    times = []
+    total = sum(len(INSTANCES[TASKS[t]["objects"][0][1]]) * len(TASKS[t]["yaws"]) *
+                len(_cells("left", cells_per_side, len(TASKS[t]["objects"]) == 1)) for t in TASKS)
+    done = 0
+    for task, tdef in TASKS.items():
+        objs = tdef["objects"]
+        single = len(objs) == 1
+        specs = [ObjectSpec(n, kw["category"], arm=arm, **kw) for n, kind, arm, kw in objs]
+        for inst in range(len(INSTANCES[objs[0][1]])):
+            def scene(xys, yaw):
+                out = []
+                for (n, kind, arm, kw), xy in zip(objs, xys):
+                    label, rgb, dims = INSTANCES[kind][inst]
+                    out.append(SceneObject(n, kind, xy, yaw if kind in ("marker", "cap") else
+                                           (0.6 if kind == "mug" else 0.0), rgb, dims))
+                return out
+            demo_xy = [(-0.15, 0.02), (0.15, -0.02)] if not single else [(0.05, 0.0)]
+            demo_cap = renderer.render(scene(demo_xy, 0.3))
+            demo_est = perceive(demo_cap, specs, seed=seed)
+            cells = {o[0]: _cells(o[2], cells_per_side, single) for o in objs}
+            for yaw in tdef["yaws"]:
+                for ci in range(len(cells[objs[0][0]])):
+                    xys = [cells[o[0]][(ci + 3 * k) % len(cells[o[0]])] for k, o in enumerate(objs)]
+                    cap = renderer.render(scene(xys, yaw + 0.3))
+                    names = [o[0] for o in objs]
+                    variants = {"clean": cap, "noise": _noisy(cap, noise_k, rng),
+                                "occluded": _occluded(cap, names, 0.2, rng)}
+                    for cond, c in variants.items():
+                        t0 = time.perf_counter()
+                        try:
+                            est = perceive(c, specs, reference=demo_est, seed=seed)
+                        except Exception as exc:  # a failure is a result
+                            rec[cond]["fail"] += 1
+                            print(f"  {task} {cond}: {exc}", file=sys.stderr)
+                            continue
+                        if cond == "clean":
+                            times.append((time.perf_counter() - t0) * 1000 / len(objs))
+                        for n, kind, arm, kw in objs:
+                            T_true = c.meta["gt"][n]["T_world_obj"] @ T_inv(demo_cap.meta["gt"][n]["T_world_obj"])
+                            G = demo_cap.meta["gt"][n]["T_world_obj"] @ GRASPS[kind]
+                            pe, re = _errors(align(demo_est[n], est[n]), T_true, G)
+                            r = rec[cond]
+                            r["pos"].append(pe)
+                            r["rot"].append(re)
+                            r["flip"] += re > 90
+                            r["n"] += 1
+                            per_kind.setdefault((cond, kind), []).append((pe, re))
+                    done += 1
+                    if done % 10 == 0 or done == total:
+                        print(f"\r{done}/{total} captures", end="", file=sys.stderr)
+    print(file=sys.stderr)
+    out = {}
+    for cond, r in rec.items():
+        p, q = np.array(r["pos"]), np.array(r["rot"])
+        ok = q <= 90
+        out[cond] = {"objects": r["n"], "failures": r["fail"],
+                     "pos_mm_median": float(np.median(p)), "pos_mm_p95": float(np.percentile(p, 95)),
+                     "rot_deg_median": float(np.median(q[ok])), "rot_deg_p95": float(np.percentile(q[ok], 95)),
+                     "flip_pct": 100.0 * r["flip"] / max(r["n"], 1)}
+    out["per_kind"] = {f"{c}/{k}": {"n": len(v), "pos_mm_median": float(np.median([a for a, _ in v])),
+                                    "pos_mm_p95": float(np.percentile([a for a, _ in v], 95)),
+                                    "rot_deg_median": float(np.median([b for _, b in v])),
+                                    "flip_pct": 100.0 * float(np.mean([b > 90 for _, b in v]))}
+                       for (c, k), v in sorted(per_kind.items())}
+    out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95))}
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cells", type=int, default=4, help="grid cells per axis per half")
+    ap.add_argument("--noise-k", type=float, default=0.002, help="depth noise sigma = k * z^2 (k in m^-1)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", action="store_true", help="print the figures as one JSON document")
+    args = ap.parse_args()
+    res = run(args.cells, args.noise_k, args.seed)
+    if args.json:
+        print(json.dumps(res, indent=1))
+        return
+    print(f"{'condition':10s} {'objects':>7s} {'fail':>4s} {'pos med':>8s} {'pos p95':>8s} {'rot med':>8s} "
+          f"{'rot p95':>8s} {'flips %':>8s}")
+    for cond in ("clean", "noise", "occluded"):
+        r = res[cond]
+        print(f"{cond:10s} {r['objects']:7d} {r['failures']:4d} {r['pos_mm_median']:8.2f} {r['pos_mm_p95']:8.2f} "
+              f"{r['rot_deg_median']:8.2f} {r['rot_deg_p95']:8.2f} {r['flip_pct']:8.2f}")
+    for key, r in res["per_kind"].items():
+        print(f"  {key:24s} n={r['n']:4d} pos med {r['pos_mm_median']:6.2f} p95 {r['pos_mm_p95']:6.2f} mm, "
+              f"rot med {r['rot_deg_median']:6.2f} deg, flips {r['flip_pct']:5.1f}%")
+    s = res["speed_ms_per_object"]
+    print(f"speed: {s['median']:.1f} ms per object (median), {s['p95']:.1f} ms p95, one BLAS thread")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,102 @@
+import numpy as np
+import pytest
+
+from bidemosyn.errors import InputError, UnknownNameError
+from bidemosyn.perception import ObjectSpec, make_segmenter, perceive, scene_cloud, segmenter_names
+from bidemosyn.perception.segment.classic import ClassicConfig, ClassicSegmenter
+from bidemosyn.perception.synthetic import SceneObject
+
+from perception_scenes import BLUE, GREEN, RED, YELLOW, plugpen, pouring
+
+
+def _iou(a, b):
+    return (a & b).sum() / max((a | b).sum(), 1)
+
+
+def test_registry_lists_valid_names():
+    assert {"classic", "masks", "florence2-sam2", "yoloe"} <= set(segmenter_names())
+    with pytest.raises(UnknownNameError, match="classic.*masks"):
+        make_segmenter("sam9")
+
+
+@pytest.mark.parametrize("scene,specs", [("pouring", "pouring_specs"), ("plugpen", "plugpen_specs")])
+def test_classic_masks_match_ground_truth(render, request, scene, specs):
+    objects = pouring() if scene == "pouring" else plugpen()
+    cap = render(objects)
+    specs = request.getfixturevalue(specs)
+    est = perceive(cap, specs)
+    for s in specs:
+        assert _iou(est[s.name].mask, cap.meta["gt"][s.name]["mask"]) > 0.85, s.name
+        assert np.linalg.norm(est[s.name].T_world_obj[:3, 3] - cap.meta["gt"][s.name]["T_world_obj"][:3, 3]) < 0.003
+
+
+def test_zone_decides_between_two_alike_objects(render):
+    objs = (SceneObject("a", "bottle", (-0.15, 0.0), 0.0, BLUE), SceneObject("b", "bottle", (0.15, 0.0), 0.0, GREEN))
+    cap = render(objs)
+    specs = [ObjectSpec("right_one", "bottle", "bottle", arm="right", symmetry="axial"),
+             ObjectSpec("left_one", "bottle", "bottle", arm="left", symmetry="axial")]
+    est = perceive(cap, specs)
+    assert est["left_one"].T_world_obj[0, 3] < 0 < est["right_one"].T_world_obj[0, 3]
+
+
+def test_colour_word_decides_without_zones(render):
+    objs = (SceneObject("a", "bottle", (-0.15, 0.0), 0.0, BLUE), SceneObject("b", "bottle", (0.15, 0.0), 0.0, GREEN))
+    cap = render(objs)
+    specs = [ObjectSpec("g", "green bottle", "bottle", symmetry="axial"),
+             ObjectSpec("b", "blue bottle", "bottle", symmetry="axial")]
+    est = perceive(cap, specs)
+    assert est["b"].T_world_obj[0, 3] < 0 < est["g"].T_world_obj[0, 3]
+
+
+def test_touching_objects_are_split(render):
+    objs = (SceneObject("b", "bottle", (-0.02, 0.0), 0.0, BLUE), SceneObject("m", "mug", (0.056, 0.0), 0.0, GREEN))
+    cap = render(objs)
+    specs = [ObjectSpec("b", "bottle", "bottle", symmetry="axial"), ObjectSpec("m", "mug", "mug")]
+    seg = ClassicSegmenter()
+    clusters, _ = seg.clusters(cap, scene_cloud(cap))
+    assert len(clusters) == 1  # they touch
+    est = perceive(cap, specs)
+    for s in specs:
+        assert _iou(est[s.name].mask, cap.meta["gt"][s.name]["mask"]) > 0.75
+        assert np.linalg.norm(est[s.name].T_world_obj[:2, 3] - cap.meta["gt"][s.name]["T_world_obj"][:2, 3]) < 0.006
+
+
+def test_missing_object_error_names_it(render):
+    cap = render(plugpen())
+    specs = [ObjectSpec("marker", "marker", "marker", rests="lying"),
+             ObjectSpec("bottle", "bottle", "bottle", symmetry="axial")]
+    with pytest.raises(InputError, match="'bottle'"):
+        perceive(cap, specs)
+
+
+def test_robot_arms_are_masked_out(render, tmp_path):
+    from bidemosyn.perception.robot_mask import RobotMasker
+    from bidemosyn.perception.synthetic import robot_xml
+
+    joints = {"left": [0.0, -0.12], "right": [0.0, -0.12]}  # grippers low over the table
+    cap = render(pouring(), joints)
+    model = tmp_path / "robot.xml"
+    model.write_text(robot_xml())
+    masker = RobotMasker(model, {"left": ["left_j1", "left_j2"], "right": ["right_j1", "right_j2"]})
+    scene = scene_cloud(cap)
+    plain = ClassicSegmenter()
+    masked = ClassicSegmenter(robot=masker)
+    n_plain, _ = plain.clusters(cap, scene)
+    n_masked, _ = masked.clusters(cap, scene)
+    assert len(n_plain) > len(n_masked) == 2  # the grippers were clusters
+    first = masker.render(cap.camera, cap.robot_joints, 2)
+    assert masker.render(cap.camera, cap.robot_joints, 2) is first  # cached per joint state
+    specs = [ObjectSpec("bottle", "bottle", "bottle", arm="left", symmetry="axial"),
+             ObjectSpec("mug", "mug", "mug", arm="right")]
+    est = perceive(cap, specs, masked)
+    for s in specs:
+        assert _iou(est[s.name].mask, cap.meta["gt"][s.name]["mask"]) > 0.85
+    masker.close()
+
+
+def test_config_validation():
+    with pytest.raises(ValueError, match="cell"):
+        ClassicConfig(cell=0)
+
+
+_ = (RED, YELLOW)
