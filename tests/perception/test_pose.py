@@ -10,7 +10,7 @@ from perception_scenes import BLUE, GREEN, RED, YELLOW, plugpen, pouring
 
 def _estimate(capture, name, spec, ref=None):
     scene = scene_cloud(capture)
-    pts, _, _ = object_points(capture, scene, capture.meta["gt"][name]["mask"])
+    pts = object_points(capture, scene, capture.meta["gt"][name]["mask"]).points
     return estimate_pose(pts, spec, scene.plane, capture.camera.T_world_camera[:3, 3], ref)
 
 
@@ -28,7 +28,7 @@ def test_upright_cylinder_removes_the_visible_surface_bias(render):
     assert np.allclose(res.size, gt["size"], atol=0.004)
     # the plain centroid of the visible points is off by about 2r/pi toward the camera
     scene = scene_cloud(cap)
-    pts, _, _ = object_points(cap, scene, gt["mask"])
+    pts = object_points(cap, scene, gt["mask"]).points
     bias = np.linalg.norm(pts.mean(axis=0)[:2] - gt["T_world_obj"][:2, 3])
     assert bias > 0.015
 

@@ -93,7 +93,7 @@ def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.
     return pts, valid
 
 
-def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int = 96, seed: int = 0,
+def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int = 64, seed: int = 0,
               up: np.ndarray | None = None, max_tilt_deg: float = 30.0) -> Plane:
     """Robust plane through (N, 3) points: RANSAC (vectorised over hypotheses) and a
     least-squares refit on the inliers.
@@ -111,9 +111,9 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
         raise InputError("table plane: fewer than 3 valid depth points in the workspace")
     up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float) / np.linalg.norm(up)
     rng = np.random.default_rng(seed)
-    if len(pts) > 20000:  # the refit needs no more
-        pts = pts[rng.choice(len(pts), size=20000, replace=False)]
-    sub = pts[rng.choice(len(pts), size=min(len(pts), 3000), replace=False)]
+    if len(pts) > 8000:  # the refit needs no more
+        pts = pts[rng.choice(len(pts), size=8000, replace=False)]
+    sub = pts[rng.choice(len(pts), size=min(len(pts), 2000), replace=False)]
     idx = rng.integers(0, len(sub), size=(iterations, 3))
     a, b, c = sub[idx[:, 0]], sub[idx[:, 1]], sub[idx[:, 2]]
     n = np.cross(b - a, c - a)
@@ -158,7 +158,8 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
         plane = fit_plane(pts[inws], seed=seed)
     height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
     d = capture.depth[::stride, ::stride]
-    res, z = height[inws], d[inws]
+    step = max(1, int(inws.sum()) // 6000)  # a few thousand points measure the noise
+    res, z = height[inws][::step], d[inws][::step]
     near = np.abs(res) < 0.015  # table points (objects are far above)
     noise_k = float(1.4826 * np.median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
     return SceneCloud(stride, pts, valid, height, inws, plane, noise_k)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -56,12 +56,28 @@ def build_segmenter(name: str, workcell: Any = None, seed: int = 0, **options: A
     return make_segmenter(name, **options)
 
 
-def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 6000,
-                  min_height: float = MIN_HEIGHT) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Points of a mask: world points (N, 3), colours (N, 3) uint8 and the refined mask
-    (H, W) (pixels with valid depth above the table). At most ``max_points`` are kept,
-    evenly spread over the mask."""
-    v, u = np.nonzero(mask)
+class ObjectPoints(NamedTuple):
+    """A mask lifted to 3-D: ``points`` (N, 3) world, ``colors`` (N, 3) uint8, the refined
+    ``mask`` (H, W) (valid depth above the table) and ``occluded`` (N,) bool, points on
+    the outline next to an occluder (see :mod:`.occlusion`)."""
+
+    points: np.ndarray
+    colors: np.ndarray
+    mask: np.ndarray
+    occluded: np.ndarray
+
+
+def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 3000,
+                  min_height: float = MIN_HEIGHT) -> ObjectPoints:
+    """The points of a mask; at most ``max_points``, evenly spread over it (the occluded
+    outline points are always kept)."""
+    from .occlusion import occluded_outline
+
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return ObjectPoints(np.zeros((0, 3)), np.zeros((0, 3), np.uint8), np.zeros(mask.shape, bool), np.zeros(0, bool))
+    v, u = np.nonzero(mask[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1])
+    v, u = v + rows[0], u + cols[0]
     p = pixels_to_world(capture.depth, capture.camera, v, u)
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
@@ -69,15 +85,18 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
+    occ = occluded_outline(capture.depth, refined)[v, u]
     if len(p) > max_points:
-        sel = np.linspace(0, len(p) - 1, max_points).astype(int)
-        v, u, p = v[sel], u[sel], p[sel]
-    return p, capture.rgb[v, u], refined
+        sel = np.zeros(len(p), bool)
+        sel[np.linspace(0, len(p) - 1, max_points).astype(int)] = True
+        sel |= occ
+        v, u, p, occ = v[sel], u[sel], p[sel], occ[sel]
+    return ObjectPoints(p, capture.rgb[v, u], refined, occ)
 
 
 def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
              reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int = 2,
-             seed: int = 0, max_points: int = 6000, denoise: bool = True, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
+             seed: int = 0, max_points: int = 3000, denoise: bool = True, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
     """Perceive every object of ``specs`` in ``capture``.
 
     Args:
@@ -116,11 +135,12 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
     for spec in specs:
         if spec.name not in masks:
             raise InputError(f"object '{spec.name}': the {seg.name} segmenter returned no mask", capture.path)
-        pts, cols, mask = object_points(capture, scene, masks[spec.name], max_points=max_points)
+        pts, cols, mask, occ = object_points(capture, scene, masks[spec.name], max_points=max_points)
         if len(pts) < MIN_POINTS:
             raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
-        ref = None if reference is None or spec.name not in reference else reference[spec.name].T_world_obj
-        res = estimate_pose(pts, spec, scene.plane, cam_pos, ref)
+        ref = None if reference is None else reference.get(spec.name)
+        res = estimate_pose(pts, spec, scene.plane, cam_pos, None if ref is None else ref.T_world_obj,
+                            occluded=occ, ref_size=None if ref is None else ref.size)
         out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
     return out

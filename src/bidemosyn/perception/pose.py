@@ -90,15 +90,23 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
     return float(np.sign(lead) or 1.0), False
 
 
-def _heights(h: np.ndarray) -> tuple[float, float]:
+def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
+    """Bottom and top heights; the bottom snaps to the table when it is close to it or
+    when the lowest visible points border an occluder (an upright object stands)."""
     top = float(np.percentile(h, 99.5))
     bottom = float(np.percentile(h, 0.5))
+    if occ is not None and occ[h < bottom + 0.01].sum() >= 3:
+        bottom = 0.0
     return (0.0 if bottom < BOTTOM_SNAP else bottom), top
 
 
-def _upright_cylinder(q, cam_t, band_size=0.01):
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     xy, h = q[:, :2], q[:, 2]
-    bottom, top = _heights(h)
+    bottom, top = _heights(h, occ)
+    if ref_size is not None and ref_size[2] > top - bottom + 0.003:
+        near_top = h > top - 0.01
+        if occ[near_top].sum() >= max(3, 0.02 * near_top.sum()):  # the top is hidden, not low
+            top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
     c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
     radii = np.array([np.nan])
@@ -116,8 +124,8 @@ def _upright_cylinder(q, cam_t, band_size=0.01):
     return c, r, bottom, top
 
 
-def _upright(spec_shape, q, cam_t, R_ref_t, symmetric):
-    c, r, bottom, top = _upright_cylinder(q, cam_t)
+def _upright(spec_shape, q, cam_t, R_ref_t, symmetric, occ, ref_size):
+    c, r, bottom, top = _upright_cylinder(q, cam_t, occ, ref_size)
     size = np.array([2 * r, 2 * r, top - bottom])
     confident = False
     x_t = _yaw_from_ref(R_ref_t)
@@ -136,7 +144,7 @@ def _upright(spec_shape, q, cam_t, R_ref_t, symmetric):
     return c, bottom, top, _frame(x_t), size, confident
 
 
-def _lying_cylinder(q, R_ref_t):
+def _lying_cylinder(q, R_ref_t, occ, ref_size):
     xy, h = q[:, :2], q[:, 2]
     mu = xy.mean(axis=0)
     evals, evecs = np.linalg.eigh(np.cov((xy - mu).T))
@@ -144,6 +152,13 @@ def _lying_cylinder(q, R_ref_t):
     b = np.array([-a[1], a[0]])
     t, u = xy @ a, xy @ b
     t0, t1 = np.percentile(t, [0.3, 99.7])
+    cut0 = cut1 = False
+    if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
+        cut0, cut1 = occ[t < t0 + 0.006].sum() >= 3, occ[t > t1 - 0.006].sum() >= 3
+        if cut1 and not cut0:
+            t1 = t0 + float(ref_size[0])
+        elif cut0 and not cut1:
+            t0 = t1 - float(ref_size[0])
     u0, r = tangent_circle(u, h)
     top = float(np.percentile(h, 99.5))
     r = min(r, top)  # never float above the top
@@ -154,6 +169,8 @@ def _lying_cylinder(q, R_ref_t):
     cue = contrast if abs(contrast) >= SKEW_MIN else skew if abs(skew) >= SKEW_MIN else \
         (contrast + skew if contrast * skew > 0 else 0.0)
     s, confident = _pick_sign(a, cue, R_ref_t)
+    if abs(cue) < SKEW_MIN and cut0 != cut1:  # the visible end is not the thin one: it is hidden
+        s, confident = (1.0 if cut1 else -1.0), False
     a, b = s * a, s * b
     R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
     return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident
@@ -185,7 +202,8 @@ def _generic(q, w, R_ref_t):
 
 
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
-                  T_ref_obj: np.ndarray | None = None) -> PoseResult:
+                  T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
+                  ref_size: np.ndarray | None = None) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -205,12 +223,14 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     q = (pts - T_wt[:3, 3]) @ T_wt[:3, :3]
     cam_t = (np.asarray(camera_position, float) - T_wt[:3, 3]) @ T_wt[:3, :3]
     R_ref_t = _ref_R_table(T_ref_obj, T_wt)
+    occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
     if shape in ("cylinder", "mug") and spec.rests == "upright":
         c, bottom, top, R, size, confident = _upright(shape, q, cam_t, R_ref_t,
-                                                      spec.symmetry == "axial" or shape == "cylinder")
+                                                      spec.symmetry == "axial" or shape == "cylinder", occ,
+                                                      ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug"):
-        p, R, size, confident = _lying_cylinder(q, R_ref_t)
+        p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t)
         confident = False

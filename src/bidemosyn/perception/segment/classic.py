@@ -240,6 +240,12 @@ class ClassicSegmenter:
         for i, spec in enumerate(specs):
             mine = (grid == pairs[i] + 1).astype(np.uint8)
             grown = (cv2.dilate(mine, np.ones((3, 3), np.uint8)) > 0) & ((grid == 0) | (mine > 0))
-            full = np.repeat(np.repeat(grown, s, axis=0), s, axis=1)[:H, :W]
+            rows, cols = np.flatnonzero(grown.any(axis=1)), np.flatnonzero(grown.any(axis=0))
+            full = np.zeros((H, W), bool)
+            crop = grown[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1]
+            up = np.repeat(np.repeat(crop, s, axis=0), s, axis=1)
+            v0, u0 = rows[0] * s, cols[0] * s
+            up = up[: H - v0, : W - u0]
+            full[v0: v0 + up.shape[0], u0: u0 + up.shape[1]] = up
             out[spec.name] = full
         return out
