@@ -16,9 +16,16 @@ app = typer.Typer(
 def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
+    from .dataset.cli import register as register_dataset
+    from .perception.cli import register as register_perception
+    from .quickstart import register as register_quickstart
+    from .robot.cli import register as register_robot
 
     register_core(app)
-    from .perception.cli import register as register_perception; register_perception(app)
+    register_quickstart(app)
+    register_dataset(app)
+    register_robot(app)
+    register_perception(app)
 
 
 _register()

@@ -1,0 +1,265 @@
+"""The dataset writer: crash-safe per-episode shards, then formats on ``finalize``.
+
+Protocol, for each capture (one call to :meth:`DatasetWriter.add`):
+
+1. an accepted episode is checked and written to ``shards/<capture>.shard`` atomically
+   (temporary name, ``os.replace``; a CRC-32 guards its content);
+2. only then is its line appended to ``episodes.jsonl`` (one write, flushed, fsync'd when
+   ``durable``).
+
+A kill at any moment therefore leaves complete shards and complete lines, at most one torn
+last line and perhaps an orphan shard or temporary file. ``resume=True`` cuts the torn
+line, deletes orphans and temporaries, and re-offers exactly the captures without a line
+(:meth:`done_captures`), so the resumed run has no duplicate and no gap.
+:meth:`finalize` builds the formats from the shards in capture-name order, which makes the
+output independent of worker scheduling.
+
+The writer lives in one process (the parent of the pipeline's workers); an exclusive
+``flock`` on ``<out>/.lock`` stops a second writer from opening the same directory, and a
+thread lock serialises :meth:`add`.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import threading
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .._validate import read_json, write_json_atomic
+from ..errors import BiDemoSynError, InputError, UnknownNameError
+from .build import FORMATS, build_outputs
+from .episode import Episode, Rejection
+from .journal import JOURNAL_NAME, Journal, make_record, read_journal, rewrite_journal, to_jsonable
+from .prepare import INVALID, WRITE_STAGE, PreparedEpisode, prepare_episode
+from .report import Report
+from .shard import SHARD_DIR, SHARD_SUFFIX, Shard, clean_temporaries, read_shard, shard_path, write_shard
+
+DATASET_JSON = "dataset.json"
+CACHE_BYTES = 1 << 30  # keep up to 1 GiB of written shards in memory for finalize
+
+
+@dataclass(frozen=True)
+class WriterConfig:
+    """How a :class:`DatasetWriter` stores data.
+
+    Attributes:
+        formats: any of ``"zarr"``, ``"lerobot"``, ``"hdf5"``.
+        durable: fsync ``episodes.jsonl`` after every line (a few ms of I/O wait per
+            capture, no CPU), so a power loss loses no finished line. A killed *process* loses nothing
+            either way (lines are flushed to the OS at once). Shards are not fsync'd: a shard
+            torn by a power loss fails its checksum on resume and is redone.
+    """
+
+    formats: tuple[str, ...] = FORMATS
+    durable: bool = True
+
+    def __post_init__(self) -> None:
+        formats = (self.formats,) if isinstance(self.formats, str) else tuple(self.formats)
+        for f in formats:
+            if f not in FORMATS:
+                raise UnknownNameError("dataset format", f, FORMATS)
+        if len(set(formats)) != len(formats):
+            raise InputError(f"formats listed twice in {list(formats)}", field="formats")
+        object.__setattr__(self, "formats", formats)
+
+
+class DatasetWriter:
+    """Write a dataset dir capture by capture; see the module doc for the crash protocol.
+
+    Args:
+        out_dir: the dataset dir (created if needed).
+        formats: formats built by :meth:`finalize` (``zarr``, ``lerobot``, ``hdf5``).
+        resume: continue a dataset dir left by an earlier (possibly killed) run. Without
+            it the dir must hold no dataset yet.
+        meta: dataset-level metadata: ``task``, ``workcell``, ``base_poses``
+            (``{"left": pose7, "right": pose7}``), ``fps`` (LeRobot frame rate), and any
+            JSON-able extra; stored in ``dataset.json`` (on resume, merged over what the
+            first run stored).
+        durable: see :class:`WriterConfig`.
+    """
+
+    def __init__(
+        self,
+        out_dir: str | Path,
+        formats: Iterable[str] | str = FORMATS,
+        resume: bool = False,
+        meta: dict[str, Any] | None = None,
+        durable: bool = True,
+    ):
+        self.config = WriterConfig(formats if isinstance(formats, str) else tuple(formats), durable)
+        self.out_dir = Path(out_dir)
+        self.meta = dict(meta or {})
+        self._t0 = time.perf_counter()
+        self._mutex = threading.Lock()
+        self._cache: dict[str, Shard] = {}  # shards written by this process, kept for finalize
+        self._cache_bytes = 0
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self._lock_file = open(self.out_dir / ".lock", "w")
+        try:
+            fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock_file.close()
+            raise InputError("another process is writing this dataset dir", self.out_dir) from None
+        try:
+            self._records = self._open(resume)
+        except BaseException:
+            self.close()
+            raise
+        self._done = {r["capture"] for r in self._records}
+        self._shape = next((r["shape"] for r in self._records if r["accepted"] and "shape" in r), None)
+        self._journal = Journal(self.out_dir / JOURNAL_NAME, durable)
+        self.resumed = len(self._records)  # lines kept from earlier runs
+        if resume and (self.out_dir / DATASET_JSON).exists():  # keep what the first run recorded
+            previous = read_json(self.out_dir / DATASET_JSON)
+            self.meta = {**(previous if isinstance(previous, dict) else {}), **self.meta}
+        self.meta.pop("formats", None)
+        write_json_atomic(self.out_dir / DATASET_JSON, {"formats": list(self.config.formats), **to_jsonable(self.meta)})
+
+    # ------------------------------------------------------------------ opening and resume
+    def _open(self, resume: bool) -> list[dict[str, Any]]:
+        shards = self.out_dir / SHARD_DIR
+        journal = self.out_dir / JOURNAL_NAME
+        has_data = journal.exists() and journal.stat().st_size > 0 or any(shards.glob(f"*{SHARD_SUFFIX}"))
+        if has_data and not resume:
+            raise InputError(
+                "already holds a dataset; pass --resume to continue it or choose an empty --out", self.out_dir
+            )
+        shards.mkdir(exist_ok=True)
+        if not resume:
+            journal.write_bytes(b"")
+            return []
+        clean_temporaries(shards)
+        contents = read_journal(journal)
+        kept, seen = [], set()
+        for rec in contents.records:  # keep the first line of a capture, drop lines whose shard is bad
+            if rec["capture"] in seen:
+                continue
+            if rec["accepted"]:
+                path = shard_path(self.out_dir, rec["capture"])
+                try:
+                    shard = read_shard(path)
+                except ValueError:  # missing, or torn by a power loss without fsync
+                    path.unlink(missing_ok=True)
+                    continue
+                self._remember(rec["capture"], shard)
+            seen.add(rec["capture"])
+            kept.append(rec)
+        if len(kept) != len(contents.records) or (journal.exists() and contents.valid_bytes != journal.stat().st_size):
+            rewrite_journal(journal, kept)
+        accepted = {r["capture"] for r in kept if r["accepted"]}
+        for path in shards.glob(f"*{SHARD_SUFFIX}"):  # orphans: shard complete but no line
+            if path.name[: -len(SHARD_SUFFIX)] not in accepted:
+                path.unlink()
+        return kept
+
+    def done_captures(self) -> set[str]:
+        """Capture names that already have their line (skip them when resuming)."""
+        with self._mutex:
+            return set(self._done)
+
+    # ------------------------------------------------------------------ adding
+    def add(self, item: Episode | PreparedEpisode | Rejection) -> dict[str, Any]:
+        """Store one capture's outcome and return its ``episodes.jsonl`` line.
+
+        ``item`` is an :class:`Episode`, a :class:`PreparedEpisode` (from
+        :func:`prepare_episode` in a worker) or a rejection: any object with ``capture``,
+        ``stage``, ``reason`` (optionally ``detail``, ``objects``, ``timing_ms``, ``meta``).
+        An episode that cannot be stored (NaN, missing joints, a point or joint count unlike
+        the dataset's) becomes a rejection at stage ``"write"``, reason
+        ``"invalid_episode"``; it never raises. Adding a capture twice raises
+        :class:`BiDemoSynError`.
+        """
+        with self._mutex:
+            if self._journal.closed:
+                raise BiDemoSynError(f"the writer of {self.out_dir} is closed (finalize or close was called)")
+            capture = getattr(item, "capture", None)
+            if capture in self._done:
+                raise BiDemoSynError(
+                    f"capture {capture!r} is already in {self.out_dir / JOURNAL_NAME}; "
+                    "skip the names in done_captures()"
+                )
+            if isinstance(item, Episode):
+                item = prepare_episode(item)
+            if isinstance(item, PreparedEpisode):
+                item = self._check_shape(item)
+            if isinstance(item, PreparedEpisode):
+                t0 = time.perf_counter()
+                write_shard(shard_path(self.out_dir, item.capture), item.shard)
+                if self._shape is None:
+                    self._shape = item.shape
+                self._remember(item.capture, item.shard)
+                timing = {**item.timing_ms, WRITE_STAGE: _ms(t0)}
+                record = make_record(item.capture, True, None, None, item.objects, timing, "", item.meta)
+                record["shape"] = item.shape
+            else:
+                record = make_record(
+                    str(capture),
+                    False,
+                    str(item.stage),
+                    str(item.reason),
+                    getattr(item, "objects", None) or {},
+                    getattr(item, "timing_ms", None) or {},
+                    getattr(item, "detail", ""),
+                    getattr(item, "meta", None) or {},
+                )
+            self._journal.append(record)
+            self._records.append(record)
+            self._done.add(record["capture"])
+            return record
+
+    def _remember(self, capture: str, shard: Shard) -> None:
+        if self._cache_bytes < CACHE_BYTES:
+            self._cache[capture] = shard
+            self._cache_bytes += sum(a.nbytes for a in shard.arrays)
+
+    def _check_shape(self, item: PreparedEpisode) -> PreparedEpisode | Rejection:
+        """The dataset's arrays need one point count and one joint count."""
+        if self._shape is not None:
+            for key, what in (("P", "points"), ("J", "joints per arm")):
+                if item.shape[key] != self._shape[key]:
+                    detail = f"{key}: {item.shape[key]} {what}, the dataset has {self._shape[key]}"
+                    return Rejection(item.capture, WRITE_STAGE, INVALID, detail, item.objects, item.timing_ms, item.meta)
+        return item
+
+    # ------------------------------------------------------------------ finishing
+    def finalize(self, report_extra: dict[str, Any] | None = None) -> Report:
+        """Build the formats, ``report.json`` and the figures; then close the writer.
+
+        ``report_extra`` adds keys to ``report.json``; a ``wall_s`` there replaces the
+        writer's own (time since it was opened).
+        """
+        with self._mutex:
+            self._journal.close()
+            records = read_journal(self.out_dir / JOURNAL_NAME).records
+            wall = time.perf_counter() - self._t0
+            report = build_outputs(
+                self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache
+            )
+        self.close()
+        return report
+
+    def close(self) -> None:
+        """Release the directory (without building formats); safe to call twice."""
+        journal = getattr(self, "_journal", None)
+        if journal is not None:
+            journal.close()
+        if not self._lock_file.closed:
+            fcntl.flock(self._lock_file, fcntl.LOCK_UN)
+            self._lock_file.close()
+
+    def __enter__(self) -> "DatasetWriter":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __len__(self) -> int:
+        return len(self._records)
+
+
+def _ms(t0: float) -> float:
+    return (time.perf_counter() - t0) * 1e3
