@@ -201,6 +201,16 @@ def _generic(q, w, R_ref_t):
     return c + E @ ((lo + hi) / 2), E, hi - lo, confident
 
 
+def _rests_from_points(q: np.ndarray) -> str:
+    """"lying" when the footprint (table frame points (N, 3)) is much longer than tall."""
+    xy = q[:, :2] - q[:, :2].mean(axis=0)
+    _, vec = np.linalg.eigh(xy.T @ xy)
+    t = xy @ vec[:, 1]
+    length = float(np.percentile(t, 99) - np.percentile(t, 1))
+    bottom, top = _heights(q[:, 2])
+    return "lying" if length > 1.3 * (top - bottom) else "upright"
+
+
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
                   ref_size: np.ndarray | None = None) -> PoseResult:
@@ -224,7 +234,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     cam_t = (np.asarray(camera_position, float) - T_wt[:3, 3]) @ T_wt[:3, :3]
     R_ref_t = _ref_R_table(T_ref_obj, T_wt)
     occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
-    if shape in ("cylinder", "mug") and spec.rests == "upright":
+    rests = spec.rests if spec.rests != "any" else _rests_from_points(q)
+    if shape in ("cylinder", "mug") and rests == "upright":
         c, bottom, top, R, size, confident = _upright(shape, q, cam_t, R_ref_t,
                                                       spec.symmetry == "axial" or shape == "cylinder", occ,
                                                       ref_size)
@@ -240,6 +251,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         p, R, size, confident = _generic(q, w, R_ref_t)
         if spec.origin == "contact":
             p = np.array([p[0], p[1], max(float(np.percentile(q[:, 2], 0.5)), 0.0)])
+    if spec.origin == "contact" and shape in ("cylinder", "mug") and rests == "lying":
+        p = np.array([p[0], p[1], 0.0])  # the contact line's middle
     T = np.eye(4)
     T[:3, :3] = T_wt[:3, :3] @ R
     T[:3, 3] = T_wt[:3, :3] @ p + T_wt[:3, 3]

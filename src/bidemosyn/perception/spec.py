@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 SYMMETRIES = ("none", "axial")
-RESTS = ("upright", "lying")
+RESTS = ("upright", "lying", "any")
 ORIGINS = ("center", "contact")
 
 
@@ -36,7 +36,8 @@ class ObjectSpec:
             left-arm object lies in the x<0 half of the workspace.
         symmetry: "axial" for rotationally symmetric objects (their yaw follows the
             reference) or "none".
-        rests: "upright" or "lying" on the table.
+        rests: "upright" or "lying" on the table, or "any" (decided per capture from the
+            points' shape: lying when the footprint is much longer than the height).
         shape: shape model name; None picks the category's default.
         origin: "center" (box centre on the axis) or "contact" (the point where the
             object touches the table, as the paper's collection tool does for cups and
@@ -65,8 +66,8 @@ class ObjectSpec:
             raise ValueError(f"object '{self.name}': rests must be one of {RESTS}, got {self.rests!r}")
         if self.origin not in ORIGINS:
             raise ValueError(f"object '{self.name}': origin must be one of {ORIGINS}, got {self.origin!r}")
-        if self.origin == "contact" and self.rests != "upright":
-            raise ValueError(f"object '{self.name}': origin 'contact' needs rests 'upright'")
+        if self.origin == "contact" and self.rests == "lying":
+            raise ValueError(f"object '{self.name}': origin 'contact' needs rests 'upright' (or 'any')")
         if self.shape is not None:
             from .categories import SHAPES
 
