@@ -34,7 +34,7 @@ from bidemosyn.perception.synthetic import SceneObject, SceneRenderer  # noqa: E
 GRASPS = {
     "bottle": make_T(rot_y(np.pi / 2), [0.0, -0.03, 0.04]),
     "capped_bottle": make_T(rot_y(np.pi / 2), [0.0, -0.03, 0.05]),
-    "mug": make_T(rot_x(np.pi), [0.057, 0.0, 0.03]),
+    "mug": make_T(rot_x(np.pi), [0.042, 0.0, 0.03]),
     "marker": make_T(rot_x(np.pi), [0.03, 0.0, 0.01]),
     "cap": make_T(rot_x(np.pi), [0.0, 0.0, 0.01]),
 }

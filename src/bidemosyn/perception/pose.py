@@ -33,6 +33,7 @@ SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence 
 BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table stands on it
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
+ROUND_TOL = 0.0008  # median wall residual (m) above which an upright object is a prism, not round
 
 
 class PoseResult(NamedTuple):
@@ -121,12 +122,22 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
         c, radii, _ = concentric_circles(xy[wall], band)
         counts = np.bincount(band, minlength=len(radii))
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
-    return c, r, bottom, top
+    res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
+    footprint = np.array([2 * r, 2 * r])
+    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
+        # not round (a square or octagonal prism): the top outline, fully visible from
+        # above, gives the centre; drop handle points beyond the wall first
+        tb = xy[top_band]
+        tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
+        if len(tb) >= MIN_POINTS:
+            c, footprint, _ = min_area_rect(tb)
+            r = float(footprint[1]) / 2
+    return c, r, bottom, top, footprint
 
 
 def _upright(spec_shape, q, cam_t, R_ref_t, symmetric, occ, ref_size):
-    c, r, bottom, top = _upright_cylinder(q, cam_t, occ, ref_size)
-    size = np.array([2 * r, 2 * r, top - bottom])
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
+    size = np.array([footprint[0], footprint[1], top - bottom])
     confident = False
     x_t = _yaw_from_ref(R_ref_t)
     if spec_shape == "mug":
@@ -137,8 +148,14 @@ def _upright(spec_shape, q, cam_t, R_ref_t, symmetric, occ, ref_size):
         if handle.sum() >= MIN_POINTS:
             v = np.mean(rel[handle] / dist[handle, None], axis=0)
             if np.linalg.norm(v) > 0.3:
+                # the middle of the handle's angular extent: its visible side may be partial
+                ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
+                ang = (ang + np.pi) % (2 * np.pi) - np.pi
+                mid = np.arctan2(v[1], v[0]) + float(np.mean(np.percentile(ang, [2, 98])))
+                v = np.array([np.cos(mid), np.sin(mid)])
                 x_t, confident = v / np.linalg.norm(v), True
                 size[0] = r + float(np.percentile(dist[handle], 98))
+                c = c + x_t * (size[0] - 2 * r) / 2  # the origin is the box centre, handle included
     elif symmetric:
         confident = True  # nothing to resolve: the yaw is the reference's by definition
     return c, bottom, top, _frame(x_t), size, confident

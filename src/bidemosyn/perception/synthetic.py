@@ -189,8 +189,11 @@ def scene_xml(objects: list[SceneObject], with_robot: bool = False) -> str:
     for obj in objects:
         T = object_pose(obj)
         qo = R_to_quat(T[:3, :3])
+        geoms = "".join(_object_geoms(obj))
+        if obj.kind == "mug":  # the frame is the box centre, handle included: the axis sits at -x
+            geoms = f'<body pos="{-(object_size(obj)[0] - 2 * object_dims(obj)[0]) / 2} 0 0">{geoms}</body>'
         bodies.append(f'<body name="{obj.name}" pos="{T[0, 3]} {T[1, 3]} {T[2, 3]}" '
-                      f'quat="{qo[0]} {qo[1]} {qo[2]} {qo[3]}">{"".join(_object_geoms(obj))}</body>')
+                      f'quat="{qo[0]} {qo[1]} {qo[2]} {qo[3]}">{geoms}</body>')
     return f"""<mujoco model="synthetic_scene">
   <visual><global offwidth="{WIDTH}" offheight="{HEIGHT}"/><headlight ambient="0.4 0.4 0.4" diffuse="0.5 0.5 0.5"/></visual>
   <worldbody>
@@ -238,7 +241,7 @@ class SceneRenderer:
         finally:
             r.close()
         depth[depth > 4.0] = np.nan
-        body_of_geom = np.append(model.geom_bodyid, -1)
+        body_of_geom = np.append(model.body_rootid[model.geom_bodyid], -1)
         seg_body = body_of_geom[np.where(seg >= 0, seg, model.ngeom)]
         gt = {o.name: {"T_world_obj": object_pose(o), "size": object_size(o),
                        "mask": seg_body == model.body(o.name).id} for o in objects}
