@@ -135,30 +135,11 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     return c, r, bottom, top, footprint
 
 
-def _upright(spec_shape, q, cam_t, R_ref_t, symmetric, occ, ref_size):
+def _upright(q, cam_t, R_ref_t, occ, ref_size):
+    """An upright round or prism object: its yaw is unobservable and follows the reference."""
     c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
     size = np.array([footprint[0], footprint[1], top - bottom])
-    confident = False
-    x_t = _yaw_from_ref(R_ref_t)
-    if spec_shape == "mug":
-        xy, h = q[:, :2], q[:, 2]
-        rel = xy - c
-        dist = np.linalg.norm(rel, axis=1)
-        handle = (dist > r + 0.006) & (dist < r + 0.08) & (h > bottom + 0.004)
-        if handle.sum() >= MIN_POINTS:
-            v = np.mean(rel[handle] / dist[handle, None], axis=0)
-            if np.linalg.norm(v) > 0.3:
-                # the middle of the handle's angular extent: its visible side may be partial
-                ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
-                ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid = np.arctan2(v[1], v[0]) + float(np.mean(np.percentile(ang, [2, 98])))
-                v = np.array([np.cos(mid), np.sin(mid)])
-                x_t, confident = v / np.linalg.norm(v), True
-                size[0] = r + float(np.percentile(dist[handle], 98))
-                c = c + x_t * (size[0] - 2 * r) / 2  # the origin is the box centre, handle included
-    elif symmetric:
-        confident = True  # nothing to resolve: the yaw is the reference's by definition
-    return c, bottom, top, _frame(x_t), size, confident
+    return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
 
 def _lying_cylinder(q, R_ref_t, occ, ref_size):
@@ -193,10 +174,56 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size):
     return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident
 
 
+def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Oriented footprint of points (N, 2): centre (2,), size (2,) long side first and the
+    long side's direction (2,); the rectangle's orientation comes from the minimum-area
+    rectangle, its extents from the 0.5/99.5 percentiles (robust to stray points)."""
+    _, _, theta = min_area_rect(xy)
+    x = np.array([np.cos(theta), np.sin(theta)])
+    y = np.array([-x[1], x[0]])
+    t, u = xy @ x, xy @ y
+    (t0, t1), (u0, u1) = np.percentile(t, [0.5, 99.5]), np.percentile(u, [0.5, 99.5])
+    return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
+
+
+def _mug(q, cam_t, R_ref_t, occ, ref_size):
+    """A mug's frame is its footprint box (handle included) with x toward the handle.
+
+    Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
+    angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
+    the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
+    """
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
+    xy, h = q[:, :2], q[:, 2]
+    size = np.array([footprint[0], footprint[1], top - bottom])
+    if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
+        cb, lw, x = _footprint(xy)
+        offset = float((cb - c) @ x)
+        if lw[0] > 1.12 * lw[1] and abs(offset) > 0.004:
+            return cb, bottom, top, _frame(np.sign(offset) * x), np.array([lw[0], lw[1], top - bottom]), True
+    else:
+        rel = xy - c
+        dist = np.linalg.norm(rel, axis=1)
+        handle = (dist > r + 0.006) & (dist < r + 0.08) & (h > bottom + 0.004)
+        if handle.sum() >= MIN_POINTS:
+            v = np.mean(rel[handle] / dist[handle, None], axis=0)
+            if np.linalg.norm(v) > 0.3:
+                # the middle of the handle's angular extent: its visible side may be partial
+                ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
+                ang = (ang + np.pi) % (2 * np.pi) - np.pi
+                mid = np.arctan2(v[1], v[0]) + float(np.mean(np.percentile(ang, [2, 98])))
+                x_t = np.array([np.cos(mid), np.sin(mid)])
+                size[0] = r + float(np.percentile(dist[handle], 98))
+                return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
+    x_t = _yaw_from_ref(R_ref_t)
+    if ref_size is not None:
+        size[0] = max(float(ref_size[0]), 2 * r)
+    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
+
+
 def _box(q, R_ref_t):
     bottom, top = _heights(q[:, 2])
-    c, lw, theta = min_area_rect(q[:, :2])
-    x = np.array([np.cos(theta), np.sin(theta)])
+    c, lw, x = _footprint(q[:, :2])
     s, _ = _pick_sign(x, 0.0, R_ref_t)
     return c, bottom, top, _frame(s * x), np.array([lw[0], lw[1], top - bottom])
 
@@ -252,10 +279,11 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     R_ref_t = _ref_R_table(T_ref_obj, T_wt)
     occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q)
-    if shape in ("cylinder", "mug") and rests == "upright":
-        c, bottom, top, R, size, confident = _upright(shape, q, cam_t, R_ref_t,
-                                                      spec.symmetry == "axial" or shape == "cylinder", occ,
-                                                      ref_size)
+    if shape == "mug" and rests == "upright":
+        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size)
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    elif shape in ("cylinder", "mug") and rests == "upright":
+        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug"):
         p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)

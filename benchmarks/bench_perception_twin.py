@@ -1,0 +1,177 @@
+"""Perception accuracy and speed on twin captures (issue #5), the figures of docs/perception.md.
+
+For each task: the twin's scripted demo (its observation/ is perceived as the reference)
+and captures of id and ood instances. The metric applies the estimated and the true
+``T_demo_capture`` (from gt.json, which only this evaluation reads) to the demo's grasp TCP
+pose of each object (the acting arm's TCP at its first gripper close) and compares.
+Conditions: clean, stereo-like depth noise (sigma = k z^2), 20% of each object occluded.
+
+    OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception_twin.py \\
+        --root /tmp/twin_bench --count 24
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from bidemosyn.capture import Capture, load_capture  # noqa: E402
+from bidemosyn.demo import load_demo  # noqa: E402
+from bidemosyn.geometry import T_inv, pose7_to_T, rotation_angle  # noqa: E402
+from bidemosyn.perception import align, perceive  # noqa: E402
+from bidemosyn.perception.specs import specs_from_demo  # noqa: E402
+from bidemosyn.workcell import load_workcell  # noqa: E402
+
+TASKS = ("pouring", "plugpen", "unscrew")
+
+
+def _cli(*args: str) -> None:
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+    subprocess.run([sys.executable, "-m", "bidemosyn", *args], check=True, env=env, stdout=subprocess.DEVNULL)
+
+
+def make(root: Path, count: int, seed: int) -> None:
+    for task in TASKS:
+        if not (root / task / "demo").is_dir():
+            _cli("twin", "demo", "--task", task, "--out", str(root / task / "demo"))
+        for split in ("id", "ood"):
+            out = root / task / f"captures_{split}"
+            if not out.is_dir():
+                _cli("twin", "capture", "--task", task, "--out", str(out), "--count", str(count), "--split", split,
+                     "--seed", str(seed))
+
+
+def _gt(d: Path) -> dict[str, np.ndarray]:
+    data = json.loads((d / "gt.json").read_text())["objects"]
+    return {n: pose7_to_T(o["pose"]) for n, o in data.items()}
+
+
+def _grasps(demo) -> dict[str, np.ndarray]:
+    """The demo's grasp TCP pose per object: its arm's TCP at the first gripper close."""
+    out = {}
+    for obj in demo.objects:
+        for k in demo.keyposes:
+            st = k.arm(obj.arm)
+            if st.gripper == 1:
+                out[obj.name] = st.T_world_tcp
+                break
+    return out
+
+
+def _noisy(c: Capture, k: float, rng) -> Capture:
+    d = c.depth + rng.normal(0.0, 1.0, c.depth.shape).astype(np.float32) * (k * c.depth**2)
+    return Capture(c.rgb, d.astype(np.float32), c.camera, c.meta, c.robot_joints, c.path)
+
+
+def _occluded(c: Capture, masks: dict[str, np.ndarray], frac: float, rng) -> Capture:
+    d = c.depth.copy()
+    for m in masks.values():
+        v, u = np.nonzero(m)
+        a = rng.uniform(0, 2 * np.pi)
+        proj = u * np.cos(a) + v * np.sin(a)
+        cut = proj >= np.quantile(proj, 1 - frac)
+        d[v[cut], u[cut]] = np.nan
+    return Capture(c.rgb, d, c.camera, c.meta, c.robot_joints, c.path)
+
+
+def run(root: Path, noise_k: float, seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    rows: dict[str, list] = {"clean": [], "noise": [], "occluded": []}
+    fails = {c: [] for c in rows}
+    times = []
+    for task in TASKS:
+        demo = load_demo(root / task / "demo")
+        specs, seg = specs_from_demo(demo)
+        wc = load_workcell(demo.workcell)
+        obs = load_capture(demo.observation_dir)
+        demo_est = perceive(obs, specs, seg or "classic", workcell=wc, seed=seed)
+        gt_demo = _gt(demo.observation_dir)
+        grasps = _grasps(demo)
+        caps = sorted(p for s in ("id", "ood") for p in (root / task / f"captures_{s}").iterdir() if p.is_dir())
+        for i, cdir in enumerate(caps):
+            cap = load_capture(cdir)
+            gt = _gt(cdir)
+            clean = perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
+            t0 = time.perf_counter()
+            perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
+            times.append((time.perf_counter() - t0) * 1000 / len(specs))
+            variants = {"clean": cap, "noise": _noisy(cap, noise_k, rng),
+                        "occluded": _occluded(cap, {n: e.mask for n, e in clean.items()}, 0.2, rng)}
+            for cond, c in variants.items():
+                try:
+                    est = clean if cond == "clean" else perceive(c, specs, seg or "classic", reference=demo_est,
+                                                                 workcell=wc, seed=seed)
+                except Exception as exc:  # a failure is a result
+                    fails[cond].append(f"{cdir.name}: {exc}")
+                    continue
+                for s in specs:
+                    T_true = gt[s.name] @ T_inv(gt_demo[s.name])
+                    G = grasps.get(s.name, gt_demo[s.name])
+                    a, b = align(demo_est[s.name], est[s.name]) @ G, T_true @ G
+                    rows[cond].append((task, s.name, cdir.name.split("_")[1], 1000 * np.linalg.norm(a[:3, 3] - b[:3, 3]),
+                                       np.degrees(rotation_angle(a[:3, :3].T @ b[:3, :3]))))
+            print(f"\r{task}: {i + 1}/{len(caps)}", end="", file=sys.stderr)
+        print(file=sys.stderr)
+    out = {}
+    for cond, r in rows.items():
+        p = np.array([x[3] for x in r])
+        q = np.array([x[4] for x in r])
+        ok = q <= 90
+        out[cond] = {"objects": len(r), "failures": len(fails[cond]),
+                     "pos_mm_median": float(np.median(p)), "pos_mm_p95": float(np.percentile(p, 95)),
+                     "rot_deg_median": float(np.median(q[ok])), "rot_deg_p95": float(np.percentile(q[ok], 95)),
+                     "flip_pct": 100.0 * float(np.mean(~ok))}
+        out[cond]["per_object"] = {}
+        for key in sorted({(x[0], x[1]) for x in r}):
+            sel = [x for x in r if (x[0], x[1]) == key]
+            pp, qq = np.array([x[3] for x in sel]), np.array([x[4] for x in sel])
+            out[cond]["per_object"][f"{key[0]}/{key[1]}"] = {
+                "n": len(sel), "pos_mm_median": float(np.median(pp)), "pos_mm_p95": float(np.percentile(pp, 95)),
+                "rot_deg_median": float(np.median(qq[qq <= 90])) if np.any(qq <= 90) else None,
+                "flip_pct": 100.0 * float(np.mean(qq > 90))}
+        out[cond]["failure_examples"] = fails[cond][:3]
+    out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95))}
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--root", type=Path, required=True, help="folder of twin demos and captures (made if missing)")
+    ap.add_argument("--count", type=int, default=24, help="captures per task and split when making them")
+    ap.add_argument("--noise-k", type=float, default=0.002, help="depth noise sigma = k * z^2 (k in 1/m)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    make(args.root, args.count, args.seed)
+    res = run(args.root, args.noise_k, args.seed)
+    if args.json:
+        print(json.dumps(res, indent=1))
+        return
+    print(f"{'condition':10s} {'objects':>7s} {'fail':>4s} {'pos med':>8s} {'pos p95':>8s} {'rot med':>8s} "
+          f"{'rot p95':>8s} {'flips %':>8s}")
+    for cond in ("clean", "noise", "occluded"):
+        r = res[cond]
+        print(f"{cond:10s} {r['objects']:7d} {r['failures']:4d} {r['pos_mm_median']:8.2f} {r['pos_mm_p95']:8.2f} "
+              f"{r['rot_deg_median']:8.2f} {r['rot_deg_p95']:8.2f} {r['flip_pct']:8.2f}")
+        for key, o in r["per_object"].items():
+            rm = "-" if o["rot_deg_median"] is None else f"{o['rot_deg_median']:.2f}"
+            print(f"   {key:18s} n={o['n']:3d} pos med {o['pos_mm_median']:6.2f} p95 {o['pos_mm_p95']:6.2f} mm, "
+                  f"rot med {rm} deg, flips {o['flip_pct']:.1f}%")
+        for f in r["failure_examples"]:
+            print(f"   failure: {f}")
+    s = res["speed_ms_per_object"]
+    print(f"speed: {s['median']:.1f} ms per object (median), {s['p95']:.1f} ms p95, one BLAS thread")
+
+
+if __name__ == "__main__":
+    main()
