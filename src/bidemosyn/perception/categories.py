@@ -23,6 +23,7 @@ class CategoryPrior(NamedTuple):
         rests: default resting state ("upright" or "lying").
         size_min, size_max: (3,) plausible oriented-box sizes ``l, w, h`` (metres) as seen
             on the table: ``l >= w`` are horizontal extents, ``h`` is the height.
+        aspect: plausible range of ``h / l`` (a bottle is tall, a mug is not).
     """
 
     shape: str
@@ -30,16 +31,18 @@ class CategoryPrior(NamedTuple):
     rests: str
     size_min: tuple[float, float, float]
     size_max: tuple[float, float, float]
+    aspect: tuple[float, float] = (0.0, np.inf)
 
 
 GENERIC = CategoryPrior("generic", "none", "upright", (0.005, 0.005, 0.005), (0.6, 0.6, 0.5))
 
 CATEGORIES: dict[str, CategoryPrior] = {
-    "bottle": CategoryPrior("cylinder", "axial", "upright", (0.03, 0.03, 0.08), (0.14, 0.14, 0.35)),
-    "capped bottle": CategoryPrior("cylinder", "axial", "upright", (0.03, 0.03, 0.08), (0.14, 0.14, 0.35)),
+    "bottle": CategoryPrior("cylinder", "axial", "upright", (0.03, 0.03, 0.08), (0.14, 0.14, 0.35), (1.4, np.inf)),
+    "capped bottle": CategoryPrior("cylinder", "axial", "upright", (0.03, 0.03, 0.08), (0.14, 0.14, 0.35),
+                                   (1.4, np.inf)),
     "cup": CategoryPrior("cylinder", "axial", "upright", (0.04, 0.04, 0.04), (0.13, 0.13, 0.18)),
     "can": CategoryPrior("cylinder", "axial", "upright", (0.04, 0.04, 0.05), (0.12, 0.12, 0.25)),
-    "mug": CategoryPrior("mug", "none", "upright", (0.06, 0.04, 0.05), (0.18, 0.13, 0.16)),
+    "mug": CategoryPrior("mug", "none", "upright", (0.06, 0.04, 0.05), (0.18, 0.13, 0.16), (0.0, 1.2)),
     "cap": CategoryPrior("cylinder", "none", "lying", (0.02, 0.008, 0.008), (0.09, 0.04, 0.04)),
     "marker": CategoryPrior("cylinder", "none", "lying", (0.06, 0.008, 0.008), (0.2, 0.04, 0.04)),
     "pen": CategoryPrior("cylinder", "none", "lying", (0.06, 0.006, 0.006), (0.2, 0.03, 0.03)),
@@ -72,13 +75,15 @@ def category_prior(category: str) -> CategoryPrior:
 
 
 def size_cost(size: np.ndarray, prior: CategoryPrior) -> float:
-    """How far an observed size ``l, w, h`` (3,) lies outside the prior's range, in summed
-    log ratios (0 inside the range)."""
+    """How far an observed size ``l, w, h`` (3,) lies outside the prior's range (and its
+    ``h / l`` outside the aspect range), in summed log ratios (0 inside)."""
     lo, hi = np.asarray(prior.size_min), np.asarray(prior.size_max)
     s = np.maximum(np.asarray(size, float), 1e-4)
     below = np.log(np.maximum(lo / s, 1.0))
     above = np.log(np.maximum(s / hi, 1.0))
-    return float(np.sum(below + above))
+    aspect = s[2] / s[0]
+    a_lo, a_hi = prior.aspect
+    return float(np.sum(below + above) + np.log(max(a_lo / aspect, 1.0)) + np.log(max(aspect / a_hi, 1.0)))
 
 
 COLOR_WORDS: dict[str, tuple[int, int, int]] = {
