@@ -1,39 +1,142 @@
-"""``bidemosyn quickstart``: the main job on the embedded default.
+"""``bidemosyn quickstart``: the main job on the twin's default task.
 
-It runs every stage that this version provides, in order, and prints a summary. Stages
-that are not available yet are listed as such rather than faked.
+1. the twin records the scripted one-shot demo (``bidemosyn twin demo``);
+2. it captures up to ``--captures`` re-placed scenes over the task's grid (``twin capture``);
+3. bidemosyn synthesizes a dataset from them (``bidemosyn synthesize``, 2 workers);
+4. a sample of the accepted demos is replayed in the twin (``twin replay``).
+
+It prints a summary (captures, accepted, replay success, demos/s) and leaves the plots
+(coverage, rejections) and ``summary.json`` in ``--out``.
 """
 
 from __future__ import annotations
 
-from importlib.resources import files
+import json
+import shutil
+import time
 from pathlib import Path
 
+import numpy as np
 import typer
 
-from .cli_common import err_console, handle_errors
+from .cli_common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
     @app.command()
     @handle_errors
     def quickstart(
-        task: str = typer.Option("pouring", help="Task of the twin to run."),
-        out: Path = typer.Option(Path("runs/quickstart"), help="Output folder."),
+        task: str = typer.Option("pouring", help="Twin task to run."),
+        out: Path = typer.Option(Path("runs/quickstart"), help="Output folder (replaced if it exists)."),
+        captures: int = typer.Option(200, "--captures", min=1, help="Most scenes to capture (the grid, or a sample of it)."),
+        replay: int = typer.Option(30, "--replay", min=0, help="Accepted demos to replay in the twin."),
+        workers: int = typer.Option(2, "--workers", min=1, help="Synthesis worker processes."),
+        seed: int = typer.Option(0, "--seed", help="Seed of every random choice."),
+        json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
     ) -> None:
-        """Run the main job: demo -> deconstruction -> (captures -> synthesis -> replay)."""
-        from .deconstruct import deconstruct
-        from .demo import load_demo, save_demo
-        from .rendering import check_rendering
+        """Run the main job on the twin: demo -> captures -> synthesis -> replay."""
+        summary = run_quickstart(task, out, captures, replay, workers, seed)
+        if json_out:
+            emit_json(summary)
 
-        check_rendering()
-        out.mkdir(parents=True, exist_ok=True)
-        demo = load_demo(Path(str(files("bidemosyn") / "examples" / "pouring_sketch")))
-        save_demo(demo, out / "demo")
-        deco = deconstruct(demo)
-        variable = sum(b.label == "variable" for b in deco.blocks)
-        err_console.print(
-            f"[bold]{task}[/]: demo with {len(demo.keyposes)} keyposes -> {len(deco.blocks)} blocks "
-            f"({variable} variable) written to {out / 'demo'}"
-        )
-        err_console.print("[yellow]twin captures, synthesis and replay are not in this version yet[/]")
+
+def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int) -> dict:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from .rendering import check_rendering
+    from .synthesize import SynthesisConfig, synthesize
+    from .twin.demo_writer import write_demo
+    from .twin.groundtruth import write_capture_dir
+    from .twin.sampler import sample_scenes
+    from .twin.scene import build_scene
+    from .twin.tasks import get_task
+    from .workcell import load_workcell
+
+    check_rendering()
+    task = get_task(task_name)
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    t0 = time.perf_counter()
+    err_console.print(f"[bold]1/4[/] recording the scripted {task.name} demo in the twin")
+    write_demo(task, out / "demo")
+    wc = load_workcell("primary")
+    grid = sample_scenes(task, wc, "id", all_cells=True, seed=seed)
+    specs = grid if len(grid) <= max_captures else sample_scenes(task, wc, "id", count=max_captures, seed=seed)
+    cap_dir = out / "captures"
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console)
+    err_console.print(f"[bold]2/4[/] capturing {len(specs)} re-placed scenes")
+    t_cap = time.perf_counter()
+    with bar:
+        job = bar.add_task("capture", total=len(specs))
+        for spec in specs:
+            scene = build_scene(task, spec.instances, spec.placement)
+            write_capture_dir(scene, cap_dir / f"{task.name}_id_{spec.index:04d}", spec.meta(task, "primary", seed))
+            bar.advance(job)
+    t_cap = time.perf_counter() - t_cap
+    err_console.print(f"[bold]3/4[/] synthesizing with {workers} workers")
+    report = synthesize([out / "demo"], cap_dir, out / "dataset", workers=workers, config=SynthesisConfig(seed=seed))
+    rep = report.to_json()
+    err_console.print(f"[bold]4/4[/] replaying accepted demos in the twin")
+    replayed = _replay_sample(out / "dataset", cap_dir, n_replay, seed)
+    ok = sum(r["success"] for r in replayed)
+    summary = {
+        "task": task.name,
+        "captures": rep["captures"],
+        "accepted": rep["accepted"],
+        "accept_rate": rep["accepted"] / max(rep["captures"], 1),
+        "replayed": len(replayed),
+        "replay_succeeded": ok,
+        "replay_rate": ok / len(replayed) if replayed else None,
+        "synthesis_wall_s": rep["wall_s"],
+        "demos_per_s": rep["accepted"] / max(rep["wall_s"], 1e-9),
+        "capture_s_per_scene": t_cap / max(len(specs), 1),
+        "total_s": time.perf_counter() - t0,
+        "rejected": rep["rejected"],
+        "replay_failures": [r for r in replayed if not r["success"]],
+        "out": str(out),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    _print_summary(summary)
+    return summary
+
+
+def _replay_sample(dataset: Path, captures: Path, n: int, seed: int) -> list[dict]:
+    """Replay ``n`` accepted episodes, drawn with ``seed``, in the twin scenes of their captures."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    from .dataset import open_dataset
+    from .twin.replay import episode_keyposes, replay_episode
+
+    out = []
+    with open_dataset(dataset) as ds:
+        if len(ds) == 0 or n == 0:
+            return out
+        pick = np.sort(np.random.default_rng(seed).choice(len(ds), size=min(n, len(ds)), replace=False))
+        with Progress("replay", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console) as bar:
+            job = bar.add_task("", total=len(pick))
+            for i in pick:
+                ep = ds.episode(int(i))
+                res = replay_episode(ep.meta.get("task") or _task_of(captures / ep.capture), captures / ep.capture,
+                                     episode_keyposes(ep.tcp_pose, ep.gripper))
+                out.append({"capture": ep.capture, "success": bool(res.success), "reason": res.reason})
+                bar.advance(job)
+    return out
+
+
+def _task_of(capture: Path) -> str:
+    return json.loads((capture / "meta.json").read_text())["task"]
+
+
+def _print_summary(s: dict) -> None:
+    from rich.table import Table
+
+    t = Table(title=f"quickstart: {s['task']}", show_header=False)
+    t.add_row("captures", str(s["captures"]))
+    t.add_row("accepted", f"{s['accepted']} ({s['accept_rate']:.1%})")
+    if s["replay_rate"] is not None:
+        t.add_row("replay success", f"{s['replay_succeeded']}/{s['replayed']} ({s['replay_rate']:.1%})")
+    t.add_row("synthesis", f"{s['synthesis_wall_s']:.1f} s, {s['demos_per_s']:.1f} demos/s")
+    t.add_row("total", f"{s['total_s']:.0f} s")
+    t.add_row("outputs", f"{s['out']}/dataset (coverage.png, rejections.png, report.json)")
+    err_console.print(t)
