@@ -1,14 +1,17 @@
 """Alignment of a demo to a new scene (Eq. 11 and Eq. 12) and recombination of blocks.
 
-Each arm's state at keypose k is set by the label of the transition k-1 -> k that brought
+Each arm's state at keypose k > 0 is set by the label of the transition k-1 -> k that brought
 the arm there (``Deconstruction.transitions``); an arm that does not move on that
-transition keeps its adapted state from keypose k-1. Then:
+transition keeps its adapted state from keypose k-1. The start state (keypose 0) belongs
+to the block of the arm's first motion. Then:
 
 - anchored to object ``o``: ``T_world_tcp' = T_demo_capture[o] · T_world_tcp`` (Eq. 11),
-  plus the instance offset of Eq. 12 (below);
+  plus the instance offset of Eq. 12 (below); once the arm holds ``o`` (a lift, a twist)
+  the offset of its grasp is kept, since the object is rigid in the hand;
 - anchored to ``world``: the demo's pose, except that while the arm carries an object whose
   grasp was adapted, the TCP is corrected so that the *object* follows its demo path
-  (``carry_compensation``); with an exact alignment the correction is the identity.
+  (``carry_compensation``; with an exact alignment the correction is the identity), and
+  an arm acting on an object the other arm carries follows that object with Eq. 12.
 
 Eq. 12 reads ``s' = s + λ(Δl, Δw, Δh)``. Taken literally it adds box-size differences to a
 position; here it is applied per object axis in proportion to where the TCP sits in the
@@ -82,7 +85,11 @@ def align_keyposes(
     if missing:
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
-    out = [keyposes[0]]
+
+    def anchored(T_world_tcp: np.ndarray, o: str) -> np.ndarray:
+        return instance_offset(T_dc[o] @ T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
+
+    out = [_aligned_start(keyposes[0], deco, anchored)]
     # carried[arm] = (object, T_world_tcp demo at grasp, T_world_tcp adapted at grasp)
     carried: dict[str, tuple[str, np.ndarray, np.ndarray] | None] = {a.value: None for a in ARMS}
     for k in range(1, len(keyposes)):
@@ -95,10 +102,14 @@ def align_keyposes(
             if lab is None:
                 T = prev.T_world_tcp
             elif lab.anchor != WORLD:
-                o = lab.anchor
-                T = instance_offset(T_dc[o] @ demo_state.T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
+                held = carried[a]
+                if held is not None and held[0] == lab.anchor and keyposes[k - 1].arm(arm).gripper == 1:
+                    # the object is rigid in the hand: keep the grasp's offset (lift, twist)
+                    T = T_dc[lab.anchor] @ demo_state.T_world_tcp @ _carry_correction(held[1], held[2], held[0], T_dc)
+                else:
+                    T = anchored(demo_state.T_world_tcp, lab.anchor)
                 if lab.label == "variable" and demo_state.gripper == 1 and keyposes[k - 1].arm(arm).gripper == 0:
-                    carried[a] = (o, demo_state.T_world_tcp, T)
+                    carried[a] = (lab.anchor, demo_state.T_world_tcp, T)
             else:
                 T = demo_state.T_world_tcp
                 if params.carry_compensation and carried[a] is not None and demo_state.gripper == 1:
@@ -107,8 +118,44 @@ def align_keyposes(
             if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
                 carried[a] = None
             states.append(ArmState(T, demo_state.gripper))
+        states = _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, params.lam)
         out.append(Keypose(keyposes[k].t, states[0], states[1]))
     return out
+
+
+def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, lam) -> list[ArmState]:
+    """An arm acting on an object the *other* arm carries (twisting the cap of a lifted
+    bottle, taking it in a handover) follows that object's adapted pose, with Eq. 12."""
+    out = list(states)
+    for i, arm in enumerate(ARMS):
+        lab = deco.arm_label(k - 1, arm.value)
+        held = carried[arm.other.value]
+        if lab is None or lab.anchor != WORLD or lab.obj is None or held is None or held[0] != lab.obj:
+            continue
+        o, T_grasp_demo, T_grasp_cap = held
+        j = 1 - i
+        T_obj_demo = keyposes[k].arm(arm.other).T_world_tcp @ T_inv(T_grasp_demo) @ demo_objects[o].T_world_obj
+        T_obj_cap = states[j].T_world_tcp @ T_inv(T_grasp_cap) @ capture_objects[o].T_world_obj
+        T_obj_tcp = T_inv(T_obj_demo) @ keyposes[k].arm(arm).T_world_tcp
+        here = ObjectPose(T_obj_cap, capture_objects[o].size)
+        T = instance_offset(T_obj_cap @ T_obj_tcp, ObjectPose(T_obj_demo, demo_objects[o].size), here, lam)
+        out[i] = ArmState(T, states[i].gripper)
+    return out
+
+
+def _aligned_start(k0: Keypose, deco: Deconstruction, anchored) -> Keypose:
+    """The first keypose: each arm's start state belongs to the block of its first motion,
+    so it follows that block's object when the block is variable (a demo that starts at
+    a pre-grasp pose); a start before a world-anchored or invariant motion stays."""
+    states = []
+    for arm in ARMS:
+        st = k0.arm(arm)
+        first = next((t.arms[arm.value] for t in deco.transitions if arm.value in t.arms), None)
+        T = st.T_world_tcp
+        if first is not None and first.label == "variable" and first.anchor != WORLD:
+            T = anchored(T, first.anchor)
+        states.append(ArmState(T, st.gripper))
+    return Keypose(k0.t, states[0], states[1])
 
 
 def _carry_correction(T_grasp_demo: np.ndarray, T_grasp_cap: np.ndarray, obj: str, T_dc: Mapping[str, np.ndarray]) -> np.ndarray:

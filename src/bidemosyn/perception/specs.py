@@ -1,0 +1,53 @@
+"""Object specs from a demo dir: ``demo.json`` objects plus, when present, ``task.yaml``
+(read by :mod:`bidemosyn.taskspec`), which gives each object's ``category``, ``symmetry``
+and ``rests``, and the ``segmenter``. Without it, the category is the longest known
+category named in the prompt (else its last word) and the category's defaults fill in
+the rest.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..demo import Demonstration
+from ..errors import InputError
+from .categories import ALIASES, CATEGORIES, category_prior
+from .spec import ObjectSpec
+
+
+def category_from_prompt(prompt: str) -> str:
+    """The category named in a prompt: "blue bottle" -> "bottle", "marker cap" -> "cap"."""
+    text = " " + " ".join(prompt.lower().split()) + " "
+    names = sorted(list(CATEGORIES) + list(ALIASES), key=len, reverse=True)
+    for n in names:
+        if f" {n} " in text or f" {n}s " in text:
+            return ALIASES.get(n, n)
+    words = text.split()
+    return words[-1] if words else prompt
+
+
+def specs_from_demo(demo: Demonstration) -> tuple[list[ObjectSpec], str | None]:
+    """The demo's object specs and the task's segmenter name (None if unspecified)."""
+    from ..taskspec import find_task_spec
+
+    task = find_task_spec(demo.path) if demo.path is not None else None
+    return specs_for(demo, task), (task.segmenter if task is not None else None)
+
+
+def specs_for(demo: Demonstration, task: Any = None) -> list[ObjectSpec]:
+    """Perception specs of the demo's objects; ``task`` is a
+    :class:`~bidemosyn.taskspec.TaskSpec` (or None): its category, symmetry and rests win
+    over the prompt-derived defaults."""
+    specs = []
+    for obj in demo.objects:
+        entry = task.objects.get(obj.name) if task is not None else None
+        category = entry.category if entry is not None else category_from_prompt(obj.prompt)
+        prior = category_prior(category)
+        symmetry = entry.symmetry if entry is not None else prior.symmetry
+        rests = entry.rests if entry is not None else prior.rests
+        try:
+            specs.append(ObjectSpec(name=obj.name, prompt=obj.prompt, category=category, arm=obj.arm.value,
+                                    symmetry=symmetry, rests=rests))
+        except ValueError as exc:
+            raise InputError(str(exc), getattr(task, "path", None), f"objects.{obj.name}") from None
+    return specs

@@ -1,0 +1,192 @@
+"""Collision-aware validation of an adapted keypose sequence (section IV-C.1).
+
+IK for every keypose of both arms (nearest to the previous solution, so the motion stays
+continuous), then every keypose-to-keypose segment in a collision world holding the arms,
+the grippers, the table and the perceived objects as oriented boxes (one world per worker,
+its boxes moved and resized for every capture, so nothing is recompiled). Grasped objects ride
+with their gripper between a close and the next open; a gripper may touch the objects its
+arm acts on, and the task objects may touch each other (insertion, pouring).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import NamedTuple
+
+import numpy as np
+
+from ..deconstruct import WORLD, Deconstruction
+from ..demo import ARMS, Arm, ArmState, Keypose
+from ..geometry import T_inv
+
+JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
+DENSE_DT = 0.05  # s
+
+
+class Validated(NamedTuple):
+    """``keyposes`` carry their IK joints; ``dense`` (T, 2n) joints and ``dense_gripper``
+    (T, 2) commands at ``DENSE_DT``; ``planned`` counts segments re-planned by RRT-Connect.
+    On failure ``stage`` and ``reason`` say why and ``detail`` adds context."""
+
+    ok: bool
+    keyposes: list[Keypose]
+    dense: np.ndarray
+    dense_gripper: np.ndarray
+    planned: int
+    stage: str
+    reason: str
+    detail: str
+
+
+def acted_objects(deco: Deconstruction) -> dict[str, set[str]]:
+    """Per arm, the objects it may touch: those its motions are anchored to and, after a
+    handover, those the other arm acted on."""
+    out: dict[str, set[str]] = {"left": set(), "right": set()}
+    handover = set()
+    for t in deco.transitions:
+        for arm, lab in t.arms.items():
+            if lab.anchor != WORLD:
+                out[arm].add(lab.anchor)
+            if lab.rule == "handover":
+                handover.add(arm)
+    for arm in handover:
+        out[arm] |= out["right" if arm == "left" else "left"]
+    return out
+
+
+class TrajectoryChecker:
+    """Reusable checker for one robot (one per worker process)."""
+
+    def __init__(self, robot, ik_config=None, planner_config=None):
+        from ..robot.ik import IKConfig, IKSolver
+        from ..robot.plan import PlannerConfig
+
+        self.robot = robot
+        self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
+        self.planner = planner_config or PlannerConfig(timeout=0.5)
+        self._worlds: dict[tuple, tuple] = {}
+
+    def _world(self, names: tuple[str, ...], allow: tuple[tuple[str, str], ...]):
+        """The collision world and validator for these objects and contact rules (cached)."""
+        from ..geometry import make_T
+        from ..robot.collision import CollisionWorld
+        from ..robot.obstacles import Obstacle
+        from ..robot.validate import TrajectoryValidator
+
+        key = (names, allow)
+        if key not in self._worlds:
+            far = [Obstacle.box(n, make_T(p=[0, 0, -10.0 - i]), [0.01] * 3) for i, n in enumerate(names)]
+            world = CollisionWorld(self.robot, far, allow=list(allow))
+            self._worlds[key] = (world, TrajectoryValidator(world, self.planner))
+        return self._worlds[key]
+
+    def solve_ik(self, keyposes: list[Keypose], q_start: Mapping[str, np.ndarray] | None = None):
+        """(joints per keypose {arm: (n,)}, None) or (None, (reason, detail))."""
+        prev = {a.value: (np.asarray(q_start[a.value]) if q_start else self.robot.home(a)) for a in ARMS}
+        out = []
+        for k, kp in enumerate(keyposes):
+            qs = {}
+            for a in ARMS:
+                res = self.ik.solve(a, kp.arm(a).T_world_tcp, q_ref=prev[a.value])
+                if not res.success:
+                    return None, (res.reason, f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)")
+                qs[a.value] = res.q
+            prev = qs
+            out.append(qs)
+        return out, None
+
+    def check(
+        self,
+        keyposes: list[Keypose],
+        deco: Deconstruction,
+        objects: Mapping[str, tuple[np.ndarray, np.ndarray]],
+        q_start: Mapping[str, np.ndarray] | None = None,
+    ) -> Validated:
+        """Validate ``keyposes``; ``objects`` maps name -> (T_world_obj (4, 4), box size (3,) metres)."""
+        joints, err = self.solve_ik(keyposes, q_start)
+        if joints is None:
+            return _fail(keyposes, "ik", *err)
+        names = tuple(sorted(objects))
+        acted = acted_objects(deco)
+        allow = [(f"{arm}_gripper", o) for arm, objs in sorted(acted.items()) for o in sorted(objs) if o in objects]
+        allow += [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+        world, validator = self._world(names, tuple(allow))
+        for a in ARMS:
+            world.detach(a)
+        for n, (T, size) in objects.items():
+            world.set_box(n, T, np.maximum(np.asarray(size, float) / 2, 0.002))
+        space = validator.space
+        held: dict[str, str | None] = {"left": None, "right": None}
+        pose = {n: T for n, (T, _) in objects.items()}
+        paths, grips, planned = [], [], 0
+        for k in range(len(keyposes) - 1):
+            for a in ARMS:
+                world.set_gripper(a, min(keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper))
+            x0 = space.join({a: joints[k][a.value] for a in ARMS})
+            x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
+            seg = validator.segment(x0, x1)
+            if not seg.free:
+                stage = "plan" if seg.planned else "collision"
+                pairs = ", ".join("-".join(p) for p in seg.pairs[:2])
+                return _fail(keyposes, stage, seg.reason, f"segment {k}->{k + 1}: {pairs}")
+            planned += int(seg.planned)
+            paths.append(seg.path if not paths else seg.path[1:])
+            grips.append([[keyposes[k + 1].arm(a).gripper for a in ARMS]] * (len(seg.path) - (0 if k == 0 else 1)))
+            self._update_attachments(world, keyposes, k + 1, deco, held, pose)
+        waypoints = np.concatenate(paths)
+        dense, dense_grip = _retime(waypoints, np.concatenate(grips))
+        with_joints = [
+            Keypose(kp.t, *(ArmState(kp.arm(a).T_world_tcp, kp.arm(a).gripper, joints[i][a.value]) for a in ARMS))
+            for i, kp in enumerate(keyposes)
+        ]
+        return Validated(True, with_joints, dense, dense_grip, planned, "", "", "")
+
+    @staticmethod
+    def _update_attachments(world, keyposes, k, deco, held, pose) -> None:
+        """Attach an object to a gripper that closed on it at keypose ``k``; detach on open."""
+        for a in ARMS:
+            g0, g1 = keyposes[k - 1].arm(a).gripper, keyposes[k].arm(a).gripper
+            T_tcp = keyposes[k].arm(a).T_world_tcp
+            if g0 == 0 and g1 == 1:
+                lab = deco.arm_label(k - 1, a.value)
+                other = held[a.other.value]
+                target = lab.anchor if lab is not None and lab.anchor != WORLD else None
+                if target is not None and target in pose and target != other and _within_reach(world, target, T_tcp):
+                    world.attach(a, target, T_inv(T_tcp) @ pose[target])
+                    held[a.value] = target
+            elif g0 == 1 and g1 == 0 and held[a.value] is not None:
+                name = held[a.value]
+                T_tcp_obj = world.attached[a][1] if world.attached[a] is not None else np.eye(4)
+                pose[name] = T_tcp @ T_tcp_obj
+                world.detach(a, pose[name])
+                held[a.value] = None
+
+
+GRASP_REACH = 0.03  # m: a gripper closing farther than this from an object's box grasps air
+
+
+def _within_reach(world, name: str, T_world_tcp: np.ndarray) -> bool:
+    """True when the TCP lies inside the object's box grown by ``GRASP_REACH``: only then
+    does a closing gripper hold it (a demo replayed unaligned closes on air)."""
+    o = world.obstacles[name]
+    p_obj = (T_inv(o.T_world_obj) @ np.append(T_world_tcp[:3, 3], 1.0))[:3]
+    return bool(np.all(np.abs(p_obj) <= np.asarray(o.half_size) + GRASP_REACH))
+
+
+def _retime(waypoints: np.ndarray, grips: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Resample a joint path at ``DENSE_DT`` with every joint at most ``JOINT_SPEED``."""
+    steps = np.max(np.abs(np.diff(waypoints, axis=0)), axis=1) / (JOINT_SPEED * DENSE_DT)
+    counts = np.maximum(np.ceil(steps).astype(int), 1)
+    dense, dgrip = [waypoints[:1]], [grips[:1]]
+    for i, n in enumerate(counts):
+        s = (np.arange(1, n + 1) / n)[:, None]
+        dense.append(waypoints[i] + s * (waypoints[i + 1] - waypoints[i]))
+        dgrip.append(np.repeat(grips[i + 1 : i + 2], n, axis=0))
+    return np.concatenate(dense).astype(np.float32), np.concatenate(dgrip).astype(np.float32)
+
+
+def _fail(keyposes, stage, reason, detail) -> Validated:
+    return Validated(False, keyposes, np.zeros((0, 0)), np.zeros((0, 2)), 0, stage, reason, detail)
+
+
+__all__ = ["DENSE_DT", "TrajectoryChecker", "Validated", "acted_objects", "Arm"]
