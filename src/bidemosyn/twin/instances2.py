@@ -140,6 +140,24 @@ class LyingBottle:
         return (b.total_h, 2 * b.radius, 2 * b.radius)
 
 
+@dataclass(frozen=True)
+class CappedFlask(CappedBottle):
+    """A hollow capped bottle (shell ``wall`` thick, open neck of outer radius ``neck_r``)
+    that holds liquid; the cap sits on the same thread as a :class:`CappedBottle`'s."""
+
+    wall: float = 0.003
+    category: str = "capped_flask"
+
+    @property
+    def neck_inner_r(self) -> float:
+        return self.neck_r - self.wall
+
+    @property
+    def mouth_z(self) -> float:
+        """z of the neck's open end in the object frame."""
+        return -self.total_h / 2 + self.height + self.neck_h
+
+
 _ALL2 = (
     Spoon("spoon_round", 12, 0.022, 0.016, 0.003, 0.150, 0.018, 0.010, "orange"),
     Spoon("spoon_octo", 8, 0.020, 0.014, 0.003, 0.140, 0.016, 0.009, "blue"),
@@ -157,6 +175,10 @@ _ALL2 = (
     PumpBottle("pump_square", 4, 0.030, 0.140, 0.013, 0.015, 0.068, 0.012, 300.0, "purple", "white"),
     PumpBottle("pump_octo", 8, 0.033, 0.160, 0.015, 0.017, 0.075, 0.012, 220.0, "green", "yellow"),
     PumpBottle("pump_tall", 0, 0.030, 0.175, 0.014, 0.016, 0.070, 0.012, 270.0, "orange", "black"),
+    CappedFlask("flask_round", 0, 0.031, 0.125, 0.020, 0.016, 0.0225, 0.020, "teal", "white"),
+    CappedFlask("flask_square", 4, 0.029, 0.120, 0.019, 0.015, 0.0215, 0.018, "red", "yellow"),
+    CappedFlask("flask_octo", 8, 0.032, 0.135, 0.020, 0.017, 0.0230, 0.020, "yellow", "blue"),
+    CappedFlask("flask_tall", 0, 0.030, 0.150, 0.019, 0.016, 0.0220, 0.019, "purple", "green"),
     LyingBottle("lbottle_round", "cbottle_round"),
     LyingBottle("lbottle_square", "cbottle_square"),
     LyingBottle("lbottle_octo", "cbottle_octo"),

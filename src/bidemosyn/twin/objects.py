@@ -96,6 +96,12 @@ def _capped_bottle(spec: Any, body: Any, name: str, b: CappedBottle, kw: dict) -
     z0 = -b.total_h / 2
     shell = add_prism(body, make_T(), b.sides, b.radius, z0, z0 + b.height, **kw, **SOLID)
     shell += add_prism(body, make_T(), 0, b.neck_r, z0 + b.height - 0.001, z0 + b.height + b.neck_h, **kw, **SOLID)
+    return add_cap_thread(spec, body, name, b, kw, shell)
+
+
+def add_cap_thread(spec: Any, body: Any, name: str, b: CappedBottle, kw: dict, shell: list,
+                   cap_contact: dict = SOLID) -> ObjectHandle:
+    """The cap of ``b`` on its thread, as a child body of ``body`` whose ``shell`` geoms it rests on."""
     cap = body.add_body(name=f"{name}_cap", pos=[0, 0, b.cap_seat_z + CAP_GAP])
     joints = {}
     for jname in CAP_JOINTS:
@@ -112,7 +118,7 @@ def _capped_bottle(spec: Any, body: Any, name: str, b: CappedBottle, kw: dict) -
             j.damping = [0.01, 0, 0]
         joints[jname] = full
     cap_kw = dict(kw, rgba=rgba(b.cap_colour), density=600.0)
-    cap_geoms = add_prism(cap, make_T(), 12, b.cap_r, -b.cap_h / 2, b.cap_h / 2, **cap_kw, **SOLID)
+    cap_geoms = add_prism(cap, make_T(), 12, b.cap_r, -b.cap_h / 2, b.cap_h / 2, **cap_kw, **cap_contact)
     # Parent-child contacts are filtered by MuJoCo; explicit pairs let a loose cap rest on the bottle.
     for i, g in enumerate(shell):
         g.name = f"{name}_shell{i}"

@@ -17,13 +17,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from ..geometry import R_to_quat, make_T, rot_x, rot_y
+from ..geometry import R_to_quat, make_T, rot_x, rot_y, rot_z
 from .instances import rgba
-from .instances2 import Cup, LyingBottle, PumpBottle, Spoon
-from .objects import BUILDERS, CONTAINER, DENSITY, SOLID, ObjectHandle, _capped_bottle
+from .instances2 import CappedFlask, Cup, LyingBottle, PumpBottle, Spoon
+from .objects import BUILDERS, CONTAINER, DENSITY, SOLID, ObjectHandle, _capped_bottle, add_cap_thread
 from .shapes import add_box, add_prism, add_tube
 
-DENSITY.update({"spoon": 700.0, "cup": 700.0, "pump_bottle": 500.0, "lying_bottle": 350.0})
+DENSITY.update({"spoon": 700.0, "cup": 700.0, "pump_bottle": 500.0, "lying_bottle": 350.0, "capped_flask": 700.0})
 PUMP_DAMPING = 2.0  # N s/m on the pump slide
 
 
@@ -87,4 +87,25 @@ def _lying_bottle(spec: Any, body: Any, name: str, lb: LyingBottle, kw: dict) ->
     return replace(handle, instance=lb)
 
 
-BUILDERS.update({Spoon: _spoon, Cup: _cup, PumpBottle: _pump_bottle, LyingBottle: _lying_bottle})
+SHOULDER_H = 0.022  # a flask's conical shoulder: a flat one would trap the liquid in its corner
+
+
+def _capped_flask(spec: Any, body: Any, name: str, f: CappedFlask, kw: dict) -> ObjectHandle:
+    z0 = -f.total_h / 2
+    top = z0 + f.height
+    sides = f.sides or 12
+    r_in, n_in = f.radius - f.wall, f.neck_inner_r
+    add_tube(body, make_T(), sides, r_in, f.wall, z0, top - SHOULDER_H, bottom=f.wall, **kw, **CONTAINER)
+    alpha = np.arctan2(r_in - n_in, SHOULDER_H)          # the slant leans inwards by alpha from vertical
+    slant = np.hypot(r_in - n_in, SHOULDER_H)
+    r_mid = (r_in + n_in) / 2 + f.wall / 2 * np.cos(alpha)
+    shoulder = []
+    for k in range(12):
+        T = make_T(rot_z(2 * np.pi * k / 12)) @ make_T(rot_y(-alpha), [r_mid, 0, top - SHOULDER_H / 2])
+        shoulder.append(add_box(body, T, (f.wall / 2, (f.radius + 0.002) * np.tan(np.pi / 12), slant / 2 + 0.002),
+                                **kw, **CONTAINER))
+    neck = add_tube(body, make_T(), 12, n_in, f.wall, top - 0.001, f.mouth_z, **kw, **CONTAINER)
+    return add_cap_thread(spec, body, name, f, kw, neck, cap_contact=CONTAINER)
+
+
+BUILDERS.update({CappedFlask: _capped_flask, Spoon: _spoon, Cup: _cup, PumpBottle: _pump_bottle, LyingBottle: _lying_bottle})
