@@ -100,7 +100,8 @@ class Inserting(Task):
         add(1.0, lifted(gl, 0.08), 1, home, 0, oc)
         add(1.5, tcp_l(C_up), 1, home, 0)
         add(1.5, tcp_l(C_half), 1, home, 0)
-        add(1.5, tcp_l(C_flip), 1, lifted(gr, 0.10), 0, WORLD, om)
+        add(1.5, tcp_l(C_flip), 1, lifted(gr, 0.25), 0, WORLD, om)   # over the top, clear of the left forearm
+        add(1.0, tcp_l(C_flip), 1, lifted(gr, 0.10), 0, WORLD, om)
         add(1.5, tcp_l(C_flip), 1, gr, 0, WORLD, om)
         add(1.0, tcp_l(C_flip), 1, gr, 1, WORLD, om)
         add(1.0, tcp_l(C_flip), 1, lifted(gr, 0.10), 1, WORLD, om)

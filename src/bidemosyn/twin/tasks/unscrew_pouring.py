@@ -27,10 +27,11 @@ from .poses import WORLD, backed, down, kp, lifted
 from .pouring import (BOTTLE_GRASP_Z, MOUTH_ABOVE_RIM, MUG_HOVER, MUG_LIFT, MUG_TARGET, SUCCESS_FRACTION,
                       bottle_grasp, handle_grasp_point, particles_in_mug)
 from .twist import add_twists
-from .unscrew import HOLD_XY, LIFT_OFF, TURN_TOL_DEG, cap_seat
+from .unscrew import LIFT_OFF, TURN_TOL_DEG, cap_seat
 
 DROP_R = 0.0055
 DROPS = 24
+HOLD_XY = np.array([-0.05, 0.08])   # the flask is held here while the cap comes off (clear of the mug)
 HOLD_LIFT = 0.02
 POUR_DEG = 145.0    # past the neck's horizon: a narrow neck drains only once it is the lowest point
 WAIT_OFFSET = np.array([-0.16, -0.04, 0.06])  # the open flask waits here, clear of the mug's path
@@ -101,8 +102,8 @@ class UnscrewPouring(Task):
             ks.append(kp(ks[-1].t + dt if ks else 0.0, left, lg, right, rg))
             an.append((la, ra))
 
-        add(0.0, lifted(backed(gl, 0.07), 0.12), 0, home, 0, ob)
-        add(1.5, lifted(backed(gl, 0.08), 0.02), 0, home, 0, ob)
+        add(0.0, lifted(backed(gl, 0.10), 0.12), 0, home, 0, ob)
+        add(1.5, lifted(backed(gl, 0.10), 0.02), 0, home, 0, ob)
         add(1.0, gl, 0, home, 0, ob)
         add(1.0, gl, 1, home, 0, ob)
         add(1.0, lifted(gl, 0.10), 1, home, 0, ob)
@@ -112,6 +113,7 @@ class UnscrewPouring(Task):
         drop = make_T(ks[-1].right.T_world_tcp[:3, :3], CAP_DROP)
         add(2.0, hold, 1, drop, 1)
         add(1.0, hold, 1, drop, 0)
+        add(1.0, hold, 1, lifted(drop, 0.12), 0)
         add(1.5, waiting, 1, lifted(gr, 0.10), 0, WORLD, om)
         add(1.5, waiting, 1, gr, 0, WORLD, om)
         add(1.0, waiting, 1, gr, 1, WORLD, om)
