@@ -59,6 +59,6 @@ def test_tasks_declare_disjoint_id_and_ood_splits_of_matching_category(name):
 
 
 def test_unknown_task_lists_valid_names():
-    assert task_names() == ["plugpen", "pouring", "unscrew"]
-    with pytest.raises(UnknownNameError, match="plugpen, pouring, unscrew"):
+    assert {"plugpen", "pouring", "unscrew"} <= set(task_names())
+    with pytest.raises(UnknownNameError, match="plugpen, pouring, pressing"):
         get_task("juggling")

@@ -170,7 +170,7 @@ _ALL2 = (
     Cup("tumbler_round", 12, 0.020, 0.003, 0.080, "yellow", False),
     Cup("tumbler_octo", 8, 0.021, 0.003, 0.075, "purple", False),
     Cup("tumbler_square", 4, 0.017, 0.003, 0.085, "green", False),
-    Cup("tumbler_tall", 12, 0.019, 0.003, 0.100, "black", False),
+    Cup("tumbler_tall", 12, 0.019, 0.003, 0.100, "orange", False),
     PumpBottle("pump_round", 0, 0.032, 0.150, 0.014, 0.016, 0.072, 0.012, 250.0, "white", "blue"),
     PumpBottle("pump_square", 4, 0.030, 0.140, 0.013, 0.015, 0.068, 0.012, 300.0, "purple", "white"),
     PumpBottle("pump_octo", 8, 0.033, 0.160, 0.015, 0.017, 0.075, 0.012, 220.0, "green", "yellow"),
