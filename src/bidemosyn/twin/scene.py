@@ -149,9 +149,10 @@ def build_scene(
     task = get_task(task) if isinstance(task, str) else task
     wc = load_workcell(platform)
     spec = mujoco.MjSpec.from_file(str(wc.model_path))
+    offset = place_table(spec, wc)
     chosen = dict(task.default_instances())
     chosen.update(instances or {})
-    places = dict(task.default_placement())
+    places = {n: ObjectPlacement(p.x + offset[0], p.y + offset[1], p.yaw) for n, p in task.default_placement().items()}
     places.update(placement or {})
     handles = {}
     for obj in task.objects:
@@ -173,6 +174,18 @@ def build_scene(
     if settle:
         scene.settle()
     return scene
+
+
+def place_table(spec: Any, wc: Workcell) -> np.ndarray:
+    """Move the model's table (modelled with its top centre at the origin) to the workcell's
+    ``table.center`` (world frame): the one table-placement transform. Returns that offset (3,),
+    by which the demo placements move too; robot and camera stay where the model puts them."""
+    top = np.array([*wc.table.center, wc.table_height])
+    for name in ("table", "table_leg"):
+        geom = spec.geom(name)
+        if geom is not None:
+            geom.pos = (np.asarray(geom.pos) + top).tolist()
+    return top
 
 
 def go_home(scene: Scene) -> None:
