@@ -71,32 +71,23 @@ class ExecutorConfig:
 _SOLVERS: dict[str, Any] = {}
 
 
-def ik_solver(scene: Scene) -> tuple[Any, Any]:
-    """The IK solver and the robot-only collision world (``bidemosyn.robot``) of the scene's
-    workcell, cached per workcell file."""
+def ik_solver(scene: Scene) -> Any:
+    """The IK solver (``bidemosyn.robot``) of the scene's workcell, cached per workcell file."""
     key = str(scene.workcell.path)
     if key not in _SOLVERS:
-        from ..robot.collision import CollisionWorld
         from ..robot.ik import IKSolver
         from ..robot.model import RobotModel
 
-        robot = RobotModel.from_workcell(scene.workcell)
-        _SOLVERS[key] = (IKSolver(robot), CollisionWorld(robot))
+        _SOLVERS[key] = IKSolver(RobotModel.from_workcell(scene.workcell))
     return _SOLVERS[key]
 
 
 def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray) -> tuple[np.ndarray | None, str]:
     """Joint angles (6,) reaching ``T_world_tcp`` nearest to ``q_ref``, or None and why.
 
-    Solutions free of self- and table collision are preferred (as a controller's IK with a
-    self-collision filter would); when none exists the nearest solution is returned and
-    the physics decides."""
-    from ..demo import Arm
-
-    solver, world = ik_solver(scene)
-    res = solver.solve(arm, T_world_tcp, q_ref, is_free=lambda q: world.is_free({Arm(arm): q}))
-    if not res.success and res.reason == "collision":
-        res = solver.solve(arm, T_world_tcp, q_ref)
+    No collision filter: a solution on another branch would make the joint-space motion
+    sweep through the workspace; collisions are left to the physics, which reports them."""
+    res = ik_solver(scene).solve(arm, T_world_tcp, q_ref)
     if not res.success:
         return None, str(getattr(res, "reason", "") or "no solution")
     return np.asarray(res.q, float), ""

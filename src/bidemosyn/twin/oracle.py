@@ -18,6 +18,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..demo import ArmState, Keypose
+from ..geometry import T_inv, make_T, rot_z
 from .executor import ExecutionResult, execute
 from .sampler import SceneSpec
 from .scene import Scene, build_scene
@@ -41,17 +42,77 @@ def demo_reference(task_name: str, platform: str = "primary") -> DemoReference:
     return DemoReference(task.script(scene), {n: scene.object_pose(n) for n in scene.objects}, scene.instances)
 
 
+SYMMETRY_YAWS_DEG = (0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0, 120.0, -120.0, 180.0)
+
+
 def retarget(task: Task, ref: DemoReference, scene: Scene) -> list[Keypose]:
-    """The demo's keyposes re-targeted to the objects of ``scene`` (ground truth)."""
+    """The demo's keyposes re-targeted to the objects of ``scene`` (ground truth).
+
+    The yaw of an axially symmetric object about its own axis is not part of its pose (no
+    camera sees it), so for such objects the oracle picks the first yaw of
+    ``SYMMETRY_YAWS_DEG`` for which the arm's object-anchored keyposes are reachable and free
+    of self-collision; 0 (plain Eq. 11) when it is, or when none is."""
+    yaw = {o.name: _feasible_yaw(task, ref, scene, o.name) for o in task.objects if o.symmetry == "axial"}
     out = []
     for k, (anc_l, anc_r) in zip(ref.script.keyposes, ref.script.anchors):
         states = []
         for arm, anc in (("left", anc_l), ("right", anc_r)):
-            T = task.retarget_anchor(anc, ref.gt, scene, ref.instances)
+            T = _anchor_T(task, ref, scene, anc, yaw.get(anc.name, 0.0) if anc.kind == "object" else 0.0)
             st = k.arm(arm)
             states.append(ArmState(T @ st.T_world_tcp, st.gripper))
         out.append(Keypose(k.t, states[0], states[1]))
     return out
+
+
+def _anchor_T(task: Task, ref: DemoReference, scene: Scene, anc: Any, yaw: float) -> np.ndarray:
+    T = task.retarget_anchor(anc, ref.gt, scene, ref.instances)
+    if yaw:  # turn the object frame about its own (vertical) axis: T_obj_cap @ Rz(yaw) @ T_obj_cap^-1
+        T_obj = scene.object_pose(anc.name)
+        T = T_obj @ make_T(rot_z(yaw)) @ T_inv(T_obj) @ T
+    return T
+
+
+def _feasible_yaw(task: Task, ref: DemoReference, scene: Scene, name: str) -> float:
+    from ..demo import Arm
+    from .executor import ik_solver
+
+    solver = ik_solver(scene)
+    world = _collision_world(scene)
+    arm = task.object(name).arm.value
+    poses = [k.arm(arm).T_world_tcp for k, anc in zip(ref.script.keyposes, ref.script.anchors)
+             if anc[0 if arm == "left" else 1] == ("object", name)]
+    for deg in SYMMETRY_YAWS_DEG:
+        T = _anchor_T(task, ref, scene, task_anchor(name), np.deg2rad(deg))
+        q, ok = scene.joints(arm), True
+        for P in poses:
+            res = solver.solve(arm, T @ P, q)
+            if not res.success or not world.is_free({Arm(arm): res.q}):
+                ok = False
+                break
+            q = res.q
+        if ok:
+            return float(np.deg2rad(deg))
+    return 0.0
+
+
+def task_anchor(name: str) -> Any:
+    from .tasks.base import Anchor
+
+    return Anchor("object", name)
+
+
+_WORLDS: dict[str, Any] = {}
+
+
+def _collision_world(scene: Scene) -> Any:
+    """Robot-only collision world (self and table) of the scene's workcell, cached."""
+    key = str(scene.workcell.path)
+    if key not in _WORLDS:
+        from ..robot.collision import CollisionWorld
+        from .executor import ik_solver
+
+        _WORLDS[key] = CollisionWorld(ik_solver(scene).robot)
+    return _WORLDS[key]
 
 
 class CellOutcome(NamedTuple):
