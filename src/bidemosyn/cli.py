@@ -17,12 +17,16 @@ def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
     from .dataset.cli import register as register_dataset
+    from .perception.cli import register as register_perception
     from .quickstart import register as register_quickstart
     from .robot.cli import register as register_robot
+    from .synthesize.cli import register as register_synthesize
     from .twin.cli import register as register_twin
 
     register_core(app)
     register_quickstart(app)
+    register_perception(app)
+    register_synthesize(app)
     register_dataset(app)
     register_robot(app)
     register_twin(app)

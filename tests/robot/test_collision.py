@@ -76,7 +76,7 @@ def test_attached_object_moves_with_the_gripper(primary: RobotModel) -> None:
     near = _q(primary, Arm.LEFT, [-0.2, 0.125, 0.2])
     rep = world.check({Arm.LEFT: near})
     assert ("block", "wall") in rep.pairs or ("wall", "block") in rep.pairs
-    world.detach(Arm.LEFT)
+    world.detach(Arm.LEFT, box.T_world_obj)  # put back where it was picked
     assert world.is_free({Arm.LEFT: near}), "without the block the gripper passes"
 
 
@@ -98,3 +98,35 @@ def test_unknown_names_list_the_valid_ones(primary: RobotModel) -> None:
         CollisionWorld(primary, allow=[("nosuch", "table")])
     with pytest.raises(ValueError, match="coplanar"):
         Obstacle.hull("flat", np.c_[np.random.default_rng(0).uniform(size=(10, 2)), np.zeros(10)])
+
+
+def test_detach_leaves_the_object_where_it_was_carried(primary: RobotModel) -> None:
+    box = Obstacle.box("block", make_T(np.eye(3), [-0.2, 0.0, 0.06]), [0.02, 0.02, 0.05])
+    world = CollisionWorld(primary, [box])
+    grasp = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.06])
+    world.attach(Arm.LEFT, "block", T_inv(primary.fk(Arm.LEFT, grasp)) @ box.T_world_obj)
+    moved = _q(primary, Arm.LEFT, [-0.25, 0.1, 0.06])
+    assert world.is_free({Arm.LEFT: moved})
+    world.detach(Arm.LEFT)
+    np.testing.assert_allclose(world.obstacles["block"].T_world_obj[:3, 3], [-0.25, 0.1, 0.06], atol=1e-4)
+    # back at the old spot the arm is clear of it; at the new spot, closed fingers collide
+    world.set_gripper(Arm.LEFT, 1.0)
+    assert world.is_free({Arm.LEFT: grasp}) and not world.is_free({Arm.LEFT: moved})
+
+
+def test_set_box_moves_and_resizes_without_recompiling():
+    from bidemosyn.demo import Arm
+    from bidemosyn.geometry import make_T
+    from bidemosyn.robot import CollisionWorld, Obstacle, RobotModel
+
+    robot = RobotModel.from_workcell("primary")
+    world = CollisionWorld(robot, [Obstacle.box("thing", make_T(p=[0, 0, -0.5]), [0.01, 0.01, 0.01])])
+    T_tcp = robot.fk(Arm.LEFT, robot.home(Arm.LEFT))
+    q = {Arm.LEFT: robot.home(Arm.LEFT)}
+    assert world.is_free(q)
+    world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.2]), [0.02, 0.02, 0.02])
+    assert world.is_free(q)  # small, 20 cm below the TCP
+    world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.2]), [0.05, 0.05, 0.25])
+    assert not world.is_free(q)  # grown up into the gripper
+    world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.5]), [0.05, 0.05, 0.25])
+    assert world.is_free(q)  # and moved away again
