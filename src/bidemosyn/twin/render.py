@@ -73,6 +73,7 @@ class _Renderer:
         cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         cam.fixedcamid = model.camera(camera).id
         mujoco.mjv_updateScene(model, data, mujoco.MjvOption(), None, cam, mujoco.mjtCatBit.mjCAT_ALL, self.scn)
+        self.scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(SHADOWS)
         rect = mujoco.MjrRect(0, 0, *self.size)
         mujoco.mjr_render(rect, self.scn, self.con)
         mujoco.mjr_readPixels(self.rgb, self.depth, rect, self.con)
@@ -86,7 +87,8 @@ class _Renderer:
         return rgb, depth
 
 
-SHADOW_SIZE = 1024  # shadow map texels: 4096 costs ~3x the render time on a CPU rasteriser
+SHADOWS = False     # cast shadows: about 2.5x the render time on a CPU rasteriser (Mesa llvmpipe)
+SHADOW_SIZE = 1024  # shadow map texels when SHADOWS is on
 _RENDERER: dict[tuple[int, int], _Renderer] = {}
 
 
