@@ -3,8 +3,8 @@
 Unexpected collisions are: arm (non-finger) against the table, left arm against right arm,
 an arm against itself (other than its two fingers),
 fingers pressing the table hard, and an arm link (not a finger) pushing an object hard.
-An open gripper's finger pushing an object hard counts too; a closed gripper's finger-object
-contacts are grasps and never count.
+An open gripper's finger pushing an object hard counts too; while a gripper is closed, its
+hand (fingers, housing, flange) may touch objects: that is the grasp and what it carries.
 """
 
 from __future__ import annotations
@@ -46,11 +46,14 @@ class ContactClassifier:
         self.limits = limits or CollisionLimits()
         self.side = np.full(m.ngeom, "", dtype=object)
         self.finger = np.zeros(m.ngeom, bool)
+        self.hand = np.zeros(m.ngeom, bool)
         for arm, idx in scene.arms.items():
             for g in idx.geoms:
                 self.side[g] = arm
             for g in idx.finger_geoms:
                 self.finger[g] = True
+            for g in idx.hand_geoms:
+                self.hand[g] = True
         root = m.body_rootid[m.geom_bodyid]
         object_roots = {m.body(h.body).id for h in scene.objects.values()}
         self.is_object = np.array([r in object_roots for r in root])
@@ -84,8 +87,8 @@ class ContactClassifier:
                 if self._force[0] > self.limits.finger_table:
                     return self._hit("finger-table", arm_g, other, i)
             elif self.is_object[other]:
-                if finger and self.side[arm_g] not in open_arms:
-                    continue
+                if self.hand[arm_g] and self.side[arm_g] not in open_arms:
+                    continue  # a closed hand touching objects: the grasp (or what it carries)
                 mujoco.mj_contactForce(m, d, i, self._force)
                 if not finger and self._force[0] > self.limits.link_object:
                     return self._hit("arm-object", arm_g, other, i)

@@ -49,6 +49,7 @@ class ArmIndex:
     upper: np.ndarray
     geoms: frozenset[int] = frozenset()
     finger_geoms: frozenset[int] = frozenset()
+    hand_geoms: frozenset[int] = frozenset()
 
 
 @dataclass
@@ -184,6 +185,14 @@ def go_home(scene: Scene) -> None:
     mujoco.mj_forward(scene.model, d)
 
 
+def _descends(model: Any, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
 def _arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
     import mujoco
 
@@ -198,6 +207,8 @@ def _arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
                 raise ValueError(f"{wc.path}: joint {model.joint(j).name!r} has no position actuator")
             acts.append(hits[0])
         fingers = [model.joint(j).id for j in cfg.gripper_joints]
+        tcp_body = int(model.site_bodyid[model.site(cfg.tcp_site).id])
+        hand = {b for b in range(model.nbody) if _descends(model, b, tcp_body)}
         finger_bodies = {int(model.jnt_bodyid[j]) for j in fingers}
         prefix = f"{name}_"
         geoms = frozenset(g for g in range(model.ngeom) if (model.geom(g).name or "").startswith(prefix)
@@ -213,5 +224,6 @@ def _arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
             upper=model.jnt_range[jids, 1].copy(),
             geoms=geoms,
             finger_geoms=frozenset(g for g in geoms if int(model.geom_bodyid[g]) in finger_bodies),
+            hand_geoms=frozenset(g for g in geoms if int(model.geom_bodyid[g]) in hand),
         )
     return out

@@ -30,6 +30,7 @@ POUR_DEG = 105.0
 MOUTH_ABOVE_RIM = 0.035
 BOTTLE_GRASP_Z = 0.07
 SUCCESS_FRACTION = 0.5
+UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
 
 
 def bottle_grasp(p_axis: np.ndarray) -> np.ndarray:
@@ -85,9 +86,9 @@ class Pouring(Task):
             R = rot_y(np.deg2rad(tilt_deg)) @ T_b[:3, :3]
             return make_T(R, mouth - R @ np.array([0, 0, b.height / 2]))
 
-        upright = bottle_at(0.0)
-        upright[2, 3] += 0.02
-        upright[0, 3] -= 0.06
+        upright = bottle_at(0.0)  # waiting beside the mug, clear of its rim, before tilting
+        upright[2, 3] += UPRIGHT_UP
+        upright[0, 3] -= UPRIGHT_BACK
         tcp = lambda B: B @ in_hand  # noqa: E731
         # right: pinch the handle from above, lift, bring the cup axis to the pour point, hover
         gr = down("right", transform_points(T_m, handle_grasp_point(m)), 0.0)
@@ -97,17 +98,18 @@ class Pouring(Task):
         keyposes = [
             kp(0.0, lifted(backed(gl, 0.07), 0.12), 0, lifted(gr, 0.10), 0),
             kp(1.5, lifted(backed(gl, 0.08), 0.02), 0, lifted(gr, 0.06), 0),
+            kp(2.0, backed(gl, 0.035), 0, lifted(gr, 0.03), 0),
             kp(2.5, gl, 0, gr, 0),
             kp(3.5, gl, 1, gr, 1),
             kp(4.5, lifted(gl, 0.10), 1, lifted(gr, MUG_LIFT), 1),
-            kp(6.0, tcp(upright), 1, lifted(mug_hover, MUG_LIFT), 1),
-            kp(7.0, tcp(upright), 1, mug_hover, 1),
-            kp(8.5, tcp(bottle_at(60.0)), 1, mug_hover, 1),
-            kp(10.0, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
-            kp(12.0, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
-            kp(14.0, tcp(lifted(bottle_at(60.0), 0.06)), 1, mug_hover, 1),
+            kp(6.0, lifted(gl, 0.10), 1, lifted(mug_hover, MUG_LIFT), 1),  # the mug goes first
+            kp(7.5, tcp(upright), 1, mug_hover, 1),
+            kp(9.0, tcp(bottle_at(60.0)), 1, mug_hover, 1),
+            kp(10.5, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
+            kp(12.5, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
+            kp(14.5, tcp(lifted(bottle_at(60.0), 0.06)), 1, mug_hover, 1),
         ]
-        anchors = [(ob, om)] * 5 + [(WORLD, WORLD)] * 6
+        anchors = [(ob, om)] * 6 + [(ob, WORLD)] + [(WORLD, WORLD)] * 6
         return Script(keyposes, anchors)
 
     def check_success(self, scene: Scene) -> bool:
