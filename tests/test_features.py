@@ -26,3 +26,17 @@ def test_state_layout():
     assert np.allclose(proprio_to_pose(s[:13]), kp.left.T_world_tcp)
     assert np.allclose(s[9:12], [0, 0, 1])  # TCP points down: gravity along +z_tcp
     assert s[12] == 0.0 and s[25] == 1.0  # left closed, right open
+
+
+def test_start_state_convention():
+    from bidemosyn.features import keypose_states
+
+    b = DemoBuilder([("bottle", "left")])
+    approach_grasp_lift(b, "left", (0.1, 0.05, -0.2))
+    kps = b.build().keyposes
+    start = kps[1]  # the robot stands somewhere else when the scene is captured
+    states, acts = keypose_states(kps, start), keypose_actions(kps, start)
+    assert np.allclose(states[0], keypose_state(start)) and np.allclose(states[3], keypose_state(kps[2]))
+    assert not np.allclose(acts[0, :3], 0)
+    for o, k in zip(integrate_actions(start, acts), kps):
+        assert np.allclose(o.left.T_world_tcp, k.left.T_world_tcp, atol=1e-9)

@@ -11,10 +11,11 @@ Per arm (``A`` in left, right):
 
 Bimanual vectors concatenate left then right: state (26,), action (14,).
 
-For an episode of K keyposes the action sequence has K rows. Row 0 is the step from the
-episode's start state (the first keypose) to itself, so it carries zero motion and the first
-gripper command; row k > 0 is the step into keypose k. :func:`integrate_actions` inverts
-:func:`keypose_actions` exactly.
+For an episode of K keyposes and a start state S (the robot as it stood when the scene
+was captured; the first keypose when none is given) both sequences have K rows: state row k
+is the state *before* action k (row 0 = S, row k = keypose k-1) and action row k is the step
+into keypose k (row 0 = from S into keypose 0). A policy therefore sees only the start state
+and the point cloud, and :func:`integrate_actions` from S inverts :func:`keypose_actions`.
 """
 
 from __future__ import annotations
@@ -57,15 +58,22 @@ def arm_action(prev: np.ndarray, cur: np.ndarray, gripper: int) -> np.ndarray:
     return np.concatenate([dp, w, [float(gripper)]])
 
 
-def keypose_actions(keyposes: Sequence[Keypose]) -> np.ndarray:
-    """(K, 14) actions of a keypose sequence (row 0 has zero motion, see module doc)."""
+def keypose_actions(keyposes: Sequence[Keypose], start: Keypose | None = None) -> np.ndarray:
+    """(K, 14) actions of a keypose sequence from ``start`` (default: the first keypose)."""
     rows = []
     for k, kp in enumerate(keyposes):
-        prev = keyposes[max(k - 1, 0)]
+        prev = keyposes[k - 1] if k > 0 else (start if start is not None else kp)
         rows.append(
             np.concatenate([arm_action(prev.arm(a).T_world_tcp, kp.arm(a).T_world_tcp, kp.arm(a).gripper) for a in ARMS])
         )
     return np.asarray(rows)
+
+
+def keypose_states(keyposes: Sequence[Keypose], start: Keypose | None = None) -> np.ndarray:
+    """(K, 26) states before each action: ``start`` (default: the first keypose), then
+    keyposes 0..K-2."""
+    before = [start if start is not None else keyposes[0], *keyposes[:-1]]
+    return np.stack([keypose_state(kp) for kp in before])
 
 
 def integrate_actions(start: Keypose, actions: np.ndarray) -> list[Keypose]:

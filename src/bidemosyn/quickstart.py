@@ -1,7 +1,8 @@
 """``bidemosyn quickstart``: the main job on the twin's default task.
 
 1. the twin records the scripted one-shot demo (``bidemosyn twin demo``);
-2. it captures up to ``--captures`` re-placed scenes over the task's grid (``twin capture``);
+2. it captures ``--captures`` re-placed scenes drawn over the task's grid cells,
+   orientations and id instances (``twin capture --count``);
 3. bidemosyn synthesizes a dataset from them (``bidemosyn synthesize``, 2 workers);
 4. a sample of the accepted demos is replayed in the twin (``twin replay``).
 
@@ -28,7 +29,7 @@ def register(app: typer.Typer) -> None:
     def quickstart(
         task: str = typer.Option("pouring", help="Twin task to run."),
         out: Path = typer.Option(Path("runs/quickstart"), help="Output folder (replaced if it exists)."),
-        captures: int = typer.Option(200, "--captures", min=1, help="Most scenes to capture (the grid, or a sample of it)."),
+        captures: int = typer.Option(200, "--captures", min=1, help="Scenes to capture over the task's grid."),
         replay: int = typer.Option(30, "--replay", min=0, help="Accepted demos to replay in the twin."),
         workers: int = typer.Option(2, "--workers", min=1, help="Synthesis worker processes."),
         seed: int = typer.Option(0, "--seed", help="Seed of every random choice."),
@@ -61,8 +62,7 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     err_console.print(f"[bold]1/4[/] recording the scripted {task.name} demo in the twin")
     write_demo(task, out / "demo")
     wc = load_workcell("primary")
-    grid = sample_scenes(task, wc, "id", all_cells=True, seed=seed)
-    specs = grid if len(grid) <= max_captures else sample_scenes(task, wc, "id", count=max_captures, seed=seed)
+    specs = sample_scenes(task, wc, "id", count=max_captures, seed=seed)  # cells, orientations, instances
     cap_dir = out / "captures"
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console)
     err_console.print(f"[bold]2/4[/] capturing {len(specs)} re-placed scenes")

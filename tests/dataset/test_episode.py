@@ -14,12 +14,27 @@ def test_arrays_have_documented_shapes_and_match_appendix_c(make_episode):
     assert a.tcp_pose.shape == (4, 2, 7) and a.gripper.shape == (4, 2) and a.joints.shape == (4, 2, 7)
     assert a.dense_joints.shape == (11, 2, 7) and a.dense_gripper.shape == (11, 2)
     assert all(x.dtype == np.float32 for x in a)
-    np.testing.assert_allclose(a.state[2], keypose_state(ep.keyposes[2]), atol=1e-6)
+    np.testing.assert_allclose(a.state[0], keypose_state(ep.keyposes[0]), atol=1e-6)  # no start: the first keypose
+    np.testing.assert_allclose(a.state[2], keypose_state(ep.keyposes[1]), atol=1e-6)  # the state before action 2
     np.testing.assert_allclose(a.action, keypose_actions(ep.keyposes), atol=1e-6)
     np.testing.assert_allclose(a.tcp_pose[3, 1], T_to_pose7(ep.keyposes[3].right.T_world_tcp), atol=1e-6)
     np.testing.assert_array_equal(a.joints[1, 0], ep.keyposes[1].left.joints.astype(np.float32))
     # dense (T, 2J) splits into left then right
     np.testing.assert_array_equal(a.dense_joints[5, 1], ep.dense_joints[5, 7:])
+
+
+def test_start_state_is_the_first_row(make_episode):
+    from dataclasses import replace
+
+    from bidemosyn.features import integrate_actions
+
+    ep = make_episode("c0", K=4, P=32, J=7, T=11)
+    start = ep.keyposes[2]  # any robot state
+    a = episode_arrays(replace(ep, start=start))
+    np.testing.assert_allclose(a.state[0], keypose_state(start), atol=1e-6)
+    reached = integrate_actions(start, a.action.astype(float))
+    for r, k in zip(reached, ep.keyposes):
+        np.testing.assert_allclose(r.left.T_world_tcp, k.left.T_world_tcp, atol=1e-5)
 
 
 def _replace_kp(ep, k, **arm_changes):

@@ -42,6 +42,9 @@ def test_episode_content(dataset):
         assert ep.point_cloud.shape == (1024, 6) and ep.state.shape == (k, 26) and ep.action.shape == (k, 14)
         assert ep.tcp_pose.shape == (k, 2, 7) and ep.joints.shape == (k, 2, 6)
         assert ep.dense_joints.shape[0] > k
+        # every episode starts from the robot as it stood at capture time (home), whatever the scene
+        assert np.allclose(ds.episode(1).state[0], ep.state[0], atol=1e-5)
+        assert not np.allclose(ds.episode(1).action[0], ep.action[0], atol=1e-3)
         # the cloud holds the two objects: points above the table, inside the workspace
         assert np.all(ep.point_cloud[:, 2] > -0.005) and np.all(np.abs(ep.point_cloud[:, 0]) < 0.4)
 

@@ -14,7 +14,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..demo import ARMS, Keypose
-from ..features import BIMANUAL_ACTION_DIM, STATE_DIM, keypose_actions, keypose_state
+from ..features import BIMANUAL_ACTION_DIM, STATE_DIM, keypose_actions, keypose_states
 from ..geometry import T_to_pose7
 
 POINT_DIM = 6  # xyz (world, metres) + rgb in [0, 1]
@@ -38,6 +38,8 @@ class Episode:
         objects: ``{name: {"pose": pose7 list, "T_demo_capture": 4x4 list}}``.
         meta: free JSON-able metadata (``"cell"``, ``"grid"``, ``"instances"``, ``"seed_demo"``...).
         timing_ms: per-stage wall time of the pipeline for this capture (ms).
+        start: the robot's state when the scene was captured (TCP poses, open grippers,
+            joints), the state the episode starts from; None means the first keypose.
     """
 
     capture: str
@@ -50,6 +52,7 @@ class Episode:
     objects: dict[str, dict[str, Any]] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
     timing_ms: dict[str, float] = field(default_factory=dict)
+    start: Keypose | None = None
 
 
 class Rejection(NamedTuple):
@@ -126,8 +129,10 @@ def episode_arrays(ep: Episode) -> EpisodeArrays:
         raise EpisodeProblem("dense_gripper", f"expected shape ({dj.shape[0]}, 2), got {dg.shape}")
     if not (isinstance(ep.dense_dt, (int, float)) and np.isfinite(ep.dense_dt) and ep.dense_dt > 0):
         raise EpisodeProblem("dense_dt", f"expected a positive number of seconds, got {ep.dense_dt!r}")
-    state = np.stack([keypose_state(kp) for kp in ep.keyposes])
-    action = keypose_actions(ep.keyposes)
+    if ep.start is not None and not isinstance(ep.start, Keypose):
+        raise EpisodeProblem("start", f"expected a Keypose or None, got {type(ep.start).__name__}")
+    state = keypose_states(ep.keyposes, ep.start)
+    action = keypose_actions(ep.keyposes, ep.start)
     assert state.shape[1] == STATE_DIM and action.shape[1] == BIMANUAL_ACTION_DIM
     f32 = np.float32
     return EpisodeArrays(

@@ -108,7 +108,7 @@ class Synthesizer:
         else:
             keyposes = identity_alignment(seed.demo.keyposes)
         lap("align")
-        q_start = _start_joints(seed)
+        q_start = self._start_joints(capture, seed)
         boxes = {n: (p.T_world_obj, p.size) for n, p in poses.items()}
         res = self.checker.check(keyposes, seed.deco, boxes, q_start)
         if not res.ok:
@@ -130,7 +130,32 @@ class Synthesizer:
             objects=objects,
             meta={**meta, "planned_segments": res.planned},
             timing_ms=dict(timing),
+            start=self._start_keypose(q_start),
         )
+
+    def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
+        """Where the arms stood when the scene was captured (``robot_state.json``); else the
+        demo's recorded start joints; else the workcell's home."""
+        from ..demo import ARMS
+
+        robot = self.checker.robot
+        rec = capture.robot_joints or {}
+        k0 = seed.demo.keyposes[0]
+        out = {}
+        for a in ARMS:
+            q = rec.get(a.value)
+            if q is None or len(q) != robot.arms[a].n:
+                q = k0.arm(a).joints if k0.arm(a).joints is not None else robot.home(a)
+            out[a.value] = np.asarray(q, float)
+        return out
+
+    def _start_keypose(self, q_start: dict[str, np.ndarray]):
+        """The episode's start state: FK of the start joints, grippers open."""
+        from ..demo import ARMS, ArmState, Keypose
+
+        robot = self.checker.robot
+        arms = [ArmState(robot.fk(a, q_start[a.value]), 0, q_start[a.value]) for a in ARMS]
+        return Keypose(0.0, arms[0], arms[1])
 
     @staticmethod
     def _rebase(seed: Seed, name: str, pose: ObjectPose) -> ObjectPose:
@@ -138,11 +163,3 @@ class Synthesizer:
         if spec.symmetry != "axial":
             return pose
         return ObjectPose(follow_reference_yaw(pose.T_world_obj, seed.poses[name].T_world_obj), pose.size)
-
-
-def _start_joints(seed: Seed) -> dict[str, np.ndarray] | None:
-    """The demo's recorded start joints, when demo.json has them."""
-    k0 = seed.demo.keyposes[0]
-    if k0.left.joints is None or k0.right.joints is None:
-        return None
-    return {"left": np.asarray(k0.left.joints), "right": np.asarray(k0.right.joints)}
