@@ -17,6 +17,7 @@ def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
     from .dataset.cli import register as register_dataset
+    from .evaluation.cli import register as register_eval
     from .perception.cli import register as register_perception
     from .quickstart import register as register_quickstart
     from .robot.cli import register as register_robot
@@ -30,6 +31,7 @@ def _register() -> None:
     register_dataset(app)
     register_robot(app)
     register_twin(app)
+    register_eval(app)  # adds `twin eval`
 
 
 _register()

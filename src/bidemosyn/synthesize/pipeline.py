@@ -48,6 +48,36 @@ class SynthesisConfig:
             raise ValueError(f"points must be at least 16, got {self.points}")
 
 
+class _Clock:
+    """Per-stage wall times of one capture, and rejections that carry them."""
+
+    def __init__(self, name: str):
+        self.name, self.timing, self._t = name, {}, time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.timing[stage] = round((now - self._t) * 1000, 3)
+        self._t = now
+
+    def reject(self, stage: str, reason: str, detail: str = "", objects=None, meta=None):
+        from ..dataset import Rejection
+
+        self.lap(stage)
+        return Rejection(self.name, stage, reason, detail, objects or {}, dict(self.timing), meta or {})
+
+
+def object_cloud(estimates, points: int, seed: int) -> np.ndarray:
+    """The episode observation: every object's masked points, xyz (world, m) + rgb in [0, 1],
+    farthest-point sampled to ``points`` rows (points, 6) float32. Training and test time
+    (``twin eval``) share it."""
+    from ..dataset import fps_sample
+
+    cloud = np.concatenate(
+        [np.hstack([e.points, np.asarray(e.colors, np.float32) / 255.0]) for e in estimates.values()]
+    ).astype(np.float32)
+    return fps_sample(cloud, points, seed=seed)
+
+
 class Synthesizer:
     """Turns capture dirs into episodes; build one per worker process."""
 
@@ -62,34 +92,29 @@ class Synthesizer:
 
     def run(self, capture_dir: str | Path):
         """An :class:`~bidemosyn.dataset.Episode` or a :class:`~bidemosyn.dataset.Rejection`."""
-        from ..dataset import Episode, Rejection, fps_sample
-        from ..perception import perceive
-
-        name = Path(capture_dir).name
-        timing: dict[str, float] = {}
-        clock = [time.perf_counter()]
-
-        def lap(stage: str) -> None:
-            now = time.perf_counter()
-            timing[stage] = round((now - clock[0]) * 1000, 3)
-            clock[0] = now
-
-        def reject(stage: str, reason: str, detail: str = "", objects=None, meta=None):
-            lap(stage)
-            return Rejection(name, stage, reason, detail, objects or {}, dict(timing), meta or {})
-
+        clock = _Clock(Path(capture_dir).name)
         try:
             capture = load_capture(capture_dir)
         except BiDemoSynError as exc:
-            return reject("load", "unreadable-capture", str(exc))
-        lap("load")
+            return clock.reject("load", "unreadable-capture", str(exc))
+        clock.lap("load")
+        return self._run_loaded(capture, clock)
+
+    def run_capture(self, capture):
+        """Like :meth:`run` for a capture already in memory (``twin eval``'s baseline)."""
+        return self._run_loaded(capture, _Clock(capture.name))
+
+    def _run_loaded(self, capture, clock: "_Clock"):
+        from ..dataset import Episode
+        from ..perception import perceive
+
         meta = dict(capture.meta)
         seed = self.seeds[0]
         seg = self.config.segmenter or (seed.spec.segmenter if seed.spec is not None else "classic")
         try:
             est = perceive(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell, seed=self.config.seed)
         except BiDemoSynError as exc:
-            return reject("perceive", "object-not-found", str(exc), meta=meta)
+            return clock.reject("perceive", "object-not-found", str(exc), meta=meta)
         poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in est.items()}
         if len(self.seeds) > 1:
             seed = self.seeds[select_seed(self.seeds, poses)]
@@ -99,28 +124,25 @@ class Synthesizer:
             n: {"pose": T_to_pose7(p.T_world_obj).tolist(), "T_demo_capture": (p.T_world_obj @ np.linalg.inv(seed.poses[n].T_world_obj)).tolist()}
             for n, p in poses.items()
         }
-        lap("perceive")
+        clock.lap("perceive")
         if self.config.align:
             try:
                 keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, poses, self.align_params)
             except KeyError as exc:
-                return reject("align", "missing-anchor", str(exc), objects, meta)
+                return clock.reject("align", "missing-anchor", str(exc), objects, meta)
         else:
             keyposes = identity_alignment(seed.demo.keyposes)
-        lap("align")
+        clock.lap("align")
         q_start = self._start_joints(capture, seed)
         boxes = {n: (p.T_world_obj, p.size) for n, p in poses.items()}
         res = self.checker.check(keyposes, seed.deco, boxes, q_start)
         if not res.ok:
-            return reject(res.stage, res.reason, res.detail, objects, meta)
-        lap("validate")
-        cloud = np.concatenate(
-            [np.hstack([e.points, np.asarray(e.colors, np.float32) / 255.0]) for e in est.values()]
-        ).astype(np.float32)
-        cloud = fps_sample(cloud, self.config.points, seed=self.config.seed)
-        lap("sample")
+            return clock.reject(res.stage, res.reason, res.detail, objects, meta)
+        clock.lap("validate")
+        cloud = object_cloud(est, self.config.points, self.config.seed)
+        clock.lap("sample")
         return Episode(
-            capture=name,
+            capture=clock.name,
             task=seed.demo.task,
             point_cloud=cloud,
             keyposes=res.keyposes,
@@ -129,7 +151,7 @@ class Synthesizer:
             dense_dt=DENSE_DT,
             objects=objects,
             meta={**meta, "planned_segments": res.planned},
-            timing_ms=dict(timing),
+            timing_ms=dict(clock.timing),
             start=self._start_keypose(q_start),
         )
 
