@@ -44,7 +44,7 @@ def specs_for(demo: Demonstration, task: Any = None) -> list[ObjectSpec]:
         category = entry.category if entry is not None else category_from_prompt(obj.prompt)
         prior = category_prior(category)
         symmetry = entry.symmetry if entry is not None else prior.symmetry
-        rests = entry.rests if entry is not None else prior.rests
+        rests = entry.rests if entry is not None and entry.rests != "any" else prior.rests
         try:
             specs.append(ObjectSpec(name=obj.name, prompt=obj.prompt, category=category, arm=obj.arm.value,
                                     symmetry=symmetry, rests=rests))

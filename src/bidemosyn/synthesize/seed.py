@@ -47,24 +47,10 @@ class Seed:
         return self.demo.path.name if self.demo.path is not None else self.demo.task
 
 
-def object_specs(demo: Demonstration, spec: TaskSpec | None) -> list:
-    """Perception specs from demo.json objects and the task spec's categories."""
-    from ..perception import ObjectSpec, category_prior
-
-    out = []
-    for obj in demo.objects:
-        cat = spec.objects.get(obj.name) if spec is not None else None
-        category = cat.category if cat is not None else obj.prompt
-        prior = category_prior(category)
-        symmetry = cat.symmetry if cat is not None else prior.symmetry
-        rests = cat.rests if cat is not None and cat.rests != "any" else prior.rests
-        out.append(ObjectSpec(obj.name, obj.prompt, category, obj.arm.value, symmetry, rests))
-    return out
-
-
 def load_seed(demo_dir: str | Path, *, segmenter: str | None = None, workcell=None, seed: int = 0) -> Seed:
     """Load, deconstruct and perceive a demo dir. Its ``observation/`` capture is required."""
     from ..perception import perceive
+    from ..perception.specs import specs_for
 
     demo = load_demo(demo_dir)
     spec = find_task_spec(demo_dir)
@@ -74,7 +60,7 @@ def load_seed(demo_dir: str | Path, *, segmenter: str | None = None, workcell=No
         )
     hook, _ = collision_hook_for(demo)
     deco = deconstruct(demo, spec=spec, collision_free=hook)
-    specs = object_specs(demo, spec)
+    specs = specs_for(demo, spec)
     seg = segmenter or (spec.segmenter if spec is not None else "classic")
     estimates = perceive(load_capture(demo.observation_dir), specs, seg, workcell=workcell, seed=seed)
     poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in estimates.items()}
