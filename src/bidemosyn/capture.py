@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
+from PIL import Image
 
 from ._validate import as_array, as_transform, read_json, require, write_json_atomic
 from .errors import InputError
@@ -132,14 +132,23 @@ def save_capture(capture: Capture, directory: str | Path, *, depth_format: str =
     return d
 
 
+def _imread(path: Path, flags: int) -> np.ndarray:
+    """Decode an image with OpenCV (about twice as fast as PIL on 960x540 PNGs)."""
+    import cv2
+
+    img = cv2.imread(str(path), flags)
+    if img is None:
+        raise InputError("not a readable PNG image", path)
+    return img
+
+
 def _read_rgb(path: Path, camera: Camera) -> np.ndarray:
+    import cv2
+
     if not path.is_file():
         raise InputError("file not found", path)
-    try:
-        with Image.open(path) as im:
-            rgb = np.asarray(im.convert("RGB"))
-    except (UnidentifiedImageError, OSError) as exc:
-        raise InputError(f"not a readable PNG image ({exc})", path) from None
+    bgr = _imread(path, cv2.IMREAD_COLOR)
+    rgb = np.ascontiguousarray(bgr[:, :, ::-1])
     if rgb.shape[:2] != (camera.height, camera.width):
         raise InputError(
             f"image is {rgb.shape[1]}x{rgb.shape[0]}, camera.json says "
@@ -152,11 +161,9 @@ def _read_rgb(path: Path, camera: Camera) -> np.ndarray:
 def _read_depth(d: Path, camera: Camera) -> np.ndarray:
     png, npy = d / "depth.png", d / "depth.npy"
     if png.is_file():
-        try:
-            with Image.open(png) as im:
-                raw = np.asarray(im)
-        except (UnidentifiedImageError, OSError) as exc:
-            raise InputError(f"not a readable PNG image ({exc})", png) from None
+        import cv2
+
+        raw = _imread(png, cv2.IMREAD_UNCHANGED)
         if raw.ndim != 2 or raw.dtype not in (np.uint16, np.int32, np.uint8):
             raise InputError(f"expected a single-channel uint16 PNG, got {raw.dtype} {raw.shape}", png)
         depth = raw.astype(np.float32) / DEPTH_PNG_SCALE

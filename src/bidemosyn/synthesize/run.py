@@ -54,7 +54,9 @@ def build_synthesizer(demo_dirs: Sequence[str | Path], config: SynthesisConfig) 
 
 def _init_worker(demo_dirs: list[str], config: SynthesisConfig) -> None:
     global _WORKER
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import cv2
+
+    cv2.setNumThreads(1)  # one worker per core: no oversubscription
     _WORKER = build_synthesizer(demo_dirs, config)
 
 
@@ -70,6 +72,8 @@ def iter_results(synth_or_dirs: Any, captures: Sequence[Path], config: Synthesis
         for c in captures:
             yield synth.run(c)
         return
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # read by the fresh fork server's numpy
     ctx = mp.get_context("forkserver")  # no GL context or OMPL state is inherited
     ctx.set_forkserver_preload(["numpy", "mujoco", "bidemosyn.synthesize.pipeline"])
     with ctx.Pool(workers, initializer=_init_worker, initargs=([str(d) for d in synth_or_dirs], config)) as pool:

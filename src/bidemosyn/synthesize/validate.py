@@ -20,6 +20,7 @@ from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
+PLAN_TIMEOUT = 0.25  # s: RRT-Connect finds the twin's blocked segments in ~10-40 ms; a miss costs this
 DENSE_DT = 0.05  # s
 
 
@@ -63,7 +64,7 @@ class TrajectoryChecker:
 
         self.robot = robot
         self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
-        self.planner = planner_config or PlannerConfig(timeout=0.5)
+        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT)
         self._worlds: dict[tuple, tuple] = {}
 
     def _world(self, names: tuple[str, ...], allow: tuple[tuple[str, str], ...]):
