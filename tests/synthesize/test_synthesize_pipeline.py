@@ -104,7 +104,7 @@ def test_resume_and_determinism(twin_pouring, tmp_path):
     assert report.to_json()["captures"] == 4
     lines = [json.loads(l)["capture"] for l in (tmp_path / "a" / "episodes.jsonl").read_text().splitlines()]
     assert sorted(lines) == names  # no duplicates, no gaps
-    synthesize([demo], captures, tmp_path / "b", formats=("zarr",), progress=False)
+    synthesize([demo], captures, tmp_path / "b", formats=("zarr",), workers=2, progress=False)  # any worker count
     with open_dataset(tmp_path / "a") as a, open_dataset(tmp_path / "b") as b:
         assert len(a) == len(b)
         for i in range(len(a)):

@@ -13,7 +13,7 @@ import os
 import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import NamedTuple
 
 from ..errors import InputError
 from .pipeline import SynthesisConfig, Synthesizer
@@ -33,51 +33,63 @@ def list_captures(captures_dir: str | Path) -> list[Path]:
     return dirs
 
 
-def build_synthesizer(demo_dirs: Sequence[str | Path], config: SynthesisConfig) -> Synthesizer:
-    """Seeds and workcell from the demo dirs (all must share one workcell)."""
+class SeedCheck(NamedTuple):
+    """What the parent learns from the seed demos without perceiving them."""
+
+    workcell: object
+    task: str
+
+
+def check_seeds(demo_dirs: Sequence[str | Path]) -> SeedCheck:
+    """Cheap checks of the seed demos: readable, one workcell, one task, one keypose count,
+    an ``observation/`` frame each."""
     from ..demo import load_demo
     from ..workcell import load_workcell
 
-    names = {load_demo(d).workcell for d in demo_dirs}
-    if len(names) != 1:
-        raise InputError(f"all --demo seeds must use one workcell, got {sorted(names)}", field="workcell")
-    workcell = load_workcell(names.pop())
-    seeds = [load_seed(d, segmenter=config.segmenter, workcell=workcell, seed=config.seed) for d in demo_dirs]
-    tasks = {s.demo.task for s in seeds}
-    if len(tasks) != 1:
-        raise InputError(f"all --demo seeds must show one task, got {sorted(tasks)}", field="task")
-    k = {len(s.demo.keyposes) for s in seeds}
-    if len(k) != 1:
-        raise InputError(f"all --demo seeds need the same number of keyposes, got {sorted(k)}", field="keyposes")
-    return Synthesizer(seeds, workcell, config)
+    if not demo_dirs:
+        raise InputError("give at least one --demo", field="--demo")
+    demos = [load_demo(d) for d in demo_dirs]
+    for name, values in (("workcell", {d.workcell for d in demos}), ("task", {d.task for d in demos}),
+                         ("keyposes", {len(d.keyposes) for d in demos})):
+        if len(values) != 1:
+            raise InputError(f"all --demo seeds must share one {name}, got {sorted(map(str, values))}", field=name)
+    for d in demos:
+        if d.observation_dir is None:
+            raise InputError("synthesis needs the demo's first frame: expected an observation/ capture dir", d.path)
+    return SeedCheck(load_workcell(demos[0].workcell), demos[0].task)
+
+
+def build_synthesizer(demo_dirs: Sequence[str | Path], config: SynthesisConfig) -> Synthesizer:
+    """Seeds (deconstructed and perceived) and the workcell's robot, ready for captures."""
+    check = check_seeds(demo_dirs)
+    seeds = [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed) for d in demo_dirs]
+    return Synthesizer(seeds, check.workcell, config)
+
+
+_INIT_ERROR: BaseException | None = None
 
 
 def _init_worker(demo_dirs: list[str], config: SynthesisConfig) -> None:
-    global _WORKER
+    global _WORKER, _INIT_ERROR
     import cv2
 
     cv2.setNumThreads(1)  # one worker per core: no oversubscription
-    _WORKER = build_synthesizer(demo_dirs, config)
+    try:
+        _WORKER = build_synthesizer(demo_dirs, config)
+    except BaseException as exc:  # reported with the first result, not by a dying worker
+        _INIT_ERROR = exc
 
 
 def _work(capture: str):
+    """One capture in a worker: the episode is converted to its shard here, so the parent
+    only writes bytes."""
+    from ..dataset import Episode, prepare_episode
+
+    if _INIT_ERROR is not None:
+        raise _INIT_ERROR
     assert _WORKER is not None
-    return _WORKER.run(capture)
-
-
-def iter_results(synth_or_dirs: Any, captures: Sequence[Path], config: SynthesisConfig, workers: int) -> Iterator:
-    """Results (episode or rejection) for ``captures``, in completion order."""
-    if workers <= 1:
-        synth = synth_or_dirs if isinstance(synth_or_dirs, Synthesizer) else build_synthesizer(synth_or_dirs, config)
-        for c in captures:
-            yield synth.run(c)
-        return
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")  # read by the fresh fork server's numpy
-    ctx = mp.get_context("forkserver")  # no GL context or OMPL state is inherited
-    ctx.set_forkserver_preload(["numpy", "mujoco", "bidemosyn.synthesize.pipeline"])
-    with ctx.Pool(workers, initializer=_init_worker, initargs=([str(d) for d in synth_or_dirs], config)) as pool:
-        yield from pool.imap_unordered(_work, [str(c) for c in captures], chunksize=4)
+    item = _WORKER.run(capture)
+    return prepare_episode(item) if isinstance(item, Episode) else item
 
 
 def synthesize(
@@ -91,19 +103,20 @@ def synthesize(
     config: SynthesisConfig = SynthesisConfig(),
     progress: bool = True,
 ):
-    """The whole ``bidemosyn synthesize`` job; returns the dataset's report."""
+    """The whole ``bidemosyn synthesize`` job; returns the dataset's report.
+
+    With several workers the parent only checks the seeds; each worker deconstructs and
+    perceives them itself while the parent opens the dataset.
+    """
     from ..dataset import DatasetWriter
 
     t0 = time.perf_counter()
-    if not demo_dirs:
-        raise InputError("give at least one --demo", field="--demo")
     captures = list_captures(captures_dir)
-    synth = build_synthesizer(demo_dirs, config)  # fails early on bad seeds, in the parent
-    wc = synth.workcell
+    check = check_seeds(demo_dirs)
     meta = {
-        "task": synth.seeds[0].demo.task,
-        "workcell": str(wc.path),
-        "base_poses": _base_poses(synth),
+        "task": check.task,
+        "workcell": str(check.workcell.path),
+        "base_poses": _base_poses(check.workcell),
         "seeds": [str(Path(d).resolve()) for d in demo_dirs],
         "align": config.align,
         "lambda": config.lam,
@@ -111,10 +124,9 @@ def synthesize(
     }
     writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta)
     try:
-        todo = [c for c in captures if c.name not in writer.done_captures()]
-        source = synth if workers <= 1 else list(demo_dirs)
+        todo = [str(c) for c in captures if c.name not in writer.done_captures()]
         with _progress(progress, len(todo), writer.resumed) as bar:
-            for item in iter_results(source, todo, config, workers):
+            for item in _results(demo_dirs, todo, config, workers):
                 writer.add(item)
                 bar.advance()
         return writer.finalize({"wall_s": round(time.perf_counter() - t0, 3), "workers": workers})
@@ -122,11 +134,29 @@ def synthesize(
         writer.close()
 
 
-def _base_poses(synth: Synthesizer) -> dict[str, list[float]]:
+def _results(demo_dirs: Sequence[str | Path], captures: list[str], config: SynthesisConfig, workers: int) -> Iterator:
+    """Episodes and rejections for ``captures``, in completion order."""
+    if not captures:
+        return
+    if workers <= 1:
+        synth = build_synthesizer(demo_dirs, config)
+        yield from (synth.run(c) for c in captures)
+        return
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # read by the fresh fork server's numpy
+    ctx = mp.get_context("forkserver")  # no GL context or OMPL state is inherited
+    ctx.set_forkserver_preload(["numpy", "mujoco", "bidemosyn.synthesize.pipeline"])
+    with ctx.Pool(workers, initializer=_init_worker, initargs=([str(d) for d in demo_dirs], config)) as pool:
+        yield from pool.imap_unordered(_work, captures, chunksize=4)
+
+
+def _base_poses(workcell) -> dict[str, list[float]]:
+    """Each arm's base pose7 in the world frame (dataset metadata)."""
     from ..demo import ARMS
     from ..geometry import T_to_pose7
+    from ..robot import RobotModel
 
-    robot = synth.checker.robot
+    robot = RobotModel.from_workcell(workcell)
     return {a.value: T_to_pose7(robot.arms[a].T_world_base).tolist() for a in ARMS}
 
 

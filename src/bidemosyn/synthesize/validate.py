@@ -20,7 +20,7 @@ from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
-PLAN_TIMEOUT = 0.25  # s: RRT-Connect finds the twin's blocked segments in ~10-40 ms; a miss costs this
+PLAN_TIMEOUT = 0.4  # s: RRT-Connect solves blocked segments in ~10-40 ms; a miss costs this much
 DENSE_DT = 0.05  # s
 
 
