@@ -4,16 +4,20 @@ Default rules (issue #2, section IV-A of the paper), applied per arm and transit
 tracking each object's state (still where it was placed, or carried):
 
 - ``first-grasp-approach``, ``first-grasp``, ``first-grasp-lift``: the first approach, grasp
-  and the lift right after it of an object from where it was placed. Variable, anchored to
-  that object. An arm whose own objects are all taken makes its first contact on the object
-  the other arm holds (the cap of a held bottle) under the same rules.
+  and the one lift right after it of an object from where it was placed. Variable, anchored
+  to that object. An arm whose own objects are all taken makes its first contact on the
+  object the other arm holds (the cap of a held bottle) under the same rules. A gripper that
+  closes within ``contact_radius`` of the other gripper while that one carries an object
+  acts on that object, not on its own next one.
 - ``act-on-placed``: a motion acting on an object that stays put (twisting the cap of a
   standing bottle, a re-grasp there). Invariant, anchored to that object.
 - ``lift-off``: the holder's motion that first carries an object away from its placement
   (after a non-lift action on it). Invariant, anchored to the object (it starts there).
   Pushing down on a placed object (pressing) and retracting from it never carries it.
 - ``carry``, ``handover``, ``regrasp``, ``release``, ``retreat``: motions with carried objects
-  or none. Invariant, anchored to ``world`` (or to the object while it is still placed).
+  or none. Invariant, anchored to ``world`` (or to the object while it is still placed). A
+  retreat is an open-gripper motion backing up (upward) right after a release, or the
+  motions after an arm's last release.
 """
 
 from __future__ import annotations
@@ -56,7 +60,7 @@ class _World:
 
     ``holding[arm]``: the object the arm grasped and carries; ``contact[arm]``: an object the
     arm grips while the other arm holds it (a cap on a held bottle); ``lifting[arm]``: the
-    arm is right after a first grasp (a lift may follow).
+    arm has just made a first grasp (its next motion may be the lift).
     """
 
     objects: list[DemoObject]
@@ -97,10 +101,15 @@ def label_transitions(
         for arm in active_arms(kind):
             g0, g1 = k0.arm(arm).gripper, k1.arm(arm).gripper
             if g0 == 0 and g1 == 0:
-                pending[arm].append(i)
+                if _retreats(world, arm, k0, k1, labels, i, params):
+                    labels[i][arm] = ArmLabel(INVARIANT, world.anchor_of(world.last_object[arm]), "retreat")
+                else:
+                    pending[arm].append(i)
                 continue
             if g0 == 0 and g1 == 1:
-                lab = _on_close(world, arm)
+                other = "right" if arm == "left" else "left"
+                gap = np.linalg.norm(k1.arm(arm).T_world_tcp[:3, 3] - k1.arm(other).T_world_tcp[:3, 3])
+                lab = _on_close(world, arm, near_other=bool(gap < params.contact_radius))
                 for j in pending[arm]:
                     rule = "first-grasp-approach" if lab.rule == "first-grasp" else lab.rule
                     labels[j][arm] = ArmLabel(lab.label, lab.anchor, rule, lab.obj)  # heading for it
@@ -114,15 +123,28 @@ def label_transitions(
     return [Transition(i, kinds[i], labels[i]) for i in range(len(kinds))]
 
 
-def _on_close(world: _World, arm: str) -> ArmLabel:
+def _retreats(world: _World, arm: str, k0: Keypose, k1: Keypose, labels, i: int, params: DeconstructionParams) -> bool:
+    """An open-gripper motion that backs up right after a release (or another retreat)."""
+    prev = next((labels[j][arm] for j in range(i - 1, -1, -1) if arm in labels[j]), None)
+    if prev is None or prev.rule not in ("release", "retreat"):
+        return False
+    dp = k1.arm(arm).T_world_tcp[:3, 3] - k0.arm(arm).T_world_tcp[:3, 3]
+    return bool(dp[2] >= params.lift_ratio * np.linalg.norm(dp))
+
+
+def _on_close(world: _World, arm: str, near_other: bool) -> ArmLabel:
     """The gripper of ``arm`` closes: decide what it grasps.
 
-    In order: the arm's next own object (a first grasp); the object it last released, if
-    still placed (a re-grasp there); the object the other arm holds (a first contact, an
-    action on it, or a handover once it is carried); the object it last released.
+    In order: the arm's next own object (a first grasp), unless it closes next to the
+    other arm while that arm carries something (``near_other``); the object it last
+    released, if still placed (a re-grasp there); the object the other arm holds (a first
+    contact, an action on it, or a handover once it is carried); the object it last released.
     """
     other = "right" if arm == "left" else "left"
     own = world.next_own(arm)
+    by_other = world.holding[other] or world.contact[other]
+    if by_other is not None and near_other and not world.placed[by_other]:
+        own = None  # it closes at the object the other arm carries (the cap of a lifted bottle)
     if own is not None:
         world.grasped_once.add(own)
         world.touched_once.add(arm)
@@ -130,7 +152,6 @@ def _on_close(world: _World, arm: str) -> ArmLabel:
         world.lifting[arm] = True
         return ArmLabel(VARIABLE, own, "first-grasp", own)
     last = world.last_object[arm]
-    by_other = world.holding[other] or world.contact[other]
     target = last if last is not None and world.placed[last] else (by_other or last)
     if target is None:
         return ArmLabel(INVARIANT, WORLD, "grasp-without-object")
@@ -175,10 +196,10 @@ def _while_closed(
     dist = float(np.linalg.norm(dp))
     turn = rotation_angle(k0.arm(arm).T_world_tcp[:3, :3].T @ k1.arm(arm).T_world_tcp[:3, :3])
     is_lift = dist > params.zeta and dp[2] >= params.lift_ratio * dist and turn <= params.lift_max_rotation
-    if world.lifting[arm] and is_lift:
+    was_lifting, world.lifting[arm] = world.lifting[arm], False
+    if was_lifting and is_lift:  # the one lift right after the first grasp
         world.placed[held] = False  # the lift takes it off its placement
         return ArmLabel(VARIABLE, held, "first-grasp-lift", held)
-    world.lifting[arm] = False
     if world.placed[held]:
         down = dp[2] <= -params.lift_ratio * dist
         if down or world.pressing[arm]:  # pushing down on it (pressing) and retracting

@@ -24,6 +24,8 @@ class DeconstructionParams:
         lift_ratio: a transition is a lift when its upward motion is at least this share of
             its translation...
         lift_max_rotation: ...and it turns the TCP by at most this angle (rad).
+        contact_radius: a gripper closing within this distance (m) of the other gripper,
+            while that one holds an object, acts on that object (not on its own).
     """
 
     delta: float = 0.02
@@ -34,6 +36,7 @@ class DeconstructionParams:
     carry_tol: float = 0.02
     lift_ratio: float = 0.7
     lift_max_rotation: float = 0.26
+    contact_radius: float = 0.15
 
     def __post_init__(self) -> None:
         for f in fields(self):
