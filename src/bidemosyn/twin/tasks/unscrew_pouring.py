@@ -34,8 +34,8 @@ DROPS = 24
 HOLD_XY = np.array([-0.05, 0.08])   # the flask is held here while the cap comes off (clear of the mug)
 HOLD_LIFT = 0.02
 POUR_DEG = 145.0    # past the neck's horizon: a narrow neck drains only once it is the lowest point
-WAIT_OFFSET = np.array([-0.16, -0.04, 0.06])  # the open flask waits here, clear of the mug's path
-CAP_DROP = np.array([0.02, 0.30, 0.07])   # the right arm lets the cap go here (behind the workspace)
+WAIT_OFFSET = np.array([-0.22, 0.02, 0.06])  # the open flask waits here, clear of the mug's path
+CAP_DROP = np.array([0.12, 0.31, 0.08])   # the right arm lets the cap go here (behind the workspace)
 
 
 def flask_fill(f: CappedFlask, count: int) -> np.ndarray:
