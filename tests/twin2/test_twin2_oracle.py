@@ -42,8 +42,8 @@ def test_oracle_reaches_95_percent_on_id_instances(name, count):
 
 @pytest.mark.slow
 def test_unscrew_pouring_oracle_rate():
-    """Known gap (docs/tasks2.md): 14/16 with seed 0, below the 95% target, when the flask and
-    the mug stand next to the centre line. This guards the measured level."""
+    """Known gap (docs/tasks2.md): 15/16 with seed 0, just below the 95% target, when the flask
+    and the mug stand next to the centre line. This guards the measured level."""
     task = get_task("unscrew+pouring")
     report = sweep(task, sample_scenes(task, WC, "id", count=16, seed=0))
-    assert report.rate >= 0.85, report.to_json()
+    assert report.rate >= 0.9, report.to_json()

@@ -67,9 +67,8 @@ def _pump_bottle(spec: Any, body: Any, name: str, b: PumpBottle, kw: dict) -> Ob
     add_prism(body, T_axis, 0, b.radius, lay["shell_top"] - wall, lay["shell_top"], **kw, **CONTAINER)
     add_prism(body, T_axis, 0, 0.006, lay["shell_top"], lay["head_bottom"] - b.travel - 0.002, **kw, **SOLID)
     head = body.add_body(name=f"{name}_head", pos=[0, 0, 0])
-    unit = 1.0
     head.add_joint(name=f"{name}_pump", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1],
-                   range=[-b.travel * unit, 0.0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                   range=[-b.travel, 0.0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                    stiffness=b.stiffness, springref=0.004, damping=PUMP_DAMPING, armature=1e-3)
     hkw = dict(kw, rgba=rgba(b.head_colour), density=400.0)
     zc = lay["head_bottom"] + b.head_h / 2

@@ -33,6 +33,7 @@ DROP_R = 0.0055
 DROPS = 24
 HOLD_XY = np.array([-0.05, 0.08])   # the flask is held here while the cap comes off (clear of the mug)
 HOLD_LIFT = 0.02
+GRASP_SHIFT = -0.008
 POUR_DEG = 145.0    # past the neck's horizon: a narrow neck drains only once it is the lowest point
 WAIT_OFFSET = np.array([-0.22, 0.02, 0.06])  # the open flask waits here, clear of the mug's path
 CAP_DROP = np.array([0.12, 0.31, 0.08])   # the right arm lets the cap go here (behind the workspace)
@@ -76,8 +77,10 @@ class UnscrewPouring(Task):
         f, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
         assert isinstance(f, CappedFlask)
         z0 = scene.workcell.table_height
-        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z])
-        in_hand = T_inv(T_b) @ gl
+        # the pinch centres GRASP_SHIFT off the axis (away from the mug's half): the open finger
+        # on the mug's side clears a mug in the next cell; closing centres the flask again
+        gl = bottle_grasp([T_b[0, 3] + GRASP_SHIFT, T_b[1, 3], z0 + BOTTLE_GRASP_Z])
+        in_hand = T_inv(T_b) @ bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z])
         B_hold = make_T(T_b[:3, :3], [HOLD_XY[0], HOLD_XY[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ in_hand
         cap_w = transform_points(B_hold, cap_seat(f))
