@@ -109,8 +109,18 @@ class Pouring(Task):
             kp(12.5, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
             kp(14.5, tcp(lifted(bottle_at(60.0), 0.06)), 1, mug_hover, 1),
         ]
-        anchors = [(ob, om)] * 6 + [(ob, WORLD)] + [(WORLD, WORLD)] * 6
+        pour = lambda deg: Anchor("mouth", f"{deg}")  # noqa: E731
+        anchors = [(ob, om)] * 6 + [(ob, WORLD)] + [(pour(d), WORLD) for d in (0, 60, POUR_DEG, POUR_DEG, 60)]
         return Script(keyposes, anchors)
+
+    def retarget_anchor(self, anchor, demo_gt, scene, demo_instances):
+        if anchor.kind != "mouth":
+            return super().retarget_anchor(anchor, demo_gt, scene, demo_instances)
+        # The left arm carries the bottle to the demo's world pose tilted by anchor.name deg;
+        # shift it so that this instance's mouth (not its centre) takes the demo mouth's place.
+        bD, bC = get_instance(demo_instances["bottle"]), get_instance(scene.instances["bottle"])
+        R = rot_y(np.deg2rad(float(anchor.name))) @ demo_gt["bottle"][:3, :3]
+        return make_T(p=R @ np.array([0.0, 0.0, (bD.height - bC.height) / 2]))
 
     def check_success(self, scene: Scene) -> bool:
         n = len(scene.particles)
