@@ -125,13 +125,18 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
     if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
-        # not round (a square or octagonal prism): the top outline, fully visible from
-        # above, gives the centre; drop handle points beyond the wall first
+        # maybe not round (a square or octagonal prism): the top outline, fully visible
+        # from above, gives a rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
         tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
         if len(tb) >= MIN_POINTS:
-            c, footprint, _ = min_area_rect(tb)
-            r = float(footprint[1]) / 2
+            rc, rsize, theta = min_area_rect(tb)
+            ax = np.array([np.cos(theta), np.sin(theta)])
+            d = xy[wall] - rc
+            dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
+            rect_res = np.abs(np.maximum(dx, dy))
+            if float(np.median(rect_res)) < float(np.median(res)):
+                c, footprint, r = rc, rsize, float(rsize[1]) / 2
     return c, r, bottom, top, footprint
 
 
