@@ -216,9 +216,10 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid = np.arctan2(v[1], v[0]) + float(np.mean(np.percentile(ang, [2, 98])))
-                x_t = np.array([np.cos(mid), np.sin(mid)])
-                size[0] = r + float(np.percentile(dist[handle], 98))
+                mid_off = float(np.mean(np.percentile(ang, [5, 95])))
+                x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
+                near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
+                size[0] = r + float(np.percentile(dist[handle][near], 95))
                 return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
