@@ -20,14 +20,16 @@ def _register() -> None:
     from .perception.cli import register as register_perception
     from .quickstart import register as register_quickstart
     from .robot.cli import register as register_robot
+    from .synthesize.cli import register as register_synthesize
     from .twin.cli import register as register_twin
 
     register_core(app)
     register_quickstart(app)
+    register_perception(app)
+    register_synthesize(app)
     register_dataset(app)
     register_robot(app)
     register_twin(app)
-    register_perception(app)
 
 
 _register()

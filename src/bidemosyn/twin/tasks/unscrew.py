@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...demo import Arm
-from ...geometry import T_inv, make_T, rot_x, rot_z, transform_points
+from ...geometry import T_inv, make_T, rot_x, transform_points
 from ..grid import Grid
 from ..instances import CappedBottle, get_instance
 from ..objects import CAP_GAP
@@ -81,7 +81,8 @@ class Unscrew(Task):
             an.append((la, ra))
 
         add(0.0, lifted(backed(gl, 0.12), 0.12), 0, ready, 0, obj, WORLD)
-        add(1.5, backed(gl, 0.06), 0, ready, 0, obj, WORLD)
+        add(1.5, lifted(backed(gl, 0.07), 0.03), 0, ready, 0, obj, WORLD)
+        add(2.0, backed(gl, 0.03), 0, ready, 0, obj, WORLD)
         add(2.5, gl, 0, ready, 0, obj, WORLD)
         add(3.5, gl, 1, ready, 0, obj, WORLD)
         add(4.5, lifted(gl, 0.03), 1, ready, 0, obj, WORLD)
@@ -119,5 +120,3 @@ class Unscrew(Task):
         bD, bC = get_instance(demo_instances["bottle"]), get_instance(scene.instances["bottle"])
         return make_T(p=cap_seat(bC) - cap_seat(bD))
 
-
-_ = rot_z
