@@ -157,7 +157,9 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size):
     t0, t1 = np.percentile(t, [0.3, 99.7])
     cut0 = cut1 = False
     if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
-        cut0, cut1 = occ[t < t0 + 0.006].sum() >= 3, occ[t > t1 - 0.006].sum() >= 3
+        end0, end1 = t < t0 + 0.006, t > t1 - 0.006
+        cut0 = occ[end0].sum() >= max(5, 0.08 * end0.sum())  # enough of the end borders an occluder
+        cut1 = occ[end1].sum() >= max(5, 0.08 * end1.sum())
         if cut1 and not cut0:
             t1 = t0 + float(ref_size[0])
         elif cut0 and not cut1:
