@@ -6,7 +6,7 @@ from bidemosyn.perception import ObjectSpec, make_segmenter, perceive, scene_clo
 from bidemosyn.perception.segment.classic import ClassicConfig, ClassicSegmenter
 from bidemosyn.perception.synthetic import SceneObject
 
-from perception_scenes import BLUE, GREEN, RED, YELLOW, plugpen, pouring
+from perception_scenes import BLUE, GREEN, plugpen, pouring
 
 
 def _iou(a, b):
@@ -97,6 +97,3 @@ def test_robot_arms_are_masked_out(render, tmp_path):
 def test_config_validation():
     with pytest.raises(ValueError, match="cell"):
         ClassicConfig(cell=0)
-
-
-_ = (RED, YELLOW)

@@ -5,7 +5,7 @@ from bidemosyn.geometry import rotation_angle
 from bidemosyn.perception import ObjectSpec, estimate_pose, object_points, scene_cloud
 from bidemosyn.perception.synthetic import SceneObject
 
-from perception_scenes import BLUE, GREEN, RED, YELLOW, plugpen, pouring
+from perception_scenes import plugpen, pouring
 
 
 def _estimate(capture, name, spec, ref=None):
@@ -95,6 +95,3 @@ def test_spec_validation_names_the_object():
         ObjectSpec("m", "mug", "mug", symmetry="radial")
     with pytest.raises(ValueError, match="contact"):
         ObjectSpec("m", "marker", "marker", rests="lying", origin="contact")
-
-
-_ = (BLUE, GREEN, RED, YELLOW)
