@@ -97,7 +97,7 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
     conds = ("clean", "noise", "occluded")
     rec = {c: {"pos": [], "rot": [], "flip": 0, "n": 0, "fail": 0} for c in conds}
     per_kind: dict[tuple[str, str], list[tuple[float, float]]] = {}
-    times = []
+    times, cpu = [], []
     total = sum(len(INSTANCES[TASKS[t]["objects"][0][1]]) * len(TASKS[t]["yaws"]) *
                 len(_cells("left", cells_per_side, len(TASKS[t]["objects"]) == 1)) for t in TASKS)
     done = 0
@@ -125,7 +125,7 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
                     variants = {"clean": cap, "noise": _noisy(cap, noise_k, rng),
                                 "occluded": _occluded(cap, names, 0.2, rng)}
                     for cond, c in variants.items():
-                        t0 = time.perf_counter()
+                        t0, c0 = time.perf_counter(), time.process_time()
                         try:
                             est = perceive(c, specs, reference=demo_est, seed=seed)
                         except Exception as exc:  # a failure is a result
@@ -134,6 +134,7 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
                             continue
                         if cond == "clean":
                             times.append((time.perf_counter() - t0) * 1000 / len(objs))
+                            cpu.append((time.process_time() - c0) * 1000 / len(objs))
                         for n, kind, arm, kw in objs:
                             T_true = c.meta["gt"][n]["T_world_obj"] @ T_inv(demo_cap.meta["gt"][n]["T_world_obj"])
                             G = demo_cap.meta["gt"][n]["T_world_obj"] @ GRASPS[kind]
@@ -161,7 +162,8 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
                                     "rot_deg_median": float(np.median([b for _, b in v])),
                                     "flip_pct": 100.0 * float(np.mean([b > 90 for _, b in v]))}
                        for (c, k), v in sorted(per_kind.items())}
-    out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95))}
+    out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)),
+                                  "cpu_median": float(np.median(cpu)), "cpu_p95": float(np.percentile(cpu, 95))}
     return out
 
 
@@ -186,7 +188,8 @@ def main() -> None:
         print(f"  {key:24s} n={r['n']:4d} pos med {r['pos_mm_median']:6.2f} p95 {r['pos_mm_p95']:6.2f} mm, "
               f"rot med {r['rot_deg_median']:6.2f} deg, flips {r['flip_pct']:5.1f}%")
     s = res["speed_ms_per_object"]
-    print(f"speed: {s['median']:.1f} ms per object (median), {s['p95']:.1f} ms p95, one BLAS thread")
+    print(f"speed per object, one BLAS thread: wall {s['median']:.1f} ms median, {s['p95']:.1f} ms p95; "
+          f"CPU time {s['cpu_median']:.1f} ms median, {s['cpu_p95']:.1f} ms p95")
 
 
 if __name__ == "__main__":

@@ -88,7 +88,7 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     rows: dict[str, list] = {"clean": [], "noise": [], "occluded": []}
     fails = {c: [] for c in rows}
-    times = []
+    times, cpu = [], []
     for task in TASKS:
         demo = load_demo(root / task / "demo")
         specs, seg = specs_from_demo(demo)
@@ -102,9 +102,10 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
             cap = load_capture(cdir)
             gt = _gt(cdir)
             clean = perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
             times.append((time.perf_counter() - t0) * 1000 / len(specs))
+            cpu.append((time.process_time() - c0) * 1000 / len(specs))
             variants = {"clean": cap, "noise": _noisy(cap, noise_k, rng),
                         "occluded": _occluded(cap, {n: e.mask for n, e in clean.items()}, 0.2, rng)}
             for cond, c in variants.items():
@@ -140,7 +141,8 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                 "rot_deg_median": float(np.median(qq[qq <= 90])) if np.any(qq <= 90) else None,
                 "flip_pct": 100.0 * float(np.mean(qq > 90))}
         out[cond]["failure_examples"] = fails[cond][:3]
-    out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95))}
+    out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)),
+                                  "cpu_median": float(np.median(cpu)), "cpu_p95": float(np.percentile(cpu, 95))}
     return out
 
 
@@ -170,7 +172,8 @@ def main() -> None:
         for f in r["failure_examples"]:
             print(f"   failure: {f}")
     s = res["speed_ms_per_object"]
-    print(f"speed: {s['median']:.1f} ms per object (median), {s['p95']:.1f} ms p95, one BLAS thread")
+    print(f"speed per object, one BLAS thread: wall {s['median']:.1f} ms median, {s['p95']:.1f} ms p95; "
+          f"CPU time {s['cpu_median']:.1f} ms median, {s['cpu_p95']:.1f} ms p95")
 
 
 if __name__ == "__main__":
