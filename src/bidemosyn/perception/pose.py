@@ -204,18 +204,10 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
     if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
-        # the cup's sides from its top outline; the handle sticks out of one of them
-        tb = xy[(h >= top - TOP_BAND) & (np.linalg.norm(xy - c, axis=1) < 0.75 * footprint[0])]
-        _, sides, theta = min_area_rect(tb) if len(tb) >= MIN_POINTS else (c, footprint, 0.0)
-        ax = np.array([np.cos(theta), np.sin(theta)])
-        dirs = [ax, -ax, np.array([-ax[1], ax[0]]), np.array([ax[1], -ax[0]])]
-        halves = [sides[0] / 2, sides[0] / 2, sides[1] / 2, sides[1] / 2]
-        ext = [float(np.percentile((xy - c) @ d, 99)) - hv for d, hv in zip(dirs, halves)]
-        k = int(np.argmax(ext))
-        if ext[k] > 0.01 and ext[k] > 3 * sorted(ext)[-2]:
-            x_t, half = dirs[k], halves[k]
-            size = np.array([2 * half + ext[k], 2 * halves[(k + 2) % 4], top - bottom])
-            return c + x_t * ext[k] / 2, bottom, top, _frame(x_t), size, True
+        cb, lw, x = _footprint(xy)
+        offset = float((cb - c) @ x)
+        if lw[0] > 1.12 * lw[1] and abs(offset) > 0.004:
+            return cb, bottom, top, _frame(np.sign(offset) * x), np.array([lw[0], lw[1], top - bottom]), True
     else:
         rel = xy - c
         dist = np.linalg.norm(rel, axis=1)
