@@ -106,7 +106,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     bottom, top = _heights(h, occ)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
         near_top = h > top - 0.01
-        if occ[near_top].sum() >= max(3, 0.02 * near_top.sum()):  # the top is hidden, not low
+        if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
     c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
@@ -124,7 +124,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
     res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
-    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
+    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS and occ[top_band].sum() < 3:
         # maybe not round (a square or octagonal prism): the top outline, fully visible
         # from above, gives a rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
