@@ -124,7 +124,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
     res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
-    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS and occ[top_band].sum() < 3:
+    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
         # maybe not round (a square or octagonal prism): the top outline, fully visible
         # from above, gives a rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
