@@ -84,3 +84,19 @@ def test_keypose_in_collision_is_reported(primary: RobotModel) -> None:
     assert not res.success and res.reason == "keypose-collision"
     with pytest.raises(ValueError, match=r"\(K, 12\)"):
         v.validate(np.zeros((3, 5)))
+
+
+def test_planning_detours_through_dimensions_that_start_and_goal_share():
+    """The wall blocks every path that keeps y at 0: the detour must move y too."""
+    from bidemosyn.robot import PlannerConfig, plan
+
+    lo, hi = -np.ones(2) * 3, np.ones(2) * 3
+
+    def valid(x):
+        return not (abs(x[0]) < 0.5 and abs(x[1]) < 1)
+
+    res = plan(np.array([-1.0, 0.0]), np.array([1.0, 0.0]), lo, hi, valid, PlannerConfig(timeout=2.0, max_checks=20000))
+    assert res.success and np.max(np.abs(res.path[:, 1])) >= 1.0
+    frozen = plan(np.array([-1.0, 0.0, 0.5]), np.array([1.0, 0.0, 0.5]), -np.ones(3) * 3, np.ones(3) * 3,
+                  lambda x: valid(x) and x[2] == 0.5, PlannerConfig(max_checks=20000), groups=[slice(0, 2), slice(2, 3)])
+    assert frozen.success and np.all(frozen.path[:, 2] == 0.5)  # a still group stays still

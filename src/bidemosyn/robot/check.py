@@ -163,7 +163,8 @@ def _planning_figures(robot, ik: IKSolver, rng, n: int, tick: Progress) -> tuple
         if validator.segment(x0, x1).reason != "collision":
             continue  # the straight path happened to be free: not a blocked case
         t0 = time.perf_counter()
-        res = plan(x0, x1, validator.space.lower, validator.space.upper, validator.valid, validator.planner)
+        res = plan(x0, x1, validator.space.lower, validator.space.upper, validator.valid, validator.planner,
+                   list(validator.space.slices.values()))
         ms.append(1000 * (time.perf_counter() - t0))
         ok.append(res.success)
         tick("plan", len(ms), n)

@@ -8,7 +8,7 @@ plain Python callable around :class:`~bidemosyn.robot.collision.CollisionWorld`.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -31,6 +31,9 @@ class PlanResult(NamedTuple):
 class PlannerConfig:
     """Attributes:
     timeout: seconds for RRT-Connect.
+    max_checks: if > 0, a budget of state validity checks: planning stops there whatever
+        the machine's load, so success and failure repeat run to run (the timeout then
+        only guards against a pathological case).
     resolution: largest joint step (rad) between checked states along motions.
     range_: RRT-Connect extension length (rad, L2); 0 lets OMPL choose (20 % of the
         space diagonal, several radians for arms: longer edges and paths, slower here).
@@ -41,14 +44,15 @@ class PlannerConfig:
     """
 
     timeout: float = 1.0
+    max_checks: int = 0
     resolution: float = RESOLUTION
     range_: float = 1.2
     simplify: bool = True
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if self.timeout <= 0 or self.resolution <= 0 or self.range_ < 0:
-            raise ValueError("timeout and resolution must be positive and range_ non-negative")
+        if self.timeout <= 0 or self.resolution <= 0 or self.range_ < 0 or self.max_checks < 0:
+            raise ValueError("timeout and resolution must be positive, range_ and max_checks non-negative")
 
 
 _SEEDED: list[int] = []
@@ -67,8 +71,14 @@ def plan(
     upper: np.ndarray,
     valid: Callable[[np.ndarray], bool],
     config: PlannerConfig = PlannerConfig(),
+    groups: Sequence[slice] | None = None,
 ) -> PlanResult:
-    """Plan from ``start`` to ``goal`` ((dim,) each) inside ``[lower, upper]``."""
+    """Plan from ``start`` to ``goal`` ((dim,) each) inside ``[lower, upper]``.
+
+    ``groups`` (e.g. one slice per arm): a group whose start and goal agree stays still and
+    is left out of the search; a group that moves is searched in all its dimensions, so a
+    detour may use every joint of a moving arm. Without groups every dimension is searched.
+    """
     from ompl import base as ob
     from ompl import geometric as og
     from ompl import util as ou
@@ -79,7 +89,11 @@ def plan(
         return PlanResult(False, start[None], "start-invalid", time.perf_counter() - t0)
     if not valid(goal):
         return PlanResult(False, start[None], "goal-invalid", time.perf_counter() - t0)
-    moving = np.flatnonzero(np.abs(goal - start) > 1e-9)
+    if groups is None:
+        groups = [slice(0, len(start))]
+    moving = np.concatenate(
+        [np.arange(len(start))[g] for g in groups if np.any(np.abs(goal[g] - start[g]) > 1e-9)] or [np.zeros(0, int)]
+    ).astype(int)
     if len(moving) == 0:
         return PlanResult(True, start[None], "ok", time.perf_counter() - t0)
     ou.setLogLevel(ou.LogLevel.LOG_WARN)
@@ -101,7 +115,13 @@ def plan(
             x[moving[i]] = state[i]
         return x
 
-    ss.setStateValidityChecker(lambda s: bool(valid(full(s))))
+    checks = [0]
+
+    def checked(state) -> bool:
+        checks[0] += 1
+        return bool(valid(full(state)))
+
+    ss.setStateValidityChecker(checked)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(config.resolution / space.getMaximumExtent())
     planner = og.RRTConnect(si)
@@ -113,9 +133,16 @@ def plan(
         s[i], g[i] = float(start[moving[i]]), float(goal[moving[i]])
     ss.setStartAndGoalStates(s, g)
     simplifier = og.PathSimplifier(si)
-    while (left := config.timeout - (time.perf_counter() - t0)) > 0:
+    deadline = t0 + config.timeout
+    budget = config.max_checks if config.max_checks > 0 else None
+    while time.perf_counter() < deadline and (budget is None or checks[0] < budget):
         ss.clear()  # a retry starts a fresh search
-        if not ss.solve(left) or not ss.haveExactSolutionPath():
+        stop = ob.PlannerTerminationCondition(
+            lambda: time.perf_counter() > deadline or (budget is not None and checks[0] >= budget)
+        )
+        solved = ss.solve(stop)
+        del stop
+        if not solved or not ss.haveExactSolutionPath():
             break
         path = ss.getSolutionPath()
         if config.simplify:

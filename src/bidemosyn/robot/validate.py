@@ -73,7 +73,7 @@ class TrajectoryValidator:
         pairs = self.world.check(self.space.split(states[bad])).pairs
         if not self.replan:
             return SegmentResult(False, np.stack([qa, qb]), False, "collision", pairs)
-        res = plan(qa, qb, self.space.lower, self.space.upper, self.valid, self.planner)
+        res = plan(qa, qb, self.space.lower, self.space.upper, self.valid, self.planner, list(self.space.slices.values()))
         return SegmentResult(res.success, res.path if res.success else np.stack([qa, qb]), True, res.reason, pairs)
 
     def validate(self, waypoints: np.ndarray) -> ValidationResult:

@@ -20,7 +20,8 @@ from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
-PLAN_TIMEOUT = 0.4  # s: RRT-Connect solves blocked segments in ~10-40 ms; a miss costs this much
+PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
+PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
 
 
@@ -64,7 +65,7 @@ class TrajectoryChecker:
 
         self.robot = robot
         self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
-        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT)
+        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS)
         self._worlds: dict[tuple, tuple] = {}
 
     def _world(self, names: tuple[str, ...], allow: tuple[tuple[str, str], ...]):
