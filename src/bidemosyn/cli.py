@@ -18,6 +18,7 @@ def _register() -> None:
     from .commands import register as register_core
 
     register_core(app)
+    from .policy.cli import register as register_policy; register_policy(app)
 
 
 _register()

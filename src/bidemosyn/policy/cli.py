@@ -1,0 +1,58 @@
+"""``bidemosyn train``: train a bimanual diffusion policy on a DP3 zarr dataset."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..cli_common import emit_json, err_console, handle_errors
+
+
+def register(app: typer.Typer) -> None:
+    @app.command()
+    @handle_errors
+    def train(
+        dataset: Path = typer.Option(..., "--dataset", help="Dataset dir holding zarr/data.zarr (or the .zarr itself)."),
+        policy: str = typer.Option("dp3", "--policy", help="dp3 | equibot"),
+        out: Path = typer.Option(..., "--out", help="Run dir: checkpoint.pt, train.json, loss.png."),
+        epochs: Optional[int] = typer.Option(None, "--epochs", help="Total epochs (default: the schedule's)."),
+        device: str = typer.Option("cpu", "--device", help="cpu | cuda"),
+        seed: int = typer.Option(0, "--seed"),
+        points: Optional[int] = typer.Option(None, "--points", help="Points per cloud (default: the schedule's)."),
+        batch_size: Optional[int] = typer.Option(None, "--batch-size", help="Default: the schedule's."),
+        schedule: str = typer.Option("fast", "--schedule", help="fast (2-core CPU, <= 30 min for 1000 demos) | paper"),
+        rho: float = typer.Option(0.5, "--rho", help="Coordination strength of the noise covariance, in [0, 1]."),
+        threads: int = typer.Option(2, "--threads", help="torch CPU threads."),
+        resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
+        json_out: bool = typer.Option(False, "--json", help="Print the result as one JSON document."),
+    ) -> None:
+        """Train a DP3- or EquiBot-style policy that predicts the K keyposes of both arms."""
+        from dataclasses import replace
+
+        from .checkpoint import load_checkpoint
+        from .config import PolicyConfig, TrainConfig, schedule_defaults
+        from .train import train as run_train
+
+        if resume:
+            saved = TrainConfig.from_json(load_checkpoint(out)["train_config"])
+            cfg = replace(saved, epochs=epochs or saved.epochs, device=device, threads=threads)
+        else:
+            d = schedule_defaults(schedule, policy)
+            pcfg = PolicyConfig(policy=policy, points=points or d["points"], encoder_hidden=d["encoder_hidden"], rho=rho)
+            cfg = TrainConfig(epochs=epochs or d["epochs"], batch_size=batch_size or d["batch_size"], seed=seed,
+                              device=device, threads=threads, policy=pcfg)
+        err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "
+                          f"{cfg.epochs} epochs, {cfg.device}) -> {out}", highlight=False)
+        res = run_train(dataset, out, cfg, resume=resume)
+        summary = {"run_dir": str(res.run_dir), "epochs": res.epochs, "steps": res.steps,
+                   "final_loss": res.final_loss, "samples_per_s": res.samples_per_s, "wall_s": res.wall_s,
+                   "offline_train_errors": res.offline}
+        if json_out:
+            emit_json(summary)
+        else:
+            err_console.print(
+                f"done: {res.steps} steps, loss {res.final_loss:.4f}, {res.samples_per_s:.0f} samples/s; "
+                f"train-set keypose error {res.offline['position_m'] * 1000:.1f} mm / "
+                f"{res.offline['rotation_rad']:.3f} rad -> {res.run_dir}", highlight=False)

@@ -1,0 +1,149 @@
+"""Typed, validated configuration of a policy (architecture) and of its training run.
+
+Both are frozen dataclasses checked in ``__post_init__``; a bad value raises
+:class:`~bidemosyn.errors.InputError` that names the field and says how to fix it.
+``schedule_defaults`` gives the two built-in schedules: ``fast`` (fits 1000 demos in
+30 minutes on a 2-core CPU, see docs/policy.md) and ``paper`` (appendix C: 1024 points,
+500 epochs, batch 64, EquiBot encoder hidden 128).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from ..errors import InputError, UnknownNameError
+
+POLICIES = ("dp3", "equibot")
+SCHEDULES = ("fast", "paper")
+DEVICES = ("cpu", "cuda")
+
+
+def _positive(name: str, value: float, hint: str = "") -> None:
+    if not value > 0:
+        raise InputError(f"must be > 0, got {value}{'; ' + hint if hint else ''}", field=name)
+
+
+@dataclass(frozen=True)
+class PolicyConfig:
+    """Architecture and diffusion settings (stored in every checkpoint).
+
+    Attributes:
+        policy: ``dp3`` (PointNet MLP encoder) or ``equibot`` (SIM(3)-equivariant encoder).
+        points: object points fed to the encoder per sample (subsampled from the cloud).
+        encoder_hidden: PointNet base width (dp3) or vector-neuron channels (equibot).
+        encoder_layers: equivariant layers (equibot; appendix C uses 4).
+        obs_dim: size of the point-cloud embedding.
+        state_embed: output size of the 2-layer proprioception MLP.
+        arm_channels: UNet channels per arm in the early, per-arm stage.
+        fused_channels: UNet channels in the deeper stage that fuses both arms.
+        diffusion_steps: training noise levels of the cosine schedule.
+        inference_steps: DDIM steps at inference (appendix C: 8).
+        rho: coordination strength of Eq. 1, in [0, 1].
+        length_scale: temporal smoothness of the per-arm blocks, in keypose steps.
+        jitter: diagonal added to Sigma; bounds the Mahalanobis weight W = Sigma^-1.
+    """
+
+    policy: str = "dp3"
+    points: int = 512
+    encoder_hidden: int = 64
+    encoder_layers: int = 4
+    obs_dim: int = 128
+    state_embed: int = 64
+    arm_channels: int = 32
+    fused_channels: int = 128
+    diffusion_steps: int = 100
+    inference_steps: int = 8
+    rho: float = 0.5
+    length_scale: float = 1.0
+    jitter: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.policy not in POLICIES:
+            raise UnknownNameError("policy", self.policy, POLICIES)
+        for name in ("points", "encoder_hidden", "encoder_layers", "obs_dim", "state_embed",
+                     "fused_channels", "diffusion_steps", "inference_steps"):
+            _positive(name, getattr(self, name))
+        if self.arm_channels <= 0 or self.arm_channels % 4:
+            raise InputError(f"must be a positive multiple of 4 (GroupNorm groups stay inside one arm), "
+                             f"got {self.arm_channels}", field="arm_channels")
+        if self.fused_channels % 8:
+            raise InputError(f"must be a multiple of 8, got {self.fused_channels}", field="fused_channels")
+        if self.inference_steps > self.diffusion_steps:
+            raise InputError(f"must be <= diffusion_steps ({self.diffusion_steps}), got {self.inference_steps}",
+                             field="inference_steps")
+        if not 0.0 <= self.rho <= 1.0:
+            raise InputError(f"coordination strength must lie in [0, 1], got {self.rho}", field="rho")
+        _positive("length_scale", self.length_scale)
+        _positive("jitter", self.jitter, "a positive diagonal keeps Sigma invertible even at rho = 1")
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run.
+
+    Attributes:
+        epochs: passes over the episodes (one sample per episode: observation horizon 1).
+        batch_size: samples per optimiser step.
+        lr: peak AdamW learning rate (linear warm-up, cosine decay to 10%).
+        weight_decay: AdamW weight decay.
+        ema_decay: maximum EMA decay of the weights used for inference.
+        warmup_steps: learning-rate warm-up steps.
+        grad_clip: gradient-norm clip.
+        checkpoint_every: epochs between checkpoints (the last epoch always writes one).
+        seed: seeds initialisation, shuffling, point subsampling and noise.
+        device: ``cpu`` or ``cuda``.
+        threads: torch CPU threads.
+        policy: the architecture.
+    """
+
+    epochs: int = 150
+    batch_size: int = 32
+    lr: float = 1e-3
+    weight_decay: float = 1e-6
+    ema_decay: float = 0.995
+    warmup_steps: int = 50
+    grad_clip: float = 1.0
+    checkpoint_every: int = 25
+    seed: int = 0
+    device: str = "cpu"
+    threads: int = 2
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("epochs", "batch_size", "lr", "checkpoint_every", "threads", "grad_clip"):
+            _positive(name, getattr(self, name))
+        if self.warmup_steps < 0 or self.weight_decay < 0:
+            raise InputError("warmup_steps and weight_decay must be >= 0", field="warmup_steps")
+        if not 0.0 <= self.ema_decay < 1.0:
+            raise InputError(f"must lie in [0, 1), got {self.ema_decay}", field="ema_decay")
+        if self.device not in DEVICES:
+            raise UnknownNameError("device", self.device, DEVICES)
+
+    def to_json(self) -> dict[str, Any]:
+        out = asdict(self)
+        out["policy"] = self.policy.to_json()
+        return out
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> "TrainConfig":
+        data = dict(data)
+        data["policy"] = PolicyConfig(**data["policy"])
+        return cls(**data)
+
+
+def schedule_defaults(schedule: str, policy: str) -> dict[str, Any]:
+    """Default ``points``, ``epochs``, ``batch_size`` and ``encoder_hidden`` of a schedule."""
+    if schedule not in SCHEDULES:
+        raise UnknownNameError("schedule", schedule, SCHEDULES)
+    if policy not in POLICIES:
+        raise UnknownNameError("policy", policy, POLICIES)
+    if schedule == "paper":
+        return {"points": 1024, "epochs": 500, "batch_size": 64, "encoder_hidden": 128}
+    # fast: measured on the 2-core CPU (docs/policy.md), 1000 demos in <= 30 minutes.
+    if policy == "dp3":
+        return {"points": 512, "epochs": 150, "batch_size": 32, "encoder_hidden": 64}
+    return {"points": 256, "epochs": 100, "batch_size": 32, "encoder_hidden": 32}

@@ -1,0 +1,143 @@
+"""EquiBot-style SIM(3)-equivariant observation encoder (appendix C).
+
+1. Centre the object cloud at its centroid ``c`` and divide by its spread ``s`` (RMS
+   distance to c): translation and scale drop out.
+2. Per point, three vector features: the point, its offset to the mean of its k nearest
+   neighbours and their cross product (a PointNet++-style local group), then
+   ``encoder_layers`` vector-neuron blocks (``encoder_hidden`` channels), each fed the
+   point features concatenated with their cloud-wide mean; mean pooling gives Z (B, C, 3).
+3. Two equivariant vectors from Z, orthonormalised, give a canonical rotation R (B, 3, 3)
+   with ``R(G x) = G R(x)``. The object-centric canonical frame is (R, c, s).
+4. Everything the UNet sees is expressed in that frame, hence invariant: the features
+   ``R^T Z``, the TCP position ``R^T (p - c) / s``, the TCP rotation columns ``R^T r``,
+   gravity ``R^T g_world`` and the gripper opening; and the actions ``R^T dp / s`` and
+   ``R^T w`` (axis-angle steps rotate as vectors). Predictions are mapped back with R, c, s,
+   so they rotate, translate and scale with the input cloud.
+
+Action normalisation cannot subtract a mean (the frame is learnt), so vector parts are
+divided by one RMS scale per keypose step, arm and part, computed from |dp| / s and |w|,
+which do not depend on R. The gripper command is standardised per step and arm.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import torch
+from torch import nn
+
+from .config import PolicyConfig
+from .dp3 import STD_FLOOR, _t
+from .vn import EPS, VNBlock, VNLinear, gram_schmidt
+
+NEIGHBOURS = 8
+
+
+class Frame(NamedTuple):
+    """Canonical object frame: centroid c (B, 3), spread s (B,), rotation R (B, 3, 3)."""
+
+    c: torch.Tensor
+    s: torch.Tensor
+    R: torch.Tensor
+
+
+def cloud_spread(points: np.ndarray) -> np.ndarray:
+    """RMS distance to the centroid per cloud: points (E, P, 3) -> (E,)."""
+    d = points - points.mean(axis=1, keepdims=True)
+    return np.sqrt((d**2).sum(-1).mean(-1))
+
+
+def _rot_in(R: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """R^T v for v (B, ..., 3)."""
+    return torch.einsum("bij,b...i->b...j", R, v)
+
+
+def _rot_out(R: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """R v for v (B, ..., 3)."""
+    return torch.einsum("bij,b...j->b...i", R, v)
+
+
+class EquiBotEncoder(nn.Module):
+    """points (B, N, 3) world, state (B, 26) -> invariant embedding and canonical :class:`Frame`."""
+
+    def __init__(self, cfg: PolicyConfig, horizon: int, state_dim: int = 26, action_dim: int = 14):
+        super().__init__()
+        h = cfg.encoder_hidden
+        self.blocks = nn.ModuleList([VNBlock(3, h)] + [VNBlock(2 * h, h) for _ in range(cfg.encoder_layers - 1)])
+        self.frame_head = VNLinear(h, 2)
+        self.feat_head = nn.Sequential(nn.Linear(3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
+        self.state_mlp = nn.Sequential(nn.Linear(state_dim, cfg.state_embed), nn.ReLU(),
+                                       nn.Linear(cfg.state_embed, cfg.state_embed))
+        self.out_dim = cfg.obs_dim + cfg.state_embed
+        self.register_buffer("p_scale", torch.ones(2))  # RMS |p - c| / s per arm
+        self.register_buffer("v_scale", torch.ones(horizon, 2, 2))  # (K, arm, dp|w)
+        self.register_buffer("g_mean", torch.zeros(horizon, 2))
+        self.register_buffer("g_std", torch.ones(horizon, 2))
+
+    def fit(self, points: np.ndarray, state: np.ndarray, actions: np.ndarray) -> None:
+        """Rotation-independent statistics from points (E, P, 3), state (E, 26), actions (E, K, 14)."""
+        s = np.maximum(cloud_spread(points), STD_FLOOR)
+        c = points.mean(axis=1)
+        st = state.reshape(len(state), 2, 13)
+        rel = np.linalg.norm(st[:, :, :3] - c[:, None], axis=-1) / s[:, None]
+        self.p_scale.copy_(_t(np.maximum(np.sqrt((rel**2).mean(0) / 3), STD_FLOOR)))
+        a = actions.reshape(*actions.shape[:2], 2, 7)
+        dp = (a[..., :3] ** 2).sum(-1) / s[:, None, None] ** 2
+        w = (a[..., 3:6] ** 2).sum(-1)
+        self.v_scale.copy_(_t(np.maximum(np.sqrt(np.stack([dp, w], -1).mean(0) / 3), STD_FLOOR)))
+        self.g_mean.copy_(_t(a[..., 6].mean(0)))
+        self.g_std.copy_(_t(np.maximum(a[..., 6].std(0), STD_FLOOR)))
+
+    # -- point features -------------------------------------------------------------------
+    def vector_features(self, points: torch.Tensor) -> tuple[torch.Tensor, Frame]:
+        """Equivariant pooled features Z (B, C, 3) and the canonical frame."""
+        c = points.mean(dim=1)
+        x = points - c[:, None]
+        s = x.pow(2).sum(-1).mean(-1).sqrt().clamp_min(EPS)
+        x = x / s[:, None, None]
+        k = min(NEIGHBOURS, x.shape[1])
+        idx = torch.cdist(x, x).topk(k, dim=-1, largest=False).indices  # (B, N, k)
+        nbr = torch.gather(x[:, None].expand(-1, x.shape[1], -1, -1), 2,
+                           idx[..., None].expand(-1, -1, -1, 3)).mean(2)
+        feats = torch.stack([x, nbr - x, torch.cross(x, nbr, dim=-1)], dim=1)  # (B, 3, N, 3)
+        f = feats.transpose(2, 3)  # (B, 3, 3, N)
+        f = self.blocks[0](f)
+        for block in self.blocks[1:]:
+            f = block(torch.cat([f, f.mean(dim=-1, keepdim=True).expand_as(f)], dim=1))
+        Z = f.mean(dim=-1)  # (B, C, 3)
+        v = self.frame_head(Z)  # (B, 2, 3)
+        return Z, Frame(c, s, gram_schmidt(v[:, 0], v[:, 1]))
+
+    def canonical_state(self, state: torch.Tensor, fr: Frame) -> torch.Tensor:
+        """World state (B, 26) -> canonical-frame state (B, 26) (invariant under SIM(3))."""
+        st = state.reshape(-1, 2, 13)
+        p = _rot_in(fr.R, st[..., :3] - fr.c[:, None]) / fr.s[:, None, None] / self.p_scale[:, None]
+        c0, c1 = st[..., 3:6], st[..., 6:9]
+        c2 = torch.cross(c0, c1, dim=-1)
+        g_tcp = st[..., 9:12]
+        g_world = g_tcp[..., :1] * c0 + g_tcp[..., 1:2] * c1 + g_tcp[..., 2:3] * c2
+        parts = [p, _rot_in(fr.R, c0), _rot_in(fr.R, c1), _rot_in(fr.R, g_world), st[..., 12:13]]
+        return torch.cat(parts, dim=-1).reshape(-1, 26)
+
+    def encode(self, points: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, Frame]:
+        Z, fr = self.vector_features(points)
+        feat = self.feat_head(_rot_in(fr.R, Z).flatten(1))
+        return torch.cat([feat, self.state_mlp(self.canonical_state(state, fr))], dim=-1), fr
+
+    # -- actions --------------------------------------------------------------------------
+    def actions_in(self, actions: torch.Tensor, fr: Frame) -> torch.Tensor:
+        """World actions (B, K, 14) -> normalised canonical-frame model space."""
+        a = actions.reshape(*actions.shape[:2], 2, 7)
+        dp = _rot_in(fr.R, a[..., :3]) / fr.s[:, None, None, None] / self.v_scale[..., 0:1]
+        w = _rot_in(fr.R, a[..., 3:6]) / self.v_scale[..., 1:2]
+        g = (a[..., 6:7] - self.g_mean[..., None]) / self.g_std[..., None]
+        return torch.cat([dp, w, g], dim=-1).reshape(actions.shape)
+
+    def actions_out(self, x: torch.Tensor, fr: Frame) -> torch.Tensor:
+        """Model space (B, K, 14) -> world actions."""
+        a = x.reshape(*x.shape[:2], 2, 7)
+        dp = _rot_out(fr.R, a[..., :3] * self.v_scale[..., 0:1]) * fr.s[:, None, None, None]
+        w = _rot_out(fr.R, a[..., 3:6] * self.v_scale[..., 1:2])
+        g = a[..., 6:7] * self.g_std[..., None] + self.g_mean[..., None]
+        return torch.cat([dp, w, g], dim=-1).reshape(x.shape)

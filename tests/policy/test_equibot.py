@@ -1,0 +1,81 @@
+"""SIM(3) equivariance of the EquiBot-style encoder and of the whole policy's predictions."""
+
+import numpy as np
+import torch
+
+from bidemosyn.geometry import axis_angle_to_R
+from bidemosyn.policy.model import BimanualDiffusionPolicy
+from bidemosyn.policy.synthetic import write_synthetic_dp3
+from bidemosyn.policy.data import load_episodes
+
+from .conftest import small_policy
+
+
+def _transform(points, state, G, t, a):
+    """Scene transform x -> a G x + t; gravity co-rotates, so gravity in the TCP frame is unchanged."""
+    p2 = a * points @ G.T + t
+    st = state.reshape(-1, 2, 13).clone()
+    st[..., :3] = a * st[..., :3] @ G.T + t
+    st[..., 3:6] = st[..., 3:6] @ G.T
+    st[..., 6:9] = st[..., 6:9] @ G.T
+    return p2, st.reshape(-1, 26)
+
+
+def _setup(tmp_path):
+    torch.manual_seed(0)
+    eps = load_episodes(write_synthetic_dp3(tmp_path / "d", episodes=4, points=200, seed=3))
+    model = BimanualDiffusionPolicy(small_policy("equibot"), eps.horizon)
+    model.fit_normalizer(eps.points[..., :3], eps.state, eps.actions)
+    model = model.double().eval()
+    pts = torch.as_tensor(eps.points[:2, :, :3], dtype=torch.float64)
+    st = torch.as_tensor(eps.state[:2], dtype=torch.float64)
+    G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
+    return model, pts, st, G, torch.tensor([0.3, -0.2, 0.5], dtype=torch.float64), 1.7
+
+
+def test_encoder_features_frame_and_embedding_transform_correctly(tmp_path):
+    model, pts, st, G, t, a = _setup(tmp_path)
+    enc = model.encoder
+    with torch.no_grad():
+        Z, fr = enc.vector_features(pts)
+        p2, st2 = _transform(pts, st, G, t, a)
+        Z2, fr2 = enc.vector_features(p2)
+        e1, _ = enc.encode(pts, st)
+        e2, _ = enc.encode(p2, st2)
+    torch.testing.assert_close(Z2, Z @ G.T)  # rotation-equivariant, translation/scale-invariant
+    torch.testing.assert_close(fr2.R, G @ fr.R)
+    torch.testing.assert_close(fr2.c, a * fr.c @ G.T + t)
+    torch.testing.assert_close(fr2.s, a * fr.s)
+    torch.testing.assert_close(e2, e1)  # the UNet's condition is invariant
+    assert not torch.allclose(Z2, Z)  # the test is not vacuous
+
+
+def test_predicted_actions_rotate_translate_and_scale_with_the_cloud(tmp_path):
+    model, pts, st, G, t, a = _setup(tmp_path)
+    p2, st2 = _transform(pts, st, G, t, a)
+    with torch.no_grad():
+        y1 = model.sample(pts, st, torch.Generator().manual_seed(5)).reshape(2, -1, 2, 7)
+        y2 = model.sample(p2, st2, torch.Generator().manual_seed(5)).reshape(2, -1, 2, 7)
+    torch.testing.assert_close(y2[..., :3], a * y1[..., :3] @ G.T)  # position offsets: a G dp
+    torch.testing.assert_close(y2[..., 3:6], y1[..., 3:6] @ G.T)  # axis-angle steps: G w
+    torch.testing.assert_close(y2[..., 6], y1[..., 6])  # gripper command: invariant
+    # and the loss is invariant too (same noise, same t)
+    acts = torch.randn(2, y1.shape[1], 14, dtype=torch.float64)
+    a2 = acts.reshape(2, -1, 2, 7).clone()
+    a2[..., :3] = a * a2[..., :3] @ G.T
+    a2[..., 3:6] = a2[..., 3:6] @ G.T
+    l1 = model.loss(pts, st, acts, torch.Generator().manual_seed(2))
+    l2 = model.loss(p2, st2, a2.reshape(acts.shape), torch.Generator().manual_seed(2))
+    torch.testing.assert_close(l1, l2)
+
+
+def test_dp3_is_not_equivariant(tmp_path):
+    """Control: the world-frame DP3 encoder gives a different condition after the transform."""
+    eps = load_episodes(write_synthetic_dp3(tmp_path / "d", episodes=4, points=200, seed=3))
+    model = BimanualDiffusionPolicy(small_policy("dp3"), eps.horizon).double().eval()
+    pts = torch.as_tensor(eps.points[:2, :, :3], dtype=torch.float64)
+    st = torch.as_tensor(eps.state[:2], dtype=torch.float64)
+    G = torch.as_tensor(axis_angle_to_R(np.array([0.0, 0.0, 1.0])))
+    p2, st2 = _transform(pts, st, G, torch.zeros(3, dtype=torch.float64), 1.0)
+    with torch.no_grad():
+        assert not torch.allclose(model.encoder.encode(pts, st)[0], model.encoder.encode(p2, st2)[0], atol=1e-4)
