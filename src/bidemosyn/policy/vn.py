@@ -50,8 +50,13 @@ class VNLeakyReLU(nn.Module):
         return self.slope * q + (1 - self.slope) * clipped
 
 
+def vn_norm(x: torch.Tensor) -> torch.Tensor:
+    """Divide each point's vectors by their RMS length over channels (rotation-invariant scale)."""
+    return x / (x.pow(2).sum(dim=2, keepdim=True).mean(dim=1, keepdim=True).sqrt() + EPS)
+
+
 class VNBlock(nn.Module):
-    """VNLinear followed by VNLeakyReLU."""
+    """VNLinear, per-point length normalisation, VNLeakyReLU."""
 
     def __init__(self, c_in: int, c_out: int):
         super().__init__()
@@ -59,7 +64,7 @@ class VNBlock(nn.Module):
         self.act = VNLeakyReLU(c_in)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.act(self.linear(x), x)
+        return self.act(vn_norm(self.linear(x)), x)
 
 
 def gram_schmidt(v1: torch.Tensor, v2: torch.Tensor) -> torch.Tensor:

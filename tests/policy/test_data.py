@@ -1,0 +1,50 @@
+import numpy as np
+import pytest
+import zarr
+
+from bidemosyn.errors import InputError
+from bidemosyn.policy.data import load_episodes
+from bidemosyn.policy.evaluate import keypose_errors
+
+
+def test_synthetic_zarr_has_the_dp3_layout(make_dataset):
+    d = make_dataset(episodes=5, keyposes=6, points=100)
+    root = zarr.open_group(str(d / "zarr" / "data.zarr"), mode="r")
+    assert root.metadata.zarr_format == 2
+    assert dict(root.attrs)["format"] == "bidemosyn.dp3/1" and root.attrs["keyposes_per_episode"] == 6
+    assert root["data/point_cloud"].shape == (30, 100, 6) and root["data/state"].shape == (30, 26)
+    assert root["data/action"].shape == (30, 14) and root["data/tcp_pose"].shape == (30, 2, 7)
+    assert list(root["meta/episode_ends"][:]) == [6, 12, 18, 24, 30]
+    eps = load_episodes(d)
+    assert eps.points.shape == (5, 100, 6) and eps.actions.shape == (5, 6, 14) and eps.horizon == 6
+
+
+def test_target_actions_integrate_to_the_target_keyposes(make_dataset):
+    eps = load_episodes(make_dataset(episodes=4))
+    err = keypose_errors(eps.actions.astype(float), eps.tcp_pose, eps.actions)
+    assert err.position_m < 1e-5 and err.rotation_rad < 1e-4 and err.gripper_accuracy == 1.0
+    # and a wrong sequence is scored as wrong
+    bad = eps.actions.astype(float).copy()
+    bad[:, 1, :3] += 0.05
+    assert keypose_errors(bad, eps.tcp_pose, eps.actions).position_m > 0.03
+
+
+def test_object_pose_varies_between_episodes(make_dataset):
+    eps = load_episodes(make_dataset(episodes=6))
+    centroids = eps.points[..., :3].mean(1)
+    assert np.ptp(centroids[:, 0]) > 0.05
+    assert np.ptp(eps.actions[:, 1, :3], axis=0).max() > 0.05  # the pre-grasp step follows the object
+
+
+def test_errors_name_the_file_and_field(make_dataset, tmp_path):
+    with pytest.raises(InputError, match="zarr/data.zarr"):
+        load_episodes(tmp_path / "nothing")
+    d = make_dataset(episodes=2)
+    root = zarr.open_group(str(d / "zarr" / "data.zarr"), mode="r+")
+    root.attrs["format"] = "other/1"
+    with pytest.raises(InputError, match="attrs.format"):
+        load_episodes(d)
+    root.attrs["format"] = "bidemosyn.dp3/1"
+    root["meta/episode_ends"][:] = np.array([5, 12])
+    with pytest.raises(InputError, match="episode_ends"):
+        load_episodes(d)
