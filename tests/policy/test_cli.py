@@ -12,7 +12,7 @@ def test_train_one_epoch_writes_checkpoint_plot_and_report(make_dataset, tmp_pat
                                  "--points", "32", "--batch-size", "4", "--json"])
     assert r.exit_code == 0, r.output
     summary = json.loads(r.stdout.strip().splitlines()[-1])
-    assert summary["epochs"] == 1 and summary["steps"] == 2
+    assert summary["epochs_done"] == 1 and summary["steps"] == 2
     assert (out / "loss.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads((out / "train.json").read_text())
     assert report["config"]["policy"]["points"] == 32 and report["samples_per_s"] > 0

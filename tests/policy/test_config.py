@@ -29,6 +29,7 @@ def test_train_config_json_round_trip():
 def test_paper_schedule_matches_appendix_c():
     d = schedule_defaults("paper", "equibot")
     assert (d["points"], d["epochs"], d["batch_size"], d["encoder_hidden"]) == (1024, 500, 64, 128)
+    assert schedule_defaults("paper", "dp3")["encoder_hidden"] == 64  # DP3's own 64-128-256 PointNet
     with pytest.raises(UnknownNameError):
         schedule_defaults("slow", "dp3")
 

@@ -81,3 +81,16 @@ def test_normalizer_statistics_travel_in_the_checkpoint(make_dataset, tmp_path):
     pol = Policy.load(tmp_path / "run")
     eps = load_episodes(ds)
     np.testing.assert_allclose(pol.model.encoder.a_mean.numpy(), eps.actions.mean(0), atol=1e-5)
+
+
+def test_sliced_run_with_resume_reproduces_an_uninterrupted_run(make_dataset, tmp_path):
+    ds = make_dataset(episodes=12, points=64)
+    straight = train(ds, tmp_path / "a", small_train("dp3", epochs=3), progress=False)
+    part = train(ds, tmp_path / "b", small_train("dp3", epochs=3), progress=False, stop_at=1)
+    assert part.epochs == 1 and load_checkpoint(tmp_path / "b")["epoch"] == 1
+    sliced = train(ds, tmp_path / "b", small_train("dp3", epochs=3), resume=True, progress=False)
+    assert sliced.steps == straight.steps
+    a, b = load_checkpoint(tmp_path / "a"), load_checkpoint(tmp_path / "b")
+    np.testing.assert_allclose(a["losses"], b["losses"], rtol=1e-5)
+    for k in a["ema"]:
+        torch.testing.assert_close(a["ema"][k], b["ema"][k], rtol=1e-4, atol=1e-6)

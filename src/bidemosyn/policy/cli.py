@@ -26,6 +26,7 @@ def register(app: typer.Typer) -> None:
         rho: float = typer.Option(0.5, "--rho", help="Coordination strength of the noise covariance, in [0, 1]."),
         threads: int = typer.Option(2, "--threads", help="torch CPU threads."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
+        stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as one JSON document."),
     ) -> None:
         """Train a DP3- or EquiBot-style policy that predicts the K keyposes of both arms."""
@@ -45,8 +46,8 @@ def register(app: typer.Typer) -> None:
                               device=device, threads=threads, policy=pcfg)
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "
                           f"{cfg.epochs} epochs, {cfg.device}) -> {out}", highlight=False)
-        res = run_train(dataset, out, cfg, resume=resume)
-        summary = {"run_dir": str(res.run_dir), "epochs": res.epochs, "steps": res.steps,
+        res = run_train(dataset, out, cfg, resume=resume, stop_at=stop_at)
+        summary = {"run_dir": str(res.run_dir), "epochs_done": res.epochs, "epochs": cfg.epochs, "steps": res.steps,
                    "final_loss": res.final_loss, "samples_per_s": res.samples_per_s, "wall_s": res.wall_s,
                    "offline_train_errors": res.offline}
         if json_out:

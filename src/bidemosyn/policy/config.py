@@ -100,7 +100,7 @@ class TrainConfig:
         policy: the architecture.
     """
 
-    epochs: int = 150
+    epochs: int = 300
     batch_size: int = 32
     lr: float = 1e-3
     weight_decay: float = 1e-6
@@ -141,9 +141,9 @@ def schedule_defaults(schedule: str, policy: str) -> dict[str, Any]:
         raise UnknownNameError("schedule", schedule, SCHEDULES)
     if policy not in POLICIES:
         raise UnknownNameError("policy", policy, POLICIES)
-    if schedule == "paper":
-        return {"points": 1024, "epochs": 500, "batch_size": 64, "encoder_hidden": 128}
+    if schedule == "paper":  # DP3 keeps its own 64-128-256 PointNet; EquiBot hidden 128 (appendix C)
+        return {"points": 1024, "epochs": 500, "batch_size": 64, "encoder_hidden": 64 if policy == "dp3" else 128}
     # fast: measured on the 2-core CPU (docs/policy.md), 1000 demos in <= 30 minutes.
     if policy == "dp3":
-        return {"points": 512, "epochs": 150, "batch_size": 32, "encoder_hidden": 64}
-    return {"points": 256, "epochs": 100, "batch_size": 32, "encoder_hidden": 32}
+        return {"points": 512, "epochs": 300, "batch_size": 32, "encoder_hidden": 64}
+    return {"points": 256, "epochs": 250, "batch_size": 32, "encoder_hidden": 32}

@@ -67,8 +67,12 @@ def _plot(losses: list[float], path: Path, title: str) -> None:
 
 
 def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bool = False,
-          progress: bool = True) -> TrainResult:
-    """Train (or resume) a policy on a DP3 zarr dataset; returns the :class:`TrainResult`."""
+          progress: bool = True, stop_at: int | None = None) -> TrainResult:
+    """Train (or resume) a policy on a DP3 zarr dataset; returns the :class:`TrainResult`.
+
+    ``stop_at`` ends this run after that epoch (checkpoint written, LR schedule still the
+    one of ``cfg.epochs``), so a long schedule can run in slices continued with ``resume``.
+    """
     torch = require_torch("bidemosyn train")
     from .ema import EMA
     from .evaluate import offline_errors
@@ -122,12 +126,13 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
 
     from ..cli_common import err_console
 
+    stop = cfg.epochs if stop_at is None else max(epoch0, min(cfg.epochs, stop_at))
     t_start, samples = time.perf_counter(), 0
     columns = [TextColumn("[bold]train[/] {task.description}"), BarColumn(), MofNCompleteColumn(),
                TimeRemainingColumn(), TextColumn("loss {task.fields[loss]}")]
     with Progress(*columns, console=err_console, disable=not progress, transient=False) as bar:
         task = bar.add_task(f"{cfg.policy.policy} on {E} episodes", total=cfg.epochs, completed=epoch0, loss="-")
-        for epoch in range(epoch0, cfg.epochs):
+        for epoch in range(epoch0, stop):
             model.train()
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + epoch)
             gen_dev = torch.Generator(device=dev).manual_seed(cfg.seed * 1_000_003 + epoch)
@@ -148,11 +153,11 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
                 total += float(loss.detach()) * len(idx)
             losses.append(total / E)
             bar.update(task, advance=1, loss=f"{losses[-1]:.4f}")
-            if (epoch + 1) % cfg.checkpoint_every == 0 and epoch + 1 < cfg.epochs:
+            if (epoch + 1) % cfg.checkpoint_every == 0 and epoch + 1 < stop:
                 save_checkpoint(run_dir, payload(epoch + 1, wall0 + time.perf_counter() - t_start))
     wall = time.perf_counter() - t_start
     train_s = wall0 + wall
-    save_checkpoint(run_dir, payload(cfg.epochs, train_s))
+    save_checkpoint(run_dir, payload(stop, train_s))
 
     sel = np.random.default_rng(cfg.seed).permutation(E)[:EVAL_EPISODES]
     offline = offline_errors(ema.model, episodes.subset(np.sort(sel)), cfg.policy.points, cfg.seed, cfg.device).to_json()
@@ -160,7 +165,7 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
     if losses:
         _plot(losses, run_dir / "loss.png", f"{cfg.policy.policy}: {episodes.task} ({E} episodes)")
     report = {"format": "bidemosyn.train/1", "config": cfg.to_json(), "task": episodes.task,
-              "dataset": str(episodes.path), "episodes": E, "horizon": K, "epochs": cfg.epochs, "steps": step,
+              "dataset": str(episodes.path), "episodes": E, "horizon": K, "epochs": cfg.epochs, "epochs_done": stop, "steps": step,
               "resumed_from_epoch": epoch0 if resume else None, "losses": losses,
               "samples_per_s": sps, "wall_s": wall, "train_s_total": train_s,
               "offline_train_errors": offline, "checkpoint": str(run_dir / "checkpoint.pt"),
@@ -168,4 +173,4 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
     tmp = run_dir / "train.json.tmp"
     tmp.write_text(json.dumps(report, indent=2))
     tmp.replace(run_dir / "train.json")
-    return TrainResult(run_dir, cfg.epochs, step, losses[-1] if losses else float("nan"), sps, wall, offline)
+    return TrainResult(run_dir, stop, step, losses[-1] if losses else float("nan"), sps, wall, offline)
