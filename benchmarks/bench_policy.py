@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 
-def bench(policy: str, schedule: str, steps: int, calls: int, tmp: Path) -> dict:
+def bench(policy: str, schedule: str, steps: int, calls: int, tmp: Path, threads: int = 2) -> dict:
     import torch
 
     from bidemosyn.policy.config import PolicyConfig, TrainConfig, schedule_defaults
@@ -39,7 +39,7 @@ def bench(policy: str, schedule: str, steps: int, calls: int, tmp: Path) -> dict
     if not ds.exists():
         write_synthetic_dp3(ds, episodes=128, points=1024, seed=0)
     eps = load_episodes(ds)
-    torch.set_num_threads(2)
+    torch.set_num_threads(threads)
     torch.manual_seed(0)
     model = BimanualDiffusionPolicy(cfg.policy, eps.horizon)
     model.fit_normalizer(eps.points[..., :3], eps.state, eps.actions)
@@ -68,7 +68,7 @@ def bench(policy: str, schedule: str, steps: int, calls: int, tmp: Path) -> dict
         pol.predict(eps.points[i % len(eps.points)], eps.state[i % len(eps.state)], seed=i)
         if i >= 3:
             lat.append((time.perf_counter() - t0) * 1000)
-    return {"policy": policy, "schedule": schedule, "points": cfg.policy.points, "batch_size": cfg.batch_size,
+    return {"policy": policy, "schedule": schedule, "train_threads": threads, "points": cfg.policy.points, "batch_size": cfg.batch_size,
             "encoder_hidden": cfg.policy.encoder_hidden, "epochs": cfg.epochs,
             "params": sum(p.numel() for p in model.parameters()), "step_ms": step_s * 1000,
             "samples_per_s": sps, "projected_1000_demos_min": 1000 * cfg.epochs / sps / 60,
@@ -81,12 +81,13 @@ def main() -> None:
     ap.add_argument("--policies", default="dp3,equibot")
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--calls", type=int, default=30)
+    ap.add_argument("--threads", type=int, default=2, help="torch threads for the training steps")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for policy in args.policies.split(","):
-            rows.append(bench(policy, args.schedule, args.steps, args.calls, Path(tmp)))
+            rows.append(bench(policy, args.schedule, args.steps, args.calls, Path(tmp), args.threads))
     load = os.getloadavg()
     if args.json:
         print(json.dumps({"rows": rows, "loadavg": load}))

@@ -21,7 +21,7 @@ def small_policy(policy: str = "dp3", **kw) -> PolicyConfig:
 
 def small_train(policy: str = "dp3", epochs: int = 1, **kw) -> TrainConfig:
     pol = kw.pop("policy_cfg", None) or small_policy(policy)
-    base = dict(epochs=epochs, batch_size=16, threads=2, warmup_steps=5, checkpoint_every=1, policy=pol)
+    base = dict(epochs=epochs, batch_size=16, threads=0, warmup_steps=5, checkpoint_every=1, policy=pol)
     base.update(kw)
     return TrainConfig(**base)
 

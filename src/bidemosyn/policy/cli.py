@@ -24,7 +24,7 @@ def register(app: typer.Typer) -> None:
         batch_size: Optional[int] = typer.Option(None, "--batch-size", help="Default: the schedule's."),
         schedule: str = typer.Option("fast", "--schedule", help="fast (2-core CPU, <= 30 min for 1000 demos) | paper"),
         rho: float = typer.Option(0.5, "--rho", help="Coordination strength of the noise covariance, in [0, 1]."),
-        threads: int = typer.Option(2, "--threads", help="torch CPU threads."),
+        threads: int = typer.Option(0, "--threads", help="torch CPU threads (0 = the cores not busy, >= 1)."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as one JSON document."),

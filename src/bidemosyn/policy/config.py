@@ -96,11 +96,11 @@ class TrainConfig:
         checkpoint_every: epochs between checkpoints (the last epoch always writes one).
         seed: seeds initialisation, shuffling, point subsampling and noise.
         device: ``cpu`` or ``cuda``.
-        threads: torch CPU threads.
+        threads: torch CPU threads; 0 = auto (:func:`auto_threads`).
         policy: the architecture.
     """
 
-    epochs: int = 300
+    epochs: int = 150
     batch_size: int = 32
     lr: float = 1e-3
     weight_decay: float = 1e-6
@@ -110,12 +110,14 @@ class TrainConfig:
     checkpoint_every: int = 25
     seed: int = 0
     device: str = "cpu"
-    threads: int = 2
+    threads: int = 0
     policy: PolicyConfig = field(default_factory=PolicyConfig)
 
     def __post_init__(self) -> None:
-        for name in ("epochs", "batch_size", "lr", "checkpoint_every", "threads", "grad_clip"):
+        for name in ("epochs", "batch_size", "lr", "checkpoint_every", "grad_clip"):
             _positive(name, getattr(self, name))
+        if self.threads < 0:
+            raise InputError(f"must be >= 0 (0 = auto), got {self.threads}", field="threads")
         if self.warmup_steps < 0 or self.weight_decay < 0:
             raise InputError("warmup_steps and weight_decay must be >= 0", field="warmup_steps")
         if not 0.0 <= self.ema_decay < 1.0:
@@ -135,6 +137,22 @@ class TrainConfig:
         return cls(**data)
 
 
+def auto_threads() -> int:
+    """CPU threads for training: the cores not already busy (1-minute load average), >= 1.
+
+    On a shared machine two OpenMP threads that keep getting descheduled spin-wait on each
+    other; a busy 2-core machine trains 3-8x faster with one thread (docs/policy.md).
+    """
+    import os
+
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        load = 0.0
+    return max(1, min(cores, int(round(cores - load))))
+
+
 def schedule_defaults(schedule: str, policy: str) -> dict[str, Any]:
     """Default ``points``, ``epochs``, ``batch_size`` and ``encoder_hidden`` of a schedule."""
     if schedule not in SCHEDULES:
@@ -145,5 +163,5 @@ def schedule_defaults(schedule: str, policy: str) -> dict[str, Any]:
         return {"points": 1024, "epochs": 500, "batch_size": 64, "encoder_hidden": 64 if policy == "dp3" else 128}
     # fast: measured on the 2-core CPU (docs/policy.md), 1000 demos in <= 30 minutes.
     if policy == "dp3":
-        return {"points": 512, "epochs": 300, "batch_size": 32, "encoder_hidden": 64}
-    return {"points": 256, "epochs": 250, "batch_size": 32, "encoder_hidden": 32}
+        return {"points": 512, "epochs": 150, "batch_size": 32, "encoder_hidden": 64}
+    return {"points": 256, "epochs": 150, "batch_size": 32, "encoder_hidden": 32}

@@ -9,6 +9,8 @@ The output is the network's own prediction; nothing is looked up or substituted.
 
 from __future__ import annotations
 
+import contextlib
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +30,17 @@ def keypose_from_state(state: np.ndarray) -> Keypose:
         p = state[i * PROPRIO_DIM:(i + 1) * PROPRIO_DIM]
         arms.append(ArmState(proprio_to_pose(p), int(p[12] < 0.5)))
     return Keypose(0.0, arms[0], arms[1])
+
+
+@contextlib.contextmanager
+def _no_onednn():
+    """Plain ATen kernels for the tiny batch-1 convolutions: ~20% faster than oneDNN here."""
+    import torch
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        with torch.backends.mkldnn.flags(enabled=False):
+            yield
 
 
 class Policy:
@@ -72,7 +85,7 @@ class Policy:
         if not (np.all(np.isfinite(pc)) and np.all(np.isfinite(st))):
             raise InputError("point_cloud and state must be finite", field="point_cloud")
         gen = torch.Generator(device=self.device).manual_seed(int(seed))
-        with torch.inference_mode():
+        with torch.inference_mode(), _no_onednn():
             pts = subsample(torch.as_tensor(pc[None, :, :3], device=self.device), self.config.policy.points, gen)
             out = self.model.sample(pts, torch.as_tensor(st[None], device=self.device), gen)
         return out[0].cpu().numpy().astype(np.float64)

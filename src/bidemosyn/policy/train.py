@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import InputError
 from ._torch import require_torch
 from .checkpoint import load_checkpoint, save_checkpoint
-from .config import TrainConfig
+from .config import TrainConfig, auto_threads
 from .data import load_episodes
 
 EVAL_EPISODES = 64
@@ -81,7 +81,8 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
 
     if cfg.device == "cuda" and not torch.cuda.is_available():
         raise InputError("CUDA is not available on this machine; use --device cpu", field="device")
-    torch.set_num_threads(cfg.threads)
+    threads = cfg.threads or auto_threads()
+    torch.set_num_threads(threads)
     run_dir = Path(run_dir)
     episodes = load_episodes(dataset)
     K, E = episodes.horizon, len(episodes.state)
@@ -167,7 +168,7 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
     report = {"format": "bidemosyn.train/1", "config": cfg.to_json(), "task": episodes.task,
               "dataset": str(episodes.path), "episodes": E, "horizon": K, "epochs": cfg.epochs, "epochs_done": stop, "steps": step,
               "resumed_from_epoch": epoch0 if resume else None, "losses": losses,
-              "samples_per_s": sps, "wall_s": wall, "train_s_total": train_s,
+              "samples_per_s": sps, "threads": threads, "wall_s": wall, "train_s_total": train_s,
               "offline_train_errors": offline, "checkpoint": str(run_dir / "checkpoint.pt"),
               "loss_plot": str(run_dir / "loss.png")}
     tmp = run_dir / "train.json.tmp"
