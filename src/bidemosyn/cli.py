@@ -16,9 +16,23 @@ app = typer.Typer(
 def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .commands import register as register_core
+    from .dataset.cli import register as register_dataset
+    from .evaluation.cli import register as register_eval
+    from .perception.cli import register as register_perception
+    from .quickstart import register as register_quickstart
+    from .robot.cli import register as register_robot
+    from .synthesize.cli import register as register_synthesize
+    from .twin.cli import register as register_twin
 
     register_core(app)
+    register_quickstart(app)
+    register_perception(app)
+    register_synthesize(app)
+    register_dataset(app)
     from .policy.cli import register as register_policy; register_policy(app)
+    register_robot(app)
+    register_twin(app)
+    register_eval(app)  # adds `twin eval`
 
 
 _register()

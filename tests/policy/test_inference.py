@@ -4,7 +4,6 @@ import pytest
 from bidemosyn.errors import InputError
 from bidemosyn.features import integrate_actions, keypose_state
 from bidemosyn.policy.data import load_episodes
-from bidemosyn.policy.evaluate import start_keypose
 from bidemosyn.policy.inference import Policy, keypose_from_state
 from bidemosyn.policy.train import train
 
@@ -30,7 +29,7 @@ def test_predict_shape_and_seed_determinism(trained):
 
 def test_predict_keyposes_integrates_the_predicted_actions(trained):
     pol, eps = trained
-    start = start_keypose(eps.tcp_pose[0, 0])
+    start = keypose_from_state(eps.state[0].astype(float))
     kps = pol.predict_keyposes(eps.points[0], start, seed=1)
     ref = integrate_actions(start, pol.predict(eps.points[0], keypose_state(start), seed=1))
     assert len(kps) == eps.horizon

@@ -9,5 +9,6 @@ Light to import: torch loads only when a model is built, trained or loaded. Publ
 """
 
 from .config import POLICIES, SCHEDULES, PolicyConfig, TrainConfig, schedule_defaults
+from .inference import Policy, keypose_from_state  # torch-free at import time
 
-__all__ = ["POLICIES", "SCHEDULES", "PolicyConfig", "TrainConfig", "schedule_defaults"]
+__all__ = ["POLICIES", "SCHEDULES", "Policy", "PolicyConfig", "TrainConfig", "keypose_from_state", "schedule_defaults"]

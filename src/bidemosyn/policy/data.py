@@ -1,8 +1,10 @@
 """Read the DP3 zarr (``<dataset>/zarr/data.zarr``, format ``bidemosyn.dp3/1``) into samples.
 
 One episode is K rows, one per keypose; the observation is the point cloud and state of
-its first row (observation horizon 1) and the target is the episode's K actions
-(prediction length K). See docs/policy.md for the layout.
+its first row (the start state, observation horizon 1) and the target is the episode's K
+actions (prediction length K). Episodes with fewer keyposes than the longest are padded
+to its K by holding still: zero-motion actions that repeat the last gripper command, and
+the last TCP pose repeated. See docs/policy.md for the layout.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ class Episodes(NamedTuple):
         tcp_pose: absolute TCP poses pose7 (E, K, 2, 7), world frame.
         task: task name from the zarr attributes.
         path: the data.zarr directory.
+        lengths: keyposes per episode before padding (E,).
     """
 
     points: np.ndarray
@@ -36,6 +39,7 @@ class Episodes(NamedTuple):
     tcp_pose: np.ndarray
     task: str
     path: Path
+    lengths: np.ndarray
 
     @property
     def horizon(self) -> int:
@@ -43,7 +47,7 @@ class Episodes(NamedTuple):
 
     def subset(self, idx: np.ndarray) -> "Episodes":
         return self._replace(points=self.points[idx], state=self.state[idx], actions=self.actions[idx],
-                             tcp_pose=self.tcp_pose[idx])
+                             tcp_pose=self.tcp_pose[idx], lengths=self.lengths[idx])
 
 
 def zarr_path(dataset: str | Path) -> Path:
@@ -82,10 +86,6 @@ def load_episodes(dataset: str | Path) -> Episodes:
         raise InputError(f"must be increasing, positive and end at the row count {rows}", path, "meta/episode_ends")
     starts = np.concatenate([[0], ends[:-1]])
     lengths = ends - starts
-    K = int(lengths[0])
-    if np.any(lengths != K):
-        raise InputError(f"every episode must have the same number of keyposes; got lengths {sorted(set(lengths.tolist()))}",
-                         path, "meta/episode_ends")
     pc, st, ac, tcp = (arrays[k] for k in ("data/point_cloud", "data/state", "data/action", "data/tcp_pose"))
     checks = {"data/point_cloud": (pc, (rows, None, 6)), "data/state": (st, (rows, 26)),
               "data/action": (ac, (rows, 14)), "data/tcp_pose": (tcp, (rows, 2, 7))}
@@ -94,12 +94,20 @@ def load_episodes(dataset: str | Path) -> Episodes:
             raise InputError(f"expected shape {shape}, got {arr.shape}", path, name)
         if not np.all(np.isfinite(arr)):
             raise InputError("contains NaN or infinite values", path, name)
-    E = len(ends)
+    E, K = len(ends), int(lengths.max())
+    actions = np.zeros((E, K, 14), np.float32)
+    poses = np.zeros((E, K, 2, 7))
+    for e, (s0, n) in enumerate(zip(starts, lengths)):
+        actions[e, :n] = ac[s0:s0 + n]
+        actions[e, n:, 6::7] = ac[s0 + n - 1, 6::7]  # hold: no motion, last gripper command
+        poses[e, :n] = tcp[s0:s0 + n]
+        poses[e, n:] = tcp[s0 + n - 1]
     return Episodes(
         points=pc[starts].astype(np.float32),
         state=st[starts].astype(np.float32),
-        actions=ac.reshape(E, K, 14).astype(np.float32),
-        tcp_pose=tcp.reshape(E, K, 2, 7).astype(np.float64),
-        task=str(root.attrs.get("task", "")),
+        actions=actions,
+        tcp_pose=poses,
+        task=str(root.attrs.get("task", "") or ""),
         path=path,
+        lengths=lengths.astype(np.int64),
     )

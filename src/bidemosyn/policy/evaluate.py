@@ -1,8 +1,9 @@
 """Offline accuracy of a policy on dataset episodes: integrated keyposes vs the targets.
 
-The predicted actions (K, 14) are integrated from each episode's start keypose with
-:func:`bidemosyn.features.integrate_actions`, and the reached world-frame TCP poses are
-compared with the episode's ``tcp_pose`` rows. This is the quantity the twin executes.
+The predicted actions (K, 14) are integrated from each episode's start state (state row 0,
+the robot before the first action) with :func:`bidemosyn.features.integrate_actions`, and
+the reached world-frame TCP poses are compared with the episode's ``tcp_pose`` rows. This is
+the quantity the twin executes.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..demo import ArmState, Keypose
 from ..features import integrate_actions
 from ..geometry import pose7_to_T, rotation_angle
 
@@ -28,16 +28,15 @@ class OfflineErrors(NamedTuple):
         return self._asdict()
 
 
-def start_keypose(tcp_pose: np.ndarray, gripper: tuple[int, int] = (0, 0)) -> Keypose:
-    """Keypose from (2, 7) pose7 rows (left, right)."""
-    return Keypose(0.0, ArmState(pose7_to_T(tcp_pose[0]), gripper[0]), ArmState(pose7_to_T(tcp_pose[1]), gripper[1]))
+def keypose_errors(actions: np.ndarray, start_state: np.ndarray, tcp_pose: np.ndarray,
+                   target_actions: np.ndarray) -> OfflineErrors:
+    """Errors of predicted actions (E, K, 14) integrated from start states (E, 26), against
+    target poses tcp_pose (E, K, 2, 7) and target gripper commands in actions (E, K, 14)."""
+    from .inference import keypose_from_state
 
-
-def keypose_errors(actions: np.ndarray, tcp_pose: np.ndarray, target_actions: np.ndarray) -> OfflineErrors:
-    """Errors of predicted actions (E, K, 14) given targets tcp_pose (E, K, 2, 7), actions (E, K, 14)."""
     pos, rot, grip = [], [], []
-    for a, tcp, tgt in zip(actions, tcp_pose, target_actions):
-        kps = integrate_actions(start_keypose(tcp[0]), a)
+    for a, s0, tcp, tgt in zip(actions, start_state, tcp_pose, target_actions):
+        kps = integrate_actions(keypose_from_state(np.asarray(s0, float)), a)
         for k, kp in enumerate(kps):
             for i, arm in enumerate((kp.left, kp.right)):
                 T = pose7_to_T(tcp[k, i])
@@ -58,4 +57,4 @@ def offline_errors(model, episodes, points: int, seed: int = 0, device: str = "c
     state = torch.as_tensor(episodes.state, device=device)
     model.eval()
     pred = model.sample(pts, state, gen).cpu().numpy()
-    return keypose_errors(pred, episodes.tcp_pose, episodes.actions)
+    return keypose_errors(pred, episodes.state, episodes.tcp_pose, episodes.actions)

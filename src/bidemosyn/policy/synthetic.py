@@ -1,8 +1,8 @@
 """A synthetic but learnable DP3 zarr, for tests and benchmarks without the pipeline.
 
 Each episode places one asymmetric object (a bar with a nub on one side, so its pose is
-well defined) at a random table position and yaw. Both arms start at fixed home poses,
-then move to pre-grasp and grasp poses that are the object pose composed with fixed grasp
+well defined) at a random table position and yaw. Both arms start at fixed home poses
+(the start state S, state row 0), then move to pre-grasp and grasp poses that are the object pose composed with fixed grasp
 offsets (left arm at the bar's -x end, right arm at its +x end), close, lift, and carry the
 object to a fixed world goal. The keyposes are thus a known function of the cloud, which a
 policy must learn. Written with the exact layout of the dataset stage (docs/policy.md);
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..demo import ArmState, Keypose
-from ..features import keypose_actions, keypose_state
+from ..features import keypose_actions, keypose_states
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z, transform_points
 from .data import DP3_FORMAT
 
@@ -51,13 +51,17 @@ def sample_surface(n: int, rng: np.random.Generator, scale: float = 1.0) -> np.n
     return out
 
 
+def home_keypose() -> Keypose:
+    """The fixed start state S of every episode (both grippers open)."""
+    return Keypose(0.0, ArmState(HOME["left"], 0), ArmState(HOME["right"], 0))
+
+
 def episode_keyposes(T_world_obj: np.ndarray, K: int, scale: float = 1.0) -> list[Keypose]:
-    """K keyposes: home, pre-grasp, grasp, close, lift, carry to goal (last repeated)."""
+    """K keyposes after the home start: pre-grasp, grasp, close, lift, carry to goal, hold."""
     up = lambda T, dz: make_T(T[:3, :3], T[:3, 3] + [0.0, 0.0, dz])  # noqa: E731
     seq: list[dict[str, tuple[np.ndarray, int]]] = []
     grasp = {a: T_world_obj @ make_T(G[:3, :3], G[:3, 3] * scale) for a, G in GRASP.items()}
     T_obj_lifted = up(T_world_obj, LIFT_HEIGHT)
-    seq.append({a: (HOME[a], 0) for a in HOME})
     seq.append({a: (up(grasp[a], PREGRASP_HEIGHT), 0) for a in HOME})
     seq.append({a: (grasp[a], 0) for a in HOME})
     seq.append({a: (grasp[a], 1) for a in HOME})
@@ -76,8 +80,8 @@ def write_synthetic_dp3(
     """Write ``dataset_dir/zarr/data.zarr`` and return its path."""
     import zarr
 
-    if keyposes < 2:
-        raise ValueError(f"keyposes must be >= 2, got {keyposes}")
+    if keyposes < 1:
+        raise ValueError(f"keyposes must be >= 1, got {keyposes}")
     rng = np.random.default_rng(seed)
     pcs, states, actions, tcps, grips = [], [], [], [], []
     for _ in range(episodes):
@@ -89,8 +93,8 @@ def write_synthetic_dp3(
         cloud[:, :3] = transform_points(T_world_obj, cloud[:, :3])
         kps = episode_keyposes(T_world_obj, keyposes, scale)
         pcs.append(np.repeat(cloud[None], keyposes, 0))
-        states.append(np.stack([keypose_state(kp) for kp in kps]))
-        actions.append(keypose_actions(kps))
+        states.append(keypose_states(kps, start=home_keypose()))
+        actions.append(keypose_actions(kps, start=home_keypose()))
         tcps.append(np.stack([[T_to_pose7(kp.left.T_world_tcp), T_to_pose7(kp.right.T_world_tcp)] for kp in kps]))
         grips.append(np.array([[kp.left.gripper, kp.right.gripper] for kp in kps]))
     path = Path(dataset_dir) / "zarr" / "data.zarr"

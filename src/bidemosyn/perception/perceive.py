@@ -1,0 +1,146 @@
+"""From a capture to per-object estimates: segment, lift to 3-D, estimate pose and box."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..capture import Capture
+from ..errors import InputError
+from .cloud import SceneCloud, pixels_to_world, scene_cloud
+from .pose import MIN_POINTS, estimate_pose
+from .segment import Segmenter, make_segmenter
+from .spec import ObjectEstimate, ObjectSpec
+
+DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
+MIN_HEIGHT = 0.004
+DENOISE_K = 0.0006  # depth noise (sigma at 1 m, metres) above which depth is median-filtered
+
+
+def denoised(capture: Capture, ksize: int = 5) -> Capture:
+    """A copy of ``capture`` with its depth median-filtered (``ksize`` 3 or 5); invalid
+    pixels stay invalid."""
+    import cv2
+
+    d = np.nan_to_num(capture.depth, nan=0.0).astype(np.float32)
+    f = cv2.medianBlur(d, ksize)
+    f = np.where((f > 0) & np.isfinite(capture.depth), f, np.nan).astype(np.float32)
+    return Capture(capture.rgb, f, capture.camera, capture.meta, capture.robot_joints, capture.path)
+
+
+def _workspace(workcell: Any) -> tuple[tuple[float, float], tuple[float, float]]:
+    if workcell is None:
+        return DEFAULT_WORKSPACE
+    ws = workcell.workspace
+    return tuple(ws.center), tuple(ws.size)
+
+
+def build_segmenter(name: str, workcell: Any = None, seed: int = 0, **options: Any) -> Segmenter:
+    """A segmenter by name; ``classic`` gets the workcell's workspace split and, when the
+    workcell's robot model loads, a robot masker."""
+    if name == "classic":
+        from .segment.classic import ClassicConfig
+
+        if "config" not in options:
+            keys = set(ClassicConfig.__dataclass_fields__)
+            cfg = {k: options.pop(k) for k in list(options) if k in keys}
+            cfg.setdefault("workspace_center_x", _workspace(workcell)[0][0])
+            cfg.setdefault("seed", seed)
+            options["config"] = ClassicConfig(**cfg)
+        if workcell is not None and "robot" not in options:
+            from .robot_mask import robot_masker
+
+            options["robot"] = robot_masker(workcell.model_path, {a: c.joints for a, c in workcell.arms.items()})
+    return make_segmenter(name, **options)
+
+
+class ObjectPoints(NamedTuple):
+    """A mask lifted to 3-D: ``points`` (N, 3) world, ``colors`` (N, 3) uint8, the refined
+    ``mask`` (H, W) (valid depth above the table) and ``occluded`` (N,) bool, points on
+    the outline next to an occluder (see :mod:`.occlusion`)."""
+
+    points: np.ndarray
+    colors: np.ndarray
+    mask: np.ndarray
+    occluded: np.ndarray
+
+
+def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 3000,
+                  min_height: float = MIN_HEIGHT) -> ObjectPoints:
+    """The points of a mask; at most ``max_points``, evenly spread over it (the occluded
+    outline points are always kept)."""
+    from .occlusion import occluded_outline
+
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return ObjectPoints(np.zeros((0, 3)), np.zeros((0, 3), np.uint8), np.zeros(mask.shape, bool), np.zeros(0, bool))
+    v, u = np.nonzero(mask[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1])
+    v, u = v + rows[0], u + cols[0]
+    p = pixels_to_world(capture.depth, capture.camera, v, u)
+    with np.errstate(invalid="ignore"):
+        keep = np.all(np.isfinite(p), axis=1) & (
+            scene.plane.height(p) > scene.min_height(capture.depth[v, u], floor=min_height))
+    v, u, p = v[keep], u[keep], p[keep]
+    refined = np.zeros(mask.shape, bool)
+    refined[v, u] = True
+    occ = occluded_outline(capture.depth, refined)[v, u]
+    if len(p) > max_points:
+        sel = np.zeros(len(p), bool)
+        sel[np.linspace(0, len(p) - 1, max_points).astype(int)] = True
+        sel |= occ
+        v, u, p, occ = v[sel], u[sel], p[sel], occ[sel]
+    return ObjectPoints(p, capture.rgb[v, u], refined, occ)
+
+
+def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
+             reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int = 2,
+             seed: int = 0, max_points: int = 3000, denoise: bool = True, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
+    """Perceive every object of ``specs`` in ``capture``.
+
+    Args:
+        capture: the RGB-D frame.
+        specs: the objects (names unique).
+        segmenter: a segmenter name (see :func:`~.segment.segmenter_names`) or instance.
+        reference: the demo's own estimates by name: axis signs and the yaw of symmetric
+            objects follow them. None when perceiving the demo itself.
+        workcell: a :class:`~bidemosyn.workcell.Workcell` (workspace, robot model) or None.
+        stride: pixel step of the segmentation grid.
+        seed: seed of every random choice (plane RANSAC, cluster splits).
+        max_points: points per object used by the pose fit.
+        denoise: median-filter the depth (5x5) when the table shows noise above
+            :data:`DENOISE_K` (sigma at 1 m); the estimates' masks and colours are unchanged.
+
+    Returns:
+        name -> :class:`ObjectEstimate`, in the order of ``specs``.
+
+    Raises:
+        InputError: an object is not found or its mask has too few valid 3-D points (the
+            message names the object).
+    """
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise InputError(f"object names must be unique, got {names}")
+    centre, size = _workspace(workcell)
+    scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
+    if denoise and scene.noise_k > DENOISE_K:
+        capture = denoised(capture, 3)
+        scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
+    seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
+        else segmenter
+    masks = seg.segment(capture, specs, scene)
+    cam_pos = np.asarray(capture.camera.T_world_camera)[:3, 3]
+    out: dict[str, ObjectEstimate] = {}
+    for spec in specs:
+        if spec.name not in masks:
+            raise InputError(f"object '{spec.name}': the {seg.name} segmenter returned no mask", capture.path)
+        pts, cols, mask, occ = object_points(capture, scene, masks[spec.name], max_points=max_points)
+        if len(pts) < MIN_POINTS:
+            raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
+                             f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
+        ref = None if reference is None else reference.get(spec.name)
+        res = estimate_pose(pts, spec, scene.plane, cam_pos, None if ref is None else ref.T_world_obj,
+                            occluded=occ, ref_size=None if ref is None else ref.size)
+        out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
+    return out

@@ -1,0 +1,304 @@
+"""Object pose and box size from masked 3-D points (Eq. 8-9 of the paper, made unbiased).
+
+Eq. 8-9 take the centroid and the principal axes (PCA) of the object's points. The
+visible-surface centroid is biased toward the camera, so for known shapes the position
+comes from a primitive fit (:mod:`.fit`) instead, in a table frame whose z axis is the
+estimated table normal:
+
+- ``cylinder`` upright: concentric circle fit of the near-side wall, height from the
+  lowest point on the table (or bottom) to the top.
+- ``cylinder`` lying: horizontal PCA gives the axis, a circle tangent to the table gives
+  the cross-section; the axis sign comes from the silhouette's third moment.
+- ``mug``: an upright cylinder whose x axis points to the handle.
+- ``box``: minimum-area rectangle of the footprint.
+- ``generic``: Eq. 8-9 literally (centroid + PCA, signs by third moments), with the
+  centre moved to the middle of the extents.
+
+Where the shape cannot tell an axis sign (an axial object's yaw, a box's 180 degrees, a
+plain cylinder's ends), it follows ``T_ref_obj``: the demo's own estimate of the object.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .categories import category_prior
+from .cloud import Plane
+from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
+from .spec import ObjectSpec
+
+SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
+BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table stands on it
+TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
+MIN_POINTS = 20
+ROUND_TOL = 0.0008  # median wall residual (m) above which an upright object is a prism, not round
+
+
+class PoseResult(NamedTuple):
+    """``T_world_obj`` (4, 4), ``size`` (3,) and whether the x-axis sign came from the
+    object's own shape (``axis_confident``)."""
+
+    T_world_obj: np.ndarray
+    size: np.ndarray
+    axis_confident: bool
+
+
+def table_frame(plane: Plane) -> np.ndarray:
+    """``T_world_table`` (4, 4): z the table normal, x world x projected, origin on the
+    plane below the world origin."""
+    z = plane.normal / np.linalg.norm(plane.normal)
+    x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    if np.linalg.norm(x) < 1e-6:
+        x = np.array([0.0, 1.0, 0.0]) - z[1] * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
+    T[:3, 3] = z * plane.offset
+    return T
+
+
+def _frame(x_t: np.ndarray) -> np.ndarray:
+    """Rotation (table frame) with z up and x the horizontal direction ``x_t`` (2,)."""
+    x = np.array([x_t[0], x_t[1], 0.0]) / np.linalg.norm(x_t)
+    return np.stack([x, np.cross([0.0, 0.0, 1.0], x), [0.0, 0.0, 1.0]], axis=1)
+
+
+def _ref_R_table(T_ref: np.ndarray | None, T_wt: np.ndarray) -> np.ndarray | None:
+    return None if T_ref is None else T_wt[:3, :3].T @ np.asarray(T_ref)[:3, :3]
+
+
+def _yaw_from_ref(R_ref_t: np.ndarray | None) -> np.ndarray:
+    """The reference's x axis projected on the table (2,), or table x."""
+    if R_ref_t is not None:
+        for col in (0, 1):
+            v = R_ref_t[:2, col]
+            if np.linalg.norm(v) > 0.2:
+                return v if col == 0 else np.array([v[1], -v[0]])
+    return np.array([1.0, 0.0])
+
+
+def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: int = 0) -> tuple[float, bool]:
+    """Sign of ``axis``: from the shape's skew when strong, else the reference's column
+    ``col``, else a canonical choice (positive table x, then y)."""
+    if abs(skew) >= SKEW_MIN:
+        return (1.0 if skew > 0 else -1.0), True
+    ref = R_ref_t[: len(axis), col] if R_ref_t is not None else None
+    if ref is not None and abs(axis @ ref) > 1e-3:
+        return float(np.sign(axis @ ref)), False
+    lead = axis[np.argmax(np.abs(axis) > 1e-3)]
+    return float(np.sign(lead) or 1.0), False
+
+
+def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
+    """Bottom and top heights; the bottom snaps to the table when it is close to it or
+    when the lowest visible points border an occluder (an upright object stands)."""
+    top = float(np.percentile(h, 99.5))
+    bottom = float(np.percentile(h, 0.5))
+    if occ is not None and occ[h < bottom + 0.01].sum() >= 3:
+        bottom = 0.0
+    return (0.0 if bottom < BOTTOM_SNAP else bottom), top
+
+
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
+    xy, h = q[:, :2], q[:, 2]
+    bottom, top = _heights(h, occ)
+    if ref_size is not None and ref_size[2] > top - bottom + 0.003:
+        near_top = h > top - 0.01
+        if occ[near_top].sum() >= max(3, 0.02 * near_top.sum()):  # the top is hidden, not low
+            top = bottom + float(ref_size[2])
+    top_band = h >= top - TOP_BAND
+    c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
+    radii = np.array([np.nan])
+    for _ in range(2):
+        d = cam_t[:2] - c
+        d /= max(np.linalg.norm(d), 1e-9)
+        wall = (~top_band) & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
+        if wall.sum() < MIN_POINTS:  # a flat object: use everything
+            wall = np.ones(len(h), bool)
+        band = np.floor((h[wall] - bottom) / band_size).astype(int)
+        band -= band.min()
+        c, radii, _ = concentric_circles(xy[wall], band)
+        counts = np.bincount(band, minlength=len(radii))
+    r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
+    res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
+    footprint = np.array([2 * r, 2 * r])
+    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
+        # not round (a square or octagonal prism): the top outline, fully visible from
+        # above, gives the centre; drop handle points beyond the wall first
+        tb = xy[top_band]
+        tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
+        if len(tb) >= MIN_POINTS:
+            c, footprint, _ = min_area_rect(tb)
+            r = float(footprint[1]) / 2
+    return c, r, bottom, top, footprint
+
+
+def _upright(q, cam_t, R_ref_t, occ, ref_size):
+    """An upright round or prism object: its yaw is unobservable and follows the reference."""
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
+    size = np.array([footprint[0], footprint[1], top - bottom])
+    return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
+
+
+def _lying_cylinder(q, R_ref_t, occ, ref_size):
+    xy, h = q[:, :2], q[:, 2]
+    mu = xy.mean(axis=0)
+    evals, evecs = np.linalg.eigh(np.cov((xy - mu).T))
+    a = evecs[:, 1]
+    b = np.array([-a[1], a[0]])
+    t, u = xy @ a, xy @ b
+    t0, t1 = np.percentile(t, [0.3, 99.7])
+    cut0 = cut1 = False
+    if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
+        cut0, cut1 = occ[t < t0 + 0.006].sum() >= 3, occ[t > t1 - 0.006].sum() >= 3
+        if cut1 and not cut0:
+            t1 = t0 + float(ref_size[0])
+        elif cut0 and not cut1:
+            t0 = t1 - float(ref_size[0])
+    u0, r = tangent_circle(u, h)
+    top = float(np.percentile(h, 99.5))
+    r = min(r, top)  # never float above the top
+    centre = ((t0 + t1) / 2) * a + u0 * b
+    contrast, skew = end_contrast(t, h), profile_skew(t, h)
+    # the ends' contrast first; the silhouette's third moment when they are alike; two
+    # weak cues that agree count as one strong cue
+    cue = contrast if abs(contrast) >= SKEW_MIN else skew if abs(skew) >= SKEW_MIN else \
+        (contrast + skew if contrast * skew > 0 else 0.0)
+    s, confident = _pick_sign(a, cue, R_ref_t)
+    if abs(cue) < SKEW_MIN and cut0 != cut1:  # the visible end is not the thin one: it is hidden
+        s, confident = (1.0 if cut1 else -1.0), False
+    a, b = s * a, s * b
+    R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
+    return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident
+
+
+def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Oriented footprint of points (N, 2): centre (2,), size (2,) long side first and the
+    long side's direction (2,); the rectangle's orientation comes from the minimum-area
+    rectangle, its extents from the 0.5/99.5 percentiles (robust to stray points)."""
+    _, _, theta = min_area_rect(xy)
+    x = np.array([np.cos(theta), np.sin(theta)])
+    y = np.array([-x[1], x[0]])
+    t, u = xy @ x, xy @ y
+    (t0, t1), (u0, u1) = np.percentile(t, [0.5, 99.5]), np.percentile(u, [0.5, 99.5])
+    return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
+
+
+def _mug(q, cam_t, R_ref_t, occ, ref_size):
+    """A mug's frame is its footprint box (handle included) with x toward the handle.
+
+    Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
+    angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
+    the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
+    """
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
+    xy, h = q[:, :2], q[:, 2]
+    size = np.array([footprint[0], footprint[1], top - bottom])
+    if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
+        cb, lw, x = _footprint(xy)
+        offset = float((cb - c) @ x)
+        if lw[0] > 1.12 * lw[1] and abs(offset) > 0.004:
+            return cb, bottom, top, _frame(np.sign(offset) * x), np.array([lw[0], lw[1], top - bottom]), True
+    else:
+        rel = xy - c
+        dist = np.linalg.norm(rel, axis=1)
+        handle = (dist > r + 0.006) & (dist < r + 0.08) & (h > bottom + 0.004)
+        if handle.sum() >= MIN_POINTS:
+            v = np.mean(rel[handle] / dist[handle, None], axis=0)
+            if np.linalg.norm(v) > 0.3:
+                # the middle of the handle's angular extent: its visible side may be partial
+                ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
+                ang = (ang + np.pi) % (2 * np.pi) - np.pi
+                mid = np.arctan2(v[1], v[0]) + float(np.mean(np.percentile(ang, [2, 98])))
+                x_t = np.array([np.cos(mid), np.sin(mid)])
+                size[0] = r + float(np.percentile(dist[handle], 98))
+                return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
+    x_t = _yaw_from_ref(R_ref_t)
+    if ref_size is not None:
+        size[0] = max(float(ref_size[0]), 2 * r)
+    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
+
+
+def _box(q, R_ref_t):
+    bottom, top = _heights(q[:, 2])
+    c, lw, x = _footprint(q[:, :2])
+    s, _ = _pick_sign(x, 0.0, R_ref_t)
+    return c, bottom, top, _frame(s * x), np.array([lw[0], lw[1], top - bottom])
+
+
+def _generic(q, w, R_ref_t):
+    c = np.average(q, axis=0, weights=w)
+    d = q - c
+    cov = (d * w[:, None]).T @ d / w.sum()
+    evals, evecs = np.linalg.eigh(cov)
+    E = evecs[:, ::-1].copy()
+    confident = True
+    for k in range(2):
+        s, conf = _pick_sign(E[:, k], weighted_skew(d @ E[:, k], w), R_ref_t, col=k)
+        E[:, k] *= s
+        confident &= conf if k == 0 else True
+    E[:, 2] = np.cross(E[:, 0], E[:, 1])
+    t = d @ E
+    lo, hi = np.percentile(t, 0.5, axis=0), np.percentile(t, 99.5, axis=0)
+    return c + E @ ((lo + hi) / 2), E, hi - lo, confident
+
+
+def _rests_from_points(q: np.ndarray) -> str:
+    """"lying" when the footprint (table frame points (N, 3)) is much longer than tall."""
+    xy = q[:, :2] - q[:, :2].mean(axis=0)
+    _, vec = np.linalg.eigh(xy.T @ xy)
+    t = xy @ vec[:, 1]
+    length = float(np.percentile(t, 99) - np.percentile(t, 1))
+    bottom, top = _heights(q[:, 2])
+    return "lying" if length > 1.3 * (top - bottom) else "upright"
+
+
+def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
+                  T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
+                  ref_size: np.ndarray | None = None) -> PoseResult:
+    """Pose and box of one object.
+
+    Args:
+        points: (N, 3) world points of the object's visible surface.
+        spec: the object (category, symmetry, rests, shape, origin).
+        plane: the table plane.
+        camera_position: (3,) camera centre, world frame (to tell near from far side).
+        T_ref_obj: (4, 4) the demo's estimate of this object, the reference for axis signs
+            and for the yaw of symmetric objects; None for the demo itself.
+    """
+    pts = np.asarray(points, float)
+    if len(pts) < MIN_POINTS:
+        raise ValueError(f"object '{spec.name}': only {len(pts)} points (need {MIN_POINTS})")
+    prior = category_prior(spec.category)
+    shape = spec.shape or prior.shape
+    T_wt = table_frame(plane)
+    q = (pts - T_wt[:3, 3]) @ T_wt[:3, :3]
+    cam_t = (np.asarray(camera_position, float) - T_wt[:3, 3]) @ T_wt[:3, :3]
+    R_ref_t = _ref_R_table(T_ref_obj, T_wt)
+    occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
+    rests = spec.rests if spec.rests != "any" else _rests_from_points(q)
+    if shape == "mug" and rests == "upright":
+        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size)
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    elif shape in ("cylinder", "mug") and rests == "upright":
+        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size)
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    elif shape in ("cylinder", "mug"):
+        p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)
+    elif shape == "box":
+        c, bottom, top, R, size = _box(q, R_ref_t)
+        confident = False
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    else:
+        w = np.sum((pts - camera_position) ** 2, axis=1)  # pixel footprint grows with depth^2
+        p, R, size, confident = _generic(q, w, R_ref_t)
+        if spec.origin == "contact":
+            p = np.array([p[0], p[1], max(float(np.percentile(q[:, 2], 0.5)), 0.0)])
+    if spec.origin == "contact" and shape in ("cylinder", "mug") and rests == "lying":
+        p = np.array([p[0], p[1], 0.0])  # the contact line's middle
+    T = np.eye(4)
+    T[:3, :3] = T_wt[:3, :3] @ R
+    T[:3, 3] = T_wt[:3, :3] @ p + T_wt[:3, 3]
+    return PoseResult(T, np.asarray(size, float), bool(confident))

@@ -1,0 +1,65 @@
+"""Twin-only ground truth and capture dirs: ``gt.json``, ``meta.json``, ``robot_state.json``.
+
+``gt.json`` = ``{"objects": {name: {"pose": pose7, "instance": str, "size": [l, w, h]}}}``,
+recorded after the objects have settled. The synthesis pipeline never reads it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validate import read_json, write_json_atomic
+from ..capture import save_capture
+from ..errors import InputError
+from ..geometry import T_to_pose7
+from .render import render_capture
+from .scene import ObjectPlacement, Scene
+
+
+def ground_truth(scene: Scene) -> dict[str, Any]:
+    """The ``gt.json`` document of the scene as it is now."""
+    return {"objects": {
+        name: {"pose": T_to_pose7(scene.object_pose(name)).tolist(), "instance": h.instance.name,
+               "size": [float(v) for v in h.instance.size]}
+        for name, h in scene.objects.items()
+    }}
+
+
+def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any]) -> Path:
+    """Render the scene and write a complete twin capture dir (with ``gt.json``)."""
+    d = save_capture(render_capture(scene, meta), directory)
+    write_json_atomic(d / "gt.json", ground_truth(scene))
+    return d
+
+
+def scene_args_from_meta(meta: dict[str, Any], where: Path | None = None) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
+    """(task, instances, placement, platform) from a twin capture's ``meta.json`` contents."""
+    missing = [k for k in ("task", "instances", "placement") if k not in meta]
+    if missing:
+        raise InputError(f"not a twin capture's meta: missing {', '.join(missing)}", where)
+    placement = {n: ObjectPlacement(*map(float, v)) for n, v in meta["placement"].items()}
+    return str(meta["task"]), {n: str(v) for n, v in meta["instances"].items()}, placement, str(meta.get("platform", "primary"))
+
+
+def scene_args_from_capture(directory: str | Path) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
+    """(task, instances, placement, platform) that rebuild the scene of a twin capture dir."""
+    d = Path(directory)
+    meta = read_json(d / "meta.json")
+    if not isinstance(meta, dict) or "task" not in meta:
+        raise InputError("not a twin capture: meta.json lacks 'task'", d / "meta.json")
+    if "instances" in meta and "placement" in meta:
+        return scene_args_from_meta(meta, d / "meta.json")
+    gt = read_json(d / "gt.json")
+    objects = gt.get("objects") if isinstance(gt, dict) else None
+    if not isinstance(objects, dict):
+        raise InputError("expected an 'objects' mapping", d / "gt.json", "objects")
+    instances = {n: str(o["instance"]) for n, o in objects.items()}
+    placement = {}  # no placement recorded: use the settled poses (position and yaw about z)
+    for n, o in objects.items():
+        x, y, _, qw, qx, qy, qz = o["pose"]
+        placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
+    return str(meta["task"]), instances, placement, str(meta.get("platform", "primary"))
+
