@@ -3,7 +3,7 @@ import builtins
 import pytest
 
 from bidemosyn.errors import InputError, MissingExtraError, UnknownNameError
-from bidemosyn.policy.config import PolicyConfig, TrainConfig, schedule_defaults
+from bidemosyn.policy.config import PolicyConfig, TrainConfig, epochs_for, schedule_defaults
 
 
 @pytest.mark.parametrize("kw,field", [({"rho": 1.5}, "rho"), ({"points": 0}, "points"),
@@ -47,3 +47,10 @@ def test_missing_torch_names_the_policy_extra(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", fake_import)
     with pytest.raises(MissingExtraError, match=r"bidemosyn\[policy\]"):
         require_torch("bidemosyn train")
+
+
+def test_fast_schedule_keeps_the_sample_budget_for_smaller_datasets():
+    assert epochs_for("fast", "dp3", 1000) == 150
+    assert epochs_for("fast", "equibot", 345) == 435  # ceil(150000 / 345)
+    assert epochs_for("fast", "dp3", 10) == 1000 and epochs_for("fast", "dp3", 5000) == 150
+    assert epochs_for("paper", "dp3", 345) == 500

@@ -17,7 +17,8 @@ def register(app: typer.Typer) -> None:
         dataset: Path = typer.Option(..., "--dataset", help="Dataset dir holding zarr/data.zarr (or the .zarr itself)."),
         policy: str = typer.Option("dp3", "--policy", help="dp3 | equibot"),
         out: Path = typer.Option(..., "--out", help="Run dir: checkpoint.pt, train.json, loss.png."),
-        epochs: Optional[int] = typer.Option(None, "--epochs", help="Total epochs (default: the schedule's)."),
+        epochs: Optional[int] = typer.Option(None, "--epochs", help="Total epochs (default: fast = 150 for 1000 "
+                                             "demos, more for fewer, up to 1000; paper = 500)."),
         device: str = typer.Option("cpu", "--device", help="cpu | cuda"),
         seed: int = typer.Option(0, "--seed"),
         points: Optional[int] = typer.Option(None, "--points", help="Points per cloud (default: the schedule's)."),
@@ -33,7 +34,8 @@ def register(app: typer.Typer) -> None:
         from dataclasses import replace
 
         from .checkpoint import load_checkpoint
-        from .config import PolicyConfig, TrainConfig, schedule_defaults
+        from .config import PolicyConfig, TrainConfig, epochs_for, schedule_defaults
+        from .data import count_episodes
         from .train import train as run_train
 
         if resume:
@@ -42,7 +44,7 @@ def register(app: typer.Typer) -> None:
         else:
             d = schedule_defaults(schedule, policy)
             pcfg = PolicyConfig(policy=policy, points=points or d["points"], encoder_hidden=d["encoder_hidden"], rho=rho)
-            cfg = TrainConfig(epochs=epochs or d["epochs"], batch_size=batch_size or d["batch_size"], seed=seed,
+            cfg = TrainConfig(epochs=epochs or epochs_for(schedule, policy, count_episodes(dataset)), batch_size=batch_size or d["batch_size"], seed=seed,
                               device=device, threads=threads, policy=pcfg)
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "
                           f"{cfg.epochs} epochs, {cfg.device}) -> {out}", highlight=False)

@@ -153,8 +153,22 @@ def auto_threads() -> int:
     return max(1, min(cores, int(round(cores - load))))
 
 
+FAST_SAMPLE_BUDGET = 150_000  # 150 epochs of 1000 demos: <= 30 min on the 2-core CPU
+MAX_EPOCHS = 1000
+
+
+def epochs_for(schedule: str, policy: str, episodes: int | None) -> int:
+    """Default epochs. ``fast`` spends a fixed sample budget, so a smaller dataset gets more
+    epochs (same wall time): ``clamp(ceil(150000 / episodes), 150, 1000)``."""
+    base = schedule_defaults(schedule, policy)["epochs"]
+    if schedule != "fast" or not episodes:
+        return base
+    return int(min(MAX_EPOCHS, max(base, -(-FAST_SAMPLE_BUDGET // episodes))))
+
+
 def schedule_defaults(schedule: str, policy: str) -> dict[str, Any]:
-    """Default ``points``, ``epochs``, ``batch_size`` and ``encoder_hidden`` of a schedule."""
+    """Default ``points``, ``epochs``, ``batch_size`` and ``encoder_hidden`` of a schedule
+    (``epochs`` for 1000 demos; see :func:`epochs_for`)."""
     if schedule not in SCHEDULES:
         raise UnknownNameError("schedule", schedule, SCHEDULES)
     if policy not in POLICIES:

@@ -58,6 +58,16 @@ def zarr_path(dataset: str | Path) -> Path:
     return p / "zarr" / "data.zarr"
 
 
+def count_episodes(dataset: str | Path) -> int | None:
+    """Number of episodes (from meta/episode_ends), or None if it cannot be read."""
+    try:
+        import zarr
+
+        return int(zarr.open_group(str(zarr_path(dataset)), mode="r")["meta/episode_ends"].shape[0])
+    except Exception:  # load_episodes reports the problem properly
+        return None
+
+
 def load_episodes(dataset: str | Path) -> Episodes:
     """Load and validate every episode; errors name the array that is wrong."""
     import zarr
