@@ -35,3 +35,11 @@ def test_film_conditioning_changes_the_output():
         a, b = net(x, t, torch.zeros(1, 4)), net(x, t, torch.ones(1, 4))
         c = net(x, torch.tensor([90]), torch.zeros(1, 4))
     assert not torch.allclose(a, b) and not torch.allclose(a, c)
+
+
+def test_precomputed_films_give_the_same_prediction():
+    torch.manual_seed(0)
+    net = BimanualUnet1D(14, obs_dim=10, arm_channels=8, fused_channels=16).eval()
+    x, t, c = torch.randn(2, 6, 14), torch.tensor([7, 70]), torch.randn(2, 10)
+    with torch.no_grad():
+        torch.testing.assert_close(net(x, None, None, films=net.films(t, c)), net(x, t, c))

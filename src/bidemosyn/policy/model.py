@@ -60,5 +60,10 @@ class BimanualDiffusionPolicy(nn.Module):
         B = points.shape[0]
         x_T = sample_noise(self.L, (B, self.horizon, ACTION_DIM), generator)
         ts = ddim_timesteps(self.cfg.diffusion_steps, self.cfg.inference_steps)
-        x0 = ddim_sample(lambda x, t: self.unet(x, t, cond), x_T, self.alpha_bar, ts)
+        # the FiLM conditioning of all DDIM steps in one batched pass
+        S = len(ts)
+        t_all = torch.as_tensor(ts, device=cond.device).repeat_interleave(B)
+        films = [f.reshape(S, B, -1) for f in self.unet.films(t_all, cond.repeat(S, 1))]
+        by_t = {int(t): [f[i] for f in films] for i, t in enumerate(ts)}
+        x0 = ddim_sample(lambda x, t: self.unet(x, None, None, films=by_t[int(t[0])]), x_T, self.alpha_bar, ts)
         return self.encoder.actions_out(x0, frame)

@@ -52,8 +52,9 @@ class FiLMResBlock(nn.Module):
         self.film = nn.Sequential(nn.Mish(), nn.Linear(cond_dim, 2 * c_out))
         self.skip = nn.Conv1d(c_in, c_out, 1, groups=groups) if c_in != c_out else nn.Identity()
 
-    def forward(self, x: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
-        scale, bias = self.film(cond)[:, :, None].chunk(2, dim=1)
+    def forward(self, x: torch.Tensor, cond: torch.Tensor | None, film: torch.Tensor | None = None) -> torch.Tensor:
+        """``film`` (B, 2 C_out), if given, replaces ``self.film(cond)`` (precomputed at inference)."""
+        scale, bias = (self.film(cond) if film is None else film)[:, :, None].chunk(2, dim=1)
         h = self.conv1(x) * (1 + scale) + bias
         return self.conv2(h) + self.skip(x)
 
@@ -88,16 +89,26 @@ class BimanualUnet1D(nn.Module):
         self.dec_arm = FiLMResBlock(2 * a, a, cond, groups=2)
         self.head = nn.Conv1d(a, action_dim, 1, groups=2)
 
-    def forward(self, x: torch.Tensor, t: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
+    def _blocks(self) -> list[FiLMResBlock]:
+        return [self.enc_arm, self.enc_fused, *self.mid, self.dec_fused, self.dec_arm]
+
+    def films(self, t: torch.Tensor, obs: torch.Tensor) -> list[torch.Tensor]:
+        """FiLM parameters of every block, (B, 2 C) each, for steps t (B,) and embeddings obs (B, D)."""
+        cond = torch.cat([obs, self.step_emb(t.to(obs.dtype))], dim=-1)
+        return [b.film(cond) for b in self._blocks()]
+
+    def forward(self, x: torch.Tensor, t: torch.Tensor | None, obs: torch.Tensor | None,
+                films: list[torch.Tensor] | None = None) -> torch.Tensor:
+        """Prediction (B, K, 14); ``films`` (from :meth:`films`) skips recomputing the conditioning."""
         K = x.shape[1]
         pad = (-K) % 4
         h = F.pad(x.transpose(1, 2), (0, pad), mode="replicate")  # (B, 14, T)
-        cond = torch.cat([obs, self.step_emb(t.to(obs.dtype))], dim=-1)
-        s1 = self.enc_arm(h, cond)
-        s2 = self.enc_fused(self.down1(s1), cond)
+        f = self.films(t, obs) if films is None else films
+        s1 = self.enc_arm(h, None, f[0])
+        s2 = self.enc_fused(self.down1(s1), None, f[1])
         m = self.down2(s2)
-        for block in self.mid:
-            m = block(m, cond)
-        u = self.dec_fused(torch.cat([self.up2(m), s2], dim=1), cond)
-        u = self.dec_arm(_cat_per_arm(self.up1(u), s1), cond)
+        for block, fb in zip(self.mid, f[2:4]):
+            m = block(m, None, fb)
+        u = self.dec_fused(torch.cat([self.up2(m), s2], dim=1), None, f[4])
+        u = self.dec_arm(_cat_per_arm(self.up1(u), s1), None, f[5])
         return self.head(u)[:, :, :K].transpose(1, 2)
