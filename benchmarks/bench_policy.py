@@ -6,7 +6,8 @@
 For each policy at the schedule's defaults: optimiser steps on a synthetic DP3 batch with
 ``torch.set_num_threads(2)`` (samples/s, median of timed steps after 2 warm-up steps),
 then ``Policy.predict`` latency with ``torch.set_num_threads(1)`` (median ms per call, 8
-DDIM steps), and the projected wall time of the default epochs on 1000 demos.
+DDIM steps; wall time and the calling thread's CPU time, which is what a call costs on a
+core of its own), and the projected wall time of the default epochs on 1000 demos.
 The machine's 2 cores may be shared: run it on a quiet machine, and read the load average
 printed with the figures.
 """
@@ -62,17 +63,19 @@ def bench(policy: str, schedule: str, steps: int, calls: int, tmp: Path, threads
     torch.set_num_threads(1)
     model.eval()
     pol = Policy(model, cfg, eps.horizon, eps.task, ds)
-    lat = []
+    lat, cpu = [], []
     for i in range(calls + 3):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         pol.predict(eps.points[i % len(eps.points)], eps.state[i % len(eps.state)], seed=i)
         if i >= 3:
             lat.append((time.perf_counter() - t0) * 1000)
+            cpu.append((time.thread_time() - c0) * 1000)
     return {"policy": policy, "schedule": schedule, "train_threads": threads, "points": cfg.policy.points, "batch_size": cfg.batch_size,
             "encoder_hidden": cfg.policy.encoder_hidden, "epochs": cfg.epochs,
             "params": sum(p.numel() for p in model.parameters()), "step_ms": step_s * 1000,
             "samples_per_s": sps, "projected_1000_demos_min": 1000 * cfg.epochs / sps / 60,
-            "infer_ms_median": statistics.median(lat), "infer_ms_p90": sorted(lat)[int(0.9 * (len(lat) - 1))]}
+            "infer_ms_median": statistics.median(lat), "infer_ms_p90": sorted(lat)[int(0.9 * (len(lat) - 1))],
+            "infer_cpu_ms_median": statistics.median(cpu)}
 
 
 def main() -> None:
@@ -94,11 +97,12 @@ def main() -> None:
         return
     print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores")
     print(f"{'policy':8} {'sched':5} {'pts':>5} {'batch':>5} {'hid':>4} {'params':>8} {'step ms':>8} "
-          f"{'samples/s':>9} {'1000 demos':>11} {'infer ms (p90)':>15}")
+          f"{'samples/s':>9} {'1000 demos':>11} {'infer ms (p90)':>15} {'infer CPU ms':>12}")
     for r in rows:
         print(f"{r['policy']:8} {r['schedule']:5} {r['points']:5d} {r['batch_size']:5d} {r['encoder_hidden']:4d} "
               f"{r['params']:8d} {r['step_ms']:8.0f} {r['samples_per_s']:9.0f} "
-              f"{r['projected_1000_demos_min']:7.1f} min {r['infer_ms_median']:7.1f} ({r['infer_ms_p90']:.1f})")
+              f"{r['projected_1000_demos_min']:7.1f} min {r['infer_ms_median']:7.1f} ({r['infer_ms_p90']:.1f}) "
+              f"{r['infer_cpu_ms_median']:12.1f}")
 
 
 if __name__ == "__main__":
