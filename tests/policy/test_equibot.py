@@ -1,6 +1,7 @@
 """SIM(3) equivariance of the EquiBot-style encoder and of the whole policy's predictions."""
 
 import numpy as np
+import pytest
 import torch
 
 from bidemosyn.geometry import axis_angle_to_R
@@ -21,15 +22,18 @@ def _transform(points, state, G, t, a):
     return p2, st.reshape(-1, 26)
 
 
-def _setup(tmp_path):
+ROTATIONS = {"sim3": np.array([0.4, -1.1, 0.7]), "gravity": np.array([0.0, 0.0, 1.3]), "translation": np.zeros(3)}
+
+
+def _setup(tmp_path, frame="sim3"):
     torch.manual_seed(0)
     eps = load_episodes(write_synthetic_dp3(tmp_path / "d", episodes=4, points=200, seed=3))
-    model = BimanualDiffusionPolicy(small_policy("equibot"), eps.horizon)
+    model = BimanualDiffusionPolicy(small_policy("equibot", frame=frame), eps.horizon)
     model.fit_normalizer(eps.points[..., :3], eps.state, eps.actions)
     model = model.double().eval()
     pts = torch.as_tensor(eps.points[:2, :, :3], dtype=torch.float64)
     st = torch.as_tensor(eps.state[:2], dtype=torch.float64)
-    G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
+    G = torch.as_tensor(axis_angle_to_R(ROTATIONS[frame]))
     return model, pts, st, G, torch.tensor([0.3, -0.2, 0.5], dtype=torch.float64), 1.7
 
 
@@ -50,8 +54,10 @@ def test_encoder_features_frame_and_embedding_transform_correctly(tmp_path):
     assert not torch.allclose(Z2, Z)  # the test is not vacuous
 
 
-def test_predicted_actions_rotate_translate_and_scale_with_the_cloud(tmp_path):
-    model, pts, st, G, t, a = _setup(tmp_path)
+@pytest.mark.parametrize("frame", sorted(ROTATIONS))
+def test_predicted_actions_rotate_translate_and_scale_with_the_cloud(tmp_path, frame):
+    """sim3: any rotation; gravity: rotations about world z; translation: none (G = I)."""
+    model, pts, st, G, t, a = _setup(tmp_path, frame)
     p2, st2 = _transform(pts, st, G, t, a)
     with torch.no_grad():
         y1 = model.sample(pts, st, torch.Generator().manual_seed(5)).reshape(2, -1, 2, 7)
@@ -77,5 +83,15 @@ def test_dp3_is_not_equivariant(tmp_path):
     st = torch.as_tensor(eps.state[:2], dtype=torch.float64)
     G = torch.as_tensor(axis_angle_to_R(np.array([0.0, 0.0, 1.0])))
     p2, st2 = _transform(pts, st, G, torch.zeros(3, dtype=torch.float64), 1.0)
+    with torch.no_grad():
+        assert not torch.allclose(model.encoder.encode(pts, st)[0], model.encoder.encode(p2, st2)[0], atol=1e-4)
+
+
+@pytest.mark.parametrize("frame", ["gravity", "translation"])
+def test_restricted_frames_are_not_equivariant_to_tilts(tmp_path, frame):
+    """Control: a rotation outside a frame's symmetry group changes the invariant embedding."""
+    model, pts, st, _, t, a = _setup(tmp_path, frame)
+    G = torch.as_tensor(axis_angle_to_R(np.array([0.9, 0.0, 0.0])))
+    p2, st2 = _transform(pts, st, G, t, a)
     with torch.no_grad():
         assert not torch.allclose(model.encoder.encode(pts, st)[0], model.encoder.encode(p2, st2)[0], atol=1e-4)

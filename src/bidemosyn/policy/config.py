@@ -15,6 +15,7 @@ from typing import Any
 from ..errors import InputError, UnknownNameError
 
 POLICIES = ("dp3", "equibot")
+FRAMES = ("sim3", "gravity", "translation")
 SCHEDULES = ("fast", "paper")
 DEVICES = ("cpu", "cuda")
 
@@ -42,6 +43,9 @@ class PolicyConfig:
         rho: coordination strength of Eq. 1, in [0, 1].
         length_scale: temporal smoothness of the per-arm blocks, in keypose steps.
         jitter: diagonal added to Sigma; bounds the Mahalanobis weight W = Sigma^-1.
+        frame: EquiBot's canonical rotation: ``sim3`` (learnt from the cloud, full SIM(3)
+            equivariance), ``gravity`` (z up, yaw learnt: equivariant to rotations about
+            gravity), ``translation`` (no rotation: equivariant to translation and scale).
     """
 
     policy: str = "dp3"
@@ -57,10 +61,13 @@ class PolicyConfig:
     rho: float = 0.5
     length_scale: float = 1.0
     jitter: float = 0.05
+    frame: str = "sim3"
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
             raise UnknownNameError("policy", self.policy, POLICIES)
+        if self.frame not in FRAMES:
+            raise UnknownNameError("frame", self.frame, FRAMES)
         for name in ("points", "encoder_hidden", "encoder_layers", "obs_dim", "state_embed",
                      "fused_channels", "diffusion_steps", "inference_steps"):
             _positive(name, getattr(self, name))

@@ -14,9 +14,13 @@
    ``R^T w`` (axis-angle steps rotate as vectors). Predictions are mapped back with R, c, s,
    so they rotate, translate and scale with the input cloud.
 
-Action normalisation cannot subtract a mean (the frame is learnt), so vector parts are
-divided by one RMS scale per keypose step, arm and part, computed from |dp| / s and |w|,
-which do not depend on R. The gripper command is standardised per step and arm.
+Action normalisation: with a learnt rotation (``sim3``, ``gravity``) no mean can be
+subtracted from vector parts, so they are divided by one RMS scale per keypose step, arm
+and part, computed from |dp| / s and |w|, which do not depend on R; the gripper command is
+standardised per step and arm. With ``frame="translation"`` (R = I) the canonical actions
+(dp / s, w, gripper) are standardised per step and dimension, as DP3 does in the world.
+``frame`` (PolicyConfig) picks R: learnt (``sim3``), yaw-only about world z (``gravity``)
+or the identity (``translation``).
 """
 
 from __future__ import annotations
@@ -66,14 +70,14 @@ class EquiBotEncoder(nn.Module):
         h = cfg.encoder_hidden
         self.blocks = nn.ModuleList([VNBlock(3, h)] + [VNBlock(2 * h, h) for _ in range(cfg.encoder_layers - 1)])
         self.frame_head = VNLinear(h, 2)
+        self.frame_mode = cfg.frame
         self.feat_head = nn.Sequential(nn.Linear(3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
         self.state_mlp = nn.Sequential(nn.Linear(state_dim, cfg.state_embed), nn.ReLU(),
                                        nn.Linear(cfg.state_embed, cfg.state_embed))
         self.out_dim = cfg.obs_dim + cfg.state_embed
         self.register_buffer("p_scale", torch.ones(2))  # RMS |p - c| / s per arm
-        self.register_buffer("v_scale", torch.ones(horizon, 2, 2))  # (K, arm, dp|w)
-        self.register_buffer("g_mean", torch.zeros(horizon, 2))
-        self.register_buffer("g_std", torch.ones(horizon, 2))
+        self.register_buffer("c_mean", torch.zeros(horizon, action_dim))  # canonical-frame actions
+        self.register_buffer("c_std", torch.ones(horizon, action_dim))
 
     def fit(self, points: np.ndarray, state: np.ndarray, actions: np.ndarray) -> None:
         """Rotation-independent statistics from points (E, P, 3), state (E, 26), actions (E, K, 14)."""
@@ -82,12 +86,19 @@ class EquiBotEncoder(nn.Module):
         st = state.reshape(len(state), 2, 13)
         rel = np.linalg.norm(st[:, :, :3] - c[:, None], axis=-1) / s[:, None]
         self.p_scale.copy_(_t(np.maximum(np.sqrt((rel**2).mean(0) / 3), STD_FLOOR)))
-        a = actions.reshape(*actions.shape[:2], 2, 7)
-        dp = (a[..., :3] ** 2).sum(-1) / s[:, None, None] ** 2
-        w = (a[..., 3:6] ** 2).sum(-1)
-        self.v_scale.copy_(_t(np.maximum(np.sqrt(np.stack([dp, w], -1).mean(0) / 3), STD_FLOOR)))
-        self.g_mean.copy_(_t(a[..., 6].mean(0)))
-        self.g_std.copy_(_t(np.maximum(a[..., 6].std(0), STD_FLOOR)))
+        a = actions.reshape(*actions.shape[:2], 2, 7).astype(np.float64)
+        canon = a.copy()
+        canon[..., :3] /= s[:, None, None, None]  # R = I here; only the norms matter below
+        mean = canon.mean(0)
+        std = np.maximum(canon.std(0), STD_FLOOR)
+        if self.frame_mode != "translation":
+            # a learnt rotation: no mean for vector parts, one RMS scale per step, arm and part
+            for sl in (slice(0, 3), slice(3, 6)):
+                rms = np.sqrt((canon[..., sl] ** 2).sum(-1).mean(0) / 3)
+                mean[..., sl] = 0.0
+                std[..., sl] = np.maximum(rms, STD_FLOOR)[..., None]
+        self.c_mean.copy_(_t(mean.reshape(actions.shape[1:])))
+        self.c_std.copy_(_t(std.reshape(actions.shape[1:])))
 
     # -- point features -------------------------------------------------------------------
     def vector_features(self, points: torch.Tensor) -> tuple[torch.Tensor, Frame]:
@@ -106,8 +117,20 @@ class EquiBotEncoder(nn.Module):
         for block in self.blocks[1:]:
             f = block(torch.cat([f, f.mean(dim=-1, keepdim=True).expand_as(f)], dim=1))
         Z = f.mean(dim=-1)  # (B, C, 3)
-        v = self.frame_head(Z)  # (B, 2, 3)
-        return Z, Frame(c, s, gram_schmidt(v[:, 0], v[:, 1]))
+        return Z, Frame(c, s, self._rotation(self.frame_head(Z)))
+
+    def _rotation(self, v: torch.Tensor) -> torch.Tensor:
+        """Canonical rotation (B, 3, 3) from two equivariant vectors v (B, 2, 3)."""
+        if self.frame_mode == "sim3":
+            return gram_schmidt(v[:, 0], v[:, 1])
+        B = v.shape[0]
+        if self.frame_mode == "translation":
+            return torch.eye(3, dtype=v.dtype, device=v.device).expand(B, 3, 3)
+        up = torch.zeros_like(v[:, 0])
+        up[:, 2] = 1.0  # gravity frame: e3 = world z (up), e1 = the horizontal part of v1
+        h = v[:, 0] - (v[:, 0] * up).sum(-1, keepdim=True) * up
+        e1 = h / (h.norm(dim=-1, keepdim=True) + EPS)
+        return torch.stack([e1, torch.cross(up, e1, dim=-1), up], dim=-1)
 
     def canonical_state(self, state: torch.Tensor, fr: Frame) -> torch.Tensor:
         """World state (B, 26) -> canonical-frame state (B, 26) (invariant under SIM(3))."""
@@ -129,15 +152,12 @@ class EquiBotEncoder(nn.Module):
     def actions_in(self, actions: torch.Tensor, fr: Frame) -> torch.Tensor:
         """World actions (B, K, 14) -> normalised canonical-frame model space."""
         a = actions.reshape(*actions.shape[:2], 2, 7)
-        dp = _rot_in(fr.R, a[..., :3]) / fr.s[:, None, None, None] / self.v_scale[..., 0:1]
-        w = _rot_in(fr.R, a[..., 3:6]) / self.v_scale[..., 1:2]
-        g = (a[..., 6:7] - self.g_mean[..., None]) / self.g_std[..., None]
-        return torch.cat([dp, w, g], dim=-1).reshape(actions.shape)
+        dp = _rot_in(fr.R, a[..., :3]) / fr.s[:, None, None, None]
+        canon = torch.cat([dp, _rot_in(fr.R, a[..., 3:6]), a[..., 6:7]], dim=-1).reshape(actions.shape)
+        return (canon - self.c_mean) / self.c_std
 
     def actions_out(self, x: torch.Tensor, fr: Frame) -> torch.Tensor:
         """Model space (B, K, 14) -> world actions."""
-        a = x.reshape(*x.shape[:2], 2, 7)
-        dp = _rot_out(fr.R, a[..., :3] * self.v_scale[..., 0:1]) * fr.s[:, None, None, None]
-        w = _rot_out(fr.R, a[..., 3:6] * self.v_scale[..., 1:2])
-        g = a[..., 6:7] * self.g_std[..., None] + self.g_mean[..., None]
-        return torch.cat([dp, w, g], dim=-1).reshape(x.shape)
+        a = (x * self.c_std + self.c_mean).reshape(*x.shape[:2], 2, 7)
+        dp = _rot_out(fr.R, a[..., :3]) * fr.s[:, None, None, None]
+        return torch.cat([dp, _rot_out(fr.R, a[..., 3:6]), a[..., 6:7]], dim=-1).reshape(x.shape)
