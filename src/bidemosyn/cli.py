@@ -29,6 +29,7 @@ def _register() -> None:
     register_perception(app)
     register_synthesize(app)
     register_dataset(app)
+    from .policy.cli import register as register_policy; register_policy(app)
     register_robot(app)
     register_twin(app)
     register_eval(app)  # adds `twin eval`
