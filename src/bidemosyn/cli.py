@@ -19,6 +19,7 @@ def _register() -> None:
     from .dataset.cli import register as register_dataset
     from .evaluation.cli import register as register_eval
     from .perception.cli import register as register_perception
+    from .policy.cli import register as register_policy
     from .quickstart import register as register_quickstart
     from .robot.cli import register as register_robot
     from .synthesize.cli import register as register_synthesize
@@ -29,7 +30,7 @@ def _register() -> None:
     register_perception(app)
     register_synthesize(app)
     register_dataset(app)
-    from .policy.cli import register as register_policy; register_policy(app)
+    register_policy(app)
     register_robot(app)
     register_twin(app)
     register_eval(app)  # adds `twin eval`
