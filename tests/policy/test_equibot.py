@@ -95,3 +95,19 @@ def test_restricted_frames_are_not_equivariant_to_tilts(tmp_path, frame):
     p2, st2 = _transform(pts, st, G, t, a)
     with torch.no_grad():
         assert not torch.allclose(model.encoder.encode(pts, st)[0], model.encoder.encode(p2, st2)[0], atol=1e-4)
+
+
+def test_checkpoints_of_the_first_buffer_layout_still_load(tmp_path):
+    model, pts, st, *_ = _setup(tmp_path)
+    sd = model.state_dict()
+    K = model.horizon
+    std = sd.pop("encoder.c_std").reshape(K, 2, 7)
+    mean = sd.pop("encoder.c_mean").reshape(K, 2, 7)
+    sd["encoder.v_scale"] = torch.stack([std[..., 0], std[..., 3]], dim=-1)
+    sd["encoder.g_mean"], sd["encoder.g_std"] = mean[..., 6], std[..., 6]
+    other = BimanualDiffusionPolicy(model.cfg, K).double()
+    other.load_state_dict(sd)
+    with torch.no_grad():
+        a = model.sample(pts, st, torch.Generator().manual_seed(1))
+        b = other.eval().sample(pts, st, torch.Generator().manual_seed(1))
+    torch.testing.assert_close(a, b)

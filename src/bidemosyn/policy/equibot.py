@@ -79,6 +79,16 @@ class EquiBotEncoder(nn.Module):
         self.register_buffer("c_mean", torch.zeros(horizon, action_dim))  # canonical-frame actions
         self.register_buffer("c_std", torch.ones(horizon, action_dim))
 
+    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        """Read checkpoints of the first layout (v_scale (K, 2, 2), g_mean, g_std (K, 2))."""
+        if prefix + "v_scale" in state_dict and prefix + "c_std" not in state_dict:
+            v, gm, gs = (state_dict.pop(prefix + k) for k in ("v_scale", "g_mean", "g_std"))
+            K = v.shape[0]
+            std = torch.cat([v[..., 0:1].expand(K, 2, 3), v[..., 1:2].expand(K, 2, 3), gs[..., None]], dim=-1)
+            mean = torch.cat([torch.zeros(K, 2, 6, dtype=gm.dtype), gm[..., None]], dim=-1)
+            state_dict[prefix + "c_std"], state_dict[prefix + "c_mean"] = std.reshape(K, 14), mean.reshape(K, 14)
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
     def fit(self, points: np.ndarray, state: np.ndarray, actions: np.ndarray) -> None:
         """Rotation-independent statistics from points (E, P, 3), state (E, 26), actions (E, K, 14)."""
         s = np.maximum(cloud_spread(points), STD_FLOOR)
