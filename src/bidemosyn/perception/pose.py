@@ -106,7 +106,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     bottom, top = _heights(h, occ)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
         near_top = h > top - 0.01
-        if occ[near_top].sum() >= max(3, 0.02 * near_top.sum()):  # the top is hidden, not low
+        if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
     c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
@@ -125,13 +125,18 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
     if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
-        # not round (a square or octagonal prism): the top outline, fully visible from
-        # above, gives the centre; drop handle points beyond the wall first
+        # maybe not round (a square or octagonal prism): the top outline, fully visible
+        # from above, gives a rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
         tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
         if len(tb) >= MIN_POINTS:
-            c, footprint, _ = min_area_rect(tb)
-            r = float(footprint[1]) / 2
+            rc, rsize, theta = min_area_rect(tb)
+            ax = np.array([np.cos(theta), np.sin(theta)])
+            d = xy[wall] - rc
+            dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
+            rect_res = np.abs(np.maximum(dx, dy))
+            if float(np.median(rect_res)) < float(np.median(res)):
+                c, footprint, r = rc, rsize, float(rsize[1]) / 2
     return c, r, bottom, top, footprint
 
 
@@ -152,7 +157,9 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size):
     t0, t1 = np.percentile(t, [0.3, 99.7])
     cut0 = cut1 = False
     if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
-        cut0, cut1 = occ[t < t0 + 0.006].sum() >= 3, occ[t > t1 - 0.006].sum() >= 3
+        end0, end1 = t < t0 + 0.006, t > t1 - 0.006
+        cut0 = occ[end0].sum() >= max(5, 0.08 * end0.sum())  # enough of the end borders an occluder
+        cut1 = occ[end1].sum() >= max(5, 0.08 * end1.sum())
         if cut1 and not cut0:
             t1 = t0 + float(ref_size[0])
         elif cut0 and not cut1:
@@ -211,9 +218,10 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid = np.arctan2(v[1], v[0]) + float(np.mean(np.percentile(ang, [2, 98])))
-                x_t = np.array([np.cos(mid), np.sin(mid)])
-                size[0] = r + float(np.percentile(dist[handle], 98))
+                mid_off = float(np.mean(np.percentile(ang, [5, 95])))
+                x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
+                near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
+                size[0] = r + float(np.percentile(dist[handle][near], 95))
                 return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
