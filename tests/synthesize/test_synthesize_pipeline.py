@@ -26,7 +26,7 @@ def test_captures_are_accepted_and_documented(dataset, twin_pouring):
     assert doc["captures"] == 4 and doc["accepted"] >= 3
     for key in ("captures", "accepted", "rejected", "wall_s", "timing_ms"):
         assert key in doc
-    assert {"load", "perceive", "align", "validate"} <= set(doc["timing_ms"])
+    assert {"load", "perceive", "align+validate", "sample"} <= set(doc["timing_ms"])
     lines = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines()]
     assert sorted(l["capture"] for l in lines) == sorted(p.name for p in twin_pouring[1].iterdir())
     accepted = [l for l in lines if l["accepted"]]

@@ -4,7 +4,9 @@ Stages, each timed (``timing_ms``) and each a possible rejection stage:
 ``load`` (read and validate the capture dir), ``perceive`` (segment, pose, box),
 ``align`` (Eq. 11 and 12, recombination), ``ik`` (reachability, joint limits,
 singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect where the
-straight one collides), ``sample`` (the episode's object point cloud).
+straight one collides), ``sample`` (the episode's object point cloud). Alignment and
+validation are timed together (``align+validate``): for an axially symmetric object the
+pipeline retries turns about its axis until one validates.
 """
 
 from __future__ import annotations
@@ -46,6 +48,31 @@ class SynthesisConfig:
         AlignParams(lam=self.lam)  # validates λ
         if self.points < 16:
             raise ValueError(f"points must be at least 16, got {self.points}")
+
+
+SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]))
+"""Turns (rad) about an axially symmetric object's axis tried, in order, when the demo's
+grasp does not validate: the object looks the same, so every turn is an equally true pose
+(the twin's oracle makes the same choice)."""
+
+
+def _axial(seed: Seed) -> list[str]:
+    return [s.name for s in seed.object_specs if s.symmetry == "axial"]
+
+
+def _turned(seed: Seed, poses: dict[str, ObjectPose], turn: float) -> dict[str, ObjectPose]:
+    """``poses`` with every axially symmetric object turned by ``turn`` about its axis
+    (z when upright, x when lying)."""
+    if not turn:
+        return poses
+    from ..geometry import make_T, rot_x, rot_z
+
+    out = dict(poses)
+    for s in seed.object_specs:
+        if s.symmetry == "axial" and s.name in poses:
+            R = rot_z(turn) if s.rests == "upright" else rot_x(turn)
+            out[s.name] = ObjectPose(poses[s.name].T_world_obj @ make_T(R), poses[s.name].size)
+    return out
 
 
 class _Clock:
@@ -125,20 +152,25 @@ class Synthesizer:
             for n, p in poses.items()
         }
         clock.lap("perceive")
-        if self.config.align:
-            try:
-                keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, poses, self.align_params)
-            except KeyError as exc:
-                return clock.reject("align", "missing-anchor", str(exc), objects, meta)
-        else:
-            keyposes = identity_alignment(seed.demo.keyposes)
-        clock.lap("align")
         q_start = self._start_joints(capture, seed)
         boxes = {n: (p.T_world_obj, p.size) for n, p in poses.items()}
-        res = self.checker.check(keyposes, seed.deco, boxes, q_start)
+        turns = SYMMETRY_TURNS if self.config.align and _axial(seed) else (0.0,)
+        for turn in turns:  # an axially symmetric object may be grasped at any turn about its axis
+            if self.config.align:
+                try:
+                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), self.align_params)
+                except KeyError as exc:
+                    return clock.reject("align", "missing-anchor", str(exc), objects, meta)
+            else:
+                keyposes = identity_alignment(seed.demo.keyposes)
+            res = self.checker.check(keyposes, seed.deco, boxes, q_start)
+            if res.ok:
+                break
+        clock.lap("align+validate")
         if not res.ok:
             return clock.reject(res.stage, res.reason, res.detail, objects, meta)
-        clock.lap("validate")
+        if turn:
+            meta["symmetry_turn_deg"] = round(float(np.degrees(turn)), 1)
         cloud = object_cloud(est, self.config.points, self.config.seed)
         clock.lap("sample")
         return Episode(
