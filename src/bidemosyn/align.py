@@ -52,9 +52,12 @@ class AlignParams:
             raise ValueError(f"lambda must lie in [0, 2] (the paper uses 0.8-1.0), got {self.lam}")
 
 
-def T_demo_capture(demo: ObjectPose, capture: ObjectPose) -> np.ndarray:
-    """Eq. 11: ``T_world_obj(capture) · T_world_obj(demo)⁻¹`` (4, 4)."""
-    return capture.T_world_obj @ T_inv(demo.T_world_obj)
+def T_demo_capture(demo: "ObjectPose | np.ndarray", capture: "ObjectPose | np.ndarray") -> np.ndarray:
+    """Eq. 11: ``T_world_obj(capture) · T_world_obj(demo)⁻¹`` (4, 4), from two poses (4, 4)
+    or anything with a ``T_world_obj`` (an :class:`ObjectPose`, a perception estimate)."""
+    T_d = np.asarray(getattr(demo, "T_world_obj", demo), float)
+    T_c = np.asarray(getattr(capture, "T_world_obj", capture), float)
+    return T_c @ T_inv(T_d)
 
 
 def instance_offset(T_world_tcp_aligned: np.ndarray, demo: ObjectPose, capture: ObjectPose, lam: float) -> np.ndarray:

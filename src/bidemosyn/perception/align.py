@@ -13,16 +13,15 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import UnknownNameError
-from ..geometry import T_inv
 from .spec import ObjectEstimate
 
 
 def align(demo: ObjectEstimate | np.ndarray, capture: ObjectEstimate | np.ndarray) -> np.ndarray:
     """``T_demo_capture`` (4, 4) from the demo's and the capture's estimate (or poses) of
-    one object."""
-    T_d = demo.T_world_obj if isinstance(demo, ObjectEstimate) else np.asarray(demo, float)
-    T_c = capture.T_world_obj if isinstance(capture, ObjectEstimate) else np.asarray(capture, float)
-    return T_c @ T_inv(T_d)
+    one object (the one Eq. 11 of :func:`bidemosyn.align.T_demo_capture`)."""
+    from ..align import T_demo_capture
+
+    return T_demo_capture(demo, capture)
 
 
 def align_all(demo: Mapping[str, ObjectEstimate], capture: Mapping[str, ObjectEstimate]) -> dict[str, np.ndarray]:

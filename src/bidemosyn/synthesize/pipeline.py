@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..align import AlignParams, ObjectPose, align_keyposes, identity_alignment
+from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, identity_alignment
 from ..capture import load_capture
 from ..errors import BiDemoSynError
 from ..geometry import T_to_pose7
@@ -148,7 +148,7 @@ class Synthesizer:
             poses = {n: self._rebase(seed, n, p) for n, p in poses.items()}
         meta["seed_demo"] = seed.name
         objects = {
-            n: {"pose": T_to_pose7(p.T_world_obj).tolist(), "T_demo_capture": (p.T_world_obj @ np.linalg.inv(seed.poses[n].T_world_obj)).tolist()}
+            n: {"pose": T_to_pose7(p.T_world_obj).tolist(), "T_demo_capture": T_demo_capture(seed.poses[n], p).tolist()}
             for n, p in poses.items()
         }
         clock.lap("perceive")

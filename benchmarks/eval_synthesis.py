@@ -1,0 +1,73 @@
+"""Synthesis quality on the twin, per task: accepted captures and replay success.
+
+For each task: the twin's scripted demo, N captures over the grid (or every cell with
+``--cells all``), ``bidemosyn synthesize`` (or ``--no-align``), then every accepted demo
+replayed in the twin scene of its capture. Prints one row per task.
+
+    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+
+def run_task(task_name: str, root: Path, count: int | None, split: str, align: bool, workers: int, seed: int) -> dict:
+    from bidemosyn.synthesize import SynthesisConfig, synthesize
+    from bidemosyn.twin.demo_writer import write_demo
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.replay import replay_dataset
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task(task_name)
+    safe = task_name.replace("+", "_")
+    demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}_captures"
+    if not demo.exists():
+        write_demo(task, demo)
+    if not caps.exists():
+        specs = sample_scenes(task, load_workcell("primary"), split, count=count, all_cells=count is None, seed=seed)
+        for spec in specs:
+            scene = build_scene(task, spec.instances, spec.placement)
+            write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, "primary", seed))
+    out = root / f"{safe}_{split}_{'align' if align else 'noalign'}_ds"
+    t = time.perf_counter()
+    rep = synthesize([demo], caps, out, formats=("zarr",), workers=workers, config=SynthesisConfig(align=align, seed=seed),
+                     progress=False).to_json()
+    wall = time.perf_counter() - t
+    replay = replay_dataset(out, caps).to_json() if rep["accepted"] else {"episodes": 0, "succeeded": 0, "rate": 0.0, "failures": []}
+    return {"task": task_name, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
+            "accept_rate": rep["accepted"] / max(rep["captures"], 1), "replayed": replay["episodes"],
+            "replay_succeeded": replay["succeeded"], "replay_rate": replay["rate"], "rejected": rep["rejected"],
+            "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tasks", default="pouring,plugpen,unscrew")
+    ap.add_argument("--count", type=int, default=None, help="scenes per task (default: every grid cell)")
+    ap.add_argument("--split", default="id")
+    ap.add_argument("--no-align", action="store_true")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--root", type=Path, default=Path(tempfile.gettempdir()) / "bidemosyn_eval_synthesis")
+    args = ap.parse_args()
+    args.root.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for name in args.tasks.split(","):
+        row = run_task(name, args.root, args.count, args.split, not args.no_align, args.workers, args.seed)
+        rows.append(row)
+        print(f"{name:18s} {args.split:3s} {'align' if not args.no_align else 'no-align':8s} accepted {row['accepted']}/{row['captures']}"
+              f" ({row['accept_rate']:.1%})  replay {row['replay_succeeded']}/{row['replayed']} ({row['replay_rate']:.1%})"
+              f"  rejected {row['rejected']}", flush=True)
+    (args.root / f"summary_{args.split}_{'noalign' if args.no_align else 'align'}.json").write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
