@@ -273,9 +273,21 @@ class CollisionWorld:
             raise UnknownNameError("collision name", name, valid)
         return frozenset({b})
 
+    def allow_for_now(self, pairs: tuple[tuple[str, str], ...] | list[tuple[str, str]] = ()) -> None:
+        """Extra allowed contacts until the next call (e.g. for one insertion segment);
+        names as in the constructor's ``allow``. An empty call clears them."""
+        extra: set[frozenset[int]] = set()
+        for a, b in pairs:
+            for ba in self._bodies_of(a):
+                for bb in self._bodies_of(b):
+                    extra.add(frozenset((ba, bb)))
+        if extra != getattr(self, "_allowed_now", set()):
+            self._allowed_now = extra
+            self._refresh_allowed()
+
     def _refresh_allowed(self) -> None:
         m = self.model
-        allowed = set(self._allowed_static)
+        allowed = set(self._allowed_static) | getattr(self, "_allowed_now", set())
         for name, g in self._obj_geoms.items():
             m.geom_conaffinity[g] = 0
         for a, held in self.attached.items():

@@ -124,6 +124,7 @@ class TrajectoryChecker:
         for k in range(len(keyposes) - 1):
             for a in ARMS:
                 world.set_gripper(a, min(keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper))
+            world.allow_for_now(_insertion_contacts(deco, k, held))
             x0 = space.join({a: joints[k][a.value] for a in ARMS})
             x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             seg = validator.segment(x0, x1)
@@ -162,6 +163,17 @@ class TrajectoryChecker:
                 pose[name] = T_tcp @ T_tcp_obj
                 world.detach(a, pose[name])
                 held[a.value] = None
+
+
+def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | None]) -> list[tuple[str, str]]:
+    """While both arms hold objects, the arm that moves alone brings its object to the
+    other's (an insertion): its gripper may then touch the other arm's object."""
+    moving = list(deco.transitions[k].arms)
+    if len(moving) != 1 or None in held.values():
+        return []
+    arm = moving[0]
+    other = "right" if arm == "left" else "left"
+    return [(f"{arm}_gripper", held[other])]
 
 
 GRASP_REACH = 0.03  # m: a gripper closing farther than this from an object's box grasps air
