@@ -22,14 +22,14 @@
     <geom name="table" type="box" pos="0 0 -0.02" size="0.55 0.35 0.02" material="table_mat"/>
     <geom name="table_leg" type="box" pos="0 0 -0.385" size="0.45 0.25 0.345" rgba="0.4 0.36 0.3 1" contype="0" conaffinity="0"/>
     <camera name="head_cam" pos="0 0.42 1" xyaxes="-1 0 0 0 -0.934784 0.355218" fovy="60"/>
-    <body name="torso_link" pos="0 0.5 0">
-      <geom name="torso_body" type="box" pos="0 0.02 0.1" size="0.17 0.07 0.35" rgba="0.3 0.32 0.36 1"/>
-      <geom name="torso_shoulders" type="box" pos="0 0.0 0.3" size="0.26 0.06 0.07" rgba="0.3 0.32 0.36 1"/>
-      <geom name="torso_neck" type="cylinder" pos="0 0.02 0.5" size="0.04 0.13" rgba="0.3 0.32 0.36 1"/>
-      <geom name="torso_head" type="box" pos="0 0.04 0.96" size="0.09 0.07 0.1" rgba="0.85 0.86 0.88 1"/>
-      <geom name="torso_headpost" type="cylinder" pos="0 0.06 0.73" size="0.025 0.14" rgba="0.3 0.32 0.36 1"/>
+    <body name="torso_link" pos="0 0.58 0">
+      <geom name="torso_body" type="box" pos="0 0.02 0.19" size="0.17 0.07 0.29" rgba="0.3 0.32 0.36 1"/>
+      <geom name="torso_shoulders" type="box" pos="0 0.0 0.55" size="0.26 0.06 0.07" rgba="0.3 0.32 0.36 1"/>
+      <geom name="torso_neck" type="cylinder" pos="0 0.02 0.67" size="0.04 0.06" rgba="0.3 0.32 0.36 1"/>
+      <geom name="torso_headpost" type="cylinder" pos="0 -0.08 0.815" size="0.025 0.085" rgba="0.3 0.32 0.36 1"/>
+      <geom name="torso_head" type="box" pos="0 -0.08 0.96" size="0.09 0.07 0.1" rgba="0.85 0.86 0.88 1"/>
     </body>
-    <body name="left_base" pos="-0.22 0.42 0.3" quat="0.683013 0.683013 -0.183013 -0.183013">
+    <body name="left_base" pos="-0.22 0.45 0.55" quat="0.560986 0.560986 -0.430459 -0.430459">
       <geom name="left_base_geom" type="cylinder" size="0.075 0.075" pos="0 0 0.075" rgba="0.75 0.77 0.8 1" mass="2"/>
       <body name="left_link1" pos="0 0 0.15" gravcomp="1">
         <joint name="left_j1" axis="0 0 1" range="-3.05433 3.05433" armature="0.4" damping="2"/>
@@ -80,7 +80,7 @@
         </body>
       </body>
     </body>
-    <body name="right_base" pos="0.22 0.42 0.3" quat="0.683013 0.683013 0.183013 0.183013">
+    <body name="right_base" pos="0.22 0.45 0.55" quat="0.560986 0.560986 0.430459 0.430459">
       <geom name="right_base_geom" type="cylinder" size="0.075 0.075" pos="0 0 0.075" rgba="0.75 0.77 0.8 1" mass="2"/>
       <body name="right_link1" pos="0 0 0.15" gravcomp="1">
         <joint name="right_j1" axis="0 0 1" range="-3.05433 3.05433" armature="0.4" damping="2"/>
@@ -169,6 +169,6 @@
     <general name="right_gripper" tendon="right_gripper_tendon" ctrlrange="0 1" ctrllimited="true" gainprm="360" biastype="affine" biasprm="0 -6400 0" forcerange="-60 60" forcelimited="true"/>
   </actuator>
   <keyframe>
-    <key name="home" qpos="0.976 -0.381 2.471 1.052 -2.166 -0.524 0 0 -0.976 0.381 -2.471 -1.052 2.166 0.524 0 0" ctrl="0.976 -0.381 2.471 1.052 -2.166 -0.524 0 -0.976 0.381 -2.471 -1.052 2.166 0.524 0"/>
+    <key name="home" qpos="-0.411 0.488 2.15 0.504 2.731 0.262 0 0 0.411 -0.488 -2.15 -0.504 -2.731 -0.262 0 0" ctrl="-0.411 0.488 2.15 0.504 2.731 0.262 0 0.411 -0.488 -2.15 -0.504 -2.731 -0.262 0"/>
   </keyframe>
 </mujoco>
