@@ -22,7 +22,7 @@ COLOURS: dict[str, RGBA] = {
 }
 
 
-def _check(name: str, **positive: float) -> None:
+def check_positive(name: str, **positive: float) -> None:
     for key, value in positive.items():
         if not value > 0:
             raise ValueError(f"instance {name!r}: {key} must be a positive length in metres, got {value}")
@@ -43,7 +43,7 @@ class Marker:
     category: str = "marker"
 
     def __post_init__(self) -> None:
-        _check(self.name, body_r=self.body_r, body_len=self.body_len, tip_r=self.tip_r, tip_len=self.tip_len)
+        check_positive(self.name, body_r=self.body_r, body_len=self.body_len, tip_r=self.tip_r, tip_len=self.tip_len)
         if self.tip_r >= self.body_r:
             raise ValueError(f"instance {self.name!r}: tip_r must be smaller than body_r")
 
@@ -65,7 +65,7 @@ class MarkerCap:
     category: str = "marker_cap"
 
     def __post_init__(self) -> None:
-        _check(self.name, bore_r=self.bore_r, wall=self.wall, length=self.length)
+        check_positive(self.name, bore_r=self.bore_r, wall=self.wall, length=self.length)
         if self.sides % 4:
             raise ValueError(f"instance {self.name!r}: cap sides must be a multiple of 4 (4, 8, 12)")
 
@@ -88,7 +88,7 @@ class Bottle:
     category: str = "bottle"
 
     def __post_init__(self) -> None:
-        _check(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height)
+        check_positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height)
         if 2 * (self.inner_r + self.wall) > 0.075:
             raise ValueError(f"instance {self.name!r}: wider than the 80 mm gripper can hold")
 
@@ -113,7 +113,7 @@ class Mug:
     category: str = "mug"
 
     def __post_init__(self) -> None:
-        _check(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height, handle_reach=self.handle_reach)
+        check_positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height, handle_reach=self.handle_reach)
 
     @property
     def outer_r(self) -> float:
@@ -148,7 +148,7 @@ class CappedBottle:
     category: str = "capped_bottle"
 
     def __post_init__(self) -> None:
-        _check(self.name, radius=self.radius, height=self.height, neck_r=self.neck_r, neck_h=self.neck_h,
+        check_positive(self.name, radius=self.radius, height=self.height, neck_r=self.neck_r, neck_h=self.neck_h,
                cap_r=self.cap_r, cap_h=self.cap_h, turns=self.turns, pitch=self.pitch)
         if 2 * self.radius > 0.075:
             raise ValueError(f"instance {self.name!r}: wider than the 80 mm gripper can hold")

@@ -9,12 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .instances import INSTANCES, CappedBottle, get_instance
-
-
-def _positive(name: str, **values: float) -> None:
-    for key, value in values.items():
-        if not value > 0:
-            raise ValueError(f"instance {name!r}: {key} must be a positive length in metres, got {value}")
+from .instances import check_positive
 
 
 @dataclass(frozen=True)
@@ -34,7 +29,7 @@ class Spoon:
     category: str = "spoon"
 
     def __post_init__(self) -> None:
-        _positive(self.name, bowl_r=self.bowl_r, depth=self.depth, wall=self.wall, handle_len=self.handle_len,
+        check_positive(self.name, bowl_r=self.bowl_r, depth=self.depth, wall=self.wall, handle_len=self.handle_len,
                   handle_w=self.handle_w, handle_t=self.handle_t)
         if self.handle_t > self.depth or self.handle_w > 2 * self.bowl_r:
             raise ValueError(f"instance {self.name!r}: the handle must be thinner and narrower than the scoop")
@@ -65,7 +60,7 @@ class Cup:
     category: str = "cup"
 
     def __post_init__(self) -> None:
-        _positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height)
+        check_positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height)
         if 2 * (self.inner_r + self.wall) > 0.07:
             raise ValueError(f"instance {self.name!r}: wider than the gripper can hold")
 
@@ -97,7 +92,7 @@ class PumpBottle:
     category: str = "pump_bottle"
 
     def __post_init__(self) -> None:
-        _positive(self.name, radius=self.radius, height=self.height, head_r=self.head_r, head_h=self.head_h,
+        check_positive(self.name, radius=self.radius, height=self.height, head_r=self.head_r, head_h=self.head_h,
                   spout_len=self.spout_len, travel=self.travel, stiffness=self.stiffness)
 
     @property
