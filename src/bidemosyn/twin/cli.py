@@ -12,7 +12,7 @@ from ..cli_common import emit_json, err_console, handle_errors
 twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captures and the oracle.",
                        no_args_is_help=True, add_completion=False)
 
-TASK = typer.Option(..., "--task", help="plugpen, pouring or unscrew")
+TASK = typer.Option(..., "--task", help="plugpen, pouring, unscrew, inserting, pressing, reorient, reorient+unscrew or unscrew+pouring")
 PLATFORM = typer.Option("primary", "--platform", help="workcell name or path (primary)")
 
 
