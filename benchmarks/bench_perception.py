@@ -25,8 +25,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from bidemosyn.capture import Capture  # noqa: E402
-from bidemosyn.geometry import T_inv, make_T, rot_x, rot_y, rotation_angle  # noqa: E402
+from bidemosyn.geometry import T_inv, make_T, rot_x, rot_y  # noqa: E402
+from perception_metrics import CONDITIONS, grasp_error, noisy, occluded, print_condition_row, print_condition_row_header  # noqa: E402
 from bidemosyn.perception import ObjectSpec, align, perceive  # noqa: E402
 from bidemosyn.perception.synthetic import SceneObject, SceneRenderer  # noqa: E402
 
@@ -70,27 +70,6 @@ def _cells(arm: str | None, n: int, single: bool) -> list[tuple[float, float]]:
     return [(float(x), float(y)) for x in xs for y in ys]
 
 
-def _noisy(cap: Capture, k: float, rng) -> Capture:
-    d = cap.depth + rng.normal(0.0, 1.0, cap.depth.shape).astype(np.float32) * (k * cap.depth**2)
-    return Capture(cap.rgb, d.astype(np.float32), cap.camera, cap.meta, cap.robot_joints)
-
-
-def _occluded(cap: Capture, names: list[str], frac: float, rng) -> Capture:
-    d = cap.depth.copy()
-    for n in names:
-        v, u = np.nonzero(cap.meta["gt"][n]["mask"])
-        a = rng.uniform(0, 2 * np.pi)
-        proj = u * np.cos(a) + v * np.sin(a)
-        cut = proj >= np.quantile(proj, 1 - frac)
-        d[v[cut], u[cut]] = np.nan
-    return Capture(cap.rgb, d, cap.camera, cap.meta, cap.robot_joints)
-
-
-def _errors(T_dc_est, T_dc_true, G_demo):
-    a, b = T_dc_est @ G_demo, T_dc_true @ G_demo
-    return 1000 * float(np.linalg.norm(a[:3, 3] - b[:3, 3])), float(np.degrees(rotation_angle(a[:3, :3].T @ b[:3, :3])))
-
-
 def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     renderer = SceneRenderer()
@@ -122,8 +101,8 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
                     xys = [cells[o[0]][(ci + 3 * k) % len(cells[o[0]])] for k, o in enumerate(objs)]
                     cap = renderer.render(scene(xys, yaw + 0.3))
                     names = [o[0] for o in objs]
-                    variants = {"clean": cap, "noise": _noisy(cap, noise_k, rng),
-                                "occluded": _occluded(cap, names, 0.2, rng)}
+                    variants = {"clean": cap, "noise": noisy(cap, noise_k, rng),
+                                "occluded": occluded(cap, [cap.meta["gt"][n]["mask"] for n in names], 0.2, rng)}
                     for cond, c in variants.items():
                         t0, c0 = time.perf_counter(), time.process_time()
                         try:
@@ -138,7 +117,7 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
                         for n, kind, arm, kw in objs:
                             T_true = c.meta["gt"][n]["T_world_obj"] @ T_inv(demo_cap.meta["gt"][n]["T_world_obj"])
                             G = demo_cap.meta["gt"][n]["T_world_obj"] @ GRASPS[kind]
-                            pe, re = _errors(align(demo_est[n], est[n]), T_true, G)
+                            pe, re = grasp_error(align(demo_est[n], est[n]), T_true, G)
                             r = rec[cond]
                             r["pos"].append(pe)
                             r["rot"].append(re)
@@ -178,12 +157,10 @@ def main() -> None:
     if args.json:
         print(json.dumps(res, indent=1))
         return
-    print(f"{'condition':10s} {'objects':>7s} {'fail':>4s} {'pos med':>8s} {'pos p95':>8s} {'rot med':>8s} "
-          f"{'rot p95':>8s} {'flips %':>8s}")
-    for cond in ("clean", "noise", "occluded"):
+    print_condition_row_header()
+    for cond in CONDITIONS:
         r = res[cond]
-        print(f"{cond:10s} {r['objects']:7d} {r['failures']:4d} {r['pos_mm_median']:8.2f} {r['pos_mm_p95']:8.2f} "
-              f"{r['rot_deg_median']:8.2f} {r['rot_deg_p95']:8.2f} {r['flip_pct']:8.2f}")
+        print_condition_row(cond, r)
     for key, r in res["per_kind"].items():
         print(f"  {key:24s} n={r['n']:4d} pos med {r['pos_mm_median']:6.2f} p95 {r['pos_mm_p95']:6.2f} mm, "
               f"rot med {r['rot_deg_median']:6.2f} deg, flips {r['flip_pct']:5.1f}%")

@@ -25,9 +25,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from bidemosyn.capture import Capture, load_capture  # noqa: E402
+from bidemosyn.capture import load_capture  # noqa: E402
 from bidemosyn.demo import load_demo  # noqa: E402
-from bidemosyn.geometry import T_inv, pose7_to_T, rotation_angle  # noqa: E402
+from bidemosyn.geometry import T_inv, pose7_to_T  # noqa: E402
+from perception_metrics import CONDITIONS, grasp_error, noisy, occluded, print_condition_row, print_condition_row_header  # noqa: E402
 from bidemosyn.perception import align, perceive  # noqa: E402
 from bidemosyn.perception.specs import specs_from_demo  # noqa: E402
 from bidemosyn.workcell import load_workcell  # noqa: E402
@@ -68,22 +69,6 @@ def _grasps(demo) -> dict[str, np.ndarray]:
     return out
 
 
-def _noisy(c: Capture, k: float, rng) -> Capture:
-    d = c.depth + rng.normal(0.0, 1.0, c.depth.shape).astype(np.float32) * (k * c.depth**2)
-    return Capture(c.rgb, d.astype(np.float32), c.camera, c.meta, c.robot_joints, c.path)
-
-
-def _occluded(c: Capture, masks: dict[str, np.ndarray], frac: float, rng) -> Capture:
-    d = c.depth.copy()
-    for m in masks.values():
-        v, u = np.nonzero(m)
-        a = rng.uniform(0, 2 * np.pi)
-        proj = u * np.cos(a) + v * np.sin(a)
-        cut = proj >= np.quantile(proj, 1 - frac)
-        d[v[cut], u[cut]] = np.nan
-    return Capture(c.rgb, d, c.camera, c.meta, c.robot_joints, c.path)
-
-
 def run(root: Path, noise_k: float, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     rows: dict[str, list] = {"clean": [], "noise": [], "occluded": []}
@@ -106,8 +91,8 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
             perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
             times.append((time.perf_counter() - t0) * 1000 / len(specs))
             cpu.append((time.process_time() - c0) * 1000 / len(specs))
-            variants = {"clean": cap, "noise": _noisy(cap, noise_k, rng),
-                        "occluded": _occluded(cap, {n: e.mask for n, e in clean.items()}, 0.2, rng)}
+            variants = {"clean": cap, "noise": noisy(cap, noise_k, rng),
+                        "occluded": occluded(cap, [e.mask for e in clean.values()], 0.2, rng)}
             for cond, c in variants.items():
                 try:
                     est = clean if cond == "clean" else perceive(c, specs, seg or "classic", reference=demo_est,
@@ -118,9 +103,8 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                 for s in specs:
                     T_true = gt[s.name] @ T_inv(gt_demo[s.name])
                     G = grasps.get(s.name, gt_demo[s.name])
-                    a, b = align(demo_est[s.name], est[s.name]) @ G, T_true @ G
-                    rows[cond].append((task, s.name, cdir.name.split("_")[1], 1000 * np.linalg.norm(a[:3, 3] - b[:3, 3]),
-                                       np.degrees(rotation_angle(a[:3, :3].T @ b[:3, :3]))))
+                    pe, re = grasp_error(align(demo_est[s.name], est[s.name]), T_true, G)
+                    rows[cond].append((task, s.name, cdir.name.split("_")[1], pe, re))
             print(f"\r{task}: {i + 1}/{len(caps)}", end="", file=sys.stderr)
         print(file=sys.stderr)
     out = {}
@@ -159,12 +143,10 @@ def main() -> None:
     if args.json:
         print(json.dumps(res, indent=1))
         return
-    print(f"{'condition':10s} {'objects':>7s} {'fail':>4s} {'pos med':>8s} {'pos p95':>8s} {'rot med':>8s} "
-          f"{'rot p95':>8s} {'flips %':>8s}")
-    for cond in ("clean", "noise", "occluded"):
+    print_condition_row_header()
+    for cond in CONDITIONS:
         r = res[cond]
-        print(f"{cond:10s} {r['objects']:7d} {r['failures']:4d} {r['pos_mm_median']:8.2f} {r['pos_mm_p95']:8.2f} "
-              f"{r['rot_deg_median']:8.2f} {r['rot_deg_p95']:8.2f} {r['flip_pct']:8.2f}")
+        print_condition_row(cond, r)
         for key, o in r["per_object"].items():
             rm = "-" if o["rot_deg_median"] is None else f"{o['rot_deg_median']:.2f}"
             print(f"   {key:18s} n={o['n']:3d} pos med {o['pos_mm_median']:6.2f} p95 {o['pos_mm_p95']:6.2f} mm, "
