@@ -10,7 +10,9 @@ to the block of the arm's first motion. Then:
   the offset of its grasp is kept, since the object is rigid in the hand;
 - anchored to ``world``: the demo's pose, except that while the arm carries an object whose
   grasp was adapted, the TCP is corrected so that the *object* follows its demo path
-  (``carry_compensation``; with an exact alignment the correction is the identity), and
+  (``carry_compensation``; with an exact alignment the correction is the identity): its
+  origin, or, for objects the demo brings into contact while both are carried (an
+  insertion), their contact point moved by Eq. 12 (:mod:`bidemosyn.align_contact`); and
   an arm acting on an object the other arm carries follows that object with Eq. 12.
 
 Eq. 12 reads ``s' = s + λ(Δl, Δw, Δh)``. Taken literally it adds box-size differences to a
@@ -28,9 +30,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .align_contact import carry_offsets, eq12_point
 from .deconstruct import WORLD, Deconstruction
 from .demo import ARMS, ArmState, Keypose
-from .geometry import T_inv
+from .geometry import T_inv, make_T
 
 
 class ObjectPose(NamedTuple):
@@ -62,10 +65,8 @@ def T_demo_capture(demo: "ObjectPose | np.ndarray", capture: "ObjectPose | np.nd
 
 def instance_offset(T_world_tcp_aligned: np.ndarray, demo: ObjectPose, capture: ObjectPose, lam: float) -> np.ndarray:
     """Eq. 12 applied to an aligned TCP pose (4, 4): returns the shifted pose."""
-    T_obj_tcp = T_inv(capture.T_world_obj) @ T_world_tcp_aligned
-    half = np.maximum(np.asarray(demo.size, float) / 2, 1e-6)
-    delta = (np.asarray(capture.size, float) - np.asarray(demo.size, float)) / 2
-    shift_obj = lam * delta * np.clip(T_obj_tcp[:3, 3] / half, -1.0, 1.0)
+    p_obj = (T_inv(capture.T_world_obj) @ T_world_tcp_aligned)[:3, 3]
+    shift_obj = eq12_point(p_obj, demo.size, capture.size, lam) - p_obj
     out = T_world_tcp_aligned.copy()
     out[:3, 3] += capture.T_world_obj[:3, :3] @ shift_obj
     return out
@@ -88,6 +89,10 @@ def align_keyposes(
     if missing:
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
+    # carried objects follow their demo path at the point where they meet another (align_contact)
+    T_dc_carry = dict(T_dc)
+    for n, d in carry_offsets(keyposes, deco, demo_objects, capture_objects, params.lam).items():
+        T_dc_carry[n] = capture_objects[n].T_world_obj @ make_T(p=-d) @ T_inv(demo_objects[n].T_world_obj)
 
     def anchored(T_world_tcp: np.ndarray, o: str) -> np.ndarray:
         return instance_offset(T_dc[o] @ T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
@@ -117,7 +122,7 @@ def align_keyposes(
                 T = demo_state.T_world_tcp
                 if params.carry_compensation and carried[a] is not None and demo_state.gripper == 1:
                     _, T_grasp_demo, T_grasp_cap = carried[a]
-                    T = T @ _carry_correction(T_grasp_demo, T_grasp_cap, carried[a][0], T_dc)
+                    T = T @ _carry_correction(T_grasp_demo, T_grasp_cap, carried[a][0], T_dc_carry)
             if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
                 carried[a] = None
             states.append(ArmState(T, demo_state.gripper))

@@ -1,0 +1,112 @@
+"""Where two objects carried together meet (an insertion), and how Eq. 12 moves that point.
+
+Carry compensation (:mod:`bidemosyn.align`) keeps a carried object on its demo path. Kept
+at its *origin*, a different instance misses its partner: a marker 12 mm shorter and a cap
+4 mm shorter, both centred where the demo's were, leave the tip 8 mm short of the demo's
+insertion depth. What must follow the demo is the point where the two objects meet.
+
+In the demo, at the keyposes where both arms carry different objects, this module
+intersects the two objects' boxes; the centre of the largest intersection is the contact
+point ``p`` (in each object's frame). Eq. 12's per-axis rule maps it onto the capture's
+instance (``p' = p + λ·Δsize/2·clip(p / (size_demo/2), -1, 1)``, the same rule the grasps
+follow), and carry compensation then keeps ``p'`` where ``p`` was: the object's frame is
+moved by ``p - p'``. Objects that never touch while carried keep their origin (offset 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .deconstruct import WORLD, Deconstruction
+from .demo import ARMS, Keypose
+from .geometry import T_inv
+
+if TYPE_CHECKING:
+    from .align import ObjectPose
+
+GRID = 16  # samples per box axis for the intersection (16³ points)
+MIN_FRACTION = 0.002  # intersections below this fraction of the smaller box are a graze, not a contact
+
+
+def eq12_point(p_obj: np.ndarray, demo_size: np.ndarray, capture_size: np.ndarray, lam: float) -> np.ndarray:
+    """Eq. 12 on a point (3,) of the demo object's frame: where it lies on the capture's
+    instance, ``p + λ·Δsize/2·clip(p / (size_demo/2), -1, 1)`` (metres)."""
+    half = np.maximum(np.asarray(demo_size, float) / 2, 1e-6)
+    delta = (np.asarray(capture_size, float) - np.asarray(demo_size, float)) / 2
+    return np.asarray(p_obj, float) + lam * delta * np.clip(np.asarray(p_obj, float) / half, -1.0, 1.0)
+
+
+def carried_demo_paths(keyposes: Sequence[Keypose], deco: Deconstruction,
+                       demo_objects: Mapping[str, "ObjectPose"]) -> list[dict[str, np.ndarray]]:
+    """Per keypose, ``{object: T_world_obj (4, 4)}`` of the objects carried in the demo: an
+    object is carried from the keypose where a gripper closes on it (its arm's block is
+    anchored to it) until that gripper opens, rigidly with the TCP."""
+    held: dict[str, tuple[str, np.ndarray] | None] = {a.value: None for a in ARMS}
+    out: list[dict[str, np.ndarray]] = [{}]
+    for k in range(1, len(keyposes)):
+        for arm in ARMS:
+            a, g0, g1 = arm.value, keyposes[k - 1].arm(arm).gripper, keyposes[k].arm(arm).gripper
+            lab = deco.arm_label(k - 1, a)
+            if g0 == 0 and g1 == 1 and lab is not None and lab.anchor != WORLD and lab.anchor in demo_objects:
+                T_tcp_obj = T_inv(keyposes[k].arm(arm).T_world_tcp) @ demo_objects[lab.anchor].T_world_obj
+                held[a] = (lab.anchor, T_tcp_obj)
+            elif g0 == 1 and g1 == 0:
+                held[a] = None
+        out.append({h[0]: keyposes[k].arm(arm).T_world_tcp @ h[1] for arm in ARMS if (h := held[arm.value]) is not None})
+    return out
+
+
+def _box_grid(size: np.ndarray) -> np.ndarray:
+    """Cell centres (GRID³, 3) filling a box of ``size`` (3,) centred at the origin."""
+    u = (np.arange(GRID) + 0.5) / GRID - 0.5
+    g = np.stack(np.meshgrid(u, u, u, indexing="ij"), axis=-1).reshape(-1, 3)
+    return g * np.asarray(size, float)
+
+
+def _inside(p: np.ndarray, size: np.ndarray) -> np.ndarray:
+    return np.all(np.abs(p) <= np.asarray(size, float) / 2, axis=1)
+
+
+def contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
+                   demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
+    """Per object carried together with another, the contact point (3,) in its demo frame:
+    the centre of the largest intersection of the two boxes over the demo's keyposes."""
+    best: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
+    for poses in carried_demo_paths(keyposes, deco, demo_objects):
+        names = sorted(poses)
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                sa, sb = np.asarray(demo_objects[a].size, float), np.asarray(demo_objects[b].size, float)
+                small, big = (a, b) if np.prod(sa) <= np.prod(sb) else (b, a)
+                pts = _box_grid(demo_objects[small].size)  # sample the smaller box: finer cells
+                T_big_small = T_inv(poses[big]) @ poses[small]
+                in_big = pts @ T_big_small[:3, :3].T + T_big_small[:3, 3]
+                inside = _inside(in_big, demo_objects[big].size)
+                frac = float(inside.mean())
+                if frac < MIN_FRACTION or frac <= best.get(frozenset((a, b)), (0.0, {}))[0]:
+                    continue
+                c_small = pts[inside].mean(axis=0)
+                c_big = T_big_small[:3, :3] @ c_small + T_big_small[:3, 3]
+                best[frozenset((a, b))] = (frac, {small: c_small, big: c_big})
+    out: dict[str, np.ndarray] = {}
+    for _, pts in best.values():
+        for name, p in pts.items():
+            out.setdefault(name, p)
+    return out
+
+
+def carry_offsets(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, "ObjectPose"],
+                  capture_objects: Mapping[str, "ObjectPose"], lam: float) -> dict[str, np.ndarray]:
+    """Per object, the shift ``p - p'`` (3,, object frame, metres) of its frame that keeps
+    its contact point on the demo path; only objects carried into contact with another."""
+    out = {}
+    for name, p in contact_points(keyposes, deco, demo_objects).items():
+        if name in capture_objects:
+            out[name] = p - eq12_point(p, demo_objects[name].size, capture_objects[name].size, lam)
+    return out
+
+
+__all__ = ["carried_demo_paths", "carry_offsets", "contact_points", "eq12_point"]
