@@ -6,14 +6,15 @@ Stages, each timed (``timing_ms``) and each a possible rejection stage:
 singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect where the
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
 validation are timed together (``align+validate``): for an axially symmetric object the
-pipeline retries turns about its axis until one validates.
+pipeline retries turns about its axis until one validates, then the same with
+``LAMBDA_RETRY``; a rejection reports the plain alignment's failure (turn 0, configured λ).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +55,13 @@ SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]
 """Turns (rad) about an axially symmetric object's axis tried, in order, when the demo's
 grasp does not validate: the object looks the same, so every turn is an equally true pose
 (the twin's oracle makes the same choice)."""
+
+
+LAMBDA_RETRY = 0.8
+"""λ of the retry when no turn validates with the configured λ: the low end of the paper's
+range (0.8-1.0, "sufficient for stable grasp transfer", appendix). A smaller instance offset
+moves a grasp less with the object's size: on a shorter bottle the holding arm's grasp
+rises less toward the cap the other arm twists, which keeps the grippers apart."""
 
 
 def _axial(seed: Seed) -> list[str]:
@@ -154,11 +162,11 @@ class Synthesizer:
         clock.lap("perceive")
         q_start = self._start_joints(capture, seed)
         boxes = {n: (p.T_world_obj, p.size) for n, p in poses.items()}
-        turns = SYMMETRY_TURNS if self.config.align and _axial(seed) else (0.0,)
-        for turn in turns:  # an axially symmetric object may be grasped at any turn about its axis
+        first = None  # the plain alignment's failure names the cause; later retries' may not
+        for params, turn in self._alignments(seed):
             if self.config.align:
                 try:
-                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), self.align_params)
+                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params)
                 except KeyError as exc:
                     return clock.reject("align", "missing-anchor", str(exc), objects, meta)
             else:
@@ -166,11 +174,14 @@ class Synthesizer:
             res = self.checker.check(keyposes, seed.deco, boxes, q_start)
             if res.ok:
                 break
+            first = first or res
         clock.lap("align+validate")
         if not res.ok:
-            return clock.reject(res.stage, res.reason, res.detail, objects, meta)
+            return clock.reject(first.stage, first.reason, first.detail, objects, meta)
         if turn:
             meta["symmetry_turn_deg"] = round(float(np.degrees(turn)), 1)
+        if params.lam != self.align_params.lam:
+            meta["lambda"] = params.lam
         cloud = object_cloud(est, self.config.points, self.config.seed)
         clock.lap("sample")
         return Episode(
@@ -186,6 +197,15 @@ class Synthesizer:
             timing_ms=dict(clock.timing),
             start=self._start_keypose(q_start),
         )
+
+    def _alignments(self, seed: Seed) -> list[tuple[AlignParams, float]]:
+        """The (Eq. 12 parameters, symmetry turn) pairs tried in order: every turn with the
+        configured λ, then every turn with ``LAMBDA_RETRY`` when that is smaller."""
+        if not self.config.align:
+            return [(self.align_params, 0.0)]
+        turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
+        lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
+        return [(p, t) for p in lams for t in turns]
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (``robot_state.json``); else the
