@@ -95,3 +95,16 @@ def test_spec_validation_names_the_object():
         ObjectSpec("m", "mug", "mug", symmetry="radial")
     with pytest.raises(ValueError, match="contact"):
         ObjectSpec("m", "marker", "marker", rests="lying", origin="contact")
+
+
+def test_generic_flat_object_is_level_and_stands_on_the_table(render):
+    """A flat object of unknown category (a spoon lying on the table): plain PCA of its
+    visible top tilts it by a few degrees; resting on the table, it is level, and its height
+    runs from the table up."""
+    cap = render((SceneObject("slab", "box", (0.12, -0.15), 0.7, (0.8, 0.4, 0.1), (0.20, 0.05, 0.016)),))
+    gt = cap.meta["gt"]["slab"]
+    res = _estimate(cap, "slab", ObjectSpec("slab", "thing", "thing", rests="lying"))
+    normal = scene_cloud(cap).plane.normal
+    assert abs(abs(res.T_world_obj[:3, 2] @ normal) - 1) < 1e-9  # one axis exactly the table normal
+    assert abs(res.size[2] - 0.016) < 0.002
+    assert abs(res.T_world_obj[2, 3] - gt["T_world_obj"][2, 3]) < 0.002

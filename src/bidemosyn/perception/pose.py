@@ -10,9 +10,12 @@ estimated table normal:
 - ``cylinder`` lying: horizontal PCA gives the axis, a circle tangent to the table gives
   the cross-section; the axis sign comes from the silhouette's third moment.
 - ``mug``: an upright cylinder whose x axis points to the handle.
+- ``spout``: an upright cylinder (a pump bottle) whose x axis points to its spout.
 - ``box``: minimum-area rectangle of the footprint.
 - ``generic``: Eq. 8-9 literally (centroid + PCA, signs by third moments), with the
-  centre moved to the middle of the extents.
+  centre moved to the middle of the extents. An object rests on the table, so a principal
+  axis within ``LEVEL_TOL_DEG`` of the table normal is snapped to it (PCA of a flat object's
+  visible top tilts it by a few degrees) and its extent runs from the table up.
 
 Where the shape cannot tell an axis sign (an axial object's yaw, a box's 180 degrees, a
 plain cylinder's ends), it follows ``T_ref_obj``: the demo's own estimate of the object.
@@ -33,7 +36,10 @@ SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence 
 BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table stands on it
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
-ROUND_TOL = 0.0008  # median wall residual (m) above which an upright object is a prism, not round
+LEVEL_TOL_DEG = 15.0  # a generic object's principal axis this close to the table normal is that normal
+ROUND_TOL = 0.0008
+SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
+SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body  # median wall residual (m) above which an upright object is a prism, not round
 
 
 class PoseResult(NamedTuple):
@@ -229,6 +235,35 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
     return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
 
 
+def _spout(q, cam_t, R_ref_t, occ, ref_size):
+    """An upright bottle with a spout sticking out sideways (a pump): the axis from the
+    body alone (its wall and its top face, the densest height band of the upper half, seen
+    from above), x towards the spout, found as the
+    points beyond ``SPOUT_REACH`` body radii from the axis (a prism's corners stay within)."""
+    h = q[:, 2]
+    bottom, top = _heights(h, occ)
+    # the body's top face (the densest height band in the upper half) and everything below it
+    edges = np.arange(bottom + 0.5 * (top - bottom), top - 0.01, 0.002)
+    counts, _ = np.histogram(h, edges) if len(edges) > 1 else (np.zeros(1), edges)
+    face = edges[int(np.argmax(counts)) + 1] if counts.any() else top
+    body = h <= face + 0.001
+    c, r, _, _, _ = _upright_cylinder(q[body], cam_t, occ[body], None)
+    rel = q[:, :2] - c
+    dist = np.linalg.norm(rel, axis=1)
+    out = dist > SPOUT_REACH * r + 0.006
+    if out.sum() < MIN_POINTS:  # no spout seen: the demo's yaw and length
+        x_t = _yaw_from_ref(R_ref_t)
+        length = max(float(ref_size[0]) if ref_size is not None else 2 * r, 2 * r)
+        confident = False
+    else:
+        v = np.mean(rel[out] / dist[out, None], axis=0)
+        x_t = v / max(np.linalg.norm(v), 1e-9)
+        length = r + float(np.percentile(rel[out] @ x_t, 99))
+        confident = True
+    size = np.array([length, 2 * r, top - bottom])
+    return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
+
+
 def _box(q, R_ref_t):
     bottom, top = _heights(q[:, 2])
     c, lw, x = _footprint(q[:, :2])
@@ -248,9 +283,26 @@ def _generic(q, w, R_ref_t):
         E[:, k] *= s
         confident &= conf if k == 0 else True
     E[:, 2] = np.cross(E[:, 0], E[:, 1])
+    k = int(np.argmax(np.abs(E[2])))
+    level = abs(E[2, k]) >= np.cos(np.radians(LEVEL_TOL_DEG))
+    if level:  # it rests on the table: that principal axis is the table normal
+        E = _snap_axis(E, k, np.sign(E[2, k]) * np.array([0.0, 0.0, 1.0]))
     t = d @ E
     lo, hi = np.percentile(t, 0.5, axis=0), np.percentile(t, 99.5, axis=0)
+    if level:  # its vertical extent from the table (the side facing the table is unseen)
+        bottom, top = _heights(q[:, 2])
+        lo[k], hi[k] = sorted((E[2, k] * (bottom - c[2]), E[2, k] * (top - c[2])))
     return c + E @ ((lo + hi) / 2), E, hi - lo, confident
+
+
+def _snap_axis(E: np.ndarray, k: int, target: np.ndarray) -> np.ndarray:
+    """``E`` (3, 3) turned by the smallest rotation that takes its column ``k`` to the unit
+    vector ``target`` (3,): the other axes keep their order and signs."""
+    a = E[:, k]
+    v, cos = np.cross(a, target), float(a @ target)
+    V = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    R = np.eye(3) + V + V @ V / (1.0 + cos)  # Rodrigues; cos > 0 here (|angle| < 90 deg)
+    return R @ E
 
 
 def _rests_from_points(q: np.ndarray) -> str:
@@ -290,10 +342,13 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     if shape == "mug" and rests == "upright":
         c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
-    elif shape in ("cylinder", "mug") and rests == "upright":
+    elif shape == "spout" and rests == "upright":
+        c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
+        p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
+    elif shape in ("cylinder", "mug", "spout") and rests == "upright":
         c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
-    elif shape in ("cylinder", "mug"):
+    elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t)
