@@ -1,0 +1,82 @@
+"""Perception of the part-2 twin objects on twin captures. A pump bottle (the ``spout`` shape, pressing):
+the body's axis and the spout's direction give the pose to about a millimetre and a degree,
+for round, octagonal and square bodies (Eq. 8-9's PCA was off by up to 12 degrees)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+
+@pytest.mark.parametrize("instance,xy", [("pump_round", (0.058, -0.255)), ("pump_square", (0.058, -0.255)),
+                                         ("pump_square", (0.167, 0.05)), ("pump_octo", (0.25, -0.2))])
+def test_pump_bottle_pose_matches_the_truth(tmp_path, instance, xy):
+    from bidemosyn.capture import load_capture
+    from bidemosyn.geometry import pose7_to_T
+    from bidemosyn.perception import ObjectSpec, perceive
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.scene import ObjectPlacement, build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pressing")
+    scene = build_scene(task, {"cup": "tumbler_round", "bottle": instance},
+                        {"cup": ObjectPlacement(-0.17, 0.03, 0.0), "bottle": ObjectPlacement(xy[0], xy[1], 0.0)})
+    write_capture_dir(scene, tmp_path / "cap", {})
+    specs = [ObjectSpec("cup", "cup", "cup", "left", "axial"), ObjectSpec("bottle", "shampoo bottle", "pump_bottle", "right")]
+    est = perceive(load_capture(tmp_path / "cap"), specs, "classic", workcell=load_workcell("primary"))["bottle"]
+    T_true = pose7_to_T(np.array(json.loads((tmp_path / "cap" / "gt.json").read_text())["objects"]["bottle"]["pose"]))
+    # the object frame's convention differs (x to the spout): compare axis position and spout direction
+    axis_est = est.T_world_obj[:2, 3] - est.T_world_obj[:2, 0] * (est.size[0] / 2 - est.size[1] / 2)
+    from bidemosyn.twin.instances import get_instance
+
+    b = get_instance(instance)
+    axis_true = (T_true @ np.array([b.axis_x, 0, 0, 1.0]))[:2]
+    assert np.linalg.norm(axis_est - axis_true) < 0.002
+    spout_true = -T_true[:3, 0]  # the spout points along object -x
+    assert np.degrees(np.arccos(np.clip(est.T_world_obj[:3, 0] @ spout_true, -1, 1))) < 2.0
+    assert abs(est.size[2] - b.size[2]) < 0.004
+
+
+def _perceive_twin(tmp_path, task_name, instances, placements, specs):
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception import perceive
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    from bidemosyn.geometry import pose7_to_T
+
+    scene = build_scene(get_task(task_name), instances, placements)
+    write_capture_dir(scene, tmp_path / "cap", {})
+    est = perceive(load_capture(tmp_path / "cap"), specs, "classic", workcell=load_workcell("primary"))
+    gt = json.loads((tmp_path / "cap" / "gt.json").read_text())["objects"]
+    return est, {n: pose7_to_T(np.array(g["pose"])) for n, g in gt.items()}
+
+
+def test_lying_bottle_and_capped_flask_use_cylinder_models(tmp_path):
+    """reorient+unscrew's lying bottle and unscrew+pouring's capped flask are cylinders
+    (Eq. 8-9's PCA left a lying bottle's roll about its axis arbitrary, and an upright
+    flask's frame had its x axis up)."""
+    from bidemosyn.perception import ObjectSpec
+    from bidemosyn.twin.scene import ObjectPlacement
+
+    spec = ObjectSpec("bottle", "bottle", "lying_bottle", "left", "axial", "lying")
+    est, gt = _perceive_twin(tmp_path / "a", "reorient+unscrew", {"bottle": "lbottle_round"},
+                             {"bottle": ObjectPlacement(-0.15, 0.05, 0.4)}, [spec])
+    T, T_true = est["bottle"].T_world_obj, gt["bottle"]
+    assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.003
+    assert T[:3, 0] @ T_true[:3, 0] > np.cos(np.radians(3))  # the axis, towards the cap
+    assert T[2, 2] > 0.9999  # no roll about the axis
+    spec = ObjectSpec("bottle", "bottle", "capped_flask", "left", "axial", "upright")
+    mug = ObjectSpec("mug", "mug", "mug", "right")
+    est, gt = _perceive_twin(tmp_path / "b", "unscrew+pouring", {"bottle": "flask_octo", "mug": "mug_round"},
+                             {"bottle": ObjectPlacement(-0.2, 0.1, 0.0), "mug": ObjectPlacement(0.19, 0.03, 0.0)},
+                             [spec, mug])
+    T, T_true = est["bottle"].T_world_obj, gt["bottle"]
+    assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.002 and T[2, 2] > 0.9999
