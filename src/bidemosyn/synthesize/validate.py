@@ -23,6 +23,7 @@ JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
+BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the continuous one collides
 
 
 class Validated(NamedTuple):
@@ -65,6 +66,7 @@ class TrajectoryChecker:
 
         self.robot = robot
         self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
+        self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
         self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS)
         self._worlds: dict[tuple, tuple] = {}
 
@@ -127,6 +129,10 @@ class TrajectoryChecker:
             world.allow_for_now(_insertion_contacts(deco, k, held))
             x0 = space.join({a: joints[k][a.value] for a in ARMS})
             x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
+            if k == 0 and not validator.valid(x0):  # another IK branch may be free
+                x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
+            if not validator.valid(x1):
+                x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             seg = validator.segment(x0, x1)
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
@@ -143,6 +149,41 @@ class TrajectoryChecker:
             for i, kp in enumerate(keyposes)
         ]
         return Validated(True, with_joints, dense, dense_grip, planned, "", "", "")
+
+    def _free_branch(self, keyposes, joints, k, validator, q_prev) -> np.ndarray | None:
+        """Keypose ``k``'s IK solution nearest the previous one collides: the collision-free
+        solution (another IK branch) for the arm(s) that collide, with the later keyposes
+        re-solved from it (nearest to the previous, as :meth:`solve_ik`). Updates ``joints``
+        in place and returns the stacked configuration, or None when there is none."""
+        space, world = validator.space, validator.world
+        q = {a.value: np.asarray(joints[k][a.value]) for a in ARMS}
+
+        def hits(a: Arm, qs: dict[str, np.ndarray]) -> bool:  # a contact involving arm a
+            pairs = world.check({b: qs[b.value] for b in ARMS}).pairs
+            return any(n.startswith(f"{a.value}_") for pair in pairs for n in pair)
+
+        for a in ARMS:
+            def is_free(qa, a=a):
+                qs = {**q, a.value: qa}
+                x = space.join({b: qs[b.value] for b in ARMS})
+                return bool(np.all(x >= space.lower - 1e-9) and np.all(x <= space.upper + 1e-9)) and not hits(a, qs)
+
+            if is_free(q[a.value]):
+                continue
+            ref = np.asarray(q_prev[a.value]) if q_prev is not None else self.robot.home(a)
+            res = self.branch_ik.solve(a, keyposes[k].arm(a).T_world_tcp, q_ref=ref, is_free=is_free)
+            if not res.success:
+                return None
+            q[a.value] = res.q
+        if not validator.valid(space.join({a: q[a.value] for a in ARMS})):
+            return None
+        joints[k] = q
+        for j in range(k + 1, len(keyposes)):
+            for a in ARMS:
+                res = self.ik.solve(a, keyposes[j].arm(a).T_world_tcp, q_ref=joints[j - 1][a.value])
+                if res.success:
+                    joints[j] = {**joints[j], a.value: res.q}
+        return space.join({a: q[a.value] for a in ARMS})
 
     @staticmethod
     def _update_attachments(world, keyposes, k, deco, held, pose) -> None:
@@ -163,6 +204,10 @@ class TrajectoryChecker:
                 pose[name] = T_tcp @ T_tcp_obj
                 world.detach(a, pose[name])
                 held[a.value] = None
+
+
+def _or(x: np.ndarray | None, default: np.ndarray) -> np.ndarray:
+    return default if x is None else x
 
 
 def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | None]) -> list[tuple[str, str]]:
