@@ -47,6 +47,8 @@ CATEGORIES: dict[str, CategoryPrior] = {
     "marker": CategoryPrior("cylinder", "none", "lying", (0.06, 0.008, 0.008), (0.2, 0.04, 0.04)),
     "pen": CategoryPrior("cylinder", "none", "lying", (0.06, 0.006, 0.006), (0.2, 0.03, 0.03)),
     "box": CategoryPrior("box", "none", "upright", (0.02, 0.02, 0.01), (0.4, 0.4, 0.3)),
+    # a (capped) bottle lying on its side: x along its axis, towards the thinner end (the cap)
+    "lying bottle": CategoryPrior("cylinder", "axial", "lying", (0.08, 0.03, 0.03), (0.35, 0.14, 0.14)),
     # a bottle whose pump spout sticks out sideways at the top (x towards the spout)
     "pump bottle": CategoryPrior("spout", "none", "upright", (0.06, 0.03, 0.08), (0.25, 0.14, 0.35), (0.6, np.inf)),
 }
@@ -62,6 +64,8 @@ ALIASES = {
     "glass": "cup",
     "bottle with cap": "capped bottle",
     "shampoo bottle": "pump bottle",
+    "capped flask": "capped bottle",
+    "flask": "bottle",
     "soap dispenser": "pump bottle",
     "block": "box",
     "cube": "box",

@@ -13,9 +13,10 @@ estimated table normal:
 - ``spout``: an upright cylinder (a pump bottle) whose x axis points to its spout.
 - ``box``: minimum-area rectangle of the footprint.
 - ``generic``: Eq. 8-9 literally (centroid + PCA, signs by third moments), with the
-  centre moved to the middle of the extents. An object rests on the table, so a principal
-  axis within ``LEVEL_TOL_DEG`` of the table normal is snapped to it (PCA of a flat object's
-  visible top tilts it by a few degrees) and its extent runs from the table up.
+  centre moved to the middle of the extents. An object rests on the table, so the principal
+  axis nearest the table normal is snapped to it (PCA of a flat object's visible top tilts it
+  by a few degrees; a lying round object's roll about its axis is otherwise arbitrary) and
+  its extent runs from the table up.
 
 Where the shape cannot tell an axis sign (an axial object's yaw, a box's 180 degrees, a
 plain cylinder's ends), it follows ``T_ref_obj``: the demo's own estimate of the object.
@@ -36,7 +37,6 @@ SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence 
 BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table stands on it
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
-LEVEL_TOL_DEG = 15.0  # a generic object's principal axis this close to the table normal is that normal
 ROUND_TOL = 0.0008
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
 SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body  # median wall residual (m) above which an upright object is a prism, not round
@@ -241,7 +241,7 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size):
     from above), x towards the spout, found as the
     points beyond ``SPOUT_REACH`` body radii from the axis (a prism's corners stay within)."""
     h = q[:, 2]
-    bottom, top = _heights(h, occ)
+    bottom, top = 0.0, _heights(h, occ)[1]  # it stands on the table (its foot may hide)
     # the body's top face (the densest height band in the upper half) and everything below it
     edges = np.arange(bottom + 0.5 * (top - bottom), top - 0.01, 0.002)
     counts, _ = np.histogram(h, edges) if len(edges) > 1 else (np.zeros(1), edges)
@@ -283,15 +283,13 @@ def _generic(q, w, R_ref_t):
         E[:, k] *= s
         confident &= conf if k == 0 else True
     E[:, 2] = np.cross(E[:, 0], E[:, 1])
+    # it rests on the table: the principal axis nearest the table normal is that normal
     k = int(np.argmax(np.abs(E[2])))
-    level = abs(E[2, k]) >= np.cos(np.radians(LEVEL_TOL_DEG))
-    if level:  # it rests on the table: that principal axis is the table normal
-        E = _snap_axis(E, k, np.sign(E[2, k]) * np.array([0.0, 0.0, 1.0]))
+    E = _snap_axis(E, k, np.sign(E[2, k]) * np.array([0.0, 0.0, 1.0]))
     t = d @ E
     lo, hi = np.percentile(t, 0.5, axis=0), np.percentile(t, 99.5, axis=0)
-    if level:  # its vertical extent from the table (the side facing the table is unseen)
-        bottom, top = _heights(q[:, 2])
-        lo[k], hi[k] = sorted((E[2, k] * (bottom - c[2]), E[2, k] * (top - c[2])))
+    bottom, top = _heights(q[:, 2])  # its vertical extent from the table (its underside is unseen)
+    lo[k], hi[k] = sorted((E[2, k] * (bottom - c[2]), E[2, k] * (top - c[2])))
     return c + E @ ((lo + hi) / 2), E, hi - lo, confident
 
 
