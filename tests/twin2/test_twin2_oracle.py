@@ -33,17 +33,8 @@ def test_oracle_succeeds_on_replaced_id_scenes(name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, count", [("inserting", 40), ("pressing", 30), ("reorient", 40),
-                                         ("reorient+unscrew", 30)])
+                                         ("reorient+unscrew", 30), ("unscrew+pouring", 40)])
 def test_oracle_reaches_95_percent_on_id_instances(name, count):
     task = get_task(name)
     report = sweep(task, sample_scenes(task, WC, "id", count=count, seed=0))
     assert report.rate >= 0.95, report.to_json()
-
-
-@pytest.mark.slow
-def test_unscrew_pouring_oracle_rate():
-    """Known gap (docs/tasks2.md): 15/16 with seed 0, just below the 95% target, when the flask
-    and the mug stand next to the centre line. This guards the measured level."""
-    task = get_task("unscrew+pouring")
-    report = sweep(task, sample_scenes(task, WC, "id", count=16, seed=0))
-    assert report.rate >= 0.9, report.to_json()

@@ -51,7 +51,9 @@ def retarget(task: Task, ref: DemoReference, scene: Scene) -> list[Keypose]:
     The yaw of an axially symmetric object about its own axis is not part of its pose (no
     camera sees it), so for such objects the oracle picks the first yaw of
     ``SYMMETRY_YAWS_DEG`` for which the arm's object-anchored keyposes are reachable and free
-    of self-collision; 0 (plain Eq. 11) when it is, or when none is."""
+    of self-collision, and the motion through them (the straight joint-space segments the
+    executor follows) keeps clear of the scene's other objects (:mod:`.clearance`); 0 (plain
+    Eq. 11) when it is, or when none is."""
     yaw = {o.name: _feasible_yaw(task, ref, scene, o.name) for o in task.objects if o.symmetry == "axial"}
     out = []
     for k, (anc_l, anc_r) in zip(ref.script.keyposes, ref.script.anchors):
@@ -74,25 +76,44 @@ def _anchor_T(task: Task, ref: DemoReference, scene: Scene, anc: Any, yaw: float
 
 def _feasible_yaw(task: Task, ref: DemoReference, scene: Scene, name: str) -> float:
     from ..demo import Arm
+    from .clearance import ObjectClearance
     from .executor import ik_solver
 
     solver = ik_solver(scene)
     world = _collision_world(scene)
+    others = ObjectClearance(scene, solver.robot, exclude=name)
     arm = task.object(name).arm.value
-    poses = [k.arm(arm).T_world_tcp for k, anc in zip(ref.script.keyposes, ref.script.anchors)
-             if anc[0 if arm == "left" else 1] == ("object", name)]
-    for deg in SYMMETRY_YAWS_DEG:
+    side = 0 if arm == "left" else 1
+    steps = [k.arm(arm) for k, anc in zip(ref.script.keyposes, ref.script.anchors) if anc[side] == ("object", name)]
+    grip0 = int(round(scene.data.ctrl[scene.arms[arm].gripper]))
+    for deg in symmetry_yaws(scene.objects[name].instance, scene.workcell.arms[arm].gripper_max_opening):
         T = _anchor_T(task, ref, scene, task_anchor(name), np.deg2rad(deg))
-        q, ok = scene.joints(arm), True
-        for P in poses:
-            res = solver.solve(arm, T @ P, q)
-            if not res.success or not world.is_free({Arm(arm): res.q}):
+        q, grip, ok = scene.joints(arm), grip0, True
+        for st in steps:  # the gripper changes once a keypose is reached, so segments move with the previous one
+            res = solver.solve(arm, T @ st.T_world_tcp, q)
+            if (not res.success or not world.is_free({Arm(arm): res.q})
+                    or not others.segment_clear(arm, q, np.asarray(res.q, float), grip)):
                 ok = False
                 break
-            q = res.q
+            q, grip = np.asarray(res.q, float), st.gripper
         if ok:
             return float(np.deg2rad(deg))
     return 0.0
+
+
+def symmetry_yaws(instance: Any, opening: float, margin: float = 0.002) -> tuple[float, ...]:
+    """The candidate yaws (deg) of ``SYMMETRY_YAWS_DEG`` for an axial instance: all of them
+    when its cross-section, turned any way, fits between fingers opened ``opening`` (m) with
+    ``margin`` to spare (round ones, and polygons whose circumradius fits); else only the
+    multiples of 360/sides, which map the polygon onto itself (a square bottle turned by
+    30 deg spans its diagonal, wider than the open gripper)."""
+    sides = int(getattr(instance, "sides", 0) or 0)
+    if sides == 0:
+        return SYMMETRY_YAWS_DEG
+    circumradius = min(instance.size[:2]) / 2 / np.cos(np.pi / sides)
+    if circumradius + margin <= opening / 2:
+        return SYMMETRY_YAWS_DEG
+    return tuple(d for d in SYMMETRY_YAWS_DEG if abs(d * sides / 360 - round(d * sides / 360)) < 1e-9)
 
 
 def task_anchor(name: str) -> Any:

@@ -23,7 +23,7 @@ from ..objects import add_particles
 from ..scene import ObjectPlacement, Scene, resting_pose
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, backed, down, kp, lifted
+from .poses import WORLD, approach_y, backed, down, kp, lifted
 from .pouring import (BOTTLE_GRASP_Z, MOUTH_ABOVE_RIM, MUG_HOVER, MUG_LIFT, MUG_TARGET, SUCCESS_FRACTION,
                       bottle_grasp, handle_grasp_point, particles_in_mug)
 from .twist import add_twists
@@ -33,7 +33,6 @@ DROP_R = 0.0055
 DROPS = 24
 HOLD_XY = np.array([-0.05, 0.08])   # the flask is held here while the cap comes off (clear of the mug)
 HOLD_LIFT = 0.02
-GRASP_SHIFT = -0.008
 POUR_DEG = 145.0    # past the neck's horizon: a narrow neck drains only once it is the lowest point
 WAIT_OFFSET = np.array([-0.22, 0.02, 0.06])  # the open flask waits here, clear of the mug's path
 CAP_DROP = np.array([0.12, 0.31, 0.08])   # the right arm lets the cap go here (behind the workspace)
@@ -77,10 +76,8 @@ class UnscrewPouring(Task):
         f, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
         assert isinstance(f, CappedFlask)
         z0 = scene.workcell.table_height
-        # the pinch centres GRASP_SHIFT off the axis (away from the mug's half): the open finger
-        # on the mug's side clears a mug in the next cell; closing centres the flask again
-        gl = bottle_grasp([T_b[0, 3] + GRASP_SHIFT, T_b[1, 3], z0 + BOTTLE_GRASP_Z])
-        in_hand = T_inv(T_b) @ bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z])
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z], approach_y(scene, "left"))
+        in_hand = T_inv(T_b) @ gl
         B_hold = make_T(T_b[:3, :3], [HOLD_XY[0], HOLD_XY[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ in_hand
         cap_w = transform_points(B_hold, cap_seat(f))
