@@ -70,10 +70,36 @@ def _inside(p: np.ndarray, size: np.ndarray) -> np.ndarray:
     return np.all(np.abs(p) <= np.asarray(size, float) / 2, axis=1)
 
 
+_CACHE: dict[bytes, dict[str, np.ndarray]] = {}
+_CACHE_SIZE = 16
+
+
+def _demo_key(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, "ObjectPose"]) -> bytes:
+    """Everything the contact points depend on, as bytes: the demo's TCP poses and grippers,
+    the block anchors and the demo objects' poses and sizes."""
+    arrays = [np.asarray([k.arm(a).T_world_tcp for k in keyposes for a in ARMS], float).tobytes(),
+              np.asarray([k.arm(a).gripper for k in keyposes for a in ARMS], float).tobytes()]
+    for n in sorted(demo_objects):
+        arrays += [n.encode(), np.asarray(demo_objects[n].T_world_obj, float).tobytes(), np.asarray(demo_objects[n].size, float).tobytes()]
+    labels = [(a, lab.anchor) for t in deco.transitions for a, lab in sorted(t.arms.items())]
+    return b"|".join(arrays) + repr(labels).encode()
+
+
 def contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
                    demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
     """Per object carried together with another, the contact point (3,) in its demo frame:
-    the centre of the largest intersection of the two boxes over the demo's keyposes."""
+    the centre of the largest intersection of the two boxes over the demo's keyposes.
+    Cached: synthesis asks the same seed demo for every capture."""
+    key = _demo_key(keyposes, deco, demo_objects)
+    if key not in _CACHE:
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = _contact_points(keyposes, deco, demo_objects)
+    return {n: p.copy() for n, p in _CACHE[key].items()}
+
+
+def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
+                    demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
     best: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
     for poses in carried_demo_paths(keyposes, deco, demo_objects):
         names = sorted(poses)
