@@ -96,3 +96,38 @@ def test_acting_on_an_object_the_other_arm_carries_follows_its_size():
     assert np.allclose(out[4].left.position, demo.keyposes[4].left.position + [0, 0, 0.02])  # the lift follows
     for k in (6, 7):  # centre 2 cm higher, and the cap 2 cm further above the centre
         assert np.allclose(out[k].right.position, demo.keyposes[k].right.position + [0, 0, 0.04])
+
+
+def _cup_to_bottle(bottle_x: float):
+    """The left arm lifts a cup and carries it next to a bottle that stays on the table."""
+    b = DemoBuilder([("cup", "left"), ("bottle", "right")], task="pressing")
+    approach_grasp_lift(b, "left", (0.1, 0.0, -0.2))  # grasp at (-0.25, 0, 0.15), lift to 0.25
+    b.move("left", dp=(0.15, 0.0, 0.0))               # on the way
+    b.move("left", dp=(0.15, 0.0, -0.05))             # cup centre at (0.05, 0, 0.17)
+    demo = b.build()
+    objs = {
+        "cup": ObjectPose(make_T(p=[-0.25, 0.0, 0.12]), np.array([0.05, 0.05, 0.08])),
+        "bottle": ObjectPose(make_T(p=[bottle_x, 0.0, 0.10]), np.array([0.06, 0.06, 0.20])),
+    }
+    return demo, deconstruct(demo), objs
+
+
+def test_a_carry_to_a_placed_object_follows_that_object():
+    """Pressing: the cup is carried under a bottle that stays on the table; moving the bottle
+    moves the whole carry run with it, not the lift (which follows the cup)."""
+    from bidemosyn.carry_targets import carry_targets
+
+    demo, deco, objs = _cup_to_bottle(0.12)
+    assert carry_targets(demo.keyposes, deco, objs) == {(5, "left"): "bottle", (6, "left"): "bottle"}
+    T_move = make_T(rot_z(0.3), [0.04, -0.1, 0.0])
+    moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
+    out = align_keyposes(demo.keyposes, deco, objs, moved)
+    assert np.allclose(out[4].left.T_world_tcp, demo.keyposes[4].left.T_world_tcp)  # the lift: the cup did not move
+    for k in (5, 6):
+        assert np.allclose(out[k].left.T_world_tcp, T_move @ demo.keyposes[k].left.T_world_tcp)
+    # a carry that ends far from the bottle goes to its demo pose (a fixed point)
+    demo, deco, objs = _cup_to_bottle(0.40)
+    assert carry_targets(demo.keyposes, deco, objs) == {}
+    moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
+    out = align_keyposes(demo.keyposes, deco, objs, moved)
+    assert np.allclose(out[6].left.T_world_tcp, demo.keyposes[6].left.T_world_tcp)

@@ -11,7 +11,10 @@ to the block of the arm's first motion. Then:
 - anchored to ``world``: the demo's pose, except that while the arm carries an object whose
   grasp was adapted, the TCP is corrected so that the *object* follows its demo path
   (``carry_compensation``; with an exact alignment the correction is the identity), and
-  an arm acting on an object the other arm carries follows that object with Eq. 12.
+  an arm acting on an object the other arm carries follows that object with Eq. 12;
+- a carry run that ends at an object still standing where it was placed (a cup brought
+  under a bottle's spout) follows that object: Eq. 11 and 12 of the goal object on the
+  compensated carry pose (``carry_targets``).
 
 Eq. 12 reads ``s' = s + λ(Δl, Δw, Δh)``. Taken literally it adds box-size differences to a
 position; here it is applied per object axis in proportion to where the TCP sits in the
@@ -28,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .carry_targets import carry_targets
 from .deconstruct import WORLD, Deconstruction
 from .demo import ARMS, ArmState, Keypose
 from .geometry import T_inv
@@ -82,9 +86,9 @@ def align_keyposes(
 
     Raises KeyError when an anchor object has no pose in either mapping.
     """
-    missing = {lab.anchor for t in deco.transitions for lab in t.arms.values() if lab.anchor != WORLD} - (
-        set(demo_objects) & set(capture_objects)
-    )
+    targets = carry_targets(keyposes, deco, demo_objects)
+    missing = ({lab.anchor for t in deco.transitions for lab in t.arms.values() if lab.anchor != WORLD}
+               | set(targets.values())) - (set(demo_objects) & set(capture_objects))
     if missing:
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
@@ -118,6 +122,9 @@ def align_keyposes(
                 if params.carry_compensation and carried[a] is not None and demo_state.gripper == 1:
                     _, T_grasp_demo, T_grasp_cap = carried[a]
                     T = T @ _carry_correction(T_grasp_demo, T_grasp_cap, carried[a][0], T_dc)
+                goal = targets.get((k, a))
+                if goal is not None and carried[a] is not None:  # a carry to a placed object follows it
+                    T = anchored(T, goal)
             if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
                 carried[a] = None
             states.append(ArmState(T, demo_state.gripper))
