@@ -80,3 +80,18 @@ def test_lying_bottle_and_capped_flask_use_cylinder_models(tmp_path):
                              [spec, mug])
     T, T_true = est["bottle"].T_world_obj, gt["bottle"]
     assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.002 and T[2, 2] > 0.9999
+
+
+def test_a_pump_bottle_collides_as_its_body_column():
+    """The box of a pump bottle spans the empty space under its spout, where pressing holds
+    the cup; its collision box is the body's column (other shapes keep their box)."""
+    from bidemosyn.geometry import make_T, rot_z
+    from bidemosyn.perception.pose import collision_box
+
+    T = make_T(rot_z(0.5), [0.2, 0.1, 0.095])  # x towards the spout
+    size = np.array([0.12, 0.064, 0.19])
+    T_box, box = collision_box("spout", T, size)
+    assert np.allclose(box, [0.064, 0.064, 0.19])
+    assert np.allclose(T_box[:3, 3], T[:3, 3] - T[:3, 0] * 0.028) and np.allclose(T_box[:3, :3], T[:3, :3])
+    T_same, same = collision_box("mug", T, size)
+    assert T_same is T and np.allclose(same, size)

@@ -264,6 +264,18 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size):
     return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
 
 
+def collision_box(shape: str, T_world_obj: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box (``T_world_box`` (4, 4), size (3,)) that the object fills, for collision
+    checks: its own box, except for a ``spout`` object, whose box spans the empty space
+    under its spout; there it is the body's column (the thin spout high up is left out)."""
+    size = np.asarray(size, float)
+    if shape != "spout" or size[0] <= size[1]:
+        return T_world_obj, size
+    T = np.array(T_world_obj, float)
+    T[:3, 3] -= T[:3, 0] * (size[0] - size[1]) / 2  # the body's axis
+    return T, np.array([size[1], size[1], size[2]])
+
+
 def _box(q, R_ref_t):
     bottom, top = _heights(q[:, 2])
     c, lw, x = _footprint(q[:, :2])

@@ -153,7 +153,7 @@ class Synthesizer:
         }
         clock.lap("perceive")
         q_start = self._start_joints(capture, seed)
-        boxes = {n: (p.T_world_obj, p.size) for n, p in poses.items()}
+        boxes = self._collision_boxes(seed, poses)
         turns = SYMMETRY_TURNS if self.config.align and _axial(seed) else (0.0,)
         for turn in turns:  # an axially symmetric object may be grasped at any turn about its axis
             if self.config.align:
@@ -186,6 +186,15 @@ class Synthesizer:
             timing_ms=dict(clock.timing),
             start=self._start_keypose(q_start),
         )
+
+    @staticmethod
+    def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """name -> (T_world_box, size): the box each object fills (its shape model's)."""
+        from ..perception.categories import category_prior
+        from ..perception.pose import collision_box
+
+        shapes = {s.name: s.shape or category_prior(s.category).shape for s in seed.object_specs}
+        return {n: collision_box(shapes.get(n, "generic"), p.T_world_obj, p.size) for n, p in poses.items()}
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (``robot_state.json``); else the
