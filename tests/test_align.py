@@ -131,3 +131,19 @@ def test_a_carry_to_a_placed_object_follows_that_object():
     moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
     out = align_keyposes(demo.keyposes, deco, objs, moved)
     assert np.allclose(out[6].left.T_world_tcp, demo.keyposes[6].left.T_world_tcp)
+
+
+def test_an_arm_that_waits_keeps_its_rest_pose(pouring):
+    """The right arm stands still while the left one grasps the bottle: its start is a rest
+    pose, not a pre-grasp pose of the mug, so a moved mug leaves it in place (inserting:
+    the right arm's home turned about a far marker became unreachable)."""
+    demo, deco, objs = pouring
+    T_move = make_T(rot_z(-0.5), [0.05, 0.1, 0.0])
+    moved = dict(objs, mug=ObjectPose(T_move @ objs["mug"].T_world_obj, objs["mug"].size))
+    out = align_keyposes(demo.keyposes, deco, objs, moved)
+    for k in range(0, 5):
+        assert np.allclose(out[k].right.T_world_tcp, demo.keyposes[k].right.T_world_tcp)
+    assert np.allclose(out[5].right.T_world_tcp, T_move @ demo.keyposes[5].right.T_world_tcp)
+    bottle_moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
+    out = align_keyposes(demo.keyposes, deco, objs, bottle_moved)  # the left arm starts at a pre-grasp pose
+    assert np.allclose(out[0].left.T_world_tcp, T_move @ demo.keyposes[0].left.T_world_tcp)

@@ -156,13 +156,16 @@ def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_ob
 def _aligned_start(k0: Keypose, deco: Deconstruction, anchored) -> Keypose:
     """The first keypose: each arm's start state belongs to the block of its first motion,
     so it follows that block's object when the block is variable (a demo that starts at
-    a pre-grasp pose); a start before a world-anchored or invariant motion stays."""
+    a pre-grasp pose); a start before a world-anchored or invariant motion stays, and so
+    does the start of an arm that waits while the other arm moves first (a rest pose)."""
     states = []
     for arm in ARMS:
         st = k0.arm(arm)
-        first = next((t.arms[arm.value] for t in deco.transitions if arm.value in t.arms), None)
+        i = next((t.index for t in deco.transitions if arm.value in t.arms), None)
+        first = deco.transitions[i].arms[arm.value] if i is not None else None
+        waited = i is not None and any(arm.other.value in t.arms for t in deco.transitions[:i])
         T = st.T_world_tcp
-        if first is not None and first.label == "variable" and first.anchor != WORLD:
+        if first is not None and first.label == "variable" and first.anchor != WORLD and not waited:
             T = anchored(T, first.anchor)
         states.append(ArmState(T, st.gripper))
     return Keypose(k0.t, states[0], states[1])
