@@ -13,7 +13,10 @@ to the block of the arm's first motion. Then:
   (``carry_compensation``; with an exact alignment the correction is the identity): its
   origin, or, for objects the demo brings into contact while both are carried (an
   insertion), their contact point moved by Eq. 12 (:mod:`bidemosyn.align_contact`); and
-  an arm acting on an object the other arm carries follows that object with Eq. 12.
+  an arm acting on an object the other arm carries follows that object with Eq. 12;
+- a carry run that ends at an object still standing where it was placed (a cup brought
+  under a bottle's spout) follows that object: Eq. 11 and 12 of the goal object on the
+  compensated carry pose (``carry_targets``).
 
 Eq. 12 reads ``s' = s + λ(Δl, Δw, Δh)``. Taken literally it adds box-size differences to a
 position; here it is applied per object axis in proportion to where the TCP sits in the
@@ -31,6 +34,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .align_contact import carry_offsets, eq12_point
+from .carry_targets import carry_targets
 from .deconstruct import WORLD, Deconstruction
 from .demo import ARMS, ArmState, Keypose
 from .geometry import T_inv, make_T
@@ -83,9 +87,9 @@ def align_keyposes(
 
     Raises KeyError when an anchor object has no pose in either mapping.
     """
-    missing = {lab.anchor for t in deco.transitions for lab in t.arms.values() if lab.anchor != WORLD} - (
-        set(demo_objects) & set(capture_objects)
-    )
+    targets = carry_targets(keyposes, deco, demo_objects)
+    missing = ({lab.anchor for t in deco.transitions for lab in t.arms.values() if lab.anchor != WORLD}
+               | set(targets.values())) - (set(demo_objects) & set(capture_objects))
     if missing:
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
@@ -123,6 +127,9 @@ def align_keyposes(
                 if params.carry_compensation and carried[a] is not None and demo_state.gripper == 1:
                     _, T_grasp_demo, T_grasp_cap = carried[a]
                     T = T @ _carry_correction(T_grasp_demo, T_grasp_cap, carried[a][0], T_dc_carry)
+                goal = targets.get((k, a))
+                if goal is not None and carried[a] is not None:  # a carry to a placed object follows it
+                    T = anchored(T, goal)
             if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
                 carried[a] = None
             states.append(ArmState(T, demo_state.gripper))
@@ -154,13 +161,16 @@ def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_ob
 def _aligned_start(k0: Keypose, deco: Deconstruction, anchored) -> Keypose:
     """The first keypose: each arm's start state belongs to the block of its first motion,
     so it follows that block's object when the block is variable (a demo that starts at
-    a pre-grasp pose); a start before a world-anchored or invariant motion stays."""
+    a pre-grasp pose); a start before a world-anchored or invariant motion stays, and so
+    does the start of an arm that waits while the other arm moves first (a rest pose)."""
     states = []
     for arm in ARMS:
         st = k0.arm(arm)
-        first = next((t.arms[arm.value] for t in deco.transitions if arm.value in t.arms), None)
+        i = next((t.index for t in deco.transitions if arm.value in t.arms), None)
+        first = deco.transitions[i].arms[arm.value] if i is not None else None
+        waited = i is not None and any(arm.other.value in t.arms for t in deco.transitions[:i])
         T = st.T_world_tcp
-        if first is not None and first.label == "variable" and first.anchor != WORLD:
+        if first is not None and first.label == "variable" and first.anchor != WORLD and not waited:
             T = anchored(T, first.anchor)
         states.append(ArmState(T, st.gripper))
     return Keypose(k0.t, states[0], states[1])

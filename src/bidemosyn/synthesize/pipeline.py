@@ -161,7 +161,7 @@ class Synthesizer:
         }
         clock.lap("perceive")
         q_start = self._start_joints(capture, seed)
-        boxes = {n: (p.T_world_obj, p.size) for n, p in poses.items()}
+        boxes = self._collision_boxes(seed, poses)
         first = None  # the plain alignment's failure names the cause; later retries' may not
         for params, turn in self._alignments(seed):
             if self.config.align:
@@ -206,6 +206,15 @@ class Synthesizer:
         turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
         lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
         return [(p, t) for p in lams for t in turns]
+
+    @staticmethod
+    def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """name -> (T_world_box, size): the box each object fills (its shape model's)."""
+        from ..perception.categories import category_prior
+        from ..perception.pose import collision_box
+
+        shapes = {s.name: s.shape or category_prior(s.category).shape for s in seed.object_specs}
+        return {n: collision_box(shapes.get(n, "generic"), p.T_world_obj, p.size) for n, p in poses.items()}
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (``robot_state.json``); else the
