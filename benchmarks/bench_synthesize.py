@@ -4,7 +4,7 @@ Makes (once, cached in the system temp dir) the twin's pouring demo and N captur
 its grid, then times the whole ``bidemosyn synthesize`` command (start-up included) with
 W workers and prints accepted demos per second and the per-stage medians of report.json.
 
-    MUJOCO_GL=egl python benchmarks/bench_synthesize.py [--captures 400] [--workers 2] [--task pouring]
+    MUJOCO_GL=egl python benchmarks/bench_synthesize.py [--captures 400] [--workers 2] [--task pouring] [--root DIR]
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -47,8 +48,11 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--task", default="pouring")
     ap.add_argument("--formats", default="zarr,lerobot,hdf5")
+    ap.add_argument("--root", type=Path, default=None,
+                    help="Folder for the demo, captures and dataset (default: the system temp dir).")
     args = ap.parse_args()
-    root = Path(tempfile.gettempdir()) / f"bidemosyn_bench_{args.task}_{args.captures}"
+    base = args.root if args.root is not None else Path(tempfile.gettempdir())
+    root = base / f"bidemosyn_bench_{args.task}_{args.captures}"
     t = time.perf_counter()
     demo, caps = make_inputs(args.task, args.captures, root)
     print(f"inputs ready in {time.perf_counter() - t:.1f} s: {demo}, {caps}")
@@ -56,9 +60,13 @@ def main() -> None:
     shutil.rmtree(out, ignore_errors=True)
     cmd = [sys.executable, "-m", "bidemosyn", "synthesize", "--demo", str(demo), "--captures", str(caps),
            "--out", str(out), "--workers", str(args.workers), "--formats", args.formats, "--json"]
+    load_before = os.getloadavg()[0]
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, MUJOCO_GL="egl"))
     wall = time.perf_counter() - t
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     if proc.returncode != 0:
         sys.exit(proc.stderr)
     report = json.loads(proc.stdout)
@@ -67,7 +75,13 @@ def main() -> None:
     for stage, t in report["timing_ms"].items():
         print(f"  {stage:10s} median {t['median']:7.1f} ms   p95 {t['p95']:7.1f} ms")
     print(f"rejected: {report['rejected']}")
-    print(f"load average during the run: {os.getloadavg()[0]:.1f} (2 cores)")
+    phases = report.get("phases_s", {})
+    print(f"phases (s from start): {phases}  finalize (ms): "
+          f"{ {k: round(v) for k, v in report.get('finalize_ms', {}).items()} }")
+    print(f"CPU of the whole command (user+sys, all processes): {cpu:.1f} s "
+          f"({cpu / max(wall, 1e-9):.2f} cores busy on average); before finalize: {report.get('cpu_s')}")
+    print(f"load average (1 min) before the run {load_before:.1f}, after {os.getloadavg()[0]:.1f} "
+          f"({os.cpu_count()} cores)")
 
 
 if __name__ == "__main__":

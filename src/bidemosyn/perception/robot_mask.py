@@ -71,6 +71,9 @@ class RobotMasker:
 
         key = (w, h)
         if key not in self._renderers:
+            # an offscreen buffer of exactly this size: creating the GL context is ~4x
+            # cheaper than with the model's 4096 x 4096 (same pixels)
+            self.model.vis.global_.offwidth, self.model.vis.global_.offheight = w, h
             try:
                 self._renderers[key] = mujoco.Renderer(self.model, height=h, width=w)
             except Exception as exc:
@@ -152,3 +155,24 @@ def robot_masker(model_path: str | Path, arm_joints: Mapping[str, Sequence[str]]
     if key not in _MASKERS:
         _MASKERS[key] = RobotMasker(model_path, arm_joints)
     return _MASKERS[key]
+
+
+RenderEntry = tuple[tuple, tuple, np.ndarray]
+"""(masker key: model path and arm joints, render key: camera, stride and joint state,
+robot depth (h, w) float32)."""
+
+
+def cached_renders() -> list[RenderEntry]:
+    """Every render held by this process's shared maskers, to hand to another process
+    (:func:`load_renders`): a worker whose captures share the camera and joint state of
+    the demo's first frame then never opens a GL context."""
+    return [(mkey, rkey, depth) for mkey, m in _MASKERS.items() for rkey, depth in m._cache.items()]
+
+
+def load_renders(entries: Sequence[RenderEntry]) -> None:
+    """Put renders from :func:`cached_renders` of another process into this one's maskers."""
+    for (model_path, arm_joints), rkey, depth in entries:
+        m = robot_masker(model_path, {a: list(j) for a, j in arm_joints})
+        m._cache[rkey] = depth
+        if len(m._cache) > m._cache_size:
+            m._cache.popitem(last=False)

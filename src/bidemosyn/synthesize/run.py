@@ -1,25 +1,22 @@
 """Run the pipeline over a folder of captures with worker processes and a progress bar.
 
-The parent process owns the :class:`~bidemosyn.dataset.DatasetWriter`; workers each build
-their own :class:`Synthesizer` (robot model, IK solver, perceived seeds) once. Results are
+The parent process owns the :class:`~bidemosyn.dataset.DatasetWriter` and prepares the
+seeds once; forked workers (:mod:`.workers`) each build a :class:`Synthesizer` from them. Results are
 written as they arrive; the dataset's arrays are ordered by capture name at finalize, so
 the number of workers never changes the dataset.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
 from ..errors import InputError
 from .pipeline import SynthesisConfig, Synthesizer
-from .seed import load_seed
-
-_WORKER: Synthesizer | None = None
+from .seed import Seed, load_seed
+from .workers import WorkerPool, prestart
 
 
 def list_captures(captures_dir: str | Path) -> list[Path]:
@@ -62,34 +59,7 @@ def check_seeds(demo_dirs: Sequence[str | Path]) -> SeedCheck:
 def build_synthesizer(demo_dirs: Sequence[str | Path], config: SynthesisConfig) -> Synthesizer:
     """Seeds (deconstructed and perceived) and the workcell's robot, ready for captures."""
     check = check_seeds(demo_dirs)
-    seeds = [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed) for d in demo_dirs]
-    return Synthesizer(seeds, check.workcell, config)
-
-
-_INIT_ERROR: BaseException | None = None
-
-
-def _init_worker(demo_dirs: list[str], config: SynthesisConfig) -> None:
-    global _WORKER, _INIT_ERROR
-    import cv2
-
-    cv2.setNumThreads(1)  # one worker per core: no oversubscription
-    try:
-        _WORKER = build_synthesizer(demo_dirs, config)
-    except BaseException as exc:  # reported with the first result, not by a dying worker
-        _INIT_ERROR = exc
-
-
-def _work(capture: str):
-    """One capture in a worker: the episode is converted to its shard here, so the parent
-    only writes bytes."""
-    from ..dataset import Episode, prepare_episode
-
-    if _INIT_ERROR is not None:
-        raise _INIT_ERROR
-    assert _WORKER is not None
-    item = _WORKER.run(capture)
-    return prepare_episode(item) if isinstance(item, Episode) else item
+    return Synthesizer(_load_seeds(demo_dirs, config, check), check.workcell, config)
 
 
 def synthesize(
@@ -105,12 +75,15 @@ def synthesize(
 ):
     """The whole ``bidemosyn synthesize`` job; returns the dataset's report.
 
-    With several workers the parent only checks the seeds; each worker deconstructs and
-    perceives them itself while the parent opens the dataset.
+    With several workers (:mod:`.workers`) the fork server starts first and imports the
+    pipeline while this process opens the dataset and deconstructs and perceives the seeds
+    once; the workers get them ready-made.
     """
     from ..dataset import DatasetWriter
 
     t0 = time.perf_counter()
+    if workers > 1:
+        prestart()  # the fork server imports the pipeline while this process prepares the seeds
     captures = list_captures(captures_dir)
     check = check_seeds(demo_dirs)
     meta = {
@@ -123,31 +96,54 @@ def synthesize(
         "seed": config.seed,
     }
     writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta)
+    pool: WorkerPool | None = None
     try:
         todo = [str(c) for c in captures if c.name not in writer.done_captures()]
+        if todo:  # nothing left (a finished run resumed): no seed is perceived
+            seeds = _load_seeds(demo_dirs, config, check)
+            if workers > 1:
+                pool = WorkerPool(workers, seeds, check.workcell, config)
+                results = pool.results(todo)
+            else:
+                synth = Synthesizer(seeds, check.workcell, config)
+                results = (synth.run(c) for c in todo)
+        else:
+            results = iter(())
+        t_seeds = t_first = time.perf_counter()
         with _progress(progress, len(todo), writer.resumed) as bar:
-            for item in _results(demo_dirs, todo, config, workers):
+            for i, item in enumerate(results):
+                if i == 0:
+                    t_first = time.perf_counter()
                 writer.add(item)
                 bar.advance()
-        return writer.finalize({"wall_s": round(time.perf_counter() - t0, 3), "workers": workers})
+        t_last = time.perf_counter()
+        cpu = _cpu_seconds()
+        if pool is not None:
+            cpu["workers"] = pool.cpu_seconds()
+            pool.close()  # the workers' CPU goes to finalize
+        return writer.finalize({
+            "wall_s": round(t_last - t0, 3),
+            "workers": workers,
+            "phases_s": {"seeds_ready": round(t_seeds - t0, 3), "first_result": round(t_first - t0, 3),
+                         "last_result": round(t_last - t0, 3)},
+            "cpu_s": cpu,
+        })
     finally:
+        if pool is not None:
+            pool.close()
         writer.close()
 
 
-def _results(demo_dirs: Sequence[str | Path], captures: list[str], config: SynthesisConfig, workers: int) -> Iterator:
-    """Episodes and rejections for ``captures``, in completion order."""
-    if not captures:
-        return
-    if workers <= 1:
-        synth = build_synthesizer(demo_dirs, config)
-        yield from (synth.run(c) for c in captures)
-        return
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")  # read by the fresh fork server's numpy
-    ctx = mp.get_context("forkserver")  # no GL context or OMPL state is inherited
-    ctx.set_forkserver_preload(["numpy", "mujoco", "bidemosyn.synthesize.pipeline"])
-    with ctx.Pool(workers, initializer=_init_worker, initargs=([str(d) for d in demo_dirs], config)) as pool:
-        yield from pool.imap_unordered(_work, captures, chunksize=4)
+def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck) -> list[Seed]:
+    return [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed) for d in demo_dirs]
+
+
+def _cpu_seconds() -> dict[str, float]:
+    """User + system CPU seconds of this process so far (its workers: ``WorkerPool.cpu_seconds``)."""
+    import resource
+
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return {"parent": round(own.ru_utime + own.ru_stime, 2), "workers": 0.0}
 
 
 def _base_poses(workcell) -> dict[str, list[float]]:

@@ -175,13 +175,13 @@ class ClassicSegmenter:
         return match, zone
 
     def _assign(self, specs, clusters):
-        from scipy.optimize import linear_sum_assignment
+        from .assign import min_cost_assignment
 
         match, zone = self._costs(specs, clusters)
         total = match + zone
         big = 1e6
         cost = np.where(match <= self.config.max_cost, total, big)
-        rows, cols = linear_sum_assignment(cost) if cost.size else (np.zeros(0, int), np.zeros(0, int))
+        rows, cols = min_cost_assignment(cost)
         pairs = {int(r): int(c) for r, c in zip(rows, cols) if cost[r, c] < big}
         score = sum(total[r, c] for r, c in pairs.items()) + big * (len(specs) - len(pairs))
         return pairs, score, match

@@ -1,0 +1,123 @@
+"""Worker processes of ``bidemosyn synthesize``: started early, given the seeds once.
+
+Start-up is what limits a run of a few hundred captures, so it is paid once, not once per
+worker, and in parallel with the parent's own work:
+
+- :func:`prestart` launches the fork server at once; it imports the pipeline
+  (:data:`PRELOAD`: numpy, MuJoCo, OpenCV, the robot and perception code) on the second
+  core while the parent opens the dataset and prepares the seeds. Workers are forked from
+  that clean process: no GL context, OpenCV thread pool, OMPL state or lock of the parent
+  is inherited, whatever the parent did before (a plain ``fork`` of a parent that had used
+  OpenCV's threads deadlocks).
+- The parent deconstructs and perceives the seed demos once and hands them (pickled, about
+  1 MB per seed) to :class:`WorkerPool` with the robot-mask renders made on the way
+  (:func:`~bidemosyn.perception.robot_mask.cached_renders`): workers whose captures share
+  the demo frame's camera and joint state never open a GL context.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import pickle
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+from .pipeline import SynthesisConfig, Synthesizer
+
+PRELOAD = (
+    "numpy", "cv2", "mujoco", "fpsample", "bidemosyn.synthesize.pipeline",
+    "bidemosyn.synthesize.seed", "bidemosyn.perception", "bidemosyn.perception.segment.classic",
+    "bidemosyn.perception.occlusion", "bidemosyn.perception.specs", "bidemosyn.robot", "bidemosyn.dataset",
+)
+"""Modules the parent imports before forking: everything a worker imports on its first
+captures (measured), so that no worker imports anything itself."""
+
+CHUNKSIZE = 4  # captures per task message: fewer round trips, a short tail
+
+_WORKER: Synthesizer | None = None
+_INIT_ERROR: BaseException | None = None
+
+
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def prestart() -> None:
+    """Start the fork server now (it imports :data:`PRELOAD` in its own process); later
+    :class:`WorkerPool` s fork from it. Cheap and safe to call more than once."""
+    from multiprocessing import forkserver
+
+    for var in THREAD_VARS:
+        os.environ.setdefault(var, "1")  # read by the fork server's numpy: one thread per worker
+    mp.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
+    forkserver.ensure_running()
+
+
+class WorkerPool:
+    """``workers`` processes that turn capture dirs into prepared episodes or rejections,
+    each with a :class:`Synthesizer` built from ``seeds`` (no seed is perceived again)."""
+
+    def __init__(self, workers: int, seeds: Sequence[Any], workcell: Any, config: SynthesisConfig):
+        from ..perception.robot_mask import cached_renders
+
+        prestart()
+        blob = pickle.dumps((list(seeds), cached_renders()), protocol=pickle.HIGHEST_PROTOCOL)
+        ctx = mp.get_context("forkserver")
+        self._pool: Any = ctx.Pool(workers, initializer=_init_worker, initargs=(blob, workcell, config))
+
+    def results(self, captures: Sequence[str]) -> Iterator[Any]:
+        """Outcomes of ``captures`` in completion order."""
+        yield from self._pool.imap_unordered(_work, captures, chunksize=CHUNKSIZE)
+
+    def cpu_seconds(self) -> float:
+        """User + system CPU seconds used so far by the workers and the fork server (Linux
+        ``/proc``; the fork server's children are not this process's, so ``getrusage``
+        misses them)."""
+        from multiprocessing import forkserver
+
+        pids = [p.pid for p in (self._pool._pool if self._pool is not None else [])]
+        pids.append(getattr(forkserver._forkserver, "_forkserver_pid", None))
+        return round(sum(_proc_cpu(p) for p in pids if p), 2)
+
+    def close(self) -> None:
+        """Stop the workers; safe to call twice."""
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+
+
+def _proc_cpu(pid: int) -> float:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+
+
+def _init_worker(blob: bytes, workcell: Any, config: SynthesisConfig) -> None:
+    global _WORKER, _INIT_ERROR
+    import cv2
+
+    cv2.setNumThreads(1)  # one worker per core: no oversubscription
+    try:
+        from ..perception.robot_mask import load_renders
+
+        seeds, renders = pickle.loads(blob)
+        load_renders(renders)
+        _WORKER = Synthesizer(seeds, workcell, config)
+    except BaseException as exc:  # reported with the first result, not by a dying worker
+        _INIT_ERROR = exc
+
+
+def _work(capture: str) -> Any:
+    """One capture in a worker: the episode is converted to its shard here, so the parent
+    only writes bytes."""
+    from ..dataset import Episode, prepare_episode
+
+    if _INIT_ERROR is not None:
+        raise _INIT_ERROR
+    assert _WORKER is not None
+    item = _WORKER.run(capture)
+    return prepare_episode(item) if isinstance(item, Episode) else item
