@@ -13,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from .collect import collect
+from .collect import Collected, collect
 from .shard import Shard
 from .hdf5_format import HDF5_RELPATH, write_hdf5
 from .lerobot_format import LEROBOT_RELPATH, write_lerobot
@@ -40,8 +40,15 @@ def build_outputs(
     wall_s: float,
     report_extra: dict[str, Any] | None = None,
     cache: dict[str, Shard] | None = None,
+    executor: Any = None,
 ) -> Report:
-    """Write the chosen ``formats``, ``report.json``, ``coverage.png`` and the rejection summary."""
+    """Write the chosen ``formats``, ``report.json``, ``coverage.png`` and the rejection summary.
+
+    The builders and the figures run side by side: in threads of this process, or, given an
+    ``executor`` (``submit(fn, *args)`` returning an object with ``result()``, e.g. the
+    synthesis workers once their captures are done), as jobs in other processes, which
+    read the shards themselves (no GIL shared with the figures, imports paid there).
+    """
     t0 = time.perf_counter()
     accepted = [r["capture"] for r in records if r["accepted"]]
     extra = {
@@ -53,31 +60,45 @@ def build_outputs(
     if not accepted:
         extra.setdefault("warnings", []).append("no accepted episode: no format was written")
     report = build_report(records, wall_s, out_dir / REPORT_NAME, extra)
-    col = collect(out_dir, accepted, cache) if accepted else None
-    finalize_ms: dict[str, float] = {"collect": (time.perf_counter() - t0) * 1e3}
-
-    def timed(fn: Any) -> float:
-        t1 = time.perf_counter()
-        fn()
-        return (time.perf_counter() - t1) * 1e3
-
-    jobs: dict[str, Any] = {
-        name: (lambda name=name: _build_atomically(out_dir / _BUILDERS[name][0], lambda tmp: _BUILDERS[name][1](col, tmp, info)))
-        for name in (formats if accepted else ())
+    jobs: dict[str, tuple[Any, tuple]] = {
+        "figures": (write_figures, (out_dir, records, report.rejected, report.captures, info.get("task")))
     }
-    jobs["figures"] = lambda: _figures(out_dir, records, report, info)
-    # the format builders spend most of their time in C (blosc, parquet, HDF5): run side by side
-    with ThreadPoolExecutor(max_workers=len(jobs)) as pool:
-        finalize_ms.update(zip(jobs, pool.map(timed, jobs.values())))
+    if executor is not None:
+        jobs.update({name: (build_format, (out_dir, name, accepted, info)) for name in (formats if accepted else ())})
+        futures = {name: executor.submit(fn, *args) for name, (fn, args) in jobs.items()}
+        finalize_ms = {name: f.result() for name, f in futures.items()}
+    else:
+        col = collect(out_dir, accepted, cache) if accepted else None
+        finalize_ms = {"collect": (time.perf_counter() - t0) * 1e3}
+        jobs.update({name: (build_format, (out_dir, name, accepted, info, col)) for name in (formats if accepted else ())})
+        # the format builders spend most of their time in C (blosc, parquet, HDF5): run side by side
+        with ThreadPoolExecutor(max_workers=len(jobs)) as pool:
+            futures = {name: pool.submit(fn, *args) for name, (fn, args) in jobs.items()}
+            finalize_ms.update({name: f.result() for name, f in futures.items()})
     report.extra["finalize_ms"] = finalize_ms
     write_report(report)
     return report
 
 
-def _figures(out_dir: Path, records: list[dict[str, Any]], report: Report, info: dict[str, Any]) -> None:
-    plot_coverage(records, out_dir / COVERAGE_PNG, title=f"{info.get('task') or ''} coverage".strip())
-    plot_rejections(report.rejected, report.captures, out_dir / REJECTIONS_PNG)
-    (out_dir / REJECTIONS_MD).write_text(rejection_markdown(report.rejected, report.captures))
+def build_format(out_dir: Path, name: str, accepted: list[str], info: dict[str, Any],
+                 col: Collected | None = None) -> float:
+    """Build format ``name`` of ``out_dir`` atomically from ``col`` (or from the shards of
+    ``accepted``); returns the milliseconds it took."""
+    t0 = time.perf_counter()
+    data = col if col is not None else collect(out_dir, accepted)
+    relpath, write = _BUILDERS[name]
+    _build_atomically(out_dir / relpath, lambda tmp: write(data, tmp, info))
+    return (time.perf_counter() - t0) * 1e3
+
+
+def write_figures(out_dir: Path, records: list[dict[str, Any]], rejected: dict[str, dict[str, int]],
+                  captures: int, task: str | None) -> float:
+    """``coverage.png``, ``rejections.png`` and ``rejections.md``; returns the milliseconds it took."""
+    t0 = time.perf_counter()
+    plot_coverage(records, out_dir / COVERAGE_PNG, title=f"{task or ''} coverage".strip())
+    plot_rejections(rejected, captures, out_dir / REJECTIONS_PNG)
+    (out_dir / REJECTIONS_MD).write_text(rejection_markdown(rejected, captures))
+    return (time.perf_counter() - t0) * 1e3
 
 
 def _build_atomically(final: Path, write: Any) -> None:

@@ -6,6 +6,7 @@ whatever order the workers finished in.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -60,14 +61,15 @@ def collect(out_dir: Path, captures: list[str], cache: dict[str, Shard] | None =
     clouds, headers, ends, dends = [], [], [], []
     n = d = 0
     for name in names:
-        shard = cache.get(name) or read_shard(shard_path(out_dir, name))
+        cached = cache.get(name)
+        shard = cached or read_shard(shard_path(out_dir, name))
         a = shard.arrays
         for k in ROW_KEYS:
             rows[k].append(getattr(a, k))
         dense["dense_joints"].append(a.dense_joints)
         dense["dense_gripper"].append(a.dense_gripper)
         clouds.append(a.point_cloud)
-        headers.append(shard.header)
+        headers.append(shard.header if cached is None else _as_stored(shard.header))
         n += a.state.shape[0]
         d += a.dense_joints.shape[0]
         ends.append(n)
@@ -85,6 +87,12 @@ def collect(out_dir: Path, captures: list[str], cache: dict[str, Shard] | None =
         dense_ends=np.asarray(dends, np.int64),
         point_clouds=pcs,
     )
+
+
+def _as_stored(header: dict[str, Any]) -> dict[str, Any]:
+    """A header as read back from its shard file (keys sorted at every level), so that a
+    format built from the writer's cache is byte-identical to one rebuilt from the files."""
+    return json.loads(json.dumps(header, sort_keys=True))
 
 
 def _cat(parts: list[np.ndarray]) -> np.ndarray:

@@ -226,18 +226,20 @@ class DatasetWriter:
         return item
 
     # ------------------------------------------------------------------ finishing
-    def finalize(self, report_extra: dict[str, Any] | None = None) -> Report:
+    def finalize(self, report_extra: dict[str, Any] | None = None, executor: Any = None) -> Report:
         """Build the formats, ``report.json`` and the figures; then close the writer.
 
         ``report_extra`` adds keys to ``report.json``; a ``wall_s`` there replaces the
-        writer's own (time since it was opened).
+        writer's own (time since it was opened). ``executor`` (``submit(fn, *args)``, e.g.
+        idle worker processes) runs the builders instead of this process's threads.
         """
         with self._mutex:
             self._journal.close()
             records = read_journal(self.out_dir / JOURNAL_NAME).records
             wall = time.perf_counter() - self._t0
             report = build_outputs(
-                self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache
+                self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache,
+                executor=executor,
             )
         self.close()
         return report

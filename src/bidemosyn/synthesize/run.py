@@ -120,14 +120,14 @@ def synthesize(
         cpu = _cpu_seconds()
         if pool is not None:
             cpu["workers"] = pool.cpu_seconds()
-            pool.close()  # the workers' CPU goes to finalize
-        return writer.finalize({
+        extra = {
             "wall_s": round(t_last - t0, 3),
             "workers": workers,
             "phases_s": {"seeds_ready": round(t_seeds - t0, 3), "first_result": round(t_first - t0, 3),
                          "last_result": round(t_last - t0, 3)},
             "cpu_s": cpu,
-        })
+        }
+        return writer.finalize(extra, executor=pool)  # the idle workers build the formats and figures
     finally:
         if pool is not None:
             pool.close()

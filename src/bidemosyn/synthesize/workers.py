@@ -69,6 +69,11 @@ class WorkerPool:
         """Outcomes of ``captures`` in completion order."""
         yield from self._pool.imap_unordered(_work, captures, chunksize=CHUNKSIZE)
 
+    def submit(self, fn: Any, *args: Any) -> Any:
+        """Run ``fn(*args)`` in a worker (a picklable top-level function); ``.result()``
+        waits for its value. The dataset's finalize jobs run here once the captures are done."""
+        return _Job(self._pool.apply_async(fn, args))
+
     def cpu_seconds(self) -> float:
         """User + system CPU seconds used so far by the workers and the fork server (Linux
         ``/proc``; the fork server's children are not this process's, so ``getrusage``
@@ -85,6 +90,16 @@ class WorkerPool:
             self._pool.terminate()
             self._pool.join()
             self._pool = None
+
+
+class _Job:
+    """A pool job with the ``result()`` of :class:`concurrent.futures.Future`."""
+
+    def __init__(self, async_result: Any):
+        self._r = async_result
+
+    def result(self) -> Any:
+        return self._r.get()
 
 
 def _proc_cpu(pid: int) -> float:
