@@ -10,19 +10,28 @@ torch = pytest.importorskip("torch")
 
 
 @pytest.fixture(scope="module")
-def untrained_run(twin_pouring, tmp_path_factory):
-    """A policy trained for one step at a negligible learning rate on a tiny dataset."""
-    from bidemosyn.policy.config import PolicyConfig, TrainConfig
-    from bidemosyn.policy.train import train
+def untrained_dataset(twin_pouring, tmp_path_factory):
     from bidemosyn.synthesize import synthesize
 
     demo, captures = twin_pouring
     root = tmp_path_factory.mktemp("untrained")
     synthesize([demo], captures, root / "ds", formats=("zarr",), progress=False)
-    pol = PolicyConfig(policy="dp3", points=128, encoder_hidden=16, obs_dim=32, state_embed=32, arm_channels=16,
-                       fused_channels=32)
-    train(root / "ds", root / "run", TrainConfig(epochs=1, batch_size=4, lr=1e-9, warmup_steps=0, policy=pol), progress=False)
-    return root / "run"
+    return root / "ds"
+
+
+@pytest.fixture(scope="module", params=["dp3", "equibot"])
+def untrained_run(request, untrained_dataset):
+    """A policy trained for one step at a negligible learning rate on a tiny dataset (its
+    normaliser is fitted: for EquiBot that includes the per-step object/start anchors)."""
+    from bidemosyn.policy.config import PolicyConfig, TrainConfig
+    from bidemosyn.policy.train import train
+
+    pol = PolicyConfig(policy=request.param, points=128, encoder_hidden=16, obs_dim=32, state_embed=32,
+                       arm_channels=16, fused_channels=32)
+    run = untrained_dataset.parent / f"run_{request.param}"
+    train(untrained_dataset, run, TrainConfig(epochs=1, batch_size=4, lr=1e-9, warmup_steps=0, policy=pol),
+          progress=False)
+    return run
 
 
 def test_untrained_policy_scores_zero(untrained_run):

@@ -32,4 +32,4 @@ def test_bad_arguments_exit_2_with_one_line(make_dataset, tmp_path):
     r = CliRunner().invoke(app, ["train", "--dataset", str(ds), "--out", str(tmp_path / "r"), "--rho", "2"])
     assert r.exit_code == 2 and "rho" in r.output
     r = CliRunner().invoke(app, ["train", "--dataset", str(ds), "--out", str(tmp_path / "r"), "--frame", "so2"])
-    assert r.exit_code == 2 and "gravity, sim3, translation" in r.output
+    assert r.exit_code == 2 and "gravity, objects, sim3, translation" in r.output

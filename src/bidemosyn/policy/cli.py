@@ -25,7 +25,8 @@ def register(app: typer.Typer) -> None:
         batch_size: Optional[int] = typer.Option(None, "--batch-size", help="Default: the schedule's."),
         schedule: str = typer.Option("fast", "--schedule", help="fast (2-core CPU, <= 30 min for 1000 demos) | paper"),
         rho: float = typer.Option(0.5, "--rho", help="Coordination strength of the noise covariance, in [0, 1]."),
-        frame: str = typer.Option("sim3", "--frame", help="EquiBot canonical rotation: sim3 | gravity | translation."),
+        frame: str = typer.Option("objects", "--frame", help="EquiBot canonical frame: objects | sim3 | gravity | translation."),
+        objects: int = typer.Option(2, "--objects", help="Objects in the cloud (EquiBot --frame objects)."),
         threads: int = typer.Option(0, "--threads", help="torch CPU threads (0 = the cores not busy, >= 1)."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
@@ -45,7 +46,7 @@ def register(app: typer.Typer) -> None:
         else:
             d = schedule_defaults(schedule, policy)
             pcfg = PolicyConfig(policy=policy, points=points or d["points"], encoder_hidden=d["encoder_hidden"], rho=rho,
-                                frame=frame)
+                                frame=frame, objects=objects)
             cfg = TrainConfig(epochs=epochs or epochs_for(schedule, policy, count_episodes(dataset)), batch_size=batch_size or d["batch_size"], seed=seed,
                               device=device, threads=threads, policy=pcfg)
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "

@@ -15,7 +15,7 @@ from typing import Any
 from ..errors import InputError, UnknownNameError
 
 POLICIES = ("dp3", "equibot")
-FRAMES = ("sim3", "gravity", "translation")
+FRAMES = ("objects", "sim3", "gravity", "translation")
 SCHEDULES = ("fast", "paper")
 DEVICES = ("cpu", "cuda")
 
@@ -43,9 +43,14 @@ class PolicyConfig:
         rho: coordination strength of Eq. 1, in [0, 1].
         length_scale: temporal smoothness of the per-arm blocks, in keypose steps.
         jitter: diagonal added to Sigma; bounds the Mahalanobis weight W = Sigma^-1.
-        frame: EquiBot's canonical rotation: ``sim3`` (learnt from the cloud, full SIM(3)
-            equivariance), ``gravity`` (z up, yaw learnt: equivariant to rotations about
-            gravity), ``translation`` (no rotation: equivariant to translation and scale).
+        frame: EquiBot's canonical frame: ``objects`` (default: one equivariant encoding per
+            object, rotation from gravity and the arm axis, keyposes anchored per step on the
+            arm's object or start pose; :mod:`.equibot_objects`), ``sim3`` (one frame learnt
+            from the whole cloud, full SIM(3) equivariance), ``gravity`` (z up, yaw learnt:
+            equivariant to rotations about gravity), ``translation`` (no rotation:
+            equivariant to translation and scale).
+        objects: objects the ``objects`` frame splits the cloud into (the task's object
+            count; the first is the left arm's, the last the right arm's).
     """
 
     policy: str = "dp3"
@@ -61,7 +66,8 @@ class PolicyConfig:
     rho: float = 0.5
     length_scale: float = 1.0
     jitter: float = 0.05
-    frame: str = "sim3"
+    frame: str = "objects"
+    objects: int = 2
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -69,7 +75,7 @@ class PolicyConfig:
         if self.frame not in FRAMES:
             raise UnknownNameError("frame", self.frame, FRAMES)
         for name in ("points", "encoder_hidden", "encoder_layers", "obs_dim", "state_embed",
-                     "fused_channels", "diffusion_steps", "inference_steps"):
+                     "fused_channels", "diffusion_steps", "inference_steps", "objects"):
             _positive(name, getattr(self, name))
         if self.arm_channels <= 0 or self.arm_channels % 4:
             raise InputError(f"must be a positive multiple of 4 (GroupNorm groups stay inside one arm), "

@@ -55,7 +55,8 @@ class DP3Encoder(nn.Module):
         self.a_mean.copy_(_t(actions.mean(0)))
         self.a_std.copy_(_t(np.maximum(actions.std(0), STD_FLOOR)))
 
-    def encode(self, points: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, None]:
+    def encode(self, points: torch.Tensor, state: torch.Tensor,
+               full_points: torch.Tensor | None = None) -> tuple[torch.Tensor, None]:
         x = (points - self.p_mean) / self.p_scale
         feat = self.point_head(self.point_mlp(x).max(dim=1).values)
         s = self.state_mlp((state - self.s_mean) / self.s_std)

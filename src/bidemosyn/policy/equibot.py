@@ -153,7 +153,8 @@ class EquiBotEncoder(nn.Module):
         parts = [p, _rot_in(fr.R, c0), _rot_in(fr.R, c1), _rot_in(fr.R, g_world), st[..., 12:13]]
         return torch.cat(parts, dim=-1).reshape(-1, 26)
 
-    def encode(self, points: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, Frame]:
+    def encode(self, points: torch.Tensor, state: torch.Tensor,
+               full_points: torch.Tensor | None = None) -> tuple[torch.Tensor, Frame]:
         Z, fr = self.vector_features(points)
         feat = self.feat_head(_rot_in(fr.R, Z).flatten(1))
         return torch.cat([feat, self.state_mlp(self.canonical_state(state, fr))], dim=-1), fr

@@ -53,8 +53,9 @@ def offline_errors(model, episodes, points: int, seed: int = 0, device: str = "c
     from .sampling import subsample
 
     gen = torch.Generator(device=device).manual_seed(seed)
-    pts = subsample(torch.as_tensor(episodes.points[..., :3], device=device), points, gen)
+    full = torch.as_tensor(episodes.points[..., :3], device=device)
+    pts = subsample(full, points, gen)
     state = torch.as_tensor(episodes.state, device=device)
     model.eval()
-    pred = model.sample(pts, state, gen).cpu().numpy()
+    pred = model.sample(pts, state, gen, full_points=full).cpu().numpy()
     return keypose_errors(pred, episodes.state, episodes.tcp_pose, episodes.actions)

@@ -86,8 +86,9 @@ class Policy:
             raise InputError("point_cloud and state must be finite", field="point_cloud")
         gen = torch.Generator(device=self.device).manual_seed(int(seed))
         with torch.inference_mode(), _no_onednn():
-            pts = subsample(torch.as_tensor(pc[None, :, :3], device=self.device), self.config.policy.points, gen)
-            out = self.model.sample(pts, torch.as_tensor(st[None], device=self.device), gen)
+            full = torch.as_tensor(pc[None, :, :3], device=self.device)
+            pts = subsample(full, self.config.policy.points, gen)
+            out = self.model.sample(pts, torch.as_tensor(st[None], device=self.device), gen, full_points=full)
         return out[0].cpu().numpy().astype(np.float64)
 
     def predict_keyposes(self, point_cloud: np.ndarray, start: Keypose, seed: int = 0,

@@ -16,6 +16,7 @@ from torch import nn
 from .config import PolicyConfig
 from .dp3 import DP3Encoder
 from .equibot import EquiBotEncoder
+from .equibot_objects import ObjectEquiBotEncoder
 from .noise import coordinated_covariance, mahalanobis_loss, noise_factor, sample_noise
 from .schedule import cosine_alpha_bar, ddim_sample, ddim_timesteps
 from .unet import BimanualUnet1D
@@ -29,7 +30,10 @@ class BimanualDiffusionPolicy(nn.Module):
     def __init__(self, cfg: PolicyConfig, horizon: int):
         super().__init__()
         self.cfg, self.horizon = cfg, horizon
-        enc_cls = DP3Encoder if cfg.policy == "dp3" else EquiBotEncoder
+        if cfg.policy == "dp3":
+            enc_cls = DP3Encoder
+        else:
+            enc_cls = ObjectEquiBotEncoder if cfg.frame == "objects" else EquiBotEncoder
         self.encoder = enc_cls(cfg, horizon, STATE_DIM, ACTION_DIM)
         self.unet = BimanualUnet1D(ACTION_DIM, self.encoder.out_dim, cfg.arm_channels, cfg.fused_channels)
         sigma = coordinated_covariance(horizon, cfg.rho, cfg.length_scale, cfg.jitter)
@@ -41,9 +45,12 @@ class BimanualDiffusionPolicy(nn.Module):
         self.encoder.fit(points, state, actions)
 
     def loss(self, points: torch.Tensor, state: torch.Tensor, actions: torch.Tensor,
-             generator: torch.Generator | None = None) -> torch.Tensor:
-        """Mahalanobis x0 loss (Eq. 3) at a random noise level per sample."""
-        cond, frame = self.encoder.encode(points, state)
+             generator: torch.Generator | None = None, full_points: torch.Tensor | None = None) -> torch.Tensor:
+        """Mahalanobis x0 loss (Eq. 3) at a random noise level per sample.
+
+        ``full_points`` (B, F, 3): the clouds ``points`` were subsampled from; the
+        ``objects`` encoder takes its frame from them (the other encoders ignore them)."""
+        cond, frame = self.encoder.encode(points, state, full_points)
         x0 = self.encoder.actions_in(actions, frame)
         B = x0.shape[0]
         t = torch.randint(0, self.cfg.diffusion_steps, (B,), generator=generator, device=x0.device)
@@ -53,10 +60,10 @@ class BimanualDiffusionPolicy(nn.Module):
         return mahalanobis_loss(self.unet(x_t, t, cond), x0, self.L)
 
     @torch.no_grad()
-    def sample(self, points: torch.Tensor, state: torch.Tensor,
-               generator: torch.Generator | None = None) -> torch.Tensor:
-        """DDIM sampling of world-frame actions (B, K, 14)."""
-        cond, frame = self.encoder.encode(points, state)
+    def sample(self, points: torch.Tensor, state: torch.Tensor, generator: torch.Generator | None = None,
+               full_points: torch.Tensor | None = None) -> torch.Tensor:
+        """DDIM sampling of world-frame actions (B, K, 14) (``full_points`` as in :meth:`loss`)."""
+        cond, frame = self.encoder.encode(points, state, full_points)
         B = points.shape[0]
         x_T = sample_noise(self.L, (B, self.horizon, ACTION_DIM), generator)
         ts = ddim_timesteps(self.cfg.diffusion_steps, self.cfg.inference_steps)

@@ -142,7 +142,7 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
             for i in range(steps_per_epoch):
                 idx = perm[i * B:(i + 1) * B]
                 pts = subsample(pts_all[idx], cfg.policy.points, gen_dev)
-                loss = model.loss(pts, st_all[idx], ac_all[idx], gen_dev)
+                loss = model.loss(pts, st_all[idx], ac_all[idx], gen_dev, full_points=pts_all[idx])
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)

@@ -1,0 +1,195 @@
+"""EquiBot-style encoder with one equivariant encoding per object (``frame="objects"``).
+
+The single learnt frame of :mod:`.equibot` is unstable on a cloud of two separate, nearly
+round objects (re-sampling turns it by a median 21 deg, docs/policy.md), and its one
+spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
+
+1. The cloud is split into ``cfg.objects`` objects (seeded k-means, equivariant), ordered
+   by arm affinity. Each object is centred at its own centroid c_m and divided by its own
+   spread s_m, then encoded by the shared vector-neuron stack (k-nearest neighbours and the
+   per-block mean stay inside the object): Z_m (C, 3), rotation-equivariant and invariant
+   to translation and scale of that object.
+2. The rotation R comes from stable equivariant vectors of the (cloud, state) pair, not from
+   a learnt head: gravity (from the proprioception) and the horizontal left-to-right arm
+   axis. The scale of robot-anchored quantities is the arm distance L.
+3. The UNet sees invariants only: R^T Z_m, the TCP rotation columns and gravity in R, the
+   openings, each arm's offset to its object R^T(p_a - c_a) / L, every object's position
+   R^T(c_m - p_left) / L and size s_m / L (standardised with dataset statistics).
+4. Keyposes are predicted as absolute TCP positions relative to an anchor chosen per
+   keypose step and arm when fitting (the paper's object / world anchors of the task
+   deconstruction): the arm's object (X = R^T(P - c_a) / s_a, so a larger instance moves
+   the grasp proportionally) or the arm's start pose (X = R^T(P - p_a) / L), whichever
+   has the smaller variance in metres on the training set. Rotation steps are R^T w.
+   ``actions_out`` maps X back to world positions and differences them into the world
+   (K, 14) actions that :func:`bidemosyn.features.integrate_actions` executes.
+5. Normalisation subtracts no data mean from X and R^T w (each is divided by its RMS per
+   step, arm and dimension): the anchored mean trajectory alone is a strong pouring
+   policy (an untrained network with a mean-subtracting normaliser scored 5/5 in the
+   twin), so the network must produce the trajectory itself. The gripper is standardised.
+
+The whole map (cloud, state) -> actions commutes with x -> a G x + t (tested).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from .config import PolicyConfig
+from .dp3 import STD_FLOOR, _t
+from .objects import SceneFrame, scene_frame
+from .vn import VNBlock
+
+NEIGHBOURS = 8
+FIT_CHUNK = 256
+ANCHOR_START, ANCHOR_OBJECT = 0, 1
+
+
+def _rot_in(R: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """R^T v for v (B, ..., 3)."""
+    return torch.einsum("bij,b...i->b...j", R, v)
+
+
+def _rot_out(R: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """R v for v (B, ..., 3)."""
+    return torch.einsum("bij,b...j->b...i", R, v)
+
+
+class ObjectEquiBotEncoder(nn.Module):
+    """points (B, N, 3) world, state (B, 26) -> invariant embedding and :class:`SceneFrame`."""
+
+    def __init__(self, cfg: PolicyConfig, horizon: int, state_dim: int = 26, action_dim: int = 14):
+        super().__init__()
+        h, M = cfg.encoder_hidden, cfg.objects
+        self.objects = M
+        self.blocks = nn.ModuleList([VNBlock(3, h)] + [VNBlock(2 * h, h) for _ in range(cfg.encoder_layers - 1)])
+        self.feat_head = nn.Sequential(nn.Linear(M * 3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
+        self.inv_dim = state_dim + 4 * M
+        self.state_mlp = nn.Sequential(nn.Linear(self.inv_dim, cfg.state_embed), nn.ReLU(),
+                                       nn.Linear(cfg.state_embed, cfg.state_embed))
+        self.out_dim = cfg.obs_dim + cfg.state_embed
+        self.register_buffer("inv_mean", torch.zeros(self.inv_dim))
+        self.register_buffer("inv_std", torch.ones(self.inv_dim))
+        self.register_buffer("anchor", torch.full((horizon, 2), ANCHOR_START, dtype=torch.long))
+        self.register_buffer("c_mean", torch.zeros(horizon, action_dim))
+        self.register_buffer("c_std", torch.ones(horizon, action_dim))
+
+    # -- point features -------------------------------------------------------------------
+    def frame(self, points: torch.Tensor, state: torch.Tensor, full_points: torch.Tensor | None = None) -> SceneFrame:
+        return scene_frame(points, state, self.objects, full_points)
+
+    def vector_features(self, points: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
+        """Per-object equivariant features Z (B, M, C, 3)."""
+        M = self.objects
+        onehot = nn.functional.one_hot(fr.labels, M).to(points.dtype)  # (B, N, M)
+        count = onehot.sum(dim=1).clamp_min(1.0)  # (B, M)
+        c_pt = torch.gather(fr.c, 1, fr.labels[..., None].expand(-1, -1, 3))
+        s_pt = torch.gather(fr.s, 1, fr.labels)
+        x = (points - c_pt) / s_pt[..., None]  # each point in its own object's units
+        other = (fr.labels[:, :, None] != fr.labels[:, None, :]).to(points.dtype)
+        k = min(NEIGHBOURS, x.shape[1])
+        idx = (torch.cdist(x, x) + 1e6 * other).topk(k, dim=-1, largest=False).indices  # same object only
+        nbr = torch.gather(x[:, None].expand(-1, x.shape[1], -1, -1), 2,
+                           idx[..., None].expand(-1, -1, -1, 3)).mean(2)
+        f = torch.stack([x, nbr - x, torch.cross(x, nbr, dim=-1)], dim=1).transpose(2, 3)  # (B, 3, 3, N)
+
+        def object_mean(g: torch.Tensor) -> torch.Tensor:  # (B, C, 3, N) -> (B, C, 3, M)
+            return torch.einsum("bcin,bnm->bcim", g, onehot) / count[:, None, None]
+
+        f = self.blocks[0](f)
+        for block in self.blocks[1:]:
+            per_point = torch.einsum("bcim,bnm->bcin", object_mean(f), onehot)
+            f = block(torch.cat([f, per_point], dim=1))
+        return object_mean(f).permute(0, 3, 1, 2)  # (B, M, C, 3)
+
+    def invariants(self, state: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
+        """Raw invariant proprioception and object geometry (B, 26 + 4M)."""
+        from .objects import world_gravity
+
+        st = state.reshape(-1, 2, 13)
+        c_arm = fr.c[:, [0, self.objects - 1]]  # (B, 2, 3): each arm's object
+        L = fr.L[:, None, None]
+        arm = torch.cat([_rot_in(fr.R, fr.p0 - c_arm) / L, _rot_in(fr.R, st[..., 3:6]), _rot_in(fr.R, st[..., 6:9]),
+                         _rot_in(fr.R, world_gravity(state)), st[..., 12:13]], dim=-1)
+        geo = torch.cat([_rot_in(fr.R, fr.c - fr.p0[:, :1]) / L, (fr.s / fr.L[:, None])[..., None]], dim=-1)
+        return torch.cat([arm.flatten(1), geo.flatten(1)], dim=-1)
+
+    def encode(self, points: torch.Tensor, state: torch.Tensor,
+               full_points: torch.Tensor | None = None) -> tuple[torch.Tensor, SceneFrame]:
+        """``points`` (B, N, 3) feed the features; the frame comes from ``full_points``
+        (B, F, 3), the cloud they were subsampled from, when given."""
+        fr = self.frame(points, state, full_points)
+        Z = self.vector_features(points, fr)
+        feat = self.feat_head(_rot_in(fr.R, Z).flatten(1))
+        inv = (self.invariants(state, fr) - self.inv_mean) / self.inv_std
+        return torch.cat([feat, self.state_mlp(inv)], dim=-1), fr
+
+    # -- actions --------------------------------------------------------------------------
+    def _anchors(self, fr: SceneFrame, anchor: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Origin (B, K, 2, 3) and scale (B, K, 2) of every step's and arm's anchor."""
+        c_arm = fr.c[:, [0, self.objects - 1]]
+        s_arm = fr.s[:, [0, self.objects - 1]]
+        obj = (anchor == ANCHOR_OBJECT)[None]  # (1, K, 2)
+        origin = torch.where(obj[..., None], c_arm[:, None], fr.p0[:, None])
+        scale = torch.where(obj, s_arm[:, None], fr.L[:, None, None])
+        return origin, scale
+
+    def _canonical(self, actions: torch.Tensor, fr: SceneFrame, anchor: torch.Tensor) -> torch.Tensor:
+        a = actions.reshape(*actions.shape[:2], 2, 7)
+        P = fr.p0[:, None] + a[..., :3].cumsum(dim=1)  # absolute TCP positions (B, K, 2, 3)
+        origin, scale = self._anchors(fr, anchor)
+        X = _rot_in(fr.R, P - origin) / scale[..., None]
+        return torch.cat([X, _rot_in(fr.R, a[..., 3:6]), a[..., 6:7]], dim=-1).reshape(actions.shape)
+
+    def actions_in(self, actions: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
+        """World actions (B, K, 14) -> normalised canonical model space."""
+        return (self._canonical(actions, fr, self.anchor) - self.c_mean) / self.c_std
+
+    def actions_out(self, x: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
+        """Model space (B, K, 14) -> world actions."""
+        a = (x * self.c_std + self.c_mean).reshape(*x.shape[:2], 2, 7)
+        origin, scale = self._anchors(fr, self.anchor)
+        P = origin + _rot_out(fr.R, a[..., :3]) * scale[..., None]
+        dp = torch.diff(P, dim=1, prepend=fr.p0[:, None])
+        return torch.cat([dp, _rot_out(fr.R, a[..., 3:6]), a[..., 6:7]], dim=-1).reshape(x.shape)
+
+    # -- statistics -----------------------------------------------------------------------
+    @torch.no_grad()
+    def fit(self, points: np.ndarray, state: np.ndarray, actions: np.ndarray) -> None:
+        """Anchors and invariant statistics from points (E, P, 3), state (E, 26), actions (E, K, 14)."""
+        inv, canon = [], {ANCHOR_START: [], ANCHOR_OBJECT: []}
+        scales = {ANCHOR_START: [], ANCHOR_OBJECT: []}
+        K = actions.shape[1]
+        for i in range(0, len(points), FIT_CHUNK):
+            p = torch.as_tensor(points[i:i + FIT_CHUNK], dtype=torch.float64)
+            st = torch.as_tensor(state[i:i + FIT_CHUNK], dtype=torch.float64)
+            ac = torch.as_tensor(actions[i:i + FIT_CHUNK], dtype=torch.float64)
+            fr = self.frame(p, st)
+            inv.append(self.invariants(st, fr))
+            for kind in canon:
+                anchor = torch.full((K, 2), kind, dtype=torch.long)
+                canon[kind].append(self._canonical(ac, fr, anchor).reshape(len(p), K, 2, 7))
+                scales[kind].append(self._anchors(fr, anchor)[1])
+        inv_t = torch.cat(inv)
+        self.inv_mean.copy_(inv_t.mean(0).float())
+        self.inv_std.copy_(inv_t.std(0, unbiased=False).clamp_min(STD_FLOOR).float())
+        spread = {}
+        for kind in canon:  # positional variance in metres of each step's and arm's target
+            X = torch.cat(canon[kind])[..., :3]
+            s = torch.cat(scales[kind]).mean(0)  # (K, 2)
+            spread[kind] = X.var(0, unbiased=False).sum(-1) * s**2
+        anchor = torch.where(spread[ANCHOR_OBJECT] < spread[ANCHOR_START], ANCHOR_OBJECT, ANCHOR_START)
+        self.anchor.copy_(anchor)
+        obj = (anchor == ANCHOR_OBJECT)[None, ..., None]
+        c = torch.where(obj, torch.cat(canon[ANCHOR_OBJECT]), torch.cat(canon[ANCHOR_START])).numpy()
+        c = c.reshape(len(points), K, 14)
+        # No data mean for the pose parts: scaled only, by their RMS per step, arm and
+        # dimension, so that an untrained network (x0 ~ 0) puts every keypose on its anchor
+        # and fails; the trajectory itself must be learnt. The gripper is standardised.
+        mean = np.zeros((K, 2, 7))
+        scale = np.sqrt((c.reshape(-1, K, 2, 7) ** 2).mean(0))
+        g = c.reshape(-1, K, 2, 7)[..., 6]
+        mean[..., 6], scale[..., 6] = g.mean(0), g.std(0)
+        self.c_mean.copy_(_t(mean.reshape(K, 14)))
+        self.c_std.copy_(_t(np.maximum(scale.reshape(K, 14), STD_FLOOR)))
