@@ -52,7 +52,7 @@ def bench(policy: str, schedule: str, steps: int, calls: int, tmp: Path, threads
         idx = torch.randint(0, len(eps.state), (cfg.batch_size,), generator=g)
         t0 = time.perf_counter()
         pts = subsample(pts_all[idx], cfg.policy.points, g)
-        loss = model.loss(pts, st_all[idx], ac_all[idx], g)
+        loss = model.loss(pts, st_all[idx], ac_all[idx], g, full_points=pts_all[idx])  # as train.py
         opt.zero_grad()
         loss.backward()
         opt.step()

@@ -43,13 +43,13 @@ def _actions(rng, B):
     return torch.as_tensor(rng.normal(0, 0.05, (B, K, 14)))
 
 
-def _model(frame, seed=0):
+def _model(frame, seed=0, **kw):
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     scenes = [_scene(s) for s in range(8)]
     pts = np.stack([p for p, _ in scenes]).astype(np.float32)
     st = np.stack([s for _, s in scenes]).astype(np.float32)
-    model = BimanualDiffusionPolicy(small_policy("equibot", frame=frame, points=256), K)
+    model = BimanualDiffusionPolicy(small_policy("equibot", frame=frame, points=256, **kw), K)
     model.fit_normalizer(pts, st, _actions(rng, 8).float().numpy())
     return model.double().eval()
 
@@ -63,8 +63,9 @@ def test_objects_split_by_arm_and_size_follows_each_object():
     assert fr.s[0, 0] > fr.s[0, 1]  # the taller bottle has the larger spread
 
 
-def test_predictions_rotate_translate_and_scale_with_a_two_object_scene():
-    model = _model("objects")
+@pytest.mark.parametrize("rotations", ["start", "steps"])
+def test_predictions_rotate_translate_and_scale_with_a_two_object_scene(rotations):
+    model = _model("objects", rotations=rotations)
     pts, st = zip(*[_scene(s) for s in (11, 12)])
     pts, st = torch.as_tensor(np.stack(pts)), torch.as_tensor(np.stack(st))
     G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
@@ -91,8 +92,9 @@ def test_predictions_rotate_translate_and_scale_with_a_two_object_scene():
     torch.testing.assert_close(l1, l2)
 
 
-def test_actions_round_trip_through_the_anchored_canonical_space():
-    model = _model("objects")
+@pytest.mark.parametrize("rotations", ["start", "steps"])
+def test_actions_round_trip_through_the_anchored_canonical_space(rotations):
+    model = _model("objects", rotations=rotations)
     pts, st = _scene(4)
     pts, st = torch.as_tensor(pts[None]), torch.as_tensor(st[None])
     acts = _actions(np.random.default_rng(9), 1)
@@ -150,3 +152,20 @@ def test_fit_anchors_object_steps_on_the_object_and_the_carry_on_the_start(tmp_p
     # no data mean on the pose parts: an untrained network lands on the anchors
     mean = model.encoder.c_mean.reshape(-1, 2, 7)
     assert torch.count_nonzero(mean[..., :6]) == 0
+
+
+def test_quaternion_composition_matches_integrate_actions():
+    """so3.cumulative/steps: the orientation after each step equals integrate_actions'."""
+    from bidemosyn.features import integrate_actions
+    from bidemosyn.geometry import R_to_axis_angle
+    from bidemosyn.policy.so3 import cumulative, steps
+
+    w = torch.as_tensor(np.random.default_rng(0).normal(0, 0.6, (1, 12, 2, 3)))
+    r = cumulative(w)
+    torch.testing.assert_close(steps(r), w, atol=1e-9, rtol=0)  # |w| < pi here: unique
+    acts = np.zeros((12, 14))
+    acts[:, 3:6], acts[:, 10:13] = w[0, :, 0].numpy(), w[0, :, 1].numpy()
+    start = home_keypose()
+    for k, kp in enumerate(integrate_actions(start, acts)):
+        D = kp.left.T_world_tcp[:3, :3] @ start.left.T_world_tcp[:3, :3].T
+        np.testing.assert_allclose(R_to_axis_angle(D), r[0, k, 0].numpy(), atol=1e-8)

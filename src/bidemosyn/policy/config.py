@@ -16,6 +16,7 @@ from ..errors import InputError, UnknownNameError
 
 POLICIES = ("dp3", "equibot")
 FRAMES = ("objects", "sim3", "gravity", "translation")
+ROTATIONS = ("start", "steps")
 SCHEDULES = ("fast", "paper")
 DEVICES = ("cpu", "cuda")
 
@@ -51,6 +52,10 @@ class PolicyConfig:
             equivariant to translation and scale).
         objects: objects the ``objects`` frame splits the cloud into (the task's object
             count; the first is the left arm's, the last the right arm's).
+        rotations: how the ``objects`` frame predicts orientations: ``start`` (the
+            rotation from the start pose after each step, so errors do not accumulate over
+            the K steps) or ``steps`` (each step's axis-angle increment; checkpoints written
+            before this field existed).
     """
 
     policy: str = "dp3"
@@ -68,12 +73,15 @@ class PolicyConfig:
     jitter: float = 0.05
     frame: str = "objects"
     objects: int = 2
+    rotations: str = "start"
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
             raise UnknownNameError("policy", self.policy, POLICIES)
         if self.frame not in FRAMES:
             raise UnknownNameError("frame", self.frame, FRAMES)
+        if self.rotations not in ROTATIONS:
+            raise UnknownNameError("rotations", self.rotations, ROTATIONS)
         for name in ("points", "encoder_hidden", "encoder_layers", "obs_dim", "state_embed",
                      "fused_channels", "diffusion_steps", "inference_steps", "objects"):
             _positive(name, getattr(self, name))
@@ -146,7 +154,9 @@ class TrainConfig:
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> "TrainConfig":
         data = dict(data)
-        data["policy"] = PolicyConfig(**data["policy"])
+        pol = dict(data["policy"])
+        pol.setdefault("rotations", "steps")  # the representation before the field existed
+        data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 
 

@@ -19,7 +19,9 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    keypose step and arm when fitting (the paper's object / world anchors of the task
    deconstruction): the arm's object (X = R^T(P - c_a) / s_a, so a larger instance moves
    the grasp proportionally) or the arm's start pose (X = R^T(P - p_a) / L), whichever
-   has the smaller variance in metres on the training set. Rotation steps are R^T w.
+   has the smaller variance in metres on the training set. Orientations: R^T of the
+   rotation from the start pose after each step (``rotations="start"``, composed exactly
+   with quaternions, :mod:`.so3`) or of each step's increment w (``"steps"``).
    ``actions_out`` maps X back to world positions and differences them into the world
    (K, 14) actions that :func:`bidemosyn.features.integrate_actions` executes.
 5. Normalisation subtracts no data mean from X and R^T w (each is divided by its RMS per
@@ -39,6 +41,7 @@ from torch import nn
 from .config import PolicyConfig
 from .dp3 import STD_FLOOR, _t
 from .objects import SceneFrame, scene_frame
+from .so3 import cumulative, steps
 from .vn import VNBlock
 
 NEIGHBOURS = 8
@@ -63,6 +66,7 @@ class ObjectEquiBotEncoder(nn.Module):
         super().__init__()
         h, M = cfg.encoder_hidden, cfg.objects
         self.objects = M
+        self.from_start = cfg.rotations == "start"
         self.blocks = nn.ModuleList([VNBlock(3, h)] + [VNBlock(2 * h, h) for _ in range(cfg.encoder_layers - 1)])
         self.feat_head = nn.Sequential(nn.Linear(M * 3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
         self.inv_dim = state_dim + 4 * M
@@ -140,7 +144,8 @@ class ObjectEquiBotEncoder(nn.Module):
         P = fr.p0[:, None] + a[..., :3].cumsum(dim=1)  # absolute TCP positions (B, K, 2, 3)
         origin, scale = self._anchors(fr, anchor)
         X = _rot_in(fr.R, P - origin) / scale[..., None]
-        return torch.cat([X, _rot_in(fr.R, a[..., 3:6]), a[..., 6:7]], dim=-1).reshape(actions.shape)
+        w = cumulative(a[..., 3:6]) if self.from_start else a[..., 3:6]
+        return torch.cat([X, _rot_in(fr.R, w), a[..., 6:7]], dim=-1).reshape(actions.shape)
 
     def actions_in(self, actions: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
         """World actions (B, K, 14) -> normalised canonical model space."""
@@ -152,7 +157,9 @@ class ObjectEquiBotEncoder(nn.Module):
         origin, scale = self._anchors(fr, self.anchor)
         P = origin + _rot_out(fr.R, a[..., :3]) * scale[..., None]
         dp = torch.diff(P, dim=1, prepend=fr.p0[:, None])
-        return torch.cat([dp, _rot_out(fr.R, a[..., 3:6]), a[..., 6:7]], dim=-1).reshape(x.shape)
+        w = _rot_out(fr.R, a[..., 3:6])
+        w = steps(w) if self.from_start else w
+        return torch.cat([dp, w, a[..., 6:7]], dim=-1).reshape(x.shape)
 
     # -- statistics -----------------------------------------------------------------------
     @torch.no_grad()
