@@ -15,7 +15,8 @@ from typing import Any
 from ..errors import InputError, UnknownNameError
 
 POLICIES = ("dp3", "equibot")
-FRAMES = ("sim3", "gravity", "translation")
+FRAMES = ("objects", "sim3", "gravity", "translation")
+ROTATIONS = ("start", "steps")
 SCHEDULES = ("fast", "paper")
 DEVICES = ("cpu", "cuda")
 
@@ -43,9 +44,18 @@ class PolicyConfig:
         rho: coordination strength of Eq. 1, in [0, 1].
         length_scale: temporal smoothness of the per-arm blocks, in keypose steps.
         jitter: diagonal added to Sigma; bounds the Mahalanobis weight W = Sigma^-1.
-        frame: EquiBot's canonical rotation: ``sim3`` (learnt from the cloud, full SIM(3)
-            equivariance), ``gravity`` (z up, yaw learnt: equivariant to rotations about
-            gravity), ``translation`` (no rotation: equivariant to translation and scale).
+        frame: EquiBot's canonical frame: ``objects`` (default: one equivariant encoding per
+            object, rotation from gravity and the arm axis, keyposes anchored per step on the
+            arm's object or start pose; :mod:`.equibot_objects`), ``sim3`` (one frame learnt
+            from the whole cloud, full SIM(3) equivariance), ``gravity`` (z up, yaw learnt:
+            equivariant to rotations about gravity), ``translation`` (no rotation:
+            equivariant to translation and scale).
+        objects: objects the ``objects`` frame splits the cloud into (the task's object
+            count; the first is the left arm's, the last the right arm's).
+        rotations: how the ``objects`` frame predicts orientations: ``start`` (the
+            rotation from the start pose after each step, so errors do not accumulate over
+            the K steps) or ``steps`` (each step's axis-angle increment; checkpoints written
+            before this field existed).
     """
 
     policy: str = "dp3"
@@ -61,15 +71,19 @@ class PolicyConfig:
     rho: float = 0.5
     length_scale: float = 1.0
     jitter: float = 0.05
-    frame: str = "sim3"
+    frame: str = "objects"
+    objects: int = 2
+    rotations: str = "start"
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
             raise UnknownNameError("policy", self.policy, POLICIES)
         if self.frame not in FRAMES:
             raise UnknownNameError("frame", self.frame, FRAMES)
+        if self.rotations not in ROTATIONS:
+            raise UnknownNameError("rotations", self.rotations, ROTATIONS)
         for name in ("points", "encoder_hidden", "encoder_layers", "obs_dim", "state_embed",
-                     "fused_channels", "diffusion_steps", "inference_steps"):
+                     "fused_channels", "diffusion_steps", "inference_steps", "objects"):
             _positive(name, getattr(self, name))
         if self.arm_channels <= 0 or self.arm_channels % 4:
             raise InputError(f"must be a positive multiple of 4 (GroupNorm groups stay inside one arm), "
@@ -140,7 +154,9 @@ class TrainConfig:
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> "TrainConfig":
         data = dict(data)
-        data["policy"] = PolicyConfig(**data["policy"])
+        pol = dict(data["policy"])
+        pol.setdefault("rotations", "steps")  # the representation before the field existed
+        data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 
 
