@@ -152,7 +152,8 @@ class TrajectoryChecker:
 
     def _free_branch(self, keyposes, joints, k, validator, q_prev) -> np.ndarray | None:
         """Keypose ``k``'s IK solution nearest the previous one collides: the collision-free
-        solution (another IK branch) for the arm(s) that collide, with the later keyposes
+        solution (another IK branch) for the colliding arm(s) that move there (an arm that
+        stands still never switches branches), with the later keyposes
         re-solved from it (nearest to the previous, as :meth:`solve_ik`). Updates ``joints``
         in place and returns the stacked configuration, or None when there is none."""
         space, world = validator.space, validator.world
@@ -170,6 +171,8 @@ class TrajectoryChecker:
 
             if is_free(q[a.value]):
                 continue
+            if k > 0 and np.allclose(keyposes[k].arm(a).T_world_tcp, keyposes[k - 1].arm(a).T_world_tcp, atol=1e-6):
+                return None  # an arm standing still keeps its configuration
             ref = np.asarray(q_prev[a.value]) if q_prev is not None else self.robot.home(a)
             res = self.branch_ik.solve(a, keyposes[k].arm(a).T_world_tcp, q_ref=ref, is_free=is_free)
             if not res.success:
