@@ -13,7 +13,8 @@ pytest.importorskip("mujoco")
 
 
 @pytest.mark.parametrize("instance,xy", [("pump_round", (0.058, -0.255)), ("pump_square", (0.058, -0.255)),
-                                         ("pump_square", (0.167, 0.05)), ("pump_octo", (0.25, -0.2))])
+                                         ("pump_square", (0.167, 0.05)), ("pump_square", (0.286, 0.154)),
+                                         ("pump_octo", (0.25, -0.2))])
 def test_pump_bottle_pose_matches_the_truth(tmp_path, instance, xy):
     from bidemosyn.capture import load_capture
     from bidemosyn.geometry import pose7_to_T

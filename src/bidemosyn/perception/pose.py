@@ -239,7 +239,7 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size):
     """An upright bottle with a spout sticking out sideways (a pump): the axis from the
     body alone (its wall and its top face, the densest height band of the upper half, seen
     from above), x towards the spout, found as the
-    points beyond ``SPOUT_REACH`` body radii from the axis (a prism's corners stay within)."""
+    points above that face and beyond ``SPOUT_REACH`` body radii from the axis."""
     h = q[:, 2]
     bottom, top = 0.0, _heights(h, occ)[1]  # it stands on the table (its foot may hide)
     # the body's top face (the densest height band in the upper half) and everything below it
@@ -250,15 +250,20 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size):
     c, r, _, _, _ = _upright_cylinder(q[body], cam_t, occ[body], None)
     rel = q[:, :2] - c
     dist = np.linalg.norm(rel, axis=1)
-    out = dist > SPOUT_REACH * r + 0.006
+    out = (dist > SPOUT_REACH * r + 0.006) & (h > face + 0.004)  # above the body: never its corners
     if out.sum() < MIN_POINTS:  # no spout seen: the demo's yaw and length
         x_t = _yaw_from_ref(R_ref_t)
         length = max(float(ref_size[0]) if ref_size is not None else 2 * r, 2 * r)
         confident = False
     else:
-        v = np.mean(rel[out] / dist[out, None], axis=0)
-        x_t = v / max(np.linalg.norm(v), 1e-9)
-        length = r + float(np.percentile(rel[out] @ x_t, 99))
+        # the spout is a straight radial tube: its own line gives the direction, and the
+        # axis (on that line) is the body centre projected onto it
+        sp = q[out, :2]
+        m = sp.mean(axis=0)
+        _, vec = np.linalg.eigh(np.cov((sp - m).T))
+        x_t = vec[:, 1] * (1.0 if (m - c) @ vec[:, 1] >= 0 else -1.0)
+        c = m + ((c - m) @ x_t) * x_t
+        length = r + float(np.percentile((sp - c) @ x_t, 99))
         confident = True
     size = np.array([length, 2 * r, top - bottom])
     return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
