@@ -74,3 +74,16 @@ def test_eq12_point_moves_faces_by_half_the_size_change():
     assert np.allclose(eq12_point([0.05, 0, 0], demo, cap, 1.0), [0.06, 0, 0])
     assert np.allclose(eq12_point([0.2, 0, 0], demo, cap, 1.0), [0.21, 0, 0])  # outside: with the face
     assert np.allclose(eq12_point([0.025, 0, 0], demo, cap, 0.5), [0.0275, 0, 0])
+
+
+def test_overlap_reached_by_both_arms_is_no_insertion():
+    """Boxes that overlap only after a motion of both arms (a bottle tilted over a mug while
+    both are carried into place) give no contact point: only an arm moving alone inserts."""
+    b = DemoBuilder([("marker", "left"), ("cap", "right")], task="plugpen")
+    approach_grasp_lift(b, "left", (0.1, 0.0, -0.25))
+    approach_grasp_lift(b, "right", (-0.1, 0.0, -0.25))
+    tip = -0.23 + MARKER[0] / 2 + 0.1
+    b.both((0.1, 0, 0), (tip + CAP[0] / 2 - DEPTH - 0.25, 0, 0))  # both arms: straight into the overlap
+    demo = b.build()
+    objs = {"marker": ObjectPose(make_T(p=[-0.23, 0.0, 0.10]), MARKER), "cap": ObjectPose(make_T(p=[0.25, 0.0, 0.10]), CAP)}
+    assert contact_points(demo.keyposes, deconstruct(demo), objs) == {}

@@ -5,12 +5,16 @@ at its *origin*, a different instance misses its partner: a marker 12 mm shorter
 4 mm shorter, both centred where the demo's were, leave the tip 8 mm short of the demo's
 insertion depth. What must follow the demo is the point where the two objects meet.
 
-In the demo, at the keyposes where both arms carry different objects, this module
-intersects the two objects' boxes; the centre of the largest intersection is the contact
-point ``p`` (in each object's frame). Eq. 12's per-axis rule maps it onto the capture's
-instance (``p' = p + λ·Δsize/2·clip(p / (size_demo/2), -1, 1)``, the same rule the grasps
-follow), and carry compensation then keeps ``p'`` where ``p`` was: the object's frame is
-moved by ``p - p'``. Objects that never touch while carried keep their origin (offset 0).
+In the demo, at every keypose reached by an insertion (one arm moves alone while both
+arms carry objects: :func:`insertion_arm`, the validator's rule too), this module
+intersects the two objects' boxes; the centre of the largest intersection (at least
+``MIN_FRACTION`` of the smaller box) is the contact point ``p``, in each object's frame.
+Eq. 12's per-axis rule maps it onto the capture's instance
+(``p' = p + λ·Δsize/2·clip(p / (size_demo/2), -1, 1)``, the same rule the grasps follow),
+and carry compensation then keeps ``p'`` where ``p`` was: the object's frame is moved by
+``p - p'``. Other carried objects keep their origin (offset 0). Overlaps reached otherwise
+are no contact: the boxes of a bottle tilted over a mug overlap after both arms carried
+them into place, and their intersection says nothing about where the mouth must be.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ if TYPE_CHECKING:
     from .align import ObjectPose
 
 GRID = 16  # samples per box axis for the intersection (16³ points)
-MIN_FRACTION = 0.002  # intersections below this fraction of the smaller box are a graze, not a contact
+MIN_FRACTION = 0.02  # an intersection under 2 % of the smaller box is box slack (a graze), not an insertion
 
 
 def eq12_point(p_obj: np.ndarray, demo_size: np.ndarray, capture_size: np.ndarray, lam: float) -> np.ndarray:
@@ -37,6 +41,13 @@ def eq12_point(p_obj: np.ndarray, demo_size: np.ndarray, capture_size: np.ndarra
     half = np.maximum(np.asarray(demo_size, float) / 2, 1e-6)
     delta = (np.asarray(capture_size, float) - np.asarray(demo_size, float)) / 2
     return np.asarray(p_obj, float) + lam * delta * np.clip(np.asarray(p_obj, float) / half, -1.0, 1.0)
+
+
+def insertion_arm(deco: Deconstruction, k: int, both_held: bool) -> str | None:
+    """The arm that moves alone on transition ``k`` while both arms hold an object (it
+    brings its object to the other's: an insertion), else None."""
+    moving = list(deco.transitions[k].arms)
+    return moving[0] if both_held and len(moving) == 1 else None
 
 
 def carried_demo_paths(keyposes: Sequence[Keypose], deco: Deconstruction,
@@ -101,7 +112,11 @@ def contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
 def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
                     demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
     best: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
-    for poses in carried_demo_paths(keyposes, deco, demo_objects):
+    paths = carried_demo_paths(keyposes, deco, demo_objects)
+    for k in range(1, len(paths)):
+        poses = paths[k]
+        if insertion_arm(deco, k - 1, len(paths[k - 1]) == 2 and len(poses) == 2) is None:
+            continue
         names = sorted(poses)
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
@@ -135,4 +150,4 @@ def carry_offsets(keyposes: Sequence[Keypose], deco: Deconstruction, demo_object
     return out
 
 
-__all__ = ["carried_demo_paths", "carry_offsets", "contact_points", "eq12_point"]
+__all__ = ["carried_demo_paths", "carry_offsets", "contact_points", "eq12_point", "insertion_arm"]

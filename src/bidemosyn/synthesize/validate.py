@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..align_contact import insertion_arm
 from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
@@ -168,10 +169,9 @@ class TrajectoryChecker:
 def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | None]) -> list[tuple[str, str]]:
     """While both arms hold objects, the arm that moves alone brings its object to the
     other's (an insertion): its gripper may then touch the other arm's object."""
-    moving = list(deco.transitions[k].arms)
-    if len(moving) != 1 or None in held.values():
+    arm = insertion_arm(deco, k, None not in held.values())
+    if arm is None:
         return []
-    arm = moving[0]
     other = "right" if arm == "left" else "left"
     return [(f"{arm}_gripper", held[other])]
 
