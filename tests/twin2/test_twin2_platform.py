@@ -28,6 +28,17 @@ def test_every_task_scene_builds_on_the_humanoid(name):
     assert not task.check_success(scene)
 
 
+def test_side_pinches_approach_from_the_arms_own_side_of_the_table():
+    from bidemosyn.twin.tasks.poses import approach_y
+
+    task = get_task("pouring")
+    for platform, want in (("primary", 1.0), ("humanoid", -1.0)):
+        scene = build_scene(task, platform=platform)
+        assert [approach_y(scene, a) for a in ("left", "right")] == [want, want], platform
+        grasp_dir = task.script(scene).keyposes[2].left.T_world_tcp[:3, 2]  # the pinch, TCP z
+        assert np.allclose(grasp_dir, [0, want, 0], atol=1e-9), platform
+
+
 def test_a_shifted_table_moves_the_table_and_the_demo_placement(tmp_path):
     from bidemosyn.workcell import resolve_workcell
 

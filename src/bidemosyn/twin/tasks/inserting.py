@@ -21,7 +21,7 @@ from ..instances import Marker, get_instance
 from ..instances2 import Cup
 from ..scene import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, backed, down, kp, lifted, side
+from .poses import WORLD, approach_y, backed, down, kp, lifted, side
 
 PAD_CLEAR = 0.029
 CUP_GRIP_BELOW_TOP = 0.018     # the left pads pinch the upside-down cup this far below its top
@@ -65,7 +65,7 @@ class Inserting(Task):
         assert isinstance(c, Cup) and isinstance(m, Marker)
         z0 = scene.workcell.table_height
         # a side pinch pitched down: flipping it about world y needs no wrist roll beyond joint 6's range
-        gl = side("left", [T_c[0, 3], T_c[1, 3], z0 + c.height - CUP_GRIP_BELOW_TOP], np.pi / 2)
+        gl = side("left", [T_c[0, 3], T_c[1, 3], z0 + c.height - CUP_GRIP_BELOW_TOP], approach_y(scene, "left") * np.pi / 2)
         gl = make_T(gl[:3, :3] @ rot_x(np.deg2rad(PITCH_DEG)), gl[:3, 3])
         cup_in_hand = T_inv(T_c) @ gl
         C_up = make_T(T_c[:3, :3], CUP_AT)

@@ -7,6 +7,8 @@ TCP frames: z is the approach direction (out of the flange), the fingers close a
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ...demo import ArmState, Keypose
@@ -35,6 +37,18 @@ def side(arm: str, p: np.ndarray, toward: float, tilt: float = 0.0) -> np.ndarra
     return make_T(rot_x(tilt) @ np.column_stack([x, y, z]), p)
 
 
+def approach_y(scene: Any, arm: str) -> float:
+    """+1 or -1: the world-y direction in which ``arm``'s horizontal side pinches approach.
+
+    The scripts approach along +y, from the camera side, which suits arms on the table's
+    short edges (the primary platform). An arm whose base stands behind the workspace's far
+    edge (the humanoid's torso) approaches along -y instead, from its own side: reaching
+    round to the camera side would lay its forearm on the table."""
+    ws = scene.workcell.workspace
+    base_y = scene.body_pose(scene.workcell.arms[arm].base_body)[1, 3]
+    return -1.0 if base_y > ws.center[1] + ws.size[1] / 2 else 1.0
+
+
 def kp(t: float, left: np.ndarray, lg: int, right: np.ndarray, rg: int) -> Keypose:
     return Keypose(float(t), ArmState(left, int(lg)), ArmState(right, int(rg)))
 
@@ -59,4 +73,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["WORLD", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["WORLD", "approach_y", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

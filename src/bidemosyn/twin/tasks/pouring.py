@@ -19,7 +19,7 @@ from ..instances import Bottle, Mug, bottle_fill, get_instance
 from ..objects import add_particles
 from ..scene import ObjectPlacement, Scene, resting_pose
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, backed, down, kp, lifted, side
+from .poses import WORLD, approach_y, backed, down, kp, lifted, side
 
 DROP_R = 0.0075
 FILL = 0.75
@@ -33,10 +33,11 @@ SUCCESS_FRACTION = 0.5
 UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
 
 
-def bottle_grasp(p_axis: np.ndarray) -> np.ndarray:
-    """Left TCP pose (4, 4): a horizontal pinch approaching along +y (from the camera side),
-    so that pouring is a roll about the approach axis and the wrist stays clear of the mug."""
-    return side("left", p_axis, np.pi / 2)
+def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0) -> np.ndarray:
+    """Left TCP pose (4, 4): a horizontal pinch approaching along ``along_y`` * y (+y: from the
+    camera side; see :func:`~.poses.approach_y`), so that pouring is a roll about the approach
+    axis and the wrist stays clear of the mug."""
+    return side("left", p_axis, along_y * np.pi / 2)
 
 
 def handle_grasp_point(m: Mug) -> np.ndarray:
@@ -77,7 +78,7 @@ class Pouring(Task):
         b, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
         z0 = scene.workcell.table_height
         # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
-        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z])
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z], approach_y(scene, "left"))
         in_hand = T_inv(T_b) @ gl
         rim_z = z0 + MUG_HOVER + m.height
         mouth = np.array([MUG_TARGET[0] - 0.005, MUG_TARGET[1], rim_z + MOUTH_ABOVE_RIM])

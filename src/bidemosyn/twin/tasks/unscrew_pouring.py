@@ -34,6 +34,7 @@ DROPS = 24
 HOLD_XY = np.array([-0.05, 0.08])   # the flask is held here while the cap comes off (clear of the mug)
 HOLD_LIFT = 0.02
 POUR_DEG = 145.0    # past the neck's horizon: a narrow neck drains only once it is the lowest point
+UPRIGHT_SHIFT = np.array([-0.075, 0.0, 0.03])  # the flask stands upright here before tilting: clear of the mug's wall
 WAIT_OFFSET = np.array([-0.22, 0.02, 0.06])  # the open flask waits here, clear of the mug's path
 CAP_DROP = np.array([0.12, 0.31, 0.08])   # the right arm lets the cap go here (behind the workspace)
 
@@ -89,7 +90,7 @@ class UnscrewPouring(Task):
             return make_T(R, mouth - R @ np.array([0, 0, f.mouth_z])) @ in_hand
 
         upright, waiting = flask_at(0.0), flask_at(0.0)
-        upright[:3, 3] += [-0.06, 0, 0.02]
+        upright[:3, 3] += UPRIGHT_SHIFT
         waiting[:3, 3] += WAIT_OFFSET
         gr = down("right", transform_points(T_m, handle_grasp_point(m)), 0.0)
         M_goal = make_T(T_m[:3, :3], [MUG_TARGET[0] - m.axis_x, MUG_TARGET[1], z0 + MUG_HOVER + m.height / 2])
