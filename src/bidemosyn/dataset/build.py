@@ -27,6 +27,7 @@ _BUILDERS = {
     "lerobot": (LEROBOT_RELPATH, write_lerobot),
     "hdf5": (HDF5_RELPATH, write_hdf5),
 }
+_EXPECTED_MS = {"figures": 1100, "hdf5": 750, "zarr": 700, "lerobot": 500}  # measured, 400 episodes
 COVERAGE_PNG = "coverage.png"
 REJECTIONS_PNG = "rejections.png"
 REJECTIONS_MD = "rejections.md"
@@ -65,7 +66,8 @@ def build_outputs(
     }
     if executor is not None:
         jobs.update({name: (build_format, (out_dir, name, accepted, info)) for name in (formats if accepted else ())})
-        futures = {name: executor.submit(fn, *args) for name, (fn, args) in jobs.items()}
+        order = sorted(jobs, key=lambda n: _EXPECTED_MS.get(n, 0), reverse=True)  # longest first: a short tail
+        futures = {name: executor.submit(jobs[name][0], *jobs[name][1]) for name in order}
         finalize_ms = {name: f.result() for name, f in futures.items()}
     else:
         col = collect(out_dir, accepted, cache) if accepted else None

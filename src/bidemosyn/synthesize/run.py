@@ -82,6 +82,7 @@ def synthesize(
     from ..dataset import DatasetWriter
 
     t0 = time.perf_counter()
+    t_age = _process_age()  # interpreter start-up and imports before this call
     if workers > 1:
         prestart()  # the fork server imports the pipeline while this process prepares the seeds
     captures = list_captures(captures_dir)
@@ -123,8 +124,8 @@ def synthesize(
         extra = {
             "wall_s": round(t_last - t0, 3),
             "workers": workers,
-            "phases_s": {"seeds_ready": round(t_seeds - t0, 3), "first_result": round(t_first - t0, 3),
-                         "last_result": round(t_last - t0, 3)},
+            "phases_s": {"process_start": -round(t_age, 3), "seeds_ready": round(t_seeds - t0, 3),
+                         "first_result": round(t_first - t0, 3), "last_result": round(t_last - t0, 3)},
             "cpu_s": cpu,
         }
         return writer.finalize(extra, executor=pool)  # the idle workers build the formats and figures
@@ -136,6 +137,20 @@ def synthesize(
 
 def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck) -> list[Seed]:
     return [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed) for d in demo_dirs]
+
+
+def _process_age() -> float:
+    """Seconds since this process started (Linux ``/proc``; 0 elsewhere)."""
+    import os
+
+    try:
+        with open("/proc/self/stat") as f:
+            start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+    return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
 
 
 def _cpu_seconds() -> dict[str, float]:
