@@ -98,19 +98,21 @@ def synthesize(
     }
     writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta)
     pool: WorkerPool | None = None
+    t_seeds = t0
     try:
         todo = [str(c) for c in captures if c.name not in writer.done_captures()]
         if todo:  # nothing left (a finished run resumed): no seed is perceived
             seeds = _load_seeds(demo_dirs, config, check)
+            t_seeds = time.perf_counter()
             if workers > 1:
-                pool = WorkerPool(workers, seeds, check.workcell, config)
+                pool = WorkerPool(workers, seeds, check.workcell, config)  # waits for the fork server
                 results = pool.results(todo)
             else:
                 synth = Synthesizer(seeds, check.workcell, config)
                 results = (synth.run(c) for c in todo)
         else:
             results = iter(())
-        t_seeds = t_first = time.perf_counter()
+        t_pool = t_first = time.perf_counter()
         with _progress(progress, len(todo), writer.resumed) as bar:
             for i, item in enumerate(results):
                 if i == 0:
@@ -124,8 +126,11 @@ def synthesize(
         extra = {
             "wall_s": round(t_last - t0, 3),
             "workers": workers,
-            "phases_s": {"process_start": -round(t_age, 3), "seeds_ready": round(t_seeds - t0, 3),
-                         "first_result": round(t_first - t0, 3), "last_result": round(t_last - t0, 3)},
+            "phases_s": {  # seconds since this call (process_start: before it)
+                "process_start": -round(t_age, 3), "seeds_ready": round(t_seeds - t0, 3),
+                "workers_started": round(t_pool - t0, 3), "first_result": round(t_first - t0, 3),
+                "last_result": round(t_last - t0, 3),
+            },
             "cpu_s": cpu,
         }
         return writer.finalize(extra, executor=pool)  # the idle workers build the formats and figures
