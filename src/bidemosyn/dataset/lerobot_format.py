@@ -84,10 +84,7 @@ def write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
         table = pa.table({k: _arrow(v[r0:r1]) for k, v in cols.items()})
         path = root / DATA_PATH.format(chunk_index=chunk, file_index=file)
         path.parent.mkdir(parents=True, exist_ok=True)
-        # floats uncompressed, no dictionary: ~2x faster; no min/max statistics for the list
-        # columns (the point cloud's made writing 3x slower; no reader filters on them)
-        pq.write_table(table, path, compression="none", use_dictionary=False,
-                       write_statistics=[k for k, v in cols.items() if v.ndim == 1])
+        pq.write_table(table, path, compression="none", use_dictionary=False)  # floats: ~2x faster
         for e in eps:
             s = col.episode_slice(e)
             for k, v in zip(
