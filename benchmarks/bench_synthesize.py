@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import shutil
 import subprocess
 import sys
@@ -61,15 +60,17 @@ def main() -> None:
     cmd = [sys.executable, "-m", "bidemosyn", "synthesize", "--demo", str(demo), "--captures", str(caps),
            "--out", str(out), "--workers", str(args.workers), "--formats", args.formats, "--json"]
     load_before = os.getloadavg()[0]
-    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    busy0 = _machine_busy_s()
     t = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, MUJOCO_GL="egl"))
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, MUJOCO_GL="egl"))
+    cpu = _tree_cpu_while_running(proc)
+    stdout, stderr = proc.communicate()
     wall = time.perf_counter() - t
-    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+    others = (_machine_busy_s() - busy0 - cpu) / wall  # cores used by other jobs meanwhile
     if proc.returncode != 0:
-        sys.exit(proc.stderr)
-    report = json.loads(proc.stdout)
+        sys.exit(stderr)
+    report = json.loads(stdout)
     print(f"captures {report['captures']}  accepted {report['accepted']}  workers {args.workers}")
     print(f"command wall time {wall:.2f} s  ->  {report['accepted'] / wall:.1f} accepted demos/s (target >= 30)")
     for stage, t in report["timing_ms"].items():
@@ -78,10 +79,41 @@ def main() -> None:
     phases = report.get("phases_s", {})
     print(f"phases (s from start): {phases}  finalize (ms): "
           f"{ {k: round(v) for k, v in report.get('finalize_ms', {}).items()} }")
-    print(f"CPU of the whole command (user+sys, all processes): {cpu:.1f} s "
-          f"({cpu / max(wall, 1e-9):.2f} cores busy on average); before finalize: {report.get('cpu_s')}")
-    print(f"load average (1 min) before the run {load_before:.1f}, after {os.getloadavg()[0]:.1f} "
-          f"({os.cpu_count()} cores)")
+    print(f"CPU of the whole command (user+sys, all its processes): {cpu:.1f} s "
+          f"({cpu / max(wall, 1e-9):.2f} cores on average); until the last capture: {report.get('cpu_s')}")
+    print(f"other jobs used {others:.2f} of the {os.cpu_count()} cores meanwhile; load average (1 min) "
+          f"before {load_before:.1f}, after {os.getloadavg()[0]:.1f}")
+
+
+def _machine_busy_s() -> float:
+    """Non-idle CPU seconds of the whole machine since boot (``/proc/stat``)."""
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    return (sum(v) - v[3] - v[4]) / os.sysconf("SC_CLK_TCK")
+
+
+def _tree_cpu_while_running(proc: subprocess.Popen, period: float = 0.1) -> float:
+    """User + system CPU seconds of ``proc`` and all its descendants (the fork server's
+    workers are not its children, so ``getrusage`` would miss them), sampled from ``/proc``
+    until it exits."""
+    tick, last = os.sysconf("SC_CLK_TCK"), {}
+    while proc.poll() is None:
+        stats = {}
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                with open(f"/proc/{pid}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            stats[int(pid)] = (int(fields[1]), int(fields[11]) + int(fields[12]))
+        tree, grew = {proc.pid}, True
+        while grew:
+            new = {p for p, (ppid, _) in stats.items() if ppid in tree} - tree
+            tree |= new
+            grew = bool(new)
+        last.update({p: stats[p][1] for p in tree if p in stats})
+        time.sleep(period)
+    return sum(last.values()) / tick
 
 
 if __name__ == "__main__":
