@@ -30,8 +30,8 @@ PRELOAD = (
     "bidemosyn.synthesize.seed", "bidemosyn.perception", "bidemosyn.perception.segment.classic",
     "bidemosyn.perception.occlusion", "bidemosyn.perception.specs", "bidemosyn.robot", "bidemosyn.dataset",
 )
-"""Modules the parent imports before forking: everything a worker imports on its first
-captures (measured), so that no worker imports anything itself."""
+"""Modules the fork server imports before forking the workers: everything a worker imports
+on its captures (measured), so that no worker imports anything itself."""
 
 CHUNKSIZE = 4  # captures per task message: fewer round trips, a short tail
 
