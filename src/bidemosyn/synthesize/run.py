@@ -82,6 +82,7 @@ def synthesize(
     from ..dataset import DatasetWriter
 
     t0 = time.perf_counter()
+    t_age = _process_age()  # interpreter start-up and imports before this call
     if workers > 1:
         prestart()  # the fork server imports the pipeline while this process prepares the seeds
     captures = list_captures(captures_dir)
@@ -97,19 +98,21 @@ def synthesize(
     }
     writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta)
     pool: WorkerPool | None = None
+    t_seeds = t0
     try:
         todo = [str(c) for c in captures if c.name not in writer.done_captures()]
         if todo:  # nothing left (a finished run resumed): no seed is perceived
             seeds = _load_seeds(demo_dirs, config, check)
+            t_seeds = time.perf_counter()
             if workers > 1:
-                pool = WorkerPool(workers, seeds, check.workcell, config)
+                pool = WorkerPool(workers, seeds, check.workcell, config)  # waits for the fork server
                 results = pool.results(todo)
             else:
                 synth = Synthesizer(seeds, check.workcell, config)
                 results = (synth.run(c) for c in todo)
         else:
             results = iter(())
-        t_seeds = t_first = time.perf_counter()
+        t_pool = t_first = time.perf_counter()
         with _progress(progress, len(todo), writer.resumed) as bar:
             for i, item in enumerate(results):
                 if i == 0:
@@ -123,8 +126,11 @@ def synthesize(
         extra = {
             "wall_s": round(t_last - t0, 3),
             "workers": workers,
-            "phases_s": {"seeds_ready": round(t_seeds - t0, 3), "first_result": round(t_first - t0, 3),
-                         "last_result": round(t_last - t0, 3)},
+            "phases_s": {  # seconds since this call (process_start: before it)
+                "process_start": -round(t_age, 3), "seeds_ready": round(t_seeds - t0, 3),
+                "workers_started": round(t_pool - t0, 3), "first_result": round(t_first - t0, 3),
+                "last_result": round(t_last - t0, 3),
+            },
             "cpu_s": cpu,
         }
         return writer.finalize(extra, executor=pool)  # the idle workers build the formats and figures
@@ -136,6 +142,20 @@ def synthesize(
 
 def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck) -> list[Seed]:
     return [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed) for d in demo_dirs]
+
+
+def _process_age() -> float:
+    """Seconds since this process started (Linux ``/proc``; 0 elsewhere)."""
+    import os
+
+    try:
+        with open("/proc/self/stat") as f:
+            start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+    return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
 
 
 def _cpu_seconds() -> dict[str, float]:
