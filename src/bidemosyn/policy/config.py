@@ -56,6 +56,8 @@ class PolicyConfig:
             rotation from the start pose after each step, so errors do not accumulate over
             the K steps) or ``steps`` (each step's axis-angle increment; checkpoints written
             before this field existed).
+        extents: the ``objects`` frame also feeds each object's extents along the canonical
+            axes (False in checkpoints written before this field existed).
     """
 
     policy: str = "dp3"
@@ -74,6 +76,7 @@ class PolicyConfig:
     frame: str = "objects"
     objects: int = 2
     rotations: str = "start"
+    extents: bool = True
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -155,7 +158,8 @@ class TrainConfig:
     def from_json(cls, data: dict[str, Any]) -> "TrainConfig":
         data = dict(data)
         pol = dict(data["policy"])
-        pol.setdefault("rotations", "steps")  # the representation before the field existed
+        pol.setdefault("rotations", "steps")  # the representations before the fields existed
+        pol.setdefault("extents", False)
         data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 

@@ -14,7 +14,8 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    axis. The scale of robot-anchored quantities is the arm distance L.
 3. The UNet sees invariants only: R^T Z_m, the TCP rotation columns and gravity in R, the
    openings, each arm's offset to its object R^T(p_a - c_a) / L, every object's position
-   R^T(c_m - p_left) / L and size s_m / L (standardised with dataset statistics).
+   R^T(c_m - p_left) / L, size s_m / L and extents along R's axes (min and max relative to
+   c_m, / L: height, width, the handle side) (standardised with dataset statistics).
 4. Keyposes are predicted as absolute TCP positions relative to an anchor chosen per
    keypose step and arm when fitting (the paper's object / world anchors of the task
    deconstruction): the arm's object (X = R^T(P - c_a) / s_a, so a larger instance moves
@@ -69,7 +70,8 @@ class ObjectEquiBotEncoder(nn.Module):
         self.from_start = cfg.rotations == "start"
         self.blocks = nn.ModuleList([VNBlock(3, h)] + [VNBlock(2 * h, h) for _ in range(cfg.encoder_layers - 1)])
         self.feat_head = nn.Sequential(nn.Linear(M * 3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
-        self.inv_dim = state_dim + 4 * M
+        self.extents = cfg.extents
+        self.inv_dim = state_dim + (10 if cfg.extents else 4) * M
         self.state_mlp = nn.Sequential(nn.Linear(self.inv_dim, cfg.state_embed), nn.ReLU(),
                                        nn.Linear(cfg.state_embed, cfg.state_embed))
         self.out_dim = cfg.obs_dim + cfg.state_embed
@@ -108,7 +110,7 @@ class ObjectEquiBotEncoder(nn.Module):
         return object_mean(f).permute(0, 3, 1, 2)  # (B, M, C, 3)
 
     def invariants(self, state: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
-        """Raw invariant proprioception and object geometry (B, 26 + 4M)."""
+        """Raw invariant proprioception and object geometry (B, 26 + 10M; 26 + 4M without extents)."""
         from .objects import world_gravity
 
         st = state.reshape(-1, 2, 13)
@@ -116,7 +118,8 @@ class ObjectEquiBotEncoder(nn.Module):
         L = fr.L[:, None, None]
         arm = torch.cat([_rot_in(fr.R, fr.p0 - c_arm) / L, _rot_in(fr.R, st[..., 3:6]), _rot_in(fr.R, st[..., 6:9]),
                          _rot_in(fr.R, world_gravity(state)), st[..., 12:13]], dim=-1)
-        geo = torch.cat([_rot_in(fr.R, fr.c - fr.p0[:, :1]) / L, (fr.s / fr.L[:, None])[..., None]], dim=-1)
+        geo = [_rot_in(fr.R, fr.c - fr.p0[:, :1]) / L, (fr.s / fr.L[:, None])[..., None]]
+        geo = torch.cat(geo + ([fr.ext / L] if self.extents else []), dim=-1)
         return torch.cat([arm.flatten(1), geo.flatten(1)], dim=-1)
 
     def encode(self, points: torch.Tensor, state: torch.Tensor,

@@ -36,6 +36,8 @@ class SceneFrame(NamedTuple):
         p0: start TCP positions (B, 2, 3) (left, right).
         L: arm distance (B,).
         R: canonical rotation (B, 3, 3), columns in world coordinates.
+        ext: object extents (B, M, 6): min and max of each object's points along R's axes,
+            relative to its centroid (metres).
     """
 
     c: torch.Tensor
@@ -44,6 +46,7 @@ class SceneFrame(NamedTuple):
     p0: torch.Tensor
     L: torch.Tensor
     R: torch.Tensor
+    ext: torch.Tensor
 
 
 def split_objects(points: torch.Tensor, objects: int) -> torch.Tensor:
@@ -111,6 +114,8 @@ def scene_frame(points: torch.Tensor, state: torch.Tensor, objects: int,
     full = points if full_points is None else full_points
     labels = split_objects(full, objects)
     c, s = object_stats(full, labels, objects)
+    R = robot_rotation(state)
+    ext = object_extents(full, labels, c, R, objects)
     if full_points is not None:
         labels = torch.cdist(points, c).argmin(dim=-1)
     p0 = state.reshape(-1, 2, 13)[..., :3]
@@ -120,5 +125,18 @@ def scene_frame(points: torch.Tensor, state: torch.Tensor, objects: int,
     labels = torch.gather(rank, 1, labels)
     c = torch.gather(c, 1, order[..., None].expand(-1, -1, 3))
     s = torch.gather(s, 1, order)
+    ext = torch.gather(ext, 1, order[..., None].expand(-1, -1, 6))
     L = (p0[:, 0] - p0[:, 1]).norm(dim=-1).clamp_min(EPS)
-    return SceneFrame(c, s, labels, p0, L, robot_rotation(state))
+    return SceneFrame(c, s, labels, p0, L, R, ext)
+
+
+def object_extents(points: torch.Tensor, labels: torch.Tensor, c: torch.Tensor, R: torch.Tensor,
+                   objects: int) -> torch.Tensor:
+    """Min and max (B, M, 6) of each object's points along R's axes, relative to its centroid."""
+    local = torch.einsum("bij,bni->bnj", R, points)  # coordinates along e1, e2, e3
+    c_local = torch.einsum("bij,bmi->bmj", R, c)
+    mine = (labels[..., None] == torch.arange(objects, device=points.device))[..., None]  # (B, N, M, 1)
+    big = torch.finfo(points.dtype).max
+    lo = torch.where(mine, local[:, :, None], big).amin(dim=1)
+    hi = torch.where(mine, local[:, :, None], -big).amax(dim=1)
+    return torch.cat([lo - c_local, hi - c_local], dim=-1)
