@@ -1,15 +1,15 @@
 """Run the pipeline over a folder of captures with worker processes and a progress bar.
 
 The parent process owns the :class:`~bidemosyn.dataset.DatasetWriter` and prepares the
-seeds once; forked workers (:mod:`.workers`) each build a :class:`Synthesizer` from them. Results are
-written as they arrive; the dataset's arrays are ordered by capture name at finalize, so
+seeds once; the workers (:mod:`.workers`) each build a :class:`Synthesizer` from them.
+Results are written as they arrive; the dataset's arrays are ordered by capture name at finalize, so
 the number of workers never changes the dataset.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -81,8 +81,7 @@ def synthesize(
     """
     from ..dataset import DatasetWriter
 
-    t0 = time.perf_counter()
-    t_age = _process_age()  # interpreter start-up and imports before this call
+    clock = _Phases()
     if workers > 1:
         prestart()  # the fork server imports the pipeline while this process prepares the seeds
     captures = list_captures(captures_dir)
@@ -98,46 +97,50 @@ def synthesize(
     }
     writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta)
     pool: WorkerPool | None = None
-    t_seeds = t0
     try:
         todo = [str(c) for c in captures if c.name not in writer.done_captures()]
+        results: Iterator = iter(())
         if todo:  # nothing left (a finished run resumed): no seed is perceived
             seeds = _load_seeds(demo_dirs, config, check)
-            t_seeds = time.perf_counter()
+            clock.mark("seeds_ready")
             if workers > 1:
                 pool = WorkerPool(workers, seeds, check.workcell, config)  # waits for the fork server
                 results = pool.results(todo)
             else:
                 synth = Synthesizer(seeds, check.workcell, config)
                 results = (synth.run(c) for c in todo)
-        else:
-            results = iter(())
-        t_pool = t_first = time.perf_counter()
+        clock.mark("workers_started")
         with _progress(progress, len(todo), writer.resumed) as bar:
             for i, item in enumerate(results):
                 if i == 0:
-                    t_first = time.perf_counter()
+                    clock.mark("first_result")
                 writer.add(item)
                 bar.advance()
-        t_last = time.perf_counter()
+        clock.mark("last_result")
         cpu = _cpu_seconds()
         if pool is not None:
             cpu["workers"] = pool.cpu_seconds()
-        extra = {
-            "wall_s": round(t_last - t0, 3),
-            "workers": workers,
-            "phases_s": {  # seconds since this call (process_start: before it)
-                "process_start": -round(t_age, 3), "seeds_ready": round(t_seeds - t0, 3),
-                "workers_started": round(t_pool - t0, 3), "first_result": round(t_first - t0, 3),
-                "last_result": round(t_last - t0, 3),
-            },
-            "cpu_s": cpu,
-        }
-        return writer.finalize(extra, executor=pool)  # the idle workers build the formats and figures
+        extra = {"wall_s": clock.phases["last_result"], "workers": workers, "phases_s": clock.phases, "cpu_s": cpu}
+        report = writer.finalize(extra, executor=pool)  # the idle workers build the formats and figures
+        if pool is not None:
+            pool.close(wait=True)
+        return report
     finally:
         if pool is not None:
             pool.close()
         writer.close()
+
+
+class _Phases:
+    """Seconds from the start of :func:`synthesize` to each named moment; ``process_start``
+    (negative) is the interpreter start-up and imports before it."""
+
+    def __init__(self) -> None:
+        self._t0 = time.perf_counter()
+        self.phases: dict[str, float] = {"process_start": -round(_process_age(), 3)}
+
+    def mark(self, name: str) -> None:
+        self.phases[name] = round(time.perf_counter() - self._t0, 3)
 
 
 def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck) -> list[Seed]:

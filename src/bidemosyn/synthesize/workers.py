@@ -84,10 +84,15 @@ class WorkerPool:
         pids.append(getattr(forkserver._forkserver, "_forkserver_pid", None))
         return round(sum(_proc_cpu(p) for p in pids if p), 2)
 
-    def close(self) -> None:
-        """Stop the workers; safe to call twice."""
+    def close(self, wait: bool = False) -> None:
+        """Stop the workers: at once (``terminate``), or with ``wait`` once their jobs are
+        done, letting them exit normally (their libraries' semaphores, e.g. numcodecs'
+        lock, are then released, not reported leaked). Safe to call twice."""
         if self._pool is not None:
-            self._pool.terminate()
+            if wait:
+                self._pool.close()
+            else:
+                self._pool.terminate()
             self._pool.join()
             self._pool = None
 
