@@ -77,7 +77,7 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     err_console.print(f"[bold]3/4[/] synthesizing with {workers} workers")
     report = synthesize([out / "demo"], cap_dir, out / "dataset", workers=workers, config=SynthesisConfig(seed=seed))
     rep = report.to_json()
-    err_console.print(f"[bold]4/4[/] replaying accepted demos in the twin")
+    err_console.print("[bold]4/4[/] replaying accepted demos in the twin")
     replayed = _replay_sample(out / "dataset", cap_dir, n_replay, seed)
     ok = sum(r["success"] for r in replayed)
     summary = {

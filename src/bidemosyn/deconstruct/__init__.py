@@ -16,7 +16,7 @@ from ..errors import InputError
 from ..taskspec import TaskSpec
 from .aeps import AEP, CollisionFree, always_free, arm_aeps
 from .labels import INVARIANT, VARIABLE, WORLD, ArmLabel, Transition, label_transitions
-from .motion import Kind, active_arms, state_distance, transition_kind
+from .motion import Kind, state_distance, transition_kind
 from .params import DeconstructionParams
 
 __all__ = [

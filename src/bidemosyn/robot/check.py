@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..demo import ARMS, Arm
+from ..demo import ARMS
 from ..workcell import Workcell
 from .collision import CollisionWorld
 from .ik import IKSolver
