@@ -3,10 +3,17 @@
 Only the joints that differ between start and goal are planned (a segment where one arm
 moves is a 6-D problem, not 12-D); the other joints stay fixed. The validity checker is a
 plain Python callable around :class:`~bidemosyn.robot.collision.CollisionWorld`.
+
+Determinism: every OMPL object that draws random numbers (the RRT-Connect sampler, the
+path simplifier) takes its seed from OMPL's process-wide seed generator when it is made.
+Each :func:`plan` resets that generator to :func:`plan_seed` (the config's seed and this
+problem's start and goal) before it makes them, so a plan depends on its own inputs only,
+not on what the process planned before (which worker took which capture, in what order).
 """
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -38,9 +45,10 @@ class PlannerConfig:
     range_: RRT-Connect extension length (rad, L2); 0 lets OMPL choose (20 % of the
         space diagonal, several radians for arms: longer edges and paths, slower here).
     simplify: shortcut and smooth the raw path.
-    seed: OMPL's process-wide random seed; OMPL accepts it only before its first random
-        number, so the first plan of a process fixes it and later plans continue that stream
-        (a process that runs the same plans in the same order gets the same paths).
+    seed: base seed of the planner's random numbers; each plan draws from
+        :func:`plan_seed` of it and the problem, so the same problem gives the same path
+        whatever was planned before (given ``max_checks``: a plan ended by ``timeout``
+        depends on the machine's speed).
     """
 
     timeout: float = 1.0
@@ -55,13 +63,25 @@ class PlannerConfig:
             raise ValueError("timeout and resolution must be positive, range_ and max_checks non-negative")
 
 
-_SEEDED: list[int] = []
+def plan_seed(seed: int, start: np.ndarray, goal: np.ndarray) -> int:
+    """The OMPL seed (1 .. 2**31 - 1; OMPL ignores 0) of one problem: a hash of the base
+    ``seed`` and the exact ``start`` and ``goal`` ((dim,) float64 each)."""
+    h = hashlib.blake2b(digest_size=8)
+    h.update(np.int64(seed).tobytes())
+    for x in (start, goal):
+        h.update(np.ascontiguousarray(x, dtype=np.float64).tobytes())
+    return int.from_bytes(h.digest(), "little") % (2**31 - 1) + 1
 
 
-def _seed_once(ou, seed: int) -> None:
-    if not _SEEDED:
-        ou.RNG.setSeed(int(seed) + 1)
-        _SEEDED.append(seed)
+def _reseed(ou, seed: int) -> None:
+    """Reset OMPL's seed generator: the random objects made next get seeds from ``seed``.
+    (OMPL logs an error when this happens after its first random number: that warning is
+    about objects already made, which :func:`plan` never reuses, so it is silenced.)"""
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
+        ou.RNG.setSeed(seed)
+    finally:
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)
 
 
 def plan(
@@ -96,8 +116,7 @@ def plan(
     ).astype(int)
     if len(moving) == 0:
         return PlanResult(True, start[None], "ok", time.perf_counter() - t0)
-    ou.setLogLevel(ou.LogLevel.LOG_WARN)
-    _seed_once(ou, config.seed)
+    _reseed(ou, plan_seed(config.seed, start, goal))  # before any OMPL object that draws numbers
     k = len(moving)
     space = ob.RealVectorStateSpace(k)
     bounds = ob.RealVectorBounds(k)
