@@ -122,7 +122,7 @@ class Synthesizer:
         if not seeds:
             raise ValueError("at least one seed demo is needed")
         self.seeds, self.workcell, self.config = list(seeds), workcell, config
-        self.checker = TrajectoryChecker(RobotModel.from_workcell(workcell))
+        self.checker = TrajectoryChecker(RobotModel.from_workcell(workcell), seed=config.seed)
         self.align_params = AlignParams(lam=config.lam)
 
     def run(self, capture_dir: str | Path):

@@ -59,16 +59,20 @@ def acted_objects(deco: Deconstruction) -> dict[str, set[str]]:
 
 
 class TrajectoryChecker:
-    """Reusable checker for one robot (one per worker process)."""
+    """Reusable checker for one robot (one per worker process).
 
-    def __init__(self, robot, ik_config=None, planner_config=None):
+    ``seed``: the run's seed, the planner's base seed (ignored when ``planner_config`` is
+    given); each re-planned segment's path then depends only on it and the segment's ends,
+    whichever worker validates the capture and whatever it validated before."""
+
+    def __init__(self, robot, ik_config=None, planner_config=None, seed: int = 0):
         from ..robot.ik import IKConfig, IKSolver
         from ..robot.plan import PlannerConfig
 
         self.robot = robot
         self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
-        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS)
+        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed)
         self._worlds: dict[tuple, tuple] = {}
 
     def _world(self, names: tuple[str, ...], allow: tuple[tuple[str, str], ...]):
