@@ -24,6 +24,7 @@ from ..demo import ARMS, Arm
 from ..errors import UnknownNameError
 from .model import RobotModel, subtree
 from .obstacles import Obstacle
+from .primitives import GEOMS_PER_OBJECT, bounds, shape_primitives
 
 _ROBOT, _OBJECT, _ALL = 1, 2, 3
 
@@ -41,7 +42,7 @@ class CollisionWorld:
 
     Args:
         robot: the robot model.
-        obstacles: scene objects (boxes or hulls).
+        obstacles: scene objects (primitive shapes or hulls).
         allow: extra allowed pairs of names; a name is an obstacle, a body of the model,
             ``table`` (every fixed scene body), ``<arm>_gripper`` (e.g. ``left_gripper``,
             the TCP body and below) or ``<arm>_arm`` (every body of that arm).
@@ -86,6 +87,9 @@ class CollisionWorld:
             m.geom_margin[g] = margin
         for name, b in self._obj_body.items():
             self._obj_geoms[name] = np.flatnonzero(m.geom_bodyid == b)
+            o = self.obstacles[name]
+            if o.half_size is not None:
+                self._write_shape(name, o.shape, o.half_size)
         static = {int(b) for b in m.geom_bodyid} - robot_all - set(self._obj_body.values())
         self._table_bodies = frozenset(static)  # the table and anything else fixed in the scene
         self._allowed_static: set[frozenset[int]] = set()
@@ -136,33 +140,28 @@ class CollisionWorld:
                 mujoco.mju_quat2Mat(mat, self.data.qpos[adr + 3 : adr + 7])
                 T_world_obj[:3, :3], T_world_obj[:3, 3] = mat.reshape(3, 3), self.data.qpos[adr : adr + 3]
             o = self.obstacles[held[0]]
-            self.obstacles[held[0]] = Obstacle(o.name, np.asarray(T_world_obj, float), o.half_size, o.points)
+            self.obstacles[held[0]] = Obstacle(o.name, np.asarray(T_world_obj, float), o.half_size, o.points, o.shape)
         self.attached[arm] = None
         self._refresh_allowed()
         self._place_obstacles()
 
-    def set_box(self, name: str, T_world_obj: np.ndarray, half_size) -> None:
-        """Move and resize box obstacle ``name`` (half extents (3,), metres) without
-        recompiling the model: one world serves many scenes with the same objects."""
+    def set_object(self, name: str, T_world_obj: np.ndarray, shape: str, half_size) -> None:
+        """Move, reshape and resize primitive obstacle ``name``: ``shape`` one of
+        :data:`~.obstacles.SHAPES` inside the box of half extents ``half_size`` (3,) (m,
+        object frame), without recompiling the model: one world serves many scenes with the
+        same objects."""
         o = self.obstacles.get(name)
         if o is None or o.half_size is None:
             valid = [n for n, ob in self.obstacles.items() if ob.half_size is not None]
-            raise UnknownNameError("box obstacle", name, valid)
-        half = np.asarray(half_size, float)
-        if half.shape != (3,) or np.any(half <= 0):
-            raise ValueError(f"obstacle '{name}': half_size must be 3 positive numbers (m)")
-        m = self.model
-        aabb = np.concatenate([np.zeros(3), half])
-        for g in self._obj_geoms[name]:
-            m.geom_size[g] = half
-            m.geom_rbound[g] = float(np.linalg.norm(half))
-            m.geom_aabb[g] = aabb
-        b = self._obj_body[name]  # the body's bounding-volume hierarchy (mid-phase)
-        adr, num = int(m.body_bvhadr[b]), int(m.body_bvhnum[b])
-        if adr >= 0:
-            m.bvh_aabb[adr : adr + num] = aabb
-        self.obstacles[name] = Obstacle(name, np.asarray(T_world_obj, float), half_size=half)
+            raise UnknownNameError("primitive obstacle", name, valid)
+        ob = Obstacle.box(name, T_world_obj, half_size, shape)  # validates shape and size
+        self._write_shape(name, ob.shape, ob.half_size)
+        self.obstacles[name] = ob
         self._place_obstacles()
+
+    def set_box(self, name: str, T_world_obj: np.ndarray, half_size) -> None:
+        """:meth:`set_object` with a box of half extents ``half_size`` (3,) (m)."""
+        self.set_object(name, T_world_obj, "box", half_size)
 
     def set_gripper(self, arm: Arm, closed: float) -> None:
         """Finger positions used by the checks: 0 open, 1 closed (linear in between)."""
@@ -236,6 +235,21 @@ class CollisionWorld:
                 self._write_pose(name, T @ T_tcp_obj)
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
+
+    def _write_shape(self, name: str, shape: str, half_size) -> None:
+        """Write the geoms of ``shape`` (and their bounding volumes, which the broad and mid
+        phases test first) into obstacle ``name``'s body."""
+        m = self.model
+        prims = shape_primitives(shape, half_size)
+        for g, p in zip(self._obj_geoms[name], prims):
+            m.geom_type[g], m.geom_size[g], m.geom_pos[g], m.geom_quat[g] = p.type, p.size, p.pos, p.quat
+            m.geom_sameframe[g] = 0  # the compiler's "same frame as the body" shortcut no longer holds
+            m.geom_aabb[g] = p.aabb
+            m.geom_rbound[g] = float(np.linalg.norm(p.aabb[3:]))
+        b = self._obj_body[name]  # the body's bounding-volume hierarchy: every node the union
+        adr, num = int(m.body_bvhadr[b]), int(m.body_bvhnum[b])
+        if adr >= 0:
+            m.bvh_aabb[adr : adr + num] = bounds(prims)
 
     def _label(self, geom: int) -> str:
         """Body name of a geom; for static geoms (table, floor) the geom's own name."""
@@ -311,10 +325,15 @@ class CollisionWorld:
 
 
 def _add_obstacle(spec: mujoco.MjSpec, o: Obstacle) -> None:
-    body = spec.worldbody.add_body(name=f"obstacle_{o.name}")
+    # an explicit inertia at the body origin: the compiler would otherwise move a free body's
+    # frame to its centre of mass and principal axes, away from T_world_obj
+    body = spec.worldbody.add_body(name=f"obstacle_{o.name}", explicitinertial=True, mass=0.1,
+                                   ipos=[0, 0, 0], iquat=[1, 0, 0, 0], inertia=[1e-4, 1e-4, 1e-4])
     body.add_freejoint(name=f"obstacle_{o.name}_free")
-    if o.half_size is not None:
-        body.add_geom(name=f"obstacle_{o.name}", type=mujoco.mjtGeom.mjGEOM_BOX, size=o.half_size, mass=0.1)
+    if o.half_size is not None:  # set_object later rewrites these geoms in the compiled model
+        for i, p in enumerate(shape_primitives(o.shape, o.half_size)):
+            body.add_geom(name="" if i else f"obstacle_{o.name}", type=mujoco.mjtGeom(p.type), size=p.size,
+                          pos=p.pos, quat=p.quat, mass=0.1)
     else:
         spec.add_mesh(name=f"obstacle_{o.name}_hull", uservert=np.asarray(o.points, float).ravel().tolist())
         body.add_geom(name=f"obstacle_{o.name}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"obstacle_{o.name}_hull", mass=0.1)

@@ -1,4 +1,5 @@
-"""Scene objects for the collision world: boxes, or convex hulls of perceived points."""
+"""Scene objects for the collision world: primitive shapes (boxes, cylinders, mugs), or
+convex hulls of perceived points."""
 
 from __future__ import annotations
 
@@ -7,6 +8,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import T_inv, transform_points
+
+# primitive object shapes, all inside the box of half extents ``half_size`` (object frame):
+#   box: that box; cylinder: upright, axis z, radius max(hx, hy); cylinder_x: lying, axis x,
+#   radius max(hy, hz); mug: an upright cup of radius hy at the box's -x end plus a handle
+#   block out to +x (half as wide as the cup's radius, the full height)
+SHAPES = ("box", "cylinder", "cylinder_x", "mug")
 
 
 @dataclass(frozen=True, eq=False)
@@ -18,12 +25,14 @@ class Obstacle:
         T_world_obj: (4, 4) object pose in the world.
         half_size: (3,) box half extents in the object frame, or None for a hull.
         points: (N, 3) hull vertices in the object frame (N >= 4, not coplanar), or None.
+        shape: the primitive filling (a part of) that box, one of :data:`SHAPES`.
     """
 
     name: str
     T_world_obj: np.ndarray
     half_size: np.ndarray | None = None
     points: np.ndarray | None = field(default=None, repr=False)
+    shape: str = "box"
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.replace("_", "").replace("-", "").isalnum():
@@ -34,6 +43,8 @@ class Obstacle:
             raise ValueError(f"obstacle '{self.name}': give exactly one of half_size (box) or points (hull)")
         if self.half_size is not None and (np.shape(self.half_size) != (3,) or np.any(np.asarray(self.half_size) <= 0)):
             raise ValueError(f"obstacle '{self.name}': half_size must be 3 positive numbers (m)")
+        if self.shape not in SHAPES:
+            raise ValueError(f"obstacle '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}")
         if self.points is not None:
             pts = np.asarray(self.points, float)
             if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 4:
@@ -42,8 +53,9 @@ class Obstacle:
                 raise ValueError(f"obstacle '{self.name}': points are coplanar; a hull needs volume")
 
     @classmethod
-    def box(cls, name: str, T_world_obj: np.ndarray, half_size) -> "Obstacle":
-        return cls(name, np.asarray(T_world_obj, float), half_size=np.asarray(half_size, float))
+    def box(cls, name: str, T_world_obj: np.ndarray, half_size, shape: str = "box") -> "Obstacle":
+        """A primitive ``shape`` inside the box of half extents ``half_size`` (3,) (m)."""
+        return cls(name, np.asarray(T_world_obj, float), half_size=np.asarray(half_size, float), shape=shape)
 
     @classmethod
     def hull(cls, name: str, points_world: np.ndarray, T_world_obj: np.ndarray | None = None) -> "Obstacle":

@@ -1,0 +1,74 @@
+"""MuJoCo geoms of a primitive obstacle shape (:data:`~.obstacles.SHAPES`).
+
+Every primitive obstacle is two geoms in its body (the second one a copy of the first where a
+shape needs only one), so that :meth:`CollisionWorld.set_object` can switch an obstacle
+between shapes by writing ``geom_type``, ``geom_size``, ``geom_pos`` and ``geom_quat`` into
+the compiled model: no recompilation per scene.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+GEOMS_PER_OBJECT = 2
+HANDLE_WIDTH = 0.5  # a mug's handle block is this share of the cup radius wide on each side
+_Z_TO_X = np.array([np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0])  # geom z axis along body x
+_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+class Primitive(NamedTuple):
+    """One geom in the object (body) frame: MuJoCo ``type``, ``size`` (3,), ``pos`` (3,),
+    ``quat`` (4,) and ``aabb`` (6,): its box in its own frame (centre, half extents), and
+    ``extent`` (3,): its half extents along the body axes about ``pos``."""
+
+    type: int
+    size: np.ndarray
+    pos: np.ndarray
+    quat: np.ndarray
+    aabb: np.ndarray
+    extent: np.ndarray
+
+
+def _box(half, pos=(0.0, 0.0, 0.0)) -> Primitive:
+    half = np.asarray(half, float)
+    return Primitive(int(mujoco.mjtGeom.mjGEOM_BOX), half, np.asarray(pos, float), _IDENTITY,
+                     np.concatenate([np.zeros(3), half]), half)
+
+
+def _cylinder(r: float, half_len: float, pos=(0.0, 0.0, 0.0), along_x: bool = False) -> Primitive:
+    extent = np.array([half_len, r, r]) if along_x else np.array([r, r, half_len])
+    return Primitive(int(mujoco.mjtGeom.mjGEOM_CYLINDER), np.array([r, half_len, 0.0]), np.asarray(pos, float),
+                     _Z_TO_X if along_x else _IDENTITY, np.array([0.0, 0.0, 0.0, r, r, half_len]), extent)
+
+
+def shape_primitives(shape: str, half_size) -> tuple[Primitive, ...]:
+    """The :data:`GEOMS_PER_OBJECT` geoms of ``shape`` inside the box of half extents
+    ``half_size`` (3,) (m, object frame); see :data:`~.obstacles.SHAPES`."""
+    hx, hy, hz = (float(v) for v in half_size)
+    if shape == "box":
+        p = _box([hx, hy, hz])
+        return p, p
+    if shape == "cylinder":
+        p = _cylinder(max(hx, hy), hz)
+        return p, p
+    if shape == "cylinder_x":
+        p = _cylinder(max(hy, hz), hx, along_x=True)
+        return p, p
+    if shape == "mug":
+        r = min(hy, hx)
+        axis_x = -hx + r  # the cup stands at the box's -x end, the handle reaches out to +x
+        cup = _cylinder(r, hz, pos=(axis_x, 0.0, 0.0))
+        half_handle = max((hx - axis_x) / 2, 1e-4)
+        handle = _box([half_handle, HANDLE_WIDTH * r, hz], pos=(axis_x + half_handle, 0.0, 0.0))
+        return cup, handle
+    raise ValueError(f"obstacle shape must be box, cylinder, cylinder_x or mug, got {shape!r}")
+
+
+def bounds(prims: tuple[Primitive, ...]) -> np.ndarray:
+    """(6,) centre and half extents (object frame) of the box around ``prims``."""
+    lo = np.min([p.pos - p.extent for p in prims], axis=0)
+    hi = np.max([p.pos + p.extent for p in prims], axis=0)
+    return np.concatenate([(lo + hi) / 2, (hi - lo) / 2])
