@@ -85,14 +85,31 @@ def test_lying_bottle_and_capped_flask_use_cylinder_models(tmp_path):
 
 def test_a_pump_bottle_collides_as_its_body_column():
     """The box of a pump bottle spans the empty space under its spout, where pressing holds
-    the cup; its collision box is the body's column (other shapes keep their box)."""
+    the cup; it collides as the body's column, a cylinder."""
     from bidemosyn.geometry import make_T, rot_z
-    from bidemosyn.perception.pose import collision_box
+    from bidemosyn.perception.pose import ROUND_MARGIN, collision_shape
 
     T = make_T(rot_z(0.5), [0.2, 0.1, 0.095])  # x towards the spout
     size = np.array([0.12, 0.064, 0.19])
-    T_box, box = collision_box("spout", T, size)
-    assert np.allclose(box, [0.064, 0.064, 0.19])
+    T_box, box, kind = collision_shape("spout", "upright", T, size)
+    assert kind == "cylinder" and np.allclose(box, [0.064 + 2 * ROUND_MARGIN] * 2 + [0.19])
     assert np.allclose(T_box[:3, 3], T[:3, 3] - T[:3, 0] * 0.028) and np.allclose(T_box[:3, :3], T[:3, :3])
-    T_same, same = collision_box("mug", T, size)
-    assert T_same is T and np.allclose(same, size)
+
+
+def test_collision_shapes_follow_the_shape_model():
+    """Round upright objects are cylinders, mugs a cup and a handle whose cup covers an
+    octagon of the box's width; prisms (unequal footprint sides) and lying objects keep their box."""
+    from bidemosyn.geometry import make_T
+    from bidemosyn.perception.pose import OCTAGON, collision_shape
+
+    T = make_T(p=[0.2, 0.1, 0.05])
+    assert collision_shape("cylinder", "upright", T, np.array([0.06, 0.06, 0.15]))[2] == "cylinder"
+    assert collision_shape("cylinder", "upright", T, np.array([0.061, 0.058, 0.15]))[2] == "box"
+    assert collision_shape("cylinder", "lying", T, np.array([0.12, 0.016, 0.016]))[2] == "box"
+    assert collision_shape("cylinder", "any", T, np.array([0.12, 0.016, 0.016]))[2] == "box"
+    T_mug, size, kind = collision_shape("mug", "upright", T, np.array([0.124, 0.094, 0.085]))
+    assert kind == "mug" and size[1] / 2 >= 0.047 * OCTAGON  # the octagon's corners are inside
+    # the cup grows about its own axis
+    axis = T[:3, 3] - T[:3, 0] * (0.124 - 0.094) / 2
+    assert np.allclose(T_mug[:3, 3] - T[:3, 0] * (size[0] - size[1]) / 2, axis)
+    assert collision_shape("box", "upright", T, np.array([0.1, 0.05, 0.05]))[2] == "box"

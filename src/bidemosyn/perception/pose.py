@@ -269,16 +269,36 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size):
     return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
 
 
-def collision_box(shape: str, T_world_obj: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The box (``T_world_box`` (4, 4), size (3,)) that the object fills, for collision
-    checks: its own box, except for a ``spout`` object, whose box spans the empty space
-    under its spout; there it is the body's column (the thin spout high up is left out)."""
-    size = np.asarray(size, float)
-    if shape != "spout" or size[0] <= size[1]:
-        return T_world_obj, size
-    T = np.array(T_world_obj, float)
-    T[:3, 3] -= T[:3, 0] * (size[0] - size[1]) / 2  # the body's axis
-    return T, np.array([size[1], size[1], size[2]])
+ROUND_MARGIN = 0.002  # m added to a round object's radius (fit error)
+OCTAGON = 1.0 / np.cos(np.pi / 8)  # circumradius / inradius of a regular octagon
+
+
+def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
+    """What the object fills, for collision checks: (``T_world_obj`` (4, 4), box size (3,),
+    collision shape of :data:`bidemosyn.robot.obstacles.SHAPES`).
+
+    - an upright ``cylinder`` or ``spout`` seen round (the estimator reports a circle fit as
+      equal footprint sides): a cylinder, its radius grown by ``ROUND_MARGIN``; a ``spout``
+      object is its body's column (its box spans the empty space under the spout);
+    - an upright ``mug``: a cup at the box's back and a handle block (see the robot's
+      ``mug`` shape); the cup's radius covers a regular octagon of the box's width plus
+      ``ROUND_MARGIN`` (a square cup's corners would stick out);
+    - everything else, prisms and lying objects included (a lying marker may be square): its box.
+    """
+    T, size = np.array(T_world_obj, float), np.asarray(size, float)
+    if rests == "any":
+        rests = "lying" if size[0] > 1.3 * size[2] else "upright"
+    if rests != "upright":
+        return T, size, "box"
+    if shape == "spout" and size[0] > size[1]:
+        T[:3, 3] -= T[:3, 0] * (size[0] - size[1]) / 2  # the body's axis
+        size = np.array([size[1], size[1], size[2]])
+    if shape in ("cylinder", "spout") and abs(size[0] - size[1]) < 1e-9:
+        return T, size + [2 * ROUND_MARGIN, 2 * ROUND_MARGIN, 0.0], "cylinder"
+    if shape == "mug" and size[0] >= size[1]:
+        grow = (OCTAGON - 1) * size[1] + 2 * ROUND_MARGIN  # the cup's diameter grows by this
+        return T, size + [grow, grow, 0.0], "mug"  # the same centre keeps the cup's axis
+    return T, size, "box"
 
 
 def _box(q, R_ref_t):

@@ -208,13 +208,21 @@ class Synthesizer:
         return [(p, t) for p in lams for t in turns]
 
     @staticmethod
-    def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """name -> (T_world_box, size): the box each object fills (its shape model's)."""
+    def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
+        """name -> (T_world_obj, box size, collision shape): what each object fills, from
+        its shape model and resting state (``perception.pose.collision_shape``)."""
         from ..perception.categories import category_prior
-        from ..perception.pose import collision_box
+        from ..perception.pose import collision_shape
 
-        shapes = {s.name: s.shape or category_prior(s.category).shape for s in seed.object_specs}
-        return {n: collision_box(shapes.get(n, "generic"), p.T_world_obj, p.size) for n, p in poses.items()}
+        specs = {s.name: s for s in seed.object_specs}
+        out = {}
+        for n, p in poses.items():
+            s = specs.get(n)
+            prior = category_prior(s.category) if s is not None else None
+            shape = (s.shape or prior.shape) if s is not None else "generic"
+            rests = s.rests if s is not None else "upright"
+            out[n] = collision_shape(shape, rests, p.T_world_obj, p.size)
+        return out
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (``robot_state.json``); else the

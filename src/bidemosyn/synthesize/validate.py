@@ -106,7 +106,8 @@ class TrajectoryChecker:
         objects: Mapping[str, tuple[np.ndarray, np.ndarray]],
         q_start: Mapping[str, np.ndarray] | None = None,
     ) -> Validated:
-        """Validate ``keyposes``; ``objects`` maps name -> (T_world_obj (4, 4), box size (3,) metres)."""
+        """Validate ``keyposes``; ``objects`` maps name -> (T_world_obj (4, 4), box size (3,)
+        metres[, collision shape of ``robot.obstacles.SHAPES``, default ``box``])."""
         joints, err = self.solve_ik(keyposes, q_start)
         if joints is None:
             return _fail(keyposes, "ik", *err)
@@ -117,11 +118,11 @@ class TrajectoryChecker:
         world, validator = self._world(names, tuple(allow))
         for a in ARMS:
             world.detach(a)
-        for n, (T, size) in objects.items():
-            world.set_box(n, T, np.maximum(np.asarray(size, float) / 2, 0.002))
+        for n, (T, size, *shape) in objects.items():  # shape: a collision shape, default box
+            world.set_object(n, T, shape[0] if shape else "box", np.maximum(np.asarray(size, float) / 2, 0.002))
         space = validator.space
         held: dict[str, str | None] = {"left": None, "right": None}
-        pose = {n: T for n, (T, _) in objects.items()}
+        pose = {n: v[0] for n, v in objects.items()}
         paths, grips, planned = [], [], 0
         for k in range(len(keyposes) - 1):
             for a in ARMS:
