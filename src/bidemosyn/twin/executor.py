@@ -1,8 +1,9 @@
 """The quasi-static executor: plays a dual-arm keypose sequence on a twin scene.
 
-Per keypose it solves IK for both arms (nearest to the current joint targets, with the
-robot's own solver in :mod:`bidemosyn.robot`), interpolates joint targets with a smooth
-(cubic) time scaling, sends them through the position actuators, holds briefly, then
+Per keypose it solves IK for both arms (nearest to the keypose's own joints when it carries
+them, as a validated dataset does, else to the current joint targets, with the robot's own
+solver in :mod:`bidemosyn.robot`), interpolates joint targets with a smooth (cubic) time
+scaling (along the given joint via points, e.g. a planned detour, where there are any), sends them through the position actuators, holds briefly, then
 applies a changed binary gripper command and waits until the fingers stop. That is all a
 real position-controlled arm can do: objects are never welded, attached or moved by hand,
 so a grasp holds by contact and friction alone. Failures are reported, not raised.
@@ -99,11 +100,14 @@ def execute(
     config: ExecutorConfig | None = None,
     on_chunk: Callable[[Scene], None] | None = None,
     on_keypose: Callable[[int, Scene], None] | None = None,
+    via: Sequence[np.ndarray | None] | None = None,
 ) -> ExecutionResult:
     """Play ``keyposes`` (world-frame TCP poses and binary grippers) on ``scene``.
 
     ``on_chunk(scene)`` is called every ``config.chunk`` seconds of simulation (e.g. to log a
-    stream) and ``on_keypose(k, scene)`` when keypose ``k`` has been reached and held."""
+    stream) and ``on_keypose(k, scene)`` when keypose ``k`` has been reached and held.
+    ``via[k]`` (M, sum of the arms' joints), stacked in ``scene.arms`` order, are joint
+    targets passed through on the way to keypose ``k`` (one smooth move along the polyline)."""
     cfg = config or ExecutorConfig()
     m, d = scene.model, scene.data
     t_wall, t0 = time.perf_counter(), d.time
@@ -134,21 +138,25 @@ def execute(
         goal = {}
         for a in arms:
             idx = scene.arms[a]
-            q, why = solve_ik(scene, a, kp.arm(a).T_world_tcp, q_cmd[a])
+            ref = kp.arm(a).joints if kp.arm(a).joints is not None else q_cmd[a]  # the validated IK branch
+            q, why = solve_ik(scene, a, kp.arm(a).T_world_tcp, np.asarray(ref, float))
             if q is None:
                 return result(Failure.IK, f"{a} arm: {why}", k)
             bad = np.flatnonzero((q < idx.lower - 1e-6) | (q > idx.upper + 1e-6))
             if bad.size:
                 return result(Failure.JOINT_LIMIT, f"{a} arm joint {bad[0] + 1} at {q[bad[0]]:.3f} rad", k)
             goal[a] = q
-        span = max(float(np.max(np.abs(goal[a] - q_cmd[a]))) for a in arms)
-        n = max(1, int(np.ceil(max(cfg.min_segment, span / cfg.max_joint_speed) / (chunk * m.opt.timestep))))
-        start = {a: q_cmd[a].copy() for a in arms}
+        path = _polyline(q_cmd, goal, arms, via[k] if via is not None and k < len(via) else None)
+        steps = np.max(np.abs(np.diff(path, axis=0)), axis=1) if len(path) > 1 else np.zeros(1)
+        arc = np.concatenate([[0.0], np.cumsum(steps)])
+        n = max(1, int(np.ceil(max(cfg.min_segment, arc[-1] / cfg.max_joint_speed) / (chunk * m.opt.timestep))))
+        cuts = np.cumsum([0] + [len(q_cmd[a]) for a in arms])
         for i in range(1, n + 1):
             s = i / n
             s = s * s * (3 - 2 * s)
-            for a in arms:
-                q_cmd[a] = start[a] + s * (goal[a] - start[a])
+            x = np.array([np.interp(s * arc[-1], arc, path[:, j]) for j in range(path.shape[1])]) if arc[-1] > 0 else path[-1]
+            for j, a in enumerate(arms):
+                q_cmd[a] = x[cuts[j] : cuts[j + 1]]
                 d.ctrl[scene.arms[a].actuators] = q_cmd[a]
             if (fail := run(chunk)) is not None:
                 return fail
@@ -171,6 +179,15 @@ def execute(
         if on_keypose is not None:
             on_keypose(k, scene)
     return result(None, "", None)
+
+
+def _polyline(start: dict, goal: dict, arms: list[str], via: np.ndarray | None) -> np.ndarray:
+    """(P, sum of joints) stacked joint path: the current targets, the via points, the goal."""
+    pts = [np.concatenate([start[a] for a in arms])]
+    if via is not None and len(via):
+        pts += list(np.asarray(via, float))
+    pts.append(np.concatenate([goal[a] for a in arms]))
+    return np.stack(pts)
 
 
 def _wait_fingers(scene: Scene, arms: list[str], cfg: ExecutorConfig, chunk: int, run: Any) -> ExecutionResult | None:
