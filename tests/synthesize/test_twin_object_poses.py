@@ -97,10 +97,9 @@ def test_a_pump_bottle_collides_as_its_body_column():
 
 
 def test_collision_shapes_follow_the_shape_model():
-    """Round upright objects are cylinders, mugs a cup and a handle whose cup covers an
-    octagon of the box's width; prisms (unequal footprint sides) and lying objects keep their box."""
+    """Round upright objects are cylinders, mugs a cup and a handle; prisms (unequal footprint sides) and lying objects keep their box."""
     from bidemosyn.geometry import make_T
-    from bidemosyn.perception.pose import OCTAGON, collision_shape
+    from bidemosyn.perception.pose import ROUND_MARGIN, collision_shape
 
     T = make_T(p=[0.2, 0.1, 0.05])
     assert collision_shape("cylinder", "upright", T, np.array([0.06, 0.06, 0.15]))[2] == "cylinder"
@@ -108,8 +107,12 @@ def test_collision_shapes_follow_the_shape_model():
     assert collision_shape("cylinder", "lying", T, np.array([0.12, 0.016, 0.016]))[2] == "box"
     assert collision_shape("cylinder", "any", T, np.array([0.12, 0.016, 0.016]))[2] == "box"
     T_mug, size, kind = collision_shape("mug", "upright", T, np.array([0.124, 0.094, 0.085]))
-    assert kind == "mug" and size[1] / 2 >= 0.047 * OCTAGON  # the octagon's corners are inside
+    assert kind == "mug" and np.isclose(size[1] / 2, 0.047 + ROUND_MARGIN)
     # the cup grows about its own axis
     axis = T[:3, 3] - T[:3, 0] * (0.124 - 0.094) / 2
     assert np.allclose(T_mug[:3, 3] - T[:3, 0] * (size[0] - size[1]) / 2, axis)
     assert collision_shape("box", "upright", T, np.array([0.1, 0.05, 0.05]))[2] == "box"
+    # a frame at the contact point (on the table): the shape is centred half the height up
+    T_c, _, _ = collision_shape("cylinder", "upright", make_T(p=[0.2, 0.1, 0.0]), np.array([0.06, 0.06, 0.15]),
+                                "contact")
+    assert np.allclose(T_c[:3, 3], [0.2, 0.1, 0.075])

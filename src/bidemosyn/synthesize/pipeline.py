@@ -221,7 +221,7 @@ class Synthesizer:
             prior = category_prior(s.category) if s is not None else None
             shape = (s.shape or prior.shape) if s is not None else "generic"
             rests = s.rests if s is not None else "upright"
-            out[n] = collision_shape(shape, rests, p.T_world_obj, p.size)
+            out[n] = collision_shape(shape, rests, p.T_world_obj, p.size, s.origin if s is not None else "center")
         return out
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
