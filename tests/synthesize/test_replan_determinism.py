@@ -11,8 +11,8 @@ import pytest
 
 from bidemosyn.synthesize import synthesize
 
-COUNT, REPLANNED = 40, (4, 15, 20, 30)  # of 40 pouring scenes (id split, sampler seed 5) these re-plan a segment
-PLAIN = (0, 1)
+COUNT, REPLANNED = 40, (0, 13, 26, 32)  # of 40 pouring scenes (id split, sampler seed 7) these re-plan a segment
+PLAIN = (1, 2)
 
 
 @pytest.fixture(scope="module")
@@ -28,10 +28,10 @@ def replanning_captures(tmp_path_factory) -> tuple[Path, Path]:
     root = tmp_path_factory.mktemp("replan")
     task = get_task("pouring")
     write_demo(task, root / "demo")
-    for spec in sample_scenes(task, load_workcell("primary"), "id", count=COUNT, seed=5):
+    for spec in sample_scenes(task, load_workcell("primary"), "id", count=COUNT, seed=7):
         if spec.index in REPLANNED + PLAIN:
             scene = build_scene(task, spec.instances, spec.placement)
-            write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", 5))
+            write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", 7))
     return root / "demo", root / "captures"
 
 
