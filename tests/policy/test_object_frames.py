@@ -63,9 +63,9 @@ def test_objects_split_by_arm_and_size_follows_each_object():
     assert fr.s[0, 0] > fr.s[0, 1]  # the taller bottle has the larger spread
 
 
-@pytest.mark.parametrize("rotations", ["start", "steps"])
-def test_predictions_rotate_translate_and_scale_with_a_two_object_scene(rotations):
-    model = _model("objects", rotations=rotations)
+@pytest.mark.parametrize("rotations,extents", [("start", True), ("steps", False)])
+def test_predictions_rotate_translate_and_scale_with_a_two_object_scene(rotations, extents):
+    model = _model("objects", rotations=rotations, extents=extents)
     pts, st = zip(*[_scene(s) for s in (11, 12)])
     pts, st = torch.as_tensor(np.stack(pts)), torch.as_tensor(np.stack(st))
     G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
@@ -92,9 +92,9 @@ def test_predictions_rotate_translate_and_scale_with_a_two_object_scene(rotation
     torch.testing.assert_close(l1, l2)
 
 
-@pytest.mark.parametrize("rotations", ["start", "steps"])
-def test_actions_round_trip_through_the_anchored_canonical_space(rotations):
-    model = _model("objects", rotations=rotations)
+@pytest.mark.parametrize("rotations,extents", [("start", True), ("steps", False)])
+def test_actions_round_trip_through_the_anchored_canonical_space(rotations, extents):
+    model = _model("objects", rotations=rotations, extents=extents)
     pts, st = _scene(4)
     pts, st = torch.as_tensor(pts[None]), torch.as_tensor(st[None])
     acts = _actions(np.random.default_rng(9), 1)

@@ -52,12 +52,12 @@ class PolicyConfig:
             equivariant to translation and scale).
         objects: objects the ``objects`` frame splits the cloud into (the task's object
             count; the first is the left arm's, the last the right arm's).
-        rotations: how the ``objects`` frame predicts orientations: ``start`` (the
-            rotation from the start pose after each step, so errors do not accumulate over
-            the K steps) or ``steps`` (each step's axis-angle increment; checkpoints written
-            before this field existed).
+        rotations: how the ``objects`` frame predicts orientations: ``steps`` (default:
+            each step's axis-angle increment) or ``start`` (the rotation from the start pose
+            after each step, so errors do not accumulate over the K steps).
         extents: the ``objects`` frame also feeds each object's extents along the canonical
-            axes (False in checkpoints written before this field existed).
+            axes. ``start`` + extents had the lower offline error but scored 5/20 against
+            11/20 OOD in the twin (docs/results.md), hence the defaults.
     """
 
     policy: str = "dp3"
@@ -75,8 +75,8 @@ class PolicyConfig:
     jitter: float = 0.05
     frame: str = "objects"
     objects: int = 2
-    rotations: str = "start"
-    extents: bool = True
+    rotations: str = "steps"
+    extents: bool = False
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
