@@ -4,7 +4,8 @@
         [--weights ema|model] [--seed 0]
 
 Make held-out synthetic sets with ``bidemosyn.policy.synthetic.write_synthetic_dp3`` (another
-seed; a wider ``yaw_range`` for out-of-distribution yaw).
+seed; a wider ``yaw_range`` for out-of-distribution yaw), or twin sets with ``bidemosyn twin
+capture --split id|ood --seed S`` + ``bidemosyn synthesize`` (docs/policy.md, "Per-object frame").
 """
 
 from __future__ import annotations
