@@ -106,7 +106,7 @@ def _replay_sample(dataset: Path, captures: Path, n: int, seed: int) -> list[dic
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
     from .dataset import open_dataset
-    from .twin.replay import episode_keyposes, replay_episode
+    from .twin.replay import episode_plan, replay_episode
 
     out = []
     with open_dataset(dataset) as ds:
@@ -118,7 +118,7 @@ def _replay_sample(dataset: Path, captures: Path, n: int, seed: int) -> list[dic
             for i in pick:
                 ep = ds.episode(int(i))
                 res = replay_episode(ep.meta.get("task") or _task_of(captures / ep.capture), captures / ep.capture,
-                                     episode_keyposes(ep.tcp_pose, ep.gripper))
+                                     *episode_plan(ep))
                 out.append({"capture": ep.capture, "success": bool(res.success), "reason": res.reason})
                 bar.advance(job)
     return out

@@ -78,6 +78,12 @@ def episode_via(joints: np.ndarray, dense_joints: np.ndarray | None) -> list[np.
     return via
 
 
+def episode_plan(ep: Any) -> tuple[list[Keypose], list[np.ndarray | None] | None]:
+    """(keyposes with their joints, via points) of a stored episode (``dataset.reader``'s
+    episode: ``tcp_pose``, ``gripper``, ``joints``, ``dense_joints``), for :func:`execute`."""
+    return episode_keyposes(ep.tcp_pose, ep.gripper, ep.joints), episode_via(ep.joints, ep.dense_joints)
+
+
 @dataclass
 class ReplayReport:
     """Outcome of replaying a dataset: per task counts and the failures with their reasons."""
@@ -125,8 +131,8 @@ def replay_dataset(dataset: str | Path, captures: str | Path | None = None,
                 name, instances, placement, platform = scene_args_from_meta(ep.meta or {}, Path(dataset))
             task = get_task(name)
             scene = build_scene(task, instances, placement, platform=platform)
-            res = execute(scene, episode_keyposes(ep.tcp_pose, ep.gripper, ep.joints),
-                          via=episode_via(ep.joints, ep.dense_joints))
+            keyposes, via = episode_plan(ep)
+            res = execute(scene, keyposes, via=via)
             report.add(name, ep.capture, res._replace(success=res.ok and task.check_success(scene)))
             if progress is not None:
                 progress(i + 1, n)
