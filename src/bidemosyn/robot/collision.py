@@ -24,7 +24,7 @@ from ..demo import ARMS, Arm
 from ..errors import UnknownNameError
 from .model import RobotModel, subtree
 from .obstacles import Obstacle
-from .primitives import GEOMS_PER_OBJECT, bounds, shape_primitives
+from .primitives import bounds, shape_primitives
 
 _ROBOT, _OBJECT, _ALL = 1, 2, 3
 
@@ -103,6 +103,8 @@ class CollisionWorld:
         self._n_left = robot.arms[ARMS[0]].n
         self._stack_adr = np.concatenate([robot.arms[a].qpos_adr for a in ARMS])
         self.attached: dict[Arm, tuple[str, np.ndarray] | None] = {a: None for a in ARMS}
+        self._tilt_limit: dict[Arm, float | None] = {a: None for a in ARMS}
+        self._tilt: dict[Arm, float] = {a: 0.0 for a in ARMS}
         self._gripper_q = {a: None for a in ARMS}
         self.data.qpos[: len(robot.qpos0)] = robot.qpos0
         self._place_obstacles()
@@ -172,10 +174,30 @@ class CollisionWorld:
             self.data.qpos[a.gripper_qpos_adr] = gq
 
     # -- queries -----------------------------------------------------------------------------
-    def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
-        """True when the arms at ``q`` ({arm: (n,)}, others at home) touch nothing forbidden."""
+    def limit_tilt(self, arm: Arm, max_tilt: float | None) -> None:
+        """While ``arm`` carries an object, configurations that tilt the object's z axis more
+        than ``max_tilt`` (rad) from world up are not free (a carried container must not
+        spill on a planned detour); ``None`` lifts the limit."""
+        self._tilt_limit[Arm(arm)] = None if max_tilt is None else float(max_tilt)
+
+    def carried_tilt(self, q: dict[Arm, np.ndarray]) -> dict[Arm, float]:
+        """{arm: angle (rad) between its carried object's z axis and world up} at ``q``,
+        for the arms that carry an object."""
         self._pose(q)
-        return self._contacts_allowed()
+        return {a: self._tilt[a] for a in ARMS if self.attached[a] is not None}
+
+    def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
+        """True when the arms at ``q`` ({arm: (n,)}, others at home) touch nothing forbidden
+        and no carried object tilts beyond its :meth:`limit_tilt`."""
+        self._pose(q)
+        return self._tilts_allowed() and self._contacts_allowed()
+
+    def _tilts_allowed(self) -> bool:
+        for a in ARMS:
+            lim = self._tilt_limit[a]
+            if lim is not None and self.attached[a] is not None and self._tilt[a] > lim:
+                return False
+        return True
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
@@ -210,6 +232,10 @@ class CollisionWorld:
             if frozenset((b1, b2)) not in self._allowed:
                 bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
         bad.sort()
+        for a in ARMS:  # a carried object tilted past its limit (no contact to name)
+            lim = self._tilt_limit[a]
+            if lim is not None and self.attached[a] is not None and self._tilt[a] > lim:
+                bad.append((0.0, (self.attached[a][0], "tilt-limit")))
         pairs = tuple(dict.fromkeys(p for _, p in bad))
         return CollisionReport(not pairs, pairs)
 
@@ -232,7 +258,9 @@ class CollisionWorld:
                 T = np.eye(4)
                 T[:3, :3] = d.site_xmat[site].reshape(3, 3)
                 T[:3, 3] = d.site_xpos[site]
-                self._write_pose(name, T @ T_tcp_obj)
+                T_world_obj = T @ T_tcp_obj
+                self._tilt[a] = float(np.arccos(np.clip(T_world_obj[2, 2], -1.0, 1.0)))
+                self._write_pose(name, T_world_obj)
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
 

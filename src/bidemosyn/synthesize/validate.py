@@ -25,6 +25,7 @@ PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, r
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
 BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the continuous one collides
+CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than its keyposes do
 
 
 class Validated(NamedTuple):
@@ -133,12 +134,15 @@ class TrajectoryChecker:
             for a in ARMS:
                 world.set_gripper(a, min(keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper))
             world.allow_for_now(_insertion_contacts(deco, k, held))
+            for a in ARMS:
+                world.limit_tilt(a, None)
             x0 = space.join({a: joints[k][a.value] for a in ARMS})
             x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             if k == 0 and not validator.valid(x0):  # another IK branch may be free
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
+            _limit_tilts(world, space, x0, x1)
             seg = validator.segment(x0, x1)
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
@@ -213,6 +217,15 @@ class TrajectoryChecker:
                 pose[name] = T_tcp @ T_tcp_obj
                 world.detach(a, pose[name])
                 held[a.value] = None
+
+
+def _limit_tilts(world, space, x0: np.ndarray, x1: np.ndarray) -> None:
+    """Between two keyposes, a carried object may tilt at most ``CARRY_TILT_MARGIN`` beyond
+    the larger tilt of the two ends: a planned detour carries a full bottle upright as the
+    demo did, instead of tipping it over (the straight segment is bound by it too)."""
+    t0, t1 = world.carried_tilt(space.split(x0)), world.carried_tilt(space.split(x1))
+    for a, t in t0.items():
+        world.limit_tilt(a, max(t, t1.get(a, t)) + CARRY_TILT_MARGIN)
 
 
 def _or(x: np.ndarray | None, default: np.ndarray) -> np.ndarray:
