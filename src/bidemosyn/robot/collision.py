@@ -15,6 +15,7 @@ the allowed-contact rules:
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import mujoco
@@ -202,13 +203,14 @@ class CollisionWorld:
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
         path validation and planning: one qpos write, kinematics, collision)."""
-        if any(self.attached.values()):
-            return self.is_free({ARMS[0]: x[: self._n_left], ARMS[1]: x[self._n_left :]})
-        d = self.data
+        m, d = self.model, self.data
         d.qpos[self._stack_adr] = x
-        mujoco.mj_kinematics(self.model, d)
-        mujoco.mj_collision(self.model, d)
-        return self._contacts_allowed()
+        if any(self.attached.values()):
+            mujoco.mj_kinematics(m, d)
+            self._place_carried()
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_collision(m, d)
+        return self._tilts_allowed() and self._contacts_allowed()
 
     def _contacts_allowed(self) -> bool:
         d = self.data
@@ -250,19 +252,25 @@ class CollisionWorld:
                 d.qpos[arm.gripper_qpos_adr] = gq
         if any(self.attached.values()):
             mujoco.mj_kinematics(m, d)
-            for a, held in self.attached.items():
-                if held is None:
-                    continue
-                name, T_tcp_obj = held
-                site = self.robot.arms[a].tcp_site
-                T = np.eye(4)
-                T[:3, :3] = d.site_xmat[site].reshape(3, 3)
-                T[:3, 3] = d.site_xpos[site]
-                T_world_obj = T @ T_tcp_obj
-                self._tilt[a] = float(np.arccos(np.clip(T_world_obj[2, 2], -1.0, 1.0)))
-                self._write_pose(name, T_world_obj)
+            self._place_carried()
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
+
+    def _place_carried(self) -> None:
+        """Move each carried object with its gripper (after kinematics) and record its tilt."""
+        d = self.data
+        for a, held in self.attached.items():
+            if held is None:
+                continue
+            name, T_tcp_obj = held
+            site = self.robot.arms[a].tcp_site
+            R_world_tcp = d.site_xmat[site].reshape(3, 3)
+            R_world_obj = R_world_tcp @ T_tcp_obj[:3, :3]
+            p_world_obj = R_world_tcp @ T_tcp_obj[:3, 3] + d.site_xpos[site]
+            self._tilt[a] = math.acos(max(-1.0, min(1.0, float(R_world_obj[2, 2]))))
+            adr = self._obj_qadr[name]
+            d.qpos[adr : adr + 3] = p_world_obj
+            mujoco.mju_mat2Quat(d.qpos[adr + 3 : adr + 7], R_world_obj.ravel())
 
     def _write_shape(self, name: str, shape: str, half_size) -> None:
         """Write the geoms of ``shape`` (and their bounding volumes, which the broad and mid
