@@ -105,14 +105,15 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
         up: (3,) expected normal direction (world +z by default); hypotheses tilted more
             than ``max_tilt_deg`` from it are discarded and the normal is oriented along it.
     """
-    pts = np.asarray(points, np.float64)
-    pts = pts[np.all(np.isfinite(pts), axis=1)]
-    if len(pts) < 3:
+    pts = np.asarray(points)
+    keep = np.flatnonzero(np.all(np.isfinite(pts), axis=1))
+    if len(keep) < 3:
         raise InputError("table plane: fewer than 3 valid depth points in the workspace")
     up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float) / np.linalg.norm(up)
     rng = np.random.default_rng(seed)
-    if len(pts) > 8000:  # the refit needs no more
-        pts = pts[rng.choice(len(pts), size=8000, replace=False)]
+    if len(keep) > 8000:  # the refit needs no more (subsample first: only those become float64)
+        keep = keep[rng.choice(len(keep), size=8000, replace=False)]
+    pts = pts[keep].astype(np.float64)
     sub = pts[rng.choice(len(pts), size=min(len(pts), 2000), replace=False)]
     idx = rng.integers(0, len(sub), size=(iterations, 3))
     a, b, c = sub[idx[:, 0]], sub[idx[:, 1]], sub[idx[:, 2]]
