@@ -4,6 +4,7 @@ segments checked at a fixed resolution, RRT-Connect where a straight segment col
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -58,8 +59,10 @@ class TrajectoryValidator:
             return False
         return self.world.is_free_stacked(x)
 
-    def segment(self, qa: np.ndarray, qb: np.ndarray) -> SegmentResult:
-        """Validate (and if needed plan) the motion from ``qa`` to ``qb`` ((dim,) each)."""
+    def segment(self, qa: np.ndarray, qb: np.ndarray, before_plan: Callable[[np.ndarray], None] | None = None) -> SegmentResult:
+        """Validate (and if needed plan) the motion from ``qa`` to ``qb`` ((dim,) each);
+        ``before_plan`` gets the straight segment's states (M, dim) before a plan replaces it
+        (to bound the detour by the straight motion, e.g. a carried object's tilt)."""
         for q in (qa, qb):
             if not self.valid(q):
                 pairs = self.world.check(self.space.split(q)).pairs
@@ -73,6 +76,8 @@ class TrajectoryValidator:
         pairs = self.world.check(self.space.split(states[bad])).pairs
         if not self.replan:
             return SegmentResult(False, np.stack([qa, qb]), False, "collision", pairs)
+        if before_plan is not None:
+            before_plan(states)
         res = plan(qa, qb, self.space.lower, self.space.upper, self.valid, self.planner, list(self.space.slices.values()))
         return SegmentResult(res.success, res.path if res.success else np.stack([qa, qb]), True, res.reason, pairs)
 

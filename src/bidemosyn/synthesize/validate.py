@@ -142,8 +142,7 @@ class TrajectoryChecker:
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
-            _limit_tilts(world, space, x0, x1)
-            seg = validator.segment(x0, x1)
+            seg = validator.segment(x0, x1, before_plan=lambda states: _limit_tilts(world, space, states))
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
                 pairs = ", ".join("-".join(p) for p in seg.pairs[:2])
@@ -219,13 +218,16 @@ class TrajectoryChecker:
                 held[a.value] = None
 
 
-def _limit_tilts(world, space, x0: np.ndarray, x1: np.ndarray) -> None:
-    """Between two keyposes, a carried object may tilt at most ``CARRY_TILT_MARGIN`` beyond
-    the larger tilt of the two ends: a planned detour carries a full bottle upright as the
-    demo did, instead of tipping it over (the straight segment is bound by it too)."""
-    t0, t1 = world.carried_tilt(space.split(x0)), world.carried_tilt(space.split(x1))
-    for a, t in t0.items():
-        world.limit_tilt(a, max(t, t1.get(a, t)) + CARRY_TILT_MARGIN)
+def _limit_tilts(world, space, states: np.ndarray) -> None:
+    """Before a plan replaces the straight segment ``states`` (M, dim), bound each carried
+    object's tilt to ``CARRY_TILT_MARGIN`` beyond the largest tilt of the straight motion:
+    a detour carries a full bottle upright as the demo did, instead of tipping it over."""
+    most: dict = {}
+    for x in states:
+        for a, t in world.carried_tilt(space.split(x)).items():
+            most[a] = max(most.get(a, 0.0), t)
+    for a, t in most.items():
+        world.limit_tilt(a, t + CARRY_TILT_MARGIN)
 
 
 def _or(x: np.ndarray | None, default: np.ndarray) -> np.ndarray:
