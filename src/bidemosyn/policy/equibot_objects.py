@@ -41,6 +41,7 @@ from torch import nn
 
 from .config import PolicyConfig
 from .dp3 import STD_FLOOR, _t
+from .equibot import _rot_in, _rot_out
 from .objects import SceneFrame, scene_frame
 from .so3 import cumulative, steps
 from .vn import VNBlock
@@ -48,16 +49,6 @@ from .vn import VNBlock
 NEIGHBOURS = 8
 FIT_CHUNK = 256
 ANCHOR_START, ANCHOR_OBJECT = 0, 1
-
-
-def _rot_in(R: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
-    """R^T v for v (B, ..., 3)."""
-    return torch.einsum("bij,b...i->b...j", R, v)
-
-
-def _rot_out(R: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
-    """R v for v (B, ..., 3)."""
-    return torch.einsum("bij,b...j->b...i", R, v)
 
 
 class ObjectEquiBotEncoder(nn.Module):
