@@ -87,7 +87,7 @@ def test_a_pump_bottle_collides_as_its_body_column():
     """The box of a pump bottle spans the empty space under its spout, where pressing holds
     the cup; it collides as the body's column, a cylinder."""
     from bidemosyn.geometry import make_T, rot_z
-    from bidemosyn.perception.pose import ROUND_MARGIN, collision_shape
+    from bidemosyn.perception.collision_shape import ROUND_MARGIN, collision_shape
 
     T = make_T(rot_z(0.5), [0.2, 0.1, 0.095])  # x towards the spout
     size = np.array([0.12, 0.064, 0.19])
@@ -99,7 +99,7 @@ def test_a_pump_bottle_collides_as_its_body_column():
 def test_collision_shapes_follow_the_shape_model():
     """Round upright objects are cylinders, mugs a cup and a handle; prisms (unequal footprint sides) and lying objects keep their box."""
     from bidemosyn.geometry import make_T
-    from bidemosyn.perception.pose import ROUND_MARGIN, collision_shape
+    from bidemosyn.perception.collision_shape import ROUND_MARGIN, collision_shape
 
     T = make_T(p=[0.2, 0.1, 0.05])
     assert collision_shape("cylinder", "upright", T, np.array([0.06, 0.06, 0.15]))[2] == "cylinder"

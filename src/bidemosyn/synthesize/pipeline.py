@@ -210,9 +210,9 @@ class Synthesizer:
     @staticmethod
     def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
         """name -> (T_world_obj, box size, collision shape): what each object fills, from
-        its shape model and resting state (``perception.pose.collision_shape``)."""
+        its shape model and resting state (``perception.collision_shape``)."""
         from ..perception.categories import category_prior
-        from ..perception.pose import collision_shape
+        from ..perception.collision_shape import collision_shape
 
         specs = {s.name: s for s in seed.object_specs}
         out = {}
