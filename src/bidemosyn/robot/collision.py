@@ -25,7 +25,7 @@ from ..demo import ARMS, Arm
 from ..errors import UnknownNameError
 from .model import RobotModel, subtree
 from .obstacles import Obstacle
-from .primitives import bounds, shape_primitives
+from .primitives import add_obstacle_body, write_shape
 
 _ROBOT, _OBJECT, _ALL = 1, 2, 3
 
@@ -63,7 +63,7 @@ class CollisionWorld:
             raise ValueError(f"obstacle names must be unique, got {names}")
         spec = robot.spec.copy()
         for o in obstacles:
-            _add_obstacle(spec, o)
+            add_obstacle_body(spec, o.name, o.shape, o.half_size, o.points)
         self.model = m = spec.compile()
         self.data = mujoco.MjData(m)
         self.obstacles = {o.name: o for o in obstacles}
@@ -273,19 +273,7 @@ class CollisionWorld:
             mujoco.mju_mat2Quat(d.qpos[adr + 3 : adr + 7], R_world_obj.ravel())
 
     def _write_shape(self, name: str, shape: str, half_size) -> None:
-        """Write the geoms of ``shape`` (and their bounding volumes, which the broad and mid
-        phases test first) into obstacle ``name``'s body."""
-        m = self.model
-        prims = shape_primitives(shape, half_size)
-        for g, p in zip(self._obj_geoms[name], prims):
-            m.geom_type[g], m.geom_size[g], m.geom_pos[g], m.geom_quat[g] = p.type, p.size, p.pos, p.quat
-            m.geom_sameframe[g] = 0  # the compiler's "same frame as the body" shortcut no longer holds
-            m.geom_aabb[g] = p.aabb
-            m.geom_rbound[g] = float(np.linalg.norm(p.aabb[3:]))
-        b = self._obj_body[name]  # the body's bounding-volume hierarchy: every node the union
-        adr, num = int(m.body_bvhadr[b]), int(m.body_bvhnum[b])
-        if adr >= 0:
-            m.bvh_aabb[adr : adr + num] = bounds(prims)
+        write_shape(self.model, self._obj_geoms[name], self._obj_body[name], shape, half_size)
 
     def _label(self, geom: int) -> str:
         """Body name of a geom; for static geoms (table, floor) the geom's own name."""
@@ -358,18 +346,3 @@ class CollisionWorld:
                 for g2 in body_geoms.get(b2, []):
                     pairs |= {(g1, g2), (g2, g1)}
         self._allowed_geoms = pairs
-
-
-def _add_obstacle(spec: mujoco.MjSpec, o: Obstacle) -> None:
-    # an explicit inertia at the body origin: the compiler would otherwise move a free body's
-    # frame to its centre of mass and principal axes, away from T_world_obj
-    body = spec.worldbody.add_body(name=f"obstacle_{o.name}", explicitinertial=True, mass=0.1,
-                                   ipos=[0, 0, 0], iquat=[1, 0, 0, 0], inertia=[1e-4, 1e-4, 1e-4])
-    body.add_freejoint(name=f"obstacle_{o.name}_free")
-    if o.half_size is not None:  # set_object later rewrites these geoms in the compiled model
-        for i, p in enumerate(shape_primitives(o.shape, o.half_size)):
-            body.add_geom(name="" if i else f"obstacle_{o.name}", type=mujoco.mjtGeom(p.type), size=p.size,
-                          pos=p.pos, quat=p.quat, mass=0.1)
-    else:
-        spec.add_mesh(name=f"obstacle_{o.name}_hull", uservert=np.asarray(o.points, float).ravel().tolist())
-        body.add_geom(name=f"obstacle_{o.name}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"obstacle_{o.name}_hull", mass=0.1)

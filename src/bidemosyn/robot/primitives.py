@@ -72,3 +72,35 @@ def bounds(prims: tuple[Primitive, ...]) -> np.ndarray:
     lo = np.min([p.pos - p.extent for p in prims], axis=0)
     hi = np.max([p.pos + p.extent for p in prims], axis=0)
     return np.concatenate([(lo + hi) / 2, (hi - lo) / 2])
+
+
+def add_obstacle_body(spec: mujoco.MjSpec, name: str, shape: str, half_size, points) -> None:
+    """Add obstacle ``name`` to ``spec``: a free body holding the geoms of ``shape`` (a
+    primitive, ``half_size`` (3,) m) or, with ``half_size`` None, the convex hull of
+    ``points`` (N, 3)."""
+    # an explicit inertia at the body origin: the compiler would otherwise move a free body's
+    # frame to its centre of mass and principal axes, away from T_world_obj
+    body = spec.worldbody.add_body(name=f"obstacle_{name}", explicitinertial=True, mass=0.1,
+                                   ipos=[0, 0, 0], iquat=[1, 0, 0, 0], inertia=[1e-4, 1e-4, 1e-4])
+    body.add_freejoint(name=f"obstacle_{name}_free")
+    if half_size is not None:  # write_shape later rewrites these geoms in the compiled model
+        for i, p in enumerate(shape_primitives(shape, half_size)):
+            body.add_geom(name="" if i else f"obstacle_{name}", type=mujoco.mjtGeom(p.type), size=p.size,
+                          pos=p.pos, quat=p.quat, mass=0.1)
+    else:
+        spec.add_mesh(name=f"obstacle_{name}_hull", uservert=np.asarray(points, float).ravel().tolist())
+        body.add_geom(name=f"obstacle_{name}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"obstacle_{name}_hull", mass=0.1)
+
+
+def write_shape(m: mujoco.MjModel, geoms, body: int, shape: str, half_size) -> None:
+    """Rewrite obstacle ``body``'s ``geoms`` in the compiled model ``m`` as ``shape`` (and
+    their bounding volumes, which the broad and mid phases test first): no recompile."""
+    prims = shape_primitives(shape, half_size)
+    for g, p in zip(geoms, prims):
+        m.geom_type[g], m.geom_size[g], m.geom_pos[g], m.geom_quat[g] = p.type, p.size, p.pos, p.quat
+        m.geom_sameframe[g] = 0  # the compiler's "same frame as the body" shortcut no longer holds
+        m.geom_aabb[g] = p.aabb
+        m.geom_rbound[g] = float(np.linalg.norm(p.aabb[3:]))
+    adr, num = int(m.body_bvhadr[body]), int(m.body_bvhnum[body])  # the body's BVH: every node the union
+    if adr >= 0:
+        m.bvh_aabb[adr : adr + num] = bounds(prims)
