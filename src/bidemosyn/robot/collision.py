@@ -193,12 +193,13 @@ class CollisionWorld:
         self._pose(q)
         return self._tilts_allowed() and self._contacts_allowed()
 
+    def _over_tilt(self) -> list[Arm]:
+        """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
+        return [a for a in ARMS if (lim := self._tilt_limit[a]) is not None
+                and self.attached[a] is not None and self._tilt[a] > lim]
+
     def _tilts_allowed(self) -> bool:
-        for a in ARMS:
-            lim = self._tilt_limit[a]
-            if lim is not None and self.attached[a] is not None and self._tilt[a] > lim:
-                return False
-        return True
+        return not self._over_tilt()
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
@@ -234,10 +235,7 @@ class CollisionWorld:
             if frozenset((b1, b2)) not in self._allowed:
                 bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
         bad.sort()
-        for a in ARMS:  # a carried object tilted past its limit (no contact to name)
-            lim = self._tilt_limit[a]
-            if lim is not None and self.attached[a] is not None and self._tilt[a] > lim:
-                bad.append((0.0, (self.attached[a][0], "tilt-limit")))
+        bad += [(0.0, (self.attached[a][0], "tilt-limit")) for a in self._over_tilt()]  # no contact to name
         pairs = tuple(dict.fromkeys(p for _, p in bad))
         return CollisionReport(not pairs, pairs)
 

@@ -53,11 +53,13 @@ class TrajectoryValidator:
         self.world, self.planner, self.replan = world, planner, replan
         self.space = DualArmSpace(world.robot)
 
+    def within_limits(self, x: np.ndarray) -> bool:
+        """True when the stacked configuration (dim,) is within both arms' joint limits."""
+        return not (np.any(x < self.space.lower - 1e-9) or np.any(x > self.space.upper + 1e-9))
+
     def valid(self, x: np.ndarray) -> bool:
         """True when the stacked configuration (dim,) is within limits and collision-free."""
-        if np.any(x < self.space.lower - 1e-9) or np.any(x > self.space.upper + 1e-9):
-            return False
-        return self.world.is_free_stacked(x)
+        return self.within_limits(x) and self.world.is_free_stacked(x)
 
     def segment(self, qa: np.ndarray, qb: np.ndarray, before_plan: Callable[[np.ndarray], None] | None = None) -> SegmentResult:
         """Validate (and if needed plan) the motion from ``qa`` to ``qb`` ((dim,) each);

@@ -25,7 +25,7 @@ PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, r
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
 BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the continuous one collides
-CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than its keyposes do
+CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
 class Validated(NamedTuple):
@@ -176,7 +176,7 @@ class TrajectoryChecker:
             def is_free(qa, a=a):
                 qs = {**q, a.value: qa}
                 x = space.join({b: qs[b.value] for b in ARMS})
-                return bool(np.all(x >= space.lower - 1e-9) and np.all(x <= space.upper + 1e-9)) and not hits(a, qs)
+                return validator.within_limits(x) and not hits(a, qs)
 
             if is_free(q[a.value]):
                 continue

@@ -35,6 +35,12 @@ def replay_episode(task: Task | str, capture_dir: str | Path, keyposes: Sequence
     name, instances, placement, platform = scene_args_from_capture(capture_dir)
     if name != task.name:
         raise InputError(f"capture is of task {name!r}, not {task.name!r}", Path(capture_dir) / "meta.json", "task")
+    return _execute_judged(task, instances, placement, platform, keyposes, via)
+
+
+def _execute_judged(task: Task, instances, placement, platform, keyposes: Sequence[Keypose],
+                    via: Sequence[np.ndarray | None] | None) -> ExecutionResult:
+    """Build the scene, execute ``keyposes`` along ``via`` and set ``success`` from the task's checker."""
     scene = build_scene(task, instances, placement, platform=platform)
     res = execute(scene, keyposes, via=via)
     return res._replace(success=res.ok and task.check_success(scene))
@@ -129,11 +135,7 @@ def replay_dataset(dataset: str | Path, captures: str | Path | None = None,
                 name, instances, placement, platform = scene_args_from_capture(Path(captures) / ep.capture)
             else:
                 name, instances, placement, platform = scene_args_from_meta(ep.meta or {}, Path(dataset))
-            task = get_task(name)
-            scene = build_scene(task, instances, placement, platform=platform)
-            keyposes, via = episode_plan(ep)
-            res = execute(scene, keyposes, via=via)
-            report.add(name, ep.capture, res._replace(success=res.ok and task.check_success(scene)))
+            report.add(name, ep.capture, _execute_judged(get_task(name), instances, placement, platform, *episode_plan(ep)))
             if progress is not None:
                 progress(i + 1, n)
     return report
