@@ -19,6 +19,7 @@ from ..align_contact import insertion_arm
 from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
+from .rest_branch import rest_branch
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
@@ -122,6 +123,15 @@ class TrajectoryChecker:
         allow = [(f"{arm}_gripper", o) for arm, objs in sorted(acted.items()) for o in sorted(objs) if o in objects]
         allow += [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
         world, validator = self._world(names, tuple(allow))
+        tried: set[tuple[str, int]] = set()  # rests re-solved on another branch (rest_branch)
+        while True:  # again from the start after an arm at rest took another branch
+            out = self._segments(keyposes, deco, objects, joints, q_start, world, validator, tried)
+            if out is not None:
+                return out
+
+    def _segments(self, keyposes, deco, objects, joints, q_start, world, validator, tried) -> Validated | None:
+        """Every segment in order (see :meth:`check`); None when a colliding keypose made an
+        arm at rest take another branch (``rest_branch``) and validation must start over."""
         for a in ARMS:
             world.detach(a)
         for n, (T, size, *shape) in objects.items():  # shape: a collision shape, default box
@@ -142,6 +152,8 @@ class TrajectoryChecker:
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
+                if not validator.valid(x1) and rest_branch(self, keyposes, joints, k + 1, validator, tried):
+                    return None
             seg = validator.segment(x0, x1, before_plan=lambda states: _limit_tilts(world, space, states))
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
@@ -172,7 +184,11 @@ class TrajectoryChecker:
             pairs = world.check({b: qs[b.value] for b in ARMS}).pairs
             return any(n.startswith(f"{a.value}_") for pair in pairs for n in pair)
 
-        for a in ARMS:
+        def still(a: Arm) -> bool:
+            return k > 0 and np.allclose(keyposes[k].arm(a).T_world_tcp, keyposes[k - 1].arm(a).T_world_tcp, atol=1e-6)
+
+        # the moving arms first: an arm-arm contact may be cleared by the arm that moves there
+        for a in sorted(ARMS, key=still):
             def is_free(qa, a=a):
                 qs = {**q, a.value: qa}
                 x = space.join({b: qs[b.value] for b in ARMS})
@@ -180,7 +196,7 @@ class TrajectoryChecker:
 
             if is_free(q[a.value]):
                 continue
-            if k > 0 and np.allclose(keyposes[k].arm(a).T_world_tcp, keyposes[k - 1].arm(a).T_world_tcp, atol=1e-6):
+            if still(a):
                 return None  # an arm standing still keeps its configuration
             ref = np.asarray(q_prev[a.value]) if q_prev is not None else self.robot.home(a)
             res = self.branch_ik.solve(a, keyposes[k].arm(a).T_world_tcp, q_ref=ref, is_free=is_free)
