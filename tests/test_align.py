@@ -147,3 +147,23 @@ def test_an_arm_that_waits_keeps_its_rest_pose(pouring):
     bottle_moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
     out = align_keyposes(demo.keyposes, deco, objs, bottle_moved)  # the left arm starts at a pre-grasp pose
     assert np.allclose(out[0].left.T_world_tcp, T_move @ demo.keyposes[0].left.T_world_tcp)
+
+
+def test_a_turned_grasp_of_a_round_object_turns_the_tcp_round_it_on_the_carry():
+    """The cup is grasped turned about its axis (a symmetry turn). By default its turned
+    frame follows the demo path, so the carry's TCP path is the demo's; with its unturned
+    frame as ``carried_frames`` the cup itself follows the demo path and the TCP goes round
+    it by the turn (held under the spout from another side)."""
+    demo, deco, objs = _cup_to_bottle(0.12)
+    turn = make_T(rot_z(0.8))
+    turned = dict(objs, cup=ObjectPose(objs["cup"].T_world_obj @ turn, objs["cup"].size))
+    same = align_keyposes(demo.keyposes, deco, objs, turned)
+    round_carry = align_keyposes(demo.keyposes, deco, objs, turned, carried_frames=objs)
+    T_cup = objs["cup"].T_world_obj
+    for out in (same, round_carry):  # the grasp is turned about the cup's axis in both
+        assert np.allclose(out[2].left.T_world_tcp, T_cup @ turn @ T_inv(T_cup) @ demo.keyposes[2].left.T_world_tcp)
+    for k in (5, 6):
+        assert np.allclose(same[k].left.T_world_tcp, demo.keyposes[k].left.T_world_tcp)
+        # the cup where the demo carried it (unturned), the TCP turned about the cup's axis
+        T_cup_demo = demo.keyposes[k].left.T_world_tcp @ T_inv(demo.keyposes[2].left.T_world_tcp) @ T_cup
+        assert np.allclose(round_carry[k].left.T_world_tcp, T_cup_demo @ turn @ T_inv(T_cup_demo) @ demo.keyposes[k].left.T_world_tcp)

@@ -82,8 +82,16 @@ def align_keyposes(
     demo_objects: Mapping[str, ObjectPose],
     capture_objects: Mapping[str, ObjectPose],
     params: AlignParams = AlignParams(),
+    carried_frames: Mapping[str, ObjectPose] | None = None,
 ) -> list[Keypose]:
     """Adapted keyposes (world frame) for a scene whose objects are at ``capture_objects``.
+
+    ``carried_frames`` (default ``capture_objects``): the frames whose demo path a carried
+    object follows. An axially symmetric object grasped turned about its axis
+    (``capture_objects`` turned) keeps the turned frame on the demo path by default, so
+    the carry's TCP path is the demo's; given its unturned frame here, the object follows
+    the demo path as it stands and the TCP goes round it by the turn (a round cup held
+    under a spout from another side).
 
     Raises KeyError when an anchor object has no pose in either mapping.
     """
@@ -94,9 +102,10 @@ def align_keyposes(
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
     # carried objects follow their demo path at the point where they meet another (align_contact)
-    T_dc_carry = dict(T_dc)
-    for n, d in carry_offsets(keyposes, deco, demo_objects, capture_objects, params.lam).items():
-        T_dc_carry[n] = capture_objects[n].T_world_obj @ make_T(p=-d) @ T_inv(demo_objects[n].T_world_obj)
+    frames = capture_objects if carried_frames is None else {**capture_objects, **carried_frames}
+    T_dc_carry = {n: T_demo_capture(demo_objects[n], frames[n]) for n in T_dc}
+    for n, d in carry_offsets(keyposes, deco, demo_objects, frames, params.lam).items():
+        T_dc_carry[n] = frames[n].T_world_obj @ make_T(p=-d) @ T_inv(demo_objects[n].T_world_obj)
 
     def anchored(T_world_tcp: np.ndarray, o: str) -> np.ndarray:
         return instance_offset(T_dc[o] @ T_world_tcp, demo_objects[o], capture_objects[o], params.lam)

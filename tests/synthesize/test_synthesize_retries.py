@@ -36,10 +36,11 @@ def unscrew_square(tmp_path_factory):
 
 def test_alignments_try_every_turn_then_the_low_lambda(unscrew_square):
     syn, _ = unscrew_square
-    pairs = syn._alignments(syn.seeds[0])
-    n = len(SYMMETRY_TURNS)
-    assert [p.lam for p, _ in pairs] == [1.0] * n + [LAMBDA_RETRY] * n
-    assert [t for _, t in pairs] == list(SYMMETRY_TURNS) * 2
+    tries = syn._alignments(syn.seeds[0])
+    n, turned = len(SYMMETRY_TURNS), [t for t in SYMMETRY_TURNS if t]
+    assert [p.lam for p, _, _ in tries] == [1.0] * n + [LAMBDA_RETRY] * n + [1.0] * (n - 1) + [LAMBDA_RETRY] * (n - 1)
+    assert [t for _, t, _ in tries] == list(SYMMETRY_TURNS) * 2 + turned * 2
+    assert [r for _, _, r in tries] == [False] * (2 * n) + [True] * (2 * n - 2)  # then the carried object turned too
 
 
 def test_square_bottle_is_accepted_with_the_low_lambda_and_unscrews(unscrew_square):
@@ -63,7 +64,7 @@ def test_a_rejection_reports_the_plain_alignment_failure(unscrew_square):
 
     class NoLambdaRetry(Synthesizer):
         def _alignments(self, seed):
-            return [(p, t) for p, t in super()._alignments(seed) if p.lam == self.config.lam]
+            return [(p, t, r) for p, t, r in super()._alignments(seed) if p.lam == self.config.lam and not r]
 
     syn, caps = unscrew_square
     rej = NoLambdaRetry(syn.seeds, syn.workcell, syn.config).run(caps[22])

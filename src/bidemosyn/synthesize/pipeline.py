@@ -21,6 +21,7 @@ import numpy as np
 
 from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, identity_alignment
 from ..capture import load_capture
+from ..demo import ARMS
 from ..errors import BiDemoSynError
 from ..geometry import T_to_pose7
 from .seed import Seed, follow_reference_yaw, select_seed
@@ -81,6 +82,12 @@ def _turned(seed: Seed, poses: dict[str, ObjectPose], turn: float) -> dict[str, 
             R = rot_z(turn) if s.rests == "upright" else rot_x(turn)
             out[s.name] = ObjectPose(poses[s.name].T_world_obj @ make_T(R), poses[s.name].size)
     return out
+
+
+def _same_tcps(a: list, b: list) -> bool:
+    """True when two keypose sequences put both TCPs at the same poses."""
+    return all(np.allclose(x.arm(arm).T_world_tcp, y.arm(arm).T_world_tcp, atol=1e-9)
+               for x, y in zip(a, b) for arm in ARMS)
 
 
 class _Clock:
@@ -163,12 +170,17 @@ class Synthesizer:
         q_start = self._start_joints(capture, seed)
         boxes = self._collision_boxes(seed, poses)
         first = None  # the plain alignment's failure names the cause; later retries' may not
-        for params, turn in self._alignments(seed):
+        plain: dict[tuple[float, float], list] = {}  # (λ, turn) -> keyposes with the turned frame carried
+        for params, turn, round_carry in self._alignments(seed):
             if self.config.align:
                 try:
-                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params)
+                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params,
+                                              carried_frames=poses if round_carry else None)
                 except KeyError as exc:
                     return clock.reject("align", "missing-anchor", str(exc), objects, meta)
+                if round_carry and _same_tcps(keyposes, plain[(params.lam, turn)]):
+                    continue  # nothing carried turns: the same keyposes failed already
+                plain.setdefault((params.lam, turn), keyposes)
             else:
                 keyposes = identity_alignment(seed.demo.keyposes)
             res = self.checker.check(keyposes, seed.deco, boxes, q_start)
@@ -180,6 +192,8 @@ class Synthesizer:
             return clock.reject(first.stage, first.reason, first.detail, objects, meta)
         if turn:
             meta["symmetry_turn_deg"] = round(float(np.degrees(turn)), 1)
+        if round_carry:
+            meta["carried_turned"] = True
         if params.lam != self.align_params.lam:
             meta["lambda"] = params.lam
         cloud = object_cloud(est, self.config.points, self.config.seed)
@@ -198,14 +212,19 @@ class Synthesizer:
             start=self._start_keypose(q_start),
         )
 
-    def _alignments(self, seed: Seed) -> list[tuple[AlignParams, float]]:
-        """The (Eq. 12 parameters, symmetry turn) pairs tried in order: every turn with the
-        configured λ, then every turn with ``LAMBDA_RETRY`` when that is smaller."""
+    def _alignments(self, seed: Seed) -> list[tuple[AlignParams, float, bool]]:
+        """The (Eq. 12 parameters, symmetry turn, carried object turned) triples tried in
+        order: every turn with the configured λ, then every turn with ``LAMBDA_RETRY`` when
+        that is smaller (a carried object's turned frame follows the demo path, so the
+        carry's TCP path is the demo's); then the same non-zero turns with the carried
+        object's own frame on the demo path, the TCP turned round it (``align_keyposes``'s
+        ``carried_frames``): a round cup carried under a spout beyond the holding arm's
+        reach, held from the side that faces the arm."""
         if not self.config.align:
-            return [(self.align_params, 0.0)]
+            return [(self.align_params, 0.0, False)]
         turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
         lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
-        return [(p, t) for p in lams for t in turns]
+        return [(p, t, False) for p in lams for t in turns] + [(p, t, True) for p in lams for t in turns if t]
 
     @staticmethod
     def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
