@@ -78,19 +78,39 @@ def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.
     """
     if depth.shape != (camera.height, camera.width):
         raise InputError(f"depth is {depth.shape[::-1]} but the camera is {camera.width}x{camera.height}")
-    d = depth[::stride, ::stride].astype(np.float32)
-    valid = np.isfinite(d) & (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])
-    v = np.arange(0, camera.height, stride, dtype=np.float32)
-    u = np.arange(0, camera.width, stride, dtype=np.float32)
-    x, y = _rays(camera, v[:, None], u[None, :])
-    T = np.asarray(camera.T_world_camera, np.float32)
-    # p_world = R @ [x z, y z, z] + t, as three broadcasted image planes
-    R, t = T[:3, :3], T[:3, 3]
+    d = depth[::stride, ::stride]
+    if d.dtype != np.float32:
+        d = d.astype(np.float32)
+    valid = (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])  # NaN and inf fail both tests
+    rays, t = _world_rays(camera, stride)
     dz = np.where(valid, d, np.nan)
     pts = np.empty(d.shape + (3,), np.float32)
-    for k in range(3):
-        pts[..., k] = (R[k, 0] * x + R[k, 1] * y + R[k, 2]) * dz + t[k]
+    for k in range(3):  # p_world = R @ [x z, y z, z] + t, as three image planes
+        np.add(rays[k] * dz, t[k], out=pts[..., k], casting="same_kind")
     return pts, valid
+
+
+_RAYS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _world_rays(camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(R @ [x, y, 1])[k]`` for every pixel of the stride grid, (3, h, w) float64, and
+    ``t`` (3,) float32 of ``T_world_camera``: per camera and stride, computed once (a
+    worker's captures share their camera)."""
+    K = np.asarray(camera.K, float)
+    T = np.asarray(camera.T_world_camera, np.float32)
+    key = (K.tobytes(), T.tobytes(), camera.height, camera.width, stride)
+    hit = _RAYS.get(key)
+    if hit is None:
+        v = np.arange(0, camera.height, stride, dtype=np.float32)
+        u = np.arange(0, camera.width, stride, dtype=np.float32)
+        x, y = _rays(camera, v[:, None], u[None, :])
+        R = T[:3, :3]
+        hit = (np.stack([R[k, 0] * x + R[k, 1] * y + R[k, 2] for k in range(3)]), T[:3, 3].copy())
+        if len(_RAYS) >= 4:
+            _RAYS.clear()
+        _RAYS[key] = hit
+    return hit
 
 
 def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int = 64, seed: int = 0,
@@ -106,7 +126,7 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
             than ``max_tilt_deg`` from it are discarded and the normal is oriented along it.
     """
     pts = np.asarray(points)
-    keep = np.flatnonzero(np.all(np.isfinite(pts), axis=1))
+    keep = np.flatnonzero(np.isfinite(pts[:, 0]) & np.isfinite(pts[:, 1]) & np.isfinite(pts[:, 2]))
     if len(keep) < 3:
         raise InputError("table plane: fewer than 3 valid depth points in the workspace")
     up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float) / np.linalg.norm(up)
@@ -127,7 +147,10 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
         raise InputError("table plane: no horizontal plane found in the workspace points")
     n, a = n[ok], a[ok]
     offs = np.sum(n * a, axis=1)
-    counts = np.sum(np.abs(sub @ n.T - offs) < threshold, axis=0)
+    dist = sub @ n.T  # (2000, hypotheses), in place below: 3x faster than a chain of temporaries
+    dist -= offs
+    np.abs(dist, out=dist)
+    counts = np.count_nonzero(dist < threshold, axis=0)
     best = int(np.argmax(counts))
     normal, offset = n[best], offs[best]
     for _ in range(2):  # refit on all inliers
@@ -152,14 +175,15 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     with np.errstate(invalid="ignore"):
         inws = valid & (np.abs(pts[..., 0] - workspace_center[0]) <= half[0]) & (
             np.abs(pts[..., 1] - workspace_center[1]) <= half[1])
-    if inws.sum() < 50:
+    n_in = int(np.count_nonzero(inws))
+    if n_in < 50:
         raise InputError(f"capture {capture.name}: fewer than 50 valid depth points inside the workspace; "
                          "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
     if plane is None:
         plane = fit_plane(pts[inws], seed=seed)
     height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
+    step = max(1, n_in // 6000)  # a few thousand points measure the noise
     d = capture.depth[::stride, ::stride]
-    step = max(1, int(inws.sum()) // 6000)  # a few thousand points measure the noise
     res, z = height[inws][::step], d[inws][::step]
     near = np.abs(res) < 0.015  # table points (objects are far above)
     noise_k = float(1.4826 * np.median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
