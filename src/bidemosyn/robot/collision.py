@@ -199,14 +199,14 @@ class CollisionWorld:
                 and self.attached[a] is not None and self._tilt[a] > lim]
 
     def _tilts_allowed(self) -> bool:
-        return not self._over_tilt()
+        return not self._carry or not self._over_tilt()
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
         path validation and planning: one qpos write, kinematics, collision)."""
         m, d = self.model, self.data
         d.qpos[self._stack_adr] = x
-        if any(self.attached.values()):
+        if self._carry:
             mujoco.mj_kinematics(m, d)
             self._place_carried()
         mujoco.mj_kinematics(m, d)
@@ -214,15 +214,11 @@ class CollisionWorld:
         return self._tilts_allowed() and self._contacts_allowed()
 
     def _contacts_allowed(self) -> bool:
-        d = self.data
-        if d.ncon == 0:
+        n = self.data.ncon
+        if n == 0:
             return True
-        allowed = self._allowed_geoms
-        g = d.contact.geom
-        for i in range(d.ncon):
-            if (int(g[i, 0]), int(g[i, 1])) not in allowed:
-                return False
-        return True
+        g = self.data.contact.geom[:n]
+        return bool(self._allowed_mat[g[:, 0], g[:, 1]].all())
 
     def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
         """Like :meth:`is_free`, naming the colliding body pairs."""
@@ -248,7 +244,7 @@ class CollisionWorld:
             gq = self._gripper_q[a]
             if gq is not None:
                 d.qpos[arm.gripper_qpos_adr] = gq
-        if any(self.attached.values()):
+        if self._carry:
             mujoco.mj_kinematics(m, d)
             self._place_carried()
         mujoco.mj_kinematics(m, d)
@@ -256,19 +252,27 @@ class CollisionWorld:
 
     def _place_carried(self) -> None:
         """Move each carried object with its gripper (after kinematics) and record its tilt."""
-        d = self.data
+        for a, R_world_tcp, p_world_tcp, R_tcp_obj, p_tcp_obj, q_pos, q_quat in self._carry:
+            R_world_obj = R_world_tcp @ R_tcp_obj
+            p_world_obj = R_world_tcp @ p_tcp_obj + p_world_tcp
+            self._tilt[a] = math.acos(max(-1.0, min(1.0, float(R_world_obj[2, 2]))))
+            q_pos[:] = p_world_obj
+            mujoco.mju_mat2Quat(q_quat, R_world_obj.ravel())
+
+    def _carry_views(self) -> list[tuple]:
+        """Per carried object: (arm, views of its TCP's rotation (3, 3) and position (3,) in
+        ``data``, the grasp's rotation and offset, views of the object's qpos position and
+        quaternion): what :meth:`_place_carried` needs per check, looked up once per
+        attachment change (the views follow ``data``)."""
+        d, out = self.data, []
         for a, held in self.attached.items():
             if held is None:
                 continue
             name, T_tcp_obj = held
-            site = self.robot.arms[a].tcp_site
-            R_world_tcp = d.site_xmat[site].reshape(3, 3)
-            R_world_obj = R_world_tcp @ T_tcp_obj[:3, :3]
-            p_world_obj = R_world_tcp @ T_tcp_obj[:3, 3] + d.site_xpos[site]
-            self._tilt[a] = math.acos(max(-1.0, min(1.0, float(R_world_obj[2, 2]))))
-            adr = self._obj_qadr[name]
-            d.qpos[adr : adr + 3] = p_world_obj
-            mujoco.mju_mat2Quat(d.qpos[adr + 3 : adr + 7], R_world_obj.ravel())
+            site, adr = self.robot.arms[a].tcp_site, self._obj_qadr[name]
+            out.append((a, d.site_xmat[site].reshape(3, 3), d.site_xpos[site], T_tcp_obj[:3, :3], T_tcp_obj[:3, 3],
+                        d.qpos[adr : adr + 3], d.qpos[adr + 3 : adr + 7]))
+        return out
 
     def _write_shape(self, name: str, shape: str, half_size) -> None:
         write_shape(self.model, self._obj_geoms[name], self._obj_body[name], shape, half_size)
@@ -344,3 +348,8 @@ class CollisionWorld:
                 for g2 in body_geoms.get(b2, []):
                     pairs |= {(g1, g2), (g2, g1)}
         self._allowed_geoms = pairs
+        mat = np.zeros((m.ngeom, m.ngeom), bool)  # the same pairs, for one vectorised look-up per check
+        if pairs:
+            mat[tuple(np.array(sorted(pairs)).T)] = True
+        self._allowed_mat = mat
+        self._carry = self._carry_views()
