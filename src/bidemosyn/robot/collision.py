@@ -2,9 +2,14 @@
 
 A copy of the robot scene gets one free-floating body per obstacle; their poses are written
 into qpos, so attaching a grasped object to a gripper needs no recompilation. Collision
-bitmasks keep the work small: robot geoms (contype 1, conaffinity 3) collide with
-everything; resting objects (contype 2, conaffinity 0) only with the robot; a carried object
-(conaffinity 3) also with the table and the other objects. Every contact is then filtered by
+bitmasks keep the work small: arm links (contype 1) collide with everything; a gripper's
+geoms (contype 4 left, 8 right) with the links, the table, resting objects, the other gripper
+and what the other arm carries; resting objects (contype 2, conaffinity 0) only with the
+robot; a carried object (contype 16 left, 32 right) with the links, the other objects, the
+other gripper and its load. The pairs the masks leave out (within one gripper, a gripper and
+what it carries, a carried object and the table) are allowed contacts, so leaving them out
+changes no answer; it only spares MuJoCo their narrow phase (the fingers around a carried
+object are most of the contacts). Every contact is then filtered by
 the allowed-contact rules:
 
 * pairs already touching at the home configuration (mounting overlaps) are allowed, and so
@@ -28,6 +33,9 @@ from .obstacles import Obstacle
 from .primitives import add_obstacle_body, write_shape
 
 _ROBOT, _OBJECT, _ALL = 1, 2, 3
+_GRIP = {Arm.LEFT: 4, Arm.RIGHT: 8}  # contype of a gripper's geoms
+_CARRIED = {Arm.LEFT: 16, Arm.RIGHT: 32}  # contype of the object that arm carries
+_EVERYTHING = _ALL | _GRIP[Arm.LEFT] | _GRIP[Arm.RIGHT] | _CARRIED[Arm.LEFT] | _CARRIED[Arm.RIGHT]
 
 
 class CollisionReport(NamedTuple):
@@ -79,8 +87,12 @@ class CollisionWorld:
             b = int(m.geom_bodyid[g])
             if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
                 continue
-            if b in robot_all:
-                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _ALL
+            grip = next((a for a in ARMS if b in self._gripper_bodies[a]), None)
+            if b in robot_all and grip is not None:  # not with itself nor with what it carries
+                m.geom_contype[g] = _GRIP[grip]
+                m.geom_conaffinity[g] = _ALL | _GRIP[grip.other] | _CARRIED[grip.other]
+            elif b in robot_all:
+                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _EVERYTHING
             elif b in self._obj_body.values():
                 m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
             else:
@@ -329,12 +341,13 @@ class CollisionWorld:
         m = self.model
         allowed = set(self._allowed_static) | getattr(self, "_allowed_now", set())
         for name, g in self._obj_geoms.items():
-            m.geom_conaffinity[g] = 0
+            m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
         for a, held in self.attached.items():
             if held is None:
                 continue
             ob = self._obj_body[held[0]]
-            m.geom_conaffinity[self._obj_geoms[held[0]]] = _ALL
+            g = self._obj_geoms[held[0]]  # not with its gripper nor the table: allowed contacts, never computed
+            m.geom_contype[g], m.geom_conaffinity[g] = _CARRIED[a], _OBJECT | _GRIP[a.other] | _CARRIED[a.other]
             allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
             allowed |= {frozenset((ob, b)) for b in self._table_bodies}
         self._allowed = allowed
