@@ -351,18 +351,10 @@ class CollisionWorld:
             allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
             allowed |= {frozenset((ob, b)) for b in self._table_bodies}
         self._allowed = allowed
-        body_geoms: dict[int, list[int]] = {}
-        for g in range(m.ngeom):
-            body_geoms.setdefault(int(m.geom_bodyid[g]), []).append(g)
-        pairs: set[tuple[int, int]] = set()
+        bodies = np.zeros((m.nbody, m.nbody), bool)  # allowed body pairs, both orders
         for pair in allowed:
             b1, b2 = tuple(pair) if len(pair) == 2 else (next(iter(pair)),) * 2
-            for g1 in body_geoms.get(b1, []):
-                for g2 in body_geoms.get(b2, []):
-                    pairs |= {(g1, g2), (g2, g1)}
-        self._allowed_geoms = pairs
-        mat = np.zeros((m.ngeom, m.ngeom), bool)  # the same pairs, for one vectorised look-up per check
-        if pairs:
-            mat[tuple(np.array(sorted(pairs)).T)] = True
-        self._allowed_mat = mat
+            bodies[b1, b2] = bodies[b2, b1] = True
+        gb = m.geom_bodyid
+        self._allowed_mat = bodies[gb[:, None], gb[None, :]]  # (ngeom, ngeom): one look-up per check
         self._carry = self._carry_views()

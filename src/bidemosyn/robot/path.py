@@ -7,6 +7,7 @@ checked states of a straight segment.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -50,10 +51,16 @@ def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float = RESOLUTION) 
     return qa + t * (qb - qa)
 
 
+@functools.lru_cache(maxsize=256)
 def check_order(m: int) -> np.ndarray:
-    """Indices 0..m-1 in coarse-to-fine (bisection) order, so collisions show up early."""
-    if m <= 2:
-        return np.arange(m)
+    """Indices 0..m-1 in coarse-to-fine (bisection) order, so collisions show up early
+    (cached per ``m``: read-only)."""
+    out = np.arange(m) if m <= 2 else np.asarray(_bisection_order(m))
+    out.flags.writeable = False
+    return out
+
+
+def _bisection_order(m: int) -> list[int]:
     order, seen = [0, m - 1], {0, m - 1}
     step = m - 1
     while step > 1:
@@ -64,8 +71,7 @@ def check_order(m: int) -> np.ndarray:
                 seen.add(i)
                 order.append(i)
         step = half
-    order += [i for i in range(m) if i not in seen]
-    return np.asarray(order)
+    return order + [i for i in range(m) if i not in seen]
 
 
 def first_invalid(states: np.ndarray, valid: Callable[[np.ndarray], bool]) -> int:

@@ -52,10 +52,11 @@ class TrajectoryValidator:
     def __init__(self, world: CollisionWorld, planner: PlannerConfig = PlannerConfig(), replan: bool = True):
         self.world, self.planner, self.replan = world, planner, replan
         self.space = DualArmSpace(world.robot)
+        self._lo, self._hi = self.space.lower - 1e-9, self.space.upper + 1e-9  # per check: no temporaries
 
     def within_limits(self, x: np.ndarray) -> bool:
         """True when the stacked configuration (dim,) is within both arms' joint limits."""
-        return not (np.any(x < self.space.lower - 1e-9) or np.any(x > self.space.upper + 1e-9))
+        return not ((x < self._lo).any() or (x > self._hi).any())
 
     def valid(self, x: np.ndarray) -> bool:
         """True when the stacked configuration (dim,) is within limits and collision-free."""
