@@ -63,3 +63,39 @@ def test_nan_depth_npy_is_invalid_not_error(tmp_path):
     cap.depth[5:10] = np.nan
     back = load_capture(save_capture(cap, tmp_path / "c", depth_format="npy"))
     assert np.isnan(back.depth[5:10]).all() and np.isfinite(back.depth[12:]).all()
+
+
+@pytest.mark.parametrize("mode", ["RGB", "RGBA", "L", "P"])
+def test_rgb_decoders_agree(tmp_path, mode):
+    """The fast PNG path (imagecodecs, when installed) gives OpenCV's RGB array for every
+    PNG layout, or leaves the image to OpenCV."""
+    import cv2
+
+    from bidemosyn.capture import _imread
+
+    rgb = np.random.default_rng(1).integers(0, 255, (12, 16, 3), dtype=np.uint8)
+    img = Image.fromarray(rgb).convert(mode)
+    img.save(tmp_path / "x.png")
+    ref = cv2.imread(str(tmp_path / "x.png"), cv2.IMREAD_COLOR_RGB)
+    out = _imread(tmp_path / "x.png", cv2.IMREAD_COLOR_RGB)
+    assert out.shape == (12, 16, 3) and out.dtype == np.uint8 and np.array_equal(out, ref)
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_depth_decoders_agree(tmp_path, monkeypatch, fast):
+    import sys
+
+    import cv2
+
+    if not fast:
+        monkeypatch.setitem(sys.modules, "imagecodecs", None)  # not installed: OpenCV alone
+
+    from bidemosyn.capture import _imread
+
+    mm = np.random.default_rng(2).integers(0, 65535, (12, 16), dtype=np.uint16)
+    Image.fromarray(mm).save(tmp_path / "d.png")
+    out = _imread(tmp_path / "d.png", cv2.IMREAD_UNCHANGED)
+    assert out.dtype == np.uint16 and np.array_equal(out, cv2.imread(str(tmp_path / "d.png"), cv2.IMREAD_UNCHANGED))
+    (tmp_path / "n.png").write_bytes(b"not a png")
+    with pytest.raises(InputError, match="not a readable PNG"):
+        _imread(tmp_path / "n.png", cv2.IMREAD_UNCHANGED)

@@ -26,7 +26,7 @@ from typing import Any
 from .pipeline import SynthesisConfig, Synthesizer
 
 PRELOAD = (
-    "numpy", "cv2", "mujoco", "fpsample", "bidemosyn.synthesize.pipeline",
+    "numpy", "cv2", "imagecodecs", "mujoco", "fpsample", "bidemosyn.synthesize.pipeline",
     "bidemosyn.synthesize.seed", "bidemosyn.perception", "bidemosyn.perception.segment.classic",
     "bidemosyn.perception.occlusion", "bidemosyn.perception.specs", "bidemosyn.robot", "bidemosyn.dataset",
 )
