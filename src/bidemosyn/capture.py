@@ -202,6 +202,7 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
             raise InputError(f"expected a single-channel uint16 PNG, got {raw.dtype} {raw.shape}", png)
         depth = np.take(_depth_lut(), raw) if raw.dtype == np.uint16 else _mm_to_m(raw)
         src = png
+        any_valid = bool(raw.any())  # 0 mm is the only invalid value: the raw image tells (cheaper)
     elif npy.is_file():
         try:
             depth = np.load(npy, allow_pickle=False).astype(np.float32)
@@ -211,6 +212,7 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
             raise InputError(f"expected a 2-D float array, got shape {depth.shape}", npy)
         depth = np.where(depth > 0, depth, np.nan).astype(np.float32)
         src = npy
+        any_valid = bool(np.any(np.isfinite(depth)))
     else:
         raise InputError("missing depth: expected depth.png (uint16 mm) or depth.npy (float32 m)", d)
     if depth.shape != (camera.height, camera.width):
@@ -219,6 +221,6 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
             f"{camera.width}x{camera.height}",
             src,
         )
-    if not np.any(np.isfinite(depth)):
+    if not any_valid:
         raise InputError("depth has no valid pixel", src)
     return depth

@@ -100,8 +100,7 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
 def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
     """Bottom and top heights; the bottom snaps to the table when it is close to it or
     when the lowest visible points border an occluder (an upright object stands)."""
-    top = float(np.percentile(h, 99.5))
-    bottom = float(np.percentile(h, 0.5))
+    bottom, top = (float(v) for v in np.percentile(h, [0.5, 99.5]))  # one partition for both
     if occ is not None and occ[h < bottom + 0.01].sum() >= 3:
         bottom = 0.0
     return (0.0 if bottom < BOTTOM_SNAP else bottom), top

@@ -98,7 +98,8 @@ def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.nd
         lw = hi - lo
     else:
         lw = np.zeros(2)
-    h = float(np.percentile(height[index], 99)) - max(float(np.percentile(height[index], 1)) - 0.02, 0.0)
+    h_lo, h_hi = (float(v) for v in np.percentile(height[index], [1, 99]))
+    h = h_hi - max(h_lo - 0.02, 0.0)
     return Cluster(index, mu, np.array([lw[0], lw[1], h]), np.median(lab[index], axis=0))
 
 
