@@ -95,6 +95,7 @@ class IKSolver:
         self._e = np.zeros(6)
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
+        self._lm_buffers: dict[Arm, tuple] = {}
 
     def solve(
         self,
@@ -194,6 +195,17 @@ class IKSolver:
         np.subtract(p_t, d.site_xpos[a.tcp_site], out=e[:3])
         return e
 
+    def _make_lm_buffers(self, a: ArmModel) -> tuple:
+        """The work arrays and ``data`` views of :meth:`_lm` for arm ``a``, made once per arm
+        (every one is fully overwritten before it is read in each iteration)."""
+        n, d = a.n, self.data
+        H = np.empty((n, n))
+        e = np.zeros(6)
+        cols, qcols = _columns(a.dof_adr), _columns(a.qpos_adr)
+        qview = d.qpos[qcols] if isinstance(qcols, slice) else None
+        return (np.empty((6, n)), H, H.reshape(-1), np.eye(n).reshape(-1), np.zeros(n), np.zeros(n), e, e[:3], e[3:],
+                np.zeros(4), np.zeros(4), np.zeros(4), cols, qview, qcols, d.site_xpos[a.tcp_site], d.site_xmat[a.tcp_site])
+
     def _lm(
         self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray, seed: np.ndarray, clamp: bool
     ) -> tuple[np.ndarray, float, float, int]:
@@ -202,19 +214,12 @@ class IKSolver:
         Written for speed: every buffer and view is prepared once and the loop calls
         MuJoCo's small-matrix routines (cheaper than numpy for 6 x 6 work)."""
         cfg, m, d = self.config, self.model, self.data
-        rw, n = cfg.rot_weight, a.n
-        J = np.empty((6, n))
-        H = np.empty((n, n))
-        H_flat = H.reshape(-1)  # a view: 1-D for mju_addToScl
-        eye = np.eye(n).reshape(-1)
-        g, dq = np.zeros(n), np.zeros(n)
-        e = np.zeros(6)
-        ep, er = e[:3], e[3:]
-        quat, qneg, qerr = np.zeros(4), np.zeros(4), np.zeros(4)
+        rw = cfg.rot_weight
+        bufs = self._lm_buffers.get(a.arm)
+        if bufs is None:
+            bufs = self._lm_buffers[a.arm] = self._make_lm_buffers(a)
+        J, H, H_flat, eye, g, dq, e, ep, er, quat, qneg, qerr, cols, qview, qcols, xpos, xmat = bufs
         jp, jr = self._jacp, self._jacr
-        cols, qcols = _columns(a.dof_adr), _columns(a.qpos_adr)
-        qview = d.qpos[qcols] if isinstance(qcols, slice) else None
-        xpos, xmat = d.site_xpos[a.tcp_site], d.site_xmat[a.tcp_site]
         site, lo, hi = a.tcp_site, a.lower, a.upper
         lo_min, hi_max = float(lo.max()), float(hi.min())  # cheap first test for the limits
         q = np.array(seed, float)
