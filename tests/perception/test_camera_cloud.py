@@ -54,6 +54,11 @@ def test_fit_plane_with_outliers_is_robust_and_deterministic():
     expected = np.array([-np.sin(tilt), 0, np.cos(tilt)])
     assert np.degrees(np.arccos(p1.normal @ expected)) < 0.3
     assert abs(p1.height(np.array([0.0, 0.0, 0.05]))) < 0.001
+    for n_extra in (0, 9000):  # fewer and more rows than the refit's subsample
+        padded = np.vstack([np.full((7, 3), np.nan), pts, table[:n_extra]]).astype(np.float32)
+        rows = np.flatnonzero(np.isfinite(padded[:, 0]))
+        by_rows, gathered = fit_plane(padded, seed=3, rows=rows), fit_plane(padded[rows], seed=3)
+        assert np.array_equal(by_rows.normal, gathered.normal) and by_rows.offset == gathered.offset
 
 
 def test_fit_plane_needs_points():

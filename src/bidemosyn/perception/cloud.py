@@ -114,7 +114,7 @@ def _world_rays(camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int = 64, seed: int = 0,
-              up: np.ndarray | None = None, max_tilt_deg: float = 30.0) -> Plane:
+              up: np.ndarray | None = None, max_tilt_deg: float = 30.0, rows: np.ndarray | None = None) -> Plane:
     """Robust plane through (N, 3) points: RANSAC (vectorised over hypotheses) and a
     least-squares refit on the inliers.
 
@@ -124,9 +124,14 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
         seed: RNG seed (deterministic result).
         up: (3,) expected normal direction (world +z by default); hypotheses tilted more
             than ``max_tilt_deg`` from it are discarded and the normal is oriented along it.
+        rows: indices of the rows of ``points`` to fit, all finite (the caller vouches):
+            the same plane as ``fit_plane(points[rows])`` without gathering every row.
     """
     pts = np.asarray(points)
-    keep = np.flatnonzero(np.isfinite(pts[:, 0]) & np.isfinite(pts[:, 1]) & np.isfinite(pts[:, 2]))
+    if rows is not None:
+        keep = np.asarray(rows)
+    else:
+        keep = np.flatnonzero(np.isfinite(pts[:, 0]) & np.isfinite(pts[:, 1]) & np.isfinite(pts[:, 2]))
     if len(keep) < 3:
         raise InputError("table plane: fewer than 3 valid depth points in the workspace")
     up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float) / np.linalg.norm(up)
@@ -180,7 +185,8 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
         raise InputError(f"capture {capture.name}: fewer than 50 valid depth points inside the workspace; "
                          "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
     if plane is None:
-        plane = fit_plane(pts[inws], seed=seed)
+        # in-workspace points are finite (valid depth, finite x and y): no gather of all of them
+        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=np.flatnonzero(inws))
     height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
     d = capture.depth[::stride, ::stride]
