@@ -47,14 +47,16 @@ def concentric_circles(xy: np.ndarray, band: np.ndarray, *, weights: np.ndarray 
     b = np.sum(p * p, axis=1)
     w = w0.copy()
     sol = None
+    ridge = 1e-12 * np.eye(A.shape[1])
+    prior = None if weights is None else w0 > 0  # None: every point counts in the scale
     for _ in range(iterations):
         Aw = A * w[:, None]
-        sol = np.linalg.solve(Aw.T @ A + 1e-12 * np.eye(A.shape[1]), Aw.T @ b)
+        sol = np.linalg.solve(Aw.T @ A + ridge, Aw.T @ b)
         c = sol[:2]
         r2 = sol[2:] + c @ c
         radii = np.sqrt(np.clip(r2, 0, None))
         res = np.abs(np.linalg.norm(p - c, axis=1) - radii[band])
-        scale = max(1.4826 * np.median(res[w0 > 0]), min_scale)
+        scale = max(1.4826 * np.median(res if prior is None else res[prior]), min_scale)
         w = w0 * _tukey(res, scale)
         if np.count_nonzero(w) < 3:
             w = w0
