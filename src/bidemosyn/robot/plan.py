@@ -128,10 +128,11 @@ def plan(
     space.setBounds(bounds)
     ss = og.SimpleSetup(space)
     x = start.copy()
+    slots = list(enumerate(moving.tolist()))  # (state index, joint index) as Python ints: cheaper per check
 
     def full(state) -> np.ndarray:
-        for i in range(k):
-            x[moving[i]] = state[i]
+        for i, j in slots:
+            x[j] = state[i]
         return x
 
     checks = [0]
