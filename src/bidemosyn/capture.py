@@ -134,12 +134,33 @@ def save_capture(capture: Capture, directory: str | Path, *, depth_format: str =
 
 
 def _imread(path: Path, flags: int) -> np.ndarray:
-    """Decode an image with OpenCV (about twice as fast as PIL on 960x540 PNGs)."""
+    """Decode an image: :func:`_png_decode` when it gives the layout OpenCV would, else
+    OpenCV (any format; OpenCV is about twice as fast as PIL on 960x540 PNGs)."""
     import cv2
 
-    img = cv2.imread(str(path), flags)
+    img = _png_decode(path, 3 if flags == cv2.IMREAD_COLOR_RGB else 2)
+    if img is None:
+        img = cv2.imread(str(path), flags)
     if img is None:
         raise InputError("not a readable PNG image", path)
+    return img
+
+
+def _png_decode(path: Path, ndim: int) -> np.ndarray | None:
+    """The PNG at ``path`` decoded by imagecodecs (libpng with zlib-ng: 1.3x faster than
+    OpenCV on an RGB capture, 1.6x on a 16-bit depth image, the same arrays) when it is
+    installed and the image has the layout the caller wants (``ndim`` 3: 8-bit RGB; 2: one
+    channel); None otherwise (OpenCV then converts or reports it)."""
+    try:
+        from imagecodecs import png_decode
+    except ImportError:
+        return None
+    try:
+        img = png_decode(path.read_bytes())
+    except Exception:  # not a PNG, truncated, ...: OpenCV decides
+        return None
+    if img.ndim != ndim or (ndim == 3 and (img.shape[2] != 3 or img.dtype != np.uint8)):
+        return None
     return img
 
 
@@ -181,6 +202,7 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
             raise InputError(f"expected a single-channel uint16 PNG, got {raw.dtype} {raw.shape}", png)
         depth = np.take(_depth_lut(), raw) if raw.dtype == np.uint16 else _mm_to_m(raw)
         src = png
+        any_valid = bool(raw.any())  # 0 mm is the only invalid value: the raw image tells (cheaper)
     elif npy.is_file():
         try:
             depth = np.load(npy, allow_pickle=False).astype(np.float32)
@@ -190,6 +212,7 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
             raise InputError(f"expected a 2-D float array, got shape {depth.shape}", npy)
         depth = np.where(depth > 0, depth, np.nan).astype(np.float32)
         src = npy
+        any_valid = bool(np.any(np.isfinite(depth)))
     else:
         raise InputError("missing depth: expected depth.png (uint16 mm) or depth.npy (float32 m)", d)
     if depth.shape != (camera.height, camera.width):
@@ -198,6 +221,6 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
             f"{camera.width}x{camera.height}",
             src,
         )
-    if not np.any(np.isfinite(depth)):
+    if not any_valid:
         raise InputError("depth has no valid pixel", src)
     return depth

@@ -2,9 +2,14 @@
 
 A copy of the robot scene gets one free-floating body per obstacle; their poses are written
 into qpos, so attaching a grasped object to a gripper needs no recompilation. Collision
-bitmasks keep the work small: robot geoms (contype 1, conaffinity 3) collide with
-everything; resting objects (contype 2, conaffinity 0) only with the robot; a carried object
-(conaffinity 3) also with the table and the other objects. Every contact is then filtered by
+bitmasks keep the work small: arm links (contype 1) collide with everything; a gripper's
+geoms (contype 4 left, 8 right) with the links, the table, resting objects, the other gripper
+and what the other arm carries; resting objects (contype 2, conaffinity 0) only with the
+robot; a carried object (contype 16 left, 32 right) with the links, the other objects, the
+other gripper and its load. The pairs the masks leave out (within one gripper, a gripper and
+what it carries, a carried object and the table) are allowed contacts, so leaving them out
+changes no answer; it only spares MuJoCo their narrow phase (the fingers around a carried
+object are most of the contacts). Every contact is then filtered by
 the allowed-contact rules:
 
 * pairs already touching at the home configuration (mounting overlaps) are allowed, and so
@@ -28,6 +33,9 @@ from .obstacles import Obstacle
 from .primitives import add_obstacle_body, write_shape
 
 _ROBOT, _OBJECT, _ALL = 1, 2, 3
+_GRIP = {Arm.LEFT: 4, Arm.RIGHT: 8}  # contype of a gripper's geoms
+_CARRIED = {Arm.LEFT: 16, Arm.RIGHT: 32}  # contype of the object that arm carries
+_EVERYTHING = _ALL | _GRIP[Arm.LEFT] | _GRIP[Arm.RIGHT] | _CARRIED[Arm.LEFT] | _CARRIED[Arm.RIGHT]
 
 
 class CollisionReport(NamedTuple):
@@ -79,8 +87,12 @@ class CollisionWorld:
             b = int(m.geom_bodyid[g])
             if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
                 continue
-            if b in robot_all:
-                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _ALL
+            grip = next((a for a in ARMS if b in self._gripper_bodies[a]), None)
+            if b in robot_all and grip is not None:  # not with itself nor with what it carries
+                m.geom_contype[g] = _GRIP[grip]
+                m.geom_conaffinity[g] = _ALL | _GRIP[grip.other] | _CARRIED[grip.other]
+            elif b in robot_all:
+                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _EVERYTHING
             elif b in self._obj_body.values():
                 m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
             else:
@@ -199,14 +211,14 @@ class CollisionWorld:
                 and self.attached[a] is not None and self._tilt[a] > lim]
 
     def _tilts_allowed(self) -> bool:
-        return not self._over_tilt()
+        return not self._carry or not self._over_tilt()
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
         path validation and planning: one qpos write, kinematics, collision)."""
         m, d = self.model, self.data
         d.qpos[self._stack_adr] = x
-        if any(self.attached.values()):
+        if self._carry:
             mujoco.mj_kinematics(m, d)
             self._place_carried()
         mujoco.mj_kinematics(m, d)
@@ -214,15 +226,11 @@ class CollisionWorld:
         return self._tilts_allowed() and self._contacts_allowed()
 
     def _contacts_allowed(self) -> bool:
-        d = self.data
-        if d.ncon == 0:
+        n = self.data.ncon
+        if n == 0:
             return True
-        allowed = self._allowed_geoms
-        g = d.contact.geom
-        for i in range(d.ncon):
-            if (int(g[i, 0]), int(g[i, 1])) not in allowed:
-                return False
-        return True
+        g = self.data.contact.geom[:n]
+        return bool(self._allowed_mat[g[:, 0], g[:, 1]].all())
 
     def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
         """Like :meth:`is_free`, naming the colliding body pairs."""
@@ -248,7 +256,7 @@ class CollisionWorld:
             gq = self._gripper_q[a]
             if gq is not None:
                 d.qpos[arm.gripper_qpos_adr] = gq
-        if any(self.attached.values()):
+        if self._carry:
             mujoco.mj_kinematics(m, d)
             self._place_carried()
         mujoco.mj_kinematics(m, d)
@@ -256,19 +264,27 @@ class CollisionWorld:
 
     def _place_carried(self) -> None:
         """Move each carried object with its gripper (after kinematics) and record its tilt."""
-        d = self.data
+        for a, R_world_tcp, p_world_tcp, R_tcp_obj, p_tcp_obj, q_pos, q_quat in self._carry:
+            R_world_obj = R_world_tcp @ R_tcp_obj
+            p_world_obj = R_world_tcp @ p_tcp_obj + p_world_tcp
+            self._tilt[a] = math.acos(max(-1.0, min(1.0, float(R_world_obj[2, 2]))))
+            q_pos[:] = p_world_obj
+            mujoco.mju_mat2Quat(q_quat, R_world_obj.ravel())
+
+    def _carry_views(self) -> list[tuple]:
+        """Per carried object: (arm, views of its TCP's rotation (3, 3) and position (3,) in
+        ``data``, the grasp's rotation and offset, views of the object's qpos position and
+        quaternion): what :meth:`_place_carried` needs per check, looked up once per
+        attachment change (the views follow ``data``)."""
+        d, out = self.data, []
         for a, held in self.attached.items():
             if held is None:
                 continue
             name, T_tcp_obj = held
-            site = self.robot.arms[a].tcp_site
-            R_world_tcp = d.site_xmat[site].reshape(3, 3)
-            R_world_obj = R_world_tcp @ T_tcp_obj[:3, :3]
-            p_world_obj = R_world_tcp @ T_tcp_obj[:3, 3] + d.site_xpos[site]
-            self._tilt[a] = math.acos(max(-1.0, min(1.0, float(R_world_obj[2, 2]))))
-            adr = self._obj_qadr[name]
-            d.qpos[adr : adr + 3] = p_world_obj
-            mujoco.mju_mat2Quat(d.qpos[adr + 3 : adr + 7], R_world_obj.ravel())
+            site, adr = self.robot.arms[a].tcp_site, self._obj_qadr[name]
+            out.append((a, d.site_xmat[site].reshape(3, 3), d.site_xpos[site], T_tcp_obj[:3, :3], T_tcp_obj[:3, 3],
+                        d.qpos[adr : adr + 3], d.qpos[adr + 3 : adr + 7]))
+        return out
 
     def _write_shape(self, name: str, shape: str, half_size) -> None:
         write_shape(self.model, self._obj_geoms[name], self._obj_body[name], shape, half_size)
@@ -325,22 +341,20 @@ class CollisionWorld:
         m = self.model
         allowed = set(self._allowed_static) | getattr(self, "_allowed_now", set())
         for name, g in self._obj_geoms.items():
-            m.geom_conaffinity[g] = 0
+            m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
         for a, held in self.attached.items():
             if held is None:
                 continue
             ob = self._obj_body[held[0]]
-            m.geom_conaffinity[self._obj_geoms[held[0]]] = _ALL
+            g = self._obj_geoms[held[0]]  # not with its gripper nor the table: allowed contacts, never computed
+            m.geom_contype[g], m.geom_conaffinity[g] = _CARRIED[a], _OBJECT | _GRIP[a.other] | _CARRIED[a.other]
             allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
             allowed |= {frozenset((ob, b)) for b in self._table_bodies}
         self._allowed = allowed
-        body_geoms: dict[int, list[int]] = {}
-        for g in range(m.ngeom):
-            body_geoms.setdefault(int(m.geom_bodyid[g]), []).append(g)
-        pairs: set[tuple[int, int]] = set()
+        bodies = np.zeros((m.nbody, m.nbody), bool)  # allowed body pairs, both orders
         for pair in allowed:
             b1, b2 = tuple(pair) if len(pair) == 2 else (next(iter(pair)),) * 2
-            for g1 in body_geoms.get(b1, []):
-                for g2 in body_geoms.get(b2, []):
-                    pairs |= {(g1, g2), (g2, g1)}
-        self._allowed_geoms = pairs
+            bodies[b1, b2] = bodies[b2, b1] = True
+        gb = m.geom_bodyid
+        self._allowed_mat = bodies[gb[:, None], gb[None, :]]  # (ngeom, ngeom): one look-up per check
+        self._carry = self._carry_views()
