@@ -5,12 +5,13 @@ continuous), then every keypose-to-keypose segment in a collision world holding 
 the grippers, the table and the perceived objects as oriented boxes (one world per worker,
 its boxes moved and resized for every capture, so nothing is recompiled). Grasped objects ride
 with their gripper between a close and the next open; a gripper may touch the objects its
-arm acts on, and the task objects may touch each other (insertion, pouring).
+arm acts on only while it grasps them (from the last approach to the retreat after the
+release), and the task objects may touch each other (insertion, pouring).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import NamedTuple
 
 import numpy as np
@@ -19,6 +20,7 @@ from ..align_contact import insertion_arm
 from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
+from .branches import approach_stays, branch_around, tcp_straight
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
@@ -118,9 +120,8 @@ class TrajectoryChecker:
         if joints is None:
             return _fail(keyposes, "ik", *err)
         names = tuple(sorted(objects))
-        acted = acted_objects(deco)
-        allow = [(f"{arm}_gripper", o) for arm, objs in sorted(acted.items()) for o in sorted(objs) if o in objects]
-        allow += [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+        acted = {arm: sorted(o for o in objs if o in objects) for arm, objs in acted_objects(deco).items()}
+        allow = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
         world, validator = self._world(names, tuple(allow))
         for a in ARMS:
             world.detach(a)
@@ -133,7 +134,8 @@ class TrajectoryChecker:
         for k in range(len(keyposes) - 1):
             for a in ARMS:
                 world.set_gripper(a, min(keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper))
-            world.allow_for_now(_insertion_contacts(deco, k, held))
+            insert = _insertion_contacts(deco, k, held)
+            world.allow_for_now(_grasp_contacts(keyposes, k, acted) + insert)
             for a in ARMS:
                 world.limit_tilt(a, None)
             x0 = space.join({a: joints[k][a.value] for a in ARMS})
@@ -142,7 +144,12 @@ class TrajectoryChecker:
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
+            # the grasp contacts of the motion itself: only where the TCP moves straight
+            world.allow_for_now(_grasp_contacts(keyposes, k, acted, lambda a: tcp_straight(
+                self.robot, a, joints[k][a.value], joints[k + 1][a.value])) + insert)
             seg = validator.segment(x0, x1, before_plan=lambda states: _limit_tilts(world, space, states))
+            if not seg.free and seg.planned and (x1b := branch_around(self, keyposes, joints, k, validator)) is not None:
+                seg = seg._replace(free=True, path=np.stack([x0, x1b]), planned=False, reason="ok")  # no plan: a branch goes straight
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
                 pairs = ", ".join("-".join(p) for p in seg.pairs[:2])
@@ -162,9 +169,10 @@ class TrajectoryChecker:
     def _free_branch(self, keyposes, joints, k, validator, q_prev) -> np.ndarray | None:
         """Keypose ``k``'s IK solution nearest the previous one collides: the collision-free
         solution (another IK branch) for the colliding arm(s) that move there (an arm that
-        stands still never switches branches), with the later keyposes
-        re-solved from it (nearest to the previous, as :meth:`solve_ik`). Updates ``joints``
-        in place and returns the stacked configuration, or None when there is none."""
+        stands still never switches branches, nor one that would then swing into a grasp:
+        :func:`~.branches.approach_stays`), with the later keyposes re-solved from it
+        (nearest to the previous, as :meth:`solve_ik`). Updates ``joints`` in place and
+        returns the stacked configuration, or None when there is none."""
         space, world = validator.space, validator.world
         q = {a.value: np.asarray(joints[k][a.value]) for a in ARMS}
 
@@ -189,13 +197,22 @@ class TrajectoryChecker:
             q[a.value] = res.q
         if not validator.valid(space.join({a: q[a.value] for a in ARMS})):
             return None
+        before = list(joints)
         joints[k] = q
+        self.resolve_from(keyposes, joints, k)
+        if not all(approach_stays(self.robot, keyposes, joints, k, a) for a in ARMS):
+            joints[:] = before  # the branch swings back before the grasp: no approach
+            return None
+        return space.join({a: q[a.value] for a in ARMS})
+
+    def resolve_from(self, keyposes, joints, k: int) -> None:
+        """Re-solve ``joints`` of the keyposes after ``k`` (in place), each nearest to the
+        previous one as :meth:`solve_ik`, after keypose ``k`` changed branch."""
         for j in range(k + 1, len(keyposes)):
             for a in ARMS:
                 res = self.ik.solve(a, keyposes[j].arm(a).T_world_tcp, q_ref=joints[j - 1][a.value])
                 if res.success:
                     joints[j] = {**joints[j], a.value: res.q}
-        return space.join({a: q[a.value] for a in ARMS})
 
     @staticmethod
     def _update_attachments(world, keyposes, k, deco, held, pose) -> None:
@@ -232,6 +249,22 @@ def _limit_tilts(world, space, states: np.ndarray) -> None:
 
 def _or(x: np.ndarray | None, default: np.ndarray) -> np.ndarray:
     return default if x is None else x
+
+
+def _grasp_contacts(keyposes: list[Keypose], k: int, acted: Mapping[str, list[str]],
+                    straight: Callable[[Arm], bool] = lambda a: True) -> list[tuple[str, str]]:
+    """The gripper of an arm may touch the objects it acts on during a grasp of segment
+    ``k`` -> ``k + 1``: closed at either end (closing, holding, opening), the last approach
+    (it closes at ``k + 2``) and the retreat after a release (it opened at ``k``), while the
+    arm's TCP moves straight there (``straight(arm)``). Elsewhere an open gripper must stay
+    clear of them: an open finger sweeping through an object (a joint-space swing between
+    IK branches) pushes it in the twin."""
+    out = []
+    for a in ARMS:
+        g = [kp.arm(a).gripper for kp in keyposes]
+        if (g[k] or g[k + 1] or (k + 2 < len(g) and g[k + 2]) or (k > 0 and g[k - 1])) and straight(a):
+            out += [(f"{a.value}_gripper", o) for o in acted[a.value]]
+    return out
 
 
 def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | None]) -> list[tuple[str, str]]:

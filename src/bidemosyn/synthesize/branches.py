@@ -1,0 +1,94 @@
+"""Another IK branch for a keypose whose incoming motion is blocked (synthesis validation).
+
+The validator solves each keypose nearest to the previous one. That continuous branch can
+leave a motion with no way around an obstacle: in unscrew+pouring, with the mug next to the
+right arm's base, the right arm reaches the pre-grasp above the handle from the cap drop by
+turning its shoulder (joint 1) by 5.5 rad, and its shoulder link sweeps through the mug. No
+plan can help, since that link moves with joint 1 alone. Another IK branch of the same
+pre-grasp turns the shoulder the other way and goes straight. :func:`branch_around` looks
+for such a branch when the straight segment collides and the planner found no path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..demo import ARMS, Arm, Keypose
+from ..robot.path import first_invalid, interpolate
+
+BRANCH_ALTERNATIVES = 6  # other IK solutions tried per moving arm
+SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one
+
+
+def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, validator) -> np.ndarray | None:
+    """Segment ``k`` -> ``k + 1`` collides and no plan went around it: for an arm that moves
+    there, up to :data:`BRANCH_ALTERNATIVES` other collision-free IK solutions of keypose
+    ``k + 1`` (``checker.branch_ik``'s seed order), the first whose straight segment from
+    keypose ``k`` is free. Updates ``joints[k + 1]`` in place, re-solves the later keyposes
+    from it (``checker.resolve_from``) and returns the stacked goal (dim,), or None.
+
+    An arm that stands still keeps its branch (a switch at rest is a large motion), and a
+    branch that swings back before a grasp is not taken (:func:`approach_stays`)."""
+    space = validator.space
+    x0 = space.join({a: np.asarray(joints[k][a.value]) for a in ARMS})
+    base = {a.value: np.asarray(joints[k + 1][a.value]) for a in ARMS}
+    for a in ARMS:
+        if np.allclose(keyposes[k + 1].arm(a).T_world_tcp, keyposes[k].arm(a).T_world_tcp, atol=1e-6):
+            continue
+        tried = [base[a.value]]
+
+        def stacked(q: np.ndarray, a: Arm = a) -> np.ndarray:
+            return space.join({b: (q if b == a else base[b.value]) for b in ARMS})
+
+        def new_and_free(q: np.ndarray) -> bool:
+            return all(np.abs(q - t).max() >= SAME_BRANCH for t in tried) and validator.valid(stacked(q))
+
+        for _ in range(BRANCH_ALTERNATIVES):
+            res = checker.branch_ik.solve(a, keyposes[k + 1].arm(a).T_world_tcp, q_ref=joints[k][a.value],
+                                          is_free=new_and_free)
+            if not res.success:
+                break
+            tried.append(res.q)
+            x1 = stacked(res.q)
+            if first_invalid(interpolate(x0, x1, validator.planner.resolution), validator.valid) < 0:
+                before = list(joints)
+                joints[k + 1] = {**base, a.value: res.q}
+                checker.resolve_from(keyposes, joints, k + 1)
+                if approach_stays(checker.robot, keyposes, joints, k + 1, a):
+                    return x1
+                joints[:] = before
+    return None
+
+
+
+GRASP_APPROACH = 2  # keyposes before a close that belong to its approach
+APPROACH_TOLERANCE = 0.02  # m: a TCP farther than this from its keyposes' straight line is no approach
+
+
+def tcp_straight(robot, arm: Arm, q0: np.ndarray, q1: np.ndarray, resolution: float = float(np.deg2rad(2.0))) -> bool:
+    """True when ``arm``'s joint-space segment ``q0`` -> ``q1`` (n,) keeps its TCP within
+    ``APPROACH_TOLERANCE`` of the straight line between its ends (an approach or a retreat,
+    not a swing onto another IK branch), checked every ``resolution`` rad of joint motion."""
+    states = interpolate(np.asarray(q0, float), np.asarray(q1, float), resolution)
+    if len(states) <= 2:
+        return True
+    p = np.array([robot.fk(arm, q)[:3, 3] for q in states])
+    d = p[-1] - p[0]
+    t = np.clip((p - p[0]) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
+    return float(np.max(np.linalg.norm(p - (p[0] + t[:, None] * d), axis=1))) <= APPROACH_TOLERANCE
+
+
+def approach_stays(robot, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, arm: Arm) -> bool:
+    """After keypose ``k`` changed IK branch: False when ``arm``'s gripper is open there and
+    closes within :data:`GRASP_APPROACH` keyposes, and its TCP does not move straight
+    (:func:`tcp_straight`) from ``k`` to the close or on the last approach (the segment into
+    the keypose before the close): the joints swing onto another branch next to the object
+    it is about to grasp. Unscrew cell 24: a switch 3 cm before the grasp and back took the
+    open finger through the cap, and, planned around the bottle's collision shape, into the
+    corner of the square bottle, which that shape (a cylinder) does not cover."""
+    g = [kp.arm(arm).gripper for kp in keyposes]
+    close = next((j for j in range(k + 1, min(k + 1 + GRASP_APPROACH, len(g))) if g[j] == 1), None)
+    if g[k] != 0 or close is None:
+        return True
+    return all(tcp_straight(robot, arm, joints[j][arm.value], joints[j + 1][arm.value])
+               for j in range(max(close - 2, 0), close) if g[j] == 0)
