@@ -82,11 +82,20 @@ def align_keyposes(
     demo_objects: Mapping[str, ObjectPose],
     capture_objects: Mapping[str, ObjectPose],
     params: AlignParams = AlignParams(),
+    carry_objects: Mapping[str, ObjectPose] | None = None,
 ) -> list[Keypose]:
     """Adapted keyposes (world frame) for a scene whose objects are at ``capture_objects``.
 
+    ``carry_objects`` (default ``capture_objects``): the frames that carried objects keep on
+    their demo path, and that an arm acting on an object the other arm carries follows. An
+    axially symmetric object grasped at a turn about its axis (``capture_objects`` turned)
+    either keeps the turned frame on the path (the default: in the air the gripper is where
+    the demo's was) or, given the unturned frames here, the perceived one (the gripper stays
+    turned about the object's axis all along the carry).
+
     Raises KeyError when an anchor object has no pose in either mapping.
     """
+    carry_objects = capture_objects if carry_objects is None else carry_objects
     targets = carry_targets(keyposes, deco, demo_objects)
     missing = ({lab.anchor for t in deco.transitions for lab in t.arms.values() if lab.anchor != WORLD}
                | set(targets.values())) - (set(demo_objects) & set(capture_objects))
@@ -94,9 +103,9 @@ def align_keyposes(
         raise KeyError(f"no pose for anchor object(s) {sorted(missing)}")
     T_dc = {n: T_demo_capture(demo_objects[n], capture_objects[n]) for n in capture_objects if n in demo_objects}
     # carried objects follow their demo path at the point where they meet another (align_contact)
-    T_dc_carry = dict(T_dc)
-    for n, d in carry_offsets(keyposes, deco, demo_objects, capture_objects, params.lam).items():
-        T_dc_carry[n] = capture_objects[n].T_world_obj @ make_T(p=-d) @ T_inv(demo_objects[n].T_world_obj)
+    T_dc_carry = {n: T_demo_capture(demo_objects[n], carry_objects[n]) for n in carry_objects if n in demo_objects}
+    for n, d in carry_offsets(keyposes, deco, demo_objects, carry_objects, params.lam).items():
+        T_dc_carry[n] = carry_objects[n].T_world_obj @ make_T(p=-d) @ T_inv(demo_objects[n].T_world_obj)
 
     def anchored(T_world_tcp: np.ndarray, o: str) -> np.ndarray:
         return instance_offset(T_dc[o] @ T_world_tcp, demo_objects[o], capture_objects[o], params.lam)
@@ -133,14 +142,17 @@ def align_keyposes(
             if demo_state.gripper == 0 and keyposes[k - 1].arm(arm).gripper == 1:
                 carried[a] = None
             states.append(ArmState(T, demo_state.gripper))
-        states = _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, params.lam)
+        states = _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, carry_objects,
+                                 params.lam)
         out.append(Keypose(keyposes[k].t, states[0], states[1]))
     return out
 
 
-def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, lam) -> list[ArmState]:
+def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_objects, carry_objects,
+                    lam) -> list[ArmState]:
     """An arm acting on an object the *other* arm carries (twisting the cap of a lifted
-    bottle, taking it in a handover) follows that object's adapted pose, with Eq. 12."""
+    bottle, taking it in a handover) follows that object's adapted pose (its frame of
+    ``carry_objects``), with Eq. 12."""
     out = list(states)
     for i, arm in enumerate(ARMS):
         lab = deco.arm_label(k - 1, arm.value)
@@ -150,7 +162,7 @@ def _act_on_carried(keyposes, k, deco, states, carried, demo_objects, capture_ob
         o, T_grasp_demo, T_grasp_cap = held
         j = 1 - i
         T_obj_demo = keyposes[k].arm(arm.other).T_world_tcp @ T_inv(T_grasp_demo) @ demo_objects[o].T_world_obj
-        T_obj_cap = states[j].T_world_tcp @ T_inv(T_grasp_cap) @ capture_objects[o].T_world_obj
+        T_obj_cap = states[j].T_world_tcp @ T_inv(T_grasp_cap) @ carry_objects[o].T_world_obj
         T_obj_tcp = T_inv(T_obj_demo) @ keyposes[k].arm(arm).T_world_tcp
         here = ObjectPose(T_obj_cap, capture_objects[o].size)
         T = instance_offset(T_obj_cap @ T_obj_tcp, ObjectPose(T_obj_demo, demo_objects[o].size), here, lam)

@@ -80,3 +80,16 @@ def test_blocked_reach_for_the_mug_takes_another_branch(tmp_path):
     assert isinstance(ep, Episode), f"rejected: {ep.stage} {ep.reason} {ep.detail}"
     assert _replays("unscrew+pouring", cap, ep)
 
+
+def test_hold_against_the_mug_keeps_the_turn_in_the_hand(tmp_path):
+    """unscrew+pouring cell 9 (mug next to the centre line): at the demo's hold pose the
+    closed left gripper presses the mug (the oracle's rail: 30 N, which the twin lets a
+    closed hand do), so every turn that only changes the grasp on the table collides there.
+    Kept in the hand, a turn moves the gripper about the flask at the hold as well."""
+    from bidemosyn.dataset import Episode
+
+    syn, cap = _capture(tmp_path, "unscrew+pouring", 9)
+    ep = syn.run(cap)
+    assert isinstance(ep, Episode), f"rejected: {ep.stage} {ep.reason} {ep.detail}"
+    assert ep.meta.get("symmetry_turn_in_hand") is True
+    assert _replays("unscrew+pouring", cap, ep)

@@ -35,11 +35,14 @@ def unscrew_square(tmp_path_factory):
 
 
 def test_alignments_try_every_turn_then_the_low_lambda(unscrew_square):
+    """Both λ with every turn carried on the demo path, then both with every turn but 0 kept
+    in the hand."""
     syn, _ = unscrew_square
-    pairs = syn._alignments(syn.seeds[0])
+    triples = syn._alignments(syn.seeds[0])
     n = len(SYMMETRY_TURNS)
-    assert [p.lam for p, _ in pairs] == [1.0] * n + [LAMBDA_RETRY] * n
-    assert [t for _, t in pairs] == list(SYMMETRY_TURNS) * 2
+    assert [p.lam for p, _, _ in triples] == [1.0] * n + [LAMBDA_RETRY] * n + [1.0] * (n - 1) + [LAMBDA_RETRY] * (n - 1)
+    assert [t for _, t, _ in triples] == list(SYMMETRY_TURNS) * 2 + list(SYMMETRY_TURNS[1:]) * 2
+    assert [h for _, _, h in triples] == [False] * (2 * n) + [True] * (2 * n - 2)
 
 
 def test_square_bottle_is_accepted_with_the_low_lambda_and_unscrews(unscrew_square):
@@ -55,15 +58,16 @@ def test_square_bottle_is_accepted_with_the_low_lambda_and_unscrews(unscrew_squa
 
 
 def test_a_rejection_reports_the_plain_alignment_failure(unscrew_square):
-    """Without the λ retry the far-corner square bottle (cell 22) is rejected: every turn
-    collides at the twist except those whose start pose is out of reach, the last one tried
-    (180°) among them; the rejection names the plain alignment's collision."""
+    """Without the λ retry (and the turns kept in the hand) the far-corner square bottle
+    (cell 22) is rejected: every turn collides at the twist except those whose start pose is
+    out of reach, the last one tried (180°) among them; the rejection names the plain
+    alignment's collision."""
     from bidemosyn.dataset import Rejection
     from bidemosyn.synthesize.pipeline import Synthesizer
 
     class NoLambdaRetry(Synthesizer):
         def _alignments(self, seed):
-            return [(p, t) for p, t in super()._alignments(seed) if p.lam == self.config.lam]
+            return [(p, t, h) for p, t, h in super()._alignments(seed) if p.lam == self.config.lam and not h]
 
     syn, caps = unscrew_square
     rej = NoLambdaRetry(syn.seeds, syn.workcell, syn.config).run(caps[22])

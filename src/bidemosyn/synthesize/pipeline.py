@@ -6,7 +6,8 @@ Stages, each timed (``timing_ms``) and each a possible rejection stage:
 singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect where the
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
 validation are timed together (``align+validate``): for an axially symmetric object the
-pipeline retries turns about its axis until one validates, then the same with
+pipeline retries turns about its axis until one validates (first changing the grasp only,
+then kept in the hand), then the same with
 ``LAMBDA_RETRY``; a rejection reports the plain alignment's failure (turn 0, configured λ).
 """
 
@@ -163,10 +164,11 @@ class Synthesizer:
         q_start = self._start_joints(capture, seed)
         boxes = self._collision_boxes(seed, poses)
         first = None  # the plain alignment's failure names the cause; later retries' may not
-        for params, turn in self._alignments(seed):
+        for params, turn, in_hand in self._alignments(seed):
             if self.config.align:
                 try:
-                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params)
+                    keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params,
+                                              carry_objects=poses if in_hand else None)
                 except KeyError as exc:
                     return clock.reject("align", "missing-anchor", str(exc), objects, meta)
             else:
@@ -180,6 +182,8 @@ class Synthesizer:
             return clock.reject(first.stage, first.reason, first.detail, objects, meta)
         if turn:
             meta["symmetry_turn_deg"] = round(float(np.degrees(turn)), 1)
+        if in_hand:
+            meta["symmetry_turn_in_hand"] = True
         if params.lam != self.align_params.lam:
             meta["lambda"] = params.lam
         cloud = object_cloud(est, self.config.points, self.config.seed)
@@ -198,14 +202,18 @@ class Synthesizer:
             start=self._start_keypose(q_start),
         )
 
-    def _alignments(self, seed: Seed) -> list[tuple[AlignParams, float]]:
-        """The (Eq. 12 parameters, symmetry turn) pairs tried in order: every turn with the
-        configured λ, then every turn with ``LAMBDA_RETRY`` when that is smaller."""
+    def _alignments(self, seed: Seed) -> list[tuple[AlignParams, float, bool]]:
+        """The (Eq. 12 parameters, symmetry turn, turn kept in the hand) triples tried in
+        order: every turn with the configured λ, then with ``LAMBDA_RETRY`` when that is
+        smaller, the turned frame carried on the demo path; then every turn but 0 kept in
+        the hand, with both λ (the perceived frame carried on the path, so the gripper stays
+        turned about the object's axis: for a hold that the demo's gripper pose puts against
+        another object). The demo's own carry comes first: it is what the demo showed."""
         if not self.config.align:
-            return [(self.align_params, 0.0)]
+            return [(self.align_params, 0.0, False)]
         turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
         lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
-        return [(p, t) for p in lams for t in turns]
+        return [(p, t, h) for h in (False, True) for p in lams for t in turns if t or not h]
 
     @staticmethod
     def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
