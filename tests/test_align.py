@@ -147,3 +147,22 @@ def test_an_arm_that_waits_keeps_its_rest_pose(pouring):
     bottle_moved = dict(objs, bottle=ObjectPose(T_move @ objs["bottle"].T_world_obj, objs["bottle"].size))
     out = align_keyposes(demo.keyposes, deco, objs, bottle_moved)  # the left arm starts at a pre-grasp pose
     assert np.allclose(out[0].left.T_world_tcp, T_move @ demo.keyposes[0].left.T_world_tcp)
+
+
+def test_a_turn_kept_in_the_hand_turns_the_carry_about_the_object_axis(pouring):
+    """``carry_objects``: by default the turned frame follows the demo path (the demo's
+    gripper pose in the air); given the unturned frames, the gripper stays turned about the
+    object's axis there, with the object's own frame on the demo path."""
+    demo, deco, objs = pouring
+    turn = make_T(rot_z(np.pi / 2))
+    turned = dict(objs, bottle=ObjectPose(objs["bottle"].T_world_obj @ turn, objs["bottle"].size))
+    plain = align_keyposes(demo.keyposes, deco, objs, turned)
+    assert np.allclose(plain[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)
+    same = align_keyposes(demo.keyposes, deco, objs, turned, carry_objects=turned)
+    assert all(np.allclose(a.left.T_world_tcp, b.left.T_world_tcp) for a, b in zip(plain, same))
+    in_hand = align_keyposes(demo.keyposes, deco, objs, turned, carry_objects=objs)
+    assert np.allclose(in_hand[3].left.T_world_tcp, plain[3].left.T_world_tcp)  # the same turned grasp
+    T_obj_tcp = T_inv(objs["bottle"].T_world_obj) @ in_hand[3].left.T_world_tcp
+    T_path = demo.keyposes[9].left.T_world_tcp @ T_inv(demo.keyposes[3].left.T_world_tcp) @ objs["bottle"].T_world_obj
+    assert np.allclose(in_hand[9].left.T_world_tcp, T_path @ T_obj_tcp)  # perceived frame on the demo path
+    assert not np.allclose(in_hand[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)
