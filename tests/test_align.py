@@ -152,13 +152,13 @@ def test_an_arm_that_waits_keeps_its_rest_pose(pouring):
 def test_a_turned_grasp_of_a_round_object_turns_the_tcp_round_it_on_the_carry():
     """The cup is grasped turned about its axis (a symmetry turn). By default its turned
     frame follows the demo path, so the carry's TCP path is the demo's; with its unturned
-    frame as ``carried_frames`` the cup itself follows the demo path and the TCP goes round
+    frame as ``carry_objects`` the cup itself follows the demo path and the TCP goes round
     it by the turn (held under the spout from another side)."""
     demo, deco, objs = _cup_to_bottle(0.12)
     turn = make_T(rot_z(0.8))
     turned = dict(objs, cup=ObjectPose(objs["cup"].T_world_obj @ turn, objs["cup"].size))
     same = align_keyposes(demo.keyposes, deco, objs, turned)
-    round_carry = align_keyposes(demo.keyposes, deco, objs, turned, carried_frames=objs)
+    round_carry = align_keyposes(demo.keyposes, deco, objs, turned, carry_objects=objs)
     T_cup = objs["cup"].T_world_obj
     for out in (same, round_carry):  # the grasp is turned about the cup's axis in both
         assert np.allclose(out[2].left.T_world_tcp, T_cup @ turn @ T_inv(T_cup) @ demo.keyposes[2].left.T_world_tcp)
@@ -167,3 +167,22 @@ def test_a_turned_grasp_of_a_round_object_turns_the_tcp_round_it_on_the_carry():
         # the cup where the demo carried it (unturned), the TCP turned about the cup's axis
         T_cup_demo = demo.keyposes[k].left.T_world_tcp @ T_inv(demo.keyposes[2].left.T_world_tcp) @ T_cup
         assert np.allclose(round_carry[k].left.T_world_tcp, T_cup_demo @ turn @ T_inv(T_cup_demo) @ demo.keyposes[k].left.T_world_tcp)
+
+
+def test_a_turn_kept_in_the_hand_turns_the_carry_about_the_object_axis(pouring):
+    """``carry_objects``: by default the turned frame follows the demo path (the demo's
+    gripper pose in the air); given the unturned frames, the gripper stays turned about the
+    object's axis there, with the object's own frame on the demo path."""
+    demo, deco, objs = pouring
+    turn = make_T(rot_z(np.pi / 2))
+    turned = dict(objs, bottle=ObjectPose(objs["bottle"].T_world_obj @ turn, objs["bottle"].size))
+    plain = align_keyposes(demo.keyposes, deco, objs, turned)
+    assert np.allclose(plain[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)
+    same = align_keyposes(demo.keyposes, deco, objs, turned, carry_objects=turned)
+    assert all(np.allclose(a.left.T_world_tcp, b.left.T_world_tcp) for a, b in zip(plain, same))
+    in_hand = align_keyposes(demo.keyposes, deco, objs, turned, carry_objects=objs)
+    assert np.allclose(in_hand[3].left.T_world_tcp, plain[3].left.T_world_tcp)  # the same turned grasp
+    T_obj_tcp = T_inv(objs["bottle"].T_world_obj) @ in_hand[3].left.T_world_tcp
+    T_path = demo.keyposes[9].left.T_world_tcp @ T_inv(demo.keyposes[3].left.T_world_tcp) @ objs["bottle"].T_world_obj
+    assert np.allclose(in_hand[9].left.T_world_tcp, T_path @ T_obj_tcp)  # perceived frame on the demo path
+    assert not np.allclose(in_hand[9].left.T_world_tcp, demo.keyposes[9].left.T_world_tcp)

@@ -38,7 +38,7 @@ def test_a_round_cup_under_a_far_spout_is_held_from_the_arm_side(tmp_path):
     assert isinstance(rej, Rejection) and (rej.stage, rej.reason) == ("ik", "unreachable"), rej
     res = syn.run(tmp_path / "cap")
     assert isinstance(res, Episode), (res.stage, res.reason, res.detail)
-    assert res.meta.get("carried_turned") is True and res.meta.get("symmetry_turn_deg"), res.meta
+    assert res.meta.get("symmetry_turn_in_hand") is True and res.meta.get("symmetry_turn_deg"), res.meta
     joints = np.array([[kp.left.joints, kp.right.joints] for kp in res.keyposes])
     via = episode_via(joints, res.dense_joints.reshape(len(res.dense_joints), 2, -1))
     out = replay_episode(task, tmp_path / "cap", res.keyposes, via)

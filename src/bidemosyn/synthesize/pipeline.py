@@ -6,7 +6,8 @@ Stages, each timed (``timing_ms``) and each a possible rejection stage:
 singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect where the
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
 validation are timed together (``align+validate``): for an axially symmetric object the
-pipeline retries turns about its axis until one validates, then the same with
+pipeline retries turns about its axis until one validates (first changing the grasp only,
+then kept in the hand), then the same with
 ``LAMBDA_RETRY``; a rejection reports the plain alignment's failure (turn 0, configured λ).
 """
 
@@ -171,14 +172,14 @@ class Synthesizer:
         boxes = self._collision_boxes(seed, poses)
         first = None  # the plain alignment's failure names the cause; later retries' may not
         plain: dict[tuple[float, float], list] = {}  # (λ, turn) -> keyposes with the turned frame carried
-        for params, turn, round_carry in self._alignments(seed):
+        for params, turn, in_hand in self._alignments(seed):
             if self.config.align:
                 try:
                     keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params,
-                                              carried_frames=poses if round_carry else None)
+                                              carry_objects=poses if in_hand else None)
                 except KeyError as exc:
                     return clock.reject("align", "missing-anchor", str(exc), objects, meta)
-                if round_carry and _same_tcps(keyposes, plain[(params.lam, turn)]):
+                if in_hand and _same_tcps(keyposes, plain[(params.lam, turn)]):
                     continue  # nothing carried turns: the same keyposes failed already
                 plain.setdefault((params.lam, turn), keyposes)
             else:
@@ -192,8 +193,8 @@ class Synthesizer:
             return clock.reject(first.stage, first.reason, first.detail, objects, meta)
         if turn:
             meta["symmetry_turn_deg"] = round(float(np.degrees(turn)), 1)
-        if round_carry:
-            meta["carried_turned"] = True
+        if in_hand:
+            meta["symmetry_turn_in_hand"] = True
         if params.lam != self.align_params.lam:
             meta["lambda"] = params.lam
         cloud = object_cloud(est, self.config.points, self.config.seed)
@@ -218,7 +219,7 @@ class Synthesizer:
         that is smaller (a carried object's turned frame follows the demo path, so the
         carry's TCP path is the demo's); then the same non-zero turns with the carried
         object's own frame on the demo path, the TCP turned round it (``align_keyposes``'s
-        ``carried_frames``): a round cup carried under a spout beyond the holding arm's
+        ``carry_objects``): a round cup carried under a spout beyond the holding arm's
         reach, held from the side that faces the arm."""
         if not self.config.align:
             return [(self.align_params, 0.0, False)]
