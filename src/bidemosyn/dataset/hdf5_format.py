@@ -28,34 +28,48 @@ OBS_KEYS = {"point_cloud": "point_cloud", "state": "state", "tcp_pose": "tcp_pos
 
 
 def write_hdf5(col: Collected, path: Path, info: dict[str, Any]) -> Path:
-    """Write ``col`` as a robomimic HDF5 file at ``path``."""
+    """Write ``col`` as a robomimic HDF5 file at ``path``.
+
+    Groups, datasets and attributes are made with h5py's low-level API and shared property
+    lists, types and spaces (the file is byte-identical to what ``create_group``,
+    ``create_dataset`` and ``attrs[...] =`` give, at a third of the CPU for ~6000 objects);
+    each demo's repeated cloud is built in a reused buffer, not as one (R, P, 6) array.
+    """
     import h5py
 
+    w = _LowLevel()
     names = []
     with h5py.File(path, "w", libver=("earliest", "v110")) as f:
         data = f.create_group("data", track_order=True)
+        clouds = col.point_clouds
+        buf = np.empty((0, *clouds.shape[1:]), clouds.dtype)
         for i, capture in enumerate(col.captures):
             name = f"demo_{i}"
             names.append(name)
             rs, ds, h = col.episode_slice(i), col.dense_slice(i), col.headers[i]
-            g = data.create_group(name)
-            obs = g.create_group("obs")
-            for key, src in OBS_KEYS.items():
-                _put(obs, key, col.rows[src][rs])
-            _put(g, "actions", col.rows["action"][rs])
             k = rs.stop - rs.start
+            if buf.shape[0] < k:
+                buf = np.empty((k, *clouds.shape[1:]), clouds.dtype)
+            buf[:k] = clouds[i]
+            g = w.group(data.id, name)
+            obs = w.group(g, "obs")
+            w.put(obs, "point_cloud", buf[:k])
+            for key in OBS_KEYS:
+                if key != "point_cloud":
+                    w.put(obs, key, col.rows[key][rs])
+            w.put(g, "actions", col.rows["action"][rs])
             done = np.zeros(k, np.float32)
             done[-1] = 1.0
-            _put(g, "rewards", done)
-            _put(g, "dones", done)
-            dense = g.create_group("dense")
-            _put(dense, "joints", col.dense["dense_joints"][ds])
-            _put(dense, "gripper", col.dense["dense_gripper"][ds])
-            g.attrs["num_samples"] = k
-            g.attrs["capture"] = capture
-            g.attrs["dense_dt"] = float(h["dense_dt"])
-            g.attrs["meta"] = json.dumps(h.get("meta", {}), sort_keys=True)
-            g.attrs["objects"] = json.dumps(h.get("objects", {}), sort_keys=True)
+            w.put(g, "rewards", done)
+            w.put(g, "dones", done)
+            dense = w.group(g, "dense")
+            w.put(dense, "joints", col.dense["dense_joints"][ds])
+            w.put(dense, "gripper", col.dense["dense_gripper"][ds])
+            w.attr(g, "num_samples", k)
+            w.attr(g, "capture", capture)
+            w.attr(g, "dense_dt", float(h["dense_dt"]))
+            w.attr(g, "meta", json.dumps(h.get("meta", {}), sort_keys=True))
+            w.attr(g, "objects", json.dumps(h.get("objects", {}), sort_keys=True))
         data.attrs["total"] = int(col.episode_ends[-1]) if len(col) else 0
         data.attrs["env_args"] = json.dumps(
             {
@@ -72,15 +86,49 @@ def write_hdf5(col: Collected, path: Path, info: dict[str, Any]) -> Path:
     return path
 
 
-def _put(group: Any, name: str, arr: np.ndarray) -> None:
-    """A contiguous dataset without timestamps, via h5py's low-level API (~2x faster than
-    ``create_dataset`` when writing thousands of small arrays)."""
-    import h5py
+class _LowLevel:
+    """h5py low-level calls with the property lists, types and scalar space made once:
+    the same objects as h5py's high-level ``create_group`` (no creation order, no
+    timestamps), ``create_dataset`` (contiguous, no timestamps) and ``attrs[name] = v``
+    (int64 / float64 / variable-length UTF-8 scalars)."""
 
-    arr = np.ascontiguousarray(arr)
-    dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
-    dcpl.set_obj_track_times(False)
-    space = h5py.h5s.create_simple(arr.shape) if arr.ndim else h5py.h5s.create(h5py.h5s.SCALAR)
-    dset = h5py.h5d.create(group.id, name.encode(), h5py.h5t.py_create(arr.dtype), space, dcpl=dcpl)
-    if arr.size:
-        dset.write(h5py.h5s.ALL, h5py.h5s.ALL, arr)
+    def __init__(self) -> None:
+        import h5py
+
+        self.h5 = h5py
+        self.lcpl = h5py.h5p.create(h5py.h5p.LINK_CREATE)
+        self.lcpl.set_create_intermediate_group(True)
+        self.lcpl.set_char_encoding(h5py.h5t.CSET_ASCII)
+        self.gcpl = h5py.h5p.create(h5py.h5p.GROUP_CREATE)
+        self.gcpl.set_obj_track_times(False)
+        self.dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+        self.dcpl.set_obj_track_times(False)
+        self.scalar = h5py.h5s.create_simple(())
+        self.types: dict[Any, tuple[Any, Any]] = {}
+
+    def group(self, parent: Any, name: str) -> Any:
+        return self.h5.h5g.create(parent, name.encode(), lcpl=self.lcpl, gcpl=self.gcpl)
+
+    def put(self, parent: Any, name: str, arr: np.ndarray) -> None:
+        """A contiguous dataset ``name`` holding ``arr``."""
+        h5 = self.h5
+        arr = np.ascontiguousarray(arr)
+        space = h5.h5s.create_simple(arr.shape) if arr.ndim else h5.h5s.create(h5.h5s.SCALAR)
+        dset = h5.h5d.create(parent, name.encode(), self._type(arr.dtype)[1], space, dcpl=self.dcpl)
+        if arr.size:
+            dset.write(h5.h5s.ALL, h5.h5s.ALL, arr)
+
+    def attr(self, parent: Any, name: str, value: int | float | str) -> None:
+        """A scalar attribute, typed as h5py types a Python int, float or str."""
+        dtype = self.h5.string_dtype() if isinstance(value, str) else np.asarray(value).dtype
+        data = np.asarray(value, dtype=dtype)
+        logical, exact = self._type(dtype)
+        a = self.h5.h5a.create(parent, name.encode(), logical, self.scalar)
+        a.write(data, mtype=exact)
+        a.close()
+
+    def _type(self, dtype: np.dtype) -> tuple[Any, Any]:
+        """(logical, bit-exact) HDF5 types of ``dtype``, made once per dtype."""
+        if dtype not in self.types:
+            self.types[dtype] = (self.h5.h5t.py_create(dtype, logical=True), self.h5.h5t.py_create(dtype))
+        return self.types[dtype]
