@@ -21,8 +21,10 @@ class Collected(NamedTuple):
     Attributes:
         captures: (E,) capture names.
         headers: (E,) shard headers (task, objects, meta, dense_dt).
-        rows: per-keypose arrays with R = sum of K rows: point_cloud (R, P, 6), state (R, 26),
-            action (R, 14), tcp_pose (R, 2, 7), gripper (R, 2), joints (R, 2, J).
+        rows: per-keypose arrays with R = sum of K rows: state (R, 26), action (R, 14),
+            tcp_pose (R, 2, 7), gripper (R, 2), joints (R, 2, J); the per-row clouds
+            (R, P, 6) come from :meth:`cloud_rows` (each episode's cloud repeated on its rows,
+            made only by the formats that store it that way).
         episode_ends: (E,) int64 cumulative row counts.
         dense: dense_joints (D, 2, J), dense_gripper (D, 2).
         dense_ends: (E,) int64 cumulative dense step counts.
@@ -43,6 +45,12 @@ class Collected(NamedTuple):
     def episode_slice(self, i: int) -> slice:
         start = 0 if i == 0 else int(self.episode_ends[i - 1])
         return slice(start, int(self.episode_ends[i]))
+
+    def cloud_rows(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """(stop - start, P, 6) float32: the cloud of each row's episode, rows [start, stop)."""
+        stop = int(self.episode_ends[-1]) if stop is None else stop
+        episode = np.searchsorted(self.episode_ends, np.arange(start, stop), side="right")
+        return self.point_clouds[episode]
 
     def dense_slice(self, i: int) -> slice:
         start = 0 if i == 0 else int(self.dense_ends[i - 1])
@@ -74,10 +82,8 @@ def collect(out_dir: Path, captures: list[str], cache: dict[str, Shard] | None =
         d += a.dense_joints.shape[0]
         ends.append(n)
         dends.append(d)
-    K = np.diff(np.asarray([0] + ends))
     flat = {k: _cat(v) for k, v in rows.items()}
     pcs = np.stack(clouds) if clouds else np.zeros((0, 0, 6), np.float32)
-    flat["point_cloud"] = np.repeat(pcs, K, axis=0) if clouds else np.zeros((0, 0, 6), np.float32)
     return Collected(
         captures=names,
         headers=headers,

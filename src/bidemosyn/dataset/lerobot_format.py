@@ -51,7 +51,7 @@ def write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
     cols = {
         "observation.state": col.rows["state"],
         "action": col.rows["action"],
-        "observation.pointcloud": col.rows["point_cloud"],
+        "observation.pointcloud": col.cloud_rows() if R else np.zeros((0, P, 6), np.float32),
         "observation.tcp_pose": col.rows["tcp_pose"].reshape(R, 14),
         "observation.joints": col.rows["joints"].reshape(R, 2 * J),
         "timestamp": (frame_index / fps).astype(np.float32),

@@ -31,6 +31,7 @@ from .collect import Collected
 ZARR_FORMAT = "bidemosyn.dp3/1"
 ZARR_RELPATH = Path("zarr") / "data.zarr"
 _CHUNK_BYTES = 1 << 22  # ~4 MiB per chunk
+_BLOCK_CHUNKS = 8  # the repeated clouds are made and written this many chunks at a time
 
 
 def write_zarr(col: Collected, path: Path, info: dict[str, Any]) -> Path:
@@ -38,8 +39,13 @@ def write_zarr(col: Collected, path: Path, info: dict[str, Any]) -> Path:
     import zarr
 
     root = zarr.open_group(str(path), mode="w", zarr_format=2)
+    R = int(col.episode_ends[-1]) if len(col) else 0
+    shape = (R, *col.point_clouds.shape[1:])
+    clouds = root.create_array("data/point_cloud", shape=shape, dtype=np.float32, chunks=_chunks(shape, 4))
+    step = clouds.chunks[0] * _BLOCK_CHUNKS  # whole chunks per call: the same chunks as one write
+    for r0 in range(0, R, step):
+        clouds[r0 : r0 + step] = col.cloud_rows(r0, min(R, r0 + step)).astype(np.float32, copy=False)
     arrays = {
-        "data/point_cloud": col.rows["point_cloud"],
         "data/state": col.rows["state"],
         "data/action": col.rows["action"],
         "data/tcp_pose": col.rows["tcp_pose"],
@@ -53,7 +59,7 @@ def write_zarr(col: Collected, path: Path, info: dict[str, Any]) -> Path:
     for name, data in arrays.items():
         dtype = np.int64 if name.endswith("episode_ends") else np.float32
         data = np.ascontiguousarray(data, dtype=dtype)
-        arr = root.create_array(name, shape=data.shape, dtype=dtype, chunks=_chunks(data))
+        arr = root.create_array(name, shape=data.shape, dtype=dtype, chunks=_chunks(data.shape, data.itemsize))
         if data.size:
             arr[...] = data
     ks = sorted({int(k) for k in np.diff(np.concatenate([[0], col.episode_ends]))})
@@ -77,7 +83,8 @@ def write_zarr(col: Collected, path: Path, info: dict[str, Any]) -> Path:
     return path
 
 
-def _chunks(data: np.ndarray) -> tuple[int, ...]:
-    row_bytes = max(1, int(np.prod(data.shape[1:], dtype=np.int64)) * data.itemsize)
-    rows = max(1, min(max(data.shape[0], 1), _CHUNK_BYTES // row_bytes))
-    return (rows, *data.shape[1:])
+def _chunks(shape: tuple[int, ...], itemsize: int) -> tuple[int, ...]:
+    """Chunks of whole rows, ~``_CHUNK_BYTES`` each (all rows when fewer)."""
+    row_bytes = max(1, int(np.prod(shape[1:], dtype=np.int64)) * itemsize)
+    rows = max(1, min(max(shape[0], 1), _CHUNK_BYTES // row_bytes))
+    return (rows, *shape[1:])
