@@ -33,12 +33,6 @@ PRELOAD = (
 """Modules the fork server imports before forking the workers: everything a worker imports
 on its captures (measured), so that no worker imports anything itself."""
 
-FINALIZE_PRELOAD = ("h5py", "zarr", "matplotlib.pyplot")
-"""What the finalize jobs import (~0.6 s CPU), also imported by the fork server while the
-parent prepares the seeds (the fork server still finishes first), so the workers have it
-when the last capture is done. Not pyarrow: its import starts jemalloc's background thread,
-which a fork would not carry (it is 0.08 s)."""
-
 CHUNKSIZE = 4  # captures per task message: fewer round trips, a short tail
 
 _WORKER: Synthesizer | None = None
@@ -55,8 +49,7 @@ def prestart() -> None:
 
     for var in THREAD_VARS:
         os.environ.setdefault(var, "1")  # read by the fork server's numpy: one thread per worker
-    os.environ.setdefault("MPLBACKEND", "Agg")  # the figures' backend, chosen when pyplot is preloaded
-    mp.get_context("forkserver").set_forkserver_preload([*PRELOAD, *FINALIZE_PRELOAD])
+    mp.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
     forkserver.ensure_running()
 
 
