@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
+import os
 from pathlib import Path
 
 import numpy as np
@@ -146,14 +147,22 @@ class RobotMasker:
 
 
 _MASKERS: dict[tuple, RobotMasker] = {}
+_BY_ARGS: dict[tuple, RobotMasker] = {}  # the same maskers by absolute path as given: no resolve() per capture
 
 
 def robot_masker(model_path: str | Path, arm_joints: Mapping[str, Sequence[str]]) -> RobotMasker:
     """A shared :class:`RobotMasker` per (model, joints): compiling and the GL context are
     paid once per process."""
-    key = (str(Path(model_path).resolve()), tuple((a, tuple(j)) for a, j in sorted(arm_joints.items())))
+    joints = tuple((a, tuple(j)) for a, j in sorted(arm_joints.items()))
+    given = (str(model_path), joints)
+    hit = _BY_ARGS.get(given)
+    if hit is not None:
+        return hit
+    key = (str(Path(model_path).resolve()), joints)
     if key not in _MASKERS:
         _MASKERS[key] = RobotMasker(model_path, arm_joints)
+    if os.path.isabs(given[0]):  # a relative path may name another file after a chdir
+        _BY_ARGS[given] = _MASKERS[key]
     return _MASKERS[key]
 
 
