@@ -220,7 +220,10 @@ class TrajectoryChecker:
 
     @staticmethod
     def _update_attachments(world, keyposes, k, deco, held, pose) -> None:
-        """Attach an object to a gripper that closed on it at keypose ``k``; detach on open."""
+        """Attach an object to a gripper that closed on it at keypose ``k``; detach on open.
+        A handover: an object released by one gripper while the other is closed round it
+        (it closed there while the first held it) goes on with the other gripper instead of
+        staying in the air where it was released."""
         for a in ARMS:
             g0, g1 = keyposes[k - 1].arm(a).gripper, keyposes[k].arm(a).gripper
             T_tcp = keyposes[k].arm(a).T_world_tcp
@@ -237,6 +240,12 @@ class TrajectoryChecker:
                 pose[name] = T_tcp @ T_tcp_obj
                 world.detach(a, pose[name])
                 held[a.value] = None
+                b = a.other
+                T_tcp_b = keyposes[k].arm(b).T_world_tcp
+                if (keyposes[k - 1].arm(b).gripper == 1 and keyposes[k].arm(b).gripper == 1
+                        and held[b.value] is None and _within_reach(world, name, T_tcp_b)):
+                    world.attach(b, name, T_inv(T_tcp_b) @ pose[name])
+                    held[b.value] = name
 
 
 def _limit_tilts(world, space, states: np.ndarray) -> None:
