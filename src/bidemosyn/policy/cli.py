@@ -29,6 +29,8 @@ def register(app: typer.Typer) -> None:
         objects: int = typer.Option(2, "--objects", help="Objects in the cloud (EquiBot --frame objects)."),
         rotations: str = typer.Option("steps", "--rotations", help="EquiBot objects: orientations as steps | start."),
         extents: bool = typer.Option(False, "--extents", help="EquiBot objects: feed the objects' extents."),
+        object_yaw: bool = typer.Option(False, "--object-yaw", help="EquiBot objects: each object's own yaw "
+                                        "(principal axis) for its keyposes; needs --rotations start."),
         threads: int = typer.Option(0, "--threads", help="torch CPU threads (0 = the cores not busy, >= 1)."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
@@ -48,7 +50,8 @@ def register(app: typer.Typer) -> None:
         else:
             d = schedule_defaults(schedule, policy)
             pcfg = PolicyConfig(policy=policy, points=points or d["points"], encoder_hidden=d["encoder_hidden"], rho=rho,
-                                frame=frame, objects=objects, rotations=rotations, extents=extents)
+                                frame=frame, objects=objects, rotations=rotations, extents=extents,
+                                object_yaw=object_yaw)
             cfg = TrainConfig(epochs=epochs or epochs_for(schedule, policy, count_episodes(dataset)), batch_size=batch_size or d["batch_size"], seed=seed,
                               device=device, threads=threads, policy=pcfg)
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "

@@ -58,6 +58,9 @@ class PolicyConfig:
         extents: the ``objects`` frame also feeds each object's extents along the canonical
             axes. ``start`` + extents had the lower offline error but scored 5/20 against
             11/20 OOD in the twin (docs/results.md), hence the defaults.
+        object_yaw: the ``objects`` frame also gives every object its own yaw (horizontal
+            principal axis) and expresses object-anchored keyposes in it (needs
+            ``rotations="start"``; for objects lying at a yaw, e.g. plugpen).
     """
 
     policy: str = "dp3"
@@ -77,6 +80,7 @@ class PolicyConfig:
     objects: int = 2
     rotations: str = "steps"
     extents: bool = False
+    object_yaw: bool = False
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -98,6 +102,10 @@ class PolicyConfig:
                              field="inference_steps")
         if not 0.0 <= self.rho <= 1.0:
             raise InputError(f"coordination strength must lie in [0, 1], got {self.rho}", field="rho")
+        if self.object_yaw and (self.frame != "objects" or self.rotations != "start"):
+            raise InputError(f"needs frame='objects' and rotations='start' (orientations relative to the "
+                             f"object's frame), got frame={self.frame!r}, rotations={self.rotations!r}",
+                             field="object_yaw")
         _positive("length_scale", self.length_scale)
         _positive("jitter", self.jitter, "a positive diagonal keeps Sigma invertible even at rho = 1")
 
@@ -160,6 +168,7 @@ class TrainConfig:
         pol = dict(data["policy"])
         pol.setdefault("rotations", "steps")  # the representations before the fields existed
         pol.setdefault("extents", False)
+        pol.setdefault("object_yaw", False)
         data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 

@@ -30,7 +30,19 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    policy (an untrained network with a mean-subtracting normaliser scored 5/5 in the
    twin), so the network must produce the trajectory itself. The gripper is standardised.
 
-The whole map (cloud, state) -> actions commutes with x -> a G x + t (tested).
+6. ``object_yaw`` (for objects lying at a yaw, e.g. plugpen's marker and cap): each object
+   also has its own frame R_m = R Rz(psi_m), psi_m its horizontal principal axis
+   (:func:`.objects.object_yaw`). Its features are R_m^T Z_m (invariant to the object's
+   yaw), the invariants gain (cos psi_m, sin psi_m), object-anchored positions become
+   Rz(-psi_a) R^T (P - c_a) / s_a, and orientations are the TCP orientation relative to
+   its anchor: D_k = F^T W_k R (W_k the rotation from the start after step k, F = R_a for
+   an object-anchored step, R for a start-anchored one; with F = R this is the ``start``
+   form R^T w). Orientations choose their anchor separately (``rot_anchor``), by the
+   smaller angular variance. A grasp that turns with the object is then a constant.
+
+The whole map (cloud, state) -> actions commutes with x -> a G x + t (tested), and with
+``object_yaw`` the canonical actions are invariant to a yaw of one object about its own
+centroid together with the object-anchored keyposes (tested).
 """
 
 from __future__ import annotations
@@ -43,7 +55,7 @@ from .config import PolicyConfig
 from .dp3 import STD_FLOOR, _t
 from .equibot import _rot_in, _rot_out
 from .objects import SceneFrame, scene_frame
-from .so3 import cumulative, steps
+from .so3 import aa_to_quat, cumulative, quat_mul, quat_to_aa, steps
 from .vn import VNBlock
 
 NEIGHBOURS = 8
@@ -62,7 +74,8 @@ class ObjectEquiBotEncoder(nn.Module):
         self.blocks = nn.ModuleList([VNBlock(3, h)] + [VNBlock(2 * h, h) for _ in range(cfg.encoder_layers - 1)])
         self.feat_head = nn.Sequential(nn.Linear(M * 3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
         self.extents = cfg.extents
-        self.inv_dim = state_dim + (10 if cfg.extents else 4) * M
+        self.object_yaw = cfg.object_yaw
+        self.inv_dim = state_dim + ((10 if cfg.extents else 4) + (2 if cfg.object_yaw else 0)) * M
         self.state_mlp = nn.Sequential(nn.Linear(self.inv_dim, cfg.state_embed), nn.ReLU(),
                                        nn.Linear(cfg.state_embed, cfg.state_embed))
         self.out_dim = cfg.obs_dim + cfg.state_embed
@@ -71,6 +84,8 @@ class ObjectEquiBotEncoder(nn.Module):
         self.register_buffer("anchor", torch.full((horizon, 2), ANCHOR_START, dtype=torch.long))
         self.register_buffer("c_mean", torch.zeros(horizon, action_dim))
         self.register_buffer("c_std", torch.ones(horizon, action_dim))
+        if cfg.object_yaw:  # orientations' anchors (K, 2), chosen apart from the positions'
+            self.register_buffer("rot_anchor", torch.full((horizon, 2), ANCHOR_START, dtype=torch.long))
 
     # -- point features -------------------------------------------------------------------
     def frame(self, points: torch.Tensor, state: torch.Tensor, full_points: torch.Tensor | None = None) -> SceneFrame:
@@ -110,7 +125,9 @@ class ObjectEquiBotEncoder(nn.Module):
         arm = torch.cat([_rot_in(fr.R, fr.p0 - c_arm) / L, _rot_in(fr.R, st[..., 3:6]), _rot_in(fr.R, st[..., 6:9]),
                          _rot_in(fr.R, world_gravity(state)), st[..., 12:13]], dim=-1)
         geo = [_rot_in(fr.R, fr.c - fr.p0[:, :1]) / L, (fr.s / fr.L[:, None])[..., None]]
-        geo = torch.cat(geo + ([fr.ext / L] if self.extents else []), dim=-1)
+        geo += [fr.ext / L] if self.extents else []
+        geo += [torch.stack([fr.yaw.cos(), fr.yaw.sin()], dim=-1)] if self.object_yaw else []
+        geo = torch.cat(geo, dim=-1)
         return torch.cat([arm.flatten(1), geo.flatten(1)], dim=-1)
 
     def encode(self, points: torch.Tensor, state: torch.Tensor,
@@ -118,8 +135,10 @@ class ObjectEquiBotEncoder(nn.Module):
         """``points`` (B, N, 3) feed the features; the frame comes from ``full_points``
         (B, F, 3), the cloud they were subsampled from, when given."""
         fr = self.frame(points, state, full_points)
-        Z = self.vector_features(points, fr)
-        feat = self.feat_head(_rot_in(fr.R, Z).flatten(1))
+        Z = _rot_in(fr.R, self.vector_features(points, fr))  # (B, M, C, 3) in R
+        if self.object_yaw:
+            Z = _yaw(Z, -fr.yaw[:, :, None])  # R_m^T Z_m: each object in its own frame
+        feat = self.feat_head(Z.flatten(1))
         inv = (self.invariants(state, fr) - self.inv_mean) / self.inv_std
         return torch.cat([feat, self.state_mlp(inv)], dim=-1), fr
 
@@ -133,25 +152,43 @@ class ObjectEquiBotEncoder(nn.Module):
         scale = torch.where(obj, s_arm[:, None], fr.L[:, None, None])
         return origin, scale
 
-    def _canonical(self, actions: torch.Tensor, fr: SceneFrame, anchor: torch.Tensor) -> torch.Tensor:
+    def _psi(self, fr: SceneFrame, anchor: torch.Tensor) -> torch.Tensor:
+        """Yaw (B, K, 2) of every step's and arm's anchor frame about e3: psi_a for
+        object-anchored steps with ``object_yaw``, else 0 (the frame R itself)."""
+        psi_arm = fr.yaw[:, [0, self.objects - 1]][:, None]  # (B, 1, 2)
+        if not self.object_yaw:
+            return torch.zeros_like(psi_arm).expand(-1, anchor.shape[0], -1)
+        return torch.where((anchor == ANCHOR_OBJECT)[None], psi_arm, torch.zeros_like(psi_arm))
+
+    def _canonical(self, actions: torch.Tensor, fr: SceneFrame, anchor: torch.Tensor,
+                   rot_anchor: torch.Tensor | None = None) -> torch.Tensor:
         a = actions.reshape(*actions.shape[:2], 2, 7)
         P = fr.p0[:, None] + a[..., :3].cumsum(dim=1)  # absolute TCP positions (B, K, 2, 3)
         origin, scale = self._anchors(fr, anchor)
-        X = _rot_in(fr.R, P - origin) / scale[..., None]
+        X = _yaw(_rot_in(fr.R, P - origin), -self._psi(fr, anchor)) / scale[..., None]
         w = cumulative(a[..., 3:6]) if self.from_start else a[..., 3:6]
-        return torch.cat([X, _rot_in(fr.R, w), a[..., 6:7]], dim=-1).reshape(actions.shape)
+        w = _rot_in(fr.R, w)
+        if self.object_yaw:  # D = Rz(-psi) R^T W R
+            w = _turn(w, -self._psi(fr, anchor if rot_anchor is None else rot_anchor))
+        return torch.cat([X, w, a[..., 6:7]], dim=-1).reshape(actions.shape)
+
+    def _rot_anchor(self) -> torch.Tensor | None:
+        return self.rot_anchor if self.object_yaw else None
 
     def actions_in(self, actions: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
         """World actions (B, K, 14) -> normalised canonical model space."""
-        return (self._canonical(actions, fr, self.anchor) - self.c_mean) / self.c_std
+        return (self._canonical(actions, fr, self.anchor, self._rot_anchor()) - self.c_mean) / self.c_std
 
     def actions_out(self, x: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
         """Model space (B, K, 14) -> world actions."""
         a = (x * self.c_std + self.c_mean).reshape(*x.shape[:2], 2, 7)
         origin, scale = self._anchors(fr, self.anchor)
-        P = origin + _rot_out(fr.R, a[..., :3]) * scale[..., None]
+        P = origin + _rot_out(fr.R, _yaw(a[..., :3], self._psi(fr, self.anchor))) * scale[..., None]
         dp = torch.diff(P, dim=1, prepend=fr.p0[:, None])
-        w = _rot_out(fr.R, a[..., 3:6])
+        w = a[..., 3:6]
+        if self.object_yaw:
+            w = _turn(w, self._psi(fr, self.rot_anchor))
+        w = _rot_out(fr.R, w)
         w = steps(w) if self.from_start else w
         return torch.cat([dp, w, a[..., 6:7]], dim=-1).reshape(x.shape)
 
@@ -170,7 +207,7 @@ class ObjectEquiBotEncoder(nn.Module):
             inv.append(self.invariants(st, fr))
             for kind in canon:
                 anchor = torch.full((K, 2), kind, dtype=torch.long)
-                canon[kind].append(self._canonical(ac, fr, anchor).reshape(len(p), K, 2, 7))
+                canon[kind].append(self._canonical(ac, fr, anchor, anchor).reshape(len(p), K, 2, 7))
                 scales[kind].append(self._anchors(fr, anchor)[1])
         inv_t = torch.cat(inv)
         self.inv_mean.copy_(inv_t.mean(0).float())
@@ -183,7 +220,14 @@ class ObjectEquiBotEncoder(nn.Module):
         anchor = torch.where(spread[ANCHOR_OBJECT] < spread[ANCHOR_START], ANCHOR_OBJECT, ANCHOR_START)
         self.anchor.copy_(anchor)
         obj = (anchor == ANCHOR_OBJECT)[None, ..., None]
-        c = torch.where(obj, torch.cat(canon[ANCHOR_OBJECT]), torch.cat(canon[ANCHOR_START])).numpy()
+        c = torch.where(obj, torch.cat(canon[ANCHOR_OBJECT]), torch.cat(canon[ANCHOR_START]))
+        if self.object_yaw:  # orientations: the anchor with the smaller angular variance
+            turn = {kind: torch.cat(canon[kind])[..., 3:6].var(0, unbiased=False).sum(-1) for kind in canon}
+            rot = torch.where(turn[ANCHOR_OBJECT] < turn[ANCHOR_START], ANCHOR_OBJECT, ANCHOR_START)
+            self.rot_anchor.copy_(rot)
+            robj = (rot == ANCHOR_OBJECT)[None, ..., None]
+            c[..., 3:6] = torch.where(robj, torch.cat(canon[ANCHOR_OBJECT]), torch.cat(canon[ANCHOR_START]))[..., 3:6]
+        c = c.numpy()
         c = c.reshape(len(points), K, 14)
         # No data mean for the pose parts: scaled only, by their RMS per step, arm and
         # dimension, so that an untrained network (x0 ~ 0) puts every keypose on its anchor
@@ -194,3 +238,17 @@ class ObjectEquiBotEncoder(nn.Module):
         mean[..., 6], scale[..., 6] = g.mean(0), g.std(0)
         self.c_mean.copy_(_t(mean.reshape(K, 14)))
         self.c_std.copy_(_t(np.maximum(scale.reshape(K, 14), STD_FLOOR)))
+
+
+def _yaw(v: torch.Tensor, psi: torch.Tensor) -> torch.Tensor:
+    """Rz(psi) v for vectors v (..., 3) in R's coordinates and angles psi broadcasting to v[..., 0]."""
+    cos, sin = psi.cos(), psi.sin()
+    x, y = v[..., 0], v[..., 1]
+    return torch.stack([cos * x - sin * y, sin * x + cos * y, v[..., 2]], dim=-1)
+
+
+def _turn(r: torch.Tensor, psi: torch.Tensor) -> torch.Tensor:
+    """Axis-angle of Rz(psi) exp(r) for r (..., 3) (exact, through quaternions)."""
+    half = 0.5 * psi
+    q = torch.stack([half.cos(), torch.zeros_like(half), torch.zeros_like(half), half.sin()], dim=-1)
+    return quat_to_aa(quat_mul(q.expand(*r.shape[:-1], 4), aa_to_quat(r)))

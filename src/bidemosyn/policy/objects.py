@@ -13,6 +13,10 @@ together), and none of it is learnt, so it does not turn when the cloud is re-sa
   distance of the object's points to c_m), the arm distance L = |p_left - p_right| (the
   scale of robot-anchored quantities) and the rotation R (B, 3, 3) with columns
   e1 = horizontal part of p_right - p_left, e2 = up x e1, e3 = up (gravity from the state).
+- :func:`object_yaw`: the angle psi_m of each object's horizontal principal axis in R's
+  (e1, e2) plane, in (-pi/2, pi/2] (the axis is signed towards +e1, so an elongated object
+  lying across the arms has a stable yaw; a round one has none, so it is used only with
+  ``object_yaw``). An object's own frame is R_m = R Rz(psi_m).
 """
 
 from __future__ import annotations
@@ -38,6 +42,8 @@ class SceneFrame(NamedTuple):
         R: canonical rotation (B, 3, 3), columns in world coordinates.
         ext: object extents (B, M, 6): min and max of each object's points along R's axes,
             relative to its centroid (metres).
+        yaw: psi_m (B, M) (radians) of each object's horizontal principal axis about e3,
+            from e1 (:func:`object_yaw`).
     """
 
     c: torch.Tensor
@@ -47,6 +53,7 @@ class SceneFrame(NamedTuple):
     L: torch.Tensor
     R: torch.Tensor
     ext: torch.Tensor
+    yaw: torch.Tensor
 
 
 def split_objects(points: torch.Tensor, objects: int) -> torch.Tensor:
@@ -116,6 +123,7 @@ def scene_frame(points: torch.Tensor, state: torch.Tensor, objects: int,
     c, s = object_stats(full, labels, objects)
     R = robot_rotation(state)
     ext = object_extents(full, labels, c, R, objects)
+    yaw = object_yaw(full, labels, c, R, objects)
     if full_points is not None:
         labels = torch.cdist(points, c).argmin(dim=-1)
     p0 = state.reshape(-1, 2, 13)[..., :3]
@@ -126,8 +134,9 @@ def scene_frame(points: torch.Tensor, state: torch.Tensor, objects: int,
     c = torch.gather(c, 1, order[..., None].expand(-1, -1, 3))
     s = torch.gather(s, 1, order)
     ext = torch.gather(ext, 1, order[..., None].expand(-1, -1, 6))
+    yaw = torch.gather(yaw, 1, order)
     L = (p0[:, 0] - p0[:, 1]).norm(dim=-1).clamp_min(EPS)
-    return SceneFrame(c, s, labels, p0, L, R, ext)
+    return SceneFrame(c, s, labels, p0, L, R, ext, yaw)
 
 
 def object_extents(points: torch.Tensor, labels: torch.Tensor, c: torch.Tensor, R: torch.Tensor,
@@ -140,3 +149,20 @@ def object_extents(points: torch.Tensor, labels: torch.Tensor, c: torch.Tensor, 
     lo = torch.where(mine, local[:, :, None], big).amin(dim=1)
     hi = torch.where(mine, local[:, :, None], -big).amax(dim=1)
     return torch.cat([lo - c_local, hi - c_local], dim=-1)
+
+
+def object_yaw(points: torch.Tensor, labels: torch.Tensor, c: torch.Tensor, R: torch.Tensor,
+               objects: int) -> torch.Tensor:
+    """psi (B, M) in (-pi/2, pi/2]: the direction of each object's largest horizontal spread
+    (principal axis of its points' (e1, e2) coordinates), measured from e1 about e3.
+
+    psi = atan2(2 Sxy, Sxx - Syy) / 2 for the object's 2x2 horizontal covariance S: it is
+    invariant to translation, scale and rotation of the whole scene (S is expressed in R)
+    and follows a yaw of the object alone, as long as its axis stays within 90 deg of e1.
+    """
+    onehot = torch.nn.functional.one_hot(labels, objects).to(points.dtype)  # (B, N, M)
+    count = onehot.sum(dim=1).clamp_min(1.0)
+    local = torch.einsum("bij,bni->bnj", R[..., :2], points)[:, :, None] \
+        - torch.einsum("bij,bmi->bmj", R[..., :2], c)[:, None]  # (B, N, M, 2)
+    cov = torch.einsum("bnm,bnmi,bnmj->bmij", onehot, local, local) / count[..., None, None]
+    return 0.5 * torch.atan2(2.0 * cov[..., 0, 1], cov[..., 0, 0] - cov[..., 1, 1])
