@@ -19,14 +19,19 @@ def untrained_dataset(twin_pouring, tmp_path_factory):
     return root / "ds"
 
 
-@pytest.fixture(scope="module", params=["dp3", "equibot"])
+VARIANTS = {"dp3": dict(policy="dp3"), "equibot": dict(policy="equibot"),
+            "equibot-yaw": dict(policy="equibot", rotations="start", object_yaw=True)}
+
+
+@pytest.fixture(scope="module", params=list(VARIANTS))
 def untrained_run(request, untrained_dataset):
     """A policy trained for one step at a negligible learning rate on a tiny dataset (its
-    normaliser is fitted: for EquiBot that includes the per-step object/start anchors)."""
+    normaliser is fitted: for EquiBot that includes the per-step object/start anchors and,
+    with ``object_yaw``, the objects' own frames)."""
     from bidemosyn.policy.config import PolicyConfig, TrainConfig
     from bidemosyn.policy.train import train
 
-    pol = PolicyConfig(policy=request.param, points=128, encoder_hidden=16, obs_dim=32, state_embed=32,
+    pol = PolicyConfig(**VARIANTS[request.param], points=128, encoder_hidden=16, obs_dim=32, state_embed=32,
                        arm_channels=16, fused_channels=32)
     run = untrained_dataset.parent / f"run_{request.param}"
     train(untrained_dataset, run, TrainConfig(epochs=1, batch_size=4, lr=1e-9, warmup_steps=0, policy=pol),
