@@ -94,3 +94,12 @@ def test_sliced_run_with_resume_reproduces_an_uninterrupted_run(make_dataset, tm
     np.testing.assert_allclose(a["losses"], b["losses"], rtol=1e-5)
     for k in a["ema"]:
         torch.testing.assert_close(a["ema"][k], b["ema"][k], rtol=1e-4, atol=1e-6)
+
+
+def test_training_logs_plain_progress_lines_when_stderr_is_not_a_terminal(make_dataset, tmp_path, capsys):
+    """A log file shows no live bar, so a tenth of the run at a time gets one line."""
+    ds = make_dataset(episodes=8, points=64, seed=0)
+    train(ds, tmp_path / "run", small_train("dp3", epochs=10), progress=True)
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("train epoch")]
+    assert [ln.split()[2] for ln in lines] == [f"{e}/10" for e in range(1, 11)], lines
+    assert all("samples/s" in ln and "loss" in ln for ln in lines)

@@ -129,6 +129,7 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
 
     stop = cfg.epochs if stop_at is None else max(epoch0, min(cfg.epochs, stop_at))
     t_start, samples = time.perf_counter(), 0
+    log_every = max(1, cfg.epochs // 10)
     columns = [TextColumn("[bold]train[/] {task.description}"), BarColumn(), MofNCompleteColumn(),
                TimeRemainingColumn(), TextColumn("loss {task.fields[loss]}")]
     with Progress(*columns, console=err_console, disable=not progress, transient=False) as bar:
@@ -154,6 +155,10 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
                 total += float(loss.detach()) * len(idx)
             losses.append(total / E)
             bar.update(task, advance=1, loss=f"{losses[-1]:.4f}")
+            if progress and not err_console.is_terminal and (epoch + 1) % log_every == 0:
+                # a log file shows no live bar: one plain line per tenth of the run
+                err_console.print(f"train epoch {epoch + 1}/{cfg.epochs} loss {losses[-1]:.4f} "
+                                  f"{samples / max(time.perf_counter() - t_start, 1e-9):.1f} samples/s", highlight=False)
             if (epoch + 1) % cfg.checkpoint_every == 0 and epoch + 1 < stop:
                 save_checkpoint(run_dir, payload(epoch + 1, wall0 + time.perf_counter() - t_start))
     wall = time.perf_counter() - t_start
