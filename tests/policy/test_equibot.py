@@ -1,5 +1,7 @@
 """SIM(3) equivariance of the EquiBot-style encoder and of the whole policy's predictions."""
 
+from typing import NamedTuple
+
 import numpy as np
 import pytest
 import torch
@@ -20,6 +22,44 @@ def _transform(points, state, G, t, a):
     st[..., 3:6] = st[..., 3:6] @ G.T
     st[..., 6:9] = st[..., 6:9] @ G.T
     return p2, st.reshape(-1, 26)
+
+
+class Transformed(NamedTuple):
+    """A model's encodings and samples for a scene batch and for the same batch moved by
+    x -> a G x + t (``_transform``)."""
+
+    G: torch.Tensor
+    t: torch.Tensor
+    a: float
+    e1: torch.Tensor
+    fr1: object
+    e2: torch.Tensor
+    fr2: object
+    y1: torch.Tensor  # (B, K, 2, 7)
+    y2: torch.Tensor
+
+
+def transformed(model, pts, st, horizon: int) -> Transformed:
+    """Encode and sample (seeded) ``pts``/``st`` and their transformed copy."""
+    G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
+    t, a = torch.tensor([0.3, -0.2, 0.5], dtype=torch.float64), 1.7
+    p2, st2 = _transform(pts, st, G, t, a)
+    B = len(pts)
+    with torch.no_grad():
+        e1, fr1 = model.encoder.encode(pts, st)
+        e2, fr2 = model.encoder.encode(p2, st2)
+        y1 = model.sample(pts, st, torch.Generator().manual_seed(5)).reshape(B, horizon, 2, 7)
+        y2 = model.sample(p2, st2, torch.Generator().manual_seed(5)).reshape(B, horizon, 2, 7)
+    return Transformed(G, t, a, e1, fr1, e2, fr2, y1, y2)
+
+
+def assert_keyposes_follow(tr: Transformed) -> None:
+    """The condition is invariant; positions move with a G x + t's linear part (the keyposes
+    are relative), rotation vectors turn with G, grippers stay."""
+    torch.testing.assert_close(tr.e2, tr.e1)
+    torch.testing.assert_close(tr.y2[..., :3], tr.a * tr.y1[..., :3] @ tr.G.T)
+    torch.testing.assert_close(tr.y2[..., 3:6], tr.y1[..., 3:6] @ tr.G.T)
+    torch.testing.assert_close(tr.y2[..., 6], tr.y1[..., 6])
 
 
 ROTATIONS = {"sim3": np.array([0.4, -1.1, 0.7]), "gravity": np.array([0.0, 0.0, 1.3]), "translation": np.zeros(3)}

@@ -8,14 +8,14 @@ import torch
 
 from bidemosyn.dataset import fps_sample
 from bidemosyn.features import keypose_state
-from bidemosyn.geometry import axis_angle_to_R, rotation_angle
+from bidemosyn.geometry import rotation_angle
 from bidemosyn.policy.model import BimanualDiffusionPolicy
 from bidemosyn.policy.objects import scene_frame
 from bidemosyn.policy.sampling import subsample
 from bidemosyn.policy.synthetic import home_keypose
 
 from .conftest import small_policy
-from .test_equibot import _transform
+from .test_equibot import _transform, assert_keyposes_follow, transformed
 
 K = 6
 
@@ -68,21 +68,13 @@ def test_predictions_rotate_translate_and_scale_with_a_two_object_scene(rotation
     model = _model("objects", rotations=rotations, extents=extents)
     pts, st = zip(*[_scene(s) for s in (11, 12)])
     pts, st = torch.as_tensor(np.stack(pts)), torch.as_tensor(np.stack(st))
-    G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
-    t, a = torch.tensor([0.3, -0.2, 0.5], dtype=torch.float64), 1.7
-    p2, st2 = _transform(pts, st, G, t, a)
-    with torch.no_grad():
-        e1, fr1 = model.encoder.encode(pts, st)
-        e2, fr2 = model.encoder.encode(p2, st2)
-        y1 = model.sample(pts, st, torch.Generator().manual_seed(5)).reshape(2, K, 2, 7)
-        y2 = model.sample(p2, st2, torch.Generator().manual_seed(5)).reshape(2, K, 2, 7)
+    tr = transformed(model, pts, st, K)
+    G, t, a, fr1, fr2 = tr.G, tr.t, tr.a, tr.fr1, tr.fr2
     torch.testing.assert_close(fr2.c, a * fr1.c @ G.T + t)
     torch.testing.assert_close(fr2.s, a * fr1.s)
     torch.testing.assert_close(fr2.R, G @ fr1.R)
-    torch.testing.assert_close(e2, e1)  # the UNet's condition is invariant
-    torch.testing.assert_close(y2[..., :3], a * y1[..., :3] @ G.T)
-    torch.testing.assert_close(y2[..., 3:6], y1[..., 3:6] @ G.T)
-    torch.testing.assert_close(y2[..., 6], y1[..., 6])
+    assert_keyposes_follow(tr)  # the UNet's condition is invariant, the keyposes follow
+    p2, st2 = _transform(pts, st, G, t, a)
     acts = _actions(np.random.default_rng(3), 2)
     a2 = acts.reshape(2, K, 2, 7).clone()
     a2[..., :3] = a * a2[..., :3] @ G.T

@@ -18,7 +18,7 @@ from bidemosyn.policy.objects import scene_frame
 from bidemosyn.policy.synthetic import home_keypose
 
 from .conftest import small_policy
-from .test_equibot import _transform
+from .test_equibot import _transform, assert_keyposes_follow, transformed
 
 K = 5
 
@@ -64,21 +64,8 @@ def test_the_yaw_follows_each_object_and_is_invariant_to_the_scene():
 
 
 def test_predictions_rotate_translate_and_scale_with_the_scene():
-    model = _model()
     pts, st = zip(*[_scene(s) for s in (11, 12)])
-    pts, st = torch.as_tensor(np.stack(pts)), torch.as_tensor(np.stack(st))
-    G = torch.as_tensor(axis_angle_to_R(np.array([0.4, -1.1, 0.7])))
-    t, a = torch.tensor([0.3, -0.2, 0.5], dtype=torch.float64), 1.7
-    p2, st2 = _transform(pts, st, G, t, a)
-    with torch.no_grad():
-        e1, _ = model.encoder.encode(pts, st)
-        e2, _ = model.encoder.encode(p2, st2)
-        y1 = model.sample(pts, st, torch.Generator().manual_seed(5)).reshape(2, K, 2, 7)
-        y2 = model.sample(p2, st2, torch.Generator().manual_seed(5)).reshape(2, K, 2, 7)
-    torch.testing.assert_close(e2, e1)
-    torch.testing.assert_close(y2[..., :3], a * y1[..., :3] @ G.T)
-    torch.testing.assert_close(y2[..., 3:6], y1[..., 3:6] @ G.T)
-    torch.testing.assert_close(y2[..., 6], y1[..., 6])
+    assert_keyposes_follow(transformed(_model(), torch.as_tensor(np.stack(pts)), torch.as_tensor(np.stack(st)), K))
 
 
 def _grasp_actions(centres, yaws):
