@@ -33,7 +33,7 @@ def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.nd
     x0 = space.join({a: np.asarray(joints[k][a.value]) for a in ARMS})
     base = {a.value: np.asarray(joints[k + 1][a.value]) for a in ARMS}
     for a in ARMS:
-        if np.allclose(keyposes[k + 1].arm(a).T_world_tcp, keyposes[k].arm(a).T_world_tcp, atol=1e-6):
+        if stands_still(keyposes, k + 1, a):
             continue
         tried = [base[a.value]]
 
@@ -59,6 +59,11 @@ def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.nd
                 joints[:] = before
     return None
 
+
+def stands_still(keyposes: list[Keypose], k: int, arm: Arm) -> bool:
+    """True when ``arm``'s TCP at keypose ``k`` is where it was at ``k - 1`` (an arm at rest
+    keeps its IK branch: a switch there is a large motion the demo never made)."""
+    return k > 0 and np.allclose(keyposes[k].arm(arm).T_world_tcp, keyposes[k - 1].arm(arm).T_world_tcp, atol=1e-6)
 
 
 GRASP_APPROACH = 2  # keyposes before a close that belong to its approach

@@ -6,9 +6,9 @@ Stages, each timed (``timing_ms``) and each a possible rejection stage:
 singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect where the
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
 validation are timed together (``align+validate``): for an axially symmetric object the
-pipeline retries turns about its axis until one validates (first changing the grasp only,
-then kept in the hand), then the same with
-``LAMBDA_RETRY``; a rejection reports the plain alignment's failure (turn 0, configured λ).
+pipeline retries turns about its axis until one validates, then every turn with
+``LAMBDA_RETRY``, then (with both λ) the turns kept in the hand; a rejection reports the
+plain alignment's failure (turn 0, configured λ).
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ from ..align_contact import insertion_arm
 from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
-from .branches import approach_stays, branch_around, tcp_straight
+from .branches import approach_stays, branch_around, stands_still, tcp_straight
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
@@ -180,11 +180,8 @@ class TrajectoryChecker:
             pairs = world.check({b: qs[b.value] for b in ARMS}).pairs
             return any(n.startswith(f"{a.value}_") for pair in pairs for n in pair)
 
-        def still(a: Arm) -> bool:
-            return k > 0 and np.allclose(keyposes[k].arm(a).T_world_tcp, keyposes[k - 1].arm(a).T_world_tcp, atol=1e-6)
-
         # the moving arms first: an arm-arm contact may be cleared by the arm that moves there
-        for a in sorted(ARMS, key=still):
+        for a in sorted(ARMS, key=lambda a: stands_still(keyposes, k, a)):
             def is_free(qa, a=a):
                 qs = {**q, a.value: qa}
                 x = space.join({b: qs[b.value] for b in ARMS})
@@ -192,7 +189,7 @@ class TrajectoryChecker:
 
             if is_free(q[a.value]):
                 continue
-            if still(a):
+            if stands_still(keyposes, k, a):
                 return None  # an arm standing still keeps its configuration
             ref = np.asarray(q_prev[a.value]) if q_prev is not None else self.robot.home(a)
             res = self.branch_ik.solve(a, keyposes[k].arm(a).T_world_tcp, q_ref=ref, is_free=is_free)
