@@ -36,7 +36,22 @@ EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.par
 
 
 def write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
-    """Write ``col`` as a LeRobot v3.0 dataset under ``root`` (a new directory)."""
+    """Write ``col`` as a LeRobot v3.0 dataset under ``root`` (a new directory).
+
+    Arrow allocates from the system allocator here: with its default mimalloc pool the
+    first large parquet write of a process spends ~0.5 s of system time zeroing fresh
+    transparent huge pages (twice the CPU of the whole write; same bytes either way)."""
+    import pyarrow as pa
+
+    pool = pa.default_memory_pool()
+    pa.set_memory_pool(pa.system_memory_pool())
+    try:
+        return _write_lerobot(col, root, info)
+    finally:
+        pa.set_memory_pool(pool)
+
+
+def _write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
