@@ -36,6 +36,17 @@ def _register() -> None:
     register_eval(app)  # adds `twin eval`
 
 
+def _prestart() -> None:
+    """``bidemosyn synthesize --workers N``: start the fork server before the sub-commands'
+    imports, so that it imports the pipeline on the other core meanwhile (:mod:`.forkserver`)."""
+    import sys
+
+    from .forkserver import prestart_for_command
+
+    prestart_for_command(sys.argv)
+
+
+_prestart()
 _register()
 
 

@@ -3,9 +3,10 @@
 Start-up is what limits a run of a few hundred captures, so it is paid once, not once per
 worker, and in parallel with the parent's own work:
 
-- :func:`prestart` launches the fork server at once; it imports the pipeline
-  (:data:`PRELOAD`: numpy, MuJoCo, OpenCV, the robot and perception code) on the second
-  core while the parent opens the dataset and prepares the seeds. Workers are forked from
+- :func:`~bidemosyn.forkserver.prestart` launches the fork server at once (the CLI does it
+  before importing its sub-commands); it imports the pipeline (:data:`PRELOAD`: numpy,
+  MuJoCo, OpenCV, the robot and perception code) on the second core while the parent
+  imports the CLI, opens the dataset and prepares the seeds. Workers are forked from
   that clean process: no GL context, OpenCV thread pool, OMPL state or lock of the parent
   is inherited, whatever the parent did before (a plain ``fork`` of a parent that had used
   OpenCV's threads deadlocks).
@@ -23,34 +24,15 @@ import pickle
 from collections.abc import Iterator, Sequence
 from typing import Any
 
+from ..forkserver import PRELOAD, prestart
 from .pipeline import SynthesisConfig, Synthesizer
 
-PRELOAD = (
-    "numpy", "cv2", "imagecodecs", "mujoco", "fpsample", "bidemosyn.synthesize.pipeline",
-    "bidemosyn.synthesize.seed", "bidemosyn.perception", "bidemosyn.perception.segment.classic",
-    "bidemosyn.perception.occlusion", "bidemosyn.perception.specs", "bidemosyn.robot", "bidemosyn.dataset",
-)
-"""Modules the fork server imports before forking the workers: everything a worker imports
-on its captures (measured), so that no worker imports anything itself."""
+__all__ = ["PRELOAD", "WorkerPool", "prestart"]
 
 CHUNKSIZE = 4  # captures per task message: fewer round trips, a short tail
 
 _WORKER: Synthesizer | None = None
 _INIT_ERROR: BaseException | None = None
-
-
-THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-
-
-def prestart() -> None:
-    """Start the fork server now (it imports :data:`PRELOAD` in its own process); later
-    :class:`WorkerPool` s fork from it. Cheap and safe to call more than once."""
-    from multiprocessing import forkserver
-
-    for var in THREAD_VARS:
-        os.environ.setdefault(var, "1")  # read by the fork server's numpy: one thread per worker
-    mp.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
-    forkserver.ensure_running()
 
 
 class WorkerPool:

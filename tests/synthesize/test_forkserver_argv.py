@@ -1,0 +1,32 @@
+"""The CLI starts the fork server early only for ``synthesize`` with several workers."""
+
+from __future__ import annotations
+
+import pytest
+
+from bidemosyn import forkserver
+
+
+@pytest.mark.parametrize(
+    "argv, workers",
+    [
+        (["bidemosyn", "synthesize", "--demo", "d", "--workers", "2"], 2),
+        (["bidemosyn", "synthesize", "--workers=3", "--out", "o"], 3),
+        (["bidemosyn", "synthesize", "--demo", "d"], 1),  # the command's default
+        (["bidemosyn", "synthesize", "--workers", "two"], None),  # typer reports it
+        (["bidemosyn", "quickstart", "--workers", "2"], None),
+        (["bidemosyn"], None),
+    ],
+)
+def test_workers_option(argv, workers):
+    assert forkserver.workers_option(argv) == workers
+
+
+def test_no_fork_server_for_one_worker_or_another_command(monkeypatch):
+    started = []
+    monkeypatch.setattr(forkserver, "prestart", lambda finalize_imports=False: started.append(finalize_imports))
+    assert not forkserver.prestart_for_command(["bidemosyn", "synthesize", "--workers", "1"])
+    assert not forkserver.prestart_for_command(["bidemosyn", "dataset", "--workers", "2"])
+    assert started == []
+    assert forkserver.prestart_for_command(["bidemosyn", "synthesize", "--workers", "2"])
+    assert started == [True]  # with the format writers' and figures' imports
