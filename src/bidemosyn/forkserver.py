@@ -68,7 +68,11 @@ def workers_option(argv: Sequence[str]) -> int | None:
 def prestart_for_command(argv: Sequence[str]) -> bool:
     """Start the fork server, finalize imports included, when ``argv`` is a ``bidemosyn
     synthesize`` command with more than one worker; True if it did. Other commands start
-    nothing here (``synthesize`` still calls :func:`prestart` itself when run as a library)."""
+    nothing here (``synthesize`` still calls :func:`prestart` itself when run as a library),
+    and so does a child process that imports the CLI while it bootstraps (a worker
+    re-importing a console script's ``__main__`` sees the parent's ``sys.argv``)."""
+    if getattr(mp.current_process(), "_inheriting", False) or mp.parent_process() is not None:
+        return False
     workers = workers_option(argv)
     if workers is None or workers < 2:
         return False

@@ -30,3 +30,13 @@ def test_no_fork_server_for_one_worker_or_another_command(monkeypatch):
     assert started == []
     assert forkserver.prestart_for_command(["bidemosyn", "synthesize", "--workers", "2"])
     assert started == [True]  # with the format writers' and figures' imports
+
+
+def test_no_fork_server_from_a_bootstrapping_child(monkeypatch):
+    import multiprocessing as mp
+
+    started = []
+    monkeypatch.setattr(forkserver, "prestart", lambda finalize_imports=False: started.append(finalize_imports))
+    monkeypatch.setattr(mp.current_process(), "_inheriting", True, raising=False)
+    assert not forkserver.prestart_for_command(["bidemosyn", "synthesize", "--workers", "2"])
+    assert started == []
