@@ -6,6 +6,9 @@ so point it at a copy (e.g. of ``bench_synthesize.py``'s ``dataset/``):
 
     cp -r /tmp/speed2/bench/bidemosyn_bench_pouring_400/dataset /tmp/speed2/ds
     PYTHONPATH=src python benchmarks/bench_finalize.py --dataset /tmp/speed2/ds --job hdf5
+
+``--preload`` imports the finalize modules before the clock starts, as the workers of
+``bidemosyn synthesize --workers N`` have them (their fork server preloads them).
 """
 
 from __future__ import annotations
@@ -21,7 +24,18 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--dataset", type=Path, required=True, help="a dataset dir (a copy: its format is rewritten)")
     ap.add_argument("--job", required=True, choices=("collect", "zarr", "lerobot", "hdf5", "figures"))
+    ap.add_argument("--preload", action="store_true",
+                    help="import the finalize modules first (forkserver.FINALIZE_PRELOAD), as a synthesis worker has")
     args = ap.parse_args()
+    if args.preload:
+        import importlib
+        import os
+
+        from bidemosyn.forkserver import FINALIZE_PRELOAD
+
+        os.environ.setdefault("MPLBACKEND", "Agg")
+        for name in FINALIZE_PRELOAD:
+            importlib.import_module(name)
     from bidemosyn.dataset.build import build_format, write_figures
     from bidemosyn.dataset.collect import collect
 

@@ -66,7 +66,7 @@ def _write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
     cols = {
         "observation.state": col.rows["state"],
         "action": col.rows["action"],
-        "observation.pointcloud": col.cloud_rows() if R else np.zeros((0, P, 6), np.float32),
+        "observation.pointcloud": None,  # per data file by _cloud_column: no (R, P, 6) copy
         "observation.tcp_pose": col.rows["tcp_pose"].reshape(R, 14),
         "observation.joints": col.rows["joints"].reshape(R, 2 * J),
         "timestamp": (frame_index / fps).astype(np.float32),
@@ -88,7 +88,8 @@ def _write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
         "task_index": _feat("int64", (1,), None),
     }
     # Split episodes over data files of at most ~DATA_FILE_MB each.
-    ep_bytes = max(1, R and int(sum(v.nbytes for v in cols.values()) / E))
+    cloud_bytes = R * col.point_clouds[0].nbytes if E else 0
+    ep_bytes = max(1, R and int(sum(cloud_bytes if v is None else v.nbytes for v in cols.values()) / E))
     per_file = max(1, int(DATA_FILE_MB * 1e6) // ep_bytes)
     ep_rows: dict[str, list] = {k: [] for k in _EP_COLUMNS}
     for f0 in range(0, E, per_file):
@@ -96,7 +97,7 @@ def _write_lerobot(col: Collected, root: Path, info: dict[str, Any]) -> Path:
         chunk, file = divmod(f_idx, CHUNKS_SIZE)
         eps = range(f0, min(E, f0 + per_file))
         r0, r1 = col.episode_slice(eps[0]).start, col.episode_slice(eps[-1]).stop
-        table = pa.table({k: _arrow(v[r0:r1]) for k, v in cols.items()})
+        table = pa.table({k: _cloud_column(col, r0, r1) if v is None else _arrow(v[r0:r1]) for k, v in cols.items()})
         path = root / DATA_PATH.format(chunk_index=chunk, file_index=file)
         path.parent.mkdir(parents=True, exist_ok=True)
         pq.write_table(table, path, compression="zstd", use_dictionary=False)  # zstd catches the repeated clouds: 5x smaller and less CPU than snappy
@@ -162,6 +163,25 @@ def _arrow(v: np.ndarray):
     for d in reversed(v.shape[1:]):
         flat = pa.FixedSizeListArray.from_arrays(flat, d)
     return flat
+
+
+def _cloud_column(col: Collected, r0: int, r1: int):
+    """Rows [r0, r1) of ``observation.pointcloud``. When a row's P * 6 values are a whole
+    number of parquet's write batches (1024 values: P a multiple of 512, e.g. the default
+    1024), one chunk per row, each a zero-copy view of its episode's (P, 6) cloud: parquet
+    writes the same bytes as from the (R, P, 6) repeated copy (the same batches, so the
+    same page breaks) without making that copy (~120 MB for 400 episodes) or paging it in.
+    Other point counts get the copy (a chunk boundary inside a batch could move a page break)."""
+    import pyarrow as pa
+
+    if col.point_clouds[0].size % _WRITE_BATCH:
+        return _arrow(col.cloud_rows(r0, r1))
+    episode = np.searchsorted(col.episode_ends, np.arange(r0, r1), side="right")
+    views = {int(e): _arrow(col.point_clouds[e : e + 1]) for e in np.unique(episode)}
+    return pa.chunked_array([views[int(e)] for e in episode], type=views[int(episode[0])].type)
+
+
+_WRITE_BATCH = 1024  # pyarrow's default parquet write_batch_size (values)
 
 
 def _stats(v: np.ndarray, count: int) -> dict[str, list]:
