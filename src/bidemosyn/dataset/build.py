@@ -27,7 +27,7 @@ _BUILDERS = {
     "lerobot": (LEROBOT_RELPATH, write_lerobot),
     "hdf5": (HDF5_RELPATH, write_hdf5),
 }
-_EXPECTED_MS = {"lerobot": 1400, "figures": 750, "hdf5": 550, "zarr": 500}  # finalize_ms of the 400-capture bench (session 3)
+_EXPECTED_MS = {"lerobot": 900, "hdf5": 700, "zarr": 550, "figures": 450}  # finalize_ms of the 400-capture bench, imports preloaded (session 4)
 COVERAGE_PNG = "coverage.png"
 REJECTIONS_PNG = "rejections.png"
 REJECTIONS_MD = "rejections.md"
