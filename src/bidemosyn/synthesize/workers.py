@@ -29,7 +29,7 @@ from .pipeline import SynthesisConfig, Synthesizer
 
 __all__ = ["PRELOAD", "WorkerPool", "prestart"]
 
-CHUNKSIZE = 4  # captures per task message: fewer round trips, a short tail
+CHUNKSIZE = 1  # captures per task message: a round trip costs ~0.1 ms, a capture 60 ms (up to 1 s when it re-plans): one each, so no worker waits idle at the end while the other finishes a batch
 
 _WORKER: Synthesizer | None = None
 _INIT_ERROR: BaseException | None = None
