@@ -27,6 +27,9 @@ fork server starts with the command (:func:`prestart_for_command`): paid while t
 imports the CLI and prepares the seeds instead of after the last capture. Without the
 early start they would delay the workers (the fork server would finish after the seeds)."""
 
+EXIT_MODULE = "bidemosyn.forkserver_exit"
+"""Imported last by the fork server: it then exits without the interpreter's teardown."""
+
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -42,6 +45,7 @@ def prestart(finalize_imports: bool = False) -> None:
     if finalize_imports:
         preload += FINALIZE_PRELOAD
         os.environ.setdefault("MPLBACKEND", "Agg")  # pyplot imported headless (the figures use Agg)
+    preload += (EXIT_MODULE,)
     mp.get_context("forkserver").set_forkserver_preload(list(preload))
     forkserver.ensure_running()
 

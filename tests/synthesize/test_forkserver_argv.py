@@ -40,3 +40,23 @@ def test_no_fork_server_from_a_bootstrapping_child(monkeypatch):
     monkeypatch.setattr(mp.current_process(), "_inheriting", True, raising=False)
     assert not forkserver.prestart_for_command(["bidemosyn", "synthesize", "--workers", "2"])
     assert started == []
+
+
+def test_the_fork_servers_exit_module_ends_the_process_at_once(tmp_path):
+    """Imported last by the fork server: its handler flushes stdout and leaves before the
+    earlier modules' exit handlers (the interpreter's teardown) run."""
+    import subprocess
+    import sys
+
+    marker = tmp_path / "teardown-ran"
+    code = (
+        "import atexit, sys\n"
+        f"atexit.register(lambda: open({str(marker)!r}, 'w').close())\n"
+        "import bidemosyn.forkserver_exit\n"
+        "sys.stdout.write('flushed')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0
+    assert done.stdout == "flushed"
+    assert not marker.exists()
+    assert forkserver.EXIT_MODULE == "bidemosyn.forkserver_exit"
