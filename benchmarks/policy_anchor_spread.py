@@ -1,10 +1,12 @@
 """Spread over a dataset of the EquiBot ``objects`` frame's canonical keyposes, per step and arm,
 with and without ``object_yaw``: how constant each step is in its anchor's frame.
 
-    PYTHONPATH=src python benchmarks/policy_anchor_spread.py DATASET_DIR [OBJECTS]
+    PYTHONPATH=src python benchmarks/policy_anchor_spread.py DATASET_DIR [OBJECTS] [own|all]
 
-Prints the chosen anchors (1 = the arm's object, 0 = its start pose) and the std of the
-canonical position (mm, scaled back by the anchor's mean scale) and orientation (deg).
+Prints the chosen anchors (0 = the arm's start pose, 1 = its object, with ``all`` also
+2 = the other arm's object, 3 = the top of its object, 4 = the top of the other arm's; see
+``equibot_objects.ANCHOR_*``) and the std of the canonical position (mm, scaled back by the
+anchor's mean scale) and orientation (deg).
 """
 
 import sys
@@ -17,11 +19,11 @@ from bidemosyn.policy.data import load_episodes
 from bidemosyn.policy.model import BimanualDiffusionPolicy
 
 
-def main(dataset: str, objects: int = 2) -> None:
+def main(dataset: str, objects: int = 2, anchors: str = "own") -> None:
     eps = load_episodes(dataset)
     print("episodes", len(eps.points), "K", eps.horizon)
     for kw in (dict(rotations="start"), dict(rotations="start", object_yaw=True)):
-        cfg = PolicyConfig(policy="equibot", points=256, encoder_hidden=32, objects=objects, **kw)
+        cfg = PolicyConfig(policy="equibot", points=256, encoder_hidden=32, objects=objects, anchors=anchors, **kw)
         m = BimanualDiffusionPolicy(cfg, eps.horizon)
         m.fit_normalizer(eps.points[..., :3], eps.state, eps.actions)
         e = m.encoder.double()
@@ -40,4 +42,4 @@ def main(dataset: str, objects: int = 2) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 2)
+    main(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 2, sys.argv[3] if len(sys.argv) > 3 else "own")

@@ -17,6 +17,7 @@ from ..errors import InputError, UnknownNameError
 POLICIES = ("dp3", "equibot")
 FRAMES = ("objects", "sim3", "gravity", "translation")
 ROTATIONS = ("start", "steps")
+ANCHORS = ("own", "all")
 SCHEDULES = ("fast", "paper")
 DEVICES = ("cpu", "cuda")
 
@@ -61,6 +62,12 @@ class PolicyConfig:
         object_yaw: the ``objects`` frame also gives every object its own yaw (horizontal
             principal axis) and expresses object-anchored keyposes in it (needs
             ``rotations="start"``; for objects lying at a yaw, e.g. plugpen).
+        anchors: the candidate anchors of the ``objects`` frame's keyposes (chosen per step
+            and arm by the smaller spread on the training set): ``own`` (default: the arm's
+            start pose or its own object's centroid) or ``all`` (also the other arm's
+            object and the top of either object: for steps placed relative to the other
+            arm's object, e.g. pressing's cup under the bottle's spout, or on an object's
+            top, e.g. pressing's pump head; :mod:`.equibot_objects`).
     """
 
     policy: str = "dp3"
@@ -81,6 +88,7 @@ class PolicyConfig:
     rotations: str = "steps"
     extents: bool = False
     object_yaw: bool = False
+    anchors: str = "own"
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -89,6 +97,8 @@ class PolicyConfig:
             raise UnknownNameError("frame", self.frame, FRAMES)
         if self.rotations not in ROTATIONS:
             raise UnknownNameError("rotations", self.rotations, ROTATIONS)
+        if self.anchors not in ANCHORS:
+            raise UnknownNameError("anchors", self.anchors, ANCHORS)
         for name in ("points", "encoder_hidden", "encoder_layers", "obs_dim", "state_embed",
                      "fused_channels", "diffusion_steps", "inference_steps", "objects"):
             _positive(name, getattr(self, name))
@@ -169,6 +179,7 @@ class TrainConfig:
         pol.setdefault("rotations", "steps")  # the representations before the fields existed
         pol.setdefault("extents", False)
         pol.setdefault("object_yaw", False)
+        pol.setdefault("anchors", "own")
         data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 

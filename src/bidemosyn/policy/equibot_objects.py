@@ -60,7 +60,14 @@ from .vn import VNBlock
 
 NEIGHBOURS = 8
 FIT_CHUNK = 256
-ANCHOR_START, ANCHOR_OBJECT = 0, 1
+# Keypose anchors (values of the ``anchor`` buffer, stored in checkpoints): origin and scale.
+ANCHOR_START = 0       # the arm's start TCP position, / L
+ANCHOR_OBJECT = 1      # the arm's own object's centroid c_a, / s_a
+ANCHOR_OTHER = 2       # the other arm's object's centroid, / its spread
+ANCHOR_TOP = 3         # the top of the arm's own object (c_a + its highest extent along e3), / L
+ANCHOR_OTHER_TOP = 4   # the top of the other arm's object, / L
+ANCHOR_SETS = {"own": (ANCHOR_START, ANCHOR_OBJECT),
+               "all": (ANCHOR_START, ANCHOR_OBJECT, ANCHOR_OTHER, ANCHOR_TOP, ANCHOR_OTHER_TOP)}
 
 
 class ObjectEquiBotEncoder(nn.Module):
@@ -75,6 +82,7 @@ class ObjectEquiBotEncoder(nn.Module):
         self.feat_head = nn.Sequential(nn.Linear(M * 3 * h, cfg.obs_dim), nn.LayerNorm(cfg.obs_dim))
         self.extents = cfg.extents
         self.object_yaw = cfg.object_yaw
+        self.kinds = ANCHOR_SETS[cfg.anchors]  # the candidates ``fit`` chooses from
         self.inv_dim = state_dim + ((10 if cfg.extents else 4) + (2 if cfg.object_yaw else 0)) * M
         self.state_mlp = nn.Sequential(nn.Linear(self.inv_dim, cfg.state_embed), nn.ReLU(),
                                        nn.Linear(cfg.state_embed, cfg.state_embed))
@@ -143,22 +151,30 @@ class ObjectEquiBotEncoder(nn.Module):
         return torch.cat([feat, self.state_mlp(inv)], dim=-1), fr
 
     # -- actions --------------------------------------------------------------------------
+    def _candidates(self, fr: SceneFrame) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Origin (B, A, 2, 3), scale (B, A, 2) and yaw (B, A, 2) of every anchor kind
+        (A = 5, indexed by the ``ANCHOR_*`` values) for each arm (left, right)."""
+        own, other = [0, self.objects - 1], [self.objects - 1, 0]
+        top = fr.c + fr.ext[..., 5:6] * fr.R[:, None, :, 2]  # (B, M, 3): highest point along e3
+        origin = torch.stack([fr.p0, fr.c[:, own], fr.c[:, other], top[:, own], top[:, other]], dim=1)
+        L = fr.L[:, None].expand(-1, 2)
+        scale = torch.stack([L, fr.s[:, own], fr.s[:, other], L, L], dim=1)
+        psi = torch.zeros_like(scale)
+        if self.object_yaw:
+            psi = torch.stack([psi[:, 0], fr.yaw[:, own], fr.yaw[:, other], fr.yaw[:, own], fr.yaw[:, other]], dim=1)
+        return origin, scale, psi
+
     def _anchors(self, fr: SceneFrame, anchor: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Origin (B, K, 2, 3) and scale (B, K, 2) of every step's and arm's anchor."""
-        c_arm = fr.c[:, [0, self.objects - 1]]
-        s_arm = fr.s[:, [0, self.objects - 1]]
-        obj = (anchor == ANCHOR_OBJECT)[None]  # (1, K, 2)
-        origin = torch.where(obj[..., None], c_arm[:, None], fr.p0[:, None])
-        scale = torch.where(obj, s_arm[:, None], fr.L[:, None, None])
-        return origin, scale
+        origin, scale, _ = self._candidates(fr)
+        arm = torch.arange(2, device=anchor.device).expand_as(anchor)
+        return origin[:, anchor, arm], scale[:, anchor, arm]
 
     def _psi(self, fr: SceneFrame, anchor: torch.Tensor) -> torch.Tensor:
-        """Yaw (B, K, 2) of every step's and arm's anchor frame about e3: psi_a for
-        object-anchored steps with ``object_yaw``, else 0 (the frame R itself)."""
-        psi_arm = fr.yaw[:, [0, self.objects - 1]][:, None]  # (B, 1, 2)
-        if not self.object_yaw:
-            return torch.zeros_like(psi_arm).expand(-1, anchor.shape[0], -1)
-        return torch.where((anchor == ANCHOR_OBJECT)[None], psi_arm, torch.zeros_like(psi_arm))
+        """Yaw (B, K, 2) of every step's and arm's anchor frame about e3: the anchoring
+        object's psi with ``object_yaw``, else 0 (the frame R itself)."""
+        arm = torch.arange(2, device=anchor.device).expand_as(anchor)
+        return self._candidates(fr)[2][:, anchor, arm]
 
     def _canonical(self, actions: torch.Tensor, fr: SceneFrame, anchor: torch.Tensor,
                    rot_anchor: torch.Tensor | None = None) -> torch.Tensor:
@@ -196,8 +212,8 @@ class ObjectEquiBotEncoder(nn.Module):
     @torch.no_grad()
     def fit(self, points: np.ndarray, state: np.ndarray, actions: np.ndarray) -> None:
         """Anchors and invariant statistics from points (E, P, 3), state (E, 26), actions (E, K, 14)."""
-        inv, canon = [], {ANCHOR_START: [], ANCHOR_OBJECT: []}
-        scales = {ANCHOR_START: [], ANCHOR_OBJECT: []}
+        inv, canon = [], {kind: [] for kind in self.kinds}
+        scales = {kind: [] for kind in self.kinds}
         K = actions.shape[1]
         for i in range(0, len(points), FIT_CHUNK):
             p = torch.as_tensor(points[i:i + FIT_CHUNK], dtype=torch.float64)
@@ -212,21 +228,18 @@ class ObjectEquiBotEncoder(nn.Module):
         inv_t = torch.cat(inv)
         self.inv_mean.copy_(inv_t.mean(0).float())
         self.inv_std.copy_(inv_t.std(0, unbiased=False).clamp_min(STD_FLOOR).float())
-        spread = {}
-        for kind in canon:  # positional variance in metres of each step's and arm's target
-            X = torch.cat(canon[kind])[..., :3]
-            s = torch.cat(scales[kind]).mean(0)  # (K, 2)
-            spread[kind] = X.var(0, unbiased=False).sum(-1) * s**2
-        anchor = torch.where(spread[ANCHOR_OBJECT] < spread[ANCHOR_START], ANCHOR_OBJECT, ANCHOR_START)
-        self.anchor.copy_(anchor)
-        obj = (anchor == ANCHOR_OBJECT)[None, ..., None]
-        c = torch.where(obj, torch.cat(canon[ANCHOR_OBJECT]), torch.cat(canon[ANCHOR_START]))
+        kinds = torch.tensor(self.kinds)
+        X = torch.stack([torch.cat(canon[kind]) for kind in self.kinds])  # (A, E, K, 2, 7)
+        s = torch.stack([torch.cat(scales[kind]).mean(0) for kind in self.kinds])  # (A, K, 2)
+        spread = X[..., :3].var(1, unbiased=False).sum(-1) * s**2  # positional variance, m^2
+        best = spread.argmin(0)  # (K, 2); ties keep the earlier kind (the start pose first)
+        self.anchor.copy_(kinds[best])
+        pick = best[None, None, ..., None].expand(1, *X.shape[1:])
+        c = X.gather(0, pick)[0]
         if self.object_yaw:  # orientations: the anchor with the smaller angular variance
-            turn = {kind: torch.cat(canon[kind])[..., 3:6].var(0, unbiased=False).sum(-1) for kind in canon}
-            rot = torch.where(turn[ANCHOR_OBJECT] < turn[ANCHOR_START], ANCHOR_OBJECT, ANCHOR_START)
-            self.rot_anchor.copy_(rot)
-            robj = (rot == ANCHOR_OBJECT)[None, ..., None]
-            c[..., 3:6] = torch.where(robj, torch.cat(canon[ANCHOR_OBJECT]), torch.cat(canon[ANCHOR_START]))[..., 3:6]
+            rbest = X[..., 3:6].var(1, unbiased=False).sum(-1).argmin(0)
+            self.rot_anchor.copy_(kinds[rbest])
+            c[..., 3:6] = X.gather(0, rbest[None, None, ..., None].expand(1, *X.shape[1:]))[0][..., 3:6]
         c = c.numpy()
         c = c.reshape(len(points), K, 14)
         # No data mean for the pose parts: scaled only, by their RMS per step, arm and
