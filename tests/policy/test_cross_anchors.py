@@ -14,7 +14,8 @@ import torch
 from bidemosyn.errors import UnknownNameError
 from bidemosyn.features import keypose_state
 from bidemosyn.policy.config import PolicyConfig
-from bidemosyn.policy.equibot_objects import ANCHOR_OBJECT, ANCHOR_OTHER_TOP, ANCHOR_START, ANCHOR_TOP
+from bidemosyn.policy.equibot_objects import (ANCHOR_OBJECT, ANCHOR_OBJECT_M, ANCHOR_OTHER_TOP, ANCHOR_START,
+                                              ANCHOR_TOP)
 from bidemosyn.policy.model import BimanualDiffusionPolicy
 from bidemosyn.policy.synthetic import home_keypose
 
@@ -72,7 +73,7 @@ def test_fit_anchors_the_filling_on_the_other_object_and_the_press_on_the_top():
     left, right = model.encoder.anchor.T.tolist()
     assert left[3:] == [ANCHOR_OTHER_TOP] * 3  # the cup held at the bottle's top
     assert right[0] == ANCHOR_START and right[1:] == [ANCHOR_TOP] * (K - 1)  # the press on the bottle's top
-    assert left[0] in (ANCHOR_OBJECT, ANCHOR_TOP)  # the grasp on the cup
+    assert left[0] in (ANCHOR_OBJECT, ANCHOR_TOP, ANCHOR_OBJECT_M)  # the grasp on the cup
     spread_all = _spread_mm(model, pts, st, acts)
     assert spread_all.max() < 3.0  # the centroids' sampling noise
     # the control: the own anchors leave the scenes' spread in the filling and press steps
@@ -87,7 +88,7 @@ def test_fit_anchors_the_filling_on_the_other_object_and_the_press_on_the_top():
 def test_predictions_with_every_anchor_rotate_translate_and_scale_with_the_scene(kw):
     model, pts, st, acts = _fitted("all", **kw)
     enc = model.encoder
-    enc.anchor.copy_(torch.tensor([[0, 1, 2, 3, 4, 1], [4, 3, 2, 1, 0, 3]]).T)  # every kind on both arms
+    enc.anchor.copy_(torch.tensor([[0, 1, 2, 3, 4, 5], [5, 4, 3, 2, 1, 0]]).T)  # every kind on both arms
     if kw.get("object_yaw"):
         enc.rot_anchor.copy_(enc.anchor.flip(0))
     assert_keyposes_follow(transformed(model, pts[:2], st[:2], K))

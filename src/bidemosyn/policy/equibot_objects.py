@@ -64,10 +64,13 @@ FIT_CHUNK = 256
 ANCHOR_START = 0       # the arm's start TCP position, / L
 ANCHOR_OBJECT = 1      # the arm's own object's centroid c_a, / s_a
 ANCHOR_OTHER = 2       # the other arm's object's centroid, / its spread
-ANCHOR_TOP = 3         # the top of the arm's own object (c_a + its highest extent along e3), / L
-ANCHOR_OTHER_TOP = 4   # the top of the other arm's object, / L
+ANCHOR_TOP = 3         # the top of the arm's own object (c_a + its highest extent along e3), / L, in R
+ANCHOR_OTHER_TOP = 4   # the top of the other arm's object, / L, in R
+ANCHOR_OBJECT_M = 5    # the arm's own object's centroid, / L: metric offsets (a lift) that do not scale
+# With ``object_yaw`` the centroid anchors (1, 2, 5) turn with their object's yaw; the tops stay in
+# R (a round object's yaw is noise, and a press from above does not depend on it).
 ANCHOR_SETS = {"own": (ANCHOR_START, ANCHOR_OBJECT),
-               "all": (ANCHOR_START, ANCHOR_OBJECT, ANCHOR_OTHER, ANCHOR_TOP, ANCHOR_OTHER_TOP)}
+               "all": (ANCHOR_START, ANCHOR_OBJECT, ANCHOR_OTHER, ANCHOR_TOP, ANCHOR_OTHER_TOP, ANCHOR_OBJECT_M)}
 
 
 class ObjectEquiBotEncoder(nn.Module):
@@ -153,15 +156,16 @@ class ObjectEquiBotEncoder(nn.Module):
     # -- actions --------------------------------------------------------------------------
     def _candidates(self, fr: SceneFrame) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Origin (B, A, 2, 3), scale (B, A, 2) and yaw (B, A, 2) of every anchor kind
-        (A = 5, indexed by the ``ANCHOR_*`` values) for each arm (left, right)."""
+        (A = 6, indexed by the ``ANCHOR_*`` values) for each arm (left, right)."""
         own, other = [0, self.objects - 1], [self.objects - 1, 0]
         top = fr.c + fr.ext[..., 5:6] * fr.R[:, None, :, 2]  # (B, M, 3): highest point along e3
-        origin = torch.stack([fr.p0, fr.c[:, own], fr.c[:, other], top[:, own], top[:, other]], dim=1)
+        origin = torch.stack([fr.p0, fr.c[:, own], fr.c[:, other], top[:, own], top[:, other], fr.c[:, own]], dim=1)
         L = fr.L[:, None].expand(-1, 2)
-        scale = torch.stack([L, fr.s[:, own], fr.s[:, other], L, L], dim=1)
+        scale = torch.stack([L, fr.s[:, own], fr.s[:, other], L, L, L], dim=1)
         psi = torch.zeros_like(scale)
         if self.object_yaw:
-            psi = torch.stack([psi[:, 0], fr.yaw[:, own], fr.yaw[:, other], fr.yaw[:, own], fr.yaw[:, other]], dim=1)
+            zero = psi[:, 0]
+            psi = torch.stack([zero, fr.yaw[:, own], fr.yaw[:, other], zero, zero, fr.yaw[:, own]], dim=1)
         return origin, scale, psi
 
     def _anchors(self, fr: SceneFrame, anchor: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
