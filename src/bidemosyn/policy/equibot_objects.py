@@ -25,6 +25,9 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    with quaternions, :mod:`.so3`) or of each step's increment w (``"steps"``).
    ``actions_out`` maps X back to world positions and differences them into the world
    (K, 14) actions that :func:`bidemosyn.features.integrate_actions` executes.
+   ``anchors="all"`` adds candidates (``ANCHOR_*``): the other arm's object, the top of
+   either object (/ L) and the own object's centroid / L, for steps placed relative to the
+   other arm's object (pressing's cup under the spout) or on an object's top (the press).
 5. Normalisation subtracts no data mean from X and R^T w (each is divided by its RMS per
    step, arm and dimension): the anchored mean trajectory alone is a strong pouring
    policy (an untrained network with a mean-subtracting normaliser scored 5/5 in the
