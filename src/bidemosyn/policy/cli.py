@@ -33,6 +33,8 @@ def register(app: typer.Typer) -> None:
                                         "(principal axis) for its keyposes; needs --rotations start."),
         anchors: str = typer.Option("own", "--anchors", help="EquiBot objects: keypose anchors own (start pose, "
                                     "own object) | all (also the other arm's object and the objects' tops)."),
+        clamp_invariants: float = typer.Option(0.0, "--clamp-invariants", help="EquiBot objects: clip the "
+                                               "standardised invariants to +-Z training std (0 = off)."),
         threads: int = typer.Option(0, "--threads", help="torch CPU threads (0 = the cores not busy, >= 1)."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
@@ -53,7 +55,8 @@ def register(app: typer.Typer) -> None:
             d = schedule_defaults(schedule, policy)
             pcfg = PolicyConfig(policy=policy, points=points or d["points"], encoder_hidden=d["encoder_hidden"], rho=rho,
                                 frame=frame, objects=objects, rotations=rotations, extents=extents,
-                                object_yaw=object_yaw, anchors=anchors)
+                                object_yaw=object_yaw, anchors=anchors,
+                                clamp_invariants=clamp_invariants)
             cfg = TrainConfig(epochs=epochs or epochs_for(schedule, policy, count_episodes(dataset)), batch_size=batch_size or d["batch_size"], seed=seed,
                               device=device, threads=threads, policy=pcfg)
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "

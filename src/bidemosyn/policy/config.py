@@ -68,6 +68,11 @@ class PolicyConfig:
             object and the top of either object: for steps placed relative to the other
             arm's object, e.g. pressing's cup under the bottle's spout, or on an object's
             top, e.g. pressing's pump head; :mod:`.equibot_objects`).
+        clamp_invariants: the ``objects`` frame clips its standardised invariants (object
+            positions, sizes, proprioception) to +-this many training-set standard
+            deviations (0 = off, the default): an unseen, larger instance then cannot push
+            the network beyond the training range (inserting's held-out marker sits at
+            +3-4 sigma in size).
     """
 
     policy: str = "dp3"
@@ -89,6 +94,7 @@ class PolicyConfig:
     extents: bool = False
     object_yaw: bool = False
     anchors: str = "own"
+    clamp_invariants: float = 0.0
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -116,6 +122,8 @@ class PolicyConfig:
             raise InputError(f"needs frame='objects' and rotations='start' (orientations relative to the "
                              f"object's frame), got frame={self.frame!r}, rotations={self.rotations!r}",
                              field="object_yaw")
+        if self.clamp_invariants < 0:
+            raise InputError(f"must be >= 0 (0 = off), got {self.clamp_invariants}", field="clamp_invariants")
         _positive("length_scale", self.length_scale)
         _positive("jitter", self.jitter, "a positive diagonal keeps Sigma invertible even at rho = 1")
 
@@ -180,6 +188,7 @@ class TrainConfig:
         pol.setdefault("extents", False)
         pol.setdefault("object_yaw", False)
         pol.setdefault("anchors", "own")
+        pol.setdefault("clamp_invariants", 0.0)
         data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 

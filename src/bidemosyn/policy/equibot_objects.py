@@ -89,6 +89,7 @@ class ObjectEquiBotEncoder(nn.Module):
         self.extents = cfg.extents
         self.object_yaw = cfg.object_yaw
         self.kinds = ANCHOR_SETS[cfg.anchors]  # the candidates ``fit`` chooses from
+        self.clamp = cfg.clamp_invariants
         self.inv_dim = state_dim + ((10 if cfg.extents else 4) + (2 if cfg.object_yaw else 0)) * M
         self.state_mlp = nn.Sequential(nn.Linear(self.inv_dim, cfg.state_embed), nn.ReLU(),
                                        nn.Linear(cfg.state_embed, cfg.state_embed))
@@ -154,6 +155,8 @@ class ObjectEquiBotEncoder(nn.Module):
             Z = _yaw(Z, -fr.yaw[:, :, None])  # R_m^T Z_m: each object in its own frame
         feat = self.feat_head(Z.flatten(1))
         inv = (self.invariants(state, fr) - self.inv_mean) / self.inv_std
+        if self.clamp > 0:  # an unseen instance stays inside the training range
+            inv = inv.clamp(-self.clamp, self.clamp)
         return torch.cat([feat, self.state_mlp(inv)], dim=-1), fr
 
     # -- actions --------------------------------------------------------------------------
