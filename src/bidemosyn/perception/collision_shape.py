@@ -40,3 +40,72 @@ def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.nd
         grow = 2 * ROUND_MARGIN  # the cup's diameter; the same centre keeps the cup's axis
         return T, size + [grow, grow, 0.0], "mug"
     return T, size, "box"
+
+
+COVER_TOL = 0.003  # m: a round fit whose own points stick out farther than this is no circle
+OUTSIDE_TOL = 0.005  # m: a point this far outside its object's collision shape is not covered by it
+OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes the shape untrustworthy
+
+
+def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str,
+                   points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
+    """The collision shape of :func:`collision_shape` checked against the object's own
+    observed points (N, 3) (world, m). A ``cylinder`` whose points reach more than
+    ``COVER_TOL`` beyond its radius is refitted to the points' footprint (minimum-area
+    rectangle, robust extents): a cylinder on the footprint's centre (diameter its longer
+    side plus ``ROUND_MARGIN`` each side) when the points stay within that circle (a round
+    body whose circle fit was off), else the footprint's box (a square capped bottle that
+    the estimator fits as a circle, as its round cap fills the top view: its visible
+    corners stick out, 3-12 mm off centre in the twin), its sides grown by ``ROUND_MARGIN``
+    each side. Every other shape is unchanged."""
+    T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
+    if shape != "cylinder" or len(points_world) < 20:
+        return T, size, shape
+    p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
+    radial = np.linalg.norm(p[:, :2], axis=1)
+    if float(np.percentile(radial, 99)) <= size[0] / 2 + COVER_TOL:
+        return T, size, shape
+    from .pose import _footprint  # the estimator's own robust footprint rectangle
+
+    c, lw, x = _footprint(p[:, :2])
+    if float(np.percentile(np.linalg.norm(p[:, :2] - c, axis=1), 99)) <= lw[0] / 2 + COVER_TOL:
+        d = float(lw[0]) + 2 * ROUND_MARGIN
+        return T @ np.array([[1, 0, 0, c[0]], [0, 1, 0, c[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]]), np.array([d, d, size[2]]), shape
+    R = np.eye(4)
+    R[:3, :3] = np.array([[x[0], -x[1], 0.0], [x[1], x[0], 0.0], [0.0, 0.0, 1.0]])
+    R[:2, 3] = c
+    return T @ R, np.array([lw[0] + 2 * ROUND_MARGIN, lw[1] + 2 * ROUND_MARGIN, size[2]]), "box"
+
+
+def outside_share(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
+                  tol: float = OUTSIDE_TOL) -> float:
+    """Share of the object's observed points (N, 3) (world, m) farther than ``tol`` outside
+    its collision shape (``shape`` of :data:`bidemosyn.robot.obstacles.SHAPES` in the box of
+    ``size`` at ``T_world_shape``). A pose whose shape leaves the object's own points out
+    (a mug whose handle direction is wrong: the real handle lies beside the handle block)
+    puts the validator's object elsewhere than the real one."""
+    from ..robot.primitives import shape_primitives
+
+    pts = np.asarray(points_world, float)
+    if len(pts) == 0:
+        return 0.0
+    T = np.asarray(T_world_shape, float)
+    p = (pts - T[:3, 3]) @ T[:3, :3]
+    out = np.full(len(p), np.inf)
+    for prim in shape_primitives(shape, np.maximum(np.asarray(size, float) / 2, 1e-4)):
+        out = np.minimum(out, _outside(p, prim))
+    return float(np.mean(out > tol))
+
+
+def _outside(p: np.ndarray, prim) -> np.ndarray:
+    """Distance (N,) of points ``p`` (object frame) outside one primitive (0 inside)."""
+    import mujoco
+
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, np.asarray(prim.quat, float))
+    q = (p - prim.pos) @ R.reshape(3, 3)  # the primitive's own frame
+    if prim.type == int(mujoco.mjtGeom.mjGEOM_BOX):
+        d = np.abs(q) - prim.size
+    else:  # a cylinder along its own z: radius size[0], half length size[1]
+        d = np.stack([np.linalg.norm(q[:, :2], axis=1) - prim.size[0], np.abs(q[:, 2]) - prim.size[1]], axis=1)
+    return np.linalg.norm(np.maximum(d, 0.0), axis=1)

@@ -1,0 +1,82 @@
+"""The validator's collision shape must hold the object's own observed points: a square
+capped bottle fitted as a circle becomes the box of its footprint, and a mug whose handle
+points lie beside its handle block (a wrong handle direction) is rejected at perceive."""
+
+import numpy as np
+
+from bidemosyn.geometry import make_T, rot_z
+from bidemosyn.perception.collision_shape import OUTSIDE_SHARE, collision_shape, covering_shape, outside_share
+from bidemosyn.synthesize.pipeline import shape_mismatch
+
+
+def _square_wall(half: float, height: float, n: int = 40) -> np.ndarray:
+    """Points (N, 3) on the four faces of an upright square prism centred at the origin."""
+    t = np.linspace(-half, half, n)
+    z = np.linspace(-height / 2, height / 2, 8)
+    faces = [np.stack([np.full_like(t, s * half), t], 1) for s in (-1, 1)]
+    faces += [np.stack([t, np.full_like(t, s * half)], 1) for s in (-1, 1)]
+    xy = np.concatenate(faces)
+    return np.array([[x, y, h] for x, y in xy for h in z])
+
+
+def _mug_points(T_world_mug: np.ndarray, r: float = 0.047, handle: float = 0.032, h: float = 0.085) -> np.ndarray:
+    """A mug's cup wall and handle (N, 3) in the world; the mug frame is its box centre
+    (handle included) with x toward the handle, the cup axis at x = -(box half length) + r."""
+    half_x = (2 * r + handle) / 2
+    axis_x = -half_x + r
+    a = np.linspace(0, 2 * np.pi, 72, endpoint=False)
+    z = np.linspace(-h / 2, h / 2, 8)
+    cup = np.array([[axis_x + r * np.cos(t), r * np.sin(t), zz] for t in a for zz in z])
+    hx = np.linspace(axis_x + r, half_x, 8)
+    grip = np.array([[x, 0.0, zz] for x in hx for zz in z])
+    p = np.concatenate([cup, grip])
+    return p @ T_world_mug[:3, :3].T + T_world_mug[:3, 3]
+
+
+def test_round_points_keep_the_cylinder():
+    T = make_T(p=[0.1, 0.0, 0.09])
+    a = np.linspace(0, 2 * np.pi, 90)
+    pts = np.array([[0.1 + 0.03 * np.cos(t), 0.03 * np.sin(t), 0.09 + z] for t in a for z in (-0.05, 0.0, 0.05)])
+    shape = collision_shape("cylinder", "upright", T, np.array([0.06, 0.06, 0.18]))
+    assert covering_shape(*shape, pts)[2] == "cylinder"
+    assert outside_share(*shape, pts) == 0.0
+
+
+def test_round_bottle_fitted_off_centre_stays_round_on_its_footprint():
+    T_est = make_T(p=[0.005, 0.0, 0.09])  # the circle fit 5 mm off, its radius 27 mm for 30 mm
+    a = np.linspace(0, 2 * np.pi, 90)
+    pts = np.array([[0.03 * np.cos(t), 0.03 * np.sin(t), 0.09 + z] for t in a for z in (-0.05, 0.0, 0.05)])
+    shape = collision_shape("cylinder", "upright", T_est, np.array([0.054, 0.054, 0.18]))
+    T, size, kind = covering_shape(*shape, pts)
+    assert kind == "cylinder" and np.allclose(T[:2, 3], 0.0, atol=1e-3) and 0.06 < size[0] < 0.066
+    assert outside_share(T, size, kind, pts) == 0.0
+
+
+def test_square_bottle_seen_as_circle_becomes_its_footprint_box():
+    # the estimator's circle (radius 22.7 mm) sits 8.8 mm off the square's centre (half width 24 mm)
+    T_est = make_T(p=[0.0088, 0.0, 0.086])
+    pts = _square_wall(0.024, 0.172) + [0.0, 0.0, 0.086]
+    shape = collision_shape("cylinder", "upright", T_est, np.array([0.0454, 0.0454, 0.172]))
+    assert shape[2] == "cylinder" and outside_share(*shape, pts) > OUTSIDE_SHARE  # the corners stick out
+    T, size, kind = covering_shape(*shape, pts)
+    assert kind == "box"
+    assert np.allclose(T[:2, 3], 0.0, atol=1e-3)  # the square's own centre, not the circle's
+    assert np.allclose(np.sort(size[:2]), [0.052, 0.052], atol=1.5e-3)  # grown by the fit margin
+    assert outside_share(T, size, kind, pts) == 0.0
+
+
+def test_mug_with_a_wrong_handle_direction_is_a_shape_mismatch():
+    size = np.array([0.126, 0.094, 0.085])
+    T_true = make_T(p=[0.06, -0.25, 0.0425])
+    pts = _mug_points(T_true)
+    right = collision_shape("mug", "upright", T_true, size)
+    assert outside_share(*right, pts) == 0.0
+    # the estimate turned 60 degrees about the cup's axis: the real handle lies beside the handle block
+    axis = T_true[:3, 3] + T_true[:3, 0] * (-0.063 + 0.047)
+    T_wrong = make_T(rot_z(np.deg2rad(60)), axis) @ make_T(p=[0.063 - 0.047, 0.0, 0.0])
+    wrong = collision_shape("mug", "upright", T_wrong, size)
+    assert outside_share(*wrong, pts) > OUTSIDE_SHARE
+
+    assert shape_mismatch("mug", right, pts) is None
+    msg = shape_mismatch("mug", wrong, pts)
+    assert msg is not None and "'mug'" in msg and "collision shape (mug)" in msg
