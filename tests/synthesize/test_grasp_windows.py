@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.demo import ArmState, Keypose
-from bidemosyn.synthesize.validate import _grasp_contacts
+from bidemosyn.synthesize.grasp_window import grasp_contacts
 
 pytest.importorskip("mujoco")
 
@@ -21,9 +21,9 @@ def test_open_gripper_touches_its_object_only_around_a_grasp():
     # approach, approach, last approach, close, hold, open, retreat, away
     kps = _keyposes([0, 0, 0, 1, 1, 0, 0, 0])
     acted = {"left": ["bottle"], "right": ["mug"]}
-    windows = [bool(_grasp_contacts(kps, k, acted)) for k in range(len(kps) - 1)]
-    assert windows == [False, True, True, True, True, True, False]
-    assert _grasp_contacts(kps, 2, acted) == [("left_gripper", "bottle")]  # the right arm never grasps here
+    windows = [grasp_contacts(kps, k, acted) for k in range(len(kps) - 1)]
+    assert [bool(w.pairs or w.regions) for w in windows] == [False, True, True, True, True, True, False]
+    assert grasp_contacts(kps, 2, acted).pairs == [("left_gripper", "bottle")]  # the right arm never grasps here
 
 
 def _capture(tmp_path, task_name: str, index: int):

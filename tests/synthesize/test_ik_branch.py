@@ -20,7 +20,10 @@ def test_the_unscrew_pouring_demo_validates(tmp_path):
     write_demo(get_task("unscrew+pouring"), tmp_path / "demo")
     syn = build_synthesizer([tmp_path / "demo"], SynthesisConfig())
     seed = syn.seeds[0]
-    boxes = {n: (p.T_world_obj, p.size) for n, p in seed.poses.items()}
+    # the objects as the pipeline checks them (a mug as cup + handle block, not its box:
+    # the open fingers approaching the handle are inside the box, and on the last approach
+    # only the gap between them may touch the object)
+    boxes = syn._collision_boxes(seed, seed.poses, {n: e.points for n, e in seed.estimates.items()})
     joints, _ = syn.checker.solve_ik(seed.demo.keyposes)
     assert joints is not None
     res = syn.checker.check(seed.demo.keyposes, seed.deco, boxes)

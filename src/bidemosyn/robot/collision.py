@@ -31,6 +31,7 @@ from ..errors import UnknownNameError
 from .model import RobotModel, subtree
 from .obstacles import Obstacle
 from .primitives import add_obstacle_body, write_shape
+from .regions import ContactRegions, Region
 
 _ROBOT, _OBJECT, _ALL = 1, 2, 3
 _GRIP = {Arm.LEFT: 4, Arm.RIGHT: 8}  # contype of a gripper's geoms
@@ -119,6 +120,7 @@ class CollisionWorld:
         self._tilt_limit: dict[Arm, float | None] = {a: None for a in ARMS}
         self._tilt: dict[Arm, float] = {a: 0.0 for a in ARMS}
         self._gripper_q = {a: None for a in ARMS}
+        self._regions_now = ContactRegions()
         self.data.qpos[: len(robot.qpos0)] = robot.qpos0
         self._place_obstacles()
         self._refresh_allowed()
@@ -230,7 +232,11 @@ class CollisionWorld:
         if n == 0:
             return True
         g = self.data.contact.geom[:n]
-        return bool(self._allowed_mat[g[:, 0], g[:, 1]].all())
+        ok = self._allowed_mat[g[:, 0], g[:, 1]]
+        if ok.all():
+            return True
+        regions = self._regions_now
+        return bool(regions) and all(regions.allows(self.model, self.data, int(i)) for i in np.flatnonzero(~ok))
 
     def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
         """Like :meth:`is_free`, naming the colliding body pairs."""
@@ -240,7 +246,7 @@ class CollisionWorld:
         for i in range(d.ncon):
             c = d.contact[i]
             b1, b2 = int(m.geom_bodyid[c.geom[0]]), int(m.geom_bodyid[c.geom[1]])
-            if frozenset((b1, b2)) not in self._allowed:
+            if frozenset((b1, b2)) not in self._allowed and not self._regions_now.allows(m, d, i):
                 bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
         bad.sort()
         bad += [(0.0, (self.attached[a][0], "tilt-limit")) for a in self._over_tilt()]  # no contact to name
@@ -325,9 +331,15 @@ class CollisionWorld:
             raise UnknownNameError("collision name", name, valid)
         return frozenset({b})
 
-    def allow_for_now(self, pairs: tuple[tuple[str, str], ...] | list[tuple[str, str]] = ()) -> None:
+    def allow_for_now(self, pairs: tuple[tuple[str, str], ...] | list[tuple[str, str]] = (),
+                      regions: tuple[tuple[str, str, Region], ...] | list[tuple[str, str, Region]] = ()) -> None:
         """Extra allowed contacts until the next call (e.g. for one insertion segment);
-        names as in the constructor's ``allow``. An empty call clears them."""
+        names as in the constructor's ``allow``; ``regions``: (name, name, region) pairs
+        allowed to touch only at contact points inside the region (world frame, e.g. the
+        gap of the gripper about to close on an object). An empty call clears them."""
+        self._regions_now = ContactRegions()
+        for a, b, region in regions:
+            self._regions_now.add(self._bodies_of(a), self._bodies_of(b), region)
         extra: set[frozenset[int]] = set()
         for a, b in pairs:
             for ba in self._bodies_of(a):

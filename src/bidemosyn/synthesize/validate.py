@@ -6,12 +6,13 @@ the grippers, the table and the perceived objects as oriented boxes (one world p
 its boxes moved and resized for every capture, so nothing is recompiled). Grasped objects ride
 with their gripper between a close and the next open; a gripper may touch the objects its
 arm acts on only while it grasps them (from the last approach to the retreat after the
-release), and the task objects may touch each other (insertion, pouring).
+release; while it is open there, only in its fingers' gap: :mod:`.grasp_window`), and the
+task objects may touch each other (insertion, pouring).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import NamedTuple
 
 import numpy as np
@@ -21,6 +22,7 @@ from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
 from .branches import approach_stays, branch_around, stands_still, tcp_straight
+from .grasp_window import grasp_contacts
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
@@ -76,6 +78,7 @@ class TrajectoryChecker:
         self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
         self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed)
+        self.gaps = _gaps(robot)
         self._worlds: dict[tuple, tuple] = {}
 
     def _world(self, names: tuple[str, ...], allow: tuple[tuple[str, str], ...]):
@@ -135,7 +138,8 @@ class TrajectoryChecker:
             for a in ARMS:
                 world.set_gripper(a, min(keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper))
             insert = _insertion_contacts(deco, k, held)
-            world.allow_for_now(_grasp_contacts(keyposes, k, acted) + insert)
+            grasp = grasp_contacts(keyposes, k, acted, self.gaps, held=held)
+            world.allow_for_now(grasp.pairs + insert, grasp.regions)
             for a in ARMS:
                 world.limit_tilt(a, None)
             x0 = space.join({a: joints[k][a.value] for a in ARMS})
@@ -145,8 +149,9 @@ class TrajectoryChecker:
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             # the grasp contacts of the motion itself: only where the TCP moves straight
-            world.allow_for_now(_grasp_contacts(keyposes, k, acted, lambda a: tcp_straight(
-                self.robot, a, joints[k][a.value], joints[k + 1][a.value])) + insert)
+            grasp = grasp_contacts(keyposes, k, acted, self.gaps, lambda a: tcp_straight(
+                self.robot, a, joints[k][a.value], joints[k + 1][a.value]), held)
+            world.allow_for_now(grasp.pairs + insert, grasp.regions)
             seg = validator.segment(x0, x1, before_plan=lambda states: _limit_tilts(world, space, states))
             if not seg.free and seg.planned and (x1b := branch_around(self, keyposes, joints, k, validator)) is not None:
                 seg = seg._replace(free=True, path=np.stack([x0, x1b]), planned=False, reason="ok")  # no plan: a branch goes straight
@@ -257,24 +262,18 @@ def _limit_tilts(world, space, states: np.ndarray) -> None:
         world.limit_tilt(a, t + CARRY_TILT_MARGIN)
 
 
+def _gaps(robot):
+    """{arm: the gap between its open fingers (TCP frame)}, or None when a gripper has no
+    two fingers (then the grasp contacts are allowed on the whole object)."""
+    from ..robot.regions import gripper_gap
+
+    if any(len(robot.arms[a].gripper_qpos_adr) < 2 for a in ARMS):
+        return None
+    return {a: gripper_gap(robot, a) for a in ARMS}
+
+
 def _or(x: np.ndarray | None, default: np.ndarray) -> np.ndarray:
     return default if x is None else x
-
-
-def _grasp_contacts(keyposes: list[Keypose], k: int, acted: Mapping[str, list[str]],
-                    straight: Callable[[Arm], bool] = lambda a: True) -> list[tuple[str, str]]:
-    """The gripper of an arm may touch the objects it acts on during a grasp of segment
-    ``k`` -> ``k + 1``: closed at either end (closing, holding, opening), the last approach
-    (it closes at ``k + 2``) and the retreat after a release (it opened at ``k``), while the
-    arm's TCP moves straight there (``straight(arm)``). Elsewhere an open gripper must stay
-    clear of them: an open finger sweeping through an object (a joint-space swing between
-    IK branches) pushes it in the twin."""
-    out = []
-    for a in ARMS:
-        g = [kp.arm(a).gripper for kp in keyposes]
-        if (g[k] or g[k + 1] or (k + 2 < len(g) and g[k + 2]) or (k > 0 and g[k - 1])) and straight(a):
-            out += [(f"{a.value}_gripper", o) for o in acted[a.value]]
-    return out
 
 
 def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | None]) -> list[tuple[str, str]]:

@@ -1,0 +1,109 @@
+"""Contacts allowed only inside a region, and the region an open gripper closes on.
+
+A rule such as "the open gripper may touch the object it is about to grasp" must not hold
+wherever the two meet: the object's collision shape is larger than the real object (a mug's
+handle block, margins), so a blanket rule hides an open finger pressing the real cup wall
+next to the handle it approaches. :class:`ContactRegions` allows such a pair of bodies to
+touch only at contact points inside given boxes; :func:`gripper_gap` is the box between an
+open gripper's fingers, in its TCP frame: what the gripper closes on.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from ..demo import Arm
+from .model import RobotModel, subtree
+
+GAP_TOL = 0.001  # m: a finger's inner face pressed into an object puts the contact point this far into the finger
+
+
+class Region(NamedTuple):
+    """A box: ``T_box_world`` (4, 4), the inverse of its pose, and ``half`` (3,) extents (m)."""
+
+    T_box_world: np.ndarray
+    half: np.ndarray
+
+    @classmethod
+    def at(cls, T_world_box: np.ndarray, half) -> "Region":
+        T = np.asarray(T_world_box, float)
+        inv = np.eye(4)
+        inv[:3, :3] = T[:3, :3].T
+        inv[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+        return cls(inv, np.asarray(half, float))
+
+    def holds(self, p_world: np.ndarray) -> bool:
+        p = self.T_box_world[:3, :3] @ p_world + self.T_box_world[:3, 3]
+        return bool(np.all(np.abs(p) <= self.half))
+
+
+class ContactRegions:
+    """Body pairs that may touch only at contact points inside their regions."""
+
+    def __init__(self) -> None:
+        self._by_pair: dict[frozenset[int], list[Region]] = {}
+
+    def __bool__(self) -> bool:
+        return bool(self._by_pair)
+
+    def add(self, bodies_a, bodies_b, region: Region) -> None:
+        for a in bodies_a:
+            for b in bodies_b:
+                self._by_pair.setdefault(frozenset((int(a), int(b))), []).append(region)
+
+    def allows(self, m: mujoco.MjModel, d: mujoco.MjData, i: int) -> bool:
+        """True when contact ``i`` of ``d`` joins a pair with a region holding its point."""
+        c = d.contact[i]
+        key = frozenset((int(m.geom_bodyid[c.geom[0]]), int(m.geom_bodyid[c.geom[1]])))
+        return any(r.holds(c.pos) for r in self._by_pair.get(key, ()))
+
+
+def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
+    """The box between ``arm``'s open fingers in its TCP frame (a :class:`Region` whose
+    ``T_box_world`` maps TCP coordinates): along the closing axis (where the two fingers lie
+    apart) from one finger's inner face to the other's, plus ``tol``; across it, the extent
+    of the fingers' geoms. Needs at least two finger bodies (gripper joints)."""
+    m, a = robot.model, robot.arms[Arm(arm)]
+    if len(a.gripper_qpos_adr) < 2:
+        raise ValueError(f"{Arm(arm).value} arm: a gripper gap needs two finger joints, got {len(a.gripper_qpos_adr)}")
+    d = mujoco.MjData(m)
+    d.qpos[: len(robot.qpos0)] = robot.qpos0
+    d.qpos[a.qpos_adr] = a.home
+    d.qpos[a.gripper_qpos_adr] = a.gripper_open
+    mujoco.mj_kinematics(m, d)
+    R_tcp, p_tcp = d.site_xmat[a.tcp_site].reshape(3, 3), d.site_xpos[a.tcp_site]
+    joints = [j for j in range(m.njnt) if int(m.jnt_qposadr[j]) in set(a.gripper_qpos_adr.tolist())]
+    boxes = []
+    for j in joints:
+        corners = []
+        for b in subtree(m, int(m.jnt_bodyid[j])):
+            for g in np.flatnonzero(m.geom_bodyid == b):
+                if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
+                    continue
+                c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+                local = c + h * np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+                world = local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+                corners.append((world - p_tcp) @ R_tcp)
+        pts = np.concatenate(corners)
+        boxes.append((pts.min(axis=0), pts.max(axis=0)))
+    (lo0, hi0), (lo1, hi1) = boxes[:2]
+    axis = int(np.argmax(np.abs((lo1 + hi1) - (lo0 + hi0))))  # the closing axis
+    if (lo0 + hi0)[axis] > (lo1 + hi1)[axis]:
+        (lo0, hi0), (lo1, hi1) = (lo1, hi1), (lo0, hi0)
+    lo, hi = np.minimum(lo0, lo1), np.maximum(hi0, hi1)
+    lo[axis], hi[axis] = hi0[axis] - tol, lo1[axis] + tol  # inner face to inner face
+    T = np.eye(4)
+    T[:3, 3] = -(lo + hi) / 2  # TCP -> box centre
+    return Region(T, (hi - lo) / 2)
+
+
+def region_at(gap: Region, T_world_tcp: np.ndarray) -> Region:
+    """``gap`` (TCP frame, :func:`gripper_gap`) placed at the TCP pose ``T_world_tcp`` (4, 4)."""
+    T = np.asarray(T_world_tcp, float)
+    inv = np.eye(4)
+    inv[:3, :3] = T[:3, :3].T
+    inv[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+    return Region(gap.T_box_world @ inv, gap.half)
