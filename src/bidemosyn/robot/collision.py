@@ -349,9 +349,18 @@ class CollisionWorld:
             self._allowed_now = extra
             self._refresh_allowed()
 
+    def forbid_for_now(self, pairs: tuple[tuple[str, str], ...] | list[tuple[str, str]] = ()) -> None:
+        """Contacts forbidden until the next call although a constructor rule allows them
+        (e.g. two task objects on a planned detour); names as in ``allow``. An empty call
+        clears them (a carried object's contacts with its gripper and the table stay allowed)."""
+        out = {frozenset((ba, bb)) for a, b in pairs for ba in self._bodies_of(a) for bb in self._bodies_of(b)}
+        if out != getattr(self, "_forbidden_now", set()):
+            self._forbidden_now = out
+            self._refresh_allowed()
+
     def _refresh_allowed(self) -> None:
         m = self.model
-        allowed = set(self._allowed_static) | getattr(self, "_allowed_now", set())
+        allowed = (set(self._allowed_static) | getattr(self, "_allowed_now", set())) - getattr(self, "_forbidden_now", set())
         for name, g in self._obj_geoms.items():
             m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
         for a, held in self.attached.items():

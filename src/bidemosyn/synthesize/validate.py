@@ -22,6 +22,7 @@ from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv
 from .branches import approach_stays, branch_around, stands_still, tcp_straight
+from .detour import before_plan
 from .grasp_window import grasp_contacts
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
@@ -29,7 +30,6 @@ PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, r
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
 BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the continuous one collides
-CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
 class Validated(NamedTuple):
@@ -152,7 +152,8 @@ class TrajectoryChecker:
             grasp = grasp_contacts(keyposes, k, acted, self.gaps, lambda a: tcp_straight(
                 self.robot, a, joints[k][a.value], joints[k + 1][a.value]), held)
             world.allow_for_now(grasp.pairs + insert, grasp.regions)
-            seg = validator.segment(x0, x1, before_plan=lambda states: _limit_tilts(world, space, states))
+            seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
+            world.forbid_for_now()
             if not seg.free and seg.planned and (x1b := branch_around(self, keyposes, joints, k, validator)) is not None:
                 seg = seg._replace(free=True, path=np.stack([x0, x1b]), planned=False, reason="ok")  # no plan: a branch goes straight
             if not seg.free:
@@ -248,18 +249,6 @@ class TrajectoryChecker:
                         and held[b.value] is None and _within_reach(world, name, T_tcp_b)):
                     world.attach(b, name, T_inv(T_tcp_b) @ pose[name])
                     held[b.value] = name
-
-
-def _limit_tilts(world, space, states: np.ndarray) -> None:
-    """Before a plan replaces the straight segment ``states`` (M, dim), bound each carried
-    object's tilt to ``CARRY_TILT_MARGIN`` beyond the largest tilt of the straight motion:
-    a detour carries a full bottle upright as the demo did, instead of tipping it over."""
-    most: dict = {}
-    for x in states:
-        for a, t in world.carried_tilt(space.split(x)).items():
-            most[a] = max(most.get(a, 0.0), t)
-    for a, t in most.items():
-        world.limit_tilt(a, t + CARRY_TILT_MARGIN)
 
 
 def _gaps(robot):

@@ -1,0 +1,39 @@
+"""What a planned detour may not do that its straight segment may (synthesis validation).
+
+A colliding straight segment is re-planned (RRT-Connect). The plan is a motion the demo
+never made, so two rules of the straight motion are tightened on it: a carried object may
+tilt at most ``CARRY_TILT_MARGIN`` more than on the straight segment (a full bottle stays
+upright), and the task objects may not touch each other unless they touch at the detour's
+ends (a pour, an insertion).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
+
+
+def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarray) -> None:
+    """Before a plan replaces the straight segment ``states`` (M, dim): the carried objects'
+    tilt bound (:func:`_limit_tilts`), and the task objects may not touch each other on the
+    detour unless they touch at its ends (a pour, an insertion). The demo brings them
+    together on its own straight motion; a detour is a motion the demo never made, and
+    pouring sampled scene 29 planned the bottle 4 mm into the mug on its way to the pour:
+    both turned in the grippers (30 degrees) and the pour was blocked."""
+    _limit_tilts(validator.world, validator.space, states)
+    validator.world.forbid_for_now(object_pairs)
+    if not (validator.valid(states[0]) and validator.valid(states[-1])):
+        validator.world.forbid_for_now()
+
+
+def _limit_tilts(world, space, states: np.ndarray) -> None:
+    """Before a plan replaces the straight segment ``states`` (M, dim), bound each carried
+    object's tilt to ``CARRY_TILT_MARGIN`` beyond the largest tilt of the straight motion:
+    a detour carries a full bottle upright as the demo did, instead of tipping it over."""
+    most: dict = {}
+    for x in states:
+        for a, t in world.carried_tilt(space.split(x)).items():
+            most[a] = max(most.get(a, 0.0), t)
+    for a, t in most.items():
+        world.limit_tilt(a, t + CARRY_TILT_MARGIN)
