@@ -80,3 +80,12 @@ def test_mug_with_a_wrong_handle_direction_is_a_shape_mismatch():
     assert shape_mismatch("mug", right, pts) is None
     msg = shape_mismatch("mug", wrong, pts)
     assert msg is not None and "'mug'" in msg and "collision shape (mug)" in msg
+
+
+def test_square_cup_boxed_at_the_demo_yaw_is_refitted_to_its_footprint():
+    # an axially symmetric object's yaw follows the demo: the box turned 30 degrees off the square
+    pts = _square_wall(0.03, 0.08) + [0.0, 0.0, 0.04]
+    shape = collision_shape("box", "upright", make_T(rot_z(np.deg2rad(30)), [0.0, 0.0, 0.04]), np.array([0.06, 0.06, 0.08]))
+    assert outside_share(*shape, pts) > OUTSIDE_SHARE
+    T, size, kind = covering_shape(*shape, pts)
+    assert kind == "box" and outside_share(T, size, kind, pts) == 0.0

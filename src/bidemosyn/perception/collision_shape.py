@@ -50,8 +50,10 @@ OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes
 def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str,
                    points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
     """The collision shape of :func:`collision_shape` checked against the object's own
-    observed points (N, 3) (world, m). A ``cylinder`` whose points reach more than
-    ``COVER_TOL`` beyond its radius is refitted to the points' footprint (minimum-area
+    observed points (N, 3) (world, m). An upright ``cylinder`` or ``box`` that leaves more
+    than ``OUTSIDE_SHARE`` of them out by ``COVER_TOL`` (a square cup whose box takes its
+    yaw from the demo, as an axially symmetric object's yaw is unobservable: its corners
+    stick out) is refitted to the points' footprint (minimum-area
     rectangle, robust extents): a cylinder on the footprint's centre (diameter its longer
     side plus ``ROUND_MARGIN`` each side) when the points stay within that circle (a round
     body whose circle fit was off), else the footprint's box (a square capped bottle that
@@ -59,12 +61,11 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str,
     corners stick out, 3-12 mm off centre in the twin), its sides grown by ``ROUND_MARGIN``
     each side. Every other shape is unchanged."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
-    if shape != "cylinder" or len(points_world) < 20:
+    if shape not in ("cylinder", "box") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
+        return T, size, shape  # refitted only upright: its footprint is what the camera sees from above
+    if outside_share(T, size, shape, points_world, tol=COVER_TOL) <= OUTSIDE_SHARE:
         return T, size, shape
     p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
-    radial = np.linalg.norm(p[:, :2], axis=1)
-    if float(np.percentile(radial, 99)) <= size[0] / 2 + COVER_TOL:
-        return T, size, shape
     from .pose import _footprint  # the estimator's own robust footprint rectangle
 
     c, lw, x = _footprint(p[:, :2])
