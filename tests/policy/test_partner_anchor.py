@@ -1,4 +1,4 @@
-"""The other arm's TCP as a third position anchor (``partner_anchor``): exact round trip, SIM(3)
+"""Per-axis anchors with the other arm's TCP (``partner_anchor``): exact round trip, SIM(3)
 equivariance, the fit choosing the partner where one arm acts at a size-dependent offset from
 the other, and that offset extrapolating to a larger unseen object with no learning."""
 
@@ -61,8 +61,7 @@ def _fitted(heights=(0.16, 0.18, 0.20), n=24):
 def test_the_cap_height_follows_the_partner_and_extrapolates_to_a_taller_bottle():
     model, pts, st, acts = _fitted()
     enc = model.encoder
-    assert (enc.anchor_axes[3:, 1] == ANCHOR_PARTNER).all()  # the right arm works over the left TCP
-    assert (enc.anchor_axes[2:, 0] != ANCHOR_PARTNER).all()  # the left arm's hold stays on its own anchor
+    assert (enc.anchor_axes[3:, 1, 2] == ANCHOR_PARTNER).all()  # the right arm's height over the left TCP
     assert (enc.anchor_axes[:2, 1] != ANCHOR_PARTNER).all()  # the right arm's start steps do not need it
     assert torch.count_nonzero(enc.c_mean.reshape(K, 2, 7)[..., :6]) == 0  # untrained: on the anchors
 
@@ -91,8 +90,8 @@ def test_actions_round_trip_and_predictions_follow_a_similarity_transform():
     assert_keyposes_follow(transformed(model, pts, st, K))
 
 
-def test_both_arms_never_take_the_partner_at_one_step():
-    spread = torch.ones(3, 4, 2)
+def test_both_arms_never_take_the_partner_at_one_step_and_axis():
+    spread = torch.ones(3, 2, 2, 3)
     spread[2] = 0.1  # the partner is best everywhere for both arms
     spread[2, :, 1] = 0.05  # the right arm's partner is better still
     spread[0, :, 0] = 0.5

@@ -31,8 +31,8 @@ def register(app: typer.Typer) -> None:
         extents: bool = typer.Option(False, "--extents", help="EquiBot objects: feed the objects' extents."),
         object_yaw: bool = typer.Option(False, "--object-yaw", help="EquiBot objects: each object's own yaw "
                                         "(principal axis) for its keyposes; needs --rotations start."),
-        partner_anchor: bool = typer.Option(False, "--partner-anchor", help="EquiBot objects: the other "
-                                            "arm's TCP as a third position anchor."),
+        partner_anchor: bool = typer.Option(False, "--partner-anchor", help="EquiBot objects: position anchors "
+                                            "per step, arm and axis, the other arm's TCP among them."),
         threads: int = typer.Option(0, "--threads", help="torch CPU threads (0 = the cores not busy, >= 1)."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),

@@ -61,9 +61,9 @@ class PolicyConfig:
         object_yaw: the ``objects`` frame also gives every object its own yaw (horizontal
             principal axis) and expresses object-anchored keyposes in it (needs
             ``rotations="start"``; for objects lying at a yaw, e.g. plugpen).
-        partner_anchor: the ``objects`` frame also offers the other arm's TCP (in units of
-            that arm's object) as a position anchor (:mod:`.partner_anchor`; for an arm
-            acting on what the other arm holds, e.g. reorient+unscrew's cap).
+        partner_anchor: the ``objects`` frame chooses position anchors per step, arm and
+            axis, with the other arm's TCP as a third choice (:mod:`.partner_anchor`; for an
+            arm acting on what the other arm holds, e.g. reorient+unscrew's cap).
     """
 
     policy: str = "dp3"
@@ -111,7 +111,7 @@ class PolicyConfig:
                              f"object's frame), got frame={self.frame!r}, rotations={self.rotations!r}",
                              field="object_yaw")
         if self.partner_anchor and (self.frame != "objects" or self.object_yaw):
-            raise InputError(f"needs frame='objects' without object_yaw (anchored positions along the scene "
+            raise InputError(f"needs frame='objects' without object_yaw (per-axis anchors along the scene "
                              f"frame's axes), got frame={self.frame!r}, object_yaw={self.object_yaw}",
                              field="partner_anchor")
         _positive("length_scale", self.length_scale)

@@ -1,4 +1,4 @@
-"""The other arm's TCP as a third position anchor (opt-in: ``partner_anchor``).
+"""Per-axis position anchors with the other arm as a third choice (opt-in: ``partner_anchor``).
 
 :class:`~.equibot_objects.ObjectEquiBotEncoder` anchors each step's and arm's TCP position
 on the arm's object (X = R^T(P - c_a) / s_a) or on its start pose (X = R^T(P - p_a) / L).
@@ -13,16 +13,14 @@ The *partner* anchor is the other arm's TCP at the same step, in units of the ot
 object (the one it holds): X = R^T(P_a - P_o) / s_o. A longer bottle then moves the cap
 proportionally, with no extrapolation by the network.
 
-Anchors are chosen per step and arm, by the smaller positional variance in metres on the
-training set, as the parent chooses between its two. (Positions are stored per axis of R,
-``anchor_axes`` (K, 2, 3), but all three axes share the step's anchor: a first version chose
-per axis and put the left grasp's height on the start, since it varies least in the world,
-which cost more than the partner gained; docs/results.md.) Every origin and scale is
-equivariant, so the map stays SIM(3)-equivariant. Where both arms would pick the partner at
-one step, the arm with the larger partner variance takes its better other anchor, so
-decoding is one pass (the other arm's position is never itself partner-anchored there). No
-data mean is subtracted: an untrained network puts a partner-anchored keypose on the other
-arm's.
+Anchors are chosen per step, arm **and axis** of R (e1, e2 horizontal, e3 up), by the
+smaller positional variance in metres on the training set (as the parent chooses per step
+and arm): the cap's height may follow the partner while its horizontal place stays on the
+start. R's axes turn with the scene and every origin and scale is equivariant, so the map
+stays SIM(3)-equivariant. Where both arms would pick the partner at one step and axis, the
+arm with the larger partner variance takes its better other anchor, so decoding is one pass
+(the other arm's coordinate is never itself partner-anchored there). No data mean is
+subtracted: an untrained network puts a partner-anchored coordinate on the other arm's.
 
 Orientations and the gripper are the parent's (this needs ``object_yaw`` off: a yawed
 object frame would mix the horizontal axes).
@@ -44,7 +42,7 @@ KINDS = (ANCHOR_START, ANCHOR_OBJECT, ANCHOR_PARTNER)
 
 
 class PartnerAnchorEncoder(ObjectEquiBotEncoder):
-    """The objects encoder with the other arm's TCP as a third position anchor."""
+    """The objects encoder with per-axis anchors, the other arm's TCP among them."""
 
     def __init__(self, cfg: PolicyConfig, horizon: int, state_dim: int = 26, action_dim: int = 14):
         super().__init__(cfg, horizon, state_dim, action_dim)
@@ -88,7 +86,7 @@ class PartnerAnchorEncoder(ObjectEquiBotEncoder):
 
     @torch.no_grad()
     def fit(self, points: np.ndarray, state: np.ndarray, actions: np.ndarray) -> None:
-        """The parent's statistics, then the anchors with the partner and their position scales."""
+        """The parent's statistics, then the per-axis anchors and their position scales."""
         super().fit(points, state, actions)
         K = actions.shape[1]
         X = {kind: [] for kind in KINDS}
@@ -104,9 +102,9 @@ class PartnerAnchorEncoder(ObjectEquiBotEncoder):
                 X[kind].append(self.positions_in(P, fr, torch.full((K, 2, 3), kind, dtype=torch.long)))
                 scale[kind].append(s[:, 0, :, 0])
         X = {kind: torch.cat(v) for kind, v in X.items()}
-        spread = torch.stack([X[kind].var(0, unbiased=False).sum(-1) * torch.cat(scale[kind]).mean(0) ** 2
-                              for kind in KINDS])  # (3, K, 2): positional variance in m^2 per kind, step and arm
-        self.anchor_axes.copy_(choose_anchors(spread)[..., None].expand(-1, -1, 3))
+        spread = torch.stack([X[kind].var(0, unbiased=False) * torch.cat(scale[kind]).mean(0)[:, None] ** 2
+                              for kind in KINDS])  # (3, K, 2, 3): variance in m^2 per kind, step, arm, axis
+        self.anchor_axes.copy_(choose_anchors(spread))
         chosen = torch.gather(torch.stack([X[kind] for kind in KINDS]), 0,
                               self.anchor_axes[None, None].expand(1, len(points), -1, -1, -1))[0]
         rms = chosen.pow(2).mean(0).sqrt().clamp_min(STD_FLOOR)  # (K, 2, 3)
@@ -116,11 +114,11 @@ class PartnerAnchorEncoder(ObjectEquiBotEncoder):
 
 
 def choose_anchors(spread: torch.Tensor) -> torch.Tensor:
-    """Anchor (K, 2) of smallest variance ``spread`` (3, K, 2) (start, object, partner); at a
-    step where both arms pick the partner, the arm with the larger partner variance takes
-    its better other anchor."""
+    """Anchor (K, 2, 3) of smallest variance ``spread`` (3, K, 2, 3) (start, object, partner);
+    at a step and axis where both arms pick the partner, the arm with the larger partner
+    variance takes its better other anchor."""
     best = spread.argmin(0)
-    both = (best == ANCHOR_PARTNER).all(dim=1, keepdim=True)  # (K, 1)
-    worse = spread[ANCHOR_PARTNER].argmax(dim=1, keepdim=True)  # (K, 1): the arm that gives way
-    gives_way = both & (torch.arange(2)[None, :] == worse)
+    both = (best == ANCHOR_PARTNER).all(dim=1, keepdim=True)  # (K, 1, 3)
+    worse = spread[ANCHOR_PARTNER].argmax(dim=1, keepdim=True)  # (K, 1, 3): the arm that gives way
+    gives_way = both & (torch.arange(2)[None, :, None] == worse)
     return torch.where(gives_way, spread[:ANCHOR_PARTNER].argmin(0), best)
