@@ -31,8 +31,6 @@ def register(app: typer.Typer) -> None:
         extents: bool = typer.Option(False, "--extents", help="EquiBot objects: feed the objects' extents."),
         object_yaw: bool = typer.Option(False, "--object-yaw", help="EquiBot objects: each object's own yaw "
                                         "(principal axis) for its keyposes; needs --rotations start."),
-        partner_anchor: bool = typer.Option(False, "--partner-anchor", help="EquiBot objects: position anchors "
-                                            "per step, arm and axis, the other arm's TCP among them."),
         threads: int = typer.Option(0, "--threads", help="torch CPU threads (0 = the cores not busy, >= 1)."),
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt up to --epochs."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
@@ -53,7 +51,7 @@ def register(app: typer.Typer) -> None:
             d = schedule_defaults(schedule, policy)
             pcfg = PolicyConfig(policy=policy, points=points or d["points"], encoder_hidden=d["encoder_hidden"], rho=rho,
                                 frame=frame, objects=objects, rotations=rotations, extents=extents,
-                                object_yaw=object_yaw, partner_anchor=partner_anchor)
+                                object_yaw=object_yaw)
             cfg = TrainConfig(epochs=epochs or epochs_for(schedule, policy, count_episodes(dataset)), batch_size=batch_size or d["batch_size"], seed=seed,
                               device=device, threads=threads, policy=pcfg)
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "

@@ -61,9 +61,6 @@ class PolicyConfig:
         object_yaw: the ``objects`` frame also gives every object its own yaw (horizontal
             principal axis) and expresses object-anchored keyposes in it (needs
             ``rotations="start"``; for objects lying at a yaw, e.g. plugpen).
-        partner_anchor: the ``objects`` frame chooses position anchors per step, arm and
-            axis, with the other arm's TCP as a third choice (:mod:`.partner_anchor`; for an
-            arm acting on what the other arm holds, e.g. reorient+unscrew's cap).
     """
 
     policy: str = "dp3"
@@ -84,7 +81,6 @@ class PolicyConfig:
     rotations: str = "steps"
     extents: bool = False
     object_yaw: bool = False
-    partner_anchor: bool = False
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -110,10 +106,6 @@ class PolicyConfig:
             raise InputError(f"needs frame='objects' and rotations='start' (orientations relative to the "
                              f"object's frame), got frame={self.frame!r}, rotations={self.rotations!r}",
                              field="object_yaw")
-        if self.partner_anchor and (self.frame != "objects" or self.object_yaw):
-            raise InputError(f"needs frame='objects' without object_yaw (per-axis anchors along the scene "
-                             f"frame's axes), got frame={self.frame!r}, object_yaw={self.object_yaw}",
-                             field="partner_anchor")
         _positive("length_scale", self.length_scale)
         _positive("jitter", self.jitter, "a positive diagonal keeps Sigma invertible even at rho = 1")
 
@@ -177,7 +169,6 @@ class TrainConfig:
         pol.setdefault("rotations", "steps")  # the representations before the fields existed
         pol.setdefault("extents", False)
         pol.setdefault("object_yaw", False)
-        pol.setdefault("partner_anchor", False)
         data["policy"] = PolicyConfig(**pol)
         return cls(**data)
 

@@ -18,7 +18,6 @@ from .dp3 import DP3Encoder
 from .equibot import EquiBotEncoder
 from .equibot_objects import ObjectEquiBotEncoder
 from .noise import coordinated_covariance, mahalanobis_loss, noise_factor, sample_noise
-from .partner_anchor import PartnerAnchorEncoder
 from .schedule import cosine_alpha_bar, ddim_sample, ddim_timesteps
 from .unet import BimanualUnet1D
 
@@ -35,7 +34,6 @@ class BimanualDiffusionPolicy(nn.Module):
             enc_cls = DP3Encoder
         else:
             enc_cls = ObjectEquiBotEncoder if cfg.frame == "objects" else EquiBotEncoder
-            enc_cls = PartnerAnchorEncoder if cfg.partner_anchor else enc_cls
         self.encoder = enc_cls(cfg, horizon, STATE_DIM, ACTION_DIM)
         self.unet = BimanualUnet1D(ACTION_DIM, self.encoder.out_dim, cfg.arm_channels, cfg.fused_channels)
         sigma = coordinated_covariance(horizon, cfg.rho, cfg.length_scale, cfg.jitter)
