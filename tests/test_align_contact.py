@@ -87,3 +87,34 @@ def test_overlap_reached_by_both_arms_is_no_insertion():
     demo = b.build()
     objs = {"marker": ObjectPose(make_T(p=[-0.23, 0.0, 0.10]), MARKER), "cap": ObjectPose(make_T(p=[0.25, 0.0, 0.10]), CAP)}
     assert contact_points(demo.keyposes, deconstruct(demo), objs) == {}
+
+
+def _approach(gap):
+    """The plugpen demo, but the right arm alone stops the cap's open end ``gap`` short of the tip."""
+    b = DemoBuilder([("marker", "left"), ("cap", "right")], task="plugpen")
+    approach_grasp_lift(b, "left", (0.1, 0.0, -0.25))
+    approach_grasp_lift(b, "right", (-0.1, 0.0, -0.25))
+    tip = -0.23 + MARKER[0] / 2 + 0.1
+    b.both((0.1, 0, 0), (tip + 0.03 + CAP[0] / 2 - 0.25, 0, 0))
+    b.move("right", dp=(-(0.03 - gap), 0, 0))
+    demo = b.build()
+    objs = {"marker": ObjectPose(make_T(p=[-0.23, 0.0, 0.10]), MARKER), "cap": ObjectPose(make_T(p=[0.25, 0.0, 0.10]), CAP)}
+    return demo, deconstruct(demo), objs
+
+
+def test_objects_brought_near_without_touching_meet_at_their_closest_points():
+    """A pour brings the flask's mouth over the mug without the boxes touching: the closest
+    points (the tip's face and the cap's open end here) follow the demo, so a longer marker
+    keeps the demo's 10 mm gap instead of coming 6 mm closer (kept at its origin)."""
+    demo, deco, objs = _approach(0.010)
+    pts = contact_points(demo.keyposes, deco, objs)
+    assert np.allclose(pts["marker"], [MARKER[0] / 2, 0, 0], atol=1e-3)  # the middle of the tip's face
+    assert np.allclose(pts["cap"], [-CAP[0] / 2, 0, 0], atol=2e-3)  # the open end (grid cells: half a cell in)
+    capture = {"marker": ObjectPose(objs["marker"].T_world_obj, np.array([0.147, 0.017, 0.017])), "cap": objs["cap"]}
+    out = align_keyposes(demo.keyposes, deco, objs, capture)
+    assert abs(-_depth(demo, out, objs, capture) - 0.010) < 0.001
+
+
+def test_objects_that_stay_farther_apart_than_near_keep_their_origin():
+    demo, deco, objs = _approach(0.025)
+    assert contact_points(demo.keyposes, deco, objs) == {}

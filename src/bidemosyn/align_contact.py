@@ -15,6 +15,17 @@ and carry compensation then keeps ``p'`` where ``p`` was: the object's frame is 
 ``p - p'``. Other carried objects keep their origin (offset 0). Overlaps reached otherwise
 are no contact: the boxes of a bottle tilted over a mug overlap after both arms carried
 them into place, and their intersection says nothing about where the mouth must be.
+
+Objects whose boxes never intersect at such keyposes but come within ``NEAR`` of each other
+meet at their *closest* points: at the keypose where the two boxes come nearest, the
+centre of the smaller box's points nearest to the bigger box, and their nearest points on
+the bigger box. unscrew+pouring's pour is such a motion (the left arm tilts the flask over
+the mug the right arm holds; the boxes come within 1.4 mm at 105 deg): the closest points
+are the flask's top face (its mouth) and the mug's rim, so the mouth of the held-out
+`flask_tall` (23 mm taller) stays over the mug where the demo's was. Kept at its origin,
+the flask's mouth went 13 mm further out along the tilted axis: 10 mm past the mug's axis
+and 26 mm above the rim at the 145 deg pour, where the demo's flask is 3 mm short of the
+axis and 38 mm above it, and the stream landed on the far wall and the handle.
 """
 
 from __future__ import annotations
@@ -33,6 +44,8 @@ if TYPE_CHECKING:
 
 GRID = 16  # samples per box axis for the intersection (16³ points)
 MIN_FRACTION = 0.02  # an intersection under 2 % of the smaller box is box slack (a graze), not an insertion
+NEAR = 0.02  # m: boxes that never intersect meet at their closest points when they come this near
+CLOSE_TIE = 0.002  # m: samples this much farther than the closest one count as equally close
 
 
 def eq12_point(p_obj: np.ndarray, demo_size: np.ndarray, capture_size: np.ndarray, lam: float) -> np.ndarray:
@@ -112,6 +125,8 @@ def contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
 def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
                     demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
     best: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
+    nearest: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
+    touched: set[frozenset[str]] = set()  # pairs whose boxes intersect at some such keypose
     paths = carried_demo_paths(keyposes, deco, demo_objects)
     for k in range(1, len(paths)):
         poses = paths[k]
@@ -120,23 +135,44 @@ def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
         names = sorted(poses)
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
+                pair = frozenset((a, b))
                 sa, sb = np.asarray(demo_objects[a].size, float), np.asarray(demo_objects[b].size, float)
                 small, big = (a, b) if np.prod(sa) <= np.prod(sb) else (b, a)
                 pts = _box_grid(demo_objects[small].size)  # sample the smaller box: finer cells
                 T_big_small = T_inv(poses[big]) @ poses[small]
                 in_big = pts @ T_big_small[:3, :3].T + T_big_small[:3, 3]
                 inside = _inside(in_big, demo_objects[big].size)
+                if inside.any():
+                    touched.add(pair)
+                else:
+                    gap, points = _closest(pts, in_big, demo_objects[big].size)
+                    if gap <= min(NEAR, nearest.get(pair, (np.inf, {}))[0]):
+                        nearest[pair] = (gap, {small: points[0], big: points[1]})
                 frac = float(inside.mean())
-                if frac < MIN_FRACTION or frac <= best.get(frozenset((a, b)), (0.0, {}))[0]:
+                if frac < MIN_FRACTION or frac <= best.get(pair, (0.0, {}))[0]:
                     continue
                 c_small = pts[inside].mean(axis=0)
                 c_big = T_big_small[:3, :3] @ c_small + T_big_small[:3, 3]
-                best[frozenset((a, b))] = (frac, {small: c_small, big: c_big})
+                best[pair] = (frac, {small: c_small, big: c_big})
     out: dict[str, np.ndarray] = {}
-    for _, pts in best.values():
+    apart = [v for pair, v in nearest.items() if pair not in touched]
+    for _, pts in list(best.values()) + apart:
         for name, p in pts.items():
             out.setdefault(name, p)
     return out
+
+
+def _closest(pts: np.ndarray, in_big: np.ndarray, big_size: np.ndarray) -> tuple[float, tuple[np.ndarray, np.ndarray]]:
+    """Gap (m) between the smaller box's samples ``pts`` (N, 3, its frame) and the bigger box
+    (``in_big``: the same samples in the bigger box's frame), and the closest pair: the
+    centre of the samples within ``CLOSE_TIE`` of the gap (smaller box's frame; both top
+    corners of a box tilted over another are equally near: their middle) and the centre of
+    their nearest points on the bigger box (its frame)."""
+    half = np.asarray(big_size, float) / 2
+    on_big = np.clip(in_big, -half, half)
+    d = np.linalg.norm(in_big - on_big, axis=1)
+    near = d <= d.min() + CLOSE_TIE
+    return float(d.min()), (pts[near].mean(axis=0), on_big[near].mean(axis=0))
 
 
 def carry_offsets(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, "ObjectPose"],
