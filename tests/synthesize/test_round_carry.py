@@ -31,8 +31,8 @@ def test_a_round_cup_under_a_far_spout_is_held_from_the_arm_side(tmp_path):
     syn = build_synthesizer([tmp_path / "demo"], SynthesisConfig())
 
     class TurnedFrameCarried(Synthesizer):
-        def _alignments(self, seed, **kw):
-            return [(p, t, r) for p, t, r in super()._alignments(seed, **kw) if not r]
+        def _alignments(self, seed):
+            return [(p, t, r) for p, t, r in super()._alignments(seed) if not r]
 
     rej = TurnedFrameCarried(syn.seeds, syn.workcell, syn.config).run(tmp_path / "cap")
     assert isinstance(rej, Rejection) and (rej.stage, rej.reason) == ("ik", "unreachable"), rej

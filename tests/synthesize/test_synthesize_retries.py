@@ -4,7 +4,6 @@ reach of the twisting one's fingers, for every symmetry turn."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from bidemosyn.synthesize import SynthesisConfig
@@ -67,24 +66,10 @@ def test_a_rejection_reports_the_plain_alignment_failure(unscrew_square):
     from bidemosyn.synthesize.pipeline import Synthesizer
 
     class NoLambdaRetry(Synthesizer):
-        def _alignments(self, seed, **kw):
-            return [(p, t, h) for p, t, h in super()._alignments(seed, **kw) if p.lam == self.config.lam and not h]
+        def _alignments(self, seed):
+            return [(p, t, h) for p, t, h in super()._alignments(seed) if p.lam == self.config.lam and not h]
 
     syn, caps = unscrew_square
     rej = NoLambdaRetry(syn.seeds, syn.workcell, syn.config).run(caps[22])
     assert isinstance(rej, Rejection)
     assert (rej.stage, rej.reason) == ("collision", "keypose-collision") and "10->11" in rej.detail, rej.detail
-
-
-def test_a_square_footprint_turns_only_by_quarter_turns(unscrew_square):
-    """A square capped bottle looks the same only every 90 degrees: its turns are those."""
-    from bidemosyn.synthesize.pipeline import SQUARE_TURNS
-
-    syn, caps = unscrew_square
-    triples = syn._alignments(syn.seeds[0], square=True)
-    assert {round(float(np.degrees(t))) % 90 for _, t, _ in triples} == {0}
-    assert len(triples) == 4 * len(SQUARE_TURNS) - 2
-    for i in caps:
-        ep = syn.run(caps[i])
-        if hasattr(ep, "meta"):
-            assert round(ep.meta.get("symmetry_turn_deg", 0.0)) % 90 == 0, (i, ep.meta)

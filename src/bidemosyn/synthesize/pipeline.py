@@ -58,12 +58,6 @@ SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]
 grasp does not validate: the object looks the same, so every turn is an equally true pose
 (the twin's oracle makes the same choice)."""
 
-SQUARE_TURNS = tuple(np.deg2rad([0, 90, -90, 180]))
-"""Turns tried when an upright axially symmetric object's points fill a square footprint
-(its collision shape refitted to a box, ``covering_shape``: a square capped bottle). The
-square looks the same only every 90 degrees: a 30 degree turn holds it by two edges, and
-the cap's twist then fails in the twin (unscrew, three sampled scenes)."""
-
 
 LAMBDA_RETRY = 0.8
 """λ of the retry when no turn validates with the configured λ: the low end of the paper's
@@ -74,12 +68,6 @@ rises less toward the cap the other arm twists, which keeps the grippers apart."
 
 def _axial(seed: Seed) -> list[str]:
     return [s.name for s in seed.object_specs if s.symmetry == "axial"]
-
-
-def _square(seed: Seed, boxes: dict) -> bool:
-    """Whether an upright axial object of ``seed`` was refitted to a box (square footprint)."""
-    return any(s.symmetry == "axial" and s.rests == "upright" and boxes.get(s.name, (None, None, ""))[2] == "box"
-               for s in seed.object_specs)
 
 
 def _turned(seed: Seed, poses: dict[str, ObjectPose], turn: float) -> dict[str, ObjectPose]:
@@ -210,7 +198,7 @@ class Synthesizer:
             return clock.reject("perceive", "shape-mismatch", bad, objects, meta)
         first = None  # the plain alignment's failure names the cause; later retries' may not
         plain: dict[tuple[float, float], list] = {}  # (λ, turn) -> keyposes with the turned frame carried
-        for params, turn, in_hand in self._alignments(seed, square=_square(seed, boxes)):
+        for params, turn, in_hand in self._alignments(seed):
             if self.config.align:
                 try:
                     keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params,
@@ -251,18 +239,17 @@ class Synthesizer:
             start=self._start_keypose(q_start),
         )
 
-    def _alignments(self, seed: Seed, square: bool = False) -> list[tuple[AlignParams, float, bool]]:
+    def _alignments(self, seed: Seed) -> list[tuple[AlignParams, float, bool]]:
         """The (Eq. 12 parameters, symmetry turn, carried object turned) triples tried in
         order: every turn with the configured λ, then every turn with ``LAMBDA_RETRY`` when
         that is smaller (a carried object's turned frame follows the demo path, so the
         carry's TCP path is the demo's); then the same non-zero turns with the carried
         object's own frame on the demo path, the TCP turned round it (``align_keyposes``'s
         ``carry_objects``): a round cup carried under a spout beyond the holding arm's
-        reach, held from the side that faces the arm. ``square``: only the turns of
-        :data:`SQUARE_TURNS` (an axial object with a square footprint)."""
+        reach, held from the side that faces the arm."""
         if not self.config.align:
             return [(self.align_params, 0.0, False)]
-        turns = (SQUARE_TURNS if square else SYMMETRY_TURNS) if _axial(seed) else (0.0,)
+        turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
         lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
         return [(p, t, False) for p in lams for t in turns] + [(p, t, True) for p in lams for t in turns if t]
 
