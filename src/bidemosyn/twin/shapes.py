@@ -84,6 +84,25 @@ def add_tube(
         th = 2 * np.pi * k / sides
         T = make_T(rot_z(th), [r_mid * np.cos(th), r_mid * np.sin(th), zc])
         geoms.append(add_box(body, T_body_shape @ T, (wall / 2, half_w, half_h), **kw))
-    if bottom is not None:  # one cylinder: cheap contacts for the liquid particles resting on it
-        geoms += add_prism(body, T_body_shape, 0, inradius + wall * 0.5, z0, z0 + bottom, **kw)
+    if bottom is not None:
+        # A cylinder (cheap contacts for the liquid particles resting on it) where it covers
+        # the bore; else the bore's own polygon: a disc under a square bore leaves its corners
+        # open (mug_square: corners at 53.7 mm over a 40 mm disc let 5.5 mm drops through).
+        plate = 0 if bore_covered_by_disc(sides, inradius, inradius + wall * 0.5) else sides
+        geoms += add_prism(body, T_body_shape, plate, inradius + wall * 0.5, z0, z0 + bottom, **kw)
     return geoms
+
+
+def bore_covered_by_disc(sides: int, inradius: float, disc_r: float) -> bool:
+    """Whether a disc of radius ``disc_r`` (m) covers a regular ``sides``-gon bore of
+    inscribed radius ``inradius`` (m), i.e. its corners at ``inradius / cos(pi / sides)``."""
+    return inradius / np.cos(np.pi / sides) <= disc_r
+
+
+def in_bore(xy: np.ndarray, sides: int, inradius: float) -> np.ndarray:
+    """Which points ``xy`` (N, 2) in the tube's shape frame (m, relative to its axis) lie
+    inside the bore of an ``add_tube`` with these ``sides`` and ``inradius``: a regular polygon
+    whose faces are normal to the angles ``2 pi k / sides``. Returns a bool mask (N,)."""
+    th = 2 * np.pi * np.arange(sides) / sides
+    normals = np.stack([np.cos(th), np.sin(th)], axis=1)  # (sides, 2)
+    return (np.asarray(xy, dtype=float).reshape(-1, 2) @ normals.T).max(axis=1) < inradius

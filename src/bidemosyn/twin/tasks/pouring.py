@@ -18,6 +18,7 @@ from ..grid import Grid
 from ..instances import Bottle, Mug, bottle_fill, get_instance
 from ..objects import add_particles
 from ..scene import ObjectPlacement, Scene, resting_pose
+from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, approach_y, backed, down, kp, lifted, side
 
@@ -46,12 +47,13 @@ def handle_grasp_point(m: Mug) -> np.ndarray:
 
 
 def particles_in_mug(scene: Scene) -> int:
-    """How many liquid particles are inside the mug now."""
+    """How many liquid particles are inside the mug now: within its bore's polygon (a square
+    mug's corners count; for the 16-sided round mug the same as its inscribed circle, as a
+    particle's centre stays a drop's radius off the walls) between its bottom and rim."""
     m = get_instance(scene.instances["mug"])
     p_world = scene.data.xpos[scene.particles]
     p = transform_points(T_inv(scene.object_pose("mug")), p_world)
-    r = np.hypot(p[:, 0] - m.axis_x, p[:, 1])
-    inside = (r < m.inner_r) & (p[:, 2] > -m.height / 2 + m.wall) & (p[:, 2] < m.height / 2 + 0.005)
+    inside = in_bore(p[:, :2] - [m.axis_x, 0.0], m.sides, m.inner_r) & (p[:, 2] > -m.height / 2 + m.wall) & (p[:, 2] < m.height / 2 + 0.005)
     return int(np.count_nonzero(inside))
 
 
