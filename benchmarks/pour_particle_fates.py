@@ -3,10 +3,12 @@
 Evaluation-only diagnosis (it reads the twin's ground truth). Prints, for the scene's flask
 and mug (or the instances given), the particles counted in the mug by the task's checker
 after each pour keypose, and each particle's fate at the end: counted in the mug, in the
-bore's corners (inside the square bore, outside the inscribed circle the checker counts),
+bore's corners (inside the square bore, outside the inscribed circle the checker counted before the fix),
 fallen through the mug's bottom (seen inside the bore, then below it), spilled, or still in
-the flask. ``--square-bottom`` is a what-if: the mug's closing plate is the bore's square
-instead of the cylinder ``shapes.add_tube`` gives every tube (patched in this process only).
+the flask. ``--square-bottom`` was a what-if (the mug's closing plate as the bore's square
+instead of the cylinder ``shapes.add_tube`` then gave every tube); the twin now closes such
+tubes with the bore's polygon and counts the corners itself (``particles_in_mug``), so the
+flag changes nothing, and the particles of the "corners" fate now count towards success.
 
     MUJOCO_GL=egl PYTHONPATH=src python benchmarks/pour_particle_fates.py [--cell 0] [--flask flask_tall]
         [--mug mug_square] [--square-bottom]
@@ -84,7 +86,7 @@ def main() -> None:
         elif np.hypot(q[0], q[1]) < m.inner_r and -m.height < q[2] < 0.005:
             fates["counted in the mug"] += 1
         elif (np.abs(q[:2]) < m.inner_r).all() and -m.height < q[2] < 0:
-            fates["in the bore's corners (not counted)"] += 1
+            fates["in the bore's corners (counted since the twin fix)"] += 1
         elif i in fell:
             fates["fell through the mug's bottom"] += 1
         else:
