@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from ..demo import Arm
+from ..geometry import T_inv
 from .model import RobotModel, subtree
 
 GAP_TOL = 0.001  # m: a finger's inner face pressed into an object puts the contact point this far into the finger
@@ -26,14 +27,6 @@ class Region(NamedTuple):
 
     T_box_world: np.ndarray
     half: np.ndarray
-
-    @classmethod
-    def at(cls, T_world_box: np.ndarray, half) -> "Region":
-        T = np.asarray(T_world_box, float)
-        inv = np.eye(4)
-        inv[:3, :3] = T[:3, :3].T
-        inv[:3, 3] = -T[:3, :3].T @ T[:3, 3]
-        return cls(inv, np.asarray(half, float))
 
     def holds(self, p_world: np.ndarray) -> bool:
         p = self.T_box_world[:3, :3] @ p_world + self.T_box_world[:3, 3]
@@ -102,8 +95,4 @@ def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
 
 def region_at(gap: Region, T_world_tcp: np.ndarray) -> Region:
     """``gap`` (TCP frame, :func:`gripper_gap`) placed at the TCP pose ``T_world_tcp`` (4, 4)."""
-    T = np.asarray(T_world_tcp, float)
-    inv = np.eye(4)
-    inv[:3, :3] = T[:3, :3].T
-    inv[:3, 3] = -T[:3, :3].T @ T[:3, 3]
-    return Region(gap.T_box_world @ inv, gap.half)
+    return Region(gap.T_box_world @ T_inv(T_world_tcp), gap.half)
