@@ -174,28 +174,24 @@ class ObjectEquiBotEncoder(nn.Module):
             psi = torch.stack([zero, fr.yaw[:, own], fr.yaw[:, other], zero, zero, fr.yaw[:, own]], dim=1)
         return origin, scale, psi
 
-    def _anchors(self, fr: SceneFrame, anchor: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Origin (B, K, 2, 3) and scale (B, K, 2) of every step's and arm's anchor."""
-        origin, scale, _ = self._candidates(fr)
-        arm = torch.arange(2, device=anchor.device).expand_as(anchor)
-        return origin[:, anchor, arm], scale[:, anchor, arm]
-
-    def _psi(self, fr: SceneFrame, anchor: torch.Tensor) -> torch.Tensor:
-        """Yaw (B, K, 2) of every step's and arm's anchor frame about e3: the anchoring
+    def _anchors(self, fr: SceneFrame, anchor: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Origin (B, K, 2, 3), scale (B, K, 2) and yaw (B, K, 2) about e3 of every step's
+        and arm's anchor (``anchor`` (K, 2) of ``ANCHOR_*``); the yaw is the anchoring
         object's psi with ``object_yaw``, else 0 (the frame R itself)."""
+        origin, scale, psi = self._candidates(fr)
         arm = torch.arange(2, device=anchor.device).expand_as(anchor)
-        return self._candidates(fr)[2][:, anchor, arm]
+        return origin[:, anchor, arm], scale[:, anchor, arm], psi[:, anchor, arm]
 
     def _canonical(self, actions: torch.Tensor, fr: SceneFrame, anchor: torch.Tensor,
                    rot_anchor: torch.Tensor | None = None) -> torch.Tensor:
         a = actions.reshape(*actions.shape[:2], 2, 7)
         P = fr.p0[:, None] + a[..., :3].cumsum(dim=1)  # absolute TCP positions (B, K, 2, 3)
-        origin, scale = self._anchors(fr, anchor)
-        X = _yaw(_rot_in(fr.R, P - origin), -self._psi(fr, anchor)) / scale[..., None]
+        origin, scale, psi = self._anchors(fr, anchor)
+        X = _yaw(_rot_in(fr.R, P - origin), -psi) / scale[..., None]
         w = cumulative(a[..., 3:6]) if self.from_start else a[..., 3:6]
         w = _rot_in(fr.R, w)
         if self.object_yaw:  # D = Rz(-psi) R^T W R
-            w = _turn(w, -self._psi(fr, anchor if rot_anchor is None else rot_anchor))
+            w = _turn(w, -(psi if rot_anchor is None else self._anchors(fr, rot_anchor)[2]))
         return torch.cat([X, w, a[..., 6:7]], dim=-1).reshape(actions.shape)
 
     def _rot_anchor(self) -> torch.Tensor | None:
@@ -208,12 +204,12 @@ class ObjectEquiBotEncoder(nn.Module):
     def actions_out(self, x: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
         """Model space (B, K, 14) -> world actions."""
         a = (x * self.c_std + self.c_mean).reshape(*x.shape[:2], 2, 7)
-        origin, scale = self._anchors(fr, self.anchor)
-        P = origin + _rot_out(fr.R, _yaw(a[..., :3], self._psi(fr, self.anchor))) * scale[..., None]
+        origin, scale, psi = self._anchors(fr, self.anchor)
+        P = origin + _rot_out(fr.R, _yaw(a[..., :3], psi)) * scale[..., None]
         dp = torch.diff(P, dim=1, prepend=fr.p0[:, None])
         w = a[..., 3:6]
         if self.object_yaw:
-            w = _turn(w, self._psi(fr, self.rot_anchor))
+            w = _turn(w, self._anchors(fr, self.rot_anchor)[2])
         w = _rot_out(fr.R, w)
         w = steps(w) if self.from_start else w
         return torch.cat([dp, w, a[..., 6:7]], dim=-1).reshape(x.shape)
