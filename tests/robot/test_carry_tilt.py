@@ -33,3 +33,21 @@ def test_tilt_limit_binds_only_a_carried_object(primary: RobotModel) -> None:
     assert ("bottle", "tilt-limit") in world.check({Arm.LEFT: tipped}).pairs
     world.limit_tilt(Arm.LEFT, None)
     assert world.is_free({Arm.LEFT: tipped})
+
+
+def test_carried_object_pose_is_tcp_pose_times_grasp(primary: RobotModel) -> None:
+    """The carried object's free joint follows ``fk(q) @ T_tcp_obj`` exactly (to rounding),
+    for a grasp that is neither upright nor centred."""
+    ob = Obstacle.box("bottle", make_T(np.eye(3), [-0.2, 0.0, 0.3]), [0.03, 0.03, 0.08])
+    world = CollisionWorld(primary, [ob])
+    T_tcp_obj = make_T(rot_y(0.4) @ rot_x(1.1), [0.01, -0.02, 0.05])
+    world.attach(Arm.LEFT, "bottle", T_tcp_obj)
+    q = _q(primary, make_T(rot_y(np.deg2rad(30)) @ rot_x(np.pi), [-0.25, 0.05, 0.35]))
+    world.is_free({Arm.LEFT: q})
+    world.detach(Arm.LEFT)  # rests where the last check put it
+    T_expected = primary.fk(Arm.LEFT, q) @ T_tcp_obj
+    T_got = world.obstacles["bottle"].T_world_obj
+    assert np.allclose(T_got, T_expected, atol=1e-9)
+    tilt = np.arccos(np.clip(T_expected[2, 2], -1.0, 1.0))
+    world.attach(Arm.LEFT, "bottle", T_tcp_obj)
+    assert abs(world.carried_tilt({Arm.LEFT: q})[Arm.LEFT] - tilt) < 1e-9

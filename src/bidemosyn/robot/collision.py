@@ -118,7 +118,6 @@ class CollisionWorld:
         self._stack_adr = np.concatenate([robot.arms[a].qpos_adr for a in ARMS])
         self.attached: dict[Arm, tuple[str, np.ndarray] | None] = {a: None for a in ARMS}
         self._tilt_limit: dict[Arm, float | None] = {a: None for a in ARMS}
-        self._tilt: dict[Arm, float] = {a: 0.0 for a in ARMS}
         self._gripper_q = {a: None for a in ARMS}
         self._regions_now = ContactRegions()
         self.data.qpos[: len(robot.qpos0)] = robot.qpos0
@@ -194,12 +193,13 @@ class CollisionWorld:
         than ``max_tilt`` (rad) from world up are not free (a carried container must not
         spill on a planned detour); ``None`` lifts the limit."""
         self._tilt_limit[Arm(arm)] = None if max_tilt is None else float(max_tilt)
+        self._tilt_checks = self._limited_tilts()
 
     def carried_tilt(self, q: dict[Arm, np.ndarray]) -> dict[Arm, float]:
         """{arm: angle (rad) between its carried object's z axis and world up} at ``q``,
         for the arms that carry an object."""
         self._pose(q)
-        return {a: self._tilt[a] for a in ARMS if self.attached[a] is not None}
+        return {c[0]: _tilt(c[6]) for c in self._carry}
 
     def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
         """True when the arms at ``q`` ({arm: (n,)}, others at home) touch nothing forbidden
@@ -209,11 +209,15 @@ class CollisionWorld:
 
     def _over_tilt(self) -> list[Arm]:
         """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
-        return [a for a in ARMS if (lim := self._tilt_limit[a]) is not None
-                and self.attached[a] is not None and self._tilt[a] > lim]
+        return [a for a, quat, lim in self._tilt_checks if _tilt(quat) > lim]
 
     def _tilts_allowed(self) -> bool:
-        return not self._carry or not self._over_tilt()
+        return not self._tilt_checks or not self._over_tilt()
+
+    def _limited_tilts(self) -> list[tuple[Arm, np.ndarray, float]]:
+        """(arm, view of its carried object's qpos quaternion, tilt limit) per carried
+        object with a :meth:`limit_tilt`: what :meth:`_tilts_allowed` tests per check."""
+        return [(c[0], c[6], lim) for c in self._carry if (lim := self._tilt_limit[c[0]]) is not None]
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
@@ -269,26 +273,29 @@ class CollisionWorld:
         mujoco.mj_collision(m, d)
 
     def _place_carried(self) -> None:
-        """Move each carried object with its gripper (after kinematics) and record its tilt."""
-        for a, R_world_tcp, p_world_tcp, R_tcp_obj, p_tcp_obj, q_pos, q_quat in self._carry:
-            R_world_obj = R_world_tcp @ R_tcp_obj
-            p_world_obj = R_world_tcp @ p_tcp_obj + p_world_tcp
-            self._tilt[a] = math.acos(max(-1.0, min(1.0, float(R_world_obj[2, 2]))))
-            q_pos[:] = p_world_obj
-            mujoco.mju_mat2Quat(q_quat, R_world_obj.ravel())
+        """Move each carried object with its gripper (after kinematics): its free joint's
+        pose is the pose of the TCP's body times the grasp in that body's frame."""
+        for _, p_world_body, q_world_body, p_body_obj, q_body_obj, q_pos, q_quat in self._carry:
+            mujoco.mju_mulPose(q_pos, q_quat, p_world_body, q_world_body, p_body_obj, q_body_obj)
 
     def _carry_views(self) -> list[tuple]:
-        """Per carried object: (arm, views of its TCP's rotation (3, 3) and position (3,) in
-        ``data``, the grasp's rotation and offset, views of the object's qpos position and
-        quaternion): what :meth:`_place_carried` needs per check, looked up once per
-        attachment change (the views follow ``data``)."""
-        d, out = self.data, []
+        """Per carried object: (arm, views of the position (3,) and quaternion (4,) of its
+        TCP's body in ``data``, the object's pose in that body's frame (position, quaternion),
+        views of the object's qpos position and quaternion): what :meth:`_place_carried`
+        needs per check, made once per attachment change (the views follow ``data``)."""
+        m, d, out = self.model, self.data, []
         for a, held in self.attached.items():
             if held is None:
                 continue
             name, T_tcp_obj = held
             site, adr = self.robot.arms[a].tcp_site, self._obj_qadr[name]
-            out.append((a, d.site_xmat[site].reshape(3, 3), d.site_xpos[site], T_tcp_obj[:3, :3], T_tcp_obj[:3, 3],
+            body = int(m.site_bodyid[site])
+            quat_tcp_obj = np.zeros(4)
+            mujoco.mju_mat2Quat(quat_tcp_obj, np.ascontiguousarray(T_tcp_obj[:3, :3]).ravel())
+            p_body_obj, q_body_obj = np.zeros(3), np.zeros(4)
+            mujoco.mju_mulPose(p_body_obj, q_body_obj, m.site_pos[site], m.site_quat[site],
+                               np.ascontiguousarray(T_tcp_obj[:3, 3]), quat_tcp_obj)
+            out.append((a, d.xpos[body], d.xquat[body], p_body_obj, q_body_obj,
                         d.qpos[adr : adr + 3], d.qpos[adr + 3 : adr + 7]))
         return out
 
@@ -379,3 +386,11 @@ class CollisionWorld:
         gb = m.geom_bodyid
         self._allowed_mat = bodies[gb[:, None], gb[None, :]]  # (ngeom, ngeom): one look-up per check
         self._carry = self._carry_views()
+        self._tilt_checks = self._limited_tilts()
+
+
+def _tilt(quat: np.ndarray) -> float:
+    """Angle (rad) between world up and the z axis of the frame with orientation ``quat``
+    (4,) (w, x, y, z), unit: the rotation matrix's element (2, 2) is 1 - 2 (x^2 + y^2)."""
+    x, y = float(quat[1]), float(quat[2])
+    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))

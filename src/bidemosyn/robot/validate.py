@@ -81,7 +81,10 @@ class TrajectoryValidator:
             return SegmentResult(False, np.stack([qa, qb]), False, "collision", pairs)
         if before_plan is not None:
             before_plan(states)
-        res = plan(qa, qb, self.space.lower, self.space.upper, self.valid, self.planner, list(self.space.slices.values()))
+        # both ends are in limits, so the planner's box is the limits' box: it samples and
+        # interpolates inside it, and only collisions need checking
+        res = plan(qa, qb, self.space.lower, self.space.upper, self.world.is_free_stacked, self.planner,
+                   list(self.space.slices.values()))
         return SegmentResult(res.success, res.path if res.success else np.stack([qa, qb]), True, res.reason, pairs)
 
     def validate(self, waypoints: np.ndarray) -> ValidationResult:

@@ -72,10 +72,11 @@ class TrajectoryChecker:
 
     def __init__(self, robot, ik_config=None, planner_config=None, seed: int = 0):
         from ..robot.ik import IKConfig, IKSolver
+        from ..robot.ik_cache import CachedIK
         from ..robot.plan import PlannerConfig
 
         self.robot = robot
-        self.ik = IKSolver(robot, ik_config or IKConfig(n_seeds=8))
+        self.ik = CachedIK(IKSolver(robot, ik_config or IKConfig(n_seeds=8)))  # alignments share keyposes
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
         self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed)
         self.gaps = _gaps(robot)
