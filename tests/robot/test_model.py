@@ -28,6 +28,14 @@ def test_fk_matches_the_site_and_arms_are_separate(robot: RobotModel) -> None:
     assert np.allclose(robot.fk(Arm.LEFT, q), T_left), "FK of one arm ignores the other"
 
 
+def test_tcp_positions_are_the_fk_translations(robot: RobotModel) -> None:
+    for a in ARMS:
+        home = robot.arms[a].home
+        qs = np.stack([home, home + 0.1, home - 0.2])
+        want = np.stack([robot.fk(a, q)[:3, 3] for q in qs])
+        assert np.array_equal(robot.tcp_positions(a, qs), want)
+
+
 def _edited(tmp_path: Path, edit) -> Path:
     src = resolve_workcell("primary")
     data = yaml.safe_load(src.read_text())

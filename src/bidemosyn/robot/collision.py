@@ -209,15 +209,17 @@ class CollisionWorld:
 
     def _over_tilt(self) -> list[Arm]:
         """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
-        return [a for a, quat, lim in self._tilt_checks if _tilt(quat) > lim]
+        return [a for a, quat, cos_lim in self._tilt_checks if _up_cos(quat) < cos_lim]
 
     def _tilts_allowed(self) -> bool:
         return not self._tilt_checks or not self._over_tilt()
 
     def _limited_tilts(self) -> list[tuple[Arm, np.ndarray, float]]:
-        """(arm, view of its carried object's qpos quaternion, tilt limit) per carried
-        object with a :meth:`limit_tilt`: what :meth:`_tilts_allowed` tests per check."""
-        return [(c[0], c[6], lim) for c in self._carry if (lim := self._tilt_limit[c[0]]) is not None]
+        """(arm, view of its carried object's qpos quaternion, cosine of the tilt limit) per
+        carried object with a :meth:`limit_tilt` below half a turn: what
+        :meth:`_tilts_allowed` tests per check (a tilt beyond the limit has a smaller cosine)."""
+        return [(c[0], c[6], math.cos(lim)) for c in self._carry
+                if (lim := self._tilt_limit[c[0]]) is not None and lim < math.pi]
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
@@ -389,8 +391,13 @@ class CollisionWorld:
         self._tilt_checks = self._limited_tilts()
 
 
-def _tilt(quat: np.ndarray) -> float:
-    """Angle (rad) between world up and the z axis of the frame with orientation ``quat``
-    (4,) (w, x, y, z), unit: the rotation matrix's element (2, 2) is 1 - 2 (x^2 + y^2)."""
+def _up_cos(quat: np.ndarray) -> float:
+    """Cosine of the angle between world up and the z axis of the frame with unit
+    orientation ``quat`` (4,) (w, x, y, z): the rotation matrix's element (2, 2)."""
     x, y = float(quat[1]), float(quat[2])
-    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
+    return 1.0 - 2.0 * (x * x + y * y)
+
+
+def _tilt(quat: np.ndarray) -> float:
+    """Angle (rad) between world up and the z axis of the frame with orientation ``quat``."""
+    return math.acos(max(-1.0, min(1.0, _up_cos(quat))))

@@ -9,7 +9,9 @@ quadratically near the solution.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import itertools
+import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -89,10 +91,6 @@ class IKSolver:
         self.data.qpos[:] = robot.qpos0
         rng = np.random.default_rng(config.seed)
         self._seeds = {a: [arm.random_q(rng) for _ in range(config.n_seeds)] for a, arm in robot.arms.items()}
-        self._quat = np.zeros(4)
-        self._qerr = np.zeros(4)
-        self._qneg = np.zeros(4)
-        self._e = np.zeros(6)
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
         self._lm_buffers: dict[Arm, tuple] = {}
@@ -120,11 +118,10 @@ class IKSolver:
         p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
         quat_t = np.zeros(4)
         mujoco.mju_mat2Quat(quat_t, np.ascontiguousarray(T_world_tcp[:3, :3], dtype=float).ravel())
-        if np.linalg.norm(p_t - a.T_world_base[:3, 3]) > a.reach:
+        if math.dist(p_t, a.T_world_base[:3, 3]) > a.reach:
             return IKResult(False, q_ref.copy(), "unreachable", np.inf, np.inf, 0)
-        seeds = [q_ref] + ([a.home] if not np.array_equal(q_ref, a.home) else []) + self._seeds[a.arm]
-        seeds = seeds[: cfg.n_seeds]
-        found: list[np.ndarray] = []
+        seeds = list(itertools.islice(self._seed_order(a, q_ref), cfg.n_seeds))
+        found: list[tuple[np.ndarray, float, float]] = []  # (q, position error, rotation error)
         failures: list[str] = []
         best = (np.inf, q_ref, np.inf, np.inf)
         iters = 0
@@ -136,18 +133,17 @@ class IKSolver:
                 best = (cost, q, ep, er)
             if ep > cfg.pos_tol or er > cfg.rot_tol:
                 continue
-            if self.manipulability(a, q) < cfg.min_manipulability:
+            if self._manipulability_here(a) < cfg.min_manipulability:  # _lm left the kinematics at q
                 failures.append("singular")
                 continue
             if is_free is not None and not is_free(q):
                 failures.append("collision")
                 continue
-            found.append(q)
+            found.append((q, ep, er))
             if i == 0 or len(found) >= cfg.max_solutions:
                 break  # the reference seed's own solution is the continuous one
         if found:
-            q = min(found, key=lambda x: float(np.sum((x - q_ref) ** 2)))
-            ep, er = self._error(a, p_t, quat_t, q)
+            q, ep, er = min(found, key=lambda f: float(np.sum((f[0] - q_ref) ** 2)))
             return IKResult(True, q, "ok", ep, er, iters)
         if failures:
             reason = "singular" if failures.count("singular") >= failures.count("collision") else "collision"
@@ -162,11 +158,22 @@ class IKSolver:
                 break
         return IKResult(False, best[1], reason, best[2], best[3], iters)
 
+    def _seed_order(self, a: ArmModel, q_ref: np.ndarray) -> Iterator[np.ndarray]:
+        """The LM seeds in order: ``q_ref``, home (unless it is ``q_ref``), the fixed random ones."""
+        yield q_ref
+        if not np.array_equal(q_ref, a.home):
+            yield a.home
+        yield from self._seeds[a.arm]
+
     def manipulability(self, a: ArmModel, q: np.ndarray) -> float:
         """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``
         (sqrt(det(J^T J)) for arms with fewer than 6 joints)."""
         self.data.qpos[a.qpos_adr] = q
         mujoco.mj_kinematics(self.model, self.data)
+        return self._manipulability_here(a)
+
+    def _manipulability_here(self, a: ArmModel) -> float:
+        """:meth:`manipulability` at the configuration of the last ``mj_kinematics``."""
         J = self._jacobian(a)
         M = J @ J.T if a.n >= 6 else J.T @ J
         return float(np.sqrt(max(np.linalg.det(M), 0.0)))
@@ -177,23 +184,6 @@ class IKSolver:
         mujoco.mj_comPos(self.model, self.data)
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, a.tcp_site)
         return np.vstack((self._jacp[:, a.dof_adr], self._jacr[:, a.dof_adr]))
-
-    def _error(self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray, q: np.ndarray) -> tuple[float, float]:
-        self.data.qpos[a.qpos_adr] = q
-        mujoco.mj_kinematics(self.model, self.data)
-        e = self._residual(a, p_t, quat_t)
-        return float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
-
-    def _residual(self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray) -> np.ndarray:
-        """(6,) [position error, world-frame rotation vector] target minus current."""
-        d = self.data
-        e = self._e
-        mujoco.mju_mat2Quat(self._quat, d.site_xmat[a.tcp_site])
-        mujoco.mju_negQuat(self._qneg, self._quat)
-        mujoco.mju_mulQuat(self._qerr, quat_t, self._qneg)
-        mujoco.mju_quat2Vel(e[3:], self._qerr, 1.0)
-        np.subtract(p_t, d.site_xpos[a.tcp_site], out=e[:3])
-        return e
 
     def _make_lm_buffers(self, a: ArmModel) -> tuple:
         """The work arrays and ``data`` views of :meth:`_lm` for arm ``a``, made once per arm

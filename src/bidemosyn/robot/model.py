@@ -107,6 +107,19 @@ class RobotModel:
         T[:3, 3] = d.site_xpos[a.tcp_site]
         return T
 
+    def tcp_positions(self, arm: Arm, qs: np.ndarray) -> np.ndarray:
+        """(M, 3) world TCP positions of ``arm`` at the configurations ``qs`` (M, n): the
+        translations of :meth:`fk`, one kinematics pass each and nothing else."""
+        a = self.arms[Arm(arm)]
+        d = self.data
+        d.qpos[:] = self.qpos0
+        out = np.empty((len(qs), 3))
+        for i, q in enumerate(qs):
+            d.qpos[a.qpos_adr] = q
+            mujoco.mj_kinematics(self.model, d)
+            out[i] = d.site_xpos[a.tcp_site]
+        return out
+
     def qpos(self, q: dict[Arm, np.ndarray] | None = None) -> np.ndarray:
         """A full qpos vector: home everywhere except the arms given in ``q``."""
         out = self.qpos0.copy()

@@ -77,7 +77,7 @@ def tcp_straight(robot, arm: Arm, q0: np.ndarray, q1: np.ndarray, resolution: fl
     states = interpolate(np.asarray(q0, float), np.asarray(q1, float), resolution)
     if len(states) <= 2:
         return True
-    p = np.array([robot.fk(arm, q)[:3, 3] for q in states])
+    p = robot.tcp_positions(arm, states)
     d = p[-1] - p[0]
     t = np.clip((p - p[0]) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
     return float(np.max(np.linalg.norm(p - (p[0] + t[:, None] * d), axis=1))) <= APPROACH_TOLERANCE
