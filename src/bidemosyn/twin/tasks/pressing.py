@@ -5,7 +5,7 @@ arm closes its gripper and presses the pump head vertically (appendix A).
 Physics: :mod:`bidemosyn.twin.pump` (spring-loaded head; a stroke of at least ``TRIGGER``
 dispenses ``DROPS`` liquid particles from the spout).
 Success: the press reached ``TRIGGER`` and at least half of the dispensed drops are in the
-cup (within its bore, between its floor and rim).
+cup (within its bore's polygon, between its floor and rim).
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from ..objects import add_particles
 from ..objects2 import pump_layout, pump_outlet
 from ..pump import Pump, make_pump
 from ..scene import ObjectPlacement, Scene, resting_pose
+from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, backed, down, kp, lifted, side
 
@@ -59,9 +60,12 @@ def head_top(b: PumpBottle) -> np.ndarray:
 
 
 def drops_in_cup(scene: Scene, pump: Pump) -> int:
+    """How many dispensed drops are inside the upright cup now: within its bore's polygon
+    (``shapes.in_bore``: a square tumbler's corners count) between its floor and just above
+    its rim (cup object frame, whose z is the bore's axis)."""
     c = get_instance(scene.instances["cup"])
     p = transform_points(T_inv(scene.object_pose("cup")), scene.data.xpos[pump.drops[:pump.emitted]])
-    inside = (np.hypot(p[:, 0], p[:, 1]) < c.inner_r) & (p[:, 2] > -c.height / 2) & (p[:, 2] < c.height / 2 + 0.004)
+    inside = in_bore(p[:, :2], c.sides, c.inner_r) & (p[:, 2] > -c.height / 2) & (p[:, 2] < c.height / 2 + 0.004)
     return int(np.count_nonzero(inside))
 
 
