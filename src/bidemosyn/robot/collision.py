@@ -120,6 +120,9 @@ class CollisionWorld:
         self._tilt_limit: dict[Arm, float | None] = {a: None for a in ARMS}
         self._gripper_q = {a: None for a in ARMS}
         self._regions_now = ContactRegions()
+        self._allowed_now: set[frozenset[int]] = set()  # allow_for_now's pairs
+        self._forbidden_now: set[frozenset[int]] = set()  # forbid_for_now's pairs
+        self._allowed_mats: dict[frozenset, np.ndarray] = {}  # allowed body pairs -> their geom table
         self.data.qpos[: len(robot.qpos0)] = robot.qpos0
         self._place_obstacles()
         self._refresh_allowed()
@@ -354,7 +357,7 @@ class CollisionWorld:
             for ba in self._bodies_of(a):
                 for bb in self._bodies_of(b):
                     extra.add(frozenset((ba, bb)))
-        if extra != getattr(self, "_allowed_now", set()):
+        if extra != self._allowed_now:
             self._allowed_now = extra
             self._refresh_allowed()
 
@@ -363,13 +366,13 @@ class CollisionWorld:
         (e.g. two task objects on a planned detour); names as in ``allow``. An empty call
         clears them (a carried object's contacts with its gripper and the table stay allowed)."""
         out = {frozenset((ba, bb)) for a, b in pairs for ba in self._bodies_of(a) for bb in self._bodies_of(b)}
-        if out != getattr(self, "_forbidden_now", set()):
+        if out != self._forbidden_now:
             self._forbidden_now = out
             self._refresh_allowed()
 
     def _refresh_allowed(self) -> None:
         m = self.model
-        allowed = (set(self._allowed_static) | getattr(self, "_allowed_now", set())) - getattr(self, "_forbidden_now", set())
+        allowed = (self._allowed_static | self._allowed_now) - self._forbidden_now
         for name, g in self._obj_geoms.items():
             m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
         for a, held in self.attached.items():
@@ -381,14 +384,28 @@ class CollisionWorld:
             allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
             allowed |= {frozenset((ob, b)) for b in self._table_bodies}
         self._allowed = allowed
+        key = frozenset(allowed)
+        mat = self._allowed_mats.get(key)
+        if mat is None:  # a validation meets the same few contact rules again and again
+            if len(self._allowed_mats) >= 64:
+                self._allowed_mats.clear()
+            mat = self._allowed_mats[key] = self._geom_table(allowed)
+        self._allowed_mat = mat
+        self._carry = self._carry_views()
+        self._tilt_checks = self._limited_tilts()
+
+    def _geom_table(self, allowed: set[frozenset[int]]) -> np.ndarray:
+        """(ngeom, ngeom) bool, read-only: True where the bodies of two geoms form an
+        ``allowed`` pair (one look-up per contact in a check)."""
+        m = self.model
         bodies = np.zeros((m.nbody, m.nbody), bool)  # allowed body pairs, both orders
         for pair in allowed:
             b1, b2 = tuple(pair) if len(pair) == 2 else (next(iter(pair)),) * 2
             bodies[b1, b2] = bodies[b2, b1] = True
         gb = m.geom_bodyid
-        self._allowed_mat = bodies[gb[:, None], gb[None, :]]  # (ngeom, ngeom): one look-up per check
-        self._carry = self._carry_views()
-        self._tilt_checks = self._limited_tilts()
+        table = bodies[gb[:, None], gb[None, :]]
+        table.flags.writeable = False
+        return table
 
 
 def _up_cos(quat: np.ndarray) -> float:

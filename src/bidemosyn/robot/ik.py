@@ -94,6 +94,7 @@ class IKSolver:
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
         self._lm_buffers: dict[Arm, tuple] = {}
+        self._J: dict[Arm, tuple] = {}  # per arm: :meth:`_jacobian`'s (6, n) buffer and its columns
 
     def solve(
         self,
@@ -120,12 +121,11 @@ class IKSolver:
         mujoco.mju_mat2Quat(quat_t, np.ascontiguousarray(T_world_tcp[:3, :3], dtype=float).ravel())
         if math.dist(p_t, a.T_world_base[:3, 3]) > a.reach:
             return IKResult(False, q_ref.copy(), "unreachable", np.inf, np.inf, 0)
-        seeds = list(itertools.islice(self._seed_order(a, q_ref), cfg.n_seeds))
         found: list[tuple[np.ndarray, float, float]] = []  # (q, position error, rotation error)
         failures: list[str] = []
         best = (np.inf, q_ref, np.inf, np.inf)
         iters = 0
-        for i, s in enumerate(seeds):
+        for i, s in enumerate(itertools.islice(self._seed_order(a, q_ref), cfg.n_seeds)):
             q, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=True)
             iters += k
             cost = ep + cfg.rot_weight * er
@@ -143,14 +143,14 @@ class IKSolver:
             if i == 0 or len(found) >= cfg.max_solutions:
                 break  # the reference seed's own solution is the continuous one
         if found:
-            q, ep, er = min(found, key=lambda f: float(np.sum((f[0] - q_ref) ** 2)))
+            q, ep, er = found[0] if len(found) == 1 else min(found, key=lambda f: float(np.sum((f[0] - q_ref) ** 2)))
             return IKResult(True, q, "ok", ep, er, iters)
         if failures:
             reason = "singular" if failures.count("singular") >= failures.count("collision") else "collision"
             return IKResult(False, best[1], reason, best[2], best[3], iters)
         # nothing converged inside the limits: does anything converge outside them?
         reason = "unreachable"
-        for s in seeds[:3]:
+        for s in itertools.islice(self._seed_order(a, q_ref), min(3, cfg.n_seeds)):
             _, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=False)
             iters += k
             if ep <= cfg.pos_tol and er <= cfg.rot_tol:
@@ -180,10 +180,16 @@ class IKSolver:
 
     # -- internals ------------------------------------------------------------------------
     def _jacobian(self, a: ArmModel) -> np.ndarray:
-        """(6, n) TCP Jacobian (linear rows first, world frame); needs mj_kinematics."""
+        """(6, n) TCP Jacobian (linear rows first, world frame); needs mj_kinematics. The
+        array is the solver's own buffer, overwritten by the next call."""
         mujoco.mj_comPos(self.model, self.data)
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, a.tcp_site)
-        return np.vstack((self._jacp[:, a.dof_adr], self._jacr[:, a.dof_adr]))
+        buf = self._J.get(a.arm)
+        if buf is None:
+            buf = self._J[a.arm] = (np.empty((6, a.n)), _columns(a.dof_adr))
+        J, cols = buf
+        J[:3], J[3:] = self._jacp[:, cols], self._jacr[:, cols]
+        return J
 
     def _make_lm_buffers(self, a: ArmModel) -> tuple:
         """The work arrays and ``data`` views of :meth:`_lm` for arm ``a``, made once per arm

@@ -46,13 +46,13 @@ def grasp_contacts(keyposes: list[Keypose], k: int, acted: Mapping[str, list[str
     pairs: list[tuple[str, str]] = []
     regions: list[tuple[str, str, Region]] = []
     for a in ARMS:
-        g = [kp.arm(a).gripper for kp in keyposes]
-        approach = k + 2 < len(g) and g[k + 2]
-        retreat = k > 0 and g[k - 1]
-        if not (g[k] or g[k + 1] or approach or retreat) or not straight(a):
+        g0, g1 = keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper
+        approach = k + 2 < len(keyposes) and keyposes[k + 2].arm(a).gripper
+        retreat = k > 0 and keyposes[k - 1].arm(a).gripper
+        if not (g0 or g1 or approach or retreat) or not straight(a):
             continue
         named = [(f"{a.value}_gripper", o) for o in acted[a.value]]
-        if g[k] or g[k + 1] or not approach or gaps is None:
+        if g0 or g1 or not approach or gaps is None:
             pairs += named
             continue
         other = (held or {}).get(a.other.value)
