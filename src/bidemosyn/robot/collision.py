@@ -2,15 +2,8 @@
 
 A copy of the robot scene gets one free-floating body per obstacle; their poses are written
 into qpos, so attaching a grasped object to a gripper needs no recompilation. Collision
-bitmasks keep the work small: arm links (contype 1) collide with everything; a gripper's
-geoms (contype 4 left, 8 right) with the links, the table, resting objects, the other gripper
-and what the other arm carries; resting objects (contype 2, conaffinity 0) only with the
-robot; a carried object (contype 16 left, 32 right) with the links, the other objects, the
-other gripper and its load. The pairs the masks leave out (within one gripper, a gripper and
-what it carries, a carried object and the table) are allowed contacts, so leaving them out
-changes no answer; it only spares MuJoCo their narrow phase (the fingers around a carried
-object are most of the contacts). Every contact is then filtered by
-the allowed-contact rules:
+bitmasks (:mod:`.collision_masks`) spare MuJoCo the contacts that are always allowed; every
+other contact is filtered by the allowed-contact rules:
 
 * pairs already touching at the home configuration (mounting overlaps) are allowed, and so
   are contacts among the bodies of one gripper (fingers closing on nothing);
@@ -28,16 +21,12 @@ import numpy as np
 
 from ..demo import ARMS, Arm
 from ..errors import UnknownNameError
+from .carry import CarryView, carry_view, place_carried, tilt, up_cos
+from .collision_masks import assign_masks, geom_table, set_object_masks
 from .model import RobotModel, subtree
 from .obstacles import Obstacle
 from .primitives import add_obstacle_body, write_shape
 from .regions import ContactRegions, Region
-
-_ROBOT, _OBJECT, _ALL = 1, 2, 3
-_GRIP = {Arm.LEFT: 4, Arm.RIGHT: 8}  # contype of a gripper's geoms
-_CARRIED = {Arm.LEFT: 16, Arm.RIGHT: 32}  # contype of the object that arm carries
-_EVERYTHING = _ALL | _GRIP[Arm.LEFT] | _GRIP[Arm.RIGHT] | _CARRIED[Arm.LEFT] | _CARRIED[Arm.RIGHT]
-
 
 class CollisionReport(NamedTuple):
     """``free`` is True when no disallowed contact exists; ``pairs`` names the offending
@@ -83,22 +72,8 @@ class CollisionWorld:
             a: frozenset(subtree(m, int(m.site_bodyid[robot.arms[a].tcp_site]))) for a in ARMS
         }
         robot_all = self._robot_bodies[Arm.LEFT] | self._robot_bodies[Arm.RIGHT]
+        assign_masks(m, robot_all, self._gripper_bodies, self._obj_body.values(), margin)
         self._obj_geoms: dict[str, np.ndarray] = {}
-        for g in range(m.ngeom):
-            b = int(m.geom_bodyid[g])
-            if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
-                continue
-            grip = next((a for a in ARMS if b in self._gripper_bodies[a]), None)
-            if b in robot_all and grip is not None:  # not with itself nor with what it carries
-                m.geom_contype[g] = _GRIP[grip]
-                m.geom_conaffinity[g] = _ALL | _GRIP[grip.other] | _CARRIED[grip.other]
-            elif b in robot_all:
-                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _EVERYTHING
-            elif b in self._obj_body.values():
-                m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
-            else:
-                m.geom_contype[g], m.geom_conaffinity[g] = _ROBOT, _ROBOT
-            m.geom_margin[g] = margin
         for name, b in self._obj_body.items():
             self._obj_geoms[name] = np.flatnonzero(m.geom_bodyid == b)
             o = self.obstacles[name]
@@ -202,7 +177,7 @@ class CollisionWorld:
         """{arm: angle (rad) between its carried object's z axis and world up} at ``q``,
         for the arms that carry an object."""
         self._pose(q)
-        return {c[0]: _tilt(c[6]) for c in self._carry}
+        return {c.arm: tilt(c.qpos_quat) for c in self._carry}
 
     def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
         """True when the arms at ``q`` ({arm: (n,)}, others at home) touch nothing forbidden
@@ -212,7 +187,7 @@ class CollisionWorld:
 
     def _over_tilt(self) -> list[Arm]:
         """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
-        return [a for a, quat, cos_lim in self._tilt_checks if _up_cos(quat) < cos_lim]
+        return [a for a, quat, cos_lim in self._tilt_checks if up_cos(quat) < cos_lim]
 
     def _tilts_allowed(self) -> bool:
         return not self._tilt_checks or not self._over_tilt()
@@ -221,8 +196,8 @@ class CollisionWorld:
         """(arm, view of its carried object's qpos quaternion, cosine of the tilt limit) per
         carried object with a :meth:`limit_tilt` below half a turn: what
         :meth:`_tilts_allowed` tests per check (a tilt beyond the limit has a smaller cosine)."""
-        return [(c[0], c[6], math.cos(lim)) for c in self._carry
-                if (lim := self._tilt_limit[c[0]]) is not None and lim < math.pi]
+        return [(c.arm, c.qpos_quat, math.cos(lim)) for c in self._carry
+                if (lim := self._tilt_limit[c.arm]) is not None and lim < math.pi]
 
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
@@ -231,7 +206,7 @@ class CollisionWorld:
         d.qpos[self._stack_adr] = x
         if self._carry:
             mujoco.mj_kinematics(m, d)
-            self._place_carried()
+            place_carried(self._carry)
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
         return self._tilts_allowed() and self._contacts_allowed()
@@ -273,36 +248,14 @@ class CollisionWorld:
                 d.qpos[arm.gripper_qpos_adr] = gq
         if self._carry:
             mujoco.mj_kinematics(m, d)
-            self._place_carried()
+            place_carried(self._carry)
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
 
-    def _place_carried(self) -> None:
-        """Move each carried object with its gripper (after kinematics): its free joint's
-        pose is the pose of the TCP's body times the grasp in that body's frame."""
-        for _, p_world_body, q_world_body, p_body_obj, q_body_obj, q_pos, q_quat in self._carry:
-            mujoco.mju_mulPose(q_pos, q_quat, p_world_body, q_world_body, p_body_obj, q_body_obj)
-
-    def _carry_views(self) -> list[tuple]:
-        """Per carried object: (arm, views of the position (3,) and quaternion (4,) of its
-        TCP's body in ``data``, the object's pose in that body's frame (position, quaternion),
-        views of the object's qpos position and quaternion): what :meth:`_place_carried`
-        needs per check, made once per attachment change (the views follow ``data``)."""
-        m, d, out = self.model, self.data, []
-        for a, held in self.attached.items():
-            if held is None:
-                continue
-            name, T_tcp_obj = held
-            site, adr = self.robot.arms[a].tcp_site, self._obj_qadr[name]
-            body = int(m.site_bodyid[site])
-            quat_tcp_obj = np.zeros(4)
-            mujoco.mju_mat2Quat(quat_tcp_obj, np.ascontiguousarray(T_tcp_obj[:3, :3]).ravel())
-            p_body_obj, q_body_obj = np.zeros(3), np.zeros(4)
-            mujoco.mju_mulPose(p_body_obj, q_body_obj, m.site_pos[site], m.site_quat[site],
-                               np.ascontiguousarray(T_tcp_obj[:3, 3]), quat_tcp_obj)
-            out.append((a, d.xpos[body], d.xquat[body], p_body_obj, q_body_obj,
-                        d.qpos[adr : adr + 3], d.qpos[adr + 3 : adr + 7]))
-        return out
+    def _carry_views(self) -> list[CarryView]:
+        """The :class:`~.carry.CarryView` of each carried object, made once per attachment change."""
+        return [carry_view(self.model, self.data, a, self.robot.arms[a].tcp_site, self._obj_qadr[held[0]], held[1])
+                for a, held in self.attached.items() if held is not None]
 
     def _write_shape(self, name: str, shape: str, half_size) -> None:
         write_shape(self.model, self._obj_geoms[name], self._obj_body[name], shape, half_size)
@@ -371,16 +324,14 @@ class CollisionWorld:
             self._refresh_allowed()
 
     def _refresh_allowed(self) -> None:
-        m = self.model
+        """Masks, allowed pairs and their geom table, carry views and tilt checks after a
+        change of the attachments or of the contact rules."""
         allowed = (self._allowed_static | self._allowed_now) - self._forbidden_now
-        for name, g in self._obj_geoms.items():
-            m.geom_contype[g], m.geom_conaffinity[g] = _OBJECT, 0
+        set_object_masks(self.model, self._obj_geoms, {a: h[0] if h else None for a, h in self.attached.items()})
         for a, held in self.attached.items():
             if held is None:
                 continue
             ob = self._obj_body[held[0]]
-            g = self._obj_geoms[held[0]]  # not with its gripper nor the table: allowed contacts, never computed
-            m.geom_contype[g], m.geom_conaffinity[g] = _CARRIED[a], _OBJECT | _GRIP[a.other] | _CARRIED[a.other]
             allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
             allowed |= {frozenset((ob, b)) for b in self._table_bodies}
         self._allowed = allowed
@@ -389,32 +340,7 @@ class CollisionWorld:
         if mat is None:  # a validation meets the same few contact rules again and again
             if len(self._allowed_mats) >= 64:
                 self._allowed_mats.clear()
-            mat = self._allowed_mats[key] = self._geom_table(allowed)
+            mat = self._allowed_mats[key] = geom_table(self.model, allowed)
         self._allowed_mat = mat
         self._carry = self._carry_views()
         self._tilt_checks = self._limited_tilts()
-
-    def _geom_table(self, allowed: set[frozenset[int]]) -> np.ndarray:
-        """(ngeom, ngeom) bool, read-only: True where the bodies of two geoms form an
-        ``allowed`` pair (one look-up per contact in a check)."""
-        m = self.model
-        bodies = np.zeros((m.nbody, m.nbody), bool)  # allowed body pairs, both orders
-        for pair in allowed:
-            b1, b2 = tuple(pair) if len(pair) == 2 else (next(iter(pair)),) * 2
-            bodies[b1, b2] = bodies[b2, b1] = True
-        gb = m.geom_bodyid
-        table = bodies[gb[:, None], gb[None, :]]
-        table.flags.writeable = False
-        return table
-
-
-def _up_cos(quat: np.ndarray) -> float:
-    """Cosine of the angle between world up and the z axis of the frame with unit
-    orientation ``quat`` (4,) (w, x, y, z): the rotation matrix's element (2, 2)."""
-    x, y = float(quat[1]), float(quat[2])
-    return 1.0 - 2.0 * (x * x + y * y)
-
-
-def _tilt(quat: np.ndarray) -> float:
-    """Angle (rad) between world up and the z axis of the frame with orientation ``quat``."""
-    return math.acos(max(-1.0, min(1.0, _up_cos(quat))))
