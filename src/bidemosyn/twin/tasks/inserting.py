@@ -7,6 +7,9 @@ Physics: the cup's bore leaves 2.5-6 mm of radial clearance around the marker, s
 hands must agree to a few millimetres (the paper's +-2 mm tolerance).
 Success: the marker's back end is at least ``MIN_DEPTH`` below the rim, inside the bore,
 the cup opens upwards within ``MAX_TILT_DEG`` and the two axes agree within that angle.
+"Inside the bore" tests the end's axis point against the bore's polygon (``shapes.in_bore``,
+so a square cup's corners count), not the marker's footprint: below the rim the walls'
+contacts keep the marker's body in the bore, so its axis alone says which side of a wall it is.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from ..grid import Grid
 from ..instances import Marker, get_instance
 from ..instances2 import Cup
 from ..scene import ObjectPlacement, Scene
+from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, approach_y, backed, down, kp, lifted, side
 
@@ -43,6 +47,15 @@ def back_end(m: Marker) -> np.ndarray:
 def cup_point(T_world_cup: np.ndarray, p_world: np.ndarray) -> np.ndarray:
     """``p_world`` (3,) in the cup's frame: the opening is at z = -h/2, the floor at +h/2."""
     return transform_points(T_inv(T_world_cup), p_world)
+
+
+def end_in_bore(c: Cup, p_cup: np.ndarray) -> bool:
+    """Whether the point ``p_cup`` (3,), cup frame (m), is in the bore: inside its polygon
+    (``shapes.in_bore``) and between ``MIN_DEPTH`` below the rim (z = -h/2) and the floor.
+    The upside-down cup's tube frame is ``rot_x(pi)`` of this one: y flips, which maps the
+    bore's regular polygon (a face normal to +x) onto itself, so the cup-frame xy serves."""
+    depth_ok = -c.height / 2 + MIN_DEPTH <= p_cup[2] <= c.height / 2
+    return bool(depth_ok and in_bore(p_cup[:2], c.sides, c.inner_r)[0])
 
 
 class Inserting(Task):
@@ -118,8 +131,7 @@ class Inserting(Task):
         opening = -T_c[:3, 2]
         cup_tilt = np.rad2deg(np.arccos(np.clip(opening[2], -1, 1)))
         axis_tilt = np.rad2deg(np.arccos(np.clip(abs(T_m[:3, 0] @ T_c[:3, 2]), -1, 1)))
-        inside = -c.height / 2 + MIN_DEPTH <= end[2] <= c.height / 2 and np.hypot(end[0], end[1]) < c.inner_r
-        return bool(inside and cup_tilt <= MAX_TILT_DEG and axis_tilt <= MAX_TILT_DEG)
+        return bool(end_in_bore(c, end) and cup_tilt <= MAX_TILT_DEG and axis_tilt <= MAX_TILT_DEG)
 
     def retarget_anchor(self, anchor, demo_gt, scene, demo_instances):
         if anchor.kind != "insert":
