@@ -21,11 +21,17 @@ PRELOAD = (
 """Modules the fork server imports before forking the workers: everything a worker imports
 on its captures (measured), so that no worker imports anything itself."""
 
-FINALIZE_PRELOAD = ("pyarrow", "pyarrow.parquet", "h5py", "zarr", "matplotlib.pyplot")
-"""The format writers' and the figures' imports (~1 s of CPU), preloaded as well when the
-fork server starts with the command (:func:`prestart_for_command`): paid while the parent
-imports the CLI and prepares the seeds instead of after the last capture. Without the
-early start they would delay the workers (the fork server would finish after the seeds)."""
+FINALIZE_PRELOAD = ("pyarrow", "pyarrow.parquet", "h5py", "zarr")
+"""The format writers' imports (~0.4 s of CPU), preloaded as well when the fork server
+starts with the command (:func:`prestart_for_command`): paid while the parent imports the
+CLI and prepares the seeds instead of after the last capture. Without the early start they
+would delay the workers (the fork server would finish after the seeds)."""
+
+PARENT_PRELOAD = ("matplotlib.pyplot",)
+"""The figures' imports (~0.35 s of CPU): the parent draws the figures while the workers
+build the formats, and imports these in a background thread once the workers run
+(:func:`import_in_background`), where it idles; in the fork server they delayed the
+workers' start by about as much."""
 
 EXIT_MODULE = "bidemosyn.forkserver_exit"
 """Imported last by the fork server: it then exits without the interpreter's teardown."""
@@ -44,10 +50,28 @@ def prestart(finalize_imports: bool = False) -> None:
     preload = PRELOAD
     if finalize_imports:
         preload += FINALIZE_PRELOAD
-        os.environ.setdefault("MPLBACKEND", "Agg")  # pyplot imported headless (the figures use Agg)
     preload += (EXIT_MODULE,)
     mp.get_context("forkserver").set_forkserver_preload(list(preload))
     forkserver.ensure_running()
+
+
+def import_in_background(modules: Sequence[str] = PARENT_PRELOAD) -> None:
+    """Import ``modules`` in a daemon thread (headless matplotlib); a later import of one
+    of them waits for it (the import lock). A failed import is left to that later import."""
+    import threading
+
+    os.environ.setdefault("MPLBACKEND", "Agg")
+
+    def run() -> None:
+        import importlib
+
+        for name in modules:
+            try:
+                importlib.import_module(name)
+            except Exception:  # noqa: BLE001 - reported by the import that needs it
+                return
+
+    threading.Thread(target=run, name="bidemosyn-preload", daemon=True).start()
 
 
 def workers_option(argv: Sequence[str]) -> int | None:

@@ -2,7 +2,7 @@
 interpreter's teardown.
 
 The fork server exits when the ``bidemosyn synthesize`` process does; with the pipeline,
-the format writers and pyplot loaded, tearing them down takes ~0.25 s, and a caller that
+the format writers loaded, tearing them down takes ~0.25 s, and a caller that
 reads the command's output pipes waits for it (the server holds them too). It has nothing
 to save: its workers are gone (they leave by ``os._exit`` themselves) and it writes no file.
 """

@@ -27,7 +27,7 @@ _BUILDERS = {
     "lerobot": (LEROBOT_RELPATH, write_lerobot),
     "hdf5": (HDF5_RELPATH, write_hdf5),
 }
-_EXPECTED_MS = {"lerobot": 900, "hdf5": 700, "zarr": 550, "figures": 450}  # finalize_ms of the 400-capture bench, imports preloaded (session 4)
+_EXPECTED_MS = {"lerobot": 900, "hdf5": 700, "zarr": 550}  # finalize_ms of the 400-capture bench, imports preloaded (session 4)
 COVERAGE_PNG = "coverage.png"
 REJECTIONS_PNG = "rejections.png"
 REJECTIONS_MD = "rejections.md"
@@ -47,8 +47,9 @@ def build_outputs(
 
     The builders and the figures run side by side: in threads of this process, or, given an
     ``executor`` (``submit(fn, *args)`` returning an object with ``result()``, e.g. the
-    synthesis workers once their captures are done), as jobs in other processes, which
-    read the shards themselves (no GIL shared with the figures, imports paid there).
+    synthesis workers once their captures are done), the builders as jobs in other
+    processes, which read the shards themselves (no GIL shared, imports paid there), while
+    this process draws the figures.
     """
     t0 = time.perf_counter()
     accepted = [r["capture"] for r in records if r["accepted"]]
@@ -61,14 +62,13 @@ def build_outputs(
     if not accepted:
         extra.setdefault("warnings", []).append("no accepted episode: no format was written")
     report = build_report(records, wall_s, out_dir / REPORT_NAME, extra)
-    jobs: dict[str, tuple[Any, tuple]] = {
-        "figures": (write_figures, (out_dir, records, report.rejected, report.captures, info.get("task")))
-    }
-    if executor is not None:
-        jobs.update({name: (build_format, (out_dir, name, accepted, info)) for name in (formats if accepted else ())})
-        order = sorted(jobs, key=lambda n: _EXPECTED_MS.get(n, 0), reverse=True)  # longest first: a short tail
-        futures = {name: executor.submit(jobs[name][0], *jobs[name][1]) for name in order}
-        finalize_ms = {name: f.result() for name, f in futures.items()}
+    figures = (out_dir, records, report.rejected, report.captures, info.get("task"))
+    jobs: dict[str, tuple[Any, tuple]] = {"figures": (write_figures, figures)}
+    if executor is not None:  # the formats in the executor's processes, the figures here meanwhile
+        names = sorted(formats if accepted else (), key=lambda n: _EXPECTED_MS.get(n, 0), reverse=True)  # longest first
+        futures = {name: executor.submit(build_format, out_dir, name, accepted, info) for name in names}
+        finalize_ms = {"figures": write_figures(*figures)}
+        finalize_ms.update({name: f.result() for name, f in futures.items()})
     else:
         col = collect(out_dir, accepted, cache) if accepted else None
         finalize_ms = {"collect": (time.perf_counter() - t0) * 1e3}

@@ -16,6 +16,7 @@ from typing import NamedTuple
 from ..errors import InputError
 from .pipeline import SynthesisConfig, Synthesizer
 from .seed import Seed, load_seed
+from ..forkserver import import_in_background
 from .workers import WorkerPool, prestart
 
 
@@ -106,6 +107,7 @@ def synthesize(
             if workers > 1:
                 pool = WorkerPool(workers, seeds, check.workcell, config)  # waits for the fork server
                 results = pool.results(todo)
+                import_in_background()  # the figures' imports, here while the workers run: this process draws them
             else:
                 synth = Synthesizer(seeds, check.workcell, config)
                 results = (synth.run(c) for c in todo)
