@@ -113,6 +113,11 @@ def rewrite_journal(path: Path, records: list[dict[str, Any]]) -> None:
 
 def to_jsonable(value: Any) -> Any:
     """Nested dicts/lists/numpy values -> plain JSON types."""
+    t = type(value)
+    if t is float:
+        return None if value != value else value
+    if t is int or t is str or t is bool or value is None:
+        return value
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
