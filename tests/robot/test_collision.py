@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bidemosyn.demo import Arm
+from bidemosyn.demo import ARMS, Arm
 from bidemosyn.errors import UnknownNameError
 from bidemosyn.geometry import T_inv, make_T, rot_x
 from bidemosyn.robot import CollisionWorld, IKSolver, Obstacle, RobotModel
@@ -130,3 +130,18 @@ def test_set_box_moves_and_resizes_without_recompiling():
     assert not world.is_free(q)  # grown up into the gripper
     world.set_box("thing", make_T(p=T_tcp[:3, 3] - [0, 0, 0.5]), [0.05, 0.05, 0.25])
     assert world.is_free(q)  # and moved away again
+
+
+def test_touches_agrees_with_the_named_pairs(primary: RobotModel) -> None:
+    wall = Obstacle.box("wall", make_T(np.eye(3), [-0.2, 0.0, 0.1]), [0.1, 0.01, 0.1])
+    world = CollisionWorld(primary, [wall])
+    rng = np.random.default_rng(0)
+    seen = set()
+    for _ in range(60):
+        q = {a: primary.arms[a].random_q(rng) for a in ARMS}
+        pairs = world.check(q).pairs
+        for prefix in ("left_", "right_", "wall"):
+            want = any(n.startswith(prefix) for pair in pairs for n in pair)
+            assert world.touches(q, prefix) == want
+            seen.add((prefix, want))
+    assert ("left_", True) in seen and ("left_", False) in seen

@@ -237,6 +237,20 @@ class CollisionWorld:
         pairs = tuple(dict.fromkeys(p for _, p in bad))
         return CollisionReport(not pairs, pairs)
 
+    def touches(self, q: dict[Arm, np.ndarray], prefix: str) -> bool:
+        """True when a pair that :meth:`check` would name at ``q`` has a name starting with
+        ``prefix`` (e.g. ``left_``: a contact of the left arm), without naming them all."""
+        self._pose(q)
+        m, d = self.model, self.data
+        n = d.ncon
+        if n:
+            g = d.contact.geom[:n]
+            for i in np.flatnonzero(~self._allowed_mat[g[:, 0], g[:, 1]]):
+                if not self._regions_now.allows(m, d, int(i)) and (
+                        self._label(int(g[i, 0])).startswith(prefix) or self._label(int(g[i, 1])).startswith(prefix)):
+                    return True
+        return any(self.attached[a][0].startswith(prefix) for a in self._over_tilt())
+
     # -- internals ---------------------------------------------------------------------------
     def _pose(self, q: dict[Arm, np.ndarray]) -> None:
         m, d = self.model, self.data

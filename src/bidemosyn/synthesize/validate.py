@@ -184,8 +184,7 @@ class TrajectoryChecker:
         q = {a.value: np.asarray(joints[k][a.value]) for a in ARMS}
 
         def hits(a: Arm, qs: dict[str, np.ndarray]) -> bool:  # a contact involving arm a
-            pairs = world.check({b: qs[b.value] for b in ARMS}).pairs
-            return any(n.startswith(f"{a.value}_") for pair in pairs for n in pair)
+            return world.touches({b: qs[b.value] for b in ARMS}, f"{a.value}_")
 
         # the moving arms first: an arm-arm contact may be cleared by the arm that moves there
         for a in sorted(ARMS, key=lambda a: stands_still(keyposes, k, a)):
