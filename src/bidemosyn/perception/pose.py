@@ -38,6 +38,7 @@ BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table st
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
 ROUND_TOL = 0.0008
+RIM_OUTER_PCT = 95  # percentile of a hollow object's rim points' distances from its centre: its outer edge
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
 SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body
 
@@ -106,7 +107,7 @@ def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float
     return (0.0 if bottom < BOTTOM_SNAP else bottom), top
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
@@ -141,7 +142,11 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
             if float(np.median(rect_res)) < float(np.median(res)):
-                c, footprint, r = rc, rsize, float(rsize[1]) / 2
+                return rc, float(rsize[1]) / 2, bottom, top, rsize
+    if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
+        c, _, _ = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
+        r = max(r, float(np.percentile(np.linalg.norm(xy[top_band] - c, axis=1), RIM_OUTER_PCT)))
+        footprint = np.array([2 * r, 2 * r])
     return c, r, bottom, top, footprint
 
 
@@ -205,7 +210,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
     angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
     the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
     """
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True)
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
     if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
