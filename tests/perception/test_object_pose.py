@@ -108,3 +108,14 @@ def test_generic_flat_object_is_level_and_stands_on_the_table(render):
     assert abs(abs(res.T_world_obj[:3, 2] @ normal) - 1) < 1e-9  # one axis exactly the table normal
     assert abs(res.size[2] - 0.016) < 0.002
     assert abs(res.T_world_obj[2, 3] - gt["T_world_obj"][2, 3]) < 0.002
+
+
+def test_mug_below_the_camera_keeps_its_axis_and_handle(render):
+    """Seen steeply from above, a round mug shows little wall and much floor through its
+    opening: its axis comes from the rim, so the handle's direction holds."""
+    cap = render(pouring(bottle_xy=(-0.2, 0.1), mug_xy=(0.04, -0.26), mug_yaw=0.0))
+    res = _estimate(cap, "mug", ObjectSpec("mug", "mug", "mug"))
+    gt = cap.meta["gt"]["mug"]
+    pos, rot = _err(res.T_world_obj, gt["T_world_obj"])
+    assert pos < 3.0 and rot < 5.0, (pos, rot)
+    assert np.allclose(res.size[:2], gt["size"][:2], atol=0.006)

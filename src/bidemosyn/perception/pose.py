@@ -108,6 +108,11 @@ def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float
 
 
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
+    """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
+    object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
+    centre of the rim (the top band, whole from above) and the radius at least the rim's
+    outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
+    through the opening, pulls the wall's circle in and toward the camera."""
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
@@ -144,8 +149,9 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
             if float(np.median(rect_res)) < float(np.median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
-        c, _, _ = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
-        r = max(r, float(np.percentile(np.linalg.norm(xy[top_band] - c, axis=1), RIM_OUTER_PCT)))
+        c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
+        ring = np.linalg.norm(xy[top_band][w > 0] - c, axis=1)  # not a handle level with the rim
+        r = max(r, float(np.percentile(ring, RIM_OUTER_PCT)))
         footprint = np.array([2 * r, 2 * r])
     return c, r, bottom, top, footprint
 
