@@ -157,6 +157,12 @@ class CollisionWorld:
         """:meth:`set_object` with a box of half extents ``half_size`` (3,) (m)."""
         self.set_object(name, T_world_obj, "box", half_size)
 
+    def set_clearance(self, clearance: float) -> None:
+        """Obstacles count as touched within ``clearance`` (m) of their shapes (0: only on
+        contact), until the next call: a planned detour keeps that far from them."""
+        for g in self._obj_geoms.values():
+            self.model.geom_margin[g] = clearance
+
     def set_gripper(self, arm: Arm, closed: float) -> None:
         """Finger positions used by the checks: 0 open, 1 closed (linear in between)."""
         a = self.robot.arms[Arm(arm)]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+PLAN_CLEARANCE = 0.005  # m: a planned detour keeps this far from the objects' shapes (unless its ends are closer)
 CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
@@ -23,6 +24,9 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
     both turned in the grippers (30 degrees) and the pour was blocked."""
     _limit_tilts(validator.world, validator.space, states)
     validator.world.forbid_for_now(object_pairs)
+    validator.world.set_clearance(PLAN_CLEARANCE)
+    if not (validator.valid(states[0]) and validator.valid(states[-1])):
+        validator.world.set_clearance(0.0)
     if not (validator.valid(states[0]) and validator.valid(states[-1])):
         validator.world.forbid_for_now()
 

@@ -155,6 +155,7 @@ class TrajectoryChecker:
             world.allow_for_now(grasp.pairs + insert, grasp.regions)
             seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
             world.forbid_for_now()
+            world.set_clearance(0.0)
             if not seg.free and seg.planned and (x1b := branch_around(self, keyposes, joints, k, validator)) is not None:
                 seg = seg._replace(free=True, path=np.stack([x0, x1b]), planned=False, reason="ok")  # no plan: a branch goes straight
             if not seg.free:
