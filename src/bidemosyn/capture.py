@@ -12,7 +12,6 @@ Layout (docs/formats.md):
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -180,16 +179,13 @@ def _read_rgb(path: Path, camera: Camera) -> np.ndarray:
 
 
 def _mm_to_m(raw: np.ndarray) -> np.ndarray:
-    """Depth in millimetres (0 = invalid) to float32 metres, NaN where invalid."""
-    depth = raw.astype(np.float32) / DEPTH_PNG_SCALE
+    """Depth in millimetres (0 = invalid) to float32 metres, NaN where invalid: one
+    conversion pass and an in-place divide (faster than a 65536-entry look-up table, whose
+    gathers miss the cache)."""
+    depth = raw.astype(np.float32)
+    depth /= np.float32(DEPTH_PNG_SCALE)
     depth[raw == 0] = np.nan
     return depth
-
-
-@functools.cache
-def _depth_lut() -> np.ndarray:
-    """:func:`_mm_to_m` of every uint16 value: one table look-up per pixel (2x faster)."""
-    return _mm_to_m(np.arange(1 << 16, dtype=np.uint16))
 
 
 def _read_depth(d: Path, camera: Camera) -> np.ndarray:
@@ -200,7 +196,7 @@ def _read_depth(d: Path, camera: Camera) -> np.ndarray:
         raw = _imread(png, cv2.IMREAD_UNCHANGED)
         if raw.ndim != 2 or raw.dtype not in (np.uint16, np.int32, np.uint8):
             raise InputError(f"expected a single-channel uint16 PNG, got {raw.dtype} {raw.shape}", png)
-        depth = np.take(_depth_lut(), raw) if raw.dtype == np.uint16 else _mm_to_m(raw)
+        depth = _mm_to_m(raw)
         src = png
         any_valid = bool(raw.any())  # 0 mm is the only invalid value: the raw image tells (cheaper)
     elif npy.is_file():

@@ -78,15 +78,16 @@ def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.
     """
     if depth.shape != (camera.height, camera.width):
         raise InputError(f"depth is {depth.shape[::-1]} but the camera is {camera.width}x{camera.height}")
-    d = depth[::stride, ::stride]
-    if d.dtype != np.float32:
-        d = d.astype(np.float32)
+    d = np.ascontiguousarray(depth[::stride, ::stride], np.float32)  # one strided read
     valid = (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])  # NaN and inf fail both tests
     rays, t = _world_rays(camera, stride)
-    dz = np.where(valid, d, np.nan)
+    dz = np.where(valid, d, np.float32(np.nan)).astype(np.float64)  # converted once, not per plane
     pts = np.empty(d.shape + (3,), np.float32)
-    for k in range(3):  # p_world = R @ [x z, y z, z] + t, as three image planes
-        np.add(rays[k] * dz, t[k], out=pts[..., k], casting="same_kind")
+    plane = np.empty(d.shape, np.float64)
+    for k in range(3):  # p_world = R @ [x z, y z, z] + t, as three image planes (float64, then float32)
+        np.multiply(rays[k], dz, out=plane)
+        plane += np.float64(t[k])
+        pts[..., k] = plane
     return pts, valid
 
 

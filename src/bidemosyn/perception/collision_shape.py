@@ -47,8 +47,8 @@ OUTSIDE_TOL = 0.005  # m: a point this far outside its object's collision shape 
 OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes the shape untrustworthy
 
 
-def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str,
-                   points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
+def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
+                   outside: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, str]:
     """The collision shape of :func:`collision_shape` checked against the object's own
     observed points (N, 3) (world, m). An upright ``cylinder`` or ``box`` that leaves more
     than ``OUTSIDE_SHARE`` of them out by ``COVER_TOL`` (a square cup whose box takes its
@@ -59,11 +59,14 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str,
     body whose circle fit was off), else the footprint's box (a square capped bottle that
     the estimator fits as a circle, as its round cap fills the top view: its visible
     corners stick out, 3-12 mm off centre in the twin), its sides grown by ``ROUND_MARGIN``
-    each side. Every other shape is unchanged."""
+    each side. Every other shape is unchanged. ``outside``: the points'
+    :func:`outside_distances` from this shape when the caller has them (not recomputed)."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
     if shape not in ("cylinder", "box") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
         return T, size, shape  # refitted only upright: its footprint is what the camera sees from above
-    if outside_share(T, size, shape, points_world, tol=COVER_TOL) <= OUTSIDE_SHARE:
+    if outside is None:
+        outside = outside_distances(T, size, shape, points_world)
+    if float(np.mean(outside > COVER_TOL)) <= OUTSIDE_SHARE:
         return T, size, shape
     p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
     from .pose import _footprint  # the estimator's own robust footprint rectangle
@@ -85,17 +88,26 @@ def outside_share(T_world_shape: np.ndarray, size: np.ndarray, shape: str, point
     ``size`` at ``T_world_shape``). A pose whose shape leaves the object's own points out
     (a mug whose handle direction is wrong: the real handle lies beside the handle block)
     puts the validator's object elsewhere than the real one."""
+    if len(points_world) == 0:
+        return 0.0
+    return float(np.mean(outside_distances(T_world_shape, size, shape, points_world) > tol))
+
+
+def outside_distances(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray) -> np.ndarray:
+    """Distance (N,) (m) of each observed point (N, 3) (world) outside the collision shape
+    (0 inside): the nearest of its primitives, each distinct primitive measured once."""
     from ..robot.primitives import shape_primitives
 
     pts = np.asarray(points_world, float)
-    if len(pts) == 0:
-        return 0.0
     T = np.asarray(T_world_shape, float)
     p = (pts - T[:3, 3]) @ T[:3, :3]
     out = np.full(len(p), np.inf)
-    for prim in shape_primitives(shape, np.maximum(np.asarray(size, float) / 2, 1e-4)):
+    prims = shape_primitives(shape, np.maximum(np.asarray(size, float) / 2, 1e-4))
+    for i, prim in enumerate(prims):
+        if any(prim is q for q in prims[:i]):  # a one-geom shape repeats its geom
+            continue
         out = np.minimum(out, _outside(p, prim))
-    return float(np.mean(out > tol))
+    return out
 
 
 def _outside(p: np.ndarray, prim) -> np.ndarray:

@@ -130,15 +130,17 @@ class CollisionBoxes(dict):
         self.mismatch: dict[str, str | None] = {}
 
 
-def shape_mismatch(name: str, box: tuple[np.ndarray, np.ndarray, str], points: np.ndarray) -> str | None:
+def shape_mismatch(name: str, box: tuple[np.ndarray, np.ndarray, str], points: np.ndarray,
+                   outside: np.ndarray | None = None) -> str | None:
     """Why the validator cannot trust object ``name``, or None: a collision shape ``box``
     that leaves more than ``OUTSIDE_SHARE`` of the object's own observed ``points`` (N, 3)
     out by over ``OUTSIDE_TOL`` comes from a wrong pose (a mug right in front of the camera
     whose handle direction is 50-70 degrees off): validated against it, a grasp of the real
-    object is not checked."""
+    object is not checked. ``outside``: the points' ``outside_distances`` from ``box`` when
+    the caller has them."""
     from ..perception.collision_shape import OUTSIDE_SHARE, OUTSIDE_TOL, outside_share
 
-    share = outside_share(*box, points)
+    share = outside_share(*box, points) if outside is None or len(points) == 0 else float(np.mean(outside > OUTSIDE_TOL))
     if share <= OUTSIDE_SHARE:
         return None
     return (f"object '{name}': {share:.0%} of its points lie more than {OUTSIDE_TOL * 1000:.0f} mm outside "
@@ -261,7 +263,7 @@ class Synthesizer:
         its observed ``points`` (N, 3) world when given (``covering_shape``,
         :func:`shape_mismatch`; not a ``spout`` object, whose shape is its body's column)."""
         from ..perception.categories import category_prior
-        from ..perception.collision_shape import collision_shape, covering_shape
+        from ..perception.collision_shape import collision_shape, covering_shape, outside_distances
 
         specs = {s.name: s for s in seed.object_specs}
         out = CollisionBoxes()
@@ -272,8 +274,11 @@ class Synthesizer:
             rests = s.rests if s is not None else "upright"
             out[n] = collision_shape(shape, rests, p.T_world_obj, p.size, s.origin if s is not None else "center")
             if points is not None and n in points and shape != "spout":
-                out[n] = covering_shape(*out[n], points[n])
-                out.mismatch[n] = shape_mismatch(n, out[n], points[n])
+                first = out[n]
+                outside = outside_distances(*first, points[n])  # both checks' distances, measured once
+                out[n] = covering_shape(*first, points[n], outside)
+                same = out[n][2] == first[2] and np.array_equal(out[n][0], first[0]) and np.array_equal(out[n][1], first[1])
+                out.mismatch[n] = shape_mismatch(n, out[n], points[n], outside if same else None)
         return out
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:

@@ -132,12 +132,12 @@ class ClassicSegmenter:
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
         s = scene.stride
-        rgb = capture.rgb[::s, ::s].reshape(-1, 3)
         lab = np.zeros((len(fg), 3), np.float32)
         idx = np.flatnonzero(fg)
         if len(idx) == 0:
             return [], lab
-        lab[idx] = rgb_to_lab(rgb[idx])
+        v, u = np.divmod(idx, scene.valid.shape[1])  # grid cell -> its pixel: only the foreground's colours
+        lab[idx] = rgb_to_lab(capture.rgb[v * s, u * s])
         xy = pts[idx, :2]
         lo = xy.min(axis=0)
         cells = np.floor((xy - lo) / cfg.cell).astype(np.int64)
