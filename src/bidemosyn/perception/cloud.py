@@ -39,6 +39,8 @@ class SceneCloud(NamedTuple):
         plane: the table plane.
         noise_k: depth noise model ``sigma(z) = noise_k * z^2`` (m^-1), measured on the
             table's residuals (stereo-like noise grows with depth squared).
+        depth: (h, w) float32 the capture's depth (m) on the grid, NaN invalid, contiguous
+            (cheaper to read than a strided view of the full image); None if not given.
     """
 
     stride: int
@@ -48,6 +50,11 @@ class SceneCloud(NamedTuple):
     in_workspace: np.ndarray
     plane: Plane
     noise_k: float = 0.0
+    depth: np.ndarray | None = None
+
+    def grid_depth(self, capture: Capture) -> np.ndarray:
+        """(h, w) float32 depth (m) of ``capture`` (the one this cloud was made from) on the grid."""
+        return self.depth if self.depth is not None else capture.depth[:: self.stride, :: self.stride]
 
     def min_height(self, depth: np.ndarray, floor: float = 0.004, sigmas: float = 3.5) -> np.ndarray:
         """Height above which a point at camera depth ``depth`` is not table noise."""
@@ -76,9 +83,19 @@ def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.
         points: (h, w, 3) float32 world points on the stride grid, NaN where invalid.
         valid: (h, w) bool.
     """
+    return _backproject_grid(_grid_depth(depth, camera, stride), camera, stride)
+
+
+def _grid_depth(depth: np.ndarray, camera: Camera, stride: int) -> np.ndarray:
+    """The depth image (H, W) on the stride grid, (h, w) float32 contiguous; the image must
+    match the camera."""
     if depth.shape != (camera.height, camera.width):
         raise InputError(f"depth is {depth.shape[::-1]} but the camera is {camera.width}x{camera.height}")
-    d = np.ascontiguousarray(depth[::stride, ::stride], np.float32)  # one strided read
+    return np.ascontiguousarray(depth[::stride, ::stride], np.float32)  # one strided read for every use
+
+
+def _backproject_grid(d: np.ndarray, camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`backproject` of the depth already on the stride grid, ``d`` (h, w) float32 (m)."""
     valid = (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])  # NaN and inf fail both tests
     rays, t = _world_rays(camera, stride)
     dz = np.where(valid, d, np.float32(np.nan)).astype(np.float64)  # converted once, not per plane
@@ -176,7 +193,8 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
                 stride: int = 2, seed: int = 0, plane: Plane | None = None) -> SceneCloud:
     """Back-project ``capture`` on a stride grid, crop to the workspace rectangle (plus
     ``margin``) and estimate the table plane from the cropped points (unless given)."""
-    pts, valid = backproject(capture.depth, capture.camera, stride)
+    d = _grid_depth(capture.depth, capture.camera, stride)
+    pts, valid = _backproject_grid(d, capture.camera, stride)
     half = np.asarray(workspace_size) / 2 + margin
     with np.errstate(invalid="ignore"):
         inws = valid & (np.abs(pts[..., 0] - workspace_center[0]) <= half[0]) & (
@@ -190,8 +208,7 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
         plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=np.flatnonzero(inws))
     height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
-    d = capture.depth[::stride, ::stride]
     res, z = height[inws][::step], d[inws][::step]
     near = np.abs(res) < 0.015  # table points (objects are far above)
     noise_k = float(1.4826 * np.median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
-    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k)
+    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d)

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 
-def occluded_outline(depth: np.ndarray, mask: np.ndarray, *, ring: int = 4, margin: float = 0.01) -> np.ndarray:
+def occluded_outline(depth: np.ndarray, mask: np.ndarray, *, ring: int = 4, margin: float = 0.01,
+                     box: tuple[int, int, int, int] | None = None) -> np.ndarray:
     """(H, W) bool: outline pixels of ``mask`` next to an occluder.
 
     Args:
@@ -19,16 +20,22 @@ def occluded_outline(depth: np.ndarray, mask: np.ndarray, *, ring: int = 4, marg
         mask: (H, W) bool object mask.
         ring: width (pixels) of the band outside the mask that is inspected.
         margin: how much closer (m) than the object a pixel must be to count as in front.
+        box: ``(v0, v1, u0, u1)``, pixel rows ``v0:v1`` and columns ``u0:u1`` that hold every
+            mask pixel, when the caller knows them (a larger box gives the same result: the
+            filters reach ``2 * ring`` pixels from the mask, the window ``2 * ring + 1``);
+            None: found from the mask.
     """
     import cv2
 
     out = np.zeros(mask.shape, bool)
-    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
-    if len(rows) == 0:
-        return out
+    if box is None:
+        rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+        if len(rows) == 0:
+            return out
+        box = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)
     pad = 2 * ring + 1
-    v0, v1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, mask.shape[0])
-    u0, u1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, mask.shape[1])
+    v0, v1 = max(box[0] - pad, 0), min(box[1] + pad, mask.shape[0])
+    u0, u1 = max(box[2] - pad, 0), min(box[3] + pad, mask.shape[1])
     m = mask[v0:v1, u0:u1].astype(np.uint8)
     d = depth[v0:v1, u0:u1]
     k = np.ones((2 * ring + 1, 2 * ring + 1), np.uint8)

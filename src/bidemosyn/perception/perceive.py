@@ -85,7 +85,8 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
-    occ = occluded_outline(capture.depth, refined)[v, u]
+    box = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)  # holds the refined mask too
+    occ = occluded_outline(capture.depth, refined, box=box)[v, u]
     if len(p) > max_points:
         sel = np.zeros(len(p), bool)
         sel[np.linspace(0, len(p) - 1, max_points).astype(int)] = True

@@ -136,8 +136,8 @@ class RobotMasker:
         rd = rd[: depth_grid.shape[0], : depth_grid.shape[1]]
         with np.errstate(invalid="ignore"):
             robot = np.isfinite(rd) & ~(depth_grid < rd - tolerance)
-        if dilate:
-            robot = cv2.dilate(robot.astype(np.uint8), np.ones((2 * dilate + 1,) * 2, np.uint8)) > 0
+        if dilate:  # 0/1 bytes in and out: viewed as uint8 and back as bool, no conversion passes
+            robot = cv2.dilate(robot.view(np.uint8), np.ones((2 * dilate + 1,) * 2, np.uint8)).view(bool)
         return robot
 
     def close(self) -> None:

@@ -115,12 +115,12 @@ class ClassicSegmenter:
 
     def foreground(self, capture: Capture, scene: SceneCloud) -> np.ndarray:
         """(h, w) bool grid of object candidates."""
+        depth = scene.grid_depth(capture)
         with np.errstate(invalid="ignore"):
-            s = scene.stride
-            thresh = scene.min_height(capture.depth[::s, ::s], floor=self.config.min_height)
+            thresh = scene.min_height(depth, floor=self.config.min_height)
             fg = scene.in_workspace & (scene.height > thresh)
         if self.robot is not None and capture.robot_joints:
-            fg &= ~self.robot.mask(capture.camera, capture.robot_joints, capture.depth[::s, ::s], stride=s)
+            fg &= ~self.robot.mask(capture.camera, capture.robot_joints, depth, stride=scene.stride)
         return fg
 
     def clusters(self, capture: Capture, scene: SceneCloud) -> tuple[list[Cluster], np.ndarray]:
@@ -239,13 +239,18 @@ class ClassicSegmenter:
         grid = grid.reshape(gh, gw)
         out = {}
         for i, spec in enumerate(specs):
-            mine = (grid == pairs[i] + 1).astype(np.uint8)
-            grown = (cv2.dilate(mine, np.ones((3, 3), np.uint8)) > 0) & ((grid == 0) | (mine > 0))
+            # the cluster's grid box grown by the dilation's reach (1 cell): nothing changes outside it
+            r, c = np.divmod(clusters[pairs[i]].index, gw)
+            g0, g1 = max(int(r.min()) - 1, 0), min(int(r.max()) + 2, gh)
+            h0, h1 = max(int(c.min()) - 1, 0), min(int(c.max()) + 2, gw)
+            win = grid[g0:g1, h0:h1]
+            mine = win == pairs[i] + 1
+            grown = cv2.dilate(mine.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & ((win == 0) | mine)
             rows, cols = np.flatnonzero(grown.any(axis=1)), np.flatnonzero(grown.any(axis=0))
             full = np.zeros((H, W), bool)
             crop = grown[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1]
             up = np.repeat(np.repeat(crop, s, axis=0), s, axis=1)
-            v0, u0 = rows[0] * s, cols[0] * s
+            v0, u0 = (rows[0] + g0) * s, (cols[0] + h0) * s
             up = up[: H - v0, : W - u0]
             full[v0: v0 + up.shape[0], u0: u0 + up.shape[1]] = up
             out[spec.name] = full
