@@ -12,6 +12,7 @@ import numpy as np
 
 from ..capture import Camera, Capture
 from ..errors import InputError
+from .order_stats import median
 
 DEPTH_RANGE = (0.05, 5.0)  # metres; depth outside is invalid
 
@@ -210,5 +211,5 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
     res, z = height[inws][::step], d[inws][::step]
     near = np.abs(res) < 0.015  # table points (objects are far above)
-    noise_k = float(1.4826 * np.median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
+    noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
     return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .order_stats import median
+
 
 def _tukey(res: np.ndarray, scale: float) -> np.ndarray:
     s = max(scale, 1e-4)
@@ -56,7 +58,7 @@ def concentric_circles(xy: np.ndarray, band: np.ndarray, *, weights: np.ndarray 
         r2 = sol[2:] + c @ c
         radii = np.sqrt(np.clip(r2, 0, None))
         res = np.abs(np.linalg.norm(p - c, axis=1) - radii[band])
-        scale = max(1.4826 * np.median(res if prior is None else res[prior]), min_scale)
+        scale = max(1.4826 * median(res if prior is None else res[prior]), min_scale)
         w = w0 * _tukey(res, scale)
         if np.count_nonzero(w) < 3:
             w = w0
@@ -79,7 +81,7 @@ def tangent_circle(u: np.ndarray, h: np.ndarray, *, iterations: int = 8,
     u, h = np.asarray(u, float), np.asarray(h, float)
     if len(u) < 3:
         raise ValueError("tangent circle fit needs at least 3 points")
-    m = float(np.median(u))
+    m = float(median(u))
     uu = u - m
     A = np.stack([2 * uu, 2 * h, np.ones_like(uu)], axis=1)
     sol = np.linalg.solve(A.T @ A + 1e-12 * np.eye(3), A.T @ (uu * uu + h * h))
@@ -90,7 +92,7 @@ def tangent_circle(u: np.ndarray, h: np.ndarray, *, iterations: int = 8,
         dist = np.maximum(np.hypot(du, dh), 1e-9)
         res = dist - r
         J = np.stack([-du / dist, -dh / dist - 1.0], axis=1)
-        scale = max(1.4826 * float(np.median(np.abs(res))), min_scale)
+        scale = max(1.4826 * float(median(np.abs(res))), min_scale)
         w = _tukey(np.abs(res), scale)
         JW = J * w[:, None]
         step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(2), -JW.T @ res)

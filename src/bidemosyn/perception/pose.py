@@ -31,6 +31,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
+from .order_stats import median
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -114,7 +115,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
         if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
-    c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
+    c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     radii = np.array([np.nan])
     for _ in range(2):
         d = cam_t[:2] - c
@@ -129,7 +130,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
     res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
-    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
+    if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
         # maybe not round (a square or octagonal prism): the top outline, fully visible
         # from above, gives a rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
@@ -140,7 +141,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01):
             d = xy[wall] - rc
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
-            if float(np.median(rect_res)) < float(np.median(res)):
+            if float(median(rect_res)) < float(median(res)):
                 c, footprint, r = rc, rsize, float(rsize[1]) / 2
     return c, r, bottom, top, footprint
 

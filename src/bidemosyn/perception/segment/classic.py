@@ -23,6 +23,7 @@ from ...capture import Capture
 from ...errors import InputError
 from ..categories import category_prior, prompt_color, size_cost
 from ..cloud import SceneCloud
+from ..order_stats import median
 from ..robot_mask import RobotMasker
 from ..spec import ObjectSpec
 from .kmeans import kmeans2, rgb_to_lab
@@ -100,7 +101,7 @@ def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.nd
         lw = np.zeros(2)
     h_lo, h_hi = (float(v) for v in np.percentile(height[index], [1, 99]))
     h = h_hi - max(h_lo - 0.02, 0.0)
-    return Cluster(index, mu, np.array([lw[0], lw[1], h]), np.median(lab[index], axis=0))
+    return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0))
 
 
 class ClassicSegmenter:
