@@ -14,6 +14,8 @@ All functions accept a single item; batched variants take a leading axis where n
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -26,6 +28,13 @@ _EPS = 1e-12
 def quat_normalize(q: ArrayLike) -> Array:
     """Unit quaternion (4,) with a non-negative scalar part (a canonical sign)."""
     q = np.asarray(q, dtype=float)
+    if q.shape == (4,):  # one quaternion: the same arithmetic in Python floats, without array overhead
+        w, x, y, z = q.tolist()
+        n1 = math.sqrt(((w * w + x * x) + y * y) + z * z)  # np.linalg.norm's sum order
+        if n1 < _EPS:
+            raise ValueError("cannot normalise a zero quaternion")
+        q = q / n1
+        return -q if q[0] < 0 else q
     n = np.linalg.norm(q, axis=-1, keepdims=True)
     if np.any(n < _EPS):
         raise ValueError("cannot normalise a zero quaternion")
@@ -73,20 +82,34 @@ def quat_to_R(q: ArrayLike) -> Array:
 def R_to_quat(R: ArrayLike) -> Array:
     """Unit wxyz quaternion (4,) with w >= 0 from a rotation matrix (3, 3) (Shepperd's method)."""
     R = np.asarray(R, float)
-    tr = np.trace(R)
+    if R.shape != (3, 3):
+        raise ValueError(f"R_to_quat: expected a (3, 3) rotation matrix, got shape {R.shape}")
+    return _R_to_quat_3x3(*R.tolist())
+
+
+def _R_to_quat_3x3(r0: list[float], r1: list[float], r2: list[float]) -> Array:
+    """:func:`R_to_quat` of the rows of a 3x3 matrix as Python floats (numpy's per-element
+    overhead would cost 5x the arithmetic; float operations give the same bits)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r0, r1, r2
+    tr = (r00 + r11) + r22  # np.trace's order
     if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+        s = 2.0 * _sqrt(tr + 1.0)
+        q = [0.25 * s, (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s]
+    elif r00 > r11 and r00 > r22:
+        s = 2.0 * _sqrt(1.0 + r00 - r11 - r22)
+        q = [(r21 - r12) / s, 0.25 * s, (r01 + r10) / s, (r02 + r20) / s]
+    elif r11 > r22:
+        s = 2.0 * _sqrt(1.0 + r11 - r00 - r22)
+        q = [(r02 - r20) / s, (r01 + r10) / s, 0.25 * s, (r12 + r21) / s]
     else:
-        s = 2.0 * np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
+        s = 2.0 * _sqrt(1.0 + r22 - r00 - r11)
+        q = [(r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, 0.25 * s]
     return quat_normalize(q)
+
+
+def _sqrt(x: float) -> float:
+    """``np.sqrt`` of a float: NaN for a negative or NaN argument (``math.sqrt`` raises)."""
+    return math.sqrt(x) if x >= 0 else math.nan
 
 
 def slerp(q0: ArrayLike, q1: ArrayLike, s: float) -> Array:
@@ -140,7 +163,7 @@ def R_to_axis_angle(R: ArrayLike) -> Array:
     """Axis-angle 3-vector (angle in [0, pi]) from a rotation matrix (3, 3)."""
     q = R_to_quat(R)
     w, xyz = q[0], q[1:]
-    s = np.linalg.norm(xyz)
+    s = math.sqrt(float(np.dot(xyz, xyz)))  # np.linalg.norm of a vector, without its wrapper
     if s < 1e-12:
         return 2.0 * xyz  # first-order, exact in the limit
     angle = 2.0 * np.arctan2(s, w)
