@@ -84,7 +84,7 @@ def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.
         points: (h, w, 3) float32 world points on the stride grid, NaN where invalid.
         valid: (h, w) bool.
     """
-    return _backproject_grid(_grid_depth(depth, camera, stride), camera, stride)
+    return _backproject_grid(_grid_depth(depth, camera, stride), camera, stride)[:2]
 
 
 def _grid_depth(depth: np.ndarray, camera: Camera, stride: int) -> np.ndarray:
@@ -95,18 +95,22 @@ def _grid_depth(depth: np.ndarray, camera: Camera, stride: int) -> np.ndarray:
     return np.ascontiguousarray(depth[::stride, ::stride], np.float32)  # one strided read for every use
 
 
-def _backproject_grid(d: np.ndarray, camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`backproject` of the depth already on the stride grid, ``d`` (h, w) float32 (m)."""
+def _backproject_grid(d: np.ndarray, camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """:func:`backproject` of the depth already on the stride grid, ``d`` (h, w) float32 (m);
+    also the world x, y and z planes (3 x (h, w) float32, contiguous: the same values as
+    ``points[..., k]``, cheaper to read)."""
     valid = (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])  # NaN and inf fail both tests
     rays, t = _world_rays(camera, stride)
     dz = np.where(valid, d, np.float32(np.nan)).astype(np.float64)  # converted once, not per plane
     pts = np.empty(d.shape + (3,), np.float32)
+    planes = []
     plane = np.empty(d.shape, np.float64)
     for k in range(3):  # p_world = R @ [x z, y z, z] + t, as three image planes (float64, then float32)
         np.multiply(rays[k], dz, out=plane)
         plane += np.float64(t[k])
-        pts[..., k] = plane
-    return pts, valid
+        planes.append(plane.astype(np.float32))
+        pts[..., k] = planes[k]
+    return pts, valid, planes
 
 
 _RAYS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -195,21 +199,23 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     """Back-project ``capture`` on a stride grid, crop to the workspace rectangle (plus
     ``margin``) and estimate the table plane from the cropped points (unless given)."""
     d = _grid_depth(capture.depth, capture.camera, stride)
-    pts, valid = _backproject_grid(d, capture.camera, stride)
+    pts, valid, (x, y, _) = _backproject_grid(d, capture.camera, stride)
     half = np.asarray(workspace_size) / 2 + margin
     with np.errstate(invalid="ignore"):
-        inws = valid & (np.abs(pts[..., 0] - workspace_center[0]) <= half[0]) & (
-            np.abs(pts[..., 1] - workspace_center[1]) <= half[1])
-    n_in = int(np.count_nonzero(inws))
+        inws = valid & (np.abs(x - workspace_center[0]) <= half[0]) & (np.abs(y - workspace_center[1]) <= half[1])
+    rows = np.flatnonzero(inws)  # flat grid index of the in-workspace points
+    n_in = len(rows)
     if n_in < 50:
         raise InputError(f"capture {capture.name}: fewer than 50 valid depth points inside the workspace; "
                          "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
     if plane is None:
         # in-workspace points are finite (valid depth, finite x and y): no gather of all of them
-        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=np.flatnonzero(inws))
-    height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
+        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=rows)
+    height = pts @ plane.normal.astype(np.float32)  # float32 (h, w)
+    height -= np.float32(plane.offset)
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
-    res, z = height[inws][::step], d[inws][::step]
+    noise_rows = rows[::step]
+    res, z = height.ravel()[noise_rows], d.ravel()[noise_rows]
     near = np.abs(res) < 0.015  # table points (objects are far above)
     noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
     return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d)
