@@ -9,6 +9,8 @@ the middle element, or the sum of the two middle ones halved, NaN when a NaN is 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -31,3 +33,31 @@ def median(a: np.ndarray, axis: int | None = None):
         return last if np.isnan(last) else mid
     nan = np.isnan(last)
     return np.where(nan, last, mid) if nan.any() else mid
+
+
+def percentile(a: np.ndarray, q, axis: int | None = None):
+    """``np.percentile(a, q, axis=axis)`` (method ``linear``) of a float array ``a`` (1-D,
+    or 2-D with ``axis=0``) for a sequence of percentiles ``q`` (K,): a (K,) or (K, C)
+    float64 array, the same partition and interpolation arithmetic as numpy's. Other
+    inputs (a scalar ``q``, integers, other axes, empty arrays) are handed to numpy."""
+    a = np.asarray(a)
+    if isinstance(q, (int, float)) or a.dtype.kind != "f" or a.size == 0 or not (a.ndim == 1 or (a.ndim == 2 and axis == 0)):
+        return np.percentile(a, q, axis=axis)
+    n = a.shape[0]
+    virtual = (n - 1) * np.true_divide(np.asarray(q), 100)  # fractional ranks (K,)
+    # the neighbours' ranks; past either end both are the end element
+    ranks = [(-1, -1) if v >= n - 1 else (0, 0) if v < 0 else (math.floor(v), math.floor(v) + 1)
+             for v in virtual.tolist()]
+    lo, hi = [r[0] for r in ranks], [r[1] for r in ranks]
+    part = np.partition(a, [0, -1] + lo + hi, axis=0)
+    lo = np.array(lo)
+    gamma = (virtual - lo).reshape((-1,) + (1,) * (a.ndim - 1))
+    # numpy's _lerp: from the lower neighbour below half way, from the upper one above
+    lower, upper = part[lo], part[hi]
+    diff = upper - lower
+    out = lower + diff * gamma
+    np.subtract(upper, diff * (1 - gamma), out=out, where=gamma >= 0.5, casting="unsafe")
+    nan = np.isnan(part[-1])
+    if np.any(nan):
+        out[..., nan] = np.nan
+    return out

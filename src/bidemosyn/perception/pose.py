@@ -31,7 +31,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
-from .order_stats import median
+from .order_stats import median, percentile
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -101,7 +101,7 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
 def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
     """Bottom and top heights; the bottom snaps to the table when it is close to it or
     when the lowest visible points border an occluder (an upright object stands)."""
-    bottom, top = (float(v) for v in np.percentile(h, [0.5, 99.5]))  # one partition for both
+    bottom, top = (float(v) for v in percentile(h, [0.5, 99.5]))  # one partition for both
     if occ is not None and occ[h < bottom + 0.01].sum() >= 3:
         bottom = 0.0
     return (0.0 if bottom < BOTTOM_SNAP else bottom), top
@@ -160,7 +160,7 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size):
     a = evecs[:, 1]
     b = np.array([-a[1], a[0]])
     t, u = xy @ a, xy @ b
-    t0, t1 = np.percentile(t, [0.3, 99.7])
+    t0, t1 = percentile(t, [0.3, 99.7])
     cut0 = cut1 = False
     if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
         end0, end1 = t < t0 + 0.006, t > t1 - 0.006
@@ -195,7 +195,7 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     x = np.array([np.cos(theta), np.sin(theta)])
     y = np.array([-x[1], x[0]])
     t, u = xy @ x, xy @ y
-    (t0, t1), (u0, u1) = np.percentile(t, [0.5, 99.5]), np.percentile(u, [0.5, 99.5])
+    (t0, t1), (u0, u1) = percentile(t, [0.5, 99.5]), percentile(u, [0.5, 99.5])
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
@@ -224,7 +224,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid_off = float(np.mean(np.percentile(ang, [5, 95])))
+                mid_off = float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near], 95))

@@ -23,7 +23,7 @@ from ...capture import Capture
 from ...errors import InputError
 from ..categories import category_prior, prompt_color, size_cost
 from ..cloud import SceneCloud
-from ..order_stats import median
+from ..order_stats import median, percentile
 from ..robot_mask import RobotMasker
 from ..spec import ObjectSpec
 from .kmeans import kmeans2, rgb_to_lab
@@ -95,11 +95,11 @@ def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.nd
     if len(xy) >= 3:
         _, vec = np.linalg.eigh(np.cov((xy - mu).T))
         proj = (xy - mu) @ vec[:, ::-1]
-        lo, hi = np.percentile(proj, [1, 99], axis=0)
+        lo, hi = percentile(proj, [1, 99], axis=0)
         lw = hi - lo
     else:
         lw = np.zeros(2)
-    h_lo, h_hi = (float(v) for v in np.percentile(height[index], [1, 99]))
+    h_lo, h_hi = (float(v) for v in percentile(height[index], [1, 99]))
     h = h_hi - max(h_lo - 0.02, 0.0)
     return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0))
 
