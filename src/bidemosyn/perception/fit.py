@@ -41,33 +41,50 @@ def concentric_circles(xy: np.ndarray, band: np.ndarray, *, weights: np.ndarray 
     if len(xy) < 3 or K == 0:
         raise ValueError("circle fit needs at least 3 points")
     w0 = np.ones(len(xy)) if weights is None else np.asarray(weights, float)
-    origin = np.average(xy, axis=0, weights=w0)
+    origin = (w0 @ xy) / w0.sum()  # the weighted mean
     p = xy - origin
-    A = np.zeros((len(p), 2 + K))
-    A[:, 0:2] = 2 * p
-    A[np.arange(len(p)), 2 + band] = 1.0
+    px, py = p[:, 0], p[:, 1]
     b = np.sum(p * p, axis=1)
+    # the normal equations' sums, as products with the weights: per band (one-hot (K, N)
+    # times [1, x, y, b]) and over all points ([x^2, x y, y^2, x b, y b])
+    onehot = (band == np.arange(K)[:, None]).astype(float)
+    per_band = np.stack([np.ones(len(p)), px, py, b], axis=1)
+    overall = np.stack([px * px, px * py, py * py, px * b, py * b], axis=1)
     w = w0.copy()
-    sol = None
-    ridge = 1e-12 * np.eye(A.shape[1])
     prior = None if weights is None else w0 > 0  # None: every point counts in the scale
     for _ in range(iterations):
-        Aw = A * w[:, None]
-        sol = np.linalg.solve(Aw.T @ A + ridge, Aw.T @ b)
-        c = sol[:2]
-        r2 = sol[2:] + c @ c
-        radii = np.sqrt(np.clip(r2, 0, None))
-        res = np.abs(np.linalg.norm(p - c, axis=1) - radii[band])
+        c, ck = _circles_solve(onehot @ (per_band * w[:, None]), w @ overall)
+        radii = np.sqrt(np.clip(ck + c @ c, 0, None))
+        res = np.abs(np.hypot(px - c[0], py - c[1]) - radii[band])
         scale = max(1.4826 * median(res if prior is None else res[prior]), min_scale)
         w = w0 * _tukey(res, scale)
         if np.count_nonzero(w) < 3:
             w = w0
             break
-    c = sol[:2]
-    radii = np.sqrt(np.clip(sol[2:] + c @ c, 0, None))
-    counts = np.bincount(band, minlength=K)
-    radii[counts == 0] = np.nan
+    radii = np.sqrt(np.clip(ck + c @ c, 0, None))
+    radii[~onehot.any(axis=1)] = np.nan
     return c + origin, radii, w
+
+
+RIDGE = 1e-12  # added to the normal equations' diagonal: an empty band's offset is 0
+
+
+def _circles_solve(band_sums: np.ndarray, sums: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Weighted least squares of ``b_i = 2 c . p_i + c_k`` (point ``i`` in band ``k``):
+    centre ``c`` (2,) and band offsets ``c_k`` (K,), from the weighted sums per band
+    ``band_sums`` (K, 4) of ``[1, x, y, b]`` and over all points ``sums`` (5,) of
+    ``[x^2, x y, y^2, x b, y b]``. Every point has one band offset, so the offsets'
+    block of the normal equations is diagonal: eliminating them (Schur complement)
+    leaves a 2x2 system for ``c``, solved in closed form."""
+    W = band_sums[:, 0] + RIDGE
+    mean = band_sums[:, 1:] / W[:, None]  # per band: weighted mean x, y, b
+    D = (band_sums[:, 1:3].T @ mean).tolist()  # [[Sx.mx, Sx.my, Sx.mb], [Sy.mx, Sy.my, Sy.mb]]
+    sxx, sxy, syy, sxb, syb = sums.tolist()
+    a11, a12, a22 = 4.0 * (sxx - D[0][0]) + RIDGE, 4.0 * (sxy - D[0][1]), 4.0 * (syy - D[1][1]) + RIDGE
+    r1, r2 = 2.0 * (sxb - D[0][2]), 2.0 * (syb - D[1][2])
+    det = a11 * a22 - a12 * a12
+    cx, cy = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a12 * r1) / det
+    return np.array([cx, cy]), mean[:, 2] - 2.0 * (mean[:, 0] * cx + mean[:, 1] * cy)
 
 
 def tangent_circle(u: np.ndarray, h: np.ndarray, *, iterations: int = 8,
