@@ -12,6 +12,7 @@ import numpy as np
 
 from ..capture import Camera, Capture
 from ..errors import InputError
+from .order_stats import median
 
 DEPTH_RANGE = (0.05, 5.0)  # metres; depth outside is invalid
 
@@ -39,6 +40,8 @@ class SceneCloud(NamedTuple):
         plane: the table plane.
         noise_k: depth noise model ``sigma(z) = noise_k * z^2`` (m^-1), measured on the
             table's residuals (stereo-like noise grows with depth squared).
+        depth: (h, w) float32 the capture's depth (m) on the grid, NaN invalid, contiguous
+            (cheaper to read than a strided view of the full image); None if not given.
     """
 
     stride: int
@@ -48,6 +51,11 @@ class SceneCloud(NamedTuple):
     in_workspace: np.ndarray
     plane: Plane
     noise_k: float = 0.0
+    depth: np.ndarray | None = None
+
+    def grid_depth(self, capture: Capture) -> np.ndarray:
+        """(h, w) float32 depth (m) of ``capture`` (the one this cloud was made from) on the grid."""
+        return self.depth if self.depth is not None else capture.depth[:: self.stride, :: self.stride]
 
     def min_height(self, depth: np.ndarray, floor: float = 0.004, sigmas: float = 3.5) -> np.ndarray:
         """Height above which a point at camera depth ``depth`` is not table noise."""
@@ -76,18 +84,33 @@ def backproject(depth: np.ndarray, camera: Camera, stride: int = 1) -> tuple[np.
         points: (h, w, 3) float32 world points on the stride grid, NaN where invalid.
         valid: (h, w) bool.
     """
+    return _backproject_grid(_grid_depth(depth, camera, stride), camera, stride)[:2]
+
+
+def _grid_depth(depth: np.ndarray, camera: Camera, stride: int) -> np.ndarray:
+    """The depth image (H, W) on the stride grid, (h, w) float32 contiguous; the image must
+    match the camera."""
     if depth.shape != (camera.height, camera.width):
         raise InputError(f"depth is {depth.shape[::-1]} but the camera is {camera.width}x{camera.height}")
-    d = depth[::stride, ::stride]
-    if d.dtype != np.float32:
-        d = d.astype(np.float32)
+    return np.ascontiguousarray(depth[::stride, ::stride], np.float32)  # one strided read for every use
+
+
+def _backproject_grid(d: np.ndarray, camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """:func:`backproject` of the depth already on the stride grid, ``d`` (h, w) float32 (m);
+    also the world x, y and z planes (3 x (h, w) float32, contiguous: the same values as
+    ``points[..., k]``, cheaper to read)."""
     valid = (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])  # NaN and inf fail both tests
     rays, t = _world_rays(camera, stride)
-    dz = np.where(valid, d, np.nan)
+    dz = np.where(valid, d, np.float32(np.nan)).astype(np.float64)  # converted once, not per plane
     pts = np.empty(d.shape + (3,), np.float32)
-    for k in range(3):  # p_world = R @ [x z, y z, z] + t, as three image planes
-        np.add(rays[k] * dz, t[k], out=pts[..., k], casting="same_kind")
-    return pts, valid
+    planes = []
+    plane = np.empty(d.shape, np.float64)
+    for k in range(3):  # p_world = R @ [x z, y z, z] + t, as three image planes (float64, then float32)
+        np.multiply(rays[k], dz, out=plane)
+        plane += np.float64(t[k])
+        planes.append(plane.astype(np.float32))
+        pts[..., k] = planes[k]
+    return pts, valid, planes
 
 
 _RAYS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -159,7 +182,7 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
     best = int(np.argmax(counts))
     normal, offset = n[best], offs[best]
     for _ in range(2):  # refit on all inliers
-        inl = pts[np.abs(pts @ normal - offset) < threshold]
+        inl = np.compress(np.abs(pts @ normal - offset) < threshold, pts, axis=0)  # 4x faster than a bool index
         if len(inl) < 3:
             break
         centre = inl.mean(axis=0)
@@ -175,22 +198,24 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
                 stride: int = 2, seed: int = 0, plane: Plane | None = None) -> SceneCloud:
     """Back-project ``capture`` on a stride grid, crop to the workspace rectangle (plus
     ``margin``) and estimate the table plane from the cropped points (unless given)."""
-    pts, valid = backproject(capture.depth, capture.camera, stride)
+    d = _grid_depth(capture.depth, capture.camera, stride)
+    pts, valid, (x, y, _) = _backproject_grid(d, capture.camera, stride)
     half = np.asarray(workspace_size) / 2 + margin
     with np.errstate(invalid="ignore"):
-        inws = valid & (np.abs(pts[..., 0] - workspace_center[0]) <= half[0]) & (
-            np.abs(pts[..., 1] - workspace_center[1]) <= half[1])
-    n_in = int(np.count_nonzero(inws))
+        inws = valid & (np.abs(x - workspace_center[0]) <= half[0]) & (np.abs(y - workspace_center[1]) <= half[1])
+    rows = np.flatnonzero(inws)  # flat grid index of the in-workspace points
+    n_in = len(rows)
     if n_in < 50:
         raise InputError(f"capture {capture.name}: fewer than 50 valid depth points inside the workspace; "
                          "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
     if plane is None:
         # in-workspace points are finite (valid depth, finite x and y): no gather of all of them
-        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=np.flatnonzero(inws))
-    height = (pts @ plane.normal.astype(np.float32) - np.float32(plane.offset)).astype(np.float32)
+        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=rows)
+    height = pts @ plane.normal.astype(np.float32)  # float32 (h, w)
+    height -= np.float32(plane.offset)
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
-    d = capture.depth[::stride, ::stride]
-    res, z = height[inws][::step], d[inws][::step]
+    noise_rows = rows[::step]
+    res, z = height.ravel()[noise_rows], d.ravel()[noise_rows]
     near = np.abs(res) < 0.015  # table points (objects are far above)
-    noise_k = float(1.4826 * np.median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
-    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k)
+    noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
+    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d)

@@ -31,6 +31,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
+from .order_stats import median, percentile
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -101,7 +102,7 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
 def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
     """Bottom and top heights; the bottom snaps to the table when it is close to it or
     when the lowest visible points border an occluder (an upright object stands)."""
-    bottom, top = (float(v) for v in np.percentile(h, [0.5, 99.5]))  # one partition for both
+    bottom, top = (float(v) for v in percentile(h, [0.5, 99.5]))  # one partition for both
     if occ is not None and occ[h < bottom + 0.01].sum() >= 3:
         bottom = 0.0
     return (0.0 if bottom < BOTTOM_SNAP else bottom), top
@@ -120,7 +121,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
         if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
-    c = np.median(xy[top_band], axis=0) if top_band.sum() >= 3 else np.median(xy, axis=0)
+    c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     radii = np.array([np.nan])
     for _ in range(2):
         d = cam_t[:2] - c
@@ -135,7 +136,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
     res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
-    if float(np.median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
+    if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
         # maybe not round (a square or octagonal prism): the top outline, fully visible
         # from above, gives a rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
@@ -146,12 +147,12 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
             d = xy[wall] - rc
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
-            if float(np.median(rect_res)) < float(np.median(res)):
+            if float(median(rect_res)) < float(median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
         c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
         ring = np.linalg.norm(xy[top_band][w > 0] - c, axis=1)  # not a handle level with the rim
-        r = max(r, float(np.percentile(ring, RIM_OUTER_PCT)))
+        r = max(r, float(percentile(ring, RIM_OUTER_PCT)))
         footprint = np.array([2 * r, 2 * r])
     return c, r, bottom, top, footprint
 
@@ -170,7 +171,7 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size):
     a = evecs[:, 1]
     b = np.array([-a[1], a[0]])
     t, u = xy @ a, xy @ b
-    t0, t1 = np.percentile(t, [0.3, 99.7])
+    t0, t1 = percentile(t, [0.3, 99.7])
     cut0 = cut1 = False
     if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
         end0, end1 = t < t0 + 0.006, t > t1 - 0.006
@@ -205,7 +206,7 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     x = np.array([np.cos(theta), np.sin(theta)])
     y = np.array([-x[1], x[0]])
     t, u = xy @ x, xy @ y
-    (t0, t1), (u0, u1) = np.percentile(t, [0.5, 99.5]), np.percentile(u, [0.5, 99.5])
+    (t0, t1), (u0, u1) = percentile(t, [0.5, 99.5]), percentile(u, [0.5, 99.5])
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
@@ -234,7 +235,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid_off = float(np.mean(np.percentile(ang, [5, 95])))
+                mid_off = float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near], 95))
