@@ -1,10 +1,13 @@
 """What a planned detour may not do that its straight segment may (synthesis validation).
 
 A colliding straight segment is re-planned (RRT-Connect). The plan is a motion the demo
-never made, so two rules of the straight motion are tightened on it: a carried object may
+never made, so three rules of the straight motion are tightened on it: a carried object may
 tilt at most ``CARRY_TILT_MARGIN`` more than on the straight segment (a full bottle stays
-upright), and the task objects may not touch each other unless they touch at the detour's
-ends (a pour, an insertion).
+upright), the task objects may not touch each other unless they touch at the detour's
+ends (a pour, an insertion), and the detour keeps ``PLAN_CLEARANCE`` from the objects'
+shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape is only
+an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm; pouring grid
+cell 17's detour knocked it over).
 """
 
 from __future__ import annotations
