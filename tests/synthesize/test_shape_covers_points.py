@@ -89,3 +89,35 @@ def test_square_cup_boxed_at_the_demo_yaw_is_refitted_to_its_footprint():
     assert outside_share(*shape, pts) > OUTSIDE_SHARE
     T, size, kind = covering_shape(*shape, pts)
     assert kind == "box" and outside_share(T, size, kind, pts) == 0.0
+
+
+def _square_mug_points(T_world_mug: np.ndarray, half: float = 0.042, handle: float = 0.03, h: float = 0.095) -> np.ndarray:
+    """A square cup's wall and its handle (N, 3) in the world (frame as in :func:`_mug_points`)."""
+    half_x = (2 * half + handle) / 2
+    cup = _square_wall(half, h) + [-half_x + half, 0.0, 0.0]
+    hx = np.linspace(-half_x + 2 * half, half_x, 8)
+    grip = np.array([[x, 0.0, zz] for x in hx for zz in np.linspace(-h / 2, h / 2, 8)])
+    p = np.concatenate([cup, grip])
+    return p @ T_world_mug[:3, :3].T + T_world_mug[:3, 3]
+
+
+def test_square_mug_gets_a_square_cup():
+    """The twin's square mug (pouring's ood instance): its corners stick out of the round
+    cup by 41 % of its half width, which made every such capture a shape mismatch."""
+    T = make_T(rot_z(0.3), [0.1, 0.05, 0.0475])
+    pts = _square_mug_points(T)
+    shape = collision_shape("mug", "upright", T, np.array([0.114, 0.084, 0.095]))
+    assert outside_share(*shape, pts) > OUTSIDE_SHARE
+    T2, size2, kind = covering_shape(*shape, pts)
+    assert kind == "mug_box" and np.allclose(T2, shape[0]) and np.allclose(size2, shape[1])
+    assert shape_mismatch("mug", (T2, size2, kind), pts) is None
+
+
+def test_a_wrong_handle_direction_stays_a_mismatch_with_a_square_cup():
+    size = np.array([0.126, 0.094, 0.085])
+    T_true = make_T(p=[0.06, -0.25, 0.0425])
+    pts = _mug_points(T_true)
+    axis = T_true[:3, 3] + T_true[:3, 0] * (-0.063 + 0.047)
+    T_wrong = make_T(rot_z(np.deg2rad(60)), axis) @ make_T(p=[0.063 - 0.047, 0.0, 0.0])
+    covered = covering_shape(*collision_shape("mug", "upright", T_wrong, size), pts)
+    assert shape_mismatch("mug", covered, pts) is not None

@@ -59,15 +59,19 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, poin
     body whose circle fit was off), else the footprint's box (a square capped bottle that
     the estimator fits as a circle, as its round cap fills the top view: its visible
     corners stick out, 3-12 mm off centre in the twin), its sides grown by ``ROUND_MARGIN``
-    each side. Every other shape is unchanged. ``outside``: the points'
+    each side. A ``mug`` whose cup leaves them out becomes a ``mug_box`` (a square cup:
+    the twin's square mug, which the estimator fits as a prism, its box on the cup and
+    handle). Every other shape is unchanged. ``outside``: the points'
     :func:`outside_distances` from this shape when the caller has them (not recomputed)."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
-    if shape not in ("cylinder", "box") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
+    if shape not in ("cylinder", "box", "mug") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
         return T, size, shape  # refitted only upright: its footprint is what the camera sees from above
     if outside is None:
         outside = outside_distances(T, size, shape, points_world)
     if float(np.mean(outside > COVER_TOL)) <= OUTSIDE_SHARE:
         return T, size, shape
+    if shape == "mug":  # a square cup: its corners stick out of the round one by 41 % of its half width
+        return T, size, "mug_box"
     p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
     from .pose import _footprint  # the estimator's own robust footprint rectangle
 

@@ -12,8 +12,9 @@ from ..geometry import T_inv, transform_points
 # primitive object shapes, all inside the box of half extents ``half_size`` (object frame):
 #   box: that box; cylinder: upright, axis z, radius max(hx, hy); cylinder_x: lying, axis x,
 #   radius max(hy, hz); mug: an upright cup of radius hy at the box's -x end plus a handle
-#   block out to +x (half as wide as the cup's radius, the full height)
-SHAPES = ("box", "cylinder", "cylinder_x", "mug")
+#   block out to +x (half as wide as the cup's radius, the full height); mug_box: the same
+#   with a square cup (a prism cup's corners stick out of the round one)
+SHAPES = ("box", "cylinder", "cylinder_x", "mug", "mug_box")
 
 
 @dataclass(frozen=True, eq=False)

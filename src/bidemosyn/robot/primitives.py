@@ -57,14 +57,14 @@ def shape_primitives(shape: str, half_size) -> tuple[Primitive, ...]:
     if shape == "cylinder_x":
         p = _cylinder(max(hy, hz), hx, along_x=True)
         return p, p
-    if shape == "mug":
+    if shape in ("mug", "mug_box"):
         r = min(hy, hx)
         axis_x = -hx + r  # the cup stands at the box's -x end, the handle reaches out to +x
-        cup = _cylinder(r, hz, pos=(axis_x, 0.0, 0.0))
+        cup = _cylinder(r, hz, pos=(axis_x, 0.0, 0.0)) if shape == "mug" else _box([r, r, hz], pos=(axis_x, 0.0, 0.0))
         half_handle = max((hx - axis_x) / 2, 1e-4)
         handle = _box([half_handle, HANDLE_WIDTH * r, hz], pos=(axis_x + half_handle, 0.0, 0.0))
         return cup, handle
-    raise ValueError(f"obstacle shape must be box, cylinder, cylinder_x or mug, got {shape!r}")
+    raise ValueError(f"obstacle shape must be box, cylinder, cylinder_x, mug or mug_box, got {shape!r}")
 
 
 def bounds(prims: tuple[Primitive, ...]) -> np.ndarray:
