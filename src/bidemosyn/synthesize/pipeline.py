@@ -25,6 +25,7 @@ from ..capture import load_capture
 from ..demo import ARMS
 from ..errors import BiDemoSynError
 from ..geometry import T_to_pose7
+from .plausible import implausible_size
 from .seed import Seed, follow_reference_yaw, select_seed
 from .validate import DENSE_DT, TrajectoryChecker
 
@@ -184,6 +185,8 @@ class Synthesizer:
             est = perceive(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell, seed=self.config.seed)
         except BiDemoSynError as exc:
             return clock.reject("perceive", "object-not-found", str(exc), meta=meta)
+        if (why := implausible_size(est, seed.estimates)) is not None:
+            return clock.reject("perceive", "implausible-size", why, meta=meta)
         poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in est.items()}
         if len(self.seeds) > 1:
             seed = self.seeds[select_seed(self.seeds, poses)]
