@@ -208,13 +208,8 @@ class CollisionWorld:
     def is_free_stacked(self, x: np.ndarray) -> bool:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
         path validation and planning: one qpos write, kinematics, collision)."""
-        m, d = self.model, self.data
-        d.qpos[self._stack_adr] = x
-        if self._carry:
-            mujoco.mj_kinematics(m, d)
-            place_carried(self._carry)
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_collision(m, d)
+        self.data.qpos[self._stack_adr] = x
+        self._collide()
         return self._tilts_allowed() and self._contacts_allowed()
 
     def _contacts_allowed(self) -> bool:
@@ -231,13 +226,10 @@ class CollisionWorld:
     def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
         """Like :meth:`is_free`, naming the colliding body pairs."""
         self._pose(q)
-        m, d = self.model, self.data
         bad = []
-        for i in range(d.ncon):
-            c = d.contact[i]
-            b1, b2 = int(m.geom_bodyid[c.geom[0]]), int(m.geom_bodyid[c.geom[1]])
-            if frozenset((b1, b2)) not in self._allowed and not self._regions_now.allows(m, d, i):
-                bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
+        for i in self._forbidden_contacts():
+            c = self.data.contact[i]
+            bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
         bad.sort()
         bad += [(0.0, (self.attached[a][0], "tilt-limit")) for a in self._over_tilt()]  # no contact to name
         pairs = tuple(dict.fromkeys(p for _, p in bad))
@@ -247,30 +239,43 @@ class CollisionWorld:
         """True when a pair that :meth:`check` would name at ``q`` has a name starting with
         ``prefix`` (e.g. ``left_``: a contact of the left arm), without naming them all."""
         self._pose(q)
-        m, d = self.model, self.data
-        n = d.ncon
-        if n:
-            g = d.contact.geom[:n]
-            for i in np.flatnonzero(~self._allowed_mat[g[:, 0], g[:, 1]]):
-                if not self._regions_now.allows(m, d, int(i)) and (
-                        self._label(int(g[i, 0])).startswith(prefix) or self._label(int(g[i, 1])).startswith(prefix)):
-                    return True
+        for i in self._forbidden_contacts():
+            g = self.data.contact.geom[i]
+            if self._label(int(g[0])).startswith(prefix) or self._label(int(g[1])).startswith(prefix):
+                return True
         return any(self.attached[a][0].startswith(prefix) for a in self._over_tilt())
 
     # -- internals ---------------------------------------------------------------------------
-    def _pose(self, q: dict[Arm, np.ndarray]) -> None:
+    def _forbidden_contacts(self) -> list[int]:
+        """Indices of the last check's contacts that no rule allows (neither the allowed
+        pairs' table nor a contact region): what :meth:`check` names, in contact order.
+        :meth:`_contacts_allowed` is the same test, stopping at the first."""
         m, d = self.model, self.data
+        n = d.ncon
+        if n == 0:
+            return []
+        g = d.contact.geom[:n]
+        return [int(i) for i in np.flatnonzero(~self._allowed_mat[g[:, 0], g[:, 1]])
+                if not self._regions_now.allows(m, d, int(i))]
+
+    def _collide(self) -> None:
+        """Kinematics (carried objects placed with their grippers) and contacts at the qpos."""
+        m, d = self.model, self.data
+        if self._carry:
+            mujoco.mj_kinematics(m, d)
+            place_carried(self._carry)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_collision(m, d)
+
+    def _pose(self, q: dict[Arm, np.ndarray]) -> None:
+        d = self.data
         for a in ARMS:
             arm = self.robot.arms[a]
             d.qpos[arm.qpos_adr] = q[a] if a in q else arm.home
             gq = self._gripper_q[a]
             if gq is not None:
                 d.qpos[arm.gripper_qpos_adr] = gq
-        if self._carry:
-            mujoco.mj_kinematics(m, d)
-            place_carried(self._carry)
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_collision(m, d)
+        self._collide()
 
     def _carry_views(self) -> list[CarryView]:
         """The :class:`~.carry.CarryView` of each carried object, made once per attachment change."""
@@ -354,7 +359,6 @@ class CollisionWorld:
             ob = self._obj_body[held[0]]
             allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
             allowed |= {frozenset((ob, b)) for b in self._table_bodies}
-        self._allowed = allowed
         key = frozenset(allowed)
         mat = self._allowed_mats.get(key)
         if mat is None:  # a validation meets the same few contact rules again and again

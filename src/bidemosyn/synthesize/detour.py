@@ -25,13 +25,18 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
     together on its own straight motion; a detour is a motion the demo never made, and
     pouring sampled scene 29 planned the bottle 4 mm into the mug on its way to the pour:
     both turned in the grippers (30 degrees) and the pour was blocked."""
-    _limit_tilts(validator.world, validator.space, states)
-    validator.world.forbid_for_now(object_pairs)
-    validator.world.set_clearance(PLAN_CLEARANCE)
-    if not (validator.valid(states[0]) and validator.valid(states[-1])):
-        validator.world.set_clearance(0.0)
-    if not (validator.valid(states[0]) and validator.valid(states[-1])):
-        validator.world.forbid_for_now()
+    world = validator.world
+
+    def ends_free() -> bool:
+        return validator.valid(states[0]) and validator.valid(states[-1])
+
+    _limit_tilts(world, validator.space, states)
+    world.forbid_for_now(object_pairs)
+    world.set_clearance(PLAN_CLEARANCE)
+    if not ends_free():
+        world.set_clearance(0.0)
+    if not ends_free():
+        world.forbid_for_now()
 
 
 def _limit_tilts(world, space, states: np.ndarray) -> None:
