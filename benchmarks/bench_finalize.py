@@ -31,7 +31,7 @@ def main() -> None:
         import importlib
         import os
 
-        from bidemosyn.forkserver import FINALIZE_PRELOAD
+        from bidemosyn.synthesize.forkserver import FINALIZE_PRELOAD
 
         os.environ.setdefault("MPLBACKEND", "Agg")
         for name in FINALIZE_PRELOAD:

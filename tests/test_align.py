@@ -115,7 +115,7 @@ def _cup_to_bottle(bottle_x: float):
 def test_a_carry_to_a_placed_object_follows_that_object():
     """Pressing: the cup is carried under a bottle that stays on the table; moving the bottle
     moves the whole carry run with it, not the lift (which follows the cup)."""
-    from bidemosyn.carry_targets import carry_targets
+    from bidemosyn.align.carry_targets import carry_targets
 
     demo, deco, objs = _cup_to_bottle(0.12)
     assert carry_targets(demo.keyposes, deco, objs) == {(5, "left"): "bottle", (6, "left"): "bottle"}

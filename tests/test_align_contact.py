@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from bidemosyn.align import ObjectPose, align_keyposes
-from bidemosyn.align_contact import carry_offsets, contact_points, eq12_point
+from bidemosyn.align import eq12_point
+from bidemosyn.align.contact import carry_offsets, contact_points
 from bidemosyn.deconstruct import deconstruct
 from bidemosyn.geometry import T_inv, make_T
 from factories import DemoBuilder, approach_grasp_lift

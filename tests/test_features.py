@@ -1,6 +1,6 @@
 import numpy as np
 
-from bidemosyn.features import STATE_DIM, integrate_actions, keypose_actions, keypose_state, proprio_to_pose
+from bidemosyn.dataset.features import STATE_DIM, integrate_actions, keypose_actions, keypose_state, proprio_to_pose
 from factories import DemoBuilder, approach_grasp_lift
 
 
@@ -29,7 +29,7 @@ def test_state_layout():
 
 
 def test_start_state_convention():
-    from bidemosyn.features import keypose_states
+    from bidemosyn.dataset.features import keypose_states
 
     b = DemoBuilder([("bottle", "left")])
     approach_grasp_lift(b, "left", (0.1, 0.05, -0.2))

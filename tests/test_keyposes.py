@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.demo import Stream
-from bidemosyn.keyposes import PauseDetection, keypose_indices, pause_intervals, stream_to_keyposes
+from bidemosyn.deconstruct.keyposes import PauseDetection, keypose_indices, pause_intervals, stream_to_keyposes
 
 
 def piecewise_stream(waypoints, grip_left, hz=20.0, move_s=1.0, pause_s=0.6, seed=0):

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
-from ._validate import as_array, as_transform, read_json, require, write_json_atomic
+from .readers import as_array, as_transform, read_json, require, write_json_atomic
 from .errors import InputError
 
 DEPTH_PNG_SCALE = 1000.0  # depth.png stores millimetres

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import as_array, as_choice, as_pose7, read_json, require, write_json_atomic
+from .readers import as_array, as_choice, as_pose7, read_json, require, write_json_atomic
 from .errors import InputError
 from .geometry import T_to_pose7, pose7_to_T
 

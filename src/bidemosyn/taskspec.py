@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ._validate import read_yaml_document
+from .readers import read_yaml_document
 from .errors import InputError
 
 TASK_FORMAT = "bidemosyn.task/1"

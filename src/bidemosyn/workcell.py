@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from ._validate import read_yaml_document
+from .readers import read_yaml_document
 from .errors import InputError, UnknownNameError
 
 WORKCELL_FORMAT = "bidemosyn.workcell/1"

@@ -3,7 +3,7 @@ import pytest
 
 from bidemosyn.dataset import EpisodeProblem, episode_arrays
 from bidemosyn.demo import ArmState, Keypose
-from bidemosyn.features import keypose_actions, keypose_state
+from bidemosyn.dataset.features import keypose_actions, keypose_state
 from bidemosyn.geometry import T_to_pose7
 
 
@@ -26,7 +26,7 @@ def test_arrays_have_documented_shapes_and_match_appendix_c(make_episode):
 def test_start_state_is_the_first_row(make_episode):
     from dataclasses import replace
 
-    from bidemosyn.features import integrate_actions
+    from bidemosyn.dataset.features import integrate_actions
 
     ep = make_episode("c0", K=4, P=32, J=7, T=11)
     start = ep.keyposes[2]  # any robot state

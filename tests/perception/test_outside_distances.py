@@ -5,7 +5,7 @@ import numpy as np
 
 from bidemosyn.geometry import make_T, rot_z
 from bidemosyn.perception.collision_shape import outside_distances, outside_share
-from bidemosyn.synthesize.pipeline import shape_mismatch
+from bidemosyn.perception.collision_shape import shape_mismatch
 
 
 def test_box_distances_are_zero_inside_and_euclidean_outside():

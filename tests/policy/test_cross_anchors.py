@@ -12,7 +12,7 @@ import pytest
 import torch
 
 from bidemosyn.errors import UnknownNameError
-from bidemosyn.features import keypose_state
+from bidemosyn.dataset.features import keypose_state
 from bidemosyn.policy.config import PolicyConfig
 from bidemosyn.policy.equibot_objects import (ANCHOR_OBJECT, ANCHOR_OBJECT_M, ANCHOR_OTHER_TOP, ANCHOR_START,
                                               ANCHOR_TOP)

@@ -4,7 +4,7 @@ import numpy as np
 
 from bidemosyn.dataset import DatasetWriter, Episode
 from bidemosyn.demo import ArmState, Keypose
-from bidemosyn.features import keypose_actions, keypose_state
+from bidemosyn.dataset.features import keypose_actions, keypose_state
 from bidemosyn.geometry import make_T, rot_z
 from bidemosyn.policy.data import load_episodes
 from bidemosyn.policy.evaluate import keypose_errors

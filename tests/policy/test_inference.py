@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.errors import InputError
-from bidemosyn.features import integrate_actions, keypose_state
+from bidemosyn.dataset.features import integrate_actions, keypose_state
 from bidemosyn.policy.data import load_episodes
 from bidemosyn.policy.inference import Policy, keypose_from_state
 from bidemosyn.policy.train import train

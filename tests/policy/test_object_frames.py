@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from bidemosyn.dataset import fps_sample
-from bidemosyn.features import keypose_state
+from bidemosyn.dataset.features import keypose_state
 from bidemosyn.geometry import rotation_angle
 from bidemosyn.policy.model import BimanualDiffusionPolicy
 from bidemosyn.policy.objects import scene_frame
@@ -148,7 +148,7 @@ def test_fit_anchors_object_steps_on_the_object_and_the_carry_on_the_start(tmp_p
 
 def test_quaternion_composition_matches_integrate_actions():
     """so3.cumulative/steps: the orientation after each step equals integrate_actions'."""
-    from bidemosyn.features import integrate_actions
+    from bidemosyn.dataset.features import integrate_actions
     from bidemosyn.geometry import R_to_axis_angle
     from bidemosyn.policy.so3 import cumulative, steps
 

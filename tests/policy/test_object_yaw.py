@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from bidemosyn.errors import InputError
-from bidemosyn.features import keypose_state
+from bidemosyn.dataset.features import keypose_state
 from bidemosyn.geometry import axis_angle_to_R, rot_z
 from bidemosyn.policy.config import PolicyConfig
 from bidemosyn.policy.equibot_objects import ANCHOR_OBJECT
@@ -72,7 +72,7 @@ def _grasp_actions(centres, yaws):
     """(K, 14) world actions: each arm goes to a grasp fixed in its object's frame
     (offset and orientation turned by the object's yaw), then to a fixed world pose."""
     from bidemosyn.demo import ArmState, Keypose
-    from bidemosyn.features import keypose_actions
+    from bidemosyn.dataset.features import keypose_actions
     from bidemosyn.geometry import make_T, rot_x
 
     grasp = {"left": make_T(rot_x(np.pi) @ rot_z(0.3), [0.03, 0.0, 0.02]),

@@ -81,7 +81,7 @@ def test_cup_wall_beside_the_handle_is_checked_on_the_approach(world):
 
 def test_only_the_last_approach_is_limited_to_the_gap(world):
     from bidemosyn.robot.regions import gripper_gap
-    from bidemosyn.synthesize.grasp_window import grasp_contacts
+    from bidemosyn.validate.grasp_window import grasp_contacts
 
     T_close = make_T(p=[0.1, 0.2, 0.3])
     grips = [0, 0, 0, 1, 1, 0, 0]  # approach, last approach, close, hold, open, retreat

@@ -16,7 +16,7 @@ def test_objects_may_touch_on_a_detour_only_where_they_touch_at_its_ends():
     from bidemosyn.robot.collision import CollisionWorld
     from bidemosyn.robot.obstacles import Obstacle
     from bidemosyn.robot.validate import TrajectoryValidator
-    from bidemosyn.synthesize.detour import before_plan
+    from bidemosyn.validate.detour import before_plan
     from bidemosyn.workcell import load_workcell
 
     robot = RobotModel.from_workcell(load_workcell("primary"))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from bidemosyn import forkserver
+from bidemosyn.synthesize import forkserver
 
 
 @pytest.mark.parametrize(
@@ -52,11 +52,11 @@ def test_the_fork_servers_exit_module_ends_the_process_at_once(tmp_path):
     code = (
         "import atexit, sys\n"
         f"atexit.register(lambda: open({str(marker)!r}, 'w').close())\n"
-        "import bidemosyn.forkserver_exit\n"
+        "import bidemosyn.synthesize.forkserver_exit\n"
         "sys.stdout.write('flushed')\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0
     assert done.stdout == "flushed"
     assert not marker.exists()
-    assert forkserver.EXIT_MODULE == "bidemosyn.forkserver_exit"
+    assert forkserver.EXIT_MODULE == "bidemosyn.synthesize.forkserver_exit"

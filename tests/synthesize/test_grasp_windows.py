@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.demo import ArmState, Keypose
-from bidemosyn.synthesize.grasp_window import grasp_contacts
+from bidemosyn.validate.grasp_window import grasp_contacts
 
 pytest.importorskip("mujoco")
 

@@ -12,6 +12,7 @@ pytest.importorskip("mujoco")
 
 
 def test_the_unscrew_pouring_demo_validates(tmp_path):
+    from bidemosyn.perception.collision_shape import collision_boxes
     from bidemosyn.synthesize import SynthesisConfig
     from bidemosyn.synthesize.run import build_synthesizer
     from bidemosyn.twin.demo_writer import write_demo
@@ -23,7 +24,7 @@ def test_the_unscrew_pouring_demo_validates(tmp_path):
     # the objects as the pipeline checks them (a mug as cup + handle block, not its box:
     # the open fingers approaching the handle are inside the box, and on the last approach
     # only the gap between them may touch the object)
-    boxes = syn._collision_boxes(seed, seed.poses, {n: e.points for n, e in seed.estimates.items()})
+    boxes = collision_boxes(seed.object_specs, seed.poses, {n: e.points for n, e in seed.estimates.items()})
     joints, _ = syn.checker.solve_ik(seed.demo.keyposes)
     assert joints is not None
     res = syn.checker.check(seed.demo.keyposes, seed.deco, boxes)
@@ -38,6 +39,7 @@ def test_an_arm_standing_still_never_switches_branch(tmp_path):
     kept in the hand: a cup held 30° turned about its axis keeps the left wrist out of the
     right arm's way, and that episode replays in the twin.)"""
     from bidemosyn.dataset import Rejection
+    from bidemosyn.perception.collision_shape import collision_boxes
     from bidemosyn.synthesize import SynthesisConfig
     from bidemosyn.synthesize.pipeline import Synthesizer
     from bidemosyn.synthesize.run import build_synthesizer

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from bidemosyn.synthesize.plausible import implausible_size
+from bidemosyn.perception.plausible import implausible_size
 
 
 def _est(**sizes):

@@ -6,7 +6,7 @@ import numpy as np
 
 from bidemosyn.geometry import make_T, rot_z
 from bidemosyn.perception.collision_shape import OUTSIDE_SHARE, collision_shape, covering_shape, outside_share
-from bidemosyn.synthesize.pipeline import shape_mismatch
+from bidemosyn.perception.collision_shape import shape_mismatch
 
 
 def _square_wall(half: float, height: float, n: int = 40) -> np.ndarray:

@@ -7,7 +7,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest  # noqa: E402
 
-from bidemosyn.robot.asset_gen import ASSETS, HUMANOID, humanoid_workcell_yaml, humanoid_xml  # noqa: E402
+from bidemosyn.twin.workcells import ASSETS, HUMANOID, humanoid_workcell_yaml, humanoid_xml  # noqa: E402
 from bidemosyn.twin.oracle import sweep  # noqa: E402
 from bidemosyn.twin.sampler import sample_scenes  # noqa: E402
 from bidemosyn.twin.tasks import get_task  # noqa: E402

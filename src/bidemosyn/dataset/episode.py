@@ -14,7 +14,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..demo import ARMS, Keypose
-from ..features import BIMANUAL_ACTION_DIM, STATE_DIM, keypose_actions, keypose_states
+from .features import BIMANUAL_ACTION_DIM, STATE_DIM, keypose_actions, keypose_states
 from ..geometry import T_to_pose7
 
 POINT_DIM = 6  # xyz (world, metres) + rgb in [0, 1]

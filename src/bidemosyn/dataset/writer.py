@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._validate import read_json, write_json_atomic
+from ..readers import read_json, write_json_atomic
 from ..errors import BiDemoSynError, InputError, UnknownNameError
 from .build import FORMATS, build_outputs
 from .episode import Episode, Rejection

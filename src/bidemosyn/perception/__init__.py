@@ -8,7 +8,7 @@ Typical use::
     T = align(demo_est["bottle"], cap_est["bottle"])   # T_demo_capture (4, 4)
 """
 
-from .align import align, align_all
+from ..align.transform import align, align_all
 from .categories import CATEGORIES, CategoryPrior, category_prior
 from .cloud import Plane, SceneCloud, backproject, fit_plane, pixels_to_world, scene_cloud
 from .perceive import build_segmenter, object_points, perceive

@@ -3,7 +3,13 @@ pose and box mapped onto a collision shape of :data:`bidemosyn.robot.obstacles.S
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
+
+from .categories import category_prior
+from .spec import ObjectSpec
 
 ROUND_MARGIN = 0.002  # m added to a round object's (and a mug's cup) radius: fit error
 
@@ -126,3 +132,50 @@ def _outside(p: np.ndarray, prim) -> np.ndarray:
     else:  # a cylinder along its own z: radius size[0], half length size[1]
         d = np.stack([np.linalg.norm(q[:, :2], axis=1) - prim.size[0], np.abs(q[:, 2]) - prim.size[1]], axis=1)
     return np.linalg.norm(np.maximum(d, 0.0), axis=1)
+
+
+class CollisionBoxes(dict):
+    """name -> (T_world_obj, box size, collision shape), and ``mismatch``: name -> why the
+    object's shape cannot be trusted (:func:`shape_mismatch`) or None."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.mismatch: dict[str, str | None] = {}
+
+
+def shape_mismatch(name: str, box: tuple[np.ndarray, np.ndarray, str], points: np.ndarray,
+                   outside: np.ndarray | None = None) -> str | None:
+    """Why the validator cannot trust object ``name``, or None: a collision shape ``box``
+    that leaves more than ``OUTSIDE_SHARE`` of the object's own observed ``points`` (N, 3)
+    out by over ``OUTSIDE_TOL`` comes from a wrong pose (a mug right in front of the camera
+    whose handle direction is 50-70 degrees off): validated against it, a grasp of the real
+    object is not checked. ``outside``: the points' ``outside_distances`` from ``box`` when
+    the caller has them."""
+    share = outside_share(*box, points) if outside is None or len(points) == 0 else float(np.mean(outside > OUTSIDE_TOL))
+    if share <= OUTSIDE_SHARE:
+        return None
+    return (f"object '{name}': {share:.0%} of its points lie more than {OUTSIDE_TOL * 1000:.0f} mm outside "
+            f"its collision shape ({box[2]}); expected at most {OUTSIDE_SHARE:.0%}")
+
+
+def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any],
+                    points: Mapping[str, np.ndarray] | None = None) -> CollisionBoxes:
+    """name -> (T_world_obj, box size, collision shape): what each object fills, from
+    its shape model and resting state (``perception.collision_shape``), checked against
+    its observed ``points`` (N, 3) world when given (``covering_shape``,
+    :func:`shape_mismatch`; not a ``spout`` object, whose shape is its body's column)."""
+    specs = {s.name: s for s in object_specs}
+    out = CollisionBoxes()
+    for n, p in poses.items():
+        s = specs.get(n)
+        prior = category_prior(s.category) if s is not None else None
+        shape = (s.shape or prior.shape) if s is not None else "generic"
+        rests = s.rests if s is not None else "upright"
+        out[n] = collision_shape(shape, rests, p.T_world_obj, p.size, s.origin if s is not None else "center")
+        if points is not None and n in points and shape != "spout":
+            first = out[n]
+            outside = outside_distances(*first, points[n])  # both checks' distances, measured once
+            out[n] = covering_shape(*first, points[n], outside)
+            same = out[n][2] == first[2] and np.array_equal(out[n][0], first[0]) and np.array_equal(out[n][1], first[1])
+            out.mismatch[n] = shape_mismatch(n, out[n], points[n], outside if same else None)
+    return out

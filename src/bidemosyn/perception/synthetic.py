@@ -258,7 +258,7 @@ def save_synthetic(capture: Capture, directory, *, masks: bool = False):
 
     from PIL import Image
 
-    from .._validate import write_json_atomic
+    from ..readers import write_json_atomic
     from ..capture import save_capture
     from ..geometry import T_to_pose7
 

@@ -24,7 +24,7 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    rotation from the start pose after each step (``rotations="start"``, composed exactly
    with quaternions, :mod:`.so3`) or of each step's increment w (``"steps"``).
    ``actions_out`` maps X back to world positions and differences them into the world
-   (K, 14) actions that :func:`bidemosyn.features.integrate_actions` executes.
+   (K, 14) actions that :func:`bidemosyn.dataset.features.integrate_actions` executes.
    ``anchors="all"`` adds candidates (``ANCHOR_*``): the other arm's object, the top of
    either object (/ L) and the own object's centroid / L, for steps placed relative to the
    other arm's object (pressing's cup under the spout) or on an object's top (the press).

@@ -1,7 +1,7 @@
 """Offline accuracy of a policy on dataset episodes: integrated keyposes vs the targets.
 
 The predicted actions (K, 14) are integrated from each episode's start state (state row 0,
-the robot before the first action) with :func:`bidemosyn.features.integrate_actions`, and
+the robot before the first action) with :func:`bidemosyn.dataset.features.integrate_actions`, and
 the reached world-frame TCP poses are compared with the episode's ``tcp_pose`` rows. This is
 the quantity the twin executes.
 """
@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..features import integrate_actions
+from ..dataset.features import integrate_actions
 from ..geometry import pose7_to_T, rotation_angle
 
 

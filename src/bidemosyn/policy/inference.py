@@ -17,7 +17,7 @@ import numpy as np
 
 from ..demo import ArmState, Keypose
 from ..errors import InputError
-from ..features import PROPRIO_DIM, STATE_DIM, integrate_actions, keypose_state, proprio_to_pose
+from ..dataset.features import PROPRIO_DIM, STATE_DIM, integrate_actions, keypose_state, proprio_to_pose
 from ._torch import require_torch
 from .checkpoint import checkpoint_path, load_checkpoint
 from .config import TrainConfig

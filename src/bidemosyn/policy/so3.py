@@ -1,6 +1,6 @@
 """Batched rotations as unit quaternions (w, x, y, z) in torch, for composing the axis-angle
 steps of an action sequence: ``cumulative`` turns per-step world-frame steps w_k (applied
-as ``R_k = exp(w_k) R_{k-1}``, as :func:`bidemosyn.features.integrate_actions` does) into
+as ``R_k = exp(w_k) R_{k-1}``, as :func:`bidemosyn.dataset.features.integrate_actions` does) into
 the rotation from the start, and ``steps`` undoes it. Both are exact at every angle (no
 matrix logarithm, so no trouble near pi).
 """

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..demo import ArmState, Keypose
-from ..features import keypose_actions, keypose_states
+from ..dataset.features import keypose_actions, keypose_states
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z, transform_points
 from .data import DP3_FORMAT
 

@@ -125,7 +125,7 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from ..cli_common import err_console
+    from ..console import err_console
 
     stop = cfg.epochs if stop_at is None else max(epoch0, min(cfg.epochs, stop_at))
     t_start, samples = time.perf_counter(), 0

@@ -1,11 +1,30 @@
-"""The synthesis pipeline (issue #7): perceive, align, validate, write.
+"""The synthesis run: one or more seed demos and a folder of captures in, a dataset out. It
+only orchestrates the stages (perceive, align, validate, write):
 
-``synthesize(demo_dirs, captures_dir, out_dir)`` runs it over a folder of capture dirs;
-:class:`Synthesizer` handles one capture; :mod:`.seed` prepares the demo(s).
+- :func:`synthesize` (:mod:`.run`) runs it over a folder of capture dirs;
+- :class:`Synthesizer` (:mod:`.pipeline`) handles one capture;
+- :mod:`.seed` prepares the demo(s) once;
+- :mod:`.workers` and :mod:`.forkserver` run captures in worker processes.
+
+The names are imported on first use, so that the CLI can start the fork server
+(:mod:`.forkserver`, which imports nothing heavy) before the pipeline is imported.
 """
 
-from .pipeline import SynthesisConfig, Synthesizer
-from .run import list_captures, synthesize
-from .seed import Seed, load_seed, select_seed
+from __future__ import annotations
 
-__all__ = ["Seed", "SynthesisConfig", "Synthesizer", "list_captures", "load_seed", "select_seed", "synthesize"]
+from importlib import import_module
+from typing import Any
+
+_EXPORTS = {
+    "SynthesisConfig": "pipeline", "Synthesizer": "pipeline",
+    "list_captures": "run", "synthesize": "run",
+    "Seed": "seed", "load_seed": "seed", "select_seed": "seed",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(import_module(f".{_EXPORTS[name]}", __name__), name)

@@ -25,9 +25,10 @@ from ..capture import load_capture
 from ..demo import ARMS
 from ..errors import BiDemoSynError
 from ..geometry import T_to_pose7
-from .plausible import implausible_size
+from ..perception.collision_shape import collision_boxes
+from ..perception.plausible import implausible_size
+from ..validate.trajectory import DENSE_DT, TrajectoryChecker
 from .seed import Seed, follow_reference_yaw, select_seed
-from .validate import DENSE_DT, TrajectoryChecker
 
 
 @dataclass(frozen=True)
@@ -122,32 +123,6 @@ def object_cloud(estimates, points: int, seed: int) -> np.ndarray:
     return fps_sample(cloud, points, seed=seed)
 
 
-class CollisionBoxes(dict):
-    """name -> (T_world_obj, box size, collision shape), and ``mismatch``: name -> why the
-    object's shape cannot be trusted (:func:`shape_mismatch`) or None."""
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.mismatch: dict[str, str | None] = {}
-
-
-def shape_mismatch(name: str, box: tuple[np.ndarray, np.ndarray, str], points: np.ndarray,
-                   outside: np.ndarray | None = None) -> str | None:
-    """Why the validator cannot trust object ``name``, or None: a collision shape ``box``
-    that leaves more than ``OUTSIDE_SHARE`` of the object's own observed ``points`` (N, 3)
-    out by over ``OUTSIDE_TOL`` comes from a wrong pose (a mug right in front of the camera
-    whose handle direction is 50-70 degrees off): validated against it, a grasp of the real
-    object is not checked. ``outside``: the points' ``outside_distances`` from ``box`` when
-    the caller has them."""
-    from ..perception.collision_shape import OUTSIDE_SHARE, OUTSIDE_TOL, outside_share
-
-    share = outside_share(*box, points) if outside is None or len(points) == 0 else float(np.mean(outside > OUTSIDE_TOL))
-    if share <= OUTSIDE_SHARE:
-        return None
-    return (f"object '{name}': {share:.0%} of its points lie more than {OUTSIDE_TOL * 1000:.0f} mm outside "
-            f"its collision shape ({box[2]}); expected at most {OUTSIDE_SHARE:.0%}")
-
-
 class Synthesizer:
     """Turns capture dirs into episodes; build one per worker process."""
 
@@ -198,7 +173,7 @@ class Synthesizer:
         }
         clock.lap("perceive")
         q_start = self._start_joints(capture, seed)
-        boxes = self._collision_boxes(seed, poses, {n: e.points for n, e in est.items()})
+        boxes = collision_boxes(seed.object_specs, poses, {n: e.points for n, e in est.items()})
         if (bad := next((m for m in boxes.mismatch.values() if m), None)) is not None:
             return clock.reject("perceive", "shape-mismatch", bad, objects, meta)
         first = None  # the plain alignment's failure names the cause; later retries' may not
@@ -257,32 +232,6 @@ class Synthesizer:
         turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
         lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
         return [(p, t, False) for p in lams for t in turns] + [(p, t, True) for p in lams for t in turns if t]
-
-    @staticmethod
-    def _collision_boxes(seed: Seed, poses: dict[str, ObjectPose],
-                         points: dict[str, np.ndarray] | None = None) -> CollisionBoxes:
-        """name -> (T_world_obj, box size, collision shape): what each object fills, from
-        its shape model and resting state (``perception.collision_shape``), checked against
-        its observed ``points`` (N, 3) world when given (``covering_shape``,
-        :func:`shape_mismatch`; not a ``spout`` object, whose shape is its body's column)."""
-        from ..perception.categories import category_prior
-        from ..perception.collision_shape import collision_shape, covering_shape, outside_distances
-
-        specs = {s.name: s for s in seed.object_specs}
-        out = CollisionBoxes()
-        for n, p in poses.items():
-            s = specs.get(n)
-            prior = category_prior(s.category) if s is not None else None
-            shape = (s.shape or prior.shape) if s is not None else "generic"
-            rests = s.rests if s is not None else "upright"
-            out[n] = collision_shape(shape, rests, p.T_world_obj, p.size, s.origin if s is not None else "center")
-            if points is not None and n in points and shape != "spout":
-                first = out[n]
-                outside = outside_distances(*first, points[n])  # both checks' distances, measured once
-                out[n] = covering_shape(*first, points[n], outside)
-                same = out[n][2] == first[2] and np.array_equal(out[n][0], first[0]) and np.array_equal(out[n][1], first[1])
-                out.mismatch[n] = shape_mismatch(n, out[n], points[n], outside if same else None)
-        return out
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (``robot_state.json``); else the

@@ -16,7 +16,7 @@ from typing import NamedTuple
 from ..errors import InputError
 from .pipeline import SynthesisConfig, Synthesizer
 from .seed import Seed, load_seed
-from ..forkserver import import_in_background
+from .forkserver import import_in_background
 from .workers import WorkerPool, prestart
 
 
@@ -191,7 +191,7 @@ class _progress:
         if self.enabled:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
-            from ..cli_common import err_console
+            from ..console import err_console
 
             self._p = Progress("synthesize", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console)
             self._p.start()

@@ -18,7 +18,7 @@ from ..deconstruct import Deconstruction, deconstruct
 from ..demo import Demonstration, load_demo
 from ..errors import InputError
 from ..geometry import make_T, rotation_angle
-from ..hooks import collision_hook_for
+from ..deconstruct.collision_hook import collision_hook_for
 from ..taskspec import TaskSpec, find_task_spec
 
 

@@ -3,7 +3,7 @@
 Start-up is what limits a run of a few hundred captures, so it is paid once, not once per
 worker, and in parallel with the parent's own work:
 
-- :func:`~bidemosyn.forkserver.prestart` launches the fork server at once (the CLI does it
+- :func:`~bidemosyn.synthesize.forkserver.prestart` launches the fork server at once (the CLI does it
   before importing its sub-commands); it imports the pipeline (:data:`PRELOAD`: numpy,
   MuJoCo, OpenCV, the robot and perception code) on the second core while the parent
   imports the CLI, opens the dataset and prepares the seeds. Workers are forked from
@@ -24,7 +24,7 @@ import pickle
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from ..forkserver import PRELOAD, prestart
+from .forkserver import PRELOAD, prestart
 from .pipeline import SynthesisConfig, Synthesizer
 
 __all__ = ["PRELOAD", "WorkerPool", "prestart"]

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import read_json, write_json_atomic
+from ..readers import read_json, write_json_atomic
 from ..capture import save_capture
 from ..errors import InputError
 from ..geometry import T_to_pose7

@@ -1,45 +1,34 @@
-"""The twin's tasks by name: ``get_task("plugpen" | "pouring" | "unscrew")``."""
+"""The twin's tasks by name (docs/tasks.md): ``get_task("pouring")``; :data:`TASKS` is the
+registry, one :class:`~.base.Task` subclass per module."""
 
 from __future__ import annotations
 
 from ...errors import UnknownNameError
 from .base import Anchor, Script, Task, TaskObject
+from .inserting import Inserting
+from .plugpen import PlugPen
+from .pouring import Pouring
+from .pressing import Pressing
+from .reorient import Reorient
+from .reorient_unscrew import ReorientUnscrew
+from .unscrew import Unscrew
+from .unscrew_pouring import UnscrewPouring
 
-
-def _registry() -> dict[str, type[Task]]:
-    from .plugpen import PlugPen
-
-    out: dict[str, type[Task]] = {PlugPen.name: PlugPen}
-    try:
-        from .pouring import Pouring
-        out[Pouring.name] = Pouring
-    except ImportError:
-        pass
-    try:
-        from .unscrew import Unscrew
-        out[Unscrew.name] = Unscrew
-    except ImportError:
-        pass
-    out.update(_part2())
-    return out
-
-
-def _part2() -> dict[str, type[Task]]:
-    from .part2 import part2_tasks
-
-    return part2_tasks()
+TASKS: dict[str, type[Task]] = {
+    t.name: t for t in (PlugPen, Pouring, Unscrew, Inserting, Pressing, Reorient, ReorientUnscrew, UnscrewPouring)
+}
+"""Task name (the CLI's ``--task``) -> its class."""
 
 
 def task_names() -> list[str]:
-    return sorted(_registry())
+    return sorted(TASKS)
 
 
 def get_task(name: str) -> Task:
     """The task called ``name``; unknown names raise :class:`UnknownNameError` listing the valid ones."""
-    reg = _registry()
-    if name not in reg:
-        raise UnknownNameError("task", name, reg)
-    return reg[name]()
+    if name not in TASKS:
+        raise UnknownNameError("task", name, TASKS)
+    return TASKS[name]()
 
 
-__all__ = ["Anchor", "Script", "Task", "TaskObject", "get_task", "task_names"]
+__all__ = ["TASKS", "Anchor", "Script", "Task", "TaskObject", "get_task", "task_names"]

@@ -11,7 +11,7 @@ import numpy as np
 
 from ...demo import Arm, Keypose
 from ..grid import Grid
-from ..scene import ObjectPlacement, Scene
+from ..scene_model import ObjectPlacement, Scene
 
 SPLITS = ("id", "ood")
 

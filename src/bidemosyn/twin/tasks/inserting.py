@@ -22,7 +22,7 @@ from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
 from ..instances import Marker, get_instance
 from ..instances2 import Cup
-from ..scene import ObjectPlacement, Scene
+from ..scene_model import ObjectPlacement, Scene
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, approach_y, backed, down, kp, lifted, side

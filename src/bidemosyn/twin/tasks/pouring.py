@@ -17,7 +17,7 @@ from ...geometry import T_inv, make_T, rot_y, transform_points
 from ..grid import Grid
 from ..instances import Bottle, Mug, bottle_fill, get_instance
 from ..objects import add_particles
-from ..scene import ObjectPlacement, Scene, resting_pose
+from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, approach_y, backed, down, kp, lifted, side

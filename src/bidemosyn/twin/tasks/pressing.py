@@ -21,7 +21,7 @@ from ..instances2 import Cup, PumpBottle
 from ..objects import add_particles
 from ..objects2 import pump_layout, pump_outlet
 from ..pump import Pump, make_pump
-from ..scene import ObjectPlacement, Scene, resting_pose
+from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, backed, down, kp, lifted, side

@@ -19,7 +19,7 @@ from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
 from ..instances import get_instance
 from ..instances2 import LyingBottle
-from ..scene import ObjectPlacement, Scene
+from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, down, kp, lifted

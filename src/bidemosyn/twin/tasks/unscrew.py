@@ -20,7 +20,7 @@ from ...geometry import T_inv, make_T, rot_x, transform_points
 from ..grid import Grid
 from ..instances import CappedBottle, get_instance
 from ..objects import CAP_GAP
-from ..scene import ObjectPlacement, Scene
+from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, backed, down, kp, lifted, side

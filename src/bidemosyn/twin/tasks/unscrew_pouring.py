@@ -20,7 +20,7 @@ from ..grid import Grid
 from ..instances import get_instance
 from ..instances2 import CappedFlask
 from ..objects import add_particles
-from ..scene import ObjectPlacement, Scene, resting_pose
+from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, approach_y, backed, down, kp, lifted

@@ -33,7 +33,7 @@ build the formats, and imports these in a background thread once the workers run
 (:func:`import_in_background`), where it idles; in the fork server they delayed the
 workers' start by about as much."""
 
-EXIT_MODULE = "bidemosyn.forkserver_exit"
+EXIT_MODULE = "bidemosyn.synthesize.forkserver_exit"
 """Imported last by the fork server: it then exits without the interpreter's teardown."""
 
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")

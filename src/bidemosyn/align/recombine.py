@@ -12,7 +12,7 @@ to the block of the arm's first motion. Then:
   grasp was adapted, the TCP is corrected so that the *object* follows its demo path
   (``carry_compensation``; with an exact alignment the correction is the identity): its
   origin, or, for objects the demo brings into contact while both are carried (an
-  insertion), their contact point moved by Eq. 12 (:mod:`bidemosyn.align_contact`); and
+  insertion), their contact point moved by Eq. 12 (:mod:`bidemosyn.align.contact`); and
   an arm acting on an object the other arm carries follows that object with Eq. 12;
 - a carry run that ends at an object still standing where it was placed (a cup brought
   under a bottle's spout) follows that object: Eq. 11 and 12 of the goal object on the
@@ -28,52 +28,17 @@ own 2 cm, and a grasp at mid-height moves with the centre only.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
-from .align_contact import carry_offsets, eq12_point
+from ..deconstruct import WORLD, Deconstruction
+from ..demo import ARMS, ArmState, Keypose
+from ..geometry import T_inv, make_T
 from .carry_targets import carry_targets
-from .deconstruct import WORLD, Deconstruction
-from .demo import ARMS, ArmState, Keypose
-from .geometry import T_inv, make_T
-
-
-class ObjectPose(NamedTuple):
-    """An object's estimated pose ``T_world_obj`` (4, 4) and box size ``(l, w, h)`` (3,)."""
-
-    T_world_obj: np.ndarray
-    size: np.ndarray
-
-
-@dataclass(frozen=True)
-class AlignParams:
-    """``lam``: the λ of Eq. 12 (the paper uses 0.8-1.0); ``carry_compensation``: see module doc."""
-
-    lam: float = 1.0
-    carry_compensation: bool = True
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.lam <= 2.0:
-            raise ValueError(f"lambda must lie in [0, 2] (the paper uses 0.8-1.0), got {self.lam}")
-
-
-def T_demo_capture(demo: "ObjectPose | np.ndarray", capture: "ObjectPose | np.ndarray") -> np.ndarray:
-    """Eq. 11: ``T_world_obj(capture) · T_world_obj(demo)⁻¹`` (4, 4), from two poses (4, 4)
-    or anything with a ``T_world_obj`` (an :class:`ObjectPose`, a perception estimate)."""
-    T_d = np.asarray(getattr(demo, "T_world_obj", demo), float)
-    T_c = np.asarray(getattr(capture, "T_world_obj", capture), float)
-    return T_c @ T_inv(T_d)
-
-
-def instance_offset(T_world_tcp_aligned: np.ndarray, demo: ObjectPose, capture: ObjectPose, lam: float) -> np.ndarray:
-    """Eq. 12 applied to an aligned TCP pose (4, 4): returns the shifted pose."""
-    p_obj = (T_inv(capture.T_world_obj) @ T_world_tcp_aligned)[:3, 3]
-    shift_obj = eq12_point(p_obj, demo.size, capture.size, lam) - p_obj
-    out = T_world_tcp_aligned.copy()
-    out[:3, 3] += capture.T_world_obj[:3, :3] @ shift_obj
-    return out
+from .contact import carry_offsets
+from .offsets import instance_offset
+from .transform import T_demo_capture
+from .types import AlignParams, ObjectPose
 
 
 def align_keyposes(
@@ -205,4 +170,3 @@ def identity_alignment(keyposes: list[Keypose]) -> list[Keypose]:
     return [Keypose(k.t, ArmState(k.left.T_world_tcp, k.left.gripper), ArmState(k.right.T_world_tcp, k.right.gripper)) for k in keyposes]
 
 
-__all__ = ["AlignParams", "ObjectPose", "T_demo_capture", "align_keyposes", "identity_alignment", "instance_offset"]

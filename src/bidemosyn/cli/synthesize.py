@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:

@@ -6,14 +6,14 @@ from pathlib import Path
 
 import typer
 
-from .cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
     @app.command()
     def version() -> None:
         """Print the bidemosyn version."""
-        from . import __version__
+        from .. import __version__
 
         typer.echo(__version__)
 
@@ -21,7 +21,7 @@ def register(app: typer.Typer) -> None:
     @handle_errors
     def doctor() -> None:
         """Check that this machine can render headless (EGL/Mesa) and plan (OMPL)."""
-        from .rendering import check_rendering
+        from ..rendering import check_rendering
 
         check_rendering()
         import ompl  # noqa: F401
@@ -36,10 +36,10 @@ def register(app: typer.Typer) -> None:
         spec: Path = typer.Option(None, "--spec", help="Task spec YAML (default: DEMO_DIR/task.yaml if present)."),
     ) -> None:
         """Split a one-shot demo into blocks and AEPs, labelled variable or invariant."""
-        from .deconstruct import deconstruct as run
-        from .demo import load_demo
-        from .hooks import collision_hook_for
-        from .taskspec import find_task_spec, load_task_spec
+        from ..deconstruct import deconstruct as run
+        from ..demo import load_demo
+        from ..deconstruct.collision_hook import collision_hook_for
+        from ..taskspec import find_task_spec, load_task_spec
 
         demo = load_demo(demo_dir)
         task_spec = load_task_spec(spec) if spec else find_task_spec(demo_dir)

@@ -24,8 +24,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .demo import ARMS, ArmState, Keypose
-from .geometry import R_to_6d, R_to_axis_angle, axis_angle_to_R, make_T, orthonormalize, sixd_to_R
+from ..demo import ARMS, ArmState, Keypose
+from ..geometry import R_to_6d, R_to_axis_angle, axis_angle_to_R, make_T, orthonormalize, sixd_to_R
 
 PROPRIO_DIM = 13
 ACTION_DIM = 7

@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..align_contact import insertion_arm
+from ..align.contact import insertion_arm
 from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captures and the oracle.",
                        no_args_is_help=True, add_completion=False)
@@ -31,8 +31,8 @@ def _progress(total: int, label: str):
 def _specs(task_name: str, platform: str, split: str, count: Optional[int], cells: Optional[str], seed: int):
     from ..errors import InputError
     from ..workcell import load_workcell
-    from .sampler import sample_scenes
-    from .tasks import get_task
+    from ..twin.sampler import sample_scenes
+    from ..twin.tasks import get_task
 
     task = get_task(task_name)
     if cells is not None and cells != "all":
@@ -47,8 +47,8 @@ def _specs(task_name: str, platform: str, split: str, count: Optional[int], cell
 def demo(task: str = TASK, out: Path = typer.Option(..., "--out", help="demo dir to write"),
          platform: str = PLATFORM, json: bool = typer.Option(False, "--json")) -> None:
     """Write the task's scripted one-shot demo (demo.json, stream.npz, observation/, task.yaml)."""
-    from .demo_writer import write_demo
-    from .tasks import get_task
+    from ..twin.demo_writer import write_demo
+    from ..twin.tasks import get_task
 
     res = write_demo(get_task(task), out, platform)
     summary = {"task": task, "demo": str(res.path), "keyposes": res.keyposes, "sim_s": res.execution.sim_time}
@@ -67,8 +67,8 @@ def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folde
             seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM,
             json: bool = typer.Option(False, "--json")) -> None:
     """Render one capture dir (rgb, depth, camera, meta, gt, robot_state) per sampled scene."""
-    from .groundtruth import write_capture_dir
-    from .scene import build_scene
+    from ..twin.groundtruth import write_capture_dir
+    from ..twin.scene import build_scene
 
     task_obj, specs = _specs(task, platform, split, count, cells, seed)
     out.mkdir(parents=True, exist_ok=True)
@@ -96,7 +96,7 @@ def oracle(task: str = TASK, split: str = typer.Option("id", "--split"),
            unchanged: bool = typer.Option(False, "--unchanged", help="replay the demo unchanged (negative control)"),
            json: bool = typer.Option(False, "--json")) -> None:
     """Execute the demo re-targeted with ground-truth poses over every grid cell (or N scenes)."""
-    from .oracle import success_map, sweep
+    from ..twin.oracle import success_map, sweep
 
     task_obj, specs = _specs(task, platform, split, count, None if count else "all", seed)
     with _progress(len(specs), f"oracle {task}") as bar:
@@ -118,7 +118,7 @@ def replay(dataset: Path = typer.Argument(..., help="a synthesized dataset dir")
            captures: Optional[Path] = typer.Option(None, "--captures", help="folder of the capture dirs"),
            json: bool = typer.Option(False, "--json")) -> None:
     """Execute every accepted episode of a dataset in the twin scene of its capture."""
-    from .replay import replay_dataset
+    from ..twin.replay import replay_dataset
 
     with _progress(0, "replay") as bar:
         job = bar.add_task("", total=None)

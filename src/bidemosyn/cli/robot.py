@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
@@ -22,7 +22,7 @@ def register(app: typer.Typer) -> None:
         """Measure IK success and speed, trajectory validation and planning times (issue #6 protocol)."""
         from rich.progress import Progress
 
-        from .check import run_check
+        from ..robot.check import run_check
 
         with Progress(console=err_console, transient=True) as bar:
             tasks: dict[str, int] = {}

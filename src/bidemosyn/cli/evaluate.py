@@ -7,12 +7,12 @@ from typing import Optional
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
     """Add ``eval`` to the ``twin`` sub-app (which must be registered first)."""
-    from ..twin.cli import twin_app
+    from .twin import twin_app
 
     @twin_app.command("eval")
     @handle_errors
@@ -31,7 +31,7 @@ def register(app: typer.Typer) -> None:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
         from ..errors import InputError
-        from .trials import align_baseline, policy_predictor, run_trials, summary
+        from ..evaluation.trials import align_baseline, policy_predictor, run_trials, summary
 
         if baseline is None:
             if checkpoint is None:

@@ -15,11 +15,9 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import typer
-from rich.console import Console
 
-from .errors import BiDemoSynError
-
-err_console = Console(stderr=True)
+from ..console import err_console
+from ..errors import BiDemoSynError
 
 F = TypeVar("F", bound=Callable[..., Any])
 

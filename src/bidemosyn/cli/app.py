@@ -15,15 +15,15 @@ app = typer.Typer(
 
 def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
-    from .commands import register as register_core
-    from .dataset.cli import register as register_dataset
-    from .evaluation.cli import register as register_eval
-    from .perception.cli import register as register_perception
-    from .policy.cli import register as register_policy
+    from .core import register as register_core
+    from .dataset import register as register_dataset
+    from .evaluate import register as register_eval
+    from .perceive import register as register_perception
+    from .train import register as register_policy
     from .quickstart import register as register_quickstart
-    from .robot.cli import register as register_robot
-    from .synthesize.cli import register as register_synthesize
-    from .twin.cli import register as register_twin
+    from .robot import register as register_robot
+    from .synthesize import register as register_synthesize
+    from .twin import register as register_twin
 
     register_core(app)
     register_quickstart(app)
@@ -41,7 +41,7 @@ def _prestart() -> None:
     imports, so that it imports the pipeline on the other core meanwhile (:mod:`.forkserver`)."""
     import sys
 
-    from .forkserver import prestart_for_command
+    from ..synthesize.forkserver import prestart_for_command
 
     prestart_for_command(sys.argv)
 

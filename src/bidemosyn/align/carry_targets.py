@@ -19,9 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .deconstruct import WORLD, Deconstruction
-from .demo import ARMS, Keypose
-from .geometry import T_inv
+from ..deconstruct import WORLD, Deconstruction
+from ..demo import ARMS, Keypose
+from ..geometry import T_inv
 
 TARGET_MARGIN = 0.02  # m
 LIFTS = ("first-grasp-lift", "lift-off", "carry")

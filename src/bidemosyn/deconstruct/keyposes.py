@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .demo import ARMS, ArmState, Keypose, Stream
-from .geometry import pose7_to_T, quat_mul, quat_conj
+from ..demo import ARMS, ArmState, Keypose, Stream
+from ..geometry import pose7_to_T, quat_mul, quat_conj
 
 
 @dataclass(frozen=True)

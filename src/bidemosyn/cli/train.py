@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
@@ -43,10 +43,10 @@ def register(app: typer.Typer) -> None:
         """Train a DP3- or EquiBot-style policy that predicts the K keyposes of both arms."""
         from dataclasses import replace
 
-        from .checkpoint import load_checkpoint
-        from .config import PolicyConfig, TrainConfig, epochs_for, schedule_defaults
-        from .data import count_episodes
-        from .train import train as run_train
+        from ..policy.checkpoint import load_checkpoint
+        from ..policy.config import PolicyConfig, TrainConfig, epochs_for, schedule_defaults
+        from ..policy.data import count_episodes
+        from ..policy.train import train as run_train
 
         if resume:
             saved = TrainConfig.from_json(load_checkpoint(out)["train_config"])

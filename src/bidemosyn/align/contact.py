@@ -31,29 +31,20 @@ axis and 38 mm above it, and the stream landed on the far wall and the handle.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .deconstruct import WORLD, Deconstruction
-from .demo import ARMS, Keypose
-from .geometry import T_inv
+from ..deconstruct import WORLD, Deconstruction
+from ..demo import ARMS, Keypose
+from ..geometry import T_inv
+from .offsets import eq12_point
+from .types import ObjectPose
 
-if TYPE_CHECKING:
-    from .align import ObjectPose
 
 GRID = 16  # samples per box axis for the intersection (16³ points)
 MIN_FRACTION = 0.02  # an intersection under 2 % of the smaller box is box slack (a graze), not an insertion
 NEAR = 0.02  # m: boxes that never intersect meet at their closest points when they come this near
 CLOSE_TIE = 0.002  # m: samples this much farther than the closest one count as equally close
-
-
-def eq12_point(p_obj: np.ndarray, demo_size: np.ndarray, capture_size: np.ndarray, lam: float) -> np.ndarray:
-    """Eq. 12 on a point (3,) of the demo object's frame: where it lies on the capture's
-    instance, ``p + λ·Δsize/2·clip(p / (size_demo/2), -1, 1)`` (metres)."""
-    half = np.maximum(np.asarray(demo_size, float) / 2, 1e-6)
-    delta = (np.asarray(capture_size, float) - np.asarray(demo_size, float)) / 2
-    return np.asarray(p_obj, float) + lam * delta * np.clip(np.asarray(p_obj, float) / half, -1.0, 1.0)
 
 
 def insertion_arm(deco: Deconstruction, k: int, both_held: bool) -> str | None:
@@ -64,7 +55,7 @@ def insertion_arm(deco: Deconstruction, k: int, both_held: bool) -> str | None:
 
 
 def carried_demo_paths(keyposes: Sequence[Keypose], deco: Deconstruction,
-                       demo_objects: Mapping[str, "ObjectPose"]) -> list[dict[str, np.ndarray]]:
+                       demo_objects: Mapping[str, ObjectPose]) -> list[dict[str, np.ndarray]]:
     """Per keypose, ``{object: T_world_obj (4, 4)}`` of the objects carried in the demo: an
     object is carried from the keypose where a gripper closes on it (its arm's block is
     anchored to it) until that gripper opens, rigidly with the TCP."""
@@ -98,7 +89,7 @@ _CACHE: dict[bytes, dict[str, np.ndarray]] = {}
 _CACHE_SIZE = 16
 
 
-def _demo_key(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, "ObjectPose"]) -> bytes:
+def _demo_key(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, ObjectPose]) -> bytes:
     """Everything the contact points depend on, as bytes: the demo's TCP poses and grippers,
     the block anchors and the demo objects' poses and sizes."""
     arrays = [np.asarray([k.arm(a).T_world_tcp for k in keyposes for a in ARMS], float).tobytes(),
@@ -110,7 +101,7 @@ def _demo_key(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: M
 
 
 def contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
-                   demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
+                   demo_objects: Mapping[str, ObjectPose]) -> dict[str, np.ndarray]:
     """Per object carried together with another, the contact point (3,) in its demo frame:
     the centre of the largest intersection of the two boxes over the demo's keyposes.
     Cached: synthesis asks the same seed demo for every capture."""
@@ -123,7 +114,7 @@ def contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
 
 
 def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
-                    demo_objects: Mapping[str, "ObjectPose"]) -> dict[str, np.ndarray]:
+                    demo_objects: Mapping[str, ObjectPose]) -> dict[str, np.ndarray]:
     best: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
     nearest: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
     touched: set[frozenset[str]] = set()  # pairs whose boxes intersect at some such keypose
@@ -175,8 +166,8 @@ def _closest(pts: np.ndarray, in_big: np.ndarray, big_size: np.ndarray) -> tuple
     return float(d.min()), (pts[near].mean(axis=0), on_big[near].mean(axis=0))
 
 
-def carry_offsets(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, "ObjectPose"],
-                  capture_objects: Mapping[str, "ObjectPose"], lam: float) -> dict[str, np.ndarray]:
+def carry_offsets(keyposes: Sequence[Keypose], deco: Deconstruction, demo_objects: Mapping[str, ObjectPose],
+                  capture_objects: Mapping[str, ObjectPose], lam: float) -> dict[str, np.ndarray]:
     """Per object, the shift ``p - p'`` (3,, object frame, metres) of its frame that keeps
     its contact point on the demo path; only objects carried into contact with another."""
     out = {}
@@ -186,4 +177,4 @@ def carry_offsets(keyposes: Sequence[Keypose], deco: Deconstruction, demo_object
     return out
 
 
-__all__ = ["carried_demo_paths", "carry_offsets", "contact_points", "eq12_point", "insertion_arm"]
+__all__ = ["carried_demo_paths", "carry_offsets", "contact_points", "insertion_arm"]

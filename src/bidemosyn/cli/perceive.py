@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def _workcell(name: str):
@@ -29,8 +29,8 @@ def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None
     from ..demo import load_demo
     from ..errors import InputError
     from ..geometry import T_to_pose7
-    from . import align, perceive
-    from .specs import specs_from_demo
+    from ..perception import align, perceive
+    from ..perception.specs import specs_from_demo
 
     demo = load_demo(demo_dir)
     specs, task_seg = specs_from_demo(demo)
@@ -64,7 +64,7 @@ def register(app: typer.Typer) -> None:
         """Segment the objects, estimate pose (Eq. 8-9) and box, and align to the demo (Eq. 11)."""
         doc, capture, est = run_perceive(capture_dir, demo, segmenter, weights)
         if viz is not None:
-            from .viz import save_overlay
+            from ..perception.viz import save_overlay
 
             save_overlay(capture, est, viz)
         if json_out:

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from .deconstruct import CollisionFree, always_free
-from .demo import Demonstration
-from .errors import BiDemoSynError
+from . import CollisionFree, always_free
+from ..demo import Demonstration
+from ..errors import BiDemoSynError
 
 
 def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
@@ -14,8 +14,8 @@ def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
     fail, it only disables the collision check.
     """
     try:
-        from .robot import make_collision_free_hook  # type: ignore[attr-defined]
-        from .workcell import load_workcell
+        from ..robot import make_collision_free_hook  # type: ignore[attr-defined]
+        from ..workcell import load_workcell
 
         wc = load_workcell(demo.workcell)
     except (ImportError, BiDemoSynError) as exc:

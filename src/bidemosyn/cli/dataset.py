@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from ..cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
@@ -38,8 +38,8 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="print report.json's content"),
     ) -> None:
         """Rebuild formats, report.json and figures from the shards (no new capture)."""
-        from .journal import JOURNAL_NAME
-        from .writer import DatasetWriter
+        from ..dataset.journal import JOURNAL_NAME
+        from ..dataset.writer import DatasetWriter
 
         if not (directory / JOURNAL_NAME).exists():
             from ..errors import InputError
@@ -56,8 +56,8 @@ def register(app: typer.Typer) -> None:
 def dataset_summary(directory: Path) -> dict:
     """What ``dataset info`` prints: counts from episodes.jsonl and each built format."""
     from ..errors import InputError
-    from .journal import JOURNAL_NAME, read_journal
-    from .reader import READ_FORMATS, open_dataset
+    from ..dataset.journal import JOURNAL_NAME, read_journal
+    from ..dataset.reader import READ_FORMATS, open_dataset
 
     journal = Path(directory) / JOURNAL_NAME
     if not journal.exists():

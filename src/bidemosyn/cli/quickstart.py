@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from .cli_common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
@@ -44,14 +44,14 @@ def register(app: typer.Typer) -> None:
 def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int) -> dict:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from .rendering import check_rendering
-    from .synthesize import SynthesisConfig, synthesize
-    from .twin.demo_writer import write_demo
-    from .twin.groundtruth import write_capture_dir
-    from .twin.sampler import sample_scenes
-    from .twin.scene import build_scene
-    from .twin.tasks import get_task
-    from .workcell import load_workcell
+    from ..rendering import check_rendering
+    from ..synthesize import SynthesisConfig, synthesize
+    from ..twin.demo_writer import write_demo
+    from ..twin.groundtruth import write_capture_dir
+    from ..twin.sampler import sample_scenes
+    from ..twin.scene import build_scene
+    from ..twin.tasks import get_task
+    from ..workcell import load_workcell
 
     check_rendering()
     task = get_task(task_name)
@@ -105,8 +105,8 @@ def _replay_sample(dataset: Path, captures: Path, n: int, seed: int) -> list[dic
     """Replay ``n`` accepted episodes, drawn with ``seed``, in the twin scenes of their captures."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
-    from .dataset import open_dataset
-    from .twin.replay import episode_plan, replay_episode
+    from ..dataset import open_dataset
+    from ..twin.replay import episode_plan, replay_episode
 
     out = []
     with open_dataset(dataset) as ds:

@@ -1,0 +1,189 @@
+"""A compiled twin scene and what task scripts read of it: :class:`Scene` steps the physics
+(with the threads of capped bottles) and reads object poses; :class:`ObjectPlacement`,
+resting poses, the table's placement and the arms' home. :mod:`.scene` composes one."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..geometry import make_T, rot_z
+from ..workcell import Workcell
+from .instances import Instance
+from .objects import ObjectHandle
+from .thread import Thread, update_thread
+
+THREAD_CHECK = 2
+DROP_CLEARANCE = 0.002  # objects start this far above the table and settle onto it
+
+
+class ObjectPlacement(NamedTuple):
+    """Where an object starts: table position ``x, y`` (m, world) and ``yaw`` (rad) about z."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+@dataclass
+class ArmIndex:
+    """Compiled indices of one arm: joint qpos/dof addresses, actuators, gripper, TCP site."""
+
+    qadr: np.ndarray
+    dadr: np.ndarray
+    actuators: np.ndarray
+    gripper: int
+    finger_dadr: np.ndarray
+    tcp_site: int
+    lower: np.ndarray
+    upper: np.ndarray
+    geoms: frozenset[int] = frozenset()
+    finger_geoms: frozenset[int] = frozenset()
+    hand_geoms: frozenset[int] = frozenset()
+
+
+@dataclass
+class Scene:
+    """A compiled twin scene. ``objects`` maps task object names to handles, ``particles``
+    holds liquid body ids, ``threads`` the threads of capped bottles."""
+
+    task: str
+    workcell: Workcell
+    model: Any
+    data: Any
+    objects: dict[str, ObjectHandle]
+    placement: dict[str, ObjectPlacement]
+    arms: dict[str, ArmIndex]
+    particles: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    threads: dict[str, Thread] = field(default_factory=dict)
+    table_geom: int = -1
+    robot: Any = None
+    hooks: list = field(default_factory=list)  # per-step object physics, fn(scene) (e.g. a pump)
+
+    @property
+    def instances(self) -> dict[str, str]:
+        return {name: h.instance.name for name, h in self.objects.items()}
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps (threads are updated every step)."""
+        import mujoco
+
+        if not self.threads and not self.hooks:
+            mujoco.mj_step(self.model, self.data, nstep=n)
+            return
+        while n > 0:  # threads are checked every THREAD_CHECK steps (<= 4 ms of overshoot)
+            k = min(n, THREAD_CHECK)
+            mujoco.mj_step(self.model, self.data, nstep=k)
+            n -= k
+            for th in self.threads.values():
+                update_thread(self.data, th)
+            for hook in self.hooks:
+                hook(self)
+
+    def body_pose(self, body: str) -> np.ndarray:
+        """World pose (4, 4) of a body by name."""
+        b = self.model.body(body).id
+        return make_T(self.data.xmat[b].reshape(3, 3), self.data.xpos[b])
+
+    def object_pose(self, name: str) -> np.ndarray:
+        """``T_world_obj`` (4, 4) of a task object."""
+        return self.body_pose(self.objects[name].body)
+
+    def joints(self, arm: str) -> np.ndarray:
+        return self.data.qpos[self.arms[arm].qadr].copy()
+
+    def tcp_pose(self, arm: str) -> np.ndarray:
+        s = self.arms[arm].tcp_site
+        return make_T(self.data.site_xmat[s].reshape(3, 3), self.data.site_xpos[s])
+
+    def settle(self, max_time: float = 0.6, tol: float = 2e-3, min_time: float = 0.1) -> float:
+        """Step at least ``min_time`` (s, objects drop onto the table), then until every free
+        body is at rest (speeds below ``tol``) or ``max_time``."""
+        m, d = self.model, self.data
+        chunk = max(1, int(round(0.02 / m.opt.timestep)))
+        free_dofs = np.concatenate([np.arange(m.jnt_dofadr[j], m.jnt_dofadr[j] + 6)
+                                    for j in range(m.njnt) if m.jnt_type[j] == 0] or [np.zeros(0, int)])
+        t0 = d.time
+        while d.time - t0 < max_time:
+            self.step(chunk)
+            if d.time - t0 >= min_time and (free_dofs.size == 0 or np.max(np.abs(d.qvel[free_dofs])) < tol):
+                break
+        return d.time - t0
+
+
+def resting_pose(workcell: Workcell, instance: Instance, place: ObjectPlacement) -> np.ndarray:
+    """``T_world_obj`` (4, 4) of an instance resting on the table top at ``place``."""
+    z = workcell.table_height + instance.size[2] / 2 + DROP_CLEARANCE
+    return make_T(rot_z(place.yaw), [place.x, place.y, z])
+
+
+def place_table(spec: Any, wc: Workcell) -> np.ndarray:
+    """Move the model's table (modelled with its top centre at the origin) to the workcell's
+    ``table.center`` (world frame): the one table-placement transform. Returns that offset (3,),
+    by which the demo placements move too; robot and camera stay where the model puts them."""
+    top = np.array([*wc.table.center, wc.table_height])
+    for name in ("table", "table_leg"):
+        geom = spec.geom(name)
+        if geom is not None:
+            geom.pos = (np.asarray(geom.pos) + top).tolist()
+    return top
+
+
+def go_home(scene: Scene) -> None:
+    """Arms at their home joints (position and target), grippers open."""
+    import mujoco
+
+    d = scene.data
+    for name, cfg in scene.workcell.arms.items():
+        idx = scene.arms[name]
+        d.qpos[idx.qadr] = cfg.home
+        d.ctrl[idx.actuators] = cfg.home
+        d.ctrl[idx.gripper] = 0.0
+    mujoco.mj_forward(scene.model, d)
+
+
+def _descends(model: Any, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
+def arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
+    import mujoco
+
+    out = {}
+    for name, cfg in wc.arms.items():
+        jids = [model.joint(j).id for j in cfg.joints]
+        acts = []
+        for j in jids:
+            hits = [a for a in range(model.nu)
+                    if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and model.actuator_trnid[a, 0] == j]
+            if not hits:
+                raise ValueError(f"{wc.path}: joint {model.joint(j).name!r} has no position actuator")
+            acts.append(hits[0])
+        fingers = [model.joint(j).id for j in cfg.gripper_joints]
+        tcp_body = int(model.site_bodyid[model.site(cfg.tcp_site).id])
+        hand = {b for b in range(model.nbody) if _descends(model, b, tcp_body)}
+        finger_bodies = {int(model.jnt_bodyid[j]) for j in fingers}
+        prefix = f"{name}_"
+        geoms = frozenset(g for g in range(model.ngeom) if (model.geom(g).name or "").startswith(prefix)
+                          or model.body(model.geom_bodyid[g]).name.startswith(prefix))
+        out[name] = ArmIndex(
+            qadr=model.jnt_qposadr[jids].astype(int),
+            dadr=model.jnt_dofadr[jids].astype(int),
+            actuators=np.array(acts, int),
+            gripper=model.actuator(cfg.gripper_actuator).id,
+            finger_dadr=model.jnt_dofadr[fingers].astype(int),
+            tcp_site=model.site(cfg.tcp_site).id,
+            lower=model.jnt_range[jids, 0].copy(),
+            upper=model.jnt_range[jids, 1].copy(),
+            geoms=geoms,
+            finger_geoms=frozenset(g for g in geoms if int(model.geom_bodyid[g]) in finger_bodies),
+            hand_geoms=frozenset(g for g in geoms if int(model.geom_bodyid[g]) in hand),
+        )
+    return out
