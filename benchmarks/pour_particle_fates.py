@@ -23,9 +23,9 @@ import numpy as np
 
 
 def square_bottom() -> None:
-    """Close square tubes of ``objects`` (the mug's builder) with a square plate."""
-    import bidemosyn.twin.objects as objects
+    """Close square tubes of the mug's builder (``objects.mug``) with a square plate."""
     from bidemosyn.twin import shapes
+    from bidemosyn.twin.objects import mug
 
     def add_tube(body, T, sides, inradius, wall, z0, z1, bottom=None, **kw):
         if sides != 4 or bottom is None:
@@ -33,7 +33,7 @@ def square_bottom() -> None:
         geoms = shapes.add_tube(body, T, sides, inradius, wall, z0, z1, None, **kw)
         return geoms + shapes.add_prism(body, T, 4, inradius + wall * 0.5, z0, z0 + bottom, **kw)
 
-    objects.add_tube = add_tube
+    mug.add_tube = add_tube
 
 
 def main() -> None:
@@ -47,7 +47,7 @@ def main() -> None:
         square_bottom()
     from bidemosyn.geometry import T_inv, transform_points
     from bidemosyn.twin.executor import execute
-    from bidemosyn.twin.instances import get_instance
+    from bidemosyn.twin.objects import get_instance
     from bidemosyn.twin.oracle import demo_reference, retarget
     from bidemosyn.twin.sampler import sample_scenes
     from bidemosyn.twin.scene import build_scene

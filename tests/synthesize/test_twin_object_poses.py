@@ -33,7 +33,7 @@ def test_pump_bottle_pose_matches_the_truth(tmp_path, instance, xy):
     T_true = pose7_to_T(np.array(json.loads((tmp_path / "cap" / "gt.json").read_text())["objects"]["bottle"]["pose"]))
     # the object frame's convention differs (x to the spout): compare axis position and spout direction
     axis_est = est.T_world_obj[:2, 3] - est.T_world_obj[:2, 0] * (est.size[0] / 2 - est.size[1] / 2)
-    from bidemosyn.twin.instances import get_instance
+    from bidemosyn.twin.objects import get_instance
 
     b = get_instance(instance)
     axis_true = (T_true @ np.array([b.axis_x, 0, 0, 1.0]))[:2]

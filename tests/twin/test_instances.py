@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.errors import UnknownNameError
-from bidemosyn.twin.instances import INSTANCES, Bottle, Marker, bottle_fill, by_category, get_instance
+from bidemosyn.twin.objects import INSTANCES, Bottle, Marker, bottle_fill, by_category, get_instance
 from bidemosyn.twin.tasks import get_task, task_names
 
 CATEGORIES = ("marker", "marker_cap", "bottle", "mug", "capped_bottle")

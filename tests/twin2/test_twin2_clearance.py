@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 
 from bidemosyn.twin.clearance import ObjectClearance, object_hull_points  # noqa: E402
 from bidemosyn.twin.executor import ik_solver  # noqa: E402
-from bidemosyn.twin.instances import get_instance  # noqa: E402
+from bidemosyn.twin.objects import get_instance  # noqa: E402
 from bidemosyn.twin.oracle import SYMMETRY_YAWS_DEG, _feasible_yaw, demo_reference, retarget, symmetry_yaws  # noqa: E402
 from bidemosyn.twin.oracle import run_scene  # noqa: E402
 from bidemosyn.twin.sampler import SceneSpec  # noqa: E402

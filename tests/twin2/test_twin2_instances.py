@@ -7,8 +7,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from bidemosyn.twin.instances import get_instance  # noqa: E402
-from bidemosyn.twin.instances2 import Cup, Spoon  # noqa: E402
+from bidemosyn.twin.objects import Cup, Spoon, get_instance  # noqa: E402
 from bidemosyn.twin.sampler import sample_scenes  # noqa: E402
 from bidemosyn.twin.scene import build_scene  # noqa: E402
 from bidemosyn.twin.tasks import get_task, task_names  # noqa: E402

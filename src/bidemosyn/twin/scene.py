@@ -14,8 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..workcell import load_workcell
-from .instances import get_instance
-from .objects import add_object
+from .objects import add_object, get_instance
 from .scene_model import ObjectPlacement, Scene, arm_indices, go_home, place_table, resting_pose
 from .tasks import Task, get_task
 from .thread import find_thread

@@ -12,8 +12,7 @@ import numpy as np
 
 from ..geometry import make_T, rot_z
 from ..workcell import Workcell
-from .instances import Instance
-from .objects import ObjectHandle
+from .objects import Instance, ObjectHandle
 from .thread import Thread, update_thread
 
 THREAD_CHECK = 2

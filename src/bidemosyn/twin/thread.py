@@ -13,8 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .instances import CappedBottle
-from .objects import ObjectHandle
+from .objects import CappedBottle, ObjectHandle
 
 
 class Thread(NamedTuple):

@@ -18,10 +18,8 @@ import numpy as np
 
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_x, rot_y, rot_z, transform_points
-from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
-from ..instances import Marker, get_instance
-from ..instances2 import Cup
+from ..objects import Cup, Marker, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject

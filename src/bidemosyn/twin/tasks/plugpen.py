@@ -14,7 +14,7 @@ import numpy as np
 from ...demo import Arm
 from ...geometry import T_inv, make_T, transform_points
 from ..grid import Grid
-from ..instances import Marker, MarkerCap, get_instance
+from ..objects import Marker, MarkerCap, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, down, kp, lifted

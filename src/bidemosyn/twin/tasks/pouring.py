@@ -15,8 +15,7 @@ import numpy as np
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_y, transform_points
 from ..grid import Grid
-from ..instances import Bottle, Mug, bottle_fill, get_instance
-from ..objects import add_particles
+from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject

@@ -14,12 +14,8 @@ import numpy as np
 
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_x, rot_y, transform_points
-from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
-from ..instances import get_instance
-from ..instances2 import Cup, PumpBottle
-from ..objects import add_particles
-from ..objects2 import pump_layout, pump_outlet
+from ..objects import Cup, PumpBottle, add_particles, get_instance, pump_layout, pump_outlet
 from ..pump import Pump, make_pump
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore

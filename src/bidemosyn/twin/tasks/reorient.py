@@ -15,10 +15,8 @@ import numpy as np
 
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_x, rot_z
-from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
-from ..instances import get_instance
-from ..instances2 import Spoon
+from ..objects import Spoon, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
 from .poses import WORLD, backed, down, kp, lifted

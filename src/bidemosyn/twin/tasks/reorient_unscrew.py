@@ -15,10 +15,8 @@ import numpy as np
 
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_y, rot_z, transform_points
-from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
-from ..instances import get_instance
-from ..instances2 import LyingBottle
+from ..objects import LyingBottle, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject

@@ -18,8 +18,7 @@ import numpy as np
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_x, transform_points
 from ..grid import Grid
-from ..instances import CappedBottle, get_instance
-from ..objects import CAP_GAP
+from ..objects import CAP_GAP, CappedBottle, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject

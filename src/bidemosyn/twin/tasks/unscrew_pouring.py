@@ -15,11 +15,8 @@ import numpy as np
 
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_y, transform_points
-from .. import objects2  # noqa: F401  (registers the part-2 object builders)
 from ..grid import Grid
-from ..instances import get_instance
-from ..instances2 import CappedFlask
-from ..objects import add_particles
+from ..objects import CappedFlask, add_particles, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
