@@ -8,7 +8,7 @@ import pytest
 from bidemosyn.align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, instance_offset
 from bidemosyn.deconstruct import deconstruct
 from bidemosyn.geometry import make_T, rot_z, T_inv
-from factories import DemoBuilder, approach_grasp_lift
+from tests.factories import DemoBuilder, approach_grasp_lift
 
 
 @pytest.fixture

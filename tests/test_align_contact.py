@@ -10,7 +10,7 @@ from bidemosyn.align import eq12_point
 from bidemosyn.align.contact import carry_offsets, contact_points
 from bidemosyn.deconstruct import deconstruct
 from bidemosyn.geometry import T_inv, make_T
-from factories import DemoBuilder, approach_grasp_lift
+from tests.factories import DemoBuilder, approach_grasp_lift
 
 MARKER, CAP = np.array([0.135, 0.017, 0.017]), np.array([0.050, 0.022, 0.022])
 DEPTH = 0.014  # the demo's insertion depth of the tip into the cap

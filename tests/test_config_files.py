@@ -12,7 +12,7 @@ from bidemosyn.demo import save_demo
 from bidemosyn.errors import InputError, UnknownNameError
 from bidemosyn.taskspec import load_task_spec
 from bidemosyn.workcell import load_workcell
-from factories import DemoBuilder
+from tests.factories import DemoBuilder
 
 
 def test_saved_demo_matches_the_published_schema(tmp_path):

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from bidemosyn.cli import app
 from bidemosyn.demo import save_demo
-from factories import DemoBuilder, approach_grasp_lift
+from tests.factories import DemoBuilder, approach_grasp_lift
 
 runner = CliRunner()
 

@@ -9,7 +9,7 @@ import pytest
 
 from bidemosyn.demo import Stream, load_demo, save_demo
 from bidemosyn.errors import InputError
-from factories import DemoBuilder, approach_grasp_lift
+from tests.factories import DemoBuilder, approach_grasp_lift
 
 
 @pytest.fixture

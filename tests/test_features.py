@@ -1,7 +1,7 @@
 import numpy as np
 
 from bidemosyn.dataset.features import STATE_DIM, integrate_actions, keypose_actions, keypose_state, proprio_to_pose
-from factories import DemoBuilder, approach_grasp_lift
+from tests.factories import DemoBuilder, approach_grasp_lift
 
 
 def test_actions_integrate_back_to_keyposes():

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from dataset_factory import synthetic_episode, synthetic_rejection
+from tests.dataset.dataset_factory import synthetic_episode, synthetic_rejection
 
 from bidemosyn.dataset import DatasetWriter
 

@@ -3,7 +3,7 @@ import json
 from typer.testing import CliRunner
 
 from bidemosyn.cli import app
-from dataset_factory import NAMES
+from tests.dataset.dataset_factory import NAMES
 
 
 def test_dataset_info_and_build(write_dataset):

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import zarr
 
-from dataset_factory import NAMES
+from tests.dataset.dataset_factory import NAMES
 
 
 def _digest(path: Path) -> dict[str, str]:

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dataset_factory import NAMES, expected
+from tests.dataset.dataset_factory import NAMES, expected
 
 LEROBOT_PYTHON = Path(os.environ.get("BIDEMOSYN_LEROBOT_PYTHON", "/work/venv-lerobot/bin/python"))
 

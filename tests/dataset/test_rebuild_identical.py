@@ -6,7 +6,7 @@ import hashlib
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from dataset_factory import NAMES
+from tests.dataset.dataset_factory import NAMES
 
 from bidemosyn.dataset import DatasetWriter
 
@@ -31,7 +31,7 @@ def test_builders_on_an_executor_give_the_same_files(write_dataset, make_episode
     other = tmp_path / "exec"
     w = DatasetWriter(other, meta={"task": "pouring", "workcell": "primary",
                                    "base_poses": {"left": [-0.6, 0, 0, 1, 0, 0, 0], "right": [0.6, 0, 0, 0, 0, 0, 1]}})
-    from dataset_factory import synthetic_rejection
+    from tests.dataset.dataset_factory import synthetic_rejection
 
     for i, n in enumerate(NAMES):
         w.add(synthetic_rejection(n) if n == "cap_02" else make_episode(n, seed=i))

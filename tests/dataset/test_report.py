@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 from bidemosyn.dataset.plots import coverage_counts
-from dataset_factory import NAMES
+from tests.dataset.dataset_factory import NAMES
 
 LINE_TYPES = {"capture": str, "accepted": bool, "stage": (str, type(None)), "reason": (str, type(None)),
               "objects": dict, "timing_ms": dict}

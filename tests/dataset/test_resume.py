@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from dataset_factory import synthetic_episode, synthetic_rejection
+from tests.dataset.dataset_factory import synthetic_episode, synthetic_rejection
 
 from bidemosyn.dataset import DatasetWriter, open_dataset
 from bidemosyn.errors import BiDemoSynError, InputError

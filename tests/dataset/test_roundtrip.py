@@ -7,7 +7,7 @@ import pytest
 import zarr
 
 from bidemosyn.dataset import episode_arrays, open_dataset
-from dataset_factory import NAMES, expected
+from tests.dataset.dataset_factory import NAMES, expected
 
 
 @pytest.fixture
@@ -110,7 +110,7 @@ def test_readers_iterate_and_close(dataset):
 
 def test_episodes_of_different_lengths(tmp_path):
     from bidemosyn.dataset import DatasetWriter
-    from dataset_factory import synthetic_episode
+    from tests.dataset.dataset_factory import synthetic_episode
 
     w = DatasetWriter(tmp_path / "ds", meta={"task": "pouring"})
     eps = {"a": synthetic_episode("a", K=3, T=7), "b": synthetic_episode("b", seed=1, K=6, T=30)}

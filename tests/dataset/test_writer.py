@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from dataset_factory import synthetic_episode
+from tests.dataset.dataset_factory import synthetic_episode
 
 from bidemosyn.dataset import DatasetWriter, Rejection, WriterConfig, open_dataset, prepare_episode
 from bidemosyn.errors import UnknownNameError

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.deconstruct import deconstruct
-from factories import DemoBuilder, approach_grasp_lift
+from tests.factories import DemoBuilder, approach_grasp_lift
 
 
 def summary(demo):

@@ -6,7 +6,7 @@ from bidemosyn.perception import ObjectSpec, make_segmenter, perceive, scene_clo
 from bidemosyn.perception.segment.classic import ClassicConfig, ClassicSegmenter
 from bidemosyn.perception.synthetic import SceneObject
 
-from perception_scenes import BLUE, GREEN, plugpen, pouring
+from tests.perception.perception_scenes import BLUE, GREEN, plugpen, pouring
 
 
 def _iou(a, b):

@@ -6,7 +6,7 @@ import numpy as np
 from bidemosyn.perception import scene_cloud
 from bidemosyn.perception.occlusion import occluded_outline
 
-from perception_scenes import pouring
+from tests.perception.perception_scenes import pouring
 
 
 def _occluded_scene(shape=(60, 80), seed=0):

@@ -7,7 +7,7 @@ import pytest
 from bidemosyn.errors import InputError
 from bidemosyn.perception import ObjectSpec, make_segmenter, scene_cloud
 
-from perception_scenes import pouring
+from tests.perception.perception_scenes import pouring
 
 torch = pytest.importorskip("torch")
 tf = pytest.importorskip("transformers")

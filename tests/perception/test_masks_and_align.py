@@ -8,7 +8,7 @@ from bidemosyn.errors import InputError, UnknownNameError
 from bidemosyn.geometry import make_T, rot_z
 from bidemosyn.perception import ObjectEstimate, ObjectSpec, align, align_all, perceive
 
-from perception_scenes import pouring
+from tests.perception.perception_scenes import pouring
 
 
 def test_masks_segmenter_reads_one_png_per_object(render, tmp_path, pouring_specs):

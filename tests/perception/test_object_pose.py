@@ -5,7 +5,7 @@ from bidemosyn.geometry import rotation_angle
 from bidemosyn.perception import ObjectSpec, estimate_pose, object_points, scene_cloud
 from bidemosyn.perception.synthetic import SceneObject
 
-from perception_scenes import plugpen, pouring
+from tests.perception.perception_scenes import plugpen, pouring
 
 
 def _estimate(capture, name, spec, ref=None):

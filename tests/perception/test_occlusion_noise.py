@@ -5,7 +5,7 @@ from bidemosyn.perception import ObjectSpec, perceive, scene_cloud
 from bidemosyn.perception.occlusion import occluded_outline
 from bidemosyn.perception.perceive import denoised
 
-from perception_scenes import plugpen, pouring
+from tests.perception.perception_scenes import plugpen, pouring
 
 
 def test_occluded_outline_marks_only_the_hidden_side():

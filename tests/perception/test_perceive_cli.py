@@ -10,7 +10,7 @@ from bidemosyn.cli import app
 from bidemosyn.demo import ArmState, Demonstration, DemoObject, Arm, Keypose, save_demo
 from bidemosyn.geometry import T_inv, pose7_to_T
 
-from perception_scenes import pouring
+from tests.perception.perception_scenes import pouring
 
 
 def _demo_dir(tmp_path, obs, task_yaml=True, prompts=("bottle", "mug")):
