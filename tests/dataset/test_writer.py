@@ -10,6 +10,15 @@ from tests.dataset.dataset_factory import synthetic_episode
 
 from bidemosyn.dataset import DatasetWriter, Rejection, WriterConfig, open_dataset, prepare_episode
 from bidemosyn.errors import UnknownNameError
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+from tests.dataset.dataset_factory import synthetic_rejection
+from bidemosyn.errors import BiDemoSynError
+from bidemosyn.errors import InputError
 
 
 def test_corrupt_episode_becomes_a_write_rejection(tmp_path):
@@ -69,3 +78,136 @@ def test_two_worker_processes_feed_one_writer(tmp_path):
 def test_formats_may_be_one_string(tmp_path):
     with DatasetWriter(tmp_path / "ds", formats="hdf5") as w:
         assert w.config.formats == ("hdf5",)
+
+
+def _lines(out: Path) -> list[dict]:
+    return [json.loads(x) for x in (out / "episodes.jsonl").read_text().splitlines()]
+
+
+def _run(out: Path, names, resume: bool):
+    w = DatasetWriter(out, formats=("zarr", "hdf5"), resume=resume, meta={"task": "pouring"})
+    done = w.done_captures()
+    for i, n in enumerate(names):
+        if n not in done:
+            w.add(synthetic_rejection(n) if i % 4 == 3 else synthetic_episode(n, seed=i))
+    return w.finalize()
+
+
+NAMES = [f"c{i:03d}" for i in range(12)]
+
+
+def test_resume_after_simulated_kill_has_no_duplicates_or_gaps(tmp_path):
+    out = tmp_path / "ds"
+    w = DatasetWriter(out, formats=("zarr",), meta={"task": "pouring"})
+    for i, n in enumerate(NAMES[:5]):
+        w.add(synthetic_episode(n, seed=i))
+    w.close()  # "killed": no finalize
+    # the kill left: an orphan shard (written, line not yet appended), a torn temp shard,
+    # and a torn journal line
+    lines = (out / "episodes.jsonl").read_bytes().splitlines(keepends=True)
+    (out / "episodes.jsonl").write_bytes(b"".join(lines[:4]) + lines[4][:25])  # c004's shard is now an orphan
+    (out / "shards" / ".tmp-123-c005.shard").write_bytes(b"PK\x03\x04 half a zip")
+    (out / "shards" / "c099.shard").write_bytes(b"orphan from a capture never journaled")
+
+    w2 = DatasetWriter(out, formats=("zarr",), resume=True)
+    assert w2.done_captures() == set(NAMES[:4])
+    assert not (out / "shards" / "c099.shard").exists() and not (out / "shards" / ".tmp-123-c005.shard").exists()
+    w2.close()
+    report = _run(out, NAMES, resume=True)
+    caps = [r["capture"] for r in _lines(out)]
+    assert sorted(caps) == NAMES and len(caps) == len(set(caps))
+    assert report.captures == 12 and report.accepted == 10  # c003 was accepted before the kill
+    ds = open_dataset(out)
+    assert list(ds.captures) == [n for n in NAMES if n not in ("c007", "c011")]
+
+
+def test_accepted_line_whose_shard_vanished_or_tore_is_redone(tmp_path):
+    out = tmp_path / "ds"
+    _run(out, NAMES[:4], resume=False)
+    (out / "shards" / "c001.shard").unlink()
+    torn = out / "shards" / "c002.shard"  # e.g. a power loss with durable=False
+    torn.write_bytes(torn.read_bytes()[:-100])
+    w = DatasetWriter(out, resume=True)
+    assert w.done_captures() == {"c000", "c003"} and not torn.exists()
+    w.close()
+    _run(out, NAMES[:4], resume=True)
+    assert sorted(r["capture"] for r in _lines(out)) == NAMES[:4]
+
+
+def test_resumed_dataset_equals_uninterrupted_one(tmp_path):
+    full, part = tmp_path / "full", tmp_path / "part"
+    _run(full, NAMES, resume=False)
+    w = DatasetWriter(part, formats=("zarr", "hdf5"), meta={"task": "pouring"})
+    for i, n in enumerate(NAMES[:7]):
+        w.add(synthetic_rejection(n) if i % 4 == 3 else synthetic_episode(n, seed=i))
+    w.close()
+    _run(part, NAMES, resume=True)
+    a, b = open_dataset(full), open_dataset(part)
+    assert a.captures == b.captures
+    for i in range(len(a)):
+        np.testing.assert_array_equal(a.episode(i).state, b.episode(i).state)
+        np.testing.assert_array_equal(a.episode(i).point_cloud, b.episode(i).point_cloud)
+
+
+def test_fresh_writer_refuses_an_existing_dataset_and_a_second_writer(tmp_path):
+    out = tmp_path / "ds"
+    w = DatasetWriter(out)
+    w.add(synthetic_episode("a"))
+    with pytest.raises(InputError, match="another process"):
+        DatasetWriter(out, resume=True)
+    with pytest.raises(BiDemoSynError, match="already in"):
+        w.add(synthetic_episode("a"))
+    w.close()
+    with pytest.raises(BiDemoSynError, match="closed"):
+        w.add(synthetic_episode("b"))
+    with pytest.raises(InputError, match="--resume"):
+        DatasetWriter(out)
+
+
+_KILLED_WRITER = textwrap.dedent(
+    """
+    import sys
+    sys.path[:0] = [{src!r}, {tests!r}]
+    from dataset_factory import synthetic_episode
+    from bidemosyn.dataset import DatasetWriter
+    w = DatasetWriter({out!r}, formats=("zarr",))
+    for i in range(100000):
+        w.add(synthetic_episode(f"c{{i:06d}}", seed=i % 50, P=256))
+    """
+)
+
+
+def test_real_sigkill_then_resume(tmp_path):
+    out = tmp_path / "ds"
+    here = Path(__file__).parent
+    code = _KILLED_WRITER.format(src=str(here.parents[1] / "src"), tests=str(here), out=str(out))
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE)
+    journal = out / "episodes.jsonl"
+    deadline = time.time() + 60
+    while time.time() < deadline and (not journal.exists() or journal.stat().st_size < 20_000):
+        assert proc.poll() is None, proc.stderr.read().decode()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    w = DatasetWriter(out, formats=("zarr",), resume=True)
+    done = w.done_captures()
+    n = len(done)
+    assert n > 10 and done == {f"c{i:06d}" for i in range(n)}  # a prefix: no gap
+    for i in range(n, n + 5):
+        w.add(synthetic_episode(f"c{i:06d}", seed=i % 50, P=256))
+    report = w.finalize()
+    caps = [r["capture"] for r in _lines(out)]
+    assert len(caps) == len(set(caps)) == n + 5 == report.accepted
+    assert sorted(p.stem for p in (out / "shards").glob("*.shard")) == sorted(caps)
+    assert len(open_dataset(out)) == n + 5
+
+
+def test_resume_keeps_dataset_meta_and_can_rebuild_other_formats(tmp_path):
+    out = tmp_path / "ds"
+    w = DatasetWriter(out, formats=("zarr",), meta={"task": "pouring", "base_poses": {"left": [0] * 7}})
+    w.add(synthetic_episode("a"))
+    w.finalize()
+    report = DatasetWriter(out, formats=("hdf5",), resume=True).finalize()  # nothing new: rebuild only
+    assert report.extra["formats"] == {"hdf5": "hdf5/data.hdf5"} and report.captures == 1
+    assert json.loads((out / "dataset.json").read_text())["task"] == "pouring"
+    assert open_dataset(out, "hdf5").captures == ["a"]

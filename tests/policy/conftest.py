@@ -26,9 +26,8 @@ def small_train(policy: str = "dp3", epochs: int = 1, **kw) -> TrainConfig:
     return TrainConfig(**base)
 
 
-@pytest.fixture
-def make_dataset(tmp_path: Path):
-    """make_dataset(episodes=..., seed=..., ...) -> dataset dir with zarr/data.zarr."""
+def dataset_maker(tmp_path: Path):
+    """``make(episodes=..., seed=..., ...) -> dataset dir with zarr/data.zarr`` under ``tmp_path``."""
     count = [0]
 
     def make(episodes: int = 16, keyposes: int = 6, points: int = 256, seed: int = 0, **kw) -> Path:
@@ -38,3 +37,9 @@ def make_dataset(tmp_path: Path):
         return d
 
     return make
+
+
+@pytest.fixture
+def make_dataset(tmp_path: Path):
+    """make_dataset(episodes=..., seed=..., ...) -> dataset dir with zarr/data.zarr."""
+    return dataset_maker(tmp_path)

@@ -65,3 +65,22 @@ def test_bad_arguments_raise_input_errors():
         sample_scenes(task, WC, count=0)
     with pytest.raises(UnknownNameError, match="id, ood"):
         sample_scenes(task, WC, "train", count=2)
+
+
+SECOND_TASKS = ["inserting", "pressing", "reorient", "reorient+unscrew", "unscrew+pouring"]
+
+
+@pytest.mark.parametrize("name", SECOND_TASKS)
+def test_sampler_varies_only_position_and_randomised_yaw(name):
+    task, wc = get_task(name), load_workcell("primary")
+    specs = sample_scenes(task, wc, "ood", count=6, seed=2)
+    for spec in specs:
+        for obj in task.objects:
+            assert spec.instances[obj.name] in obj.ood
+            place = spec.placement[obj.name]
+            region = task.grid.region(wc.workspace, obj.side)
+            assert region.contains(np.array([place.x, place.y]))
+            yaws = {obj.demo.yaw + np.deg2rad(d) for d in task.orientations_deg}
+            assert min(abs(place.yaw - y) for y in yaws) < 1e-9
+    if not task.randomises_orientation:
+        assert {p.yaw for s in specs for p in s.placement.values()} == {0.0}

@@ -1,0 +1,64 @@
+import numpy as np
+
+from bidemosyn.capture import Capture
+from bidemosyn.perception import ObjectSpec, perceive, scene_cloud
+from bidemosyn.perception.perceive import denoised
+
+from tests.perception.perception_scenes import plugpen, pouring
+import pytest
+from bidemosyn.errors import InputError
+
+
+def _with_depth(cap, depth):
+    return Capture(cap.rgb, depth.astype(np.float32), cap.camera, cap.meta, cap.robot_joints)
+
+
+def test_noise_is_measured_and_filtered(render, pouring_specs):
+    cap = render(pouring())
+    rng = np.random.default_rng(0)
+    noisy = _with_depth(cap, cap.depth + rng.normal(0, 1, cap.depth.shape) * 0.002 * cap.depth**2)
+    k = scene_cloud(noisy).noise_k
+    assert 0.0015 < k < 0.0025 and scene_cloud(cap).noise_k < 0.0002
+    assert scene_cloud(denoised(noisy, 3)).noise_k < 0.7 * k
+    est = perceive(noisy, pouring_specs)
+    for s in pouring_specs:
+        assert np.linalg.norm(est[s.name].T_world_obj[:3, 3] - cap.meta["gt"][s.name]["T_world_obj"][:3, 3]) < 0.004
+
+
+def test_hidden_end_is_completed_with_the_demo_length(render, plugpen_specs):
+    demo = render(plugpen())
+    ref = perceive(demo, plugpen_specs)
+    cap = render(plugpen(marker=((-0.15, 0.05), 1.2)))
+    m = cap.meta["gt"]["marker"]["mask"]
+    v, u = np.nonzero(m)
+    T = cap.meta["gt"]["marker"]["T_world_obj"]
+    # hide the quarter of the marker's pixels nearest its -x end (its body end)
+    from bidemosyn.perception.cloud import pixels_to_world
+
+    t = (pixels_to_world(cap.depth, cap.camera, v, u) - T[:3, 3]) @ T[:3, 0]
+    cut = t < np.quantile(t, 0.25)
+    depth = cap.depth.copy()
+    depth[v[cut], u[cut]] = np.nan
+    est = perceive(_with_depth(cap, depth), plugpen_specs, reference=ref)["marker"]
+    assert np.linalg.norm(est.T_world_obj[:3, 3] - T[:3, 3]) < 0.003
+    assert est.T_world_obj[:3, 0] @ T[:3, 0] > 0.99
+    blind = perceive(_with_depth(cap, depth), plugpen_specs)["marker"]  # no reference: the centre moves
+    assert np.linalg.norm(blind.T_world_obj[:3, 3] - T[:3, 3]) > 0.01
+
+
+def test_rests_any_decides_from_the_points(render):
+    cap = render(plugpen() + pouring())
+    specs = [ObjectSpec("marker", "marker", "marker", rests="any"), ObjectSpec("bottle", "bottle", "bottle",
+                                                                            symmetry="axial", rests="any")]
+    est = perceive(cap, specs)
+    for s in specs:
+        T, T_true = est[s.name].T_world_obj, cap.meta["gt"][s.name]["T_world_obj"]
+        assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.003
+        assert abs(T[:3, 2] @ [0, 0, 1]) > 0.999
+
+
+def test_perceive_rejects_duplicate_names(render):
+    cap = render(pouring())
+    s = ObjectSpec("x", "bottle", "bottle")
+    with pytest.raises(InputError, match="unique"):
+        perceive(cap, [s, s])

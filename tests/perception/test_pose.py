@@ -1,0 +1,193 @@
+import numpy as np
+import pytest
+
+from bidemosyn.geometry import rotation_angle
+from bidemosyn.perception import ObjectSpec, estimate_pose, object_points, scene_cloud
+from bidemosyn.perception.synthetic import SceneObject
+
+from tests.perception.perception_scenes import plugpen, pouring
+import json
+
+
+def _estimate(capture, name, spec, ref=None):
+    scene = scene_cloud(capture)
+    pts = object_points(capture, scene, capture.meta["gt"][name]["mask"]).points
+    return estimate_pose(pts, spec, scene.plane, capture.camera.T_world_camera[:3, 3], ref)
+
+
+def _err(T, T_true):
+    return 1000 * np.linalg.norm(T[:3, 3] - T_true[:3, 3]), np.degrees(rotation_angle(T[:3, :3].T @ T_true[:3, :3]))
+
+
+def test_upright_cylinder_removes_the_visible_surface_bias(render):
+    cap = render(pouring(bottle_xy=(-0.25, 0.2)))
+    spec = ObjectSpec("bottle", "bottle", "bottle", symmetry="axial")
+    res = _estimate(cap, "bottle", spec)
+    gt = cap.meta["gt"]["bottle"]
+    pos, _ = _err(res.T_world_obj, gt["T_world_obj"])
+    assert pos < 1.5
+    assert np.allclose(res.size, gt["size"], atol=0.004)
+    # the plain centroid of the visible points is off by about 2r/pi toward the camera
+    scene = scene_cloud(cap)
+    pts = object_points(cap, scene, gt["mask"]).points
+    bias = np.linalg.norm(pts.mean(axis=0)[:2] - gt["T_world_obj"][:2, 3])
+    assert bias > 0.015
+
+
+def test_mug_x_axis_points_to_the_handle(render):
+    for yaw in (0.6, 2.5):
+        cap = render(pouring(mug_yaw=yaw))
+        res = _estimate(cap, "mug", ObjectSpec("mug", "mug", "mug"))
+        pos, rot = _err(res.T_world_obj, cap.meta["gt"]["mug"]["T_world_obj"])
+        assert pos < 2.0 and rot < 3.0 and res.axis_confident
+
+
+def test_lying_marker_axis_sign_follows_its_tip(render):
+    spec = ObjectSpec("marker", "marker", "marker", rests="lying")
+    for yaw in (0.4, 0.4 + np.pi):
+        cap = render(plugpen(marker=((-0.12, -0.1), yaw)))
+        res = _estimate(cap, "marker", spec)
+        pos, rot = _err(res.T_world_obj, cap.meta["gt"]["marker"]["T_world_obj"])
+        assert pos < 1.5 and rot < 1.5, (yaw, pos, rot)
+        assert res.axis_confident
+
+
+def test_symmetric_yaw_follows_the_reference(render):
+    cap = render(pouring())
+    spec = ObjectSpec("bottle", "bottle", "bottle", symmetry="axial")
+    ref = np.eye(4)
+    ref[:3, :3] = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])  # yaw 90 deg
+    res = _estimate(cap, "bottle", spec, ref)
+    assert np.allclose(res.T_world_obj[:3, :3], ref[:3, :3], atol=1e-3)
+    no_ref = _estimate(cap, "bottle", spec)
+    assert np.allclose(no_ref.T_world_obj[:3, 0], [1, 0, 0], atol=1e-3)
+
+
+def test_contact_origin_sits_on_the_table(render):
+    cap = render(pouring())
+    spec = ObjectSpec("bottle", "bottle", "bottle", symmetry="axial", origin="contact")
+    res = _estimate(cap, "bottle", spec)
+    assert abs(res.T_world_obj[2, 3]) < 0.001
+    assert np.linalg.norm(res.T_world_obj[:2, 3] - cap.meta["gt"]["bottle"]["T_world_obj"][:2, 3]) < 0.0015
+
+
+def test_box_and_generic_shapes(render):
+    cap = render((SceneObject("box", "box", (0.05, 0.05), 0.5, (0.5, 0.3, 0.6)),))
+    gt = cap.meta["gt"]["box"]
+    res = _estimate(cap, "box", ObjectSpec("box", "box", "box"))
+    pos, rot = _err(res.T_world_obj, gt["T_world_obj"])
+    assert pos < 1.5 and min(rot, 180 - rot) < 1.0
+    assert np.allclose(res.size, gt["size"], atol=0.003)
+    gen = _estimate(cap, "box", ObjectSpec("box", "thing", "thing"))  # unknown category: Eq. 8-9 + extents
+    assert np.linalg.norm(gen.T_world_obj[:3, 3] - gt["T_world_obj"][:3, 3]) < 0.012
+    assert abs(abs(gen.T_world_obj[:3, 0] @ gt["T_world_obj"][:3, 0]) - 1) < 0.01
+
+
+def test_too_few_points_is_an_error():
+    from bidemosyn.perception.cloud import Plane
+
+    with pytest.raises(ValueError, match="'tiny'"):
+        estimate_pose(np.zeros((5, 3)), ObjectSpec("tiny", "cup", "cup"), Plane(np.array([0, 0, 1.0]), 0.0),
+                      np.array([0, -0.4, 1.0]))
+
+
+def test_spec_validation_names_the_object():
+    with pytest.raises(ValueError, match="'m'.*symmetry"):
+        ObjectSpec("m", "mug", "mug", symmetry="radial")
+    with pytest.raises(ValueError, match="contact"):
+        ObjectSpec("m", "marker", "marker", rests="lying", origin="contact")
+
+
+def test_generic_flat_object_is_level_and_stands_on_the_table(render):
+    """A flat object of unknown category (a spoon lying on the table): plain PCA of its
+    visible top tilts it by a few degrees; resting on the table, it is level, and its height
+    runs from the table up."""
+    cap = render((SceneObject("slab", "box", (0.12, -0.15), 0.7, (0.8, 0.4, 0.1), (0.20, 0.05, 0.016)),))
+    gt = cap.meta["gt"]["slab"]
+    res = _estimate(cap, "slab", ObjectSpec("slab", "thing", "thing", rests="lying"))
+    normal = scene_cloud(cap).plane.normal
+    assert abs(abs(res.T_world_obj[:3, 2] @ normal) - 1) < 1e-9  # one axis exactly the table normal
+    assert abs(res.size[2] - 0.016) < 0.002
+    assert abs(res.T_world_obj[2, 3] - gt["T_world_obj"][2, 3]) < 0.002
+
+
+def test_mug_below_the_camera_keeps_its_axis_and_handle(render):
+    """Seen steeply from above, a round mug shows little wall and much floor through its
+    opening: its axis comes from the rim, so the handle's direction holds."""
+    cap = render(pouring(bottle_xy=(-0.2, 0.1), mug_xy=(0.04, -0.26), mug_yaw=0.0))
+    res = _estimate(cap, "mug", ObjectSpec("mug", "mug", "mug"))
+    gt = cap.meta["gt"]["mug"]
+    pos, rot = _err(res.T_world_obj, gt["T_world_obj"])
+    assert pos < 3.0 and rot < 5.0, (pos, rot)
+    assert np.allclose(res.size[:2], gt["size"][:2], atol=0.006)
+
+
+@pytest.mark.parametrize("instance,xy", [("pump_round", (0.058, -0.255)), ("pump_square", (0.058, -0.255)),
+                                         ("pump_square", (0.167, 0.05)), ("pump_square", (0.286, 0.154)),
+                                         ("pump_octo", (0.25, -0.2))])
+def test_pump_bottle_pose_matches_the_truth(tmp_path, instance, xy):
+    from bidemosyn.capture import load_capture
+    from bidemosyn.geometry import pose7_to_T
+    from bidemosyn.perception import ObjectSpec, perceive
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.scene import ObjectPlacement, build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pressing")
+    scene = build_scene(task, {"cup": "tumbler_round", "bottle": instance},
+                        {"cup": ObjectPlacement(-0.17, 0.03, 0.0), "bottle": ObjectPlacement(xy[0], xy[1], 0.0)})
+    write_capture_dir(scene, tmp_path / "cap", {})
+    specs = [ObjectSpec("cup", "cup", "cup", "left", "axial"), ObjectSpec("bottle", "shampoo bottle", "pump_bottle", "right")]
+    est = perceive(load_capture(tmp_path / "cap"), specs, "classic", workcell=load_workcell("primary"))["bottle"]
+    T_true = pose7_to_T(np.array(json.loads((tmp_path / "cap" / "gt.json").read_text())["objects"]["bottle"]["pose"]))
+    # the object frame's convention differs (x to the spout): compare axis position and spout direction
+    axis_est = est.T_world_obj[:2, 3] - est.T_world_obj[:2, 0] * (est.size[0] / 2 - est.size[1] / 2)
+    from bidemosyn.twin.instances import get_instance
+
+    b = get_instance(instance)
+    axis_true = (T_true @ np.array([b.axis_x, 0, 0, 1.0]))[:2]
+    assert np.linalg.norm(axis_est - axis_true) < 0.002
+    spout_true = -T_true[:3, 0]  # the spout points along object -x
+    assert np.degrees(np.arccos(np.clip(est.T_world_obj[:3, 0] @ spout_true, -1, 1))) < 2.0
+    assert abs(est.size[2] - b.size[2]) < 0.004
+
+
+def _perceive_twin(tmp_path, task_name, instances, placements, specs):
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception import perceive
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    from bidemosyn.geometry import pose7_to_T
+
+    scene = build_scene(get_task(task_name), instances, placements)
+    write_capture_dir(scene, tmp_path / "cap", {})
+    est = perceive(load_capture(tmp_path / "cap"), specs, "classic", workcell=load_workcell("primary"))
+    gt = json.loads((tmp_path / "cap" / "gt.json").read_text())["objects"]
+    return est, {n: pose7_to_T(np.array(g["pose"])) for n, g in gt.items()}
+
+
+def test_lying_bottle_and_capped_flask_use_cylinder_models(tmp_path):
+    """reorient+unscrew's lying bottle and unscrew+pouring's capped flask are cylinders
+    (Eq. 8-9's PCA left a lying bottle's roll about its axis arbitrary, and an upright
+    flask's frame had its x axis up)."""
+    from bidemosyn.perception import ObjectSpec
+    from bidemosyn.twin.scene import ObjectPlacement
+
+    spec = ObjectSpec("bottle", "bottle", "lying_bottle", "left", "axial", "lying")
+    est, gt = _perceive_twin(tmp_path / "a", "reorient+unscrew", {"bottle": "lbottle_round"},
+                             {"bottle": ObjectPlacement(-0.15, 0.05, 0.4)}, [spec])
+    T, T_true = est["bottle"].T_world_obj, gt["bottle"]
+    assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.003
+    assert T[:3, 0] @ T_true[:3, 0] > np.cos(np.radians(3))  # the axis, towards the cap
+    assert T[2, 2] > 0.9999  # no roll about the axis
+    spec = ObjectSpec("bottle", "bottle", "capped_flask", "left", "axial", "upright")
+    mug = ObjectSpec("mug", "mug", "mug", "right")
+    est, gt = _perceive_twin(tmp_path / "b", "unscrew+pouring", {"bottle": "flask_octo", "mug": "mug_round"},
+                             {"bottle": ObjectPlacement(-0.2, 0.1, 0.0), "mug": ObjectPlacement(0.19, 0.03, 0.0)},
+                             [spec, mug])
+    T, T_true = est["bottle"].T_world_obj, gt["bottle"]
+    assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.002 and T[2, 2] > 0.9999

@@ -1,0 +1,41 @@
+"""task.yaml, workcell.yaml and the demo.json JSON Schema."""
+
+from __future__ import annotations
+
+
+import pytest
+
+from bidemosyn.errors import InputError, UnknownNameError
+from bidemosyn.workcell import load_workcell
+
+
+WORKCELL = """format: bidemosyn.workcell/1
+name: mine
+model: robot.xml
+arms:
+  left: {joints: [a, b], tcp_site: lt, gripper_actuator: lg, base_body: lb, home: [0, 0]}
+  right: {joints: [c, d], tcp_site: rt, gripper_actuator: rg, base_body: rb, home: [0, 0]}
+camera: {name: cam}
+table: {center: [0, 0, 0], size: [1.1, 0.7]}
+workspace: {center: [0, 0], size: [0.675, 0.615]}
+"""
+
+
+def test_user_workcell_file(tmp_path):
+    (tmp_path / "robot.xml").write_text("<mujoco/>")
+    p = tmp_path / "workcell.yaml"
+    p.write_text(WORKCELL)
+    wc = load_workcell(p)
+    assert wc.name == "mine" and wc.arms["left"].joints == ("a", "b") and wc.model_path == (tmp_path / "robot.xml").resolve()
+    assert wc.workspace.contains([[0.3, 0.3], [0.4, 0.0]]).tolist() == [True, False]
+    p.write_text(WORKCELL.replace("home: [0, 0]}\n  right", "home: [0]}\n  right"))
+    with pytest.raises(InputError, match=r"arms.left.home.*expected 2 finite numbers"):
+        load_workcell(p)
+    p.write_text(WORKCELL.replace("model: robot.xml", "model: nothere.xml"))
+    with pytest.raises(InputError, match="field 'model'.*not found"):
+        load_workcell(p)
+
+
+def test_unknown_workcell_name_lists_builtins():
+    with pytest.raises(UnknownNameError, match="unknown workcell"):
+        load_workcell("no-such-cell")
