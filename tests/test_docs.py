@@ -7,7 +7,8 @@
 - ``docs/results.md`` stays short.
 - No page reads like a diary.
 - Every ``from bidemosyn... import ...`` / ``import bidemosyn...`` in a code block of a page
-  imports, and every dotted ``bidemosyn.x.y`` a page names resolves.
+  imports, and every dotted ``bidemosyn.x.y`` a page names resolves (``CHANGELOG.md`` names
+  old paths on purpose and is left out of that check).
 """
 
 from __future__ import annotations
@@ -136,7 +137,9 @@ def _resolves(name: str) -> bool:
 
 
 # A name followed by ``/1`` is a file format's identifier (``bidemosyn.demo/1``), not a Python path.
-DOC_NAMES = sorted({(p.name, m.group(0)) for p in PAGES for m in DOTTED.finditer(p.read_text())
+# The changelog names old paths on purpose.
+DOC_NAMES = sorted({(p.name, m.group(0)) for p in PAGES if p.name != "CHANGELOG.md"
+                    for m in DOTTED.finditer(p.read_text())
                     if not re.match(r"/\d", p.read_text()[m.end():m.end() + 2])})
 
 
