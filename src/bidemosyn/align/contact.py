@@ -22,10 +22,8 @@ centre of the smaller box's points nearest to the bigger box, and their nearest 
 the bigger box. unscrew+pouring's pour is such a motion (the left arm tilts the flask over
 the mug the right arm holds; the boxes come within 1.4 mm at 105 deg): the closest points
 are the flask's top face (its mouth) and the mug's rim, so the mouth of the held-out
-`flask_tall` (23 mm taller) stays over the mug where the demo's was. Kept at its origin,
-the flask's mouth went 13 mm further out along the tilted axis: 10 mm past the mug's axis
-and 26 mm above the rim at the 145 deg pour, where the demo's flask is 3 mm short of the
-axis and 38 mm above it, and the stream landed on the far wall and the handle.
+`flask_tall` (23 mm taller) stays over the mug where the demo's was; kept at its origin,
+a taller flask's mouth moves out along the tilted axis and pours past the mug.
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ def register(app: typer.Typer) -> None:
         seed: int = typer.Option(0, "--seed", help="Random seed of every sampled configuration and scene."),
         json_out: bool = typer.Option(False, "--json", help="Print only the JSON figures on stdout."),
     ) -> None:
-        """Measure IK success and speed, trajectory validation and planning times (issue #6 protocol)."""
+        """Measure IK success and speed, trajectory validation and planning times (the ``robot check`` protocol)."""
         from rich.progress import Progress
 
         from ..robot.check import run_check

@@ -27,7 +27,7 @@ _BUILDERS = {
     "lerobot": (LEROBOT_RELPATH, write_lerobot),
     "hdf5": (HDF5_RELPATH, write_hdf5),
 }
-_EXPECTED_MS = {"lerobot": 900, "hdf5": 700, "zarr": 550}  # finalize_ms of the 400-capture bench, imports preloaded (session 4)
+_EXPECTED_MS = {"lerobot": 900, "hdf5": 700, "zarr": 550}  # typical finalize_ms of a 400-capture dataset, imports preloaded
 COVERAGE_PNG = "coverage.png"
 REJECTIONS_PNG = "rejections.png"
 REJECTIONS_MD = "rejections.md"

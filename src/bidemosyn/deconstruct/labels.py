@@ -1,6 +1,6 @@
 """Semantic labels: every arm motion is *variable* or *invariant* and has an anchor frame.
 
-Default rules (issue #2, section IV-A of the paper), applied per arm and transition while
+Default rules (section IV-A of the paper), applied per arm and transition while
 tracking each object's state (still where it was placed, or carried):
 
 - ``first-grasp-approach``, ``first-grasp``, ``first-grasp-lift``: the first approach, grasp

@@ -2,9 +2,8 @@
 
 Instances differ from the demo's (the ood splits hold objects 30 mm taller), but not by a
 multiple: a perceived box more than ``SIZE_FACTOR`` times the demo object's largest side
-(plus ``SIZE_SLACK``) is a wrong segment, e.g. inserting sample 2's cup, perceived 24 cm
-wide (3.4 cm in the scene) and 13 cm away, whose episode validated around the wrong box
-and failed in the twin.
+(plus ``SIZE_SLACK``) is a wrong segment (e.g. a cup merged with the table or a
+neighbour), and an episode validated around the wrong box fails on the real object.
 """
 
 from __future__ import annotations

@@ -30,8 +30,8 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    other arm's object (pressing's cup under the spout) or on an object's top (the press).
 5. Normalisation subtracts no data mean from X and R^T w (each is divided by its RMS per
    step, arm and dimension): the anchored mean trajectory alone is a strong pouring
-   policy (an untrained network with a mean-subtracting normaliser scored 5/5 in the
-   twin), so the network must produce the trajectory itself. The gripper is standardised.
+   policy, so a mean-subtracting normaliser would hand it to even an untrained network;
+   this way the network must produce the trajectory itself. The gripper is standardised.
 
 6. ``object_yaw`` (for objects lying at a yaw, e.g. plugpen's marker and cap): each object
    also has its own frame R_m = R Rz(psi_m), psi_m its horizontal principal axis

@@ -1,4 +1,4 @@
-"""The ``bidemosyn robot check`` protocol (issue #6): IK, validation and planning figures.
+"""The ``bidemosyn robot check`` protocol: IK, validation and planning figures.
 
 * IK: targets are FK of random collision-free, non-singular configurations within the
   limits (arms alternating); each IK is seeded from home; success = within 1 mm and 0.5 deg.

@@ -1,4 +1,4 @@
-"""Robot descriptions shipped by third-party PyPI packages (the generality test of issue #6).
+"""Robot descriptions shipped by third-party PyPI packages (to test that any robot works).
 
 ``example-robot-data`` (extra ``robots``) ships the Franka Emika Panda URDF with STL
 collision meshes. :func:`write_panda_workcell` writes a workcell that mounts two Panda

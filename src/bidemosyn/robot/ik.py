@@ -52,7 +52,7 @@ class IKConfig:
     """Tolerances and effort of the solver.
 
     Attributes:
-        pos_tol: metres; rot_tol: radians. The protocol of issue #6 accepts 1 mm / 0.5 deg;
+        pos_tol: metres; rot_tol: radians. ``bidemosyn robot check`` accepts 1 mm / 0.5 deg;
             the solver converges tighter by default.
         rot_weight: metres per radian weighting the orientation error against position.
         max_iters: LM iterations per seed.

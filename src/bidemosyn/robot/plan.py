@@ -44,9 +44,8 @@ class PlannerConfig:
     resolution: largest joint step (rad) between checked states along motions.
     range_: RRT-Connect extension length (rad, L2); 0 lets OMPL choose (20 % of the
         space diagonal, several radians for arms: longer edges and paths, slower here).
-        0.5 rad: on the 400-capture pouring bench, with the 6000-check budget, 33 of 35
-        plans succeed (1.2 rad: 34 of 65, and the failures sent captures through up to 25
-        more alignments; align+validate 11.5 -> 5.6 s of CPU).
+        0.5 rad: shorter edges let more plans succeed within a ``max_checks`` budget, and
+        every failed plan sends its capture through more alignments.
     simplify: shortcut and smooth the raw path.
     seed: base seed of the planner's random numbers; each plan draws from
         :func:`plan_seed` of it and the problem, so the same problem gives the same path

@@ -19,7 +19,7 @@ PRELOAD = (
     "bidemosyn.perception.occlusion", "bidemosyn.perception.specs", "bidemosyn.robot", "bidemosyn.dataset",
 )
 """Modules the fork server imports before forking the workers: everything a worker imports
-on its captures (measured), so that no worker imports anything itself."""
+on its captures, so that no worker imports anything itself."""
 
 FINALIZE_PRELOAD = ("pyarrow", "pyarrow.parquet", "h5py", "zarr")
 """The format writers' imports (~0.4 s of CPU), preloaded as well when the fork server
@@ -30,7 +30,7 @@ would delay the workers (the fork server would finish after the seeds)."""
 PARENT_PRELOAD = ("matplotlib.pyplot",)
 """The figures' imports (~0.35 s of CPU): the parent draws the figures while the workers
 build the formats, and imports these in a background thread once the workers run
-(:func:`import_in_background`), where it idles; in the fork server they delayed the
+(:func:`import_in_background`), where it idles; in the fork server they would delay the
 workers' start by about as much."""
 
 EXIT_MODULE = "bidemosyn.synthesize.forkserver_exit"

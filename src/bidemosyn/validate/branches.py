@@ -88,9 +88,9 @@ def approach_stays(robot, keyposes: list[Keypose], joints: list[dict[str, np.nda
     closes within :data:`GRASP_APPROACH` keyposes, and its TCP does not move straight
     (:func:`tcp_straight`) from ``k`` to the close or on the last approach (the segment into
     the keypose before the close): the joints swing onto another branch next to the object
-    it is about to grasp. Unscrew cell 24: a switch 3 cm before the grasp and back took the
-    open finger through the cap, and, planned around the bottle's collision shape, into the
-    corner of the square bottle, which that shape (a cylinder) does not cover."""
+    it is about to grasp, where an open finger can sweep through the object or into a part
+    of it that its collision shape does not cover (a square bottle's corner outside its
+    cylinder)."""
     g = [kp.arm(arm).gripper for kp in keyposes]
     close = next((j for j in range(k + 1, min(k + 1 + GRASP_APPROACH, len(g))) if g[j] == 1), None)
     if g[k] != 0 or close is None:

@@ -6,8 +6,8 @@ tilt at most ``CARRY_TILT_MARGIN`` more than on the straight segment (a full bot
 upright), the task objects may not touch each other unless they touch at the detour's
 ends (a pour, an insertion), and the detour keeps ``PLAN_CLEARANCE`` from the objects'
 shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape is only
-an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm; pouring grid
-cell 17's detour knocked it over).
+an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm), so a plan that
+grazes the shape can hit the real object.
 """
 
 from __future__ import annotations
@@ -22,9 +22,8 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
     """Before a plan replaces the straight segment ``states`` (M, dim): the carried objects'
     tilt bound (:func:`_limit_tilts`), and the task objects may not touch each other on the
     detour unless they touch at its ends (a pour, an insertion). The demo brings them
-    together on its own straight motion; a detour is a motion the demo never made, and
-    pouring sampled scene 29 planned the bottle 4 mm into the mug on its way to the pour:
-    both turned in the grippers (30 degrees) and the pour was blocked."""
+    together on its own straight motion; a detour is a motion the demo never made, and one
+    that pushes a carried object into the other turns both in the grippers."""
     world = validator.world
 
     def ends_free() -> bool:

@@ -7,9 +7,9 @@ opening) and on the retreat after a release any contact with those objects is al
 the last approach (it closes at the keypose after next) the gripper is open and moves
 toward the object: there the contact is allowed only at points inside the gap between its
 open fingers at the grasp (:func:`~bidemosyn.robot.regions.gripper_gap`), the part of the
-object it closes on. Allowing the whole object there hid open finger pads pressing the real
-object beside the grasp (the corner of a square bottle whose collision shape was too
-small). An object the other gripper holds keeps the whole object: the cap that the right
+object it closes on. Allowing the whole object there would hide open finger pads pressing
+the real object beside the grasp (e.g. the corner of a square bottle outside its collision
+shape). An object the other gripper holds keeps the whole object: the cap that the right
 arm twists off the bottle in the left hand is part of the bottle, whose shape spans the
 narrow neck and cap at the body's width (the open fingers round the cap are inside it). So
 does the retreat: in unscrew+pouring the cap is dropped into the mug, and the open fingers
