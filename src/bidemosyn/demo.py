@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .readers import as_array, as_choice, as_pose7, read_json, require, write_json_atomic
-from .errors import InputError
+from .errors import InputError, UnknownNameError
 from .geometry import T_to_pose7, pose7_to_T
 
 DEMO_FORMAT = "bidemosyn.demo/1"
@@ -139,8 +139,6 @@ class Demonstration:
         for obj in self.objects:
             if obj.name == name:
                 return obj
-        from .errors import UnknownNameError
-
         raise UnknownNameError("object", name, [o.name for o in self.objects])
 
     def to_json(self) -> dict[str, Any]:

@@ -6,9 +6,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import mujoco
 import numpy as np
 
+from ..robot.primitives import shape_primitives
 from .categories import category_prior
+from .pose import _footprint  # the estimator's own robust footprint rectangle
 from .spec import ObjectSpec
 
 ROUND_MARGIN = 0.002  # m added to a round object's (and a mug's cup) radius: fit error
@@ -79,8 +82,6 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, poin
     if shape == "mug":  # a square cup: its corners stick out of the round one by 41 % of its half width
         return T, size, "mug_box"
     p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
-    from .pose import _footprint  # the estimator's own robust footprint rectangle
-
     c, lw, x = _footprint(p[:, :2])
     if float(np.percentile(np.linalg.norm(p[:, :2] - c, axis=1), 99)) <= lw[0] / 2 + COVER_TOL:
         d = float(lw[0]) + 2 * ROUND_MARGIN
@@ -106,8 +107,6 @@ def outside_share(T_world_shape: np.ndarray, size: np.ndarray, shape: str, point
 def outside_distances(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray) -> np.ndarray:
     """Distance (N,) (m) of each observed point (N, 3) (world) outside the collision shape
     (0 inside): the nearest of its primitives, each distinct primitive measured once."""
-    from ..robot.primitives import shape_primitives
-
     pts = np.asarray(points_world, float)
     T = np.asarray(T_world_shape, float)
     p = (pts - T[:3, 3]) @ T[:3, :3]
@@ -122,8 +121,6 @@ def outside_distances(T_world_shape: np.ndarray, size: np.ndarray, shape: str, p
 
 def _outside(p: np.ndarray, prim) -> np.ndarray:
     """Distance (N,) of points ``p`` (object frame) outside one primitive (0 inside)."""
-    import mujoco
-
     R = np.zeros(9)
     mujoco.mju_quat2Mat(R, np.asarray(prim.quat, float))
     q = (p - prim.pos) @ R.reshape(3, 3)  # the primitive's own frame

@@ -10,8 +10,11 @@ import numpy as np
 from ..capture import Capture
 from ..errors import InputError
 from .cloud import SceneCloud, pixels_to_world, scene_cloud
+from .occlusion import occluded_outline
 from .pose import MIN_POINTS, estimate_pose
+from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
+from .segment.classic import ClassicConfig
 from .spec import ObjectEstimate, ObjectSpec
 
 DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
@@ -41,8 +44,6 @@ def build_segmenter(name: str, workcell: Any = None, seed: int = 0, **options: A
     """A segmenter by name; ``classic`` gets the workcell's workspace split and, when the
     workcell's robot model loads, a robot masker."""
     if name == "classic":
-        from .segment.classic import ClassicConfig
-
         if "config" not in options:
             keys = set(ClassicConfig.__dataclass_fields__)
             cfg = {k: options.pop(k) for k in list(options) if k in keys}
@@ -50,8 +51,6 @@ def build_segmenter(name: str, workcell: Any = None, seed: int = 0, **options: A
             cfg.setdefault("seed", seed)
             options["config"] = ClassicConfig(**cfg)
         if workcell is not None and "robot" not in options:
-            from .robot_mask import robot_masker
-
             options["robot"] = robot_masker(workcell.model_path, {a: c.joints for a, c in workcell.arms.items()})
     return make_segmenter(name, **options)
 
@@ -71,8 +70,6 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
                   min_height: float = MIN_HEIGHT) -> ObjectPoints:
     """The points of a mask; at most ``max_points``, evenly spread over it (the occluded
     outline points are always kept)."""
-    from .occlusion import occluded_outline
-
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     if len(rows) == 0:
         return ObjectPoints(np.zeros((0, 3)), np.zeros((0, 3), np.uint8), np.zeros(mask.shape, bool), np.zeros(0, bool))

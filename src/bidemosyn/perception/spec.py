@@ -19,6 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .categories import SHAPES
+
 SYMMETRIES = ("none", "axial")
 RESTS = ("upright", "lying", "any")
 ORIGINS = ("center", "contact")
@@ -69,8 +71,6 @@ class ObjectSpec:
         if self.origin == "contact" and self.rests == "lying":
             raise ValueError(f"object '{self.name}': origin 'contact' needs rests 'upright' (or 'any')")
         if self.shape is not None:
-            from .categories import SHAPES
-
             if self.shape not in SHAPES:
                 raise ValueError(f"object '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}")
 

@@ -11,6 +11,7 @@ from typing import Any
 
 from ..demo import Demonstration
 from ..errors import InputError
+from ..taskspec import find_task_spec
 from .categories import ALIASES, CATEGORIES, category_prior
 from .spec import ObjectSpec
 
@@ -28,8 +29,6 @@ def category_from_prompt(prompt: str) -> str:
 
 def specs_from_demo(demo: Demonstration) -> tuple[list[ObjectSpec], str | None]:
     """The demo's object specs and the task's segmenter name (None if unspecified)."""
-    from ..taskspec import find_task_spec
-
     task = find_task_spec(demo.path) if demo.path is not None else None
     return specs_for(demo, task), (task.segmenter if task is not None else None)
 

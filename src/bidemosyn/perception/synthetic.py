@@ -12,11 +12,14 @@ so its ``T_world_obj`` is the ground truth of the estimator.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
-from ..capture import Camera, Capture
-from ..geometry import R_to_quat, make_T, rot_z
+from ..capture import Camera, Capture, save_capture
+from ..geometry import R_to_quat, T_to_pose7, make_T, rot_z
+from ..readers import write_json_atomic
 
 WIDTH, HEIGHT, FOVY_DEG = 960, 540, 45.0
 CAMERA_POS = (0.0, -0.45, 1.0)
@@ -254,14 +257,6 @@ def save_synthetic(capture: Capture, directory, *, masks: bool = False):
     """Write a rendered capture as a capture dir with a twin-style ``gt.json``
     (``{"objects": {name: {"pose", "instance", "size"}}}``) and, if ``masks``, the true
     masks as ``masks/<name>.png`` (input of the ``masks`` segmenter)."""
-    from pathlib import Path
-
-    from PIL import Image
-
-    from ..readers import write_json_atomic
-    from ..capture import save_capture
-    from ..geometry import T_to_pose7
-
     gt = capture.meta.get("gt", {})
     meta = {k: v for k, v in capture.meta.items() if k != "gt"}
     d = save_capture(Capture(capture.rgb, capture.depth, capture.camera, meta, capture.robot_joints), directory)

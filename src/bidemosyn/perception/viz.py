@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 from ..capture import Capture
 from ..geometry import T_inv
@@ -43,8 +44,6 @@ def overlay(capture: Capture, estimates: Mapping[str, ObjectEstimate], axis_leng
 
 
 def save_overlay(capture: Capture, estimates: Mapping[str, ObjectEstimate], path: str | Path) -> Path:
-    from PIL import Image
-
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(overlay(capture, estimates)).save(path)

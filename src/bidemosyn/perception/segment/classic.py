@@ -26,6 +26,7 @@ from ..cloud import SceneCloud
 from ..order_stats import median, percentile
 from ..robot_mask import RobotMasker
 from ..spec import ObjectSpec
+from .assign import min_cost_assignment
 from .kmeans import kmeans2, rgb_to_lab
 
 
@@ -177,8 +178,6 @@ class ClassicSegmenter:
         return match, zone
 
     def _assign(self, specs, clusters):
-        from .assign import min_cost_assignment
-
         match, zone = self._costs(specs, clusters)
         total = match + zone
         big = 1e6

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from PIL import Image
 
 from ...capture import Capture
 from ...errors import InputError, MissingExtraError
@@ -84,8 +85,6 @@ class Sam2BoxMasker:
         self._cache: tuple[int, Any] | None = None
 
     def _embeddings(self, rgb: np.ndarray):
-        from PIL import Image
-
         key = id(rgb)
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
@@ -146,8 +145,6 @@ class Florence2Sam2Segmenter:
         return boxes[0]
 
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
-        from PIL import Image
-
         image = Image.fromarray(capture.rgb)
         out = {}
         for spec in specs:
