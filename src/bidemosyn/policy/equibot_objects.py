@@ -57,7 +57,7 @@ from torch import nn
 from .config import PolicyConfig
 from .dp3 import STD_FLOOR, _t
 from .equibot import _rot_in, _rot_out
-from .objects import SceneFrame, scene_frame
+from .objects import SceneFrame, scene_frame, world_gravity
 from .so3 import aa_to_quat, cumulative, quat_mul, quat_to_aa, steps
 from .vn import VNBlock
 
@@ -132,8 +132,6 @@ class ObjectEquiBotEncoder(nn.Module):
 
     def invariants(self, state: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
         """Raw invariant proprioception and object geometry (B, 26 + 10M; 26 + 4M without extents)."""
-        from .objects import world_gravity
-
         st = state.reshape(-1, 2, 13)
         c_arm = fr.c[:, [0, self.objects - 1]]  # (B, 2, 3): each arm's object
         L = fr.L[:, None, None]

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..dataset.features import integrate_actions
 from ..geometry import pose7_to_T, rotation_angle
+from .inference import keypose_from_state
 
 
 class OfflineErrors(NamedTuple):
@@ -32,8 +33,6 @@ def keypose_errors(actions: np.ndarray, start_state: np.ndarray, tcp_pose: np.nd
                    target_actions: np.ndarray) -> OfflineErrors:
     """Errors of predicted actions (E, K, 14) integrated from start states (E, 26), against
     target poses tcp_pose (E, K, 2, 7) and target gripper commands in actions (E, K, 14)."""
-    from .inference import keypose_from_state
-
     pos, rot, grip = [], [], []
     for a, s0, tcp, tgt in zip(actions, start_state, tcp_pose, target_actions):
         kps = integrate_actions(keypose_from_state(np.asarray(s0, float)), a)

@@ -16,11 +16,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..console import err_console
 from ..errors import InputError
 from ._torch import require_torch
 from .checkpoint import load_checkpoint, save_checkpoint
 from .config import TrainConfig, auto_threads
 from .data import load_episodes
+from .evaluate import offline_errors
 
 EVAL_EPISODES = 64
 
@@ -75,7 +77,6 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
     """
     torch = require_torch("bidemosyn train")
     from .ema import EMA
-    from .evaluate import offline_errors
     from .model import BimanualDiffusionPolicy
     from .sampling import subsample
 
@@ -124,8 +125,6 @@ def train(dataset: str | Path, run_dir: str | Path, cfg: TrainConfig, resume: bo
                 "dataset": str(episodes.path)}
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    from ..console import err_console
 
     stop = cfg.epochs if stop_at is None else max(epoch0, min(cfg.epochs, stop_at))
     t_start, samples = time.perf_counter(), 0

@@ -2,7 +2,7 @@
 
 ``classic`` (default, no weights), ``masks`` (user-supplied PNGs), ``florence2-sam2``
 (open-vocabulary boxes then SAM2 masks, through ``transformers``) and ``yoloe``
-(through ``ultralytics``). Backends load lazily: naming one imports only its module.
+(through ``ultralytics``). The optional backends load lazily: naming one imports only its module.
 """
 
 from __future__ import annotations
