@@ -22,11 +22,14 @@ import numpy as np
 
 from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, identity_alignment
 from ..capture import load_capture
-from ..demo import ARMS
+from ..dataset import Episode, Rejection, fps_sample
+from ..demo import ARMS, ArmState, Keypose
 from ..errors import BiDemoSynError
-from ..geometry import T_to_pose7
+from ..geometry import T_to_pose7, make_T, rot_x, rot_z
+from ..perception import perceive
 from ..perception.collision_shape import collision_boxes
 from ..perception.plausible import implausible_size
+from ..robot import RobotModel
 from ..validate.trajectory import DENSE_DT, TrajectoryChecker
 from .seed import Seed, follow_reference_yaw, select_seed
 
@@ -77,8 +80,6 @@ def _turned(seed: Seed, poses: dict[str, ObjectPose], turn: float) -> dict[str, 
     (z when upright, x when lying)."""
     if not turn:
         return poses
-    from ..geometry import make_T, rot_x, rot_z
-
     out = dict(poses)
     for s in seed.object_specs:
         if s.symmetry == "axial" and s.name in poses:
@@ -105,8 +106,6 @@ class _Clock:
         self._t = now
 
     def reject(self, stage: str, reason: str, detail: str = "", objects=None, meta=None):
-        from ..dataset import Rejection
-
         self.lap(stage)
         return Rejection(self.name, stage, reason, detail, objects or {}, dict(self.timing), meta or {})
 
@@ -115,8 +114,6 @@ def object_cloud(estimates, points: int, seed: int) -> np.ndarray:
     """The episode observation: every object's masked points, xyz (world, m) + rgb in [0, 1],
     farthest-point sampled to ``points`` rows (points, 6) float32. Training and test time
     (``twin eval``) share it."""
-    from ..dataset import fps_sample
-
     cloud = np.concatenate(
         [np.hstack([e.points, np.asarray(e.colors, np.float32) / 255.0]) for e in estimates.values()]
     ).astype(np.float32)
@@ -127,8 +124,6 @@ class Synthesizer:
     """Turns capture dirs into episodes; build one per worker process."""
 
     def __init__(self, seeds: Sequence[Seed], workcell, config: SynthesisConfig = SynthesisConfig()):
-        from ..robot import RobotModel
-
         if not seeds:
             raise ValueError("at least one seed demo is needed")
         self.seeds, self.workcell, self.config = list(seeds), workcell, config
@@ -150,9 +145,6 @@ class Synthesizer:
         return self._run_loaded(capture, _Clock(capture.name))
 
     def _run_loaded(self, capture, clock: "_Clock"):
-        from ..dataset import Episode
-        from ..perception import perceive
-
         meta = dict(capture.meta)
         seed = self.seeds[0]
         seg = self.config.segmenter or (seed.spec.segmenter if seed.spec is not None else "classic")
@@ -236,8 +228,6 @@ class Synthesizer:
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (``robot_state.json``); else the
         demo's recorded start joints; else the workcell's home."""
-        from ..demo import ARMS
-
         robot = self.checker.robot
         rec = capture.robot_joints or {}
         k0 = seed.demo.keyposes[0]
@@ -251,8 +241,6 @@ class Synthesizer:
 
     def _start_keypose(self, q_start: dict[str, np.ndarray]):
         """The episode's start state: FK of the start joints, grippers open."""
-        from ..demo import ARMS, ArmState, Keypose
-
         robot = self.checker.robot
         arms = [ArmState(robot.fk(a, q_start[a.value]), 0, q_start[a.value]) for a in ARMS]
         return Keypose(0.0, arms[0], arms[1])

@@ -8,12 +8,19 @@ the number of workers never changes the dataset.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
+from ..console import err_console
+from ..dataset import DatasetWriter
+from ..demo import ARMS, load_demo
 from ..errors import InputError
+from ..geometry import T_to_pose7
+from ..robot import RobotModel
+from ..workcell import load_workcell
 from .pipeline import SynthesisConfig, Synthesizer
 from .seed import Seed, load_seed
 from .forkserver import import_in_background
@@ -41,9 +48,6 @@ class SeedCheck(NamedTuple):
 def check_seeds(demo_dirs: Sequence[str | Path]) -> SeedCheck:
     """Cheap checks of the seed demos: readable, one workcell, one task, one keypose count,
     an ``observation/`` frame each."""
-    from ..demo import load_demo
-    from ..workcell import load_workcell
-
     if not demo_dirs:
         raise InputError("give at least one --demo", field="--demo")
     demos = [load_demo(d) for d in demo_dirs]
@@ -80,8 +84,6 @@ def synthesize(
     pipeline while this process opens the dataset and deconstructs and perceives the seeds
     once; the workers get them ready-made.
     """
-    from ..dataset import DatasetWriter
-
     clock = _Phases()
     if workers > 1:
         prestart()  # the fork server imports the pipeline while this process prepares the seeds
@@ -151,8 +153,6 @@ def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check:
 
 def _process_age() -> float:
     """Seconds since this process started (Linux ``/proc``; 0 elsewhere)."""
-    import os
-
     try:
         with open("/proc/self/stat") as f:
             start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])
@@ -165,7 +165,7 @@ def _process_age() -> float:
 
 def _cpu_seconds() -> dict[str, float]:
     """User + system CPU seconds of this process so far (its workers: ``WorkerPool.cpu_seconds``)."""
-    import resource
+    import resource  # Unix only: the module stays importable elsewhere
 
     own = resource.getrusage(resource.RUSAGE_SELF)
     return {"parent": round(own.ru_utime + own.ru_stime, 2), "workers": 0.0}
@@ -173,10 +173,6 @@ def _cpu_seconds() -> dict[str, float]:
 
 def _base_poses(workcell) -> dict[str, list[float]]:
     """Each arm's base pose7 in the world frame (dataset metadata)."""
-    from ..demo import ARMS
-    from ..geometry import T_to_pose7
-    from ..robot import RobotModel
-
     robot = RobotModel.from_workcell(workcell)
     return {a.value: T_to_pose7(robot.arms[a].T_world_base).tolist() for a in ARMS}
 
@@ -190,8 +186,6 @@ class _progress:
     def __enter__(self):
         if self.enabled:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
-            from ..console import err_console
 
             self._p = Progress("synthesize", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console)
             self._p.start()

@@ -19,6 +19,8 @@ from ..demo import Demonstration, load_demo
 from ..errors import InputError
 from ..geometry import make_T, rotation_angle
 from ..deconstruct.collision_hook import collision_hook_for
+from ..perception import perceive
+from ..perception.specs import specs_for
 from ..taskspec import TaskSpec, find_task_spec
 
 
@@ -49,9 +51,6 @@ class Seed:
 
 def load_seed(demo_dir: str | Path, *, segmenter: str | None = None, workcell=None, seed: int = 0) -> Seed:
     """Load, deconstruct and perceive a demo dir. Its ``observation/`` capture is required."""
-    from ..perception import perceive
-    from ..perception.specs import specs_for
-
     demo = load_demo(demo_dir)
     spec = find_task_spec(demo_dir)
     if demo.observation_dir is None:

@@ -24,6 +24,8 @@ import pickle
 from collections.abc import Iterator, Sequence
 from typing import Any
 
+from ..dataset import Episode, prepare_episode
+from ..perception.robot_mask import cached_renders, load_renders
 from .forkserver import PRELOAD, prestart
 from .pipeline import SynthesisConfig, Synthesizer
 
@@ -40,8 +42,6 @@ class WorkerPool:
     each with a :class:`Synthesizer` built from ``seeds`` (no seed is perceived again)."""
 
     def __init__(self, workers: int, seeds: Sequence[Any], workcell: Any, config: SynthesisConfig):
-        from ..perception.robot_mask import cached_renders
-
         prestart()
         blob = pickle.dumps((list(seeds), cached_renders()), protocol=pickle.HIGHEST_PROTOCOL)
         ctx = mp.get_context("forkserver")
@@ -104,8 +104,6 @@ def _init_worker(blob: bytes, workcell: Any, config: SynthesisConfig) -> None:
 
     cv2.setNumThreads(1)  # one worker per core: no oversubscription
     try:
-        from ..perception.robot_mask import load_renders
-
         seeds, renders = pickle.loads(blob)
         load_renders(renders)
         _WORKER = Synthesizer(seeds, workcell, config)
@@ -116,8 +114,6 @@ def _init_worker(blob: bytes, workcell: Any, config: SynthesisConfig) -> None:
 def _work(capture: str) -> Any:
     """One capture in a worker: the episode is converted to its shard here, so the parent
     only writes bytes."""
-    from ..dataset import Episode, prepare_episode
-
     if _INIT_ERROR is not None:
         raise _INIT_ERROR
     assert _WORKER is not None
