@@ -17,6 +17,8 @@ import mujoco
 import numpy as np
 
 from ..demo import Arm
+from ..robot.collision import CollisionWorld
+from ..robot.obstacles import Obstacle
 from .scene import Scene
 
 SEGMENT_STEPS = 8   # joint-space samples per keypose segment (the executor moves in straight joint lines)
@@ -54,9 +56,6 @@ class ObjectClearance:
     other than ``exclude`` (the object the arm is about to grasp)."""
 
     def __init__(self, scene: Scene, robot, exclude: str):
-        from ..robot.collision import CollisionWorld
-        from ..robot.obstacles import Obstacle
-
         self.names = tuple(n for n in scene.objects if n != exclude)
         obstacles = [Obstacle.hull(n, object_hull_points(scene, n)) for n in self.names]
         self.world = CollisionWorld(robot, obstacles) if obstacles else None

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import mujoco
 import numpy as np
 
 from .scene import Scene
@@ -63,8 +64,6 @@ class ContactClassifier:
     def first_collision(self, open_arms: frozenset[str] = frozenset()) -> Collision | None:
         """The first unexpected collision among the current contacts, if any; ``open_arms``
         are the arms whose gripper is commanded open."""
-        import mujoco
-
         m, d = self.scene.model, self.scene.data
         for i in range(d.ncon):
             c = d.contact[i]
@@ -97,8 +96,6 @@ class ContactClassifier:
         return None
 
     def _hit(self, kind: str, g1: int, g2: int, i: int) -> Collision:
-        import mujoco
-
         m, d = self.scene.model, self.scene.data
         mujoco.mj_contactForce(m, d, i, self._force)
         name = lambda g: m.geom(g).name or f"geom{g}"  # noqa: E731

@@ -20,6 +20,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..demo import Keypose
+from ..robot.ik import IKSolver
+from ..robot.model import RobotModel
 from .contacts import CollisionLimits, ContactClassifier
 from .scene import Scene
 
@@ -76,9 +78,6 @@ def ik_solver(scene: Scene) -> Any:
     """The IK solver (``bidemosyn.robot``) of the scene's workcell, cached per workcell file."""
     key = str(scene.workcell.path)
     if key not in _SOLVERS:
-        from ..robot.ik import IKSolver
-        from ..robot.model import RobotModel
-
         _SOLVERS[key] = IKSolver(RobotModel.from_workcell(scene.workcell))
     return _SOLVERS[key]
 

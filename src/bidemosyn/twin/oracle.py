@@ -17,13 +17,15 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..demo import ArmState, Keypose
+from ..demo import Arm, ArmState, Keypose
 from ..geometry import T_inv, make_T, rot_z
-from .executor import ExecutionResult, execute
+from ..robot.collision import CollisionWorld
+from .clearance import ObjectClearance
+from .executor import ExecutionResult, execute, ik_solver
 from .sampler import SceneSpec
 from .scene import Scene, build_scene
 from .tasks import get_task
-from .tasks.base import Script, Task
+from .tasks.base import Anchor, Script, Task
 
 
 class DemoReference(NamedTuple):
@@ -75,10 +77,6 @@ def _anchor_T(task: Task, ref: DemoReference, scene: Scene, anc: Any, yaw: float
 
 
 def _feasible_yaw(task: Task, ref: DemoReference, scene: Scene, name: str) -> float:
-    from ..demo import Arm
-    from .clearance import ObjectClearance
-    from .executor import ik_solver
-
     solver = ik_solver(scene)
     world = _collision_world(scene)
     others = ObjectClearance(scene, solver.robot, exclude=name)
@@ -117,8 +115,6 @@ def symmetry_yaws(instance: Any, opening: float, margin: float = 0.002) -> tuple
 
 
 def task_anchor(name: str) -> Any:
-    from .tasks.base import Anchor
-
     return Anchor("object", name)
 
 
@@ -129,9 +125,6 @@ def _collision_world(scene: Scene) -> Any:
     """Robot-only collision world (self and table) of the scene's workcell, cached."""
     key = str(scene.workcell.path)
     if key not in _WORLDS:
-        from ..robot.collision import CollisionWorld
-        from .executor import ik_solver
-
         _WORLDS[key] = CollisionWorld(ik_solver(scene).robot)
     return _WORLDS[key]
 

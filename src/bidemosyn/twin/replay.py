@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..dataset.reader import open_dataset
 from ..demo import ArmState, Keypose
 from ..errors import InputError
 from ..geometry import pose7_to_T
@@ -124,8 +125,6 @@ def replay_dataset(dataset: str | Path, captures: str | Path | None = None,
 
     The scene comes from ``captures/<capture>/`` when ``captures`` is given, else from the
     episode's stored capture meta (task, instances, placement)."""
-    from ..dataset.reader import open_dataset
-
     report = ReplayReport()
     with open_dataset(dataset) as ds:
         n = len(ds)

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
+import mujoco
 import numpy as np
 
 from ..geometry import make_T, rot_z
@@ -69,8 +70,6 @@ class Scene:
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps (threads are updated every step)."""
-        import mujoco
-
         if not self.threads and not self.hooks:
             mujoco.mj_step(self.model, self.data, nstep=n)
             return
@@ -134,8 +133,6 @@ def place_table(spec: Any, wc: Workcell) -> np.ndarray:
 
 def go_home(scene: Scene) -> None:
     """Arms at their home joints (position and target), grippers open."""
-    import mujoco
-
     d = scene.data
     for name, cfg in scene.workcell.arms.items():
         idx = scene.arms[name]
@@ -154,8 +151,6 @@ def _descends(model: Any, body: int, root: int) -> bool:
 
 
 def arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
-    import mujoco
-
     out = {}
     for name, cfg in wc.arms.items():
         jids = [model.joint(j).id for j in cfg.joints]

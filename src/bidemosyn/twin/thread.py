@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
+import mujoco
 import numpy as np
 
 from .instances import CappedBottle
@@ -31,8 +32,6 @@ def find_thread(model: Any, handle: ObjectHandle) -> Thread:
     inst = getattr(handle.instance, "upright", handle.instance)  # a lying bottle's upright instance
     if not isinstance(inst, CappedBottle):
         raise TypeError(f"object {handle.name!r} is a {inst.category}, not a capped_bottle")
-    import mujoco
-
     eq_ids = np.array([
         mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, f"{handle.name}_thread_{j}")
         for j in ("slide_x", "slide_y", "hinge_x", "hinge_y", "slide_z")

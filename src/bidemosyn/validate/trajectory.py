@@ -20,7 +20,14 @@ import numpy as np
 from ..align.contact import insertion_arm
 from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
-from ..geometry import T_inv
+from ..geometry import T_inv, make_T
+from ..robot.collision import CollisionWorld
+from ..robot.ik import IKConfig, IKSolver
+from ..robot.ik_cache import CachedIK
+from ..robot.obstacles import Obstacle
+from ..robot.plan import PlannerConfig
+from ..robot.regions import gripper_gap
+from ..robot.validate import TrajectoryValidator
 from .branches import approach_stays, branch_around, stands_still, tcp_straight
 from .detour import before_plan
 from .grasp_window import grasp_contacts
@@ -71,10 +78,6 @@ class TrajectoryChecker:
     whichever worker validates the capture and whatever it validated before."""
 
     def __init__(self, robot, ik_config=None, planner_config=None, seed: int = 0):
-        from ..robot.ik import IKConfig, IKSolver
-        from ..robot.ik_cache import CachedIK
-        from ..robot.plan import PlannerConfig
-
         self.robot = robot
         self.ik = CachedIK(IKSolver(robot, ik_config or IKConfig(n_seeds=8)))  # alignments share keyposes
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
@@ -84,11 +87,6 @@ class TrajectoryChecker:
 
     def _world(self, names: tuple[str, ...], allow: tuple[tuple[str, str], ...]):
         """The collision world and validator for these objects and contact rules (cached)."""
-        from ..geometry import make_T
-        from ..robot.collision import CollisionWorld
-        from ..robot.obstacles import Obstacle
-        from ..robot.validate import TrajectoryValidator
-
         key = (names, allow)
         if key not in self._worlds:
             far = [Obstacle.box(n, make_T(p=[0, 0, -10.0 - i]), [0.01] * 3) for i, n in enumerate(names)]
@@ -255,8 +253,6 @@ class TrajectoryChecker:
 def _gaps(robot):
     """{arm: the gap between its open fingers (TCP frame)}, or None when a gripper has no
     two fingers (then the grasp contacts are allowed on the whole object)."""
-    from ..robot.regions import gripper_gap
-
     if any(len(robot.arms[a].gripper_qpos_adr) < 2 for a in ARMS):
         return None
     return {a: gripper_gap(robot, a) for a in ARMS}
