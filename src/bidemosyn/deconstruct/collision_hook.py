@@ -5,6 +5,7 @@ from __future__ import annotations
 from . import CollisionFree, always_free
 from ..demo import Demonstration
 from ..errors import BiDemoSynError
+from ..workcell import load_workcell
 
 
 def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
@@ -13,9 +14,8 @@ def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
     Deconstruction needs only ``demo.json``: a workcell that cannot be loaded never makes it
     fail, it only disables the collision check.
     """
-    try:
+    try:  # the robot stack is imported here: if it cannot load, only the check is off
         from ..robot import make_collision_free_hook  # type: ignore[attr-defined]
-        from ..workcell import load_workcell
 
         wc = load_workcell(demo.workcell)
     except (ImportError, BiDemoSynError) as exc:

@@ -14,6 +14,19 @@ from typing import NamedTuple
 
 from ..demo import ARMS, ArmState, Keypose
 from ..errors import BiDemoSynError
+from ..perception import ObjectSpec, perceive
+from ..policy import Policy
+from ..robot import RobotModel
+from ..synthesize import SynthesisConfig
+from ..synthesize.pipeline import object_cloud
+from ..synthesize.run import build_synthesizer
+from ..twin.executor import execute
+from ..twin.oracle import demo_reference, retarget
+from ..twin.render import render_capture
+from ..twin.sampler import sample_scenes
+from ..twin.scene import build_scene
+from ..twin.tasks import get_task
+from ..workcell import load_workcell
 from .failures import FailureTolerances, execution_failure, grasp_failure, perception_failed
 
 
@@ -40,8 +53,6 @@ Predictor = Callable[[Observation, int], list[Keypose]]
 
 def object_specs_of(task) -> list:
     """Perception specs from the twin task's category-level object descriptions."""
-    from ..perception import ObjectSpec
-
     return [ObjectSpec(o.name, o.prompt, o.category, o.arm.value, o.symmetry, o.rests) for o in task.objects]
 
 
@@ -52,10 +63,6 @@ def policy_predictor(run_dir, points: int = 1024, state_platform: str = "primary
     its home), so a policy runs unchanged on another embodiment: only its predicted
     world-frame TCP poses travel, through the new platform's own IK.
     """
-    from ..policy import Policy
-    from ..robot import RobotModel
-    from ..synthesize.pipeline import object_cloud
-
     policy = Policy.load(run_dir)
     robot = RobotModel.from_workcell(state_platform)
     home = Keypose(0.0, *(ArmState(robot.fk(a, robot.home(a)), 0) for a in ARMS))
@@ -69,9 +76,6 @@ def policy_predictor(run_dir, points: int = 1024, state_platform: str = "primary
 
 def align_baseline(demo_dir) -> Predictor:
     """Training-free: perceive, align and validate at test time with the synthesis pipeline."""
-    from ..synthesize import SynthesisConfig
-    from ..synthesize.run import build_synthesizer
-
     synth = build_synthesizer([demo_dir], SynthesisConfig())
 
     def predict(obs: Observation, seed: int) -> list[Keypose]:
@@ -92,15 +96,6 @@ class _Rejected(Exception):
 def run_trials(task_name: str, predictor: Predictor, *, trials: int, split: str, seed: int, platform: str = "primary",
                tolerances: FailureTolerances = FailureTolerances(), progress: Callable[[], None] | None = None) -> list[Outcome]:
     """``trials`` scenes of ``task_name`` sampled with ``seed``, one outcome each."""
-    from ..perception import perceive
-    from ..twin.executor import execute
-    from ..twin.oracle import demo_reference, retarget
-    from ..twin.render import render_capture
-    from ..twin.sampler import sample_scenes
-    from ..twin.scene import build_scene
-    from ..twin.tasks import get_task
-    from ..workcell import load_workcell
-
     task = get_task(task_name)
     wc = load_workcell(platform)
     specs = object_specs_of(task)

@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..demo import Arm
+from ..errors import UnknownNameError
 from ..geometry import make_T, rot_x, rot_y, rot_z
 from ..workcell import Workcell
 from .obstacles import Obstacle
@@ -83,8 +84,6 @@ def blocked_scene(name: str, rng: np.random.Generator, workcell: Workcell, arm: 
     elif name == "pillar":
         half = [0.04, 0.04, rng.uniform(0.3, 0.4)]
     else:
-        from ..errors import UnknownNameError
-
         raise UnknownNameError("blocked scene", name, BLOCKED_SCENES)
     box = Obstacle.box(name, make_T(np.eye(3), [cx, cy, z0 + half[2]]), half)
     return BlockedScene(name, arm, T_start, T_goal, box)
