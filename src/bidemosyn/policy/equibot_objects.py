@@ -30,8 +30,8 @@ spread mixes the objects' distance with their size. Here (see :mod:`.objects`):
    other arm's object (pressing's cup under the spout) or on an object's top (the press).
 5. Normalisation subtracts no data mean from X and R^T w (each is divided by its RMS per
    step, arm and dimension): the anchored mean trajectory alone is a strong pouring
-   policy (an untrained network with a mean-subtracting normaliser scored 5/5 in the
-   twin), so the network must produce the trajectory itself. The gripper is standardised.
+   policy, so a mean-subtracting normaliser would hand it to even an untrained network;
+   this way the network must produce the trajectory itself. The gripper is standardised.
 
 6. ``object_yaw`` (for objects lying at a yaw, e.g. plugpen's marker and cap): each object
    also has its own frame R_m = R Rz(psi_m), psi_m its horizontal principal axis
@@ -57,7 +57,7 @@ from torch import nn
 from .config import PolicyConfig
 from .dp3 import STD_FLOOR, _t
 from .equibot import _rot_in, _rot_out
-from .objects import SceneFrame, scene_frame
+from .objects import SceneFrame, scene_frame, world_gravity
 from .so3 import aa_to_quat, cumulative, quat_mul, quat_to_aa, steps
 from .vn import VNBlock
 
@@ -132,8 +132,6 @@ class ObjectEquiBotEncoder(nn.Module):
 
     def invariants(self, state: torch.Tensor, fr: SceneFrame) -> torch.Tensor:
         """Raw invariant proprioception and object geometry (B, 26 + 10M; 26 + 4M without extents)."""
-        from .objects import world_gravity
-
         st = state.reshape(-1, 2, 13)
         c_arm = fr.c[:, [0, self.objects - 1]]  # (B, 2, 3): each arm's object
         L = fr.L[:, None, None]
