@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import typer
 
+from ..dataset.writer import WriterConfig
 from .common import emit_json, err_console, handle_errors
+from .options import FIELDS, config_options
 
 
 def register(app: typer.Typer) -> None:
@@ -32,9 +35,10 @@ def register(app: typer.Typer) -> None:
 
     @group.command("build")
     @handle_errors
+    @config_options(WriterConfig, "writer", only=("formats",))
     def build(
         directory: Path = typer.Argument(..., help="dataset dir written by synthesize"),
-        formats: str = typer.Option("zarr,lerobot,hdf5", help="comma-separated: zarr, lerobot, hdf5"),
+        writer: dict[str, Any] = FIELDS,
         as_json: bool = typer.Option(False, "--json", help="print report.json's content"),
     ) -> None:
         """Rebuild formats, report.json and figures from the shards (no new capture)."""
@@ -45,8 +49,7 @@ def register(app: typer.Typer) -> None:
             from ..errors import InputError
 
             raise InputError(f"not a dataset dir (no {JOURNAL_NAME})", directory)
-        names = tuple(f.strip() for f in formats.split(",") if f.strip())
-        report = DatasetWriter(directory, formats=names, resume=True).finalize()
+        report = DatasetWriter(directory, formats=writer["formats"], resume=True).finalize()
         if as_json:
             emit_json(report.to_json())
         else:

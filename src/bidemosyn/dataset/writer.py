@@ -25,7 +25,7 @@ import fcntl
 import threading
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -54,8 +54,8 @@ class WriterConfig:
             torn by a power loss fails its checksum on resume and is redone.
     """
 
-    formats: tuple[str, ...] = FORMATS
-    durable: bool = True
+    formats: tuple[str, ...] = field(default=FORMATS, metadata={"help": "Formats to build: zarr, lerobot, hdf5."})
+    durable: bool = field(default=True, metadata={"help": "fsync episodes.jsonl after every line."})
 
     def __post_init__(self) -> None:
         formats = (self.formats,) if isinstance(self.formats, str) else tuple(self.formats)

@@ -75,26 +75,37 @@ class PolicyConfig:
             +3-4 sigma in size).
     """
 
-    policy: str = "dp3"
-    points: int = 512
-    encoder_hidden: int = 64
-    encoder_layers: int = 4
-    obs_dim: int = 128
-    state_embed: int = 64
-    arm_channels: int = 32
-    fused_channels: int = 128
-    diffusion_steps: int = 100
-    inference_steps: int = 8
-    rho: float = 0.5
-    length_scale: float = 1.0
-    jitter: float = 0.05
-    frame: str = "objects"
-    objects: int = 2
-    rotations: str = "steps"
-    extents: bool = False
-    object_yaw: bool = False
-    anchors: str = "own"
-    clamp_invariants: float = 0.0
+    policy: str = field(default="dp3", metadata={"help": "dp3 | equibot"})
+    points: int = field(default=512, metadata={"help": "Points per cloud fed to the encoder."})
+    encoder_hidden: int = field(default=64, metadata={
+        "help": "dp3: PointNet base width; equibot: vector-neuron channels."})
+    encoder_layers: int = field(default=4, metadata={"help": "Equivariant layers (equibot)."})
+    obs_dim: int = field(default=128, metadata={"help": "Size of the point-cloud embedding."})
+    state_embed: int = field(default=64, metadata={"help": "Output size of the proprioception MLP."})
+    arm_channels: int = field(default=32, metadata={
+        "help": "UNet channels per arm in the early, per-arm stage (a multiple of 4)."})
+    fused_channels: int = field(default=128, metadata={
+        "help": "UNet channels in the deeper stage that fuses both arms (a multiple of 8)."})
+    diffusion_steps: int = field(default=100, metadata={"help": "Training noise levels (cosine schedule)."})
+    inference_steps: int = field(default=8, metadata={"help": "DDIM steps at inference (<= diffusion steps)."})
+    rho: float = field(default=0.5, metadata={
+        "help": "Coordination strength of the noise covariance, in [0, 1]."})
+    length_scale: float = field(default=1.0, metadata={
+        "help": "Temporal smoothness of the per-arm noise blocks, in keypose steps."})
+    jitter: float = field(default=0.05, metadata={
+        "help": "Diagonal added to the noise covariance (> 0: bounds the Mahalanobis weight)."})
+    frame: str = field(default="objects", metadata={
+        "help": "EquiBot canonical frame: objects | sim3 | gravity | translation."})
+    objects: int = field(default=2, metadata={"help": "Objects in the cloud (EquiBot --frame objects)."})
+    rotations: str = field(default="steps", metadata={"help": "EquiBot objects: orientations as steps | start."})
+    extents: bool = field(default=False, metadata={"help": "EquiBot objects: feed the objects' extents."})
+    object_yaw: bool = field(default=False, metadata={
+        "help": "EquiBot objects: each object's own yaw (principal axis) for its keyposes; needs --rotations start."})
+    anchors: str = field(default="own", metadata={
+        "help": "EquiBot objects: keypose anchors own (start pose, own object) | all (also the other arm's "
+                "object and the objects' tops)."})
+    clamp_invariants: float = field(default=0.0, metadata={
+        "help": "EquiBot objects: clip the standardised invariants to +-Z training std (0 = off)."})
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -150,17 +161,19 @@ class TrainConfig:
         policy: the architecture.
     """
 
-    epochs: int = 150
-    batch_size: int = 32
-    lr: float = 1e-3
-    weight_decay: float = 1e-6
-    ema_decay: float = 0.995
-    warmup_steps: int = 50
-    grad_clip: float = 1.0
-    checkpoint_every: int = 25
-    seed: int = 0
-    device: str = "cpu"
-    threads: int = 0
+    epochs: int = field(default=150, metadata={"help": "Total epochs."})
+    batch_size: int = field(default=32, metadata={"help": "Samples per optimiser step."})
+    lr: float = field(default=1e-3, metadata={"help": "Peak AdamW learning rate (linear warm-up, cosine decay)."})
+    weight_decay: float = field(default=1e-6, metadata={"help": "AdamW weight decay."})
+    ema_decay: float = field(default=0.995, metadata={
+        "help": "Maximum EMA decay of the weights used for inference, in [0, 1)."})
+    warmup_steps: int = field(default=50, metadata={"help": "Learning-rate warm-up steps."})
+    grad_clip: float = field(default=1.0, metadata={"help": "Gradient-norm clip."})
+    checkpoint_every: int = field(default=25, metadata={
+        "help": "Epochs between checkpoints (the last epoch always writes one)."})
+    seed: int = field(default=0, metadata={"help": "Seed of initialisation, shuffling, point subsampling and noise."})
+    device: str = field(default="cpu", metadata={"help": "cpu | cuda"})
+    threads: int = field(default=0, metadata={"help": "torch CPU threads (0 = the cores not busy, >= 1)."})
     policy: PolicyConfig = field(default_factory=PolicyConfig)
 
     def __post_init__(self) -> None:

@@ -16,7 +16,7 @@ from importlib import import_module
 from typing import Any
 
 _EXPORTS = {
-    "SynthesisConfig": "pipeline", "Synthesizer": "pipeline",
+    "SynthesisConfig": "config", "Synthesizer": "pipeline",
     "list_captures": "run", "synthesize": "run",
     "Seed": "seed", "load_seed": "seed", "select_seed": "seed",
 }

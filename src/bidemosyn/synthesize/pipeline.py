@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -28,31 +28,8 @@ from ..geometry import T_to_pose7
 from ..perception.collision_shape import collision_boxes
 from ..perception.plausible import implausible_size
 from ..validate.trajectory import DENSE_DT, TrajectoryChecker
+from .config import SynthesisConfig
 from .seed import Seed, follow_reference_yaw, select_seed
-
-
-@dataclass(frozen=True)
-class SynthesisConfig:
-    """Settings of a synthesis run.
-
-    Attributes:
-        lam: λ of Eq. 12.
-        align: False for the ``--no-align`` ablation (demo keyposes unchanged).
-        points: points per episode cloud (FPS).
-        seed: seed of every random choice (perception RANSAC, FPS, planning).
-        segmenter: perception backend, or None for the task spec's.
-    """
-
-    lam: float = 1.0
-    align: bool = True
-    points: int = 1024
-    seed: int = 0
-    segmenter: str | None = None
-
-    def __post_init__(self) -> None:
-        AlignParams(lam=self.lam)  # validates λ
-        if self.points < 16:
-            raise ValueError(f"points must be at least 16, got {self.points}")
 
 
 SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]))
