@@ -50,6 +50,14 @@ def test_perceive_json_matches_ground_truth(render, tmp_path, task_yaml):
     assert viz.is_file() and viz.stat().st_size > 10000
 
 
+def test_perceive_never_overwrites_the_viz_file(tmp_path):
+    viz = tmp_path / "viz.png"
+    viz.write_bytes(b"mine")
+    res = CliRunner().invoke(app, ["perceive", str(tmp_path / "cap"), "--demo", str(tmp_path / "demo"),
+                                   "--viz", str(viz)])
+    assert res.exit_code == 2 and "viz.png" in res.output and viz.read_bytes() == b"mine"
+
+
 def test_perceive_missing_object_exits_2_naming_it(render, tmp_path):
     from bidemosyn.perception.synthetic import SceneObject
 

@@ -56,6 +56,20 @@ def test_oracle_reports_rate_and_writes_a_success_map(tmp_path):
     assert png.stat().st_size > 1000
 
 
+def test_oracle_writes_nothing_into_the_current_directory_and_overwrites_no_file(tmp_path, monkeypatch):
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    doc = _json(runner.invoke(app, ["twin", "oracle", "--task", "plugpen", "--count", "1", "--json"]))
+    assert doc["cells"] == 1 and doc["map"] is None
+    assert list(cwd.iterdir()) == [], "no --map: no figure, and nothing else, in the CWD"
+    taken = tmp_path / "taken.png"
+    taken.write_bytes(b"mine")
+    res = runner.invoke(app, ["twin", "oracle", "--task", "plugpen", "--count", "1", "--map", str(taken)])
+    assert res.exit_code == 2 and "taken.png" in res.output and taken.read_bytes() == b"mine"
+    assert list(cwd.iterdir()) == []
+
+
 def test_bad_arguments_exit_with_code_2_and_one_line(tmp_path):
     for args in (["twin", "oracle", "--task", "juggle"], ["twin", "capture", "--task", "plugpen", "--out",
                  str(tmp_path), "--cells", "some"], ["twin", "oracle", "--task", "plugpen", "--split", "train"],

@@ -12,12 +12,13 @@ import json
 import os
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar
 
 import typer
 
 from ..console import err_console
-from ..errors import BiDemoSynError
+from ..errors import BiDemoSynError, InputError
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -48,6 +49,15 @@ def handle_errors(fn: F) -> F:
             raise typer.Exit(EXIT_INTERNAL) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+def new_file(path: Path, option: str) -> Path:
+    """``path``, checked as a file that the command is to create at the user's request (a
+    figure given by ``option``): an :class:`InputError` (exit 2) naming it if it exists, since
+    a command never overwrites a file in a folder it does not own."""
+    if path.exists():
+        raise InputError(f"exists; {option} never overwrites a file (give a new path or remove it)", path)
+    return path
 
 
 def emit_json(data: Any) -> None:

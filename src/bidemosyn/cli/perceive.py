@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors, new_file
 
 
 def _workcell(name: str):
@@ -59,14 +59,17 @@ def register(app: typer.Typer) -> None:
                                                 help="classic (default), masks, florence2-sam2, yoloe."),
         weights: Optional[Path] = typer.Option(None, "--weights", help="Local weights for florence2-sam2/yoloe."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON document on stdout."),
-        viz: Optional[Path] = typer.Option(None, "--viz", help="Write masks, centroids and axes over the RGB."),
+        viz: Optional[Path] = typer.Option(None, "--viz", help="Write masks, centroids and axes over the RGB "
+                                           "to this new PNG."),
     ) -> None:
         """Segment the objects, estimate pose (Eq. 8-9) and box, and align to the demo (Eq. 11)."""
+        if viz is not None:
+            new_file(viz, "--viz")
         doc, capture, est = run_perceive(capture_dir, demo, segmenter, weights)
         if viz is not None:
             from ..perception.viz import save_overlay
 
-            save_overlay(capture, est, viz)
+            save_overlay(capture, est, new_file(viz, "--viz"))
         if json_out:
             emit_json(doc)
             return

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, err_console, handle_errors
+from .common import emit_json, err_console, handle_errors, new_file
 
 twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captures and the oracle.",
                        no_args_is_help=True, add_completion=False)
@@ -92,24 +92,30 @@ def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folde
 def oracle(task: str = TASK, split: str = typer.Option("id", "--split"),
            count: Optional[int] = typer.Option(None, "--count", help="sample N scenes instead of every cell"),
            seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM,
-           map_path: Optional[Path] = typer.Option(None, "--map", help="success-map PNG (default oracle_<task>_<split>.png)"),
+           map_path: Optional[Path] = typer.Option(None, "--map", help="write the success-map PNG here (a new "
+                                                   "file; default: no figure)"),
            unchanged: bool = typer.Option(False, "--unchanged", help="replay the demo unchanged (negative control)"),
            json: bool = typer.Option(False, "--json")) -> None:
     """Execute the demo re-targeted with ground-truth poses over every grid cell (or N scenes)."""
     from ..twin.oracle import success_map, sweep
 
+    if map_path is not None:
+        new_file(map_path, "--map")  # before the sweep: fail in a second, not after minutes
     task_obj, specs = _specs(task, platform, split, count, None if count else "all", seed)
     with _progress(len(specs), f"oracle {task}") as bar:
         job = bar.add_task("", total=len(specs))
         report = sweep(task_obj, specs, unchanged=unchanged, platform=platform,
                        progress=lambda n: bar.advance(job, n))
-    path = map_path or Path(f"oracle_{task}_{split}.png")
-    success_map(report, task_obj, str(path))
-    summary = report.to_json() | {"split": split, "map": str(path), "unchanged": unchanged}
+    if map_path is not None:
+        new_file(map_path, "--map").parent.mkdir(parents=True, exist_ok=True)
+        success_map(report, task_obj, str(map_path))
+    summary = report.to_json() | {"split": split, "map": None if map_path is None else str(map_path),
+                                  "unchanged": unchanged}
     if json:
         emit_json(summary)
     else:
-        err_console.print(f"{task} ({split}): {report.succeeded}/{report.cells} = {report.rate:.1%}; map {path}")
+        where = f"; map {map_path}" if map_path is not None else ""
+        err_console.print(f"{task} ({split}): {report.succeeded}/{report.cells} = {report.rate:.1%}{where}")
 
 
 @twin_app.command()
