@@ -5,7 +5,7 @@ The stage clock of :class:`~bidemosyn.synthesize.pipeline.Synthesizer` reads CPU
 figures much less than they inflate ``bench_synthesize.py``'s wall times. Uses the inputs
 that ``bench_synthesize.py`` cached under ``--root``.
 
-    MUJOCO_GL=egl OPENBLAS_NUM_THREADS=1 python benchmarks/bench_capture_cpu.py --root /tmp/speed/bench [--first 0 --count 100]
+    MUJOCO_GL=egl OPENBLAS_NUM_THREADS=1 python benchmarks/bench_capture_cpu.py --root ROOT [--first 0 --count 100]
 """
 
 from __future__ import annotations

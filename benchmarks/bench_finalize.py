@@ -4,8 +4,8 @@ Run one job per process, as a synthesis worker does once its captures are done; 
 trees to compare them (``PYTHONPATH=<tree>/src``). The job rewrites its format in ``--dataset``,
 so point it at a copy (e.g. of ``bench_synthesize.py``'s ``dataset/``):
 
-    cp -r /tmp/speed2/bench/bidemosyn_bench_pouring_400/dataset /tmp/speed2/ds
-    PYTHONPATH=src python benchmarks/bench_finalize.py --dataset /tmp/speed2/ds --job hdf5
+    cp -r ROOT/bidemosyn_bench_pouring_400/dataset COPY
+    PYTHONPATH=src python benchmarks/bench_finalize.py --dataset COPY --job hdf5
 
 ``--preload`` imports the finalize modules before the clock starts, as the workers of
 ``bidemosyn synthesize --workers N`` have them (their fork server preloads them).

@@ -1,4 +1,4 @@
-"""Perception accuracy and speed benchmark (issue #5).
+"""Perception accuracy and speed benchmark.
 
 For every task, instance, grid cell and orientation: perceive the demo's observation and
 the capture, apply the estimated and the true ``T_demo_capture`` to the demo's grasp TCP

@@ -1,4 +1,4 @@
-"""Perception accuracy and speed on twin captures (issue #5), the figures of docs/perception.md.
+"""Perception accuracy and speed on twin captures, the figures of docs/perception.md.
 
 For each task: the twin's scripted demo (its observation/ is perceived as the reference)
 and captures of id and ood instances. The metric applies the estimated and the true
@@ -7,7 +7,7 @@ pose of each object (the acting arm's TCP at its first gripper close) and compar
 Conditions: clean, stereo-like depth noise (sigma = k z^2), 20% of each object occluded.
 
     OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception_twin.py \\
-        --root /tmp/twin_bench --count 24
+        --root DIR --count 24
 """
 
 from __future__ import annotations

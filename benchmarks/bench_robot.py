@@ -1,9 +1,9 @@
-"""Issue #6 figures: IK, trajectory validation and planning times on every platform.
+"""Robot figures: IK, trajectory validation and planning times on every platform.
 
     MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_robot.py [--samples 1000] [--seed 0]
 
 Prints one row per platform (primary, humanoid, and the Panda pair from the
-``example-robot-data`` wheel when installed) with the targets of issue #6:
+``example-robot-data`` wheel when installed) against the targets of docs/robot.md:
 IK median <= 0.5 ms and >= 99 % success (1 mm, 0.5 deg, seeded from home); an 8-keypose
 dual-arm validation <= 10 ms when the straight paths are free; planning <= 100 ms median
 on blocked scenes. Timings are wall-clock medians on this machine; the 1-minute load

@@ -1,7 +1,7 @@
 """Twin speed benchmark: one capture (settle + render) and one episode replay per task.
 
 Run: MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_twin.py [--repeats 3]
-Targets (issue #3): capture <= 0.3 s; replay <= 2 s (rigid tasks), <= 6 s (particles).
+Targets (docs/tasks.md): capture <= 0.3 s; replay <= 2 s (rigid tasks), <= 6 s (particles).
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """What both perception benchmarks share: the capture degradations, the grasp-level error
-metric of issue #5, and the condition table."""
+metric, and the condition table."""
 
 from __future__ import annotations
 

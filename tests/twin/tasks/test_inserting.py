@@ -1,7 +1,7 @@
 """inserting's success test: the marker's back end must be inside the cup's bore polygon,
 its corners included (up to 19.8 / 15.7 mm from the axis of ``cup_square`` / ``cup_octo``,
 outside the inscribed circle). The rule tests the end's axis point, not the marker's
-footprint (docs/tasks2.md). The bodies are posed and read with ``mj_forward`` only: no
+footprint (docs/tasks.md). The bodies are posed and read with ``mj_forward`` only: no
 physics step, so the marker may overlap the walls; only the rule is under test."""
 
 import mujoco
