@@ -25,9 +25,8 @@ def test_the_unscrew_pouring_demo_validates(tmp_path):
     # the open fingers approaching the handle are inside the box, and on the last approach
     # only the gap between them may touch the object)
     boxes = collision_boxes(seed.object_specs, seed.poses, {n: e.points for n, e in seed.estimates.items()})
-    joints, _ = syn.checker.solve_ik(seed.demo.keyposes)
-    assert joints is not None
-    res = syn.checker.check(seed.demo.keyposes, seed.deco, boxes)
+    assert syn.checker.solve_ik(seed.demo.keyposes).ok
+    res = syn.checker.check(seed.demo.keyposes, seed.deco, boxes.shapes)
     assert res.ok, (res.stage, res.reason, res.detail)
 
 

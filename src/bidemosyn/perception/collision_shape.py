@@ -4,7 +4,8 @@ pose and box mapped onto a collision shape of :data:`bidemosyn.robot.obstacles.S
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -14,10 +15,20 @@ from .spec import ObjectSpec
 ROUND_MARGIN = 0.002  # m added to a round object's (and a mug's cup) radius: fit error
 
 
+class CollisionShape(NamedTuple):
+    """What one object fills: ``T_world_shape`` (4, 4) the box's centre frame, ``size`` (3,)
+    the box's sides (m), ``shape`` a collision shape of :data:`bidemosyn.robot.obstacles.SHAPES`
+    laid in that box. A tuple: ``T, size, shape = s`` and ``f(*s)`` keep working."""
+
+    T_world_shape: np.ndarray
+    size: np.ndarray
+    shape: str
+
+
 def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.ndarray,
-                    origin: str = "center") -> tuple[np.ndarray, np.ndarray, str]:
-    """What the object fills, for collision checks: (``T_world_obj`` (4, 4), box size (3,),
-    collision shape of :data:`bidemosyn.robot.obstacles.SHAPES`).
+                    origin: str = "center") -> CollisionShape:
+    """What the object fills, for collision checks: a :class:`CollisionShape` (``T_world_obj``
+    (4, 4), box size (3,), collision shape of :data:`bidemosyn.robot.obstacles.SHAPES`).
 
     - an upright ``cylinder`` or ``spout`` seen round (the estimator reports a circle fit as
       equal footprint sides): a cylinder, its radius grown by ``ROUND_MARGIN``; a ``spout``
@@ -36,16 +47,16 @@ def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.nd
     if rests == "any":
         rests = "lying" if size[0] > 1.3 * size[2] else "upright"
     if rests != "upright":
-        return T, size, "box"
+        return CollisionShape(T, size, "box")
     if shape == "spout" and size[0] > size[1]:
         T[:3, 3] -= T[:3, 0] * (size[0] - size[1]) / 2  # the body's axis
         size = np.array([size[1], size[1], size[2]])
     if shape in ("cylinder", "spout") and abs(size[0] - size[1]) < 1e-9:
-        return T, size + [2 * ROUND_MARGIN, 2 * ROUND_MARGIN, 0.0], "cylinder"
+        return CollisionShape(T, size + [2 * ROUND_MARGIN, 2 * ROUND_MARGIN, 0.0], "cylinder")
     if shape == "mug" and size[0] >= size[1]:
         grow = 2 * ROUND_MARGIN  # the cup's diameter; the same centre keeps the cup's axis
-        return T, size + [grow, grow, 0.0], "mug"
-    return T, size, "box"
+        return CollisionShape(T, size + [grow, grow, 0.0], "mug")
+    return CollisionShape(T, size, "box")
 
 
 COVER_TOL = 0.003  # m: a round fit whose own points stick out farther than this is no circle
@@ -54,7 +65,7 @@ OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes
 
 
 def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
-                   outside: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, str]:
+                   outside: np.ndarray | None = None) -> CollisionShape:
     """The collision shape of :func:`collision_shape` checked against the object's own
     observed points (N, 3) (world, m). An upright ``cylinder`` or ``box`` that leaves more
     than ``OUTSIDE_SHARE`` of them out by ``COVER_TOL`` (a square cup whose box takes its
@@ -71,24 +82,25 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, poin
     :func:`outside_distances` from this shape when the caller has them (not recomputed)."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
     if shape not in ("cylinder", "box", "mug") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
-        return T, size, shape  # refitted only upright: its footprint is what the camera sees from above
+        return CollisionShape(T, size, shape)  # refitted only upright: its footprint is what the camera sees from above
     if outside is None:
         outside = outside_distances(T, size, shape, points_world)
     if float(np.mean(outside > COVER_TOL)) <= OUTSIDE_SHARE:
-        return T, size, shape
+        return CollisionShape(T, size, shape)
     if shape == "mug":  # a square cup: its corners stick out of the round one by 41 % of its half width
-        return T, size, "mug_box"
+        return CollisionShape(T, size, "mug_box")
     p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
     from .pose import _footprint  # the estimator's own robust footprint rectangle
 
     c, lw, x = _footprint(p[:, :2])
     if float(np.percentile(np.linalg.norm(p[:, :2] - c, axis=1), 99)) <= lw[0] / 2 + COVER_TOL:
         d = float(lw[0]) + 2 * ROUND_MARGIN
-        return T @ np.array([[1, 0, 0, c[0]], [0, 1, 0, c[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]]), np.array([d, d, size[2]]), shape
+        return CollisionShape(T @ np.array([[1, 0, 0, c[0]], [0, 1, 0, c[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]]),
+                              np.array([d, d, size[2]]), shape)
     R = np.eye(4)
     R[:3, :3] = np.array([[x[0], -x[1], 0.0], [x[1], x[0], 0.0], [0.0, 0.0, 1.0]])
     R[:2, 3] = c
-    return T @ R, np.array([lw[0] + 2 * ROUND_MARGIN, lw[1] + 2 * ROUND_MARGIN, size[2]]), "box"
+    return CollisionShape(T @ R, np.array([lw[0] + 2 * ROUND_MARGIN, lw[1] + 2 * ROUND_MARGIN, size[2]]), "box")
 
 
 def outside_share(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
@@ -134,16 +146,17 @@ def _outside(p: np.ndarray, prim) -> np.ndarray:
     return np.linalg.norm(np.maximum(d, 0.0), axis=1)
 
 
-class CollisionBoxes(dict):
-    """name -> (T_world_obj, box size, collision shape), and ``mismatch``: name -> why the
-    object's shape cannot be trusted (:func:`shape_mismatch`) or None."""
+@dataclass(frozen=True)
+class CollisionBoxes:
+    """What the perceived objects fill: ``shapes``: name -> :class:`CollisionShape`, and
+    ``mismatch``: name -> why the object's shape cannot be trusted (:func:`shape_mismatch`)
+    or None (only the objects checked against their points)."""
 
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.mismatch: dict[str, str | None] = {}
+    shapes: dict[str, CollisionShape] = field(default_factory=dict)
+    mismatch: dict[str, str | None] = field(default_factory=dict)
 
 
-def shape_mismatch(name: str, box: tuple[np.ndarray, np.ndarray, str], points: np.ndarray,
+def shape_mismatch(name: str, box: CollisionShape, points: np.ndarray,
                    outside: np.ndarray | None = None) -> str | None:
     """Why the validator cannot trust object ``name``, or None: a collision shape ``box``
     that leaves more than ``OUTSIDE_SHARE`` of the object's own observed ``points`` (N, 3)
@@ -160,22 +173,24 @@ def shape_mismatch(name: str, box: tuple[np.ndarray, np.ndarray, str], points: n
 
 def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any],
                     points: Mapping[str, np.ndarray] | None = None) -> CollisionBoxes:
-    """name -> (T_world_obj, box size, collision shape): what each object fills, from
+    """What each object fills (:class:`CollisionBoxes`: name -> :class:`CollisionShape`), from
     its shape model and resting state (``perception.collision_shape``), checked against
     its observed ``points`` (N, 3) world when given (``covering_shape``,
     :func:`shape_mismatch`; not a ``spout`` object, whose shape is its body's column)."""
     specs = {s.name: s for s in object_specs}
     out = CollisionBoxes()
+    shapes = out.shapes
     for n, p in poses.items():
         s = specs.get(n)
         prior = category_prior(s.category) if s is not None else None
         shape = (s.shape or prior.shape) if s is not None else "generic"
         rests = s.rests if s is not None else "upright"
-        out[n] = collision_shape(shape, rests, p.T_world_obj, p.size, s.origin if s is not None else "center")
+        shapes[n] = collision_shape(shape, rests, p.T_world_obj, p.size, s.origin if s is not None else "center")
         if points is not None and n in points and shape != "spout":
-            first = out[n]
+            first = shapes[n]
             outside = outside_distances(*first, points[n])  # both checks' distances, measured once
-            out[n] = covering_shape(*first, points[n], outside)
-            same = out[n][2] == first[2] and np.array_equal(out[n][0], first[0]) and np.array_equal(out[n][1], first[1])
-            out.mismatch[n] = shape_mismatch(n, out[n], points[n], outside if same else None)
+            shapes[n] = covering_shape(*first, points[n], outside)
+            same = (shapes[n].shape == first.shape and np.array_equal(shapes[n].T_world_shape, first.T_world_shape)
+                    and np.array_equal(shapes[n].size, first.size))
+            out.mismatch[n] = shape_mismatch(n, shapes[n], points[n], outside if same else None)
     return out

@@ -13,7 +13,7 @@ task objects may touch each other (insertion, pouring).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from ..geometry import T_inv
 from .branches import approach_stays, branch_around, stands_still, tcp_straight
 from .detour import before_plan
 from .grasp_window import grasp_contacts
+
+if TYPE_CHECKING:
+    from ..perception.collision_shape import CollisionShape
 
 JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
@@ -45,6 +48,20 @@ class Validated(NamedTuple):
     stage: str
     reason: str
     detail: str
+
+
+class KeyposeIK(NamedTuple):
+    """IK of a keypose sequence for both arms (:meth:`TrajectoryChecker.solve_ik`): ``joints``
+    per keypose {arm: (n,)}, or None when a keypose has no solution; then ``reason`` (the
+    solver's) and ``detail`` (which arm at which keypose) say why."""
+
+    joints: list[dict[str, np.ndarray]] | None
+    reason: str = ""
+    detail: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.joints is not None
 
 
 def acted_objects(deco: Deconstruction) -> dict[str, set[str]]:
@@ -96,8 +113,8 @@ class TrajectoryChecker:
             self._worlds[key] = (world, TrajectoryValidator(world, self.planner))
         return self._worlds[key]
 
-    def solve_ik(self, keyposes: list[Keypose], q_start: Mapping[str, np.ndarray] | None = None):
-        """(joints per keypose {arm: (n,)}, None) or (None, (reason, detail))."""
+    def solve_ik(self, keyposes: list[Keypose], q_start: Mapping[str, np.ndarray] | None = None) -> KeyposeIK:
+        """Joints per keypose {arm: (n,)}, each nearest to the previous solution, or why not."""
         prev = {a.value: (np.asarray(q_start[a.value]) if q_start else self.robot.home(a)) for a in ARMS}
         out = []
         for k, kp in enumerate(keyposes):
@@ -105,24 +122,26 @@ class TrajectoryChecker:
             for a in ARMS:
                 res = self.ik.solve(a, kp.arm(a).T_world_tcp, q_ref=prev[a.value])
                 if not res.success:
-                    return None, (res.reason, f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)")
+                    return KeyposeIK(None, res.reason,
+                                     f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)")
                 qs[a.value] = res.q
             prev = qs
             out.append(qs)
-        return out, None
+        return KeyposeIK(out)
 
     def check(
         self,
         keyposes: list[Keypose],
         deco: Deconstruction,
-        objects: Mapping[str, tuple[np.ndarray, np.ndarray]],
+        objects: Mapping[str, CollisionShape | tuple[np.ndarray, np.ndarray]],
         q_start: Mapping[str, np.ndarray] | None = None,
     ) -> Validated:
-        """Validate ``keyposes``; ``objects`` maps name -> (T_world_obj (4, 4), box size (3,)
-        metres[, collision shape of ``robot.obstacles.SHAPES``, default ``box``])."""
-        joints, err = self.solve_ik(keyposes, q_start)
-        if joints is None:
-            return _fail(keyposes, "ik", *err)
+        """Validate ``keyposes``; ``objects`` maps name -> :class:`~bidemosyn.perception.collision_shape.CollisionShape`
+        (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box."""
+        ik = self.solve_ik(keyposes, q_start)
+        if not ik.ok:
+            return _fail(keyposes, "ik", ik.reason, ik.detail)
+        joints = ik.joints
         names = tuple(sorted(objects))
         acted = {arm: sorted(o for o in objs if o in objects) for arm, objs in acted_objects(deco).items()}
         allow = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
@@ -303,4 +322,4 @@ def _fail(keyposes, stage, reason, detail) -> Validated:
     return Validated(False, keyposes, np.zeros((0, 0)), np.zeros((0, 2)), 0, stage, reason, detail)
 
 
-__all__ = ["DENSE_DT", "TrajectoryChecker", "Validated", "acted_objects", "Arm"]
+__all__ = ["DENSE_DT", "KeyposeIK", "TrajectoryChecker", "Validated", "acted_objects", "Arm"]
