@@ -25,7 +25,7 @@ def _episode(task, spec, scene, keyposes, name):
     for k in keyposes:  # the dataset stores joints with every keypose
         arms = []
         for a in ("left", "right"):
-            q[a], _ = solve_ik(scene, a, k.arm(a).T_world_tcp, q[a])
+            q[a] = solve_ik(scene, a, k.arm(a).T_world_tcp, q[a]).q
             arms.append(ArmState(k.arm(a).T_world_tcp, k.arm(a).gripper, q[a]))
         kps.append(Keypose(k.t, *arms))
     dense = np.array([np.concatenate([k.left.joints, k.right.joints]) for k in kps], np.float32)

@@ -69,6 +69,17 @@ class ExecutorConfig:
                 raise ValueError(f"ExecutorConfig.{name} must be positive")
 
 
+class ArmIK(NamedTuple):
+    """IK of one arm (:func:`solve_ik`): joint angles ``q`` (6,), or None and ``reason`` why."""
+
+    q: np.ndarray | None
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.q is not None
+
+
 _SOLVERS: dict[str, Any] = {}
 
 
@@ -83,15 +94,15 @@ def ik_solver(scene: Scene) -> Any:
     return _SOLVERS[key]
 
 
-def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray) -> tuple[np.ndarray | None, str]:
+def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray) -> ArmIK:
     """Joint angles (6,) reaching ``T_world_tcp`` nearest to ``q_ref``, or None and why.
 
     No collision filter: a solution on another branch would make the joint-space motion
     sweep through the workspace; collisions are left to the physics, which reports them."""
     res = ik_solver(scene).solve(arm, T_world_tcp, q_ref)
     if not res.success:
-        return None, str(getattr(res, "reason", "") or "no solution")
-    return np.asarray(res.q, float), ""
+        return ArmIK(None, str(getattr(res, "reason", "") or "no solution"))
+    return ArmIK(np.asarray(res.q, float))
 
 
 def execute(
@@ -139,9 +150,10 @@ def execute(
         for a in arms:
             idx = scene.arms[a]
             ref = kp.arm(a).joints if kp.arm(a).joints is not None else q_cmd[a]  # the validated IK branch
-            q, why = solve_ik(scene, a, kp.arm(a).T_world_tcp, np.asarray(ref, float))
-            if q is None:
-                return result(Failure.IK, f"{a} arm: {why}", k)
+            ik = solve_ik(scene, a, kp.arm(a).T_world_tcp, np.asarray(ref, float))
+            if not ik.ok:
+                return result(Failure.IK, f"{a} arm: {ik.reason}", k)
+            q = ik.q
             bad = np.flatnonzero((q < idx.lower - 1e-6) | (q > idx.upper + 1e-6))
             if bad.size:
                 return result(Failure.JOINT_LIMIT, f"{a} arm joint {bad[0] + 1} at {q[bad[0]]:.3f} rad", k)
