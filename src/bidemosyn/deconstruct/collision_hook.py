@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from . import CollisionFree, always_free
 from ..demo import Demonstration
 from ..errors import BiDemoSynError
 
 
-def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
+class CollisionHook(NamedTuple):
+    """The collision hook for Eq. 6 and, when it is the always-free one, a ``note`` saying why."""
+
+    hook: CollisionFree
+    note: str | None = None
+
+
+def collision_hook_for(demo: Demonstration) -> CollisionHook:
     """The workcell's collision hook for Eq. 6, or the always-free hook and a note saying why.
 
     Deconstruction needs only ``demo.json``: a workcell that cannot be loaded never makes it
@@ -19,5 +28,5 @@ def collision_hook_for(demo: Demonstration) -> tuple[CollisionFree, str | None]:
 
         wc = load_workcell(demo.workcell)
     except (ImportError, BiDemoSynError) as exc:
-        return always_free, f"AEPs without collision check ({exc})"
-    return make_collision_free_hook(wc), None
+        return CollisionHook(always_free, f"AEPs without collision check ({exc})")
+    return CollisionHook(make_collision_free_hook(wc))

@@ -7,7 +7,7 @@ the rest.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 from ..demo import Demonstration
 from ..errors import InputError
@@ -26,12 +26,19 @@ def category_from_prompt(prompt: str) -> str:
     return words[-1] if words else prompt
 
 
-def specs_from_demo(demo: Demonstration) -> tuple[list[ObjectSpec], str | None]:
+class DemoSpecs(NamedTuple):
+    """The demo's object ``specs`` and the task's ``segmenter`` name (None if unspecified)."""
+
+    specs: list[ObjectSpec]
+    segmenter: str | None
+
+
+def specs_from_demo(demo: Demonstration) -> DemoSpecs:
     """The demo's object specs and the task's segmenter name (None if unspecified)."""
     from ..taskspec import find_task_spec
 
     task = find_task_spec(demo.path) if demo.path is not None else None
-    return specs_for(demo, task), (task.segmenter if task is not None else None)
+    return DemoSpecs(specs_for(demo, task), task.segmenter if task is not None else None)
 
 
 def specs_for(demo: Demonstration, task: Any = None) -> list[ObjectSpec]:

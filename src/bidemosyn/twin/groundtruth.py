@@ -7,7 +7,7 @@ recorded after the objects have settled. The synthesis pipeline never reads it.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -35,17 +35,28 @@ def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any])
     return d
 
 
-def scene_args_from_meta(meta: dict[str, Any], where: Path | None = None) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
-    """(task, instances, placement, platform) from a twin capture's ``meta.json`` contents."""
+class SceneArgs(NamedTuple):
+    """What rebuilds a twin scene: the ``task`` name, ``instances`` (object -> instance name),
+    ``placement`` (object -> :class:`~.scene.ObjectPlacement`) and the ``platform`` (workcell)."""
+
+    task: str
+    instances: dict[str, str]
+    placement: dict[str, ObjectPlacement]
+    platform: str
+
+
+def scene_args_from_meta(meta: dict[str, Any], where: Path | None = None) -> SceneArgs:
+    """The :class:`SceneArgs` (task, instances, placement, platform) from a twin capture's ``meta.json`` contents."""
     missing = [k for k in ("task", "instances", "placement") if k not in meta]
     if missing:
         raise InputError(f"not a twin capture's meta: missing {', '.join(missing)}", where)
     placement = {n: ObjectPlacement(*map(float, v)) for n, v in meta["placement"].items()}
-    return str(meta["task"]), {n: str(v) for n, v in meta["instances"].items()}, placement, str(meta.get("platform", "primary"))
+    return SceneArgs(str(meta["task"]), {n: str(v) for n, v in meta["instances"].items()}, placement,
+                     str(meta.get("platform", "primary")))
 
 
-def scene_args_from_capture(directory: str | Path) -> tuple[str, dict[str, str], dict[str, ObjectPlacement], str]:
-    """(task, instances, placement, platform) that rebuild the scene of a twin capture dir."""
+def scene_args_from_capture(directory: str | Path) -> SceneArgs:
+    """The :class:`SceneArgs` (task, instances, placement, platform) that rebuild the scene of a twin capture dir."""
     d = Path(directory)
     meta = read_json(d / "meta.json")
     if not isinstance(meta, dict) or "task" not in meta:
@@ -61,5 +72,5 @@ def scene_args_from_capture(directory: str | Path) -> tuple[str, dict[str, str],
     for n, o in objects.items():
         x, y, _, qw, qx, qy, qz = o["pose"]
         placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
-    return str(meta["task"]), instances, placement, str(meta.get("platform", "primary"))
+    return SceneArgs(str(meta["task"]), instances, placement, str(meta.get("platform", "primary")))
 
