@@ -36,6 +36,21 @@ class InputError(BiDemoSynError):
         super().__init__(f"{prefix}: {message}" if prefix else message)
 
 
+class ConfigError(BiDemoSynError, ValueError):
+    """A setting or argument has an invalid value (a config dataclass's field, a function's
+    or the command line's argument). The message names the setting and says what was
+    expected; a ``ValueError`` too, so ``except ValueError`` keeps catching it.
+
+    Args:
+        message: the setting, what is wrong and what was expected.
+        setting: the offending setting (e.g. ``AlignParams.lam``), kept for callers.
+    """
+
+    def __init__(self, message: str, setting: str | None = None):
+        self.setting = setting
+        super().__init__(message)
+
+
 class UnknownNameError(BiDemoSynError, KeyError):
     """A name (task, platform, segmenter, object, ...) is not one of the valid choices."""
 
