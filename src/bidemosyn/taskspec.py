@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .readers import read_yaml_document
-from .errors import InputError
+from .errors import ConfigError, InputError
 
 TASK_FORMAT = "bidemosyn.task/1"
 SYMMETRIES = ("none", "axial")
@@ -40,9 +40,9 @@ class ObjectSpec:
 
     def __post_init__(self) -> None:
         if self.symmetry not in SYMMETRIES:
-            raise ValueError(f"symmetry must be one of {list(SYMMETRIES)}, got {self.symmetry!r}")
+            raise ConfigError(f"symmetry must be one of {list(SYMMETRIES)}, got {self.symmetry!r}", "symmetry")
         if self.rests not in RESTS:
-            raise ValueError(f"rests must be one of {list(RESTS)}, got {self.rests!r}")
+            raise ConfigError(f"rests must be one of {list(RESTS)}, got {self.rests!r}", "rests")
 
 
 @dataclass(frozen=True)
@@ -55,9 +55,9 @@ class BlockOverride:
 
     def __post_init__(self) -> None:
         if self.label is not None and self.label not in LABELS:
-            raise ValueError(f"label must be one of {list(LABELS)}, got {self.label!r}")
+            raise ConfigError(f"label must be one of {list(LABELS)}, got {self.label!r}", "label")
         if self.label is None and self.anchor is None:
-            raise ValueError("a block override needs a label, an anchor or both")
+            raise ConfigError("a block override needs a label, an anchor or both; got neither", "label")
 
 
 @dataclass(frozen=True)

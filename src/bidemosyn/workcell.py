@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 from .readers import read_yaml_document
-from .errors import InputError, UnknownNameError
+from .errors import ConfigError, InputError, UnknownNameError
 
 WORKCELL_FORMAT = "bidemosyn.workcell/1"
 _ASSETS = Path(__file__).parent / "twin" / "assets"
@@ -51,12 +51,13 @@ class ArmConfig:
 
     def __post_init__(self) -> None:
         if len(self.home) != len(self.joints):
-            raise ValueError(
+            raise ConfigError(
                 f"home has {len(self.home)} values but the arm has {len(self.joints)} joints; "
-                "give one home angle (rad) per joint"
+                "give one home angle (rad) per joint", "home"
             )
         if self.gripper_max_opening <= 0:
-            raise ValueError("gripper_max_opening must be a positive distance in metres")
+            raise ConfigError(f"gripper_max_opening must be a positive distance in metres, got {self.gripper_max_opening}",
+                              "gripper_max_opening")
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from ..errors import ConfigError
 
 
 class ObjectPose(NamedTuple):
@@ -25,4 +26,4 @@ class AlignParams:
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.lam <= 2.0:
-            raise ValueError(f"lambda must lie in [0, 2] (the paper uses 0.8-1.0), got {self.lam}")
+            raise ConfigError(f"AlignParams.lam: lambda must lie in [0, 2] (the paper uses 0.8-1.0), got {self.lam}", "lam")

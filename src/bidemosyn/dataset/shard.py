@@ -22,6 +22,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..errors import InputError
 from .episode import EpisodeArrays
 
 SHARD_DIR = "shards"
@@ -59,8 +60,13 @@ def encode_shard(shard: Shard) -> bytes:
     return b"".join([_MAGIC, _LEN.pack(len(head)), head, *parts])
 
 
+class ShardError(InputError, ValueError):
+    """A shard file is truncated or foreign. A ``ValueError`` too: what :func:`read_shard`
+    raised before, which the writer's resume catches."""
+
+
 def decode_shard(blob: bytes, where: str = "shard") -> Shard:
-    """Parse shard bytes; raises ``ValueError`` naming ``where`` if truncated or foreign."""
+    """Parse shard bytes; raises :class:`ShardError` naming ``where`` if truncated or foreign."""
     try:
         if blob[:8] != _MAGIC:
             raise ValueError("bad magic")
@@ -77,7 +83,7 @@ def decode_shard(blob: bytes, where: str = "shard") -> Shard:
             count = int(np.prod(a["shape"], dtype=np.int64))
             arrays[name] = np.frombuffer(blob, a["dtype"], count, base + a["offset"]).reshape(a["shape"])
     except (ValueError, KeyError, TypeError, struct.error) as exc:
-        raise ValueError(f"{where}: unreadable shard ({exc})") from None
+        raise ShardError(f"unreadable shard ({exc})", where) from None
     return Shard(EpisodeArrays(**arrays), meta["header"])
 
 
@@ -101,11 +107,11 @@ def write_shard(path: Path, shard: Shard, durable: bool = False) -> None:
 
 
 def read_shard(path: Path) -> Shard:
-    """Read one shard; a truncated or foreign file raises ``ValueError`` naming it."""
+    """Read one shard; a truncated or foreign file raises :class:`ShardError` naming it."""
     try:
         blob = path.read_bytes()
     except OSError as exc:
-        raise ValueError(f"{path}: unreadable shard ({exc})") from None
+        raise ShardError(f"unreadable shard ({exc})", path) from None
     return decode_shard(blob, str(path))
 
 

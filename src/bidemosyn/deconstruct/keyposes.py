@@ -15,6 +15,7 @@ import numpy as np
 
 from ..demo import ARMS, ArmState, Keypose, Stream
 from ..geometry import pose7_to_T, quat_mul, quat_conj
+from ..errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -28,7 +29,7 @@ class PauseDetection:
     def __post_init__(self) -> None:
         for name in ("speed_threshold", "angular_threshold", "min_pause"):
             if getattr(self, name) <= 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+                raise ConfigError(f"{name} must be positive, got {getattr(self, name)}", name)
 
 
 def arm_speeds(t: np.ndarray, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

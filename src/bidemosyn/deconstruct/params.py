@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from ..errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -41,11 +42,11 @@ class DeconstructionParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             if getattr(self, f.name) <= 0:
-                raise ValueError(f"deconstruction parameter {f.name} must be positive, got {getattr(self, f.name)}")
+                raise ConfigError(f"deconstruction parameter {f.name} must be positive, got {getattr(self, f.name)}", f.name)
         if self.zeta >= self.delta:
-            raise ValueError(f"static tolerance zeta ({self.zeta}) must be below motion saliency delta ({self.delta})")
+            raise ConfigError(f"static tolerance zeta ({self.zeta}) must be below motion saliency delta ({self.delta})", "zeta")
         if not 0 < self.lift_ratio <= 1:
-            raise ValueError(f"lift_ratio must lie in (0, 1], got {self.lift_ratio}")
+            raise ConfigError(f"lift_ratio must lie in (0, 1], got {self.lift_ratio}", "lift_ratio")
 
     @classmethod
     def names(cls) -> list[str]:

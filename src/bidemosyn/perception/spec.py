@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from ..errors import ConfigError
 
 SYMMETRIES = ("none", "axial")
 RESTS = ("upright", "lying", "any")
@@ -55,24 +56,24 @@ class ObjectSpec:
 
     def __post_init__(self) -> None:
         if not self.name:
-            raise ValueError("ObjectSpec.name must be a non-empty string")
+            raise ConfigError("ObjectSpec.name must be a non-empty string", "name")
         if not self.category:
-            raise ValueError(f"object '{self.name}': category must be a non-empty string, e.g. 'bottle'")
+            raise ConfigError(f"object '{self.name}': category must be a non-empty string, e.g. 'bottle'", "category")
         if self.arm not in (None, "left", "right"):
-            raise ValueError(f"object '{self.name}': arm must be 'left', 'right' or None, got {self.arm!r}")
+            raise ConfigError(f"object '{self.name}': arm must be 'left', 'right' or None, got {self.arm!r}", "arm")
         if self.symmetry not in SYMMETRIES:
-            raise ValueError(f"object '{self.name}': symmetry must be one of {SYMMETRIES}, got {self.symmetry!r}")
+            raise ConfigError(f"object '{self.name}': symmetry must be one of {SYMMETRIES}, got {self.symmetry!r}", "symmetry")
         if self.rests not in RESTS:
-            raise ValueError(f"object '{self.name}': rests must be one of {RESTS}, got {self.rests!r}")
+            raise ConfigError(f"object '{self.name}': rests must be one of {RESTS}, got {self.rests!r}", "rests")
         if self.origin not in ORIGINS:
-            raise ValueError(f"object '{self.name}': origin must be one of {ORIGINS}, got {self.origin!r}")
+            raise ConfigError(f"object '{self.name}': origin must be one of {ORIGINS}, got {self.origin!r}", "origin")
         if self.origin == "contact" and self.rests == "lying":
-            raise ValueError(f"object '{self.name}': origin 'contact' needs rests 'upright' (or 'any')")
+            raise ConfigError(f"object '{self.name}': origin 'contact' needs rests 'upright' (or 'any')", "origin")
         if self.shape is not None:
             from .categories import SHAPES
 
             if self.shape not in SHAPES:
-                raise ValueError(f"object '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}")
+                raise ConfigError(f"object '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}", "shape")
 
 
 class ObjectEstimate(NamedTuple):

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..capture import Camera, Capture
 from ..geometry import R_to_quat, make_T, rot_z
+from ..errors import ConfigError
 
 WIDTH, HEIGHT, FOVY_DEG = 960, 540, 45.0
 CAMERA_POS = (0.0, -0.45, 1.0)
@@ -45,7 +46,7 @@ class SceneObject:
 
     def __post_init__(self) -> None:
         if self.kind not in DEFAULT_DIMS:
-            raise ValueError(f"kind must be one of {sorted(DEFAULT_DIMS)}, got {self.kind!r}")
+            raise ConfigError(f"kind must be one of {sorted(DEFAULT_DIMS)}, got {self.kind!r}", "kind")
 
 
 # bottle: (radius, body height, neck radius, neck height); cup/mug: (radius, height, wall);

@@ -15,6 +15,7 @@ The loss weight is W = Sigma^-1, evaluated as ``|L^-1 r|^2`` (no explicit invers
 from __future__ import annotations
 
 import numpy as np
+from ..errors import ConfigError
 
 
 def temporal_kernel(horizon: int, length_scale: float) -> np.ndarray:
@@ -29,7 +30,7 @@ def coordinated_covariance(horizon: int, rho: float, length_scale: float = 1.0, 
     Positive definite for every rho in [0, 1] because ``jitter > 0``.
     """
     if not 0.0 <= rho <= 1.0:
-        raise ValueError(f"rho must lie in [0, 1], got {rho}")
+        raise ConfigError(f"rho must lie in [0, 1], got {rho}", "rho")
     S = temporal_kernel(horizon, length_scale)
     sigma = np.block([[S, rho * S], [rho * S.T, S]])
     return sigma + jitter * np.eye(2 * horizon)

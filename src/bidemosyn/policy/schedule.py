@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from ..errors import ConfigError
 
 
 def cosine_alpha_bar(steps: int, s: float = 0.008, max_beta: float = 0.999) -> np.ndarray:
@@ -25,7 +26,8 @@ def ddim_timesteps(train_steps: int, inference_steps: int) -> np.ndarray:
     """Descending, distinct timesteps from train_steps - 1 down to 0 (inference_steps,)."""
     ts = np.round(np.linspace(train_steps - 1, 0, inference_steps)).astype(int)
     if len(np.unique(ts)) != inference_steps:
-        raise ValueError(f"{inference_steps} DDIM steps do not fit in {train_steps} training steps")
+        raise ConfigError(f"inference steps: {inference_steps} DDIM steps do not fit in {train_steps} training steps; "
+                          f"expected at most {train_steps} distinct steps", "inference_steps")
     return ts
 
 

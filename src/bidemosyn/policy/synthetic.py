@@ -19,6 +19,7 @@ from ..demo import ArmState, Keypose
 from ..dataset.features import keypose_actions, keypose_states
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z, transform_points
 from .data import DP3_FORMAT
+from ..errors import ConfigError
 
 # (centre in object frame, half sizes, rgb)
 BOXES = (
@@ -81,7 +82,7 @@ def write_synthetic_dp3(
     import zarr
 
     if keyposes < 1:
-        raise ValueError(f"keyposes must be >= 1, got {keyposes}")
+        raise ConfigError(f"keyposes must be >= 1, got {keyposes}", "keyposes")
     rng = np.random.default_rng(seed)
     pcs, states, actions, tcps, grips = [], [], [], [], []
     for _ in range(episodes):

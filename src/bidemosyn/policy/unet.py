@@ -17,6 +17,7 @@ import math
 import torch
 import torch.nn.functional as F
 from torch import nn
+from ..errors import ConfigError
 
 
 class SinusoidalEmbedding(nn.Module):
@@ -73,7 +74,7 @@ class BimanualUnet1D(nn.Module):
                  step_dim: int = 64):
         super().__init__()
         if action_dim % 2:
-            raise ValueError(f"action_dim must hold two arms, got {action_dim}")
+            raise ConfigError(f"action_dim must hold two arms (an even number), got {action_dim}", "action_dim")
         a, f = 2 * arm_channels, fused_channels
         self.step_emb = nn.Sequential(SinusoidalEmbedding(step_dim), nn.Linear(step_dim, 4 * step_dim), nn.Mish(),
                                       nn.Linear(4 * step_dim, step_dim))

@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .path import RESOLUTION, first_invalid, interpolate
+from ..errors import ConfigError
 
 
 class PlanResult(NamedTuple):
@@ -63,7 +64,8 @@ class PlannerConfig:
 
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.resolution <= 0 or self.range_ < 0 or self.max_checks < 0:
-            raise ValueError("timeout and resolution must be positive, range_ and max_checks non-negative")
+            raise ConfigError("PlannerConfig: timeout and resolution must be positive, range_ and max_checks non-negative, "
+                              f"got {self.timeout}, {self.resolution}, {self.range_}, {self.max_checks}", "PlannerConfig")
 
 
 def plan_seed(seed: int, start: np.ndarray, goal: np.ndarray) -> int:

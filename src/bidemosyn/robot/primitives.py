@@ -12,6 +12,7 @@ from typing import NamedTuple
 
 import mujoco
 import numpy as np
+from ..errors import ConfigError
 
 GEOMS_PER_OBJECT = 2
 HANDLE_WIDTH = 0.5  # a mug's handle block is this share of the cup radius wide on each side
@@ -64,7 +65,7 @@ def shape_primitives(shape: str, half_size) -> tuple[Primitive, ...]:
         half_handle = max((hx - axis_x) / 2, 1e-4)
         handle = _box([half_handle, HANDLE_WIDTH * r, hz], pos=(axis_x + half_handle, 0.0, 0.0))
         return cup, handle
-    raise ValueError(f"obstacle shape must be box, cylinder, cylinder_x, mug or mug_box, got {shape!r}")
+    raise ConfigError(f"obstacle shape must be box, cylinder, cylinder_x, mug or mug_box, got {shape!r}", "shape")
 
 
 def bounds(prims: tuple[Primitive, ...]) -> np.ndarray:

@@ -23,7 +23,7 @@ import numpy as np
 from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, identity_alignment
 from ..capture import load_capture
 from ..demo import ARMS
-from ..errors import BiDemoSynError
+from ..errors import BiDemoSynError, ConfigError
 from ..geometry import T_to_pose7
 from ..perception.collision_shape import collision_boxes
 from ..perception.plausible import implausible_size
@@ -52,7 +52,7 @@ class SynthesisConfig:
     def __post_init__(self) -> None:
         AlignParams(lam=self.lam)  # validates λ
         if self.points < 16:
-            raise ValueError(f"points must be at least 16, got {self.points}")
+            raise ConfigError(f"SynthesisConfig.points must be at least 16, got {self.points}", "points")
 
 
 SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]))
@@ -130,7 +130,7 @@ class Synthesizer:
         from ..robot import RobotModel
 
         if not seeds:
-            raise ValueError("at least one seed demo is needed")
+            raise ConfigError("seeds: at least one seed demo is needed, got none", "seeds")
         self.seeds, self.workcell, self.config = list(seeds), workcell, config
         self.checker = TrajectoryChecker(RobotModel.from_workcell(workcell), seed=config.seed)
         self.align_params = AlignParams(lam=config.lam)

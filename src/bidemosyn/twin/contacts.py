@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .scene import Scene
+from ..errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,8 @@ class CollisionLimits:
 
     def __post_init__(self) -> None:
         if min(self.link_object, self.finger_table, self.open_finger_object) <= 0:
-            raise ValueError("collision force limits must be positive (newtons)")
+            raise ConfigError("CollisionLimits: collision force limits must be positive (newtons), got "
+                              f"{self.link_object}, {self.finger_table}, {self.open_finger_object}", "CollisionLimits")
 
 
 class Collision(NamedTuple):

@@ -22,6 +22,7 @@ import numpy as np
 from ..demo import Keypose
 from .contacts import CollisionLimits, ContactClassifier
 from .scene import Scene
+from ..errors import ConfigError
 
 
 class Failure(str, Enum):
@@ -66,7 +67,7 @@ class ExecutorConfig:
     def __post_init__(self) -> None:
         for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk"):
             if getattr(self, name) <= 0:
-                raise ValueError(f"ExecutorConfig.{name} must be positive")
+                raise ConfigError(f"ExecutorConfig.{name} must be positive, got {getattr(self, name)}", name)
 
 
 class ArmIK(NamedTuple):

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..workcell import Rect
+from ..errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class Grid:
 
     def __post_init__(self) -> None:
         if self.rows < 1 or self.cols < 1:
-            raise ValueError(f"a grid needs at least 1 row and 1 column, got {self.rows} x {self.cols}")
+            raise ConfigError(f"grid rows and cols: a grid needs at least 1 row and 1 column, got {self.rows} x {self.cols}", "rows")
 
     @property
     def cells(self) -> int:
@@ -38,7 +39,7 @@ class Grid:
         if side == "all" or not self.split:
             return workspace
         if side not in ("left", "right"):
-            raise ValueError(f"side must be 'all', 'left' or 'right', got {side!r}")
+            raise ConfigError(f"side must be 'all', 'left' or 'right', got {side!r}", "side")
         sign = -1 if side == "left" else 1
         return Rect((cx + sign * sx / 4, cy), (sx / 2, sy))
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import UnknownNameError
+from ..errors import ConfigError, UnknownNameError
 
 RGBA = tuple[float, float, float, float]
 COLOURS: dict[str, RGBA] = {
@@ -25,7 +25,7 @@ COLOURS: dict[str, RGBA] = {
 def check_positive(name: str, **positive: float) -> None:
     for key, value in positive.items():
         if not value > 0:
-            raise ValueError(f"instance {name!r}: {key} must be a positive length in metres, got {value}")
+            raise ConfigError(f"instance {name!r}: {key} must be a positive length in metres, got {value}", key)
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class Marker:
     def __post_init__(self) -> None:
         check_positive(self.name, body_r=self.body_r, body_len=self.body_len, tip_r=self.tip_r, tip_len=self.tip_len)
         if self.tip_r >= self.body_r:
-            raise ValueError(f"instance {self.name!r}: tip_r must be smaller than body_r")
+            raise ConfigError(f"instance {self.name!r}: tip_r must be smaller than body_r", "tip_r")
 
     @property
     def size(self) -> tuple[float, float, float]:
@@ -67,7 +67,7 @@ class MarkerCap:
     def __post_init__(self) -> None:
         check_positive(self.name, bore_r=self.bore_r, wall=self.wall, length=self.length)
         if self.sides % 4:
-            raise ValueError(f"instance {self.name!r}: cap sides must be a multiple of 4 (4, 8, 12)")
+            raise ConfigError(f"instance {self.name!r}: cap sides must be a multiple of 4 (4, 8, 12)", "sides")
 
     @property
     def size(self) -> tuple[float, float, float]:
@@ -90,7 +90,7 @@ class Bottle:
     def __post_init__(self) -> None:
         check_positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height)
         if 2 * (self.inner_r + self.wall) > 0.075:
-            raise ValueError(f"instance {self.name!r}: wider than the 80 mm gripper can hold")
+            raise ConfigError(f"instance {self.name!r}: wider than the 80 mm gripper can hold", "size")
 
     @property
     def size(self) -> tuple[float, float, float]:
@@ -151,7 +151,7 @@ class CappedBottle:
         check_positive(self.name, radius=self.radius, height=self.height, neck_r=self.neck_r, neck_h=self.neck_h,
                cap_r=self.cap_r, cap_h=self.cap_h, turns=self.turns, pitch=self.pitch)
         if 2 * self.radius > 0.075:
-            raise ValueError(f"instance {self.name!r}: wider than the 80 mm gripper can hold")
+            raise ConfigError(f"instance {self.name!r}: wider than the 80 mm gripper can hold", "size")
 
     @property
     def total_h(self) -> float:

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 from .instances import INSTANCES, CappedBottle, get_instance
 from .instances import check_positive
+from ..errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -32,9 +33,9 @@ class Spoon:
         check_positive(self.name, bowl_r=self.bowl_r, depth=self.depth, wall=self.wall, handle_len=self.handle_len,
                   handle_w=self.handle_w, handle_t=self.handle_t)
         if self.handle_t > self.depth or self.handle_w > 2 * self.bowl_r:
-            raise ValueError(f"instance {self.name!r}: the handle must be thinner and narrower than the scoop")
+            raise ConfigError(f"instance {self.name!r}: the handle must be thinner and narrower than the scoop", "handle_w")
         if self.handle_len < 2 * (self.bowl_r + self.wall) + 0.03:
-            raise ValueError(f"instance {self.name!r}: handle_len too short; the centre must lie on the handle")
+            raise ConfigError(f"instance {self.name!r}: handle_len too short; the centre must lie on the handle", "handle_len")
 
     @property
     def bowl_len(self) -> float:
@@ -62,7 +63,7 @@ class Cup:
     def __post_init__(self) -> None:
         check_positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height)
         if 2 * (self.inner_r + self.wall) > 0.07:
-            raise ValueError(f"instance {self.name!r}: wider than the gripper can hold")
+            raise ConfigError(f"instance {self.name!r}: wider than the gripper can hold", "inner_r")
 
     @property
     def outer_r(self) -> float:

@@ -10,6 +10,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import make_T, rot_z
 from ..workcell import Workcell
 from .instances import Instance
@@ -164,7 +165,8 @@ def arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
             hits = [a for a in range(model.nu)
                     if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and model.actuator_trnid[a, 0] == j]
             if not hits:
-                raise ValueError(f"{wc.path}: joint {model.joint(j).name!r} has no position actuator")
+                raise InputError(f"joint {model.joint(j).name!r} has no position actuator; expected one per arm joint",
+                                 wc.path, f"arms.{name}.joints")
             acts.append(hits[0])
         fingers = [model.joint(j).id for j in cfg.gripper_joints]
         tcp_body = int(model.site_bodyid[model.site(cfg.tcp_site).id])

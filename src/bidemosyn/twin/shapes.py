@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from ..geometry import R_to_quat, make_T, rot_z
+from ..errors import ConfigError
 
 GEOM = mujoco.mjtGeom
 
@@ -41,7 +42,7 @@ def add_prism(
         pos, quat = _place(T_body_shape, make_T(p=[0, 0, zc]))
         return [body.add_geom(type=GEOM.mjGEOM_CYLINDER, size=[inradius, half_h, 0], pos=pos, quat=quat, **kw)]
     if sides % 2 or sides < 4:
-        raise ValueError(f"prism sides must be 0 (cylinder) or an even number >= 4, got {sides}")
+        raise ConfigError(f"prism sides must be 0 (cylinder) or an even number >= 4, got {sides}", "sides")
     half_side = inradius * np.tan(np.pi / sides)
     n_boxes = 1 if sides == 4 else sides // 2
     if "density" in kw:  # the boxes overlap: share the density so the mass stays right
@@ -75,7 +76,7 @@ def add_tube(
     of that thickness fills ``z0 .. z0 + bottom``.
     """
     if sides < 4:
-        raise ValueError(f"a tube needs at least 4 sides, got {sides}")
+        raise ConfigError(f"tube sides: a tube needs at least 4 sides, got {sides}", "sides")
     half_h, zc = (z1 - z0) / 2, (z1 + z0) / 2
     r_mid = inradius + wall / 2
     half_w = (inradius + wall) * np.tan(np.pi / sides)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .mjcf import ArmMount, ArmSpec, fmt, look_at_xyaxes, scene_xml
+from ..errors import ConfigError
 
 ASSETS = Path(__file__).resolve().parents[1] / "twin" / "assets"
 
@@ -57,9 +58,9 @@ class HumanoidDesign:
 
     def __post_init__(self) -> None:
         if len(self.home) != 6:
-            raise ValueError(f"HumanoidDesign.home needs 6 joint angles, got {len(self.home)}")
+            raise ConfigError(f"HumanoidDesign.home needs 6 joint angles, got {len(self.home)}", "home")
         if not -90.0 <= self.pitch_deg <= 90.0:
-            raise ValueError(f"HumanoidDesign.pitch_deg must be within -90..90, got {self.pitch_deg}")
+            raise ConfigError(f"HumanoidDesign.pitch_deg must be within -90..90, got {self.pitch_deg}", "pitch_deg")
 
     def homes(self) -> dict[str, tuple[float, ...]]:
         """Home angles per prefix; the mirror image negates every joint angle."""

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...capture import Capture
-from ...errors import InputError
+from ...errors import ConfigError, InputError
 from ..categories import category_prior, prompt_color, size_cost
 from ..cloud import SceneCloud
 from ..order_stats import median, percentile
@@ -63,9 +63,9 @@ class ClassicConfig:
     def __post_init__(self) -> None:
         for name in ("min_height", "cell", "max_cost"):
             if getattr(self, name) <= 0:
-                raise ValueError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}")
+                raise ConfigError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.min_points < 3:
-            raise ValueError("ClassicConfig.min_points must be >= 3")
+            raise ConfigError(f"ClassicConfig.min_points must be >= 3, got {self.min_points}", "min_points")
 
 
 def colours_differ(lab1: np.ndarray, lab2: np.ndarray, min_chroma: float = 15.0) -> bool:

@@ -12,6 +12,7 @@ import numpy as np
 from ...demo import Arm, Keypose
 from ..grid import Grid
 from ..scene_model import ObjectPlacement, Scene
+from ...errors import ConfigError
 
 SPLITS = ("id", "ood")
 
@@ -35,11 +36,11 @@ class TaskObject:
 
     def __post_init__(self) -> None:
         if self.default not in self.id:
-            raise ValueError(f"object {self.name!r}: default instance {self.default!r} must be in the id split")
+            raise ConfigError(f"object {self.name!r}: default instance {self.default!r} must be in the id split", "default")
         if set(self.id) & set(self.ood):
-            raise ValueError(f"object {self.name!r}: id and ood instances must not overlap")
+            raise ConfigError(f"object {self.name!r}: id and ood instances must not overlap", "ood")
         if self.symmetry not in ("none", "axial") or self.rests not in ("upright", "lying"):
-            raise ValueError(f"object {self.name!r}: symmetry must be none|axial, rests upright|lying")
+            raise ConfigError(f"object {self.name!r}: symmetry must be none|axial, rests upright|lying", "symmetry")
 
     def split(self, split: str) -> tuple[str, ...]:
         if split not in SPLITS:
