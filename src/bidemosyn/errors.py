@@ -43,7 +43,7 @@ class ConfigError(BiDemoSynError, ValueError):
 
     Args:
         message: the setting, what is wrong and what was expected.
-        setting: the offending setting (e.g. ``AlignParams.lam``), kept for callers.
+        setting: the offending field or argument (e.g. ``lam`` of ``AlignParams``), kept for callers.
     """
 
     def __init__(self, message: str, setting: str | None = None):

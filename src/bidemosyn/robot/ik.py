@@ -78,10 +78,10 @@ class IKConfig:
     def __post_init__(self) -> None:
         if self.pos_tol <= 0 or self.rot_tol <= 0:
             raise ConfigError(f"IKConfig: pos_tol and rot_tol must be positive (metres, radians), got {self.pos_tol}, {self.rot_tol}",
-                              "IKConfig.pos_tol")
+                              "pos_tol")
         if self.max_iters < 1 or self.n_seeds < 1 or self.max_solutions < 1:
             raise ConfigError("IKConfig: max_iters, n_seeds and max_solutions must be at least 1, "
-                              f"got {self.max_iters}, {self.n_seeds}, {self.max_solutions}", "IKConfig.n_seeds")
+                              f"got {self.max_iters}, {self.n_seeds}, {self.max_solutions}", "n_seeds")
 
 
 class IKSolver:

@@ -38,21 +38,21 @@ class Obstacle:
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.replace("_", "").replace("-", "").isalnum():
-            raise ConfigError(f"obstacle name {self.name!r} must be non-empty letters, digits, '_' or '-'", "Obstacle.name")
+            raise ConfigError(f"obstacle name {self.name!r} must be non-empty letters, digits, '_' or '-'", "name")
         if np.asarray(self.T_world_obj).shape != (4, 4):
-            raise ConfigError(f"obstacle '{self.name}': T_world_obj must be (4, 4)", "Obstacle.T_world_obj")
+            raise ConfigError(f"obstacle '{self.name}': T_world_obj must be (4, 4)", "T_world_obj")
         if (self.half_size is None) == (self.points is None):
-            raise ConfigError(f"obstacle '{self.name}': give exactly one of half_size (box) or points (hull)", "Obstacle.half_size")
+            raise ConfigError(f"obstacle '{self.name}': give exactly one of half_size (box) or points (hull)", "half_size")
         if self.half_size is not None and (np.shape(self.half_size) != (3,) or np.any(np.asarray(self.half_size) <= 0)):
-            raise ConfigError(f"obstacle '{self.name}': half_size must be 3 positive numbers (m)", "Obstacle.half_size")
+            raise ConfigError(f"obstacle '{self.name}': half_size must be 3 positive numbers (m)", "half_size")
         if self.shape not in SHAPES:
-            raise ConfigError(f"obstacle '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}", "Obstacle.shape")
+            raise ConfigError(f"obstacle '{self.name}': shape must be one of {SHAPES}, got {self.shape!r}", "shape")
         if self.points is not None:
             pts = np.asarray(self.points, float)
             if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 4:
-                raise ConfigError(f"obstacle '{self.name}': points must be (N >= 4, 3)", "Obstacle.points")
+                raise ConfigError(f"obstacle '{self.name}': points must be (N >= 4, 3)", "points")
             if np.linalg.matrix_rank(pts - pts.mean(0), tol=1e-6) < 3:
-                raise ConfigError(f"obstacle '{self.name}': points are coplanar; a hull needs volume", "Obstacle.points")
+                raise ConfigError(f"obstacle '{self.name}': points are coplanar; a hull needs volume", "points")
 
     @classmethod
     def box(cls, name: str, T_world_obj: np.ndarray, half_size, shape: str = "box") -> "Obstacle":

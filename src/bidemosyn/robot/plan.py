@@ -65,7 +65,7 @@ class PlannerConfig:
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.resolution <= 0 or self.range_ < 0 or self.max_checks < 0:
             raise ConfigError("PlannerConfig: timeout and resolution must be positive, range_ and max_checks non-negative, "
-                              f"got {self.timeout}, {self.resolution}, {self.range_}, {self.max_checks}", "PlannerConfig")
+                              f"got {self.timeout}, {self.resolution}, {self.range_}, {self.max_checks}", "timeout")
 
 
 def plan_seed(seed: int, start: np.ndarray, goal: np.ndarray) -> int:

@@ -29,7 +29,7 @@ class CollisionLimits:
     def __post_init__(self) -> None:
         if min(self.link_object, self.finger_table, self.open_finger_object) <= 0:
             raise ConfigError("CollisionLimits: collision force limits must be positive (newtons), got "
-                              f"{self.link_object}, {self.finger_table}, {self.open_finger_object}", "CollisionLimits")
+                              f"{self.link_object}, {self.finger_table}, {self.open_finger_object}", "link_object")
 
 
 class Collision(NamedTuple):
