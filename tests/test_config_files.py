@@ -67,3 +67,15 @@ def test_user_workcell_file(tmp_path):
 def test_unknown_workcell_name_lists_builtins():
     with pytest.raises(UnknownNameError, match="unknown workcell"):
         load_workcell("no-such-cell")
+
+
+def test_a_bad_setting_is_a_config_error_and_still_a_value_error():
+    from bidemosyn.align import AlignParams
+    from bidemosyn.errors import BiDemoSynError, ConfigError
+    from bidemosyn.synthesize import SynthesisConfig
+
+    for make, setting in ((lambda: AlignParams(lam=3.0), "lam"), (lambda: SynthesisConfig(points=4), "points")):
+        with pytest.raises(ConfigError) as info:
+            make()
+        assert isinstance(info.value, ValueError) and isinstance(info.value, BiDemoSynError)
+        assert info.value.setting == setting and setting in str(info.value)

@@ -121,3 +121,18 @@ def test_a_wrong_handle_direction_stays_a_mismatch_with_a_square_cup():
     T_wrong = make_T(rot_z(np.deg2rad(60)), axis) @ make_T(p=[0.063 - 0.047, 0.0, 0.0])
     covered = covering_shape(*collision_shape("mug", "upright", T_wrong, size), pts)
     assert shape_mismatch("mug", covered, pts) is not None
+
+
+def test_collision_boxes_are_typed_shapes_and_mismatches():
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.collision_shape import CollisionBoxes, CollisionShape, collision_boxes
+    from bidemosyn.perception.spec import ObjectSpec
+
+    T_true = make_T(rot_z(0.0), [0.0, 0.0, 0.0425])
+    size = np.array([0.126, 0.094, 0.085])
+    spec = ObjectSpec(name="mug", prompt="mug", category="mug", rests="upright")
+    boxes = collision_boxes([spec], {"mug": SimpleNamespace(T_world_obj=T_true, size=size)}, {"mug": _mug_points(T_true)})
+    assert isinstance(boxes, CollisionBoxes) and isinstance(boxes.shapes["mug"], CollisionShape)
+    T, box, kind = boxes.shapes["mug"]  # still a tuple
+    assert kind == boxes.shapes["mug"].shape and boxes.mismatch == {"mug": None}
