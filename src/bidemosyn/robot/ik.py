@@ -115,9 +115,10 @@ class IKSolver:
         cfg = self.config
         T_world_tcp = np.asarray(T_world_tcp, float)
         if T_world_tcp.shape != (4, 4):
-            raise ValueError(f"T_world_tcp must be (4, 4), got {T_world_tcp.shape}")
+            raise ConfigError(f"T_world_tcp must be (4, 4), got {T_world_tcp.shape}", "T_world_tcp")
         if q_ref is not None and np.shape(q_ref) != (a.n,):
-            raise ValueError(f"q_ref must have the {a.n} joints of the {a.arm.value} arm, got shape {np.shape(q_ref)}")
+            raise ConfigError(f"q_ref (the reference joint angles, e.g. a keypose's joints) must have the {a.n} joints of the {a.arm.value} arm, "
+                              f"got shape {np.shape(q_ref)}", "q_ref")
         q_ref = a.home if q_ref is None else np.clip(np.asarray(q_ref, float), a.lower, a.upper)
         p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
         quat_t = np.zeros(4)
