@@ -191,3 +191,18 @@ def test_collision_shapes_follow_the_shape_model():
     T_c, _, _ = collision_shape("cylinder", "upright", make_T(p=[0.2, 0.1, 0.0]), np.array([0.06, 0.06, 0.15]),
                                 "contact")
     assert np.allclose(T_c[:3, 3], [0.2, 0.1, 0.075])
+
+
+def test_collision_boxes_are_typed_shapes_and_mismatches():
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.collision_shape import CollisionBoxes, CollisionShape, collision_boxes
+    from bidemosyn.perception.spec import ObjectSpec
+
+    T_true = make_T(rot_z(0.0), [0.0, 0.0, 0.0425])
+    size = np.array([0.126, 0.094, 0.085])
+    spec = ObjectSpec(name="mug", prompt="mug", category="mug", rests="upright")
+    boxes = collision_boxes([spec], {"mug": SimpleNamespace(T_world_obj=T_true, size=size)}, {"mug": _mug_points(T_true)})
+    assert isinstance(boxes, CollisionBoxes) and isinstance(boxes.shapes["mug"], CollisionShape)
+    T, box, kind = boxes.shapes["mug"]  # still a tuple
+    assert kind == boxes.shapes["mug"].shape and boxes.mismatch == {"mug": None}

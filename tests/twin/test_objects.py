@@ -40,7 +40,7 @@ def test_unknown_instance_lists_valid_names():
 def test_invalid_geometry_is_rejected_with_a_named_field():
     with pytest.raises(ValueError, match="tip_r"):
         Marker("bad", 0, 0.005, 0.1, 0.006, 0.02, "red")
-    with pytest.raises(ValueError, match="80 mm gripper"):
+    with pytest.raises(ValueError, match="wider than the gripper can hold"):
         Bottle("wide", 12, 0.05, 0.003, 0.15, "red")
 
 

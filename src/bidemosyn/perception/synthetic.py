@@ -18,6 +18,7 @@ import numpy as np
 from PIL import Image
 
 from ..capture import Camera, Capture, save_capture
+from ..errors import ConfigError
 from ..geometry import R_to_quat, T_to_pose7, make_T, rot_z
 from ..readers import write_json_atomic
 
@@ -48,7 +49,7 @@ class SceneObject:
 
     def __post_init__(self) -> None:
         if self.kind not in DEFAULT_DIMS:
-            raise ValueError(f"kind must be one of {sorted(DEFAULT_DIMS)}, got {self.kind!r}")
+            raise ConfigError(f"kind must be one of {sorted(DEFAULT_DIMS)}, got {self.kind!r}", "kind")
 
 
 # bottle: (radius, body height, neck radius, neck height); cup/mug: (radius, height, wall);

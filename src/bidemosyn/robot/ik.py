@@ -20,6 +20,7 @@ import numpy as np
 
 from ..demo import Arm
 from .model import ArmModel, RobotModel
+from ..errors import ConfigError
 
 DAMPING = 0.1  # lambda = DAMPING * error energy + 1e-6 (Sugihara-style)
 REASONS = ("ok", "unreachable", "joint-limit", "singular", "collision")
@@ -76,9 +77,11 @@ class IKConfig:
 
     def __post_init__(self) -> None:
         if self.pos_tol <= 0 or self.rot_tol <= 0:
-            raise ValueError("pos_tol and rot_tol must be positive (metres, radians)")
+            raise ConfigError(f"IKConfig: pos_tol and rot_tol must be positive (metres, radians), got {self.pos_tol}, {self.rot_tol}",
+                              "pos_tol")
         if self.max_iters < 1 or self.n_seeds < 1 or self.max_solutions < 1:
-            raise ValueError("max_iters, n_seeds and max_solutions must be at least 1")
+            raise ConfigError("IKConfig: max_iters, n_seeds and max_solutions must be at least 1, "
+                              f"got {self.max_iters}, {self.n_seeds}, {self.max_solutions}", "n_seeds")
 
 
 class IKSolver:
@@ -112,9 +115,10 @@ class IKSolver:
         cfg = self.config
         T_world_tcp = np.asarray(T_world_tcp, float)
         if T_world_tcp.shape != (4, 4):
-            raise ValueError(f"T_world_tcp must be (4, 4), got {T_world_tcp.shape}")
+            raise ConfigError(f"T_world_tcp must be (4, 4), got {T_world_tcp.shape}", "T_world_tcp")
         if q_ref is not None and np.shape(q_ref) != (a.n,):
-            raise ValueError(f"q_ref must have the {a.n} joints of the {a.arm.value} arm, got shape {np.shape(q_ref)}")
+            raise ConfigError(f"q_ref (the reference joint angles, e.g. a keypose's joints) must have the {a.n} joints of the {a.arm.value} arm, "
+                              f"got shape {np.shape(q_ref)}", "q_ref")
         q_ref = a.home if q_ref is None else np.clip(np.asarray(q_ref, float), a.lower, a.upper)
         p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
         quat_t = np.zeros(4)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..errors import ConfigError
+
 
 @dataclass(frozen=True)
 class SynthesisConfig:
@@ -29,4 +31,4 @@ class SynthesisConfig:
 
         AlignParams(lam=self.lam)  # validates λ
         if self.points < 16:
-            raise ValueError(f"points must be at least 16, got {self.points}")
+            raise ConfigError(f"SynthesisConfig.points must be at least 16, got {self.points}", "points")

@@ -24,7 +24,7 @@ from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, ide
 from ..capture import load_capture
 from ..dataset import Episode, Rejection, fps_sample
 from ..demo import ARMS, ArmState, Keypose
-from ..errors import BiDemoSynError
+from ..errors import BiDemoSynError, ConfigError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
 from ..perception import perceive
 from ..perception.collision_shape import collision_boxes
@@ -102,7 +102,7 @@ class Synthesizer:
 
     def __init__(self, seeds: Sequence[Seed], workcell, config: SynthesisConfig = SynthesisConfig()):
         if not seeds:
-            raise ValueError("at least one seed demo is needed")
+            raise ConfigError("seeds: at least one seed demo is needed, got none", "seeds")
         self.seeds, self.workcell, self.config = list(seeds), workcell, config
         self.checker = TrajectoryChecker(RobotModel.from_workcell(workcell), seed=config.seed)
         self.align_params = AlignParams(lam=config.lam)
@@ -159,7 +159,7 @@ class Synthesizer:
                 plain.setdefault((params.lam, turn), keyposes)
             else:
                 keyposes = identity_alignment(seed.demo.keyposes)
-            res = self.checker.check(keyposes, seed.deco, boxes, q_start)
+            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start)
             if res.ok:
                 break
             first = first or res

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from .scene import Scene
+from ..errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -28,7 +29,8 @@ class CollisionLimits:
 
     def __post_init__(self) -> None:
         if min(self.link_object, self.finger_table, self.open_finger_object) <= 0:
-            raise ValueError("collision force limits must be positive (newtons)")
+            raise ConfigError("CollisionLimits: collision force limits must be positive (newtons), got "
+                              f"{self.link_object}, {self.finger_table}, {self.open_finger_object}", "link_object")
 
 
 class Collision(NamedTuple):

@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from ...errors import ConfigError
+
 RGBA = tuple[float, float, float, float]
 COLOURS: dict[str, RGBA] = {
     "red": (0.80, 0.15, 0.12, 1), "blue": (0.15, 0.30, 0.80, 1), "green": (0.15, 0.60, 0.25, 1),
@@ -67,10 +69,11 @@ def rgba(colour: str) -> list[float]:
 def check_positive(name: str, **positive: float) -> None:
     for key, value in positive.items():
         if not value > 0:
-            raise ValueError(f"instance {name!r}: {key} must be a positive length in metres, got {value}")
+            raise ConfigError(f"instance {name!r}: {key} must be a positive length in metres, got {value}", key)
 
 
 def check_graspable(name: str, width: float) -> None:
     """Reject an instance ``width`` (m) across that the gripper cannot close around."""
     if width > GRIPPER_MAX_WIDTH:
-        raise ValueError(f"instance {name!r}: wider than the 80 mm gripper can hold")
+        raise ConfigError(f"instance {name!r}: {width * 1000:.0f} mm across, wider than the gripper can hold "
+                          f"(at most {GRIPPER_MAX_WIDTH * 1000:.0f} mm)", "size")

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import ConfigError
 from ...geometry import make_T, rot_y
 from ..shapes import add_prism, add_tube
 from .base import SOLID, Instance, ObjectHandle, check_positive
@@ -33,7 +34,7 @@ class Marker(Instance):
     def __post_init__(self) -> None:
         check_positive(self.name, body_r=self.body_r, body_len=self.body_len, tip_r=self.tip_r, tip_len=self.tip_len)
         if self.tip_r >= self.body_r:
-            raise ValueError(f"instance {self.name!r}: tip_r must be smaller than body_r")
+            raise ConfigError(f"instance {self.name!r}: tip_r must be smaller than body_r", "tip_r")
 
     @property
     def size(self) -> tuple[float, float, float]:
@@ -55,7 +56,7 @@ class MarkerCap(Instance):
     def __post_init__(self) -> None:
         check_positive(self.name, bore_r=self.bore_r, wall=self.wall, length=self.length)
         if self.sides % 4:
-            raise ValueError(f"instance {self.name!r}: cap sides must be a multiple of 4 (4, 8, 12)")
+            raise ConfigError(f"instance {self.name!r}: cap sides must be a multiple of 4 (4, 8, 12)", "sides")
 
     @property
     def size(self) -> tuple[float, float, float]:

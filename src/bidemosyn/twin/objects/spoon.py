@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import ConfigError
 from ...geometry import make_T, rot_x
 from ..shapes import add_box, add_tube
 from .base import SOLID, Instance, ObjectHandle, check_positive
@@ -34,9 +35,9 @@ class Spoon(Instance):
         check_positive(self.name, bowl_r=self.bowl_r, depth=self.depth, wall=self.wall, handle_len=self.handle_len,
                        handle_w=self.handle_w, handle_t=self.handle_t)
         if self.handle_t > self.depth or self.handle_w > 2 * self.bowl_r:
-            raise ValueError(f"instance {self.name!r}: the handle must be thinner and narrower than the scoop")
+            raise ConfigError(f"instance {self.name!r}: the handle must be thinner and narrower than the scoop", "handle_w")
         if self.handle_len < 2 * (self.bowl_r + self.wall) + 0.03:
-            raise ValueError(f"instance {self.name!r}: handle_len too short; the centre must lie on the handle")
+            raise ConfigError(f"instance {self.name!r}: handle_len too short; the centre must lie on the handle", "handle_len")
 
     @property
     def bowl_len(self) -> float:
