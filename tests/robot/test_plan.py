@@ -44,7 +44,7 @@ def test_a_fresh_process_plans_the_same_path(tmp_path: Path) -> None:
     out = tmp_path / "fresh.npy"
     code = (
         "import sys, numpy as np; sys.path[:0] = sys.argv[2:];"
-        "import test_plan_determinism as t; np.save(sys.argv[1], t._plan(t.A))"
+        "import test_plan as t; np.save(sys.argv[1], t._plan(t.A))"
     )
     src = Path(__file__).resolve().parents[2] / "src"
     subprocess.run([sys.executable, "-c", code, str(out), str(Path(__file__).parent), str(src)], check=True, timeout=60)
