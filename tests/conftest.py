@@ -25,3 +25,20 @@ def twin_pouring(tmp_path_factory):
         scene = build_scene(task, spec.instances, spec.placement)
         write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", 3))
     return root / "demo", root / "captures"
+
+
+@pytest.fixture(scope="module")
+def primary_world():
+    """The primary workcell's collision world with both grippers open and one far-away box."""
+    from bidemosyn.demo import Arm
+    from bidemosyn.geometry import make_T
+    from bidemosyn.robot import RobotModel
+    from bidemosyn.robot.collision import CollisionWorld
+    from bidemosyn.robot.obstacles import Obstacle
+    from bidemosyn.workcell import load_workcell
+
+    robot = RobotModel.from_workcell(load_workcell("primary"))
+    w = CollisionWorld(robot, [Obstacle.box("obj", make_T(p=[0, 0, -5.0]), [0.01] * 3)])
+    for a in Arm:
+        w.set_gripper(a, 0.0)
+    return w

@@ -13,51 +13,37 @@ from bidemosyn.demo import Arm  # noqa: E402
 from bidemosyn.geometry import make_T  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def world():
-    from bidemosyn.robot import RobotModel
-    from bidemosyn.robot.collision import CollisionWorld
-    from bidemosyn.robot.obstacles import Obstacle
-    from bidemosyn.workcell import load_workcell
-
-    robot = RobotModel.from_workcell(load_workcell("primary"))
-    w = CollisionWorld(robot, [Obstacle.box("obj", make_T(p=[0, 0, -5.0]), [0.01] * 3)])
-    for a in Arm:
-        w.set_gripper(a, 0.0)
-    return w
+def _free(primary_world, T_world_obj, half, shape, pairs=(), regions=()) -> bool:
+    primary_world.set_object("obj", T_world_obj, shape, half)
+    primary_world.allow_for_now(list(pairs), list(regions))
+    q = {a: primary_world.robot.home(a) for a in Arm}
+    return primary_world.is_free(q)
 
 
-def _free(world, T_world_obj, half, shape, pairs=(), regions=()) -> bool:
-    world.set_object("obj", T_world_obj, shape, half)
-    world.allow_for_now(list(pairs), list(regions))
-    q = {a: world.robot.home(a) for a in Arm}
-    return world.is_free(q)
-
-
-def _gap_at_left_tcp(world):
+def _gap_at_left_tcp(primary_world):
     from bidemosyn.robot.regions import gripper_gap, region_at
 
-    T_tcp = world.robot.fk(Arm.LEFT, world.robot.home(Arm.LEFT))
-    return T_tcp, region_at(gripper_gap(world.robot, Arm.LEFT), T_tcp)
+    T_tcp = primary_world.robot.fk(Arm.LEFT, primary_world.robot.home(Arm.LEFT))
+    return T_tcp, region_at(gripper_gap(primary_world.robot, Arm.LEFT), T_tcp)
 
 
-def test_the_gap_is_between_the_open_finger_pads(world):
+def test_the_gap_is_between_the_open_finger_pads(primary_world):
     from bidemosyn.robot.regions import gripper_gap
 
-    gap = gripper_gap(world.robot, Arm.LEFT)
+    gap = gripper_gap(primary_world.robot, Arm.LEFT)
     assert np.isclose(gap.half[0], 0.041)  # the open pads' inner faces at +-40 mm, plus 1 mm
     assert np.isclose(gap.half[1], 0.011)  # the pads' width
 
 
-def test_an_object_between_the_fingers_may_touch_their_inner_faces_only(world):
-    T_tcp, gap = _gap_at_left_tcp(world)
+def test_an_object_between_the_fingers_may_touch_their_inner_faces_only(primary_world):
+    T_tcp, gap = _gap_at_left_tcp(primary_world)
     region = [("left_gripper", "obj", gap)]
     between = T_tcp @ make_T(p=[0.0, 0.0, 0.0])  # 0.5 mm into both inner faces
-    assert not _free(world, between, [0.0405, 0.005, 0.005], "box")
-    assert _free(world, between, [0.0405, 0.005, 0.005], "box", regions=region)
+    assert not _free(primary_world, between, [0.0405, 0.005, 0.005], "box")
+    assert _free(primary_world, between, [0.0405, 0.005, 0.005], "box", regions=region)
     outside = T_tcp @ make_T(p=[0.052 + 0.0095, 0.0, 0.0])  # 0.5 mm into pad a's outer face
-    assert not _free(world, outside, [0.01, 0.005, 0.005], "box", regions=region)
-    assert _free(world, outside, [0.01, 0.005, 0.005], "box", pairs=[("left_gripper", "obj")])  # the old rule
+    assert not _free(primary_world, outside, [0.01, 0.005, 0.005], "box", regions=region)
+    assert _free(primary_world, outside, [0.01, 0.005, 0.005], "box", pairs=[("left_gripper", "obj")])  # the old rule
 
 
 def _mug_at(T_tcp, handle_x: float):
@@ -67,14 +53,14 @@ def _mug_at(T_tcp, handle_x: float):
     return T_tcp @ make_T(R, [0.0, -handle_x, -0.015]), np.array([0.063, 0.047, 0.025])
 
 
-def test_cup_wall_beside_the_handle_is_checked_on_the_approach(world):
-    T_tcp, gap = _gap_at_left_tcp(world)
+def test_cup_wall_beside_the_handle_is_checked_on_the_approach(primary_world):
+    T_tcp, gap = _gap_at_left_tcp(primary_world)
     region = [("left_gripper", "obj", gap)]
     T_far, half = _mug_at(T_tcp, 0.045)  # grasped out on the handle: the cup clears the pads
-    assert _free(world, T_far, half, "mug", regions=region)
+    assert _free(primary_world, T_far, half, "mug", regions=region)
     T_near, half = _mug_at(T_tcp, 0.012)  # near the handle's root: the cup wall meets the pads
-    assert not _free(world, T_near, half, "mug")
-    assert _free(world, T_near, half, "mug", pairs=[("left_gripper", "obj")])  # hidden before
-    assert not _free(world, T_near, half, "mug", regions=region)
+    assert not _free(primary_world, T_near, half, "mug")
+    assert _free(primary_world, T_near, half, "mug", pairs=[("left_gripper", "obj")])  # hidden before
+    assert not _free(primary_world, T_near, half, "mug", regions=region)
 
 

@@ -65,6 +65,15 @@ def test_home_grippers_point_down_above_the_table(name: str) -> None:
         assert T[:3, 2] @ [0, 0, -1] > 0.99, "home approach axis should point down"
     assert robot.fk(Arm.LEFT, robot.home(Arm.LEFT))[0, 3] < 0 < robot.fk(Arm.RIGHT, robot.home(Arm.RIGHT))[0, 3]
 
+def _at_home(name: str):
+    """(workcell, model, data) of a shipped workcell, its arms at the ``home`` keyframe."""
+    wc = load_workcell(name)
+    m = mujoco.MjModel.from_xml_path(str(wc.model_path))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    return wc, m, d
+
+
 
 def test_primary_geometry_matches_the_aubo_i5() -> None:
     robot = RobotModel.from_workcell("primary")
@@ -107,10 +116,7 @@ def _project(m: mujoco.MjModel, d: mujoco.MjData, cam: str, p: np.ndarray, w: in
 
 @pytest.mark.parametrize("name", ["primary", "humanoid"])
 def test_camera_sees_the_whole_workspace_and_the_home_grippers(name: str) -> None:
-    wc = load_workcell(name)
-    m = mujoco.MjModel.from_xml_path(str(wc.model_path))
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    wc, m, d = _at_home(name)
     mujoco.mj_forward(m, d)
     W, H = wc.camera.width, wc.camera.height
     (cx, cy), (sx, sy) = wc.workspace.center, wc.workspace.size
@@ -133,10 +139,7 @@ def test_shipped_humanoid_files_are_the_generator_output():
 
 @pytest.mark.parametrize("platform", ["primary", "humanoid"])
 def test_position_actuators_track_a_ramped_target(platform: str) -> None:
-    wc = load_workcell(platform)
-    m = mujoco.MjModel.from_xml_path(str(wc.model_path))
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    wc, m, d = _at_home(platform)
     world = CollisionWorld(RobotModel.from_workcell(wc))
     step = np.array([0.3, 0.2, -0.3, 0.3, 0.3, 0.5])
     for side in ("left", "right"):

@@ -27,21 +27,7 @@ def test_open_gripper_touches_its_object_only_around_a_grasp():
     assert grasp_contacts(kps, 2, acted).pairs == [("left_gripper", "bottle")]  # the right arm never grasps here
 
 
-@pytest.fixture(scope="module")
-def world():
-    from bidemosyn.robot import RobotModel
-    from bidemosyn.robot.collision import CollisionWorld
-    from bidemosyn.robot.obstacles import Obstacle
-    from bidemosyn.workcell import load_workcell
-
-    robot = RobotModel.from_workcell(load_workcell("primary"))
-    w = CollisionWorld(robot, [Obstacle.box("obj", make_T(p=[0, 0, -5.0]), [0.01] * 3)])
-    for a in Arm:
-        w.set_gripper(a, 0.0)
-    return w
-
-
-def test_only_the_last_approach_is_limited_to_the_gap(world):
+def test_only_the_last_approach_is_limited_to_the_gap(primary_world):
     from bidemosyn.robot.regions import gripper_gap
     from bidemosyn.validate.grasp_window import grasp_contacts
 
@@ -50,7 +36,7 @@ def test_only_the_last_approach_is_limited_to_the_gap(world):
     kps = [Keypose(float(k), ArmState(T_close if k >= 2 else np.eye(4), g), ArmState(np.eye(4), 0))
            for k, g in enumerate(grips)]
     acted = {"left": ["obj"], "right": []}
-    gaps = {a: gripper_gap(world.robot, a) for a in Arm}
+    gaps = {a: gripper_gap(primary_world.robot, a) for a in Arm}
     last = grasp_contacts(kps, 1, acted, gaps)
     assert last.pairs == [] and [(a, b) for a, b, _ in last.regions] == [("left_gripper", "obj")]
     assert last.regions[0][2].holds(T_close[:3, 3])  # the gap at the keypose where it closes
