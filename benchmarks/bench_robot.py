@@ -25,9 +25,9 @@ from bidemosyn.robot import run_check
 def _platforms(tmp: Path) -> list[tuple[str, object]]:
     out: list[tuple[str, object]] = [("primary", "primary"), ("humanoid", "humanoid")]
     try:
-        from bidemosyn.robot.external import write_panda_workcell
+        from bidemosyn.workcell import resolve_workcell
 
-        out.append(("panda-pair (example-robot-data)", write_panda_workcell(tmp)))
+        out.append(("panda-pair (example-robot-data)", resolve_workcell("panda-pair")))
     except Exception as exc:  # the extra is optional
         print(f"skipping the Panda pair: {exc}", file=sys.stderr)
     return out

@@ -1,10 +1,13 @@
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# generated workcells go to a folder of the test run, never the user's cache
+os.environ.setdefault("BIDEMOSYN_CACHE", tempfile.mkdtemp(prefix="bidemosyn-test-cache-"))
 sys.path.insert(0, str(Path(__file__).parent))
 
 

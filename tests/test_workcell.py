@@ -39,3 +39,22 @@ def test_user_workcell_file(tmp_path):
 def test_unknown_workcell_name_lists_builtins():
     with pytest.raises(UnknownNameError, match="unknown workcell"):
         load_workcell("no-such-cell")
+
+
+def test_a_generated_builtin_loads_by_name_and_is_written_once(tmp_path, monkeypatch):
+    pytest.importorskip("cmeel", reason="example-robot-data (extra 'robots') is not installed")
+    from bidemosyn.workcell import resolve_workcell, workcell_names
+
+    monkeypatch.setenv("BIDEMOSYN_CACHE", str(tmp_path))
+    assert "panda-pair" in workcell_names()
+    path = resolve_workcell("panda-pair")
+    assert path.parent == tmp_path / "workcells" / "panda-pair"
+    mtime = path.stat().st_mtime_ns
+    wc = load_workcell("panda-pair")
+    assert wc.name == "panda-pair" and len(wc.arms["left"].joints) == 7 and wc.model_path.is_file()
+    assert path.stat().st_mtime_ns == mtime  # same content: not rewritten
+
+
+def test_an_unknown_workcell_lists_the_generated_names_too():
+    with pytest.raises(UnknownNameError, match="panda-pair"):
+        load_workcell("no-such-cell")

@@ -16,10 +16,10 @@ def panda_workcell(tmp_path_factory) -> Path:
     """Two Franka Pandas from the example-robot-data wheel (extra ``robots``)."""
     pytest.importorskip("cmeel", reason="example-robot-data (extra 'robots') is not installed")
     from bidemosyn.errors import MissingExtraError
-    from bidemosyn.robot.external import write_panda_workcell
+    from bidemosyn.workcell import resolve_workcell
 
     try:
-        return write_panda_workcell(tmp_path_factory.mktemp("panda"))
+        return resolve_workcell("panda-pair")
     except MissingExtraError as exc:
         pytest.skip(str(exc))
 
