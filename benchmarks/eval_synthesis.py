@@ -4,7 +4,7 @@ For each task: the twin's scripted demo, N captures over the grid (or every cell
 ``--cells all``), ``bidemosyn synthesize`` (or ``--no-align``), then every accepted demo
 replayed in the twin scene of its capture. Prints one row per task.
 
-    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align]
+    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] [--platform NAME]
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import time
 from pathlib import Path
 
 
-def run_task(task_name: str, root: Path, count: int | None, split: str, align: bool, workers: int, seed: int) -> dict:
+def run_task(task_name: str, root: Path, count: int | None, split: str, align: bool, workers: int, seed: int,
+             platform: str = "primary") -> dict:
     from bidemosyn.synthesize import SynthesisConfig, synthesize
     from bidemosyn.twin.demo_writer import write_demo
     from bidemosyn.twin.groundtruth import write_capture_dir
@@ -27,22 +28,22 @@ def run_task(task_name: str, root: Path, count: int | None, split: str, align: b
     from bidemosyn.workcell import load_workcell
 
     task = get_task(task_name)
-    safe = task_name.replace("+", "_")
+    safe = f"{platform}_{task_name}".replace("+", "_")
     demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}_captures"
     if not demo.exists():
-        write_demo(task, demo)
+        write_demo(task, demo, platform=platform)
     if not caps.exists():
-        specs = sample_scenes(task, load_workcell("primary"), split, count=count, all_cells=count is None, seed=seed)
+        specs = sample_scenes(task, load_workcell(platform), split, count=count, all_cells=count is None, seed=seed)
         for spec in specs:
-            scene = build_scene(task, spec.instances, spec.placement)
-            write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, "primary", seed))
+            scene = build_scene(task, spec.instances, spec.placement, platform=platform)
+            write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, platform, seed))
     out = root / f"{safe}_{split}_{'align' if align else 'noalign'}_ds"
     t = time.perf_counter()
     rep = synthesize([demo], caps, out, formats=("zarr",), workers=workers, config=SynthesisConfig(align=align, seed=seed),
                      progress=False).to_json()
     wall = time.perf_counter() - t
     replay = replay_dataset(out, caps).to_json() if rep["accepted"] else {"episodes": 0, "succeeded": 0, "rate": 0.0, "failures": []}
-    return {"task": task_name, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
+    return {"task": task_name, "platform": platform, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
             "accept_rate": rep["accepted"] / max(rep["captures"], 1), "replayed": replay["episodes"],
             "replay_succeeded": replay["succeeded"], "replay_rate": replay["rate"], "rejected": rep["rejected"],
             "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
@@ -56,17 +57,18 @@ def main() -> None:
     ap.add_argument("--no-align", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--platform", default="primary", help="workcell name or path the twin runs on")
     ap.add_argument("--root", type=Path, default=Path(tempfile.gettempdir()) / "bidemosyn_eval_synthesis")
     args = ap.parse_args()
     args.root.mkdir(parents=True, exist_ok=True)
     rows = []
     for name in args.tasks.split(","):
-        row = run_task(name, args.root, args.count, args.split, not args.no_align, args.workers, args.seed)
+        row = run_task(name, args.root, args.count, args.split, not args.no_align, args.workers, args.seed, args.platform)
         rows.append(row)
-        print(f"{name:18s} {args.split:3s} {'align' if not args.no_align else 'no-align':8s} accepted {row['accepted']}/{row['captures']}"
+        print(f"{args.platform:10s} {name:18s} {args.split:3s} {'align' if not args.no_align else 'no-align':8s} accepted {row['accepted']}/{row['captures']}"
               f" ({row['accept_rate']:.1%})  replay {row['replay_succeeded']}/{row['replayed']} ({row['replay_rate']:.1%})"
               f"  rejected {row['rejected']}", flush=True)
-    (args.root / f"summary_{args.split}_{'noalign' if args.no_align else 'align'}.json").write_text(json.dumps(rows, indent=1))
+    (args.root / f"summary_{args.platform}_{args.split}_{'noalign' if args.no_align else 'align'}.json").write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":
