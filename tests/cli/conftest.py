@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from tests.dataset.conftest import make_episode, write_dataset  # noqa: F401
+from tests.demo_import.conftest import pouring_log  # noqa: F401
 from tests.perception.conftest import render  # noqa: F401
 
 

@@ -17,6 +17,7 @@ def _register() -> None:
     """Attach the sub-commands of each stage (imports stay light: heavy deps load lazily)."""
     from .core import register as register_core
     from .dataset import register as register_dataset
+    from .demo import register as register_demo
     from .evaluate import register as register_eval
     from .perceive import register as register_perception
     from .train import register as register_policy
@@ -30,6 +31,7 @@ def _register() -> None:
     register_perception(app)
     register_synthesize(app)
     register_dataset(app)
+    register_demo(app)
     register_policy(app)
     register_robot(app)
     register_twin(app)
