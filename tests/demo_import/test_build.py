@@ -58,7 +58,8 @@ def test_a_still_log_gives_the_first_last_and_switch_keyposes_with_joints(robot,
     np.testing.assert_allclose(demo.keyposes[0].left.joints, robot.home(Arm.LEFT))
     np.testing.assert_allclose(demo.keyposes[0].left.T_world_tcp, robot.fk(Arm.LEFT, robot.home(Arm.LEFT)))
     loaded = load_demo(write_demo_dir(demo, tmp_path / "d"))
-    assert loaded.extra["source"]["rate_hz"] == 20.0 and loaded.extra["source"]["samples"] == len(loaded.stream.t)
+    src = loaded.extra["source"]
+    assert src["rate_hz"] == 20.0 and src["samples"] == len(loaded.stream.t) and src["max_gap_s"] == pytest.approx(0.02)
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())  # no temporary folder left
 
 

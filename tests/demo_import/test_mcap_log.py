@@ -43,3 +43,11 @@ def test_mcap_errors_name_the_file_and_topic(pouring_log, tmp_path):
         read_mcap(tmp_path / "bad.mcap")
     with pytest.raises(InputError, match="is a folder"):
         read_mcap(tmp_path)
+
+
+def test_without_mcap_the_error_names_the_logs_extra(monkeypatch, tmp_path):
+    from bidemosyn.errors import MissingExtraError
+
+    monkeypatch.setitem(__import__("sys").modules, "mcap.reader", None)
+    with pytest.raises(MissingExtraError, match=r"optional package 'mcap'.*bidemosyn\[logs\]"):
+        read_mcap(tmp_path / "x.mcap")

@@ -76,3 +76,11 @@ def test_a_missing_topic_an_empty_topic_and_a_missing_bag_are_input_errors(pouri
     (tmp_path / "junk").mkdir()
     with pytest.raises(InputError, match="not a readable ROS 2 bag"):
         read_rosbag2(tmp_path / "junk")
+
+
+def test_without_rosbags_the_error_names_the_logs_extra(monkeypatch, tmp_path):
+    from bidemosyn.errors import MissingExtraError
+
+    monkeypatch.setitem(__import__("sys").modules, "rosbags.rosbag2", None)
+    with pytest.raises(MissingExtraError, match=r"pip install 'bidemosyn\[logs\]'"):
+        read_rosbag2(tmp_path)

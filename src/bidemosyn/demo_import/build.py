@@ -115,7 +115,8 @@ def build_demo(logs: list[JointLog], robot: RobotModel, objects: list[DemoObject
         states = [ArmState(k.arm(a).T_world_tcp, k.arm(a).gripper, tracks[a].joints[i]) for a in ARMS]
         keyposes.append(Keypose(k.t, *states))
     info = dict(source or {})
-    info.update({"rate_hz": config.rate, "samples": len(t), "duration_s": float(stream.t[-1]),
+    gap = max(float(np.max(np.diff(lg.t), initial=0.0)) for lg in logs)
+    info.update({"rate_hz": config.rate, "samples": len(t), "duration_s": float(stream.t[-1]), "max_gap_s": gap,
                  "gripper": {a.value: tracks[a].gripper_source for a in ARMS}})
     return Demonstration(task, workcell, objects, keyposes, stream=stream, extra={"source": info})
 
