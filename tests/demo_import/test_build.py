@@ -88,3 +88,12 @@ def test_objects_default_their_prompt_to_the_name_and_config_checks_the_rate():
     assert [(o.name, o.arm.value, o.prompt) for o in objs] == [("bottle", "left", "green bottle"), ("mug", "right", "mug")]
     with pytest.raises(ConfigError, match="rate must be at least 10 Hz"):
         ImportConfig(rate=5)
+
+
+def test_an_observation_capture_dir_is_copied_in(pouring_log, robot, tmp_path):
+    demo = build_demo([_still_log(robot)], robot, parse_objects("bottle:left"), task="t", workcell="primary")
+    loaded = load_demo(write_demo_dir(demo, tmp_path / "d", observation=pouring_log.demo.path / "observation"))
+    assert loaded.observation_dir is not None and (loaded.observation_dir / "rgb.png").is_file()
+    with pytest.raises(InputError):
+        write_demo_dir(demo, tmp_path / "e", observation=tmp_path / "no-capture")
+    assert not (tmp_path / "e").exists()
