@@ -35,6 +35,7 @@ import numpy as np
 import yaml
 
 from .builtin_robots import WORKCELLS as GENERATED
+from .builtin_robots.packages import cache_dir
 from .errors import ConfigError, InputError, UnknownNameError
 from .readers import read_yaml_document, write_text_atomic
 
@@ -109,14 +110,6 @@ def builtin_workcells() -> dict[str, Path]:
 def workcell_names() -> list[str]:
     """Every built-in workcell name: the twin's and the generated ones."""
     return sorted({*builtin_workcells(), *GENERATED})
-
-
-def cache_dir() -> Path:
-    """Where generated workcell files go: ``$BIDEMOSYN_CACHE``, else ``$XDG_CACHE_HOME/bidemosyn``,
-    else ``~/.cache/bidemosyn``."""
-    if os.environ.get("BIDEMOSYN_CACHE"):
-        return Path(os.environ["BIDEMOSYN_CACHE"])
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "bidemosyn"
 
 
 def generated_workcell(name: str) -> Path:

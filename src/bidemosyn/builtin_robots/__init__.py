@@ -11,10 +11,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from .aloha import aloha
 from .panda import panda_pair
 
 WORKCELLS: dict[str, Callable[[], dict[str, Any]]] = {
     "panda-pair": panda_pair,
+    "aloha": aloha,
 }
 """Workcell name -> function returning its document (raises MissingExtraError naming the extra)."""
 

@@ -3,9 +3,18 @@
 from __future__ import annotations
 
 import importlib.metadata
+import os
 from pathlib import Path
 
 from ..errors import MissingExtraError
+
+
+def cache_dir() -> Path:
+    """Where generated workcell files go: ``$BIDEMOSYN_CACHE``, else ``$XDG_CACHE_HOME/bidemosyn``,
+    else ``~/.cache/bidemosyn``."""
+    if os.environ.get("BIDEMOSYN_CACHE"):
+        return Path(os.environ["BIDEMOSYN_CACHE"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "bidemosyn"
 
 
 def distribution_dir(dist_name: str, relative: str, extra: str, what: str) -> Path:
