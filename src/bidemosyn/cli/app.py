@@ -18,6 +18,7 @@ def _register() -> None:
     from .core import register as register_core
     from .dataset import register as register_dataset
     from .evaluate import register as register_eval
+    from .peer import register as register_peer
     from .perceive import register as register_perception
     from .train import register as register_policy
     from .quickstart import register as register_quickstart
@@ -34,6 +35,7 @@ def _register() -> None:
     register_robot(app)
     register_twin(app)
     register_eval(app)  # adds `twin eval`
+    register_peer(app)
 
 
 def _prestart() -> None:

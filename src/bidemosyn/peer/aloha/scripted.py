@@ -30,7 +30,7 @@ PITCH = np.deg2rad(60.0)      # grasps: approach tilted this far below the horiz
 APPROACH_DZ = 0.08            # m above the grasp
 INSERT_STEPS = 5              # keyposes on the 5.5 cm push: joint-space moves between them stay
                               # within a millimetre of the straight line the peg needs
-FINGER_CLEARANCE = 0.005     # m between the table and the open fingers' lowest point at a grasp
+FINGER_CLEARANCE = 0.010     # m between the table and the open fingers' lowest point at a grasp
 FINGER_DROP = 0.0235          # m: the open fingers' lowest point below the TCP at PITCH
 
 
