@@ -37,7 +37,13 @@ def _episode_plan(ep: Any) -> tuple[np.ndarray, np.ndarray, list]:
     return joints.reshape(len(joints), -1), np.asarray(ep.gripper, float), episode_via(joints, ep.dense_joints)
 
 
-def _run(scene: PeerScene, gt: dict[str, np.ndarray], plan: tuple) -> Execution:
+def oracle_plan(task: str, gt: dict[str, np.ndarray], solver: KeyposeSolver) -> tuple[np.ndarray, np.ndarray]:
+    """The scripted keyposes at the true poses, through IK (raises ScriptIKError)."""
+    return joint_waypoints(solver.solve(script_keyposes(task, gt)))
+
+
+def run_plan(scene: PeerScene, gt: dict[str, np.ndarray], plan: tuple) -> Execution:
+    """Execute ``plan`` ((K, 12) joints, (K, 2) gripper[, via]) in the scene rebuilt at ``gt``."""
     scene.reset(gt)
     scene.settle(0.2)
     return execute(scene, *plan)
@@ -72,13 +78,12 @@ def replay(dataset: str | Path, captures: str | Path, demo: str | Path | None = 
         gt = read_ground_truth(cap)
         row: dict[str, Any] = {"capture": cap.name, "accepted": cap.name in episodes}
         if cap.name in episodes:
-            row["synthesized"] = _run(scene, gt, episodes[cap.name]).max_reward
+            row["synthesized"] = run_plan(scene, gt, episodes[cap.name]).max_reward
         try:
-            oracle = joint_waypoints(solver.solve(script_keyposes(task.name, gt)))
-            row["oracle"] = _run(scene, gt, oracle).max_reward
+            row["oracle"] = run_plan(scene, gt, oracle_plan(task.name, gt, solver)).max_reward
         except ScriptIKError as exc:
             row["oracle"], row["oracle_error"] = 0, str(exc)
-        row["unchanged"] = _run(scene, gt, demo_plan).max_reward
+        row["unchanged"] = run_plan(scene, gt, demo_plan).max_reward
         rows.append(row)
         if progress is not None:
             progress(n + 1, len(dirs))

@@ -1,0 +1,20 @@
+from __future__ import annotations
+
+from bidemosyn.demo import load_demo
+from bidemosyn.peer.aloha.capture import read_ground_truth, write_captures
+from bidemosyn.peer.aloha.keyposes import KeyposeSolver, joint_waypoints
+from bidemosyn.peer.aloha.physics import PeerScene
+from bidemosyn.peer.aloha.replay import oracle_plan, run_plan
+from bidemosyn.peer.aloha.tasks import get_peer_task
+
+
+def test_the_oracle_succeeds_and_the_unchanged_demo_fails_on_a_moved_scene(tmp_path, insertion_demo):
+    task = get_peer_task("insertion")
+    (d,) = write_captures(task, tmp_path, count=1, seed=1001)
+    gt = read_ground_truth(d)
+    demo_gt = read_ground_truth(insertion_demo.path / "observation")
+    assert max(abs(gt[k][:2] - demo_gt[k][:2]).max() for k in gt) > 0.03  # the scene moved
+    scene = PeerScene(task)
+    assert run_plan(scene, gt, oracle_plan(task.name, gt, KeyposeSolver())).success
+    unchanged = run_plan(scene, gt, joint_waypoints(load_demo(insertion_demo.path).keyposes))
+    assert not unchanged.success and unchanged.max_reward < scene.reward.max_reward
