@@ -67,10 +67,12 @@ def replay(dataset: str | Path, captures: str | Path, demo: str | Path | None = 
     task = get_peer_task(d.task)
     demo_plan = joint_waypoints(d.keyposes)
     episodes = {}
-    with open_dataset(dataset) as ds:
-        for i in range(len(ds)):
-            ep = ds.episode(i)
-            episodes[ep.capture] = _episode_plan(ep)
+    report = read_json(dataset / "report.json") if (dataset / "report.json").is_file() else {}
+    if report.get("accepted", 1):  # a run that accepted nothing builds no format to open
+        with open_dataset(dataset) as ds:
+            for i in range(len(ds)):
+                ep = ds.episode(i)
+                episodes[ep.capture] = _episode_plan(ep)
     dirs = sorted(p for p in captures.iterdir() if (p / "gt.json").is_file())
     scene, solver = PeerScene(task), KeyposeSolver()
     rows = []

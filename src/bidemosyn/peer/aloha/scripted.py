@@ -10,7 +10,9 @@ close, lift to a meeting point at the table's centre line, then
 * ``insertion``: the socket held at (-0.06, 0.5, 0.15) along world x, the peg 3 cm off its
   open end, then pushed 2.5 cm into it (the pin inside starts 2 cm deep) in 5 straight steps;
 * ``transfer-cube``: the cube held at (0, 0.5, 0.2) by the right gripper; the left gripper,
-  level and closing vertically, comes in from -x, closes, the right opens and backs off.
+  level and closing vertically, comes in from -x and takes the cube's -x edge with its
+  fingertips (the pads are 6 cm wide: 3 mm stay between the two grippers' fingers once both
+  are closed), closes, the right opens and backs off.
 
 Grasps follow each object's yaw (modulo its symmetry); the meeting poses are fixed in the
 world, and each object's pose there is reached through its grasp (``T_obj_tcp``), so a
@@ -119,7 +121,7 @@ def transfer_keyposes(poses: dict[str, np.ndarray]) -> list[ScriptKeypose]:
     box_at = make_T(np.eye(3), [0.0, 0.5, 0.2])
     R_meet = _carry(gr, box, box_at)
     R_level = np.column_stack([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # z +x, fingers close vertically
-    L_take = make_T(R_level, box_at[:3, 3] + [-0.02, 0.0, 0.0])
+    L_take = make_T(R_level, box_at[:3, 3] + [-0.0425, 0.0, 0.0])
     L_pre = make_T(R_level, box_at[:3, 3] + [-0.12, 0.0, 0.0])
     R_away = _lifted(R_meet, 0.0)
     R_away[0, 3] += 0.1
