@@ -13,7 +13,7 @@ For each task (insertion, transfer-cube) and each yaw range (0: the peer's sampl
 
     MUJOCO_GL=egl OPENBLAS_NUM_THREADS=1 python benchmarks/bench_peer_aloha.py --root ROOT [--count 30]
 
-Writes ROOT/results.json and prints one line per run; targets: acceptance >= 90 %,
+Writes ROOT/results.json (merged with the runs already there, one row per task and yaw) and prints one line per run; targets: acceptance >= 90 %,
 synthesized success >= 95 % of the oracle's on the accepted scenes, unchanged demo <= 10 %.
 """
 
@@ -45,7 +45,8 @@ def main() -> None:
     ap.add_argument("--tasks", default=",".join(TASKS))
     ap.add_argument("--yaws", default=",".join(str(y) for y in YAWS))
     args = ap.parse_args()
-    results = []
+    path = args.root / "results.json"
+    results = [r for r in (json.loads(path.read_text()) if path.is_file() else [])]
     for task in args.tasks.split(","):
         demo = args.root / task / "demo"
         if not (demo / "demo.json").is_file():
@@ -62,16 +63,17 @@ def main() -> None:
             syn_s = time.perf_counter() - t0
             report = json.loads((ds / "report.json").read_text())
             rep = cli("peer", "aloha", "replay", str(ds), "--captures", str(caps))
+            (run / "replay.json").write_text(json.dumps(rep, indent=1))  # per capture: rewards of the three plans
             row = {"task": task, "yaw_deg": yaw, "captures": syn["captures"], "accepted": syn["accepted"],
                    "accept_rate": syn["accept_rate"], "rejected": report.get("rejected", {}), "synthesize_s": round(syn_s, 1),
                    "synthesized": rep["synthesized"], "oracle": rep["oracle"], "unchanged": rep["unchanged"],
                    "synthesized_over_oracle": rep["synthesized_over_oracle"]}
-            results.append(row)
+            results = [r for r in results if (r["task"], r["yaw_deg"]) != (task, yaw)] + [row]
             print(f"{task} yaw ±{yaw:g}: accepted {syn['accepted']}/{syn['captures']}; peer success synthesized "
                   f"{rep['synthesized']['success']}/{rep['synthesized']['episodes']}, oracle {rep['oracle']['success']}/"
                   f"{rep['oracle']['scenes']} (on accepted {rep['oracle']['rate_on_accepted']}), unchanged "
                   f"{rep['unchanged']['success']}/{rep['unchanged']['scenes']}; rejected {row['rejected']}", flush=True)
-    (args.root / "results.json").write_text(json.dumps(results, indent=1))
+            path.write_text(json.dumps(results, indent=1))  # after every run: a later failure keeps it
 
 
 if __name__ == "__main__":
