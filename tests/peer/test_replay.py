@@ -18,3 +18,17 @@ def test_the_oracle_succeeds_and_the_unchanged_demo_fails_on_a_moved_scene(tmp_p
     assert run_plan(scene, gt, oracle_plan(task.name, gt, KeyposeSolver())).success
     unchanged = run_plan(scene, gt, joint_waypoints(load_demo(insertion_demo.path).keyposes))
     assert not unchanged.success and unchanged.max_reward < scene.reward.max_reward
+
+
+def test_replay_judges_a_synthesized_dataset_beside_the_oracle_and_the_demo(tmp_path, insertion_demo):
+    from bidemosyn.peer.aloha.replay import replay
+    from bidemosyn.synthesize.run import synthesize
+
+    caps = tmp_path / "captures"
+    write_captures(get_peer_task("insertion"), caps, count=1, seed=1001)
+    synthesize([insertion_demo.path], caps, tmp_path / "ds", formats=("zarr",), progress=False)
+    report = replay(tmp_path / "ds", caps)  # the demo from dataset.json's seeds
+    assert report["task"] == "insertion" and report["captures"] == 1
+    assert report["oracle"]["success"] == 1 and report["unchanged"]["success"] == 0
+    row = report["per_capture"][0]
+    assert ("synthesized" in row) == row["accepted"] and report["synthesized"]["episodes"] == int(row["accepted"])
