@@ -14,6 +14,7 @@ its own scene.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -37,9 +38,10 @@ def aloha_assets_dir() -> Path:
     return distribution_dir("gym-aloha", "gym_aloha/assets", "aloha", "the ALOHA robot model of gym-aloha")
 
 
+@lru_cache(maxsize=4)
 def robot_only_xml(assets: Path) -> str:
     """MJCF text of the peer's transfer-cube scene without its cube (every body with a free
-    joint), with TCP sites, named actuators and absolute mesh paths."""
+    joint), with TCP sites, named actuators and absolute mesh paths (once per process)."""
     import mujoco
 
     spec = mujoco.MjSpec.from_file(str(assets / "bimanual_viperx_transfer_cube.xml"))
