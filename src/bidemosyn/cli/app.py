@@ -19,6 +19,7 @@ def _register() -> None:
     from .dataset import register as register_dataset
     from .demo import register as register_demo
     from .evaluate import register as register_eval
+    from .peer import register as register_peer
     from .perceive import register as register_perception
     from .train import register as register_policy
     from .quickstart import register as register_quickstart
@@ -36,6 +37,7 @@ def _register() -> None:
     register_robot(app)
     register_twin(app)
     register_eval(app)  # adds `twin eval`
+    register_peer(app)
 
 
 def _prestart() -> None:
