@@ -58,3 +58,32 @@ def test_a_generated_builtin_loads_by_name_and_is_written_once(tmp_path, monkeyp
 def test_an_unknown_workcell_lists_the_generated_names_too():
     with pytest.raises(UnknownNameError, match="panda-pair"):
         load_workcell("no-such-cell")
+
+
+def test_validation_thresholds_load_with_defaults_and_in_their_units(tmp_path):
+    (tmp_path / "robot.xml").write_text("<mujoco/>")
+    p = tmp_path / "workcell.yaml"
+    p.write_text(WORKCELL)
+    v = load_workcell(p).validation
+    assert (v.min_singular_value, v.check_sweep) == (0.005, 0.06)
+    p.write_text(WORKCELL + "validation: {min_singular_value: 0.002}\n")
+    assert load_workcell(p).validation.min_singular_value == 0.002
+    p.write_text(WORKCELL + "validation: {min_singular_value: -1}\n")
+    with pytest.raises(InputError, match="field 'validation'.*positive"):
+        load_workcell(p)
+    p.write_text(WORKCELL + "validation: {singularity: 0.1}\n")
+    with pytest.raises(InputError, match="unknown key.*singularity"):
+        load_workcell(p)
+
+
+def test_an_obsolete_key_loads_with_a_warning_naming_file_and_key(tmp_path):
+    (tmp_path / "robot.xml").write_text("<mujoco/>")
+    p = tmp_path / "workcell.yaml"
+    p.write_text(WORKCELL.replace("home: [0, 0]}\n  right", "home: [0, 0], finger_length: 0.05}\n  right")
+                 + "min_manipulability: 0.001\n")
+    with pytest.warns(UserWarning) as record:
+        wc = load_workcell(p)
+    messages = [str(w.message) for w in record]
+    assert any(str(p) in m and "'min_manipulability'" in m and "min_singular_value" in m for m in messages)
+    assert any(str(p) in m and "'arms.left.finger_length'" in m for m in messages)
+    assert "min_manipulability" not in wc.extra and wc.validation.min_singular_value == 0.005

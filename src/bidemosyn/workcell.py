@@ -18,6 +18,7 @@ A YAML file (format ``bidemosyn.workcell/1``), documented in docs/formats.md::
     camera: {name: main_cam, width: 960, height: 540}
     table: {center: [0, 0, 0], size: [1.1, 0.7]}         # top-surface centre, x/y extents (m)
     workspace: {center: [0, 0], size: [0.675, 0.615]}    # world x/y rectangle on the table
+    validation: {min_singular_value: 0.005, check_sweep: 0.06}   # optional; unitless, metres
 
 Built-in workcells are addressed by name: the twin's (``primary``, ``humanoid``) and those
 built from other installed packages' robot descriptions (:mod:`bidemosyn.builtin_robots`,
@@ -27,7 +28,8 @@ e.g. ``panda-pair``); any other value is taken as a path.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +68,43 @@ class ArmConfig:
 
 
 @dataclass(frozen=True)
+class ValidationLimits:
+    """The validator's thresholds that a user may tune per robot, each in its own units
+    (the ``validation:`` section; every key optional). The defaults fit any arm size,
+    because each figure is either unitless or about the objects, not the arm.
+
+    Attributes:
+        min_singular_value: unitless. An IK solution is ``singular`` when the smallest
+            singular value of its (6, n) TCP Jacobian, position rows divided by the arm's
+            reach (:attr:`~bidemosyn.robot.model.ArmModel.reach`), is below this. The
+            measure does not change when the whole robot is scaled.
+        check_sweep: metres. Straight joint-space motions are checked at steps of at most
+            2 degrees per joint and at most ``check_sweep / reach`` radians, so that no point
+            of a long arm moves much farther than this between two checked states.
+    """
+
+    min_singular_value: float = 0.005
+    check_sweep: float = 0.06
+
+    def __post_init__(self) -> None:
+        for name in ("min_singular_value", "check_sweep"):
+            v = getattr(self, name)
+            if not np.isfinite(v) or v <= 0:
+                raise ConfigError(f"validation.{name} must be a positive number, got {v}", name)
+
+
+# keys that workcell files may still carry but that nothing reads: a warning, not an error
+OBSOLETE_KEYS = {
+    "min_manipulability": "the singularity threshold is now the unitless validation.min_singular_value "
+                          "(smallest singular value of the reach-normalised Jacobian)",
+    "validation.min_manipulability": "the singularity threshold is now the unitless validation.min_singular_value "
+                                     "(smallest singular value of the reach-normalised Jacobian)",
+    "arms.*.finger_gap": "the open finger gap is measured from the finger geoms of the model",
+    "arms.*.finger_length": "the finger length is measured from the finger geoms of the model",
+}
+
+
+@dataclass(frozen=True)
 class CameraConfig:
     name: str
     width: int = 960
@@ -99,6 +138,7 @@ class Workcell:
     workspace: Rect
     path: Path
     extra: dict[str, Any]
+    validation: ValidationLimits = field(default_factory=ValidationLimits)
 
 
 def builtin_workcells() -> dict[str, Path]:
@@ -167,7 +207,9 @@ def load_workcell(name_or_path: str | Path) -> Workcell:
         _floats(_get(ws_raw, "center", path, "workspace"), 2, path, "workspace.center"),
         _floats(_get(ws_raw, "size", path, "workspace"), 2, path, "workspace.size"),
     )
-    known = {"format", "name", "model", "arms", "camera", "table", "workspace"}
+    _warn_obsolete(data, path)
+    validation = _validation(data.get("validation", {}), path)
+    known = {"format", "name", "model", "arms", "camera", "table", "workspace", "validation"} | set(OBSOLETE_KEYS)
     return Workcell(
         name=str(data.get("name", path.parent.name)),
         model_path=model.resolve(),
@@ -178,7 +220,37 @@ def load_workcell(name_or_path: str | Path) -> Workcell:
         workspace=workspace,
         path=path,
         extra={k: v for k, v in data.items() if k not in known},
+        validation=validation,
     )
+
+
+def _warn_obsolete(data: dict, path: Path) -> None:
+    """A ``UserWarning`` naming the file and the key for every key in :data:`OBSOLETE_KEYS`."""
+    found = []
+    for key in OBSOLETE_KEYS:
+        parts = key.split(".")
+        if parts[0] == "arms":
+            found += [(f"arms.{n}.{parts[2]}", key) for n, a in (data.get("arms") or {}).items()
+                      if isinstance(a, dict) and parts[2] in a]
+        elif len(parts) == 1 and key in data:
+            found.append((key, key))
+        elif len(parts) == 2 and isinstance(data.get(parts[0]), dict) and parts[1] in data[parts[0]]:
+            found.append((key, key))
+    for name, key in found:
+        warnings.warn(f"{path}: key '{name}' is no longer used and is ignored: {OBSOLETE_KEYS[key]}", UserWarning, stacklevel=3)
+
+
+def _validation(raw: Any, path: Path) -> ValidationLimits:
+    if not isinstance(raw, dict):
+        raise InputError("expected a mapping of thresholds", path, "validation")
+    fields = {k: v for k, v in raw.items() if k in ValidationLimits.__dataclass_fields__}
+    unknown = sorted(set(raw) - set(fields) - {"min_manipulability"})
+    if unknown:
+        raise InputError(f"unknown key(s) {unknown}; valid: {sorted(ValidationLimits.__dataclass_fields__)}", path, "validation")
+    try:
+        return ValidationLimits(**{k: float(v) for k, v in fields.items()})
+    except (TypeError, ValueError) as exc:
+        raise InputError(str(exc), path, "validation") from None
 
 
 def _get(obj: Any, key: str, path: Path, field: str) -> Any:

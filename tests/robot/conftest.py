@@ -42,3 +42,14 @@ def robot(request, robots) -> RobotModel:
 @pytest.fixture(scope="session")
 def primary() -> RobotModel:
     return RobotModel.from_workcell("primary")
+
+
+@pytest.fixture
+def robot_of(request, robots):
+    """``robot_of(name)``: the platform ``name`` (``primary``, ``humanoid``, ``panda``), session-cached."""
+    def get(name: str) -> RobotModel:
+        if name not in robots:
+            source = request.getfixturevalue("panda_workcell") if name == "panda" else name
+            robots[name] = RobotModel.from_workcell(source)
+        return robots[name]
+    return get
