@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -75,15 +76,17 @@ def test_singular_configuration_is_rejected(name: str) -> None:
     ik = IKSolver(robot)
     a = robot.arms[Arm.LEFT]
     q = np.zeros(a.n)  # straight up: elbow and wrist singular in every IK solution of this pose
-    assert ik.manipulability(a, q) < ik.config.min_manipulability
+    assert ik.singular_value(a, q) < ik.min_singular_value
     res = ik.solve(Arm.LEFT, robot.fk(Arm.LEFT, q))
     assert not res.success and res.reason == "singular"
+    assert res.singular_value < res.threshold == robot.workcell.validation.min_singular_value
+    assert "min_singular_value" in res.detail
 
 
-def test_manipulability_threshold_applies_to_any_arm(robot: RobotModel) -> None:
+def test_singularity_threshold_applies_to_any_arm(robot: RobotModel) -> None:
     arm, _, T = _targets(robot, 1, seed=5)[0]
     assert IKSolver(robot).solve(arm, T).success
-    res = IKSolver(robot, IKConfig(min_manipulability=10.0, n_seeds=4)).solve(arm, T)
+    res = IKSolver(robot, IKConfig(min_singular_value=10.0, n_seeds=4)).solve(arm, T)
     assert not res.success and res.reason == "singular"
 
 
@@ -96,3 +99,57 @@ def test_colliding_solution_is_rejected(robot: RobotModel) -> None:
     res = ik.solve(Arm.LEFT, T, is_free=lambda q: world.is_free({Arm.LEFT: q}))
     assert not res.success and res.reason == "collision"
     assert "table" in {n for pair in world.check({Arm.LEFT: free.q}).pairs for n in pair}
+
+
+def _scaled(robot: RobotModel, s: float) -> RobotModel:
+    """A copy of ``robot`` with every length multiplied by ``s`` (MjSpec: body, joint, site
+    and geom positions, primitive geom sizes, mesh scales, slide-joint ranges)."""
+    spec = robot.spec.copy()
+    for b in spec.bodies:
+        b.pos = np.asarray(b.pos) * s
+    for j in spec.joints:
+        j.pos = np.asarray(j.pos) * s
+        if j.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            j.range = np.asarray(j.range) * s
+    for x in spec.sites:
+        x.pos = np.asarray(x.pos) * s
+    for g in spec.geoms:
+        g.pos = np.asarray(g.pos) * s
+        if g.type != mujoco.mjtGeom.mjGEOM_MESH:
+            g.size = np.asarray(g.size) * s
+    for m in spec.meshes:
+        m.scale = np.asarray(m.scale) * s
+    return RobotModel(robot.workcell, spec)
+
+
+@pytest.mark.parametrize("name", ["primary", "panda"])
+def test_singular_value_is_invariant_to_scaling_the_robot(name: str, robot_of) -> None:
+    """The singularity measure of a pose is the same for the robot and for a copy scaled to
+    half its size (Yoshikawa's sqrt(det J J^T), the old measure, shrinks by s^3), and the
+    reach it divides by scales with the robot."""
+    robot = robot_of(name)
+    small = _scaled(robot, 0.5)
+    a, b = robot.arms[Arm.LEFT], small.arms[Arm.LEFT]
+    assert b.reach == pytest.approx(0.5 * a.reach, rel=1e-6)
+    ik, ik_small = IKSolver(robot), IKSolver(small)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q = a.random_q(rng)
+        assert ik_small.singular_value(b, q) == pytest.approx(ik.singular_value(a, q), rel=1e-6, abs=1e-9)
+        assert ik_small.manipulability(b, q) == pytest.approx(0.125 * ik.manipulability(a, q), rel=1e-6, abs=1e-12)
+
+
+def test_the_same_pose_of_a_scaled_arm_is_judged_alike(primary: RobotModel) -> None:
+    """A pose just inside the threshold stays inside on the robot scaled to 0.6 (an ALOHA-sized
+    arm), where the old absolute threshold (1e-3 m^3) would call it singular."""
+    small = _scaled(primary, 0.6)
+    ik, ik_small = IKSolver(primary), IKSolver(small)
+    a = primary.arms[Arm.LEFT]
+    q = a.home.copy()
+    q[4] = 0.12  # the wrist near its singularity (joint 5 at 0)
+    sv = ik.singular_value(a, q)
+    assert sv > ik.min_singular_value
+    T = small.fk(Arm.LEFT, q)
+    res = ik_small.solve(Arm.LEFT, T, q_ref=q)
+    assert res.success and ik_small.singular_value(small.arms[Arm.LEFT], res.q) == pytest.approx(sv, rel=1e-3)
+    assert ik_small.manipulability(small.arms[Arm.LEFT], res.q) < 1e-3 < ik.manipulability(a, q)

@@ -92,7 +92,7 @@ def _ik_figures(robot, ik: IKSolver, world: CollisionWorld, rng, samples: int, t
         a = robot.arms[arm]
         for _ in range(1000):
             q = a.random_q(rng)
-            if ik.manipulability(a, q) > 2 * ik.config.min_manipulability and world.is_free({arm: q}):
+            if ik.singular_value(a, q) > 2 * ik.min_singular_value and world.is_free({arm: q}):
                 break
         T = robot.fk(arm, q)
         t0 = time.perf_counter()

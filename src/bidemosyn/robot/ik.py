@@ -5,6 +5,13 @@ iteration one ``mj_kinematics`` and a geometric Jacobian built from the joint ax
 anchors (``xaxis``/``xanchor``), then an n x n linear solve. The damping follows
 Sugihara's rule (lambda = error energy + a small bias), which converges from far seeds and
 quadratically near the solution.
+
+Singularity is judged by a scale-free measure (:meth:`IKSolver.singular_value`): the
+smallest singular value of the (6, n) TCP Jacobian whose position rows are divided by the
+arm's reach (:attr:`~bidemosyn.robot.model.ArmModel.reach`, from the model). Scaling the
+whole robot by s scales the position rows and the reach alike, so the same pose of a
+0.75 m arm and of a 1.4 m arm gets the same value, and one unitless threshold
+(``validation.min_singular_value`` of the workcell) fits both.
 """
 
 from __future__ import annotations
@@ -34,10 +41,15 @@ class IKResult(NamedTuple):
         q: (n,) the solution, or the best attempt when ``success`` is False.
         reason: one of ``REASONS``: ``ok``, ``unreachable`` (no configuration reaches the
             pose), ``joint-limit`` (only configurations outside the limits reach it),
-            ``singular`` (every solution is below the manipulability threshold),
+            ``singular`` (every solution is below the singularity threshold),
             ``collision`` (every solution collides).
         pos_error: metres, ``rot_error``: radians, of ``q``.
         iterations: LM iterations over all seeds.
+        singular_value: for ``singular``, the largest :meth:`IKSolver.singular_value` among
+            the rejected solutions (unitless, against ``threshold``); NaN otherwise.
+        threshold: the singularity threshold the solver applied (unitless).
+        detail: on failure, the measured value against its threshold (e.g. ``singular value
+            0.0031 < min_singular_value 0.005``); empty on success.
     """
 
     success: bool
@@ -46,6 +58,9 @@ class IKResult(NamedTuple):
     pos_error: float
     rot_error: float
     iterations: int
+    singular_value: float = float("nan")
+    threshold: float = float("nan")
+    detail: str = ""
 
 
 @dataclass(frozen=True)
@@ -55,12 +70,16 @@ class IKConfig:
     Attributes:
         pos_tol: metres; rot_tol: radians. ``bidemosyn robot check`` accepts 1 mm / 0.5 deg;
             the solver converges tighter by default.
-        rot_weight: metres per radian weighting the orientation error against position.
+        rot_weight: metres per radian weighting the orientation error against position
+            inside the descent. It shapes the path to a solution, never which poses count
+            as solved (``pos_tol`` and ``rot_tol`` decide), so it is no arm-size threshold.
         max_iters: LM iterations per seed.
         n_seeds: seeds tried in total (the reference, home, then fixed random ones).
         max_solutions: when the reference seed itself fails, collect up to this many valid
             solutions from the other seeds and return the one nearest the reference.
-        min_manipulability: sqrt(det(J J^T)) below this counts as singular.
+        min_singular_value: unitless; a solution whose :meth:`IKSolver.singular_value` is
+            below this counts as singular. None: the workcell's
+            ``validation.min_singular_value`` (default 0.005).
         max_step: largest joint change (rad) of one iteration.
         seed: random seed of the fixed random seeds.
     """
@@ -71,7 +90,7 @@ class IKConfig:
     max_iters: int = 80
     n_seeds: int = 20
     max_solutions: int = 1
-    min_manipulability: float = 1e-3
+    min_singular_value: float | None = None
     max_step: float = 1.0
     seed: int = 0
 
@@ -79,6 +98,9 @@ class IKConfig:
         if self.pos_tol <= 0 or self.rot_tol <= 0:
             raise ConfigError(f"IKConfig: pos_tol and rot_tol must be positive (metres, radians), got {self.pos_tol}, {self.rot_tol}",
                               "pos_tol")
+        if self.min_singular_value is not None and not self.min_singular_value > 0:
+            raise ConfigError(f"IKConfig: min_singular_value must be positive (unitless), got {self.min_singular_value}",
+                              "min_singular_value")
         if self.max_iters < 1 or self.n_seeds < 1 or self.max_solutions < 1:
             raise ConfigError("IKConfig: max_iters, n_seeds and max_solutions must be at least 1, "
                               f"got {self.max_iters}, {self.n_seeds}, {self.max_solutions}", "n_seeds")
@@ -89,6 +111,8 @@ class IKSolver:
 
     def __init__(self, robot: RobotModel, config: IKConfig = IKConfig()):
         self.robot, self.config = robot, config
+        self.min_singular_value = (config.min_singular_value if config.min_singular_value is not None
+                                   else robot.workcell.validation.min_singular_value)
         self.model = robot.model
         self.data = mujoco.MjData(self.model)
         self.data.qpos[:] = robot.qpos0
@@ -123,10 +147,12 @@ class IKSolver:
         p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
         quat_t = np.zeros(4)
         mujoco.mju_mat2Quat(quat_t, np.ascontiguousarray(T_world_tcp[:3, :3], dtype=float).ravel())
-        if math.dist(p_t, a.T_world_base[:3, 3]) > a.reach:
-            return IKResult(False, q_ref.copy(), "unreachable", np.inf, np.inf, 0)
+        if (dist := math.dist(p_t, a.T_world_base[:3, 3])) > a.reach:
+            return IKResult(False, q_ref.copy(), "unreachable", np.inf, np.inf, 0, threshold=self.min_singular_value,
+                            detail=f"target {dist:.3f} m from the base, beyond the arm's reach bound {a.reach:.3f} m")
         found: list[tuple[np.ndarray, float, float]] = []  # (q, position error, rotation error)
         failures: list[str] = []
+        singular_best = -np.inf
         best = (np.inf, q_ref, np.inf, np.inf)
         iters = 0
         for i, s in enumerate(itertools.islice(self._seed_order(a, q_ref), cfg.n_seeds)):
@@ -137,8 +163,10 @@ class IKSolver:
                 best = (cost, q, ep, er)
             if ep > cfg.pos_tol or er > cfg.rot_tol:
                 continue
-            if self._manipulability_here(a) < cfg.min_manipulability:  # _lm left the kinematics at q
+            sv = self._singular_here(a)  # _lm left the kinematics at q
+            if sv < self.min_singular_value:
                 failures.append("singular")
+                singular_best = max(singular_best, sv)
                 continue
             if is_free is not None and not is_free(q):
                 failures.append("collision")
@@ -148,19 +176,24 @@ class IKSolver:
                 break  # the reference seed's own solution is the continuous one
         if found:
             q, ep, er = found[0] if len(found) == 1 else min(found, key=lambda f: float(np.sum((f[0] - q_ref) ** 2)))
-            return IKResult(True, q, "ok", ep, er, iters)
+            return IKResult(True, q, "ok", ep, er, iters, threshold=self.min_singular_value)
         if failures:
             reason = "singular" if failures.count("singular") >= failures.count("collision") else "collision"
-            return IKResult(False, best[1], reason, best[2], best[3], iters)
+            sv = singular_best if reason == "singular" else float("nan")
+            detail = (f"singular value {sv:.4g} < min_singular_value {self.min_singular_value:g} (unitless)" if reason == "singular"
+                      else f"every solution collides ({failures.count('collision')} found)")
+            return IKResult(False, best[1], reason, best[2], best[3], iters, sv, self.min_singular_value, detail)
         # nothing converged inside the limits: does anything converge outside them?
         reason = "unreachable"
+        detail = (f"no seed converged: best position error {best[2]:.4g} m (pos_tol {cfg.pos_tol:g} m), "
+                  f"rotation error {best[3]:.4g} rad (rot_tol {cfg.rot_tol:g} rad)")
         for s in itertools.islice(self._seed_order(a, q_ref), min(3, cfg.n_seeds)):
-            _, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=False)
+            q_free, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=False)
             iters += k
             if ep <= cfg.pos_tol and er <= cfg.rot_tol:
-                reason = "joint-limit"
+                reason, detail = "joint-limit", _beyond_limits(a, q_free)
                 break
-        return IKResult(False, best[1], reason, best[2], best[3], iters)
+        return IKResult(False, best[1], reason, best[2], best[3], iters, threshold=self.min_singular_value, detail=detail)
 
     def _seed_order(self, a: ArmModel, q_ref: np.ndarray) -> Iterator[np.ndarray]:
         """The LM seeds in order: ``q_ref``, home (unless it is ``q_ref``), the fixed random ones."""
@@ -169,9 +202,24 @@ class IKSolver:
             yield a.home
         yield from self._seeds[a.arm]
 
+    def singular_value(self, a: ArmModel, q: np.ndarray) -> float:
+        """The singularity measure at ``q`` (n,): the smallest singular value of the (6, n)
+        TCP Jacobian with its position rows divided by ``a.reach`` (unitless; 0 at a
+        singularity, unchanged when the whole robot is scaled)."""
+        self.data.qpos[a.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        return self._singular_here(a)
+
+    def _singular_here(self, a: ArmModel) -> float:
+        """:meth:`singular_value` at the configuration of the last ``mj_kinematics``."""
+        J = self._jacobian(a)
+        J[:3] /= a.reach
+        return float(np.linalg.svd(J, compute_uv=False)[-1])
+
     def manipulability(self, a: ArmModel, q: np.ndarray) -> float:
         """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``
-        (sqrt(det(J^T J)) for arms with fewer than 6 joints)."""
+        (sqrt(det(J^T J)) for arms with fewer than 6 joints). Its unit depends on the arm's
+        size (m^3 for 6 joints); the threshold uses :meth:`singular_value` instead."""
         self.data.qpos[a.qpos_adr] = q
         mujoco.mj_kinematics(self.model, self.data)
         return self._manipulability_here(a)
@@ -265,6 +313,23 @@ class IKSolver:
             if clamp and (q.max() > hi_max or q.min() < lo_min or (q > hi).any() or (q < lo).any()):
                 _wrap_clamp(q, lo, hi, a.hinge)
         return q, ep2**0.5, er2**0.5, k
+
+
+def _beyond_limits(a: ArmModel, q: np.ndarray) -> str:
+    """Which joints of the unconstrained solution ``q`` (n,) lie outside their limits (a
+    hinge counted at its nearest turn), as measured value against the limits."""
+    q = np.array(q, float)
+    parts = []
+    for i in range(a.n):
+        v = q[i]
+        if a.hinge[i]:
+            for turn in (0.0, -2 * np.pi, 2 * np.pi):
+                if a.lower[i] <= v + turn <= a.upper[i]:
+                    v += turn
+                    break
+        if not a.lower[i] - 1e-9 <= v <= a.upper[i] + 1e-9:
+            parts.append(f"joint '{a.joints[i]}' at {v:.3f}, limits [{a.lower[i]:.3f}, {a.upper[i]:.3f}]")
+    return "; ".join(parts) or "the solution lies outside the joint limits"
 
 
 def _wrap_clamp(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, hinge: np.ndarray) -> None:
