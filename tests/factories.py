@@ -70,3 +70,28 @@ def approach_grasp_lift(b: DemoBuilder, arm: str, target_dp, lift: float = 0.1) 
     if lift:
         b.move(arm, dp=(0, 0, lift))
     return b
+
+
+def scaled_robot(robot, s: float):
+    """A copy of ``robot`` with every length multiplied by ``s`` (MjSpec: body, joint, site
+    and geom positions, primitive geom sizes, mesh scales, slide-joint ranges)."""
+    import mujoco
+
+    spec = robot.spec.copy()
+    for b in spec.bodies:
+        b.pos = np.asarray(b.pos) * s
+    for j in spec.joints:
+        j.pos = np.asarray(j.pos) * s
+        if j.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            j.range = np.asarray(j.range) * s
+    for x in spec.sites:
+        x.pos = np.asarray(x.pos) * s
+    for g in spec.geoms:
+        g.pos = np.asarray(g.pos) * s
+        if g.type != mujoco.mjtGeom.mjGEOM_MESH:
+            g.size = np.asarray(g.size) * s
+    for m in spec.meshes:
+        m.scale = np.asarray(m.scale) * s
+    from bidemosyn.robot import RobotModel
+
+    return RobotModel(robot.workcell, spec)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import mujoco
 import numpy as np
 import pytest
 
 from bidemosyn.demo import ARMS, Arm
 from bidemosyn.geometry import make_T, rot_x
 from bidemosyn.robot import CollisionWorld, IKConfig, IKSolver, RobotModel
+from tests.factories import scaled_robot
 
 
 def _targets(robot: RobotModel, n: int, seed: int = 0):
@@ -101,34 +101,13 @@ def test_colliding_solution_is_rejected(robot: RobotModel) -> None:
     assert "table" in {n for pair in world.check({Arm.LEFT: free.q}).pairs for n in pair}
 
 
-def _scaled(robot: RobotModel, s: float) -> RobotModel:
-    """A copy of ``robot`` with every length multiplied by ``s`` (MjSpec: body, joint, site
-    and geom positions, primitive geom sizes, mesh scales, slide-joint ranges)."""
-    spec = robot.spec.copy()
-    for b in spec.bodies:
-        b.pos = np.asarray(b.pos) * s
-    for j in spec.joints:
-        j.pos = np.asarray(j.pos) * s
-        if j.type == mujoco.mjtJoint.mjJNT_SLIDE:
-            j.range = np.asarray(j.range) * s
-    for x in spec.sites:
-        x.pos = np.asarray(x.pos) * s
-    for g in spec.geoms:
-        g.pos = np.asarray(g.pos) * s
-        if g.type != mujoco.mjtGeom.mjGEOM_MESH:
-            g.size = np.asarray(g.size) * s
-    for m in spec.meshes:
-        m.scale = np.asarray(m.scale) * s
-    return RobotModel(robot.workcell, spec)
-
-
 @pytest.mark.parametrize("name", ["primary", "panda"])
 def test_singular_value_is_invariant_to_scaling_the_robot(name: str, robot_of) -> None:
     """The singularity measure of a pose is the same for the robot and for a copy scaled to
     half its size (Yoshikawa's sqrt(det J J^T), the old measure, shrinks by s^3), and the
     reach it divides by scales with the robot."""
     robot = robot_of(name)
-    small = _scaled(robot, 0.5)
+    small = scaled_robot(robot, 0.5)
     a, b = robot.arms[Arm.LEFT], small.arms[Arm.LEFT]
     assert b.reach == pytest.approx(0.5 * a.reach, rel=1e-6)
     ik, ik_small = IKSolver(robot), IKSolver(small)
@@ -142,7 +121,7 @@ def test_singular_value_is_invariant_to_scaling_the_robot(name: str, robot_of) -
 def test_the_same_pose_of_a_scaled_arm_is_judged_alike(primary: RobotModel) -> None:
     """A pose just inside the threshold stays inside on the robot scaled to 0.6 (an ALOHA-sized
     arm), where the old absolute threshold (1e-3 m^3) would call it singular."""
-    small = _scaled(primary, 0.6)
+    small = scaled_robot(primary, 0.6)
     ik, ik_small = IKSolver(primary), IKSolver(small)
     a = primary.arms[Arm.LEFT]
     q = a.home.copy()

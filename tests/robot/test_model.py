@@ -70,3 +70,50 @@ def test_panda_pair_is_two_seven_joint_arms(panda_workcell: Path) -> None:
     left, right = (robot.fk(a, robot.home(a))[:3, 3] for a in ARMS)
     assert left[0] < 0 < right[0], "the copies face each other across the table"
     assert robot.arms[Arm.LEFT].gripper_open.tolist() == [0.04, 0.04]
+
+
+ALOHA_WORKCELL = """format: bidemosyn.workcell/1
+name: aloha-test
+model: {model}
+arms:
+  left:
+    joints: [{p}left/waist, {p}left/shoulder, {p}left/elbow, {p}left/forearm_roll, {p}left/wrist_angle, {p}left/wrist_rotate]
+    tcp_site: {p}left/camera_focus
+    gripper_actuator: {p}left/left_finger
+    gripper_joints: [{p}left/left_finger, {p}left/right_finger]
+    base_body: {p}left
+    home: [0, -0.96, 1.16, 0, -0.3, 0]
+  right:
+    joints: [{p}right/waist, {p}right/shoulder, {p}right/elbow, {p}right/forearm_roll, {p}right/wrist_angle, {p}right/wrist_rotate]
+    tcp_site: {p}right/camera_focus
+    gripper_actuator: {p}right/left_finger
+    gripper_joints: [{p}right/left_finger, {p}right/right_finger]
+    base_body: {p}right
+    home: [0, -0.96, 1.16, 0, -0.3, 0]
+camera: {{name: top}}
+table: {{center: [0, 0.5, 0], size: [1.2, 0.8]}}
+workspace: {{center: [0, 0.5], size: [0.5, 0.4]}}
+"""
+
+
+def test_open_fingers_are_found_per_finger_on_aloha(tmp_path):
+    """ALOHA's ViperX fingers: both finger bodies start at one point, their geoms sit 52 mm to
+    either side, and the two slide ranges have opposite signs (0.021..0.057, -0.057..-0.021).
+    Each finger's open end is where its geoms lie farther from the TCP: (0.057, -0.057), a
+    symmetric gap round the TCP (comparing whole range ends would give (0.057, -0.021))."""
+    gym_aloha = pytest.importorskip("gym_aloha")
+    from pathlib import Path
+
+    from bidemosyn.robot.regions import finger_boxes, gripper_gap
+
+    model = Path(gym_aloha.__file__).parent / "assets" / "bimanual_viperx_transfer_cube.xml"
+    p = tmp_path / "workcell.yaml"
+    p.write_text(ALOHA_WORKCELL.format(model=model, p="vx300s_"))
+    robot = RobotModel.from_workcell(p)
+    for a in Arm:
+        arm = robot.arms[a]
+        assert np.allclose(arm.gripper_open, [0.057, -0.057]) and np.allclose(arm.gripper_closed, [0.021, -0.021])
+        f = finger_boxes(robot, a)
+        centre = -gripper_gap(robot, a).T_box_world[:3, 3]
+        assert abs(centre[f.axis]) < 1e-3  # the gap is centred on the TCP across the closing axis
+        assert 0.04 < f.opening < 0.08

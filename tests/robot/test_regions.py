@@ -64,3 +64,31 @@ def test_cup_wall_beside_the_handle_is_checked_on_the_approach(primary_world):
     assert not _free(primary_world, T_near, half, "mug", regions=region)
 
 
+
+
+@pytest.mark.parametrize("name, opening", [("primary", 0.08), ("humanoid", 0.075), ("panda", 0.08)])
+def test_the_finger_gap_is_read_from_the_models_finger_geoms(name, opening, robot_of):
+    """The open opening between the fingers' inner faces, measured from the compiled model,
+    is each gripper's known opening (primary 80 mm, humanoid 75 mm: docs/robot.md; the
+    Panda hand 80 mm) and equals the workcell's ``gripper_max_opening``."""
+    from bidemosyn.robot.regions import finger_boxes
+
+    robot = robot_of(name)
+    for a in Arm:
+        f = finger_boxes(robot, a)
+        assert f.opening == pytest.approx(opening, abs=5e-4)
+        assert f.opening == pytest.approx(robot.workcell.arms[a.value].gripper_max_opening, abs=5e-4)
+        assert f.length > 0.04
+
+
+@pytest.mark.parametrize("name", ["primary", "panda"])
+def test_the_finger_gap_and_length_scale_with_the_gripper(name, robot_of):
+    from bidemosyn.robot.regions import finger_boxes
+    from tests.factories import scaled_robot
+
+    robot = robot_of(name)
+    small = scaled_robot(robot, 0.5)
+    f, g = finger_boxes(robot, Arm.LEFT), finger_boxes(small, Arm.LEFT)
+    assert g.opening == pytest.approx(0.5 * f.opening, rel=1e-6)
+    assert g.length == pytest.approx(0.5 * f.length, rel=1e-6)
+    assert g.axis == f.axis

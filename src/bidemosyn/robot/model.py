@@ -178,20 +178,26 @@ class RobotModel:
         )
 
     def _finger_ends(self, jids: list[int], tcp: int) -> tuple[np.ndarray, np.ndarray]:
-        """Finger joint positions (open, closed): the range end with the wider finger spread."""
+        """Finger joint positions (open, closed), each finger joint on its own: the end of
+        its range at which the finger's collision geoms lie farther from the TCP is open.
+        One joint at a time, because the two fingers' ranges need not share a sign or a
+        direction (ALOHA's ViperX fingers: 0.021..0.057 and -0.057..-0.021 m)."""
         m = self.model
         if not jids:
             return np.zeros(0), np.zeros(0)
         lo, hi = m.jnt_range[jids, 0].copy(), m.jnt_range[jids, 1].copy()
+        g_open, g_closed = lo.copy(), hi.copy()
         d = mujoco.MjData(m)
-
-        def spread(q: np.ndarray) -> float:
-            d.qpos[m.jnt_qposadr[jids]] = q
-            mujoco.mj_kinematics(m, d)
-            pts = [d.xpos[m.jnt_bodyid[j]] for j in jids] if len(jids) > 1 else [d.xpos[m.jnt_bodyid[jids[0]]], d.site_xpos[tcp]]
-            return float(np.linalg.norm(pts[0] - pts[1]))
-
-        return (lo, hi) if spread(lo) > spread(hi) else (hi, lo)
+        for i, j in enumerate(jids):
+            dist = []
+            for v in (lo[i], hi[i]):
+                d.qpos[:] = m.qpos0
+                d.qpos[m.jnt_qposadr[j]] = v
+                mujoco.mj_kinematics(m, d)
+                dist.append(float(np.linalg.norm(finger_centre(m, d, int(m.jnt_bodyid[j])) - d.site_xpos[tcp])))
+            if dist[1] > dist[0]:
+                g_open[i], g_closed[i] = hi[i], lo[i]
+        return g_open, g_closed
 
     def _with_reach(self, a: ArmModel) -> ArmModel:
         """A strict reach bound by the triangle inequality: base origin to the first joint
@@ -211,6 +217,30 @@ class RobotModel:
             shown = ", ".join(v for v in valid if v)[:400]
             raise InputError(f"no {kind.name[6:].lower()} named '{name}' in the model; valid: {shown}", self.workcell.path, field)
         return i
+
+
+def collision_geoms(m: mujoco.MjModel, bodies) -> list[int]:
+    """Ids of the geoms of ``bodies`` that take part in collisions (contype or conaffinity set)."""
+    body_set = {int(b) for b in bodies}
+    return [g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in body_set
+            and (m.geom_contype[g] != 0 or m.geom_conaffinity[g] != 0)]
+
+
+def geom_corners(m: mujoco.MjModel, d: mujoco.MjData, g: int) -> np.ndarray:
+    """(8, 3) world corners of geom ``g``'s bounding box (``geom_aabb``, geom frame) after kinematics."""
+    c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+    local = c + h * np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    return local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+
+
+def finger_centre(m: mujoco.MjModel, d: mujoco.MjData, body: int) -> np.ndarray:
+    """(3,) world centre of the collision geoms' boxes of ``body`` and its subtree (a finger),
+    or the body's origin when it has none."""
+    geoms = collision_geoms(m, subtree(m, body))
+    if not geoms:
+        return d.xpos[body].copy()
+    pts = np.concatenate([geom_corners(m, d, g) for g in geoms])
+    return (pts.min(axis=0) + pts.max(axis=0)) / 2
 
 
 def subtree(m: mujoco.MjModel, root: int) -> list[int]:

@@ -17,9 +17,11 @@ import numpy as np
 
 from ..demo import Arm
 from ..geometry import T_inv
-from .model import RobotModel, subtree
+from .model import RobotModel, collision_geoms, geom_corners, subtree
 
-GAP_TOL = 0.001  # m: a finger's inner face pressed into an object puts the contact point this far into the finger
+GAP_TOL = 0.001
+"""Metres: a finger's inner face pressed into an object puts the contact point this far into
+the finger. A contact-solver depth (MuJoCo's penetration at a grasp), not an arm size."""
 
 
 class Region(NamedTuple):
@@ -54,11 +56,31 @@ class ContactRegions:
         return any(r.holds(c.pos) for r in self._by_pair.get(key, ()))
 
 
-def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
-    """The box between ``arm``'s open fingers in its TCP frame (a :class:`Region` whose
-    ``T_box_world`` maps TCP coordinates): along the closing axis (where the two fingers lie
-    apart) from one finger's inner face to the other's, plus ``tol``; across it, the extent
-    of the fingers' geoms. Needs at least two finger bodies (gripper joints)."""
+class FingerBoxes(NamedTuple):
+    """The two open fingers of a gripper in its TCP frame (:func:`finger_boxes`): each
+    finger's box ``(lo, hi)`` (3,) each, the first at the smaller coordinate along
+    ``axis``, the closing axis (0, 1 or 2 of the TCP frame)."""
+
+    first: tuple[np.ndarray, np.ndarray]
+    second: tuple[np.ndarray, np.ndarray]
+    axis: int
+
+    @property
+    def opening(self) -> float:
+        """Metres between the fingers' inner faces: the open finger gap."""
+        return float(self.second[0][self.axis] - self.first[1][self.axis])
+
+    @property
+    def length(self) -> float:
+        """Metres: the fingers' extent along the TCP's approach axis (z)."""
+        return float(max(self.first[1][2], self.second[1][2]) - min(self.first[0][2], self.second[0][2]))
+
+
+def finger_boxes(robot: RobotModel, arm: Arm) -> FingerBoxes:
+    """``arm``'s open fingers measured from the compiled model: the boxes round each finger
+    joint's collision geoms (and those of the bodies below it), in the TCP frame, with the
+    arm at home and the fingers at :attr:`~bidemosyn.robot.model.ArmModel.gripper_open`.
+    Needs at least two finger bodies (gripper joints)."""
     m, a = robot.model, robot.arms[Arm(arm)]
     if len(a.gripper_qpos_adr) < 2:
         raise ValueError(f"{Arm(arm).value} arm: a gripper gap needs two finger joints, got {len(a.gripper_qpos_adr)}")
@@ -71,21 +93,24 @@ def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
     joints = [j for j in range(m.njnt) if int(m.jnt_qposadr[j]) in set(a.gripper_qpos_adr.tolist())]
     boxes = []
     for j in joints:
-        corners = []
-        for b in subtree(m, int(m.jnt_bodyid[j])):
-            for g in np.flatnonzero(m.geom_bodyid == b):
-                if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
-                    continue
-                c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-                local = c + h * np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-                world = local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
-                corners.append((world - p_tcp) @ R_tcp)
-        pts = np.concatenate(corners)
+        geoms = collision_geoms(m, subtree(m, int(m.jnt_bodyid[j])))
+        pts = np.concatenate([(geom_corners(m, d, g) - p_tcp) @ R_tcp for g in geoms]) if geoms else \
+            ((d.xpos[int(m.jnt_bodyid[j])] - p_tcp) @ R_tcp)[None]
         boxes.append((pts.min(axis=0), pts.max(axis=0)))
     (lo0, hi0), (lo1, hi1) = boxes[:2]
     axis = int(np.argmax(np.abs((lo1 + hi1) - (lo0 + hi0))))  # the closing axis
     if (lo0 + hi0)[axis] > (lo1 + hi1)[axis]:
         (lo0, hi0), (lo1, hi1) = (lo1, hi1), (lo0, hi0)
+    return FingerBoxes((lo0, hi0), (lo1, hi1), axis)
+
+
+def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
+    """The box between ``arm``'s open fingers in its TCP frame (a :class:`Region` whose
+    ``T_box_world`` maps TCP coordinates): along the closing axis (where the two fingers lie
+    apart) from one finger's inner face to the other's, plus ``tol``; across it, the extent
+    of the fingers' geoms (:func:`finger_boxes`). Needs at least two finger bodies (gripper joints)."""
+    f = finger_boxes(robot, arm)
+    (lo0, hi0), (lo1, hi1), axis = f.first, f.second, f.axis
     lo, hi = np.minimum(lo0, lo1), np.maximum(hi0, hi1)
     lo[axis], hi[axis] = hi0[axis] - tol, lo1[axis] + tol  # inner face to inner face
     T = np.eye(4)
