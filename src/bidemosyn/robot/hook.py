@@ -12,7 +12,7 @@ from .collision import CollisionWorld
 from .ik import IKConfig, IKSolver
 from .model import RobotModel
 from .obstacles import Obstacle
-from .path import RESOLUTION, first_invalid, interpolate
+from .path import check_resolution, first_invalid, interpolate
 
 CollisionFreeHook = Callable[[Arm, Sequence[ArmState]], bool]
 
@@ -20,7 +20,7 @@ CollisionFreeHook = Callable[[Arm, Sequence[ArmState]], bool]
 def make_collision_free_hook(
     workcell: Workcell | str | RobotModel,
     obstacles: Sequence[Obstacle] = (),
-    resolution: float = RESOLUTION,
+    resolution: float | None = None,
     ik: IKConfig = IKConfig(),
 ) -> CollisionFreeHook:
     """A callable ``collision_free(arm, states) -> bool`` for the deconstruction.
@@ -28,11 +28,13 @@ def make_collision_free_hook(
     It solves collision-aware IK for every state (each seeded from the previous solution,
     or from the state's recorded joints), then checks the straight joint-space motion from
     the first to the last state, the motion a merged primitive would make, at
-    ``resolution``. The other arm is not part of the check (the hook does not know
-    where it is); table, scene ``obstacles`` and self-collision are. Unreachable states
-    make the motion infeasible (False).
+    ``resolution`` (rad; default the robot's :func:`~bidemosyn.robot.path.check_resolution`).
+    The other arm is not part of the check (the hook does not know where it is); table,
+    scene ``obstacles`` and self-collision are. Unreachable states make the motion
+    infeasible (False).
     """
     robot = workcell if isinstance(workcell, RobotModel) else RobotModel.from_workcell(workcell)
+    resolution = check_resolution(robot) if resolution is None else resolution
     worlds = {}
     for arm in robot.arms:
         ignore = f"{arm.other.value}_arm"  # every contact of the other arm is allowed

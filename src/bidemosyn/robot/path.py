@@ -17,7 +17,19 @@ from ..demo import ARMS, Arm
 from .model import RobotModel
 
 RESOLUTION = math.radians(2.0)
-"""Default checking resolution (rad per joint) along straight joint-space segments."""
+"""Largest joint change (rad) between two checked states. An angle bounds how far a gripper
+or a carried object turns between checks, whatever the arm's size; the translation of a
+long arm's links is bounded as well by :func:`check_resolution`."""
+
+
+def check_resolution(robot: RobotModel, sweep: float | None = None) -> float:
+    """The checking resolution (rad per joint) of ``robot``: at most :data:`RESOLUTION` and
+    at most ``sweep / reach`` (``sweep``: metres, default the workcell's
+    ``validation.check_sweep``; ``reach``: the longer arm's reach bound), so that one step
+    of one joint moves no point of the arm much farther than ``sweep``."""
+    sweep = robot.workcell.validation.check_sweep if sweep is None else float(sweep)
+    reach = max(a.reach for a in robot.arms.values())
+    return min(RESOLUTION, sweep / reach)
 
 
 class DualArmSpace:
