@@ -30,10 +30,12 @@ from .regions import ContactRegions, Region
 
 class CollisionReport(NamedTuple):
     """``free`` is True when no disallowed contact exists; ``pairs`` names the offending
-    (body, body) pairs, deepest first."""
+    (body, body) pairs, deepest first; ``depth`` (m) is how far the deepest of them
+    penetrates (0 when none does, or for a tilt-limit)."""
 
     free: bool
     pairs: tuple[tuple[str, str], ...]
+    depth: float = 0.0
 
 
 class CollisionWorld:
@@ -233,7 +235,7 @@ class CollisionWorld:
         bad.sort()
         bad += [(0.0, (self.attached[a][0], "tilt-limit")) for a in self._over_tilt()]  # no contact to name
         pairs = tuple(dict.fromkeys(p for _, p in bad))
-        return CollisionReport(not pairs, pairs)
+        return CollisionReport(not pairs, pairs, max(0.0, -float(bad[0][0])) if bad else 0.0)
 
     def touches(self, q: dict[Arm, np.ndarray], prefix: str) -> bool:
         """True when a pair that :meth:`check` would name at ``q`` has a name starting with

@@ -17,13 +17,17 @@ from .plan import PlannerConfig, plan
 class SegmentResult(NamedTuple):
     """One keypose-to-keypose segment: ``path`` (M, dim) includes both ends; ``planned`` is
     True when the straight segment collided and RRT-Connect replaced it; ``reason`` is
-    ``ok``, ``keypose-collision`` or the planner's reason."""
+    ``ok``, ``keypose-collision`` or the planner's reason; ``pairs`` names the colliding
+    bodies and ``depth`` (m) how far the deepest of them penetrates; ``end`` is the end (0 or
+    1) that collides for ``keypose-collision``, else -1."""
 
     free: bool
     path: np.ndarray
     planned: bool
     reason: str
     pairs: tuple[tuple[str, str], ...]
+    depth: float = 0.0
+    end: int = -1
 
 
 class ValidationResult(NamedTuple):
@@ -66,26 +70,27 @@ class TrajectoryValidator:
         """Validate (and if needed plan) the motion from ``qa`` to ``qb`` ((dim,) each);
         ``before_plan`` gets the straight segment's states (M, dim) before a plan replaces it
         (to bound the detour by the straight motion, e.g. a carried object's tilt)."""
-        for q in (qa, qb):
+        for end, q in enumerate((qa, qb)):
             if not self.valid(q):
-                pairs = self.world.check(self.space.split(q)).pairs
-                return SegmentResult(False, np.stack([qa, qb]), False, "keypose-collision", pairs)
+                rep = self.world.check(self.space.split(q))
+                return SegmentResult(False, np.stack([qa, qb]), False, "keypose-collision", rep.pairs, rep.depth, end)
         states = interpolate(qa, qb, self.planner.resolution)
         # states between two in-limit ends are in limits (the box is convex): check collisions only
         bad = first_invalid(states[1:-1], self.world.is_free_stacked)
         bad = bad + 1 if bad >= 0 else -1
         if bad < 0:
             return SegmentResult(True, np.stack([qa, qb]), False, "ok", ())
-        pairs = self.world.check(self.space.split(states[bad])).pairs
+        rep = self.world.check(self.space.split(states[bad]))
+        pairs = rep.pairs
         if not self.replan:
-            return SegmentResult(False, np.stack([qa, qb]), False, "collision", pairs)
+            return SegmentResult(False, np.stack([qa, qb]), False, "collision", pairs, rep.depth)
         if before_plan is not None:
             before_plan(states)
         # both ends are in limits, so the planner's box is the limits' box: it samples and
         # interpolates inside it, and only collisions need checking
         res = plan(qa, qb, self.space.lower, self.space.upper, self.world.is_free_stacked, self.planner,
                    list(self.space.slices.values()))
-        return SegmentResult(res.success, res.path if res.success else np.stack([qa, qb]), True, res.reason, pairs)
+        return SegmentResult(res.success, res.path if res.success else np.stack([qa, qb]), True, res.reason, pairs, rep.depth)
 
     def validate(self, waypoints: np.ndarray) -> ValidationResult:
         """Validate every consecutive pair of ``waypoints`` (K, dim); stops at the first failure."""

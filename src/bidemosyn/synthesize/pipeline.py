@@ -32,7 +32,7 @@ from ..perception.plausible import implausible_size
 from ..robot import RobotModel
 from ..validate.trajectory import DENSE_DT, TrajectoryChecker
 from .config import SynthesisConfig
-from .seed import Seed, follow_reference_yaw, select_seed
+from .seed import Seed, follow_reference_yaw, select_seed, start_joints
 
 
 SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]))
@@ -97,14 +97,19 @@ def object_cloud(estimates, points: int, seed: int) -> np.ndarray:
     return fps_sample(cloud, points, seed=seed)
 
 
+def make_checker(workcell, config: SynthesisConfig) -> TrajectoryChecker:
+    """The validator of a run: the workcell's robot, the run's seed."""
+    return TrajectoryChecker(RobotModel.from_workcell(workcell), seed=config.seed)
+
+
 class Synthesizer:
     """Turns capture dirs into episodes; build one per worker process."""
 
-    def __init__(self, seeds: Sequence[Seed], workcell, config: SynthesisConfig = SynthesisConfig()):
+    def __init__(self, seeds: Sequence[Seed], workcell, config: SynthesisConfig = SynthesisConfig(), checker=None):
         if not seeds:
             raise ConfigError("seeds: at least one seed demo is needed, got none", "seeds")
         self.seeds, self.workcell, self.config = list(seeds), workcell, config
-        self.checker = TrajectoryChecker(RobotModel.from_workcell(workcell), seed=config.seed)
+        self.checker = checker or make_checker(workcell, config)
         self.align_params = AlignParams(lam=config.lam)
 
     def run(self, capture_dir: str | Path):
@@ -203,18 +208,8 @@ class Synthesizer:
         return [(p, t, False) for p in lams for t in turns] + [(p, t, True) for p in lams for t in turns if t]
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
-        """Where the arms stood when the scene was captured (``robot_state.json``); else the
-        demo's recorded start joints; else the workcell's home."""
-        robot = self.checker.robot
-        rec = capture.robot_joints or {}
-        k0 = seed.demo.keyposes[0]
-        out = {}
-        for a in ARMS:
-            q = rec.get(a.value)
-            if q is None or len(q) != robot.arms[a].n:
-                q = k0.arm(a).joints if k0.arm(a).joints is not None else robot.home(a)
-            out[a.value] = np.asarray(q, float)
-        return out
+        """Where the arms stood when the scene was captured (:func:`~.seed.start_joints`)."""
+        return start_joints(self.checker.robot, capture.robot_joints, seed)
 
     def _start_keypose(self, q_start: dict[str, np.ndarray]):
         """The episode's start state: FK of the start joints, grippers open."""

@@ -21,7 +21,7 @@ from ..errors import InputError
 from ..geometry import T_to_pose7
 from ..robot import RobotModel
 from ..workcell import load_workcell
-from .pipeline import SynthesisConfig, Synthesizer
+from .pipeline import SynthesisConfig, Synthesizer, make_checker
 from .seed import Seed, load_seed
 from .forkserver import import_in_background
 from .workers import WorkerPool, prestart
@@ -64,7 +64,8 @@ def check_seeds(demo_dirs: Sequence[str | Path]) -> SeedCheck:
 def build_synthesizer(demo_dirs: Sequence[str | Path], config: SynthesisConfig) -> Synthesizer:
     """Seeds (deconstructed and perceived) and the workcell's robot, ready for captures."""
     check = check_seeds(demo_dirs)
-    return Synthesizer(_load_seeds(demo_dirs, config, check), check.workcell, config)
+    checker = make_checker(check.workcell, config)
+    return Synthesizer(_load_seeds(demo_dirs, config, check, checker), check.workcell, config, checker)
 
 
 def synthesize(
@@ -104,14 +105,15 @@ def synthesize(
         todo = [str(c) for c in captures if c.name not in writer.done_captures()]
         results: Iterator = iter(())
         if todo:  # nothing left (a finished run resumed): no seed is perceived
-            seeds = _load_seeds(demo_dirs, config, check)
+            checker = make_checker(check.workcell, config)
+            seeds = _load_seeds(demo_dirs, config, check, checker)
             clock.mark("seeds_ready")
             if workers > 1:
                 pool = WorkerPool(workers, seeds, check.workcell, config)  # waits for the fork server
                 results = pool.results(todo)
                 import_in_background()  # the figures' imports, here while the workers run: this process draws them
             else:
-                synth = Synthesizer(seeds, check.workcell, config)
+                synth = Synthesizer(seeds, check.workcell, config, checker)
                 results = (synth.run(c) for c in todo)
         clock.mark("workers_started")
         with _progress(progress, len(todo), writer.resumed) as bar:
@@ -147,8 +149,11 @@ class _Phases:
         self.phases[name] = round(time.perf_counter() - self._t0, 3)
 
 
-def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck) -> list[Seed]:
-    return [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed) for d in demo_dirs]
+def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck, checker) -> list[Seed]:
+    """The seeds, each validated on its own observation with ``checker`` (an error names the
+    keypose, arm and check that reject it)."""
+    return [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed, checker=checker)
+            for d in demo_dirs]
 
 
 def _process_age() -> float:

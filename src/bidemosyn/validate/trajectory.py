@@ -25,6 +25,7 @@ from ..robot.collision import CollisionWorld
 from ..robot.ik import IKConfig, IKSolver
 from ..robot.ik_cache import CachedIK
 from ..robot.obstacles import Obstacle
+from ..robot.path import check_resolution
 from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap
 from ..robot.validate import TrajectoryValidator
@@ -45,7 +46,9 @@ BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the cont
 class Validated(NamedTuple):
     """``keyposes`` carry their IK joints; ``dense`` (T, 2n) joints and ``dense_gripper``
     (T, 2) commands at ``DENSE_DT``; ``planned`` counts segments re-planned by RRT-Connect.
-    On failure ``stage`` and ``reason`` say why and ``detail`` adds context."""
+    On failure ``stage`` and ``reason`` say why and ``detail`` adds context; ``keypose``
+    (index, -1 for a motion between two) and ``arm`` (``left``, ``right`` or "") say where,
+    and ``measured`` gives the measured value against the threshold that rejected it."""
 
     ok: bool
     keyposes: list[Keypose]
@@ -55,16 +58,23 @@ class Validated(NamedTuple):
     stage: str
     reason: str
     detail: str
+    keypose: int = -1
+    arm: str = ""
+    measured: str = ""
 
 
 class KeyposeIK(NamedTuple):
     """IK of a keypose sequence for both arms (:meth:`TrajectoryChecker.solve_ik`): ``joints``
     per keypose {arm: (n,)}, or None when a keypose has no solution; then ``reason`` (the
-    solver's) and ``detail`` (which arm at which keypose) say why."""
+    solver's) and ``detail`` (which arm at which keypose) say why, ``keypose`` and ``arm``
+    say where and ``measured`` is the solver's measured value against its threshold."""
 
     joints: list[dict[str, np.ndarray]] | None
     reason: str = ""
     detail: str = ""
+    keypose: int = -1
+    arm: str = ""
+    measured: str = ""
 
     @property
     def ok(self) -> bool:
@@ -98,7 +108,8 @@ class TrajectoryChecker:
         self.robot = robot
         self.ik = CachedIK(IKSolver(robot, ik_config or IKConfig(n_seeds=8)))  # alignments share keyposes
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
-        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed)
+        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed,
+                                                       resolution=check_resolution(robot))
         self.gaps = _gaps(robot)
         self._worlds: dict[tuple, tuple] = {}
 
@@ -121,7 +132,8 @@ class TrajectoryChecker:
                 res = self.ik.solve(a, kp.arm(a).T_world_tcp, q_ref=prev[a.value])
                 if not res.success:
                     return KeyposeIK(None, res.reason,
-                                     f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)")
+                                     f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)",
+                                     k, a.value, res.detail)
                 qs[a.value] = res.q
             prev = qs
             out.append(qs)
@@ -138,7 +150,7 @@ class TrajectoryChecker:
         (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box."""
         ik = self.solve_ik(keyposes, q_start)
         if not ik.ok:
-            return _fail(keyposes, "ik", ik.reason, ik.detail)
+            return _fail(keyposes, "ik", ik.reason, ik.detail, ik.keypose, ik.arm, ik.measured)
         joints = ik.joints
         names = tuple(sorted(objects))
         acted = {arm: sorted(o for o in objs if o in objects) for arm, objs in acted_objects(deco).items()}
@@ -178,7 +190,8 @@ class TrajectoryChecker:
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
                 pairs = ", ".join("-".join(p) for p in seg.pairs[:2])
-                return _fail(keyposes, stage, seg.reason, f"segment {k}->{k + 1}: {pairs}")
+                return _fail(keyposes, stage, seg.reason, f"segment {k}->{k + 1}: {pairs}",
+                             k + seg.end if seg.end >= 0 else -1, _arm_of(seg.pairs), self._measured(seg))
             planned += int(seg.planned)
             paths.append(seg.path if not paths else seg.path[1:])
             grips.append([[keyposes[k + 1].arm(a).gripper for a in ARMS]] * (len(seg.path) - (0 if k == 0 else 1)))
@@ -229,6 +242,16 @@ class TrajectoryChecker:
             joints[:] = before  # the branch swings back before the grasp: no approach
             return None
         return space.join({a: q[a.value] for a in ARMS})
+
+    def _measured(self, seg) -> str:
+        """A failed segment's measured value against its threshold."""
+        if seg.planned and seg.reason == "no-path":
+            return (f"no collision-free path within {self.planner.max_checks} validity checks "
+                    f"(RRT-Connect, range {self.planner.range_:g} rad, resolution {self.planner.resolution:.4f} rad)")
+        if not seg.pairs:
+            return ""
+        return (f"deepest disallowed contact {1000 * seg.depth:.1f} mm into {'-'.join(seg.pairs[0])} (allowed: 0 mm; "
+                "an open gripper may touch the object it grasps only inside its fingers' gap)")
 
     def resolve_from(self, keyposes, joints, k: int) -> None:
         """Re-solve ``joints`` of the keyposes after ``k`` (in place), each nearest to the
@@ -314,8 +337,18 @@ def _retime(waypoints: np.ndarray, grips: np.ndarray) -> tuple[np.ndarray, np.nd
     return np.concatenate(dense).astype(np.float32), np.concatenate(dgrip).astype(np.float32)
 
 
-def _fail(keyposes, stage, reason, detail) -> Validated:
-    return Validated(False, keyposes, np.zeros((0, 0)), np.zeros((0, 2)), 0, stage, reason, detail)
+def _fail(keyposes, stage, reason, detail, keypose: int = -1, arm: str = "", measured: str = "") -> Validated:
+    return Validated(False, keyposes, np.zeros((0, 0)), np.zeros((0, 2)), 0, stage, reason, detail, keypose, arm, measured)
+
+
+def _arm_of(pairs) -> str:
+    """The arm named first in colliding ``pairs`` (by the ``left_``/``right_`` prefix), or ""."""
+    for p in pairs:
+        for name in p:
+            for a in ARMS:
+                if name.startswith(f"{a.value}_"):
+                    return a.value
+    return ""
 
 
 __all__ = ["DENSE_DT", "KeyposeIK", "TrajectoryChecker", "Validated", "acted_objects", "Arm"]
