@@ -61,3 +61,23 @@ def test_an_arm_standing_still_never_switches_branch(tmp_path):
     res = NoTurnInHand(syn.seeds, syn.workcell, syn.config).run(tmp_path / "cap")
     assert isinstance(res, Rejection), "accepted with a branch switch of the still left arm"
     assert res.reason == "keypose-collision" and "left" in res.detail
+
+
+def _robot(name: str):
+    from bidemosyn.robot import RobotModel
+
+    if name == "panda-pair":
+        pytest.importorskip("cmeel", reason="example-robot-data (extra 'robots') is not installed")
+    return RobotModel.from_workcell(name)
+
+
+@pytest.mark.parametrize("name, opening", [("primary", 0.08), ("panda-pair", 0.08)])
+def test_the_approach_tolerance_is_a_quarter_of_the_measured_finger_gap(name, opening):
+    from bidemosyn.demo import Arm
+    from bidemosyn.validate.branches import approach_tolerance
+    from tests.factories import scaled_robot
+
+    robot = _robot(name)
+    assert approach_tolerance(robot, Arm.LEFT) == pytest.approx(opening / 4, abs=2e-4)
+    small = scaled_robot(robot, 0.6)
+    assert approach_tolerance(small, Arm.LEFT) == pytest.approx(0.6 * approach_tolerance(robot, Arm.LEFT), rel=1e-6)

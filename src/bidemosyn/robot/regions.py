@@ -104,6 +104,35 @@ def finger_boxes(robot: RobotModel, arm: Arm) -> FingerBoxes:
     return FingerBoxes((lo0, hi0), (lo1, hi1), axis)
 
 
+class GripperSize(NamedTuple):
+    """An open gripper's size in metres (:func:`gripper_size`): ``opening`` between the
+    fingers' inner faces and ``length`` of the fingers along the approach axis."""
+
+    opening: float
+    length: float
+
+
+def gripper_size(robot: RobotModel, arm: Arm) -> GripperSize:
+    """The open opening and finger length of ``arm``'s gripper, measured from the model
+    (:func:`finger_boxes`, cached per robot and arm). A gripper without two finger joints
+    has no finger geometry to measure: its opening is the workcell's
+    ``gripper_max_opening`` and its length is taken equal to it."""
+    key = (id(robot), Arm(arm))
+    hit = _SIZES.get(key)
+    if hit is None or hit[0] is not robot:
+        if len(robot.arms[Arm(arm)].gripper_qpos_adr) >= 2:
+            f = finger_boxes(robot, arm)
+            size = GripperSize(f.opening, f.length)
+        else:
+            w = float(robot.workcell.arms[Arm(arm).value].gripper_max_opening)
+            size = GripperSize(w, w)
+        hit = _SIZES[key] = (robot, size)
+    return hit[1]
+
+
+_SIZES: dict[tuple[int, Arm], tuple[RobotModel, GripperSize]] = {}
+
+
 def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
     """The box between ``arm``'s open fingers in its TCP frame (a :class:`Region` whose
     ``T_box_world`` maps TCP coordinates): along the closing axis (where the two fingers lie

@@ -14,10 +14,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..demo import ARMS, Arm, Keypose
-from ..robot.path import first_invalid, interpolate
+from ..robot.path import RESOLUTION, first_invalid, interpolate
+from ..robot.regions import gripper_size
 
 BRANCH_ALTERNATIVES = 6  # other IK solutions tried per moving arm
-SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one
+SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one (joint space: scale-free)
 
 
 def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, validator) -> np.ndarray | None:
@@ -67,20 +68,30 @@ def stands_still(keyposes: list[Keypose], k: int, arm: Arm) -> bool:
 
 
 GRASP_APPROACH = 2  # keyposes before a close that belong to its approach
-APPROACH_TOLERANCE = 0.02  # m: a TCP farther than this from its keyposes' straight line is no approach
+APPROACH_TOLERANCE = 0.25
+"""Unitless, a fraction of the gripper's open finger gap (:func:`~bidemosyn.robot.regions.gripper_size`):
+a TCP farther than this from its keyposes' straight line is no approach (20 mm for an
+80 mm gripper): an open finger that swerves by a quarter of the gap can reach an object
+the gap was centred on."""
 
 
-def tcp_straight(robot, arm: Arm, q0: np.ndarray, q1: np.ndarray, resolution: float = float(np.deg2rad(2.0))) -> bool:
+def approach_tolerance(robot, arm: Arm) -> float:
+    """Metres: :data:`APPROACH_TOLERANCE` times ``arm``'s open finger gap."""
+    return APPROACH_TOLERANCE * gripper_size(robot, arm).opening
+
+
+def tcp_straight(robot, arm: Arm, q0: np.ndarray, q1: np.ndarray, resolution: float = RESOLUTION) -> bool:
     """True when ``arm``'s joint-space segment ``q0`` -> ``q1`` (n,) keeps its TCP within
-    ``APPROACH_TOLERANCE`` of the straight line between its ends (an approach or a retreat,
-    not a swing onto another IK branch), checked every ``resolution`` rad of joint motion."""
+    :func:`approach_tolerance` of the straight line between its ends (an approach or a
+    retreat, not a swing onto another IK branch), checked every ``resolution`` rad of joint
+    motion."""
     states = interpolate(np.asarray(q0, float), np.asarray(q1, float), resolution)
     if len(states) <= 2:
         return True
     p = robot.tcp_positions(arm, states)
     d = p[-1] - p[0]
     t = np.clip((p - p[0]) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
-    return float(np.max(np.linalg.norm(p - (p[0] + t[:, None] * d), axis=1))) <= APPROACH_TOLERANCE
+    return float(np.max(np.linalg.norm(p - (p[0] + t[:, None] * d), axis=1))) <= approach_tolerance(robot, arm)
 
 
 def approach_stays(robot, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, arm: Arm) -> bool:

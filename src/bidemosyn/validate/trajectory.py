@@ -27,7 +27,7 @@ from ..robot.ik_cache import CachedIK
 from ..robot.obstacles import Obstacle
 from ..robot.path import check_resolution
 from ..robot.plan import PlannerConfig
-from ..robot.regions import gripper_gap
+from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
 from .branches import approach_stays, branch_around, stands_still, tcp_straight
 from .detour import before_plan
@@ -36,7 +36,7 @@ from .grasp_window import grasp_contacts
 if TYPE_CHECKING:
     from ..perception.collision_shape import CollisionShape
 
-JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
+JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory (joint space; it times the output, never rejects)
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
@@ -275,7 +275,7 @@ class TrajectoryChecker:
                 lab = deco.arm_label(k - 1, a.value)
                 other = held[a.other.value]
                 target = lab.anchor if lab is not None and lab.anchor != WORLD else None
-                if target is not None and target in pose and target != other and _within_reach(world, target, T_tcp):
+                if target is not None and target in pose and target != other and _within_reach(world, target, T_tcp, a):
                     world.attach(a, target, T_inv(T_tcp) @ pose[target])
                     held[a.value] = target
             elif g0 == 1 and g1 == 0 and held[a.value] is not None:
@@ -287,7 +287,7 @@ class TrajectoryChecker:
                 b = a.other
                 T_tcp_b = keyposes[k].arm(b).T_world_tcp
                 if (keyposes[k - 1].arm(b).gripper == 1 and keyposes[k].arm(b).gripper == 1
-                        and held[b.value] is None and _within_reach(world, name, T_tcp_b)):
+                        and held[b.value] is None and _within_reach(world, name, T_tcp_b, b)):
                     world.attach(b, name, T_inv(T_tcp_b) @ pose[name])
                     held[b.value] = name
 
@@ -314,15 +314,25 @@ def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | N
     return [(f"{arm}_gripper", held[other])]
 
 
-GRASP_REACH = 0.03  # m: a gripper closing farther than this from an object's box grasps air
+GRASP_REACH = 0.75
+"""Unitless, a fraction of half the gripper's smaller size (open finger gap or finger length,
+:func:`~bidemosyn.robot.regions.gripper_size`): a gripper closing farther than this from an
+object's box grasps air (30 mm for an 80 mm gripper with 81 mm fingers)."""
 
 
-def _within_reach(world, name: str, T_world_tcp: np.ndarray) -> bool:
-    """True when the TCP lies inside the object's box grown by ``GRASP_REACH``: only then
-    does a closing gripper hold it (a demo replayed unaligned closes on air)."""
+def grasp_reach(robot, arm: Arm) -> float:
+    """Metres: :data:`GRASP_REACH` times half the smaller of ``arm``'s open finger gap and
+    finger length, the farthest its fingers reach from the TCP as they close."""
+    size = gripper_size(robot, arm)
+    return GRASP_REACH * min(size.opening, size.length) / 2
+
+
+def _within_reach(world, name: str, T_world_tcp: np.ndarray, arm: Arm) -> bool:
+    """True when ``arm``'s TCP lies inside the object's box grown by :func:`grasp_reach`:
+    only then does a closing gripper hold it (a demo replayed unaligned closes on air)."""
     o = world.obstacles[name]
     p_obj = (T_inv(o.T_world_obj) @ np.append(T_world_tcp[:3, 3], 1.0))[:3]
-    return bool(np.all(np.abs(p_obj) <= np.asarray(o.half_size) + GRASP_REACH))
+    return bool(np.all(np.abs(p_obj) <= np.asarray(o.half_size) + grasp_reach(world.robot, arm)))
 
 
 def _retime(waypoints: np.ndarray, grips: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
