@@ -149,9 +149,10 @@ class _Phases:
         self.phases[name] = round(time.perf_counter() - self._t0, 3)
 
 
-def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck, checker) -> list[Seed]:
-    """The seeds, each validated on its own observation with ``checker`` (an error names the
-    keypose, arm and check that reject it)."""
+def _load_seeds(demo_dirs: Sequence[str | Path], config: SynthesisConfig, check: SeedCheck, checker=None) -> list[Seed]:
+    """The seeds, each validated on its own observation with ``checker`` (default: a new one
+    for the workcell; an error names the keypose, arm and check that reject it)."""
+    checker = checker or make_checker(check.workcell, config)
     return [load_seed(d, segmenter=config.segmenter, workcell=check.workcell, seed=config.seed, checker=checker)
             for d in demo_dirs]
 
