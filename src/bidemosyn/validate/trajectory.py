@@ -25,8 +25,9 @@ from ..robot.collision import CollisionWorld
 from ..robot.ik import IKConfig, IKSolver
 from ..robot.ik_cache import CachedIK
 from ..robot.obstacles import Obstacle
+from ..robot.path import check_resolution
 from ..robot.plan import PlannerConfig
-from ..robot.regions import gripper_gap
+from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
 from .branches import approach_stays, branch_around, stands_still, tcp_straight
 from .detour import before_plan
@@ -35,7 +36,7 @@ from .grasp_window import grasp_contacts
 if TYPE_CHECKING:
     from ..perception.collision_shape import CollisionShape
 
-JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory
+JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory (joint space; it times the output, never rejects)
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
@@ -45,7 +46,9 @@ BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the cont
 class Validated(NamedTuple):
     """``keyposes`` carry their IK joints; ``dense`` (T, 2n) joints and ``dense_gripper``
     (T, 2) commands at ``DENSE_DT``; ``planned`` counts segments re-planned by RRT-Connect.
-    On failure ``stage`` and ``reason`` say why and ``detail`` adds context."""
+    On failure ``stage`` and ``reason`` say why and ``detail`` adds context; ``keypose``
+    (index, -1 for a motion between two) and ``arm`` (``left``, ``right`` or "") say where,
+    and ``measured`` gives the measured value against the threshold that rejected it."""
 
     ok: bool
     keyposes: list[Keypose]
@@ -55,16 +58,23 @@ class Validated(NamedTuple):
     stage: str
     reason: str
     detail: str
+    keypose: int = -1
+    arm: str = ""
+    measured: str = ""
 
 
 class KeyposeIK(NamedTuple):
     """IK of a keypose sequence for both arms (:meth:`TrajectoryChecker.solve_ik`): ``joints``
     per keypose {arm: (n,)}, or None when a keypose has no solution; then ``reason`` (the
-    solver's) and ``detail`` (which arm at which keypose) say why."""
+    solver's) and ``detail`` (which arm at which keypose) say why, ``keypose`` and ``arm``
+    say where and ``measured`` is the solver's measured value against its threshold."""
 
     joints: list[dict[str, np.ndarray]] | None
     reason: str = ""
     detail: str = ""
+    keypose: int = -1
+    arm: str = ""
+    measured: str = ""
 
     @property
     def ok(self) -> bool:
@@ -98,7 +108,8 @@ class TrajectoryChecker:
         self.robot = robot
         self.ik = CachedIK(IKSolver(robot, ik_config or IKConfig(n_seeds=8)))  # alignments share keyposes
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
-        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed)
+        self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed,
+                                                       resolution=check_resolution(robot))
         self.gaps = _gaps(robot)
         self._worlds: dict[tuple, tuple] = {}
 
@@ -121,7 +132,8 @@ class TrajectoryChecker:
                 res = self.ik.solve(a, kp.arm(a).T_world_tcp, q_ref=prev[a.value])
                 if not res.success:
                     return KeyposeIK(None, res.reason,
-                                     f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)")
+                                     f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)",
+                                     k, a.value, res.detail)
                 qs[a.value] = res.q
             prev = qs
             out.append(qs)
@@ -138,7 +150,7 @@ class TrajectoryChecker:
         (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box."""
         ik = self.solve_ik(keyposes, q_start)
         if not ik.ok:
-            return _fail(keyposes, "ik", ik.reason, ik.detail)
+            return _fail(keyposes, "ik", ik.reason, ik.detail, ik.keypose, ik.arm, ik.measured)
         joints = ik.joints
         names = tuple(sorted(objects))
         acted = {arm: sorted(o for o in objs if o in objects) for arm, objs in acted_objects(deco).items()}
@@ -178,7 +190,8 @@ class TrajectoryChecker:
             if not seg.free:
                 stage = "plan" if seg.planned else "collision"
                 pairs = ", ".join("-".join(p) for p in seg.pairs[:2])
-                return _fail(keyposes, stage, seg.reason, f"segment {k}->{k + 1}: {pairs}")
+                return _fail(keyposes, stage, seg.reason, f"segment {k}->{k + 1}: {pairs}",
+                             k + seg.end if seg.end >= 0 else -1, _arm_of(seg.pairs), self._measured(seg))
             planned += int(seg.planned)
             paths.append(seg.path if not paths else seg.path[1:])
             grips.append([[keyposes[k + 1].arm(a).gripper for a in ARMS]] * (len(seg.path) - (0 if k == 0 else 1)))
@@ -230,6 +243,16 @@ class TrajectoryChecker:
             return None
         return space.join({a: q[a.value] for a in ARMS})
 
+    def _measured(self, seg) -> str:
+        """A failed segment's measured value against its threshold."""
+        if seg.planned and seg.reason == "no-path":
+            return (f"no collision-free path within {self.planner.max_checks} validity checks "
+                    f"(RRT-Connect, range {self.planner.range_:g} rad, resolution {self.planner.resolution:.4f} rad)")
+        if not seg.pairs:
+            return ""
+        return (f"deepest disallowed contact {1000 * seg.depth:.1f} mm into {'-'.join(seg.pairs[0])} (allowed: 0 mm; "
+                "an open gripper may touch the object it grasps only inside its fingers' gap)")
+
     def resolve_from(self, keyposes, joints, k: int) -> None:
         """Re-solve ``joints`` of the keyposes after ``k`` (in place), each nearest to the
         previous one as :meth:`solve_ik`, after keypose ``k`` changed branch."""
@@ -252,7 +275,7 @@ class TrajectoryChecker:
                 lab = deco.arm_label(k - 1, a.value)
                 other = held[a.other.value]
                 target = lab.anchor if lab is not None and lab.anchor != WORLD else None
-                if target is not None and target in pose and target != other and _within_reach(world, target, T_tcp):
+                if target is not None and target in pose and target != other and _within_reach(world, target, T_tcp, a):
                     world.attach(a, target, T_inv(T_tcp) @ pose[target])
                     held[a.value] = target
             elif g0 == 1 and g1 == 0 and held[a.value] is not None:
@@ -264,7 +287,7 @@ class TrajectoryChecker:
                 b = a.other
                 T_tcp_b = keyposes[k].arm(b).T_world_tcp
                 if (keyposes[k - 1].arm(b).gripper == 1 and keyposes[k].arm(b).gripper == 1
-                        and held[b.value] is None and _within_reach(world, name, T_tcp_b)):
+                        and held[b.value] is None and _within_reach(world, name, T_tcp_b, b)):
                     world.attach(b, name, T_inv(T_tcp_b) @ pose[name])
                     held[b.value] = name
 
@@ -291,15 +314,25 @@ def _insertion_contacts(deco: Deconstruction, k: int, held: Mapping[str, str | N
     return [(f"{arm}_gripper", held[other])]
 
 
-GRASP_REACH = 0.03  # m: a gripper closing farther than this from an object's box grasps air
+GRASP_REACH = 0.75
+"""Unitless, a fraction of half the gripper's smaller size (open finger gap or finger length,
+:func:`~bidemosyn.robot.regions.gripper_size`): a gripper closing farther than this from an
+object's box grasps air (30 mm for an 80 mm gripper with 81 mm fingers)."""
 
 
-def _within_reach(world, name: str, T_world_tcp: np.ndarray) -> bool:
-    """True when the TCP lies inside the object's box grown by ``GRASP_REACH``: only then
-    does a closing gripper hold it (a demo replayed unaligned closes on air)."""
+def grasp_reach(robot, arm: Arm) -> float:
+    """Metres: :data:`GRASP_REACH` times half the smaller of ``arm``'s open finger gap and
+    finger length, the farthest its fingers reach from the TCP as they close."""
+    size = gripper_size(robot, arm)
+    return GRASP_REACH * min(size.opening, size.length) / 2
+
+
+def _within_reach(world, name: str, T_world_tcp: np.ndarray, arm: Arm) -> bool:
+    """True when ``arm``'s TCP lies inside the object's box grown by :func:`grasp_reach`:
+    only then does a closing gripper hold it (a demo replayed unaligned closes on air)."""
     o = world.obstacles[name]
     p_obj = (T_inv(o.T_world_obj) @ np.append(T_world_tcp[:3, 3], 1.0))[:3]
-    return bool(np.all(np.abs(p_obj) <= np.asarray(o.half_size) + GRASP_REACH))
+    return bool(np.all(np.abs(p_obj) <= np.asarray(o.half_size) + grasp_reach(world.robot, arm)))
 
 
 def _retime(waypoints: np.ndarray, grips: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -314,8 +347,18 @@ def _retime(waypoints: np.ndarray, grips: np.ndarray) -> tuple[np.ndarray, np.nd
     return np.concatenate(dense).astype(np.float32), np.concatenate(dgrip).astype(np.float32)
 
 
-def _fail(keyposes, stage, reason, detail) -> Validated:
-    return Validated(False, keyposes, np.zeros((0, 0)), np.zeros((0, 2)), 0, stage, reason, detail)
+def _fail(keyposes, stage, reason, detail, keypose: int = -1, arm: str = "", measured: str = "") -> Validated:
+    return Validated(False, keyposes, np.zeros((0, 0)), np.zeros((0, 2)), 0, stage, reason, detail, keypose, arm, measured)
+
+
+def _arm_of(pairs) -> str:
+    """The arm named first in colliding ``pairs`` (by the ``left_``/``right_`` prefix), or ""."""
+    for p in pairs:
+        for name in p:
+            for a in ARMS:
+                if name.startswith(f"{a.value}_"):
+                    return a.value
+    return ""
 
 
 __all__ = ["DENSE_DT", "KeyposeIK", "TrajectoryChecker", "Validated", "acted_objects", "Arm"]
