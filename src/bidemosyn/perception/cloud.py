@@ -12,9 +12,10 @@ import numpy as np
 
 from ..capture import Camera, Capture
 from ..errors import InputError
+from .config import DEFAULT_CONFIG, PerceptionConfig
 from .order_stats import median
 
-DEPTH_RANGE = (0.05, 5.0)  # metres; depth outside is invalid
+DEPTH_RANGE = DEFAULT_CONFIG.depth_range  # metres; depth outside is invalid
 
 
 class Plane(NamedTuple):
@@ -42,6 +43,8 @@ class SceneCloud(NamedTuple):
             table's residuals (stereo-like noise grows with depth squared).
         depth: (h, w) float32 the capture's depth (m) on the grid, NaN invalid, contiguous
             (cheaper to read than a strided view of the full image); None if not given.
+        focal: the camera's focal length (pixels, mean of fx and fy); 0 if unknown.
+        config: the settings it was made with.
     """
 
     stride: int
@@ -52,13 +55,23 @@ class SceneCloud(NamedTuple):
     plane: Plane
     noise_k: float = 0.0
     depth: np.ndarray | None = None
+    focal: float = 0.0
+    config: PerceptionConfig = DEFAULT_CONFIG
+
+    def spacing(self, depth) -> np.ndarray | float:
+        """Metres between neighbouring grid points at camera depth ``depth`` (m): the
+        metric size of one grid cell facing the camera."""
+        return self.stride * np.asarray(depth, float) / self.focal if self.focal > 0 else np.zeros_like(depth, float)
 
     def grid_depth(self, capture: Capture) -> np.ndarray:
         """(h, w) float32 depth (m) of ``capture`` (the one this cloud was made from) on the grid."""
         return self.depth if self.depth is not None else capture.depth[:: self.stride, :: self.stride]
 
-    def min_height(self, depth: np.ndarray, floor: float = 0.004, sigmas: float = 3.5) -> np.ndarray:
-        """Height above which a point at camera depth ``depth`` is not table noise."""
+    def min_height(self, depth: np.ndarray, floor: float | None = None, sigmas: float | None = None) -> np.ndarray:
+        """Height above which a point at camera depth ``depth`` is not table noise: the
+        config's ``min_height`` (or ``floor``), raised to ``noise_sigmas`` sigma of the noise."""
+        floor = self.config.min_height if floor is None else floor
+        sigmas = self.config.noise_sigmas if sigmas is None else sigmas
         return np.maximum(floor, sigmas * self.noise_k * np.asarray(depth, np.float32) ** 2)
 
 
@@ -67,10 +80,17 @@ def _rays(camera: Camera, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.
     return (u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1]
 
 
-def pixels_to_world(depth: np.ndarray, camera: Camera, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+def focal_length(camera: Camera) -> float:
+    """The camera's focal length in pixels (mean of fx and fy)."""
+    K = np.asarray(camera.K, float)
+    return float(K[0, 0] + K[1, 1]) / 2
+
+
+def pixels_to_world(depth: np.ndarray, camera: Camera, v: np.ndarray, u: np.ndarray,
+                    depth_range: tuple[float, float] = DEPTH_RANGE) -> np.ndarray:
     """World points (N, 3) of pixels (row ``v``, column ``u``), NaN where depth is invalid."""
     z = depth[v, u].astype(np.float64)
-    z = np.where((z > DEPTH_RANGE[0]) & (z < DEPTH_RANGE[1]), z, np.nan)
+    z = np.where((z > depth_range[0]) & (z < depth_range[1]), z, np.nan)
     x, y = _rays(camera, v.astype(np.float64), u.astype(np.float64))
     p_cam = np.stack([x * z, y * z, z], axis=-1)
     T = np.asarray(camera.T_world_camera, float)
@@ -95,11 +115,12 @@ def _grid_depth(depth: np.ndarray, camera: Camera, stride: int) -> np.ndarray:
     return np.ascontiguousarray(depth[::stride, ::stride], np.float32)  # one strided read for every use
 
 
-def _backproject_grid(d: np.ndarray, camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+def _backproject_grid(d: np.ndarray, camera: Camera, stride: int, depth_range: tuple[float, float] = DEPTH_RANGE,
+                      ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """:func:`backproject` of the depth already on the stride grid, ``d`` (h, w) float32 (m);
     also the world x, y and z planes (3 x (h, w) float32, contiguous: the same values as
     ``points[..., k]``, cheaper to read)."""
-    valid = (d > DEPTH_RANGE[0]) & (d < DEPTH_RANGE[1])  # NaN and inf fail both tests
+    valid = (d > depth_range[0]) & (d < depth_range[1])  # NaN and inf fail both tests
     rays, t = _world_rays(camera, stride)
     dz = np.where(valid, d, np.float32(np.nan)).astype(np.float64)  # converted once, not per plane
     pts = np.empty(d.shape + (3,), np.float32)
@@ -193,13 +214,42 @@ def fit_plane(points: np.ndarray, *, threshold: float = 0.004, iterations: int =
     return Plane(normal, float(offset))
 
 
+def _in_rect(x: np.ndarray, y: np.ndarray, valid: np.ndarray, center, half) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return valid & (np.abs(x - center[0]) <= half[0]) & (np.abs(y - center[1]) <= half[1])
+
+
+def auto_stride(capture: Capture, *, workspace_center: tuple[float, float] = (0.0, 0.0),
+                workspace_size: tuple[float, float] = (0.675, 0.615), margin: float = 0.03,
+                config: PerceptionConfig = DEFAULT_CONFIG) -> int:
+    """The grid stride (pixels) whose spacing on the workspace is about
+    ``config.grid_spacing`` metres: ``round(grid_spacing * f / z)``, ``z`` the median depth
+    of the workspace's pixels (a coarse grid of the image), at least 1. Any resolution and
+    focal length then give about the same metric grid (2 px on the twin's 960x540 camera)."""
+    cam = capture.camera
+    coarse = max(1, min(cam.width, cam.height) // 64)
+    d = _grid_depth(capture.depth, cam, coarse)
+    _, valid, (x, y, _) = _backproject_grid(d, cam, coarse, config.depth_range)
+    inws = _in_rect(x, y, valid, workspace_center, np.asarray(workspace_size) / 2 + margin)
+    z = d[inws] if np.count_nonzero(inws) >= 10 else d[valid]
+    if len(z) == 0:
+        return 1
+    return max(1, int(round(config.grid_spacing * focal_length(cam) / float(median(z)))))
+
+
 def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.0, 0.0),
                 workspace_size: tuple[float, float] = (0.675, 0.615), margin: float = 0.03,
-                stride: int = 2, seed: int = 0, plane: Plane | None = None) -> SceneCloud:
-    """Back-project ``capture`` on a stride grid, crop to the workspace rectangle (plus
-    ``margin``) and estimate the table plane from the cropped points (unless given)."""
+                stride: int | None = 2, seed: int = 0, plane: Plane | None = None,
+                config: PerceptionConfig = DEFAULT_CONFIG) -> SceneCloud:
+    """Back-project ``capture`` on a stride grid (None: :func:`auto_stride`), crop to the
+    workspace rectangle (plus ``margin``) and estimate the table plane from the cropped
+    points (unless given): the plane may lie at any height and tilt up to
+    ``config.plane_max_tilt_deg`` from ``config.plane_up``."""
+    if stride is None:
+        stride = auto_stride(capture, workspace_center=workspace_center, workspace_size=workspace_size,
+                             margin=margin, config=config)
     d = _grid_depth(capture.depth, capture.camera, stride)
-    pts, valid, (x, y, _) = _backproject_grid(d, capture.camera, stride)
+    pts, valid, (x, y, _) = _backproject_grid(d, capture.camera, stride, config.depth_range)
     half = np.asarray(workspace_size) / 2 + margin
     with np.errstate(invalid="ignore"):
         inws = valid & (np.abs(x - workspace_center[0]) <= half[0]) & (np.abs(y - workspace_center[1]) <= half[1])
@@ -210,12 +260,13 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
                          "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
     if plane is None:
         # in-workspace points are finite (valid depth, finite x and y): no gather of all of them
-        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=rows)
+        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=rows, threshold=config.plane_threshold,
+                          up=np.asarray(config.plane_up, float), max_tilt_deg=config.plane_max_tilt_deg)
     height = pts @ plane.normal.astype(np.float32)  # float32 (h, w)
     height -= np.float32(plane.offset)
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
     noise_rows = rows[::step]
     res, z = height.ravel()[noise_rows], d.ravel()[noise_rows]
-    near = np.abs(res) < 0.015  # table points (objects are far above)
+    near = np.abs(res) < config.noise_band  # table points (objects are far above)
     noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
-    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d)
+    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d, focal_length(capture.camera), config)

@@ -9,7 +9,8 @@ import numpy as np
 
 from ..capture import Capture
 from ..errors import InputError
-from .cloud import SceneCloud, pixels_to_world, scene_cloud
+from .cloud import SceneCloud, auto_stride, pixels_to_world, scene_cloud
+from .config import DEFAULT_CONFIG, PerceptionConfig
 from .occlusion import occluded_outline
 from .pose import MIN_POINTS, estimate_pose
 from .robot_mask import robot_masker
@@ -18,8 +19,8 @@ from .segment.classic import ClassicConfig
 from .spec import ObjectEstimate, ObjectSpec
 
 DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
-MIN_HEIGHT = 0.004
-DENOISE_K = 0.0006  # depth noise (sigma at 1 m, metres) above which depth is median-filtered
+MIN_HEIGHT = DEFAULT_CONFIG.min_height
+DENOISE_K = DEFAULT_CONFIG.denoise_k  # depth noise (sigma at 1 m, metres) above which depth is median-filtered
 
 
 def denoised(capture: Capture, ksize: int = 5) -> Capture:
@@ -67,15 +68,17 @@ class ObjectPoints(NamedTuple):
 
 
 def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 3000,
-                  min_height: float = MIN_HEIGHT) -> ObjectPoints:
+                  min_height: float | None = None) -> ObjectPoints:
     """The points of a mask; at most ``max_points``, evenly spread over it (the occluded
-    outline points are always kept)."""
+    outline points are always kept). ``min_height``: the table-noise floor (m), default the
+    scene's config; the occlusion ring is ``occlusion_ring_cells`` grid strides wide."""
+    cfg = scene.config
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     if len(rows) == 0:
         return ObjectPoints(np.zeros((0, 3)), np.zeros((0, 3), np.uint8), np.zeros(mask.shape, bool), np.zeros(0, bool))
     v, u = np.nonzero(mask[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1])
     v, u = v + rows[0], u + cols[0]
-    p = pixels_to_world(capture.depth, capture.camera, v, u)
+    p = pixels_to_world(capture.depth, capture.camera, v, u, cfg.depth_range)
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
             scene.plane.height(p) > scene.min_height(capture.depth[v, u], floor=min_height))
@@ -83,7 +86,8 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
     box = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)  # holds the refined mask too
-    occ = occluded_outline(capture.depth, refined, box=box)[v, u]
+    occ = occluded_outline(capture.depth, refined, box=box, ring=cfg.occlusion_ring_cells * scene.stride,
+                           margin=cfg.occlusion_margin)[v, u]
     if len(p) > max_points:
         sel = np.zeros(len(p), bool)
         sel[np.linspace(0, len(p) - 1, max_points).astype(int)] = True
@@ -93,8 +97,9 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
 
 
 def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
-             reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int = 2,
-             seed: int = 0, max_points: int = 3000, denoise: bool = True, **segmenter_options: Any) -> dict[str, ObjectEstimate]:
+             reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int | None = None,
+             seed: int = 0, max_points: int = 3000, denoise: bool = True, config: PerceptionConfig | None = None,
+             **segmenter_options: Any) -> dict[str, ObjectEstimate]:
     """Perceive every object of ``specs`` in ``capture``.
 
     Args:
@@ -104,11 +109,13 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
         reference: the demo's own estimates by name: axis signs and the yaw of symmetric
             objects follow them. None when perceiving the demo itself.
         workcell: a :class:`~bidemosyn.workcell.Workcell` (workspace, robot model) or None.
-        stride: pixel step of the segmentation grid.
+        stride: pixel step of the segmentation grid; None: derived from the camera (the
+            step whose spacing on the workspace is ``config.grid_spacing``).
         seed: seed of every random choice (plane RANSAC, cluster splits).
         max_points: points per object used by the pose fit.
-        denoise: median-filter the depth (5x5) when the table shows noise above
-            :data:`DENOISE_K` (sigma at 1 m); the estimates' masks and colours are unchanged.
+        denoise: median-filter the depth (3x3) when the table shows noise above
+            ``config.denoise_k`` (sigma at 1 m); the estimates' masks and colours are unchanged.
+        config: camera- and table-independent settings (:class:`~.config.PerceptionConfig`).
 
     Returns:
         name -> :class:`ObjectEstimate`, in the order of ``specs``.
@@ -120,11 +127,15 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise InputError(f"object names must be unique, got {names}")
+    cfg = config or DEFAULT_CONFIG
     centre, size = _workspace(workcell)
-    scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
-    if denoise and scene.noise_k > DENOISE_K:
+    if stride is None:
+        stride = auto_stride(capture, workspace_center=centre, workspace_size=size, config=cfg)
+    scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed, config=cfg)
+    if denoise and scene.noise_k > cfg.denoise_k:
         capture = denoised(capture, 3)
-        scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed)
+        scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed,
+                            config=cfg)
     seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
         else segmenter
     masks = seg.segment(capture, specs, scene)

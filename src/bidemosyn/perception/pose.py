@@ -35,7 +35,6 @@ from .order_stats import median, percentile
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
-BOTTOM_SNAP = 0.02  # an object whose lowest point is this close to the table stands on it
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
 ROUND_TOL = 0.0008
@@ -100,12 +99,12 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
 
 
 def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
-    """Bottom and top heights; the bottom snaps to the table when it is close to it or
-    when the lowest visible points border an occluder (an upright object stands)."""
-    bottom, top = (float(v) for v in percentile(h, [0.5, 99.5]))  # one partition for both
-    if occ is not None and occ[h < bottom + 0.01].sum() >= 3:
-        bottom = 0.0
-    return (0.0 if bottom < BOTTOM_SNAP else bottom), top
+    """Bottom and top heights above the table plane. The object rests on the table, so its
+    bottom is the plane (0) whatever part of it is seen: a camera above a flat object sees
+    only its top face (a 2-4 cm box seen from overhead), and a bottom taken from the lowest
+    visible points would collapse its height to 0 and lift its centre by half its height."""
+    top = float(percentile(h, 99.5))
+    return 0.0, top
 
 
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):

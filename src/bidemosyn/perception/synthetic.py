@@ -3,7 +3,9 @@
 Used by the tests and the benchmark, and useful to check a perception setup without a
 twin: primitives (bottles, hollow mugs and cups, markers with a tip, caps with a clip,
 boxes) placed at known poses on a table, an optional toy two-arm robot whose bodies are
-prefixed ``left_``/``right_``, and a camera 1 m above the table's long edge.
+prefixed ``left_``/``right_``, and a camera 1 m above the table's long edge. A
+:class:`SceneSetup` changes the camera (resolution, field of view, position), the table
+(height, tilt, colour): the conditions under which perception must hold.
 
 Every object's body frame is the frame documented in :mod:`bidemosyn.perception.spec`,
 so its ``T_world_obj`` is the ground truth of the estimator.
@@ -19,12 +21,48 @@ from PIL import Image
 
 from ..capture import Camera, Capture, save_capture
 from ..errors import ConfigError
-from ..geometry import R_to_quat, T_to_pose7, make_T, rot_z
+from ..geometry import R_to_quat, T_to_pose7, axis_angle_to_R, make_T, rot_z
 from ..readers import write_json_atomic
 
 WIDTH, HEIGHT, FOVY_DEG = 960, 540, 45.0
 CAMERA_POS = (0.0, -0.45, 1.0)
 CAMERA_TARGET = (0.0, 0.02, 0.0)
+TABLE_RGB = (0.78, 0.72, 0.62)
+
+
+@dataclass(frozen=True)
+class SceneSetup:
+    """Camera and table of a synthetic scene (the defaults are the original scene's).
+
+    Attributes:
+        width, height: image size (pixels).
+        fovy_deg: vertical field of view (degrees); square pixels, principal point centred.
+        camera_pos: (3,) camera centre, world frame (m).
+        camera_target: (3,) the point the optical axis passes through, world frame (m).
+        table_z: height of the table's top surface at the world origin (m).
+        table_tilt_deg: tilt of the table top (degrees) about ``table_tilt_axis``.
+        table_tilt_axis: (3,) world axis of the tilt.
+        table_rgb: table colour in [0, 1] (near black for a dark table).
+    """
+
+    width: int = WIDTH
+    height: int = HEIGHT
+    fovy_deg: float = FOVY_DEG
+    camera_pos: tuple[float, float, float] = CAMERA_POS
+    camera_target: tuple[float, float, float] = CAMERA_TARGET
+    table_z: float = 0.0
+    table_tilt_deg: float = 0.0
+    table_tilt_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    table_rgb: tuple[float, float, float] = TABLE_RGB
+
+    def T_world_table(self) -> np.ndarray:
+        """(4, 4) the table top's frame: z its normal, origin on it above the world origin."""
+        axis = np.asarray(self.table_tilt_axis, float)
+        R = axis_angle_to_R(axis / np.linalg.norm(axis) * np.radians(self.table_tilt_deg))
+        return make_T(R, [0.0, 0.0, self.table_z])
+
+
+DEFAULT_SETUP = SceneSetup()
 
 
 @dataclass(frozen=True)
@@ -85,12 +123,13 @@ def object_size(obj: SceneObject) -> np.ndarray:
     return np.array(d[:3], float)
 
 
-def object_pose(obj: SceneObject) -> np.ndarray:
-    """The true ``T_world_obj`` (4, 4)."""
+def object_pose(obj: SceneObject, setup: SceneSetup = DEFAULT_SETUP) -> np.ndarray:
+    """The true ``T_world_obj`` (4, 4): resting on the table top of ``setup`` at ``xy``
+    (table frame) with ``yaw`` about the table's normal."""
     h = object_size(obj)[2]
     if obj.kind == "cap":
         h = 2 * object_dims(obj)[0]  # the clip sticks out above the axis
-    return make_T(rot_z(obj.yaw), [obj.xy[0], obj.xy[1], h / 2])
+    return setup.T_world_table() @ make_T(rot_z(obj.yaw), [obj.xy[0], obj.xy[1], h / 2])
 
 
 def _geom(kind: str, rgb, **attrs) -> str:
@@ -170,28 +209,39 @@ def robot_xml() -> str:
   <worldbody>{robot_xml_bodies()}</worldbody></mujoco>"""
 
 
-def _camera_R() -> np.ndarray:
-    """OpenCV-axes rotation of the camera (x right, y down, z forward)."""
-    pos, tgt = np.asarray(CAMERA_POS), np.asarray(CAMERA_TARGET)
+def _camera_R(setup: SceneSetup = DEFAULT_SETUP) -> np.ndarray:
+    """OpenCV-axes rotation of the camera (x right, y down, z forward); image x along world
+    +x when the camera looks straight down."""
+    pos, tgt = np.asarray(setup.camera_pos, float), np.asarray(setup.camera_target, float)
     z = tgt - pos
     z /= np.linalg.norm(z)
     x = np.cross(z, [0.0, 0.0, 1.0])
+    if np.linalg.norm(x) < 1e-6:  # straight down: image rows along world -y
+        x = np.array([1.0, 0.0, 0.0])
     x /= np.linalg.norm(x)
     return np.stack([x, np.cross(z, x), z], axis=1)
 
 
-def camera(width: int = WIDTH, height: int = HEIGHT, fovy_deg: float = FOVY_DEG) -> Camera:
+def camera(width: int = WIDTH, height: int = HEIGHT, fovy_deg: float = FOVY_DEG,
+           setup: SceneSetup | None = None) -> Camera:
+    """The scene's camera; ``setup`` (when given) supplies size, field of view and pose."""
+    if setup is not None:
+        width, height, fovy_deg = setup.width, setup.height, setup.fovy_deg
+    setup = setup or DEFAULT_SETUP
     f = (height / 2) / np.tan(np.radians(fovy_deg) / 2)
     K = np.array([[f, 0, width / 2 - 0.5], [0, f, height / 2 - 0.5], [0, 0, 1.0]])
-    return Camera(width, height, K, make_T(_camera_R(), CAMERA_POS))
+    return Camera(width, height, K, make_T(_camera_R(setup), setup.camera_pos))
 
 
-def scene_xml(objects: list[SceneObject], with_robot: bool = False) -> str:
-    R_mj = _camera_R() @ np.diag([1.0, -1.0, -1.0])  # MuJoCo cameras look along -z, y up
+def scene_xml(objects: list[SceneObject], with_robot: bool = False, setup: SceneSetup = DEFAULT_SETUP) -> str:
+    R_mj = _camera_R(setup) @ np.diag([1.0, -1.0, -1.0])  # MuJoCo cameras look along -z, y up
     q = R_to_quat(R_mj)
+    T_table = setup.T_world_table() @ make_T(None, [0.0, 0.0, -0.02])
+    qt = R_to_quat(T_table[:3, :3])
+    tr, cp = setup.table_rgb, setup.camera_pos
     bodies = []
     for obj in objects:
-        T = object_pose(obj)
+        T = object_pose(obj, setup)
         qo = R_to_quat(T[:3, :3])
         geoms = "".join(_object_geoms(obj))
         if obj.kind == "mug":  # the frame is the box centre, handle included: the axis sits at -x
@@ -199,11 +249,12 @@ def scene_xml(objects: list[SceneObject], with_robot: bool = False) -> str:
         bodies.append(f'<body name="{obj.name}" pos="{T[0, 3]} {T[1, 3]} {T[2, 3]}" '
                       f'quat="{qo[0]} {qo[1]} {qo[2]} {qo[3]}">{geoms}</body>')
     return f"""<mujoco model="synthetic_scene">
-  <visual><global offwidth="{WIDTH}" offheight="{HEIGHT}"/><headlight ambient="0.4 0.4 0.4" diffuse="0.5 0.5 0.5"/></visual>
+  <visual><global offwidth="{setup.width}" offheight="{setup.height}"/><headlight ambient="0.4 0.4 0.4" diffuse="0.5 0.5 0.5"/></visual>
   <worldbody>
-    <light pos="0 0 2" dir="0 0 -1" diffuse="0.5 0.5 0.5"/>
-    <geom name="table" type="box" size="0.55 0.35 0.02" pos="0 0 -0.02" rgba="0.78 0.72 0.62 1"/>
-    <camera name="cam" pos="{CAMERA_POS[0]} {CAMERA_POS[1]} {CAMERA_POS[2]}" quat="{q[0]} {q[1]} {q[2]} {q[3]}" fovy="{FOVY_DEG}"/>
+    <light pos="0 0 {2 + setup.table_z}" dir="0 0 -1" diffuse="0.5 0.5 0.5"/>
+    <geom name="table" type="box" size="0.55 0.35 0.02" pos="{T_table[0, 3]} {T_table[1, 3]} {T_table[2, 3]}"
+          quat="{qt[0]} {qt[1]} {qt[2]} {qt[3]}" rgba="{tr[0]} {tr[1]} {tr[2]} 1"/>
+    <camera name="cam" pos="{cp[0]} {cp[1]} {cp[2]}" quat="{q[0]} {q[1]} {q[2]} {q[3]}" fovy="{setup.fovy_deg}"/>
     {"".join(bodies)}{robot_xml_bodies() if with_robot else ""}
   </worldbody>
 </mujoco>"""
@@ -215,7 +266,13 @@ class SceneRenderer:
 
     width: int = WIDTH
     height: int = HEIGHT
+    setup: SceneSetup | None = None
     _renderer: object = field(default=None, repr=False)
+
+    def _setup(self) -> SceneSetup:
+        if self.setup is not None:
+            return self.setup
+        return SceneSetup(width=self.width, height=self.height)
 
     def render(self, objects: list[SceneObject], robot_joints: dict[str, list[float]] | None = None,
                ) -> Capture:
@@ -224,14 +281,15 @@ class SceneRenderer:
         mask (H, W)."""
         import mujoco
 
-        model = mujoco.MjModel.from_xml_string(scene_xml(objects, robot_joints is not None))
+        setup = self._setup()
+        model = mujoco.MjModel.from_xml_string(scene_xml(objects, robot_joints is not None, setup))
         data = mujoco.MjData(model)
         if robot_joints is not None:
             for arm, values in robot_joints.items():
                 for k, val in enumerate(values):
                     data.qpos[model.jnt_qposadr[model.joint(f"{arm}_j{k + 1}").id]] = val
         mujoco.mj_forward(model, data)
-        r = mujoco.Renderer(model, height=self.height, width=self.width)
+        r = mujoco.Renderer(model, height=setup.height, width=setup.width)
         try:
             r.update_scene(data, camera="cam")
             rgb = r.render().copy()
@@ -247,10 +305,10 @@ class SceneRenderer:
         depth[depth > 4.0] = np.nan
         body_of_geom = np.append(model.body_rootid[model.geom_bodyid], -1)
         seg_body = body_of_geom[np.where(seg >= 0, seg, model.ngeom)]
-        gt = {o.name: {"T_world_obj": object_pose(o), "size": object_size(o),
+        gt = {o.name: {"T_world_obj": object_pose(o, setup), "size": object_size(o),
                        "mask": seg_body == model.body(o.name).id} for o in objects}
         joints = None if robot_joints is None else {k: np.asarray(v, float) for k, v in robot_joints.items()}
-        return Capture(rgb=rgb, depth=depth, camera=camera(self.width, self.height),
+        return Capture(rgb=rgb, depth=depth, camera=camera(setup=setup),
                        meta={"gt": gt}, robot_joints=joints)
 
 

@@ -2,7 +2,10 @@
 
 1. Keep workspace points higher than ``min_height`` above the table plane, minus the
    robot's own pixels (rendered from the workcell model at the recorded joint state).
-2. Cluster them by connectivity on a top-down grid (``cell`` metres).
+2. Cluster them by connectivity on a top-down grid (``cell`` metres, at least 3/4 of the
+   pixel grid's spacing on the far workspace, so sparse grids of far or wide-angle cameras
+   stay connected); clusters smaller than ``min_area`` (m^2, converted to grid points at
+   the cluster's depth and the camera's focal length) are dropped.
 3. Describe each cluster (footprint extents, height, colour) and match clusters to objects
    with the Hungarian algorithm on a cost made of the category's size prior, the colour
    word of the prompt (if any) and the arm's workspace half (left arm: x < centre).
@@ -37,8 +40,11 @@ class ClassicConfig:
     Attributes:
         min_height: points lower than this above the table plane are table (m); raised
             to 3.5 sigma of the measured depth noise.
-        cell: top-down clustering grid (m); clusters closer than ~2 cells merge.
-        min_points: smallest cluster kept (grid points).
+        cell: top-down clustering grid (m), raised to 3/4 of the pixel grid's spacing at
+            the 90th percentile depth of the foreground; clusters closer than ~2 cells merge.
+        min_area: smallest cluster kept (m^2 facing the camera; a grid point covers
+            ``(stride * depth / f)^2``).
+        min_points: smallest cluster kept (grid points), whatever its area.
         max_cost: a cluster whose size + colour cost exceeds this matches no object.
         zone_weight: cost per 5 cm an object lies inside the other arm's half.
         color_weight: weight of the prompt's colour word.
@@ -52,7 +58,8 @@ class ClassicConfig:
 
     min_height: float = 0.005
     cell: float = 0.004
-    min_points: int = 25
+    min_area: float = 2.5e-4
+    min_points: int = 3
     max_cost: float = 1.0
     zone_weight: float = 1.0
     color_weight: float = 1.0
@@ -62,7 +69,7 @@ class ClassicConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        for name in ("min_height", "cell", "max_cost"):
+        for name in ("min_height", "cell", "max_cost", "min_area"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.min_points < 3:
@@ -100,8 +107,7 @@ def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.nd
         lw = hi - lo
     else:
         lw = np.zeros(2)
-    h_lo, h_hi = (float(v) for v in percentile(height[index], [1, 99]))
-    h = h_hi - max(h_lo - 0.02, 0.0)
+    h = float(percentile(height[index], 99))  # it rests on the table: its top is its height
     return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0))
 
 
@@ -142,7 +148,9 @@ class ClassicSegmenter:
         lab[idx] = rgb_to_lab(capture.rgb[v * s, u * s])
         xy = pts[idx, :2]
         lo = xy.min(axis=0)
-        cells = np.floor((xy - lo) / cfg.cell).astype(np.int64)
+        z = scene.grid_depth(capture).ravel()
+        cell = self.cell_size(scene, z[idx])
+        cells = np.floor((xy - lo) / cell).astype(np.int64)
         shape = tuple(cells.max(axis=0) + 1)
         occ = np.zeros(shape[::-1], np.uint8)
         occ[cells[:, 1], cells[:, 0]] = 1
@@ -154,9 +162,25 @@ class ClassicSegmenter:
         out = []
         for k in range(1, n):
             members = idx[order[bounds[k - 1]: bounds[k]]]
-            if len(members) >= cfg.min_points:
+            if len(members) >= self.min_count(scene, z[members]):
                 out.append(_describe(members, pts, height, lab))
         return out, lab
+
+    def cell_size(self, scene: SceneCloud, depth: np.ndarray) -> float:
+        """The clustering cell (m): ``config.cell``, or 3/4 of the grid's spacing at the
+        90th percentile of ``depth`` (m) when that is larger (a sparse grid stays connected
+        under the 3x3 dilation)."""
+        if scene.focal <= 0 or len(depth) == 0:
+            return self.config.cell
+        return max(self.config.cell, 0.75 * float(scene.spacing(percentile(depth, 90))))
+
+    def min_count(self, scene: SceneCloud, depth: np.ndarray) -> int:
+        """The smallest cluster (grid points) at camera depths ``depth`` (m): ``min_area``
+        over one grid point's area at their mean depth, at least ``min_points``."""
+        if scene.focal <= 0 or len(depth) == 0:
+            return self.config.min_points
+        cell_area = float(scene.spacing(float(np.mean(depth)))) ** 2
+        return max(self.config.min_points, int(np.ceil(self.config.min_area / max(cell_area, 1e-12))))
 
     def _costs(self, specs: Sequence[ObjectSpec], clusters: list[Cluster]) -> tuple[np.ndarray, np.ndarray]:
         """(S, C) match cost (size + colour) and (S, C) zone cost."""
@@ -187,11 +211,12 @@ class ClassicSegmenter:
         score = sum(total[r, c] for r, c in pairs.items()) + big * (len(specs) - len(pairs))
         return pairs, score, match
 
-    def _split(self, c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray) -> list[Cluster]:
+    def _split(self, c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray, min_count: int,
+               ) -> list[Cluster]:
         feat = np.concatenate([pts[c.index], lab[c.index] * self.config.split_color_scale], axis=1)
         labels = kmeans2(feat, seed=self.config.seed)
         parts = [c.index[labels == k] for k in (0, 1)]
-        if min(len(p) for p in parts) < self.config.min_points:
+        if min(len(p) for p in parts) < min_count:
             return [c]
         out = [_describe(p, pts, height, lab) for p in parts]
         if not colours_differ(out[0].lab, out[1].lab, self.config.split_min_color):
@@ -202,13 +227,14 @@ class ClassicSegmenter:
         clusters, lab = self.clusters(capture, scene)
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
+        z = scene.grid_depth(capture).ravel()
         pairs, score, match = self._assign(specs, clusters)
         for _ in range(len(specs)):
             if len(pairs) == len(specs):
                 break
             best = None
             for j in range(len(clusters)):
-                parts = self._split(clusters[j], pts, lab, height)
+                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, z[clusters[j].index]))
                 if len(parts) < 2:
                     continue
                 trial = clusters[:j] + parts + clusters[j + 1:]

@@ -1,0 +1,66 @@
+"""Perception settings that are not derived from the capture itself, with their units.
+
+Everything in pixels is derived: the grid stride from ``grid_spacing`` and the camera's
+focal length over the workspace's depth, the occlusion ring from the stride, the classic
+segmenter's cell and smallest cluster from the grid's metric spacing. Heights are measured
+along the fitted table plane's normal, so no setting assumes a table at z = 0 or level.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import ConfigError
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Camera- and table-independent perception settings.
+
+    Attributes:
+        depth_min, depth_max: depth (m) outside which a pixel is invalid.
+        grid_spacing: spacing (m) of the segmentation grid on the workspace at its median
+            depth; the stride is ``round(grid_spacing * f / depth)`` pixels, at least 1
+            (2 px on the 960x540 twin camera 1 m above the table).
+        plane_threshold: RANSAC inlier distance (m) of the table plane fit.
+        plane_up: (3,) world direction the table normal is expected near.
+        plane_max_tilt_deg: largest table tilt (degrees) from ``plane_up``.
+        noise_band: points within this distance (m) of the plane measure the depth noise.
+        min_height: floor (m) of the height above the plane below which points are table;
+            raised to ``noise_sigmas`` sigma of the measured depth noise.
+        noise_sigmas: the table-noise threshold in sigmas of the depth noise.
+        denoise_k: depth noise ``k`` (sigma at 1 m, m) above which depth is median-filtered.
+        occlusion_margin: how much closer (m) than an object a neighbour must be to occlude it.
+        occlusion_ring_cells: width of the ring inspected for occluders, in grid strides
+            (2 strides: about 7 mm at ``grid_spacing``).
+    """
+
+    depth_min: float = 0.05
+    depth_max: float = 5.0
+    grid_spacing: float = 0.0035
+    plane_threshold: float = 0.004
+    plane_up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    plane_max_tilt_deg: float = 30.0
+    noise_band: float = 0.015
+    min_height: float = 0.004
+    noise_sigmas: float = 3.5
+    denoise_k: float = 0.0006
+    occlusion_margin: float = 0.01
+    occlusion_ring_cells: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
+                     "occlusion_margin"):
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
+        if self.depth_max <= self.depth_min:
+            raise ConfigError(f"PerceptionConfig.depth_max must exceed depth_min, got {self.depth_max}", "depth_max")
+        if self.occlusion_ring_cells < 1:
+            raise ConfigError("PerceptionConfig.occlusion_ring_cells must be >= 1", "occlusion_ring_cells")
+
+    @property
+    def depth_range(self) -> tuple[float, float]:
+        return (self.depth_min, self.depth_max)
+
+
+DEFAULT_CONFIG = PerceptionConfig()
