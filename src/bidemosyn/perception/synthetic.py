@@ -63,6 +63,23 @@ class SceneSetup:
 
 
 DEFAULT_SETUP = SceneSetup()
+DARK_TABLE, LIGHT_TABLE = (0.04, 0.04, 0.05), (0.92, 0.92, 0.9)
+
+# cameras and tables perception must hold for (tests, benchmarks/bench_perception.py --conditions)
+CONDITIONS: dict[str, SceneSetup] = {
+    "twin_960x540": DEFAULT_SETUP,
+    # the ALOHA top camera: straight down, the objects right below it see only their tops
+    "aloha_640x480_overhead": SceneSetup(640, 480, 58.0, (0.0, 0.0, 0.8), (0.0, 0.0, 0.0)),
+    "848x480_fov70_tilt8_dark": SceneSetup(848, 480, 70.0, (0.05, -0.5, 1.25), (0.0, 0.0, 0.15), table_z=0.15,
+                                           table_tilt_deg=8.0, table_rgb=DARK_TABLE),
+    "1280x720_fov90_1.5m_tilt6": SceneSetup(1280, 720, 90.0, (0.0, -0.3, 1.4), (0.0, 0.0, -0.1), table_z=-0.1,
+                                            table_tilt_deg=6.0, table_tilt_axis=(0.0, 1.0, 0.0)),
+    "640x480_fov45_0.6m_light": SceneSetup(640, 480, 45.0, (0.0, -0.35, 0.6), (0.0, 0.0, 0.0),
+                                           table_rgb=LIGHT_TABLE),
+    "1280x720_fov60_tilt10_dark": SceneSetup(1280, 720, 60.0, (-0.1, -0.6, 1.1), (0.0, 0.0, 0.3), table_z=0.3,
+                                             table_tilt_deg=10.0, table_tilt_axis=(1.0, 1.0, 0.0),
+                                             table_rgb=DARK_TABLE),
+}
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,9 @@ class ClassicConfig:
         min_area: smallest cluster kept (m^2 facing the camera; a grid point covers
             ``(stride * depth / f)^2``).
         min_points: smallest cluster kept (grid points), whatever its area.
-        max_cost: a cluster whose size + colour cost exceeds this matches no object.
+        max_cost: a cluster whose size cost exceeds this matches no object (the colour word
+            ranks clusters but never excludes one: lighting, a top face under a lamp seen
+            from straight above, moves a paint's colour far from its word's).
         zone_weight: cost per 5 cm an object lies inside the other arm's half.
         color_weight: weight of the prompt's colour word.
         workspace_center_x: x of the line between the left and right halves (m).
@@ -85,6 +87,17 @@ def colours_differ(lab1: np.ndarray, lab2: np.ndarray, min_chroma: float = 15.0)
         dh = abs(np.degrees(np.arctan2(lab1[2], lab1[1]) - np.arctan2(lab2[2], lab2[1])))
         return min(dh, 360 - dh) >= 25.0
     return abs(c1 - c2) >= min_chroma
+
+
+LIGHTNESS_WEIGHT = 0.5  # lighting (a top face lit from above, a dark shadow) moves lightness most
+
+
+def color_distance(lab1: np.ndarray, lab2: np.ndarray) -> float:
+    """CIE Lab distance with the lightness difference weighted by :data:`LIGHTNESS_WEIGHT`:
+    a face seen from straight above under a lamp is much lighter than its paint's colour
+    word, while its hue and chroma move less."""
+    d = np.asarray(lab1, float) - np.asarray(lab2, float)
+    return float(np.sqrt((LIGHTNESS_WEIGHT * d[0]) ** 2 + d[1] ** 2 + d[2] ** 2))
 
 
 class Cluster(NamedTuple):
@@ -182,30 +195,31 @@ class ClassicSegmenter:
         cell_area = float(scene.spacing(float(np.mean(depth)))) ** 2
         return max(self.config.min_points, int(np.ceil(self.config.min_area / max(cell_area, 1e-12))))
 
-    def _costs(self, specs: Sequence[ObjectSpec], clusters: list[Cluster]) -> tuple[np.ndarray, np.ndarray]:
-        """(S, C) match cost (size + colour) and (S, C) zone cost."""
+    def _costs(self, specs: Sequence[ObjectSpec], clusters: list[Cluster]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(S, C) match cost (size + colour), (S, C) zone cost and (S, C) size cost (the gate)."""
         cfg = self.config
         match = np.zeros((len(specs), len(clusters)))
         zone = np.zeros_like(match)
+        size = np.zeros_like(match)
         for i, spec in enumerate(specs):
             prior = category_prior(spec.category)
             col = prompt_color(spec.prompt)
             col_lab = None if col is None else rgb_to_lab(np.array([col], np.uint8))[0]
             for j, c in enumerate(clusters):
-                match[i, j] = size_cost(c.size, prior)
+                match[i, j] = size[i, j] = size_cost(c.size, prior)
                 if col_lab is not None:
-                    match[i, j] += cfg.color_weight * min(float(np.linalg.norm(c.lab - col_lab)) / 60.0, 2.0)
+                    match[i, j] += cfg.color_weight * min(color_distance(c.lab, col_lab) / 60.0, 2.0)
                 if spec.arm is not None:
                     dx = c.xy[0] - cfg.workspace_center_x
                     wrong = max(dx, 0.0) if spec.arm == "left" else max(-dx, 0.0)
                     zone[i, j] = cfg.zone_weight * wrong / 0.05
-        return match, zone
+        return match, zone, size
 
     def _assign(self, specs, clusters):
-        match, zone = self._costs(specs, clusters)
+        match, zone, size = self._costs(specs, clusters)
         total = match + zone
         big = 1e6
-        cost = np.where(match <= self.config.max_cost, total, big)
+        cost = np.where(size <= self.config.max_cost, total, big)
         rows, cols = min_cost_assignment(cost)
         pairs = {int(r): int(c) for r, c in zip(rows, cols) if cost[r, c] < big}
         score = sum(total[r, c] for r, c in pairs.items()) + big * (len(specs) - len(pairs))
