@@ -9,7 +9,15 @@ object's pixels occluded (a contiguous band, depth removed).
 Scenes come from bidemosyn.perception.synthetic (MuJoCo renders, exact ground truth)
 until twin captures are given with --captures (dirs with gt.json; the demo with --demo).
 
+``--conditions`` instead perceives, on every camera and table of ``synthetic.CONDITIONS``
+(resolutions 640x480 to 1280x720, fov 45-90 deg, camera 0.6-1.5 m away, table at any
+height, tilted up to 10 deg, dark or light), boxes 2-6 cm tall, an unknown-category box
+and the pouring and plugpen objects, at random spots and yaws; it reports the position
+error, the height error (extent along the table normal) and the resting z error (origin
+height above the table) against ground truth, and height collapses (under half the true).
+
     OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception.py
+    OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception.py --conditions --scenes 8
 """
 
 from __future__ import annotations
@@ -28,6 +36,7 @@ import numpy as np  # noqa: E402
 from bidemosyn.geometry import T_inv, make_T, rot_x, rot_y  # noqa: E402
 from perception_metrics import CONDITIONS, grasp_error, noisy, occluded, print_condition_row, print_condition_row_header  # noqa: E402
 from bidemosyn.perception import ObjectSpec, align, perceive  # noqa: E402
+from bidemosyn.perception.synthetic import CONDITIONS as SETUPS  # noqa: E402
 from bidemosyn.perception.synthetic import SceneObject, SceneRenderer  # noqa: E402
 
 # grasp TCP pose in the object frame (demo), per kind: a lever arm from the origin
@@ -146,13 +155,100 @@ def run(cells_per_side: int, noise_k: float, seed: int) -> dict:
     return out
 
 
+# per scene kind: (object name, kind, rgb, dims, spec)
+COND_SCENES = {
+    "boxes": [("peg", "box", (0.8, 0.15, 0.15), (0.05, 0.03, 0.02), ObjectSpec("peg", "red peg", "box", arm="left")),
+              ("socket", "box", (0.1, 0.3, 0.85), (0.09, 0.07, 0.045),
+               ObjectSpec("socket", "blue socket", "box", arm="right")),
+              ("gadget", "box", (0.15, 0.65, 0.2), (0.06, 0.045, 0.06), ObjectSpec("gadget", "green gadget", "gadget"))],
+    "pouring": [("bottle", "bottle", (0.1, 0.3, 0.85), (), ObjectSpec("bottle", "bottle", "bottle", arm="left",
+                                                                      symmetry="axial")),
+                ("mug", "mug", (0.15, 0.65, 0.2), (), ObjectSpec("mug", "mug", "mug", arm="right"))],
+    "plugpen": [("marker", "marker", (0.8, 0.15, 0.15), (), ObjectSpec("marker", "marker", "marker", arm="left",
+                                                                       rests="lying")),
+                ("cap", "cap", (0.85, 0.7, 0.1), (), ObjectSpec("cap", "cap", "cap", arm="right", rests="lying"))],
+}
+
+
+def run_conditions(scenes: int, seed: int, names: list[str] | None = None) -> dict:
+    """Position, height and resting-z errors (mm) per condition of ``synthetic.CONDITIONS``."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for cond in names or list(SETUPS):
+        setup = SETUPS[cond]
+        renderer = SceneRenderer(setup=setup)
+        T_tw = T_inv(setup.T_world_table())
+        normal = setup.T_world_table()[:3, 2]
+        rec: dict[str, list] = {"pos": [], "h": [], "z": [], "kind": []}
+        collapses = fails = 0
+        times = []
+        for sk, objs in COND_SCENES.items():
+            for _ in range(scenes):
+                # left object in the left half, right one in the right half, a third in the middle band
+                xs = [rng.uniform(-0.22, -0.08), rng.uniform(0.08, 0.22), rng.uniform(-0.04, 0.04)]
+                ys = [rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.choice([-1, 1]) * rng.uniform(0.12, 0.17)]
+                scene = [SceneObject(n, kind, (xs[k], ys[k]), float(rng.uniform(-np.pi, np.pi)), rgb, dims)
+                         for k, (n, kind, rgb, dims, _) in enumerate(objs)]
+                cap = renderer.render(scene)
+                t0 = time.process_time()
+                try:
+                    est = perceive(cap, [o[4] for o in objs], seed=seed)
+                except Exception as exc:  # a failure is a result
+                    fails += len(objs)
+                    print(f"  {cond} {sk}: {exc}", file=sys.stderr)
+                    continue
+                times.append((time.process_time() - t0) * 1000 / len(objs))
+                for n, kind, *_ in objs:
+                    gt, e = cap.meta["gt"][n], est[n]
+                    up = int(np.argmax(np.abs(normal @ e.T_world_obj[:3, :3])))
+                    h_true = float(gt["size"][2])
+                    rec["pos"].append(1000 * float(np.linalg.norm(e.T_world_obj[:3, 3] - gt["T_world_obj"][:3, 3])))
+                    rec["h"].append(1000 * (float(e.size[up]) - h_true))
+                    rec["z"].append(1000 * float((T_tw @ e.T_world_obj)[2, 3] - (T_tw @ gt["T_world_obj"])[2, 3]))
+                    rec["kind"].append(f"{sk}/{n}")
+                    collapses += float(e.size[up]) < 0.5 * h_true
+        pos, h, z = (np.array(rec[k]) for k in ("pos", "h", "z"))
+        kinds = np.array(rec["kind"])
+        out[cond] = {"objects": len(pos), "failures": fails, "collapses": int(collapses),
+                     "pos_mm_median": float(np.median(pos)), "pos_mm_p95": float(np.percentile(pos, 95)),
+                     "h_mm_median_abs": float(np.median(np.abs(h))), "h_mm_p95_abs": float(np.percentile(np.abs(h), 95)),
+                     "z_mm_median_abs": float(np.median(np.abs(z))), "z_mm_p95_abs": float(np.percentile(np.abs(z), 95)),
+                     "cpu_ms_per_object": float(np.median(times)) if times else float("nan"),
+                     "per_object": {k: {"pos_mm_median": float(np.median(pos[kinds == k])),
+                                        "h_mm_median_abs": float(np.median(np.abs(h[kinds == k]))),
+                                        "z_mm_median_abs": float(np.median(np.abs(z[kinds == k])))}
+                                    for k in sorted(set(rec["kind"]))}}
+        print(f"{cond} done", file=sys.stderr)
+    return out
+
+
+def print_conditions(res: dict) -> None:
+    print(f"{'condition':28s} {'objects':>7s} {'fail':>4s} {'collapse':>8s} {'pos med':>7s} {'pos p95':>7s} "
+          f"{'|dh| med':>8s} {'|dh| p95':>8s} {'|dz| med':>8s} {'|dz| p95':>8s} {'cpu ms':>6s}")
+    for cond, r in res.items():
+        print(f"{cond:28s} {r['objects']:7d} {r['failures']:4d} {r['collapses']:8d} {r['pos_mm_median']:7.2f} "
+              f"{r['pos_mm_p95']:7.2f} {r['h_mm_median_abs']:8.2f} {r['h_mm_p95_abs']:8.2f} "
+              f"{r['z_mm_median_abs']:8.2f} {r['z_mm_p95_abs']:8.2f} {r['cpu_ms_per_object']:6.1f}")
+    for cond, r in res.items():
+        for k, v in r["per_object"].items():
+            print(f"  {cond:28s} {k:16s} pos med {v['pos_mm_median']:6.2f} mm, |dh| med {v['h_mm_median_abs']:5.2f} mm, "
+                  f"|dz| med {v['z_mm_median_abs']:5.2f} mm")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, default=4, help="grid cells per axis per half")
     ap.add_argument("--noise-k", type=float, default=0.002, help="depth noise sigma = k * z^2 (k in m^-1)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true", help="print the figures as one JSON document")
+    ap.add_argument("--conditions", nargs="*", default=None, metavar="NAME",
+                    help="perceive on the cameras and tables of synthetic.CONDITIONS (all, or those named)")
+    ap.add_argument("--scenes", type=int, default=6, help="with --conditions: random scenes per scene kind")
     args = ap.parse_args()
+    if args.conditions is not None:
+        res = run_conditions(args.scenes, args.seed, args.conditions or None)
+        print(json.dumps(res, indent=1)) if args.json else print_conditions(res)
+        return
     res = run(args.cells, args.noise_k, args.seed)
     if args.json:
         print(json.dumps(res, indent=1))
