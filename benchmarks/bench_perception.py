@@ -170,8 +170,9 @@ COND_SCENES = {
 }
 
 
-def run_conditions(scenes: int, seed: int, names: list[str] | None = None) -> dict:
-    """Position, height and resting-z errors (mm) per condition of ``synthetic.CONDITIONS``."""
+def run_conditions(scenes: int, seed: int, names: list[str] | None = None, noise_k: float = 0.0) -> dict:
+    """Position, height and resting-z errors (mm) per condition of ``synthetic.CONDITIONS``;
+    ``noise_k`` > 0 adds stereo-like depth noise (sigma = k z^2) to every capture."""
     rng = np.random.default_rng(seed)
     out = {}
     for cond in names or list(SETUPS):
@@ -190,6 +191,8 @@ def run_conditions(scenes: int, seed: int, names: list[str] | None = None) -> di
                 scene = [SceneObject(n, kind, (xs[k], ys[k]), float(rng.uniform(-np.pi, np.pi)), rgb, dims)
                          for k, (n, kind, rgb, dims, _) in enumerate(objs)]
                 cap = renderer.render(scene)
+                if noise_k > 0:
+                    cap = noisy(cap, noise_k, rng)
                 t0 = time.process_time()
                 try:
                     est = perceive(cap, [o[4] for o in objs], seed=seed)
@@ -244,9 +247,11 @@ def main() -> None:
     ap.add_argument("--conditions", nargs="*", default=None, metavar="NAME",
                     help="perceive on the cameras and tables of synthetic.CONDITIONS (all, or those named)")
     ap.add_argument("--scenes", type=int, default=6, help="with --conditions: random scenes per scene kind")
+    ap.add_argument("--condition-noise", type=float, default=0.0,
+                    help="with --conditions: depth noise sigma = k * z^2 on every capture (k in m^-1; 0: none)")
     args = ap.parse_args()
     if args.conditions is not None:
-        res = run_conditions(args.scenes, args.seed, args.conditions or None)
+        res = run_conditions(args.scenes, args.seed, args.conditions or None, args.condition_noise)
         print(json.dumps(res, indent=1)) if args.json else print_conditions(res)
         return
     res = run(args.cells, args.noise_k, args.seed)

@@ -150,6 +150,6 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         ref = None if reference is None else reference.get(spec.name)
         res = estimate_pose(pts, spec, scene.plane, cam_pos, None if ref is None else ref.T_world_obj,
-                            occluded=occ, ref_size=None if ref is None else ref.size)
+                            occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k)
         out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
     return out

@@ -37,6 +37,7 @@ from .spec import ObjectSpec
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
+TOP_NOISE_SIGMAS = 5.0  # the top face: points within this many depth-noise sigmas below the 99.5th percentile
 ROUND_TOL = 0.0008
 RIM_OUTER_PCT = 95  # percentile of a hollow object's rim points' distances from its centre: its outer edge
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
@@ -98,23 +99,32 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
     return float(np.sign(lead) or 1.0), False
 
 
-def _heights(h: np.ndarray, occ: np.ndarray | None = None) -> tuple[float, float]:
+def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -> tuple[float, float]:
     """Bottom and top heights above the table plane. The object rests on the table, so its
     bottom is the plane (0) whatever part of it is seen: a camera above a flat object sees
     only its top face (a 2-4 cm box seen from overhead), and a bottom taken from the lowest
-    visible points would collapse its height to 0 and lift its centre by half its height."""
+    visible points would collapse its height to 0 and lift its centre by half its height.
+
+    The top is the 99.5th percentile of the heights; with depth noise ``sigma`` (m, at the
+    object's depth) that sits about 2.6 sigma above the top face, so the top is then the
+    median of the points within ``TOP_NOISE_SIGMAS`` sigma below that percentile (the top
+    face's own points: the median of a flat face's noisy heights is its height)."""
     top = float(percentile(h, 99.5))
+    if sigma > 0:
+        band = h[h >= top - TOP_NOISE_SIGMAS * sigma]
+        if len(band) >= MIN_POINTS:
+            top = float(median(band))
     return 0.0, top
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
     centre of the rim (the top band, whole from above) and the radius at least the rim's
     outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
     through the opening, pulls the wall's circle in and toward the camera."""
     xy, h = q[:, :2], q[:, 2]
-    bottom, top = _heights(h, occ)
+    bottom, top = _heights(h, occ, sigma)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
         near_top = h > top - 0.01
         if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
@@ -156,9 +166,9 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False):
     return c, r, bottom, top, footprint
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size):
+def _upright(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, sigma=sigma)
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -209,14 +219,14 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
     angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
     the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
     """
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, sigma=sigma)
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
     if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
@@ -245,13 +255,13 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size):
     return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
 
 
-def _spout(q, cam_t, R_ref_t, occ, ref_size):
+def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     """An upright bottle with a spout sticking out sideways (a pump): the axis from the
     body alone (its wall and its top face, the densest height band of the upper half, seen
     from above), x towards the spout, found as the
     points above that face and beyond ``SPOUT_REACH`` body radii from the axis."""
     h = q[:, 2]
-    bottom, top = 0.0, _heights(h, occ)[1]  # it stands on the table (its foot may hide)
+    bottom, top = 0.0, _heights(h, occ, sigma)[1]  # it stands on the table (its foot may hide)
     # the body's top face (the densest height band in the upper half) and everything below it
     edges = np.arange(bottom + 0.5 * (top - bottom), top - 0.01, 0.002)
     counts, _ = np.histogram(h, edges) if len(edges) > 1 else (np.zeros(1), edges)
@@ -279,14 +289,14 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size):
     return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
 
 
-def _box(q, R_ref_t):
-    bottom, top = _heights(q[:, 2])
+def _box(q, R_ref_t, sigma=0.0):
+    bottom, top = _heights(q[:, 2], sigma=sigma)
     c, lw, x = _footprint(q[:, :2])
     s, _ = _pick_sign(x, 0.0, R_ref_t)
     return c, bottom, top, _frame(s * x), np.array([lw[0], lw[1], top - bottom])
 
 
-def _generic(q, w, R_ref_t):
+def _generic(q, w, R_ref_t, sigma=0.0):
     c = np.average(q, axis=0, weights=w)
     d = q - c
     cov = (d * w[:, None]).T @ d / w.sum()
@@ -303,7 +313,7 @@ def _generic(q, w, R_ref_t):
     E = _snap_axis(E, k, np.sign(E[2, k]) * np.array([0.0, 0.0, 1.0]))
     t = d @ E
     lo, hi = np.percentile(t, 0.5, axis=0), np.percentile(t, 99.5, axis=0)
-    bottom, top = _heights(q[:, 2])  # its vertical extent from the table (its underside is unseen)
+    bottom, top = _heights(q[:, 2], sigma=sigma)  # its vertical extent from the table (its underside is unseen)
     lo[k], hi[k] = sorted((E[2, k] * (bottom - c[2]), E[2, k] * (top - c[2])))
     return c + E @ ((lo + hi) / 2), E, hi - lo, confident
 
@@ -318,19 +328,19 @@ def _snap_axis(E: np.ndarray, k: int, target: np.ndarray) -> np.ndarray:
     return R @ E
 
 
-def _rests_from_points(q: np.ndarray) -> str:
+def _rests_from_points(q: np.ndarray, sigma: float = 0.0) -> str:
     """"lying" when the footprint (table frame points (N, 3)) is much longer than tall."""
     xy = q[:, :2] - q[:, :2].mean(axis=0)
     _, vec = np.linalg.eigh(xy.T @ xy)
     t = xy @ vec[:, 1]
     length = float(np.percentile(t, 99) - np.percentile(t, 1))
-    bottom, top = _heights(q[:, 2])
+    bottom, top = _heights(q[:, 2], sigma=sigma)
     return "lying" if length > 1.3 * (top - bottom) else "upright"
 
 
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
-                  ref_size: np.ndarray | None = None) -> PoseResult:
+                  ref_size: np.ndarray | None = None, noise_k: float = 0.0) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -340,6 +350,10 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         camera_position: (3,) camera centre, world frame (to tell near from far side).
         T_ref_obj: (4, 4) the demo's estimate of this object, the reference for axis signs
             and for the yaw of symmetric objects; None for the demo itself.
+        noise_k: the capture's depth noise ``sigma(z) = noise_k * z^2`` (m^-1): the tops of
+            boxes and generic objects are measured on their top face's points rather than
+            the noisiest ones (round shapes keep the 99.5th percentile: a rim or a domed
+            top is no flat face).
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -351,7 +365,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     cam_t = (np.asarray(camera_position, float) - T_wt[:3, 3]) @ T_wt[:3, :3]
     R_ref_t = _ref_R_table(T_ref_obj, T_wt)
     occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
-    rests = spec.rests if spec.rests != "any" else _rests_from_points(q)
+    sigma = float(noise_k) * float(median(np.sum((pts - np.asarray(camera_position, float)) ** 2, axis=1)))
+    rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     if shape == "mug" and rests == "upright":
         c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
@@ -364,12 +379,12 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)
     elif shape == "box":
-        c, bottom, top, R, size = _box(q, R_ref_t)
+        c, bottom, top, R, size = _box(q, R_ref_t, sigma)
         confident = False
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     else:
         w = np.sum((pts - camera_position) ** 2, axis=1)  # pixel footprint grows with depth^2
-        p, R, size, confident = _generic(q, w, R_ref_t)
+        p, R, size, confident = _generic(q, w, R_ref_t, sigma)
         if spec.origin == "contact":
             p = np.array([p[0], p[1], max(float(np.percentile(q[:, 2], 0.5)), 0.0)])
     if spec.origin == "contact" and shape in ("cylinder", "mug") and rests == "lying":
