@@ -64,3 +64,31 @@ def test_fit_plane_with_outliers_is_robust_and_deterministic():
 def test_fit_plane_needs_points():
     with pytest.raises(InputError, match="table plane"):
         fit_plane(np.full((5, 3), np.nan))
+
+
+def test_auto_stride_keeps_the_metric_grid_for_any_camera():
+    from bidemosyn.capture import Capture
+    from bidemosyn.perception.cloud import auto_stride
+
+    def stride(w, h, f, z):
+        K = np.array([[f, 0, w / 2 - 0.5], [0, f, h / 2 - 0.5], [0, 0, 1]])
+        cam = Camera(w, h, K, make_T(rot_x(np.pi), [0.0, 0.0, z]))
+        return auto_stride(Capture(np.zeros((h, w, 3), np.uint8), np.full((h, w), z, np.float32), cam))
+
+    assert stride(960, 540, 508.0, 1.0) == 2  # the twin's camera, 1 m above the table
+    assert stride(640, 480, 240.0, 1.5) == 1  # wide angle, far: every pixel
+    assert stride(1920, 1080, 1400.0, 0.6) == 8  # narrow, close: 3.5 mm between grid points
+
+
+@pytest.mark.parametrize("z0, tilt_deg", [(0.0, 0.0), (0.25, 7.0), (-0.1, 10.0)])
+def test_plane_at_any_height_and_tilt(z0, tilt_deg):
+    from bidemosyn.geometry import axis_angle_to_R
+
+    rng = np.random.default_rng(0)
+    R = axis_angle_to_R(np.radians(tilt_deg) * np.array([0.6, 0.8, 0.0]))
+    uv = rng.uniform(-0.3, 0.3, (3000, 2))
+    pts = np.c_[uv, np.zeros(3000)] @ R.T + [0, 0, z0]
+    pts[:600] += R[:, 2] * rng.uniform(0.02, 0.06, (600, 1))  # objects on it
+    p = fit_plane(pts, seed=1)
+    assert np.degrees(np.arccos(min(1.0, p.normal @ R[:, 2]))) < 0.05
+    assert abs(p.offset - z0 * R[2, 2]) < 1e-4

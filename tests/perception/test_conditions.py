@@ -10,6 +10,7 @@ import pytest
 from bidemosyn.geometry import T_inv
 from bidemosyn.perception import ObjectSpec, perceive
 from bidemosyn.perception.synthetic import CONDITIONS, SceneRenderer
+from bidemosyn.capture import Capture
 
 from .perception_scenes import boxes
 
@@ -23,14 +24,18 @@ LAYOUTS = [dict(), dict(peg_xy=(-0.12, -0.08), socket_xy=(0.0, 0.02), gadget_xy=
 def results():
     cache = {}
 
-    def run(name):
-        if name not in cache:
+    def run(name, noise_k=0.0):
+        if (name, noise_k) not in cache:
             setup = CONDITIONS[name]
             r = SceneRenderer(setup=setup)
             T_tw = T_inv(setup.T_world_table())
             rows = []
             for layout in LAYOUTS:
                 cap = r.render(list(boxes(**layout)))
+                if noise_k > 0:  # stereo-like depth noise, sigma = k z^2
+                    rng = np.random.default_rng(len(rows))
+                    d = cap.depth + rng.normal(0.0, 1.0, cap.depth.shape).astype(np.float32) * noise_k * cap.depth ** 2
+                    cap = Capture(cap.rgb, d.astype(np.float32), cap.camera, cap.meta)
                 est = perceive(cap, SPECS)
                 normal = setup.T_world_table()[:3, 2]
                 for s in SPECS:
@@ -42,8 +47,8 @@ def results():
                         pos=1000 * float(np.linalg.norm(e.T_world_obj[:3, 3] - gt["T_world_obj"][:3, 3])),
                         h=1000 * float(e.size[up] - gt["size"][2]), h_true=1000 * float(gt["size"][2]),
                         z=1000 * float((T_tw @ e.T_world_obj)[2, 3] - (T_tw @ gt["T_world_obj"])[2, 3])))
-            cache[name] = rows
-        return cache[name]
+            cache[name, noise_k] = rows
+        return cache[name, noise_k]
 
     return run
 
@@ -57,3 +62,13 @@ def test_box_and_unknown_objects_hold_on_every_camera_and_table(results, conditi
         assert abs(r["h"]) <= 3.0, (condition, r)  # the height: top above the plane
         assert r["h"] + r["h_true"] > 0.5 * r["h_true"], (condition, r)  # no collapse toward 0
         assert abs(r["z"]) <= 2.0, (condition, r)  # resting on the fitted plane
+
+
+@pytest.mark.parametrize("condition", ["aloha_640x480_overhead", "1280x720_fov60_tilt10_dark"])
+def test_heights_hold_under_depth_noise(results, condition):
+    """sigma = 2 mm at 1 m: the top is the top face's median height, not its noisiest points."""
+    rows = results(condition, 0.002)
+    assert np.median([r["pos"] for r in rows]) <= 3.0, (condition, rows)
+    for r in rows:
+        assert abs(r["h"]) <= 3.0, (condition, r)
+        assert abs(r["z"]) <= 2.0, (condition, r)

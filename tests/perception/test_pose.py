@@ -191,3 +191,24 @@ def test_lying_bottle_and_capped_flask_use_cylinder_models(tmp_path):
                              [spec, mug])
     T, T_true = est["bottle"].T_world_obj, gt["bottle"]
     assert np.linalg.norm(T[:3, 3] - T_true[:3, 3]) < 0.002 and T[2, 2] > 0.9999
+
+
+@pytest.mark.parametrize("category", ["box", "gadget"])
+def test_a_top_face_alone_gives_the_full_height(category):
+    """Seen from straight above, a box shows only its top face: its height is that face's
+    height above the plane and its centre half that (the bottom is the plane), on a
+    tilted, raised table too."""
+    from bidemosyn.geometry import axis_angle_to_R
+    from bidemosyn.perception.cloud import Plane
+
+    R = axis_angle_to_R(np.radians(8.0) * np.array([1.0, 0.0, 0.0]))
+    n, z0 = R[:, 2], 0.2
+    rng = np.random.default_rng(0)
+    top = np.c_[rng.uniform(-0.025, 0.025, 500), rng.uniform(-0.015, 0.015, 500), np.full(500, 0.03)]
+    pts = top @ R.T + [0.0, 0.0, z0]
+    res = estimate_pose(pts, ObjectSpec("peg", "peg", category), Plane(n, float(n @ [0, 0, z0])),
+                        np.array([0.0, 0.0, z0 + 0.8]))
+    up = int(np.argmax(np.abs(n @ res.T_world_obj[:3, :3])))
+    assert res.size[up] == pytest.approx(0.03, abs=1e-3)
+    centre = np.array([0.0, 0.0, 0.015]) @ R.T + [0.0, 0.0, z0]
+    assert np.linalg.norm(res.T_world_obj[:3, 3] - centre) < 1e-3
