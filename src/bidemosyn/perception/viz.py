@@ -31,15 +31,16 @@ def overlay(capture: Capture, estimates: Mapping[str, ObjectEstimate], axis_leng
         col = PALETTE[k % len(PALETTE)]
         img[est.mask] = 0.5 * img[est.mask] + 0.5 * col
     img = np.ascontiguousarray(img.clip(0, 255).astype(np.uint8))
+    k = max(1, int(round(min(img.shape[:2]) / 540)))  # drawing sizes scale with the image (1 on 960x540)
     for k, (name, est) in enumerate(estimates.items()):
         T = est.T_world_obj
         pts = np.vstack([T[:3, 3], T[:3, 3] + axis_length * T[:3, :3].T])
         uv = np.round(_project(capture, pts)).astype(int)
         o = tuple(int(x) for x in uv[0])
         for a, c in zip(range(3), ((255, 0, 0), (0, 200, 0), (0, 0, 255))):
-            cv2.arrowedLine(img, o, tuple(int(x) for x in uv[a + 1]), c, 2, tipLength=0.2)
-        cv2.circle(img, o, 4, (255, 255, 255), -1)
-        cv2.putText(img, name, (o[0] + 6, o[1] - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1)
+            cv2.arrowedLine(img, o, tuple(int(x) for x in uv[a + 1]), c, 2 * k, tipLength=0.2)
+        cv2.circle(img, o, 4 * k, (255, 255, 255), -1)
+        cv2.putText(img, name, (o[0] + 6 * k, o[1] - 6 * k), cv2.FONT_HERSHEY_SIMPLEX, 0.5 * k, (255, 255, 255), k)
     return img
 
 
