@@ -170,6 +170,16 @@ COND_SCENES = {
 }
 
 
+def _below_centre(setup) -> tuple[float, float]:
+    """Table-frame (x, y) of the point on the optical axis, moved into the left half."""
+    T = setup.T_world_table()
+    c, t = np.asarray(setup.camera_pos, float), np.asarray(setup.camera_target, float)
+    ray = (t - c) / np.linalg.norm(t - c)
+    s = (T[:3, 2] @ (T[:3, 3] - c)) / (T[:3, 2] @ ray)
+    x, y = (T_inv(T) @ np.append(c + s * ray, 1.0))[:2]
+    return float(min(x, -0.01)), float(np.clip(y, -0.15, 0.15))
+
+
 def run_conditions(scenes: int, seed: int, names: list[str] | None = None, noise_k: float = 0.0) -> dict:
     """Position, height and resting-z errors (mm) per condition of ``synthetic.CONDITIONS``;
     ``noise_k`` > 0 adds stereo-like depth noise (sigma = k z^2) to every capture."""
@@ -184,10 +194,12 @@ def run_conditions(scenes: int, seed: int, names: list[str] | None = None, noise
         collapses = fails = 0
         times = []
         for sk, objs in COND_SCENES.items():
-            for _ in range(scenes):
+            for i in range(scenes):
                 # left object in the left half, right one in the right half, a third in the middle band
                 xs = [rng.uniform(-0.22, -0.08), rng.uniform(0.08, 0.22), rng.uniform(-0.04, 0.04)]
                 ys = [rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.choice([-1, 1]) * rng.uniform(0.12, 0.17)]
+                if i % 2 == 0:  # the left object right below the image centre (an overhead camera sees only its top)
+                    xs[0], ys[0] = _below_centre(setup)
                 scene = [SceneObject(n, kind, (xs[k], ys[k]), float(rng.uniform(-np.pi, np.pi)), rgb, dims)
                          for k, (n, kind, rgb, dims, _) in enumerate(objs)]
                 cap = renderer.render(scene)
