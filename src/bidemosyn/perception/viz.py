@@ -32,7 +32,7 @@ def overlay(capture: Capture, estimates: Mapping[str, ObjectEstimate], axis_leng
         img[est.mask] = 0.5 * img[est.mask] + 0.5 * col
     img = np.ascontiguousarray(img.clip(0, 255).astype(np.uint8))
     k = max(1, int(round(min(img.shape[:2]) / 540)))  # drawing sizes scale with the image (1 on 960x540)
-    for k, (name, est) in enumerate(estimates.items()):
+    for name, est in estimates.items():
         T = est.T_world_obj
         pts = np.vstack([T[:3, 3], T[:3, 3] + axis_length * T[:3, :3].T])
         uv = np.round(_project(capture, pts)).astype(int)
