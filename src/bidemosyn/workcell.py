@@ -96,9 +96,9 @@ class ValidationLimits:
 
 # keys that workcell files may still carry but that nothing reads: a warning, not an error
 OBSOLETE_KEYS = {
-    "min_manipulability": "the singularity threshold is now the unitless validation.min_singular_value "
+    "min_manipulability": "the singularity threshold is the unitless validation.min_singular_value "
                           "(smallest singular value of the reach-normalised Jacobian)",
-    "validation.min_manipulability": "the singularity threshold is now the unitless validation.min_singular_value "
+    "validation.min_manipulability": "the singularity threshold is the unitless validation.min_singular_value "
                                      "(smallest singular value of the reach-normalised Jacobian)",
     "arms.*.finger_gap": "the open finger gap is measured from the finger geoms of the model",
     "arms.*.finger_length": "the finger length is measured from the finger geoms of the model",

@@ -51,7 +51,7 @@ def test_ik_reaches_a_pitched_grasp_over_the_sampler_range(robot):
     from bidemosyn.peer.aloha.scripted import grasp_frame
     from bidemosyn.robot.ik import IKConfig, IKSolver
 
-    ik = IKSolver(robot, IKConfig(min_manipulability=0.0))
+    ik = IKSolver(robot, IKConfig(min_singular_value=0.0))
     for arm, x in (("left", -0.2), ("right", 0.2)):
         T = np.eye(4); T[:3, :3] = grasp_frame(arm, 0.3); T[:3, 3] = [x, 0.6, 0.035]
         assert ik.solve(arm, T).success

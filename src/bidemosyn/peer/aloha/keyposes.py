@@ -16,7 +16,7 @@ from .scripted import ScriptKeypose
 WORKCELL = "aloha"
 # the scripted grasps are 60 degrees pitched, where the ViperX's manipulability is ~4e-3:
 # the oracle accepts any converged solution (the synthesis keeps its own thresholds)
-IK_CONFIG = IKConfig(min_manipulability=0.0, n_seeds=40)
+IK_CONFIG = IKConfig(min_singular_value=0.0, n_seeds=40)
 
 
 class ScriptIKError(BiDemoSynError):
