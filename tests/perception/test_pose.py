@@ -83,6 +83,22 @@ def test_box_and_generic_shapes(render):
     assert abs(abs(gen.T_world_obj[:3, 0] @ gt["T_world_obj"][:3, 0]) - 1) < 0.01
 
 
+@pytest.mark.parametrize("turn_deg", [10, 80, 100, 190, -100])
+def test_a_square_box_takes_the_quarter_turn_nearest_the_reference(render, turn_deg):
+    """A square footprint looks the same turned by 90 degrees: of its four equal yaws, the
+    estimate keeps the one nearest the reference's (the demo's estimate)."""
+    from bidemosyn.geometry import make_T, rot_z
+
+    yaw = 0.3
+    cap = render((SceneObject("box", "box", (0.05, 0.05), yaw, (0.5, 0.3, 0.6), (0.05, 0.05, 0.05)),))
+    gt = cap.meta["gt"]["box"]
+    ref_yaw = yaw + np.radians(turn_deg)
+    res = _estimate(cap, "box", ObjectSpec("box", "box", "box"), make_T(rot_z(ref_yaw), gt["T_world_obj"][:3, 3]))
+    est_yaw = np.arctan2(res.T_world_obj[1, 0], res.T_world_obj[0, 0])
+    expected = yaw + np.radians(90 * round(turn_deg / 90))
+    assert abs(np.angle(np.exp(1j * (est_yaw - expected)))) < np.radians(3)
+
+
 def test_too_few_points_is_an_error():
     from bidemosyn.perception.cloud import Plane
 

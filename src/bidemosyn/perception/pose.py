@@ -42,6 +42,7 @@ ROUND_TOL = 0.0008
 RIM_OUTER_PCT = 95  # percentile of a hollow object's rim points' distances from its centre: its outer edge
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
 SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body
+SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's own error) make a square
 
 
 class PoseResult(NamedTuple):
@@ -292,6 +293,12 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
 def _box(q, R_ref_t, sigma=0.0):
     bottom, top = _heights(q[:, 2], sigma=sigma)
     c, lw, x = _footprint(q[:, :2])
+    if lw[0] - lw[1] <= SQUARE_TOL and R_ref_t is not None:
+        # a square footprint looks the same turned by 90 degrees: its long side is noise, so
+        # x is the side nearest the reference's x (as a box's 180 degrees follow it below)
+        ref = _yaw_from_ref(R_ref_t)
+        perp = np.array([-x[1], x[0]])
+        x = x if abs(x @ ref) >= abs(perp @ ref) else perp
     s, _ = _pick_sign(x, 0.0, R_ref_t)
     return c, bottom, top, _frame(s * x), np.array([lw[0], lw[1], top - bottom])
 

@@ -98,8 +98,8 @@ class IKConfig:
         if self.pos_tol <= 0 or self.rot_tol <= 0:
             raise ConfigError(f"IKConfig: pos_tol and rot_tol must be positive (metres, radians), got {self.pos_tol}, {self.rot_tol}",
                               "pos_tol")
-        if self.min_singular_value is not None and not self.min_singular_value > 0:
-            raise ConfigError(f"IKConfig: min_singular_value must be positive (unitless), got {self.min_singular_value}",
+        if self.min_singular_value is not None and not self.min_singular_value >= 0:
+            raise ConfigError(f"IKConfig: min_singular_value must be 0 (no bound) or positive (unitless), got {self.min_singular_value}",
                               "min_singular_value")
         if self.max_iters < 1 or self.n_seeds < 1 or self.max_solutions < 1:
             raise ConfigError("IKConfig: max_iters, n_seeds and max_solutions must be at least 1, "
