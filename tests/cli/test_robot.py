@@ -13,7 +13,8 @@ def test_check_json_prints_exactly_the_four_figures() -> None:
     res = CliRunner().invoke(app, ["robot", "check", "primary", "--samples", "10", "--seed", "1", "--json"])
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout.strip().splitlines()[-1])
-    assert set(data) == {"ik_success", "ik_ms_median", "validate_ms_median", "plan_ms_median"}
+    assert set(data) == {"ik_success", "ik_ms_median", "validate_ms_median", "plan_ms_median", "plan_success"}
+    assert 0 <= data["plan_success"] <= 1
     assert data["ik_success"] >= 0.9
     assert 0 < data["ik_ms_median"] < 50 and 0 < data["validate_ms_median"] < 500 and 0 < data["plan_ms_median"] < 5000
 

@@ -43,12 +43,13 @@ class CheckReport(NamedTuple):
     plan_success: float
 
     def summary(self) -> dict[str, float]:
-        """The four figures of the CLI's JSON output."""
+        """The figures of the CLI's JSON output (``plan_success``: share of blocked scenes planned)."""
         return {
             "ik_success": round(self.ik_success, 4),
             "ik_ms_median": round(self.ik_ms_median, 4),
             "validate_ms_median": round(self.validate_ms_median, 4),
             "plan_ms_median": round(self.plan_ms_median, 4),
+            "plan_success": round(self.plan_success, 4),
         }
 
 
