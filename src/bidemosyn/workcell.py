@@ -15,7 +15,7 @@ A YAML file (format ``bidemosyn.workcell/1``), documented in docs/formats.md::
         base_body: left_base
         home: [0, -0.3, 1.5, 0, 1.57, 0]                 # radians
       right: {...}
-    camera: {name: main_cam, width: 960, height: 540}
+    camera: {name: main_cam, width: 960, height: 540}   # + pos, look_at, fovy: added to the model
     table: {center: [0, 0, 0], size: [1.1, 0.7]}         # top-surface centre, x/y extents (m)
     workspace: {center: [0, 0], size: [0.675, 0.615]}    # world x/y rectangle on the table
 
@@ -67,9 +67,15 @@ class ArmConfig:
 
 @dataclass(frozen=True)
 class CameraConfig:
+    """The capture camera. ``pos`` and ``look_at`` (world, m) with ``fovy`` (deg) place a
+    camera that the robot model lacks (:mod:`bidemosyn.robot.loading` adds it)."""
+
     name: str
     width: int = 960
     height: int = 540
+    pos: tuple[float, float, float] | None = None
+    look_at: tuple[float, float, float] | None = None
+    fovy: float = 60.0
 
 
 @dataclass(frozen=True)
@@ -158,7 +164,17 @@ def load_workcell(name_or_path: str | Path) -> Workcell:
         raise InputError("expected exactly the arms 'left' and 'right'", path, "arms")
     arms = {name: _arm(arms_raw[name], path, f"arms.{name}") for name in ("left", "right")}
     cam = _get(data, "camera", path, "")
-    camera = CameraConfig(str(_get(cam, "name", path, "camera")), int(cam.get("width", 960)), int(cam.get("height", 540)))
+    placed = {}
+    if "pos" in cam or "look_at" in cam:
+        placed = {"pos": _floats(_get(cam, "pos", path, "camera"), 3, path, "camera.pos"),
+                  "look_at": _floats(_get(cam, "look_at", path, "camera"), 3, path, "camera.look_at"),
+                  "fovy": float(cam.get("fovy", 60.0))}
+        if np.allclose(placed["pos"], placed["look_at"]):
+            raise InputError("camera pos and look_at coincide", path, "camera.look_at")
+        if not 1.0 <= placed["fovy"] <= 179.0:
+            raise InputError(f"fovy must be in 1..179 degrees, got {placed['fovy']}", path, "camera.fovy")
+    camera = CameraConfig(str(_get(cam, "name", path, "camera")), int(cam.get("width", 960)), int(cam.get("height", 540)),
+                          **placed)
     table_raw = _get(data, "table", path, "")
     center = _floats(_get(table_raw, "center", path, "table"), 3, path, "table.center")
     table = Rect((center[0], center[1]), _floats(_get(table_raw, "size", path, "table"), 2, path, "table.size"))

@@ -11,10 +11,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from .baxter import baxter
 from .panda import panda_pair
+from .ur5 import ur5_pair
 
 WORKCELLS: dict[str, Callable[[], dict[str, Any]]] = {
+    "baxter": baxter,
     "panda-pair": panda_pair,
+    "ur5-pair": ur5_pair,
 }
 """Workcell name -> function returning its document (raises MissingExtraError naming the extra)."""
 

@@ -31,7 +31,9 @@ def panda_pair() -> dict[str, Any]:
         "name": "panda-pair",
         "model": str(urdf),
         "arms": arms,
-        "camera": {"name": "none", "width": 960, "height": 540},
+        # above the near long edge looking at the table, as the primary's main_cam
+        "camera": {"name": "main_cam", "width": 960, "height": 540,
+                   "pos": [0.0, -0.95, 1.0], "look_at": [0.0, 0.0, 0.0], "fovy": 60.0},
         "table": {"center": [0.0, 0.0, 0.0], "size": [1.1, 0.7]},
         "workspace": {"center": [0.0, 0.0], "size": [0.675, 0.615]},
         "mounts": {

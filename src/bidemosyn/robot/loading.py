@@ -16,11 +16,30 @@ Three ways a workcell names its robot model:
 
 Joint, site and body names in the workcell then carry the prefixes. A TCP given as a
 body name (URDF has no sites) gets a site of the same name at the body origin.
+
+Optional keys that complete a description which lacks what the pipeline needs
+(docs/robots.md shows them on Baxter and the UR5 pair):
+
+* ``base: {pos: [x, y, z], yaw_deg: a}``: where a model with both arms stands in the world;
+* ``sites: {name: {body: b, pos: [x, y, z]}}``: extra sites (a TCP between the fingertips);
+* ``grippers: {left: {body: b, name: n, ...}, right: ...}``: a generated parallel gripper
+  on a flange body (:func:`add_parallel_gripper`) for an arm description without one;
+* ``allowed_contacts: [[body, body], ...]``: pairs that never collide (MuJoCo contact
+  excludes), e.g. the overlapping link cylinders of a crude collision model (an SRDF's
+  ``disable_collisions``);
+* ``camera: {..., pos: [x, y, z], look_at: [x, y, z], fovy: deg}``: a camera added to the
+  world when the model has none;
+* a model without a geom named ``table`` gets one, its top at ``table.center``;
+* arm joints without a position actuator get one, and a missing ``gripper_actuator`` is
+  made from the ``gripper_joints`` (one 0..1 actuator on their tendon, 0 open).
+
+A collision mesh MuJoCo cannot read (COLLADA ``.dae``) becomes the convex hull of its vertices.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
@@ -29,6 +48,7 @@ import mujoco
 
 from ..errors import InputError
 from ..workcell import Workcell
+from .gripper import add_parallel_gripper
 
 _MESH_FORMATS = (".stl", ".obj", ".msh")
 
@@ -40,16 +60,86 @@ def load_spec(workcell: Workcell) -> mujoco.MjSpec:
     mounts = extra.get("mounts")
     if mounts is None:
         spec = _spec_from_file(workcell.model_path, package_dirs, workcell.path)
+        if extra.get("base") is not None:
+            _place_base(spec, extra["base"], workcell)
     else:
         spec = _two_copies(workcell, mounts, package_dirs)
+    for side, g in (extra.get("grippers") or {}).items():
+        if side not in workcell.arms or not isinstance(g, dict) or spec.body(str(g.get("body", ""))) is None:
+            raise InputError("expected {left|right: {body: <flange body>, name: <prefix>}}", workcell.path, f"grippers.{side}")
+        add_parallel_gripper(spec, spec.body(str(g["body"])), str(g.get("name", f"{side}_gripper")),
+                             workcell.arms[side].gripper_max_opening, **{k: float(v) for k, v in g.items() if k not in ("body", "name")})
+    for name, site in (extra.get("sites") or {}).items():
+        body = spec.body(str(site.get("body", ""))) if isinstance(site, dict) else None
+        if body is None:
+            raise InputError("expected {body: <body name>, pos: [x, y, z]}", workcell.path, f"sites.{name}")
+        body.add_site(name=str(name), pos=[float(v) for v in site.get("pos", [0, 0, 0])], size=[0.005, 0, 0], group=5)
+    for pair in extra.get("allowed_contacts") or ():
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(spec.body(str(b)) is not None for b in pair)):
+            raise InputError(f"expected a pair of body names, got {pair!r}", workcell.path, "allowed_contacts")
+        spec.add_exclude(bodyname1=str(pair[0]), bodyname2=str(pair[1]))
+    if spec.geom("table") is None:
+        _add_table(spec, list(workcell.table.center) + [workcell.table_height],
+                   workcell.extra.get("table_size", list(workcell.table.size)))
+    _add_camera(spec, workcell)
+    _add_missing_actuators(spec, workcell)
     _ensure_tcp_sites(spec, workcell)
     return spec
+
+
+def _place_base(spec: mujoco.MjSpec, base: Any, workcell: Workcell) -> None:
+    """Move every top-level body of ``spec`` by the pose ``base`` (pos, yaw about z)."""
+    try:
+        pos = [float(v) for v in base["pos"]]
+        yaw = math.radians(float(base.get("yaw_deg", 0.0)))
+    except (KeyError, TypeError, ValueError):
+        raise InputError("expected {pos: [x, y, z], yaw_deg: float}", workcell.path, "base") from None
+    c, s_ = math.cos(yaw), math.sin(yaw)
+    qb = [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+    for body in spec.worldbody.bodies:
+        x, y, z = (float(v) for v in body.pos)
+        body.pos = [pos[0] + c * x - s_ * y, pos[1] + s_ * x + c * y, pos[2] + z]
+        q = [float(v) for v in body.quat]
+        w0, x0, y0, z0 = qb
+        w1, x1, y1, z1 = q
+        body.quat = [w0 * w1 - x0 * x1 - y0 * y1 - z0 * z1, w0 * x1 + x0 * w1 + y0 * z1 - z0 * y1,
+                     w0 * y1 - x0 * z1 + y0 * w1 + z0 * x1, w0 * z1 + x0 * y1 - y0 * x1 + z0 * w1]
+
+
+def _add_table(spec: mujoco.MjSpec, top: list[float], size: list[float]) -> None:
+    spec.worldbody.add_geom(
+        name="table", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[top[0], top[1], top[2] - 0.02],
+        size=[float(size[0]) / 2, float(size[1]) / 2, 0.02], rgba=[0.62, 0.55, 0.45, 1],
+    )
+
+
+def _add_camera(spec: mujoco.MjSpec, workcell: Workcell) -> None:
+    """The workcell's ``camera`` as a world camera when it gives ``pos`` and ``look_at``."""
+    cam = workcell.camera
+    if cam.pos is None or cam.look_at is None or spec.camera(cam.name) is not None:
+        return
+    eye, at, fovy = list(cam.pos), list(cam.look_at), cam.fovy
+    fwd = [a - e for a, e in zip(at, eye)]
+    n = math.sqrt(sum(v * v for v in fwd))
+    zc = [-v / n for v in fwd]                      # MuJoCo cameras look along -z
+    up = [0.0, 0.0, 1.0] if abs(zc[2]) < 0.999 else [0.0, 1.0, 0.0]
+    xc = [up[1] * zc[2] - up[2] * zc[1], up[2] * zc[0] - up[0] * zc[2], up[0] * zc[1] - up[1] * zc[0]]
+    nx = math.sqrt(sum(v * v for v in xc))
+    xc = [v / nx for v in xc]
+    yc = [zc[1] * xc[2] - zc[2] * xc[1], zc[2] * xc[0] - zc[0] * xc[2], zc[0] * xc[1] - zc[1] * xc[0]]
+    spec.worldbody.add_camera(name=workcell.camera.name, pos=eye, xyaxes=[*xc, *yc], fovy=fovy)
 
 
 def _spec_from_file(path: Path, package_dirs: dict[str, Path], wc_path: Path) -> mujoco.MjSpec:
     try:
         if path.suffix.lower() == ".urdf":
-            spec = mujoco.MjSpec.from_string(urdf_for_mujoco(path, package_dirs))
+            hulls: dict[str, list[float]] = {}
+            spec = mujoco.MjSpec.from_string(urdf_for_mujoco(path, package_dirs, hulls))
+            for name, verts in hulls.items():
+                spec.add_mesh(name=f"{name}_hull", uservert=verts)
+                geom = spec.geom(name)
+                geom.type = mujoco.mjtGeom.mjGEOM_MESH
+                geom.meshname = f"{name}_hull"
         else:
             spec = mujoco.MjSpec.from_file(str(path))
     except (ValueError, mujoco.FatalError) as exc:
@@ -57,14 +147,34 @@ def _spec_from_file(path: Path, package_dirs: dict[str, Path], wc_path: Path) ->
     return spec
 
 
-def urdf_for_mujoco(path: Path, package_dirs: dict[str, Path]) -> str:
-    """URDF text MuJoCo can compile: absolute mesh paths, no visuals, fixed links kept."""
+def urdf_for_mujoco(path: Path, package_dirs: dict[str, Path], hulls: dict[str, list[float]] | None = None) -> str:
+    """URDF text MuJoCo can compile: absolute mesh paths, no visuals, fixed links kept.
+
+    A COLLADA collision mesh (MuJoCo reads none) becomes a placeholder box named
+    ``collada_<k>``; its vertices go into ``hulls`` under that name, and
+    :func:`_spec_from_file` turns the geom into their convex hull."""
     root = ET.parse(path).getroot()
     for link in root.iter("link"):
         for visual in list(link.findall("visual")):
             link.remove(visual)
-    for mesh in root.iter("mesh"):
-        mesh.set("filename", str(_resolve_uri(mesh.get("filename", ""), path, package_dirs)))
+    for link in root.iter("link"):
+        for collision in link.findall("collision"):
+            geometry = collision.find("geometry")
+            mesh = geometry.find("mesh") if geometry is not None else None
+            if mesh is None:
+                continue
+            file = _resolve_uri(mesh.get("filename", ""), path, package_dirs)
+            if file.suffix.lower() == ".dae":
+                sc = mesh.get("scale", "1 1 1").split()
+                verts = _collada_vertices(file, [float(v) for v in sc] if len(sc) == 3 else [1.0, 1.0, 1.0])
+                geometry.remove(mesh)
+                ET.SubElement(geometry, "box", size="0.01 0.01 0.01")
+                if len(verts) >= 12 and hulls is not None:
+                    name = f"collada_{len(hulls)}"
+                    collision.set("name", name)
+                    hulls[name] = verts
+            else:
+                mesh.set("filename", str(file))
     mj = root.find("mujoco")
     if mj is None:
         mj = ET.SubElement(root, "mujoco")
@@ -76,6 +186,20 @@ def urdf_for_mujoco(path: Path, package_dirs: dict[str, Path]) -> str:
     comp.set("strippath", "false")
     comp.set("balanceinertia", "true")
     return ET.tostring(root, encoding="unicode")
+
+
+def _collada_vertices(file: Path, scale: list[float]) -> list[float]:
+    """The vertex positions of a COLLADA file, flat [x0, y0, z0, x1, ...] in metres (its
+    ``unit`` and the URDF mesh ``scale`` applied; node transforms are taken as identity)."""
+    text = file.read_text(errors="replace")
+    unit = re.search(r'<unit[^>]*meter="([0-9.eE+-]+)"', text)
+    k = float(unit.group(1)) if unit else 1.0
+    out: list[float] = []
+    for m in re.finditer(r'<float_array[^>]*id="[^"]*positions[^"]*"[^>]*>([^<]*)</float_array>', text):
+        vals = [float(v) for v in m.group(1).split()]
+        for i in range(0, len(vals) - 2, 3):
+            out.extend(vals[i + j] * k * scale[j] for j in range(3))
+    return out
 
 
 def _resolve_uri(uri: str, urdf: Path, package_dirs: dict[str, Path]) -> Path:
@@ -103,10 +227,7 @@ def _two_copies(workcell: Workcell, mounts: Any, package_dirs: dict[str, Path]) 
     scene = mujoco.MjSpec()
     scene.compiler.degree = False
     scene.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    scene.worldbody.add_geom(
-        name="table", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, -0.02], size=[size[0] / 2, size[1] / 2, 0.02],
-        rgba=[0.62, 0.55, 0.45, 1],
-    )
+    _add_table(scene, [0.0, 0.0, 0.0], size)
     for side in ("left", "right"):
         mount = mounts[side]
         field = f"mounts.{side}"
@@ -119,25 +240,37 @@ def _two_copies(workcell: Workcell, mounts: Any, package_dirs: dict[str, Path]) 
         arm = _spec_from_file(workcell.model_path, package_dirs, workcell.path)
         frame = scene.worldbody.add_frame(pos=pos, quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
         frame.attach_body(arm.worldbody.first_body(), prefix, "")
-    _add_mount_actuators(scene, workcell)
     return scene
 
 
-def _add_mount_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
-    """Position actuators for the arm joints and one 0..1 actuator per gripper joint set."""
+def _add_missing_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
+    """Position actuators for arm joints that have none, and a 0..1 gripper actuator on the
+    tendon of the ``gripper_joints`` when the model lacks ``gripper_actuator``."""
+    driven = {a.target for a in scene.actuators if a.trntype == mujoco.mjtTrn.mjTRN_JOINT}
+    names = {a.name for a in scene.actuators}
     for arm in workcell.arms.values():
         for j in arm.joints:
-            scene.add_actuator(name=f"{j}_pos", target=j, trntype=mujoco.mjtTrn.mjTRN_JOINT).set_to_position(kp=2000, kv=100)
-        if arm.gripper_joints:
+            if j not in driven:
+                scene.add_actuator(name=f"{j}_pos", target=j, trntype=mujoco.mjtTrn.mjTRN_JOINT).set_to_position(kp=2000, kv=100)
+        if arm.gripper_joints and arm.gripper_actuator not in names:
+            # each finger coordinate counts with the sign of its wider range end (where it
+            # opens), so the tendon grows from 0 (closed) to the stroke (open) for fingers
+            # that mirror each other (Baxter) as for fingers that move alike (Panda)
             tendon = scene.add_tendon(name=f"{arm.gripper_actuator}_tendon")
+            strokes = []
             for j in arm.gripper_joints:
-                tendon.wrap_joint(j, 1.0 / len(arm.gripper_joints))
+                joint = scene.joint(j)
+                if joint is None:
+                    raise InputError(f"no joint named '{j}' in the model", workcell.path, "gripper_joints")
+                lo, hi = (float(v) for v in joint.range)
+                sign = 1.0 if abs(hi) >= abs(lo) else -1.0
+                strokes.append(max(abs(lo), abs(hi)))
+                tendon.wrap_joint(j, sign / len(arm.gripper_joints))
             act = scene.add_actuator(name=arm.gripper_actuator, target=tendon.name, trntype=mujoco.mjtTrn.mjTRN_TENDON)
             act.ctrlrange = [0, 1]
             act.ctrllimited = True
-            # URDF finger coordinates grow as the fingers open: the target stroke * (1 - ctrl)
-            # makes ctrl 0 open and ctrl 1 closed
-            kp, stroke = 1000.0, arm.gripper_max_opening / 2
+            # the target stroke * (1 - ctrl) makes ctrl 0 open and ctrl 1 closed
+            kp, stroke = 1000.0, sum(strokes) / len(strokes)
             act.set_to_position(kp=kp, kv=20)
             act.gainprm[0] = -kp * stroke
             act.biasprm[0] = kp * stroke
