@@ -118,6 +118,8 @@ def _add_camera(spec: mujoco.MjSpec, workcell: Workcell) -> None:
     cam = workcell.camera
     if cam.pos is None or cam.look_at is None or spec.camera(cam.name) is not None:
         return
+    g = spec.visual.global_  # the offscreen buffer must hold a capture
+    g.offwidth, g.offheight = max(g.offwidth, cam.width), max(g.offheight, cam.height)
     eye, at, fovy = list(cam.pos), list(cam.look_at), cam.fovy
     fwd = [a - e for a, e in zip(at, eye)]
     n = math.sqrt(sum(v * v for v in fwd))
