@@ -1,22 +1,27 @@
 """A generic parallel gripper generated in MjSpec, for arm descriptions that ship none (UR5).
 
-The gripper hangs on a flange body whose z axis points out of the flange (``tool0`` in ROS
-descriptions). Named from ``name`` (e.g. ``left_gripper``):
+It copies the proportions of the twin's grippers (:mod:`bidemosyn.twin.mjcf`) so that the
+twin's scripted demos suit it: the TCP ``tool`` (0.16 m) out of the flange at the centre of
+the pads, fingers closing along the TCP's x axis, z the approach. The gripper hangs on a
+flange body whose z axis points out of the flange (``tool0`` in ROS descriptions). Named
+from ``name`` (e.g. ``left_gripper``):
 
-* body ``<name>`` (the palm: a box ``palm_depth`` deep along z, at the flange);
+* body ``<name>``: housing and rail boxes;
 * bodies ``<name>_finger_a`` / ``<name>_finger_b`` on slide joints ``<name>_finger_a_joint`` /
-  ``<name>_finger_b_joint`` that move along +y / -y; q runs from 0 (closed: the pads touch
-  at the centre) to ``max_opening / 2`` (open), so the opening is ``2 q``;
-* an equality constraint couples the fingers (b follows a);
-* site ``<name>_tcp`` at the pad centre, z the approach direction (the flange's z).
+  ``<name>_finger_b_joint`` (finger a at +x, b at -x); q runs from 0 (closed: the pads
+  touch at the centre) to ``max_opening / 2`` (open), so the opening is ``2 q``;
+* an equality constraint couples the fingers;
+* site ``<name>_tcp`` at the pad centre.
 
 The workcell names the finger joints as ``gripper_joints``; :mod:`.loading` then adds the
-0..1 gripper actuator on their tendon. Pads: friction 1.3, condim 6, as the twin's grippers.
+0..1 gripper actuator on their tendon. Pads: friction 1.3, condim 6, as the twin's.
 """
 
 from __future__ import annotations
 
 import mujoco
+
+DARK = [0.15, 0.15, 0.17, 1.0]
 
 
 def add_parallel_gripper(
@@ -24,29 +29,29 @@ def add_parallel_gripper(
     flange: mujoco.MjsBody,
     name: str,
     max_opening: float,
+    tool: float = 0.16,
     finger_length: float = 0.05,
-    palm_depth: float = 0.03,
-    finger_thickness: float = 0.012,
-    finger_width: float = 0.02,
 ) -> str:
     """Add the gripper ``name`` below ``flange``; returns the TCP site's name."""
-    half_open = max_opening / 2
-    palm_half_y = half_open + finger_thickness + 0.005
+    half = max_opening / 2
+    box = mujoco.mjtGeom.mjGEOM_BOX
     palm = flange.add_body(name=name, pos=[0, 0, 0])
-    palm.add_geom(name=f"{name}_palm", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, palm_depth / 2],
-                  size=[finger_width / 2 + 0.01, palm_half_y, palm_depth / 2], rgba=[0.2, 0.2, 0.22, 1], mass=0.3)
-    z_finger = palm_depth + finger_length / 2
+    palm.add_geom(name=f"{name}_housing", type=box, size=[half + 0.012, 0.03, 0.035], pos=[0, 0, 0.045], rgba=DARK, mass=0.6)
+    palm.add_geom(name=f"{name}_rail", type=box, size=[half + 0.012, 0.015, 0.012], pos=[0, 0, 0.092], rgba=DARK, mass=0.1)
+    link_half = (tool - finger_length / 2 - 0.104) / 2
     for tag, sign in (("a", 1.0), ("b", -1.0)):
+        # finger body frame at the closed inner-pad surface (the centre); q moves it outwards
         finger = palm.add_body(name=f"{name}_finger_{tag}", pos=[0, 0, 0])
-        finger.add_joint(name=f"{name}_finger_{tag}_joint", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, sign, 0],
-                         range=[0, half_open], limited=mujoco.mjtLimited.mjLIMITED_TRUE, damping=2.0, armature=0.01)
-        finger.add_geom(name=f"{name}_pad_{tag}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                        pos=[0, sign * finger_thickness / 2, z_finger],
-                        size=[finger_width / 2, finger_thickness / 2, finger_length / 2],
-                        friction=[1.3, 0.005, 0.0001], condim=6, rgba=[0.3, 0.3, 0.33, 1], mass=0.05)
+        finger.add_joint(name=f"{name}_finger_{tag}_joint", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[sign, 0, 0],
+                         range=[0, half], limited=mujoco.mjtLimited.mjLIMITED_TRUE, damping=120.0, armature=0.05)
+        finger.add_geom(name=f"{name}_finger_{tag}_link", type=box, size=[0.006, 0.01, link_half],
+                        pos=[sign * 0.012, 0, 0.104 + link_half], rgba=DARK, mass=0.03)
+        finger.add_geom(name=f"{name}_finger_{tag}_pad", type=box, size=[0.006, 0.011, finger_length / 2],
+                        pos=[sign * 0.006, 0, tool], friction=[1.3, 0.02, 0.0005], condim=6, priority=1,
+                        solref=[0.004, 1], solimp=[0.95, 0.99, 0.001, 0.5, 2], rgba=[0.25, 0.25, 0.28, 1], mass=0.02)
     spec.add_equality(name=f"{name}_coupling", type=mujoco.mjtEq.mjEQ_JOINT, name1=f"{name}_finger_b_joint",
                       name2=f"{name}_finger_a_joint", objtype=mujoco.mjtObj.mjOBJ_JOINT,
-                      data=[0, 1, 0, 0, 0] + [0] * 7)
+                      data=[0, 1, 0, 0, 0] + [0] * 7, solref=[0.005, 1])
     tcp = f"{name}_tcp"
-    palm.add_site(name=tcp, pos=[0, 0, palm_depth + finger_length - 0.02], size=[0.005, 0, 0], group=5)
+    palm.add_site(name=tcp, pos=[0, 0, tool], size=[0.006, 0, 0], group=5)
     return tcp

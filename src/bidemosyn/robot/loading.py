@@ -30,10 +30,13 @@ Optional keys that complete a description which lacks what the pipeline needs
 * ``camera: {..., pos: [x, y, z], look_at: [x, y, z], fovy: deg}``: a camera added to the
   world when the model has none;
 * a model without a geom named ``table`` gets one, its top at ``table.center``;
+* robot body pairs that touch at home get contact excludes (URDF and mounted models);
 * arm joints without a position actuator get one, and a missing ``gripper_actuator`` is
   made from the ``gripper_joints`` (one 0..1 actuator on their tendon, 0 open).
 
 A collision mesh MuJoCo cannot read (COLLADA ``.dae``) becomes the convex hull of its vertices.
+Every body of a URDF model is gravity-compensated (``gravcomp``), like the twin's arms, so
+that position actuators track without sag.
 """
 
 from __future__ import annotations
@@ -84,7 +87,34 @@ def load_spec(workcell: Workcell) -> mujoco.MjSpec:
     _add_camera(spec, workcell)
     _add_missing_actuators(spec, workcell)
     _ensure_tcp_sites(spec, workcell)
+    if mounts is not None or workcell.model_path.suffix.lower() == ".urdf":
+        _exclude_home_overlaps(spec, workcell)
     return spec
+
+
+def _exclude_home_overlaps(spec: mujoco.MjSpec, workcell: Workcell) -> None:
+    """Contact excludes for robot body pairs that already touch with the arms at home: the
+    overlaps of a description's crude collision shapes (Baxter's shoulder cylinders), never
+    motion collisions, and in physics they would push the links apart with kilonewtons.
+    (The collision checker allows these pairs by the same rule.) An MJCF is taken as is."""
+    try:
+        m = spec.compile()
+    except ValueError:
+        return  # compile_spec reports the error
+    d = mujoco.MjData(m)
+    for arm in workcell.arms.values():
+        for j, q in zip(arm.joints, arm.home):
+            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
+            if jid >= 0:
+                d.qpos[m.jnt_qposadr[jid]] = q
+    mujoco.mj_forward(m, d)
+    pairs = set()
+    for c in d.contact[: d.ncon]:
+        b1, b2 = sorted(int(m.geom_bodyid[g]) for g in c.geom)
+        if b1 > 0 and b2 > 0 and b1 != b2:
+            pairs.add((m.body(b1).name, m.body(b2).name))
+    for a, b in sorted(pairs):
+        spec.add_exclude(bodyname1=a, bodyname2=b)
 
 
 def _place_base(spec: mujoco.MjSpec, base: Any, workcell: Workcell) -> None:
@@ -137,6 +167,8 @@ def _spec_from_file(path: Path, package_dirs: dict[str, Path], wc_path: Path) ->
         if path.suffix.lower() == ".urdf":
             hulls: dict[str, list[float]] = {}
             spec = mujoco.MjSpec.from_string(urdf_for_mujoco(path, package_dirs, hulls))
+            for body in spec.bodies:  # the arms hold themselves up, as the twin's do (gravcomp)
+                body.gravcomp = 1.0
             for name, verts in hulls.items():
                 spec.add_mesh(name=f"{name}_hull", uservert=verts)
                 geom = spec.geom(name)
@@ -271,9 +303,12 @@ def _add_missing_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
             act = scene.add_actuator(name=arm.gripper_actuator, target=tendon.name, trntype=mujoco.mjtTrn.mjTRN_TENDON)
             act.ctrlrange = [0, 1]
             act.ctrllimited = True
-            # the target stroke * (1 - ctrl) makes ctrl 0 open and ctrl 1 closed
-            kp, stroke = 1000.0, sum(strokes) / len(strokes)
+            # the target stroke * (1 - ctrl) makes ctrl 0 open and ctrl 1 closed; the force
+            # saturates at 60 N on the tendon (30 N per finger) as on the twin's grippers
+            kp, stroke = 5000.0, sum(strokes) / len(strokes)
             act.set_to_position(kp=kp, kv=20)
+            act.forcerange = [-60.0, 60.0]
+            act.forcelimited = True
             act.gainprm[0] = -kp * stroke
             act.biasprm[0] = kp * stroke
 

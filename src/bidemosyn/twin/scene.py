@@ -1,7 +1,9 @@
 """A twin scene: the workcell's MJCF plus the task's objects as free bodies, compiled.
 
-``build_scene`` loads the robot with ``MjSpec.from_file``, adds one body per task object
-(at its placement, resting on the table), lets the task add what else it needs (liquid
+``build_scene`` loads the robot through :func:`bidemosyn.robot.loading.load_spec` (an MJCF as
+is; a URDF or a mounted pair completed with table, camera and actuators), adds one body per
+task object (at its placement, resting on the table; the demo placements are given from the
+workspace centre on the table top), lets the task add what else it needs (liquid
 particles), compiles, puts the arms at home and settles (:mod:`.scene_model`).
 """
 
@@ -13,6 +15,7 @@ import mujoco
 import numpy as np
 
 from ..errors import InputError
+from ..robot.loading import load_spec
 from ..workcell import load_workcell
 from .objects import add_object, get_instance
 from .scene_model import ObjectPlacement, Scene, arm_indices, go_home, place_table, resting_pose
@@ -38,8 +41,9 @@ def build_scene(
     """
     task = get_task(task) if isinstance(task, str) else task
     wc = load_workcell(platform)
-    spec = mujoco.MjSpec.from_file(str(wc.model_path))
-    offset = place_table(spec, wc)
+    spec = load_spec(wc)
+    place_table(spec, wc)
+    offset = (wc.workspace.center[0], wc.workspace.center[1])
     chosen = dict(task.default_instances())
     chosen.update(instances or {})
     places = {n: ObjectPlacement(p.x + offset[0], p.y + offset[1], p.yaw) for n, p in task.default_placement().items()}

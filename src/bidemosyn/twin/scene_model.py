@@ -120,15 +120,22 @@ def resting_pose(workcell: Workcell, instance: Instance, place: ObjectPlacement)
 
 
 def place_table(spec: Any, wc: Workcell) -> np.ndarray:
-    """Move the model's table (modelled with its top centre at the origin) to the workcell's
-    ``table.center`` (world frame): the one table-placement transform. Returns that offset (3,),
-    by which the demo placements move too; robot and camera stay where the model puts them."""
+    """Move the model's table (geom ``table``, a box, and ``table_leg``) so that its top
+    centre is the workcell's ``table.center`` (world frame): the one table-placement
+    transform. The twin's MJCF models the top at the origin; a table that
+    :mod:`bidemosyn.robot.loading` added is already in place (no move). Returns the shift (3,);
+    robot and camera stay where the model puts them."""
     top = np.array([*wc.table.center, wc.table_height])
+    table = spec.geom("table")
+    if table is None:
+        return np.zeros(3)
+    pos = np.asarray(table.pos, float)
+    shift = top - np.array([pos[0], pos[1], pos[2] + float(table.size[2])])
     for name in ("table", "table_leg"):
         geom = spec.geom(name)
         if geom is not None:
-            geom.pos = (np.asarray(geom.pos) + top).tolist()
-    return top
+            geom.pos = (np.asarray(geom.pos) + shift).tolist()
+    return shift
 
 
 def go_home(scene: Scene) -> None:
@@ -167,8 +174,12 @@ def arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
         hand = {b for b in range(model.nbody) if _descends(model, b, tcp_body)}
         finger_bodies = {int(model.jnt_bodyid[j]) for j in fingers}
         prefix = f"{name}_"
+        base = model.body(cfg.base_body).id
+        # the arm's geoms: named with its prefix, or on a body below its base (a URDF's
+        # finger links need not carry the prefix: Baxter's l_gripper_l_finger)
         geoms = frozenset(g for g in range(model.ngeom) if (model.geom(g).name or "").startswith(prefix)
-                          or model.body(model.geom_bodyid[g]).name.startswith(prefix))
+                          or model.body(model.geom_bodyid[g]).name.startswith(prefix)
+                          or _descends(model, int(model.geom_bodyid[g]), base))
         out[name] = ArmIndex(
             qadr=model.jnt_qposadr[jids].astype(int),
             dadr=model.jnt_dofadr[jids].astype(int),

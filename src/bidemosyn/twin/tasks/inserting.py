@@ -23,7 +23,7 @@ from ..objects import Cup, Marker, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, approach_y, backed, down, kp, lifted, side
+from .poses import WORLD, approach_y, at, backed, down, kp, lifted, side
 
 PAD_CLEAR = 0.029
 CUP_GRIP_BELOW_TOP = 0.018     # the left pads pinch the upside-down cup this far below its top
@@ -71,6 +71,7 @@ class Inserting(Task):
                     f"axes aligned within {MAX_TILT_DEG:.0f} deg")
 
     def script(self, scene: Scene) -> Script:
+        cup_at = at(scene, CUP_AT)  # relative to the workspace centre on the table
         T_c, T_m = scene.object_pose("cup"), scene.object_pose("marker")
         c, m = get_instance(scene.instances["cup"]), get_instance(scene.instances["marker"])
         assert isinstance(c, Cup) and isinstance(m, Marker)
@@ -79,19 +80,19 @@ class Inserting(Task):
         gl = side("left", [T_c[0, 3], T_c[1, 3], z0 + c.height - CUP_GRIP_BELOW_TOP], approach_y(scene, "left") * np.pi / 2)
         gl = make_T(gl[:3, :3] @ rot_x(np.deg2rad(PITCH_DEG)), gl[:3, 3])
         cup_in_hand = T_inv(T_c) @ gl
-        C_up = make_T(T_c[:3, :3], CUP_AT)
-        C_half = make_T(rot_y(np.pi / 2) @ T_c[:3, :3], CUP_AT)
-        C_flip = make_T(rot_y(np.pi) @ T_c[:3, :3], CUP_AT)
+        C_up = make_T(T_c[:3, :3], cup_at)
+        C_half = make_T(rot_y(np.pi / 2) @ T_c[:3, :3], cup_at)
+        C_flip = make_T(rot_y(np.pi) @ T_c[:3, :3], cup_at)
         yaw = float(np.arctan2(T_m[1, 0], T_m[0, 0]))
         gr = down("right", transform_points(T_m, [MARKER_GRIP_X, 0, 0])[:2].tolist() + [z0 + PAD_CLEAR], yaw)
         marker_in_hand = T_inv(T_m) @ gr
-        rim_z = CUP_AT[2] + c.height / 2
+        rim_z = cup_at[2] + c.height / 2
         R_vert = rot_z(np.pi) @ rot_y(-np.pi / 2)      # tip up, the right tool pointing along -x
 
         def marker_at(end_z: float, dx: float = 0.0) -> np.ndarray:
             """The vertical marker with its back end over the cup's axis (plus ``dx``) at ``end_z``."""
             end = R_vert @ back_end(m)
-            return make_T(R_vert, [CUP_AT[0] + dx - end[0], CUP_AT[1] - end[1], end_z - end[2]])
+            return make_T(R_vert, [cup_at[0] + dx - end[0], cup_at[1] - end[1], end_z - end[2]])
 
         tcp_l = lambda C: C @ cup_in_hand   # noqa: E731
         tcp_r = lambda M: M @ marker_in_hand  # noqa: E731

@@ -17,7 +17,7 @@ from ..grid import Grid
 from ..objects import Marker, MarkerCap, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, down, kp, lifted
+from .poses import WORLD, at, down, kp, lifted
 
 PAD_CLEAR = 0.029  # TCP height above the table for a top-down pinch: pad tips 4 mm clear
 MIN_DEPTH = 0.008
@@ -53,6 +53,7 @@ class PlugPen(Task):
                     f"axes within {MAX_TILT_DEG:.0f} deg")
 
     def script(self, scene: Scene) -> Script:
+        align_marker = at(scene, ALIGN_MARKER)  # relative to the workspace centre on the table
         T_m, T_c = scene.object_pose("marker"), scene.object_pose("cap")
         mi, ci = get_instance(scene.instances["marker"]), get_instance(scene.instances["cap"])
         z = scene.workcell.table_height + PAD_CLEAR
@@ -60,7 +61,7 @@ class PlugPen(Task):
         p_m = transform_points(T_m, [-mi.tip_len / 2 - 0.01, 0, 0])
         gl = down("left", [p_m[0], p_m[1], z], yaw(T_m))
         gr = down("right", [T_c[0, 3], T_c[1, 3], z], yaw(T_c))
-        M_star = make_T(p=ALIGN_MARKER)
+        M_star = make_T(p=align_marker)
         al = M_star @ T_inv(T_m) @ gl
         C_star = make_T(p=transform_points(M_star, tip_end(mi)) + [ALIGN_GAP + ci.length / 2, 0, 0])
         ar = C_star @ T_inv(T_c) @ gr

@@ -49,6 +49,21 @@ def approach_y(scene: Any, arm: str) -> float:
     return -1.0 if base_y > ws.center[1] + ws.size[1] / 2 else 1.0
 
 
+def task_origin(scene: Any) -> np.ndarray:
+    """(3,) The point every script's fixed places are given from: the workspace centre on the
+    table top (world). It is the world origin on the twin's platforms (primary, humanoid),
+    so their scripts are unchanged; on another workcell the places move with its workspace."""
+    wc = scene.workcell
+    return np.array([wc.workspace.center[0], wc.workspace.center[1], wc.table_height], float)
+
+
+def at(scene: Any, p: np.ndarray) -> np.ndarray:
+    """A script's fixed place ``p`` ((2,) x/y or (3,) x/y/z, relative to :func:`task_origin`)
+    in the world frame."""
+    p = np.asarray(p, float)
+    return task_origin(scene)[: p.size] + p
+
+
 def kp(t: float, left: np.ndarray, lg: int, right: np.ndarray, rg: int) -> Keypose:
     return Keypose(float(t), ArmState(left, int(lg)), ArmState(right, int(rg)))
 
@@ -73,4 +88,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["WORLD", "approach_y", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["WORLD", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

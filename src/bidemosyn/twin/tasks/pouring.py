@@ -19,7 +19,7 @@ from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, approach_y, backed, down, kp, lifted, side
+from .poses import WORLD, approach_y, at, backed, down, kp, lifted, side
 
 DROP_R = 0.0075
 FILL = 0.75
@@ -75,6 +75,7 @@ class Pouring(Task):
         return add_particles(spec, transform_points(T_b, bottle_fill(b, DROP_R, FILL, MAX_DROPS)), DROP_R)
 
     def script(self, scene: Scene) -> Script:
+        mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
         b, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
         z0 = scene.workcell.table_height
@@ -82,7 +83,7 @@ class Pouring(Task):
         gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z], approach_y(scene, "left"))
         in_hand = T_inv(T_b) @ gl
         rim_z = z0 + MUG_HOVER + m.height
-        mouth = np.array([MUG_TARGET[0] - 0.005, MUG_TARGET[1], rim_z + MOUTH_ABOVE_RIM])
+        mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
 
         def bottle_at(tilt_deg: float) -> np.ndarray:
             R = rot_y(np.deg2rad(tilt_deg)) @ T_b[:3, :3]
@@ -94,7 +95,7 @@ class Pouring(Task):
         tcp = lambda B: B @ in_hand  # noqa: E731
         # right: pinch the handle from above, lift, bring the cup axis to the pour point, hover
         gr = down("right", transform_points(T_m, handle_grasp_point(m)), 0.0)
-        M_goal = make_T(T_m[:3, :3], [MUG_TARGET[0] - m.axis_x, MUG_TARGET[1], z0 + MUG_HOVER + m.height / 2])
+        M_goal = make_T(T_m[:3, :3], [mug_target[0] - m.axis_x, mug_target[1], z0 + MUG_HOVER + m.height / 2])
         mug_hover = M_goal @ T_inv(T_m) @ gr
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [

@@ -19,7 +19,7 @@ from ..grid import Grid
 from ..objects import Spoon, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, backed, down, kp, lifted
+from .poses import WORLD, at, backed, down, kp, lifted
 
 PAD_CLEAR = 0.0275               # right TCP above the table for the top-down pinch of the handle
 HANDOVER = np.array([0.05, -0.02, 0.24])   # spoon centre at the handover (world)
@@ -64,6 +64,8 @@ class Reorient(Task):
                     "released by both grippers")
 
     def script(self, scene: Scene) -> Script:
+        handover = at(scene, HANDOVER)  # relative to the workspace centre on the table
+        place_xy = at(scene, PLACE_XY)  # relative to the workspace centre on the table
         T_s = scene.object_pose("spoon")
         s = get_instance(scene.instances["spoon"])
         assert isinstance(s, Spoon)
@@ -71,14 +73,14 @@ class Reorient(Task):
         yaw = float(np.arctan2(T_s[1, 0], T_s[0, 0]))
         gr = down("right", [T_s[0, 3], T_s[1, 3], z0 + PAD_CLEAR], yaw)
         in_hand_r = T_inv(T_s) @ gr
-        S_hand = make_T(rot_x(np.pi / 2), HANDOVER)           # rolled 90 deg: the face looks at -y
+        S_hand = make_T(rot_x(np.pi / 2), handover)           # rolled 90 deg: the face looks at -y
         r_hand = S_hand @ in_hand_r
         # left: approach the handle's face along object +z, fingers across its width (object y)
         R_l = np.column_stack([[0, 1, 0], [-1, 0, 0], [0, 0, 1]]).astype(float)
         p_l = handle_centre(s) + [-LEFT_OFFSET, 0, 0] - LEFT_BACK * np.array([0, 0, 1.0])
         l_grasp = _tcp_on_spoon(R_l, p_l, S_hand)
         in_hand_l = T_inv(S_hand) @ l_grasp
-        S_flip = make_T(rot_x(np.pi), [PLACE_XY[0], PLACE_XY[1], z0 + s.depth / 2 + DROP])
+        S_flip = make_T(rot_x(np.pi), [place_xy[0], place_xy[1], z0 + s.depth / 2 + DROP])
         l_place = S_flip @ in_hand_l
         l_ready = scene.tcp_pose("left")   # out of the right arm's way until the handover
         r_up = lifted(gr, 0.10)
@@ -93,7 +95,7 @@ class Reorient(Task):
         add(1.5, l_ready, 0, gr, 0, WORLD, obj)
         add(1.0, l_ready, 0, gr, 1, WORLD, obj)
         add(1.0, l_ready, 0, lifted(gr, 0.08), 1, WORLD, obj)
-        aligned = make_T(p=[0.5 * (T_s[0, 3] + HANDOVER[0]), 0.5 * (T_s[1, 3] + HANDOVER[1]), HANDOVER[2]])
+        aligned = make_T(p=[0.5 * (T_s[0, 3] + handover[0]), 0.5 * (T_s[1, 3] + handover[1]), handover[2]])
         add(1.5, l_ready, 0, aligned @ in_hand_r, 1, WORLD, Anchor("midway", "spoon"))
         add(1.0, l_ready, 0, r_hand, 1)
         add(1.5, backed(l_grasp, 0.08), 0, r_hand, 1)

@@ -20,7 +20,7 @@ from ..objects import LyingBottle, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, down, kp, lifted
+from .poses import WORLD, at, down, kp, lifted
 from .twist import add_twists
 from .unscrew import LIFT_OFF, TURN_TOL_DEG, cap_seat
 
@@ -56,6 +56,7 @@ class ReorientUnscrew(Task):
                     f"and cap >= {LIFT_OFF * 1000:.0f} mm off its seat")
 
     def script(self, scene: Scene) -> Script:
+        hold = at(scene, HOLD)  # relative to the workspace centre on the table
         T_b = scene.object_pose("bottle")
         lb = get_instance(scene.instances["bottle"])
         assert isinstance(lb, LyingBottle)
@@ -64,7 +65,7 @@ class ReorientUnscrew(Task):
         p = transform_points(T_b, body_centre(lb))
         gl = down("left", [p[0], p[1], p[2] + GRASP_ABOVE_AXIS], yaw)
         in_hand = T_inv(T_b) @ gl
-        B_up = make_T(R_UP, [HOLD[0], HOLD[1], z0 + lb.size[0] / 2 + STAND_GAP])
+        B_up = make_T(R_UP, [hold[0], hold[1], z0 + lb.size[0] / 2 + STAND_GAP])
         hold = B_up @ in_hand
         cap_w = transform_points(B_up, cap_in_object(lb))
         ready = scene.tcp_pose("right")

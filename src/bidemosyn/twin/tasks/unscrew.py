@@ -22,7 +22,7 @@ from ..objects import CAP_GAP, CappedBottle, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, backed, down, kp, lifted, side
+from .poses import WORLD, at, backed, down, kp, lifted, side
 
 HOLD_XY = np.array([-0.03, -0.02])
 HOLD_LIFT = 0.02
@@ -61,12 +61,13 @@ class Unscrew(Task):
                     f"(+-{TURN_TOL_DEG:.0f} deg) and cap >= {LIFT_OFF * 1000:.0f} mm off its seat")
 
     def script(self, scene: Scene) -> Script:
+        hold_xy = at(scene, HOLD_XY)  # relative to the workspace centre on the table
         T_b = scene.object_pose("bottle")
         b = get_instance(scene.instances["bottle"])
         z_table = scene.workcell.table_height
         gl = left_grasp([T_b[0, 3], T_b[1, 3], z_table + GRASP_Z])
         # the bottle at the hold point: same height above the table as now, plus HOLD_LIFT
-        B_hold = make_T(T_b[:3, :3], [HOLD_XY[0], HOLD_XY[1], T_b[2, 3] + HOLD_LIFT])
+        B_hold = make_T(T_b[:3, :3], [hold_xy[0], hold_xy[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ T_inv(T_b) @ gl
         carry = lifted(hold, 0.03)
         cap_w = transform_points(B_hold, cap_seat(b))

@@ -20,7 +20,7 @@ from ..objects import CappedFlask, add_particles, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, approach_y, backed, down, kp, lifted
+from .poses import WORLD, approach_y, at, backed, down, kp, lifted
 from .pouring import (BOTTLE_GRASP_Z, MOUTH_ABOVE_RIM, MUG_HOVER, MUG_LIFT, MUG_TARGET, SUCCESS_FRACTION,
                       bottle_grasp, handle_grasp_point, particles_in_mug)
 from .twist import add_twists
@@ -70,17 +70,20 @@ class UnscrewPouring(Task):
         return add_particles(spec, transform_points(T_b, flask_fill(f, DROPS)), DROP_R)
 
     def script(self, scene: Scene) -> Script:
+        hold_xy = at(scene, HOLD_XY)  # relative to the workspace centre on the table
+        mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
+        cap_drop = at(scene, CAP_DROP)  # relative to the workspace centre on the table
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
         f, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
         assert isinstance(f, CappedFlask)
         z0 = scene.workcell.table_height
         gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z], approach_y(scene, "left"))
         in_hand = T_inv(T_b) @ gl
-        B_hold = make_T(T_b[:3, :3], [HOLD_XY[0], HOLD_XY[1], T_b[2, 3] + HOLD_LIFT])
+        B_hold = make_T(T_b[:3, :3], [hold_xy[0], hold_xy[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ in_hand
         cap_w = transform_points(B_hold, cap_seat(f))
         rim_z = z0 + MUG_HOVER + m.height
-        mouth = np.array([MUG_TARGET[0] - 0.005, MUG_TARGET[1], rim_z + MOUTH_ABOVE_RIM])
+        mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
 
         def flask_at(tilt_deg: float) -> np.ndarray:
             R = rot_y(np.deg2rad(tilt_deg)) @ T_b[:3, :3]
@@ -90,7 +93,7 @@ class UnscrewPouring(Task):
         upright[:3, 3] += UPRIGHT_SHIFT
         waiting[:3, 3] += WAIT_OFFSET
         gr = down("right", transform_points(T_m, handle_grasp_point(m)), 0.0)
-        M_goal = make_T(T_m[:3, :3], [MUG_TARGET[0] - m.axis_x, MUG_TARGET[1], z0 + MUG_HOVER + m.height / 2])
+        M_goal = make_T(T_m[:3, :3], [mug_target[0] - m.axis_x, mug_target[1], z0 + MUG_HOVER + m.height / 2])
         mug_hover = M_goal @ T_inv(T_m) @ gr
         home = scene.tcp_pose("right")
         ob, om, carried = Anchor("object", "bottle"), Anchor("object", "mug"), Anchor("carried", "bottle")
@@ -108,7 +111,7 @@ class UnscrewPouring(Task):
         add(2.0, lifted(hold, 0.06), 1, home, 0)
         add(1.0, hold, 1, home, 0)
         add_twists(add, hold, cap_w, f.pitch, carried)
-        drop = make_T(ks[-1].right.T_world_tcp[:3, :3], CAP_DROP)
+        drop = make_T(ks[-1].right.T_world_tcp[:3, :3], cap_drop)
         add(2.0, hold, 1, drop, 1)
         add(1.0, hold, 1, drop, 0)
         add(1.0, hold, 1, lifted(drop, 0.12), 0)
