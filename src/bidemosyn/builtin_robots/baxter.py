@@ -7,8 +7,8 @@ What the description lacks and the workcell adds (:mod:`bidemosyn.robot.loading`
 * the robot's pose (``base``): its root (the torso's base frame, at the arm mounts' level
   minus 0.12 m) at ``BASE_POS``, turned by 90 deg so that it faces +y and its left arm is
   at -x like the twin's;
-* the TCP: a site between the fingertips, ``TCP_DEPTH`` below the gripper base (the URDF's
-  ``<side>_gripper`` endpoint frame), z along the approach;
+* the TCP: a site between the fingertips, ``TCP_DEPTH`` out of the gripper base (1 cm past
+  the URDF's ``<side>_gripper`` endpoint frame), z along the approach, x the closing axis;
 * the table (top at z = 0) and a camera above and behind the head looking at the table;
 * position actuators on the 14 arm joints and one 0..1 actuator per gripper on the tendon
   of its two finger slides (which mirror each other: ``l`` opens along +y, ``r`` along -y);
@@ -39,7 +39,10 @@ def baxter() -> dict[str, Any]:
     arms, sites = {}, {}
     for side, f in (("left", "l"), ("right", "r")):
         tcp = f"{side}_tcp"
-        sites[tcp] = {"body": f"{side}_gripper_base_link", "pos": [0.0, 0.0, TCP_DEPTH]}
+        # the finger slides move along the gripper base's y: the site turns 90 deg about z so
+        # that the fingers close along its x (the TCP convention)
+        sites[tcp] = {"body": f"{side}_gripper_base_link", "pos": [0.0, 0.0, TCP_DEPTH],
+                      "quat": [0.7071068, 0.0, 0.0, 0.7071068]}
         arms[side] = {
             "joints": [f"{side}_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")],
             "tcp_site": tcp,

@@ -13,7 +13,7 @@ from typing import Any
 
 from .packages import example_robot_data_dir
 
-UR5_HOME = [-0.263, -1.721, 2.024, -1.874, -1.571, -1.834]  # rad: TCP 0.25 m above the table, 0.42 m in front of the base, pointing down
+UR5_HOME = [-0.263, -1.763, 1.799, -1.607, -1.571, -0.263]  # rad: TCP 0.25 m above the table, 0.42 m in front of the base, pointing down (fingers closing across y)
 MOUNT_X = 0.62  # m: the bases stand just beyond the short edges
 
 

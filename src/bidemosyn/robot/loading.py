@@ -21,7 +21,8 @@ Optional keys that complete a description which lacks what the pipeline needs
 (docs/robots.md shows them on Baxter and the UR5 pair):
 
 * ``base: {pos: [x, y, z], yaw_deg: a}``: where a model with both arms stands in the world;
-* ``sites: {name: {body: b, pos: [x, y, z]}}``: extra sites (a TCP between the fingertips);
+* ``sites: {name: {body: b, pos: [x, y, z], quat: [w, x, y, z]}}``: extra sites (a TCP
+  between the fingertips);
 * ``grippers: {left: {body: b, name: n, ...}, right: ...}``: a generated parallel gripper
   on a flange body (:func:`add_parallel_gripper`) for an arm description without one;
 * ``allowed_contacts: [[body, body], ...]``: pairs that never collide (MuJoCo contact
@@ -76,7 +77,8 @@ def load_spec(workcell: Workcell) -> mujoco.MjSpec:
         body = spec.body(str(site.get("body", ""))) if isinstance(site, dict) else None
         if body is None:
             raise InputError("expected {body: <body name>, pos: [x, y, z]}", workcell.path, f"sites.{name}")
-        body.add_site(name=str(name), pos=[float(v) for v in site.get("pos", [0, 0, 0])], size=[0.005, 0, 0], group=5)
+        body.add_site(name=str(name), pos=[float(v) for v in site.get("pos", [0, 0, 0])],
+                      quat=[float(v) for v in site.get("quat", [1, 0, 0, 0])], size=[0.005, 0, 0], group=5)
     for pair in extra.get("allowed_contacts") or ():
         if not (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(spec.body(str(b)) is not None for b in pair)):
             raise InputError(f"expected a pair of body names, got {pair!r}", workcell.path, "allowed_contacts")

@@ -171,8 +171,11 @@ def arm_indices(model: Any, wc: Workcell) -> dict[str, ArmIndex]:
             acts.append(hits[0])
         fingers = [model.joint(j).id for j in cfg.gripper_joints]
         tcp_body = int(model.site_bodyid[model.site(cfg.tcp_site).id])
-        hand = {b for b in range(model.nbody) if _descends(model, b, tcp_body)}
         finger_bodies = {int(model.jnt_bodyid[j]) for j in fingers}
+        hand_root = tcp_body  # the TCP's body, or the nearest body above it that carries the fingers
+        while hand_root > 0 and not all(_descends(model, b, hand_root) for b in finger_bodies):
+            hand_root = int(model.body_parentid[hand_root])
+        hand = {b for b in range(model.nbody) if _descends(model, b, hand_root)}
         prefix = f"{name}_"
         base = model.body(cfg.base_body).id
         # the arm's geoms: named with its prefix, or on a body below its base (a URDF's

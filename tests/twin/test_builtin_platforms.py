@@ -1,0 +1,54 @@
+"""The twin on the built-in workcells from installed robot descriptions: a scene builds on
+each, its objects rest on the table inside the workspace, and the scripted plugpen demo runs
+on the UR5 pair. Skipped without example-robot-data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bidemosyn.errors import MissingExtraError
+
+PLATFORMS = ["baxter", "ur5-pair", "panda-pair"]
+
+
+def _scene(task: str, platform: str):
+    from bidemosyn.twin.scene import build_scene
+
+    try:
+        return build_scene(task, platform=platform)
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+
+
+@pytest.mark.parametrize("platform", PLATFORMS)
+def test_scene_builds_with_objects_on_the_table_in_the_workspace(platform: str) -> None:
+    scene = _scene("plugpen", platform)
+    wc = scene.workcell
+    assert scene.model.camera(wc.camera.name) is not None and scene.table_geom >= 0
+    for name in scene.objects:
+        T = scene.object_pose(name)
+        assert wc.workspace.contains(T[:2, 3]), f"{name} at {T[:2, 3]} is outside the workspace"
+        assert wc.table_height < T[2, 3] < wc.table_height + 0.05
+    for arm, idx in scene.arms.items():
+        assert idx.finger_geoms and idx.finger_geoms <= idx.hand_geoms <= idx.geoms
+
+
+def test_placements_follow_the_workspace_centre() -> None:
+    from bidemosyn.twin.tasks import get_task
+
+    scene = _scene("plugpen", "baxter")
+    cx, cy = scene.workcell.workspace.center
+    for o in get_task("plugpen").objects:
+        assert np.allclose([scene.placement[o.name].x, scene.placement[o.name].y], [o.demo.x + cx, o.demo.y + cy])
+
+
+def test_scripted_plugpen_runs_on_the_ur5_pair() -> None:
+    from bidemosyn.twin.executor import execute
+    from bidemosyn.twin.tasks import get_task
+
+    task = get_task("plugpen")
+    scene = _scene("plugpen", "ur5-pair")
+    res = execute(scene, task.script(scene).keyposes)
+    assert res.ok, res.detail
+    assert task.check_success(scene)
