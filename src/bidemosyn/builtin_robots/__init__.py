@@ -12,11 +12,15 @@ from collections.abc import Callable
 from typing import Any
 
 from .aloha import aloha
+from .baxter import baxter
 from .panda import panda_pair
+from .ur5 import ur5_pair
 
 WORKCELLS: dict[str, Callable[[], dict[str, Any]]] = {
-    "panda-pair": panda_pair,
     "aloha": aloha,
+    "baxter": baxter,
+    "panda-pair": panda_pair,
+    "ur5-pair": ur5_pair,
 }
 """Workcell name -> function returning its document (raises MissingExtraError naming the extra)."""
 
