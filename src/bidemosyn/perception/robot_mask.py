@@ -30,11 +30,15 @@ class RobotMasker:
     Args:
         model_path: MJCF of the workcell (or the robot alone).
         arm_joints: arm name -> joint names, in the order of ``robot_state.json``.
+        finger_joints: arm name -> its gripper's finger joints. ``robot_state.json`` holds no
+            finger positions, so the fingers are rendered at both ends of their ranges and
+            the mask is the union: whatever the gripper's opening, its fingers are masked.
         prefixes: body-name prefixes that mark robot bodies.
         cache_size: number of renders kept.
     """
 
     def __init__(self, model_path: str | Path, arm_joints: Mapping[str, Sequence[str]],
+                 finger_joints: Mapping[str, Sequence[str]] | None = None,
                  prefixes: Sequence[str] = PREFIXES, cache_size: int = 64):
         import mujoco
 
@@ -58,10 +62,27 @@ class RobotMasker:
                     raise InputError(f"joint '{n}' of arm '{arm}' is not in the robot model", self.model_path)
                 adr.append(int(m.jnt_qposadr[jid]))
             self._qadr[arm] = adr
+        self._fingers: list[tuple[int, float, float]] = []  # (qpos address, range low, range high)
+        for names in (finger_joints or {}).values():
+            for n in names:
+                jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)
+                if jid < 0:
+                    raise InputError(f"finger joint '{n}' is not in the robot model", self.model_path)
+                if m.jnt_limited[jid]:
+                    self._fingers.append((int(m.jnt_qposadr[jid]), *map(float, m.jnt_range[jid])))
+        # the robot: every body under the world's child that carries an arm joint (its base,
+        # a shared torso), whatever the model names it, and bodies named with a robot prefix
+        roots = set()
+        for adr_joints in arm_joints.values():
+            for n in adr_joints:
+                b = int(m.jnt_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)])
+                while m.body_parentid[b] != 0:
+                    b = int(m.body_parentid[b])
+                roots.add(b)
         robot_body = np.zeros(m.nbody, bool)
         for b in range(1, m.nbody):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or ""
-            robot_body[b] = name.startswith(tuple(prefixes)) or robot_body[m.body_parentid[b]]
+            robot_body[b] = b in roots or name.startswith(tuple(prefixes)) or robot_body[m.body_parentid[b]]
         self.robot_geom = np.append(robot_body[m.geom_bodyid], False)  # index -1 -> False
         self._cache: OrderedDict = OrderedDict()
         self._cache_size = cache_size
@@ -106,9 +127,28 @@ class RobotMasker:
         m.cam_pos[cid] = np.asarray(camera.T_world_camera)[:3, 3]
         m.cam_quat[cid] = quat
         m.cam_fovy[cid] = np.degrees(2 * np.arctan((camera.height / 2) / camera.K[1, 1]))
+        r = self._renderer(w, h)
+        if self._fingers:
+            out = None
+            for end in (1, 2):  # the fingers at the low, then the high end of their ranges
+                for f in self._fingers:
+                    d.qpos[f[0]] = f[end]
+                part = self._robot_depth(r, cid)
+                out = part if out is None else np.fmin(out, part)
+        else:
+            out = self._robot_depth(r, cid)
+        self._cache[key] = out
+        if len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return out
+
+    def _robot_depth(self, r, cid: int) -> np.ndarray:
+        """Depth (h, w) float32 of the robot's visible surface at the current ``qpos``, NaN elsewhere."""
+        import mujoco
+
+        m, d = self.model, self.data
         mujoco.mj_kinematics(m, d)  # after the camera: it places cam_xpos too
         mujoco.mj_camlight(m, d)
-        r = self._renderer(w, h)
         r.disable_depth_rendering()
         r.enable_segmentation_rendering()
         r.update_scene(d, camera=cid)
@@ -120,11 +160,7 @@ class RobotMasker:
         r.disable_depth_rendering()
         is_geom = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (seg[..., 0] >= 0)
         is_robot = self.robot_geom[np.where(is_geom, seg[..., 0], -1)]
-        out = np.where(is_robot, depth, np.nan).astype(np.float32)
-        self._cache[key] = out
-        if len(self._cache) > self._cache_size:
-            self._cache.popitem(last=False)
-        return out
+        return np.where(is_robot, depth, np.nan).astype(np.float32)
 
     def mask(self, camera: Camera, joints: Mapping[str, Sequence[float]], depth_grid: np.ndarray,
              stride: int = 1, tolerance: float = 0.02, dilate: int = 2) -> np.ndarray:
@@ -150,24 +186,26 @@ _MASKERS: dict[tuple, RobotMasker] = {}
 _BY_ARGS: dict[tuple, RobotMasker] = {}  # the same maskers by absolute path as given: no resolve() per capture
 
 
-def robot_masker(model_path: str | Path, arm_joints: Mapping[str, Sequence[str]]) -> RobotMasker:
+def robot_masker(model_path: str | Path, arm_joints: Mapping[str, Sequence[str]],
+                 finger_joints: Mapping[str, Sequence[str]] | None = None) -> RobotMasker:
     """A shared :class:`RobotMasker` per (model, joints): compiling and the GL context are
     paid once per process."""
     joints = tuple((a, tuple(j)) for a, j in sorted(arm_joints.items()))
-    given = (str(model_path), joints)
+    fingers = tuple((a, tuple(j)) for a, j in sorted((finger_joints or {}).items()))
+    given = (str(model_path), joints, fingers)
     hit = _BY_ARGS.get(given)
     if hit is not None:
         return hit
-    key = (str(Path(model_path).resolve()), joints)
+    key = (str(Path(model_path).resolve()), joints, fingers)
     if key not in _MASKERS:
-        _MASKERS[key] = RobotMasker(model_path, arm_joints)
+        _MASKERS[key] = RobotMasker(model_path, arm_joints, finger_joints)
     if os.path.isabs(given[0]):  # a relative path may name another file after a chdir
         _BY_ARGS[given] = _MASKERS[key]
     return _MASKERS[key]
 
 
 RenderEntry = tuple[tuple, tuple, np.ndarray]
-"""(masker key: model path and arm joints, render key: camera, stride and joint state,
+"""(masker key: model path, arm joints and finger joints, render key: camera, stride and joint state,
 robot depth (h, w) float32)."""
 
 
@@ -180,8 +218,8 @@ def cached_renders() -> list[RenderEntry]:
 
 def load_renders(entries: Sequence[RenderEntry]) -> None:
     """Put renders from :func:`cached_renders` of another process into this one's maskers."""
-    for (model_path, arm_joints), rkey, depth in entries:
-        m = robot_masker(model_path, {a: list(j) for a, j in arm_joints})
+    for (model_path, arm_joints, finger_joints), rkey, depth in entries:
+        m = robot_masker(model_path, {a: list(j) for a, j in arm_joints}, {a: list(j) for a, j in finger_joints})
         m._cache[rkey] = depth
         if len(m._cache) > m._cache_size:
             m._cache.popitem(last=False)
