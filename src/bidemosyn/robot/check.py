@@ -42,15 +42,13 @@ class CheckReport(NamedTuple):
     n_plan: int
     plan_success: float
 
-    def summary(self) -> dict[str, float]:
-        """The figures of the CLI's JSON output (``plan_success``: share of blocked scenes planned)."""
-        return {
-            "ik_success": round(self.ik_success, 4),
-            "ik_ms_median": round(self.ik_ms_median, 4),
-            "validate_ms_median": round(self.validate_ms_median, 4),
-            "plan_ms_median": round(self.plan_ms_median, 4),
-            "plan_success": round(self.plan_success, 4),
-        }
+    def summary(self) -> dict[str, float | None]:
+        """The figures of the CLI's JSON output (``plan_success``: share of blocked scenes
+        planned); a median of no measured case is None (JSON null), never NaN."""
+        figures = {"ik_success": self.ik_success, "ik_ms_median": self.ik_ms_median,
+                   "validate_ms_median": self.validate_ms_median, "plan_ms_median": self.plan_ms_median,
+                   "plan_success": self.plan_success}
+        return {k: (round(v, 4) if np.isfinite(v) else None) for k, v in figures.items()}
 
 
 Progress = Callable[[str, int, int], None]
