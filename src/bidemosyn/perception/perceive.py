@@ -52,8 +52,7 @@ def build_segmenter(name: str, workcell: Any = None, seed: int = 0, **options: A
             cfg.setdefault("seed", seed)
             options["config"] = ClassicConfig(**cfg)
         if workcell is not None and "robot" not in options:
-            options["robot"] = robot_masker(workcell.model_path, {a: c.joints for a, c in workcell.arms.items()},
-                                            {a: c.gripper_joints for a, c in workcell.arms.items()})
+            options["robot"] = robot_masker(workcell)
     return make_segmenter(name, **options)
 
 

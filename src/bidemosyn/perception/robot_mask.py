@@ -1,9 +1,10 @@
 """Mask the robot's own arms and grippers out of a capture.
 
-The workcell's robot model is rendered from the capture's camera at the recorded joint
+The workcell's robot model (loaded as the robot package loads it: MJCF or URDF, mounted
+copies, generated grippers) is rendered from the capture's camera at the recorded joint
 state (MuJoCo segmentation + depth). A pixel belongs to the robot when a robot geom (a
-geom of a body whose name, or an ancestor's, starts with ``left_`` or ``right_``) is
-visible there and the capture's depth is not clearly in front of it (an object between the
+geom of a body under a world child that carries an arm joint, or of a body named
+``left_``/``right_``) is visible there and the capture's depth is not clearly in front of it (an object between the
 camera and the arm stays the object's). A render costs ~0.1 s at full size, so results are
 cached per (camera, joint state, stride).
 """
@@ -14,11 +15,14 @@ from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..capture import Camera
 from ..errors import InputError, SystemSetupError
+from ..robot.loading import load_spec
+from ..workcell import Workcell, load_workcell
 
 PREFIXES = ("left_", "right_")
 _CAM = "_bidemosyn_capture_cam"
@@ -28,7 +32,7 @@ class RobotMasker:
     """Renders the robot of a model file from any capture camera.
 
     Args:
-        model_path: MJCF of the workcell (or the robot alone).
+        model: an MJCF file of the robot, or an uncompiled ``mujoco.MjSpec`` of it.
         arm_joints: arm name -> joint names, in the order of ``robot_state.json``.
         finger_joints: arm name -> its gripper's finger joints. ``robot_state.json`` holds no
             finger positions, so the fingers are rendered at both ends of their ranges and
@@ -37,16 +41,19 @@ class RobotMasker:
         cache_size: number of renders kept.
     """
 
-    def __init__(self, model_path: str | Path, arm_joints: Mapping[str, Sequence[str]],
+    def __init__(self, model: str | Path | Any, arm_joints: Mapping[str, Sequence[str]],
                  finger_joints: Mapping[str, Sequence[str]] | None = None,
                  prefixes: Sequence[str] = PREFIXES, cache_size: int = 64):
         import mujoco
 
-        self.model_path = Path(model_path)
-        try:
-            spec = mujoco.MjSpec.from_file(str(self.model_path))
-        except Exception as exc:  # mujoco raises ValueError with the parser's message
-            raise InputError(f"robot model does not load ({exc})", self.model_path) from None
+        if isinstance(model, mujoco.MjSpec):
+            spec, self.model_path = model, Path(model.modelfiledir or ".")
+        else:
+            self.model_path = Path(model)
+            try:
+                spec = mujoco.MjSpec.from_file(str(self.model_path))
+            except Exception as exc:  # mujoco raises ValueError with the parser's message
+                raise InputError(f"robot model does not load ({exc})", self.model_path) from None
         spec.worldbody.add_camera(name=_CAM, pos=[0, 0, 1], quat=[1, 0, 0, 0], fovy=45)
         spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, 4096)
         spec.visual.global_.offheight = max(spec.visual.global_.offheight, 4096)
@@ -186,26 +193,25 @@ _MASKERS: dict[tuple, RobotMasker] = {}
 _BY_ARGS: dict[tuple, RobotMasker] = {}  # the same maskers by absolute path as given: no resolve() per capture
 
 
-def robot_masker(model_path: str | Path, arm_joints: Mapping[str, Sequence[str]],
-                 finger_joints: Mapping[str, Sequence[str]] | None = None) -> RobotMasker:
-    """A shared :class:`RobotMasker` per (model, joints): compiling and the GL context are
+def robot_masker(workcell: Workcell) -> RobotMasker:
+    """A shared :class:`RobotMasker` per workcell: loading, compiling and the GL context are
     paid once per process."""
-    joints = tuple((a, tuple(j)) for a, j in sorted(arm_joints.items()))
-    fingers = tuple((a, tuple(j)) for a, j in sorted((finger_joints or {}).items()))
-    given = (str(model_path), joints, fingers)
+    joints = tuple((a, tuple(c.joints)) for a, c in sorted(workcell.arms.items()))
+    fingers = tuple((a, tuple(c.gripper_joints)) for a, c in sorted(workcell.arms.items()))
+    given = (str(workcell.path), joints, fingers)
     hit = _BY_ARGS.get(given)
     if hit is not None:
         return hit
-    key = (str(Path(model_path).resolve()), joints, fingers)
+    key = (str(Path(workcell.path).resolve()), joints, fingers)
     if key not in _MASKERS:
-        _MASKERS[key] = RobotMasker(model_path, arm_joints, finger_joints)
+        _MASKERS[key] = RobotMasker(load_spec(workcell), dict(joints), dict(fingers))
     if os.path.isabs(given[0]):  # a relative path may name another file after a chdir
         _BY_ARGS[given] = _MASKERS[key]
     return _MASKERS[key]
 
 
 RenderEntry = tuple[tuple, tuple, np.ndarray]
-"""(masker key: model path, arm joints and finger joints, render key: camera, stride and joint state,
+"""(masker key: workcell file, arm joints and finger joints, render key: camera, stride and joint state,
 robot depth (h, w) float32)."""
 
 
@@ -218,8 +224,8 @@ def cached_renders() -> list[RenderEntry]:
 
 def load_renders(entries: Sequence[RenderEntry]) -> None:
     """Put renders from :func:`cached_renders` of another process into this one's maskers."""
-    for (model_path, arm_joints, finger_joints), rkey, depth in entries:
-        m = robot_masker(model_path, {a: list(j) for a, j in arm_joints}, {a: list(j) for a, j in finger_joints})
+    for (workcell_path, _, _), rkey, depth in entries:
+        m = robot_masker(load_workcell(workcell_path))
         m._cache[rkey] = depth
         if len(m._cache) > m._cache_size:
             m._cache.popitem(last=False)
