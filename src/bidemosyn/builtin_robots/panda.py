@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 from .packages import example_robot_data_dir
+from .table_pair import table_pair
 
 PANDA_HOME = [0.0, -0.5, 0.0, -2.2, 0.0, 1.7, 0.785]  # rad
 
@@ -27,19 +28,4 @@ def panda_pair() -> dict[str, Any]:
             "base_body": f"{p}panda_link0",
             "home": PANDA_HOME,
         }
-    return {
-        "name": "panda-pair",
-        "model": str(urdf),
-        "arms": arms,
-        # above the near long edge looking at the table, as the primary's main_cam
-        "camera": {"name": "main_cam", "width": 960, "height": 540,
-                   "pos": [0.0, -0.95, 1.0], "look_at": [0.0, 0.0, 0.0], "fovy": 60.0},
-        "table": {"center": [0.0, 0.0, 0.0], "size": [1.1, 0.7]},
-        "workspace": {"center": [0.0, 0.0], "size": [0.675, 0.615]},
-        "mounts": {
-            "left": {"prefix": "left_", "pos": [-0.55, 0.0, 0.0], "yaw_deg": 0.0},
-            "right": {"prefix": "right_", "pos": [0.55, 0.0, 0.0], "yaw_deg": 180.0},
-        },
-        "package_dirs": {"example-robot-data": str(root.parent)},
-        "robot_prefixes": ["left_", "right_"],
-    }
+    return table_pair("panda-pair", urdf, arms, 0.55, root.parent)

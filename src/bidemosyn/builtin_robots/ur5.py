@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from .packages import example_robot_data_dir
+from .table_pair import table_pair
 
 UR5_HOME = [-0.263, -1.763, 1.799, -1.607, -1.571, -0.263]  # rad: TCP 0.25 m above the table, 0.42 m in front of the base, pointing down (fingers closing across y)
 MOUNT_X = 0.62  # m: the bases stand just beyond the short edges
@@ -35,19 +36,4 @@ def ur5_pair() -> dict[str, Any]:
             "base_body": f"{p}base_link",
             "home": UR5_HOME,
         }
-    return {
-        "name": "ur5-pair",
-        "model": str(urdf),
-        "arms": arms,
-        "camera": {"name": "main_cam", "width": 960, "height": 540,
-                   "pos": [0.0, -0.95, 1.0], "look_at": [0.0, 0.0, 0.0], "fovy": 60.0},
-        "table": {"center": [0.0, 0.0, 0.0], "size": [1.1, 0.7]},
-        "workspace": {"center": [0.0, 0.0], "size": [0.675, 0.615]},
-        "mounts": {
-            "left": {"prefix": "left_", "pos": [-MOUNT_X, 0.0, 0.0], "yaw_deg": 0.0},
-            "right": {"prefix": "right_", "pos": [MOUNT_X, 0.0, 0.0], "yaw_deg": 180.0},
-        },
-        "grippers": grippers,
-        "package_dirs": {"example-robot-data": str(root.parent)},
-        "robot_prefixes": ["left_", "right_"],
-    }
+    return {**table_pair("ur5-pair", urdf, arms, MOUNT_X, root.parent), "grippers": grippers}
