@@ -60,6 +60,15 @@ def new_file(path: Path, option: str) -> Path:
     return path
 
 
+def emit_summary(data: Any, as_json: bool, message: str) -> None:
+    """A command's result: ``data`` as the one JSON document on stdout with ``--json``,
+    else ``message`` on stderr."""
+    if as_json:
+        emit_json(data)
+    else:
+        err_console.print(message)
+
+
 def emit_json(data: Any) -> None:
     """Write one JSON document to stdout."""
     sys.stdout.write(json.dumps(data, default=_default) + "\n")

@@ -8,7 +8,7 @@ from typing import Any
 import typer
 
 from ..dataset.writer import WriterConfig
-from .common import emit_json, err_console, handle_errors
+from .common import emit_json, emit_summary, err_console, handle_errors
 from .options import FIELDS, config_options
 
 
@@ -50,10 +50,7 @@ def register(app: typer.Typer) -> None:
 
             raise InputError(f"not a dataset dir (no {JOURNAL_NAME})", directory)
         report = DatasetWriter(directory, formats=writer["formats"], resume=True).finalize()
-        if as_json:
-            emit_json(report.to_json())
-        else:
-            err_console.print(f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes")
+        emit_summary(report.to_json(), as_json, f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes")
 
 
 def dataset_summary(directory: Path) -> dict:

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, err_console, handle_errors
+from .common import emit_json, emit_summary, err_console, handle_errors
 
 peer_app = typer.Typer(name="peer", help="Peer simulators: other projects' scenes and success checks.",
                        no_args_is_help=True, add_completion=False)
@@ -43,10 +43,7 @@ def demo(task: str = TASK, out: Path = typer.Option(..., "--out", help="demo dir
     res = write_demo(_task(task), out, seed)
     summary = {"task": task, "demo": str(res.path), "keyposes": res.keyposes,
                "peer_success": res.execution.success, "peer_reward": res.execution.max_reward}
-    if json:
-        emit_json(summary)
-    else:
-        err_console.print(f"wrote {res.path} ({res.keyposes} keyposes; peer reward {res.execution.max_reward})")
+    emit_summary(summary, json, f"wrote {res.path} ({res.keyposes} keyposes; peer reward {res.execution.max_reward})")
 
 
 @aloha_app.command()
@@ -62,10 +59,7 @@ def capture(task: str = TASK, count: int = typer.Option(..., "--count", min=1),
     t = _task(task)
     dirs = write_captures(t, out, count, seed, yaw_deg)
     summary = {"task": task, "captures": len(dirs), "out": str(out), "seed": seed, "yaw_deg": yaw_deg}
-    if json:
-        emit_json(summary)
-    else:
-        err_console.print(f"wrote {len(dirs)} captures into {out}")
+    emit_summary(summary, json, f"wrote {len(dirs)} captures into {out}")
 
 
 @aloha_app.command()

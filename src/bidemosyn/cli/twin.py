@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, err_console, handle_errors, new_file
+from .common import emit_json, emit_summary, err_console, handle_errors, new_file
 
 twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captures and the oracle.",
                        no_args_is_help=True, add_completion=False)
@@ -52,10 +52,7 @@ def demo(task: str = TASK, out: Path = typer.Option(..., "--out", help="demo dir
 
     res = write_demo(get_task(task), out, platform)
     summary = {"task": task, "demo": str(res.path), "keyposes": res.keyposes, "sim_s": res.execution.sim_time}
-    if json:
-        emit_json(summary)
-    else:
-        err_console.print(f"wrote {res.path} ({res.keyposes} keyposes)")
+    emit_summary(summary, json, f"wrote {res.path} ({res.keyposes} keyposes)")
 
 
 @twin_app.command()
@@ -81,10 +78,7 @@ def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folde
             write_capture_dir(scene, out / name, spec.meta(task_obj, platform, seed))
             written.append(name)
             bar.advance(job)
-    if json:
-        emit_json({"task": task, "split": split, "captures": len(written), "out": str(out)})
-    else:
-        err_console.print(f"wrote {len(written)} captures to {out}")
+    emit_summary({"task": task, "split": split, "captures": len(written), "out": str(out)}, json, f"wrote {len(written)} captures to {out}")
 
 
 @twin_app.command()
@@ -130,7 +124,4 @@ def replay(dataset: Path = typer.Argument(..., help="a synthesized dataset dir")
         job = bar.add_task("", total=None)
         report = replay_dataset(dataset, captures, progress=lambda i, n: bar.update(job, completed=i, total=n))
     doc = report.to_json()
-    if json:
-        emit_json(doc)
-    else:
-        err_console.print(f"replayed {doc['episodes']} episodes: {doc['succeeded']} succeeded ({doc['rate']:.1%})")
+    emit_summary(doc, json, f"replayed {doc['episodes']} episodes: {doc['succeeded']} succeeded ({doc['rate']:.1%})")
