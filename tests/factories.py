@@ -95,3 +95,13 @@ def scaled_robot(robot, s: float):
     from bidemosyn.robot import RobotModel
 
     return RobotModel(robot.workcell, spec)
+
+
+def project(m, d, cam: str, p: np.ndarray, w: int, h: int) -> np.ndarray:
+    """Pixel (u, v) of world point ``p`` in MuJoCo camera ``cam`` (looks along -z, y up)."""
+    c = m.camera(cam).id
+    R, t = d.cam_xmat[c].reshape(3, 3), d.cam_xpos[c]
+    x, y, z = R.T @ (p - t)
+    f = (h / 2) / np.tan(np.radians(m.cam_fovy[c]) / 2)
+    assert z < 0, "the point must be in front of the camera"
+    return np.array([w / 2 + f * x / -z, h / 2 - f * y / -z])

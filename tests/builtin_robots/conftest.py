@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.errors import MissingExtraError
+from tests.factories import project
 
 
 def load_or_skip(name: str):
@@ -31,16 +32,6 @@ def at_home(name: str):
             d.qpos[m.jnt_qposadr[m.joint(j).id]] = q
     mujoco.mj_forward(m, d)
     return wc, m, d
-
-
-def project(m, d, cam: str, p: np.ndarray, w: int, h: int) -> np.ndarray:
-    """Pixel (u, v) of world point ``p`` in MuJoCo camera ``cam`` (looks along -z, y up)."""
-    c = m.camera(cam).id
-    R, t = d.cam_xmat[c].reshape(3, 3), d.cam_xpos[c]
-    x, y, z = R.T @ (p - t)
-    f = (h / 2) / np.tan(np.radians(m.cam_fovy[c]) / 2)
-    assert z < 0, "the point must be in front of the camera"
-    return np.array([w / 2 + f * x / -z, h / 2 - f * y / -z])
 
 
 def assert_camera_sees_workspace_and_home_grippers(name: str) -> None:

@@ -10,6 +10,7 @@ from bidemosyn.demo import ARMS, Arm
 from bidemosyn.robot import RobotModel
 from bidemosyn.workcell import load_workcell
 from bidemosyn.twin.workcells import ASSETS
+from tests.factories import project
 from bidemosyn.twin.workcells import HUMANOID
 from bidemosyn.twin.workcells import humanoid_workcell_yaml
 from bidemosyn.twin.workcells import humanoid_xml
@@ -104,16 +105,6 @@ def test_scene_is_composable_with_added_bodies() -> None:
     assert d.qpos[-7:-4].tolist() == pytest.approx([0.1, 0, 0.05])
 
 
-def _project(m: mujoco.MjModel, d: mujoco.MjData, cam: str, p: np.ndarray, w: int, h: int) -> np.ndarray:
-    """Pixel (u, v) of world point ``p`` in MuJoCo camera ``cam`` (looks along -z, y up)."""
-    c = m.camera(cam).id
-    R, t = d.cam_xmat[c].reshape(3, 3), d.cam_xpos[c]
-    x, y, z = R.T @ (p - t)
-    f = (h / 2) / np.tan(np.radians(m.cam_fovy[c]) / 2)
-    assert z < 0, "the point must be in front of the camera"
-    return np.array([w / 2 + f * x / -z, h / 2 - f * y / -z])
-
-
 @pytest.mark.parametrize("name", ["primary", "humanoid"])
 def test_camera_sees_the_whole_workspace_and_the_home_grippers(name: str) -> None:
     wc, m, d = _at_home(name)
@@ -123,7 +114,7 @@ def test_camera_sees_the_whole_workspace_and_the_home_grippers(name: str) -> Non
     points = [np.array([cx + ax * sx / 2, cy + ay * sy / 2, 0.0]) for ax in (-1, 1) for ay in (-1, 1)]
     points += [d.site_xpos[m.site(arm.tcp_site).id] for arm in wc.arms.values()]
     for p in points:
-        u, v = _project(m, d, wc.camera.name, p, W, H)
+        u, v = project(m, d, wc.camera.name, p, W, H)
         assert 0 <= u <= W and 0 <= v <= H, f"{p} projects to ({u:.0f}, {v:.0f}), outside {W}x{H}"
 
 
