@@ -33,7 +33,8 @@ Optional keys that complete a description which lacks what the pipeline needs
 * a model without a geom named ``table`` gets one, its top at ``table.center``;
 * robot body pairs that touch at home get contact excludes (URDF and mounted models);
 * arm joints without a position actuator get one, and a missing ``gripper_actuator`` is
-  made from the ``gripper_joints`` (one 0..1 actuator on their tendon, 0 open).
+  made from the ``gripper_joints`` (one 0..1 actuator on their tendon, 0 open), whose fingers
+  then get the twin's finger physics (armature, damping, the pads' contact parameters).
 
 A collision mesh MuJoCo cannot read (COLLADA ``.dae``) becomes the convex hull of its vertices.
 Every body of a URDF model is gravity-compensated (``gravcomp``), like the twin's arms, so
@@ -302,17 +303,47 @@ def _add_missing_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
                 sign = 1.0 if abs(hi) >= abs(lo) else -1.0
                 strokes.append(max(abs(lo), abs(hi)))
                 tendon.wrap_joint(j, sign / len(arm.gripper_joints))
+            for j in arm.gripper_joints:
+                _as_twin_finger(scene.joint(j))
             act = scene.add_actuator(name=arm.gripper_actuator, target=tendon.name, trntype=mujoco.mjtTrn.mjTRN_TENDON)
             act.ctrlrange = [0, 1]
             act.ctrllimited = True
-            # the target stroke * (1 - ctrl) makes ctrl 0 open and ctrl 1 closed; the force
-            # saturates at 60 N on the tendon (30 N per finger) as on the twin's grippers
+            # the target stroke * (1 - 1.5 ctrl) makes ctrl 0 open and ctrl 1 closed; closed, it
+            # lies half a stroke past the fingers' closed end, so a closed gripper squeezes
+            # with the saturated 60 N on the tendon (30 N per finger) whatever it holds, as
+            # on the twin's grippers (a target at the closed end gave kp x the held width:
+            # 40 N on a 16 mm marker, 13 N once the soft contact had sunk in)
             kp, stroke = 5000.0, sum(strokes) / len(strokes)
             act.set_to_position(kp=kp, kv=20)
             act.forcerange = [-60.0, 60.0]
             act.forcelimited = True
-            act.gainprm[0] = -kp * stroke
+            act.gainprm[0] = -1.5 * kp * stroke
             act.biasprm[0] = kp * stroke
+
+
+FINGER_ARMATURE, FINGER_DAMPING = 0.05, 120.0
+"""kg (slide) and N s/m of each finger joint of a generated gripper actuator, as on the twin's
+grippers (``bidemosyn.twin.mjcf``)."""
+PAD_CONTACT = {"friction": [1.3, 0.02, 0.0005], "condim": 6, "solref": [0.004, 1.0],
+               "solimp": [0.95, 0.99, 0.001, 0.5, 2.0], "priority": 1}
+"""The contact of a generated gripper's finger geoms: the twin's finger pads'."""
+
+
+def _as_twin_finger(joint: Any) -> None:
+    """Give a URDF finger (``joint`` and the colliding geoms of its body and those below it) the
+    twin's finger physics. A URDF finger is a light body (15 g on the Panda) with MuJoCo's
+    default soft limits and contacts, whose penetration grows with force over mass: squeezed
+    with 30 N it slid 18 mm past its closed limit, through a 17 mm marker."""
+    joint.armature = max(float(joint.armature), FINGER_ARMATURE)
+    joint.damping[0] = max(float(joint.damping[0]), FINGER_DAMPING)
+    stack = [joint.parent]
+    while stack:
+        body = stack.pop()
+        stack.extend(body.bodies)
+        for g in body.geoms:
+            if g.contype or g.conaffinity:
+                for k, v in PAD_CONTACT.items():
+                    setattr(g, k, v)
 
 
 def _ensure_tcp_sites(spec: mujoco.MjSpec, workcell: Workcell) -> None:

@@ -17,9 +17,9 @@ from ..grid import Grid
 from ..objects import Marker, MarkerCap, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, at, down, kp, lifted
+from .poses import WORLD, at, down, fit_gripper, kp, lifted, tip_offset
 
-PAD_CLEAR = 0.029  # TCP height above the table for a top-down pinch: pad tips 4 mm clear
+PAD_CLEAR = 0.029  # TCP height above the table for a top-down pinch: the reference's pad tips 4 mm clear
 MIN_DEPTH = 0.008
 MAX_TILT_DEG = 20.0
 ALIGN_GAP = 0.03
@@ -57,10 +57,11 @@ class PlugPen(Task):
         T_m, T_c = scene.object_pose("marker"), scene.object_pose("cap")
         mi, ci = get_instance(scene.instances["marker"]), get_instance(scene.instances["cap"])
         z = scene.workcell.table_height + PAD_CLEAR
+        zl, zr = z + tip_offset(scene, "left"), z + tip_offset(scene, "right")  # tips 4 mm clear on any gripper
         yaw = lambda T: float(np.arctan2(T[1, 0], T[0, 0]))  # noqa: E731
         p_m = transform_points(T_m, [-mi.tip_len / 2 - 0.01, 0, 0])
-        gl = down("left", [p_m[0], p_m[1], z], yaw(T_m))
-        gr = down("right", [T_c[0, 3], T_c[1, 3], z], yaw(T_c))
+        gl = down("left", [p_m[0], p_m[1], zl], yaw(T_m))
+        gr = down("right", [T_c[0, 3], T_c[1, 3], zr], yaw(T_c))
         M_star = make_T(p=align_marker)
         al = M_star @ T_inv(T_m) @ gl
         C_star = make_T(p=transform_points(M_star, tip_end(mi)) + [ALIGN_GAP + ci.length / 2, 0, 0])
@@ -78,7 +79,7 @@ class PlugPen(Task):
             kp(9.0, al, 1, ins, 1),
         ]
         anchors = [(L, R)] * 4 + [(WORLD, mate)] * 2
-        return Script(keyposes, anchors)
+        return fit_gripper(scene, Script(keyposes, anchors))
 
     def check_success(self, scene: Scene) -> bool:
         mi, ci = get_instance(scene.instances["marker"]), get_instance(scene.instances["cap"])

@@ -7,13 +7,13 @@ TCP frames: z is the approach direction (out of the flange), the fingers close a
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from ...demo import ArmState, Keypose
+from ...demo import Arm, ArmState, Keypose
 from ...geometry import make_T, rot_x, rot_y, rot_z
-from .base import Anchor
+from .base import Anchor, Script
 
 # x_tcp, y_tcp, z_tcp as columns; fingers close along world y for yaw 0
 _DOWN = {
@@ -64,6 +64,126 @@ def at(scene: Any, p: np.ndarray) -> np.ndarray:
     return task_origin(scene)[: p.size] + p
 
 
+class Gripper(NamedTuple):
+    """An arm's open gripper as the scripts use it, measured from the workcell's model
+    (:func:`bidemosyn.robot.regions.finger_boxes`), metres in the TCP frame: ``axis`` the TCP
+    axis the fingers close along (0 x, 1 y), ``opening`` between the open fingers' inner faces,
+    ``length`` of the fingers along the approach (z), ``tip`` how far the finger tips reach past
+    the TCP, ``flange`` the TCP's distance from the arm's last joint and ``hand`` the box
+    ``(lo, hi)`` (3,) each round the collision geoms of the hand and its open fingers (the
+    bodies below the last arm joint), or None where it has none."""
+
+    axis: int
+    opening: float
+    length: float
+    tip: float
+    flange: float
+    hand: tuple[np.ndarray, np.ndarray] | None = None
+
+
+REFERENCE = Gripper(0, 0.080, 0.081, 0.025, 0.160)
+"""The gripper the scripts' figures were written for: the primary's (fingers closing along TCP
+x, 80 mm open, tips 25 mm past the TCP at the pad centre, TCP 0.16 m from the flange). The
+humanoid's is the same but 75 mm open."""
+
+_GRIPPERS: dict[tuple[str, str], Gripper] = {}
+
+
+def gripper(scene: Any, arm: str) -> Gripper:
+    """``arm``'s measured :class:`Gripper` on the scene's workcell (cached per workcell file).
+    Lengths are rounded to 0.1 mm, so a gripper built like :data:`REFERENCE` gives its
+    figures exactly and the scripts' arithmetic (``tip_offset``) stays bit-identical."""
+    key = (str(scene.workcell.path), arm)
+    if key not in _GRIPPERS:
+        import mujoco
+
+        from ...robot.model import RobotModel, collision_geoms, geom_corners, subtree
+        from ...robot.regions import finger_boxes
+
+        robot = RobotModel.from_workcell(scene.workcell)
+        a = robot.arms[Arm(arm)]
+        if len(a.gripper_qpos_adr) < 2:  # nothing to measure: take the reference's shape
+            w = float(scene.workcell.arms[arm].gripper_max_opening)
+            _GRIPPERS[key] = REFERENCE._replace(opening=round(w, 4))
+            return _GRIPPERS[key]
+        f = finger_boxes(robot, Arm(arm))
+        m, d = robot.model, mujoco.MjData(robot.model)
+        d.qpos[: len(robot.qpos0)] = robot.qpos0
+        d.qpos[a.qpos_adr] = a.home
+        mujoco.mj_kinematics(m, d)
+        R, p = d.site_xmat[a.tcp_site].reshape(3, 3), d.site_xpos[a.tcp_site]
+        d.qpos[a.gripper_qpos_adr] = a.gripper_open
+        mujoco.mj_kinematics(m, d)
+        flange = -float(((d.xanchor[int(a.joint_ids[-1])] - p) @ R)[2])
+        tip = max(f.first[1][2], f.second[1][2])
+        geoms = collision_geoms(m, subtree(m, int(m.jnt_bodyid[int(a.joint_ids[-1])])))
+        pts = np.concatenate([(geom_corners(m, d, g) - p) @ R for g in geoms])
+        _GRIPPERS[key] = Gripper(f.axis, round(f.opening, 4), round(f.length, 4), round(float(tip), 4), round(flange, 4),
+                                 (pts.min(axis=0), pts.max(axis=0)))
+    return _GRIPPERS[key]
+
+
+def hand_low(scene: Any, arm: str, T_world_tcp: np.ndarray) -> float:
+    """The lowest world z of ``arm``'s hand box (:class:`Gripper`) with its TCP at ``T_world_tcp``
+    (a pose in the script's tool frame, before :func:`fit_gripper`); -inf where unmeasured."""
+    g = gripper(scene, arm)
+    if g.hand is None:
+        return -np.inf
+    lo, hi = g.hand
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    tools = _tools(scene, arm)
+    R = T_world_tcp[:3, :3] @ (tools[0][:3, :3] if tools else np.eye(3))  # either turn: the box is about symmetric
+    return float(np.min(corners @ R[2]) + T_world_tcp[2, 3])
+
+
+def tip_offset(scene: Any, arm: str) -> float:
+    """Metres by which ``arm``'s finger tips reach farther past its TCP than the reference's
+    (0.0 on the primary and the humanoid, -15.5 mm on the Panda): add it to a top-down TCP
+    height written for the reference so that the tips end up equally far above the table."""
+    return gripper(scene, arm).tip - REFERENCE.tip
+
+
+def _tools(scene: Any, arm: str) -> tuple[np.ndarray, ...]:
+    """The (4, 4) turns about the TCP's z from a script's tool frame (fingers closing along x)
+    to ``arm``'s own: none when they agree, else the two that bring its closing axis onto x."""
+    axis = gripper(scene, arm).axis
+    if axis == 0:
+        return ()
+    if axis == 1:
+        return make_T(rot_z(np.pi / 2)), make_T(rot_z(-np.pi / 2))
+    raise ValueError(f"{arm} arm: its fingers close along the TCP's approach axis (z); no script can use it")
+
+
+def _turn(R_a: np.ndarray, R_b: np.ndarray) -> float:
+    """The angle (rad) of the rotation between two (3, 3) rotations."""
+    return float(np.arccos(np.clip((np.trace(R_a.T @ R_b) - 1) / 2, -1.0, 1.0)))
+
+
+def fit_gripper(scene: Any, script: Script) -> Script:
+    """``script`` (written for fingers closing along the TCP's x) for the scene's grippers: each
+    arm's poses are turned about their own z so that its fingers close along the script's x,
+    by +90 or -90 deg, whichever puts the arm's first scripted pose nearer its TCP now (the
+    wrist roll nearest home, as :func:`down` picks). A pose equal to the arm's TCP now (a
+    script's "stay at home") is the arm's own already and is kept. Unchanged (the same
+    object) where every gripper closes along x (the twin's platforms)."""
+    here = {a: scene.tcp_pose(a) for a in ("left", "right")}
+    tools: dict[str, np.ndarray | None] = {}
+    for a in here:
+        cands = _tools(scene, a)
+        moved = [k.arm(a).T_world_tcp for k in script.keyposes if not np.array_equal(k.arm(a).T_world_tcp, here[a])]
+        tools[a] = None if not cands or not moved else \
+            min(cands, key=lambda C: _turn(here[a][:3, :3], (moved[0] @ C)[:3, :3]))
+    if all(t is None for t in tools.values()):
+        return script
+
+    def fit(a: str, st: ArmState) -> ArmState:
+        if tools[a] is None or np.array_equal(st.T_world_tcp, here[a]):
+            return st
+        return ArmState(st.T_world_tcp @ tools[a], st.gripper, st.joints)
+
+    return Script([Keypose(k.t, fit("left", k.left), fit("right", k.right)) for k in script.keyposes], script.anchors)
+
+
 def kp(t: float, left: np.ndarray, lg: int, right: np.ndarray, rg: int) -> Keypose:
     return Keypose(float(t), ArmState(left, int(lg)), ArmState(right, int(rg)))
 
@@ -88,4 +208,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["WORLD", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "hand_low", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

@@ -19,7 +19,7 @@ from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, approach_y, at, backed, down, kp, lifted, side
+from .poses import WORLD, approach_y, at, backed, down, fit_gripper, hand_low, kp, lifted, side, tip_offset
 
 DROP_R = 0.0075
 FILL = 0.75
@@ -31,6 +31,8 @@ MOUTH_ABOVE_RIM = 0.035
 BOTTLE_GRASP_Z = 0.07
 SUCCESS_FRACTION = 0.5
 UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
+HAND_CLEAR = 0.02  # the pouring hand's lowest point stays this far above the table (the primary's: 22 mm)
+POUR_FROM = 7      # the keyposes from here on pour (the mug hovers, the bottle tilts)
 
 
 def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0) -> np.ndarray:
@@ -75,6 +77,17 @@ class Pouring(Task):
         return add_particles(spec, transform_points(T_b, bottle_fill(b, DROP_R, FILL, MAX_DROPS)), DROP_R)
 
     def script(self, scene: Scene) -> Script:
+        """The demo; where the left hand's box (:func:`~.poses.hand_low`), rolled with the
+        bottle, would come within ``HAND_CLEAR`` of the table (the Panda's hand is 0.21 m
+        wide along its closing axis), the mug hovers and the bottle pours higher by the
+        shortfall. The twin's grippers keep ``MUG_HOVER``."""
+        script = self._script(scene, MUG_HOVER)
+        low = min(hand_low(scene, "left", k.left.T_world_tcp) for k in script.keyposes[POUR_FROM:])
+        if low < scene.workcell.table_height + HAND_CLEAR:
+            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low)
+        return fit_gripper(scene, script)
+
+    def _script(self, scene: Scene, hover: float) -> Script:
         mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
         b, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
@@ -82,7 +95,7 @@ class Pouring(Task):
         # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
         gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z], approach_y(scene, "left"))
         in_hand = T_inv(T_b) @ gl
-        rim_z = z0 + MUG_HOVER + m.height
+        rim_z = z0 + hover + m.height
         mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
 
         def bottle_at(tilt_deg: float) -> np.ndarray:
@@ -94,8 +107,11 @@ class Pouring(Task):
         upright[0, 3] -= UPRIGHT_BACK
         tcp = lambda B: B @ in_hand  # noqa: E731
         # right: pinch the handle from above, lift, bring the cup axis to the pour point, hover
-        gr = down("right", transform_points(T_m, handle_grasp_point(m)), 0.0)
-        M_goal = make_T(T_m[:3, :3], [mug_target[0] - m.axis_x, mug_target[1], z0 + MUG_HOVER + m.height / 2])
+        p_handle = transform_points(T_m, handle_grasp_point(m))
+        if tip_offset(scene, "right"):  # shorter fingers reach as deep down the handle as the reference's
+            p_handle = p_handle + [0.0, 0.0, tip_offset(scene, "right")]
+        gr = down("right", p_handle, 0.0)
+        M_goal = make_T(T_m[:3, :3], [mug_target[0] - m.axis_x, mug_target[1], z0 + hover + m.height / 2])
         mug_hover = M_goal @ T_inv(T_m) @ gr
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [

@@ -22,7 +22,7 @@ from ..objects import CAP_GAP, CappedBottle, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, at, backed, down, kp, lifted, side
+from .poses import WORLD, at, backed, down, fit_gripper, kp, lifted, side
 
 HOLD_XY = np.array([-0.03, -0.02])
 HOLD_LIFT = 0.02
@@ -100,7 +100,7 @@ class Unscrew(Task):
                 add(t := t + 1.5, hold, 1, grip(k + 1, CAP_YAW_DEG), 0, WORLD, carried)
                 add(t := t + 1.0, hold, 1, grip(k + 1, CAP_YAW_DEG), 1, WORLD, carried)
         add(t + 2.0, hold, 1, lifted(grip(N_TWISTS, CAP_YAW_DEG + TWIST_DEG), 0.06), 1, WORLD, carried)
-        return Script(ks, an)
+        return fit_gripper(scene, Script(ks, an))
 
     def check_success(self, scene: Scene) -> bool:
         th = scene.threads["bottle"]
