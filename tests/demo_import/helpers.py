@@ -48,3 +48,11 @@ def assert_same_gripper_switches(stream, t, grip):
         want = t[np.flatnonzero(np.diff(grip[arm.value])) + 1] - t[0]
         assert len(got) == len(want) and np.all(np.abs(got - want) < 0.051), (arm.value, got, want)
         assert stream.gripper(arm)[0] == grip[arm.value][0] and stream.gripper(arm)[-1] == grip[arm.value][-1]
+
+
+def assert_matches_the_demo(loaded, p) -> None:
+    """An imported demo ``loaded`` against the exported ``pouring_log`` ``p``: the same keyposes
+    as the original stream gives, every demo.json keypose matched, the same gripper switches."""
+    assert_same_keyposes(loaded.keyposes, p.keyposes)
+    assert_covers_demo_keyposes(loaded.keyposes, p.demo.keyposes)
+    assert_same_gripper_switches(loaded.stream, p.t, p.grip)

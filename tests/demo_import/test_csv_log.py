@@ -7,7 +7,7 @@ from bidemosyn.demo_import.csv_log import read_csv_log
 from bidemosyn.errors import InputError
 from bidemosyn.robot import RobotModel
 
-from .helpers import assert_covers_demo_keyposes, assert_same_gripper_switches, assert_same_keyposes
+from .helpers import assert_matches_the_demo
 from .logs import write_csv
 
 
@@ -19,9 +19,7 @@ def test_a_csv_of_the_pouring_demo_gives_back_its_keyposes(pouring_log, tmp_path
     robot = RobotModel.from_workcell("primary")
     demo = build_demo([log], robot, parse_objects("bottle:left,mug:right"), task="pouring", workcell="primary")
     loaded = load_demo(write_demo_dir(demo, tmp_path / "imported"))
-    assert_same_keyposes(loaded.keyposes, p.keyposes)
-    assert_covers_demo_keyposes(loaded.keyposes, p.demo.keyposes)
-    assert_same_gripper_switches(loaded.stream, p.t, p.grip)
+    assert_matches_the_demo(loaded, p)
 
 
 @pytest.mark.parametrize("text, message", [

@@ -9,7 +9,7 @@ from bidemosyn.demo_import.lerobot import read_lerobot
 from bidemosyn.errors import InputError
 from bidemosyn.robot import RobotModel
 
-from .helpers import assert_covers_demo_keyposes, assert_same_gripper_switches, assert_same_keyposes
+from .helpers import assert_matches_the_demo
 from .logs import write_lerobot
 
 
@@ -22,9 +22,7 @@ def test_an_episode_of_a_lerobot_dataset_gives_back_the_keyposes(pouring_log, tm
     demo = build_demo([log], robot, parse_objects("bottle:left,mug:right"), task="pouring", workcell="primary",
                       config=ImportConfig(gripper_value="opening"))
     loaded = load_demo(write_demo_dir(demo, tmp_path / "imported"))
-    assert_same_keyposes(loaded.keyposes, p.keyposes)
-    assert_covers_demo_keyposes(loaded.keyposes, p.demo.keyposes)
-    assert_same_gripper_switches(loaded.stream, p.t, p.grip)
+    assert_matches_the_demo(loaded, p)
 
 
 def test_state_names_and_one_parquet_file_and_errors(pouring_log, tmp_path):

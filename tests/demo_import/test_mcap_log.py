@@ -6,7 +6,7 @@ from bidemosyn.demo_import.mcap_log import read_mcap
 from bidemosyn.errors import InputError
 from bidemosyn.robot import RobotModel
 
-from .helpers import assert_covers_demo_keyposes, assert_same_gripper_switches, assert_same_keyposes
+from .helpers import assert_matches_the_demo
 from .logs import write_mcap
 
 pytest.importorskip("mcap")
@@ -25,9 +25,7 @@ def test_an_mcap_with_one_joint_state_per_arm_gives_back_the_keyposes(pouring_lo
     robot = RobotModel.from_workcell("primary")
     demo = build_demo(logs, robot, parse_objects("bottle:left,mug:right"), task="pouring", workcell="primary")
     loaded = load_demo(write_demo_dir(demo, tmp_path / "imported"))
-    assert_same_keyposes(loaded.keyposes, p.keyposes)
-    assert_covers_demo_keyposes(loaded.keyposes, p.demo.keyposes)
-    assert_same_gripper_switches(loaded.stream, p.t, p.grip)
+    assert_matches_the_demo(loaded, p)
 
 
 def test_mcap_errors_name_the_file_and_topic(pouring_log, tmp_path):
