@@ -69,7 +69,7 @@ def test_validation_thresholds_load_with_defaults_and_in_their_units(tmp_path):
     p.write_text(WORKCELL + "validation: {min_singular_value: 0.002}\n")
     assert load_workcell(p).validation.min_singular_value == 0.002
     p.write_text(WORKCELL + "validation: {min_singular_value: -1}\n")
-    with pytest.raises(InputError, match="field 'validation'.*positive"):
+    with pytest.raises(InputError, match="field 'validation.min_singular_value'.*positive"):
         load_workcell(p)
     p.write_text(WORKCELL + "validation: {singularity: 0.1}\n")
     with pytest.raises(InputError, match="unknown key.*singularity"):

@@ -19,10 +19,15 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
-from .readers import as_array, as_transform, read_json, require, write_json_atomic
+from .readers import as_array, as_transform, read_bytes, read_json, require, write_json_atomic
 from .errors import InputError
 
 DEPTH_PNG_SCALE = 1000.0  # depth.png stores millimetres
+DEPTH_RANGE_M = (0.01, 100.0)
+"""The median valid depth (m) of a capture must lie in this range: no depth camera sees a
+scene closer than 1 cm or farther than 100 m, so a median outside it means the values are in
+other units (millimetres in ``depth.npy``, metres in ``depth.png``)."""
+NPY_MAGIC = b"\x93NUMPY"
 
 
 @dataclass(frozen=True)
@@ -110,6 +115,23 @@ def load_capture(directory: str | Path) -> Capture:
     return Capture(rgb=rgb, depth=depth, camera=camera, meta=meta, robot_joints=joints, path=d)
 
 
+def check_robot_joints(capture: Capture, workcell: Any) -> None:
+    """The capture's ``robot_state.json`` must fit the workcell's arms: one angle (rad) per
+    arm joint, arms named as in the workcell file. Raises :class:`InputError` naming the file
+    and field (``joints.left``) otherwise; a capture without joints passes."""
+    if not capture.robot_joints:
+        return
+    rs = (capture.path / "robot_state.json") if capture.path is not None else None
+    for arm, q in capture.robot_joints.items():
+        if arm not in workcell.arms:
+            raise InputError(f"unknown arm {arm!r}; the workcell's arms: {', '.join(workcell.arms)}", rs,
+                             f"joints.{arm}")
+        n = len(workcell.arms[arm].joints)
+        if len(q) != n:
+            raise InputError(f"expected {n} joint angles (rad) for arm {arm!r} of workcell {workcell.name!r}, "
+                             f"got {len(q)}", rs, f"joints.{arm}")
+
+
 def save_capture(capture: Capture, directory: str | Path, *, depth_format: str = "png") -> Path:
     """Write a capture dir. ``depth_format`` is ``png`` (uint16 mm) or ``npy`` (float32 m)."""
     d = Path(directory)
@@ -188,27 +210,55 @@ def _mm_to_m(raw: np.ndarray) -> np.ndarray:
     return depth
 
 
+def _check_depth_units(sample: np.ndarray, per_metre: float, path: Path, unit: str) -> None:
+    """An error when the median valid value of a depth ``sample`` (``per_metre`` units per
+    metre) lies outside :data:`DEPTH_RANGE_M`: the file holds other units than ``unit``."""
+    valid = sample[np.isfinite(sample) & (sample > 0)]
+    if valid.size == 0:
+        return
+    median_m = float(np.median(valid)) / per_metre
+    low, high = DEPTH_RANGE_M
+    if not low <= median_m <= high:
+        raise InputError(f"median depth reads as {median_m:g} m, outside the {low:g}-{high:g} m of any depth "
+                         f"camera; expected depth in {unit}", path)
+
+
 def _read_depth(d: Path, camera: Camera) -> np.ndarray:
     png, npy = d / "depth.png", d / "depth.npy"
     if png.is_file():
         import cv2
 
         raw = _imread(png, cv2.IMREAD_UNCHANGED)
-        if raw.ndim != 2 or raw.dtype not in (np.uint16, np.int32, np.uint8):
-            raise InputError(f"expected a single-channel uint16 PNG, got {raw.dtype} {raw.shape}", png)
+        if raw.ndim != 2 or raw.dtype not in (np.uint16, np.int32):
+            bits = f"{raw.dtype.itemsize * 8}-bit" if raw.dtype.kind in "ui" else str(raw.dtype)
+            chans = "single-channel" if raw.ndim == 2 else f"{raw.shape[2]}-channel"
+            raise InputError(f"a {chans} {bits} PNG; expected a single-channel 16-bit PNG (uint16) of depth in "
+                             "millimetres, 0 = no depth", png)
         depth = _mm_to_m(raw)
         src = png
         any_valid = bool(raw.any())  # 0 mm is the only invalid value: the raw image tells (cheaper)
+        if any_valid:
+            _check_depth_units(raw[::8, ::8], DEPTH_PNG_SCALE, png, "millimetres (uint16)")
     elif npy.is_file():
+        if read_bytes(npy)[:len(NPY_MAGIC)] != NPY_MAGIC:
+            raise InputError("not a NumPy .npy file; expected a 2-D float32 array of depth in metres "
+                             "(numpy.save)", npy)
         try:
-            depth = np.load(npy, allow_pickle=False).astype(np.float32)
-        except (ValueError, OSError) as exc:
-            raise InputError(f"not a readable .npy array ({exc})", npy) from None
-        if depth.ndim != 2:
-            raise InputError(f"expected a 2-D float array, got shape {depth.shape}", npy)
+            arr = np.load(npy, allow_pickle=False)
+        except (ValueError, OSError, EOFError):
+            raise InputError("a damaged or non-numeric .npy file; expected a 2-D float32 array of depth in "
+                             "metres (numpy.save)", npy) from None
+        if arr.dtype.kind != "f":
+            raise InputError(f"holds {arr.dtype} values; expected float32 depth in metres (a uint16 image in "
+                             "millimetres goes in depth.png)", npy)
+        if arr.ndim != 2:
+            raise InputError(f"expected a 2-D float32 array of depth in metres, got shape {arr.shape}", npy)
+        depth = arr.astype(np.float32)
         depth = np.where(depth > 0, depth, np.nan).astype(np.float32)
         src = npy
         any_valid = bool(np.any(np.isfinite(depth)))
+        if any_valid:
+            _check_depth_units(depth[::8, ::8], 1.0, npy, "metres (float32)")
     else:
         raise InputError("missing depth: expected depth.png (uint16 mm) or depth.npy (float32 m)", d)
     if depth.shape != (camera.height, camera.width):

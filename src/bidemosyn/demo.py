@@ -27,6 +27,10 @@ from .errors import InputError, UnknownNameError
 from .geometry import T_to_pose7, pose7_to_T
 
 DEMO_FORMAT = "bidemosyn.demo/1"
+POSITION_LIMIT_M = 100.0
+"""No TCP of a workcell lies this far (m) from its world origin: a larger coordinate is in
+other units or corrupt. The tighter check, each TCP within its arm's reach, needs the robot
+(:func:`bidemosyn.deconstruct.inputs.check_reach`)."""
 
 
 class Arm(str, Enum):
@@ -196,32 +200,58 @@ def save_demo(demo: Demonstration, directory: str | Path) -> Path:
 
 def load_stream(path: str | Path) -> Stream:
     """Load and validate ``stream.npz``."""
+    import zipfile
+
     path = Path(path)
+    expected = f"expected a .npz archive (numpy.savez) of the arrays {', '.join(Stream.KEYS)}"
+    if not zipfile.is_zipfile(path):
+        raise InputError(f"not a .npz archive; {expected}", path)
     try:
         npz = np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as exc:
-        raise InputError(f"not a readable .npz archive ({exc})", path) from None
+    except (ValueError, OSError, zipfile.BadZipFile):
+        raise InputError(f"a damaged .npz archive; {expected}", path) from None
     with npz:
         for key in Stream.KEYS:
             if key not in npz.files:
                 raise InputError("missing array", path, key)
-        t = as_array(npz["t"], (None,), path, "t")
+        t = as_array(_member(npz, "t", path), (None,), path, "t")
         n = len(t)
         if n < 2 or np.any(np.diff(t) <= 0):
             raise InputError("expected at least 2 strictly increasing times", path, "t")
         arrays = {"t": t}
         for arm in ("left", "right"):
-            pose = as_array(npz[f"{arm}_pose"], (n, 7), path, f"{arm}_pose")
+            pose = as_array(_member(npz, f"{arm}_pose", path), (n, 7), path, f"{arm}_pose")
+            bad = np.flatnonzero(np.abs(pose[:, :3]) > POSITION_LIMIT_M)
+            if bad.size:
+                raise InputError(f"position at row {bad[0] // 3} is more than {POSITION_LIMIT_M:g} m from the "
+                                 "world origin; expected metres", path, f"{arm}_pose")
             norms = np.linalg.norm(pose[:, 3:], axis=1)
             bad = np.flatnonzero(np.abs(norms - 1) > 1e-3)
             if bad.size:
                 raise InputError(f"quaternion at row {bad[0]} is not unit length", path, f"{arm}_pose")
             pose[:, 3:] /= norms[:, None]
-            grip = as_array(npz[f"{arm}_gripper"], (n,), path, f"{arm}_gripper")
+            grip = as_array(_member(npz, f"{arm}_gripper", path), (n,), path, f"{arm}_gripper")
             if not np.all(np.isin(grip, (0, 1))):
                 raise InputError("gripper commands must be 0 (open) or 1 (closed)", path, f"{arm}_gripper")
             arrays[f"{arm}_pose"], arrays[f"{arm}_gripper"] = pose, grip.astype(int)
     return Stream(**arrays)
+
+
+def _member(npz: Any, key: str, path: Path) -> np.ndarray:
+    """One array of an open ``.npz``; a damaged member or one of Python objects is an error
+    naming it."""
+    import zipfile
+
+    try:
+        return npz[key]
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile):
+        raise InputError("a damaged array or one of Python objects; expected numbers", path, key) from None
+
+
+def _check_position(p: np.ndarray, path: Path, field: str) -> None:
+    if np.any(np.abs(p) > POSITION_LIMIT_M):
+        raise InputError(f"position {p.tolist()} is more than {POSITION_LIMIT_M:g} m from the world origin; "
+                         "expected metres in the workcell's world frame", path, field)
 
 
 def _string(value: Any, path: Path, field: str) -> str:
@@ -248,6 +278,7 @@ def _objects(raw: Any, path: Path) -> list[DemoObject]:
 
 def _arm_state(raw: Any, path: Path, field: str) -> ArmState:
     pose = as_pose7(require(raw, "pose", path, field), path, f"{field}.pose")
+    _check_position(pose[:3], path, f"{field}.pose")
     grip = as_choice(require(raw, "gripper", path, field), (0, 1), path, f"{field}.gripper")
     joints = None
     if "joints" in raw:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -12,31 +13,96 @@ import numpy as np
 from .errors import InputError
 
 
-def read_json(path: Path) -> Any:
-    """Parse a JSON file; a missing or corrupt file raises :class:`InputError` naming it."""
+def read_bytes(path: Path) -> bytes:
+    """The bytes of a user's file; a missing or unreadable one raises :class:`InputError`
+    naming it (so that a per-capture loader rejects the capture instead of crashing)."""
     if not path.is_file():
         raise InputError("file not found", path)
     try:
-        return json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid JSON ({exc})", path) from None
+        return path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot be read ({exc.strerror or exc}); check its permissions", path) from None
+
+
+def read_text(path: Path) -> str:
+    """The UTF-8 text of a user's file (see :func:`read_bytes`)."""
+    try:
+        return read_bytes(path).decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start})", path) from None
+
+
+def read_json(path: Path) -> Any:
+    """Parse a JSON file; a missing or corrupt file raises :class:`InputError` naming it."""
+    text = read_text(path)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"not valid JSON at line {exc.lineno}, column {exc.colno} ({exc.msg})", path) from None
 
 
 def read_yaml_document(path: Path, fmt: str) -> dict:
     """Parse a YAML config file (safe loader: never executes code) whose ``format`` is ``fmt``."""
     import yaml
 
-    if not path.is_file():
-        raise InputError("file not found", path)
+    text = read_text(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise InputError(f"not valid YAML ({exc})", path) from None
+        raise InputError(f"not valid YAML {_yaml_problem(exc)}", path) from None
     if not isinstance(data, dict):
         raise InputError("expected a mapping at the top level", path)
     if data.get("format") != fmt:
         raise InputError(f"expected '{fmt}', got {data.get('format')!r}", path, "format")
     return data
+
+
+def _yaml_problem(exc: Exception) -> str:
+    """One line from a PyYAML error: where (1-based line and column) and what."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    what = " ".join(str(getattr(exc, "problem", None) or exc).split())
+    if mark is None:
+        return f"({what})"
+    return f"at line {mark.line + 1}, column {mark.column + 1} ({what})"
+
+
+def check_keys(obj: dict, valid: Iterable[str], path: Path | None, field: str) -> None:
+    """An :class:`InputError` naming the first key of ``obj`` not in ``valid`` (a typo) and
+    listing the valid names."""
+    valid = list(valid)
+    unknown = [k for k in obj if k not in valid]
+    if unknown:
+        where = f"{field}.{unknown[0]}" if field else str(unknown[0])
+        raise InputError(f"unknown key {unknown[0]!r}; valid keys: {', '.join(valid)}", path, where)
+
+
+def as_number(
+    value: Any, path: Path | None, field: str, *, integer: bool = False,
+    low: float | None = None, high: float | None = None, unit: str = "",
+) -> float | int:
+    """``value`` as a finite number (an ``int`` when ``integer``) within ``[low, high]``;
+    strings, booleans and NaN are rejected with the field and the expected range named."""
+    kind = "an integer" if integer else "a number"
+    rng = _range(low, high, unit)
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if integer and isinstance(value, float) and value.is_integer():
+        value = int(value)
+    if not ok or (integer and not isinstance(value, int)) or not np.isfinite(value):
+        raise InputError(f"expected {kind}{rng}, got {value!r}", path, field)
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise InputError(f"expected {kind}{rng}, got {value!r}", path, field)
+    return int(value) if integer else float(value)
+
+
+def _range(low: float | None, high: float | None, unit: str) -> str:
+    u = f" {unit}" if unit else ""
+    if low is not None and high is not None:
+        return f" in [{low:g}, {high:g}]{u}"
+    if low is not None:
+        return f" >= {low:g}{u}"
+    if high is not None:
+        return f" <= {high:g}{u}"
+    return f" ({unit})" if unit else ""
 
 
 def require(obj: Any, key: str, path: Path, field: str) -> Any:

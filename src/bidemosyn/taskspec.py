@@ -17,11 +17,12 @@ It holds no instance ground truth: only what a user knows about the categories.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .readers import read_yaml_document
+from .readers import as_number, check_keys, read_yaml_document
 from .errors import ConfigError, InputError
 
 TASK_FORMAT = "bidemosyn.task/1"
@@ -70,27 +71,71 @@ class TaskSpec:
     path: Path | None = None
 
 
+TOP_KEYS = ("format", "task", "segmenter", "objects", "deconstruction", "blocks")
+OBJECT_KEYS = ("category", "symmetry", "rests")
+BLOCK_KEYS = ("index", "label", "anchor")
+
+
 def load_task_spec(path: str | Path) -> TaskSpec:
-    """Load and validate a ``task.yaml``."""
+    """Load and validate a ``task.yaml``: every key known (a typo is an error listing the
+    valid keys), every value of its type."""
     path = Path(path)
     data = read_yaml_document(path, TASK_FORMAT)
-    if not isinstance(data.get("task"), str):
-        raise InputError("expected the task name as a string", path, "task")
+    check_keys(data, TOP_KEYS, path, "")
+    task = data.get("task")
+    if not isinstance(task, str) or not task:
+        raise InputError(f"expected the task name as a string, got {task!r}", path, "task")
+    segmenter = data.get("segmenter", "classic")
+    if not isinstance(segmenter, str) or not segmenter:
+        raise InputError(f"expected a segmenter name as a string, got {segmenter!r}", path, "segmenter")
+    raw_objects = _mapping(data.get("objects"), path, "objects", "object names to {category, symmetry, rests}")
     objects = {}
-    for name, raw in (data.get("objects") or {}).items():
-        objects[name] = _build(ObjectSpec, raw, path, f"objects.{name}")
-    blocks = tuple(_build(BlockOverride, raw, path, f"blocks[{i}]") for i, raw in enumerate(data.get("blocks") or []))
-    deco = data.get("deconstruction") or {}
-    if not isinstance(deco, dict):
-        raise InputError("expected a mapping of parameter names to numbers", path, "deconstruction")
+    for name, raw in raw_objects.items():
+        f = f"objects.{name}"
+        raw = _mapping(raw, path, f, "category, symmetry and rests")
+        check_keys(raw, OBJECT_KEYS, path, f)
+        if "category" not in raw:
+            raise InputError("missing required key", path, f"{f}.category")
+        for key, value in raw.items():
+            if not isinstance(value, str) or not value:
+                raise InputError(f"expected a string, got {value!r}", path, f"{f}.{key}")
+        objects[str(name)] = _build(ObjectSpec, raw, path, f)
+    raw_blocks = data.get("blocks") or []
+    if not isinstance(raw_blocks, list):
+        raise InputError("expected a list of {index, label, anchor} overrides", path, "blocks")
+    blocks = []
+    for i, raw in enumerate(raw_blocks):
+        f = f"blocks[{i}]"
+        raw = _mapping(raw, path, f, "index, label and anchor")
+        check_keys(raw, BLOCK_KEYS, path, f)
+        if "index" not in raw:
+            raise InputError("missing required key", path, f"{f}.index")
+        as_number(raw["index"], path, f"{f}.index", integer=True, low=0)
+        for key in ("label", "anchor"):
+            if key in raw and (not isinstance(raw[key], str) or not raw[key]):
+                raise InputError(f"expected a string, got {raw[key]!r}", path, f"{f}.{key}")
+        blocks.append(_build(BlockOverride, raw, path, f))
+    deco = _mapping(data.get("deconstruction"), path, "deconstruction", "parameter names to numbers")
     return TaskSpec(
-        task=data["task"],
-        segmenter=str(data.get("segmenter", "classic")),
+        task=task,
+        segmenter=segmenter,
         objects=objects,
-        deconstruction={str(k): float(v) for k, v in deco.items()},
-        blocks=blocks,
+        deconstruction={str(k): as_number(v, path, f"deconstruction.{k}") for k, v in deco.items()},
+        blocks=tuple(blocks),
         path=path,
     )
+
+
+def check_against_demo(spec: TaskSpec, task: str, names: Iterable[str]) -> None:
+    """A task spec must be the demo's: the same ``task``, and an entry only for an object the
+    demo has (``names``); otherwise an error naming the field and listing the demo's objects."""
+    names = list(names)
+    if spec.task != task:
+        raise InputError(f"task {spec.task!r} is not the demo's task {task!r}", spec.path, "task")
+    for name in spec.objects:
+        if name not in names:
+            raise InputError(f"the demo has no object {name!r}; its objects: {', '.join(names)}", spec.path,
+                             f"objects.{name}")
 
 
 def find_task_spec(demo_dir: str | Path) -> TaskSpec | None:
@@ -99,12 +144,17 @@ def find_task_spec(demo_dir: str | Path) -> TaskSpec | None:
     return load_task_spec(p) if p.is_file() else None
 
 
-def _build(cls: type, raw: Any, path: Path, field_name: str) -> Any:
+def _mapping(raw: Any, path: Path, field_name: str, what: str) -> dict:
+    """``raw`` as a mapping (None: empty), else an error naming the field."""
+    if raw is None:
+        return {}
     if not isinstance(raw, dict):
-        raise InputError("expected a mapping", path, field_name)
+        raise InputError(f"expected a mapping of {what}, got a {type(raw).__name__}", path, field_name)
+    return raw
+
+
+def _build(cls: type, raw: dict, path: Path, field_name: str) -> Any:
     try:
         return cls(**raw)
-    except TypeError as exc:
-        raise InputError(f"unexpected or missing key ({exc})", path, field_name) from None
-    except ValueError as exc:
-        raise InputError(str(exc), path, field_name) from None
+    except ConfigError as exc:
+        raise InputError(str(exc), path, f"{field_name}.{exc.setting}" if exc.setting else field_name) from None

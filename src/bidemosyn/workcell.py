@@ -39,9 +39,12 @@ import yaml
 from .builtin_robots import WORKCELLS as GENERATED
 from .builtin_robots.packages import cache_dir
 from .errors import ConfigError, InputError, UnknownNameError
-from .readers import read_yaml_document, write_text_atomic
+from .readers import as_number, read_yaml_document, write_text_atomic
 
 WORKCELL_FORMAT = "bidemosyn.workcell/1"
+MAX_IMAGE_SIDE = 16384
+"""Largest camera width or height (pixels) a workcell may give: a render buffer of that
+size already takes 1 GiB."""
 _ASSETS = Path(__file__).parent / "twin" / "assets"
 
 
@@ -185,11 +188,23 @@ def resolve_workcell(name_or_path: str | Path) -> Path:
     raise UnknownNameError("workcell (built-in name or path to a workcell.yaml)", str(name_or_path), workcell_names())
 
 
+def load_named_workcell(name_or_path: str | Path, named_in: Path | None, field: str = "workcell") -> Workcell:
+    """The workcell a file names (a demo's ``demo.json`` field ``workcell``): a name that is
+    neither built in nor a path is an :class:`InputError` naming that file and field and
+    listing the built-in names; an error inside the workcell file names the workcell file."""
+    try:
+        return load_workcell(name_or_path)
+    except UnknownNameError:
+        raise InputError(f"no workcell {str(name_or_path)!r}: expected a built-in name "
+                         f"({', '.join(workcell_names())}) or the path of a workcell.yaml (or of its folder)",
+                         named_in, field) from None
+
+
 def load_workcell(name_or_path: str | Path) -> Workcell:
     """Load and validate a workcell file."""
     path = resolve_workcell(name_or_path)
     data = read_yaml_document(path, WORKCELL_FORMAT)
-    model = path.parent / _get(data, "model", path, "")
+    model = path.parent / _name(_get(data, "model", path, ""), path, "model")
     if not model.is_file():
         raise InputError(f"robot model file not found: {model}", path, "model")
     arms_raw = _get(data, "arms", path, "")
@@ -197,30 +212,32 @@ def load_workcell(name_or_path: str | Path) -> Workcell:
         raise InputError("expected exactly the arms 'left' and 'right'", path, "arms")
     arms = {name: _arm(arms_raw[name], path, f"arms.{name}") for name in ("left", "right")}
     cam = _get(data, "camera", path, "")
+    if not isinstance(cam, dict):
+        raise InputError(f"expected a mapping (name, width, height, ...), got {cam!r}", path, "camera")
     placed = {}
     if "pos" in cam or "look_at" in cam:
         placed = {"pos": _floats(_get(cam, "pos", path, "camera"), 3, path, "camera.pos"),
                   "look_at": _floats(_get(cam, "look_at", path, "camera"), 3, path, "camera.look_at"),
-                  "fovy": float(cam.get("fovy", 60.0))}
+                  "fovy": as_number(cam.get("fovy", 60.0), path, "camera.fovy", low=1.0, high=179.0, unit="degrees")}
         if np.allclose(placed["pos"], placed["look_at"]):
             raise InputError("camera pos and look_at coincide", path, "camera.look_at")
-        if not 1.0 <= placed["fovy"] <= 179.0:
-            raise InputError(f"fovy must be in 1..179 degrees, got {placed['fovy']}", path, "camera.fovy")
-    camera = CameraConfig(str(_get(cam, "name", path, "camera")), int(cam.get("width", 960)), int(cam.get("height", 540)),
-                          **placed)
+    size = {k: as_number(cam.get(k, d), path, f"camera.{k}", integer=True, low=1, high=MAX_IMAGE_SIDE, unit="pixels")
+            for k, d in (("width", 960), ("height", 540))}
+    camera = CameraConfig(_name(_get(cam, "name", path, "camera"), path, "camera.name"), size["width"],
+                          size["height"], **placed)
     table_raw = _get(data, "table", path, "")
     center = _floats(_get(table_raw, "center", path, "table"), 3, path, "table.center")
-    table = Rect((center[0], center[1]), _floats(_get(table_raw, "size", path, "table"), 2, path, "table.size"))
+    table = Rect((center[0], center[1]), _sizes(_get(table_raw, "size", path, "table"), path, "table.size"))
     ws_raw = _get(data, "workspace", path, "")
     workspace = Rect(
         _floats(_get(ws_raw, "center", path, "workspace"), 2, path, "workspace.center"),
-        _floats(_get(ws_raw, "size", path, "workspace"), 2, path, "workspace.size"),
+        _sizes(_get(ws_raw, "size", path, "workspace"), path, "workspace.size"),
     )
     _warn_obsolete(data, path)
     validation = _validation(data.get("validation", {}), path)
     known = {"format", "name", "model", "arms", "camera", "table", "workspace", "validation"} | set(OBSOLETE_KEYS)
     return Workcell(
-        name=str(data.get("name", path.parent.name)),
+        name=_name(data.get("name", path.parent.name), path, "name"),
         model_path=model.resolve(),
         arms=arms,
         camera=camera,
@@ -256,10 +273,11 @@ def _validation(raw: Any, path: Path) -> ValidationLimits:
     unknown = sorted(set(raw) - set(fields) - {"min_manipulability"})
     if unknown:
         raise InputError(f"unknown key(s) {unknown}; valid: {sorted(ValidationLimits.__dataclass_fields__)}", path, "validation")
+    values = {k: as_number(v, path, f"validation.{k}") for k, v in fields.items()}
     try:
-        return ValidationLimits(**{k: float(v) for k, v in fields.items()})
-    except (TypeError, ValueError) as exc:
-        raise InputError(str(exc), path, "validation") from None
+        return ValidationLimits(**values)
+    except ConfigError as exc:
+        raise InputError(str(exc), path, f"validation.{exc.setting}" if exc.setting else "validation") from None
 
 
 def _get(obj: Any, key: str, path: Path, field: str) -> Any:
@@ -267,6 +285,14 @@ def _get(obj: Any, key: str, path: Path, field: str) -> Any:
     if not isinstance(obj, dict) or key not in obj:
         raise InputError("missing required key", path, name)
     return obj[key]
+
+
+def _sizes(value: Any, path: Path, field: str) -> tuple[float, float]:
+    """An x/y extent: 2 positive numbers (m)."""
+    vals = _floats(value, 2, path, field)
+    if min(vals) <= 0:
+        raise InputError(f"expected 2 positive extents in metres, got {value!r}", path, field)
+    return vals
 
 
 def _floats(value: Any, n: int, path: Path, field: str) -> tuple[float, ...]:
@@ -284,15 +310,26 @@ def _arm(raw: Any, path: Path, field: str) -> ArmConfig:
     if not isinstance(joints, list) or not joints or not all(isinstance(j, str) for j in joints):
         raise InputError("expected a non-empty list of joint names", path, f"{field}.joints")
     home = _floats(_get(raw, "home", path, field), len(joints), path, f"{field}.home")
+    fingers = raw.get("gripper_joints", [])
+    if not isinstance(fingers, list) or not all(isinstance(j, str) for j in fingers):
+        raise InputError(f"expected a list of finger joint names, got {fingers!r}", path, f"{field}.gripper_joints")
     try:
         return ArmConfig(
             joints=tuple(joints),
-            tcp_site=str(_get(raw, "tcp_site", path, field)),
-            gripper_actuator=str(_get(raw, "gripper_actuator", path, field)),
-            base_body=str(_get(raw, "base_body", path, field)),
+            tcp_site=_name(_get(raw, "tcp_site", path, field), path, f"{field}.tcp_site"),
+            gripper_actuator=_name(_get(raw, "gripper_actuator", path, field), path, f"{field}.gripper_actuator"),
+            base_body=_name(_get(raw, "base_body", path, field), path, f"{field}.base_body"),
             home=home,
-            gripper_joints=tuple(raw.get("gripper_joints", ())),
-            gripper_max_opening=float(raw.get("gripper_max_opening", 0.08)),
+            gripper_joints=tuple(fingers),
+            gripper_max_opening=as_number(raw.get("gripper_max_opening", 0.08), path, f"{field}.gripper_max_opening",
+                                          unit="m"),
         )
-    except ValueError as exc:
-        raise InputError(str(exc), path, field) from None
+    except ConfigError as exc:
+        raise InputError(str(exc), path, f"{field}.{exc.setting}" if exc.setting else field) from None
+
+
+def _name(value: Any, path: Path, field: str) -> str:
+    """A model element's name: a non-empty string."""
+    if not isinstance(value, str) or not value:
+        raise InputError(f"expected a name (a non-empty string), got {value!r}", path, field)
+    return value

@@ -15,7 +15,7 @@ from tests.perception.perception_scenes import pouring
 
 def _demo_dir(tmp_path, obs, task_yaml=True, prompts=("bottle", "mug")):
     state = ArmState(np.eye(4), 0)
-    demo = Demonstration("pouring", "no-such-workcell",
+    demo = Demonstration("pouring", "primary",
                          [DemoObject("bottle", prompts[0], Arm.LEFT), DemoObject("mug", prompts[1], Arm.RIGHT)],
                          [Keypose(0.0, state, state), Keypose(1.0, state, state)])
     d = save_demo(demo, tmp_path / "demo")

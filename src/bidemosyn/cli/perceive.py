@@ -7,41 +7,43 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, err_console, handle_errors, new_file
-
-
-def _workcell(name: str):
-    from ..errors import BiDemoSynError
-    from ..workcell import load_workcell
-
-    try:
-        return load_workcell(name)
-    except BiDemoSynError as exc:
-        err_console.print(f"[yellow]warning:[/] workcell '{name}' not loaded ({exc}); using the default "
-                          "workspace and no robot mask", highlight=False, soft_wrap=True)
-        return None
+from .common import emit_json, handle_errors, new_file
 
 
 def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None,
                  weights: Path | None = None) -> tuple[dict, object, dict]:
-    """Perceive the demo's observation and the capture; returns (json doc, capture, estimates)."""
-    from ..capture import load_capture
+    """Perceive the demo's observation and the capture; returns (json doc, capture, estimates).
+
+    Every input is checked before any perception runs: the demo, its task spec and its
+    workcell (a named workcell that does not load is an error), ``--segmenter``,
+    ``--weights``, the capture and both frames' ``robot_state.json`` against the workcell."""
+    from ..capture import check_robot_joints, load_capture
     from ..demo import load_demo
     from ..errors import InputError
     from ..geometry import T_to_pose7
     from ..perception import align, perceive
+    from ..perception.segment import segmenter_names
     from ..perception.specs import specs_from_demo
+    from ..workcell import load_named_workcell
 
+    if segmenter is not None and segmenter not in segmenter_names():
+        raise InputError(f"unknown segmenter {segmenter!r}; valid names: {', '.join(segmenter_names())}",
+                         field="--segmenter")
+    if weights is not None and not weights.exists():
+        raise InputError("not found; --weights takes a local weights file or folder", weights)
     demo = load_demo(demo_dir)
-    specs, task_seg = specs_from_demo(demo)
-    name = segmenter or task_seg or "classic"
     obs = demo.observation_dir
     if obs is None:
         raise InputError("the demo has no observation/ capture dir (its first RGB-D frame)", Path(demo_dir))
-    wc = _workcell(demo.workcell) if demo.workcell else None
-    options = {"weights": weights} if weights is not None and name in ("florence2-sam2", "yoloe") else {}
-    demo_est = perceive(load_capture(obs), specs, name, workcell=wc, **options)
+    specs, task_seg = specs_from_demo(demo)
+    name = segmenter or task_seg or "classic"
+    wc = load_named_workcell(demo.workcell, demo.path / "demo.json")
     capture = load_capture(capture_dir)
+    check_robot_joints(capture, wc)
+    observation = load_capture(obs)
+    check_robot_joints(observation, wc)
+    options = {"weights": weights} if weights is not None and name in ("florence2-sam2", "yoloe") else {}
+    demo_est = perceive(observation, specs, name, workcell=wc, **options)
     est = perceive(capture, specs, name, reference=demo_est, workcell=wc, **options)
     doc = {"objects": {n: {"pose": T_to_pose7(e.T_world_obj).tolist(), "size": e.size.tolist(),
                            "points": int(len(e.points)),

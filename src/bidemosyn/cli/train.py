@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any, Optional
 
 import typer
 
+from ..errors import InputError
 from ..policy.config import PolicyConfig, TrainConfig
 from .common import emit_json, err_console, handle_errors
 from .options import FIELDS, config_options
@@ -27,7 +29,8 @@ def register(app: typer.Typer) -> None:
         train_fields: dict[str, Any] = FIELDS,
         policy_fields: dict[str, Any] = FIELDS,
         resume: bool = typer.Option(False, "--resume", help="Continue RUN_DIR/checkpoint.pt (its config) up to "
-                                    "--epochs; of the config options only --epochs, --device and --threads apply."),
+                                    "--epochs; of the config options only --epochs, --device and --threads may "
+                                    "change, any other given with a different value is refused."),
         stop_at: Optional[int] = typer.Option(None, "--stop-at", help="End this run after epoch N (continue with --resume)."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as one JSON document."),
     ) -> None:
@@ -40,16 +43,22 @@ def register(app: typer.Typer) -> None:
         from ..policy.train import train as run_train
 
         epochs = train_fields["epochs"]
+        if stop_at is not None and stop_at < 1:
+            raise InputError(f"expected an epoch >= 1, got {stop_at}", field="--stop-at")
+        if out.exists() and not out.is_dir():
+            raise InputError("is a file; --out takes a run folder (new, or the run to --resume)", out)
         if resume:
-            saved = TrainConfig.from_json(load_checkpoint(out)["train_config"])
-            cfg = replace(saved, epochs=saved.epochs if epochs is None else epochs, device=train_fields["device"],
-                          threads=train_fields["threads"])
+            state = load_checkpoint(out)
+            saved = TrainConfig.from_json(state["train_config"])
+            _refuse_conflicts(saved, state, dataset, train_fields, policy_fields)
+            cfg = _named(lambda: replace(saved, epochs=saved.epochs if epochs is None else epochs,
+                                         device=train_fields["device"], threads=train_fields["threads"]))
         else:
             d = schedule_defaults(schedule, policy_fields["policy"])
             if epochs is None:
                 d["epochs"] = epochs_for(schedule, policy_fields["policy"], count_episodes(dataset))
-            pcfg = PolicyConfig(**_or_schedule(policy_fields, d))
-            cfg = TrainConfig(**_or_schedule(train_fields, d), policy=pcfg)
+            pcfg = _named(lambda: PolicyConfig(**_or_schedule(policy_fields, d)))
+            cfg = _named(lambda: TrainConfig(**_or_schedule(train_fields, d), policy=pcfg))
         err_console.print(f"training {cfg.policy.policy} ({cfg.policy.points} points, batch {cfg.batch_size}, "
                           f"{cfg.epochs} epochs, {cfg.device}) -> {out}", highlight=False)
         res = run_train(dataset, out, cfg, resume=resume, stop_at=stop_at)
@@ -63,6 +72,57 @@ def register(app: typer.Typer) -> None:
                 f"done: {res.steps} steps, loss {res.final_loss:.4f}, {res.samples_per_s:.0f} samples/s; "
                 f"train-set keypose error {res.offline['position_m'] * 1000:.1f} mm / "
                 f"{res.offline['rotation_rad']:.3f} rad -> {res.run_dir}", highlight=False)
+
+
+RESUMABLE = ("epochs", "device", "threads")
+"""The settings a resumed run may change; every other one is the checkpoint's."""
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _named(build: Callable[[], Any]) -> Any:
+    """``build()``, with an :class:`InputError` about a config field re-raised naming its
+    command-line option (``field 'batch_size'`` -> ``--batch-size``)."""
+    try:
+        return build()
+    except InputError as exc:
+        if exc.field is None or exc.path is not None:
+            raise
+        msg = str(exc).split(": ", 1)[-1]
+        raise InputError(msg, field=_flag(exc.field)) from None
+
+
+def _refuse_conflicts(saved: TrainConfig, state: dict[str, Any], dataset: Path, train_fields: dict[str, Any],
+                      policy_fields: dict[str, Any]) -> None:
+    """With ``--resume``: an error naming the first option given on the command line whose
+    value differs from the run being resumed (its checkpoint's config and dataset)."""
+    import click
+    from click.core import ParameterSource
+
+    from ..policy.data import zarr_path
+
+    ctx = click.get_current_context(silent=True)
+    if ctx is None:
+        return
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE
+
+    if given("schedule"):
+        raise InputError("a resumed run keeps its checkpoint's settings; --schedule applies to a new run only "
+                         "(leave it out, or train into a new --out)", field="--schedule")
+    stored = state.get("dataset")
+    if stored and zarr_path(dataset).resolve() != Path(stored).resolve():
+        raise InputError(f"the run being resumed trained on {stored}, not {zarr_path(dataset)}; give that "
+                         "--dataset, or train into a new --out", field="--dataset")
+    for values, config in ((train_fields, saved), (policy_fields, saved.policy)):
+        for name, value in values.items():
+            if name in RESUMABLE or not given(name) or value == getattr(config, name):
+                continue
+            raise InputError(f"{value!r} conflicts with the run being resumed, which has {getattr(config, name)!r}; "
+                             f"leave {_flag(name)} out to continue it, or train into a new --out", field=_flag(name))
 
 
 def _or_schedule(values: dict[str, Any], schedule: dict[str, Any]) -> dict[str, Any]:

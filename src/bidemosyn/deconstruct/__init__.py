@@ -12,8 +12,8 @@ from dataclasses import replace
 from typing import NamedTuple
 
 from ..demo import Arm, Demonstration
-from ..errors import InputError
-from ..taskspec import TaskSpec
+from ..errors import ConfigError, InputError
+from ..taskspec import TaskSpec, check_against_demo
 from .aeps import AEP, CollisionFree, always_free, arm_aeps
 from .labels import INVARIANT, VARIABLE, WORLD, ArmLabel, Transition, label_transitions
 from .motion import Kind, state_distance, transition_kind
@@ -76,6 +76,8 @@ def deconstruct(
     """Blocks, AEPs and labels of a demo. ``spec`` may override parameters and labels."""
     if params is None:
         params = DeconstructionParams()
+    if spec is not None:
+        check_against_demo(spec, demo.task, [o.name for o in demo.objects])
     if spec is not None and spec.deconstruction:
         unknown = set(spec.deconstruction) - set(DeconstructionParams.names())
         if unknown:
@@ -85,8 +87,8 @@ def deconstruct(
             )
         try:
             params = replace(params, **spec.deconstruction)
-        except ValueError as exc:
-            raise InputError(str(exc), spec.path, "deconstruction") from None
+        except ConfigError as exc:
+            raise InputError(str(exc), spec.path, f"deconstruction.{exc.setting}" if exc.setting else "deconstruction") from None
     kps = demo.keyposes
     transitions = _fill_pauses(label_transitions(kps, demo.objects, params))
     runs = _runs(transitions)

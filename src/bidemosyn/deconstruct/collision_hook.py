@@ -1,4 +1,4 @@
-"""Optional inputs of the deconstruction: the collision hook from the demo's workcell."""
+"""The demo's workcell for the deconstruction: its reach check and the collision hook."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from typing import NamedTuple
 
 from . import CollisionFree, always_free
 from ..demo import Demonstration
-from ..errors import BiDemoSynError
-from ..workcell import load_workcell
+from ..workcell import load_named_workcell
+from .inputs import check_reach
 
 
 class CollisionHook(NamedTuple):
@@ -18,15 +18,19 @@ class CollisionHook(NamedTuple):
 
 
 def collision_hook_for(demo: Demonstration) -> CollisionHook:
-    """The workcell's collision hook for Eq. 6, or the always-free hook and a note saying why.
+    """The workcell's collision hook for Eq. 6, after checking every TCP of the demo against
+    its arm's reach (:func:`~.inputs.check_reach`).
 
-    Deconstruction needs only ``demo.json``: a workcell that cannot be loaded never makes it
-    fail, it only disables the collision check.
+    The demo names its workcell: one that cannot be loaded (a missing or broken file, an
+    unknown name) is an :class:`~bidemosyn.errors.InputError`, as in every command. Only a
+    robot stack that cannot be imported (a missing optional package) gives the always-free
+    hook and a note saying why.
     """
+    wc = load_named_workcell(demo.workcell, demo.path / "demo.json" if demo.path is not None else None)
     try:  # the robot stack is imported here: if it cannot load, only the check is off
-        from ..robot import make_collision_free_hook  # type: ignore[attr-defined]
-
-        wc = load_workcell(demo.workcell)
-    except (ImportError, BiDemoSynError) as exc:
+        from ..robot import RobotModel, make_collision_free_hook  # type: ignore[attr-defined]
+    except ImportError as exc:
         return CollisionHook(always_free, f"AEPs without collision check ({exc})")
-    return CollisionHook(make_collision_free_hook(wc))
+    robot = RobotModel.from_workcell(wc)
+    check_reach(demo, robot)
+    return CollisionHook(make_collision_free_hook(robot))

@@ -9,7 +9,8 @@ Both are frozen dataclasses checked in ``__post_init__``; a bad value raises
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+import math
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from ..errors import InputError, UnknownNameError
@@ -23,8 +24,32 @@ DEVICES = ("cpu", "cuda")
 
 
 def _positive(name: str, value: float, hint: str = "") -> None:
-    if not value > 0:
-        raise InputError(f"must be > 0, got {value}{'; ' + hint if hint else ''}", field=name)
+    if not value > 0 or not math.isfinite(value):
+        raise InputError(f"must be > 0 and finite, got {value}{'; ' + hint if hint else ''}", field=name)
+
+
+LIMITS = {
+    "points": 65536, "encoder_hidden": 4096, "encoder_layers": 64, "obs_dim": 4096, "state_embed": 4096,
+    "arm_channels": 4096, "fused_channels": 8192, "diffusion_steps": 10000, "objects": 64,
+    "epochs": 100_000, "batch_size": 65536, "warmup_steps": 10_000_000, "checkpoint_every": 100_000,
+    "threads": 1024,
+}
+"""The largest value of each size setting (a count; the field help states it): a size beyond it
+would only run the machine out of memory or time, so it is refused before any work starts."""
+
+
+def _types(obj: Any) -> None:
+    """Every field of the dataclass ``obj`` of its declared scalar type (bool, int, float, str)
+    and within :data:`LIMITS`; numbers finite."""
+    for f in fields(obj):
+        value, tp = getattr(obj, f.name), f.type
+        if tp in ("int", int) and (not isinstance(value, int) or isinstance(value, bool)):
+            raise InputError(f"expected an integer, got {value!r}", field=f.name)
+        if tp in ("float", float):
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+                raise InputError(f"expected a finite number, got {value!r}", field=f.name)
+        if f.name in LIMITS and value > LIMITS[f.name]:
+            raise InputError(f"must be at most {LIMITS[f.name]}, got {value}", field=f.name)
 
 
 @dataclass(frozen=True)
@@ -76,17 +101,17 @@ class PolicyConfig:
     """
 
     policy: str = field(default="dp3", metadata={"help": "dp3 | equibot"})
-    points: int = field(default=512, metadata={"help": "Points per cloud fed to the encoder."})
+    points: int = field(default=512, metadata={"help": "Points per cloud fed to the encoder, 1 to 65536."})
     encoder_hidden: int = field(default=64, metadata={
-        "help": "dp3: PointNet base width; equibot: vector-neuron channels."})
-    encoder_layers: int = field(default=4, metadata={"help": "Equivariant layers (equibot)."})
-    obs_dim: int = field(default=128, metadata={"help": "Size of the point-cloud embedding."})
-    state_embed: int = field(default=64, metadata={"help": "Output size of the proprioception MLP."})
+        "help": "dp3: PointNet base width; equibot: vector-neuron channels; 1 to 4096."})
+    encoder_layers: int = field(default=4, metadata={"help": "Equivariant layers (equibot), 1 to 64."})
+    obs_dim: int = field(default=128, metadata={"help": "Size of the point-cloud embedding, 1 to 4096."})
+    state_embed: int = field(default=64, metadata={"help": "Output size of the proprioception MLP, 1 to 4096."})
     arm_channels: int = field(default=32, metadata={
-        "help": "UNet channels per arm in the early, per-arm stage (a multiple of 4)."})
+        "help": "UNet channels per arm in the early, per-arm stage (a multiple of 4, up to 4096)."})
     fused_channels: int = field(default=128, metadata={
-        "help": "UNet channels in the deeper stage that fuses both arms (a multiple of 8)."})
-    diffusion_steps: int = field(default=100, metadata={"help": "Training noise levels (cosine schedule)."})
+        "help": "UNet channels in the deeper stage that fuses both arms (a multiple of 8, up to 8192)."})
+    diffusion_steps: int = field(default=100, metadata={"help": "Training noise levels (cosine schedule), 1 to 10000."})
     inference_steps: int = field(default=8, metadata={"help": "DDIM steps at inference (<= diffusion steps)."})
     rho: float = field(default=0.5, metadata={
         "help": "Coordination strength of the noise covariance, in [0, 1]."})
@@ -96,7 +121,7 @@ class PolicyConfig:
         "help": "Diagonal added to the noise covariance (> 0: bounds the Mahalanobis weight)."})
     frame: str = field(default="objects", metadata={
         "help": "EquiBot canonical frame: objects | sim3 | gravity | translation."})
-    objects: int = field(default=2, metadata={"help": "Objects in the cloud (EquiBot --frame objects)."})
+    objects: int = field(default=2, metadata={"help": "Objects in the cloud (EquiBot --frame objects), 1 to 64."})
     rotations: str = field(default="steps", metadata={"help": "EquiBot objects: orientations as steps | start."})
     extents: bool = field(default=False, metadata={"help": "EquiBot objects: feed the objects' extents."})
     object_yaw: bool = field(default=False, metadata={
@@ -108,6 +133,7 @@ class PolicyConfig:
         "help": "EquiBot objects: clip the standardised invariants to +-Z training std (0 = off)."})
 
     def __post_init__(self) -> None:
+        _types(self)
         if self.policy not in POLICIES:
             raise UnknownNameError("policy", self.policy, POLICIES)
         if self.frame not in FRAMES:
@@ -161,22 +187,23 @@ class TrainConfig:
         policy: the architecture.
     """
 
-    epochs: int = field(default=150, metadata={"help": "Total epochs."})
-    batch_size: int = field(default=32, metadata={"help": "Samples per optimiser step."})
-    lr: float = field(default=1e-3, metadata={"help": "Peak AdamW learning rate (linear warm-up, cosine decay)."})
+    epochs: int = field(default=150, metadata={"help": "Total epochs, 1 to 100000."})
+    batch_size: int = field(default=32, metadata={"help": "Samples per optimiser step, 1 to 65536."})
+    lr: float = field(default=1e-3, metadata={"help": "Peak AdamW learning rate (linear warm-up, cosine decay), > 0 and finite."})
     weight_decay: float = field(default=1e-6, metadata={"help": "AdamW weight decay."})
     ema_decay: float = field(default=0.995, metadata={
         "help": "Maximum EMA decay of the weights used for inference, in [0, 1)."})
-    warmup_steps: int = field(default=50, metadata={"help": "Learning-rate warm-up steps."})
-    grad_clip: float = field(default=1.0, metadata={"help": "Gradient-norm clip."})
+    warmup_steps: int = field(default=50, metadata={"help": "Learning-rate warm-up steps, 0 to 10000000."})
+    grad_clip: float = field(default=1.0, metadata={"help": "Gradient-norm clip, > 0 and finite."})
     checkpoint_every: int = field(default=25, metadata={
         "help": "Epochs between checkpoints (the last epoch always writes one)."})
     seed: int = field(default=0, metadata={"help": "Seed of initialisation, shuffling, point subsampling and noise."})
     device: str = field(default="cpu", metadata={"help": "cpu | cuda"})
-    threads: int = field(default=0, metadata={"help": "torch CPU threads (0 = the cores not busy, >= 1)."})
+    threads: int = field(default=0, metadata={"help": "torch CPU threads, 0 to 1024 (0 = the cores not busy)."})
     policy: PolicyConfig = field(default_factory=PolicyConfig)
 
     def __post_init__(self) -> None:
+        _types(self)
         for name in ("epochs", "batch_size", "lr", "checkpoint_every", "grad_clip"):
             _positive(name, getattr(self, name))
         if self.threads < 0:

@@ -1,7 +1,9 @@
 """One capture in, one episode or one rejection out.
 
 Stages, each timed (``timing_ms``) and each a possible rejection stage:
-``load`` (read and validate the capture dir), ``perceive`` (segment, pose, box),
+``load`` (read and validate the capture dir; its ``robot_state.json`` must fit the
+workcell's arms, reason ``bad-robot-state``; an arm without recorded joints starts at the
+demo's first keypose, whose joints must fit the arm, reason ``no-start-joints``), ``perceive`` (segment, pose, box),
 ``align`` (Eq. 11 and 12, recombination), ``ik`` (reachability, joint limits,
 singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect where the
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
@@ -21,10 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, identity_alignment
-from ..capture import load_capture
+from ..capture import check_robot_joints, load_capture
 from ..dataset import Episode, Rejection, fps_sample
 from ..demo import ARMS, ArmState, Keypose
-from ..errors import BiDemoSynError, ConfigError
+from ..errors import BiDemoSynError, ConfigError, InputError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
 from ..perception import perceive
 from ..perception.collision_shape import collision_boxes
@@ -119,6 +121,8 @@ class Synthesizer:
             capture = load_capture(capture_dir)
         except BiDemoSynError as exc:
             return clock.reject("load", "unreadable-capture", str(exc))
+        except OSError as exc:  # a file that vanished or cannot be read while the run goes on
+            return clock.reject("load", "unreadable-capture", f"{exc.filename or capture_dir}: {exc.strerror or exc}")
         clock.lap("load")
         return self._run_loaded(capture, clock)
 
@@ -128,6 +132,10 @@ class Synthesizer:
 
     def _run_loaded(self, capture, clock: "_Clock"):
         meta = dict(capture.meta)
+        try:
+            check_robot_joints(capture, self.workcell)
+        except InputError as exc:
+            return clock.reject("load", "bad-robot-state", str(exc), meta=meta)
         seed = self.seeds[0]
         seg = self.config.segmenter or (seed.spec.segmenter if seed.spec is not None else "classic")
         try:
@@ -146,6 +154,8 @@ class Synthesizer:
             for n, p in poses.items()
         }
         clock.lap("perceive")
+        if (why := self._no_start_joints(capture, seed)) is not None:
+            return clock.reject("load", "no-start-joints", why, objects, meta)
         q_start = self._start_joints(capture, seed)
         boxes = collision_boxes(seed.object_specs, poses, {n: e.points for n, e in est.items()})
         if (bad := next((m for m in boxes.mismatch.values() if m), None)) is not None:
@@ -206,6 +216,20 @@ class Synthesizer:
         turns = SYMMETRY_TURNS if _axial(seed) else (0.0,)
         lams = [self.align_params] + ([replace(self.align_params, lam=LAMBDA_RETRY)] if self.config.lam > LAMBDA_RETRY else [])
         return [(p, t, False) for p in lams for t in turns] + [(p, t, True) for p in lams for t in turns if t]
+
+    def _no_start_joints(self, capture, seed: Seed) -> str | None:
+        """Why the capture has no start joints, or None: an arm that ``robot_state.json`` does
+        not give falls back to the demo's first keypose, whose joints must then fit the arm."""
+        rec = capture.robot_joints or {}
+        for a in ARMS:
+            q = seed.demo.keyposes[0].arm(a).joints
+            n = self.checker.robot.arms[a].n
+            if a.value not in rec and q is not None and len(q) != n:
+                where = seed.demo.path / "demo.json" if seed.demo.path is not None else "demo.json"
+                return (f"the capture has no start joints of the {a.value} arm (no robot_state.json entry) and "
+                        f"{where}: field 'keyposes[0].{a.value}.joints' has {len(q)} values, the arm has {n} "
+                        "joints: record robot_state.json or fix the demo's joints")
+        return None
 
     def _start_joints(self, capture, seed: Seed) -> dict[str, np.ndarray]:
         """Where the arms stood when the scene was captured (:func:`~.seed.start_joints`)."""

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..align import ObjectPose
-from ..capture import load_capture
+from ..capture import check_robot_joints, load_capture
 from ..deconstruct import Deconstruction, deconstruct
 from ..demo import ARMS, Demonstration, load_demo
 from ..errors import InputError
@@ -26,7 +26,7 @@ from ..geometry import make_T, rotation_angle
 from ..deconstruct.collision_hook import collision_hook_for
 from ..perception import perceive
 from ..perception.collision_shape import collision_boxes
-from ..perception.specs import specs_for
+from ..perception.specs import specs_for, task_segmenter
 from ..taskspec import TaskSpec, find_task_spec
 
 
@@ -73,8 +73,10 @@ def load_seed(demo_dir: str | Path, *, segmenter: str | None = None, workcell=No
     hook, _ = collision_hook_for(demo)
     deco = deconstruct(demo, spec=spec, collision_free=hook)
     specs = specs_for(demo, spec)
-    seg = segmenter or (spec.segmenter if spec is not None else "classic")
+    seg = segmenter or task_segmenter(spec) or "classic"
     observation = load_capture(demo.observation_dir)
+    if workcell is not None:
+        check_robot_joints(observation, workcell)
     estimates = perceive(observation, specs, seg, workcell=workcell, seed=seed)
     poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in estimates.items()}
     out = Seed(demo, spec, deco, specs, estimates, poses, observation.robot_joints,
