@@ -8,7 +8,7 @@ from typing import Any, Optional
 
 import typer
 
-from ..errors import InputError
+from ..errors import InputError, UnknownNameError
 from ..policy.config import PolicyConfig, TrainConfig
 from .common import emit_json, err_console, handle_errors
 from .options import FIELDS, config_options
@@ -23,6 +23,7 @@ def register(app: typer.Typer) -> None:
     @config_options(TrainConfig, "train_fields", exclude=("policy",), unset={"epochs": EPOCHS, "batch_size": SCHEDULE})
     @config_options(PolicyConfig, "policy_fields", unset={"points": SCHEDULE, "encoder_hidden": SCHEDULE})
     def train(
+        ctx: typer.Context,
         dataset: Path = typer.Option(..., "--dataset", help="Dataset dir holding zarr/data.zarr (or the .zarr itself)."),
         out: Path = typer.Option(..., "--out", help="Run dir: checkpoint.pt, train.json, loss.png."),
         schedule: str = typer.Option("fast", "--schedule", help="fast (2-core CPU, <= 30 min for 1000 demos) | paper"),
@@ -50,11 +51,11 @@ def register(app: typer.Typer) -> None:
         if resume:
             state = load_checkpoint(out)
             saved = TrainConfig.from_json(state["train_config"])
-            _refuse_conflicts(saved, state, dataset, train_fields, policy_fields)
+            _refuse_conflicts(ctx, saved, state, dataset, train_fields, policy_fields)
             cfg = _named(lambda: replace(saved, epochs=saved.epochs if epochs is None else epochs,
                                          device=train_fields["device"], threads=train_fields["threads"]))
         else:
-            d = schedule_defaults(schedule, policy_fields["policy"])
+            d = _named(lambda: schedule_defaults(schedule, policy_fields["policy"]))
             if epochs is None:
                 d["epochs"] = epochs_for(schedule, policy_fields["policy"], count_episodes(dataset))
             pcfg = _named(lambda: PolicyConfig(**_or_schedule(policy_fields, d)))
@@ -92,29 +93,25 @@ def _named(build: Callable[[], Any]) -> Any:
             raise
         msg = str(exc).split(": ", 1)[-1]
         raise InputError(msg, field=_flag(exc.field)) from None
+    except UnknownNameError as exc:
+        raise InputError(str(exc), field=_flag(exc.kind)) from None
 
 
-def _refuse_conflicts(saved: TrainConfig, state: dict[str, Any], dataset: Path, train_fields: dict[str, Any],
-                      policy_fields: dict[str, Any]) -> None:
+def _refuse_conflicts(ctx: typer.Context, saved: TrainConfig, state: dict[str, Any], dataset: Path,
+                      train_fields: dict[str, Any], policy_fields: dict[str, Any]) -> None:
     """With ``--resume``: an error naming the first option given on the command line whose
     value differs from the run being resumed (its checkpoint's config and dataset)."""
-    import click
-    from click.core import ParameterSource
-
     from ..policy.data import zarr_path
 
-    ctx = click.get_current_context(silent=True)
-    if ctx is None:
-        return
-
     def given(name: str) -> bool:
-        return ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE
+        source = ctx.get_parameter_source(name)
+        return source is not None and source.name == "COMMANDLINE"
 
     if given("schedule"):
         raise InputError("a resumed run keeps its checkpoint's settings; --schedule applies to a new run only "
                          "(leave it out, or train into a new --out)", field="--schedule")
-    stored = state.get("dataset")
-    if stored and zarr_path(dataset).resolve() != Path(stored).resolve():
+    stored = state.get("dataset")  # as given then: comparable only where it still names a dataset from here
+    if stored and Path(stored).is_dir() and zarr_path(dataset).resolve() != Path(stored).resolve():
         raise InputError(f"the run being resumed trained on {stored}, not {zarr_path(dataset)}; give that "
                          "--dataset, or train into a new --out", field="--dataset")
     for values, config in ((train_fields, saved), (policy_fields, saved.policy)):

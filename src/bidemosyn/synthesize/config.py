@@ -36,7 +36,10 @@ class SynthesisConfig:
 
         if not isinstance(self.lam, (int, float)) or isinstance(self.lam, bool) or not math.isfinite(self.lam):
             raise ConfigError(f"--lambda (SynthesisConfig.lam) must be a finite number, got {self.lam!r}", "lam")
-        AlignParams(lam=self.lam)  # validates λ
+        try:
+            AlignParams(lam=self.lam)  # validates λ
+        except ConfigError as exc:
+            raise ConfigError(f"--lambda (SynthesisConfig.lam): {exc}", "lam") from None
         if not isinstance(self.points, int) or isinstance(self.points, bool) or not 16 <= self.points <= MAX_POINTS:
             raise ConfigError(f"--points (SynthesisConfig.points) must be an integer from 16 to {MAX_POINTS} "
                               f"points per episode cloud, got {self.points!r}", "points")
