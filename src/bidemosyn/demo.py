@@ -203,9 +203,9 @@ def load_stream(path: str | Path) -> Stream:
     import zipfile
 
     path = Path(path)
-    expected = f"expected a .npz archive (numpy.savez) of the arrays {', '.join(Stream.KEYS)}"
+    expected = f"expected numpy.savez's archive of the numeric arrays {', '.join(Stream.KEYS)}"
     if not zipfile.is_zipfile(path):
-        raise InputError(f"not a .npz archive; {expected}", path)
+        raise InputError(f"not a .npz (zip) archive; {expected}", path)
     try:
         npz = np.load(path, allow_pickle=False)
     except (ValueError, OSError, zipfile.BadZipFile):

@@ -110,7 +110,7 @@ def load_task_spec(path: str | Path) -> TaskSpec:
         check_keys(raw, BLOCK_KEYS, path, f)
         if "index" not in raw:
             raise InputError("missing required key", path, f"{f}.index")
-        as_number(raw["index"], path, f"{f}.index", integer=True, low=0)
+        raw = {**raw, "index": as_number(raw["index"], path, f"{f}.index", integer=True, low=0)}
         for key in ("label", "anchor"):
             if key in raw and (not isinstance(raw[key], str) or not raw[key]):
                 raise InputError(f"expected a string, got {raw[key]!r}", path, f"{f}.{key}")

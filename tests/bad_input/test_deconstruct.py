@@ -69,7 +69,7 @@ DEMO = [
     Case("workcell path that does not exist", _set(lambda d: d.update(workcell="no/such/workcell.yaml")),
          ("demo.json", "'workcell'", "primary")),
     Case("stream.npz of random bytes", lambda x: (x.demo / "stream.npz").write_bytes(np.random.default_rng(0).bytes(4096)),
-         ("stream.npz", "not a .npz archive")),
+         ("stream.npz", "not a .npz", "numpy.savez")),
     Case("stream.npz lacks an array", lambda x: _stream(x, right_gripper=None), ("stream.npz", "right_gripper")),
     Case("stream.npz times not increasing", lambda x: _stream(x, t=lambda t: t[::-1]), ("stream.npz", "'t'")),
     Case("stream.npz pose of 1e30", lambda x: _stream(x, left_pose=_big), ("stream.npz", "left_pose")),
