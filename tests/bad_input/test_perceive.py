@@ -98,6 +98,8 @@ OPTIONS = [
     Case("--weights missing", lambda x: ["--segmenter", "yoloe", "--weights", x.root / "none.pt"],
          ("none.pt", "--weights")),
     Case("--viz exists", lambda x: ["--viz", x.capture / "rgb.png"], ("rgb.png", "--viz")),
+    Case("--viz in a folder that does not exist", lambda x: ["--viz", x.root / "nowhere" / "v.png"],
+         ("nowhere", "--viz")),
     Case("capture dir missing", lambda x: ["--demo", x.demo, "--json", "--viz", x.root / "v.png"], ("capture",)),
 ]
 

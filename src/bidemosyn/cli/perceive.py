@@ -7,6 +7,7 @@ from typing import Optional
 
 import typer
 
+from ..errors import InputError
 from .common import emit_json, handle_errors, new_file
 
 
@@ -67,6 +68,8 @@ def register(app: typer.Typer) -> None:
         """Segment the objects, estimate pose (Eq. 8-9) and box, and align to the demo (Eq. 11)."""
         if viz is not None:
             new_file(viz, "--viz")
+            if not viz.parent.is_dir():
+                raise InputError("no such folder; --viz writes into an existing folder", viz.parent)
         doc, capture, est = run_perceive(capture_dir, demo, segmenter, weights)
         if viz is not None:
             from ..perception.viz import save_overlay
