@@ -97,6 +97,8 @@ OPTIONS = [
     Case("--segmenter foo", lambda x: ["--segmenter", "foo"], ("--segmenter", "classic")),
     Case("--weights missing", lambda x: ["--segmenter", "yoloe", "--weights", x.root / "none.pt"],
          ("none.pt", "--weights")),
+    Case("--weights for the classic segmenter", lambda x: ["--weights", x.capture / "rgb.png"],
+         ("--weights", "classic")),
     Case("--viz exists", lambda x: ["--viz", x.capture / "rgb.png"], ("rgb.png", "--viz")),
     Case("--viz in a folder that does not exist", lambda x: ["--viz", x.root / "nowhere" / "v.png"],
          ("nowhere", "--viz")),

@@ -11,6 +11,10 @@ from ..errors import InputError
 from .common import emit_json, handle_errors, new_file
 
 
+WEIGHTED = ("florence2-sam2", "yoloe")
+"""The segmenters that take ``--weights``."""
+
+
 def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None,
                  weights: Path | None = None) -> tuple[dict, object, dict]:
     """Perceive the demo's observation and the capture; returns (json doc, capture, estimates).
@@ -38,12 +42,15 @@ def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None
         raise InputError("the demo has no observation/ capture dir (its first RGB-D frame)", Path(demo_dir))
     specs, task_seg = specs_from_demo(demo)
     name = segmenter or task_seg or "classic"
+    if weights is not None and name not in WEIGHTED:
+        raise InputError(f"the segmenter {name!r} takes no weights; --weights applies to {', '.join(WEIGHTED)}",
+                         field="--weights")
     wc = load_named_workcell(demo.workcell, demo.path / "demo.json")
     capture = load_capture(capture_dir)
     check_robot_joints(capture, wc)
     observation = load_capture(obs)
     check_robot_joints(observation, wc)
-    options = {"weights": weights} if weights is not None and name in ("florence2-sam2", "yoloe") else {}
+    options = {"weights": weights} if weights is not None else {}
     demo_est = perceive(observation, specs, name, workcell=wc, **options)
     est = perceive(capture, specs, name, reference=demo_est, workcell=wc, **options)
     doc = {"objects": {n: {"pose": T_to_pose7(e.T_world_obj).tolist(), "size": e.size.tolist(),
