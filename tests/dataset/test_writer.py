@@ -9,6 +9,7 @@ import pytest
 from tests.dataset.dataset_factory import synthetic_episode
 
 from bidemosyn.dataset import DatasetWriter, Rejection, WriterConfig, open_dataset, prepare_episode
+from bidemosyn.dataset.verify import verify_dataset
 from bidemosyn.errors import UnknownNameError
 import signal
 import subprocess
@@ -110,13 +111,16 @@ def test_resume_after_simulated_kill_has_no_duplicates_or_gaps(tmp_path):
     (out / "shards" / "c099.shard").write_bytes(b"orphan from a capture never journaled")
 
     w2 = DatasetWriter(out, formats=("zarr",), resume=True)
-    assert w2.done_captures() == set(NAMES[:4])
+    assert w2.done_captures() == set(NAMES[:5])  # c004's whole shard is adopted: its line rebuilt from its header
     assert not (out / "shards" / "c099.shard").exists() and not (out / "shards" / ".tmp-123-c005.shard").exists()
+    assert (out / "quarantine" / "c099.shard").read_bytes() == b"orphan from a capture never journaled"
+    assert sorted((r["capture"], r["action"]) for r in w2.recovery) == [("c004", "adopted"), ("c099", "quarantined")]
     w2.close()
     report = _run(out, NAMES, resume=True)
     caps = [r["capture"] for r in _lines(out)]
     assert sorted(caps) == NAMES and len(caps) == len(set(caps))
     assert report.captures == 12 and report.accepted == 10  # c003 was accepted before the kill
+    assert verify_dataset(out).ok
     ds = open_dataset(out)
     assert list(ds.captures) == [n for n in NAMES if n not in ("c007", "c011")]
 
@@ -127,11 +131,16 @@ def test_accepted_line_whose_shard_vanished_or_tore_is_redone(tmp_path):
     (out / "shards" / "c001.shard").unlink()
     torn = out / "shards" / "c002.shard"  # e.g. a power loss with durable=False
     torn.write_bytes(torn.read_bytes()[:-100])
+    blob = torn.read_bytes()
     w = DatasetWriter(out, resume=True)
     assert w.done_captures() == {"c000", "c003"} and not torn.exists()
+    assert (out / "quarantine" / "c002.shard").read_bytes() == blob  # kept, never deleted
+    quarantined = [json.loads(l)["capture"] for l in (out / "quarantine" / "episodes.jsonl").read_text().splitlines()]
+    assert sorted(quarantined) == ["c001", "c002"]  # their lines are kept beside them
     w.close()
     _run(out, NAMES[:4], resume=True)
     assert sorted(r["capture"] for r in _lines(out)) == NAMES[:4]
+    assert verify_dataset(out).ok
 
 
 def test_resumed_dataset_equals_uninterrupted_one(tmp_path):

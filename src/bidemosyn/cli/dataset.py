@@ -1,4 +1,4 @@
-"""``bidemosyn dataset``: inspect a dataset dir, or rebuild its formats from the shards."""
+"""``bidemosyn dataset``: inspect a dataset dir, verify its stored bytes, or rebuild its formats from the shards."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Any
 import typer
 
 from ..dataset.writer import WriterConfig
-from .common import emit_json, emit_summary, err_console, handle_errors
+from .common import EXIT_INPUT, emit_json, emit_summary, err_console, handle_errors
 from .options import FIELDS, config_options
 
 
@@ -22,16 +22,47 @@ def register(app: typer.Typer) -> None:
         directory: Path = typer.Argument(..., help="dataset dir (holds episodes.jsonl)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
     ) -> None:
-        """Counts, formats and the first episode's shapes of a finalized dataset."""
+        """Counts, formats and the first episode's shapes of a finalized dataset (exit 2 when
+        a format is damaged or disagrees with episodes.jsonl)."""
         summary = dataset_summary(directory)
         if as_json:
             emit_json(summary)
+        else:
+            err_console.print(f"[bold]{directory}[/]: {summary['accepted']}/{summary['captures']} accepted")
+            for fmt, n in summary["formats"].items():
+                err_console.print(f"  {fmt}: {n} episodes")
+            for key, shape in summary.get("shapes", {}).items():
+                err_console.print(f"  {key}: {tuple(shape)}")
+        for fmt, why in summary["damaged"].items():
+            err_console.print(f"[bold red]error:[/] {fmt}: {why}", highlight=False, soft_wrap=True)
+        if summary["damaged"]:
+            err_console.print(f"run `bidemosyn dataset verify {directory}` for every damaged file", highlight=False)
+            raise typer.Exit(EXIT_INPUT)
+
+    @group.command("verify")
+    @handle_errors
+    def verify(
+        directory: Path = typer.Argument(..., help="dataset dir (holds episodes.jsonl)"),
+        as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+    ) -> None:
+        """Check every shard and format file against its recorded sha256, and the formats
+        against episodes.jsonl (counts, order, per-episode digests). Exit 0 when whole, 2
+        with the list of damaged files otherwise."""
+        from ..dataset.verify import verify_dataset
+
+        result = verify_dataset(directory)
+        if as_json:
+            emit_json(result.to_json())
+        for p in result.problems:
+            err_console.print(f"[bold red]damaged:[/] {p.file}: {p.problem}", highlight=False, soft_wrap=True)
+        if result.ok:
+            if not as_json:
+                formats = ", ".join(f"{f} {n}" for f, n in result.formats.items()) or "none built"
+                err_console.print(f"{directory}: whole ({result.files} files checked; {result.accepted}/"
+                                  f"{result.captures} accepted; episodes per format: {formats})")
             return
-        err_console.print(f"[bold]{directory}[/]: {summary['accepted']}/{summary['captures']} accepted")
-        for fmt, n in summary["formats"].items():
-            err_console.print(f"  {fmt}: {n} episodes")
-        for key, shape in summary.get("shapes", {}).items():
-            err_console.print(f"  {key}: {tuple(shape)}")
+        err_console.print(f"{len(result.problems)} problem(s) in {directory}", highlight=False)
+        raise typer.Exit(EXIT_INPUT)
 
     @group.command("build")
     @handle_errors
@@ -49,14 +80,25 @@ def register(app: typer.Typer) -> None:
             from ..errors import InputError
 
             raise InputError(f"not a dataset dir (no {JOURNAL_NAME})", directory)
-        report = DatasetWriter(directory, formats=writer["formats"], resume=True).finalize()
-        emit_summary(report.to_json(), as_json, f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes")
+        w = DatasetWriter(directory, formats=writer["formats"], resume=True)
+        for r in w.recovery:
+            where = f" -> {r['quarantine']}" if "quarantine" in r else ""
+            err_console.print(f"[bold yellow]warning:[/] {r['file']}: {r['problem']}: {r['action']}{where}",
+                              highlight=False, soft_wrap=True)
+        report = w.finalize()
+        lost = sum(r["action"] != "adopted" for r in w.recovery)
+        note = f" ({lost} shard(s) unusable, their captures are to be redone: `synthesize --resume`)" if lost else ""
+        emit_summary(report.to_json(), as_json,
+                     f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes{note}")
 
 
 def dataset_summary(directory: Path) -> dict:
-    """What ``dataset info`` prints: counts from episodes.jsonl and each built format."""
+    """What ``dataset info`` prints: counts from episodes.jsonl and each built format;
+    ``damaged`` maps each format that does not read back whole, or whose episode count
+    differs from the accepted lines, to why."""
     from ..errors import InputError
     from ..dataset.journal import JOURNAL_NAME, read_journal
+    from ..dataset.manifest import FORMAT_RELPATHS
     from ..dataset.reader import READ_FORMATS, open_dataset
 
     journal = Path(directory) / JOURNAL_NAME
@@ -67,14 +109,22 @@ def dataset_summary(directory: Path) -> dict:
         "captures": len(records),
         "accepted": sum(1 for r in records if r["accepted"]),
         "formats": {},
+        "damaged": {},
     }
     for fmt in READ_FORMATS:
+        if not (Path(directory) / FORMAT_RELPATHS[fmt]).exists():
+            continue  # not built
         try:
-            ds = open_dataset(directory, fmt)
-        except InputError:
+            with open_dataset(directory, fmt) as ds:
+                out["formats"][fmt] = len(ds)
+                if len(ds) and "shapes" not in out:
+                    ep = ds.episode(0)
+                    out["shapes"] = {k: list(getattr(ep, k).shape) for k in ("point_cloud", "state", "action", "tcp_pose", "joints")}
+        except (InputError, OSError, ValueError, KeyError) as exc:
+            out["damaged"][fmt] = str(exc)
             continue
-        out["formats"][fmt] = len(ds)
-        if len(ds) and "shapes" not in out:
-            ep = ds.episode(0)
-            out["shapes"] = {k: list(getattr(ep, k).shape) for k in ("point_cloud", "state", "action", "tcp_pose", "joints")}
+        if len(ds) != out["accepted"]:
+            out["damaged"][fmt] = (f"holds {len(ds)} episodes but {JOURNAL_NAME} lists {out['accepted']} accepted "
+                                   "captures (a damaged journal or format: `bidemosyn dataset build` recovers "
+                                   "journal lines from the shards and rebuilds the formats)")
     return out

@@ -30,11 +30,13 @@ def _cells(meta: dict[str, Any]) -> dict[str, tuple[tuple[int, int], tuple[int, 
         g = grid.get(name) if isinstance(grid, dict) else grid
         try:
             ni, nj = int(g[0]), int(g[1])
+            if ni <= 0 or nj <= 0:  # an empty grid holds no cell
+                continue
             if isinstance(c, (int, np.integer)):
                 c = divmod(int(c), nj)
             i, j = int(c[0]), int(c[1])
-        except (TypeError, ValueError, IndexError, KeyError):
-            continue
+        except (TypeError, ValueError, IndexError, KeyError, OverflowError, AttributeError):
+            continue  # not two finite counts and a cell in them: the line is left out of the figure
         if 0 <= i < ni and 0 <= j < nj:
             out[str(name)] = ((i, j), (ni, nj))
     return out

@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import InputError, UnknownNameError
 from .hdf5_format import HDF5_RELPATH
 from .lerobot_format import LEROBOT_RELPATH
+from .manifest import check_format
 from .zarr_format import ZARR_FORMAT, ZARR_RELPATH
 
 
@@ -48,23 +49,32 @@ READ_FORMATS = ("zarr", "hdf5", "lerobot")
 def open_dataset(path: str | Path, format: str | None = None) -> "ZarrDataset | Hdf5Dataset | LeRobotReader":
     """Open a dataset dir (or a ``data.zarr`` / ``data.hdf5`` / lerobot dir directly).
 
-    ``format`` picks one of ``zarr``, ``hdf5``, ``lerobot``; by default the first built.
+    ``format`` picks one of ``zarr``, ``hdf5``, ``lerobot``; by default the first built. A
+    format whose files differ from those its ``dataset.json`` records (a file missing,
+    truncated or added) is refused with :class:`~bidemosyn.dataset.manifest.DamagedFormatError`
+    (an ``InputError``) that names them.
     """
     p = Path(path)
     if format is not None and format not in READ_FORMATS:
         raise UnknownNameError("dataset format", format, READ_FORMATS)
     if p.suffix == ".zarr" or (p / ".zgroup").exists():
-        return ZarrDataset(p)
+        return _open_checked(p, "zarr")
     if p.suffix in (".hdf5", ".h5"):
-        return Hdf5Dataset(p)
+        return _open_checked(p, "hdf5")
     if (p / "meta" / "info.json").exists():
-        return LeRobotReader(p)
+        return _open_checked(p, "lerobot")
     candidates = {"zarr": p / ZARR_RELPATH, "hdf5": p / HDF5_RELPATH, "lerobot": p / LEROBOT_RELPATH}
     order = [format] if format else list(READ_FORMATS)
     for name in order:
         if candidates[name].exists():
-            return {"zarr": ZarrDataset, "hdf5": Hdf5Dataset, "lerobot": LeRobotReader}[name](candidates[name])
+            return _open_checked(candidates[name], name)
     raise InputError(f"no finalized {format or 'zarr, hdf5 or lerobot'} dataset here (run finalize first)", p)
+
+
+def _open_checked(path: Path, fmt: str) -> "ZarrDataset | Hdf5Dataset | LeRobotReader":
+    """The reader of format ``fmt`` at ``path``, once its files match the dataset's record."""
+    check_format(path, fmt)
+    return READERS[fmt](path)
 
 
 class _Reader:
@@ -189,9 +199,16 @@ class LeRobotReader(_Reader):
         import pyarrow.parquet as pq
 
         self.path = root
-        info = json.loads((root / "meta" / "info.json").read_text())
+        try:
+            info = json.loads((root / "meta" / "info.json").read_text())
+            episodes = sorted((root / "meta" / "episodes").glob("*/*.parquet"))
+            if not episodes:
+                raise ValueError("no meta/episodes/*/*.parquet")
+            eps = pq.read_table(episodes[0]).to_pydict()
+            eps["episode_index"], info["data_path"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:  # pyarrow's errors are ValueError / OSError
+            raise InputError(f"not a readable LeRobot dataset ({type(exc).__name__}: {exc})", root) from None
         self.info = info
-        eps = pq.read_table(next(iter(sorted((root / "meta" / "episodes").glob("*/*.parquet"))))).to_pydict()
         self.captures = [str(c) for c in eps.get("capture", [f"episode_{i}" for i in eps["episode_index"]])]
         self._eps = eps
         self._files: dict[tuple[int, int], dict[str, np.ndarray]] = {}
@@ -204,7 +221,10 @@ class LeRobotReader(_Reader):
 
         if (chunk, file) not in self._files:
             path = self.path / self.info["data_path"].format(chunk_index=chunk, file_index=file)
-            table = pq.read_table(path)
+            try:
+                table = pq.read_table(path)
+            except (OSError, ValueError) as exc:
+                raise InputError(f"not a readable parquet file ({exc})", path) from None
             self._files[(chunk, file)] = {n: _to_numpy(table.column(n)) for n in table.column_names}
         return self._files[(chunk, file)]
 
@@ -229,6 +249,9 @@ class LeRobotReader(_Reader):
             objects={},
             meta={},
         )
+
+
+READERS = {"zarr": ZarrDataset, "hdf5": Hdf5Dataset, "lerobot": LeRobotReader}
 
 
 def _to_numpy(column: Any) -> np.ndarray:

@@ -13,6 +13,7 @@ is written to a hidden temporary name in one ``write`` and renamed into place wi
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import struct
@@ -26,6 +27,7 @@ from ..errors import InputError
 from .episode import EpisodeArrays
 
 SHARD_DIR = "shards"
+QUARANTINE_DIR = "quarantine"
 SHARD_SUFFIX = ".shard"
 TMP_PREFIX = ".tmp-"
 _MAGIC = b"BDSHARD1"
@@ -87,8 +89,9 @@ def decode_shard(blob: bytes, where: str = "shard") -> Shard:
     return Shard(EpisodeArrays(**arrays), meta["header"])
 
 
-def write_shard(path: Path, shard: Shard, durable: bool = False) -> None:
-    """Write one shard atomically (temp file, fsync if ``durable``, ``os.replace``).
+def write_shard(path: Path, shard: Shard, durable: bool = False) -> str:
+    """Write one shard atomically (temp file, fsync if ``durable``, ``os.replace``); returns
+    the sha256 (hex) of the file's bytes.
 
     The writer does not fsync shards: their checksum catches a shard torn by a power loss.
     """
@@ -104,6 +107,7 @@ def write_shard(path: Path, shard: Shard, durable: bool = False) -> None:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+    return hashlib.sha256(blob).hexdigest()
 
 
 def read_shard(path: Path) -> Shard:
@@ -113,6 +117,19 @@ def read_shard(path: Path) -> Shard:
     except OSError as exc:
         raise ShardError(f"unreadable shard ({exc})", path) from None
     return decode_shard(blob, str(path))
+
+
+def quarantine(path: Path, out_dir: Path) -> Path:
+    """Move the file ``path`` into ``<out_dir>/quarantine/`` under its own name (``.1``,
+    ``.2``... appended when that name is taken); returns where it now lies. Nothing is deleted."""
+    qdir = out_dir / QUARANTINE_DIR
+    qdir.mkdir(exist_ok=True)
+    dest, n = qdir / path.name, 0
+    while dest.exists():
+        n += 1
+        dest = qdir / f"{path.name}.{n}"
+    os.replace(path, dest)
+    return dest
 
 
 def clean_temporaries(shard_dir: Path) -> int:

@@ -7,10 +7,21 @@ Protocol, for each capture (one call to :meth:`DatasetWriter.add`):
 2. only then is its line appended to ``episodes.jsonl`` (one write, flushed, fsync'd when
    ``durable``).
 
+The line records the shard's sha256 and the digests of its arrays
+(:mod:`~bidemosyn.dataset.checksum`).
+
 A kill at any moment therefore leaves complete shards and complete lines, at most one torn
 last line and perhaps an orphan shard or temporary file. ``resume=True`` cuts the torn
-line, deletes orphans and temporaries, and re-offers exactly the captures without a line
-(:meth:`done_captures`), so the resumed run has no duplicate and no gap.
+line, deletes temporaries, adopts an orphan shard that is whole (its line is rebuilt from
+its header), moves a shard that is missing, torn or unlike its line's sha256 to
+``quarantine/`` (its line goes to ``quarantine/episodes.jsonl``; the capture is done again)
+and re-offers exactly the captures without a line (:meth:`done_captures`), so the resumed
+run has no duplicate and no gap. No shard is ever deleted. :attr:`DatasetWriter.recovery`
+lists what was adopted or quarantined.
+
+A resumed run must be the same run: given ``run`` (the identity of
+:mod:`~bidemosyn.dataset.identity`), the writer compares it with ``dataset.json`` before it
+touches the dir. A dir that holds files but no dataset, or a path that is a file, is refused.
 :meth:`finalize` builds the formats from the shards in capture-name order, which makes the
 output independent of worker scheduling.
 
@@ -22,6 +33,9 @@ thread lock serialises :meth:`add`.
 from __future__ import annotations
 
 import fcntl
+import hashlib
+import json
+import os
 import threading
 import time
 from collections.abc import Iterable
@@ -31,14 +45,16 @@ from typing import Any
 
 from ..readers import read_json, write_json_atomic
 from ..errors import BiDemoSynError, InputError, UnknownNameError
-from .build import FORMATS, build_outputs
+from .build import DATASET_JSON, FORMATS, build_outputs, format_paths
+from .checksum import dense_digest, episode_digest
 from .episode import Episode, Rejection
+from .identity import RUN_KEY, check_same_run
 from .journal import JOURNAL_NAME, Journal, make_record, read_journal, rewrite_journal, to_jsonable
 from .prepare import INVALID, WRITE_STAGE, PreparedEpisode, prepare_episode
-from .report import Report
-from .shard import SHARD_DIR, SHARD_SUFFIX, Shard, clean_temporaries, read_shard, shard_path, write_shard
+from .report import REPORT_NAME, Report
+from .shard import (QUARANTINE_DIR, SHARD_DIR, SHARD_SUFFIX, Shard, ShardError, clean_temporaries, decode_shard,
+                    quarantine, shard_path, write_shard)
 
-DATASET_JSON = "dataset.json"
 CACHE_BYTES = 1 << 30  # keep up to 1 GiB of written shards in memory for finalize
 
 
@@ -59,6 +75,8 @@ class WriterConfig:
 
     def __post_init__(self) -> None:
         formats = (self.formats,) if isinstance(self.formats, str) else tuple(self.formats)
+        if not formats or formats == ("",):
+            raise InputError(f"give at least one format of {', '.join(FORMATS)}, got none", field="formats")
         for f in formats:
             if f not in FORMATS:
                 raise UnknownNameError("dataset format", f, FORMATS)
@@ -80,6 +98,13 @@ class DatasetWriter:
             JSON-able extra; stored in ``dataset.json`` (on resume, merged over what the
             first run stored).
         durable: see :class:`WriterConfig`.
+        run: the run's identity (:mod:`~bidemosyn.dataset.identity`), stored in
+            ``dataset.json["run"]``; on resume it must equal the stored one (an
+            :class:`InputError` names the first field that differs).
+
+    Attributes:
+        recovery: on resume, one ``{"capture", "file", "problem", "action"}`` per shard
+            adopted (``action`` "adopted") or moved to ``quarantine/`` ("quarantined").
     """
 
     def __init__(
@@ -89,22 +114,31 @@ class DatasetWriter:
         resume: bool = False,
         meta: dict[str, Any] | None = None,
         durable: bool = True,
+        run: dict[str, Any] | None = None,
     ):
         self.config = WriterConfig(formats if isinstance(formats, str) else tuple(formats), durable)
         self.out_dir = Path(out_dir)
         self.meta = dict(meta or {})
+        self.recovery: list[dict[str, Any]] = []
         self._t0 = time.perf_counter()
         self._mutex = threading.Lock()
         self._cache: dict[str, Shard] = {}  # shards written by this process, kept for finalize
         self._cache_bytes = 0
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        self._lock_file = open(self.out_dir / ".lock", "w")
+        _check_out_dir(self.out_dir)
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            self._lock_file = open(self.out_dir / ".lock", "w")
+        except OSError as exc:
+            raise InputError(f"cannot write the dataset dir ({exc.strerror}); choose a writable folder", self.out_dir) from None
         try:
             fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self._lock_file.close()
             raise InputError("another process is writing this dataset dir", self.out_dir) from None
         try:
+            previous = _previous_meta(self.out_dir) if resume else {}
+            if run is not None:
+                check_same_run(previous.get(RUN_KEY), to_jsonable(run), self.out_dir / DATASET_JSON)
             self._records = self._open(resume)
         except BaseException:
             self.close()
@@ -113,9 +147,9 @@ class DatasetWriter:
         self._shape = next((r["shape"] for r in self._records if r["accepted"] and "shape" in r), None)
         self._journal = Journal(self.out_dir / JOURNAL_NAME, durable)
         self.resumed = len(self._records)  # lines kept from earlier runs
-        if resume and (self.out_dir / DATASET_JSON).exists():  # keep what the first run recorded
-            previous = read_json(self.out_dir / DATASET_JSON)
-            self.meta = {**(previous if isinstance(previous, dict) else {}), **self.meta}
+        self.meta = {**previous, **self.meta}  # on resume, keep what the first run recorded
+        if run is not None:
+            self.meta[RUN_KEY] = run
         self.meta.pop("formats", None)
         write_json_atomic(self.out_dir / DATASET_JSON, {"formats": list(self.config.formats), **to_jsonable(self.meta)})
 
@@ -123,7 +157,8 @@ class DatasetWriter:
     def _open(self, resume: bool) -> list[dict[str, Any]]:
         shards = self.out_dir / SHARD_DIR
         journal = self.out_dir / JOURNAL_NAME
-        has_data = journal.exists() and journal.stat().st_size > 0 or any(shards.glob(f"*{SHARD_SUFFIX}"))
+        has_data = (journal.exists() and journal.stat().st_size > 0 or any(shards.glob(f"*{SHARD_SUFFIX}"))
+                    or (self.out_dir / REPORT_NAME).exists() or any(p.exists() for p in format_paths(self.out_dir)))
         if has_data and not resume:
             raise InputError(
                 "already holds a dataset; pass --resume to continue it or choose an empty --out", self.out_dir
@@ -134,27 +169,55 @@ class DatasetWriter:
             return []
         clean_temporaries(shards)
         contents = read_journal(journal)
-        kept, seen = [], set()
-        for rec in contents.records:  # keep the first line of a capture, drop lines whose shard is bad
+        kept, seen, dropped = [], set(), []
+        for rec in contents.records:  # keep the first line of a capture; a bad shard goes to quarantine
             if rec["capture"] in seen:
                 continue
             if rec["accepted"]:
                 path = shard_path(self.out_dir, rec["capture"])
-                try:
-                    shard = read_shard(path)
-                except ValueError:  # missing, or torn by a power loss without fsync
-                    path.unlink(missing_ok=True)
+                shard, problem = _read_checked(path, rec.get("sha256"))
+                if shard is None:  # missing, torn by a power loss without fsync, or replaced
+                    self._quarantine(rec["capture"], path, problem)
+                    dropped.append(rec)
                     continue
                 self._remember(rec["capture"], shard)
             seen.add(rec["capture"])
             kept.append(rec)
-        if len(kept) != len(contents.records) or (journal.exists() and contents.valid_bytes != journal.stat().st_size):
+        shape = next((r["shape"] for r in kept if r["accepted"] and "shape" in r), None)
+        for path in sorted(shards.glob(f"*{SHARD_SUFFIX}")):  # orphans: shard renamed in place, no line yet
+            capture = path.name[: -len(SHARD_SUFFIX)]
+            if capture in seen:
+                continue
+            shard, problem = _read_checked(path, None)
+            if shard is not None and shard.header.get("capture") != capture:
+                shard, problem = None, f"its header names capture {shard.header.get('capture')!r}"
+            if shard is not None and shape is not None and any(
+                    _shape_of(shard)[k] != shape[k] for k in ("P", "J")):
+                shard, problem = None, f"shape {_shape_of(shard)} unlike the dataset's {shape}"
+            if shard is None:
+                self._quarantine(capture, path, problem)
+                continue
+            rec = make_record(capture, True, None, None, shard.header.get("objects") or {}, {},
+                              "recovered from its shard (no journal line)", shard.header.get("meta") or {})
+            rec.update(_checksums(shard, hashlib.sha256(path.read_bytes()).hexdigest()))
+            shape = shape or rec["shape"]
+            self.recovery.append({"capture": capture, "file": _rel(path, self.out_dir),
+                                  "problem": "no journal line", "action": "adopted"})
+            self._remember(capture, shard)
+            seen.add(capture)
+            kept.append(rec)
+        if dropped:
+            _append_lines(self.out_dir / QUARANTINE_DIR / JOURNAL_NAME, dropped)
+        if len(kept) != len(contents.records) or any(r not in contents.records for r in kept) or (
+                journal.exists() and contents.valid_bytes != journal.stat().st_size):
             rewrite_journal(journal, kept)
-        accepted = {r["capture"] for r in kept if r["accepted"]}
-        for path in shards.glob(f"*{SHARD_SUFFIX}"):  # orphans: shard complete but no line
-            if path.name[: -len(SHARD_SUFFIX)] not in accepted:
-                path.unlink()
         return kept
+
+    def _quarantine(self, capture: str, path: Path, problem: str) -> None:
+        moved = quarantine(path, self.out_dir) if path.exists() else None
+        self.recovery.append({"capture": capture, "file": _rel(path, self.out_dir), "problem": problem,
+                              "action": "quarantined" if moved else "missing",
+                              **({"quarantine": _rel(moved, self.out_dir)} if moved else {})})
 
     def done_captures(self) -> set[str]:
         """Capture names that already have their line (skip them when resuming)."""
@@ -188,13 +251,13 @@ class DatasetWriter:
                 item = self._check_shape(item)
             if isinstance(item, PreparedEpisode):
                 t0 = time.perf_counter()
-                write_shard(shard_path(self.out_dir, item.capture), item.shard)
+                sha256 = write_shard(shard_path(self.out_dir, item.capture), item.shard)
                 if self._shape is None:
                     self._shape = item.shape
                 self._remember(item.capture, item.shard)
                 timing = {**item.timing_ms, WRITE_STAGE: _ms(t0)}
                 record = make_record(item.capture, True, None, None, item.objects, timing, "", item.meta)
-                record["shape"] = item.shape
+                record.update(_checksums(item.shard, sha256, item.shape))
             else:
                 record = make_record(
                     str(capture),
@@ -237,6 +300,8 @@ class DatasetWriter:
             self._journal.close()
             records = read_journal(self.out_dir / JOURNAL_NAME).records
             wall = time.perf_counter() - self._t0
+            if self.recovery:
+                report_extra = {**(report_extra or {}), "recovered": list(self.recovery)}
             report = build_outputs(
                 self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache,
                 executor=executor,
@@ -265,3 +330,74 @@ class DatasetWriter:
 
 def _ms(t0: float) -> float:
     return (time.perf_counter() - t0) * 1e3
+
+
+def _check_out_dir(out_dir: Path) -> None:
+    """Refuse a path that is a file, and a folder that holds files but no dataset (the writer
+    would overwrite them)."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("is a file, not a folder; give a new or empty folder for the dataset", out_dir)
+    if not out_dir.is_dir():
+        return
+    try:
+        entries = sorted(p.name for p in out_dir.iterdir() if p.name != ".lock")
+    except OSError as exc:
+        raise InputError(f"cannot read the folder ({exc.strerror})", out_dir) from None
+    if entries and DATASET_JSON not in entries and JOURNAL_NAME not in entries:
+        shown = ", ".join(entries[:5]) + (", ..." if len(entries) > 5 else "")
+        raise InputError(
+            f"holds files that are not a dataset ({shown}); a dataset is written only to a new or empty "
+            "folder (or resumed in a dataset dir): choose another folder", out_dir)
+
+
+def _previous_meta(out_dir: Path) -> dict[str, Any]:
+    """The ``dataset.json`` of an earlier run ({} when there is none)."""
+    path = out_dir / DATASET_JSON
+    if not path.exists():
+        return {}
+    previous = read_json(path)
+    if not isinstance(previous, dict):
+        raise InputError("expected a JSON object (the dataset's metadata)", path)
+    return previous
+
+
+def _read_checked(path: Path, sha256: str | None) -> tuple[Shard | None, str]:
+    """(the shard, "") or (None, what is wrong): missing, unreadable, or unlike ``sha256``."""
+    try:
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        return None, "missing"
+    except OSError as exc:
+        return None, f"unreadable ({exc.strerror})"
+    if sha256 is not None and hashlib.sha256(blob).hexdigest() != sha256:
+        return None, "sha256 unlike the one its journal line records"
+    try:
+        return decode_shard(blob, str(path)), ""
+    except ShardError as exc:
+        return None, str(exc).split(": ", 1)[-1]
+
+
+def _shape_of(shard: Shard) -> dict[str, int]:
+    a = shard.arrays
+    return {"K": int(a.state.shape[0]), "P": int(a.point_cloud.shape[0]), "J": int(a.joints.shape[2]),
+            "T": int(a.dense_joints.shape[0])}
+
+
+def _checksums(shard: Shard, sha256: str, shape: dict[str, int] | None = None) -> dict[str, Any]:
+    """The journal fields that pin an accepted line to its shard: shape, the file's sha256,
+    the episode and dense digests."""
+    return {"shape": shape or _shape_of(shard), "sha256": sha256, "digest": episode_digest(shard.arrays),
+            "dense_digest": dense_digest(shard.arrays)}
+
+
+def _rel(path: Path, root: Path) -> str:
+    return path.relative_to(root).as_posix()
+
+
+def _append_lines(path: Path, records: list[dict[str, Any]]) -> None:
+    """Append ``records`` to the JSON-lines file ``path`` (made if needed), fsync'd."""
+    path.parent.mkdir(exist_ok=True)
+    with open(path, "ab") as f:
+        f.write(b"".join((json.dumps(r, sort_keys=True) + "\n").encode() for r in records))
+        f.flush()
+        os.fsync(f.fileno())

@@ -3,19 +3,25 @@
 The parent process owns the :class:`~bidemosyn.dataset.DatasetWriter` and prepares the
 seeds once; the workers (:mod:`.workers`) each build a :class:`Synthesizer` from them.
 Results are written as they arrive; the dataset's arrays are ordered by capture name at finalize, so
-the number of workers never changes the dataset.
+the number of workers never changes the dataset. The run's identity (:func:`run_identity`:
+the seed demos' digests, the workcell, the task, the settings that shape an episode and the
+formats) is recorded in ``dataset.json``; ``resume`` refuses a run that differs from it
+before any capture is done.
 """
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from ..console import err_console
 from ..dataset import DatasetWriter
+from ..dataset.identity import content_sha256
 from ..demo import ARMS, load_demo
 from ..errors import InputError
 from ..geometry import T_to_pose7
@@ -36,6 +42,47 @@ def list_captures(captures_dir: str | Path) -> list[Path]:
     if not dirs:
         raise InputError("expected one sub-folder per capture, found none", root)
     return dirs
+
+
+def check_capture_grids(captures: Sequence[Path]) -> None:
+    """The coverage metadata of every capture's ``meta.json``, checked before any capture
+    runs: ``grid`` two positive integers ``[rows, cols]`` (or one such pair per object), and
+    ``cell`` a row-major index or ``[i, j]`` inside it. An :class:`InputError` names the file
+    and field; a ``meta.json`` that is missing or not JSON is left to the capture's own
+    loading (a rejection at stage ``load``)."""
+    for cap in captures:
+        path = cap / "meta.json"
+        try:
+            meta = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if not isinstance(meta, dict) or meta.get("grid") is None:
+            continue
+        grid, cell = meta["grid"], meta.get("cell")
+        grids = grid if isinstance(grid, dict) else {None: grid}
+        for name, g in grids.items():
+            where = "grid" if name is None else f"grid.{name}"
+            if not (isinstance(g, list) and len(g) == 2 and all(_count(v) for v in g)):
+                raise InputError(f"expected [rows, cols], two positive integers, got {g!r}", path, where)
+        cells = cell if isinstance(cell, dict) else {None: cell}
+        for name, c in cells.items():
+            g = grids.get(name) if isinstance(grid, dict) else grid
+            if c is None or g is None:
+                continue
+            where = "cell" if name is None else f"cell.{name}"
+            if _count(c, 0):
+                ok = c < g[0] * g[1]
+            else:
+                ok = isinstance(c, list) and len(c) == 2 and all(_count(v, 0) and v < n for v, n in zip(c, g))
+            if not ok:
+                raise InputError(f"expected a cell of the {g[0]} x {g[1]} grid (an index or [i, j]), got {c!r}", path, where)
+
+
+def _count(v: Any, least: int = 1) -> bool:
+    """``v`` is an integer (a float with an integer value too) of at least ``least``."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    return math.isfinite(v) and v == int(v) and v >= least
 
 
 class SeedCheck(NamedTuple):
@@ -89,6 +136,7 @@ def synthesize(
     if workers > 1:
         prestart()  # the fork server imports the pipeline while this process prepares the seeds
     captures = list_captures(captures_dir)
+    check_capture_grids(captures)
     check = check_seeds(demo_dirs)
     meta = {
         "task": check.task,
@@ -99,7 +147,8 @@ def synthesize(
         "lambda": config.lam,
         "seed": config.seed,
     }
-    writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta)
+    run = run_identity(demo_dirs, check, config, formats)
+    writer = DatasetWriter(out_dir, formats, resume=resume, meta=meta, run=run)
     pool: WorkerPool | None = None
     try:
         todo = [str(c) for c in captures if c.name not in writer.done_captures()]
@@ -135,6 +184,24 @@ def synthesize(
         if pool is not None:
             pool.close()
         writer.close()
+
+
+def run_identity(demo_dirs: Sequence[str | Path], check: SeedCheck, config: SynthesisConfig,
+                 formats: Sequence[str]) -> dict[str, Any]:
+    """What the dataset's episodes depend on (``dataset.json["run"]``): the task, the seed
+    demos (path and sha256 of their files), the workcell file's sha256, the settings of
+    :class:`SynthesisConfig` and the formats. ``--workers`` is not part of it."""
+    return {
+        "task": check.task,
+        "demos": [{"path": str(Path(d).resolve()), "sha256": content_sha256(Path(d))} for d in demo_dirs],
+        "workcell_sha256": content_sha256(Path(check.workcell.path)),
+        "points": config.points,
+        "align": config.align,
+        "lambda": config.lam,
+        "seed": config.seed,
+        "segmenter": config.segmenter,
+        "formats": list(formats) if not isinstance(formats, str) else [formats],
+    }
 
 
 class _Phases:

@@ -14,6 +14,11 @@ worker, and in parallel with the parent's own work:
   1 MB per seed) to :class:`WorkerPool` with the robot-mask renders made on the way
   (:func:`~bidemosyn.perception.robot_mask.cached_renders`): workers whose captures share
   the demo frame's camera and joint state never open a GL context.
+
+A worker that dies (killed, out of memory) would leave its capture's result missing and the
+pool's iterator waiting for ever; :class:`WorkerPool` watches its processes while it waits
+and raises :class:`WorkerDiedError` instead. The captures finished so far are in the
+dataset, and ``--resume`` does the rest.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from ..dataset import Episode, prepare_episode
+from ..errors import BiDemoSynError
 from ..perception.robot_mask import cached_renders, load_renders
 from .forkserver import PRELOAD, prestart
 from .pipeline import SynthesisConfig, Synthesizer
@@ -33,8 +39,14 @@ __all__ = ["PRELOAD", "WorkerPool", "prestart"]
 
 CHUNKSIZE = 1  # captures per task message: a round trip costs ~0.1 ms, a capture 60 ms (up to 1 s when it re-plans): one each, so no worker waits idle at the end while the other finishes a batch
 
+POLL_S = 0.5  # how often a waiting parent checks that every worker is alive (s)
+
 _WORKER: Synthesizer | None = None
 _INIT_ERROR: BaseException | None = None
+
+
+class WorkerDiedError(BiDemoSynError):
+    """A worker process ended while the run waited for it."""
 
 
 class WorkerPool:
@@ -46,15 +58,35 @@ class WorkerPool:
         blob = pickle.dumps((list(seeds), cached_renders()), protocol=pickle.HIGHEST_PROTOCOL)
         ctx = mp.get_context("forkserver")
         self._pool: Any = ctx.Pool(workers, initializer=_init_worker, initargs=(blob, workcell, config))
+        self._started = {p.pid: p for p in self._pool._pool}  # the pool replaces a dead worker with a new pid
 
     def results(self, captures: Sequence[str]) -> Iterator[Any]:
-        """Outcomes of ``captures`` in completion order."""
-        yield from self._pool.imap_unordered(_work, captures, chunksize=CHUNKSIZE)
+        """Outcomes of ``captures`` in completion order; :class:`WorkerDiedError` if a worker dies."""
+        it = self._pool.imap_unordered(_work, captures, chunksize=CHUNKSIZE)
+        while True:
+            try:
+                yield it.next(timeout=POLL_S)
+            except StopIteration:
+                return
+            except mp.TimeoutError:
+                self.check_alive()
 
     def submit(self, fn: Any, *args: Any) -> Any:
         """Run ``fn(*args)`` in a worker (a picklable top-level function); ``.result()``
         waits for its value. The dataset's finalize jobs run here once the captures are done."""
-        return _Job(self._pool.apply_async(fn, args))
+        return _Job(self._pool.apply_async(fn, args), self)
+
+    def check_alive(self) -> None:
+        """Raise :class:`WorkerDiedError` if a worker has ended (the pool's workers only end
+        when it is closed)."""
+        current = list(self._pool._pool) if self._pool is not None else []
+        dead = [p for p in self._started.values() if p.exitcode is not None]
+        if dead or any(p.pid not in self._started for p in current):
+            code = dead[0].exitcode if dead else None
+            how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+            raise WorkerDiedError(
+                f"a worker process ended during the run ({how}; out of memory or killed?). The captures "
+                "finished so far are kept in the dataset: run the same command with --resume to do the rest")
 
     def cpu_seconds(self) -> float:
         """User + system CPU seconds used so far by the workers and the fork server (Linux
@@ -82,11 +114,15 @@ class WorkerPool:
 class _Job:
     """A pool job with the ``result()`` of :class:`concurrent.futures.Future`."""
 
-    def __init__(self, async_result: Any):
-        self._r = async_result
+    def __init__(self, async_result: Any, pool: WorkerPool):
+        self._r, self._pool = async_result, pool
 
     def result(self) -> Any:
-        return self._r.get()
+        while True:
+            try:
+                return self._r.get(timeout=POLL_S)
+            except mp.TimeoutError:
+                self._pool.check_alive()
 
 
 def _proc_cpu(pid: int) -> float:
