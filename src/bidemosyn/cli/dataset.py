@@ -82,14 +82,12 @@ def register(app: typer.Typer) -> None:
             raise InputError(f"not a dataset dir (no {JOURNAL_NAME})", directory)
         w = DatasetWriter(directory, formats=writer["formats"], resume=True)
         for r in w.recovery:
-            where = f" -> {r['quarantine']}" if "quarantine" in r else ""
+            where = "" if r["action"] == "adopted" else (
+                f" -> {r.get('quarantine', 'nothing to keep')}; its capture is to be redone (`synthesize --resume`)")
             err_console.print(f"[bold yellow]warning:[/] {r['file']}: {r['problem']}: {r['action']}{where}",
                               highlight=False, soft_wrap=True)
         report = w.finalize()
-        lost = sum(r["action"] != "adopted" for r in w.recovery)
-        note = f" ({lost} shard(s) unusable, their captures are to be redone: `synthesize --resume`)" if lost else ""
-        emit_summary(report.to_json(), as_json,
-                     f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes{note}")
+        emit_summary(report.to_json(), as_json, f"built {', '.join(report.extra['formats']) or 'nothing'}: {report.accepted} episodes")
 
 
 def dataset_summary(directory: Path) -> dict:

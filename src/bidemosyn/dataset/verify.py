@@ -20,7 +20,7 @@ import hashlib
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from ..errors import BiDemoSynError, InputError
+from ..errors import InputError
 from ..readers import read_json
 from .checksum import dense_digest, episode_digest
 from .journal import JOURNAL_NAME, read_journal
@@ -170,7 +170,7 @@ def _check_episodes(root: Path, fmt: str, accepted: dict[str, dict[str, Any]], p
                 if fmt in DENSE_FORMATS and rec.get("dense_digest") is not None and dense_digest(ep) != rec["dense_digest"]:
                     problems.append(Problem(rel, f"episode {i} ({capture}): dense trajectory unlike its journal line's digest"))
             return len(captures)
-    except (BiDemoSynError, OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+    except Exception as exc:  # noqa: BLE001 - the libraries raise many types for a damaged file
         problems.append(Problem(rel, f"does not read back ({type(exc).__name__}: {exc})"))
         return 0
 
