@@ -57,7 +57,12 @@ class WorkerPool:
         prestart()
         blob = pickle.dumps((list(seeds), cached_renders()), protocol=pickle.HIGHEST_PROTOCOL)
         ctx = mp.get_context("forkserver")
-        self._pool: Any = ctx.Pool(workers, initializer=_init_worker, initargs=(blob, workcell, config))
+        self._pool: Any = None
+        try:
+            self._pool = ctx.Pool(workers, initializer=_init_worker, initargs=(blob, workcell, config))
+        except (OSError, EOFError) as exc:  # a worker died while it was being started (its pipe broke)
+            raise WorkerDiedError(f"a worker process ended while it started ({type(exc).__name__}: {exc}); "
+                                  "run the same command with --resume") from None
         self._started = {p.pid: p for p in self._pool._pool}  # the pool replaces a dead worker with a new pid
 
     def results(self, captures: Sequence[str]) -> Iterator[Any]:

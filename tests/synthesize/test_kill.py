@@ -1,0 +1,174 @@
+"""``kill -9`` of ``bidemosyn synthesize`` (the parent, a worker) at ten seeded moments, each
+followed by ``--resume``: nothing lost, nothing duplicated, every format loads and
+``dataset verify`` passes.
+
+Each trial resumes the dataset the previous one left, and is itself killed: the captures
+phase (startup, just after a shard's rename and before its journal line, halfway through a
+journal line, a worker at a random time), then inside finalize (a worker while it builds a
+format, just after a format is swapped in, before ``report.json``, the parent at a random
+time). A last ``--resume`` must then finish with exit 0.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+
+from bidemosyn.dataset import open_dataset
+from bidemosyn.dataset.verify import verify_dataset
+
+DRIVER = Path(__file__).with_name("kill_driver.py")
+CAPTURES = 6
+SEED = 17
+TRIAL_TIMEOUT_S = 120
+
+
+@pytest.fixture(scope="module")
+def pouring6(tmp_path_factory) -> tuple[Path, Path]:
+    """(demo dir, captures dir) of six twin pouring scenes."""
+    from bidemosyn.twin.demo_writer import write_demo
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    root = tmp_path_factory.mktemp("kill")
+    task = get_task("pouring")
+    write_demo(task, root / "demo")
+    for spec in sample_scenes(task, load_workcell("primary"), "id", count=CAPTURES, seed=3):
+        scene = build_scene(task, spec.instances, spec.placement)
+        write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", 3))
+    return root / "demo", root / "captures"
+
+
+def _plan(rng: np.random.Generator) -> list[tuple[str, int, float]]:
+    """Ten (moment, workers, parameter) trials: N-th occurrence for the driver's moments,
+    seconds for the timed kills."""
+    return [
+        ("parent_timer", 2, float(rng.uniform(0.3, 1.5))),  # during start-up: imports, seeds, fork server
+        ("shard_rename", 2, 1),
+        ("torn_line", 1, 1),
+        ("shard_rename", 1, 1),
+        ("worker_timer", 2, float(rng.uniform(0.0, 0.8))),  # seconds after the workers are up
+        ("worker_timer", 2, float(rng.uniform(0.0, 0.8))),
+        ("worker_in_finalize", 2, 0),  # when a format's temporary path appears
+        ("format_swap", 1, int(rng.integers(1, 4))),
+        ("report", 1, 1),
+        ("parent_timer", 1, float(rng.uniform(0.3, 2.0))),  # a resume with nothing left: finalize
+    ]
+
+
+def _launch(demo: Path, captures: Path, out: Path, workers: int, moment: str, n: int) -> subprocess.Popen:
+    args = [sys.executable, str(DRIVER), moment, str(n), "synthesize", "--demo", str(demo), "--captures",
+            str(captures), "--out", str(out), "--workers", str(workers), "--resume"]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[2]), *sys.path])}
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _workers(parent: psutil.Process) -> list[psutil.Process]:
+    """The pool's workers: children of the fork server, a child of ``parent``."""
+    try:
+        return [w for fs in parent.children() if "multiprocessing.forkserver" in " ".join(fs.cmdline())
+                for w in fs.children()]
+    except psutil.Error:
+        return []
+
+
+def _kill_a_worker(proc: subprocess.Popen, when) -> bool:
+    """Wait for ``when(workers)`` while ``proc`` runs; then SIGKILL one worker. True if killed."""
+    parent = psutil.Process(proc.pid)
+    deadline = time.monotonic() + TRIAL_TIMEOUT_S
+    while proc.poll() is None and time.monotonic() < deadline:
+        workers = _workers(parent)
+        if workers and when():
+            try:
+                workers[0].send_signal(signal.SIGKILL)
+                return True
+            except psutil.Error:
+                pass
+        time.sleep(0.005)
+    return False
+
+
+def _after(seconds: float):
+    """A condition that turns true ``seconds`` after its first call (when the workers are up)."""
+    start: list[float] = []
+
+    def due() -> bool:
+        start.append(time.monotonic()) if not start else None
+        return time.monotonic() - start[0] >= seconds
+
+    return due
+
+
+def _lines(out: Path) -> list[dict]:
+    path = out / "episodes.jsonl"
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    return [json.loads(l) for l in data[: data.rfind(b"\n") + 1].splitlines()]  # a torn last line is left out
+
+
+def test_kill_nine_at_ten_moments_then_resume(pouring6, tmp_path):
+    demo, captures = pouring6
+    out = tmp_path / "dataset"
+    names = sorted(p.name for p in captures.iterdir())
+    rng = np.random.default_rng(SEED)
+    outcomes = []
+    for moment, workers, param in _plan(rng):
+        proc = _launch(demo, captures, out, workers, moment if moment in ("shard_rename", "torn_line", "format_swap",
+                                                                          "report") else "none", int(param))
+        killed_worker = False
+        if moment == "parent_timer":
+            try:
+                proc.wait(timeout=param)
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGKILL)
+        elif moment == "worker_timer":
+            killed_worker = _kill_a_worker(proc, _after(param))
+        elif moment == "worker_in_finalize":
+            tmp_paths = [out / "zarr" / ".tmp-data.zarr", out / "hdf5" / ".tmp-data.hdf5", out / ".tmp-lerobot"]
+            killed_worker = _kill_a_worker(proc, lambda: any(p.exists() for p in tmp_paths))
+        try:
+            _, err = proc.communicate(timeout=TRIAL_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            pytest.fail(f"{moment}: the run hung (a killed worker must end it)")
+        outcomes.append((moment, proc.returncode))
+        if moment in ("shard_rename", "torn_line", "format_swap", "report"):
+            assert proc.returncode == -signal.SIGKILL, f"{moment}: the moment was not reached:\n{err}"
+        elif killed_worker:  # the parent notices, keeps what is done and says to resume
+            assert proc.returncode == 2 and "--resume" in err, (moment, proc.returncode, err)
+        else:
+            assert proc.returncode in (0, -signal.SIGKILL), (moment, proc.returncode, err)
+        caps = [r["capture"] for r in _lines(out)]
+        assert len(caps) == len(set(caps)), f"{moment}: a capture has two lines"
+    assert sum(rc != 0 for _, rc in outcomes) >= 8, outcomes
+
+    proc = _launch(demo, captures, out, 2, "none", 0)
+    _, err = proc.communicate(timeout=TRIAL_TIMEOUT_S)
+    assert proc.returncode == 0, err
+    lines = _lines(out)
+    caps = [r["capture"] for r in lines]
+    assert sorted(caps) == names, "a capture is lost or duplicated"
+    accepted = sorted(r["capture"] for r in lines if r["accepted"])
+    assert len(accepted) >= CAPTURES - 1
+    for fmt in ("zarr", "hdf5", "lerobot"):
+        with open_dataset(out, fmt) as ds:
+            assert list(ds.captures) == accepted, fmt
+            for ep in ds:
+                assert ep.state.shape[1] == 26 and np.all(np.isfinite(ep.point_cloud))
+    result = verify_dataset(out)
+    assert result.ok, result.problems
+    report = json.loads((out / "report.json").read_text())
+    assert report["captures"] == CAPTURES and report["accepted"] == len(accepted)
