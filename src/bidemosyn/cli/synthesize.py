@@ -31,6 +31,7 @@ def register(app: typer.Typer) -> None:
         """One demo plus many captures in, a validated dataset out."""
         from ..synthesize import synthesize as run
 
+        WriterConfig(formats=writer["formats"])  # an empty or unknown --formats fails here, before any work
         try:
             config = SynthesisConfig(**synthesis)
         except ValueError as exc:
