@@ -4,7 +4,9 @@
 - :func:`fps_sample`: compiled farthest-point sampling of object clouds.
 - :class:`DatasetWriter`: atomic per-episode shards + ``episodes.jsonl``, ``resume``, and
   ``finalize`` into the formats, ``report.json`` and the figures.
-- :func:`open_dataset`: read any format back as :class:`EpisodeData`.
+- :func:`open_dataset`: read any format back as :class:`EpisodeData` (a damaged format is refused).
+- :func:`~bidemosyn.dataset.verify.verify_dataset`: every shard and format file against its
+  checksums and the journal (``bidemosyn dataset verify``).
 
 See docs/datasets.md.
 """

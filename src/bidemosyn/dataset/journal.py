@@ -6,7 +6,8 @@ Each line is (keys of the public contract, docs/formats.md)::
      "objects": {name: {"pose": [...], "T_demo_capture": 4x4}}, "timing_ms": {stage: ms},
      "detail": str, "meta": {...}}
 
-``detail`` and ``meta`` extend the contract. A line is written with one ``write`` call, then
+``detail`` and ``meta`` extend the contract, and an accepted line adds ``shape``, ``sha256``
+(of its shard file), ``digest`` and ``dense_digest`` (:mod:`~bidemosyn.dataset.checksum`). A line is written with one ``write`` call, then
 flushed and fsync'd, so a kill leaves at most one partial *last* line; :func:`read_journal`
 drops it and reports where the valid part ends.
 """

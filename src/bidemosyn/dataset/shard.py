@@ -6,7 +6,9 @@ of one episode plus a JSON header (capture, task, objects, meta, dense_dt). Layo
     b"BDSHARD1" | uint64 little-endian header length | header JSON | raw C-order arrays
 
 The header lists each array's dtype, shape and byte offset, the data size and a CRC-32 of
-the data, so a truncated or garbled file is detected (resume re-checks every shard). A shard
+the data, so a truncated or garbled file is detected (resume re-checks every shard); the
+sha256 of the whole file is recorded in its ``episodes.jsonl`` line. A bad shard is moved to
+``quarantine/`` (:func:`quarantine`), never deleted. A shard
 is written to a hidden temporary name in one ``write`` and renamed into place with
 ``os.replace``: a reader never sees a partial shard. Format builders read only shards (or the writer's copy of them).
 """

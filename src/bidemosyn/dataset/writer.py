@@ -343,11 +343,23 @@ def _check_out_dir(out_dir: Path) -> None:
         entries = sorted(p.name for p in out_dir.iterdir() if p.name != ".lock")
     except OSError as exc:
         raise InputError(f"cannot read the folder ({exc.strerror})", out_dir) from None
-    if entries and DATASET_JSON not in entries and JOURNAL_NAME not in entries:
+    if entries and DATASET_JSON not in entries and JOURNAL_NAME not in entries and not _locked(out_dir / ".lock"):
         shown = ", ".join(entries[:5]) + (", ..." if len(entries) > 5 else "")
         raise InputError(
             f"holds files that are not a dataset ({shown}); a dataset is written only to a new or empty "
             "folder (or resumed in a dataset dir): choose another folder", out_dir)
+
+
+def _locked(lock: Path) -> bool:
+    """True if another process holds ``lock`` (a writer that is just creating its dataset)."""
+    try:
+        with open(lock) as f:
+            fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except FileNotFoundError:
+        return False
+    except OSError:
+        return True
+    return False
 
 
 def _previous_meta(out_dir: Path) -> dict[str, Any]:
