@@ -220,3 +220,27 @@ def test_resume_keeps_dataset_meta_and_can_rebuild_other_formats(tmp_path):
     assert report.extra["formats"] == {"hdf5": "hdf5/data.hdf5"} and report.captures == 1
     assert json.loads((out / "dataset.json").read_text())["task"] == "pouring"
     assert open_dataset(out, "hdf5").captures == ["a"]
+
+
+def test_a_refused_write_is_exit_2_naming_the_file_and_resume_repairs_it(tmp_path):
+    """A file-size limit (as a full disk) makes the next shard write fail: an InputError
+    naming that shard; once lifted, resume continues with nothing lost."""
+    script = textwrap.dedent(f"""
+        import resource, signal, sys
+        sys.path.insert(0, {str(Path(__file__).parents[2])!r})
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        from bidemosyn.dataset import DatasetWriter
+        from bidemosyn.errors import InputError
+        from tests.dataset.dataset_factory import synthetic_episode
+        w = DatasetWriter({str(tmp_path / "ds")!r}, formats=("zarr",))
+        w.add(synthetic_episode("c000", 0))
+        resource.setrlimit(resource.RLIMIT_FSIZE, (1000, 1000))
+        try:
+            w.add(synthetic_episode("c001", 1))
+        except InputError as exc:
+            print(exc)
+    """)
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert "shards/c001.shard: cannot write" in res.stdout and "--resume" in res.stdout, res.stderr
+    report = _run(tmp_path / "ds", ["c000", "c001"], resume=True)
+    assert report.captures == 2 and verify_dataset(tmp_path / "ds").ok

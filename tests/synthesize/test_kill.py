@@ -6,7 +6,8 @@ Each trial resumes the dataset the previous one left, and is itself killed: the 
 phase (startup, just after a shard's rename and before its journal line, halfway through a
 journal line, a worker at a random time), then inside finalize (a worker while it builds a
 format, just after a format is swapped in, before ``report.json``, the parent at a random
-time). A last ``--resume`` must then finish with exit 0.
+time). A last ``--resume`` must then finish with exit 0. Two more seeds (other timings) run with
+``-m slow``.
 """
 
 from __future__ import annotations
@@ -119,11 +120,12 @@ def _lines(out: Path) -> list[dict]:
     return [json.loads(l) for l in data[: data.rfind(b"\n") + 1].splitlines()]  # a torn last line is left out
 
 
-def test_kill_nine_at_ten_moments_then_resume(pouring6, tmp_path):
+@pytest.mark.parametrize("seed", [SEED, pytest.param(1, marks=pytest.mark.slow), pytest.param(2, marks=pytest.mark.slow)])
+def test_kill_nine_at_ten_moments_then_resume(pouring6, tmp_path, seed):
     demo, captures = pouring6
     out = tmp_path / "dataset"
     names = sorted(p.name for p in captures.iterdir())
-    rng = np.random.default_rng(SEED)
+    rng = np.random.default_rng(seed)
     outcomes = []
     for moment, workers, param in _plan(rng):
         proc = _launch(demo, captures, out, workers, moment if moment in ("shard_rename", "torn_line", "format_swap",

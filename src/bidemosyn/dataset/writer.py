@@ -251,7 +251,11 @@ class DatasetWriter:
                 item = self._check_shape(item)
             if isinstance(item, PreparedEpisode):
                 t0 = time.perf_counter()
-                sha256 = write_shard(shard_path(self.out_dir, item.capture), item.shard)
+                path = shard_path(self.out_dir, item.capture)
+                try:
+                    sha256 = write_shard(path, item.shard)
+                except OSError as exc:
+                    raise _write_error(exc, path) from None
                 if self._shape is None:
                     self._shape = item.shape
                 self._remember(item.capture, item.shard)
@@ -269,7 +273,10 @@ class DatasetWriter:
                     getattr(item, "detail", ""),
                     getattr(item, "meta", None) or {},
                 )
-            self._journal.append(record)
+            try:
+                self._journal.append(record)
+            except OSError as exc:
+                raise _write_error(exc, self._journal.path) from None
             self._records.append(record)
             self._done.add(record["capture"])
             return record
@@ -302,10 +309,13 @@ class DatasetWriter:
             wall = time.perf_counter() - self._t0
             if self.recovery:
                 report_extra = {**(report_extra or {}), "recovered": list(self.recovery)}
-            report = build_outputs(
-                self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache,
-                executor=executor,
-            )
+            try:
+                report = build_outputs(
+                    self.out_dir, records, self.config.formats, self.meta, wall, report_extra, cache=self._cache,
+                    executor=executor,
+                )
+            except OSError as exc:
+                raise _write_error(exc, Path(exc.filename) if exc.filename else self.out_dir) from None
         self.close()
         return report
 
@@ -348,6 +358,13 @@ def _check_out_dir(out_dir: Path) -> None:
         raise InputError(
             f"holds files that are not a dataset ({shown}); a dataset is written only to a new or empty "
             "folder (or resumed in a dataset dir): choose another folder", out_dir)
+
+
+def _write_error(exc: OSError, path: Path) -> InputError:
+    """An :class:`InputError` for a write the system refused (a full disk, a file-size limit,
+    a folder made read-only): the path, the system's reason and what to do."""
+    return InputError(f"cannot write ({exc.strerror or exc}); free space or fix the folder's permissions, "
+                      "then run the same command with --resume (nothing written so far is lost)", path)
 
 
 def _locked(lock: Path) -> bool:
