@@ -20,13 +20,12 @@ from .collect import Collected, collect
 from .shard import Shard
 from .hdf5_format import HDF5_RELPATH, write_hdf5
 from .lerobot_format import LEROBOT_RELPATH, write_lerobot
-from .manifest import DATASET_JSON, record_files
+from .manifest import record_files
 from .plots import plot_coverage, plot_rejections
 from .report import REPORT_NAME, Report, build_report, rejection_markdown, write_report
 from .zarr_format import ZARR_RELPATH, write_zarr
 
 FORMATS = ("zarr", "lerobot", "hdf5")
-__all__ = ["DATASET_JSON", "FORMATS", "build_format", "build_outputs", "format_paths", "write_figures"]
 _BUILDERS = {
     "zarr": (ZARR_RELPATH, write_zarr),
     "lerobot": (LEROBOT_RELPATH, write_lerobot),
@@ -144,4 +143,3 @@ def _remove(p: Path) -> None:
         shutil.rmtree(p)
     elif p.exists():
         p.unlink()
-

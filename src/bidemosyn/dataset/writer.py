@@ -45,11 +45,12 @@ from typing import Any
 
 from ..readers import read_json, write_json_atomic
 from ..errors import BiDemoSynError, InputError, UnknownNameError
-from .build import DATASET_JSON, FORMATS, build_outputs, format_paths
+from .build import FORMATS, build_outputs, format_paths
 from .checksum import dense_digest, episode_digest
 from .episode import Episode, Rejection
 from .identity import RUN_KEY, check_same_run
 from .journal import JOURNAL_NAME, Journal, make_record, read_journal, rewrite_journal, to_jsonable
+from .manifest import DATASET_JSON
 from .prepare import INVALID, WRITE_STAGE, PreparedEpisode, prepare_episode
 from .report import REPORT_NAME, Report
 from .shard import (QUARANTINE_DIR, SHARD_DIR, SHARD_SUFFIX, Shard, ShardError, clean_temporaries, decode_shard,
@@ -208,7 +209,8 @@ class DatasetWriter:
             kept.append(rec)
         if dropped:
             _append_lines(self.out_dir / QUARANTINE_DIR / JOURNAL_NAME, dropped)
-        if len(kept) != len(contents.records) or any(r not in contents.records for r in kept) or (
+        adopted = any(r["action"] == "adopted" for r in self.recovery)
+        if adopted or len(kept) != len(contents.records) or (
                 journal.exists() and contents.valid_bytes != journal.stat().st_size):
             rewrite_journal(journal, kept)
         return kept

@@ -40,6 +40,7 @@ __all__ = ["PRELOAD", "WorkerPool", "prestart"]
 CHUNKSIZE = 1  # captures per task message: a round trip costs ~0.1 ms, a capture 60 ms (up to 1 s when it re-plans): one each, so no worker waits idle at the end while the other finishes a batch
 
 POLL_S = 0.5  # how often a waiting parent checks that every worker is alive (s)
+ABANDON_S = 5.0  # how long the pool's own shutdown may take once a worker has died (s)
 
 _WORKER: Synthesizer | None = None
 _INIT_ERROR: BaseException | None = None
@@ -58,6 +59,7 @@ class WorkerPool:
         blob = pickle.dumps((list(seeds), cached_renders()), protocol=pickle.HIGHEST_PROTOCOL)
         ctx = mp.get_context("forkserver")
         self._pool: Any = None
+        self._died = False
         try:
             self._pool = ctx.Pool(workers, initializer=_init_worker, initargs=(blob, workcell, config))
         except (OSError, EOFError) as exc:  # a worker died while it was being started (its pipe broke)
@@ -87,6 +89,7 @@ class WorkerPool:
         current = list(self._pool._pool) if self._pool is not None else []
         dead = [p for p in self._started.values() if p.exitcode is not None]
         if dead or any(p.pid not in self._started for p in current):
+            self._died = True
             code = dead[0].exitcode if dead else None
             how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
             raise WorkerDiedError(
@@ -107,13 +110,39 @@ class WorkerPool:
         """Stop the workers: at once (``terminate``), or with ``wait`` once their jobs are
         done, letting them exit normally (their libraries' semaphores, e.g. numcodecs'
         lock, are then released, not reported leaked). Safe to call twice."""
-        if self._pool is not None:
+        if self._pool is None:
+            return
+        if self._died:
+            self._abandon()
+        else:
             if wait:
                 self._pool.close()
             else:
                 self._pool.terminate()
             self._pool.join()
-            self._pool = None
+        self._pool = None
+
+    def _abandon(self) -> None:
+        """Stop a pool one of whose workers died. A worker killed while it waited for a task
+        (or sent a result) still holds the queue's lock, so ``terminate`` would wait for it
+        for ever: the locks are released, every worker is killed (none has anything to
+        save: results reach the parent whole or not at all), and ``terminate`` runs in a
+        daemon thread given :data:`ABANDON_S` seconds."""
+        import threading
+
+        pool = self._pool
+        for lock in (pool._inqueue._rlock, getattr(pool._outqueue, "_wlock", None)):
+            try:
+                if lock is not None:
+                    lock.release()
+            except ValueError:  # not held: nothing to release
+                pass
+        for proc in list(pool._pool):
+            if proc.exitcode is None:
+                proc.kill()
+        stopper = threading.Thread(target=pool.terminate, name="bidemosyn-pool-stop", daemon=True)
+        stopper.start()
+        stopper.join(ABANDON_S)
 
 
 class _Job:
