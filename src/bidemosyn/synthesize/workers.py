@@ -59,7 +59,7 @@ class WorkerPool:
         blob = pickle.dumps((list(seeds), cached_renders()), protocol=pickle.HIGHEST_PROTOCOL)
         ctx = mp.get_context("forkserver")
         self._pool: Any = None
-        self._died = False
+        self._died, self._how = False, ""
         try:
             self._pool = ctx.Pool(workers, initializer=_init_worker, initargs=(blob, workcell, config))
         except (OSError, EOFError) as exc:  # a worker died while it was being started (its pipe broke)
@@ -86,15 +86,22 @@ class WorkerPool:
     def check_alive(self) -> None:
         """Raise :class:`WorkerDiedError` if a worker has ended (the pool's workers only end
         when it is closed)."""
-        current = list(self._pool._pool) if self._pool is not None else []
-        dead = [p for p in self._started.values() if p.exitcode is not None]
-        if dead or any(p.pid not in self._started for p in current):
-            self._died = True
-            code = dead[0].exitcode if dead else None
-            how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+        how = self._death()
+        if how is not None:
             raise WorkerDiedError(
                 f"a worker process ended during the run ({how}; out of memory or killed?). The captures "
                 "finished so far are kept in the dataset: run the same command with --resume to do the rest")
+
+    def _death(self) -> str | None:
+        """How a worker ended (``"killed by signal 9"``), or None while all live."""
+        if not self._died and self._pool is not None:
+            dead = [p for p in self._started.values() if p.exitcode is not None]
+            replaced = any(p.pid not in self._started for p in list(self._pool._pool))
+            if dead or replaced:
+                code = dead[0].exitcode if dead else None
+                self._died = True
+                self._how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+        return self._how if self._died else None
 
     def cpu_seconds(self) -> float:
         """User + system CPU seconds used so far by the workers and the fork server (Linux
@@ -112,7 +119,7 @@ class WorkerPool:
         lock, are then released, not reported leaked). Safe to call twice."""
         if self._pool is None:
             return
-        if self._died:
+        if self._death() is not None:  # also one that died after its last job: its lock would stop the join
             self._abandon()
         else:
             if wait:
