@@ -21,7 +21,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import psutil
 import pytest
 
 from bidemosyn.dataset import open_dataset
@@ -76,26 +75,35 @@ def _launch(demo: Path, captures: Path, out: Path, workers: int, moment: str, n:
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def _workers(parent: psutil.Process) -> list[psutil.Process]:
+def _processes() -> dict[int, tuple[int, str]]:
+    """{pid: (parent pid, command line)} of every process (Linux ``/proc``)."""
+    out = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            out[int(stat.parent.name)] = (ppid, (stat.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode())
+        except (OSError, ValueError, IndexError):  # the process ended meanwhile
+            continue
+    return out
+
+
+def _workers(parent: int) -> list[int]:
     """The pool's workers: children of the fork server, a child of ``parent``."""
-    try:
-        return [w for fs in parent.children() if "multiprocessing.forkserver" in " ".join(fs.cmdline())
-                for w in fs.children()]
-    except psutil.Error:
-        return []
+    procs = _processes()
+    servers = {pid for pid, (ppid, cmd) in procs.items() if ppid == parent and "multiprocessing.forkserver" in cmd}
+    return sorted(pid for pid, (ppid, _) in procs.items() if ppid in servers)
 
 
 def _kill_a_worker(proc: subprocess.Popen, when) -> bool:
-    """Wait for ``when(workers)`` while ``proc`` runs; then SIGKILL one worker. True if killed."""
-    parent = psutil.Process(proc.pid)
+    """Wait for ``when()`` while ``proc`` runs and has workers; then SIGKILL one. True if killed."""
     deadline = time.monotonic() + TRIAL_TIMEOUT_S
     while proc.poll() is None and time.monotonic() < deadline:
-        workers = _workers(parent)
+        workers = _workers(proc.pid)
         if workers and when():
             try:
-                workers[0].send_signal(signal.SIGKILL)
+                os.kill(workers[0], signal.SIGKILL)
                 return True
-            except psutil.Error:
+            except ProcessLookupError:
                 pass
         time.sleep(0.005)
     return False
@@ -146,7 +154,7 @@ def test_kill_nine_at_ten_moments_then_resume(pouring6, tmp_path, seed):
         except subprocess.TimeoutExpired:
             proc.kill()
             pytest.fail(f"{moment}: the run hung (a killed worker must end it)")
-        outcomes.append((moment, proc.returncode))
+        outcomes.append((moment, "worker killed" if killed_worker else proc.returncode))
         if moment in ("shard_rename", "torn_line", "format_swap", "report"):
             assert proc.returncode == -signal.SIGKILL, f"{moment}: the moment was not reached:\n{err}"
         elif killed_worker:  # the parent notices, keeps what is done and says to resume
@@ -156,6 +164,7 @@ def test_kill_nine_at_ten_moments_then_resume(pouring6, tmp_path, seed):
         caps = [r["capture"] for r in _lines(out)]
         assert len(caps) == len(set(caps)), f"{moment}: a capture has two lines"
     assert sum(rc != 0 for _, rc in outcomes) >= 8, outcomes
+    assert any(rc == "worker killed" for _, rc in outcomes), outcomes
 
     proc = _launch(demo, captures, out, 2, "none", 0)
     _, err = proc.communicate(timeout=TRIAL_TIMEOUT_S)
