@@ -143,4 +143,4 @@ def test_an_unwritable_out_exits_2_naming_the_path(twin_pouring, tmp_path):
     demo, captures = twin_pouring
     out = unwritable(tmp_path) / "dataset"
     res = invoke(["synthesize", "--demo", demo, "--captures", captures, "--out", out])
-    assert_clear_error(res, (str(out.parent), "permission"))
+    assert_clear_error(res, (str(out.parent), "writable"))

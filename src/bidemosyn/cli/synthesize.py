@@ -37,7 +37,7 @@ def register(app: typer.Typer) -> None:
         except ValueError as exc:
             from ..errors import InputError
 
-            raise InputError(str(exc), field="--lambda/--points") from None
+            raise InputError(str(exc)) from None
         report = run(
             demo, captures, out, formats=writer["formats"],
             workers=workers, resume=resume, config=config, progress=True,

@@ -26,7 +26,7 @@ from ..demo import ARMS, load_demo
 from ..errors import InputError
 from ..geometry import T_to_pose7
 from ..robot import RobotModel
-from ..workcell import load_workcell
+from ..workcell import load_named_workcell
 from .pipeline import SynthesisConfig, Synthesizer, make_checker
 from .seed import Seed, load_seed
 from .forkserver import import_in_background
@@ -105,7 +105,7 @@ def check_seeds(demo_dirs: Sequence[str | Path]) -> SeedCheck:
     for d in demos:
         if d.observation_dir is None:
             raise InputError("synthesis needs the demo's first frame: expected an observation/ capture dir", d.path)
-    return SeedCheck(load_workcell(demos[0].workcell), demos[0].task)
+    return SeedCheck(load_named_workcell(demos[0].workcell, demos[0].path / "demo.json"), demos[0].task)
 
 
 def build_synthesizer(demo_dirs: Sequence[str | Path], config: SynthesisConfig) -> Synthesizer:
