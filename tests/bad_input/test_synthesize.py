@@ -144,3 +144,12 @@ def test_an_unwritable_out_exits_2_naming_the_path(twin_pouring, tmp_path):
     out = unwritable(tmp_path) / "dataset"
     res = invoke(["synthesize", "--demo", demo, "--captures", captures, "--out", out])
     assert_clear_error(res, (str(out.parent), "writable"))
+
+
+def test_a_seed_demo_whose_workcell_does_not_load_names_demo_json(twin_pouring, tmp_path):
+    demo, captures = twin_pouring
+    shutil.copytree(demo, tmp_path / "demo")
+    edit_json(tmp_path / "demo" / "demo.json", lambda d: d.update(workcell="missing/workcell.yaml"))
+    res = invoke(["synthesize", "--demo", tmp_path / "demo", "--captures", captures, "--out", tmp_path / "ds"])
+    assert_clear_error(res, ("demo.json", "'workcell'", "missing/workcell.yaml"))
+    assert not (tmp_path / "ds").exists()
