@@ -7,6 +7,7 @@ solution turns the base by half a turn. The demo itself must validate."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
@@ -81,3 +82,63 @@ def test_the_approach_tolerance_is_a_quarter_of_the_measured_finger_gap(name, op
     assert approach_tolerance(robot, Arm.LEFT) == pytest.approx(opening / 4, abs=2e-4)
     small = scaled_robot(robot, 0.6)
     assert approach_tolerance(small, Arm.LEFT) == pytest.approx(0.6 * approach_tolerance(robot, Arm.LEFT), rel=1e-6)
+
+
+class _FixedIK:
+    """An IK whose every solution is ``q`` (the solution continued from the demo's joints)."""
+
+    def __init__(self, q, success: bool = True):
+        self.q, self.success, self.refs = np.asarray(q, float), success, []
+
+    def solve(self, arm, T_world_tcp, q_ref=None):
+        from bidemosyn.robot.ik import IKResult
+
+        self.refs.append(np.asarray(q_ref, float))
+        return IKResult(self.success, self.q.copy(), "ok" if self.success else "singular", 0.0, 0.0, 1)
+
+
+def _nearest(q, success: bool = True):
+    from bidemosyn.robot.ik import IKResult
+
+    return IKResult(success, np.asarray(q, float), "ok" if success else "singular", 0.0, 0.0, 1)
+
+
+# a 6-joint wrist: (roll, angle, rotate) and (roll + pi, -angle, rotate + pi) reach the same TCP
+DEMO_PREV = np.array([0.0, -0.96, 1.16, 0.0, -0.3, 0.0])
+DEMO_HERE = np.array([-0.23, -0.45, 0.93, 0.2, 0.6, -0.37])
+PREV = np.array([-0.47, -0.95, 1.16, -1.1, -0.64, 1.07])
+DEMO_BRANCH = np.array([-0.38, -0.43, 0.91, 0.39, 0.66, -0.74])
+FLIPPED = np.array([-0.38, -0.43, 0.91, 0.39 - np.pi, -0.66, -0.74 + np.pi])
+
+
+def test_follow_demo_takes_the_demos_branch_when_its_motion_is_the_demos():
+    from bidemosyn.demo import Arm
+    from bidemosyn.validate.branches import follow_demo, motion_deviation
+
+    demo_motion = DEMO_HERE - DEMO_PREV
+    assert motion_deviation(DEMO_BRANCH, PREV, demo_motion) < motion_deviation(FLIPPED, PREV, demo_motion)
+    ik = _FixedIK(DEMO_BRANCH)
+    res = follow_demo(ik, Arm.RIGHT, np.eye(4), _nearest(FLIPPED), PREV, DEMO_PREV, DEMO_HERE)
+    assert np.array_equal(res.q, DEMO_BRANCH)
+    assert np.array_equal(ik.refs[0], DEMO_HERE)  # continued from the demo's own joints
+
+
+def test_follow_demo_keeps_the_nearest_solution_unless_another_follows_the_demo_better():
+    from bidemosyn.demo import Arm
+    from bidemosyn.validate.branches import SAME_BRANCH, follow_demo
+
+    nearest = _nearest(DEMO_BRANCH)
+    # the same solution (within SAME_BRANCH): the nearest one, bit for bit
+    same = follow_demo(_FixedIK(DEMO_BRANCH + SAME_BRANCH / 2), Arm.RIGHT, np.eye(4), nearest, PREV, DEMO_PREV, DEMO_HERE)
+    assert same is nearest
+    # another branch whose motion is farther from the demo's: kept
+    assert follow_demo(_FixedIK(FLIPPED), Arm.RIGHT, np.eye(4), nearest, PREV, DEMO_PREV, DEMO_HERE) is nearest
+    # a full turn of the forearm is no demo motion, though both ends are the same TCP
+    turned = DEMO_BRANCH + np.array([0, 0, 0, 2 * np.pi, 0, 0])
+    assert follow_demo(_FixedIK(turned), Arm.RIGHT, np.eye(4), nearest, PREV, DEMO_PREV, DEMO_HERE) is nearest
+    # no demo joints, or no solution from them: the nearest
+    assert follow_demo(_FixedIK(FLIPPED), Arm.RIGHT, np.eye(4), nearest, PREV, None, None) is nearest
+    assert follow_demo(_FixedIK(FLIPPED, False), Arm.RIGHT, np.eye(4), nearest, PREV, DEMO_PREV, DEMO_HERE) is nearest
+    # the nearest failed, the demo's branch has a solution
+    failed = _nearest(PREV, success=False)
+    assert follow_demo(_FixedIK(FLIPPED), Arm.RIGHT, np.eye(4), failed, PREV, DEMO_PREV, DEMO_HERE).success

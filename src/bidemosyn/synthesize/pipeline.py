@@ -164,7 +164,7 @@ class Synthesizer:
                 plain.setdefault((params.lam, turn), keyposes)
             else:
                 keyposes = identity_alignment(seed.demo.keyposes)
-            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start)
+            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start, seed.demo.keyposes)
             if res.ok:
                 break
             first = first or res

@@ -1,4 +1,12 @@
-"""Another IK branch for a keypose whose incoming motion is blocked (synthesis validation).
+"""IK branches in synthesis validation: the demo's branch for every keypose, and another
+branch for a keypose whose incoming motion is blocked.
+
+A keypose solved nearest to the previous solution can leave the branch the demo was on:
+where the demo's own joint path crosses a wrist singularity (a 6-joint arm whose wrist
+angle changes sign between two keyposes), the nearest solution of the adapted keypose can
+be the flipped wrist (forearm roll and wrist rotate half a turn away), which then meets a
+hinge limit further on and turns the forearm a full turn while it carries an object.
+:func:`follow_demo` keeps the branch whose motion is the demo's own.
 
 The validator solves each keypose nearest to the previous one. That continuous branch can
 leave a motion with no way around an obstacle: in unscrew+pouring, with the mug next to the
@@ -14,11 +22,47 @@ from __future__ import annotations
 import numpy as np
 
 from ..demo import ARMS, Arm, Keypose
+from ..robot.ik import IKResult
 from ..robot.path import RESOLUTION, first_invalid, interpolate
 from ..robot.regions import gripper_size
 
 BRANCH_ALTERNATIVES = 6  # other IK solutions tried per moving arm
 SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one (joint space: scale-free)
+
+
+def motion_deviation(q: np.ndarray, q_prev: np.ndarray, demo_motion: np.ndarray) -> float:
+    """Radians (or metres for a slide joint): the largest difference, over the joints,
+    between the motion ``q_prev`` -> ``q`` (n,) and the demo's motion ``demo_motion`` (n,)
+    over the same segment (joint space as the arm moves, no wrapping: a full turn counts)."""
+    return float(np.max(np.abs((np.asarray(q) - np.asarray(q_prev)) - demo_motion)))
+
+
+def follow_demo(ik, arm: Arm, T_world_tcp: np.ndarray, nearest: IKResult, q_prev: np.ndarray,
+                demo_prev: np.ndarray | None, demo_here: np.ndarray | None) -> IKResult:
+    """The IK solution of a keypose that keeps the demo's branch.
+
+    ``nearest`` is the solution nearest the previous keypose's ``q_prev`` (n,);
+    ``demo_here`` and ``demo_prev`` (n,) the demo's own joints at this keypose and the
+    previous one (None: the demo has none; then ``nearest``). The solution continued from
+    the demo's joints (``ik.solve`` seeded there: the demo's branch at the adapted pose)
+    replaces ``nearest`` when it is another solution (:data:`SAME_BRANCH`) whose motion from
+    ``q_prev`` is closer to the demo's motion (:func:`motion_deviation`), or when
+    ``nearest`` failed. The same solution, or one farther from the demo's motion, leaves
+    ``nearest`` as it is."""
+    if demo_here is None:
+        return nearest
+    demo_here = np.asarray(demo_here, float)
+    demo_motion = demo_here - (demo_here if demo_prev is None else np.asarray(demo_prev, float))
+    alt = ik.solve(arm, T_world_tcp, q_ref=demo_here)
+    if not alt.success:
+        return nearest
+    if not nearest.success:
+        return alt
+    if np.abs(alt.q - nearest.q).max() < SAME_BRANCH:
+        return nearest
+    if motion_deviation(alt.q, q_prev, demo_motion) < motion_deviation(nearest.q, q_prev, demo_motion):
+        return alt
+    return nearest
 
 
 def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, validator) -> np.ndarray | None:

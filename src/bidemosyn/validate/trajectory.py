@@ -12,7 +12,7 @@ task objects may touch each other (insertion, pouring).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -29,7 +29,7 @@ from ..robot.path import check_resolution
 from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
-from .branches import approach_stays, branch_around, stands_still, tcp_straight
+from .branches import approach_stays, branch_around, follow_demo, stands_still, tcp_straight
 from .detour import before_plan
 from .grasp_window import grasp_contacts
 
@@ -122,14 +122,22 @@ class TrajectoryChecker:
             self._worlds[key] = (world, TrajectoryValidator(world, self.planner))
         return self._worlds[key]
 
-    def solve_ik(self, keyposes: list[Keypose], q_start: Mapping[str, np.ndarray] | None = None) -> KeyposeIK:
-        """Joints per keypose {arm: (n,)}, each nearest to the previous solution, or why not."""
+    def solve_ik(self, keyposes: list[Keypose], q_start: Mapping[str, np.ndarray] | None = None,
+                 demo: Sequence[Keypose] | None = None) -> KeyposeIK:
+        """Joints per keypose {arm: (n,)}, each nearest to the previous solution, or why not.
+
+        ``demo``: the demo's own keyposes, one per keypose of ``keyposes``; where they carry
+        joints, each keypose keeps the demo's IK branch (:func:`~.branches.follow_demo`)."""
         prev = {a.value: (np.asarray(q_start[a.value]) if q_start else self.robot.home(a)) for a in ARMS}
+        demo_joints = _demo_joints(self.robot, demo, len(keyposes))
         out = []
         for k, kp in enumerate(keyposes):
             qs = {}
             for a in ARMS:
                 res = self.ik.solve(a, kp.arm(a).T_world_tcp, q_ref=prev[a.value])
+                if demo_joints is not None:
+                    res = follow_demo(self.ik, a, kp.arm(a).T_world_tcp, res, prev[a.value],
+                                      demo_joints[k - 1][a.value] if k > 0 else None, demo_joints[k][a.value])
                 if not res.success:
                     return KeyposeIK(None, res.reason,
                                      f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)",
@@ -145,10 +153,13 @@ class TrajectoryChecker:
         deco: Deconstruction,
         objects: Mapping[str, CollisionShape | tuple[np.ndarray, np.ndarray]],
         q_start: Mapping[str, np.ndarray] | None = None,
+        demo: Sequence[Keypose] | None = None,
     ) -> Validated:
         """Validate ``keyposes``; ``objects`` maps name -> :class:`~bidemosyn.perception.collision_shape.CollisionShape`
-        (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box."""
-        ik = self.solve_ik(keyposes, q_start)
+        (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box.
+        ``demo``: the demo keyposes they were adapted from (their joints keep the demo's IK
+        branch, :meth:`solve_ik`)."""
+        ik = self.solve_ik(keyposes, q_start, demo)
         if not ik.ok:
             return _fail(keyposes, "ik", ik.reason, ik.detail, ik.keypose, ik.arm, ik.measured)
         joints = ik.joints
@@ -298,6 +309,16 @@ def _gaps(robot):
     if any(len(robot.arms[a].gripper_qpos_adr) < 2 for a in ARMS):
         return None
     return {a: gripper_gap(robot, a) for a in ARMS}
+
+
+def _demo_joints(robot, demo: Sequence[Keypose] | None, count: int) -> list[dict[str, np.ndarray]] | None:
+    """{arm: (n,)} per keypose of the demo when it has ``count`` keyposes that all carry
+    both arms' joints (n of ``robot``'s arm each), else None (nothing to follow)."""
+    if demo is None or len(demo) != count:
+        return None
+    if any(kp.arm(a).joints is None or np.shape(kp.arm(a).joints) != (robot.arms[a].n,) for kp in demo for a in ARMS):
+        return None
+    return [{a.value: np.asarray(kp.arm(a).joints, float) for a in ARMS} for kp in demo]
 
 
 def _or(x: np.ndarray | None, default: np.ndarray) -> np.ndarray:
