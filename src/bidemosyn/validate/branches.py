@@ -44,7 +44,7 @@ def follow_demo(ik, arm: Arm, T_world_tcp: np.ndarray, nearest: IKResult, q_prev
     ``nearest`` is the solution nearest the previous keypose's ``q_prev`` (n,);
     ``demo_here`` and ``demo_prev`` (n,) the demo's own joints at this keypose and the
     previous one (None: the demo has none; then ``nearest``). The solution continued from
-    the demo's joints (``ik.solve`` seeded there: the demo's branch at the adapted pose)
+    the demo's joints (``ik.solve`` from there, one descent: the demo's branch at the adapted pose)
     replaces ``nearest`` when it is another solution (:data:`SAME_BRANCH`) whose motion from
     ``q_prev`` is closer to the demo's motion (:func:`motion_deviation`), or when
     ``nearest`` failed. The same solution, or one farther from the demo's motion, leaves

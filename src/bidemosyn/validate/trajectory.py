@@ -13,6 +13,7 @@ task objects may touch each other (insertion, pouring).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -106,7 +107,10 @@ class TrajectoryChecker:
 
     def __init__(self, robot, ik_config=None, planner_config=None, seed: int = 0):
         self.robot = robot
-        self.ik = CachedIK(IKSolver(robot, ik_config or IKConfig(n_seeds=8)))  # alignments share keyposes
+        ik_config = ik_config or IKConfig(n_seeds=8)
+        self.ik = CachedIK(IKSolver(robot, ik_config))  # alignments share keyposes
+        # the demo's branch: one descent from the demo's own joints (follow_demo)
+        self.demo_ik = CachedIK(IKSolver(robot, replace(ik_config, n_seeds=1)))
         self.branch_ik = IKSolver(robot, IKConfig(n_seeds=BRANCH_SEEDS))  # collision-free branches
         self.planner = planner_config or PlannerConfig(timeout=PLAN_TIMEOUT, max_checks=PLAN_CHECKS, seed=seed,
                                                        resolution=check_resolution(robot))
@@ -135,8 +139,9 @@ class TrajectoryChecker:
             qs = {}
             for a in ARMS:
                 res = self.ik.solve(a, kp.arm(a).T_world_tcp, q_ref=prev[a.value])
-                if demo_joints is not None:
-                    res = follow_demo(self.ik, a, kp.arm(a).T_world_tcp, res, prev[a.value],
+                if demo_joints is not None and not (res.success and stands_still(keyposes, k, a)):
+                    # (an arm at rest keeps its solution: another one is a motion the demo never made)
+                    res = follow_demo(self.demo_ik, a, kp.arm(a).T_world_tcp, res, prev[a.value],
                                       demo_joints[k - 1][a.value] if k > 0 else None, demo_joints[k][a.value])
                 if not res.success:
                     return KeyposeIK(None, res.reason,
