@@ -1,8 +1,9 @@
 """Collision-aware validation of an adapted keypose sequence (section IV-C.1).
 
 IK for every keypose of both arms (nearest to the previous solution, so the motion stays
-continuous), then every keypose-to-keypose segment in a collision world holding the arms,
-the grippers, the table and the perceived objects as oriented boxes (one world per worker,
+continuous, or on the demo's branch where the demo has joints:
+:func:`.branches.follow_demo`), then every keypose-to-keypose segment in a collision world
+holding the arms, the grippers, the table and the perceived objects as oriented boxes (one world per worker,
 its boxes moved and resized for every capture, so nothing is recompiled). Grasped objects ride
 with their gripper between a close and the next open; a gripper may touch the objects its
 arm acts on only while it grasps them (from the last approach to the retreat after the
