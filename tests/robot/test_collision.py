@@ -231,3 +231,22 @@ def test_unknown_shape_is_rejected(robot: RobotModel) -> None:
     world = CollisionWorld(robot, [Obstacle.box("can", make_T(p=[0, 0, -1.0]), [0.01] * 3)])
     with pytest.raises(ValueError, match="shape must be one of"):
         world.set_object("can", np.eye(4), "sphere", [0.03, 0.03, 0.05])
+
+
+def test_a_clearance_counts_for_a_gripper_near_an_obstacle(primary: RobotModel) -> None:
+    """Within ``set_clearance`` of an obstacle is not free, also for the multi-geom gripper
+    bodies whose compiled bounding volumes know no margin, and clearance 0 restores contact only."""
+    box = Obstacle.box("block", make_T(np.eye(3), [-0.2, 0.0, 0.03]), [0.06, 0.06, 0.03])
+    world = CollisionWorld(primary, [box])
+    lo, hi = 0.06, 0.30  # TCP heights (m): touching the block's top, well clear of it
+    assert not world.is_free({Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, lo])})
+    for _ in range(14):  # the height at which the hand first touches the block, within 0.1 mm
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if world.is_free({Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, mid])}) else (mid, hi)
+    near = {Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, hi + 0.003])}  # 3 mm above the block
+    assert world.is_free(near)
+    world.set_clearance(0.005)
+    assert not world.is_free(near)
+    assert world.is_free({Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, hi + 0.008])})
+    world.set_clearance(0.0)
+    assert world.is_free(near)

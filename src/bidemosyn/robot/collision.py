@@ -75,6 +75,8 @@ class CollisionWorld:
         }
         robot_all = self._robot_bodies[Arm.LEFT] | self._robot_bodies[Arm.RIGHT]
         assign_masks(m, robot_all, self._gripper_bodies, self._obj_body.values(), margin)
+        self._margin = float(margin)
+        self._margins_in_effect(self._margin > 0)
         self._obj_geoms: dict[str, np.ndarray] = {}
         for name, b in self._obj_body.items():
             self._obj_geoms[name] = np.flatnonzero(m.geom_bodyid == b)
@@ -164,6 +166,15 @@ class CollisionWorld:
         contact), until the next call: a planned detour keeps that far from them."""
         for g in self._obj_geoms.values():
             self.model.geom_margin[g] = clearance
+        self._margins_in_effect(clearance > 0 or self._margin > 0)
+
+    def _margins_in_effect(self, on: bool) -> None:
+        """MuJoCo's midphase prunes geom pairs with bounding volumes built at compile time,
+        without margins set later on the model: a pair within its margin but not touching is
+        then never tested. While a margin is in effect the midphase is off, so it counts."""
+        flag = int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+        opt = self.model.opt
+        opt.disableflags = (opt.disableflags | flag) if on else (opt.disableflags & ~flag)
 
     def set_gripper(self, arm: Arm, closed: float) -> None:
         """Finger positions used by the checks: 0 open, 1 closed (linear in between)."""
