@@ -4,7 +4,10 @@
 is; a URDF or a mounted pair completed with table, camera and actuators), adds one body per
 task object (at its placement, resting on the table; the demo placements are given from the
 workspace centre on the table top), lets the task add what else it needs (liquid
-particles), compiles, puts the arms at home and settles (:mod:`.scene_model`).
+particles), compiles, puts the arms at home and settles (:mod:`.scene_model`). The objects
+are the task's instances fitted to the workcell's grippers
+(:func:`~.tasks.object_fit.fitted_instances`): the catalogue's own where they fit, scaled
+into the grippers' range where not.
 """
 
 from __future__ import annotations
@@ -17,9 +20,10 @@ import numpy as np
 from ..errors import InputError
 from ..robot.loading import load_spec
 from ..workcell import load_workcell
-from .objects import add_object, get_instance
+from .objects import add_object
 from .scene_model import ObjectPlacement, Scene, arm_indices, go_home, place_table, resting_pose
 from .tasks import Task, get_task
+from .tasks.object_fit import fitted_instances
 from .thread import find_thread
 
 
@@ -48,9 +52,10 @@ def build_scene(
     chosen.update(instances or {})
     places = {n: ObjectPlacement(p.x + offset[0], p.y + offset[1], p.yaw) for n, p in task.default_placement().items()}
     places.update(placement or {})
+    fitted = fitted_instances(task, wc, {o.name: chosen[o.name] for o in task.objects})
     handles = {}
     for obj in task.objects:
-        inst = get_instance(chosen[obj.name])
+        inst = fitted[obj.name]
         if inst.category != obj.category:
             raise InputError(f"instance {inst.name!r} is a {inst.category}, object {obj.name!r} needs a {obj.category}")
         handles[obj.name] = add_object(spec, obj.name, inst, resting_pose(wc, inst, places[obj.name]))

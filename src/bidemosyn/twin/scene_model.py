@@ -66,7 +66,12 @@ class Scene:
 
     @property
     def instances(self) -> dict[str, str]:
+        """Object name -> instance name (the catalogue's name, also of a scaled instance)."""
         return {name: h.instance.name for name, h in self.objects.items()}
+
+    def instance(self, name: str) -> Instance:
+        """The instance of task object ``name`` as built: fitted to the workcell's grippers."""
+        return self.objects[name].instance
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps (threads are updated every step)."""

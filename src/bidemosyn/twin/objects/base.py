@@ -12,8 +12,9 @@ so they touch the containers (which carry both bits) and each other, never the r
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable
+import copy
+from dataclasses import dataclass, field, fields
+from typing import Any, Callable, ClassVar
 
 from ...errors import ConfigError
 
@@ -32,16 +33,45 @@ OBJECT_FRICTION = [1.2, 0.02, 0.002]
 
 class Instance:
     """One instance of an object category: a frozen dataclass in each category's module
-    with a ``name``, its ``category``, a ``colour`` (a key of :data:`COLOURS`) and ``size``."""
+    with a ``name``, its ``category``, a ``colour`` (a key of :data:`COLOURS`) and ``size``.
+
+    Every ``float`` field is a length in metres unless it is named in ``UNSCALED`` (a count
+    of turns, a stiffness): :meth:`scaled` multiplies exactly those."""
 
     name: str
     category: str
     colour: str
+    UNSCALED: ClassVar[frozenset[str]] = frozenset()
 
     @property
     def size(self) -> tuple[float, float, float]:
         """Extents (m) of the bounding box along object x, y, z."""
         raise NotImplementedError
+
+    @property
+    def grasp_width(self) -> float | None:
+        """Metres across which a gripper closes on the instance: its narrower horizontal
+        extent (across a lying object, round an upright one), unless its category grasps it
+        by a part; None for an object that is only pushed or pressed."""
+        return min(self.size[0], self.size[1])
+
+    def scaled(self, factor: float) -> "Instance":
+        """The same instance (same name) with all its lengths multiplied by ``factor``;
+        ``self`` itself when ``factor`` is exactly 1.
+
+        The copy keeps every proportion that the original's checks passed; it is not held to
+        :data:`GRIPPER_MAX_WIDTH`, the reference gripper's limit, since a scale is chosen for
+        another gripper (:mod:`.fit`)."""
+        if factor == 1.0:
+            return self
+        if not factor > 0:
+            raise ConfigError(f"instance {self.name!r}: scale must be positive, got {factor}", "scale")
+        out = copy.copy(self)
+        for f in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            if isinstance(value, float) and f.name not in self.UNSCALED:
+                object.__setattr__(out, f.name, value * factor)
+        return out
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ child frame turned so that the bottle's axis is the object's +x.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
@@ -42,6 +42,7 @@ class CappedBottle(Instance):
     turns: float = 1.0
     pitch: float = 0.004
     category: str = "capped_bottle"
+    UNSCALED: ClassVar[frozenset[str]] = frozenset({"turns"})  # a count
 
     def __post_init__(self) -> None:
         check_positive(self.name, radius=self.radius, height=self.height, neck_r=self.neck_r, neck_h=self.neck_h,
@@ -65,17 +66,18 @@ class CappedBottle(Instance):
 @dataclass(frozen=True)
 class LyingBottle(Instance):
     """A capped bottle (``bottle``, the name of one of :data:`CAPPED_BOTTLES`) lying on its
-    side with the cap towards +x."""
+    side with the cap towards +x, its lengths multiplied by ``scale``."""
 
     name: str
     bottle: str
     category: str = "lying_bottle"
+    scale: float = 1.0
 
     @property
     def upright(self) -> CappedBottle:
         if self.bottle not in _CAPPED_BY_NAME:
             raise UnknownNameError("capped bottle instance", self.bottle, _CAPPED_BY_NAME)
-        return _CAPPED_BY_NAME[self.bottle]
+        return _CAPPED_BY_NAME[self.bottle].scaled(self.scale)  # type: ignore[return-value]
 
     @property
     def colour(self) -> str:

@@ -17,7 +17,8 @@ from .base import CONTAINER, SOLID, Instance, ObjectHandle, check_positive
 @dataclass(frozen=True)
 class Mug(Instance):
     """A mug standing upright with its handle towards +x. The cup axis sits at
-    ``axis_x`` in the object frame (the handle shifts the bounding box)."""
+    ``axis_x`` in the object frame (the handle shifts the bounding box). The handle's bars
+    are ``bar_w`` wide across y: a top-down pinch closes across them."""
 
     name: str
     sides: int
@@ -27,6 +28,7 @@ class Mug(Instance):
     handle_reach: float
     colour: str
     category: str = "mug"
+    bar_w: float = 0.012
 
     def __post_init__(self) -> None:
         check_positive(self.name, inner_r=self.inner_r, wall=self.wall, height=self.height, handle_reach=self.handle_reach)
@@ -38,6 +40,10 @@ class Mug(Instance):
     @property
     def size(self) -> tuple[float, float, float]:
         return (2 * self.outer_r + self.handle_reach, 2 * self.outer_r, self.height)
+
+    @property
+    def grasp_width(self) -> float:
+        return self.bar_w
 
     @property
     def axis_x(self) -> float:
@@ -57,7 +63,7 @@ def build_mug(spec: Any, body: Any, name: str, m: Mug, kw: dict) -> ObjectHandle
              **kw, **CONTAINER)
     x_wall = m.axis_x + m.outer_r
     bar_x = x_wall + m.handle_reach - 0.005
-    add_box(body, make_T(p=[bar_x, 0, 0]), (0.005, 0.006, h / 2 - 0.012), **kw, **SOLID)
+    add_box(body, make_T(p=[bar_x, 0, 0]), (0.005, m.bar_w / 2, h / 2 - 0.012), **kw, **SOLID)
     for z in (h / 2 - 0.017, -h / 2 + 0.017):
-        add_box(body, make_T(p=[(x_wall + bar_x) / 2, 0, z]), ((bar_x - x_wall) / 2, 0.006, 0.005), **kw, **SOLID)
+        add_box(body, make_T(p=[(x_wall + bar_x) / 2, 0, z]), ((bar_x - x_wall) / 2, m.bar_w / 2, 0.005), **kw, **SOLID)
     return ObjectHandle(name, m, name)

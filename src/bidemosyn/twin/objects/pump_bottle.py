@@ -9,7 +9,7 @@ the drops when the head is pressed.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
@@ -38,10 +38,16 @@ class PumpBottle(Instance):
     colour: str
     head_colour: str
     category: str = "pump_bottle"
+    UNSCALED: ClassVar[frozenset[str]] = frozenset({"stiffness"})  # N/m
 
     def __post_init__(self) -> None:
         check_positive(self.name, radius=self.radius, height=self.height, head_r=self.head_r, head_h=self.head_h,
                        spout_len=self.spout_len, travel=self.travel, stiffness=self.stiffness)
+
+    @property
+    def grasp_width(self) -> None:
+        """None: the pump is pressed, not held."""
+        return None
 
     @property
     def stem_h(self) -> float:

@@ -40,6 +40,11 @@ class Spoon(Instance):
             raise ConfigError(f"instance {self.name!r}: handle_len too short; the centre must lie on the handle", "handle_len")
 
     @property
+    def grasp_width(self) -> float:
+        """A top-down pinch closes across the handle."""
+        return self.handle_w
+
+    @property
     def bowl_len(self) -> float:
         return 2 * (self.bowl_r + self.wall)
 

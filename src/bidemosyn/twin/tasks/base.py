@@ -4,6 +4,7 @@ the scripted one-shot demo, the physical success checker and the oracle re-targe
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -73,6 +74,9 @@ class Task(ABC):
     grid: Grid
     orientations_deg: tuple[float, ...] = (0.0,)
     success_rule: str = ""
+    scale_together: tuple[tuple[str, ...], ...] = ()
+    """Groups of objects that the twin scales by one factor when it fits them to a workcell's
+    grippers (:mod:`bidemosyn.twin.tasks.object_fit`): objects that meet each other."""
 
     def object(self, name: str) -> TaskObject:
         for o in self.objects:
@@ -87,6 +91,18 @@ class Task(ABC):
 
     def default_placement(self) -> dict[str, ObjectPlacement]:
         return {o.name: o.demo for o in self.objects}
+
+    def grasps(self, instances: Mapping[str, Any]) -> list[tuple[str, str, float]]:
+        """``(object, arm, width)`` of every grasp the script makes, ``width`` (m) across which
+        that arm's fingers close: by default each object's first arm across the instance's
+        ``grasp_width`` (objects with none are not held). Tasks that grasp a part (a cap
+        twisted by the other hand) add it."""
+        out = []
+        for o in self.objects:
+            width = instances[o.name].grasp_width
+            if width is not None:
+                out.append((o.name, o.arm.value, float(width)))
+        return out
 
     @property
     def randomises_orientation(self) -> bool:

@@ -14,9 +14,10 @@ import numpy as np
 from ...demo import Arm
 from ...geometry import T_inv, make_T, transform_points
 from ..grid import Grid
-from ..objects import Marker, MarkerCap, get_instance
+from ..objects import Marker, MarkerCap
 from ..scene_model import ObjectPlacement, Scene
 from .base import Anchor, Script, Task, TaskObject
+from .object_fit import fitted_instances
 from .poses import WORLD, at, down, fit_gripper, kp, lifted, tip_offset
 
 PAD_CLEAR = 0.029  # TCP height above the table for a top-down pinch: the reference's pad tips 4 mm clear
@@ -49,13 +50,14 @@ class PlugPen(Task):
     )
     grid = Grid(rows=4, cols=3, split=True)
     orientations_deg = (-30.0, -15.0, 0.0, 15.0, 30.0)
+    scale_together = (("marker", "cap"),)  # the tip must keep fitting the bore
     success_rule = (f"tip end >= {MIN_DEPTH * 1000:.0f} mm inside the cap's bore, within its radius, "
                     f"axes within {MAX_TILT_DEG:.0f} deg")
 
     def script(self, scene: Scene) -> Script:
         align_marker = at(scene, ALIGN_MARKER)  # relative to the workspace centre on the table
         T_m, T_c = scene.object_pose("marker"), scene.object_pose("cap")
-        mi, ci = get_instance(scene.instances["marker"]), get_instance(scene.instances["cap"])
+        mi, ci = scene.instance("marker"), scene.instance("cap")
         z = scene.workcell.table_height + PAD_CLEAR
         zl, zr = z + tip_offset(scene, "left"), z + tip_offset(scene, "right")  # tips 4 mm clear on any gripper
         yaw = lambda T: float(np.arctan2(T[1, 0], T[0, 0]))  # noqa: E731
@@ -82,7 +84,7 @@ class PlugPen(Task):
         return fit_gripper(scene, Script(keyposes, anchors))
 
     def check_success(self, scene: Scene) -> bool:
-        mi, ci = get_instance(scene.instances["marker"]), get_instance(scene.instances["cap"])
+        mi, ci = scene.instance("marker"), scene.instance("cap")
         T_m, T_c = scene.object_pose("marker"), scene.object_pose("cap")
         tip = transform_points(T_inv(T_c) @ T_m, tip_end(mi))
         depth = tip[0] - socket(ci)[0]
@@ -95,8 +97,9 @@ class PlugPen(Task):
             return super().retarget_anchor(anchor, demo_gt, scene, demo_instances)
         # The left arm carries the marker to the demo's world pose; shift the cap so that its
         # socket meets this instance's tip exactly as in the demo.
-        mD, cD = get_instance(demo_instances["marker"]), get_instance(demo_instances["cap"])
-        mC, cC = get_instance(scene.instances["marker"]), get_instance(scene.instances["cap"])
+        demo = fitted_instances(self, scene.workcell, demo_instances)
+        mD, cD = demo["marker"], demo["cap"]
+        mC, cC = scene.instance("marker"), scene.instance("cap")
         shift = (tip_end(mC) - tip_end(mD)) + (socket(cD) - socket(cC))
         return make_T(p=shift)
 

@@ -71,7 +71,10 @@ class Gripper(NamedTuple):
     ``length`` of the fingers along the approach (z), ``tip`` how far the finger tips reach past
     the TCP, ``flange`` the TCP's distance from the arm's last joint and ``hand`` the box
     ``(lo, hi)`` (3,) each round the collision geoms of the hand and its open fingers (the
-    bodies below the last arm joint), or None where it has none."""
+    bodies below the last arm joint), or None where it has none, and ``closed`` between the
+    closed fingers' inner faces (0 where they meet). ``opening`` and ``closed`` are taken
+    between the finger geoms that lie wholly on their own finger's side of the gap (a
+    finger's base that reaches across behind the other does not pinch)."""
 
     axis: int
     opening: float
@@ -79,6 +82,7 @@ class Gripper(NamedTuple):
     tip: float
     flange: float
     hand: tuple[np.ndarray, np.ndarray] | None = None
+    closed: float = 0.0
 
 
 REFERENCE = Gripper(0, 0.080, 0.081, 0.025, 0.160)
@@ -90,20 +94,25 @@ _GRIPPERS: dict[tuple[str, str], Gripper] = {}
 
 
 def gripper(scene: Any, arm: str) -> Gripper:
-    """``arm``'s measured :class:`Gripper` on the scene's workcell (cached per workcell file).
+    """``arm``'s measured :class:`Gripper` on the scene's workcell (:func:`workcell_gripper`)."""
+    return workcell_gripper(scene.workcell, arm)
+
+
+def workcell_gripper(workcell: Any, arm: str) -> Gripper:
+    """``arm``'s measured :class:`Gripper` on ``workcell`` (cached per workcell file).
     Lengths are rounded to 0.1 mm, so a gripper built like :data:`REFERENCE` gives its
     figures exactly and the scripts' arithmetic (``tip_offset``) stays bit-identical."""
-    key = (str(scene.workcell.path), arm)
+    key = (str(workcell.path), arm)
     if key not in _GRIPPERS:
         import mujoco
 
         from ...robot.model import RobotModel, collision_geoms, geom_corners, subtree
         from ...robot.regions import finger_boxes
 
-        robot = RobotModel.from_workcell(scene.workcell)
+        robot = RobotModel.from_workcell(workcell)
         a = robot.arms[Arm(arm)]
         if len(a.gripper_qpos_adr) < 2:  # nothing to measure: take the reference's shape
-            w = float(scene.workcell.arms[arm].gripper_max_opening)
+            w = float(workcell.arms[arm].gripper_max_opening)
             _GRIPPERS[key] = REFERENCE._replace(opening=round(w, 4))
             return _GRIPPERS[key]
         f = finger_boxes(robot, Arm(arm))
@@ -118,9 +127,54 @@ def gripper(scene: Any, arm: str) -> Gripper:
         tip = max(f.first[1][2], f.second[1][2])
         geoms = collision_geoms(m, subtree(m, int(m.jnt_bodyid[int(a.joint_ids[-1])])))
         pts = np.concatenate([(geom_corners(m, d, g) - p) @ R for g in geoms])
-        _GRIPPERS[key] = Gripper(f.axis, round(f.opening, 4), round(f.length, 4), round(float(tip), 4), round(flange, 4),
-                                 (pts.min(axis=0), pts.max(axis=0)))
+        hand = (pts.min(axis=0), pts.max(axis=0))
+        opening, closed = _pinch_gaps(robot, a, f.axis, f.opening)
+        _GRIPPERS[key] = Gripper(f.axis, round(opening, 4), round(f.length, 4), round(float(tip), 4), round(flange, 4),
+                                 hand, round(closed, 4))
     return _GRIPPERS[key]
+
+
+def _pinch_gaps(robot: Any, a: Any, axis: int, opening: float) -> tuple[float, float]:
+    """(open, closed) metres between the two fingers' inner faces along the closing ``axis``
+    (TCP frame), open at ``a.gripper_open`` and closed at ``a.gripper_closed`` (0 where the
+    fingers meet), over the geoms that lie on their own finger's side of the midplane when
+    open. ``opening`` (the whole fingers' gap) is kept where a finger has no such geom."""
+    import mujoco
+
+    from ...robot.model import collision_geoms, geom_corners, subtree
+
+    m, d = robot.model, mujoco.MjData(robot.model)
+    adr = set(a.gripper_qpos_adr.tolist())
+    joints = [j for j in range(m.njnt) if int(m.jnt_qposadr[j]) in adr][:2]
+    geoms = [collision_geoms(m, subtree(m, int(m.jnt_bodyid[j]))) for j in joints]
+
+    def spans(q: np.ndarray) -> list[list[tuple[float, float]]]:
+        d.qpos[: len(robot.qpos0)] = robot.qpos0
+        d.qpos[a.qpos_adr] = a.home
+        d.qpos[a.gripper_qpos_adr] = q
+        mujoco.mj_kinematics(m, d)
+        R, p = d.site_xmat[a.tcp_site].reshape(3, 3), d.site_xpos[a.tcp_site]
+        out = []
+        for gs in geoms:
+            c = [((geom_corners(m, d, g) - p) @ R)[:, axis] for g in gs]
+            out.append([(float(v.min()), float(v.max())) for v in c])
+        return out
+
+    wide = spans(a.gripper_open)
+    if len(wide) < 2 or not all(wide):
+        return opening, 0.0
+    centre = [np.mean([(lo + hi) / 2 for lo, hi in f]) for f in wide]
+    low, high = (0, 1) if centre[0] < centre[1] else (1, 0)
+    mid = (centre[0] + centre[1]) / 2
+    keep_low = [i for i, (_, hi) in enumerate(wide[low]) if hi <= mid]
+    keep_high = [i for i, (lo, _) in enumerate(wide[high]) if lo >= mid]
+    if not keep_low or not keep_high:
+        return opening, 0.0
+
+    def gap(f: list[list[tuple[float, float]]]) -> float:
+        return min(f[high][i][0] for i in keep_high) - max(f[low][i][1] for i in keep_low)
+
+    return gap(wide), max(0.0, gap(spans(a.gripper_closed)))
 
 
 def hand_low(scene: Any, arm: str, T_world_tcp: np.ndarray) -> float:
@@ -208,4 +262,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "hand_low", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "workcell_gripper", "hand_low", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

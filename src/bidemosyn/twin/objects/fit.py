@@ -1,0 +1,103 @@
+"""Task objects fitted to a workcell's gripper: the range of widths a gripper can hold and the
+one scale that brings a group of instances into the ranges of the grippers that grasp them.
+
+An instance's :attr:`~.base.Instance.grasp_width` must exceed the gap between the closed
+fingers (or they close without touching it) and stay below the open fingers' gap (or they
+land on it). The catalogue's instances fit the twin's 80 mm grippers; a gripper that closes
+no narrower than 18 mm or opens only 50 mm gets the instances scaled, all their lengths by
+one factor, into its range. The factor is exactly 1 where the instances already fit, so
+those scenes are the catalogue's own. Instances that meet each other (a marker's tip in its
+cap's bore) are scaled together by one factor, so that how they fit each other keeps its
+proportions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from ...errors import ConfigError, InputError
+from .base import Instance
+
+
+@dataclass(frozen=True)
+class FitConfig:
+    """Margins of the range a gripper holds, in metres (both fingers together)."""
+
+    squeeze: float = 0.002
+    """m: how much wider than the closed fingers' gap an object must be for them to press on it."""
+    clearance: float = 0.005
+    """m: how much narrower than the open fingers' gap an object must be for them to pass round it
+    (the catalogue's 75 mm widest object in the twin's 80 mm gripper)."""
+
+    def __post_init__(self) -> None:
+        for name in ("squeeze", "clearance"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"FitConfig.{name} must be a length >= 0 in metres, got {getattr(self, name)}", name)
+
+
+class GraspRange(NamedTuple):
+    """The widths (m) a gripper holds: at least ``least``, at most ``most``."""
+
+    least: float
+    most: float
+
+    def holds(self, width: float) -> bool:
+        return self.least <= width <= self.most
+
+
+def grasp_range(closed: float, opening: float, config: FitConfig | None = None) -> GraspRange:
+    """The :class:`GraspRange` of a gripper whose fingers' inner faces are ``closed`` (m)
+    apart when closed and ``opening`` (m) apart when open, rounded to the micrometre (an
+    80 mm gripper holds exactly 75 mm)."""
+    cfg = config or FitConfig()
+    return GraspRange(round(closed + cfg.squeeze, 6), round(opening - cfg.clearance, 6))
+
+
+class Grasp(NamedTuple):
+    """One grasp of a task: the object ``name``, the ``width`` (m) the fingers close across
+    and the ``range`` of the gripper that makes it."""
+
+    name: str
+    width: float
+    range: GraspRange
+
+
+def fit_scale(grasps: Sequence[Grasp]) -> float:
+    """The scale of a group of instances that brings every grasp's width into its range:
+    exactly 1.0 when they all fit already, else the factor nearest 1 that fits them all.
+
+    Raises:
+        InputError: when no single factor fits every grasp (a group both too narrow for one
+            gripper and too wide for another)."""
+    if all(g.range.holds(g.width) for g in grasps):
+        return 1.0
+    low = max(g.range.least / g.width for g in grasps)
+    high = min(g.range.most / g.width for g in grasps)
+    if low > high:
+        detail = ", ".join(f"{g.name} {g.width * 1000:.1f} mm in {g.range.least * 1000:.1f}-{g.range.most * 1000:.1f} mm"
+                           for g in grasps)
+        raise InputError(f"no one scale fits these objects to the grippers that grasp them: {detail}")
+    return low if low > 1.0 else high
+
+
+def fit_instances(instances: Mapping[str, Instance], grasps: Sequence[Grasp],
+                  groups: Sequence[Sequence[str]] = ()) -> dict[str, Instance]:
+    """``instances`` (object name -> instance) each scaled into the ranges of its ``grasps``.
+
+    Objects named together in one of ``groups`` share one scale; every other object has its
+    own. An object without grasps keeps its size unless its group scales."""
+    grouped = {n for g in groups for n in g}
+    unknown = sorted(grouped - set(instances))
+    if unknown:
+        raise InputError(f"scale groups name objects that are not in the scene: {', '.join(unknown)}")
+    out = dict(instances)
+    for group in [tuple(g) for g in groups] + [(n,) for n in instances if n not in grouped]:
+        members = [g for g in grasps if g.name in group]
+        if not members:
+            continue
+        s = fit_scale(members)
+        for n in group:
+            out[n] = instances[n].scaled(s)
+    return out
