@@ -72,3 +72,37 @@ def test_scripts_use_the_measured_gripper() -> None:
     assert p.axis == 1 and p.opening == 0.08 and p.tip == 0.0095
     T = get_task("plugpen").script(panda).keyposes[1].left.T_world_tcp
     assert abs(T[:3, 1] @ np.array([0.0, 1.0, 0.0])) > 0.99  # fingers close across the lying marker (world y)
+
+
+def test_aloha_scene_keeps_its_table_and_gives_objects_mass_fingers_and_a_held_arm() -> None:
+    """ALOHA's table is a mesh in a body of its own, its inertia comes from geom groups 4-5,
+    its finger actuators take metres and its arms are not gravity-compensated: the twin's
+    objects still rest on the table with their own mass, a 0..1 gripper opens and closes
+    both fingers, and an arm holds its home."""
+    scene = _scene("plugpen", "aloha")
+    m, d, wc = scene.model, scene.data, scene.workcell
+    for name in scene.objects:
+        T = scene.object_pose(name)
+        assert wc.workspace.contains(T[:2, 3]) and wc.table_height < T[2, 3] < wc.table_height + 0.05
+        assert m.body_mass[m.body(name).id] > 0.005
+    idx = scene.arms["left"]
+    assert scene.joints("left") == pytest.approx(wc.arms["left"].home, abs=0.01)
+    fingers = [int(m.jnt_qposadr[m.dof_jntid[v]]) for v in idx.finger_dadr]
+    scene.step(500)  # the fingers start at the closed end of their slides and open
+    opened = d.qpos[fingers].copy()
+    d.ctrl[idx.gripper] = 1.0
+    scene.step(500)
+    assert np.all(opened > 0.05) and np.all(d.qpos[fingers] < 0.025)  # 57 mm open, 21 mm closed slides
+
+
+def test_urdf_arms_are_integrated_implicitly_and_track_their_targets() -> None:
+    """Baxter's wrists are lighter than timestep x the generated actuators' kv: explicit Euler
+    made them oscillate by 0.03 rad; integrated implicitly they settle on their target."""
+    scene = _scene("plugpen", "baxter")
+    m, d = scene.model, scene.data
+    assert m.opt.integrator == 3  # implicitfast
+    idx = scene.arms["left"]
+    target = scene.joints("left") + 0.1
+    d.ctrl[idx.actuators] = target
+    scene.step(int(1.0 / m.opt.timestep))
+    assert np.abs(d.qpos[idx.qadr] - target).max() < 0.005

@@ -34,11 +34,14 @@ Optional keys that complete a description which lacks what the pipeline needs
 * robot body pairs that touch at home get contact excludes (URDF and mounted models);
 * arm joints without a position actuator get one, and a missing ``gripper_actuator`` is
   made from the ``gripper_joints`` (one 0..1 actuator on their tendon, 0 open), whose fingers
-  then get the twin's finger physics (armature, damping, the pads' contact parameters).
+  then get the twin's finger physics (armature, damping, the pads' contact parameters); so is
+  one that is not that 0..1 command (ALOHA's finger position actuators), in its place.
 
 A collision mesh MuJoCo cannot read (COLLADA ``.dae``) becomes the convex hull of its vertices.
 Every body of a URDF model is gravity-compensated (``gravcomp``), like the twin's arms, so
-that position actuators track without sag.
+that position actuators track without sag, and integrated ``implicitfast``, like the twin's
+MJCF and the mounted pairs, so that the actuators' velocity gain cannot make light links
+oscillate.
 """
 
 from __future__ import annotations
@@ -170,6 +173,10 @@ def _spec_from_file(path: Path, package_dirs: dict[str, Path], wc_path: Path) ->
         if path.suffix.lower() == ".urdf":
             hulls: dict[str, list[float]] = {}
             spec = mujoco.MjSpec.from_string(urdf_for_mujoco(path, package_dirs, hulls))
+            # a URDF sets no integrator: take the twin's, which integrates the generated
+            # actuators' velocity gain implicitly (explicit Euler makes them oscillate on a
+            # link whose inertia is below timestep x kv, as Baxter's wrists are)
+            spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
             for body in spec.bodies:  # the arms hold themselves up, as the twin's do (gravcomp)
                 body.gravcomp = 1.0
             for name, verts in hulls.items():
@@ -282,7 +289,16 @@ def _two_copies(workcell: Workcell, mounts: Any, package_dirs: dict[str, Path]) 
 
 def _add_missing_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
     """Position actuators for arm joints that have none, and a 0..1 gripper actuator on the
-    tendon of the ``gripper_joints`` when the model lacks ``gripper_actuator``."""
+    tendon of the ``gripper_joints`` when the model lacks ``gripper_actuator`` or has one that
+    is not that command (ALOHA's drives one finger to a position in metres, a second
+    actuator the other finger): then every actuator on the finger joints gives way to it."""
+    for arm in workcell.arms.values():
+        act = scene.actuator(arm.gripper_actuator) if arm.gripper_joints else None
+        if act is not None and not (act.ctrllimited and list(act.ctrlrange) == [0.0, 1.0]):
+            for other in list(scene.actuators):
+                if other.name == arm.gripper_actuator or (other.trntype == mujoco.mjtTrn.mjTRN_JOINT
+                                                          and other.target in arm.gripper_joints):
+                    scene.delete(other)
     driven = {a.target for a in scene.actuators if a.trntype == mujoco.mjtTrn.mjTRN_JOINT}
     names = {a.name for a in scene.actuators}
     for arm in workcell.arms.values():

@@ -13,6 +13,7 @@ into the grippers' range where not.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -20,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..robot.loading import load_spec
 from ..workcell import load_workcell
-from .objects import add_object
+from .objects import Instance, add_object
 from .scene_model import ObjectPlacement, Scene, arm_indices, go_home, place_table, resting_pose
 from .tasks import Task, get_task
 from .tasks.object_fit import fitted_instances
@@ -47,6 +48,7 @@ def build_scene(
     wc = load_workcell(platform)
     spec = load_spec(wc)
     place_table(spec, wc)
+    hold_arms_up(spec, wc)
     offset = (wc.workspace.center[0], wc.workspace.center[1])
     chosen = dict(task.default_instances())
     chosen.update(instances or {})
@@ -59,6 +61,9 @@ def build_scene(
         if inst.category != obj.category:
             raise InputError(f"instance {inst.name!r} is a {inst.category}, object {obj.name!r} needs a {obj.category}")
         handles[obj.name] = add_object(spec, obj.name, inst, resting_pose(wc, inst, places[obj.name]))
+    if spec.compiler.inertiagrouprange[0] > 0:  # the robot file takes inertia from other geom groups only
+        for name, h in handles.items():
+            give_own_inertia(spec, name, h.instance)
     particle_names = task.add_extras(spec, wc, handles, places)
     model = spec.compile()
     data = mujoco.MjData(model)
@@ -71,6 +76,35 @@ def build_scene(
     if settle:
         scene.settle()
     return scene
+
+
+def hold_arms_up(spec: mujoco.MjSpec, workcell: Any) -> None:
+    """Gravity-compensate every body below an arm's base where the robot file compensates
+    none of them (ALOHA's leaves gravity to its actuators, which then sag by millimetres):
+    the twin's quasi-static position control expects arms that hold themselves up, as the
+    twin's own and every URDF arm (:mod:`bidemosyn.robot.loading`) do."""
+    for cfg in workcell.arms.values():
+        base = spec.body(cfg.base_body)
+        bodies = [base, *base.find_all(mujoco.mjtObj.mjOBJ_BODY)]
+        if all(b.gravcomp == 0 for b in bodies):
+            for b in bodies:
+                b.gravcomp = 1.0
+
+
+def give_own_inertia(spec: mujoco.MjSpec, name: str, instance: Instance) -> None:
+    """Give the bodies of object ``name`` in ``spec`` the explicit mass and inertia that its
+    geoms have on their own: a robot file's ``inertiagrouprange`` (ALOHA's counts groups 4-5
+    only) would otherwise leave the twin's objects, drawn in group 0, without mass."""
+    alone = mujoco.MjSpec()
+    add_object(alone, name, instance, np.eye(4))
+    m = alone.compile()
+    for b in range(1, m.nbody):
+        body = spec.body(m.body(b).name)
+        body.explicitinertial = True
+        body.mass = float(m.body_mass[b])
+        body.ipos = m.body_ipos[b].tolist()
+        body.iquat = m.body_iquat[b].tolist()
+        body.inertia = m.body_inertia[b].tolist()
 
 
 __all__ = ["ObjectPlacement", "Scene", "build_scene", "go_home", "place_table", "resting_pose"]

@@ -125,33 +125,66 @@ def resting_pose(workcell: Workcell, instance: Instance, place: ObjectPlacement)
 
 
 def place_table(spec: Any, wc: Workcell) -> np.ndarray:
-    """Move the model's table (geom ``table``, a box, and ``table_leg``) so that its top
-    centre is the workcell's ``table.center`` (world frame): the one table-placement
-    transform. The twin's MJCF models the top at the origin; a table that
-    :mod:`bidemosyn.robot.loading` added is already in place (no move). Returns the shift (3,);
-    robot and camera stay where the model puts them."""
+    """Move the model's table (geom ``table`` and ``table_leg``) so that its top centre is
+    the workcell's ``table.center`` (world frame): the one table-placement transform. The
+    twin's MJCF models the top, a box in the world body, at the origin; a table that
+    :mod:`bidemosyn.robot.loading` added is already in place (no move), and so is one that a
+    robot file models otherwise (ALOHA's tabletop mesh in a body of its own) where it lies
+    where the workcell says: its top is measured from the compiled model. Returns the
+    shift (3,) in the world frame; robot and camera stay where the model puts them."""
     top = np.array([*wc.table.center, wc.table_height])
     table = spec.geom("table")
     if table is None:
         return np.zeros(3)
-    pos = np.asarray(table.pos, float)
-    shift = top - np.array([pos[0], pos[1], pos[2] + float(table.size[2])])
+    R_world_body = np.eye(3)
+    if table.type == mujoco.mjtGeom.mjGEOM_BOX and any(g.name == "table" for g in spec.worldbody.geoms):
+        pos = np.asarray(table.pos, float)
+        shift = top - np.array([pos[0], pos[1], pos[2] + float(table.size[2])])
+    else:
+        shift, R_world_body = _measured_table_shift(spec, top)
+    if not np.any(shift):
+        return shift
     for name in ("table", "table_leg"):
         geom = spec.geom(name)
         if geom is not None:
-            geom.pos = (np.asarray(geom.pos) + shift).tolist()
+            geom.pos = (np.asarray(geom.pos) + R_world_body.T @ shift).tolist()
     return shift
 
 
+def _measured_table_shift(spec: Any, top: np.ndarray, tol: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+    """(shift (3,) world, R_world_body (3, 3)) that move the compiled ``table`` geom's
+    bounding box top centre onto ``top``; a zero shift where it is within ``tol`` (m)."""
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    g = m.geom("table").id
+    centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half + centre
+    R = d.geom_xmat[g].reshape(3, 3)
+    world = corners @ R.T + d.geom_xpos[g]
+    lo, hi = world.min(axis=0), world.max(axis=0)
+    shift = top - np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2]])
+    if np.all(np.abs(shift) <= tol):
+        shift = np.zeros(3)
+    return shift, d.xmat[int(m.geom_bodyid[g])].reshape(3, 3)
+
+
 def go_home(scene: Scene) -> None:
-    """Arms at their home joints (position and target), grippers open."""
-    d = scene.data
+    """Arms at their home joints (position and target), grippers commanded open; fingers
+    that the model starts outside their range (ALOHA's, at 0 in a 21-57 mm slide) start at
+    its nearest end, not inside each other."""
+    m, d = scene.model, scene.data
     for name, cfg in scene.workcell.arms.items():
         idx = scene.arms[name]
         d.qpos[idx.qadr] = cfg.home
         d.ctrl[idx.actuators] = cfg.home
         d.ctrl[idx.gripper] = 0.0
-    mujoco.mj_forward(scene.model, d)
+        for dof in idx.finger_dadr:
+            j = int(m.dof_jntid[dof])
+            if m.jnt_limited[j]:
+                adr = int(m.jnt_qposadr[j])
+                d.qpos[adr] = np.clip(d.qpos[adr], *m.jnt_range[j])
+    mujoco.mj_forward(m, d)
 
 
 def _descends(model: Any, body: int, root: int) -> bool:

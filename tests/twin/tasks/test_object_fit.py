@@ -65,3 +65,17 @@ def test_a_scene_rebuilt_from_its_instance_names_has_the_same_fitted_sizes():
     T = scene.object_pose("marker")
     assert T[2, 3] - wc.table_height == pytest.approx(scene.instance("marker").size[2] / 2, abs=0.003)
     assert not np.allclose(scene.instance("marker").size, get_instance("marker_square").size)
+
+
+def test_mesh_fingers_are_measured_by_their_vertices():
+    """ALOHA's fingers are meshes whose bounding boxes overlap when closed and reach 5.6 mm
+    past their rounded tips: measured by their vertices they open 69 mm, meet when closed
+    and reach 23.7 mm past the TCP."""
+    from bidemosyn.twin.tasks.poses import workcell_gripper
+
+    try:
+        wc = load_workcell("aloha")
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    g = workcell_gripper(wc, "left")
+    assert g.opening == pytest.approx(0.069, abs=0.001) and g.closed == 0.0 and g.tip == pytest.approx(0.0237, abs=5e-4)

@@ -124,29 +124,43 @@ def workcell_gripper(workcell: Any, arm: str) -> Gripper:
         d.qpos[a.gripper_qpos_adr] = a.gripper_open
         mujoco.mj_kinematics(m, d)
         flange = -float(((d.xanchor[int(a.joint_ids[-1])] - p) @ R)[2])
-        tip = max(f.first[1][2], f.second[1][2])
         geoms = collision_geoms(m, subtree(m, int(m.jnt_bodyid[int(a.joint_ids[-1])])))
         pts = np.concatenate([(geom_corners(m, d, g) - p) @ R for g in geoms])
         hand = (pts.min(axis=0), pts.max(axis=0))
-        opening, closed = _pinch_gaps(robot, a, f.axis, f.opening)
+        opening, closed, tip = _finger_faces(robot, a, f.axis, f.opening)
         _GRIPPERS[key] = Gripper(f.axis, round(opening, 4), round(f.length, 4), round(float(tip), 4), round(flange, 4),
                                  hand, round(closed, 4))
     return _GRIPPERS[key]
 
 
-def _pinch_gaps(robot: Any, a: Any, axis: int, opening: float) -> tuple[float, float]:
-    """(open, closed) metres between the two fingers' inner faces along the closing ``axis``
-    (TCP frame), open at ``a.gripper_open`` and closed at ``a.gripper_closed`` (0 where the
-    fingers meet), over the geoms that lie on their own finger's side of the midplane when
-    open. ``opening`` (the whole fingers' gap) is kept where a finger has no such geom."""
+def _geom_points(m: Any, d: Any, g: int) -> np.ndarray:
+    """(N, 3) world points that bound geom ``g``: a mesh's own vertices (its bounding box's
+    corners reach past a rounded finger tip: 5.6 mm on ALOHA's), else the box corners."""
+    from ...robot.model import geom_corners
+
+    if int(m.geom_type[g]) != 7:  # mjGEOM_MESH
+        return geom_corners(m, d, g)
+    mesh = int(m.geom_dataid[g])
+    v = m.mesh_vert[m.mesh_vertadr[mesh]: m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]]
+    return v @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+
+
+def _finger_faces(robot: Any, a: Any, axis: int, opening: float) -> tuple[float, float, float]:
+    """(open, closed, tip) metres: between the two fingers' inner faces along the closing
+    ``axis`` (TCP frame), open at ``a.gripper_open`` and closed at ``a.gripper_closed`` (0
+    where the fingers meet), over the geoms that lie on their own finger's side of the
+    midplane when open, and how far the open fingers reach past the TCP along its z.
+    ``opening`` (the whole fingers' gap) is kept where a finger has no such geom."""
     import mujoco
 
-    from ...robot.model import collision_geoms, geom_corners, subtree
+    from ...robot.model import collision_geoms, subtree
 
     m, d = robot.model, mujoco.MjData(robot.model)
     adr = set(a.gripper_qpos_adr.tolist())
     joints = [j for j in range(m.njnt) if int(m.jnt_qposadr[j]) in adr][:2]
     geoms = [collision_geoms(m, subtree(m, int(m.jnt_bodyid[j]))) for j in joints]
+
+    reach = []
 
     def spans(q: np.ndarray) -> list[list[tuple[float, float]]]:
         d.qpos[: len(robot.qpos0)] = robot.qpos0
@@ -156,25 +170,27 @@ def _pinch_gaps(robot: Any, a: Any, axis: int, opening: float) -> tuple[float, f
         R, p = d.site_xmat[a.tcp_site].reshape(3, 3), d.site_xpos[a.tcp_site]
         out = []
         for gs in geoms:
-            c = [((geom_corners(m, d, g) - p) @ R)[:, axis] for g in gs]
-            out.append([(float(v.min()), float(v.max())) for v in c])
+            c = [(_geom_points(m, d, g) - p) @ R for g in gs]
+            out.append([(float(v[:, axis].min()), float(v[:, axis].max())) for v in c])
+            reach.extend(float(v[:, 2].max()) for v in c)
         return out
 
     wide = spans(a.gripper_open)
+    tip = max(reach)
     if len(wide) < 2 or not all(wide):
-        return opening, 0.0
+        return opening, 0.0, tip
     centre = [np.mean([(lo + hi) / 2 for lo, hi in f]) for f in wide]
     low, high = (0, 1) if centre[0] < centre[1] else (1, 0)
     mid = (centre[0] + centre[1]) / 2
     keep_low = [i for i, (_, hi) in enumerate(wide[low]) if hi <= mid]
     keep_high = [i for i, (lo, _) in enumerate(wide[high]) if lo >= mid]
     if not keep_low or not keep_high:
-        return opening, 0.0
+        return opening, 0.0, tip
 
     def gap(f: list[list[tuple[float, float]]]) -> float:
         return min(f[high][i][0] for i in keep_high) - max(f[low][i][1] for i in keep_low)
 
-    return gap(wide), max(0.0, gap(spans(a.gripper_closed)))
+    return gap(wide), max(0.0, gap(spans(a.gripper_closed))), tip
 
 
 def hand_low(scene: Any, arm: str, T_world_tcp: np.ndarray) -> float:
