@@ -92,3 +92,20 @@ def test_the_finger_gap_and_length_scale_with_the_gripper(name, robot_of):
     assert g.opening == pytest.approx(0.5 * f.opening, rel=1e-6)
     assert g.length == pytest.approx(0.5 * f.length, rel=1e-6)
     assert g.axis == f.axis
+
+
+def test_a_finger_base_that_reaches_across_does_not_close_the_gap():
+    """Baxter's finger bases reach behind the other finger (their boxes cross the midplane):
+    the gap is between the geoms on each finger's own side, 57.7 mm on its left hand."""
+    from bidemosyn.errors import MissingExtraError
+    from bidemosyn.robot.model import RobotModel
+    from bidemosyn.robot.regions import finger_boxes, gripper_gap
+    from bidemosyn.workcell import load_workcell
+
+    try:
+        robot = RobotModel.from_workcell(load_workcell("baxter"))
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    f = finger_boxes(robot, Arm.LEFT)
+    assert f.opening == pytest.approx(0.0577, abs=5e-4)
+    assert np.all(gripper_gap(robot, Arm.LEFT).half > 0)

@@ -9,7 +9,8 @@ What the description lacks and the workcell adds (:mod:`bidemosyn.robot.loading`
   at -x like the twin's;
 * the TCP: a site between the fingertips, ``TCP_DEPTH`` out of the gripper base (1 cm past
   the URDF's ``<side>_gripper`` endpoint frame), z along the approach, x the closing axis;
-* the table (top at z = 0) and a camera above and behind the head looking at the table;
+* the table (top at z = 0) and a camera above the table's far edge looking at the robot across it
+  (from behind, its head hides the table);
 * position actuators on the 14 arm joints and one 0..1 actuator per gripper on the tendon
   of its two finger slides (which mirror each other: ``l`` opens along +y, ``r`` along -y);
 * the torso and pedestal collision meshes are COLLADA, which MuJoCo cannot read: they
@@ -57,7 +58,7 @@ def baxter() -> dict[str, Any]:
         "model": str(urdf),
         "arms": arms,
         "camera": {"name": "main_cam", "width": 960, "height": 540,
-                   "pos": [0.0, -0.95, 1.25], "look_at": [0.0, 0.0, 0.0], "fovy": 58.0},
+                   "pos": [0.0, 0.75, 1.05], "look_at": [0.0, -0.05, 0.0], "fovy": 58.0},
         "table": {"center": [0.0, 0.0, 0.0], "size": [1.1, 0.7]},
         "workspace": {"center": [0.0, -0.05], "size": [0.6, 0.4]},
         "base": {"pos": BASE_POS, "yaw_deg": BASE_YAW_DEG},

@@ -70,9 +70,7 @@ class CollisionWorld:
         self._obj_body = {o.name: m.body(f"obstacle_{o.name}").id for o in obstacles}
         self._obj_qadr = {o.name: int(m.jnt_qposadr[m.body_jntadr[b]]) for o, b in zip(obstacles, self._obj_body.values())}
         self._robot_bodies = {a: robot.arms[a].bodies for a in ARMS}
-        self._gripper_bodies = {
-            a: frozenset(subtree(m, int(m.site_bodyid[robot.arms[a].tcp_site]))) for a in ARMS
-        }
+        self._gripper_bodies = {a: frozenset(subtree(m, _hand_root(m, robot.arms[a]))) for a in ARMS}
         robot_all = self._robot_bodies[Arm.LEFT] | self._robot_bodies[Arm.RIGHT]
         assign_masks(m, robot_all, self._gripper_bodies, self._obj_body.values(), margin)
         self._obj_geoms: dict[str, np.ndarray] = {}
@@ -370,3 +368,15 @@ class CollisionWorld:
         self._allowed_mat = mat
         self._carry = self._carry_views()
         self._tilt_checks = self._limited_tilts()
+
+
+def _hand_root(m: mujoco.MjModel, arm) -> int:
+    """The body whose subtree is ``arm``'s gripper: the TCP's body, or the nearest body above
+    it that also carries the fingers (the Panda's TCP link is a leaf beside its fingers, so
+    its closed fingers would not count as the gripper holding an object)."""
+    root = int(m.site_bodyid[arm.tcp_site])
+    adr = set(arm.gripper_qpos_adr.tolist())
+    fingers = {int(m.jnt_bodyid[j]) for j in range(m.njnt) if int(m.jnt_qposadr[j]) in adr}
+    while root > 0 and not fingers <= set(subtree(m, root)):
+        root = int(m.body_parentid[root])
+    return root

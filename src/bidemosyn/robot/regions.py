@@ -91,16 +91,27 @@ def finger_boxes(robot: RobotModel, arm: Arm) -> FingerBoxes:
     mujoco.mj_kinematics(m, d)
     R_tcp, p_tcp = d.site_xmat[a.tcp_site].reshape(3, 3), d.site_xpos[a.tcp_site]
     joints = [j for j in range(m.njnt) if int(m.jnt_qposadr[j]) in set(a.gripper_qpos_adr.tolist())]
-    boxes = []
+    boxes, parts = [], []
     for j in joints:
         geoms = collision_geoms(m, subtree(m, int(m.jnt_bodyid[j])))
-        pts = np.concatenate([(geom_corners(m, d, g) - p_tcp) @ R_tcp for g in geoms]) if geoms else \
-            ((d.xpos[int(m.jnt_bodyid[j])] - p_tcp) @ R_tcp)[None]
+        each = [(geom_corners(m, d, g) - p_tcp) @ R_tcp for g in geoms] or \
+            [((d.xpos[int(m.jnt_bodyid[j])] - p_tcp) @ R_tcp)[None]]
+        pts = np.concatenate(each)
         boxes.append((pts.min(axis=0), pts.max(axis=0)))
+        parts.append([(e.min(axis=0), e.max(axis=0)) for e in each])
     (lo0, hi0), (lo1, hi1) = boxes[:2]
     axis = int(np.argmax(np.abs((lo1 + hi1) - (lo0 + hi0))))  # the closing axis
+    p0, p1 = parts[:2]
     if (lo0 + hi0)[axis] > (lo1 + hi1)[axis]:
-        (lo0, hi0), (lo1, hi1) = (lo1, hi1), (lo0, hi0)
+        (lo0, hi0), (lo1, hi1), p0, p1 = (lo1, hi1), (lo0, hi0), p1, p0
+    # the inner faces: of the geoms on their own finger's side of the midplane (a finger's
+    # base that reaches across behind the other, as Baxter's do, pinches nothing)
+    mid = ((lo0 + hi0)[axis] + (lo1 + hi1)[axis]) / 4
+    own0 = [h[axis] for lo, h in p0 if h[axis] <= mid]
+    own1 = [lo[axis] for lo, h in p1 if lo[axis] >= mid]
+    if own0 and own1:
+        hi0, lo1 = hi0.copy(), lo1.copy()
+        hi0[axis], lo1[axis] = max(own0), min(own1)
     return FingerBoxes((lo0, hi0), (lo1, hi1), axis)
 
 
