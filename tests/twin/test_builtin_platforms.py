@@ -106,3 +106,12 @@ def test_urdf_arms_are_integrated_implicitly_and_track_their_targets() -> None:
     d.ctrl[idx.actuators] = target
     scene.step(int(1.0 / m.opt.timestep))
     assert np.abs(d.qpos[idx.qadr] - target).max() < 0.005
+
+
+@pytest.mark.parametrize("platform", ["primary", "aloha", "panda-pair"])
+def test_every_scene_uses_the_twins_contact_and_integration_options(platform: str) -> None:
+    """The twin's own MJCF sets elliptic cones, impratio 10 and implicitfast; a robot file
+    with MuJoCo's defaults gets the same, so that a pinched object does not creep."""
+    scene = _scene("plugpen", platform)
+    opt = scene.model.opt
+    assert (opt.cone, opt.impratio, opt.integrator) == (1, 10.0, 3)

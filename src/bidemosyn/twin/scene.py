@@ -47,6 +47,7 @@ def build_scene(
     task = get_task(task) if isinstance(task, str) else task
     wc = load_workcell(platform)
     spec = load_spec(wc)
+    use_twin_solver(spec)
     place_table(spec, wc)
     hold_arms_up(spec, wc)
     offset = (wc.workspace.center[0], wc.workspace.center[1])
@@ -76,6 +77,16 @@ def build_scene(
     if settle:
         scene.settle()
     return scene
+
+
+def use_twin_solver(spec: mujoco.MjSpec) -> None:
+    """The twin's contact and integration options on any robot file (those of the twin's own
+    MJCF, :mod:`.mjcf`): elliptic friction cones with ``impratio`` 10 and ``implicitfast``.
+    Under MuJoCo's defaults (pyramidal cones, impratio 1) a pinched marker creeps through
+    the fingers while carried (Baxter's 18 mm in 5 s, ALOHA's 8 mm by the insertion)."""
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 10.0
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 
 
 def hold_arms_up(spec: mujoco.MjSpec, workcell: Any) -> None:

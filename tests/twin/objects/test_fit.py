@@ -11,17 +11,13 @@ from bidemosyn.twin.objects.fit import FitConfig, Grasp, GraspRange, fit_instanc
 
 
 def test_grasp_range_is_the_gap_of_the_closed_and_open_fingers_less_the_margins():
-    cfg = FitConfig(squeeze=0.002, stroke_share=0.0, clearance=0.005)
+    cfg = FitConfig(squeeze=0.002, clearance=0.005)
     assert grasp_range(0.0, 0.080, cfg) == GraspRange(0.002, 0.075)
     assert grasp_range(0.016, 0.0577, cfg) == GraspRange(0.018, 0.0527)
     assert grasp_range(0.0, 0.075).most == 0.07  # rounded: a 70 mm bottle fits a 75 mm gripper exactly
-    assert grasp_range(0.0, 0.080).least == 0.012  # 15 % of the stroke: the mug handle's 12 mm bar holds
-    assert grasp_range(0.016, 0.0577).least == pytest.approx(0.016 + 0.15 * 0.0417)
-    assert grasp_range(0.0, 0.010, FitConfig(squeeze=0.004)).least == 0.004  # the larger margin counts
+    assert grasp_range(0.0, 0.010, FitConfig(squeeze=0.004)).least == 0.004
     with pytest.raises(ConfigError, match="squeeze"):
         FitConfig(squeeze=-0.001)
-    with pytest.raises(ConfigError, match="stroke_share"):
-        FitConfig(stroke_share=1.0)
 
 
 def test_scale_is_exactly_one_where_every_grasp_fits():

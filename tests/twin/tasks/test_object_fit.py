@@ -52,8 +52,7 @@ def test_markers_narrower_than_a_closed_gripper_grow_with_their_cap_by_one_facto
     assert m.tip_r < c.bore_r
     assert arm_grasp_range(wc, "right").holds(c.grasp_width)
     thick = fitted_instances(task, wc, {"marker": "marker_thick", "cap": "cap_long"})
-    assert thick["marker"].grasp_width == pytest.approx(left.least)  # the pair's own factor, smaller
-    assert thick["cap"].length / get_instance("cap_long").length < s
+    assert thick["marker"] is get_instance("marker_thick")  # already fits: unchanged
 
 
 def test_a_scene_rebuilt_from_its_instance_names_has_the_same_fitted_sizes():

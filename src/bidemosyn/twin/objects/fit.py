@@ -27,11 +27,6 @@ class FitConfig:
 
     squeeze: float = 0.002
     """m: how much wider than the closed fingers' gap an object must be for them to press on it."""
-    stroke_share: float = 0.15
-    """Fraction of the fingers' stroke (open gap - closed gap) that an object must keep them
-    from closing, when more than ``squeeze``: Baxter's closed at 18 mm on a 16 mm marker grown
-    to 18 mm and let it creep 18 mm through the pads in 5 s; grown to 22 mm it held. The
-    twin's 80 mm grippers close from 12 mm on, below every catalogue instance."""
     clearance: float = 0.005
     """m: how much narrower than the open fingers' gap an object must be for them to pass round it
     (the catalogue's 75 mm widest object in the twin's 80 mm gripper)."""
@@ -40,8 +35,6 @@ class FitConfig:
         for name in ("squeeze", "clearance"):
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"FitConfig.{name} must be a length >= 0 in metres, got {getattr(self, name)}", name)
-        if not 0 <= self.stroke_share < 1:
-            raise ConfigError(f"FitConfig.stroke_share must be a fraction in [0, 1), got {self.stroke_share}", "stroke_share")
 
 
 class GraspRange(NamedTuple):
@@ -56,12 +49,10 @@ class GraspRange(NamedTuple):
 
 def grasp_range(closed: float, opening: float, config: FitConfig | None = None) -> GraspRange:
     """The :class:`GraspRange` of a gripper whose fingers' inner faces are ``closed`` (m)
-    apart when closed and ``opening`` (m) apart when open: from ``closed`` plus the larger of
-    ``squeeze`` and ``stroke_share`` of the stroke, to ``opening - clearance``, rounded to the
-    micrometre (an 80 mm gripper holds 12-75 mm exactly)."""
+    apart when closed and ``opening`` (m) apart when open, rounded to the micrometre (an
+    80 mm gripper holds exactly 75 mm)."""
     cfg = config or FitConfig()
-    press = max(cfg.squeeze, cfg.stroke_share * (opening - closed))
-    return GraspRange(round(closed + press, 6), round(opening - cfg.clearance, 6))
+    return GraspRange(round(closed + cfg.squeeze, 6), round(opening - cfg.clearance, 6))
 
 
 class Grasp(NamedTuple):
