@@ -33,6 +33,9 @@ SUCCESS_FRACTION = 0.5
 UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
 HAND_CLEAR = 0.02  # the pouring hand's lowest point stays this far above the table (the primary's: 22 mm)
 POUR_FROM = 7      # the keyposes from here on pour (the mug hovers, the bottle tilts)
+FIRST_LIFT = (0.12, 0.10)  # m: each arm's first keypose stands this far above its grasp (left, right)
+FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raised to keep its move clear
+FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
 
 
 def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0) -> np.ndarray:
@@ -80,14 +83,22 @@ class Pouring(Task):
         """The demo; where the left hand's box (:func:`~.poses.hand_low`), rolled with the
         bottle, would come within ``HAND_CLEAR`` of the table (the Panda's hand is 0.21 m
         wide along its closing axis), the mug hovers and the bottle pours higher by the
-        shortfall. The twin's grippers keep ``MUG_HOVER``."""
-        script = self._script(scene, MUG_HOVER)
+        shortfall. The twin's grippers keep ``MUG_HOVER``. Where an arm's straight joint
+        move from home to its first keypose would sweep its open fingers through its own
+        object standing in any cell of its side (:func:`first_move_lift`; a low home
+        turning the hand from pointing down to the side pinch), that keypose stands higher."""
+        script = self._fitted(scene, (0.0, 0.0))
+        lift = tuple(first_move_lift(scene, self, script, arm) for arm in ("left", "right"))
+        return self._fitted(scene, lift) if any(lift) else script
+
+    def _fitted(self, scene: Scene, lift: tuple[float, float]) -> Script:
+        script = self._script(scene, MUG_HOVER, lift)
         low = min(hand_low(scene, "left", k.left.T_world_tcp) for k in script.keyposes[POUR_FROM:])
         if low < scene.workcell.table_height + HAND_CLEAR:
-            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low)
+            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift)
         return fit_gripper(scene, script)
 
-    def _script(self, scene: Scene, hover: float) -> Script:
+    def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0)) -> Script:
         mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
         b, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
@@ -115,7 +126,7 @@ class Pouring(Task):
         mug_hover = M_goal @ T_inv(T_m) @ gr
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [
-            kp(0.0, lifted(backed(gl, 0.07), 0.12), 0, lifted(gr, 0.10), 0),
+            kp(0.0, lifted(backed(gl, 0.07), FIRST_LIFT[0] + lift[0]), 0, lifted(gr, FIRST_LIFT[1] + lift[1]), 0),
             kp(1.5, lifted(backed(gl, 0.08), 0.02), 0, lifted(gr, 0.06), 0),
             kp(2.0, backed(gl, 0.035), 0, lifted(gr, 0.03), 0),
             kp(2.5, gl, 0, gr, 0),
@@ -144,3 +155,43 @@ class Pouring(Task):
     def check_success(self, scene: Scene) -> bool:
         n = len(scene.particles)
         return n > 0 and particles_in_mug(scene) >= SUCCESS_FRACTION * n
+
+
+def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float:
+    """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which
+    ``arm``'s first keypose of ``script`` must rise so that the straight joint-space move from
+    the arm's home to it (what a position-controlled arm does; the dense path of a dataset
+    starts at that keypose) keeps the open gripper clear of the arm's object, a box of the
+    instance's size, with the object and the keypose moved together (Eq. 11) onto every
+    cell centre of the object's side of the grid. 0 where it is clear already, or where no
+    lift up to the cap clears it."""
+    from ...robot.collision import CollisionWorld
+    from ...robot.obstacles import Obstacle
+    from ..executor import ik_solver
+
+    obj = next(o for o in task.objects if o.arm.value == arm)
+    half = np.asarray(get_instance(scene.instances[obj.name]).size, float) / 2
+    T_obj = scene.object_pose(obj.name)
+    solver = ik_solver(scene)
+    world = CollisionWorld(solver.robot, [Obstacle.box(obj.name, T_obj, half)])
+    world.set_gripper(Arm(arm), 0.0)
+    home, T_first = scene.joints(arm), script.keyposes[0].arm(arm).T_world_tcp
+    shifts = [np.array([c[0] - T_obj[0, 3], c[1] - T_obj[1, 3], 0.0])
+              for c in task.grid.centres(scene.workcell.workspace, obj.side)]
+    samples = np.linspace(0.0, 1.0, FIRST_MOVE_SAMPLES + 1)[1:]
+
+    def clear(lift: float) -> bool:
+        for d in shifts:
+            world.set_box(obj.name, make_T(T_obj[:3, :3], T_obj[:3, 3] + d), half)
+            res = solver.solve(arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), home)
+            if not res.success:
+                continue  # unreachable there: the move is not this check's business
+            q = np.asarray(res.q, float)
+            if any(obj.name in pair for s in samples for pair in world.check({Arm(arm): home + s * (q - home)}).pairs):
+                return False
+        return True
+
+    for lift in np.arange(0.0, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP):
+        if clear(float(lift)):
+            return float(lift)
+    return 0.0
