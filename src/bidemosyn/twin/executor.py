@@ -19,7 +19,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..demo import Keypose
+from ..demo import Arm, Keypose
+from ..geometry import interpolate_T, pose_distance
 from ..robot.ik import IKSolver
 from ..robot.model import RobotModel
 from .contacts import CollisionLimits, ContactClassifier
@@ -65,9 +66,16 @@ class ExecutorConfig:
     chunk: float = 0.02
     max_tracking_error: float = 0.08
     limits: CollisionLimits = CollisionLimits()
+    branch_jump: float = np.pi / 2
+    """rad: a keypose without joints whose IK solution turns some joint farther than this
+    from the current targets is also solved along the TCP's own path (see :func:`follow_ik`)."""
+    follow_turn: float = 0.1
+    """rad: the largest TCP turn between two IK solves along the TCP's path."""
+    follow_step: float = 0.02
+    """m: the largest TCP move between two IK solves along the TCP's path."""
 
     def __post_init__(self) -> None:
-        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk"):
+        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk", "branch_jump", "follow_turn", "follow_step"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ExecutorConfig.{name} must be positive, got {getattr(self, name)}", name)
 
@@ -103,6 +111,25 @@ def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray)
     if not res.success:
         return ArmIK(None, str(getattr(res, "reason", "") or "no solution"))
     return ArmIK(np.asarray(res.q, float))
+
+
+def follow_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_now: np.ndarray, config: ExecutorConfig) -> ArmIK:
+    """Joint angles reaching ``T_world_tcp`` by following the TCP from where ``q_now`` puts
+    it: IK at poses interpolated (linear in position, slerp in rotation, at most
+    ``follow_step`` m and ``follow_turn`` rad apart), each seeded by the last solution, so
+    that a redundant or offset-wrist arm stays on the branch it is on (a nearest-solution
+    query from far away may land on another one and swing the arm through the workspace)."""
+    solver = ik_solver(scene)
+    T0 = solver.robot.fk(Arm(arm), q_now)
+    dist, turn = pose_distance(T0, T_world_tcp)
+    n = max(1, int(np.ceil(max(dist / config.follow_step, turn / config.follow_turn))))
+    q = np.asarray(q_now, float)
+    for i in range(1, n + 1):
+        ik = solve_ik(scene, arm, interpolate_T(T0, T_world_tcp, i / n), q)
+        if not ik.ok:
+            return ik
+        q = ik.q
+    return ArmIK(q)
 
 
 def execute(
@@ -154,6 +181,10 @@ def execute(
             if not ik.ok:
                 return result(Failure.IK, f"{a} arm: {ik.reason}", k)
             q = ik.q
+            if kp.arm(a).joints is None and np.max(np.abs(q - q_cmd[a])) > cfg.branch_jump:
+                along = follow_ik(scene, a, kp.arm(a).T_world_tcp, q_cmd[a], cfg)
+                if along.ok and np.max(np.abs(along.q - q_cmd[a])) < np.max(np.abs(q - q_cmd[a])):
+                    q = along.q
             bad = np.flatnonzero((q < idx.lower - 1e-6) | (q > idx.upper + 1e-6))
             if bad.size:
                 return result(Failure.JOINT_LIMIT, f"{a} arm joint {bad[0] + 1} at {q[bad[0]]:.3f} rad", k)

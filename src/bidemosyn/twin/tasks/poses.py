@@ -190,6 +190,13 @@ def hand_low(scene: Any, arm: str, T_world_tcp: np.ndarray) -> float:
     return float(np.min(corners @ R[2]) + T_world_tcp[2, 3])
 
 
+def tool_turn(scene: Any, arm: str) -> np.ndarray:
+    """(4, 4) One turn about the TCP's z from a script's tool frame to ``arm``'s own (identity
+    where they agree): for geometry that looks the same under either turn (the hand's box)."""
+    tools = _tools(scene, arm)
+    return tools[0] if tools else np.eye(4)
+
+
 def tip_offset(scene: Any, arm: str) -> float:
     """Metres by which ``arm``'s finger tips reach farther past its TCP than the reference's
     (0.0 on the primary and the humanoid, -15.5 mm on the Panda): add it to a top-down TCP
@@ -262,4 +269,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "workcell_gripper", "hand_low", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "workcell_gripper", "hand_low", "tool_turn", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

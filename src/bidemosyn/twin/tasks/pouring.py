@@ -19,7 +19,8 @@ from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, approach_y, at, backed, down, fit_gripper, hand_low, kp, lifted, side, tip_offset
+from .object_fit import fitted_instances
+from .poses import WORLD, approach_y, at, backed, down, fit_gripper, hand_low, kp, tool_turn, lifted, side, tip_offset
 
 DROP_R = 0.0075
 FILL = 0.75
@@ -28,7 +29,7 @@ MUG_TARGET = np.array([0.07, 0.0])      # cup axis at the pour point (world x, y
 MUG_LIFT, MUG_HOVER = 0.015, 0.012
 POUR_DEG = 105.0
 MOUTH_ABOVE_RIM = 0.035
-BOTTLE_GRASP_Z = 0.07
+BOTTLE_GRASP_Z = 0.07  # m above the table, for a bottle at its catalogue size (scaled with a fitted one)
 SUCCESS_FRACTION = 0.5
 UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
 HAND_CLEAR = 0.02  # the pouring hand's lowest point stays this far above the table (the primary's: 22 mm)
@@ -54,7 +55,7 @@ def particles_in_mug(scene: Scene) -> int:
     """How many liquid particles are inside the mug now: within its bore's polygon (a square
     mug's corners count; for the 16-sided round mug the same as its inscribed circle, as a
     particle's centre stays a drop's radius off the walls) between its bottom and rim."""
-    m = get_instance(scene.instances["mug"])
+    m = scene.instance("mug")
     p_world = scene.data.xpos[scene.particles]
     p = transform_points(T_inv(scene.object_pose("mug")), p_world)
     inside = in_bore(p[:, :2] - [m.axis_x, 0.0], m.sides, m.inner_r) & (p[:, 2] > -m.height / 2 + m.wall) & (p[:, 2] < m.height / 2 + 0.005)
@@ -101,10 +102,11 @@ class Pouring(Task):
     def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0)) -> Script:
         mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
-        b, m = get_instance(scene.instances["bottle"]), get_instance(scene.instances["mug"])
+        b, m = scene.instance("bottle"), scene.instance("mug")
+        scale = b.height / get_instance(scene.instances["bottle"]).height  # 1.0 unless fitted to the gripper
         z0 = scene.workcell.table_height
         # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
-        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z], approach_y(scene, "left"))
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z * scale], approach_y(scene, "left"))
         in_hand = T_inv(T_b) @ gl
         rim_z = z0 + hover + m.height
         mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
@@ -124,6 +126,11 @@ class Pouring(Task):
         gr = down("right", p_handle, 0.0)
         M_goal = make_T(T_m[:3, :3], [mug_target[0] - m.axis_x, mug_target[1], z0 + hover + m.height / 2])
         mug_hover = M_goal @ T_inv(T_m) @ gr
+        mug_clear = ArmClearance(scene, "left", "mug", M_goal, np.asarray(m.size, float) / 2, gripper=1.0)
+
+        def clear(B: np.ndarray) -> np.ndarray:  # B raised until the left arm clears the hovering mug's box
+            return lifted(B, mug_clear.lift(tcp(B)))
+
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [
             kp(0.0, lifted(backed(gl, 0.07), FIRST_LIFT[0] + lift[0]), 0, lifted(gr, FIRST_LIFT[1] + lift[1]), 0),
@@ -133,8 +140,8 @@ class Pouring(Task):
             kp(3.5, gl, 1, gr, 1),
             kp(4.5, lifted(gl, 0.10), 1, lifted(gr, MUG_LIFT), 1),
             kp(6.0, lifted(gl, 0.10), 1, lifted(mug_hover, MUG_LIFT), 1),  # the mug goes first
-            kp(7.5, tcp(upright), 1, mug_hover, 1),
-            kp(9.0, tcp(bottle_at(60.0)), 1, mug_hover, 1),
+            kp(7.5, tcp(clear(upright)), 1, mug_hover, 1),
+            kp(9.0, tcp(clear(bottle_at(60.0))), 1, mug_hover, 1),
             kp(10.5, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
             kp(12.5, tcp(bottle_at(POUR_DEG)), 1, mug_hover, 1),
             kp(14.5, tcp(lifted(bottle_at(60.0), 0.06)), 1, mug_hover, 1),
@@ -148,7 +155,7 @@ class Pouring(Task):
             return super().retarget_anchor(anchor, demo_gt, scene, demo_instances)
         # The left arm carries the bottle to the demo's world pose tilted by anchor.name deg;
         # shift it so that this instance's mouth (not its centre) takes the demo mouth's place.
-        bD, bC = get_instance(demo_instances["bottle"]), get_instance(scene.instances["bottle"])
+        bD, bC = fitted_instances(self, scene.workcell, demo_instances)["bottle"], scene.instance("bottle")
         R = rot_y(np.deg2rad(float(anchor.name))) @ demo_gt["bottle"][:3, :3]
         return make_T(p=R @ np.array([0.0, 0.0, (bD.height - bC.height) / 2]))
 
@@ -170,7 +177,7 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
     from ..executor import ik_solver
 
     obj = next(o for o in task.objects if o.arm.value == arm)
-    half = np.asarray(get_instance(scene.instances[obj.name]).size, float) / 2
+    half = np.asarray(scene.instance(obj.name).size, float) / 2
     T_obj = scene.object_pose(obj.name)
     solver = ik_solver(scene)
     world = CollisionWorld(solver.robot, [Obstacle.box(obj.name, T_obj, half)])
@@ -195,3 +202,35 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
         if clear(float(lift)):
             return float(lift)
     return 0.0
+
+
+
+class ArmClearance:
+    """Whether ``arm``, at the IK solution (nearest home) of a TCP pose, touches a box of half
+    extents ``half`` (3,) at ``T_world_box`` (a task object where a script puts it), its
+    gripper open (0.0) or closed (1.0); and how far a pose must rise to keep clear of it."""
+
+    def __init__(self, scene: Scene, arm: str, name: str, T_world_box: np.ndarray, half: np.ndarray,
+                 gripper: float = 0.0):
+        from ...robot.collision import CollisionWorld
+        from ...robot.obstacles import Obstacle
+        from ..executor import ik_solver
+
+        self.arm, self.name, self.home = Arm(arm), name, scene.joints(arm)
+        self.solver = ik_solver(scene)
+        self.world = CollisionWorld(self.solver.robot, [Obstacle.box(name, T_world_box, half)])
+        self.world.set_gripper(self.arm, gripper)
+        self.turn = tool_turn(scene, arm)
+
+    def touches(self, T_world_tcp: np.ndarray) -> bool:
+        """``T_world_tcp`` in the script's tool frame (before :func:`~.poses.fit_gripper`)."""
+        res = self.solver.solve(self.arm, T_world_tcp @ self.turn, self.home)
+        return bool(res.success) and any(self.name in pair for pair in self.world.check({self.arm: np.asarray(res.q)}).pairs)
+
+    def lift(self, T_world_tcp: np.ndarray) -> float:
+        """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which
+        ``T_world_tcp`` must rise so that the arm keeps clear of the box; 0 where no lift does."""
+        for lift in np.arange(0.0, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP):
+            if not self.touches(lifted(T_world_tcp, float(lift))):
+                return float(lift)
+        return 0.0
