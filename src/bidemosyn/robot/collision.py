@@ -38,6 +38,19 @@ class CollisionReport(NamedTuple):
     depth: float = 0.0
 
 
+def hand_root(m: mujoco.MjModel, robot: RobotModel, arm: Arm) -> int:
+    """The body whose subtree is ``arm``'s gripper: the TCP site's body, or the nearest body
+    above it that also carries the finger joints (a Panda's TCP link is a leaf beside its
+    fingers, under the hand)."""
+    a = robot.arms[Arm(arm)]
+    adr = set(int(v) for v in a.gripper_qpos_adr)
+    fingers = {int(m.jnt_bodyid[j]) for j in range(m.njnt) if int(m.jnt_qposadr[j]) in adr}
+    root = int(m.site_bodyid[a.tcp_site])
+    while root > 0 and not fingers <= set(subtree(m, root)):
+        root = int(m.body_parentid[root])
+    return root
+
+
 class CollisionWorld:
     """Collision checks of dual-arm configurations against self, each other and the scene.
 
@@ -70,9 +83,7 @@ class CollisionWorld:
         self._obj_body = {o.name: m.body(f"obstacle_{o.name}").id for o in obstacles}
         self._obj_qadr = {o.name: int(m.jnt_qposadr[m.body_jntadr[b]]) for o, b in zip(obstacles, self._obj_body.values())}
         self._robot_bodies = {a: robot.arms[a].bodies for a in ARMS}
-        self._gripper_bodies = {
-            a: frozenset(subtree(m, int(m.site_bodyid[robot.arms[a].tcp_site]))) for a in ARMS
-        }
+        self._gripper_bodies = {a: frozenset(subtree(m, hand_root(m, robot, a))) for a in ARMS}
         robot_all = self._robot_bodies[Arm.LEFT] | self._robot_bodies[Arm.RIGHT]
         assign_masks(m, robot_all, self._gripper_bodies, self._obj_body.values(), margin)
         self._obj_geoms: dict[str, np.ndarray] = {}
