@@ -132,6 +132,23 @@ def follow_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_now: np.ndarray
     return ArmIK(q)
 
 
+def goal_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_now: np.ndarray, joints: np.ndarray | None = None,
+            config: ExecutorConfig | None = None) -> ArmIK:
+    """The joints :func:`execute` moves ``arm`` to for a keypose at ``T_world_tcp`` from
+    ``q_now``: the IK solution nearest the keypose's own ``joints`` (the validated branch)
+    where it carries them; else nearest ``q_now``, or the one :func:`follow_ik` finds where
+    that turns some joint more than ``branch_jump`` and following moves the arm less."""
+    cfg = config or ExecutorConfig()
+    ref = joints if joints is not None else q_now
+    ik = solve_ik(scene, arm, T_world_tcp, np.asarray(ref, float))
+    if not ik.ok or joints is not None or np.max(np.abs(ik.q - q_now)) <= cfg.branch_jump:
+        return ik
+    along = follow_ik(scene, arm, T_world_tcp, q_now, cfg)
+    if along.ok and np.max(np.abs(along.q - q_now)) < np.max(np.abs(ik.q - q_now)):
+        return along
+    return ik
+
+
 def execute(
     scene: Scene,
     keyposes: Sequence[Keypose],
@@ -176,15 +193,10 @@ def execute(
         goal = {}
         for a in arms:
             idx = scene.arms[a]
-            ref = kp.arm(a).joints if kp.arm(a).joints is not None else q_cmd[a]  # the validated IK branch
-            ik = solve_ik(scene, a, kp.arm(a).T_world_tcp, np.asarray(ref, float))
+            ik = goal_ik(scene, a, kp.arm(a).T_world_tcp, q_cmd[a], kp.arm(a).joints, cfg)
             if not ik.ok:
                 return result(Failure.IK, f"{a} arm: {ik.reason}", k)
             q = ik.q
-            if kp.arm(a).joints is None and np.max(np.abs(q - q_cmd[a])) > cfg.branch_jump:
-                along = follow_ik(scene, a, kp.arm(a).T_world_tcp, q_cmd[a], cfg)
-                if along.ok and np.max(np.abs(along.q - q_cmd[a])) < np.max(np.abs(q - q_cmd[a])):
-                    q = along.q
             bad = np.flatnonzero((q < idx.lower - 1e-6) | (q > idx.upper + 1e-6))
             if bad.size:
                 return result(Failure.JOINT_LIMIT, f"{a} arm joint {bad[0] + 1} at {q[bad[0]]:.3f} rad", k)

@@ -168,13 +168,14 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
     """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which
     ``arm``'s first keypose of ``script`` must rise so that the straight joint-space move from
     the arm's home to it (what a position-controlled arm does; the dense path of a dataset
-    starts at that keypose) keeps the open gripper clear of the arm's object, a box of the
+    starts at that keypose) keeps the arm clear of the table and of its object, a box of the
     instance's size, with the object and the keypose moved together (Eq. 11) onto every
-    cell centre of the object's side of the grid. 0 where it is clear already, or where no
-    lift up to the cap clears it."""
+    cell centre of the object's side of the grid (IK as the executor solves it,
+    :func:`~bidemosyn.twin.executor.goal_ik`): the lowest lift that clears every cell, else
+    the lowest that clears the most; 0 where the move is clear already."""
     from ...robot.collision import CollisionWorld
     from ...robot.obstacles import Obstacle
-    from ..executor import ik_solver
+    from ..executor import goal_ik, ik_solver
 
     obj = next(o for o in task.objects if o.arm.value == arm)
     half = np.asarray(scene.instance(obj.name).size, float) / 2
@@ -187,21 +188,23 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
               for c in task.grid.centres(scene.workcell.workspace, obj.side)]
     samples = np.linspace(0.0, 1.0, FIRST_MOVE_SAMPLES + 1)[1:]
 
-    def clear(lift: float) -> bool:
+    def hits(q: np.ndarray) -> bool:
+        return any(obj.name in pair or "table" in pair for pair in world.check({Arm(arm): q}).pairs)
+
+    def blocked(lift: float) -> int:  # the cells whose first move is out of reach or touches the object or the table
+        n = 0
         for d in shifts:
             world.set_box(obj.name, make_T(T_obj[:3, :3], T_obj[:3, 3] + d), half)
-            res = solver.solve(arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), home)
-            if not res.success:
-                continue  # unreachable there: the move is not this check's business
-            q = np.asarray(res.q, float)
-            if any(obj.name in pair for s in samples for pair in world.check({Arm(arm): home + s * (q - home)}).pairs):
-                return False
-        return True
+            res = goal_ik(scene, arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), home)
+            n += not res.ok or any(hits(home + s * (res.q - home)) for s in samples)
+        return n
 
-    for lift in np.arange(0.0, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP):
-        if clear(float(lift)):
-            return float(lift)
-    return 0.0
+    best = (blocked(0.0), 0.0)
+    for lift in np.arange(FIRST_LIFT_STEP, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP):
+        if best[0] == 0:
+            break
+        best = min(best, (blocked(float(lift)), float(lift)))
+    return best[1]
 
 
 
