@@ -231,3 +231,21 @@ def test_unknown_shape_is_rejected(robot: RobotModel) -> None:
     world = CollisionWorld(robot, [Obstacle.box("can", make_T(p=[0, 0, -1.0]), [0.01] * 3)])
     with pytest.raises(ValueError, match="shape must be one of"):
         world.set_object("can", np.eye(4), "sphere", [0.03, 0.03, 0.05])
+
+
+def test_a_grippers_bodies_are_those_that_carry_its_tcp_and_its_fingers() -> None:
+    """The Panda's TCP link is a leaf beside its fingers under the hand: the gripper is the
+    hand's subtree, so a closed grasp's fingers may touch the carried object."""
+    from bidemosyn.errors import MissingExtraError
+
+    try:
+        robot = RobotModel.from_workcell("panda-pair")
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    w = CollisionWorld(robot)
+    m = w.model
+    for a in (Arm.LEFT, Arm.RIGHT):
+        names = {m.body(b).name for b in w._gripper_bodies[a]}
+        side = a.value
+        assert {f"{side}_panda_hand", f"{side}_panda_hand_tcp", f"{side}_panda_leftfinger", f"{side}_panda_rightfinger"} <= names
+        assert f"{side}_panda_link7" not in names

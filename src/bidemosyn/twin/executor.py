@@ -19,8 +19,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..demo import Arm, Keypose
-from ..geometry import interpolate_T, pose_distance
+from ..demo import Keypose
 from ..robot.ik import IKSolver
 from ..robot.model import RobotModel
 from .contacts import CollisionLimits, ContactClassifier
@@ -66,16 +65,9 @@ class ExecutorConfig:
     chunk: float = 0.02
     max_tracking_error: float = 0.08
     limits: CollisionLimits = CollisionLimits()
-    branch_jump: float = np.pi / 2
-    """rad: a keypose without joints whose IK solution turns some joint farther than this
-    from the current targets is also solved along the TCP's own path (see :func:`follow_ik`)."""
-    follow_turn: float = 0.1
-    """rad: the largest TCP turn between two IK solves along the TCP's path."""
-    follow_step: float = 0.02
-    """m: the largest TCP move between two IK solves along the TCP's path."""
 
     def __post_init__(self) -> None:
-        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk", "branch_jump", "follow_turn", "follow_step"):
+        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ExecutorConfig.{name} must be positive, got {getattr(self, name)}", name)
 
@@ -111,42 +103,6 @@ def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray)
     if not res.success:
         return ArmIK(None, str(getattr(res, "reason", "") or "no solution"))
     return ArmIK(np.asarray(res.q, float))
-
-
-def follow_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_now: np.ndarray, config: ExecutorConfig) -> ArmIK:
-    """Joint angles reaching ``T_world_tcp`` by following the TCP from where ``q_now`` puts
-    it: IK at poses interpolated (linear in position, slerp in rotation, at most
-    ``follow_step`` m and ``follow_turn`` rad apart), each seeded by the last solution, so
-    that a redundant or offset-wrist arm stays on the branch it is on (a nearest-solution
-    query from far away may land on another one and swing the arm through the workspace)."""
-    solver = ik_solver(scene)
-    T0 = solver.robot.fk(Arm(arm), q_now)
-    dist, turn = pose_distance(T0, T_world_tcp)
-    n = max(1, int(np.ceil(max(dist / config.follow_step, turn / config.follow_turn))))
-    q = np.asarray(q_now, float)
-    for i in range(1, n + 1):
-        ik = solve_ik(scene, arm, interpolate_T(T0, T_world_tcp, i / n), q)
-        if not ik.ok:
-            return ik
-        q = ik.q
-    return ArmIK(q)
-
-
-def goal_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_now: np.ndarray, joints: np.ndarray | None = None,
-            config: ExecutorConfig | None = None) -> ArmIK:
-    """The joints :func:`execute` moves ``arm`` to for a keypose at ``T_world_tcp`` from
-    ``q_now``: the IK solution nearest the keypose's own ``joints`` (the validated branch)
-    where it carries them; else nearest ``q_now``, or the one :func:`follow_ik` finds where
-    that turns some joint more than ``branch_jump`` and following moves the arm less."""
-    cfg = config or ExecutorConfig()
-    ref = joints if joints is not None else q_now
-    ik = solve_ik(scene, arm, T_world_tcp, np.asarray(ref, float))
-    if not ik.ok or joints is not None or np.max(np.abs(ik.q - q_now)) <= cfg.branch_jump:
-        return ik
-    along = follow_ik(scene, arm, T_world_tcp, q_now, cfg)
-    if along.ok and np.max(np.abs(along.q - q_now)) < np.max(np.abs(ik.q - q_now)):
-        return along
-    return ik
 
 
 def execute(
@@ -193,7 +149,8 @@ def execute(
         goal = {}
         for a in arms:
             idx = scene.arms[a]
-            ik = goal_ik(scene, a, kp.arm(a).T_world_tcp, q_cmd[a], kp.arm(a).joints, cfg)
+            ref = kp.arm(a).joints if kp.arm(a).joints is not None else q_cmd[a]  # the validated IK branch
+            ik = solve_ik(scene, a, kp.arm(a).T_world_tcp, np.asarray(ref, float))
             if not ik.ok:
                 return result(Failure.IK, f"{a} arm: {ik.reason}", k)
             q = ik.q

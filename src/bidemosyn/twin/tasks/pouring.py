@@ -170,12 +170,12 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
     the arm's home to it (what a position-controlled arm does; the dense path of a dataset
     starts at that keypose) keeps the arm clear of the table and of its object, a box of the
     instance's size, with the object and the keypose moved together (Eq. 11) onto every
-    cell centre of the object's side of the grid (IK as the executor solves it,
-    :func:`~bidemosyn.twin.executor.goal_ik`): the lowest lift that clears every cell, else
-    the lowest that clears the most; 0 where the move is clear already."""
+    cell centre of the object's side of the grid (IK nearest home, as the executor solves
+    it): the lowest lift that clears every cell, else the lowest that clears the most; 0
+    where the move is clear already."""
     from ...robot.collision import CollisionWorld
     from ...robot.obstacles import Obstacle
-    from ..executor import goal_ik, ik_solver
+    from ..executor import ik_solver
 
     obj = next(o for o in task.objects if o.arm.value == arm)
     half = np.asarray(scene.instance(obj.name).size, float) / 2
@@ -195,8 +195,9 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
         n = 0
         for d in shifts:
             world.set_box(obj.name, make_T(T_obj[:3, :3], T_obj[:3, 3] + d), half)
-            res = goal_ik(scene, arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), home)
-            n += not res.ok or any(hits(home + s * (res.q - home)) for s in samples)
+            res = solver.solve(arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), home)
+            q = np.asarray(res.q, float)
+            n += not res.success or any(hits(home + s * (q - home)) for s in samples)
         return n
 
     best = (blocked(0.0), 0.0)
