@@ -15,6 +15,7 @@ def test_grasp_range_is_the_gap_of_the_closed_and_open_fingers_less_the_margins(
     assert grasp_range(0.0, 0.080, cfg) == GraspRange(0.002, 0.075)
     assert grasp_range(0.016, 0.0577, cfg) == GraspRange(0.018, 0.0527)
     assert grasp_range(0.0, 0.075).most == 0.07  # rounded: a 70 mm bottle fits a 75 mm gripper exactly
+    assert grasp_range(0.0, 0.010, FitConfig(squeeze=0.004)).least == 0.004
     with pytest.raises(ConfigError, match="squeeze"):
         FitConfig(squeeze=-0.001)
 
