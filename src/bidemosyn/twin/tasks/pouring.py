@@ -20,7 +20,7 @@ from ..scene_model import ObjectPlacement, Scene, resting_pose
 from ..shapes import in_bore
 from .base import Anchor, Script, Task, TaskObject
 from .object_fit import fitted_instances
-from .poses import WORLD, approach_y, at, backed, down, fit_gripper, hand_low, kp, tool_turn, lifted, side, tip_offset
+from .poses import WORLD, approach_y, at, backed, down, fit_gripper, hand_low, kp, lifted, side, tip_offset, tool_turn
 
 DROP_R = 0.0075
 FILL = 0.75
@@ -85,9 +85,11 @@ class Pouring(Task):
         bottle, would come within ``HAND_CLEAR`` of the table (the Panda's hand is 0.21 m
         wide along its closing axis), the mug hovers and the bottle pours higher by the
         shortfall. The twin's grippers keep ``MUG_HOVER``. Where an arm's straight joint
-        move from home to its first keypose would sweep its open fingers through its own
-        object standing in any cell of its side (:func:`first_move_lift`; a low home
-        turning the hand from pointing down to the side pinch), that keypose stands higher."""
+        move from home to its first keypose would sweep it through the table or its own
+        object standing in a cell of its side (:func:`first_move_lift`; a low home turning
+        the hand from pointing down to the side pinch), that keypose stands higher; where
+        the left arm waiting upright or tilted 60 deg would touch the hovering mug
+        (:class:`ArmClearance`; a hand wide along its closing axis), those poses rise."""
         script = self._fitted(scene, (0.0, 0.0))
         lift = tuple(first_move_lift(scene, self, script, arm) for arm in ("left", "right"))
         return self._fitted(scene, lift) if any(lift) else script
