@@ -10,6 +10,8 @@ between its floor and rim).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ...demo import Arm
@@ -166,6 +168,21 @@ class Pouring(Task):
         return n > 0 and particles_in_mug(scene) >= SUCCESS_FRACTION * n
 
 
+_SOLVERS: dict[str, Any] = {}
+
+
+def _ik_solver(scene: Scene) -> Any:
+    """The robot package's IK solver of the scene's workcell (the executor's), cached per
+    workcell file."""
+    key = str(scene.workcell.path)
+    if key not in _SOLVERS:
+        from ...robot.ik import IKSolver
+        from ...robot.model import RobotModel
+
+        _SOLVERS[key] = IKSolver(RobotModel.from_workcell(scene.workcell))
+    return _SOLVERS[key]
+
+
 def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float:
     """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which
     ``arm``'s first keypose of ``script`` must rise so that the straight joint-space move from
@@ -177,12 +194,11 @@ def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float
     where the move is clear already."""
     from ...robot.collision import CollisionWorld
     from ...robot.obstacles import Obstacle
-    from ..executor import ik_solver
 
     obj = next(o for o in task.objects if o.arm.value == arm)
     half = np.asarray(scene.instance(obj.name).size, float) / 2
     T_obj = scene.object_pose(obj.name)
-    solver = ik_solver(scene)
+    solver = _ik_solver(scene)
     world = CollisionWorld(solver.robot, [Obstacle.box(obj.name, T_obj, half)])
     world.set_gripper(Arm(arm), 0.0)
     home, T_first = scene.joints(arm), script.keyposes[0].arm(arm).T_world_tcp
@@ -220,10 +236,9 @@ class ArmClearance:
                  gripper: float = 0.0):
         from ...robot.collision import CollisionWorld
         from ...robot.obstacles import Obstacle
-        from ..executor import ik_solver
 
         self.arm, self.name, self.home = Arm(arm), name, scene.joints(arm)
-        self.solver = ik_solver(scene)
+        self.solver = _ik_solver(scene)
         self.world = CollisionWorld(self.solver.robot, [Obstacle.box(name, T_world_box, half)])
         self.world.set_gripper(self.arm, gripper)
         self.turn = tool_turn(scene, arm)
