@@ -250,3 +250,21 @@ def test_a_clearance_counts_for_a_gripper_near_an_obstacle(primary: RobotModel) 
     assert world.is_free({Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, hi + 0.008])})
     world.set_clearance(0.0)
     assert world.is_free(near)
+
+
+def test_a_grippers_bodies_are_those_that_carry_its_tcp_and_its_fingers() -> None:
+    """The Panda's TCP link is a leaf beside its fingers under the hand: the gripper is the
+    hand's subtree, so a closed grasp's fingers may touch the carried object."""
+    from bidemosyn.errors import MissingExtraError
+
+    try:
+        robot = RobotModel.from_workcell("panda-pair")
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    w = CollisionWorld(robot)
+    m = w.model
+    for a in (Arm.LEFT, Arm.RIGHT):
+        names = {m.body(b).name for b in w._gripper_bodies[a]}
+        side = a.value
+        assert {f"{side}_panda_hand", f"{side}_panda_hand_tcp", f"{side}_panda_leftfinger", f"{side}_panda_rightfinger"} <= names
+        assert f"{side}_panda_link7" not in names
