@@ -136,6 +136,68 @@ def hand_low(scene: Any, arm: str, T_world_tcp: np.ndarray) -> float:
     return float(np.min(corners @ R[2]) + T_world_tcp[2, 3])
 
 
+_PALMS: dict[tuple[str, str], np.ndarray] = {}
+PALM_GRID = 0.005  # m between the points sampled in a geom that is not a mesh
+
+
+def palm_points(scene: Any, arm: str) -> np.ndarray:
+    """(N, 3) points of ``arm``'s hand without its fingers (the collision geoms of the bodies
+    below the last arm joint, finger bodies left out), metres in the script's tool frame
+    (:func:`fit_gripper`'s turn undone), open at home; a mesh gives points on its convex hull
+    (what it collides with), any other geom a ``PALM_GRID`` grid filling its bounding box. Empty where the gripper has no two
+    finger joints to tell the fingers by (cached per workcell file)."""
+    key = (str(scene.workcell.path), arm)
+    if key not in _PALMS:
+        import mujoco
+
+        from ...robot.model import RobotModel, collision_geoms, subtree
+
+        robot = RobotModel.from_workcell(scene.workcell)
+        a = robot.arms[Arm(arm)]
+        m, d = robot.model, mujoco.MjData(robot.model)
+        if len(a.gripper_qpos_adr) < 2:
+            _PALMS[key] = np.zeros((0, 3))
+            return _PALMS[key]
+        d.qpos[: len(robot.qpos0)] = robot.qpos0
+        d.qpos[a.qpos_adr] = a.home
+        d.qpos[a.gripper_qpos_adr] = a.gripper_open
+        mujoco.mj_kinematics(m, d)
+        adr = set(a.gripper_qpos_adr.tolist())
+        fingers = {b for j in range(m.njnt) if int(m.jnt_qposadr[j]) in adr for b in subtree(m, int(m.jnt_bodyid[j]))}
+        hand = [b for b in subtree(m, int(m.jnt_bodyid[int(a.joint_ids[-1])])) if b not in fingers]
+        pts = []
+        for g in collision_geoms(m, hand):
+            R_g, p_g = d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g]
+            if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
+                i = int(m.geom_dataid[g])
+                v = m.mesh_vert[m.mesh_vertadr[i]: m.mesh_vertadr[i] + m.mesh_vertnum[i]]
+                pts.append(_hull_surface(v) @ R_g.T + p_g)
+            else:  # a grid filling the geom's bounding box
+                c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+                axes = [np.linspace(-hi, hi, int(np.ceil(2 * hi / PALM_GRID)) + 1) for hi in h]
+                grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3) + c
+                pts.append(grid @ R_g.T + p_g)
+        R, p = d.site_xmat[a.tcp_site].reshape(3, 3), d.site_xpos[a.tcp_site]
+        local = (np.concatenate(pts) - p) @ R if pts else np.zeros((0, 3))
+        tools = _tools(scene, arm)
+        _PALMS[key] = local @ tools[0][:3, :3].T if tools else local
+    return _PALMS[key]
+
+
+def _hull_surface(vertices: np.ndarray) -> np.ndarray:
+    """(N, 3) points on the faces of the convex hull of ``vertices`` (M, 3) (what a mesh geom
+    collides with), at most ``PALM_GRID`` apart along each face's edges."""
+    from scipy.spatial import ConvexHull
+
+    v = np.asarray(vertices, float)
+    out = [v]
+    for a, b, c in v[ConvexHull(v).simplices]:
+        n = max(1, int(np.ceil(max(np.linalg.norm(b - a), np.linalg.norm(c - a)) / PALM_GRID)))
+        i, j = np.array([(i, j) for i in range(n + 1) for j in range(n + 1 - i)], float).T / n
+        out.append(a + np.outer(i, b - a) + np.outer(j, c - a))
+    return np.concatenate(out)
+
+
 def tip_offset(scene: Any, arm: str) -> float:
     """Metres by which ``arm``'s finger tips reach farther past its TCP than the reference's
     (0.0 on the primary and the humanoid, -15.5 mm on the Panda): add it to a top-down TCP
@@ -208,4 +270,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "hand_low", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "hand_low", "palm_points", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]

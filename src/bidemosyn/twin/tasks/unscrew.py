@@ -2,9 +2,16 @@
 the cap and twists it counter-clockwise in fixed 120 deg turns until it comes off (appendix A).
 
 The right arm cannot reach the whole table, so the left arm first carries the bottle to a
-fixed hold point near the centre and keeps it 2 cm above the table. The left grasp is a
-side pinch approaching 30 deg off the arm's axis and pitched 50 deg down, which every cell
-of the grid can reach.
+hold point near the centre and keeps it 2 cm above the table. The left grasp is a side
+pinch approaching 30 deg off the arm's axis and pitched 50 deg down, which every cell of the
+grid can reach.
+
+Fitted to the workcell's arms (each a no-op on the gripper and arms the figures were
+written for, :data:`~.poses.REFERENCE`): finger tips that reach less far past the TCP go
+deeper (:func:`~.poses.tip_offset`); a hand whose palm would touch the bottle at that pitch
+grasps flatter (:func:`grasp_pitch`) and high enough for its hand to clear the table; and
+the hold point is the nearest to ``HOLD_XY`` at which both arms reach every keypose of the
+hand-off free of each other and of themselves (:func:`hold_point`).
 
 Physics: :mod:`bidemosyn.twin.thread` (one counter-clockwise turn of 4 mm pitch).
 Success: the thread has run out after the required turns (within 5 deg) and the cap is at
@@ -12,6 +19,8 @@ least ``LIFT_OFF`` away from its seat, above the neck.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 
@@ -22,7 +31,7 @@ from ..objects import CAP_GAP, CappedBottle, get_instance
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .poses import WORLD, at, backed, down, fit_gripper, kp, lifted, side
+from .poses import WORLD, at, backed, down, fit_gripper, hand_low, kp, lifted, palm_points, side, tip_offset
 
 HOLD_XY = np.array([-0.03, -0.02])
 HOLD_LIFT = 0.02
@@ -34,6 +43,11 @@ CAP_YAW_DEG = 5.0        # right wrist roll at the first cap grasp (keeps joint 
 CAP_GRIP_UP = 0.013      # right TCP above the cap centre: pads clear the shoulder
 LIFT_OFF = 0.015
 TURN_TOL_DEG = 5.0
+PITCH_STEP_DEG = 10.0    # flatter left grasps tried in these steps, down to horizontal
+PALM_CLEARANCE = 0.002   # m between the left hand without its fingers and the bottle's body
+HAND_TABLE_CLEARANCE = 0.01  # m between the left hand's box and the table at a flatter grasp
+HOLD_STEP, HOLD_RANGE = 0.02, 0.16  # m: the hold points tried round HOLD_XY (grid step, half width)
+FIRST_HOLD_KEYPOSE = 6   # the keyposes from the carry on: the bottle at the hold point
 
 
 def cap_seat(b: CappedBottle) -> np.ndarray:
@@ -41,12 +55,107 @@ def cap_seat(b: CappedBottle) -> np.ndarray:
     return np.array([0.0, 0.0, b.cap_seat_z + CAP_GAP])
 
 
-def left_grasp(p_axis: np.ndarray) -> np.ndarray:
-    """Left TCP pose (4, 4) pinching the bottle whose axis passes through ``p_axis`` (3,); the
-    TCP stops ``GRASP_SHALLOW`` short of the axis so the gripper rail clears the shoulder."""
+def left_grasp(p_axis: np.ndarray, tip_offset: float = 0.0, pitch_deg: float = PITCH_DEG) -> np.ndarray:
+    """Left TCP pose (4, 4) pinching the bottle whose axis passes through ``p_axis`` (3,),
+    pitched ``pitch_deg`` down; the TCP stops ``GRASP_SHALLOW`` short of the axis so the
+    gripper rail clears the shoulder, less ``tip_offset`` (m, :func:`~.poses.tip_offset`):
+    finger tips that reach less far past the TCP than the reference's go as far past the
+    axis as the reference's do."""
     T = side("left", p_axis, np.deg2rad(APPROACH_DEG))
-    R = T[:3, :3] @ rot_x(np.deg2rad(PITCH_DEG))
-    return make_T(R, np.asarray(p_axis, float) - GRASP_SHALLOW * R[:, 2])
+    R = T[:3, :3] @ rot_x(np.deg2rad(pitch_deg))
+    return make_T(R, np.asarray(p_axis, float) - (GRASP_SHALLOW + tip_offset) * R[:, 2])
+
+
+def palm_gap(scene: Scene, T_world_tcp: np.ndarray, T_world_bottle: np.ndarray, b: CappedBottle) -> float:
+    """Metres between the left hand without its fingers (:func:`~.poses.palm_points`) with its
+    TCP at ``T_world_tcp`` and the side of the bottle's body (radius ``b.radius`` round its
+    axis, table to shoulder); +inf when no palm point lies at the body's height."""
+    pts = transform_points(T_world_tcp, palm_points(scene, "left"))
+    rel = pts - T_world_bottle[:3, 3]
+    z0 = scene.workcell.table_height
+    level = (pts[:, 2] >= z0) & (pts[:, 2] <= z0 + b.height)
+    if not np.any(level):
+        return float("inf")
+    return float(np.min(np.linalg.norm(rel[level, :2], axis=1)) - b.radius)
+
+
+def grasp_pitch(scene: Scene, T_world_bottle: np.ndarray, b: CappedBottle) -> tuple[float, float]:
+    """(pitch in deg, TCP height above the table in m) of the demo's left grasp: ``PITCH_DEG``
+    and ``GRASP_Z`` where the palm clears the bottle by ``PALM_CLEARANCE``; else the steepest
+    pitch, in ``PITCH_STEP_DEG`` steps down to horizontal, at which it does, with the TCP
+    raised until the hand's box is ``HAND_TABLE_CLEARANCE`` above the table (or the flattest
+    pitch when none clears)."""
+    z0 = scene.workcell.table_height
+    xy = T_world_bottle[:2, 3]
+    tip = tip_offset(scene, "left")
+    pitches = np.arange(PITCH_DEG, -1e-9, -PITCH_STEP_DEG)
+    for i, pitch in enumerate(pitches):
+        z = GRASP_Z
+        gl = left_grasp([xy[0], xy[1], z0 + z], tip, pitch)
+        if i > 0:  # a flatter grasp than the reference's: its hand must clear the table
+            z += max(0.0, z0 + HAND_TABLE_CLEARANCE - hand_low(scene, "left", gl))
+            gl = left_grasp([xy[0], xy[1], z0 + z], tip, pitch)
+        if palm_gap(scene, gl, T_world_bottle, b) >= PALM_CLEARANCE or i == len(pitches) - 1:
+            return float(pitch), float(z)
+    raise AssertionError("unreachable")
+
+
+class _HandOff:
+    """IK and collision checks of the workcell's robot for :func:`hold_point` (cached per
+    workcell file): each arm follows its keyposes from home, each solution nearest the last."""
+
+    _cache: dict[str, "_HandOff"] = {}
+
+    def __init__(self, scene: Scene):
+        from ...robot.collision import CollisionWorld
+        from ...robot.ik import IKSolver
+        from ...robot.model import RobotModel
+
+        robot = RobotModel.from_workcell(scene.workcell)
+        self.solver = IKSolver(robot)
+        self.world = CollisionWorld(robot)
+        self.home = {a: robot.home(a) for a in (Arm.LEFT, Arm.RIGHT)}
+
+    @classmethod
+    def of(cls, scene: Scene) -> "_HandOff":
+        key = str(scene.workcell.path)
+        if key not in cls._cache:
+            cls._cache[key] = cls(scene)
+        return cls._cache[key]
+
+    def feasible(self, script: Script, first: int) -> bool:
+        """True when both arms reach keyposes ``first`` on of ``script`` (IK from home through
+        every keypose before them) and no keypose from ``first`` on has a collision of the
+        robot with itself, the other arm or the table."""
+        q = dict(self.home)
+        for i, k in enumerate(script.keyposes):
+            for arm in (Arm.LEFT, Arm.RIGHT):
+                res = self.solver.solve(arm, k.arm(arm.value).T_world_tcp, q[arm])
+                if not res.success:
+                    return False
+                q[arm] = np.asarray(res.q, float)
+            if i >= first:
+                for arm in (Arm.LEFT, Arm.RIGHT):
+                    self.world.set_gripper(arm, float(k.arm(arm.value).gripper))
+                if not self.world.is_free(q):
+                    return False
+        return True
+
+
+def hold_point(scene: Scene, build: Callable[[np.ndarray], Script]) -> np.ndarray:
+    """(2,) world x, y of the hold point: ``HOLD_XY`` from the workspace centre on the table
+    (:func:`~.poses.at`), or the nearest point of a ``HOLD_STEP`` grid round it (within
+    ``HOLD_RANGE``) at which the script ``build(xy)`` passes :meth:`_HandOff.feasible` from
+    the carry on; ``HOLD_XY`` when none does."""
+    base = at(scene, HOLD_XY)
+    check = _HandOff.of(scene)
+    n = int(round(HOLD_RANGE / HOLD_STEP))
+    offsets = [np.array([i, j], float) * HOLD_STEP for i in range(-n, n + 1) for j in range(-n, n + 1)]
+    offsets.sort(key=lambda o: (float(np.hypot(*o)), float(o[0]), float(o[1])))
+    for o in offsets:
+        if check.feasible(build(base + o), FIRST_HOLD_KEYPOSE):
+            return base + o
+    return base
 
 
 class Unscrew(Task):
@@ -61,11 +170,15 @@ class Unscrew(Task):
                     f"(+-{TURN_TOL_DEG:.0f} deg) and cap >= {LIFT_OFF * 1000:.0f} mm off its seat")
 
     def script(self, scene: Scene) -> Script:
-        hold_xy = at(scene, HOLD_XY)  # relative to the workspace centre on the table
         T_b = scene.object_pose("bottle")
         b = get_instance(scene.instances["bottle"])
-        z_table = scene.workcell.table_height
-        gl = left_grasp([T_b[0, 3], T_b[1, 3], z_table + GRASP_Z])
+        pitch, grasp_z = grasp_pitch(scene, T_b, b)
+        gl = left_grasp([T_b[0, 3], T_b[1, 3], scene.workcell.table_height + grasp_z], tip_offset(scene, "left"), pitch)
+        build = lambda xy: self._script(scene, T_b, b, gl, xy)  # noqa: E731
+        return build(hold_point(scene, build))
+
+    def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray) -> Script:
+        """The demo with the left grasp ``gl`` (4, 4) and the bottle held at ``hold_xy`` (2,)."""
         # the bottle at the hold point: same height above the table as now, plus HOLD_LIFT
         B_hold = make_T(T_b[:3, :3], [hold_xy[0], hold_xy[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ T_inv(T_b) @ gl
@@ -88,7 +201,8 @@ class Unscrew(Task):
         add(4.5, lifted(gl, 0.03), 1, ready, 0, obj, WORLD)
         add(6.5, carry, 1, ready, 0, WORLD, WORLD)
         t = 7.5
-        grip = lambda k, yaw: down("right", cap_w + [0, 0, CAP_GRIP_UP + k * rise], np.deg2rad(yaw))  # noqa: E731
+        grip_up = CAP_GRIP_UP + tip_offset(scene, "right")  # the finger tips as far down the cap as the reference's
+        grip = lambda k, yaw: down("right", cap_w + [0, 0, grip_up + k * rise], np.deg2rad(yaw))  # noqa: E731
         add(t, hold, 1, lifted(grip(0, CAP_YAW_DEG), 0.06), 0, WORLD, carried)
         add(t := t + 1.5, hold, 1, grip(0, CAP_YAW_DEG), 0, WORLD, carried)
         add(t := t + 1.0, hold, 1, grip(0, CAP_YAW_DEG), 1, WORLD, carried)
@@ -119,4 +233,3 @@ class Unscrew(Task):
         # lower by the difference of the instances' cap seats.
         bD, bC = get_instance(demo_instances["bottle"]), get_instance(scene.instances["bottle"])
         return make_T(p=cap_seat(bC) - cap_seat(bD))
-
