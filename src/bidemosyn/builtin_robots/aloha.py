@@ -51,6 +51,9 @@ def robot_only_xml(assets: Path) -> str:
             spec.delete(body)
     for key in list(spec.keys):
         spec.delete(key)
+    # every robot body states its inertia; the peer's group range (4-5, its collision meshes)
+    # would leave bodies added to this model (the twin's objects, geoms of group 0) massless
+    spec.compiler.inertiagrouprange = [0, mujoco.mjNGROUP - 1]
     for side, p in PREFIX.items():
         spec.body(f"{p}gripper_link").add_site(name=f"{side}_tcp", pos=[TCP_X, 0, 0], quat=TCP_QUAT,
                                                size=[0.005, 0, 0], group=5, rgba=[0, 1, 0, 0])

@@ -128,11 +128,12 @@ def place_table(spec: Any, wc: Workcell) -> np.ndarray:
     """Move the model's table (geom ``table``, a box, and ``table_leg``) so that its top
     centre is the workcell's ``table.center`` (world frame): the one table-placement
     transform. The twin's MJCF models the top at the origin; a table that
-    :mod:`bidemosyn.robot.loading` added is already in place (no move). Returns the shift (3,);
-    robot and camera stay where the model puts them."""
+    :mod:`bidemosyn.robot.loading` added is already in place (no move), and so is a table
+    that is not a box (a mesh, e.g. gym-aloha's, whose top the workcell file states). Returns
+    the shift (3,); robot and camera stay where the model puts them."""
     top = np.array([*wc.table.center, wc.table_height])
     table = spec.geom("table")
-    if table is None:
+    if table is None or table.type != mujoco.mjtGeom.mjGEOM_BOX:
         return np.zeros(3)
     pos = np.asarray(table.pos, float)
     shift = top - np.array([pos[0], pos[1], pos[2] + float(table.size[2])])
