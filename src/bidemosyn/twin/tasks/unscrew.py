@@ -27,10 +27,11 @@ import numpy as np
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_x, transform_points
 from ..grid import Grid
-from ..objects import CAP_GAP, CappedBottle, get_instance
+from ..objects import CAP_GAP, CappedBottle
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
+from .object_fit import fitted_instances
 from .poses import WORLD, at, backed, down, fit_gripper, hand_low, kp, lifted, palm_points, side, tip_offset
 
 HOLD_XY = np.array([-0.03, -0.02])
@@ -169,9 +170,14 @@ class Unscrew(Task):
     success_rule = (f"thread run out after {N_TWISTS} x {TWIST_DEG:.0f} deg counter-clockwise "
                     f"(+-{TURN_TOL_DEG:.0f} deg) and cap >= {LIFT_OFF * 1000:.0f} mm off its seat")
 
+    def grasps(self, instances):
+        """The left hand round the bottle and the right hand across its cap."""
+        b = instances["bottle"]
+        return super().grasps(instances) + [("bottle", Arm.RIGHT.value, 2 * float(b.cap_r))]
+
     def script(self, scene: Scene) -> Script:
         T_b = scene.object_pose("bottle")
-        b = get_instance(scene.instances["bottle"])
+        b = scene.instance("bottle")
         pitch, grasp_z = grasp_pitch(scene, T_b, b)
         gl = left_grasp([T_b[0, 3], T_b[1, 3], scene.workcell.table_height + grasp_z], tip_offset(scene, "left"), pitch)
         build = lambda xy: self._script(scene, T_b, b, gl, xy)  # noqa: E731
@@ -218,7 +224,7 @@ class Unscrew(Task):
 
     def check_success(self, scene: Scene) -> bool:
         th = scene.threads["bottle"]
-        b = get_instance(scene.instances["bottle"])
+        b = scene.instance("bottle")
         if engaged(scene.data, th) or turns(scene.data, th) < b.turns - TURN_TOL_DEG / 360:
             return False
         T_b = scene.object_pose("bottle")
@@ -231,5 +237,5 @@ class Unscrew(Task):
             return super().retarget_anchor(anchor, demo_gt, scene, demo_instances)
         # The bottle reaches the demo's hold pose (upright, same yaw); its cap sits higher or
         # lower by the difference of the instances' cap seats.
-        bD, bC = get_instance(demo_instances["bottle"]), get_instance(scene.instances["bottle"])
+        bD, bC = fitted_instances(self, scene.workcell, demo_instances)["bottle"], scene.instance("bottle")
         return make_T(p=cap_seat(bC) - cap_seat(bD))
