@@ -198,8 +198,9 @@ def palm_points(scene: Any, arm: str) -> np.ndarray:
     """(N, 3) points of ``arm``'s hand without its fingers (the collision geoms of the bodies
     below the last arm joint, finger bodies left out), metres in the script's tool frame
     (:func:`fit_gripper`'s turn undone), open at home; a mesh gives points on its convex hull
-    (what it collides with), any other geom a ``PALM_GRID`` grid filling its bounding box. Empty where the gripper has no two
-    finger joints to tell the fingers by (cached per workcell file)."""
+    (what it collides with), any other geom a ``PALM_GRID`` grid filling its bounding box.
+    Empty where the gripper has no two finger joints to tell the fingers by (cached per
+    workcell file)."""
     key = (str(scene.workcell.path), arm)
     if key not in _PALMS:
         import mujoco
@@ -250,6 +251,13 @@ def _hull_surface(vertices: np.ndarray) -> np.ndarray:
         i, j = np.array([(i, j) for i in range(n + 1) for j in range(n + 1 - i)], float).T / n
         out.append(a + np.outer(i, b - a) + np.outer(j, c - a))
     return np.concatenate(out)
+
+
+def tool_turn(scene: Any, arm: str) -> np.ndarray:
+    """(4, 4) One turn about the TCP's z from a script's tool frame to ``arm``'s own (identity
+    where they agree): for geometry that looks the same under either turn (the hand's box)."""
+    tools = _tools(scene, arm)
+    return tools[0] if tools else np.eye(4)
 
 
 def tip_offset(scene: Any, arm: str) -> float:
@@ -324,4 +332,4 @@ def shifted(T: np.ndarray, d: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "workcell_gripper", "hand_low", "palm_points", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
+__all__ = ["REFERENCE", "WORLD", "Gripper", "fit_gripper", "gripper", "workcell_gripper", "hand_low", "palm_points", "tool_turn", "tip_offset", "approach_y", "at", "task_origin", "backed", "down", "side", "kp", "lifted", "shifted", "rot_x", "rot_y", "rot_z"]
