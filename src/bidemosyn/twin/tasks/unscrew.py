@@ -11,7 +11,8 @@ written for, :data:`~.poses.REFERENCE`): finger tips that reach less far past th
 deeper (:func:`~.poses.tip_offset`); a hand whose palm would touch the bottle at that pitch
 grasps flatter (:func:`grasp_pitch`) and high enough for its hand to clear the table; and
 the hold point is the nearest to ``HOLD_XY`` at which both arms reach every keypose of the
-hand-off free of each other and of themselves (:func:`hold_point`).
+hand-off, and every move between them, with room to spare from each other, themselves and
+the table (:func:`hold_point`).
 
 Physics: :mod:`bidemosyn.twin.thread` (one counter-clockwise turn of 4 mm pitch).
 Success: the thread has run out after the required turns (within 5 deg) and the cap is at
@@ -49,6 +50,9 @@ PALM_CLEARANCE = 0.002   # m between the left hand without its fingers and the b
 HAND_TABLE_CLEARANCE = 0.01  # m between the left hand's box and the table at a flatter grasp
 HOLD_STEP, HOLD_RANGE = 0.02, 0.16  # m: the hold points tried round HOLD_XY (grid step, half width)
 FIRST_HOLD_KEYPOSE = 6   # the keyposes from the carry on: the bottle at the hold point
+HANDOFF_MARGIN = 0.01    # m the robot keeps from itself and the table at the hand-off: room for
+#                          the other IK branches an arm may come in on from another grasp
+SEGMENT_SAMPLES = 4      # joint-space points checked inside each hand-off move (the executor's straight lines)
 
 
 def cap_seat(b: CappedBottle) -> np.ndarray:
@@ -114,7 +118,7 @@ class _HandOff:
 
         robot = RobotModel.from_workcell(scene.workcell)
         self.solver = IKSolver(robot)
-        self.world = CollisionWorld(robot)
+        self.world = CollisionWorld(robot, margin=HANDOFF_MARGIN)
         self.home = {a: robot.home(a) for a in (Arm.LEFT, Arm.RIGHT)}
 
     @classmethod
@@ -126,19 +130,23 @@ class _HandOff:
 
     def feasible(self, script: Script, first: int) -> bool:
         """True when both arms reach keyposes ``first`` on of ``script`` (IK from home through
-        every keypose before them) and no keypose from ``first`` on has a collision of the
-        robot with itself, the other arm or the table."""
+        every keypose before them) and, from keypose ``first`` on, the robot keeps
+        ``HANDOFF_MARGIN`` from itself, the other arm and the table at every keypose and at
+        ``SEGMENT_SAMPLES`` points of each straight joint move into it."""
         q = dict(self.home)
         for i, k in enumerate(script.keyposes):
+            q_prev = dict(q)
             for arm in (Arm.LEFT, Arm.RIGHT):
                 res = self.solver.solve(arm, k.arm(arm.value).T_world_tcp, q[arm])
                 if not res.success:
                     return False
                 q[arm] = np.asarray(res.q, float)
-            if i >= first:
-                for arm in (Arm.LEFT, Arm.RIGHT):
-                    self.world.set_gripper(arm, float(k.arm(arm.value).gripper))
-                if not self.world.is_free(q):
+            if i < first:
+                continue
+            for arm in (Arm.LEFT, Arm.RIGHT):  # the gripper changes once the keypose is reached
+                self.world.set_gripper(arm, float(script.keyposes[i - 1].arm(arm.value).gripper))
+            for s in np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2)[1:]:
+                if not self.world.is_free({a: q_prev[a] + s * (q[a] - q_prev[a]) for a in q}):
                     return False
         return True
 
