@@ -25,7 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ...demo import Arm
+from ...demo import Arm, ArmState, Keypose
 from ...geometry import T_inv, make_T, rot_x, transform_points
 from ..grid import Grid
 from ..objects import CAP_GAP, CappedBottle
@@ -33,7 +33,7 @@ from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
 from .object_fit import fitted_instances
-from .poses import WORLD, at, backed, down, fit_gripper, hand_low, kp, lifted, palm_points, side, tip_offset
+from .poses import WORLD, at, backed, down, fit_gripper, gripper, hand_low, kp, lifted, palm_points, side, tip_offset
 
 HOLD_XY = np.array([-0.03, -0.02])
 HOLD_LIFT = 0.02
@@ -103,6 +103,33 @@ def grasp_pitch(scene: Scene, T_world_bottle: np.ndarray, b: CappedBottle) -> tu
         if palm_gap(scene, gl, T_world_bottle, b) >= PALM_CLEARANCE or i == len(pitches) - 1:
             return float(pitch), float(z)
     raise AssertionError("unreachable")
+
+
+def waiting_pose(scene: Scene, arm: str) -> np.ndarray:
+    """(4, 4) Where ``arm`` waits while the other arm grasps and carries: its TCP now (home),
+    moved horizontally from the workspace centre towards the arm's base onto the workspace's
+    edge, so that the other arm has the whole workspace; the TCP now where it already lies
+    outside the workspace, or where the arm cannot reach that point with ``HANDOFF_MARGIN`` to
+    spare from itself, the other arm at home and the table."""
+    T = scene.tcp_pose(arm)
+    ws = scene.workcell.workspace
+    c, half = np.asarray(ws.center, float), np.asarray(ws.size, float) / 2
+    u = scene.body_pose(scene.workcell.arms[arm].base_body)[:2, 3] - c
+    u /= np.linalg.norm(u)
+    rel = T[:2, 3] - c
+    if np.any(np.abs(rel) >= half):
+        return T
+    # the smallest s >= 0 with rel + s u on the rectangle's boundary
+    s = min(float((np.sign(u[i]) * half[i] - rel[i]) / u[i]) for i in range(2) if abs(u[i]) > 1e-9)
+    out = T.copy()
+    out[:2, 3] += s * u
+    check = _HandOff.of(scene)
+    res = check.solver.solve(Arm(arm), out, check.home[Arm(arm)])
+    for a in (Arm.LEFT, Arm.RIGHT):
+        check.world.set_gripper(a, 0.0)
+    if not res.success or not check.world.is_free({Arm(arm): np.asarray(res.q, float)}):
+        return T
+    return out
 
 
 class _HandOff:
@@ -188,11 +215,14 @@ class Unscrew(Task):
         b = scene.instance("bottle")
         pitch, grasp_z = grasp_pitch(scene, T_b, b)
         gl = left_grasp([T_b[0, 3], T_b[1, 3], scene.workcell.table_height + grasp_z], tip_offset(scene, "left"), pitch)
-        build = lambda xy: self._script(scene, T_b, b, gl, xy)  # noqa: E731
+        wait = waiting_pose(scene, "right")
+        build = lambda xy: self._script(scene, T_b, b, gl, xy, wait)  # noqa: E731
         return build(hold_point(scene, build))
 
-    def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray) -> Script:
-        """The demo with the left grasp ``gl`` (4, 4) and the bottle held at ``hold_xy`` (2,)."""
+    def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray,
+                wait: np.ndarray) -> Script:
+        """The demo with the left grasp ``gl`` (4, 4), the bottle held at ``hold_xy`` (2,) and the
+        right arm waiting at ``wait`` (4, 4, its own tool frame) until the hand-off."""
         # the bottle at the hold point: same height above the table as now, plus HOLD_LIFT
         B_hold = make_T(T_b[:3, :3], [hold_xy[0], hold_xy[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ T_inv(T_b) @ gl
@@ -228,7 +258,11 @@ class Unscrew(Task):
                 add(t := t + 1.5, hold, 1, grip(k + 1, CAP_YAW_DEG), 0, WORLD, carried)
                 add(t := t + 1.0, hold, 1, grip(k + 1, CAP_YAW_DEG), 1, WORLD, carried)
         add(t + 2.0, hold, 1, lifted(grip(N_TWISTS, CAP_YAW_DEG + TWIST_DEG), 0.06), 1, WORLD, carried)
-        return fit_gripper(scene, Script(ks, an))
+        script = fit_gripper(scene, Script(ks, an))
+        if np.array_equal(wait, ready):
+            return script
+        return Script([k if not np.array_equal(k.right.T_world_tcp, ready) else
+                       Keypose(k.t, k.left, ArmState(wait, k.right.gripper)) for k in script.keyposes], script.anchors)
 
     def check_success(self, scene: Scene) -> bool:
         th = scene.threads["bottle"]
