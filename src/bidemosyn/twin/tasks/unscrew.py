@@ -47,11 +47,11 @@ LIFT_OFF = 0.015
 TURN_TOL_DEG = 5.0
 PITCH_STEP_DEG = 10.0    # flatter left grasps tried in these steps, down to horizontal
 PALM_CLEARANCE = 0.002   # m between the left hand without its fingers and the bottle's body
-HAND_TABLE_CLEARANCE = 0.01  # m between the left hand's box and the table at a flatter grasp
+HAND_TABLE_CLEARANCE = 0.01  # m between the left hand's box and the table at the grasp
 HOLD_STEP, HOLD_RANGE = 0.02, 0.16  # m: the hold points tried round HOLD_XY (grid step, half width)
 FIRST_HOLD_KEYPOSE = 6   # the keyposes from the carry on: the bottle at the hold point
-HANDOFF_MARGIN = 0.01    # m the robot keeps from itself and the table at the hand-off: room for
-#                          the other IK branches an arm may come in on from another grasp
+HANDOFF_MARGIN = 0.005   # m the robot keeps from itself and the table at the hand-off (the twin's
+#                          platforms keep 6 mm between the hands as the right one opens on the cap)
 SEGMENT_SAMPLES = 4      # joint-space points checked inside each hand-off move (the executor's straight lines)
 
 
@@ -87,9 +87,9 @@ def palm_gap(scene: Scene, T_world_tcp: np.ndarray, T_world_bottle: np.ndarray, 
 def grasp_pitch(scene: Scene, T_world_bottle: np.ndarray, b: CappedBottle) -> tuple[float, float]:
     """(pitch in deg, TCP height above the table in m) of the demo's left grasp: ``PITCH_DEG``
     and ``GRASP_Z`` where the palm clears the bottle by ``PALM_CLEARANCE``; else the steepest
-    pitch, in ``PITCH_STEP_DEG`` steps down to horizontal, at which it does, with the TCP
-    raised until the hand's box is ``HAND_TABLE_CLEARANCE`` above the table (or the flattest
-    pitch when none clears)."""
+    pitch, in ``PITCH_STEP_DEG`` steps down to horizontal, at which it does (or the flattest
+    when none does); the TCP raised where the hand's box would come nearer the table than
+    ``HAND_TABLE_CLEARANCE``."""
     z0 = scene.workcell.table_height
     xy = T_world_bottle[:2, 3]
     tip = tip_offset(scene, "left")
@@ -97,8 +97,9 @@ def grasp_pitch(scene: Scene, T_world_bottle: np.ndarray, b: CappedBottle) -> tu
     for i, pitch in enumerate(pitches):
         z = GRASP_Z
         gl = left_grasp([xy[0], xy[1], z0 + z], tip, pitch)
-        if i > 0:  # a flatter grasp than the reference's: its hand must clear the table
-            z += max(0.0, z0 + HAND_TABLE_CLEARANCE - hand_low(scene, "left", gl))
+        lift = z0 + HAND_TABLE_CLEARANCE - hand_low(scene, "left", gl)  # the hand's box clears the table
+        if lift > 0:
+            z += lift
             gl = left_grasp([xy[0], xy[1], z0 + z], tip, pitch)
         if palm_gap(scene, gl, T_world_bottle, b) >= PALM_CLEARANCE or i == len(pitches) - 1:
             return float(pitch), float(z)
@@ -139,6 +140,8 @@ class _HandOff:
     _cache: dict[str, "_HandOff"] = {}
 
     def __init__(self, scene: Scene):
+        import mujoco
+
         from ...robot.collision import CollisionWorld
         from ...robot.ik import IKSolver
         from ...robot.model import RobotModel
@@ -146,6 +149,9 @@ class _HandOff:
         robot = RobotModel.from_workcell(scene.workcell)
         self.solver = IKSolver(robot)
         self.world = CollisionWorld(robot, margin=HANDOFF_MARGIN)
+        # MuJoCo's midphase prunes geom pairs by their bare bounding boxes: without it every
+        # pair within the margin is found, not only those that touch
+        self.world.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
         self.home = {a: robot.home(a) for a in (Arm.LEFT, Arm.RIGHT)}
 
     @classmethod
@@ -158,8 +164,9 @@ class _HandOff:
     def feasible(self, script: Script, first: int) -> bool:
         """True when both arms reach keyposes ``first`` on of ``script`` (IK from home through
         every keypose before them) and, from keypose ``first`` on, the robot keeps
-        ``HANDOFF_MARGIN`` from itself, the other arm and the table at every keypose and at
-        ``SEGMENT_SAMPLES`` points of each straight joint move into it."""
+        ``HANDOFF_MARGIN`` from itself, the other arm and the table along each straight joint move
+        into a keypose (its ends and ``SEGMENT_SAMPLES`` points between), with the grippers
+        as the keypose before left them."""
         q = dict(self.home)
         for i, k in enumerate(script.keyposes):
             q_prev = dict(q)
@@ -172,24 +179,37 @@ class _HandOff:
                 continue
             for arm in (Arm.LEFT, Arm.RIGHT):  # the gripper changes once the keypose is reached
                 self.world.set_gripper(arm, float(script.keyposes[i - 1].arm(arm.value).gripper))
-            for s in np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2)[1:]:
+            for s in np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2):  # from the keypose before, its gripper changed
                 if not self.world.is_free({a: q_prev[a] + s * (q[a] - q_prev[a]) for a in q}):
                     return False
         return True
 
 
-def hold_point(scene: Scene, build: Callable[[np.ndarray], Script]) -> np.ndarray:
+def with_cap_at(script: Script, dz: float) -> Script:
+    """``script`` with the right hand's keyposes anchored to the carried bottle moved ``dz`` (m)
+    up: the hand-off for an instance whose cap sits ``dz`` higher in the hand (the oracle's
+    ``carried`` re-targeting)."""
+    if dz == 0.0:
+        return script
+    ks = [Keypose(k.t, k.left, ArmState(lifted(k.right.T_world_tcp, dz), k.right.gripper)) if an[1].kind == "carried" else k
+          for k, an in zip(script.keyposes, script.anchors)]
+    return Script(ks, script.anchors)
+
+
+def hold_point(scene: Scene, build: Callable[[np.ndarray], Script], cap_dz: tuple[float, ...] = (0.0,)) -> np.ndarray:
     """(2,) world x, y of the hold point: ``HOLD_XY`` from the workspace centre on the table
     (:func:`~.poses.at`), or the nearest point of a ``HOLD_STEP`` grid round it (within
     ``HOLD_RANGE``) at which the script ``build(xy)`` passes :meth:`_HandOff.feasible` from
-    the carry on; ``HOLD_XY`` when none does."""
+    the carry on, with the cap at each height of ``cap_dz`` (m, :func:`with_cap_at`);
+    ``HOLD_XY`` when none does."""
     base = at(scene, HOLD_XY)
     check = _HandOff.of(scene)
     n = int(round(HOLD_RANGE / HOLD_STEP))
     offsets = [np.array([i, j], float) * HOLD_STEP for i in range(-n, n + 1) for j in range(-n, n + 1)]
     offsets.sort(key=lambda o: (float(np.hypot(*o)), float(o[0]), float(o[1])))
     for o in offsets:
-        if check.feasible(build(base + o), FIRST_HOLD_KEYPOSE):
+        script = build(base + o)
+        if all(check.feasible(with_cap_at(script, dz), FIRST_HOLD_KEYPOSE) for dz in cap_dz):
             return base + o
     return base
 
@@ -217,7 +237,10 @@ class Unscrew(Task):
         gl = left_grasp([T_b[0, 3], T_b[1, 3], scene.workcell.table_height + grasp_z], tip_offset(scene, "left"), pitch)
         wait = waiting_pose(scene, "right")
         build = lambda xy: self._script(scene, T_b, b, gl, xy, wait)  # noqa: E731
-        return build(hold_point(scene, build))
+        # the hand-off must also fit the other instances, whose caps sit higher or lower in the hand
+        cap_dz = tuple(sorted({0.0} | {float(cap_seat(fitted_instances(self, scene.workcell, {"bottle": n})["bottle"])[2]
+                                              - cap_seat(b)[2]) for n in self.objects[0].id}))
+        return build(hold_point(scene, build, cap_dz))
 
     def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray,
                 wait: np.ndarray) -> Script:
