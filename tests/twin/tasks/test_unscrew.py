@@ -25,3 +25,74 @@ def test_unscrew_checker(make_scene, released, turns, lift, expected):
     mujoco.mj_forward(scene.model, scene.data)
     assert engaged(scene.data, th) is not released
     assert task.check_success(scene) is expected
+
+
+# --- the script fitted to the workcell's arms --------------------------------------------
+
+from bidemosyn.errors import MissingExtraError  # noqa: E402
+from bidemosyn.twin.tasks import unscrew as U  # noqa: E402
+from bidemosyn.twin.tasks.poses import palm_points, tip_offset  # noqa: E402
+
+
+def _builtin(platform: str):
+    from bidemosyn.twin.scene import build_scene
+
+    try:
+        return build_scene("unscrew", platform=platform)
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+
+
+def test_primary_keeps_the_reference_grasp_hold_point_and_waiting_pose(make_scene):
+    scene = make_scene("unscrew")
+    T_b, b = scene.object_pose("bottle"), scene.instance("bottle")
+    assert U.grasp_pitch(scene, T_b, b) == (U.PITCH_DEG, U.GRASP_Z)
+    assert np.array_equal(U.waiting_pose(scene, "right"), scene.tcp_pose("right"))  # already off the workspace
+    script = get_task("unscrew").script(scene)
+    hold = script.keyposes[U.FIRST_HOLD_KEYPOSE + 1].right.T_world_tcp  # above the cap at the hold point
+    assert np.allclose(hold[:2, 3], U.at(scene, U.HOLD_XY), atol=1e-3)  # the settled bottle leans a little
+
+
+def test_palm_points_leave_out_the_fingers(make_scene):
+    scene = make_scene("unscrew")
+    pts = palm_points(scene, "left")
+    assert len(pts) > 100
+    # the primary's fingers reach 56 mm behind the TCP; its hand (link6 boxes) starts there
+    assert pts[:, 2].max() == pytest.approx(-0.056, abs=1e-6)
+
+
+def test_the_palm_gap_shrinks_as_the_grasp_steepens(make_scene):
+    scene = make_scene("unscrew")
+    T_b, b = scene.object_pose("bottle"), scene.instance("bottle")
+    p = [T_b[0, 3], T_b[1, 3], U.GRASP_Z]
+    gaps = [U.palm_gap(scene, U.left_grasp(p, 0.0, pitch), T_b, b) for pitch in (0, 20, 40, 50, 70)]
+    assert all(a > c for a, c in zip(gaps, gaps[1:]))
+    assert gaps[3] >= U.PALM_CLEARANCE > gaps[4]  # 50 deg clears on the primary, 70 deg would not
+
+
+def test_handoff_check_finds_a_cap_pushed_into_the_left_hand(make_scene):
+    scene = make_scene("unscrew")
+    script = get_task("unscrew").script(scene)
+    check = U._HandOff.of(scene)
+    assert check.feasible(script, U.FIRST_HOLD_KEYPOSE)
+    assert not check.feasible(U.with_cap_at(script, -0.12), U.FIRST_HOLD_KEYPOSE)
+
+
+def test_panda_grasps_flatter_and_deeper():
+    scene = _builtin("panda-pair")
+    T_b, b = scene.object_pose("bottle"), scene.instance("bottle")
+    pitch, z = U.grasp_pitch(scene, T_b, b)
+    assert pitch < U.PITCH_DEG and z >= U.GRASP_Z
+    tip = tip_offset(scene, "left")
+    assert tip < 0  # its finger tips reach less far past the TCP
+    top = [T_b[0, 3], T_b[1, 3], z]
+    assert U.palm_gap(scene, U.left_grasp(top, tip, U.PITCH_DEG), T_b, b) < U.PALM_CLEARANCE
+    assert U.palm_gap(scene, U.left_grasp(top, tip, pitch), T_b, b) >= U.PALM_CLEARANCE
+
+
+def test_ur5_right_arm_waits_on_the_workspace_edge():
+    scene = _builtin("ur5-pair")
+    T = U.waiting_pose(scene, "right")
+    ws = scene.workcell.workspace
+    assert T[0, 3] == pytest.approx(ws.center[0] + ws.size[0] / 2)
+    assert np.allclose(T[:3, :3], scene.tcp_pose("right")[:3, :3]) and T[2, 3] == scene.tcp_pose("right")[2, 3]

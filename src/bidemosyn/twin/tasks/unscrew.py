@@ -50,8 +50,6 @@ PALM_CLEARANCE = 0.002   # m between the left hand without its fingers and the b
 HAND_TABLE_CLEARANCE = 0.01  # m between the left hand's box and the table at the grasp
 HOLD_STEP, HOLD_RANGE = 0.02, 0.16  # m: the hold points tried round HOLD_XY (grid step, half width)
 FIRST_HOLD_KEYPOSE = 6   # the keyposes from the carry on: the bottle at the hold point
-HANDOFF_MARGIN = 0.005   # m the robot keeps from itself and the table at the hand-off (the twin's
-#                          platforms keep 6 mm between the hands as the right one opens on the cap)
 SEGMENT_SAMPLES = 4      # joint-space points checked inside each hand-off move (the executor's straight lines)
 
 
@@ -110,8 +108,8 @@ def waiting_pose(scene: Scene, arm: str) -> np.ndarray:
     """(4, 4) Where ``arm`` waits while the other arm grasps and carries: its TCP now (home),
     moved horizontally from the workspace centre towards the arm's base onto the workspace's
     edge, so that the other arm has the whole workspace; the TCP now where it already lies
-    outside the workspace, or where the arm cannot reach that point with ``HANDOFF_MARGIN`` to
-    spare from itself, the other arm at home and the table."""
+    outside the workspace, or where the arm cannot reach that point clear of itself, the other
+    arm at home and the table."""
     T = scene.tcp_pose(arm)
     ws = scene.workcell.workspace
     c, half = np.asarray(ws.center, float), np.asarray(ws.size, float) / 2
@@ -140,18 +138,13 @@ class _HandOff:
     _cache: dict[str, "_HandOff"] = {}
 
     def __init__(self, scene: Scene):
-        import mujoco
-
         from ...robot.collision import CollisionWorld
         from ...robot.ik import IKSolver
         from ...robot.model import RobotModel
 
         robot = RobotModel.from_workcell(scene.workcell)
         self.solver = IKSolver(robot)
-        self.world = CollisionWorld(robot, margin=HANDOFF_MARGIN)
-        # MuJoCo's midphase prunes geom pairs by their bare bounding boxes: without it every
-        # pair within the margin is found, not only those that touch
-        self.world.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+        self.world = CollisionWorld(robot)
         self.home = {a: robot.home(a) for a in (Arm.LEFT, Arm.RIGHT)}
 
     @classmethod
@@ -163,10 +156,10 @@ class _HandOff:
 
     def feasible(self, script: Script, first: int) -> bool:
         """True when both arms reach keyposes ``first`` on of ``script`` (IK from home through
-        every keypose before them) and, from keypose ``first`` on, the robot keeps
-        ``HANDOFF_MARGIN`` from itself, the other arm and the table along each straight joint move
-        into a keypose (its ends and ``SEGMENT_SAMPLES`` points between), with the grippers
-        as the keypose before left them."""
+        every keypose before them) and, from keypose ``first`` on, the robot stays clear of
+        itself, the other arm and the table along each straight joint move into a keypose
+        (its ends and ``SEGMENT_SAMPLES`` points between), with the grippers as the keypose
+        before left them."""
         q = dict(self.home)
         for i, k in enumerate(script.keyposes):
             q_prev = dict(q)
