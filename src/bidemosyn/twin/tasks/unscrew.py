@@ -11,8 +11,9 @@ written for, :data:`~.poses.REFERENCE`): finger tips that reach less far past th
 deeper (:func:`~.poses.tip_offset`); a hand whose palm would touch the bottle at that pitch
 grasps flatter (:func:`grasp_pitch`) and high enough for its hand to clear the table; and
 the hold point is the nearest to ``HOLD_XY`` at which both arms reach every keypose of the
-hand-off, and every move between them, with room to spare from each other, themselves and
-the table (:func:`hold_point`).
+hand-off and every move between them stays clear of the other arm, the arm itself and the
+table (:func:`hold_point`); the right arm waits on the workspace's edge while the left one
+grasps and carries (:func:`waiting_pose`).
 
 Physics: :mod:`bidemosyn.twin.thread` (one counter-clockwise turn of 4 mm pitch).
 Success: the thread has run out after the required turns (within 5 deg) and the cap is at
