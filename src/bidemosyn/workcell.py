@@ -85,13 +85,25 @@ class ValidationLimits:
         check_sweep: metres. Straight joint-space motions are checked at steps of at most
             2 degrees per joint and at most ``check_sweep / reach`` radians, so that no point
             of a long arm moves much farther than this between two checked states.
+        plan_clearance: metres. A planned detour keeps this far from the perceived objects'
+            shapes (unless its ends are closer): a perceived shape can be a few millimetres
+            smaller than the object.
+        contact_depth: metres. How far a finger's inner face pressed into an object puts the
+            contact point into the finger (the contact solver's depth at a grasp): the
+            open-finger gap region reaches this far into each finger.
+        ik_rot_weight: metres per radian. Weights the orientation error against the position
+            error inside the IK descent; it shapes the path to a solution, never which poses
+            count as solved (the IK tolerances decide).
     """
 
     min_singular_value: float = 0.005
     check_sweep: float = 0.06
+    plan_clearance: float = 0.005
+    contact_depth: float = 0.001
+    ik_rot_weight: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("min_singular_value", "check_sweep"):
+        for name in ("min_singular_value", "check_sweep", "plan_clearance", "contact_depth", "ik_rot_weight"):
             v = getattr(self, name)
             if not np.isfinite(v) or v <= 0:
                 raise ConfigError(f"validation.{name} must be a positive number, got {v}", name)

@@ -109,3 +109,22 @@ def test_a_finger_base_that_reaches_across_does_not_close_the_gap():
     f = finger_boxes(robot, Arm.LEFT)
     assert f.opening == pytest.approx(0.0577, abs=5e-4)
     assert np.all(gripper_gap(robot, Arm.LEFT).half > 0)
+
+
+def test_the_gap_and_the_ik_weight_follow_the_workcells_validation_section(primary) -> None:
+    """``validation.contact_depth`` (m) widens the open-finger gap into each finger, and
+    ``validation.ik_rot_weight`` (m/rad) is the IK's descent weight unless the config sets one."""
+    import dataclasses
+
+    from bidemosyn.robot import IKConfig, IKSolver, RobotModel
+    from bidemosyn.robot.loading import load_spec
+    from bidemosyn.robot.regions import finger_boxes, gripper_gap
+    from bidemosyn.workcell import ValidationLimits
+
+    wc = dataclasses.replace(primary.workcell, validation=ValidationLimits(contact_depth=0.003, ik_rot_weight=0.5))
+    tuned = RobotModel(wc, load_spec(wc))
+    axis = finger_boxes(primary, Arm.LEFT).axis
+    wide, default = gripper_gap(tuned, Arm.LEFT).half[axis], gripper_gap(primary, Arm.LEFT).half[axis]
+    assert wide - default == pytest.approx(0.002, abs=1e-9)  # 2 mm more on each side, as a half extent
+    assert IKSolver(tuned).rot_weight == 0.5 and IKSolver(primary).rot_weight == 0.3
+    assert IKSolver(tuned, IKConfig(rot_weight=0.1)).rot_weight == 0.1

@@ -72,7 +72,8 @@ class IKConfig:
             the solver converges tighter by default.
         rot_weight: metres per radian weighting the orientation error against position
             inside the descent. It shapes the path to a solution, never which poses count
-            as solved (``pos_tol`` and ``rot_tol`` decide), so it is no arm-size threshold.
+            as solved (``pos_tol`` and ``rot_tol`` decide). None: the workcell's
+            ``validation.ik_rot_weight`` (default 0.3).
         max_iters: LM iterations per seed.
         n_seeds: seeds tried in total (the reference, home, then fixed random ones).
         max_solutions: when the reference seed itself fails, collect up to this many valid
@@ -86,7 +87,7 @@ class IKConfig:
 
     pos_tol: float = 1e-4
     rot_tol: float = 1e-3
-    rot_weight: float = 0.3
+    rot_weight: float | None = None
     max_iters: int = 80
     n_seeds: int = 20
     max_solutions: int = 1
@@ -113,6 +114,7 @@ class IKSolver:
         self.robot, self.config = robot, config
         self.min_singular_value = (config.min_singular_value if config.min_singular_value is not None
                                    else robot.workcell.validation.min_singular_value)
+        self.rot_weight = config.rot_weight if config.rot_weight is not None else robot.workcell.validation.ik_rot_weight
         self.model = robot.model
         self.data = mujoco.MjData(self.model)
         self.data.qpos[:] = robot.qpos0
@@ -158,7 +160,7 @@ class IKSolver:
         for i, s in enumerate(itertools.islice(self._seed_order(a, q_ref), cfg.n_seeds)):
             q, ep, er, k = self._lm(a, p_t, quat_t, s, clamp=True)
             iters += k
-            cost = ep + cfg.rot_weight * er
+            cost = ep + self.rot_weight * er
             if cost < best[0]:
                 best = (cost, q, ep, er)
             if ep > cfg.pos_tol or er > cfg.rot_tol:
@@ -262,7 +264,7 @@ class IKSolver:
         Written for speed: every buffer and view is prepared once and the loop calls
         MuJoCo's small-matrix routines (cheaper than numpy for 6 x 6 work)."""
         cfg, m, d = self.config, self.model, self.data
-        rw = cfg.rot_weight
+        rw = self.rot_weight
         bufs = self._lm_buffers.get(a.arm)
         if bufs is None:
             bufs = self._lm_buffers[a.arm] = self._make_lm_buffers(a)

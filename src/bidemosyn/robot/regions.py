@@ -19,9 +19,6 @@ from ..demo import Arm
 from ..geometry import T_inv
 from .model import RobotModel, collision_geoms, geom_corners, subtree
 
-GAP_TOL = 0.001
-"""Metres: a finger's inner face pressed into an object puts the contact point this far into
-the finger. A contact-solver depth (MuJoCo's penetration at a grasp), not an arm size."""
 
 
 class Region(NamedTuple):
@@ -144,11 +141,14 @@ def gripper_size(robot: RobotModel, arm: Arm) -> GripperSize:
 _SIZES: dict[tuple[int, Arm], tuple[RobotModel, GripperSize]] = {}
 
 
-def gripper_gap(robot: RobotModel, arm: Arm, tol: float = GAP_TOL) -> Region:
+def gripper_gap(robot: RobotModel, arm: Arm, tol: float | None = None) -> Region:
     """The box between ``arm``'s open fingers in its TCP frame (a :class:`Region` whose
     ``T_box_world`` maps TCP coordinates): along the closing axis (where the two fingers lie
-    apart) from one finger's inner face to the other's, plus ``tol``; across it, the extent
-    of the fingers' geoms (:func:`finger_boxes`). Needs at least two finger bodies (gripper joints)."""
+    apart) from one finger's inner face to the other's, plus ``tol`` (m; None: the
+    workcell's ``validation.contact_depth``); across it, the extent of the fingers' geoms
+    (:func:`finger_boxes`). Needs at least two finger bodies (gripper joints)."""
+    if tol is None:
+        tol = robot.workcell.validation.contact_depth
     f = finger_boxes(robot, arm)
     (lo0, hi0), (lo1, hi1), axis = f.first, f.second, f.axis
     lo, hi = np.minimum(lo0, lo1), np.maximum(hi0, hi1)

@@ -4,7 +4,7 @@ A colliding straight segment is re-planned (RRT-Connect). The plan is a motion t
 never made, so three rules of the straight motion are tightened on it: a carried object may
 tilt at most ``CARRY_TILT_MARGIN`` more than on the straight segment (a full bottle stays
 upright), the task objects may not touch each other unless they touch at the detour's
-ends (a pour, an insertion), and the detour keeps ``PLAN_CLEARANCE`` from the objects'
+ends (a pour, an insertion), and the detour keeps the workcell's ``validation.plan_clearance`` from the objects'
 shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape is only
 an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm), so a plan that
 grazes the shape can hit the real object.
@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-PLAN_CLEARANCE = 0.005  # m: a planned detour keeps this far from the objects' shapes (unless its ends are closer)
 CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
@@ -31,7 +30,7 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
 
     _limit_tilts(world, validator.space, states)
     world.forbid_for_now(object_pairs)
-    world.set_clearance(PLAN_CLEARANCE)
+    world.set_clearance(world.robot.workcell.validation.plan_clearance)
     if not ends_free():
         world.set_clearance(0.0)
     if not ends_free():
