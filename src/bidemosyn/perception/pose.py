@@ -43,6 +43,9 @@ RIM_OUTER_PCT = 95  # percentile of a hollow object's rim points' distances from
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
 SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body
 SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's own error) make a square
+FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal face's points lie (clean depth)
+FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
+EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
 
 
 class PoseResult(NamedTuple):
@@ -118,12 +121,57 @@ def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -
     return 0.0, top
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0):
+def horizontal_faces(h: np.ndarray, extent: float, sigma: float = 0.0) -> np.ndarray:
+    """(N,) bool: points on a horizontal face (a shoulder, a floor seen through an opening,
+    a step), found from their heights ``h`` (N,) alone: a face packs many points into one
+    height, a wall spreads them over its height. A point is on a face when the points
+    within ``FACE_SLAB`` (or 3 noise sigmas) of its height are more than ``FACE_DENSITY``
+    times denser per metre of height than the object's points spread evenly over its
+    ``extent`` (m)."""
+    if len(h) < MIN_POINTS or extent <= 0:
+        return np.zeros(len(h), bool)
+    w = max(FACE_SLAB, 3.0 * sigma)
+    hs = np.sort(h)
+    n_slab = np.searchsorted(hs, h + w, side="right") - np.searchsorted(hs, h - w, side="left")
+    return (n_slab >= MIN_POINTS) & (n_slab / (2 * w) > FACE_DENSITY * len(h) / extent)
+
+
+def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The outer edge of every horizontal face of an upright object: per face (a run of
+    ``face`` points within ``FACE_SLAB`` of each other in height), its farthest point from
+    the axis guess ``c`` (2,) in each of ``EDGE_SECTORS`` directions. Seen from above, a
+    wall hides nothing of a face's edge, so a shoulder's edge is the body's circle even
+    where no wall is in view. Returns the edge points (M, 2) and their face index (M,)."""
+    idx = np.flatnonzero(face)
+    if len(idx) == 0:
+        return np.zeros((0, 2)), np.zeros(0, int)
+    idx = idx[np.argsort(h[idx], kind="stable")]
+    split = np.flatnonzero(np.diff(h[idx]) > FACE_SLAB) + 1
+    out_xy, out_band = [], []
+    for k, part in enumerate(np.split(idx, split)):
+        if len(part) < MIN_POINTS:
+            continue
+        rel = xy[part] - c
+        sector = np.floor((np.arctan2(rel[:, 1], rel[:, 0]) + np.pi) / (2 * np.pi) * EDGE_SECTORS).astype(int)
+        sector = np.minimum(sector, EDGE_SECTORS - 1)
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        order = np.lexsort((-dist, sector))
+        first = order[np.flatnonzero(np.diff(sector[order], prepend=-1))]  # the farthest point of each sector
+        out_xy.append(xy[part][first])
+        out_band.append(np.full(len(first), len(out_band)))
+    if not out_xy:
+        return np.zeros((0, 2)), np.zeros(0, int)
+    return np.concatenate(out_xy), np.concatenate(out_band)
+
+
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
     centre of the rim (the top band, whole from above) and the radius at least the rim's
     outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
-    through the opening, pulls the wall's circle in and toward the camera."""
+    through the opening, pulls the wall's circle in and toward the camera. Horizontal faces
+    (a shoulder, the floor) are no wall: their outer edges join the fit as circles of their
+    own (``face_sigma``: the depth noise (m) the faces are found under)."""
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ, sigma)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
@@ -132,19 +180,25 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
+    face = horizontal_faces(h, top - bottom, face_sigma) & ~top_band
     radii = np.array([np.nan])
     for _ in range(2):
         d = cam_t[:2] - c
         d /= max(np.linalg.norm(d), 1e-9)
-        wall = (~top_band) & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
-        if wall.sum() < MIN_POINTS:  # a flat object: use everything
-            wall = np.ones(len(h), bool)
-        band = np.floor((h[wall] - bottom) / band_size).astype(int)
-        band -= band.min()
-        c, radii, _ = concentric_circles(xy[wall], band)
+        wall = (~top_band) & (~face) & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
+        fit_xy, band = xy[wall], np.floor((h[wall] - bottom) / band_size).astype(int)
+        edge_xy, edge_band = _face_edges(xy, h, face, c)
+        if len(band) + len(edge_band) < MIN_POINTS:  # a flat object: use everything
+            fit_xy, band = xy, np.floor((h - bottom) / band_size).astype(int)
+            edge_xy, edge_band = np.zeros((0, 2)), np.zeros(0, int)
+        if len(band):
+            band -= band.min()
+        fit_xy = np.concatenate([fit_xy, edge_xy])
+        band = np.concatenate([band, edge_band + (int(band.max()) + 1 if len(band) else 0)])
+        c, radii, _ = concentric_circles(fit_xy, band)
         counts = np.bincount(band, minlength=len(radii))
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
-    res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
+    res = np.abs(np.linalg.norm(fit_xy - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
     if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
         # maybe not round (a square or octagonal prism): the top outline, fully visible
@@ -167,9 +221,9 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     return c, r, bottom, top, footprint
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, sigma=sigma)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -220,14 +274,14 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
     angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
     the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
     """
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, sigma=sigma)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
     if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
@@ -375,13 +429,13 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     sigma = float(noise_k) * float(median(np.sum((pts - np.asarray(camera_position, float)) ** 2, axis=1)))
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size)
+        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
-        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size)
+        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)
