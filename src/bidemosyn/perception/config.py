@@ -33,6 +33,8 @@ class PerceptionConfig:
         occlusion_margin: how much closer (m) than an object a neighbour must be to occlude it.
         occlusion_ring_cells: width of the ring inspected for occluders, in grid strides
             (2 strides: about 7 mm at ``grid_spacing``).
+        support_reach: how far beyond an object's footprint (m) the surface it stands on
+            (the table, or the top of what lies beneath it) is looked for.
     """
 
     depth_min: float = 0.05
@@ -47,10 +49,11 @@ class PerceptionConfig:
     denoise_k: float = 0.0006
     occlusion_margin: float = 0.01
     occlusion_ring_cells: int = 2
+    support_reach: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
-                     "occlusion_margin"):
+                     "occlusion_margin", "support_reach"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.depth_max <= self.depth_min:

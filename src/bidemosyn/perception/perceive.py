@@ -17,6 +17,9 @@ from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .segment.classic import ClassicConfig
 from .spec import ObjectEstimate, ObjectSpec
+from .support import support_of
+from .cloud import Plane
+from .pose import table_frame
 
 DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
 MIN_HEIGHT = DEFAULT_CONFIG.min_height
@@ -68,10 +71,12 @@ class ObjectPoints(NamedTuple):
 
 
 def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 3000,
-                  min_height: float | None = None) -> ObjectPoints:
+                  min_height: float | None = None, support: float = 0.0) -> ObjectPoints:
     """The points of a mask; at most ``max_points``, evenly spread over it (the occluded
     outline points are always kept). ``min_height``: the table-noise floor (m), default the
-    scene's config; the occlusion ring is ``occlusion_ring_cells`` grid strides wide."""
+    scene's config; ``support``: the height (m) above the table of the surface the object
+    stands on, whose points (below it plus the noise floor) are not the object's; the
+    occlusion ring is ``occlusion_ring_cells`` grid strides wide."""
     cfg = scene.config
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     if len(rows) == 0:
@@ -81,7 +86,7 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     p = pixels_to_world(capture.depth, capture.camera, v, u, cfg.depth_range)
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
-            scene.plane.height(p) > scene.min_height(capture.depth[v, u], floor=min_height))
+            scene.plane.height(p) > support + scene.min_height(capture.depth[v, u], floor=min_height))
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
@@ -149,7 +154,22 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
             raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         ref = None if reference is None else reference.get(spec.name)
-        res = estimate_pose(pts, spec, scene.plane, cam_pos, None if ref is None else ref.T_world_obj,
-                            occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k)
+        kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k)
+        T_ref = None if ref is None else ref.T_world_obj
+        res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
+        # what it stands on: the table, or the top of what lies beneath it (then the pose is
+        # estimated again on that surface: its bottom, height and resting z start there)
+        T_wt = table_frame(scene.plane)
+        q = (pts - T_wt[:3, 3]) @ T_wt[:3, :3]
+        centre = ((res.T_world_obj[:3, 3] - T_wt[:3, 3]) @ T_wt[:3, :3])[:2]
+        depth = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
+        support = support_of(scene, mask, q, centre, T_wt, float(scene.min_height(depth)), depth)
+        if support.height > 0:  # the support's own points (its top around the object's foot) go
+            on_pts = object_points(capture, scene, masks[spec.name], max_points=max_points, support=support.height)
+            if len(on_pts.points) >= MIN_POINTS:
+                pts, cols, mask, occ = on_pts
+                kw["occluded"] = occ
+                on = Plane(scene.plane.normal, scene.plane.offset + support.height)
+                res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
     return out

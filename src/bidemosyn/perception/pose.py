@@ -39,6 +39,7 @@ TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
 TOP_NOISE_SIGMAS = 5.0  # the top face: points within this many depth-noise sigmas below the 99.5th percentile
 ROUND_TOL = 0.0008
+HANDLE_GAP = 0.004  # m: a hollow object's wall lies within this of its rim's outer edge (a handle beyond)
 RIM_OUTER_PCT = 95  # percentile of a hollow object's rim points' distances from its centre: its outer edge
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
 SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body
@@ -46,6 +47,7 @@ SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's
 FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal face's points lie (clean depth)
 FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
 EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
+STRAY_SHARE = 0.03  # share of a box's points above its top face that are not the box's own
 
 
 class PoseResult(NamedTuple):
@@ -137,11 +139,14 @@ def horizontal_faces(h: np.ndarray, extent: float, sigma: float = 0.0) -> np.nda
 
 
 def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The outer edge of every horizontal face of an upright object: per face (a run of
-    ``face`` points within ``FACE_SLAB`` of each other in height), its farthest point from
-    the axis guess ``c`` (2,) in each of ``EDGE_SECTORS`` directions. Seen from above, a
-    wall hides nothing of a face's edge, so a shoulder's edge is the body's circle even
-    where no wall is in view. Returns the edge points (M, 2) and their face index (M,)."""
+    """The outer edge of every horizontal face of an upright object that lies around its
+    axis: per face (a run of ``face`` points within ``FACE_SLAB`` of each other in height)
+    seen in at least half of ``EDGE_SECTORS`` directions from the axis guess ``c`` (2,),
+    its farthest point from ``c`` in each of them. Seen from above, a wall hides nothing of
+    a face's edge, so a shoulder's edge is the body's circle even where no wall is in view;
+    a face off to one side (a handle's bar) is no circle around the axis, and a face
+    narrower than the object above it (a cup's floor, seen through its opening) is cut by
+    the rim's shadow. Returns the edge points (M, 2) and their face index (M,)."""
     idx = np.flatnonzero(face)
     if len(idx) == 0:
         return np.zeros((0, 2)), np.zeros(0, int)
@@ -157,6 +162,11 @@ def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) 
         dist = np.hypot(rel[:, 0], rel[:, 1])
         order = np.lexsort((-dist, sector))
         first = order[np.flatnonzero(np.diff(sector[order], prepend=-1))]  # the farthest point of each sector
+        if len(first) < EDGE_SECTORS // 2:  # not around the axis (a handle's bar): no circle of the body
+            continue
+        above = h > h[part].max() + FACE_SLAB
+        if above.any() and float(median(dist[first])) < float(percentile(np.hypot(*(xy[above] - c).T), 90)) - FACE_SLAB:
+            continue  # narrower than what stands above it: a floor seen through an opening, its edge the rim's shadow
         out_xy.append(xy[part][first])
         out_band.append(np.full(len(first), len(out_band)))
     if not out_xy:
@@ -180,12 +190,19 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
+    body = np.ones(len(h), bool)
+    if hollow and top_band.sum() >= MIN_POINTS:
+        # the rim, whole from above, gives the axis guess and the body's reach: a handle on
+        # the camera's side is no wall (it would take a third of the wall's points)
+        c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
+        rim = float(percentile(np.linalg.norm(xy[top_band][w > 0] - c, axis=1), RIM_OUTER_PCT))
+        body = np.linalg.norm(xy - c, axis=1) <= rim + HANDLE_GAP
     face = horizontal_faces(h, top - bottom, face_sigma) & ~top_band
     radii = np.array([np.nan])
     for _ in range(2):
         d = cam_t[:2] - c
         d /= max(np.linalg.norm(d), 1e-9)
-        wall = (~top_band) & (~face) & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
+        wall = (~top_band) & (~face) & body & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
         fit_xy, band = xy[wall], np.floor((h[wall] - bottom) / band_size).astype(int)
         edge_xy, edge_band = _face_edges(xy, h, face, c)
         if len(band) + len(edge_band) < MIN_POINTS:  # a flat object: use everything
@@ -208,7 +225,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
         if len(tb) >= MIN_POINTS:
             rc, rsize, theta = min_area_rect(tb)
             ax = np.array([np.cos(theta), np.sin(theta)])
-            d = xy[wall] - rc
+            d = fit_xy - rc
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
             if float(median(rect_res)) < float(median(res)):
@@ -302,7 +319,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
                 mid_off = float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
-                size[0] = r + float(np.percentile(dist[handle][near], 95))
+                size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
                 return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
@@ -344,8 +361,26 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
 
 
+def _box_top(h: np.ndarray, bottom: float, top: float, sigma: float = 0.0) -> float:
+    """A box's top: its highest horizontal face (:func:`horizontal_faces`), the median of
+    that face's heights, when at most ``STRAY_SHARE`` of the points lie above it (stray
+    points of a neighbour that the mask took, an object standing on the box); else ``top``."""
+    face = horizontal_faces(h, top - bottom, sigma)
+    if not face.any():
+        return top
+    w = max(FACE_SLAB, 3.0 * sigma)
+    hf = np.sort(h[face])
+    runs = np.split(hf, np.flatnonzero(np.diff(hf) > w) + 1)
+    runs = [r for r in runs if len(r) >= MIN_POINTS]
+    if not runs:
+        return top
+    face_top = float(median(runs[-1]))
+    return face_top if np.count_nonzero(h > face_top + w) <= STRAY_SHARE * len(h) else top
+
+
 def _box(q, R_ref_t, sigma=0.0):
     bottom, top = _heights(q[:, 2], sigma=sigma)
+    top = _box_top(q[:, 2], bottom, top, sigma)
     c, lw, x = _footprint(q[:, :2])
     if lw[0] - lw[1] <= SQUARE_TOL and R_ref_t is not None:
         # a square footprint looks the same turned by 90 degrees: its long side is noise, so

@@ -93,6 +93,8 @@ class SceneObject:
         yaw: rotation about world z (rad).
         rgb: colour in [0, 1].
         dims: kind-specific sizes (see :func:`object_size`); defaults per kind.
+        base_z: height (m) of the object's bottom above the table top: 0 on the table, the
+            top of another object when it stands on that one.
     """
 
     name: str
@@ -101,10 +103,14 @@ class SceneObject:
     yaw: float = 0.0
     rgb: tuple[float, float, float] = (0.2, 0.4, 0.8)
     dims: tuple[float, ...] = ()
+    base_z: float = 0.0
 
     def __post_init__(self) -> None:
         if self.kind not in DEFAULT_DIMS:
             raise ConfigError(f"kind must be one of {sorted(DEFAULT_DIMS)}, got {self.kind!r}", "kind")
+        if self.base_z < 0:
+            raise ConfigError(f"object '{self.name}': base_z must be >= 0 (m above the table), got {self.base_z}",
+                              "base_z")
 
 
 # bottle: (radius, body height, neck radius, neck height); cup/mug: (radius, height, wall);
@@ -141,12 +147,13 @@ def object_size(obj: SceneObject) -> np.ndarray:
 
 
 def object_pose(obj: SceneObject, setup: SceneSetup = DEFAULT_SETUP) -> np.ndarray:
-    """The true ``T_world_obj`` (4, 4): resting on the table top of ``setup`` at ``xy``
-    (table frame) with ``yaw`` about the table's normal."""
+    """The true ``T_world_obj`` (4, 4): resting ``base_z`` above the table top of ``setup``
+    (on it, or on the object below) at ``xy`` (table frame) with ``yaw`` about the table's
+    normal."""
     h = object_size(obj)[2]
     if obj.kind == "cap":
         h = 2 * object_dims(obj)[0]  # the clip sticks out above the axis
-    return setup.T_world_table() @ make_T(rot_z(obj.yaw), [obj.xy[0], obj.xy[1], h / 2])
+    return setup.T_world_table() @ make_T(rot_z(obj.yaw), [obj.xy[0], obj.xy[1], obj.base_z + h / 2])
 
 
 def _geom(kind: str, rgb, **attrs) -> str:

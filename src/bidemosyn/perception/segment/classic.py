@@ -100,6 +100,12 @@ def color_distance(lab1: np.ndarray, lab2: np.ndarray) -> float:
     return float(np.sqrt((LIGHTNESS_WEIGHT * d[0]) ** 2 + d[1] ** 2 + d[2] ** 2))
 
 
+def _color_distances(lab: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """:func:`color_distance` of colours (N, 3) to one colour (3,): (N,)."""
+    d = np.asarray(lab, float) - np.asarray(ref, float)
+    return np.sqrt((LIGHTNESS_WEIGHT * d[:, 0]) ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2)
+
+
 class Cluster(NamedTuple):
     """A group of grid points: ``index`` (M,) flat grid indices, and its description."""
 
@@ -235,6 +241,17 @@ class ClassicSegmenter:
         out = [_describe(p, pts, height, lab) for p in parts]
         if not colours_differ(out[0].lab, out[1].lab, self.config.split_min_color):
             return [c]  # one colour: more likely one object than two touching ones
+        # two paints: each point goes to the part of the nearer colour. The 2-means on
+        # position cuts straight through a stack (a bottle's foot goes with the crate it
+        # stands on); the colours follow the objects' own outlines.
+        pl = lab[c.index]
+        for _ in range(2):
+            d = np.stack([_color_distances(pl, o.lab) for o in out], axis=1)
+            labels = np.argmin(d, axis=1)
+            parts = [c.index[labels == k] for k in (0, 1)]
+            if min(len(p) for p in parts) < min_count:
+                return [c]
+            out = [_describe(p, pts, height, lab) for p in parts]
         return out
 
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
