@@ -47,7 +47,7 @@ SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's
 FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal face's points lie (clean depth)
 FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
 EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
-STRAY_SHARE = 0.03  # share of a box's points above its top face that are not the box's own
+STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
 
 
 class PoseResult(NamedTuple):

@@ -55,6 +55,10 @@ class ClassicConfig:
         split_min_color: a split is kept only if its parts' median colours differ (see
             :func:`colours_differ`, threshold in CIE chroma units): touching instances differ
             in colour, halves of one object rarely do.
+        split_gain: a cluster that already matches an object is split only when that lowers
+            the total match cost by more than this (summed log size ratios and colour terms):
+            two objects in one cluster (one standing on the other) against a sliver of one of
+            them, split off by the other's shadow, that passes for it.
         seed: seed of the 2-means splits.
     """
 
@@ -68,6 +72,7 @@ class ClassicConfig:
     workspace_center_x: float = 0.0
     split_color_scale: float = 0.001
     split_min_color: float = 15.0
+    split_gain: float = 0.05
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -254,6 +259,25 @@ class ClassicSegmenter:
             out = [_describe(p, pts, height, lab) for p in parts]
         return out
 
+    def _split_merged(self, specs, clusters, score, pairs, pts, lab, height, scene, z):
+        """Every object has a cluster, but one of them may hold two objects (a mug standing on
+        a book, whose visible rest then passes for the book): a matched cluster is split when
+        that lowers the total cost by more than ``config.split_gain``."""
+        for _ in range(len(specs)):
+            best = None
+            for j in sorted(set(pairs.values())):
+                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, z[clusters[j].index]))
+                if len(parts) < 2:
+                    continue
+                trial = clusters[:j] + parts + clusters[j + 1:]
+                p2, s2, _ = self._assign(specs, trial)
+                if len(p2) >= len(pairs) and s2 < score - self.config.split_gain and (best is None or s2 < best[1]):
+                    best = (trial, s2, p2)
+            if best is None:
+                break
+            clusters, score, pairs = best
+        return clusters, score, pairs
+
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
         clusters, lab = self.clusters(capture, scene)
         pts = scene.points.reshape(-1, 3)
@@ -275,6 +299,7 @@ class ClassicSegmenter:
             if best is None:
                 break
             clusters, score, pairs = best
+        clusters, score, pairs = self._split_merged(specs, clusters, score, pairs, pts, lab, height, scene, z)
         missing = [s for i, s in enumerate(specs) if i not in pairs]
         if missing:
             desc = ", ".join(f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at "
