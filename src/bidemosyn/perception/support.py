@@ -85,7 +85,9 @@ def support_of(scene: SceneCloud, mask: np.ndarray, q_obj: np.ndarray, centre: n
         centre: (2,) the object's axis (table frame x, y, m).
         T_world_table: (4, 4) the table frame (z the plane's normal).
         tolerance: height tolerance (m): a surface's points lie within it of its height,
-            and an object at least twice that tall can stand on one.
+            a support is more than twice that above the table (lower: the table's own
+            edge and noise, an object's bottom rim), and an object at least twice that
+            tall can stand on one.
         depth: the object's distance from the camera (m): the grid's spacing there sets
             the cells in which a surface's pieces connect.
 
@@ -97,12 +99,12 @@ def support_of(scene: SceneCloud, mask: np.ndarray, q_obj: np.ndarray, centre: n
     h_obj = q_obj[:, 2]
     low, top = percentile(h_obj, [LOW_PCT, 99.5])
     ceiling = min(float(low) + tolerance, float(top) - 2 * tolerance)
-    if ceiling <= tolerance:
+    if ceiling <= 2 * tolerance:
         return TABLE
     r_fp = float(percentile(np.hypot(q_obj[:, 0] - centre[0], q_obj[:, 1] - centre[1]), 99.0))
     own = _grid_mask(mask, scene.stride, scene.valid.shape)
     with np.errstate(invalid="ignore"):
-        cand = scene.in_workspace & ~own & (scene.height > tolerance) & (scene.height <= ceiling)
+        cand = scene.in_workspace & ~own & (scene.height > 2 * tolerance) & (scene.height <= ceiling)
     idx = np.flatnonzero(cand)
     if len(idx) < MIN_SURFACE_POINTS:
         return TABLE
@@ -115,9 +117,9 @@ def support_of(scene: SceneCloud, mask: np.ndarray, q_obj: np.ndarray, centre: n
     cell = max(float(scene.spacing(depth)), 1e-3)
     # candidate heights, highest first: bins of the tolerance that hold a surface's worth of
     # points next to the object's footprint
-    edges = np.arange(ceiling, tolerance - 1e-9, -tolerance)[::-1]
+    edges = np.arange(ceiling, 2 * tolerance - 1e-9, -tolerance)[::-1]
     if len(edges) < 2:
-        edges = np.array([tolerance, ceiling])
+        edges = np.array([2 * tolerance, ceiling])
     counts, edges = np.histogram(h[near], edges)
     tried = np.zeros(len(h), bool)
     for k in np.flatnonzero(counts >= MIN_SURFACE_POINTS)[::-1]:
