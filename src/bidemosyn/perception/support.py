@@ -84,10 +84,11 @@ def support_of(scene: SceneCloud, mask: np.ndarray, q_obj: np.ndarray, centre: n
             table plane, m).
         centre: (2,) the object's axis (table frame x, y, m).
         T_world_table: (4, 4) the table frame (z the plane's normal).
-        tolerance: height tolerance (m): a surface's points lie within it of its height,
-            a support is more than twice that above the table (lower: the table's own
-            edge and noise, an object's bottom rim), and an object at least twice that
-            tall can stand on one.
+        tolerance: height tolerance (m), the noise floor at the object's depth: a
+            surface's points lie within it of its height; a support lies more than it
+            plus ``config.min_height`` above the table (lower: the table's own edge and
+            noise, an object's bottom rim), and an object at least that tall can stand on
+            one.
         depth: the object's distance from the camera (m): the grid's spacing there sets
             the cells in which a surface's pieces connect.
 
@@ -98,13 +99,14 @@ def support_of(scene: SceneCloud, mask: np.ndarray, q_obj: np.ndarray, centre: n
     cfg = scene.config
     h_obj = q_obj[:, 2]
     low, top = percentile(h_obj, [LOW_PCT, 99.5])
-    ceiling = min(float(low) + tolerance, float(top) - 2 * tolerance)
-    if ceiling <= 2 * tolerance:
+    lowest = tolerance + cfg.min_height  # lower: the table's own edge and noise, an object's bottom rim
+    ceiling = min(float(low) + tolerance, float(top) - lowest)
+    if ceiling <= lowest:
         return TABLE
     r_fp = float(percentile(np.hypot(q_obj[:, 0] - centre[0], q_obj[:, 1] - centre[1]), 99.0))
     own = _grid_mask(mask, scene.stride, scene.valid.shape)
     with np.errstate(invalid="ignore"):
-        cand = scene.in_workspace & ~own & (scene.height > 2 * tolerance) & (scene.height <= ceiling)
+        cand = scene.in_workspace & ~own & (scene.height > lowest) & (scene.height <= ceiling)
     idx = np.flatnonzero(cand)
     if len(idx) < MIN_SURFACE_POINTS:
         return TABLE
@@ -117,9 +119,9 @@ def support_of(scene: SceneCloud, mask: np.ndarray, q_obj: np.ndarray, centre: n
     cell = max(float(scene.spacing(depth)), 1e-3)
     # candidate heights, highest first: bins of the tolerance that hold a surface's worth of
     # points next to the object's footprint
-    edges = np.arange(ceiling, 2 * tolerance - 1e-9, -tolerance)[::-1]
+    edges = np.arange(ceiling, lowest - 1e-9, -tolerance)[::-1]
     if len(edges) < 2:
-        edges = np.array([2 * tolerance, ceiling])
+        edges = np.array([lowest, ceiling])
     counts, edges = np.histogram(h[near], edges)
     tried = np.zeros(len(h), bool)
     for k in np.flatnonzero(counts >= MIN_SURFACE_POINTS)[::-1]:
