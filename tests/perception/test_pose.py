@@ -228,3 +228,30 @@ def test_a_top_face_alone_gives_the_full_height(category):
     assert res.size[up] == pytest.approx(0.03, abs=1e-3)
     centre = np.array([0.0, 0.0, 0.015]) @ R.T + [0.0, 0.0, z0]
     assert np.linalg.norm(res.T_world_obj[:3, 3] - centre) < 1e-3
+
+
+def test_mug_with_its_handle_toward_an_overhead_camera():
+    """Its wall lies within its rim: the handle on the camera's side took a third of the
+    wall's points and the circle came out 2.5 cm wide, the mug 8-13 mm off."""
+    from bidemosyn.perception import perceive
+    from bidemosyn.perception.synthetic import CONDITIONS, SceneObject, SceneRenderer
+
+    cap = SceneRenderer(setup=CONDITIONS["aloha_640x480_overhead"]).render(
+        [SceneObject("mug", "mug", (0.1598, 0.0456), 2.556, (0.15, 0.65, 0.2))])
+    e = perceive(cap, [ObjectSpec("mug", "mug", "mug", arm="right")])["mug"]
+    gt = cap.meta["gt"]["mug"]
+    assert np.linalg.norm(e.T_world_obj[:3, 3] - gt["T_world_obj"][:3, 3]) <= 0.002
+    assert np.allclose(e.size[:2], gt["size"][:2], atol=0.004), (e.size, gt["size"])
+
+
+def test_horizontal_faces_are_found_from_heights_alone():
+    """A shoulder ring (many points at one height) is a face; a wall's points spread over
+    its height are not."""
+    from bidemosyn.perception.pose import horizontal_faces
+
+    rng = np.random.default_rng(0)
+    wall = rng.uniform(0.0, 0.15, 300)
+    shoulder = np.full(600, 0.15) + rng.normal(0.0, 1e-4, 600)
+    face = horizontal_faces(np.concatenate([wall, shoulder]), 0.19)
+    assert face[300:].all()
+    assert face[:300].mean() < 0.05  # only the wall points next to the shoulder's height
