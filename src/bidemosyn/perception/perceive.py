@@ -9,17 +9,15 @@ import numpy as np
 
 from ..capture import Capture
 from ..errors import InputError
-from .cloud import SceneCloud, auto_stride, pixels_to_world, scene_cloud
+from .cloud import Plane, SceneCloud, auto_stride, pixels_to_world, scene_cloud
 from .config import DEFAULT_CONFIG, PerceptionConfig
 from .occlusion import occluded_outline
-from .pose import MIN_POINTS, estimate_pose
+from .pose import MIN_POINTS, estimate_pose, table_frame
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .segment.classic import ClassicConfig
 from .spec import ObjectEstimate, ObjectSpec
 from .support import support_of
-from .cloud import Plane
-from .pose import table_frame
 
 DEFAULT_WORKSPACE = ((0.0, 0.0), (0.675, 0.615))  # the primary workcell's, if none is given
 MIN_HEIGHT = DEFAULT_CONFIG.min_height
@@ -164,7 +162,7 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
         centre = ((res.T_world_obj[:3, 3] - T_wt[:3, 3]) @ T_wt[:3, :3])[:2]
         depth = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
         support = support_of(scene, mask, q, centre, T_wt, float(scene.min_height(depth)), depth)
-        if support.height > 0:  # the support's own points (its top around the object's foot) go
+        if support.height > 0:  # without the support's own points (its top around the object's foot)
             on_pts = object_points(capture, scene, masks[spec.name], max_points=max_points, support=support.height)
             if len(on_pts.points) >= MIN_POINTS:
                 pts, cols, mask, occ = on_pts

@@ -2,21 +2,22 @@
 
 Eq. 8-9 take the centroid and the principal axes (PCA) of the object's points. The
 visible-surface centroid is biased toward the camera, so for known shapes the position
-comes from a primitive fit (:mod:`.fit`) instead, in a table frame whose z axis is the
-estimated table normal:
+comes from a primitive fit (:mod:`.fit`) instead, in a frame whose z axis is the
+estimated table normal and whose z = 0 is the plane the object stands on (the table, or
+the top of the object beneath it: :mod:`.support`):
 
-- ``cylinder`` upright: concentric circle fit of the near-side wall, height from the
-  lowest point on the table (or bottom) to the top.
+- ``cylinder`` upright: concentric circle fit of the near-side wall (horizontal faces,
+  such as a shoulder, join it with their outer edges), height from the plane to the top.
 - ``cylinder`` lying: horizontal PCA gives the axis, a circle tangent to the table gives
   the cross-section; the axis sign comes from the silhouette's third moment.
 - ``mug``: an upright cylinder whose x axis points to the handle.
 - ``spout``: an upright cylinder (a pump bottle) whose x axis points to its spout.
 - ``box``: minimum-area rectangle of the footprint.
 - ``generic``: Eq. 8-9 literally (centroid + PCA, signs by third moments), with the
-  centre moved to the middle of the extents. An object rests on the table, so the principal
+  centre moved to the middle of the extents. An object rests on its plane, so the principal
   axis nearest the table normal is snapped to it (PCA of a flat object's visible top tilts it
   by a few degrees; a lying round object's roll about its axis is otherwise arbitrary) and
-  its extent runs from the table up.
+  its extent runs from the plane up.
 
 Where the shape cannot tell an axis sign (an axial object's yaw, a box's 180 degrees, a
 plain cylinder's ends), it follows ``T_ref_obj``: the demo's own estimate of the object.
@@ -106,8 +107,8 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
 
 
 def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -> tuple[float, float]:
-    """Bottom and top heights above the table plane. The object rests on the table, so its
-    bottom is the plane (0) whatever part of it is seen: a camera above a flat object sees
+    """Bottom and top heights above the plane the object stands on. It rests on that plane, so
+    its bottom is the plane (0) whatever part of it is seen: a camera above a flat object sees
     only its top face (a 2-4 cm box seen from overhead), and a bottom taken from the lowest
     visible points would collapse its height to 0 and lift its centre by half its height.
 
@@ -153,7 +154,7 @@ def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) 
     idx = idx[np.argsort(h[idx], kind="stable")]
     split = np.flatnonzero(np.diff(h[idx]) > FACE_SLAB) + 1
     out_xy, out_band = [], []
-    for k, part in enumerate(np.split(idx, split)):
+    for part in np.split(idx, split):
         if len(part) < MIN_POINTS:
             continue
         rel = xy[part] - c
@@ -333,7 +334,7 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     from above), x towards the spout, found as the
     points above that face and beyond ``SPOUT_REACH`` body radii from the axis."""
     h = q[:, 2]
-    bottom, top = 0.0, _heights(h, occ, sigma)[1]  # it stands on the table (its foot may hide)
+    bottom, top = 0.0, _heights(h, occ, sigma)[1]  # it stands on its plane (its foot may hide)
     # the body's top face (the densest height band in the upper half) and everything below it
     edges = np.arange(bottom + 0.5 * (top - bottom), top - 0.01, 0.002)
     counts, _ = np.histogram(h, edges) if len(edges) > 1 else (np.zeros(1), edges)
@@ -404,7 +405,7 @@ def _generic(q, w, R_ref_t, sigma=0.0):
         E[:, k] *= s
         confident &= conf if k == 0 else True
     E[:, 2] = np.cross(E[:, 0], E[:, 1])
-    # it rests on the table: the principal axis nearest the table normal is that normal
+    # it rests on its plane: the principal axis nearest the table normal is that normal
     k = int(np.argmax(np.abs(E[2])))
     E = _snap_axis(E, k, np.sign(E[2, k]) * np.array([0.0, 0.0, 1.0]))
     t = d @ E
@@ -442,7 +443,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     Args:
         points: (N, 3) world points of the object's visible surface.
         spec: the object (category, symmetry, rests, shape, origin).
-        plane: the table plane.
+        plane: the plane the object stands on: the table plane, or (for an object on
+            another) that plane raised to the supporting top (:func:`.support.support_of`).
         camera_position: (3,) camera centre, world frame (to tell near from far side).
         T_ref_obj: (4, 4) the demo's estimate of this object, the reference for axis signs
             and for the yaw of symmetric objects; None for the demo itself.

@@ -79,6 +79,8 @@ class ClassicConfig:
         for name in ("min_height", "cell", "max_cost", "min_area"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}", name)
+        if self.split_gain < 0:
+            raise ConfigError(f"ClassicConfig.split_gain must be >= 0, got {self.split_gain}", "split_gain")
         if self.min_points < 3:
             raise ConfigError(f"ClassicConfig.min_points must be >= 3, got {self.min_points}", "min_points")
 
@@ -101,8 +103,7 @@ def color_distance(lab1: np.ndarray, lab2: np.ndarray) -> float:
     """CIE Lab distance with the lightness difference weighted by :data:`LIGHTNESS_WEIGHT`:
     a face seen from straight above under a lamp is much lighter than its paint's colour
     word, while its hue and chroma move less."""
-    d = np.asarray(lab1, float) - np.asarray(lab2, float)
-    return float(np.sqrt((LIGHTNESS_WEIGHT * d[0]) ** 2 + d[1] ** 2 + d[2] ** 2))
+    return float(_color_distances(np.asarray(lab1, float)[None], lab2)[0])
 
 
 def _color_distances(lab: np.ndarray, ref: np.ndarray) -> np.ndarray:
