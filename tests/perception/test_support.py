@@ -35,8 +35,8 @@ def _errors(setup_name: str, objects: list[SceneObject], specs: list[ObjectSpec]
 
 @pytest.mark.parametrize("setup_name", ["twin_960x540", "aloha_640x480_overhead", "848x480_fov70_tilt8_dark"])
 def test_bottle_standing_on_a_crate_gets_its_own_height_and_resting_z(setup_name):
-    """The crate's top (4 cm) is the bottle's bottom: before, the bottle's bottom was the
-    table, so its height came out 4 cm too tall and its centre 2 cm too low."""
+    """The crate's top (4 cm) is the bottle's bottom: with the table as its bottom, its
+    height comes out 4 cm too tall and its centre 2 cm too low."""
     objects = [SceneObject("crate", "box", (-0.12, 0.02), 0.3, BROWN, CRATE),
                SceneObject("bottle", "bottle", (-0.13, 0.03), 0.0, BLUE, base_z=CRATE[2]),
                SceneObject("mug", "mug", (0.15, -0.03), 0.6, GREEN)]
@@ -76,8 +76,8 @@ def test_bottle_beside_a_crate_stays_on_the_table():
 
 def test_bottle_below_an_overhead_camera_is_centred():
     """Straight from above only the bottle's neck top and shoulder ring show: the shoulder is
-    a horizontal face, not a wall, and its outer edge is the body's circle (before, the wall
-    fit took the ring's inside and the axis was 9-10 mm off)."""
+    a horizontal face, not a wall, and its outer edge is the body's circle (a wall fit of
+    the ring takes its inside, and the axis comes out 9-10 mm off)."""
     objects = [SceneObject("bottle", "bottle", (-0.01, 0.0), 0.0, BLUE), SceneObject("mug", "mug", (0.15, 0.05), 1.0, GREEN)]
     specs = [ObjectSpec("bottle", "bottle", "bottle", arm="left", symmetry="axial"),
              ObjectSpec("mug", "mug", "mug", arm="right")]
