@@ -219,10 +219,14 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     res = np.abs(np.linalg.norm(fit_xy - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
     if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
-        # maybe not round (a square or octagonal prism): the top outline, fully visible
-        # from above, gives a rectangle; it wins if the wall fits it better than the circle
+        # maybe not round (a square or octagonal prism): the outline of its widest face (a
+        # shoulder's edge), or else the top outline, fully visible from above, gives a
+        # rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
         tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
+        if len(edge_band):
+            reach = [float(median(np.linalg.norm(edge_xy[edge_band == k] - c, axis=1))) for k in range(edge_band.max() + 1)]
+            tb = edge_xy[edge_band == int(np.argmax(reach))]
         if len(tb) >= MIN_POINTS:
             rc, rsize, theta = min_area_rect(tb)
             ax = np.array([np.cos(theta), np.sin(theta)])
