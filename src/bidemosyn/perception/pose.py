@@ -2,21 +2,22 @@
 
 Eq. 8-9 take the centroid and the principal axes (PCA) of the object's points. The
 visible-surface centroid is biased toward the camera, so for known shapes the position
-comes from a primitive fit (:mod:`.fit`) instead, in a table frame whose z axis is the
-estimated table normal:
+comes from a primitive fit (:mod:`.fit`) instead, in a frame whose z axis is the
+estimated table normal and whose z = 0 is the plane the object stands on (the table, or
+the top of the object beneath it: :mod:`.support`):
 
-- ``cylinder`` upright: concentric circle fit of the near-side wall, height from the
-  lowest point on the table (or bottom) to the top.
+- ``cylinder`` upright: concentric circle fit of the near-side wall (horizontal faces,
+  such as a shoulder, join it with their outer edges), height from the plane to the top.
 - ``cylinder`` lying: horizontal PCA gives the axis, a circle tangent to the table gives
   the cross-section; the axis sign comes from the silhouette's third moment.
 - ``mug``: an upright cylinder whose x axis points to the handle.
 - ``spout``: an upright cylinder (a pump bottle) whose x axis points to its spout.
 - ``box``: minimum-area rectangle of the footprint.
 - ``generic``: Eq. 8-9 literally (centroid + PCA, signs by third moments), with the
-  centre moved to the middle of the extents. An object rests on the table, so the principal
+  centre moved to the middle of the extents. An object rests on its plane, so the principal
   axis nearest the table normal is snapped to it (PCA of a flat object's visible top tilts it
   by a few degrees; a lying round object's roll about its axis is otherwise arbitrary) and
-  its extent runs from the table up.
+  its extent runs from the plane up.
 
 Where the shape cannot tell an axis sign (an axial object's yaw, a box's 180 degrees, a
 plain cylinder's ends), it follows ``T_ref_obj``: the demo's own estimate of the object.
@@ -39,10 +40,15 @@ TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
 TOP_NOISE_SIGMAS = 5.0  # the top face: points within this many depth-noise sigmas below the 99.5th percentile
 ROUND_TOL = 0.0008
+HANDLE_GAP = 0.004  # m: a hollow object's wall lies within this of its rim's outer edge (a handle beyond)
 RIM_OUTER_PCT = 95  # percentile of a hollow object's rim points' distances from its centre: its outer edge
 SPOUT_REACH = 1.5  # a spout's points lie beyond this many body radii from the axis
 SPOUT_BODY = 0.6  # the lower share of a pump bottle's height that is its body
 SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's own error) make a square
+FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal face's points lie (clean depth)
+FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
+EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
+STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
 
 
 class PoseResult(NamedTuple):
@@ -101,8 +107,8 @@ def _pick_sign(axis: np.ndarray, skew: float, R_ref_t: np.ndarray | None, col: i
 
 
 def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -> tuple[float, float]:
-    """Bottom and top heights above the table plane. The object rests on the table, so its
-    bottom is the plane (0) whatever part of it is seen: a camera above a flat object sees
+    """Bottom and top heights above the plane the object stands on. It rests on that plane, so
+    its bottom is the plane (0) whatever part of it is seen: a camera above a flat object sees
     only its top face (a 2-4 cm box seen from overhead), and a bottom taken from the lowest
     visible points would collapse its height to 0 and lift its centre by half its height.
 
@@ -118,12 +124,65 @@ def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -
     return 0.0, top
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0):
+def horizontal_faces(h: np.ndarray, extent: float, sigma: float = 0.0) -> np.ndarray:
+    """(N,) bool: points on a horizontal face (a shoulder, a floor seen through an opening,
+    a step), found from their heights ``h`` (N,) alone: a face packs many points into one
+    height, a wall spreads them over its height. A point is on a face when the points
+    within ``FACE_SLAB`` (or 3 noise sigmas) of its height are more than ``FACE_DENSITY``
+    times denser per metre of height than the object's points spread evenly over its
+    ``extent`` (m)."""
+    if len(h) < MIN_POINTS or extent <= 0:
+        return np.zeros(len(h), bool)
+    w = max(FACE_SLAB, 3.0 * sigma)
+    hs = np.sort(h)
+    n_slab = np.searchsorted(hs, h + w, side="right") - np.searchsorted(hs, h - w, side="left")
+    return (n_slab >= MIN_POINTS) & (n_slab / (2 * w) > FACE_DENSITY * len(h) / extent)
+
+
+def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The outer edge of every horizontal face of an upright object that lies around its
+    axis: per face (a run of ``face`` points within ``FACE_SLAB`` of each other in height)
+    seen in at least half of ``EDGE_SECTORS`` directions from the axis guess ``c`` (2,),
+    its farthest point from ``c`` in each of them. Seen from above, a wall hides nothing of
+    a face's edge, so a shoulder's edge is the body's circle even where no wall is in view;
+    a face off to one side (a handle's bar) is no circle around the axis, and a face
+    narrower than the object above it (a cup's floor, seen through its opening) is cut by
+    the rim's shadow. Returns the edge points (M, 2) and their face index (M,)."""
+    idx = np.flatnonzero(face)
+    if len(idx) == 0:
+        return np.zeros((0, 2)), np.zeros(0, int)
+    idx = idx[np.argsort(h[idx], kind="stable")]
+    split = np.flatnonzero(np.diff(h[idx]) > FACE_SLAB) + 1
+    out_xy, out_band = [], []
+    for part in np.split(idx, split):
+        if len(part) < MIN_POINTS:
+            continue
+        rel = xy[part] - c
+        sector = np.floor((np.arctan2(rel[:, 1], rel[:, 0]) + np.pi) / (2 * np.pi) * EDGE_SECTORS).astype(int)
+        sector = np.minimum(sector, EDGE_SECTORS - 1)
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        order = np.lexsort((-dist, sector))
+        first = order[np.flatnonzero(np.diff(sector[order], prepend=-1))]  # the farthest point of each sector
+        if len(first) < EDGE_SECTORS // 2:  # not around the axis (a handle's bar): no circle of the body
+            continue
+        above = h > h[part].max() + FACE_SLAB
+        if above.any() and float(median(dist[first])) < float(percentile(np.hypot(*(xy[above] - c).T), 90)) - FACE_SLAB:
+            continue  # narrower than what stands above it: a floor seen through an opening, its edge the rim's shadow
+        out_xy.append(xy[part][first])
+        out_band.append(np.full(len(first), len(out_band)))
+    if not out_xy:
+        return np.zeros((0, 2)), np.zeros(0, int)
+    return np.concatenate(out_xy), np.concatenate(out_band)
+
+
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
     centre of the rim (the top band, whole from above) and the radius at least the rim's
     outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
-    through the opening, pulls the wall's circle in and toward the camera."""
+    through the opening, pulls the wall's circle in and toward the camera. Horizontal faces
+    (a shoulder, the floor) are no wall: their outer edges join the fit as circles of their
+    own (``face_sigma``: the depth noise (m) the faces are found under)."""
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ, sigma)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
@@ -132,29 +191,46 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             top = bottom + float(ref_size[2])
     top_band = h >= top - TOP_BAND
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
+    body = np.ones(len(h), bool)
+    if hollow and top_band.sum() >= MIN_POINTS:
+        # the rim, whole from above, gives the axis guess and the body's reach: a handle on
+        # the camera's side is no wall (it would take a third of the wall's points)
+        c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
+        rim = float(percentile(np.linalg.norm(xy[top_band][w > 0] - c, axis=1), RIM_OUTER_PCT))
+        body = np.linalg.norm(xy - c, axis=1) <= rim + HANDLE_GAP
+    face = horizontal_faces(h, top - bottom, face_sigma) & ~top_band
     radii = np.array([np.nan])
     for _ in range(2):
         d = cam_t[:2] - c
         d /= max(np.linalg.norm(d), 1e-9)
-        wall = (~top_band) & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
-        if wall.sum() < MIN_POINTS:  # a flat object: use everything
-            wall = np.ones(len(h), bool)
-        band = np.floor((h[wall] - bottom) / band_size).astype(int)
-        band -= band.min()
-        c, radii, _ = concentric_circles(xy[wall], band)
+        wall = (~top_band) & (~face) & body & (((xy - c) @ d) > 0) & (h > bottom + 0.002)
+        fit_xy, band = xy[wall], np.floor((h[wall] - bottom) / band_size).astype(int)
+        edge_xy, edge_band = _face_edges(xy, h, face, c)
+        if len(band) + len(edge_band) < MIN_POINTS:  # a flat object: use everything
+            fit_xy, band = xy, np.floor((h - bottom) / band_size).astype(int)
+            edge_xy, edge_band = np.zeros((0, 2)), np.zeros(0, int)
+        if len(band):
+            band -= band.min()
+        fit_xy = np.concatenate([fit_xy, edge_xy])
+        band = np.concatenate([band, edge_band + (int(band.max()) + 1 if len(band) else 0)])
+        c, radii, _ = concentric_circles(fit_xy, band)
         counts = np.bincount(band, minlength=len(radii))
     r = float(np.nanmax(np.where(counts >= 8, radii, np.nan))) if np.any(counts >= 8) else float(np.nanmax(radii))
-    res = np.abs(np.linalg.norm(xy[wall] - c, axis=1) - radii[band])
+    res = np.abs(np.linalg.norm(fit_xy - c, axis=1) - radii[band])
     footprint = np.array([2 * r, 2 * r])
     if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
-        # maybe not round (a square or octagonal prism): the top outline, fully visible
-        # from above, gives a rectangle; it wins if the wall fits it better than the circle
+        # maybe not round (a square or octagonal prism): the outline of its widest face (a
+        # shoulder's edge), or else the top outline, fully visible from above, gives a
+        # rectangle; it wins if the wall fits it better than the circle
         tb = xy[top_band]
         tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
+        if len(edge_band):
+            reach = [float(median(np.linalg.norm(edge_xy[edge_band == k] - c, axis=1))) for k in range(edge_band.max() + 1)]
+            tb = edge_xy[edge_band == int(np.argmax(reach))]
         if len(tb) >= MIN_POINTS:
             rc, rsize, theta = min_area_rect(tb)
             ax = np.array([np.cos(theta), np.sin(theta)])
-            d = xy[wall] - rc
+            d = fit_xy - rc
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
             if float(median(rect_res)) < float(median(res)):
@@ -167,9 +243,9 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     return c, r, bottom, top, footprint
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, sigma=sigma)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -220,14 +296,14 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
     angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
     the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
     """
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, sigma=sigma)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
     if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
@@ -248,7 +324,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
                 mid_off = float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
-                size[0] = r + float(np.percentile(dist[handle][near], 95))
+                size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
                 return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
@@ -262,7 +338,7 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     from above), x towards the spout, found as the
     points above that face and beyond ``SPOUT_REACH`` body radii from the axis."""
     h = q[:, 2]
-    bottom, top = 0.0, _heights(h, occ, sigma)[1]  # it stands on the table (its foot may hide)
+    bottom, top = 0.0, _heights(h, occ, sigma)[1]  # it stands on its plane (its foot may hide)
     # the body's top face (the densest height band in the upper half) and everything below it
     edges = np.arange(bottom + 0.5 * (top - bottom), top - 0.01, 0.002)
     counts, _ = np.histogram(h, edges) if len(edges) > 1 else (np.zeros(1), edges)
@@ -290,8 +366,26 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     return c + x_t * (length - 2 * r) / 2, bottom, top, _frame(x_t), size, confident
 
 
+def _box_top(h: np.ndarray, bottom: float, top: float, sigma: float = 0.0) -> float:
+    """A box's top: its highest horizontal face (:func:`horizontal_faces`), the median of
+    that face's heights, when at most ``STRAY_SHARE`` of the points lie above it (stray
+    points of a neighbour that the mask took, an object standing on the box); else ``top``."""
+    face = horizontal_faces(h, top - bottom, sigma)
+    if not face.any():
+        return top
+    w = max(FACE_SLAB, 3.0 * sigma)
+    hf = np.sort(h[face])
+    runs = np.split(hf, np.flatnonzero(np.diff(hf) > w) + 1)
+    runs = [r for r in runs if len(r) >= MIN_POINTS]
+    if not runs:
+        return top
+    face_top = float(median(runs[-1]))
+    return face_top if np.count_nonzero(h > face_top + w) <= STRAY_SHARE * len(h) else top
+
+
 def _box(q, R_ref_t, sigma=0.0):
     bottom, top = _heights(q[:, 2], sigma=sigma)
+    top = _box_top(q[:, 2], bottom, top, sigma)
     c, lw, x = _footprint(q[:, :2])
     if lw[0] - lw[1] <= SQUARE_TOL and R_ref_t is not None:
         # a square footprint looks the same turned by 90 degrees: its long side is noise, so
@@ -315,7 +409,7 @@ def _generic(q, w, R_ref_t, sigma=0.0):
         E[:, k] *= s
         confident &= conf if k == 0 else True
     E[:, 2] = np.cross(E[:, 0], E[:, 1])
-    # it rests on the table: the principal axis nearest the table normal is that normal
+    # it rests on its plane: the principal axis nearest the table normal is that normal
     k = int(np.argmax(np.abs(E[2])))
     E = _snap_axis(E, k, np.sign(E[2, k]) * np.array([0.0, 0.0, 1.0]))
     t = d @ E
@@ -353,7 +447,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     Args:
         points: (N, 3) world points of the object's visible surface.
         spec: the object (category, symmetry, rests, shape, origin).
-        plane: the table plane.
+        plane: the plane the object stands on: the table plane, or (for an object on
+            another) that plane raised to the supporting top (:func:`.support.support_of`).
         camera_position: (3,) camera centre, world frame (to tell near from far side).
         T_ref_obj: (4, 4) the demo's estimate of this object, the reference for axis signs
             and for the yaw of symmetric objects; None for the demo itself.
@@ -375,13 +470,13 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     sigma = float(noise_k) * float(median(np.sum((pts - np.asarray(camera_position, float)) ** 2, axis=1)))
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size)
+        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
-        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size)
+        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)

@@ -55,6 +55,10 @@ class ClassicConfig:
         split_min_color: a split is kept only if its parts' median colours differ (see
             :func:`colours_differ`, threshold in CIE chroma units): touching instances differ
             in colour, halves of one object rarely do.
+        split_gain: a cluster that already matches an object is split only when that lowers
+            the total match cost by more than this (summed log size ratios and colour terms):
+            two objects in one cluster (one standing on the other) against a sliver of one of
+            them, split off by the other's shadow, that passes for it.
         seed: seed of the 2-means splits.
     """
 
@@ -68,12 +72,15 @@ class ClassicConfig:
     workspace_center_x: float = 0.0
     split_color_scale: float = 0.001
     split_min_color: float = 15.0
+    split_gain: float = 0.05
     seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("min_height", "cell", "max_cost", "min_area"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}", name)
+        if self.split_gain < 0:
+            raise ConfigError(f"ClassicConfig.split_gain must be >= 0, got {self.split_gain}", "split_gain")
         if self.min_points < 3:
             raise ConfigError(f"ClassicConfig.min_points must be >= 3, got {self.min_points}", "min_points")
 
@@ -96,8 +103,13 @@ def color_distance(lab1: np.ndarray, lab2: np.ndarray) -> float:
     """CIE Lab distance with the lightness difference weighted by :data:`LIGHTNESS_WEIGHT`:
     a face seen from straight above under a lamp is much lighter than its paint's colour
     word, while its hue and chroma move less."""
-    d = np.asarray(lab1, float) - np.asarray(lab2, float)
-    return float(np.sqrt((LIGHTNESS_WEIGHT * d[0]) ** 2 + d[1] ** 2 + d[2] ** 2))
+    return float(_color_distances(np.asarray(lab1, float)[None], lab2)[0])
+
+
+def _color_distances(lab: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """:func:`color_distance` of colours (N, 3) to one colour (3,): (N,)."""
+    d = np.asarray(lab, float) - np.asarray(ref, float)
+    return np.sqrt((LIGHTNESS_WEIGHT * d[:, 0]) ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2)
 
 
 class Cluster(NamedTuple):
@@ -235,7 +247,37 @@ class ClassicSegmenter:
         out = [_describe(p, pts, height, lab) for p in parts]
         if not colours_differ(out[0].lab, out[1].lab, self.config.split_min_color):
             return [c]  # one colour: more likely one object than two touching ones
+        # two paints: each point goes to the part of the nearer colour. The 2-means on
+        # position cuts straight through a stack (a bottle's foot goes with the crate it
+        # stands on); the colours follow the objects' own outlines.
+        pl = lab[c.index]
+        for _ in range(2):
+            d = np.stack([_color_distances(pl, o.lab) for o in out], axis=1)
+            labels = np.argmin(d, axis=1)
+            parts = [c.index[labels == k] for k in (0, 1)]
+            if min(len(p) for p in parts) < min_count:
+                return [c]
+            out = [_describe(p, pts, height, lab) for p in parts]
         return out
+
+    def _split_merged(self, specs, clusters, score, pairs, pts, lab, height, scene, z):
+        """Every object has a cluster, but one of them may hold two objects (a mug standing on
+        a book, whose visible rest then passes for the book): a matched cluster is split when
+        that lowers the total cost by more than ``config.split_gain``."""
+        for _ in range(len(specs)):
+            best = None
+            for j in sorted(set(pairs.values())):
+                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, z[clusters[j].index]))
+                if len(parts) < 2:
+                    continue
+                trial = clusters[:j] + parts + clusters[j + 1:]
+                p2, s2, _ = self._assign(specs, trial)
+                if len(p2) >= len(pairs) and s2 < score - self.config.split_gain and (best is None or s2 < best[1]):
+                    best = (trial, s2, p2)
+            if best is None:
+                break
+            clusters, score, pairs = best
+        return clusters, score, pairs
 
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
         clusters, lab = self.clusters(capture, scene)
@@ -258,6 +300,7 @@ class ClassicSegmenter:
             if best is None:
                 break
             clusters, score, pairs = best
+        clusters, score, pairs = self._split_merged(specs, clusters, score, pairs, pts, lab, height, scene, z)
         missing = [s for i, s in enumerate(specs) if i not in pairs]
         if missing:
             desc = ", ".join(f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at "
