@@ -15,11 +15,64 @@ from ``name`` (e.g. ``left_gripper``):
 
 The workcell names the finger joints as ``gripper_joints``; :mod:`.loading` then adds the
 0..1 gripper actuator on their tendon. Pads: friction 1.3, condim 6, as the twin's.
+
+:class:`GripForce` sizes the squeeze of every generated gripper actuator (this gripper's and
+a URDF's fingers alike) from a payload, the pads' friction and a safety factor.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields
+from typing import Any
+
 import mujoco
+
+from ..errors import InputError
+
+GRAVITY = 9.81  # m/s^2
+
+
+@dataclass(frozen=True)
+class GripForce:
+    """The squeeze of a generated gripper: the normal force per pad that holds ``payload``
+    by friction alone while the arm accelerates it, with a margin.
+
+    ``pad_force(mu) = safety_factor * payload * (g + accel) / (2 mu)`` (N per pad, two pads).
+    A workcell file overrides the defaults with ``grip: {payload: kg, accel: m/s^2,
+    safety_factor: x}``. A squeeze far above it makes things worse, not safer: soft contacts
+    sink in with force over stiffness, and on short pads (the Panda's 18 mm fingertips) a
+    60 N squeeze at the handle of a 0.12 kg mug gave penetration spikes of 3 mm and
+    5 kN that kicked the mug 7 deg in the hand."""
+
+    payload: float = 1.0
+    """kg: the heaviest object a gripper is meant to lift (the twin's objects weigh <= 0.2 kg)."""
+    accel: float = 5.0
+    """m/s^2 that the arm adds to gravity on a held object (start and stop of a move)."""
+    safety_factor: float = 2.0
+    """friction needed x this = friction available."""
+
+    def pad_force(self, friction: float) -> float:
+        """N of normal force per pad for a pad friction coefficient ``friction``."""
+        return self.safety_factor * self.payload * (GRAVITY + self.accel) / (2.0 * friction)
+
+    @classmethod
+    def from_document(cls, doc: Any, where: Any) -> "GripForce":
+        """The ``grip`` section of a workcell (absent: the defaults); bad values raise
+        :class:`~bidemosyn.errors.InputError` naming ``grip.<field>``."""
+        if doc is None:
+            return cls()
+        names = {f.name for f in fields(cls)}
+        if not isinstance(doc, dict) or set(doc) - names:
+            raise InputError(f"expected a mapping with keys among {sorted(names)}", where, "grip")
+        values = {}
+        for k, v in doc.items():
+            try:
+                values[k] = float(v)
+            except (TypeError, ValueError):
+                values[k] = -1.0
+            if not values[k] > 0 and not (k == "accel" and values[k] == 0):
+                raise InputError(f"expected a positive number, got {v!r}", where, f"grip.{k}")
+        return cls(**values)
 
 DARK = [0.15, 0.15, 0.17, 1.0]
 

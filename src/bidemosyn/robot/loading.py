@@ -25,6 +25,8 @@ Optional keys that complete a description which lacks what the pipeline needs
   between the fingertips);
 * ``grippers: {left: {body: b, name: n, ...}, right: ...}``: a generated parallel gripper
   on a flange body (:func:`add_parallel_gripper`) for an arm description without one;
+* ``grip: {payload: kg, accel: m/s^2, safety_factor: x}``: what a generated gripper
+  actuator squeezes for (:class:`~.gripper.GripForce`);
 * ``allowed_contacts: [[body, body], ...]``: pairs that never collide (MuJoCo contact
   excludes), e.g. the overlapping link cylinders of a crude collision model (an SRDF's
   ``disable_collisions``);
@@ -56,7 +58,7 @@ import mujoco
 
 from ..errors import InputError
 from ..workcell import Workcell
-from .gripper import add_parallel_gripper
+from .gripper import GripForce, add_parallel_gripper
 
 _MESH_FORMATS = (".stl", ".obj", ".msh")
 
@@ -291,7 +293,9 @@ def _add_missing_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
     """Position actuators for arm joints that have none, and a 0..1 gripper actuator on the
     tendon of the ``gripper_joints`` when the model lacks ``gripper_actuator`` or has one that
     is not that command (ALOHA's drives one finger to a position in metres, a second
-    actuator the other finger): then every actuator on the finger joints gives way to it."""
+    actuator the other finger): then every actuator on the finger joints gives way to it.
+    The generated actuator squeezes each pad with :class:`~.gripper.GripForce`'s force."""
+    grip = GripForce.from_document(workcell.extra.get("grip"), workcell.path)
     for arm in workcell.arms.values():
         act = scene.actuator(arm.gripper_actuator) if arm.gripper_joints else None
         if act is not None and not (act.ctrllimited and list(act.ctrlrange) == [0.0, 1.0]):
@@ -326,12 +330,14 @@ def _add_missing_actuators(scene: mujoco.MjSpec, workcell: Workcell) -> None:
             act.ctrllimited = True
             # the target stroke * (1 - 1.5 ctrl) makes ctrl 0 open and ctrl 1 closed; closed, it
             # lies half a stroke past the fingers' closed end, so a closed gripper squeezes
-            # with the saturated 60 N on the tendon (30 N per finger) whatever it holds, as
-            # on the twin's grippers (a target at the closed end gave kp x the held width:
-            # 40 N on a 16 mm marker, 13 N once the soft contact had sunk in)
+            # with the saturated force whatever it holds (a target at the closed end gave
+            # kp x the held width: 40 N on a 16 mm marker, 13 N once the soft contact had
+            # sunk in). The tendon is the mean of the n finger coordinates, so a tendon force
+            # F pushes each finger with F / n: F = n x the pad force.
+            force = len(arm.gripper_joints) * grip.pad_force(float(PAD_CONTACT["friction"][0]))
             kp, stroke = 5000.0, sum(strokes) / len(strokes)
             act.set_to_position(kp=kp, kv=20)
-            act.forcerange = [-60.0, 60.0]
+            act.forcerange = [-force, force]
             act.forcelimited = True
             act.gainprm[0] = -1.5 * kp * stroke
             act.biasprm[0] = kp * stroke
