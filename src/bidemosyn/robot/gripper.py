@@ -48,8 +48,9 @@ class GripForce:
     """kg: the heaviest object a gripper is meant to lift (the twin's objects weigh <= 0.2 kg)."""
     accel: float = 5.0
     """m/s^2 that the arm adds to gravity on a held object (start and stop of a move)."""
-    safety_factor: float = 2.0
-    """friction needed x this = friction available."""
+    safety_factor: float = 3.0
+    """friction needed x this = friction available (with the defaults 17.1 N per pad; at 2,
+    11.4 N, Baxter's pinched marker failed one more plugpen scene of 10)."""
 
     def pad_force(self, friction: float) -> float:
         """N of normal force per pad for a pad friction coefficient ``friction``."""
