@@ -4,7 +4,8 @@
 is; a URDF or a mounted pair completed with table, camera and actuators), adds one body per
 task object (at its placement, resting on the table; the demo placements are given from the
 workspace centre on the table top), lets the task add what else it needs (liquid
-particles), compiles, puts the arms at home and settles (:mod:`.scene_model`). The objects
+particles), compiles, gives the arms of a robot the twin did not design firm position
+servos (:mod:`.servo`), puts the arms at home and settles (:mod:`.scene_model`). The objects
 are the task's instances fitted to the workcell's grippers
 (:func:`~.tasks.object_fit.fitted_instances`): the catalogue's own where they fit, scaled
 into the grippers' range where not.
@@ -22,6 +23,7 @@ from ..errors import InputError
 from ..robot.loading import load_spec
 from ..workcell import load_workcell
 from .objects import Instance, add_object
+from .servo import set_arm_servos, uses_generated_servos
 from .scene_model import ObjectPlacement, Scene, arm_indices, go_home, place_table, resting_pose
 from .tasks import Task, get_task
 from .tasks.object_fit import fitted_instances
@@ -69,6 +71,8 @@ def build_scene(
     model = spec.compile()
     data = mujoco.MjData(model)
     scene = Scene(task.name, wc, model, data, handles, places, arm_indices(model, wc))
+    if uses_generated_servos(wc):
+        set_arm_servos(model, wc, scene.arms)
     scene.particles = np.array([model.body(n).id for n in particle_names], int)
     scene.threads = {n: find_thread(model, h) for n, h in handles.items() if h.parts.get("cap")}
     scene.table_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "table")
