@@ -352,6 +352,9 @@ def _as_twin_finger(joint: Any) -> None:
     with 30 N it slid 18 mm past its closed limit, through a 17 mm marker."""
     joint.armature = max(float(joint.armature), FINGER_ARMATURE)
     joint.damping[0] = max(float(joint.damping[0]), FINGER_DAMPING)
+    # no dry friction, as on the twin's fingers: ALOHA's 30 N per finger held them 6 mm short
+    # of open against the actuator's 5000 N/m (and took half its 60 N squeeze)
+    joint.frictionloss = 0.0
     stack = [joint.parent]
     while stack:
         body = stack.pop()
