@@ -58,3 +58,16 @@ def test_a_generated_servo_holds_a_push_at_the_tcp(aloha_scene):
     assert np.all(np.isfinite(d.qpos))
     assert moved <= len(idx.dadr) * force / cfg.tcp_stiffness
     assert moved > 0  # the push did reach the arm
+
+
+def test_generated_gripper_fingers_open_fully(aloha_scene):
+    """A generated gripper actuator's fingers carry no dry friction (ALOHA's file gives them
+    30 N, which held them 13 mm short of open against the actuator's 5000 N/m)."""
+    s = aloha_scene
+    m, d = s.model, s.data
+    s.step(int(round(0.5 / m.opt.timestep)))
+    for idx in s.arms.values():
+        assert np.all(m.dof_frictionloss[idx.finger_dadr] == 0)
+        q = d.qpos[[m.jnt_qposadr[m.dof_jntid[k]] for k in idx.finger_dadr]]
+        upper = m.jnt_range[[m.dof_jntid[k] for k in idx.finger_dadr], 1]
+        assert np.all(np.abs(q - upper) < 5e-4)
