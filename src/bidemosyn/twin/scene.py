@@ -78,9 +78,27 @@ def build_scene(
     scene.table_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "table")
     task.attach(scene)
     go_home(scene)
+    start_fingers_open(scene)
     if settle:
         scene.settle()
     return scene
+
+
+def start_fingers_open(scene: Scene) -> None:
+    """Fingers that the model starts outside their range (ALOHA's, at 0 in a 21-57 mm slide)
+    start at the end the open command drives them to, the one farther from 0 (the rule of the
+    generated gripper actuator, :mod:`bidemosyn.robot.loading`): from the closed end they
+    would still be opening when a capture is taken, between the two ends at which the robot
+    mask renders them (:mod:`bidemosyn.perception.robot_mask`)."""
+    m, d = scene.model, scene.data
+    for idx in scene.arms.values():
+        for dof in idx.finger_dadr:
+            j = int(m.dof_jntid[dof])
+            lo, hi = (float(v) for v in m.jnt_range[j])
+            q0 = float(m.qpos0[m.jnt_qposadr[j]])
+            if m.jnt_limited[j] and not lo <= q0 <= hi:
+                d.qpos[m.jnt_qposadr[j]] = hi if abs(hi) >= abs(lo) else lo
+    mujoco.mj_forward(m, d)
 
 
 def use_twin_solver(spec: mujoco.MjSpec) -> None:
