@@ -19,9 +19,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..demo import Keypose
-from ..robot.ik import IKSolver
+from ..demo import Arm, Keypose
+from ..robot.collision import CollisionWorld
+from ..robot.ik import IKConfig, IKSolver
 from ..robot.model import RobotModel
+from ..robot.path import check_resolution, first_invalid, interpolate
 from .contacts import CollisionLimits, ContactClassifier
 from .scene import Scene
 from ..errors import ConfigError
@@ -65,9 +67,19 @@ class ExecutorConfig:
     chunk: float = 0.02
     max_tracking_error: float = 0.08
     limits: CollisionLimits = CollisionLimits()
+    branch_jump: float = float(np.pi / 2)
+    """rad: an arm with its gripper open whose nearest IK solution turns a joint farther than
+    this (a quarter turn) from the current targets jumps onto another IK branch, as does one
+    whose straight joint move meets the robot itself or the table
+    (:class:`~bidemosyn.robot.collision.CollisionWorld`); :func:`choose_branches` replaces it
+    by the solution whose move is free and shortest, where there is one. An arm with its
+    gripper closed (holding its object, e.g. twisting a cap) is judged against twice this."""
+    branch_alternatives: int = 6
+    """IK solutions tried per arm besides the nearest one, the one from home and the one
+    continued from the current targets."""
 
     def __post_init__(self) -> None:
-        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk"):
+        for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk", "branch_jump"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ExecutorConfig.{name} must be positive, got {getattr(self, name)}", name)
 
@@ -84,6 +96,10 @@ class ArmIK(NamedTuple):
 
 
 _SOLVERS: dict[str, Any] = {}
+_BRANCH_SOLVERS: dict[str, Any] = {}
+_WORLDS: dict[str, Any] = {}
+BRANCH_SEEDS = 32  # IK seeds searched for another branch (the reference, home, fixed random ones)
+SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one
 
 
 def ik_solver(scene: Scene) -> Any:
@@ -94,15 +110,100 @@ def ik_solver(scene: Scene) -> Any:
     return _SOLVERS[key]
 
 
+def collision_world(scene: Scene) -> Any:
+    """Robot-only collision world (self, the other arm, the table and every fixed body) of
+    the scene's workcell, cached per workcell file."""
+    key = str(scene.workcell.path)
+    if key not in _WORLDS:
+        _WORLDS[key] = CollisionWorld(ik_solver(scene).robot)
+    return _WORLDS[key]
+
+
+def _branch_solver(scene: Scene) -> Any:
+    key = str(scene.workcell.path)
+    if key not in _BRANCH_SOLVERS:
+        _BRANCH_SOLVERS[key] = IKSolver(ik_solver(scene).robot, IKConfig(n_seeds=BRANCH_SEEDS))
+    return _BRANCH_SOLVERS[key]
+
+
 def solve_ik(scene: Scene, arm: str, T_world_tcp: np.ndarray, q_ref: np.ndarray) -> ArmIK:
     """Joint angles (6,) reaching ``T_world_tcp`` nearest to ``q_ref``, or None and why.
 
-    No collision filter: a solution on another branch would make the joint-space motion
-    sweep through the workspace; collisions are left to the physics, which reports them."""
+    No collision filter (:func:`choose_branches` chooses among branches); collisions during
+    the motion are left to the physics, which reports them."""
     res = ik_solver(scene).solve(arm, T_world_tcp, q_ref)
     if not res.success:
         return ArmIK(None, str(getattr(res, "reason", "") or "no solution"))
     return ArmIK(np.asarray(res.q, float))
+
+
+def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, np.ndarray],
+                    targets: dict[str, np.ndarray], grip: dict[str, int], config: ExecutorConfig) -> dict[str, np.ndarray]:
+    """The goal joints {arm: (n,)} of one straight joint move from ``start``, arm by arm.
+
+    ``goal`` holds each arm's IK solution nearest its reference. It stays where the stacked
+    straight move from ``start`` keeps the robot clear of itself and the table (checked every
+    :func:`~bidemosyn.robot.path.check_resolution` rad, with the grippers at ``grip``) and no
+    joint jumps (``config.branch_jump``). Else the arm's other solutions of its
+    ``targets`` pose (T_world_tcp (4, 4)) are tried: continued from ``start``, from home and
+    up to ``config.branch_alternatives`` more; the one inside the limits whose move is free
+    and shortest (largest joint travel, rad) replaces it. Where none is free, the nearest
+    stays and the physics judges the move."""
+    world, robot = collision_world(scene), ik_solver(scene).robot
+    arms = list(goal)
+    for a in arms:
+        world.set_gripper(Arm(a), float(grip[a]))
+    res = check_resolution(robot)
+    goal = dict(goal)
+
+    def free(g: dict[str, np.ndarray]) -> bool:
+        x0 = np.concatenate([start[b] for b in arms])
+        x1 = np.concatenate([g[b] for b in arms])
+        cuts = np.cumsum([0] + [len(start[b]) for b in arms])
+        return first_invalid(interpolate(x0, x1, res), lambda x: world.is_free(
+            {Arm(b): x[cuts[j]:cuts[j + 1]] for j, b in enumerate(arms)})) < 0
+
+    def travel(q: np.ndarray, a: str) -> float:
+        return float(np.max(np.abs(q - start[a]))) if len(q) else 0.0
+
+    def jumps(a: str) -> bool:
+        return travel(goal[a], a) > config.branch_jump * (2.0 if grip[a] else 1.0)
+
+    if free(goal) and not any(jumps(a) for a in arms):
+        return goal
+    solver = _branch_solver(scene)
+    movers = [a for a in arms if travel(goal[a], a) > SAME_BRANCH and (jumps(a) or not free(goal))]
+    for a in sorted(movers, key=lambda b: -travel(goal[b], b)):  # the arm that moves most first
+        idx = scene.arms[a]
+        tried = [goal[a]]
+        cands = []
+        for ref in (start[a], robot.home(Arm(a))):
+            r = ik_solver(scene).solve(Arm(a), targets[a], ref)
+            if r.success:
+                cands.append(np.asarray(r.q, float))
+
+        def new(q: np.ndarray) -> bool:
+            return all(np.abs(q - t).max() >= SAME_BRANCH for t in tried + cands)
+
+        for _ in range(config.branch_alternatives):
+            r = solver.solve(Arm(a), targets[a], start[a], is_free=new)
+            if not r.success:
+                break
+            cands.append(np.asarray(r.q, float))
+        best = None
+        for q in cands:
+            if np.any(q < idx.lower - 1e-6) or np.any(q > idx.upper + 1e-6):
+                continue
+            if travel(q, a) >= travel(goal[a], a) and free(goal):
+                continue
+            g = {**goal, a: q}
+            if free(g) and (best is None or travel(q, a) < travel(best, a)):
+                best = q
+        if best is not None:
+            goal[a] = best
+        if free(goal) and not any(jumps(b) for b in arms):
+            break
+    return goal
 
 
 def execute(
@@ -158,6 +259,10 @@ def execute(
             if bad.size:
                 return result(Failure.JOINT_LIMIT, f"{a} arm joint {bad[0] + 1} at {q[bad[0]]:.3f} rad", k)
             goal[a] = q
+        own_joints = any(kp.arm(a).joints is not None for a in arms)
+        has_via = via is not None and k < len(via) and via[k] is not None and len(via[k])
+        if not own_joints and not has_via:  # a validated dataset keeps its own branches
+            goal = choose_branches(scene, q_cmd, goal, {a: kp.arm(a).T_world_tcp for a in arms}, grip, cfg)
         path = _polyline(q_cmd, goal, arms, via[k] if via is not None and k < len(via) else None)
         steps = np.max(np.abs(np.diff(path, axis=0)), axis=1) if len(path) > 1 else np.zeros(1)
         arc = np.concatenate([[0.0], np.cumsum(steps)])

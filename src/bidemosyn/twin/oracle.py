@@ -19,9 +19,8 @@ import numpy as np
 
 from ..demo import Arm, ArmState, Keypose
 from ..geometry import T_inv, make_T, rot_z
-from ..robot.collision import CollisionWorld
 from .clearance import ObjectClearance
-from .executor import ExecutionResult, execute, ik_solver
+from .executor import ExecutionResult, collision_world, execute, ik_solver
 from .sampler import SceneSpec
 from .scene import Scene, build_scene
 from .tasks import get_task
@@ -78,7 +77,7 @@ def _anchor_T(task: Task, ref: DemoReference, scene: Scene, anc: Any, yaw: float
 
 def _feasible_yaw(task: Task, ref: DemoReference, scene: Scene, name: str) -> float:
     solver = ik_solver(scene)
-    world = _collision_world(scene)
+    world = collision_world(scene)
     others = ObjectClearance(scene, solver.robot, exclude=name)
     arm = task.object(name).arm.value
     side = 0 if arm == "left" else 1
@@ -116,17 +115,6 @@ def symmetry_yaws(instance: Any, opening: float, margin: float = 0.002) -> tuple
 
 def task_anchor(name: str) -> Any:
     return Anchor("object", name)
-
-
-_WORLDS: dict[str, Any] = {}
-
-
-def _collision_world(scene: Scene) -> Any:
-    """Robot-only collision world (self and table) of the scene's workcell, cached."""
-    key = str(scene.workcell.path)
-    if key not in _WORLDS:
-        _WORLDS[key] = CollisionWorld(ik_solver(scene).robot)
-    return _WORLDS[key]
 
 
 class CellOutcome(NamedTuple):
