@@ -2,7 +2,7 @@ import numpy as np
 
 from bidemosyn.demo import ArmState, Keypose
 from bidemosyn.geometry import make_T
-from bidemosyn.twin.executor import Failure, execute
+from bidemosyn.twin.executor import ExecutorConfig, Failure, choose_branches, execute, ik_solver, solve_ik
 from bidemosyn.twin.tasks.poses import down
 
 
@@ -57,3 +57,36 @@ def test_objects_move_only_through_contact(make_scene):
     assert res.ok
     for n, T in before.items():
         assert np.allclose(scene.object_pose(n)[:3, 3], T[:3, 3], atol=1e-3)
+
+
+def _start(scene):
+    return {a: scene.data.ctrl[scene.arms[a].actuators].copy() for a in scene.arms}
+
+
+def test_a_short_free_move_keeps_its_ik_solution(make_scene):
+    scene = make_scene("plugpen")
+    start = _start(scene)
+    targets = {"left": down("left", [-0.25, 0.0, 0.25]), "right": scene.tcp_pose("right")}
+    goal = {a: solve_ik(scene, a, targets[a], start[a]).q for a in start}
+    chosen = choose_branches(scene, start, goal, targets, {"left": 0, "right": 0}, ExecutorConfig())
+    for a in start:
+        assert np.array_equal(chosen[a], goal[a])
+
+
+def test_a_branch_jump_is_replaced_by_a_short_free_solution_of_the_same_pose(make_scene):
+    """A far IK solution of the keypose (a joint more than a quarter turn from the current
+    targets) gives way to a solution of the same TCP pose reached by a short free move."""
+    scene = make_scene("plugpen")
+    cfg = ExecutorConfig()
+    start = _start(scene)
+    T = down("left", [-0.25, 0.0, 0.25])
+    ik = ik_solver(scene)
+    far = ik.solve("left", T, start["left"],
+                   is_free=lambda q: np.abs(q - start["left"]).max() > 2 * cfg.branch_jump)
+    assert far.success  # the arm reaches this pose on a far branch too
+    targets = {"left": T, "right": scene.tcp_pose("right")}
+    goal = {"left": np.asarray(far.q), "right": start["right"]}
+    chosen = choose_branches(scene, start, goal, targets, {"left": 0, "right": 0}, cfg)
+    assert np.abs(chosen["left"] - start["left"]).max() <= cfg.branch_jump
+    assert np.allclose(ik.robot.fk("left", chosen["left"]), T, atol=1e-3)
+    assert np.array_equal(chosen["right"], start["right"])

@@ -27,11 +27,11 @@ from ..robot.collision import CollisionWorld
 from ..robot.ik import IKConfig, IKSolver
 from ..robot.ik_cache import CachedIK
 from ..robot.obstacles import Obstacle
-from ..robot.path import check_resolution
+from ..robot.path import check_resolution, first_invalid, interpolate
 from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
-from .branches import approach_stays, branch_around, follow_demo, stands_still, tcp_straight
+from .branches import SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight
 from .detour import before_plan
 from .grasp_window import grasp_contacts
 
@@ -193,6 +193,8 @@ class TrajectoryChecker:
             x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             if k == 0 and not validator.valid(x0):  # another IK branch may be free
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
+            if k == 0 and validator.valid(x0):  # the robot moves straight from its start joints
+                x0 = _or(self._first_move_branch(keyposes, joints, validator, q_start), x0)
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             # the grasp contacts of the motion itself: only where the TCP moves straight
@@ -220,6 +222,43 @@ class TrajectoryChecker:
             for i, kp in enumerate(keyposes)
         ]
         return Validated(True, with_joints, dense, dense_grip, planned, "", "", "")
+
+    def _first_move_branch(self, keyposes, joints, validator, q_start) -> np.ndarray | None:
+        """The straight joint move from the start joints (``q_start``, default home) to keypose
+        0, which a position-controlled robot makes before the episode's path begins, collides:
+        for each arm that moves there, the IK solution of keypose 0 (``branch_ik``, nearest the
+        start) whose straight move from the start is free, with the later keyposes re-solved
+        from it (:meth:`resolve_from`). Updates ``joints`` in place and returns the stacked
+        keypose-0 configuration; None when the move is free already or no branch frees it."""
+        space = validator.space
+        start = {a: (np.asarray(q_start[a.value], float) if q_start else self.robot.home(a)) for a in ARMS}
+        xs = space.join(start)
+        res_rad = validator.planner.resolution
+        q = {a.value: np.asarray(joints[0][a.value]) for a in ARMS}
+
+        def move_free(qs: dict[str, np.ndarray]) -> bool:
+            x = space.join({b: qs[b.value] for b in ARMS})
+            return validator.within_limits(x) and first_invalid(interpolate(xs, x, res_rad), validator.valid) < 0
+
+        if move_free(q):
+            return None
+        for a in ARMS:
+            if np.abs(q[a.value] - start[a]).max() < SAME_BRANCH:
+                continue  # an arm at its start keeps it
+            res = self.branch_ik.solve(a, keyposes[0].arm(a).T_world_tcp, q_ref=start[a],
+                                       is_free=lambda qa, a=a: move_free({**q, a.value: qa}))
+            if res.success:
+                q[a.value] = res.q
+                break
+        else:
+            return None
+        before = list(joints)
+        joints[0] = q
+        self.resolve_from(keyposes, joints, 0)
+        if not all(approach_stays(self.robot, keyposes, joints, 0, a) for a in ARMS):
+            joints[:] = before
+            return None
+        return space.join({a: q[a.value] for a in ARMS})
 
     def _free_branch(self, keyposes, joints, k, validator, q_prev) -> np.ndarray | None:
         """Keypose ``k``'s IK solution nearest the previous one collides: the collision-free
