@@ -24,6 +24,7 @@ from ..robot.collision import CollisionWorld
 from ..robot.ik import IKConfig, IKSolver
 from ..robot.model import RobotModel
 from ..robot.path import check_resolution, first_invalid, interpolate
+from .clearance import ObjectClearance
 from .contacts import CollisionLimits, ContactClassifier
 from .scene import Scene
 from ..errors import ConfigError
@@ -147,7 +148,9 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     joint jumps (``config.branch_jump``). Else the arm's other solutions of its
     ``targets`` pose (T_world_tcp (4, 4)) are tried: continued from ``start``, from home and
     up to ``config.branch_alternatives`` more; the one inside the limits whose move is free
-    and shortest (largest joint travel, rad) replaces it. Where none is free, the nearest
+    and also keeps clear of the scene's task objects as they stand now
+    (:class:`~.clearance.ObjectClearance`: an arm about to grasp or holding one keeps its
+    nearest solution), and shortest (largest joint travel, rad), replaces it. Where none is free, the nearest
     stays and the physics judges the move."""
     world, robot = collision_world(scene), ik_solver(scene).robot
     arms = list(goal)
@@ -172,6 +175,7 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     if free(goal) and not any(jumps(a) for a in arms):
         return goal
     solver = _branch_solver(scene)
+    objects = None  # the task objects' hulls, built when a candidate needs them
     movers = [a for a in arms if travel(goal[a], a) > SAME_BRANCH and (jumps(a) or not free(goal))]
     for a in sorted(movers, key=lambda b: -travel(goal[b], b)):  # the arm that moves most first
         idx = scene.arms[a]
@@ -191,14 +195,19 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
                 break
             cands.append(np.asarray(r.q, float))
         best = None
-        for q in cands:
+        for q in sorted(cands, key=lambda c: travel(c, a)):
             if np.any(q < idx.lower - 1e-6) or np.any(q > idx.upper + 1e-6):
                 continue
             if travel(q, a) >= travel(goal[a], a) and free(goal):
                 continue
-            g = {**goal, a: q}
-            if free(g) and (best is None or travel(q, a) < travel(best, a)):
+            if not free({**goal, a: q}):
+                continue
+            if objects is None:
+                objects = ObjectClearance(scene, robot, exclude="")
+            steps = max(1, int(np.ceil(travel(q, a) / res)))
+            if objects.segment_clear(a, start[a], q, grip[a], steps):
                 best = q
+                break
         if best is not None:
             goal[a] = best
         if free(goal) and not any(jumps(b) for b in arms):
