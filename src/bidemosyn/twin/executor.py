@@ -148,9 +148,9 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     joint jumps (``config.branch_jump``). Else the arm's other solutions of its
     ``targets`` pose (T_world_tcp (4, 4)) are tried: continued from ``start``, from home and
     up to ``config.branch_alternatives`` more; the one inside the limits whose move is free
-    and also keeps clear of the scene's task objects as they stand now
-    (:class:`~.clearance.ObjectClearance`: an arm about to grasp or holding one keeps its
-    nearest solution), and shortest (largest joint travel, rad), replaces it. Where none is free, the nearest
+    and touches the scene's task objects as they stand now
+    (:class:`~.clearance.ObjectClearance`) no more than the nearest's move (clear where that
+    is clear; an approach to an object ends at it either way), and shortest (largest joint travel, rad), replaces it. Where none is free, the nearest
     stays and the physics judges the move."""
     world, robot = collision_world(scene), ik_solver(scene).robot
     arms = list(goal)
@@ -179,6 +179,7 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     movers = [a for a in arms if travel(goal[a], a) > SAME_BRANCH and (jumps(a) or not free(goal))]
     for a in sorted(movers, key=lambda b: -travel(goal[b], b)):  # the arm that moves most first
         idx = scene.arms[a]
+        nearest = goal[a]
         tried = [goal[a]]
         cands = []
         for ref in (start[a], robot.home(Arm(a))):
@@ -204,8 +205,11 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
                 continue
             if objects is None:
                 objects = ObjectClearance(scene, robot, exclude="")
-            steps = max(1, int(np.ceil(travel(q, a) / res)))
-            if objects.segment_clear(a, start[a], q, grip[a], steps):
+
+            def clear(qa: np.ndarray) -> bool:
+                return objects.segment_clear(a, start[a], qa, grip[a], max(1, int(np.ceil(travel(qa, a) / res))))
+
+            if clear(q) or not clear(nearest):
                 best = q
                 break
         if best is not None:
