@@ -24,6 +24,7 @@ import numpy as np
 from .cloud import SceneCloud
 from .fit import min_area_rect
 from .order_stats import median, percentile
+from .top_down_components import top_down_components
 
 MIN_SURFACE_POINTS = 20  # grid points a support surface shows around the object, at least
 LOW_PCT = 5.0  # the object's lowest visible point: this percentile of its heights (a mask's edge takes
@@ -58,17 +59,7 @@ def _component_with(xy: np.ndarray, foot: np.ndarray, cell: float) -> np.ndarray
     ``cell`` m, 8-connected after a 3x3 dilation) that also holds the footprint points
     ``foot`` (M, 2): the surface pieces around an object join through the object itself
     (an oblique camera sees a box's top left and right of a bottle, not behind it)."""
-    import cv2
-
-    allxy = np.concatenate([xy, foot])
-    lo = allxy.min(axis=0)
-    cells = np.floor((allxy - lo) / cell).astype(np.int64)
-    shape = tuple(cells.max(axis=0) + 1)
-    occ = np.zeros(shape[::-1], np.uint8)
-    occ[cells[:, 1], cells[:, 0]] = 1
-    occ = cv2.dilate(occ, np.ones((3, 3), np.uint8))
-    _, labels = cv2.connectedComponents(occ, connectivity=8)
-    lab = labels[cells[:, 1], cells[:, 0]]
+    lab, _ = top_down_components(np.concatenate([xy, foot]), cell)
     mine = np.unique(lab[len(xy):])
     return np.isin(lab[: len(xy)], mine[mine > 0])
 

@@ -27,6 +27,7 @@ from ...errors import ConfigError, InputError
 from ..categories import category_prior, prompt_color, size_cost
 from ..cloud import SceneCloud
 from ..order_stats import median, percentile
+from ..top_down_components import top_down_components
 from ..robot_mask import RobotMasker
 from ..spec import ObjectSpec
 from .assign import min_cost_assignment
@@ -158,8 +159,6 @@ class ClassicSegmenter:
 
     def clusters(self, capture: Capture, scene: SceneCloud) -> tuple[list[Cluster], np.ndarray]:
         """Clusters of the foreground and the grid's (M, 3) Lab colours (flat index)."""
-        import cv2
-
         cfg = self.config
         fg = self.foreground(capture, scene).ravel()
         pts = scene.points.reshape(-1, 3)
@@ -171,17 +170,8 @@ class ClassicSegmenter:
             return [], lab
         v, u = np.divmod(idx, scene.valid.shape[1])  # grid cell -> its pixel: only the foreground's colours
         lab[idx] = rgb_to_lab(capture.rgb[v * s, u * s])
-        xy = pts[idx, :2]
-        lo = xy.min(axis=0)
         z = scene.grid_depth(capture).ravel()
-        cell = self.cell_size(scene, z[idx])
-        cells = np.floor((xy - lo) / cell).astype(np.int64)
-        shape = tuple(cells.max(axis=0) + 1)
-        occ = np.zeros(shape[::-1], np.uint8)
-        occ[cells[:, 1], cells[:, 0]] = 1
-        occ = cv2.dilate(occ, np.ones((3, 3), np.uint8))
-        n, labels = cv2.connectedComponents(occ, connectivity=8)
-        point_label = labels[cells[:, 1], cells[:, 0]]
+        point_label, n = top_down_components(pts[idx, :2], self.cell_size(scene, z[idx]))
         order = np.argsort(point_label, kind="stable")
         bounds = np.searchsorted(point_label[order], np.arange(1, n + 1))
         out = []
