@@ -253,8 +253,11 @@ class ClassicSegmenter:
     def _split_merged(self, specs, clusters, score, pairs, pts, lab, height, scene, z):
         """Every object has a cluster, but one of them may hold two objects (a mug standing on
         a book, whose visible rest then passes for the book): a matched cluster is split when
-        that lowers the total cost by more than ``config.split_gain``."""
+        that lowers the total cost by more than ``config.split_gain``. Every cost is at least
+        0, so a total already below ``split_gain`` cannot drop by more: no split is tried."""
         for _ in range(len(specs)):
+            if score < self.config.split_gain:
+                break
             best = None
             for j in sorted(set(pairs.values())):
                 parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, z[clusters[j].index]))
