@@ -56,19 +56,7 @@ def test_drops_in_a_square_mugs_corners_stay_and_count(make_scene):
     assert particles_in_mug(scene) == 4
 
 
-def _platform_scene(platform: str):
-    import pytest
-
-    from bidemosyn.errors import MissingExtraError
-    from bidemosyn.twin.scene import build_scene
-
-    try:
-        return build_scene("pouring", platform=platform)
-    except MissingExtraError as exc:
-        pytest.skip(str(exc))
-
-
-def test_first_keypose_rises_only_where_its_move_from_home_would_hit_the_bottle(make_scene):
+def test_first_keypose_rises_only_where_its_move_from_home_would_hit_the_bottle(make_scene, builtin_scene):
     """The primary's script is the reference's (no lift); on the UR5 pair the low home turns
     the hand over the bottle near the base, so the left arm's first keypose rises, and then
     the move from home clears the bottle's box in every cell of its side."""
@@ -78,7 +66,7 @@ def test_first_keypose_rises_only_where_its_move_from_home_would_hit_the_bottle(
     scene = make_scene("pouring")
     script = task.script(scene)
     assert [first_move_lift(scene, task, script, a) for a in ("left", "right")] == [0.0, 0.0]
-    ur5 = _platform_scene("ur5-pair")
+    ur5 = builtin_scene("pouring", "ur5-pair")
     raw = task._fitted(ur5, (0.0, 0.0))
     lift = first_move_lift(ur5, task, raw, "left")
     assert lift > 0
@@ -88,7 +76,7 @@ def test_first_keypose_rises_only_where_its_move_from_home_would_hit_the_bottle(
     assert first_move_lift(ur5, task, lifted, "left") == 0.0
 
 
-def test_the_bottle_tilts_clear_of_the_hovering_mug_with_a_wide_hand(monkeypatch):
+def test_the_bottle_tilts_clear_of_the_hovering_mug_with_a_wide_hand(monkeypatch, builtin_scene):
     """The Panda's hand is 0.21 m along its closing axis: rolled with the bottle at 60 deg,
     the reference's pour pose puts it into the hovering mug; the script raises that pose
     until the left arm (its IK there) keeps clear of the mug's box."""
@@ -96,7 +84,7 @@ def test_the_bottle_tilts_clear_of_the_hovering_mug_with_a_wide_hand(monkeypatch
     from bidemosyn.twin.tasks import pouring
 
     task = get_task("pouring")
-    scene = _platform_scene("panda-pair")
+    scene = builtin_scene("pouring", "panda-pair")
     real = task._script(scene, pouring.MUG_HOVER).keyposes
     monkeypatch.setattr(pouring.ArmClearance, "lift", lambda self, T: 0.0)
     plain = task._script(scene, pouring.MUG_HOVER).keyposes
@@ -107,10 +95,10 @@ def test_the_bottle_tilts_clear_of_the_hovering_mug_with_a_wide_hand(monkeypatch
     assert real[8].left.T_world_tcp[2, 3] > plain[8].left.T_world_tcp[2, 3]
 
 
-def test_pouring_scene_on_aloha_rests_on_its_mesh_table():
+def test_pouring_scene_on_aloha_rests_on_its_mesh_table(builtin_scene):
     """gym-aloha's table is a mesh in a body 0.6 m from the origin and its compiler takes
     inertia from geom groups 4-5 only: the twin's objects still get mass and rest on the top."""
-    scene = _platform_scene("aloha")
+    scene = builtin_scene("pouring", "aloha")
     wc = scene.workcell
     for name in scene.objects:
         b = scene.model.body(scene.objects[name].body).id

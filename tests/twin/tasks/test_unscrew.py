@@ -29,18 +29,8 @@ def test_unscrew_checker(make_scene, released, turns, lift, expected):
 
 # --- the script fitted to the workcell's arms --------------------------------------------
 
-from bidemosyn.errors import MissingExtraError  # noqa: E402
 from bidemosyn.twin.tasks import unscrew as U  # noqa: E402
 from bidemosyn.twin.tasks.poses import palm_points, tip_offset  # noqa: E402
-
-
-def _builtin(platform: str):
-    from bidemosyn.twin.scene import build_scene
-
-    try:
-        return build_scene("unscrew", platform=platform)
-    except MissingExtraError as exc:
-        pytest.skip(str(exc))
 
 
 def test_primary_keeps_the_reference_grasp_hold_point_and_waiting_pose(make_scene):
@@ -78,8 +68,8 @@ def test_handoff_check_finds_a_cap_pushed_into_the_left_hand(make_scene):
     assert not check.feasible(U.with_cap_at(script, -0.12), U.FIRST_HOLD_KEYPOSE)
 
 
-def test_panda_grasps_flatter_and_deeper():
-    scene = _builtin("panda-pair")
+def test_panda_grasps_flatter_and_deeper(builtin_scene):
+    scene = builtin_scene("unscrew", "panda-pair")
     T_b, b = scene.object_pose("bottle"), scene.instance("bottle")
     pitch, z = U.grasp_pitch(scene, T_b, b)
     assert pitch < U.PITCH_DEG and z >= U.GRASP_Z
@@ -90,8 +80,8 @@ def test_panda_grasps_flatter_and_deeper():
     assert U.palm_gap(scene, U.left_grasp(top, tip, pitch), T_b, b) >= U.PALM_CLEARANCE
 
 
-def test_ur5_right_arm_waits_on_the_workspace_edge():
-    scene = _builtin("ur5-pair")
+def test_ur5_right_arm_waits_on_the_workspace_edge(builtin_scene):
+    scene = builtin_scene("unscrew", "ur5-pair")
     T = U.waiting_pose(scene, "right")
     ws = scene.workcell.workspace
     assert T[0, 3] == pytest.approx(ws.center[0] + ws.size[0] / 2)
