@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -103,10 +103,10 @@ class ValidationLimits:
     ik_rot_weight: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("min_singular_value", "check_sweep", "plan_clearance", "contact_depth", "ik_rot_weight"):
-            v = getattr(self, name)
+        for f in fields(self):
+            v = getattr(self, f.name)
             if not np.isfinite(v) or v <= 0:
-                raise ConfigError(f"validation.{name} must be a positive number, got {v}", name)
+                raise ConfigError(f"validation.{f.name} must be a positive number, got {v}", f.name)
 
 
 # keys that workcell files may still carry but that nothing reads: a warning, not an error
