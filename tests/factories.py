@@ -105,3 +105,23 @@ def project(m, d, cam: str, p: np.ndarray, w: int, h: int) -> np.ndarray:
     f = (h / 2) / np.tan(np.radians(m.cam_fovy[c]) / 2)
     assert z < 0, "the point must be in front of the camera"
     return np.array([w / 2 + f * x / -z, h / 2 - f * y / -z])
+
+
+def write_twin_pouring(root, count: int, seed: int, keep=None):
+    """The twin's pouring demo at ``root / "demo"`` and ``count`` sampled id scenes (``seed``)
+    as capture dirs under ``root / "captures"``; ``keep(index)`` picks which scenes are
+    written (all by default). Returns ``(demo dir, captures dir)``."""
+    from bidemosyn.twin.demo_writer import write_demo
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pouring")
+    write_demo(task, root / "demo")
+    for spec in sample_scenes(task, load_workcell("primary"), "id", count=count, seed=seed):
+        if keep is None or keep(spec.index):
+            scene = build_scene(task, spec.instances, spec.placement)
+            write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", seed))
+    return root / "demo", root / "captures"

@@ -25,6 +25,7 @@ import pytest
 
 from bidemosyn.dataset import open_dataset
 from bidemosyn.dataset.verify import verify_dataset
+from tests.factories import write_twin_pouring
 
 DRIVER = Path(__file__).with_name("kill_driver.py")
 CAPTURES = 6
@@ -35,20 +36,7 @@ TRIAL_TIMEOUT_S = 120
 @pytest.fixture(scope="module")
 def pouring6(tmp_path_factory) -> tuple[Path, Path]:
     """(demo dir, captures dir) of six twin pouring scenes."""
-    from bidemosyn.twin.demo_writer import write_demo
-    from bidemosyn.twin.groundtruth import write_capture_dir
-    from bidemosyn.twin.sampler import sample_scenes
-    from bidemosyn.twin.scene import build_scene
-    from bidemosyn.twin.tasks import get_task
-    from bidemosyn.workcell import load_workcell
-
-    root = tmp_path_factory.mktemp("kill")
-    task = get_task("pouring")
-    write_demo(task, root / "demo")
-    for spec in sample_scenes(task, load_workcell("primary"), "id", count=CAPTURES, seed=3):
-        scene = build_scene(task, spec.instances, spec.placement)
-        write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", 3))
-    return root / "demo", root / "captures"
+    return write_twin_pouring(tmp_path_factory.mktemp("kill"), count=CAPTURES, seed=3)
 
 
 def _plan(rng: np.random.Generator) -> list[tuple[str, int, float]]:

@@ -11,6 +11,7 @@ import pytest
 from bidemosyn.dataset import open_dataset
 from bidemosyn.synthesize import SynthesisConfig, synthesize
 from pathlib import Path
+from tests.factories import write_twin_pouring
 
 
 @pytest.fixture(scope="module")
@@ -136,21 +137,8 @@ PLAIN = (1, 2)
 @pytest.fixture(scope="module")
 def replanning_captures(tmp_path_factory) -> tuple[Path, Path]:
     """(demo dir, captures dir): four pouring scenes that need a plan and two that do not."""
-    from bidemosyn.twin.demo_writer import write_demo
-    from bidemosyn.twin.groundtruth import write_capture_dir
-    from bidemosyn.twin.sampler import sample_scenes
-    from bidemosyn.twin.scene import build_scene
-    from bidemosyn.twin.tasks import get_task
-    from bidemosyn.workcell import load_workcell
-
-    root = tmp_path_factory.mktemp("replan")
-    task = get_task("pouring")
-    write_demo(task, root / "demo")
-    for spec in sample_scenes(task, load_workcell("primary"), "id", count=COUNT, seed=7):
-        if spec.index in REPLANNED + PLAIN:
-            scene = build_scene(task, spec.instances, spec.placement)
-            write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", 7))
-    return root / "demo", root / "captures"
+    return write_twin_pouring(tmp_path_factory.mktemp("replan"), count=COUNT, seed=7,
+                              keep=lambda index: index in REPLANNED + PLAIN)
 
 
 def _files(zarr_dir: Path) -> dict[str, bytes]:
