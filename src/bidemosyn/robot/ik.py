@@ -30,6 +30,10 @@ from .model import ArmModel, RobotModel
 from ..errors import ConfigError
 
 DAMPING = 0.1  # lambda = DAMPING * error energy + 1e-6 (Sugihara-style)
+SINGULAR_MARGIN = 1e-3
+"""Unitless, relative: the Cholesky test of :meth:`IKSolver._singular_below` proves the
+smallest singular value at least ``(1 + SINGULAR_MARGIN)`` times the threshold, far beyond
+the rounding of either computation, so it never decides otherwise than the SVD."""
 REASONS = ("ok", "unreachable", "joint-limit", "singular", "collision")
 
 
@@ -124,6 +128,7 @@ class IKSolver:
         self._jacr = np.zeros((3, self.model.nv))
         self._lm_buffers: dict[Arm, tuple] = {}
         self._J: dict[Arm, tuple] = {}  # per arm: :meth:`_jacobian`'s (6, n) buffer and its columns
+        self._gram: dict[Arm, tuple] = {}  # per arm: :meth:`_singular_below`'s Gram matrix and its diagonal
 
     def solve(
         self,
@@ -165,8 +170,8 @@ class IKSolver:
                 best = (cost, q, ep, er)
             if ep > cfg.pos_tol or er > cfg.rot_tol:
                 continue
-            sv = self._singular_here(a)  # _lm left the kinematics at q
-            if sv < self.min_singular_value:
+            sv = self._singular_below(a)  # _lm left the kinematics at q
+            if sv is not None and sv < self.min_singular_value:
                 failures.append("singular")
                 singular_best = max(singular_best, sv)
                 continue
@@ -218,6 +223,33 @@ class IKSolver:
         J[:3] /= a.reach
         return float(np.linalg.svd(J, compute_uv=False)[-1])
 
+    def _singular_below(self, a: ArmModel) -> float | None:
+        """:meth:`_singular_here` where it may be below ``min_singular_value``; None where
+        it cannot be. The test needs no SVD: the smallest singular value s of the (6, n)
+        scaled Jacobian J is at least t when G - t^2 I is positive definite, G the smaller
+        Gram matrix (J J^T (6, 6) for n >= 6, else J^T J (n, n)), which a Cholesky
+        factorisation shows. t is the threshold times ``1 + SINGULAR_MARGIN``; where the
+        factorisation fails the SVD decides, as :meth:`_singular_here`."""
+        t = self.min_singular_value
+        if not t > 0:
+            return None  # a singular value is never negative
+        J = self._jacobian(a)
+        J[:3] /= a.reach
+        G = self._gram.get(a.arm)
+        if G is None:
+            m = min(6, a.n)
+            G = self._gram[a.arm] = (np.empty((m, m)), np.arange(m) * (m + 1))
+        G, diag = G
+        if a.n >= 6:
+            mujoco.mju_mulMatMatT(G, J, J)
+        else:
+            mujoco.mju_mulMatTMat(G, J, J)
+        s2 = (t * (1.0 + SINGULAR_MARGIN)) ** 2
+        G.flat[diag] -= s2
+        if mujoco.mju_cholFactor(G, 1e-3 * s2) == len(G):
+            return None  # every pivot of G - s2 I is positive: no singular value below t
+        return float(np.linalg.svd(J, compute_uv=False)[-1])
+
     def manipulability(self, a: ArmModel, q: np.ndarray) -> float:
         """Yoshikawa's measure sqrt(det(J J^T)) of the (6, n) TCP Jacobian at ``q``
         (sqrt(det(J^T J)) for arms with fewer than 6 joints). Its unit depends on the arm's
@@ -240,9 +272,14 @@ class IKSolver:
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, a.tcp_site)
         buf = self._J.get(a.arm)
         if buf is None:
-            buf = self._J[a.arm] = (np.empty((6, a.n)), _columns(a.dof_adr))
-        J, cols = buf
-        J[:3], J[3:] = self._jacp[:, cols], self._jacr[:, cols]
+            J, cols = np.empty((6, a.n)), _columns(a.dof_adr)
+            buf = self._J[a.arm] = (J, J[:3], J[3:], self._jacp[:, cols], self._jacr[:, cols], cols)
+        J, J_pos, J_rot, jp_cols, jr_cols, cols = buf
+        if isinstance(cols, slice):  # views of the (3, nv) Jacobians' arm columns
+            np.copyto(J_pos, jp_cols)
+            np.copyto(J_rot, jr_cols)
+        else:
+            J[:3], J[3:] = self._jacp[:, cols], self._jacr[:, cols]
         return J
 
     def _make_lm_buffers(self, a: ArmModel) -> tuple:
@@ -251,10 +288,15 @@ class IKSolver:
         n, d = a.n, self.data
         H = np.empty((n, n))
         e = np.zeros(6)
+        J = np.empty((6, n))
         cols, qcols = _columns(a.dof_adr), _columns(a.qpos_adr)
         qview = d.qpos[qcols] if isinstance(qcols, slice) else None
-        return (np.empty((6, n)), H, H.reshape(-1), np.eye(n).reshape(-1), np.zeros(n), np.zeros(n), e, e[:3], e[3:],
-                np.zeros(4), np.zeros(4), np.zeros(4), cols, qview, qcols, d.site_xpos[a.tcp_site], d.site_xmat[a.tcp_site])
+        # views of the arm's columns of the (3, nv) Jacobians (fancy indexing would copy: None)
+        jp_cols = self._jacp[:, cols] if isinstance(cols, slice) else None
+        jr_cols = self._jacr[:, cols] if isinstance(cols, slice) else None
+        return (J, J[:3], J[3:], jp_cols, jr_cols, H, H.reshape(-1), np.eye(n).reshape(-1), np.zeros(n), np.zeros(n), e,
+                e[:3], e[3:], np.zeros(4), np.zeros(4), np.zeros(4), cols, qview, qcols, d.site_xpos[a.tcp_site],
+                d.site_xmat[a.tcp_site])
 
     def _lm(
         self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray, seed: np.ndarray, clamp: bool
@@ -262,21 +304,25 @@ class IKSolver:
         """One LM descent from ``seed``: (q, position error, rotation error, iterations).
 
         Written for speed: every buffer and view is prepared once and the loop calls
-        MuJoCo's small-matrix routines (cheaper than numpy for 6 x 6 work)."""
+        MuJoCo's small-matrix routines (cheaper than numpy for 6 x 6 work). The joint limits
+        are tested only once the steps taken since the last test add up to the distance
+        that ``q`` then had to its nearest limit (no joint can have crossed one before)."""
         cfg, m, d = self.config, self.model, self.data
         rw = self.rot_weight
         bufs = self._lm_buffers.get(a.arm)
         if bufs is None:
             bufs = self._lm_buffers[a.arm] = self._make_lm_buffers(a)
-        J, H, H_flat, eye, g, dq, e, ep, er, quat, qneg, qerr, cols, qview, qcols, xpos, xmat = bufs
+        (J, J_pos, J_rot, jp_cols, jr_cols, H, H_flat, eye, g, dq, e, ep, er, quat, qneg, qerr, cols, qview, qcols,
+         xpos, xmat) = bufs
         jp, jr = self._jacp, self._jacr
         site, lo, hi = a.tcp_site, a.lower, a.upper
-        lo_min, hi_max = float(lo.max()), float(hi.min())  # cheap first test for the limits
         q = np.array(seed, float)
         ep2 = er2 = np.inf
         best, stall, k = np.inf, 0, 0
         pos2, rot2, rw2 = cfg.pos_tol**2, cfg.rot_tol**2, rw * rw
         max_step = cfg.max_step
+        # how far q may still move (sum of step norms, rad) before a joint can reach a limit
+        room = _room(q, lo, hi) if clamp else np.inf
         for k in range(1, cfg.max_iters + 1):
             if qview is not None:
                 mujoco.mju_copy(qview, q)
@@ -301,8 +347,12 @@ class IKSolver:
             mujoco.mju_scl3(er, er, rw)
             mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, jp, jr, site)
-            J[:3] = jp[:, cols]
-            np.multiply(jr[:, cols], rw, out=J[3:])
+            if jp_cols is not None:
+                np.copyto(J_pos, jp_cols)
+                np.multiply(jr_cols, rw, out=J_rot)
+            else:
+                J_pos[:] = jp[:, cols]
+                np.multiply(jr[:, cols], rw, out=J_rot)
             mujoco.mju_mulMatTMat(H, J, J)
             mujoco.mju_addToScl(H_flat, eye, DAMPING * energy + 1e-6)
             mujoco.mju_mulMatTVec(g, J, e)
@@ -311,10 +361,20 @@ class IKSolver:
             step = mujoco.mju_norm(dq)
             if step > max_step:
                 mujoco.mju_scl(dq, dq, max_step / step)
+                step = max_step
             mujoco.mju_addTo(q, dq)
-            if clamp and (q.max() > hi_max or q.min() < lo_min or (q > hi).any() or (q < lo).any()):
-                _wrap_clamp(q, lo, hi, a.hinge)
+            room -= step * (1.0 + 1e-9) + 1e-12  # |dq_i| <= ||dq||, and the rounding of the addition
+            if room <= 0.0:
+                if (q > hi).any() or (q < lo).any():
+                    _wrap_clamp(q, lo, hi, a.hinge)
+                room = _room(q, lo, hi)
         return q, ep2**0.5, er2**0.5, k
+
+
+def _room(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """Radians (metres for a slide joint): the distance of ``q`` (n,) to its nearest joint
+    limit, 0 when a joint lies outside its limits."""
+    return max(0.0, float(min((q - lo).min(), (hi - q).min())))
 
 
 def _beyond_limits(a: ArmModel, q: np.ndarray) -> str:
