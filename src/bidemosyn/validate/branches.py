@@ -107,8 +107,12 @@ def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.nd
 
 def stands_still(keyposes: list[Keypose], k: int, arm: Arm) -> bool:
     """True when ``arm``'s TCP at keypose ``k`` is where it was at ``k - 1`` (an arm at rest
-    keeps its IK branch: a switch there is a large motion the demo never made)."""
-    return k > 0 and np.allclose(keyposes[k].arm(arm).T_world_tcp, keyposes[k - 1].arm(arm).T_world_tcp, atol=1e-6)
+    keeps its IK branch: a switch there is a large motion the demo never made). The test is
+    :func:`numpy.allclose`'s (``atol`` 1e-6, ``rtol`` 1e-5) on the finite (4, 4) poses."""
+    if k <= 0:
+        return False
+    a, b = keyposes[k].arm(arm).T_world_tcp, keyposes[k - 1].arm(arm).T_world_tcp
+    return bool((np.abs(a - b) <= 1e-6 + 1e-5 * np.abs(b)).all())
 
 
 GRASP_APPROACH = 2  # keyposes before a close that belong to its approach
