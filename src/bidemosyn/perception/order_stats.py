@@ -38,11 +38,17 @@ def median(a: np.ndarray, axis: int | None = None):
 def percentile(a: np.ndarray, q, axis: int | None = None):
     """``np.percentile(a, q, axis=axis)`` (method ``linear``) of a float array ``a`` (1-D,
     or 2-D with ``axis=0``) for a sequence of percentiles ``q`` (K,): a (K,) or (K, C)
-    float64 array, the same partition and interpolation arithmetic as numpy's. Other
-    inputs (a scalar ``q``, integers, other axes, empty arrays) are handed to numpy."""
+    float64 array, the same partition and interpolation arithmetic as numpy's. A scalar
+    ``q`` of a float64 ``a`` gives numpy's float64 scalar (1-D) or (C,) array, the same
+    values (numpy computes a scalar ``q`` of a float32 array in float32). Other inputs
+    (integers, other axes, empty arrays) are handed to numpy."""
     a = np.asarray(a)
-    if isinstance(q, (int, float)) or a.dtype.kind != "f" or a.size == 0 or not (a.ndim == 1 or (a.ndim == 2 and axis == 0)):
+    if a.dtype.kind != "f" or a.size == 0 or not (a.ndim == 1 or (a.ndim == 2 and axis == 0)):
         return np.percentile(a, q, axis=axis)
+    if isinstance(q, (int, float)):
+        if a.dtype != np.float64 or isinstance(q, bool):
+            return np.percentile(a, q, axis=axis)
+        return percentile(a, [q], axis=axis)[0]
     n = a.shape[0]
     virtual = (n - 1) * np.true_divide(np.asarray(q), 100)  # fractional ranks (K,)
     # the neighbours' ranks; past either end both are the end element
