@@ -111,13 +111,20 @@ class RobotModel:
         """(M, 3) world TCP positions of ``arm`` at the configurations ``qs`` (M, n): the
         translations of :meth:`fk`, one kinematics pass each and nothing else."""
         a = self.arms[Arm(arm)]
-        d = self.data
+        m, d = self.model, self.data
         d.qpos[:] = self.qpos0
         out = np.empty((len(qs), 3))
-        for i, q in enumerate(qs):
-            d.qpos[a.qpos_adr] = q
-            mujoco.mj_kinematics(self.model, d)
-            out[i] = d.site_xpos[a.tcp_site]
+        adr = a.qpos_adr
+        lo = int(adr[0]) if len(adr) else 0
+        qview = d.qpos[lo : lo + len(adr)] if np.array_equal(adr, np.arange(lo, lo + len(adr))) else None
+        xpos = d.site_xpos[a.tcp_site]  # a view: the data's buffer, refreshed by each pass
+        for i, q in enumerate(np.asarray(qs, float)):
+            if qview is not None:
+                qview[:] = q
+            else:
+                d.qpos[adr] = q
+            mujoco.mj_kinematics(m, d)
+            out[i] = xpos
         return out
 
     def qpos(self, q: dict[Arm, np.ndarray] | None = None) -> np.ndarray:
