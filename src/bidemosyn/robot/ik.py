@@ -294,9 +294,10 @@ class IKSolver:
         # views of the arm's columns of the (3, nv) Jacobians (fancy indexing would copy: None)
         jp_cols = self._jacp[:, cols] if isinstance(cols, slice) else None
         jr_cols = self._jacr[:, cols] if isinstance(cols, slice) else None
+        limits = list(zip(a.lower.tolist(), a.upper.tolist()))  # (lower, upper) per joint, Python floats
         return (J, J[:3], J[3:], jp_cols, jr_cols, H, H.reshape(-1), np.eye(n).reshape(-1), np.zeros(n), np.zeros(n), e,
                 e[:3], e[3:], np.zeros(4), np.zeros(4), np.zeros(4), cols, qview, qcols, d.site_xpos[a.tcp_site],
-                d.site_xmat[a.tcp_site])
+                d.site_xmat[a.tcp_site], limits)
 
     def _lm(
         self, a: ArmModel, p_t: np.ndarray, quat_t: np.ndarray, seed: np.ndarray, clamp: bool
@@ -313,16 +314,18 @@ class IKSolver:
         if bufs is None:
             bufs = self._lm_buffers[a.arm] = self._make_lm_buffers(a)
         (J, J_pos, J_rot, jp_cols, jr_cols, H, H_flat, eye, g, dq, e, ep, er, quat, qneg, qerr, cols, qview, qcols,
-         xpos, xmat) = bufs
+         xpos, xmat, limits) = bufs
         jp, jr = self._jacp, self._jacr
-        site, lo, hi = a.tcp_site, a.lower, a.upper
+        site = a.tcp_site
         q = np.array(seed, float)
         ep2 = er2 = np.inf
         best, stall, k = np.inf, 0, 0
         pos2, rot2, rw2 = cfg.pos_tol**2, cfg.rot_tol**2, rw * rw
         max_step = cfg.max_step
         # how far q may still move (sum of step norms, rad) before a joint can reach a limit
-        room = _room(q, lo, hi) if clamp else np.inf
+        room = _room(q, limits) if clamp else np.inf
+        if not room >= 0.0:  # a seed outside its limits: tested after the first step, as every step
+            room = 0.0
         for k in range(1, cfg.max_iters + 1):
             if qview is not None:
                 mujoco.mju_copy(qview, q)
@@ -364,17 +367,24 @@ class IKSolver:
                 step = max_step
             mujoco.mju_addTo(q, dq)
             room -= step * (1.0 + 1e-9) + 1e-12  # |dq_i| <= ||dq||, and the rounding of the addition
-            if room <= 0.0:
-                if (q > hi).any() or (q < lo).any():
-                    _wrap_clamp(q, lo, hi, a.hinge)
-                room = _room(q, lo, hi)
+            if not room > 0.0:
+                room = _room(q, limits)
+                if not room >= 0.0:  # a joint outside its limits (or a NaN joint, which stays)
+                    _wrap_clamp(q, limits, a.hinge)
+                    room = _room(q, limits)
         return q, ep2**0.5, er2**0.5, k
 
 
-def _room(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
-    """Radians (metres for a slide joint): the distance of ``q`` (n,) to its nearest joint
-    limit, 0 when a joint lies outside its limits."""
-    return max(0.0, float(min((q - lo).min(), (hi - q).min())))
+def _room(q: np.ndarray, limits: list[tuple[float, float]]) -> float:
+    """Radians (metres for a slide joint): the signed distance of ``q`` (n,) to its nearest
+    joint limit (``limits``: (lower, upper) per joint), negative when a joint lies outside
+    its limits, NaN for a NaN joint. Python floats: cheaper than numpy for a few joints."""
+    room = math.inf
+    for v, (lo, hi) in zip(q.tolist(), limits):
+        d = min(v - lo, hi - v)
+        if not d >= room:
+            room = d
+    return room
 
 
 def _beyond_limits(a: ArmModel, q: np.ndarray) -> str:
@@ -394,16 +404,18 @@ def _beyond_limits(a: ArmModel, q: np.ndarray) -> str:
     return "; ".join(parts) or "the solution lies outside the joint limits"
 
 
-def _wrap_clamp(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, hinge: np.ndarray) -> None:
-    """Bring ``q`` into [lo, hi] in place: a hinge angle past a limit first tries the same
-    angle one turn the other way (identical FK), then is clamped."""
-    for i in np.flatnonzero((q > hi) | (q < lo)):
-        if hinge[i]:
-            turn = -2 * np.pi if q[i] > hi[i] else 2 * np.pi
-            if lo[i] <= q[i] + turn <= hi[i]:
-                q[i] += turn
-                continue
-        q[i] = min(max(q[i], lo[i]), hi[i])
+def _wrap_clamp(q: np.ndarray, limits: list[tuple[float, float]], hinge: np.ndarray) -> None:
+    """Bring ``q`` into its ``limits`` ((lower, upper) per joint) in place: a hinge angle past
+    a limit first tries the same angle one turn the other way (identical FK), then is
+    clamped. A NaN joint stays NaN."""
+    for i, (v, (lo, hi)) in enumerate(zip(q.tolist(), limits)):
+        if v > hi or v < lo:
+            if hinge[i]:
+                turned = v + (-2 * np.pi if v > hi else 2 * np.pi)
+                if lo <= turned <= hi:
+                    q[i] = turned
+                    continue
+            q[i] = min(max(v, lo), hi)
 
 
 def _columns(adr: np.ndarray) -> slice | np.ndarray:
