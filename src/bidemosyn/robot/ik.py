@@ -128,6 +128,7 @@ class IKSolver:
         self._jacr = np.zeros((3, self.model.nv))
         self._lm_buffers: dict[Arm, tuple] = {}
         self._J: dict[Arm, tuple] = {}  # per arm: :meth:`_jacobian`'s (6, n) buffer and its columns
+        self._base_xyz: dict[Arm, list[float]] = {}  # per arm: its base origin (world, m) as Python floats
         self._gram: dict[Arm, tuple] = {}  # per arm: :meth:`_singular_below`'s Gram matrix and its diagonal
 
     def solve(
@@ -150,11 +151,15 @@ class IKSolver:
         if q_ref is not None and np.shape(q_ref) != (a.n,):
             raise ConfigError(f"q_ref (the reference joint angles, e.g. a keypose's joints) must have the {a.n} joints of the {a.arm.value} arm, "
                               f"got shape {np.shape(q_ref)}", "q_ref")
-        q_ref = a.home if q_ref is None else np.clip(np.asarray(q_ref, float), a.lower, a.upper)
+        # clipped to the limits (np.clip's values, without its wrapper)
+        q_ref = a.home if q_ref is None else np.minimum(np.maximum(np.asarray(q_ref, float), a.lower), a.upper)
         p_t = np.ascontiguousarray(T_world_tcp[:3, 3], dtype=float)
         quat_t = np.zeros(4)
         mujoco.mju_mat2Quat(quat_t, np.ascontiguousarray(T_world_tcp[:3, :3], dtype=float).ravel())
-        if (dist := math.dist(p_t, a.T_world_base[:3, 3])) > a.reach:
+        base = self._base_xyz.get(a.arm)
+        if base is None:
+            base = self._base_xyz[a.arm] = a.T_world_base[:3, 3].tolist()
+        if (dist := math.dist(p_t.tolist(), base)) > a.reach:
             return IKResult(False, q_ref.copy(), "unreachable", np.inf, np.inf, 0, threshold=self.min_singular_value,
                             detail=f"target {dist:.3f} m from the base, beyond the arm's reach bound {a.reach:.3f} m")
         found: list[tuple[np.ndarray, float, float]] = []  # (q, position error, rotation error)
