@@ -51,4 +51,18 @@ def test_percentile_nan_and_fallbacks():
     got = percentile(X, [50], axis=0)
     assert np.isnan(got[0, 0]) and got[0, 1] == 3.0
     assert percentile(np.arange(5), [50])[0] == 2.0  # integers: numpy's own
-    assert percentile(np.arange(5.0), 50) == 2.0  # a scalar q: numpy's own
+    assert percentile(np.arange(5.0), 50) == 2.0
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("q", [0, 0.5, 5, 50, 90, 99.5, 100, 33.3])
+def test_percentile_of_a_scalar_q_equals_numpy_bit_for_bit(dtype, q):
+    rng = np.random.default_rng(5)
+    for n in list(range(1, 10)) + [27, 100, 1501]:
+        x = np.round(rng.normal(size=n), 1 + n % 3).astype(dtype)
+        if n == 7:
+            x[3] = np.nan
+        X = np.stack([x, -x], axis=1)
+        for got, want in ((percentile(x, q), np.percentile(x, q)), (percentile(X, q, axis=0), np.percentile(X, q, axis=0))):
+            assert np.asarray(got).dtype == np.asarray(want).dtype and np.shape(got) == np.shape(want)
+            assert np.array_equal(got, want, equal_nan=True) and np.array_equal(np.signbit(got), np.signbit(want))

@@ -132,3 +132,30 @@ def test_the_same_pose_of_a_scaled_arm_is_judged_alike(primary: RobotModel) -> N
     res = ik_small.solve(Arm.LEFT, T, q_ref=q)
     assert res.success and ik_small.singular_value(small.arms[Arm.LEFT], res.q) == pytest.approx(sv, rel=1e-3)
     assert ik_small.manipulability(small.arms[Arm.LEFT], res.q) < 1e-3 < ik.manipulability(a, q)
+
+
+@pytest.mark.parametrize("threshold", [0.005, 0.05])
+def test_the_cholesky_singularity_test_decides_as_the_svd(robot: RobotModel, threshold: float) -> None:
+    """``_singular_below`` answers None only where the SVD's smallest singular value is at
+    least the threshold, and otherwise returns that value itself, near singular poses too."""
+    import mujoco
+
+    ik = IKSolver(robot, IKConfig(min_singular_value=threshold))
+    rng = np.random.default_rng(7)
+    proved = 0
+    for i in range(400):
+        arm = ARMS[i % 2]
+        a = robot.arms[arm]
+        q = a.random_q(rng)
+        if i % 3 == 0:
+            q[rng.integers(a.n)] = 0.0  # an elbow or wrist straight: singular or nearly
+        sv = ik.singular_value(a, q)
+        ik.data.qpos[a.qpos_adr] = q
+        mujoco.mj_kinematics(ik.model, ik.data)
+        got = ik._singular_below(a)
+        if got is None:
+            assert sv >= threshold
+            proved += 1
+        else:
+            assert got == sv
+    assert proved > 0

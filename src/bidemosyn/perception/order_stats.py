@@ -64,6 +64,6 @@ def percentile(a: np.ndarray, q, axis: int | None = None):
     out = lower + diff * gamma
     np.subtract(upper, diff * (1 - gamma), out=out, where=gamma >= 0.5, casting="unsafe")
     nan = np.isnan(part[-1])
-    if np.any(nan):
-        out[..., nan] = np.nan
+    if np.any(nan):  # numpy's copy of the NaN that sorts last (its sign bit too)
+        np.copyto(out, part[-1], where=nan)
     return out
