@@ -138,8 +138,10 @@ def tcp_straight(robot, arm: Arm, q0: np.ndarray, q1: np.ndarray, resolution: fl
         return True
     p = robot.tcp_positions(arm, states)
     d = p[-1] - p[0]
-    t = np.clip((p - p[0]) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
-    return float(np.max(np.linalg.norm(p - (p[0] + t[:, None] * d), axis=1))) <= approach_tolerance(robot, arm)
+    t = np.minimum(np.maximum((p - p[0]) @ d / max(float(d @ d), 1e-12), 0.0), 1.0)  # np.clip's values
+    off = p - (p[0] + t[:, None] * d)
+    dist = np.sqrt(np.add.reduce(off * off, axis=1))  # np.linalg.norm(off, axis=1)'s values
+    return bool((dist <= approach_tolerance(robot, arm)).all())
 
 
 def approach_stays(robot, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, arm: Arm) -> bool:
