@@ -81,6 +81,10 @@ def main() -> None:
           f"{ {k: round(v) for k, v in report.get('finalize_ms', {}).items()} }")
     print(f"CPU of the whole command (user+sys, all its processes): {cpu:.1f} s "
           f"({cpu / max(wall, 1e-9):.2f} cores on average); until the last capture: {report.get('cpu_s')}")
+    cpu_s, done = report.get("cpu_s") or {}, max(int(report["captures"]), 1)
+    if cpu_s.get("workers"):  # the stage times above are wall times: the CPU per capture compares with bench_capture_cpu.py
+        print(f"CPU per capture in the workers (start-up included): {1e3 * cpu_s['workers'] / done:.1f} ms; "
+              f"in the parent until the last capture: {1e3 * cpu_s.get('parent', 0.0) / done:.1f} ms")
     print(f"other jobs used {others:.2f} of the {os.cpu_count()} cores meanwhile; load average (1 min) "
           f"before {load_before:.1f}, after {os.getloadavg()[0]:.1f}")
 
