@@ -91,6 +91,10 @@ class ValidationLimits:
         contact_depth: metres. How far a finger's inner face pressed into an object puts the
             contact point into the finger (the contact solver's depth at a grasp): the
             open-finger gap region reaches this far into each finger.
+        place_depth: metres. How far a carried object may sink into the table (every fixed
+            body of the scene): a grasp or a placing keypose sets a perceived object down
+            within perception's resting-height error; a path that takes it deeper carries it
+            through the table.
         ik_rot_weight: metres per radian. Weights the orientation error against the position
             error inside the IK descent; it shapes the path to a solution, never which poses
             count as solved (the IK tolerances decide).
@@ -100,6 +104,7 @@ class ValidationLimits:
     check_sweep: float = 0.06
     plan_clearance: float = 0.005
     contact_depth: float = 0.001
+    place_depth: float = 0.005
     ik_rot_weight: float = 0.3
 
     def __post_init__(self) -> None:

@@ -81,6 +81,23 @@ def test_attached_object_moves_with_the_gripper(primary: RobotModel) -> None:
     assert world.is_free({Arm.LEFT: near}), "without the block the gripper passes"
 
 
+def test_a_carried_object_may_touch_the_table_but_not_pass_through_it(primary: RobotModel) -> None:
+    depth = primary.workcell.validation.place_depth
+    p_obj = np.array([-0.2, 0.0, 0.06])  # resting on the table top (z = 0)
+    box = Obstacle.box("block", make_T(np.eye(3), p_obj), [0.025, 0.025, 0.06])
+    world = CollisionWorld(primary, [box])
+    grasp = _q(primary, Arm.LEFT, p_obj)
+    world.set_gripper(Arm.LEFT, 1.0)
+    world.attach(Arm.LEFT, "block", T_inv(primary.fk(Arm.LEFT, grasp)) @ box.T_world_obj)
+    assert world.is_free({Arm.LEFT: grasp}), "set down on the table: a grasp, a place"
+    assert world.is_free({Arm.LEFT: _q(primary, Arm.LEFT, p_obj - [0, 0, 0.5 * depth])})
+    through = _q(primary, Arm.LEFT, p_obj - [0, 0, 4 * depth])  # the gripper still above the table
+    rep = world.check({Arm.LEFT: through})
+    assert not rep.free and any("block" in pair for pair in rep.pairs), rep
+    assert rep.depth == pytest.approx(4 * depth, abs=0.002)
+    assert not world.is_free({Arm.LEFT: through})
+
+
 def test_insertion_pairs_can_be_allowed(primary: RobotModel) -> None:
     pen = Obstacle.box("pen", make_T(np.eye(3), [-0.2, 0.0, 0.06]), [0.006, 0.006, 0.06])
     cap = Obstacle.box("cap", make_T(np.eye(3), [-0.2, 0.0, 0.125]), [0.01, 0.01, 0.02])

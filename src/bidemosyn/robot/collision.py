@@ -8,7 +8,9 @@ other contact is filtered by the allowed-contact rules:
 * pairs already touching at the home configuration (mounting overlaps) are allowed, and so
   are contacts among the bodies of one gripper (fingers closing on nothing);
 * a gripper may touch the object it carries (and any object named in ``allow``);
-* a carried object may touch the table (placing) and partners named in ``allow`` (insertion).
+* a carried object may touch partners named in ``allow`` (insertion), and the table no
+  deeper than the workcell's ``validation.place_depth`` (a grasp, a placing keypose): a
+  path that carries it through the table is not free.
 """
 
 from __future__ import annotations
@@ -97,6 +99,10 @@ class CollisionWorld:
         self._tilt_limit: dict[Arm, float | None] = {a: None for a in ARMS}
         self._gripper_q = {a: None for a in ARMS}
         self._regions_now = ContactRegions()
+        self._place_depth = float(robot.workcell.validation.place_depth)
+        self._table_geoms = np.isin(m.geom_bodyid, sorted(static))  # (ngeom,) the fixed scene's geoms
+        self._touch_mat: np.ndarray | None = None  # carried object x table geom pairs, allowed up to place_depth
+        self._touch_mats: dict[frozenset[str], np.ndarray] = {}
         self._allowed_now: set[frozenset[int]] = set()  # allow_for_now's pairs
         self._forbidden_now: set[frozenset[int]] = set()  # forbid_for_now's pairs
         self._allowed_mats: dict[frozenset, np.ndarray] = {}  # allowed body pairs -> their geom table
@@ -231,8 +237,17 @@ class CollisionWorld:
         ok = self._allowed_mat[g[:, 0], g[:, 1]]
         if ok.all():
             return True
+        if self._touch_mat is not None:
+            ok |= self._touches_table(g, n)
+            if ok.all():
+                return True
         regions = self._regions_now
         return bool(regions) and all(regions.allows(self.model, self.data, int(i)) for i in np.flatnonzero(~ok))
+
+    def _touches_table(self, g: np.ndarray, n: int) -> np.ndarray:
+        """(n,) bool: the contacts ``g`` (n, 2) of a carried object with the table that are
+        no deeper than ``place_depth``."""
+        return self._touch_mat[g[:, 0], g[:, 1]] & (self.data.contact.dist[:n] >= -self._place_depth)
 
     def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
         """Like :meth:`is_free`, naming the colliding body pairs."""
@@ -266,8 +281,10 @@ class CollisionWorld:
         if n == 0:
             return []
         g = d.contact.geom[:n]
-        return [int(i) for i in np.flatnonzero(~self._allowed_mat[g[:, 0], g[:, 1]])
-                if not self._regions_now.allows(m, d, int(i))]
+        ok = self._allowed_mat[g[:, 0], g[:, 1]]
+        if self._touch_mat is not None:
+            ok = ok | self._touches_table(g, n)
+        return [int(i) for i in np.flatnonzero(~ok) if not self._regions_now.allows(m, d, int(i))]
 
     def _collide(self) -> None:
         """Kinematics (carried objects placed with their grippers) and contacts at the qpos."""
@@ -292,6 +309,21 @@ class CollisionWorld:
         """The :class:`~.carry.CarryView` of each carried object, made once per attachment change."""
         return [carry_view(self.model, self.data, a, self.robot.arms[a].tcp_site, self._obj_qadr[held[0]], held[1])
                 for a, held in self.attached.items() if held is not None]
+
+    def _table_touch_table(self, carried: frozenset[str]) -> np.ndarray | None:
+        """(ngeom, ngeom) bool, read-only: the geom pairs of a ``carried`` object and the
+        table, whose contacts count up to ``place_depth``; None when nothing is carried."""
+        if not carried:
+            return None
+        mat = self._touch_mats.get(carried)
+        if mat is None:
+            c = np.zeros(self.model.ngeom, bool)
+            for name in carried:
+                c[self._obj_geoms[name]] = True
+            t = self._table_geoms
+            mat = self._touch_mats[carried] = (c[:, None] & t[None, :]) | (t[:, None] & c[None, :])
+            mat.flags.writeable = False
+        return mat
 
     def _write_shape(self, name: str, shape: str, half_size) -> None:
         write_shape(self.model, self._obj_geoms[name], self._obj_body[name], shape, half_size)
@@ -365,11 +397,9 @@ class CollisionWorld:
         allowed = (self._allowed_static | self._allowed_now) - self._forbidden_now
         set_object_masks(self.model, self._obj_geoms, {a: h[0] if h else None for a, h in self.attached.items()})
         for a, held in self.attached.items():
-            if held is None:
-                continue
-            ob = self._obj_body[held[0]]
-            allowed |= {frozenset((ob, b)) for b in self._gripper_bodies[a]}
-            allowed |= {frozenset((ob, b)) for b in self._table_bodies}
+            if held is not None:
+                allowed |= {frozenset((self._obj_body[held[0]], b)) for b in self._gripper_bodies[a]}
+        self._touch_mat = self._table_touch_table(frozenset(h[0] for h in self.attached.values() if h is not None))
         key = frozenset(allowed)
         mat = self._allowed_mats.get(key)
         if mat is None:  # a validation meets the same few contact rules again and again

@@ -4,9 +4,10 @@ MuJoCo computes a contact only between geoms whose ``contype`` / ``conaffinity``
 match. The masks keep the work small: arm links (contype 1) collide with everything; a
 gripper's geoms (contype 4 left, 8 right) with the links, the table, resting objects, the
 other gripper and what the other arm carries; resting objects (contype 2, conaffinity 0)
-only with the robot; a carried object (contype 16 left, 32 right) with the links, the other
-objects, the other gripper and its load. The pairs the masks leave out (within one gripper,
-a gripper and what it carries, a carried object and the table) are allowed contacts, so
+only with the robot; a carried object (contype 16 left, 32 right) with the links, the table, the other
+objects, the other gripper and its load (the table's contacts with a carried object are
+allowed up to a depth, :class:`~.collision.CollisionWorld`). The pairs the masks leave out
+(within one gripper, a gripper and what it carries) are allowed contacts, so
 leaving them out changes no answer; it only spares MuJoCo their narrow phase (the fingers
 around a carried object are most of the contacts).
 """
@@ -43,8 +44,8 @@ def assign_masks(m: mujoco.MjModel, robot_bodies: frozenset[int], gripper_bodies
             m.geom_contype[g], m.geom_conaffinity[g] = ROBOT, EVERYTHING
         elif b in objects:
             m.geom_contype[g], m.geom_conaffinity[g] = OBJECT, 0
-        else:
-            m.geom_contype[g], m.geom_conaffinity[g] = ROBOT, ROBOT
+        else:  # the fixed scene
+            m.geom_contype[g], m.geom_conaffinity[g] = ROBOT, ROBOT | CARRIED[Arm.LEFT] | CARRIED[Arm.RIGHT]
         m.geom_margin[g] = margin
 
 
@@ -54,7 +55,7 @@ def set_object_masks(m: mujoco.MjModel, object_geoms: Mapping[str, np.ndarray],
     for g in object_geoms.values():
         m.geom_contype[g], m.geom_conaffinity[g] = OBJECT, 0
     for a, name in carried.items():
-        if name is not None:  # not with its gripper nor the table: allowed contacts, never computed
+        if name is not None:  # not with its gripper: allowed contacts, never computed
             g = object_geoms[name]
             m.geom_contype[g], m.geom_conaffinity[g] = CARRIED[a], OBJECT | GRIP[a.other] | CARRIED[a.other]
 
