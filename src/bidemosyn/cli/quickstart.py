@@ -7,13 +7,14 @@
 4. a sample of the accepted demos is replayed in the twin (``twin replay``).
 
 It prints a summary (captures, accepted, replay success, demos/s) and leaves the plots
-(coverage, rejections) and ``summary.json`` in ``--out``.
+(coverage, rejections) and ``summary.json`` in ``--out``. It never replaces a folder: an
+explicit ``--out`` must be new or empty, and without one each run takes the first free
+``runs/quickstart``, ``runs/quickstart-2``, ...
 """
 
 from __future__ import annotations
 
 import json
-import shutil
 import time
 from pathlib import Path
 
@@ -28,7 +29,8 @@ def register(app: typer.Typer) -> None:
     @handle_errors
     def quickstart(
         task: str = typer.Option("pouring", help="Twin task to run."),
-        out: Path = typer.Option(Path("runs/quickstart"), help="Output folder (replaced if it exists)."),
+        out: Path | None = typer.Option(None, help="Output folder, new or empty [default: the first free "
+                                                  f"{DEFAULT_OUT}, {DEFAULT_OUT}-2, ...]."),
         captures: int = typer.Option(200, "--captures", min=1, help="Scenes to capture over the task's grid."),
         replay: int = typer.Option(30, "--replay", min=0, help="Accepted demos to replay in the twin."),
         workers: int = typer.Option(2, "--workers", min=1, help="Synthesis worker processes."),
@@ -36,9 +38,33 @@ def register(app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
     ) -> None:
         """Run the main job on the twin: demo -> captures -> synthesis -> replay."""
-        summary = run_quickstart(task, out, captures, replay, workers, seed)
+        summary = run_quickstart(task, output_dir(out), captures, replay, workers, seed)
         if json_out:
             emit_json(summary)
+
+
+DEFAULT_OUT = Path("runs/quickstart")
+
+
+def output_dir(out: Path | None) -> Path:
+    """The folder a run writes: ``out`` when it is new or empty (else an
+    :class:`~bidemosyn.errors.InputError` naming it), or without one the first of
+    ``runs/quickstart``, ``runs/quickstart-2``, ... that does not exist or is empty."""
+    from ..errors import InputError
+
+    def free(p: Path) -> bool:
+        return not p.exists() or (p.is_dir() and not any(p.iterdir()))
+
+    if out is not None:
+        if not free(out):
+            raise InputError("exists and is not an empty folder; quickstart never replaces files: "
+                             "give a new folder, or leave --out out to use the next free runs/quickstart-N",
+                             out, "--out")
+        return out
+    n = 1
+    while not free(p := DEFAULT_OUT if n == 1 else DEFAULT_OUT.with_name(f"{DEFAULT_OUT.name}-{n}")):
+        n += 1
+    return p
 
 
 def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int) -> dict:
@@ -55,9 +81,8 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
 
     check_rendering()
     task = get_task(task_name)
-    if out.exists():
-        shutil.rmtree(out)
-    out.mkdir(parents=True)
+    out.mkdir(parents=True, exist_ok=True)
+    err_console.print(f"writing {out}")
     t0 = time.perf_counter()
     err_console.print(f"[bold]1/4[/] recording the scripted {task.name} demo in the twin")
     write_demo(task, out / "demo")
