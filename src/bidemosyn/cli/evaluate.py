@@ -23,6 +23,8 @@ def register(app: typer.Typer) -> None:
         split: str = typer.Option("id", "--split", help="id or ood instances."),
         seed: int = typer.Option(0, "--seed"),
         platform: str = typer.Option("primary", "--platform", help="primary or humanoid (or a workcell path)."),
+        sensor: str = typer.Option("ideal", "--sensor", help="Sensor model of each trial's capture: ideal (the "
+                                   "clean render), d435 or stereo (docs/sensors.md)."),
         baseline: Optional[str] = typer.Option(None, "--baseline", help="'align': perceive, align and execute, no policy."),
         demo: Optional[Path] = typer.Option(None, "--demo", help="Demo dir for --baseline align."),
         json_out: bool = typer.Option(False, "--json"),
@@ -32,6 +34,9 @@ def register(app: typer.Typer) -> None:
 
         from ..errors import InputError
         from ..evaluation.trials import align_baseline, policy_predictor, run_trials, summary
+        from .twin import sensor_model
+
+        model = sensor_model(sensor)
 
         if baseline is None:
             if checkpoint is None:
@@ -46,7 +51,7 @@ def register(app: typer.Typer) -> None:
         with Progress(f"eval {task}", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console) as bar:
             job = bar.add_task("", total=trials)
             outcomes = run_trials(task, predictor, trials=trials, split=split, seed=seed, platform=platform,
-                                  progress=lambda: bar.advance(job))
+                                  sensor=model, progress=lambda: bar.advance(job))
         doc = summary(task, split, outcomes)
         if json_out:
             emit_json(doc)

@@ -33,15 +33,18 @@ def register(app: typer.Typer) -> None:
         replay: int = typer.Option(30, "--replay", min=0, help="Accepted demos to replay in the twin."),
         workers: int = typer.Option(2, "--workers", min=1, help="Synthesis worker processes."),
         seed: int = typer.Option(0, "--seed", help="Seed of every random choice."),
+        sensor: str = typer.Option("ideal", "--sensor", help="Sensor model of the demo's observation and the "
+                                   "captures: ideal (the clean render), d435 or stereo (docs/sensors.md)."),
         json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
     ) -> None:
         """Run the main job on the twin: demo -> captures -> synthesis -> replay."""
-        summary = run_quickstart(task, out, captures, replay, workers, seed)
+        summary = run_quickstart(task, out, captures, replay, workers, seed, sensor)
         if json_out:
             emit_json(summary)
 
 
-def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int) -> dict:
+def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int,
+                   sensor: str = "ideal") -> dict:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from ..rendering import check_rendering
@@ -50,17 +53,19 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     from ..twin.groundtruth import write_capture_dir
     from ..twin.sampler import sample_scenes
     from ..twin.scene import build_scene
+    from ..twin.sensors import make_sensor
     from ..twin.tasks import get_task
     from ..workcell import load_workcell
 
     check_rendering()
     task = get_task(task_name)
+    model = make_sensor(sensor)
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     t0 = time.perf_counter()
     err_console.print(f"[bold]1/4[/] recording the scripted {task.name} demo in the twin")
-    write_demo(task, out / "demo")
+    write_demo(task, out / "demo", sensor=model)
     wc = load_workcell("primary")
     specs = sample_scenes(task, wc, "id", count=max_captures, seed=seed)  # cells, orientations, instances
     cap_dir = out / "captures"
@@ -71,7 +76,7 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
         job = bar.add_task("capture", total=len(specs))
         for spec in specs:
             scene = build_scene(task, spec.instances, spec.placement)
-            write_capture_dir(scene, cap_dir / f"{task.name}_id_{spec.index:04d}", spec.meta(task, "primary", seed))
+            write_capture_dir(scene, cap_dir / f"{task.name}_id_{spec.index:04d}", spec.meta(task, "primary", seed), model)
             bar.advance(job)
     t_cap = time.perf_counter() - t_cap
     err_console.print(f"[bold]3/4[/] synthesizing with {workers} workers")
@@ -82,6 +87,7 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     ok = sum(r["success"] for r in replayed)
     summary = {
         "task": task.name,
+        "sensor": sensor,
         "captures": rep["captures"],
         "accepted": rep["accepted"],
         "accept_rate": rep["accepted"] / max(rep["captures"], 1),

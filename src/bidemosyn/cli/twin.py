@@ -14,6 +14,15 @@ twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captu
 
 TASK = typer.Option(..., "--task", help="plugpen, pouring, unscrew, inserting, pressing, reorient, reorient+unscrew or unscrew+pouring")
 PLATFORM = typer.Option("primary", "--platform", help="workcell name or path (primary)")
+SENSOR = typer.Option("ideal", "--sensor", help="sensor model of the captures: ideal (the clean render), d435 "
+                      "or stereo (docs/sensors.md)")
+
+
+def sensor_model(name: str):
+    """The sensor model named by ``--sensor``; an unknown name is an error listing the valid ones."""
+    from ..twin.sensors import make_sensor
+
+    return make_sensor(name)
 
 
 def register(app: typer.Typer) -> None:
@@ -45,12 +54,13 @@ def _specs(task_name: str, platform: str, split: str, count: Optional[int], cell
 @twin_app.command()
 @handle_errors
 def demo(task: str = TASK, out: Path = typer.Option(..., "--out", help="demo dir to write"),
-         platform: str = PLATFORM, json: bool = typer.Option(False, "--json")) -> None:
+         platform: str = PLATFORM, sensor: str = SENSOR, json: bool = typer.Option(False, "--json")) -> None:
     """Write the task's scripted one-shot demo (demo.json, stream.npz, observation/, task.yaml)."""
     from ..twin.demo_writer import write_demo
     from ..twin.tasks import get_task
 
-    res = write_demo(get_task(task), out, platform)
+    model = sensor_model(sensor)
+    res = write_demo(get_task(task), out, platform, model)
     summary = {"task": task, "demo": str(res.path), "keyposes": res.keyposes, "sim_s": res.execution.sim_time}
     emit_summary(summary, json, f"wrote {res.path} ({res.keyposes} keyposes)")
 
@@ -61,12 +71,13 @@ def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folde
             count: Optional[int] = typer.Option(None, "--count", help="number of sampled scenes"),
             cells: Optional[str] = typer.Option(None, "--cells", help="'all': every grid cell x orientation"),
             split: str = typer.Option("id", "--split", help="id or ood instances"),
-            seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM,
+            seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM, sensor: str = SENSOR,
             json: bool = typer.Option(False, "--json")) -> None:
     """Render one capture dir (rgb, depth, camera, meta, gt, robot_state) per sampled scene."""
     from ..twin.groundtruth import write_capture_dir
     from ..twin.scene import build_scene
 
+    model = sensor_model(sensor)
     task_obj, specs = _specs(task, platform, split, count, cells, seed)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -75,10 +86,10 @@ def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folde
         for spec in specs:
             scene = build_scene(task_obj, spec.instances, spec.placement, platform=platform)
             name = f"{task}_{split}_{spec.index:04d}"
-            write_capture_dir(scene, out / name, spec.meta(task_obj, platform, seed))
+            write_capture_dir(scene, out / name, spec.meta(task_obj, platform, seed), model)
             written.append(name)
             bar.advance(job)
-    emit_summary({"task": task, "split": split, "captures": len(written), "out": str(out)}, json, f"wrote {len(written)} captures to {out}")
+    emit_summary({"task": task, "split": split, "sensor": sensor, "captures": len(written), "out": str(out)}, json, f"wrote {len(written)} captures to {out}")
 
 
 @twin_app.command()

@@ -25,6 +25,7 @@ from ..twin.oracle import demo_reference, retarget
 from ..twin.render import render_capture
 from ..twin.sampler import sample_scenes
 from ..twin.scene import build_scene
+from ..twin.sensors import SensorModel, sense_capture
 from ..twin.tasks import get_task
 from ..workcell import load_workcell
 from .failures import FailureTolerances, execution_failure, grasp_failure, perception_failed
@@ -94,8 +95,10 @@ class _Rejected(Exception):
 
 
 def run_trials(task_name: str, predictor: Predictor, *, trials: int, split: str, seed: int, platform: str = "primary",
-               tolerances: FailureTolerances = FailureTolerances(), progress: Callable[[], None] | None = None) -> list[Outcome]:
-    """``trials`` scenes of ``task_name`` sampled with ``seed``, one outcome each."""
+               tolerances: FailureTolerances = FailureTolerances(), progress: Callable[[], None] | None = None,
+               sensor: SensorModel | None = None) -> list[Outcome]:
+    """``trials`` scenes of ``task_name`` sampled with ``seed``, one outcome each; each
+    capture is recorded through ``sensor`` (default: the clean render)."""
     task = get_task(task_name)
     wc = load_workcell(platform)
     specs = object_specs_of(task)
@@ -104,7 +107,8 @@ def run_trials(task_name: str, predictor: Predictor, *, trials: int, split: str,
     for spec in sample_scenes(task, wc, split, count=trials, seed=seed):
         scene = build_scene(task, spec.instances, spec.placement, platform=platform)
         truth = {n: scene.object_pose(n) for n in scene.objects}
-        capture = render_capture(scene, spec.meta(task, platform, seed))
+        meta = spec.meta(task, platform, seed)
+        capture = render_capture(scene, meta) if sensor is None else sense_capture(scene, sensor, meta)
         start = Keypose(0.0, *(ArmState(scene.tcp_pose(a.value), 0, scene.joints(a.value)) for a in ARMS))
         try:
             est = perceive(capture, specs, "classic", workcell=wc, seed=seed)

@@ -22,6 +22,7 @@ from ..geometry import T_to_pose7
 from .executor import ExecutionResult, ExecutorConfig, execute
 from .groundtruth import write_capture_dir
 from .scene import Scene, build_scene
+from .sensors import SensorModel
 from .tasks.base import Task
 
 PAUSE = 0.5
@@ -62,14 +63,16 @@ class _Logger:
         return Stream(t - t[0], lp, lg.astype(int), rp, rg.astype(int))
 
 
-def write_demo(task: Task, out: str | Path, platform: str = "primary") -> DemoWriteResult:
-    """Script, execute and write the one-shot demo of ``task`` into ``out``."""
+def write_demo(task: Task, out: str | Path, platform: str = "primary",
+               sensor: SensorModel | None = None) -> DemoWriteResult:
+    """Script, execute and write the one-shot demo of ``task`` into ``out``; its
+    ``observation/`` is recorded through ``sensor`` (default: the clean render)."""
     out = Path(out)
     scene = build_scene(task, platform=platform)
     meta = {"task": task.name, "platform": platform, "split": "id", "cell": None, "orientation": None,
             "instances": scene.instances, "demo": True,
             "placement": {n: [p.x, p.y, p.yaw] for n, p in scene.placement.items()}}
-    write_capture_dir(scene, out / "observation", meta)
+    write_capture_dir(scene, out / "observation", meta, sensor)
     script = task.script(scene)
     log = _Logger(scene)
     cfg = replace(ExecutorConfig(), hold=PAUSE)

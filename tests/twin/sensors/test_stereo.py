@@ -1,0 +1,74 @@
+"""The stereo model: SGBM depth on textured planes and on the twin's rendered pair."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bidemosyn.errors import ConfigError
+from bidemosyn.twin.render import camera_model, render_capture
+from bidemosyn.twin.sensors import make_sensor, sense_capture
+from bidemosyn.twin.sensors.stereo import StereoConfig, match_pair
+from bidemosyn.twin.sensors.stereo_pair import StereoPair, render_pair
+
+from .conftest import pinhole_K
+
+
+@pytest.mark.parametrize("disparity_px", [20, 33])
+def test_sgbm_depth_of_a_textured_plane_is_f_b_over_d(disparity_px):
+    # a fronto-parallel textured plane: the right image is the left shifted by the disparity
+    H, W, f = 120, 240, 300.0
+    cfg = StereoConfig(projector=False, read_noise_e=0.0, min_depth_m=0.3, max_depth_m=2.0)
+    rng = np.random.default_rng(0)
+    texture = (rng.random((H, W + disparity_px)) * 255).astype(np.uint8)
+    import cv2
+
+    texture = cv2.GaussianBlur(texture, (0, 0), 1.0)
+    left, right = texture[:, :W], texture[:, disparity_px:]  # left(u) = right(u - d)
+    rgb_l, rgb_r = (np.repeat(im[..., None], 3, axis=-1) for im in (left, right))
+    z = f * cfg.baseline_m / disparity_px
+    depth = np.full((H, W), z, np.float32)
+    res = match_pair(StereoPair(rgb_l, depth, rgb_r, depth), pinhole_K(W, H, f), cfg, np.random.default_rng(1))
+    inner = res.depth[10:-10, 90:-10]  # SGBM leaves the first minDisparity + numDisparities columns empty
+    assert np.mean(np.isfinite(inner)) > 0.95
+    assert np.nanmedian(np.abs(inner - z)) < 0.01 * z
+
+
+def test_stereo_capture_matches_the_ideal_depth_on_the_table(pouring_scene):
+    clean = render_capture(pouring_scene)
+    cap = sense_capture(pouring_scene, make_sensor("stereo"), {"seed": 0, "index": 0})
+    assert cap.meta["sensor"]["name"] == "stereo" and cap.meta["sensor"]["params"]["baseline_m"] == 0.063
+    # table pixels: the clean render's points within 2 mm of the table top (z = 0) inside its extent
+    T = clean.camera.T_world_camera
+    v, u = np.mgrid[0:clean.camera.height, 0:clean.camera.width]
+    K = clean.camera.K
+    rays = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(u.shape)], -1) * clean.depth[..., None]
+    world = rays @ T[:3, :3].T + T[:3, 3]
+    table = (np.abs(world[..., 2]) < 0.002) & (np.abs(world[..., 0]) < 0.5) & (np.abs(world[..., 1]) < 0.3)
+    table[:, :80] = False  # the left columns no right-eye pixel overlaps
+    assert table.sum() > 50000
+    ok = table & np.isfinite(cap.depth)
+    assert ok.sum() / table.sum() > 0.9
+    # the error in disparity pixels: |dz| * f * B / z^2 (one disparity pixel is z^2 / (f B) of depth)
+    fb = K[0, 0] * cap.meta["sensor"]["params"]["baseline_m"]
+    err_px = np.abs(cap.depth[ok] - clean.depth[ok]) * fb / clean.depth[ok] ** 2
+    assert np.median(err_px) < 0.2 and np.percentile(err_px, 95) < 0.5
+    assert np.median(err_px) > 0.01  # the matcher's own noise, not the render's depth
+
+
+def test_right_eye_sees_the_scene_shifted_by_f_b_over_z(pouring_scene):
+    pair = render_pair(pouring_scene, 0.1)
+    K = camera_model(pouring_scene).K
+    v, u = 400, 480  # a table pixel
+    z = float(pair.depth_left[v, u])
+    d = K[0, 0] * 0.1 / z
+    ur = int(round(u - d))
+    assert pair.depth_right[v, ur] == pytest.approx(z, abs=0.003)
+    assert not np.array_equal(pair.rgb_left, pair.rgb_right)
+    assert np.array_equal(camera_model(pouring_scene).T_world_camera, render_capture(pouring_scene).camera.T_world_camera)
+
+
+def test_baseline_outside_50_to_120_mm_is_an_error():
+    with pytest.raises(ConfigError, match="baseline_m"):
+        StereoConfig(baseline_m=0.2)
+    assert StereoConfig(baseline_m=0.12).disparity_range(500.0)[1] % 16 == 0
