@@ -61,7 +61,8 @@ def demo(task: str = TASK, out: Path = typer.Option(..., "--out", help="demo dir
 
     model = sensor_model(sensor)
     res = write_demo(get_task(task), out, platform, model)
-    summary = {"task": task, "demo": str(res.path), "keyposes": res.keyposes, "sim_s": res.execution.sim_time}
+    summary = {"task": task, "sensor": sensor, "demo": str(res.path), "keyposes": res.keyposes,
+               "sim_s": res.execution.sim_time}
     emit_summary(summary, json, f"wrote {res.path} ({res.keyposes} keyposes)")
 
 
