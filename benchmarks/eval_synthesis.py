@@ -4,6 +4,10 @@ For each task: the twin's scripted demo, N captures over the grid (or every cell
 ``--cells all``), ``bidemosyn synthesize`` (or ``--no-align``), then every accepted demo
 replayed in the twin scene of its capture. Prints one row per task.
 
+A task that cannot be synthesized at all (its scripted demo fails in the twin, or the demo
+does not validate on its own observation) is recorded as failed, with the error, and the
+other tasks still run; the exit status is then 1.
+
     MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] [--platform NAME]
 """
 
@@ -11,8 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tempfile
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 
@@ -49,6 +55,36 @@ def run_task(task_name: str, root: Path, count: int | None, split: str, align: b
             "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
 
 
+def run_tasks(names: Sequence[str], run: Callable[[str], dict], platform: str = "primary",
+              report: Callable[[dict], None] | None = None) -> list[dict]:
+    """One row per task of ``names`` from ``run(name)``. A task whose run raises a
+    :class:`~bidemosyn.errors.BiDemoSynError` (its demo fails in the twin or on its own
+    observation, its captures are unreadable) gets the row ``{"task", "platform", "failed":
+    True, "error": type, "reason": message}``, and the next task runs. ``report(row)`` is
+    called after each task."""
+    from bidemosyn.errors import BiDemoSynError
+
+    rows = []
+    for name in names:
+        try:
+            row = run(name)
+        except BiDemoSynError as e:
+            row = {"task": name, "platform": platform, "failed": True, "error": type(e).__name__, "reason": str(e)}
+        rows.append(row)
+        if report is not None:
+            report(row)
+    return rows
+
+
+def row_line(row: dict, split: str, align: bool) -> str:
+    """One printed line of a task's row."""
+    head = f"{row['platform']:10s} {row['task']:18s} {split:3s} {'align' if align else 'no-align':8s}"
+    if row.get("failed"):
+        return f"{head} FAILED ({row['error']}): {row['reason']}"
+    return (f"{head} accepted {row['accepted']}/{row['captures']} ({row['accept_rate']:.1%})"
+            f"  replay {row['replay_succeeded']}/{row['replayed']} ({row['replay_rate']:.1%})  rejected {row['rejected']}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--tasks", default="pouring,plugpen,unscrew")
@@ -61,14 +97,15 @@ def main() -> None:
     ap.add_argument("--root", type=Path, default=Path(tempfile.gettempdir()) / "bidemosyn_eval_synthesis")
     args = ap.parse_args()
     args.root.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for name in args.tasks.split(","):
-        row = run_task(name, args.root, args.count, args.split, not args.no_align, args.workers, args.seed, args.platform)
-        rows.append(row)
-        print(f"{args.platform:10s} {name:18s} {args.split:3s} {'align' if not args.no_align else 'no-align':8s} accepted {row['accepted']}/{row['captures']}"
-              f" ({row['accept_rate']:.1%})  replay {row['replay_succeeded']}/{row['replayed']} ({row['replay_rate']:.1%})"
-              f"  rejected {row['rejected']}", flush=True)
-    (args.root / f"summary_{args.platform}_{args.split}_{'noalign' if args.no_align else 'align'}.json").write_text(json.dumps(rows, indent=1))
+    align = not args.no_align
+    rows = run_tasks(args.tasks.split(","),
+                     lambda name: run_task(name, args.root, args.count, args.split, align, args.workers, args.seed,
+                                           args.platform),
+                     args.platform, lambda row: print(row_line(row, args.split, align), flush=True))
+    (args.root / f"summary_{args.platform}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
+        json.dumps(rows, indent=1))
+    if any(row.get("failed") for row in rows):
+        sys.exit(1)
 
 
 if __name__ == "__main__":
