@@ -62,3 +62,19 @@ def test_perceive_rejects_duplicate_names(render):
     s = ObjectSpec("x", "bottle", "bottle")
     with pytest.raises(InputError, match="unique"):
         perceive(cap, [s, s])
+
+
+def test_a_capture_sign_cue_follows_a_reference_that_had_none(render, plugpen_specs):
+    from bidemosyn.geometry import make_T, rot_z
+
+    cap = render(plugpen())
+    own = perceive(cap, plugpen_specs)["marker"]
+    T = cap.meta["gt"]["marker"]["T_world_obj"]
+    assert own.axis_confident and own.T_world_obj[:3, 0] @ T[:3, 0] > 0.99  # the tip's cue
+    turned = own._replace(T_world_obj=own.T_world_obj @ make_T(rot_z(np.pi)))  # the demo's frame, half a turn
+    blind = turned._replace(axis_confident=False)  # the demo saw no cue: its sign is a convention
+    est = perceive(cap, plugpen_specs, reference={"marker": blind})["marker"]
+    assert not est.axis_confident and est.T_world_obj[:3, 0] @ T[:3, 0] < -0.99
+    assert np.allclose(est.T_world_obj[:3, 2], own.T_world_obj[:3, 2]) and np.linalg.det(est.T_world_obj[:3, :3]) > 0
+    seen = perceive(cap, plugpen_specs, reference={"marker": turned})["marker"]  # the demo's sign from the same cue
+    assert seen.axis_confident and seen.T_world_obj[:3, 0] @ T[:3, 0] > 0.99

@@ -169,5 +169,23 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                 kw["occluded"] = occ
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
-        out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
+        T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
+        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident)
     return out
+
+
+def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:
+    """An x-axis sign read from the capture's own shape cue means nothing for an object
+    whose reference (the demo's estimate) took its sign from no cue (the demo saw none: a
+    pen cap seen into its bore in one capture, not in the demo): the sign then follows the
+    reference, as where the capture shows no cue either. The frame is turned half a turn
+    about its z axis where that is the table's normal (x and y flip), and the estimate is
+    not confident. Anything else is returned as it is."""
+    if ref is None or ref.axis_confident or not confident:
+        return T_world_obj, confident
+    T = np.asarray(T_world_obj, float)
+    if float(T[:3, 0] @ np.asarray(ref.T_world_obj, float)[:3, 0]) >= 0 or abs(T[2, 2]) < 0.9:
+        return T_world_obj, False
+    T = T.copy()
+    T[:3, :2] *= -1.0
+    return T, False

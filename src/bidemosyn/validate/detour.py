@@ -8,11 +8,22 @@ ends (a pour, an insertion), and the detour keeps the workcell's ``validation.pl
 shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape is only
 an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm), so a plan that
 grazes the shape can hit the real object.
+
+A carried object may touch the table (a placing, a lift-off), but a detour that lifts it
+off the table and above ``plan_clearance`` may not bring it back within ``plan_clearance``
+of the table and lift it again (:func:`returns_to_table`): such a plan drags the object, and the fingers
+round it, along the table top (a Panda turning its wrist onto another IK branch right after
+a grasp next to its base lifts the marker 0.12 m, swings the hand back down and scrapes it
+and a finger along the table).
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from ..demo import ARMS
+from ..geometry import transform_points
+from ..robot.path import interpolate
 
 CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
@@ -47,3 +58,31 @@ def _limit_tilts(world, space, states: np.ndarray) -> None:
             most[a] = max(most.get(a, 0.0), t)
     for a, t in most.items():
         world.limit_tilt(a, t + CARRY_TILT_MARGIN)
+
+
+def returns_to_table(validator, path: np.ndarray) -> bool:
+    """True when a carried object (its box, as the world carries it) that the planned
+    ``path`` (P, dim) lifts off the table (it starts within the workcell's
+    ``validation.plan_clearance`` of the table top) rises above that clearance and then
+    comes back within it before rising above it again. The run from the path's end (a
+    placing) may be lower, and an object that starts in the air keeps the rule of every
+    carried object (it may touch the table)."""
+    world = validator.world
+    robot = world.robot
+    clearance = robot.workcell.validation.plan_clearance
+    table = robot.workcell.table_height
+    states = np.concatenate([interpolate(path[i], path[i + 1], validator.planner.resolution)[:-1]
+                             for i in range(len(path) - 1)] + [path[-1:]])
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    for a in ARMS:
+        held = world.attached[a]
+        if held is None:
+            continue
+        name, T_tcp_obj = held
+        box = corners * np.asarray(world.obstacles[name].half_size, float)
+        h = np.array([transform_points(robot.fk(a, validator.space.split(x)[a]) @ T_tcp_obj, box)[:, 2].min()
+                      for x in states]) - table
+        above = np.flatnonzero(h > clearance)
+        if h[0] <= clearance and len(above) and np.any(h[above[0]:above[-1] + 1] <= clearance):
+            return True
+    return False

@@ -32,7 +32,7 @@ from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
 from .branches import SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight
-from .detour import before_plan
+from .detour import before_plan, returns_to_table
 from .grasp_window import grasp_contacts
 
 if TYPE_CHECKING:
@@ -204,6 +204,8 @@ class TrajectoryChecker:
             seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
             world.forbid_for_now()
             world.set_clearance(0.0)
+            if seg.free and seg.planned and returns_to_table(validator, seg.path):
+                seg = seg._replace(free=False, reason="detour-returns-to-table")
             if not seg.free and seg.planned and (x1b := branch_around(self, keyposes, joints, k, validator)) is not None:
                 seg = seg._replace(free=True, path=np.stack([x0, x1b]), planned=False, reason="ok")  # no plan: a branch goes straight
             if not seg.free:
@@ -304,6 +306,9 @@ class TrajectoryChecker:
         if seg.planned and seg.reason == "no-path":
             return (f"no collision-free path within {self.planner.max_checks} validity checks "
                     f"(RRT-Connect, range {self.planner.range_:g} rad, resolution {self.planner.resolution:.4f} rad)")
+        if seg.reason == "detour-returns-to-table":
+            return (f"a carried object back within {1000 * self.robot.workcell.validation.plan_clearance:.0f} mm "
+                    "of the table after the detour lifted it (validation.plan_clearance)")
         if not seg.pairs:
             return ""
         return (f"deepest disallowed contact {1000 * seg.depth:.1f} mm into {'-'.join(seg.pairs[0])} (allowed: 0 mm; "
