@@ -90,3 +90,27 @@ def test_a_branch_jump_is_replaced_by_a_short_free_solution_of_the_same_pose(mak
     assert np.abs(chosen["left"] - start["left"]).max() <= cfg.branch_jump
     assert np.allclose(ik.robot.fk("left", chosen["left"]), T, atol=1e-3)
     assert np.array_equal(chosen["right"], start["right"])
+
+
+def test_a_colliding_goal_gives_way_to_a_free_solution_of_the_same_pose(builtin_scene):
+    """Baxter lifting a marker grasped in front of its torso: the IK solution nearest the
+    grasp puts the left forearm 35 mm into the head's collision geom. Among the other
+    solutions of the same TCP pose, the search keeps those that are free where they end,
+    so a free one replaces it."""
+    from bidemosyn.demo import Arm
+    from bidemosyn.twin.executor import collision_world
+
+    scene = builtin_scene("plugpen", "baxter")
+    world, robot = collision_world(scene), ik_solver(scene).robot
+    start = _start(scene)
+    start["left"] = np.array([-0.92, -1.13, -0.39, 2.44, 0.51, 0.34, -2.81])  # at the grasp
+    into_head = np.array([-0.5, -1.59, -0.86, 2.35, -0.02, 0.8, -2.4])  # the lift's nearest solution
+    report = world.check({Arm.LEFT: into_head, Arm.RIGHT: start["right"]})
+    assert not report.free and any("head" in n for p in report.pairs for n in p)
+    T = robot.fk("left", into_head)
+    targets = {"left": T, "right": scene.tcp_pose("right")}
+    goal = {"left": into_head, "right": start["right"]}
+    chosen = choose_branches(scene, start, goal, targets, {"left": 1, "right": 0}, ExecutorConfig())
+    assert world.is_free({Arm.LEFT: chosen["left"], Arm.RIGHT: chosen["right"]})
+    assert np.allclose(robot.fk("left", chosen["left"]), T, atol=1e-3)
+    assert np.array_equal(chosen["right"], start["right"])

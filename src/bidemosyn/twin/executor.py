@@ -77,7 +77,9 @@ class ExecutorConfig:
     gripper closed (holding its object, e.g. twisting a cap) is judged against twice this."""
     branch_alternatives: int = 6
     """IK solutions tried per arm besides the nearest one, the one from home and the one
-    continued from the current targets."""
+    continued from the current targets: each another branch that is free of the robot itself
+    and the table where it ends (Baxter lifting a marker in front of its torso: the nearest
+    solution's forearm meets the head)."""
 
     def __post_init__(self) -> None:
         for name in ("max_joint_speed", "min_segment", "gripper_timeout", "chunk", "branch_jump"):
@@ -147,7 +149,8 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     :func:`~bidemosyn.robot.path.check_resolution` rad, with the grippers at ``grip``) and no
     joint jumps (``config.branch_jump``). Else the arm's other solutions of its
     ``targets`` pose (T_world_tcp (4, 4)) are tried: continued from ``start``, from home and
-    up to ``config.branch_alternatives`` more; the one inside the limits whose move is free
+    up to ``config.branch_alternatives`` more that are free where they end (with the other
+    arms at their goals); the one inside the limits whose move is free
     and touches the scene's task objects as they stand now
     (:class:`~.clearance.ObjectClearance`) no more than the nearest's move (clear where that
     is clear; an approach to an object ends at it either way), and shortest (largest joint travel, rad), replaces it. Where none is free, the nearest
@@ -190,8 +193,11 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
         def new(q: np.ndarray) -> bool:
             return all(np.abs(q - t).max() >= SAME_BRANCH for t in tried + cands)
 
+        def new_and_free(q: np.ndarray) -> bool:  # a goal that collides can have no free move
+            return new(q) and world.is_free({Arm(b): (q if b == a else goal[b]) for b in arms})
+
         for _ in range(config.branch_alternatives):
-            r = solver.solve(Arm(a), targets[a], start[a], is_free=new)
+            r = solver.solve(Arm(a), targets[a], start[a], is_free=new_and_free)
             if not r.success:
                 break
             cands.append(np.asarray(r.q, float))
