@@ -2,10 +2,16 @@
 one scale that brings a group of instances into the ranges of the grippers that grasp them.
 
 An instance's :attr:`~.base.Instance.grasp_width` must exceed the gap between the closed
-fingers (or they close without touching it) and stay below the open fingers' gap (or they
-land on it). The catalogue's instances fit the twin's 80 mm grippers; a gripper that closes
-no narrower than 18 mm or opens only 50 mm gets the instances scaled, all their lengths by
-one factor, into its range. The factor is exactly 1 where the instances already fit, so
+fingers (or they close without touching it) and stay below the open fingers' gap by the
+open-side margin (or they land on it). That margin is what the approach needs: the
+validator checks the open fingers against the object's perceived collision shape, which
+lies out of the real object by the perception error plus the margin the shape model adds
+to a round fit (:data:`~bidemosyn.perception.collision_shape.ROUND_MARGIN`) on each side,
+and allows no open finger inside it beside the grasp; so the fingers' inner faces need
+``2 * (ROUND_MARGIN + perception_error)`` more than the object's width, and the demo then
+validates on its own observation. The catalogue's instances fit the twin's 80 mm grippers;
+a gripper that closes no narrower than 18 mm or opens only 50 mm gets the instances
+scaled, all their lengths by one factor, into its range. The factor is exactly 1 where the instances already fit, so
 those scenes are the catalogue's own. Instances that meet each other (a marker's tip in its
 cap's bore) are scaled together by one factor, so that how they fit each other keeps its
 proportions.
@@ -18,23 +24,33 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ...errors import ConfigError, InputError
+from ...perception.collision_shape import ROUND_MARGIN
 from .base import Instance
 
 
 @dataclass(frozen=True)
 class FitConfig:
-    """Margins of the range a gripper holds, in metres (both fingers together)."""
+    """Margins of the range a gripper holds, in metres (both fingers together unless said)."""
 
     squeeze: float = 0.002
     """m: how much wider than the closed fingers' gap an object must be for them to press on it."""
-    clearance: float = 0.005
-    """m: how much narrower than the open fingers' gap an object must be for them to pass round it
-    (the catalogue's 75 mm widest object in the twin's 80 mm gripper)."""
+    perception_error: float = 0.0015
+    """m, each side: how far the side of an object perceived in a capture may lie out of the
+    real one (position error plus half the size error). Measured on the twin's captures: the
+    pouring bottle's median position error 0.3 mm (docs/perception.md); the ALOHA demo's
+    bottle 0.5 mm off centre and 0.8 mm wide, 0.9 mm in all."""
 
     def __post_init__(self) -> None:
-        for name in ("squeeze", "clearance"):
+        for name in ("squeeze", "perception_error"):
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"FitConfig.{name} must be a length >= 0 in metres, got {getattr(self, name)}", name)
+
+    @property
+    def clearance(self) -> float:
+        """m: how much narrower than the open fingers' gap an object must be for them to pass
+        round it on the approach: on each side the perception error and the margin of a round
+        collision shape (7 mm: 73 mm in the twin's 80 mm gripper)."""
+        return 2.0 * (ROUND_MARGIN + self.perception_error)
 
 
 class GraspRange(NamedTuple):
