@@ -14,10 +14,13 @@ from bidemosyn.twin.objects.fit import FitConfig, Grasp, GraspRange, fit_instanc
 
 def test_grasp_range_is_the_gap_of_the_closed_and_open_fingers_less_the_margins():
     cfg = FitConfig(squeeze=0.002, perception_error=0.0015)
-    assert cfg.clearance == pytest.approx(2 * (ROUND_MARGIN + 0.0015))
-    assert grasp_range(0.0, 0.080, cfg) == GraspRange(0.002, 0.073)
-    assert grasp_range(0.016, 0.0577, cfg) == GraspRange(0.018, 0.0507)
-    assert grasp_range(0.0, 0.075).most == 0.068  # rounded to the micrometre
+    assert cfg.clearance() == pytest.approx(2 * (ROUND_MARGIN + 0.0015))
+    assert cfg.clearance(0.001) == pytest.approx(2 * (ROUND_MARGIN + 0.0015 - 0.001))
+    assert cfg.clearance(1.0) == 0.0  # never wider than the open fingers' gap
+    assert grasp_range(0.0, 0.080, cfg, allowance=0.001) == GraspRange(0.002, 0.075)
+    assert grasp_range(0.0, 0.0691, cfg) == GraspRange(0.002, 0.0621)
+    assert grasp_range(0.016, 0.0577, cfg, allowance=0.001) == GraspRange(0.018, 0.0527)
+    assert grasp_range(0.0, 0.075, allowance=0.001).most == 0.07  # rounded: a 70 mm bottle fits a 75 mm gripper
     assert grasp_range(0.0, 0.010, FitConfig(squeeze=0.004)).least == 0.004
     with pytest.raises(ConfigError, match="squeeze"):
         FitConfig(squeeze=-0.001)
@@ -25,24 +28,25 @@ def test_grasp_range_is_the_gap_of_the_closed_and_open_fingers_less_the_margins(
         FitConfig(perception_error=-0.001)
 
 
-@pytest.mark.parametrize("opening", [0.0691, 0.0577, 0.080])
-def test_the_open_fingers_pass_round_the_perceived_shape_of_the_widest_object_that_fits(opening: float):
+@pytest.mark.parametrize("opening,allowance", [(0.0691, 0.0), (0.0577, 0.001), (0.080, 0.001)])
+def test_the_open_fingers_pass_round_the_perceived_shape_of_the_widest_object_that_fits(opening: float, allowance: float):
     """The widest round object a gripper holds, perceived off by the perception error (wider
-    by it on both sides, or shifted by it), still has a collision shape (the validator's)
-    between the open fingers' inner faces."""
+    by it on both sides, or shifted by it), has a collision shape (the validator's) that
+    reaches no more than ``allowance`` past the open fingers' inner faces; a little wider and
+    it would."""
     from bidemosyn.perception.collision_shape import collision_shape
 
     cfg = FitConfig()
-    w = grasp_range(0.0, opening, cfg).most
+    w = grasp_range(0.0, opening, cfg, allowance).most
     e = cfg.perception_error
     for size, shift in ((w + 2 * e, 0.0), (w, e), (w + e, e / 2)):
         T = np.eye(4)
         T[0, 3] = shift
         shape = collision_shape("cylinder", "upright", T, np.array([size, size, 0.15]))
         assert shape.shape == "cylinder"
-        assert abs(shape.T_world_shape[0, 3]) + shape.size[0] / 2 <= opening / 2 + 1e-6
+        assert abs(shape.T_world_shape[0, 3]) + shape.size[0] / 2 <= opening / 2 + allowance + 1e-6
     wider = collision_shape("cylinder", "upright", np.eye(4), np.array([w + 2 * e + 0.001] * 2 + [0.15]))
-    assert wider.size[0] / 2 > opening / 2  # the margin is no larger than it has to be
+    assert wider.size[0] / 2 > opening / 2 + allowance
 
 
 def test_scale_is_exactly_one_where_every_grasp_fits():

@@ -67,6 +67,26 @@ def test_a_scene_rebuilt_from_its_instance_names_has_the_same_fitted_sizes():
     assert not np.allclose(scene.instance("marker").size, get_instance("marker_square").size)
 
 
+def test_the_open_fingers_let_the_perceived_shape_in_only_where_the_validator_does():
+    """The validator allows contacts inside the gap between the fingers' boxes: on the
+    primary those are the pads, ``contact_depth`` into each; ALOHA's boxes reach past its
+    rounded pads, so there a perceived bottle may not touch them and is fitted narrower."""
+    from bidemosyn.twin.tasks.object_fit import open_finger_allowance
+
+    wc = load_workcell("primary")
+    assert open_finger_allowance(wc, "left") == pytest.approx(wc.validation.contact_depth)
+    assert arm_grasp_range(wc, "left").most == 0.075
+    try:
+        aloha = load_workcell("aloha")
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    assert open_finger_allowance(aloha, "left") == 0.0
+    r = arm_grasp_range(aloha, "left")
+    assert r.most == pytest.approx(0.0691 - 2 * (0.002 + 0.0015))
+    fitted = fitted_instances(get_task("pouring"), aloha, {"bottle": "bottle_round", "mug": "mug_round"})
+    assert fitted["bottle"].grasp_width == pytest.approx(r.most)
+
+
 def test_mesh_fingers_are_measured_by_their_vertices():
     """ALOHA's fingers are meshes whose bounding boxes overlap when closed and reach 5.6 mm
     past their rounded tips: measured by their vertices they open 69 mm, meet when closed

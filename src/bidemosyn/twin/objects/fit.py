@@ -3,13 +3,16 @@ one scale that brings a group of instances into the ranges of the grippers that 
 
 An instance's :attr:`~.base.Instance.grasp_width` must exceed the gap between the closed
 fingers (or they close without touching it) and stay below the open fingers' gap by the
-open-side margin (or they land on it). That margin is what the approach needs: the
-validator checks the open fingers against the object's perceived collision shape, which
-lies out of the real object by the perception error plus the margin the shape model adds
-to a round fit (:data:`~bidemosyn.perception.collision_shape.ROUND_MARGIN`) on each side,
-and allows no open finger inside it beside the grasp; so the fingers' inner faces need
-``2 * (ROUND_MARGIN + perception_error)`` more than the object's width, and the demo then
-validates on its own observation. The catalogue's instances fit the twin's 80 mm grippers;
+open-side margin (or they land on it). That margin is what the last approach needs for the
+demo to validate on its own observation: the validator checks the open fingers against the
+object's perceived collision shape, which lies out of the real object on each side by the
+perception error plus the margin the shape model adds to a round fit
+(:data:`~bidemosyn.perception.collision_shape.ROUND_MARGIN`), and allows a finger into it
+only at contact points inside the gap between the fingers
+(:func:`~bidemosyn.robot.regions.gripper_gap`: ``validation.contact_depth`` into each finger
+where that gap reaches the pads' inner faces, nothing where the fingers' boxes reach past
+the pads, as ALOHA's rounded mesh fingers' do). So each side needs ``ROUND_MARGIN +
+perception_error - allowance`` (:meth:`FitConfig.clearance`). The catalogue's instances fit the twin's 80 mm grippers;
 a gripper that closes no narrower than 18 mm or opens only 50 mm gets the instances
 scaled, all their lengths by one factor, into its range. The factor is exactly 1 where the instances already fit, so
 those scenes are the catalogue's own. Instances that meet each other (a marker's tip in its
@@ -36,21 +39,22 @@ class FitConfig:
     """m: how much wider than the closed fingers' gap an object must be for them to press on it."""
     perception_error: float = 0.0015
     """m, each side: how far the side of an object perceived in a capture may lie out of the
-    real one (position error plus half the size error). Measured on the twin's captures: the
-    pouring bottle's median position error 0.3 mm (docs/perception.md); the ALOHA demo's
-    bottle 0.5 mm off centre and 0.8 mm wide, 0.9 mm in all."""
+    real one (position error plus half the size error); stated, not derived. On the twin's
+    captures the pouring bottle's median position error is 0.3 mm (docs/perception.md); the
+    ALOHA demo's bottle was perceived 0.5 mm off centre and 0.8 mm too wide, 0.9 mm in all."""
 
     def __post_init__(self) -> None:
         for name in ("squeeze", "perception_error"):
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"FitConfig.{name} must be a length >= 0 in metres, got {getattr(self, name)}", name)
 
-    @property
-    def clearance(self) -> float:
-        """m: how much narrower than the open fingers' gap an object must be for them to pass
-        round it on the approach: on each side the perception error and the margin of a round
-        collision shape (7 mm: 73 mm in the twin's 80 mm gripper)."""
-        return 2.0 * (ROUND_MARGIN + self.perception_error)
+    def clearance(self, allowance: float = 0.0) -> float:
+        """m, both fingers together: how much narrower than the open fingers' gap an object
+        must be for them to pass round its perceived shape on the approach, where the
+        validator lets a finger ``allowance`` (m) into that shape on each side: on each side
+        the perception error and the margin of a round collision shape, less the allowance
+        (5 mm on the twin's grippers, 7 mm on ALOHA's)."""
+        return 2.0 * max(0.0, ROUND_MARGIN + self.perception_error - allowance)
 
 
 class GraspRange(NamedTuple):
@@ -63,12 +67,14 @@ class GraspRange(NamedTuple):
         return self.least <= width <= self.most
 
 
-def grasp_range(closed: float, opening: float, config: FitConfig | None = None) -> GraspRange:
+def grasp_range(closed: float, opening: float, config: FitConfig | None = None, allowance: float = 0.0) -> GraspRange:
     """The :class:`GraspRange` of a gripper whose fingers' inner faces are ``closed`` (m)
-    apart when closed and ``opening`` (m) apart when open, rounded to the micrometre (an
-    80 mm gripper holds exactly 75 mm)."""
+    apart when closed and ``opening`` (m) apart when open, and into whose open fingers the
+    validator lets an object's perceived shape ``allowance`` (m) on each side
+    (:meth:`FitConfig.clearance`), rounded to the micrometre (an 80 mm gripper holds exactly
+    75 mm)."""
     cfg = config or FitConfig()
-    return GraspRange(round(closed + cfg.squeeze, 6), round(opening - cfg.clearance, 6))
+    return GraspRange(round(closed + cfg.squeeze, 6), round(opening - cfg.clearance(allowance), 6))
 
 
 class Grasp(NamedTuple):

@@ -18,11 +18,41 @@ from .poses import workcell_gripper
 
 
 def arm_grasp_range(workcell: Any, arm: str, config: FitConfig | None = None) -> GraspRange:
-    """The widths ``arm``'s gripper on ``workcell`` holds, from its measured closed and open gaps."""
+    """The widths ``arm``'s gripper on ``workcell`` holds, from its measured closed and open
+    gaps and how far the validator lets a perceived object into its open fingers
+    (:func:`open_finger_allowance`)."""
     g = workcell_gripper(workcell, arm)
-    return grasp_range(g.closed, g.opening, config)
+    return grasp_range(g.closed, g.opening, config, open_finger_allowance(workcell, arm))
 
 
+_ALLOWANCES: dict[tuple[str, str], float] = {}
+
+
+def open_finger_allowance(workcell: Any, arm: str) -> float:
+    """Metres, each side: how deep an object's perceived shape may reach into ``arm``'s open
+    finger pads on the last approach and still validate (cached per workcell file). The
+    validator allows contacts inside the gap between the fingers' boxes
+    (:func:`~bidemosyn.robot.regions.gripper_gap`), ``validation.contact_depth`` into each
+    finger: all of it where the boxes' inner faces are the pads' (the twin's grippers, the
+    Panda's, the UR5's, Baxter's; the boxes' gap rounded to 0.1 mm as the pads' is), less by
+    how far a box reaches past its pad (none where that is more than the contact depth:
+    ALOHA's mesh fingers, whose boxes reach 9.8 mm past the pads). 0 for a gripper without
+    two finger joints."""
+    key = (str(workcell.path), arm)
+    if key not in _ALLOWANCES:
+        from ...demo import Arm
+        from ...robot.model import RobotModel
+        from ...robot.regions import finger_boxes
+
+        robot = RobotModel.from_workcell(workcell)
+        tol = float(workcell.validation.contact_depth)
+        if len(robot.arms[Arm(arm)].gripper_qpos_adr) < 2:
+            _ALLOWANCES[key] = 0.0
+        else:
+            boxes = round(finger_boxes(robot, Arm(arm)).opening, 4)
+            pads = workcell_gripper(workcell, arm).opening
+            _ALLOWANCES[key] = float(min(tol, max(0.0, tol + (boxes - pads) / 2)))
+    return _ALLOWANCES[key]
 def fitted_instances(task: Task, workcell: Any, names: Mapping[str, str],
                      config: FitConfig | None = None) -> dict[str, Instance]:
     """Object name -> instance of ``names`` (object -> instance name), scaled so that every
@@ -38,4 +68,4 @@ def fitted_instances(task: Task, workcell: Any, names: Mapping[str, str],
     return fit_instances(instances, grasps, task.scale_together)
 
 
-__all__ = ["arm_grasp_range", "fitted_instances"]
+__all__ = ["arm_grasp_range", "fitted_instances", "open_finger_allowance"]
