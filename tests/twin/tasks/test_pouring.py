@@ -106,3 +106,43 @@ def test_pouring_scene_on_aloha_rests_on_its_mesh_table(builtin_scene):
         T = scene.object_pose(name)
         assert wc.workspace.contains(T[:2, 3])
         assert abs(T[2, 3] - wc.table_height - scene.instance(name).size[2] / 2) < 0.01
+
+
+def test_the_pinch_keeps_the_side_approach_where_the_arm_reaches_it(make_scene):
+    """On the primary the bottle is pinched at the reference height along +y, as written."""
+    from bidemosyn.twin.tasks.pouring import BOTTLE_GRASP_Z, grasp_height, pinch_toward
+
+    task, scene = get_task("pouring"), make_scene("pouring")
+    assert grasp_height(scene, 1.0) == BOTTLE_GRASP_Z
+    assert pinch_toward(scene, task, BOTTLE_GRASP_Z) is None
+    gl = task.script(scene).keyposes[3].left.T_world_tcp
+    np.testing.assert_allclose(gl[:3, 2], [0.0, 1.0, 0.0], atol=1e-12)
+
+
+def test_a_hand_that_reaches_below_its_tcp_pinches_higher_and_turns_where_the_torso_blocks(builtin_scene):
+    """Baxter's hand box reaches 0.06 m below its TCP and its torso stands 0.35 m behind the
+    workspace: the pinch rises until the hand keeps ``HAND_CLEAR`` off the table, and turns
+    toward the arm's own side, where the arm reaches it without collision."""
+    from bidemosyn.demo import Arm
+    from bidemosyn.robot.collision import CollisionWorld
+    from bidemosyn.twin.tasks.pouring import BOTTLE_GRASP_Z, HAND_CLEAR, _ik_solver, grasp_height, pinch_toward
+    from bidemosyn.twin.tasks.poses import hand_low
+
+    task, scene = get_task("pouring"), builtin_scene("pouring", "baxter")
+    from bidemosyn.twin.objects import get_instance
+
+    scale = scene.instance("bottle").height / get_instance(scene.instances["bottle"]).height
+    z = grasp_height(scene, scale)
+    assert z > BOTTLE_GRASP_Z * scale
+    assert z < scene.instance("bottle").height
+    gl = task.script(scene).keyposes[3].left.T_world_tcp
+    assert gl[2, 3] == np.float64(scene.workcell.table_height + z)
+    assert hand_low(scene, "left", gl) >= scene.workcell.table_height + HAND_CLEAR - 1e-9
+    toward = pinch_toward(scene, task, z)
+    assert toward is not None and abs(toward) < np.pi / 2
+    np.testing.assert_allclose(gl[:3, 2], [np.cos(toward), np.sin(toward), 0.0], atol=1e-12)
+    solver = _ik_solver(scene)
+    world = CollisionWorld(solver.robot)
+    world.set_gripper(Arm.LEFT, 0.0)
+    res = solver.solve(Arm.LEFT, gl, scene.joints("left"), is_free=lambda q: world.is_free({Arm.LEFT: q}))
+    assert res.success

@@ -32,6 +32,7 @@ MUG_LIFT, MUG_HOVER = 0.015, 0.012
 POUR_DEG = 105.0
 MOUTH_ABOVE_RIM = 0.035
 BOTTLE_GRASP_Z = 0.07  # m above the table, for a bottle at its catalogue size (scaled with a fitted one)
+GRASP_BELOW_TOP = 0.03  # m: a pinch raised to keep the hand off the table stays this far below the bottle's top
 SUCCESS_FRACTION = 0.5
 UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
 HAND_CLEAR = 0.02  # the pouring hand's lowest point stays this far above the table (the primary's: 22 mm)
@@ -39,13 +40,72 @@ POUR_FROM = 7      # the keyposes from here on pour (the mug hovers, the bottle 
 FIRST_LIFT = (0.12, 0.10)  # m: each arm's first keypose stands this far above its grasp (left, right)
 FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raised to keep its move clear
 FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
+PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
 
 
-def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0) -> np.ndarray:
+def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0, toward: float | None = None) -> np.ndarray:
     """Left TCP pose (4, 4): a horizontal pinch approaching along ``along_y`` * y (+y: from the
     camera side; see :func:`~.poses.approach_y`), so that pouring is a roll about the approach
-    axis and the wrist stays clear of the mug."""
-    return side("left", p_axis, along_y * np.pi / 2)
+    axis and the wrist stays clear of the mug; or along world yaw ``toward`` (rad) where given
+    (:func:`pinch_toward`)."""
+    return side("left", p_axis, along_y * np.pi / 2 if toward is None else toward)
+
+
+def grasp_height(scene: Scene, scale: float) -> float:
+    """Metres above the table of the bottle pinch: ``BOTTLE_GRASP_Z`` (scaled with a fitted
+    bottle), raised where the left hand's box (:func:`~.poses.hand_low`; horizontal, so the
+    same at any approach yaw) would come within ``HAND_CLEAR`` of the table (Baxter's hand
+    reaches 0.06 m below its TCP), at most to ``GRASP_BELOW_TOP`` below the bottle's top."""
+    z0 = scene.workcell.table_height
+    z = BOTTLE_GRASP_Z * scale
+    low = hand_low(scene, "left", side("left", np.array([0.0, 0.0, z0 + z]), np.pi / 2))
+    if low >= z0 + HAND_CLEAR:
+        return z
+    top = scene.instance("bottle").height - GRASP_BELOW_TOP
+    return float(max(z, min(z + z0 + HAND_CLEAR - low, top)))
+
+
+_TOWARDS: dict[tuple[str, float], float | None] = {}
+
+
+def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
+    """World yaw (rad) of the bottle pinch's approach, ``z_grasp`` m above the table, or None
+    for the side pinch of :func:`~.poses.approach_y` (along +y or -y): None where the left arm
+    reaches that pinch of the scene's bottle without collision (IK nearest home, the robot
+    against itself and the table); else, of the approaches turned by ``PINCH_YAWS_DEG``
+    toward the arm's own side of the table (where the torso of an arm mounted close behind
+    the workspace leaves no room for the forearm: Baxter's), the first that reaches the most
+    cell centres of the bottle's side of the grid, the side pinch kept where none reaches
+    more. Cached per workcell file and height."""
+    key = (str(scene.workcell.path), round(float(z_grasp), 6))
+    if key in _TOWARDS:
+        return _TOWARDS[key]
+    from ...robot.collision import CollisionWorld
+
+    solver = _ik_solver(scene)
+    world = CollisionWorld(solver.robot)
+    world.set_gripper(Arm.LEFT, 0.0)
+    home, turn = scene.joints("left"), tool_turn(scene, "left")
+    z = scene.workcell.table_height + z_grasp
+    along = approach_y(scene, "left")
+    yaws = [along * np.pi / 2] + [along * np.deg2rad(d) for d in PINCH_YAWS_DEG]
+
+    def reached(toward: float, cells: np.ndarray) -> int:
+        n = 0
+        for c in cells:
+            res = solver.solve(Arm.LEFT, bottle_grasp([c[0], c[1], z], toward=toward) @ turn, home,
+                               is_free=lambda q: world.is_free({Arm.LEFT: q}))
+            n += bool(res.success)
+        return n
+
+    T_b = scene.object_pose("bottle")
+    if reached(yaws[0], T_b[None, :2, 3]):
+        _TOWARDS[key] = None
+        return None
+    cells = task.grid.centres(scene.workcell.workspace, task.object("bottle").side)
+    best = max((reached(toward, cells), -i) for i, toward in enumerate(yaws))
+    _TOWARDS[key] = float(yaws[-best[1]]) if best[1] else None
+    return _TOWARDS[key]
 
 
 def handle_grasp_point(m: Mug) -> np.ndarray:
@@ -110,7 +170,8 @@ class Pouring(Task):
         scale = b.height / get_instance(scene.instances["bottle"]).height  # 1.0 unless fitted to the gripper
         z0 = scene.workcell.table_height
         # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
-        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z * scale], approach_y(scene, "left"))
+        z_grasp = grasp_height(scene, scale)
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + z_grasp], approach_y(scene, "left"), pinch_toward(scene, self, z_grasp))
         in_hand = T_inv(T_b) @ gl
         rim_z = z0 + hover + m.height
         mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
