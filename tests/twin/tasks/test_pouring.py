@@ -1,7 +1,9 @@
-"""pouring's checker counts the particles inside the mug, in a square mug's corners too."""
+"""pouring's checker counts the particles inside the mug, in a square mug's corners too; the
+bottle pinch and pour follow the left hand and arm of the workcell."""
 
 import mujoco
 import numpy as np
+import pytest
 
 from bidemosyn.twin.tasks import get_task
 from bidemosyn.twin.tasks.pouring import particles_in_mug
@@ -113,7 +115,7 @@ def test_the_pinch_keeps_the_side_approach_where_the_arm_reaches_it(make_scene):
     from bidemosyn.twin.tasks.pouring import BOTTLE_GRASP_Z, grasp_height, pinch_toward
 
     task, scene = get_task("pouring"), make_scene("pouring")
-    assert grasp_height(scene, 1.0) == BOTTLE_GRASP_Z
+    assert grasp_height(scene, scene.instance("bottle").height, 1.0) == BOTTLE_GRASP_Z
     assert pinch_toward(scene, task, BOTTLE_GRASP_Z) is None
     gl = task.script(scene).keyposes[3].left.T_world_tcp
     np.testing.assert_allclose(gl[:3, 2], [0.0, 1.0, 0.0], atol=1e-12)
@@ -132,7 +134,7 @@ def test_a_hand_that_reaches_below_its_tcp_pinches_higher_and_turns_where_the_to
     from bidemosyn.twin.objects import get_instance
 
     scale = scene.instance("bottle").height / get_instance(scene.instances["bottle"]).height
-    z = grasp_height(scene, scale)
+    z = grasp_height(scene, scene.instance("bottle").height, scale)
     assert z > BOTTLE_GRASP_Z * scale
     assert z < scene.instance("bottle").height
     gl = task.script(scene).keyposes[3].left.T_world_tcp
@@ -146,3 +148,17 @@ def test_a_hand_that_reaches_below_its_tcp_pinches_higher_and_turns_where_the_to
     world.set_gripper(Arm.LEFT, 0.0)
     res = solver.solve(Arm.LEFT, gl, scene.joints("left"), is_free=lambda q: world.is_free({Arm.LEFT: q}))
     assert res.success
+
+
+def test_the_pour_is_a_roll_about_the_pinch_approach_toward_the_mug():
+    from bidemosyn.geometry import rot_y
+    from bidemosyn.twin.tasks.pouring import pour_tilt
+
+    assert np.array_equal(pour_tilt(None, 105.0), rot_y(np.deg2rad(105.0)))
+    for toward in (np.pi / 2, -np.pi / 2, np.pi / 4, 0.3):
+        R = pour_tilt(toward, 105.0)
+        axis = np.array([np.cos(toward), np.sin(toward), 0.0])
+        np.testing.assert_allclose(R @ axis, axis, atol=1e-12)  # the approach axis stays put
+        mouth = R @ [0.0, 0.0, 1.0]
+        assert mouth[0] > 0 and mouth[2] == pytest.approx(np.cos(np.deg2rad(105.0)))
+    np.testing.assert_allclose(pour_tilt(np.pi / 2, 60.0), rot_y(np.deg2rad(60.0)), atol=1e-12)

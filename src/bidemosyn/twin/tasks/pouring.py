@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ...demo import Arm
-from ...geometry import T_inv, make_T, rot_y, transform_points
+from ...geometry import T_inv, make_T, rot_y, rot_z, transform_points
 from ..grid import Grid
 from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
@@ -51,18 +51,30 @@ def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0, toward: float | None 
     return side("left", p_axis, along_y * np.pi / 2 if toward is None else toward)
 
 
-def grasp_height(scene: Scene, scale: float) -> float:
-    """Metres above the table of the bottle pinch: ``BOTTLE_GRASP_Z`` (scaled with a fitted
-    bottle), raised where the left hand's box (:func:`~.poses.hand_low`; horizontal, so the
-    same at any approach yaw) would come within ``HAND_CLEAR`` of the table (Baxter's hand
-    reaches 0.06 m below its TCP), at most to ``GRASP_BELOW_TOP`` below the bottle's top."""
+def grasp_height(scene: Scene, height: float, scale: float) -> float:
+    """Metres above the table of the pinch of a bottle ``height`` m tall: ``BOTTLE_GRASP_Z``
+    (scaled by ``scale`` with a fitted bottle), raised where the left hand's box
+    (:func:`~.poses.hand_low`; horizontal, so the same at any approach yaw) would come within
+    ``HAND_CLEAR`` of the table (Baxter's hand reaches 0.06 m below its TCP), at most to
+    ``GRASP_BELOW_TOP`` below the bottle's top."""
     z0 = scene.workcell.table_height
     z = BOTTLE_GRASP_Z * scale
     low = hand_low(scene, "left", side("left", np.array([0.0, 0.0, z0 + z]), np.pi / 2))
     if low >= z0 + HAND_CLEAR:
         return z
-    top = scene.instance("bottle").height - GRASP_BELOW_TOP
-    return float(max(z, min(z + z0 + HAND_CLEAR - low, top)))
+    return float(max(z, min(z + z0 + HAND_CLEAR - low, height - GRASP_BELOW_TOP)))
+
+
+def pour_tilt(toward: float | None, deg: float) -> np.ndarray:
+    """(3, 3) The bottle's tilt by ``deg`` about the horizontal approach axis of its pinch
+    (world yaw ``toward``; None: the side pinch along y, a tilt about world y), the sense that
+    takes the mouth toward +x, the mug's side: pouring stays a roll of the wrist about the
+    approach, whichever way the hand came."""
+    if toward is None:
+        return rot_y(np.deg2rad(deg))
+    phi = toward - np.pi / 2  # world y turned onto the approach axis
+    sense = 1.0 if np.sin(toward) >= 0 else -1.0
+    return rot_z(phi) @ rot_y(sense * np.deg2rad(deg)) @ rot_z(-phi)
 
 
 _TOWARDS: dict[tuple[str, float], float | None] = {}
@@ -71,8 +83,8 @@ _TOWARDS: dict[tuple[str, float], float | None] = {}
 def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
     """World yaw (rad) of the bottle pinch's approach, ``z_grasp`` m above the table, or None
     for the side pinch of :func:`~.poses.approach_y` (along +y or -y): None where the left arm
-    reaches that pinch of the scene's bottle without collision (IK nearest home, the robot
-    against itself and the table); else, of the approaches turned by ``PINCH_YAWS_DEG``
+    reaches that pinch of a bottle at its demo placement without collision (IK nearest home,
+    the robot against itself and the table); else, of the approaches turned by ``PINCH_YAWS_DEG``
     toward the arm's own side of the table (where the torso of an arm mounted close behind
     the workspace leaves no room for the forearm: Baxter's), the first that reaches the most
     cell centres of the bottle's side of the grid, the side pinch kept where none reaches
@@ -98,8 +110,8 @@ def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
             n += bool(res.success)
         return n
 
-    T_b = scene.object_pose("bottle")
-    if reached(yaws[0], T_b[None, :2, 3]):
+    demo = task.object("bottle").demo
+    if reached(yaws[0], at(scene, [demo.x, demo.y])[None]):
         _TOWARDS[key] = None
         return None
     cells = task.grid.centres(scene.workcell.workspace, task.object("bottle").side)
@@ -170,14 +182,15 @@ class Pouring(Task):
         scale = b.height / get_instance(scene.instances["bottle"]).height  # 1.0 unless fitted to the gripper
         z0 = scene.workcell.table_height
         # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
-        z_grasp = grasp_height(scene, scale)
-        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + z_grasp], approach_y(scene, "left"), pinch_toward(scene, self, z_grasp))
+        z_grasp = grasp_height(scene, b.height, scale)
+        toward = pinch_toward(scene, self, z_grasp)
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + z_grasp], approach_y(scene, "left"), toward)
         in_hand = T_inv(T_b) @ gl
         rim_z = z0 + hover + m.height
         mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
 
         def bottle_at(tilt_deg: float) -> np.ndarray:
-            R = rot_y(np.deg2rad(tilt_deg)) @ T_b[:3, :3]
+            R = pour_tilt(toward, tilt_deg) @ T_b[:3, :3]
             return make_T(R, mouth - R @ np.array([0, 0, b.height / 2]))
 
         upright = bottle_at(0.0)  # waiting beside the mug, clear of its rim, before tilting
@@ -221,7 +234,8 @@ class Pouring(Task):
         # The left arm carries the bottle to the demo's world pose tilted by anchor.name deg;
         # shift it so that this instance's mouth (not its centre) takes the demo mouth's place.
         bD, bC = fitted_instances(self, scene.workcell, demo_instances)["bottle"], scene.instance("bottle")
-        R = rot_y(np.deg2rad(float(anchor.name))) @ demo_gt["bottle"][:3, :3]
+        z_grasp = grasp_height(scene, bD.height, bD.height / get_instance(demo_instances["bottle"]).height)
+        R = pour_tilt(pinch_toward(scene, self, z_grasp), float(anchor.name)) @ demo_gt["bottle"][:3, :3]
         return make_T(p=R @ np.array([0.0, 0.0, (bD.height - bC.height) / 2]))
 
     def check_success(self, scene: Scene) -> bool:
