@@ -16,6 +16,7 @@ import numpy as np
 
 from ...demo import Arm
 from ...geometry import T_inv, make_T, rot_y, rot_z, transform_points
+from ...robot.primitives import HANDLE_WIDTH
 from ..grid import Grid
 from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
@@ -237,6 +238,15 @@ class Pouring(Task):
         z_grasp = grasp_height(scene, bD.height, bD.height / get_instance(demo_instances["bottle"]).height)
         R = pour_tilt(pinch_toward(scene, self, z_grasp), float(anchor.name)) @ demo_gt["bottle"][:3, :3]
         return make_T(p=R @ np.array([0.0, 0.0, (bD.height - bC.height) / 2]))
+
+    def grasps(self, instances):
+        """The bottle's and the handle bar's grasps, and the handle's block as the validator
+        perceives the mug (:data:`~bidemosyn.robot.primitives.HANDLE_WIDTH` of the cup's
+        radius on each side of the handle, the full height): the right hand's open fingers
+        pass down round it to the bar, so it must fit between them as an object they close
+        on does (Baxter's right fingers, 48.2 mm open, fit a 43.2 mm block)."""
+        m = instances["mug"]
+        return super().grasps(instances) + [("mug", Arm.RIGHT.value, HANDLE_WIDTH * float(m.size[1]))]
 
     def check_success(self, scene: Scene) -> bool:
         n = len(scene.particles)
