@@ -1,7 +1,8 @@
 """Scene sampler over the grid protocol: which instances go where, at which orientation.
 
 Only what a camera can observe varies (DESIGN.md, "Capture dir"): the table position and,
-for tasks that randomise orientation, the yaw about the vertical. Positions jitter by at
+for tasks that randomise orientation, the yaw about the vertical. Every scene turns an object
+by the task's :meth:`~.tasks.base.Task.placement_yaw` on the workcell, as the demo does. Positions jitter by at
 most ``jitter`` metres around the cell centre (the paper's positional tolerance).
 """
 
@@ -61,6 +62,7 @@ def sample_scenes(
     grid, n_or = task.grid, len(task.orientations_deg)
     centres = {o.name: grid.centres(workcell.workspace, o.side) for o in task.objects}
     pools = {o.name: o.split(split) for o in task.objects}
+    turns = {o.name: task.placement_yaw(workcell, o.name) for o in task.objects}  # as the demo's (twin.scene)
     jobs: list[tuple[dict[str, int], dict[str, int]]] = []
     if all_cells:
         for c in range(grid.cells):
@@ -76,7 +78,7 @@ def sample_scenes(
         place = {}
         for o in task.objects:
             xy = centres[o.name][cells[o.name]] + rng.uniform(-jitter, jitter, 2)
-            yaw = o.demo.yaw + np.deg2rad(task.orientations_deg[ors[o.name]])
+            yaw = o.demo.yaw + turns[o.name] + np.deg2rad(task.orientations_deg[ors[o.name]])
             place[o.name] = ObjectPlacement(float(xy[0]), float(xy[1]), float(yaw))
         out.append(SceneSpec(i, cells, ors, inst, place, split))
     return out

@@ -55,7 +55,8 @@ def build_scene(
     offset = (wc.workspace.center[0], wc.workspace.center[1])
     chosen = dict(task.default_instances())
     chosen.update(instances or {})
-    places = {n: ObjectPlacement(p.x + offset[0], p.y + offset[1], p.yaw) for n, p in task.default_placement().items()}
+    places = {n: ObjectPlacement(p.x + offset[0], p.y + offset[1], p.yaw + task.placement_yaw(wc, n))
+              for n, p in task.default_placement().items()}
     places.update(placement or {})
     fitted = fitted_instances(task, wc, {o.name: chosen[o.name] for o in task.objects})
     handles = {}

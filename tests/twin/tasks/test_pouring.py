@@ -162,3 +162,26 @@ def test_the_pour_is_a_roll_about_the_pinch_approach_toward_the_mug():
         mouth = R @ [0.0, 0.0, 1.0]
         assert mouth[0] > 0 and mouth[2] == pytest.approx(np.cos(np.deg2rad(105.0)))
     np.testing.assert_allclose(pour_tilt(np.pi / 2, 60.0), rot_y(np.deg2rad(60.0)), atol=1e-12)
+
+
+def test_the_bottle_turns_with_a_turned_pinch_in_the_demo_and_in_every_sampled_scene(builtin_scene):
+    """A square bottle meets Baxter's 45-deg pinch face on: the demo's bottle and each sampled
+    one stand turned by the pinch's turn; on the primary nothing turns."""
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.tasks.pouring import grasp_height, pinch_toward
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pouring")
+    primary = load_workcell("primary")
+    assert task.placement_yaw(primary, "bottle") == 0.0 and task.placement_yaw(primary, "mug") == 0.0
+    assert all(s.placement["bottle"].yaw == 0.0 for s in sample_scenes(task, primary, count=3, seed=0))
+    scene = builtin_scene("pouring", "baxter")
+    wc = scene.workcell
+    turn = task.placement_yaw(wc, "bottle")
+    from bidemosyn.twin.objects import get_instance
+
+    b = scene.instance("bottle")
+    toward = pinch_toward(scene, task, grasp_height(scene, b.height, b.height / get_instance(scene.instances["bottle"]).height))
+    assert turn == pytest.approx(toward - np.pi / 2) and turn != 0.0
+    assert scene.placement["bottle"].yaw == pytest.approx(turn) and scene.placement["mug"].yaw == 0.0
+    assert all(s.placement["bottle"].yaw == pytest.approx(turn) for s in sample_scenes(task, wc, count=3, seed=0))

@@ -92,6 +92,12 @@ class Task(ABC):
     def default_placement(self) -> dict[str, ObjectPlacement]:
         return {o.name: o.demo for o in self.objects}
 
+    def placement_yaw(self, workcell: Any, name: str) -> float:
+        """Radians added to object ``name``'s yaw wherever the twin places it on ``workcell``
+        (the demo placement and every sampled scene): 0 unless a task's grasp turns with the
+        workcell and the object must turn with it (pouring's bottle pinch)."""
+        return 0.0
+
     def grasps(self, instances: Mapping[str, Any]) -> list[tuple[str, str, float]]:
         """``(object, arm, width)`` of every grasp the script makes, ``width`` (m) across which
         that arm's fingers close: by default each object's first arm across the instance's

@@ -81,6 +81,44 @@ def pour_tilt(toward: float | None, deg: float) -> np.ndarray:
 _TOWARDS: dict[tuple[str, float], float | None] = {}
 
 
+class WorkcellView:
+    """What the pose helpers read of a scene (``workcell``, ``body_pose``, ``joints``), from the
+    workcell alone with the arms at home: for what a task decides per workcell before a scene
+    is built (:meth:`Pouring.placement_yaw`, :func:`pinch_toward`)."""
+
+    def __init__(self, workcell: Any):
+        import mujoco
+
+        self.workcell = workcell
+        self.robot = _ik_solver(self).robot
+        m = self.robot.model
+        self._data = mujoco.MjData(m)
+        self._data.qpos[: len(self.robot.qpos0)] = self.robot.qpos0
+        for a in (Arm.LEFT, Arm.RIGHT):
+            self._data.qpos[self.robot.arms[a].qpos_adr] = self.robot.home(a)
+        mujoco.mj_kinematics(m, self._data)
+
+    def body_pose(self, name: str) -> np.ndarray:
+        """T_world_body (4, 4) of body ``name`` with the arms at home."""
+        b = self.robot.model.body(name).id
+        return make_T(self._data.xmat[b].reshape(3, 3), self._data.xpos[b])
+
+    def joints(self, arm: str) -> np.ndarray:
+        """``arm``'s home joints (n,)."""
+        return np.asarray(self.robot.home(Arm(arm)), float)
+
+
+_VIEWS: dict[str, WorkcellView] = {}
+
+
+def workcell_view(workcell: Any) -> WorkcellView:
+    """The :class:`WorkcellView` of ``workcell`` (cached per workcell file)."""
+    key = str(workcell.path)
+    if key not in _VIEWS:
+        _VIEWS[key] = WorkcellView(workcell)
+    return _VIEWS[key]
+
+
 def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
     """World yaw (rad) of the bottle pinch's approach, ``z_grasp`` m above the table, or None
     for the side pinch of :func:`~.poses.approach_y` (along +y or -y): None where the left arm
@@ -95,12 +133,13 @@ def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
         return _TOWARDS[key]
     from ...robot.collision import CollisionWorld
 
-    solver = _ik_solver(scene)
+    view = workcell_view(scene.workcell)  # the same answer for the demo scene and the sampler
+    solver = _ik_solver(view)
     world = CollisionWorld(solver.robot)
     world.set_gripper(Arm.LEFT, 0.0)
-    home, turn = scene.joints("left"), tool_turn(scene, "left")
-    z = scene.workcell.table_height + z_grasp
-    along = approach_y(scene, "left")
+    home, turn = view.joints("left"), tool_turn(view, "left")
+    z = view.workcell.table_height + z_grasp
+    along = approach_y(view, "left")
     yaws = [along * np.pi / 2] + [along * np.deg2rad(d) for d in PINCH_YAWS_DEG]
 
     def reached(toward: float, cells: np.ndarray) -> int:
@@ -112,10 +151,10 @@ def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
         return n
 
     demo = task.object("bottle").demo
-    if reached(yaws[0], at(scene, [demo.x, demo.y])[None]):
+    if reached(yaws[0], at(view, [demo.x, demo.y])[None]):
         _TOWARDS[key] = None
         return None
-    cells = task.grid.centres(scene.workcell.workspace, task.object("bottle").side)
+    cells = task.grid.centres(view.workcell.workspace, task.object("bottle").side)
     best = max((reached(toward, cells), -i) for i, toward in enumerate(yaws))
     _TOWARDS[key] = float(yaws[-best[1]]) if best[1] else None
     return _TOWARDS[key]
@@ -238,6 +277,18 @@ class Pouring(Task):
         z_grasp = grasp_height(scene, bD.height, bD.height / get_instance(demo_instances["bottle"]).height)
         R = pour_tilt(pinch_toward(scene, self, z_grasp), float(anchor.name)) @ demo_gt["bottle"][:3, :3]
         return make_T(p=R @ np.array([0.0, 0.0, (bD.height - bC.height) / 2]))
+
+    def placement_yaw(self, workcell, name):
+        """The bottle's pinch turn on ``workcell`` (:func:`pinch_toward`; 0 for the side pinch
+        along y): the bottle stands turned by it, in the demo and in every sampled scene, so
+        that a square bottle meets the turned pinch face on (Baxter's 45-deg approach would
+        close across its diagonal). The mug keeps its placement."""
+        if name != "bottle":
+            return 0.0
+        view, names = workcell_view(workcell), self.default_instances()
+        b = fitted_instances(self, workcell, names)["bottle"]
+        toward = pinch_toward(view, self, grasp_height(view, b.height, b.height / get_instance(names["bottle"]).height))
+        return 0.0 if toward is None else float(toward - approach_y(view, "left") * np.pi / 2)
 
     def grasps(self, instances):
         """The bottle's and the handle bar's grasps, and the handle's block as the validator
