@@ -1,7 +1,9 @@
-"""pouring's checker counts the particles inside the mug, in a square mug's corners too."""
+"""pouring's checker counts the particles inside the mug, in a square mug's corners too; the
+bottle pinch and pour follow the left hand and arm of the workcell."""
 
 import mujoco
 import numpy as np
+import pytest
 
 from bidemosyn.twin.tasks import get_task
 from bidemosyn.twin.tasks.pouring import particles_in_mug
@@ -106,3 +108,80 @@ def test_pouring_scene_on_aloha_rests_on_its_mesh_table(builtin_scene):
         T = scene.object_pose(name)
         assert wc.workspace.contains(T[:2, 3])
         assert abs(T[2, 3] - wc.table_height - scene.instance(name).size[2] / 2) < 0.01
+
+
+def test_the_pinch_keeps_the_side_approach_where_the_arm_reaches_it(make_scene):
+    """On the primary the bottle is pinched at the reference height along +y, as written."""
+    from bidemosyn.twin.tasks.pouring import BOTTLE_GRASP_Z, grasp_height, pinch_toward
+
+    task, scene = get_task("pouring"), make_scene("pouring")
+    assert grasp_height(scene, scene.instance("bottle").height, 1.0) == BOTTLE_GRASP_Z
+    assert pinch_toward(scene, task, BOTTLE_GRASP_Z) is None
+    gl = task.script(scene).keyposes[3].left.T_world_tcp
+    np.testing.assert_allclose(gl[:3, 2], [0.0, 1.0, 0.0], atol=1e-12)
+
+
+def test_a_hand_that_reaches_below_its_tcp_pinches_higher_and_turns_where_the_torso_blocks(builtin_scene):
+    """Baxter's hand box reaches 0.06 m below its TCP and its torso stands 0.35 m behind the
+    workspace: the pinch rises until the hand keeps ``HAND_CLEAR`` off the table, and turns
+    toward the arm's own side, where the arm reaches it without collision."""
+    from bidemosyn.demo import Arm
+    from bidemosyn.robot.collision import CollisionWorld
+    from bidemosyn.twin.tasks.pouring import BOTTLE_GRASP_Z, HAND_CLEAR, _ik_solver, grasp_height, pinch_toward
+    from bidemosyn.twin.tasks.poses import hand_low
+
+    task, scene = get_task("pouring"), builtin_scene("pouring", "baxter")
+    from bidemosyn.twin.objects import get_instance
+
+    scale = scene.instance("bottle").height / get_instance(scene.instances["bottle"]).height
+    z = grasp_height(scene, scene.instance("bottle").height, scale)
+    assert z > BOTTLE_GRASP_Z * scale
+    assert z < scene.instance("bottle").height
+    gl = task.script(scene).keyposes[3].left.T_world_tcp
+    assert gl[2, 3] == np.float64(scene.workcell.table_height + z)
+    assert hand_low(scene, "left", gl) >= scene.workcell.table_height + HAND_CLEAR - 1e-9
+    toward = pinch_toward(scene, task, z)
+    assert toward is not None and abs(toward) < np.pi / 2
+    np.testing.assert_allclose(gl[:3, 2], [np.cos(toward), np.sin(toward), 0.0], atol=1e-12)
+    solver = _ik_solver(scene)
+    world = CollisionWorld(solver.robot)
+    world.set_gripper(Arm.LEFT, 0.0)
+    res = solver.solve(Arm.LEFT, gl, scene.joints("left"), is_free=lambda q: world.is_free({Arm.LEFT: q}))
+    assert res.success
+
+
+def test_the_pour_is_a_roll_about_the_pinch_approach_toward_the_mug():
+    from bidemosyn.geometry import rot_y
+    from bidemosyn.twin.tasks.pouring import pour_tilt
+
+    assert np.array_equal(pour_tilt(None, 105.0), rot_y(np.deg2rad(105.0)))
+    for toward in (np.pi / 2, -np.pi / 2, np.pi / 4, 0.3):
+        R = pour_tilt(toward, 105.0)
+        axis = np.array([np.cos(toward), np.sin(toward), 0.0])
+        np.testing.assert_allclose(R @ axis, axis, atol=1e-12)  # the approach axis stays put
+        mouth = R @ [0.0, 0.0, 1.0]
+        assert mouth[0] > 0 and mouth[2] == pytest.approx(np.cos(np.deg2rad(105.0)))
+    np.testing.assert_allclose(pour_tilt(np.pi / 2, 60.0), rot_y(np.deg2rad(60.0)), atol=1e-12)
+
+
+def test_the_bottle_turns_with_a_turned_pinch_in_the_demo_and_in_every_sampled_scene(builtin_scene):
+    """A square bottle meets Baxter's 45-deg pinch face on: the demo's bottle and each sampled
+    one stand turned by the pinch's turn; on the primary nothing turns."""
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.tasks.pouring import grasp_height, pinch_toward
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pouring")
+    primary = load_workcell("primary")
+    assert task.placement_yaw(primary, "bottle") == 0.0 and task.placement_yaw(primary, "mug") == 0.0
+    assert all(s.placement["bottle"].yaw == 0.0 for s in sample_scenes(task, primary, count=3, seed=0))
+    scene = builtin_scene("pouring", "baxter")
+    wc = scene.workcell
+    turn = task.placement_yaw(wc, "bottle")
+    from bidemosyn.twin.objects import get_instance
+
+    b = scene.instance("bottle")
+    toward = pinch_toward(scene, task, grasp_height(scene, b.height, b.height / get_instance(scene.instances["bottle"]).height))
+    assert turn == pytest.approx(toward - np.pi / 2) and turn != 0.0
+    assert scene.placement["bottle"].yaw == pytest.approx(turn) and scene.placement["mug"].yaw == 0.0
+    assert all(s.placement["bottle"].yaw == pytest.approx(turn) for s in sample_scenes(task, wc, count=3, seed=0))

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from ...demo import Arm
-from ...geometry import T_inv, make_T, rot_y, transform_points
+from ...geometry import T_inv, make_T, rot_y, rot_z, transform_points
+from ...robot.primitives import HANDLE_WIDTH
 from ..grid import Grid
 from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
 from ..scene_model import ObjectPlacement, Scene, resting_pose
@@ -32,6 +33,7 @@ MUG_LIFT, MUG_HOVER = 0.015, 0.012
 POUR_DEG = 105.0
 MOUTH_ABOVE_RIM = 0.035
 BOTTLE_GRASP_Z = 0.07  # m above the table, for a bottle at its catalogue size (scaled with a fitted one)
+GRASP_BELOW_TOP = 0.03  # m: a pinch raised to keep the hand off the table stays this far below the bottle's top
 SUCCESS_FRACTION = 0.5
 UPRIGHT_BACK, UPRIGHT_UP = 0.10, 0.05  # the bottle waits this far left of / above its pour pose
 HAND_CLEAR = 0.02  # the pouring hand's lowest point stays this far above the table (the primary's: 22 mm)
@@ -39,13 +41,123 @@ POUR_FROM = 7      # the keyposes from here on pour (the mug hovers, the bottle 
 FIRST_LIFT = (0.12, 0.10)  # m: each arm's first keypose stands this far above its grasp (left, right)
 FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raised to keep its move clear
 FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
+PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
 
 
-def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0) -> np.ndarray:
+def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0, toward: float | None = None) -> np.ndarray:
     """Left TCP pose (4, 4): a horizontal pinch approaching along ``along_y`` * y (+y: from the
     camera side; see :func:`~.poses.approach_y`), so that pouring is a roll about the approach
-    axis and the wrist stays clear of the mug."""
-    return side("left", p_axis, along_y * np.pi / 2)
+    axis and the wrist stays clear of the mug; or along world yaw ``toward`` (rad) where given
+    (:func:`pinch_toward`)."""
+    return side("left", p_axis, along_y * np.pi / 2 if toward is None else toward)
+
+
+def grasp_height(scene: Scene, height: float, scale: float) -> float:
+    """Metres above the table of the pinch of a bottle ``height`` m tall: ``BOTTLE_GRASP_Z``
+    (scaled by ``scale`` with a fitted bottle), raised where the left hand's box
+    (:func:`~.poses.hand_low`; horizontal, so the same at any approach yaw) would come within
+    ``HAND_CLEAR`` of the table (Baxter's hand reaches 0.06 m below its TCP), at most to
+    ``GRASP_BELOW_TOP`` below the bottle's top."""
+    z0 = scene.workcell.table_height
+    z = BOTTLE_GRASP_Z * scale
+    low = hand_low(scene, "left", side("left", np.array([0.0, 0.0, z0 + z]), np.pi / 2))
+    if low >= z0 + HAND_CLEAR:
+        return z
+    return float(max(z, min(z + z0 + HAND_CLEAR - low, height - GRASP_BELOW_TOP)))
+
+
+def pour_tilt(toward: float | None, deg: float) -> np.ndarray:
+    """(3, 3) The bottle's tilt by ``deg`` about the horizontal approach axis of its pinch
+    (world yaw ``toward``; None: the side pinch along y, a tilt about world y), the sense that
+    takes the mouth toward +x, the mug's side: pouring stays a roll of the wrist about the
+    approach, whichever way the hand came."""
+    if toward is None:
+        return rot_y(np.deg2rad(deg))
+    phi = toward - np.pi / 2  # world y turned onto the approach axis
+    sense = 1.0 if np.sin(toward) >= 0 else -1.0
+    return rot_z(phi) @ rot_y(sense * np.deg2rad(deg)) @ rot_z(-phi)
+
+
+_TOWARDS: dict[tuple[str, float], float | None] = {}
+
+
+class WorkcellView:
+    """What the pose helpers read of a scene (``workcell``, ``body_pose``, ``joints``), from the
+    workcell alone with the arms at home: for what a task decides per workcell before a scene
+    is built (:meth:`Pouring.placement_yaw`, :func:`pinch_toward`)."""
+
+    def __init__(self, workcell: Any):
+        import mujoco
+
+        self.workcell = workcell
+        self.robot = _ik_solver(self).robot
+        m = self.robot.model
+        self._data = mujoco.MjData(m)
+        self._data.qpos[: len(self.robot.qpos0)] = self.robot.qpos0
+        for a in (Arm.LEFT, Arm.RIGHT):
+            self._data.qpos[self.robot.arms[a].qpos_adr] = self.robot.home(a)
+        mujoco.mj_kinematics(m, self._data)
+
+    def body_pose(self, name: str) -> np.ndarray:
+        """T_world_body (4, 4) of body ``name`` with the arms at home."""
+        b = self.robot.model.body(name).id
+        return make_T(self._data.xmat[b].reshape(3, 3), self._data.xpos[b])
+
+    def joints(self, arm: str) -> np.ndarray:
+        """``arm``'s home joints (n,)."""
+        return np.asarray(self.robot.home(Arm(arm)), float)
+
+
+_VIEWS: dict[str, WorkcellView] = {}
+
+
+def workcell_view(workcell: Any) -> WorkcellView:
+    """The :class:`WorkcellView` of ``workcell`` (cached per workcell file)."""
+    key = str(workcell.path)
+    if key not in _VIEWS:
+        _VIEWS[key] = WorkcellView(workcell)
+    return _VIEWS[key]
+
+
+def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
+    """World yaw (rad) of the bottle pinch's approach, ``z_grasp`` m above the table, or None
+    for the side pinch of :func:`~.poses.approach_y` (along +y or -y): None where the left arm
+    reaches that pinch of a bottle at its demo placement without collision (IK nearest home,
+    the robot against itself and the table); else, of the approaches turned by ``PINCH_YAWS_DEG``
+    toward the arm's own side of the table (where the torso of an arm mounted close behind
+    the workspace leaves no room for the forearm: Baxter's), the first that reaches the most
+    cell centres of the bottle's side of the grid, the side pinch kept where none reaches
+    more. Cached per workcell file and height."""
+    key = (str(scene.workcell.path), round(float(z_grasp), 6))
+    if key in _TOWARDS:
+        return _TOWARDS[key]
+    from ...robot.collision import CollisionWorld
+
+    view = workcell_view(scene.workcell)  # the same answer for the demo scene and the sampler
+    solver = _ik_solver(view)
+    world = CollisionWorld(solver.robot)
+    world.set_gripper(Arm.LEFT, 0.0)
+    home, turn = view.joints("left"), tool_turn(view, "left")
+    z = view.workcell.table_height + z_grasp
+    along = approach_y(view, "left")
+    yaws = [along * np.pi / 2] + [along * np.deg2rad(d) for d in PINCH_YAWS_DEG]
+
+    def reached(toward: float, cells: np.ndarray) -> int:
+        n = 0
+        for c in cells:
+            res = solver.solve(Arm.LEFT, bottle_grasp([c[0], c[1], z], toward=toward) @ turn, home,
+                               is_free=lambda q: world.is_free({Arm.LEFT: q}))
+            n += bool(res.success)
+        return n
+
+    demo = task.object("bottle").demo
+    if reached(yaws[0], at(view, [demo.x, demo.y])[None]):
+        _TOWARDS[key] = None
+        return None
+    cells = task.grid.centres(view.workcell.workspace, task.object("bottle").side)
+    best = max((reached(toward, cells), -i) for i, toward in enumerate(yaws))
+    _TOWARDS[key] = float(yaws[-best[1]]) if best[1] else None
+    return _TOWARDS[key]
 
 
 def handle_grasp_point(m: Mug) -> np.ndarray:
@@ -110,13 +222,15 @@ class Pouring(Task):
         scale = b.height / get_instance(scene.instances["bottle"]).height  # 1.0 unless fitted to the gripper
         z0 = scene.workcell.table_height
         # left: pinch the bottle, lift, carry over the pour point upright, tilt, pour, untilt
-        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + BOTTLE_GRASP_Z * scale], approach_y(scene, "left"))
+        z_grasp = grasp_height(scene, b.height, scale)
+        toward = pinch_toward(scene, self, z_grasp)
+        gl = bottle_grasp([T_b[0, 3], T_b[1, 3], z0 + z_grasp], approach_y(scene, "left"), toward)
         in_hand = T_inv(T_b) @ gl
         rim_z = z0 + hover + m.height
         mouth = np.array([mug_target[0] - 0.005, mug_target[1], rim_z + MOUTH_ABOVE_RIM])
 
         def bottle_at(tilt_deg: float) -> np.ndarray:
-            R = rot_y(np.deg2rad(tilt_deg)) @ T_b[:3, :3]
+            R = pour_tilt(toward, tilt_deg) @ T_b[:3, :3]
             return make_T(R, mouth - R @ np.array([0, 0, b.height / 2]))
 
         upright = bottle_at(0.0)  # waiting beside the mug, clear of its rim, before tilting
@@ -160,8 +274,30 @@ class Pouring(Task):
         # The left arm carries the bottle to the demo's world pose tilted by anchor.name deg;
         # shift it so that this instance's mouth (not its centre) takes the demo mouth's place.
         bD, bC = fitted_instances(self, scene.workcell, demo_instances)["bottle"], scene.instance("bottle")
-        R = rot_y(np.deg2rad(float(anchor.name))) @ demo_gt["bottle"][:3, :3]
+        z_grasp = grasp_height(scene, bD.height, bD.height / get_instance(demo_instances["bottle"]).height)
+        R = pour_tilt(pinch_toward(scene, self, z_grasp), float(anchor.name)) @ demo_gt["bottle"][:3, :3]
         return make_T(p=R @ np.array([0.0, 0.0, (bD.height - bC.height) / 2]))
+
+    def placement_yaw(self, workcell, name):
+        """The bottle's pinch turn on ``workcell`` (:func:`pinch_toward`; 0 for the side pinch
+        along y): the bottle stands turned by it, in the demo and in every sampled scene, so
+        that a square bottle meets the turned pinch face on (Baxter's 45-deg approach would
+        close across its diagonal). The mug keeps its placement."""
+        if name != "bottle":
+            return 0.0
+        view, names = workcell_view(workcell), self.default_instances()
+        b = fitted_instances(self, workcell, names)["bottle"]
+        toward = pinch_toward(view, self, grasp_height(view, b.height, b.height / get_instance(names["bottle"]).height))
+        return 0.0 if toward is None else float(toward - approach_y(view, "left") * np.pi / 2)
+
+    def grasps(self, instances):
+        """The bottle's and the handle bar's grasps, and the handle's block as the validator
+        perceives the mug (:data:`~bidemosyn.robot.primitives.HANDLE_WIDTH` of the cup's
+        radius on each side of the handle, the full height): the right hand's open fingers
+        pass down round it to the bar, so it must fit between them as an object they close
+        on does (Baxter's right fingers, 48.2 mm open, fit a 43.2 mm block)."""
+        m = instances["mug"]
+        return super().grasps(instances) + [("mug", Arm.RIGHT.value, HANDLE_WIDTH * float(m.size[1]))]
 
     def check_success(self, scene: Scene) -> bool:
         n = len(scene.particles)
