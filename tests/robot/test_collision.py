@@ -285,3 +285,20 @@ def test_a_grippers_bodies_are_those_that_carry_its_tcp_and_its_fingers() -> Non
         side = a.value
         assert {f"{side}_panda_hand", f"{side}_panda_hand_tcp", f"{side}_panda_leftfinger", f"{side}_panda_rightfinger"} <= names
         assert f"{side}_panda_link7" not in names
+
+
+def test_a_hand_in_the_table_is_bound_to_its_pose_but_a_link_on_an_obstacle_is_not(primary: RobotModel) -> None:
+    world = CollisionWorld(primary)
+    into = _q(primary, Arm.LEFT, [-0.2, 0.0, -0.03])  # fingers 3 cm into the table
+    assert world.hand_bound({Arm.LEFT: into}, Arm.LEFT, 1e-3), "every IK branch of this TCP pose keeps the hand there"
+    assert not world.hand_bound({Arm.LEFT: into}, Arm.LEFT, 0.5), "shallower than the margin: not proven"
+    assert not world.hand_bound({Arm.RIGHT: primary.home(Arm.RIGHT)}, Arm.RIGHT, 1e-3), "free: nothing binds"
+    # an obstacle round an arm link (the body of its second joint) collides with a link: another branch may clear it
+    above = _q(primary, Arm.LEFT, [-0.2, 0.0, 0.3])
+    m, d = world.model, world.data
+    world.check({Arm.LEFT: above})
+    link = int(m.jnt_bodyid[primary.arms[Arm.LEFT].joint_ids[2]])
+    blocked = CollisionWorld(primary, [Obstacle.box("post", make_T(np.eye(3), d.xpos[link].copy()), [0.08, 0.08, 0.08])])
+    assert not blocked.is_free({Arm.LEFT: above})
+    assert not blocked.hand_bound({Arm.LEFT: above}, Arm.LEFT, 1e-3)
+    assert world.hand_reach[Arm.LEFT] > 0.02

@@ -93,6 +93,7 @@ class CollisionWorld:
             for ba in self._bodies_of(a):
                 for bb in self._bodies_of(b):
                     self._allowed_static.add(frozenset((ba, bb)))
+        self._hand_fixed = {a: frozenset(subtree(m, _last_joint_body(m, robot.arms[a]))) for a in ARMS}
         self._n_left = robot.arms[ARMS[0]].n
         self._stack_adr = np.concatenate([robot.arms[a].qpos_adr for a in ARMS])
         self.attached: dict[Arm, tuple[str, np.ndarray] | None] = {a: None for a in ARMS}
@@ -111,6 +112,7 @@ class CollisionWorld:
         self._refresh_allowed()
         # robot contacts at home are mounting overlaps, never motion collisions
         self._pose({})
+        self.hand_reach = {a: self._hand_reach(a) for a in ARMS}
         for i in range(self.data.ncon):
             b1, b2 = (int(m.geom_bodyid[g]) for g in self.data.contact[i].geom)
             if {b1, b2} <= robot_all | self._table_bodies:
@@ -271,6 +273,43 @@ class CollisionWorld:
                 return True
         return any(self.attached[a][0].startswith(prefix) for a in self._over_tilt())
 
+    def _hand_reach(self, arm: Arm) -> float:
+        """Metres from ``arm``'s TCP to the farthest point of its hand's geoms (bounding spheres)."""
+        m, d = self.model, self.data
+        tcp = d.site_xpos[self.robot.arms[arm].tcp_site]
+        g = np.flatnonzero(np.isin(m.geom_bodyid, sorted(self._hand_fixed[arm])))
+        if len(g) == 0:
+            return 0.0
+        return float(np.max(np.linalg.norm(d.geom_xpos[g] - tcp, axis=1) + m.geom_rbound[g]))
+
+    def hand_bound(self, q: dict[Arm, np.ndarray], arm: Arm, margin: float) -> bool:
+        """True when ``arm`` at ``q`` touches something forbidden and every such contact pairs
+        a body fixed to its hand (the bodies below its last joint, and what it carries) with
+        one its joints do not move (the table, an object, the other arm), each more than
+        ``margin`` (m) deep: any other IK solution of the same TCP pose, to within
+        ``margin`` of every hand point (IK position tolerance + rotation tolerance x
+        :attr:`hand_reach`), keeps them (a finger in the table), so no search of
+        another IK branch can free this pose."""
+        arm = Arm(arm)
+        self._pose(q)
+        if any(a == arm for a in self._over_tilt()):
+            return False
+        m, d = self.model, self.data
+        hand = set(self._hand_fixed[arm])
+        if self.attached[arm] is not None:
+            hand.add(self._obj_body[self.attached[arm][0]])
+        links = self._robot_bodies[arm] - hand  # what the arm's joints move relative to its hand
+        found = False
+        for i in self._forbidden_contacts():
+            b1, b2 = (int(m.geom_bodyid[g]) for g in d.contact.geom[i])
+            if b1 in links or b2 in links:
+                return False  # a link: another branch may move it clear
+            if b1 in hand or b2 in hand:
+                if d.contact.dist[i] > -margin:
+                    return False
+                found = True
+        return found
+
     # -- internals ---------------------------------------------------------------------------
     def _forbidden_contacts(self) -> list[int]:
         """Indices of the last check's contacts that no rule allows (neither the allowed
@@ -409,6 +448,16 @@ class CollisionWorld:
         self._allowed_mat = mat
         self._carry = self._carry_views()
         self._tilt_checks = self._limited_tilts()
+
+
+def _last_joint_body(m: mujoco.MjModel, arm) -> int:
+    """The body of ``arm``'s last joint on the way from its base to its TCP: the bodies
+    below it keep their pose relative to the TCP whatever the arm's joints."""
+    joint_bodies = {int(m.jnt_bodyid[j]) for j in arm.joint_ids}
+    b = int(m.site_bodyid[arm.tcp_site])
+    while b != 0 and b not in joint_bodies:
+        b = int(m.body_parentid[b])
+    return b
 
 
 def _hand_root(m: mujoco.MjModel, arm) -> int:

@@ -286,6 +286,9 @@ class TrajectoryChecker:
                 continue
             if stands_still(keyposes, k, a):
                 return None  # an arm standing still keeps its configuration
+            tol = self.branch_ik.config
+            if world.hand_bound({b: q[b.value] for b in ARMS}, a, tol.pos_tol + tol.rot_tol * world.hand_reach[a]):
+                return None  # its hand itself is in the way: every IK branch of this pose keeps it there
             ref = np.asarray(q_prev[a.value]) if q_prev is not None else self.robot.home(a)
             res = self.branch_ik.solve(a, keyposes[k].arm(a).T_world_tcp, q_ref=ref, is_free=is_free)
             if not res.success:
