@@ -52,6 +52,9 @@ HAND_TABLE_CLEARANCE = 0.01  # m between the left hand's box and the table at th
 HOLD_STEP, HOLD_RANGE = 0.02, 0.16  # m: the hold points tried round HOLD_XY (grid step, half width)
 FIRST_HOLD_KEYPOSE = 6   # the keyposes from the carry on: the bottle at the hold point
 SEGMENT_SAMPLES = 4      # joint-space points checked inside each hand-off move (the executor's straight lines)
+WAIT_STEP, WAIT_BEYOND = 0.02, 0.10  # m: waiting points tried past the workspace edge (step, farthest)
+WAIT_RISES = (0.0, 0.05, 0.10)  # m: heights above home at which the waiting points are tried
+SAME_BRANCH_RAD = 0.5    # rad: arrival configurations closer than this in every joint count as one branch
 
 
 def cap_seat(b: CappedBottle) -> np.ndarray:
@@ -105,12 +108,17 @@ def grasp_pitch(scene: Scene, T_world_bottle: np.ndarray, b: CappedBottle) -> tu
     raise AssertionError("unreachable")
 
 
-def waiting_pose(scene: Scene, arm: str) -> np.ndarray:
-    """(4, 4) Where ``arm`` waits while the other arm grasps and carries: its TCP now (home),
-    moved horizontally from the workspace centre towards the arm's base onto the workspace's
-    edge, so that the other arm has the whole workspace; the TCP now where it already lies
-    outside the workspace, or where the arm cannot reach that point clear of itself, the other
-    arm at home and the table."""
+def waiting_pose(scene: Scene, arm: str, placements: list[list[dict[Arm, np.ndarray]]] | None = None,
+                 script: Script | None = None) -> np.ndarray:
+    """(4, 4) Where ``arm`` waits while the other arm grasps and carries: its TCP now (home)
+    where that already lies outside the workspace; else the TCP moved horizontally from the
+    workspace centre towards the arm's base, onto the workspace's edge (so that the other arm
+    has the whole workspace) or, in ``WAIT_STEP`` steps, beyond it (up to ``WAIT_BEYOND``) or
+    back towards home, at each rise of ``WAIT_RISES``: the first of those the arm reaches
+    clear of itself, the other arm at home and the table that keeps clear of the other arm's
+    moves for the most of ``placements`` (:meth:`_HandOff.placements` of ``script``: a
+    look-ahead over the other arm's grasps across the grid; without them the first it
+    reaches); its TCP now where it reaches none."""
     T = scene.tcp_pose(arm)
     ws = scene.workcell.workspace
     c, half = np.asarray(ws.center, float), np.asarray(ws.size, float) / 2
@@ -120,16 +128,29 @@ def waiting_pose(scene: Scene, arm: str) -> np.ndarray:
     if np.any(np.abs(rel) >= half):
         return T
     # the smallest s >= 0 with rel + s u on the rectangle's boundary
-    s = min(float((np.sign(u[i]) * half[i] - rel[i]) / u[i]) for i in range(2) if abs(u[i]) > 1e-9)
-    out = T.copy()
-    out[:2, 3] += s * u
+    edge = min(float((np.sign(u[i]) * half[i] - rel[i]) / u[i]) for i in range(2) if abs(u[i]) > 1e-9)
+    n_out, n_in = int(round(WAIT_BEYOND / WAIT_STEP)), int(edge // WAIT_STEP)
+    steps = [edge + j * WAIT_STEP for j in range(n_out + 1)] + [edge - j * WAIT_STEP for j in range(1, n_in + 1)]
     check = _HandOff.of(scene)
-    res = check.solver.solve(Arm(arm), out, check.home[Arm(arm)])
-    for a in (Arm.LEFT, Arm.RIGHT):
-        check.world.set_gripper(a, 0.0)
-    if not res.success or not check.world.is_free({Arm(arm): np.asarray(res.q, float)}):
-        return T
-    return out
+    best, best_n = T, -1
+    for rise in WAIT_RISES:
+        for d in steps:
+            out = T.copy()
+            out[:2, 3] += d * u
+            out[2, 3] += rise
+            res = check.solver.solve(Arm(arm), out, check.home[Arm(arm)])
+            for a in (Arm.LEFT, Arm.RIGHT):
+                check.world.set_gripper(a, 0.0)
+            if not res.success or not check.world.is_free({Arm(arm): np.asarray(res.q, float)}):
+                continue
+            if placements is None or script is None:
+                return out
+            n = check.clear_of(placements, script, Arm(arm), np.asarray(res.q, float))
+            if n == len(placements):
+                return out
+            if n > best_n:
+                best, best_n = out, n
+    return best
 
 
 class _HandOff:
@@ -155,14 +176,77 @@ class _HandOff:
             cls._cache[key] = cls(scene)
         return cls._cache[key]
 
-    def feasible(self, script: Script, first: int) -> bool:
+    def placements(self, scene: Scene, task: Task, script: Script, first: int, name: str) -> list[list[dict[Arm, np.ndarray]]]:
+        """Joints of both arms at keyposes 0 to ``first - 1`` of ``script`` (IK from home, each
+        solution nearest the last) with the keyposes anchored to object ``name`` moved to each
+        cell centre of the task's grid (:meth:`~bidemosyn.twin.grid.Grid.centres`), as the
+        oracle re-targets them; one list per cell the arms reach throughout."""
+        obj = next(o for o in task.objects if o.name == name)
+        T_obj = scene.object_pose(name)
+        out = []
+        for c in task.grid.centres(scene.workcell.workspace, obj.side):
+            shift = make_T(p=[c[0] - T_obj[0, 3], c[1] - T_obj[1, 3], 0.0])
+            q, path = dict(self.home), []
+            for k, an in zip(script.keyposes[:first], script.anchors[:first]):
+                for side, arm in enumerate((Arm.LEFT, Arm.RIGHT)):
+                    T = k.arm(arm.value).T_world_tcp
+                    res = self.solver.solve(arm, shift @ T if an[side] == ("object", name) else T, q[arm])
+                    if not res.success:
+                        break
+                    q[arm] = np.asarray(res.q, float)
+                else:
+                    path.append(dict(q))
+                    continue
+                break
+            if len(path) == first:
+                out.append(path)
+        return out
+
+    @staticmethod
+    def arrivals(placements: list[list[dict[Arm, np.ndarray]]]) -> list[dict[Arm, np.ndarray]]:
+        """The last joints of each of ``placements`` (:meth:`placements`), one per branch
+        (``SAME_BRANCH_RAD``): the configurations, an arm of more than six joints in several
+        IK branches, that the arms may arrive in at the hand-off."""
+        out: list[dict[Arm, np.ndarray]] = []
+        for path in placements:
+            q = path[-1]
+            if not any(all(np.max(np.abs(q[a] - o[a])) < SAME_BRANCH_RAD for a in q) for o in out):
+                out.append(q)
+        return out
+
+    def clear_of(self, placements: list[list[dict[Arm, np.ndarray]]], script: Script, arm: Arm, q_arm: np.ndarray) -> int:
+        """How many of ``placements`` keep clear of ``arm`` held at ``q_arm``: the other arm's
+        straight joint moves between their keyposes (ends and ``SEGMENT_SAMPLES`` points
+        between, grippers as ``script``'s keypose before left them) meet neither ``arm`` nor
+        the table."""
+        other, n = arm.other, 0
+        for path in placements:
+            ok = True
+            for i in range(1, len(path)):
+                for a in (Arm.LEFT, Arm.RIGHT):
+                    self.world.set_gripper(a, float(script.keyposes[i - 1].arm(a.value).gripper))
+                q0, q1 = path[i - 1][other], path[i][other]
+                if not all(self.world.is_free({other: q0 + s * (q1 - q0), arm: q_arm})
+                           for s in np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2)):
+                    ok = False
+                    break
+            n += ok
+        for a in (Arm.LEFT, Arm.RIGHT):
+            self.world.set_gripper(a, 0.0)
+        return n
+
+    def feasible(self, script: Script, first: int, arrival: dict[Arm, np.ndarray] | None = None) -> bool:
         """True when both arms reach keyposes ``first`` on of ``script`` (IK from home through
-        every keypose before them) and, from keypose ``first`` on, the robot stays clear of
-        itself, the other arm and the table along each straight joint move into a keypose
-        (its ends and ``SEGMENT_SAMPLES`` points between), with the grippers as the keypose
-        before left them."""
+        every keypose before them, or from ``arrival``: each arm's joints at keypose
+        ``first - 1``) and, from keypose ``first`` on, the robot stays clear of itself, the
+        other arm and the table along each straight joint move into a keypose (its ends and
+        ``SEGMENT_SAMPLES`` points between), with the grippers as the keypose before left
+        them."""
         q = dict(self.home)
         for i, k in enumerate(script.keyposes):
+            if arrival is not None and i < first:
+                q = dict(arrival)
+                continue
             q_prev = dict(q)
             for arm in (Arm.LEFT, Arm.RIGHT):
                 res = self.solver.solve(arm, k.arm(arm.value).T_world_tcp, q[arm])
@@ -190,22 +274,41 @@ def with_cap_at(script: Script, dz: float) -> Script:
     return Script(ks, script.anchors)
 
 
-def hold_point(scene: Scene, build: Callable[[np.ndarray], Script], cap_dz: tuple[float, ...] = (0.0,)) -> np.ndarray:
+def hold_point(scene: Scene, build: Callable[[np.ndarray], Script], cap_dz: tuple[float, ...] = (0.0,),
+               arrivals: list[dict[Arm, np.ndarray]] | None = None) -> np.ndarray:
     """(2,) world x, y of the hold point: ``HOLD_XY`` from the workspace centre on the table
     (:func:`~.poses.at`), or the nearest point of a ``HOLD_STEP`` grid round it (within
     ``HOLD_RANGE``) at which the script ``build(xy)`` passes :meth:`_HandOff.feasible` from
-    the carry on, with the cap at each height of ``cap_dz`` (m, :func:`with_cap_at`);
-    ``HOLD_XY`` when none does."""
+    the carry on, with the cap at each height of ``cap_dz`` (m, :func:`with_cap_at`) and the
+    arms arriving from home or in each configuration of ``arrivals`` (:meth:`_HandOff.arrivals`:
+    a look-ahead over the branches the arms reach the carry in from other placements); where
+    no point passes for every arrival, the nearest that passes for the most; ``HOLD_XY`` when
+    none passes for any."""
     base = at(scene, HOLD_XY)
     check = _HandOff.of(scene)
     n = int(round(HOLD_RANGE / HOLD_STEP))
     offsets = [np.array([i, j], float) * HOLD_STEP for i in range(-n, n + 1) for j in range(-n, n + 1)]
     offsets.sort(key=lambda o: (float(np.hypot(*o)), float(o[0]), float(o[1])))
+    starts = [None] + list(arrivals or [])
+    order, fails = list(range(1, len(starts))), [0] * len(starts)
+    best, best_n = base, 0
     for o in offsets:
         script = build(base + o)
-        if all(check.feasible(with_cap_at(script, dz), FIRST_HOLD_KEYPOSE) for dz in cap_dz):
+        if not all(check.feasible(with_cap_at(script, dz), FIRST_HOLD_KEYPOSE) for dz in cap_dz):
+            continue
+        failed = 0
+        for q in order:  # those that failed before first; stop once it cannot beat the best
+            if not all(check.feasible(with_cap_at(script, dz), FIRST_HOLD_KEYPOSE, starts[q]) for dz in cap_dz):
+                failed += 1
+                fails[q] += 1
+                if len(starts) - failed <= best_n:
+                    break
+        order.sort(key=lambda q: -fails[q])
+        if failed == 0:
             return base + o
-    return base
+        if len(starts) - failed > best_n:
+            best, best_n = base + o, len(starts) - failed
+    return best
 
 
 class Unscrew(Task):
@@ -229,12 +332,17 @@ class Unscrew(Task):
         b = scene.instance("bottle")
         pitch, grasp_z = grasp_pitch(scene, T_b, b)
         gl = left_grasp([T_b[0, 3], T_b[1, 3], scene.workcell.table_height + grasp_z], tip_offset(scene, "left"), pitch)
-        wait = waiting_pose(scene, "right")
+        ready = scene.tcp_pose("right")
+        check = _HandOff.of(scene)
+        draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready)
+        placements = check.placements(scene, self, draft, FIRST_HOLD_KEYPOSE, "bottle")
+        wait = waiting_pose(scene, "right", placements, draft)
         build = lambda xy: self._script(scene, T_b, b, gl, xy, wait)  # noqa: E731
         # the hand-off must also fit the other instances, whose caps sit higher or lower in the hand
         cap_dz = tuple(sorted({0.0} | {float(cap_seat(fitted_instances(self, scene.workcell, {"bottle": n})["bottle"])[2]
                                               - cap_seat(b)[2]) for n in self.objects[0].id}))
-        return build(hold_point(scene, build, cap_dz))
+        arrivals = check.arrivals(check.placements(scene, self, build(at(scene, HOLD_XY)), FIRST_HOLD_KEYPOSE, "bottle"))
+        return build(hold_point(scene, build, cap_dz, arrivals))
 
     def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray,
                 wait: np.ndarray) -> Script:
