@@ -27,13 +27,14 @@ from collections.abc import Callable
 import numpy as np
 
 from ...demo import Arm, ArmState, Keypose
-from ...geometry import T_inv, make_T, rot_x, transform_points
+from ...geometry import T_inv, make_T, rot_x, rot_z, transform_points
 from ..grid import Grid
 from ..objects import CAP_GAP, CappedBottle
 from ..scene_model import ObjectPlacement, Scene
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
 from .object_fit import fitted_instances
+from .pouring import first_move_lift
 from .poses import WORLD, at, backed, down, fit_gripper, gripper, hand_low, kp, lifted, palm_points, side, tip_offset
 
 HOLD_XY = np.array([-0.03, -0.02])
@@ -179,28 +180,43 @@ class _HandOff:
     def placements(self, scene: Scene, task: Task, script: Script, first: int, name: str) -> list[list[dict[Arm, np.ndarray]]]:
         """Joints of both arms at keyposes 0 to ``first - 1`` of ``script`` (IK from home, each
         solution nearest the last) with the keyposes anchored to object ``name`` moved to each
-        cell centre of the task's grid (:meth:`~bidemosyn.twin.grid.Grid.centres`), as the
-        oracle re-targets them; one list per cell the arms reach throughout."""
+        cell centre of the task's grid (:meth:`~bidemosyn.twin.grid.Grid.centres`) and turned
+        about its axis by the first of the oracle's yaws (:func:`~bidemosyn.twin.oracle.symmetry_yaws`)
+        at which the arms reach every keypose clear of themselves, as the oracle re-targets
+        them; one list per cell where some yaw does."""
+        from ..oracle import symmetry_yaws
+
         obj = next(o for o in task.objects if o.name == name)
         T_obj = scene.object_pose(name)
+        yaws = symmetry_yaws(scene.instance(name), scene.workcell.arms[obj.arm.value].gripper_max_opening)
         out = []
         for c in task.grid.centres(scene.workcell.workspace, obj.side):
-            shift = make_T(p=[c[0] - T_obj[0, 3], c[1] - T_obj[1, 3], 0.0])
-            q, path = dict(self.home), []
-            for k, an in zip(script.keyposes[:first], script.anchors[:first]):
-                for side, arm in enumerate((Arm.LEFT, Arm.RIGHT)):
-                    T = k.arm(arm.value).T_world_tcp
-                    res = self.solver.solve(arm, shift @ T if an[side] == ("object", name) else T, q[arm])
-                    if not res.success:
-                        break
-                    q[arm] = np.asarray(res.q, float)
-                else:
-                    path.append(dict(q))
-                    continue
-                break
-            if len(path) == first:
-                out.append(path)
+            for deg in yaws:
+                T_moved = make_T(T_obj[:3, :3] @ rot_z(np.deg2rad(deg)), [c[0], c[1], T_obj[2, 3]])
+                path = self._follow(script, first, T_moved @ T_inv(T_obj), name)
+                if path is not None:
+                    out.append(path)
+                    break
         return out
+
+    def _follow(self, script: Script, first: int, T_shift: np.ndarray, name: str) -> list[dict[Arm, np.ndarray]] | None:
+        """Both arms' joints through keyposes 0 to ``first - 1`` of ``script`` with those
+        anchored to ``name`` moved by ``T_shift`` (4, 4, world), each clear of the robot itself
+        with the grippers as the keypose before left them; None where one is out of reach or
+        collides."""
+        q, path = dict(self.home), []
+        for i, (k, an) in enumerate(zip(script.keyposes[:first], script.anchors[:first])):
+            for j, arm in enumerate((Arm.LEFT, Arm.RIGHT)):
+                T = k.arm(arm.value).T_world_tcp
+                res = self.solver.solve(arm, T_shift @ T if an[j] == ("object", name) else T, q[arm])
+                if not res.success:
+                    return None
+                q[arm] = np.asarray(res.q, float)
+                self.world.set_gripper(arm, float(script.keyposes[max(i - 1, 0)].arm(arm.value).gripper))
+            if not self.world.is_free(q):
+                return None
+            path.append(dict(q))
+        return path
 
     @staticmethod
     def arrivals(placements: list[list[dict[Arm, np.ndarray]]]) -> list[dict[Arm, np.ndarray]]:
@@ -235,13 +251,16 @@ class _HandOff:
             self.world.set_gripper(a, 0.0)
         return n
 
-    def feasible(self, script: Script, first: int, arrival: dict[Arm, np.ndarray] | None = None) -> bool:
+    def feasible(self, script: Script, first: int, arrival: dict[Arm, np.ndarray] | None = None,
+                 scene: Scene | None = None) -> bool:
         """True when both arms reach keyposes ``first`` on of ``script`` (IK from home through
         every keypose before them, or from ``arrival``: each arm's joints at keypose
         ``first - 1``) and, from keypose ``first`` on, the robot stays clear of itself, the
         other arm and the table along each straight joint move into a keypose (its ends and
         ``SEGMENT_SAMPLES`` points between), with the grippers as the keypose before left
-        them."""
+        them. With ``scene`` each move's goal is the twin executor's
+        (:func:`~bidemosyn.twin.executor.choose_branches`: another IK branch where the nearest
+        one's move collides or jumps), so the check follows the branches the executor takes."""
         q = dict(self.home)
         for i, k in enumerate(script.keyposes):
             if arrival is not None and i < first:
@@ -255,6 +274,13 @@ class _HandOff:
                 q[arm] = np.asarray(res.q, float)
             if i < first:
                 continue
+            if scene is not None:
+                from ..executor import ExecutorConfig, choose_branches
+
+                grip = {a.value: int(script.keyposes[i - 1].arm(a.value).gripper) for a in q}
+                goal = choose_branches(scene, {a.value: q_prev[a] for a in q}, {a.value: q[a] for a in q},
+                                       {a.value: k.arm(a.value).T_world_tcp for a in q}, grip, ExecutorConfig())
+                q = {a: np.asarray(goal[a.value], float) for a in q}
             for arm in (Arm.LEFT, Arm.RIGHT):  # the gripper changes once the keypose is reached
                 self.world.set_gripper(arm, float(script.keyposes[i - 1].arm(arm.value).gripper))
             for s in np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 2):  # from the keypose before, its gripper changed
@@ -298,7 +324,7 @@ def hold_point(scene: Scene, build: Callable[[np.ndarray], Script], cap_dz: tupl
             continue
         failed = 0
         for q in order:  # those that failed before first; stop once it cannot beat the best
-            if not all(check.feasible(with_cap_at(script, dz), FIRST_HOLD_KEYPOSE, starts[q]) for dz in cap_dz):
+            if not all(check.feasible(with_cap_at(script, dz), FIRST_HOLD_KEYPOSE, starts[q], scene) for dz in cap_dz):
                 failed += 1
                 fails[q] += 1
                 if len(starts) - failed <= best_n:
@@ -335,9 +361,11 @@ class Unscrew(Task):
         ready = scene.tcp_pose("right")
         check = _HandOff.of(scene)
         draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready)
+        first_lift = first_move_lift(scene, self, draft, "left")  # the move from home clears the bottle
+        draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready, first_lift)
         placements = check.placements(scene, self, draft, FIRST_HOLD_KEYPOSE, "bottle")
         wait = waiting_pose(scene, "right", placements, draft)
-        build = lambda xy: self._script(scene, T_b, b, gl, xy, wait)  # noqa: E731
+        build = lambda xy: self._script(scene, T_b, b, gl, xy, wait, first_lift)  # noqa: E731
         # the hand-off must also fit the other instances, whose caps sit higher or lower in the hand
         cap_dz = tuple(sorted({0.0} | {float(cap_seat(fitted_instances(self, scene.workcell, {"bottle": n})["bottle"])[2]
                                               - cap_seat(b)[2]) for n in self.objects[0].id}))
@@ -345,9 +373,10 @@ class Unscrew(Task):
         return build(hold_point(scene, build, cap_dz, arrivals))
 
     def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray,
-                wait: np.ndarray) -> Script:
-        """The demo with the left grasp ``gl`` (4, 4), the bottle held at ``hold_xy`` (2,) and the
-        right arm waiting at ``wait`` (4, 4, its own tool frame) until the hand-off."""
+                wait: np.ndarray, first_lift: float = 0.0) -> Script:
+        """The demo with the left grasp ``gl`` (4, 4), the bottle held at ``hold_xy`` (2,), the
+        right arm waiting at ``wait`` (4, 4, its own tool frame) until the hand-off and the left
+        arm's first keypose ``first_lift`` (m) higher (:func:`~.pouring.first_move_lift`)."""
         # the bottle at the hold point: same height above the table as now, plus HOLD_LIFT
         B_hold = make_T(T_b[:3, :3], [hold_xy[0], hold_xy[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ T_inv(T_b) @ gl
@@ -362,7 +391,7 @@ class Unscrew(Task):
             ks.append(kp(t, left, lg, right, rg))
             an.append((la, ra))
 
-        add(0.0, lifted(backed(gl, 0.12), 0.12), 0, ready, 0, obj, WORLD)
+        add(0.0, lifted(backed(gl, 0.12), 0.12 + first_lift), 0, ready, 0, obj, WORLD)
         add(1.5, lifted(backed(gl, 0.07), 0.03), 0, ready, 0, obj, WORLD)
         add(2.0, backed(gl, 0.03), 0, ready, 0, obj, WORLD)
         add(2.5, gl, 0, ready, 0, obj, WORLD)
