@@ -15,10 +15,19 @@ from bidemosyn.workcell import load_workcell
 
 
 def test_pad_force_holds_the_payload_with_the_safety_factor() -> None:
-    g = GripForce(payload=0.4, accel=2.0, safety_factor=1.5)
+    g = GripForce(payload=0.4, accel=2.0, safety_factor=1.5, twist_torque=0.0)
     mu = 0.8
     # two pads of friction mu carry safety_factor x the payload's weight plus its inertia
     assert 2 * mu * g.pad_force(mu) == pytest.approx(1.5 * 0.4 * (GRAVITY + 2.0))
+
+
+def test_pad_force_also_carries_the_twist_torque() -> None:
+    mu, still = 1.3, GripForce(twist_torque=0.0)
+    g = GripForce(twist_torque=0.06, twist_radius=0.02)
+    # the torque pulls at the pads with 0.06 / 0.02 = 3 N, carried on top of the payload
+    assert 2 * mu * (g.pad_force(mu) - still.pad_force(mu)) == pytest.approx(g.safety_factor * 3.0)
+    assert GripForce(twist_radius=0.01).pad_force(mu) > GripForce().pad_force(mu)  # a thinner object needs more
+    assert GripForce().pad_force(mu) == pytest.approx(20.93, abs=0.01)  # the defaults (docs/robots.md)
 
 
 def test_grip_section_errors_name_the_field(tmp_path: Path) -> None:
@@ -28,6 +37,9 @@ def test_grip_section_errors_name_the_field(tmp_path: Path) -> None:
         GripForce.from_document({"safety_factor": 0}, tmp_path)
     with pytest.raises(InputError, match="grip"):
         GripForce.from_document({"weight": 1.0}, tmp_path)
+    assert GripForce.from_document({"twist_torque": 0}, tmp_path).twist_torque == 0.0
+    with pytest.raises(InputError, match="grip.twist_radius"):
+        GripForce.from_document({"twist_radius": 0}, tmp_path)
 
 
 def _held_box_drop(wc, mass: float) -> float:
@@ -68,6 +80,7 @@ def test_a_generated_gripper_holds_its_payload_and_not_much_more(panda_workcell:
     grip = GripForce()
     # soft contacts creep a few mm under load (1.8 mm for 0.1 kg, 5 mm for 1 kg in 1 s)
     assert _held_box_drop(wc, grip.payload) < 0.01, "the payload should stay in the closed fingers"
-    # friction can carry safety_factor x (g + accel) / g x the payload against gravity alone
-    limit = grip.safety_factor * grip.payload * (GRAVITY + grip.accel) / GRAVITY
+    # friction can carry safety_factor x (payload (g + accel) + twist_torque / twist_radius) / g
+    # kg against gravity alone
+    limit = grip.safety_factor * (grip.payload * (GRAVITY + grip.accel) + grip.twist_torque / grip.twist_radius) / GRAVITY
     assert _held_box_drop(wc, 2 * limit) > 0.02, "twice what friction can carry should slide out"

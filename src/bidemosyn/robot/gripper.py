@@ -17,7 +17,7 @@ The workcell names the finger joints as ``gripper_joints``; :mod:`.loading` then
 0..1 gripper actuator on their tendon. Pads: friction 1.3, condim 6, as the twin's.
 
 :class:`GripForce` sizes the squeeze of every generated gripper actuator (this gripper's and
-a URDF's fingers alike) from a payload, the pads' friction and a safety factor.
+a URDF's fingers alike) from a payload, a twist torque, the pads' friction and a safety factor.
 """
 
 from __future__ import annotations
@@ -35,26 +35,38 @@ GRAVITY = 9.81  # m/s^2
 @dataclass(frozen=True)
 class GripForce:
     """The squeeze of a generated gripper: the normal force per pad that holds ``payload``
-    by friction alone while the arm accelerates it, with a margin.
+    by friction alone while the arm accelerates it and the other hand twists a part of it
+    (a cap off a held bottle), with a margin.
 
-    ``pad_force(mu) = safety_factor * payload * (g + accel) / (2 mu)`` (N per pad, two pads).
-    A workcell file overrides the defaults with ``grip: {payload: kg, accel: m/s^2,
-    safety_factor: x}``. A squeeze far above it makes things worse, not safer: soft contacts
-    sink in with force over stiffness, and on short pads (the Panda's 18 mm fingertips) a
-    60 N squeeze at the handle of a 0.12 kg mug gave penetration spikes of 3 mm and
-    5 kN that kicked the mug 7 deg in the hand."""
+    ``pad_force(mu) = safety_factor * (payload * (g + accel) + twist_torque / twist_radius) / (2 mu)``
+    (N per pad, two pads): the pads' friction ``2 mu N`` carries the weight and inertia and,
+    on top (a conservative sum of two perpendicular loads), the tangential force with which a
+    torque ``twist_torque`` about the held object's axis pulls at pads ``twist_radius`` from
+    it. A workcell file overrides the defaults with ``grip: {payload: kg, accel: m/s^2,
+    safety_factor: x, twist_torque: N m, twist_radius: m}``. A squeeze far above it makes
+    things worse, not safer: soft contacts sink in with force over stiffness, and on short
+    pads (the Panda's 18 mm fingertips) a 60 N squeeze at the handle of a 0.12 kg mug gave
+    penetration spikes of 3 mm and 5 kN that kicked the mug 7 deg in the hand."""
 
     payload: float = 1.0
     """kg: the heaviest object a gripper is meant to lift (the twin's objects weigh <= 0.2 kg)."""
     accel: float = 5.0
     """m/s^2 that the arm adds to gravity on a held object (start and stop of a move)."""
     safety_factor: float = 3.0
-    """friction needed x this = friction available (with the defaults 17.1 N per pad; at 2,
-    11.4 N, Baxter's pinched marker failed one more plugpen scene of 10)."""
+    """friction needed x this = friction available (with the defaults 20.9 N per pad; at 2
+    without the twist term, 11.4 N, Baxter's pinched marker failed one more plugpen scene of 10)."""
+    twist_torque: float = 0.05
+    """N m about a held object's axis that the grip resists while the other hand twists a
+    part of it: a cap on its thread (the twin's thread has 0.03 N m of dry friction and
+    0.01 N m s/rad of damping, 0.05 N m at a twist of 2 rad/s)."""
+    twist_radius: float = 0.015
+    """m from the twisted object's axis to the pads: the smallest radius the torque acts at
+    (a 30 mm bottle, the narrowest the twin's unscrew bottles are)."""
 
     def pad_force(self, friction: float) -> float:
         """N of normal force per pad for a pad friction coefficient ``friction``."""
-        return self.safety_factor * self.payload * (GRAVITY + self.accel) / (2.0 * friction)
+        load = self.payload * (GRAVITY + self.accel) + self.twist_torque / self.twist_radius
+        return self.safety_factor * load / (2.0 * friction)
 
     @classmethod
     def from_document(cls, doc: Any, where: Any) -> "GripForce":
@@ -71,7 +83,7 @@ class GripForce:
                 values[k] = float(v)
             except (TypeError, ValueError):
                 values[k] = -1.0
-            if not values[k] > 0 and not (k == "accel" and values[k] == 0):
+            if not values[k] > 0 and not (k in ("accel", "twist_torque") and values[k] == 0):
                 raise InputError(f"expected a positive number, got {v!r}", where, f"grip.{k}")
         return cls(**values)
 

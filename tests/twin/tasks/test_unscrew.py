@@ -86,3 +86,42 @@ def test_ur5_right_arm_waits_on_the_workspace_edge(builtin_scene):
     ws = scene.workcell.workspace
     assert T[0, 3] == pytest.approx(ws.center[0] + ws.size[0] / 2)
     assert np.allclose(T[:3, :3], scene.tcp_pose("right")[:3, :3]) and T[2, 3] == scene.tcp_pose("right")[2, 3]
+
+
+def test_placements_follow_the_grasp_over_the_grid(make_scene):
+    scene, task = make_scene("unscrew"), get_task("unscrew")
+    script = task.script(scene)
+    check = U._HandOff.of(scene)
+    paths = check.placements(scene, task, script, U.FIRST_HOLD_KEYPOSE, "bottle")
+    assert len(paths) == task.grid.cells  # the primary reaches every cell
+    assert all(len(p) == U.FIRST_HOLD_KEYPOSE for p in paths)
+    # the left TCP at the grasp follows the cell centre; the right arm waits where it is
+    centres = task.grid.centres(scene.workcell.workspace, "all")
+    robot = check.solver.robot
+    grasp = [robot.fk(U.Arm.LEFT, p[3][U.Arm.LEFT])[:2, 3] for p in paths]
+    T_b = scene.object_pose("bottle")
+    d0 = script.keyposes[3].left.T_world_tcp[:2, 3] - T_b[:2, 3]
+    assert np.allclose(np.linalg.norm(np.array(grasp) - centres, axis=1), np.linalg.norm(d0), atol=2e-3)
+    arrivals = check.arrivals(paths)
+    assert 1 <= len(arrivals) <= len(paths)
+    for i, a in enumerate(arrivals):
+        for b in arrivals[i + 1:]:
+            assert any(np.max(np.abs(a[s] - b[s])) >= U.SAME_BRANCH_RAD for s in a)
+    assert all(check.feasible(script, U.FIRST_HOLD_KEYPOSE, a, scene) for a in arrivals)  # the primary's hold fits all
+
+
+def test_aloha_right_arm_waits_beyond_the_workspace_edge(builtin_scene):
+    scene, task = builtin_scene("unscrew", "aloha"), get_task("unscrew")
+    check = U._HandOff.of(scene)
+    script = task.script(scene)
+    ws = scene.workcell.workspace
+    edge = ws.center[0] + ws.size[0] / 2
+    home = scene.tcp_pose("right")
+    assert home[0, 3] < edge  # ALOHA's right arm is at home inside the workspace
+    # the edge point itself is out of its reach clear of itself; a step beyond it is not
+    assert np.array_equal(U.waiting_pose(scene, "right"), U.waiting_pose(scene, "right", [], script))
+    wait = script.keyposes[0].right.T_world_tcp
+    assert wait[0, 3] > edge and np.allclose(wait[:3, :3], home[:3, :3])
+    paths = check.placements(scene, task, script, U.FIRST_HOLD_KEYPOSE, "bottle")
+    q_wait = check.solver.solve(U.Arm.RIGHT, wait, check.home[U.Arm.RIGHT]).q
+    assert check.clear_of(paths, script, U.Arm.RIGHT, np.asarray(q_wait)) == len(paths) > 0
