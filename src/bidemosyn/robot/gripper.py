@@ -60,8 +60,8 @@ class GripForce:
     part of it: a cap on its thread (the twin's thread has 0.03 N m of dry friction and
     0.01 N m s/rad of damping, 0.05 N m at a twist of 2 rad/s)."""
     twist_radius: float = 0.015
-    """m from the twisted object's axis to the pads: the smallest radius the torque acts at
-    (a 30 mm bottle, the narrowest the twin's unscrew bottles are)."""
+    """m from the twisted object's axis to the pads: about the radius of the twin's caps (14
+    to 16 mm), which the twisting hand grips; the held bottles are wider."""
 
     def pad_force(self, friction: float) -> float:
         """N of normal force per pad for a pad friction coefficient ``friction``."""
