@@ -27,3 +27,29 @@ def test_the_grasp_reach_follows_the_gripper_size(name):
     else:
         assert grasp_reach(robot, Arm.LEFT) == pytest.approx(0.75 * 0.0542 / 2, abs=5e-4)
     assert grasp_reach(scaled_robot(robot, 0.6), Arm.LEFT) == pytest.approx(0.6 * grasp_reach(robot, Arm.LEFT), rel=1e-6)
+
+
+def test_the_first_move_from_the_start_joints_is_checked():
+    """The straight joint move from home to keypose 0, which the robot makes before the
+    episode's path begins: free in an empty scene, the first colliding pair where an
+    obstacle stands halfway along it."""
+    import numpy as np
+
+    from bidemosyn.demo import ARMS, Arm
+    from bidemosyn.geometry import make_T
+    from bidemosyn.robot import RobotModel
+    from bidemosyn.validate.trajectory import TrajectoryChecker
+
+    robot = RobotModel.from_workcell("primary")
+    checker = TrajectoryChecker(robot)
+    world, validator = checker._world(("post",), ())
+    home = {a: robot.home(a) for a in ARMS}
+    goal = {**home, Arm.LEFT: home[Arm.LEFT] + np.array([0.6, 0.3, -0.3, 0.2, 0.0, 0.0])[: robot.arms[Arm.LEFT].n]}
+    x0 = validator.space.join(goal)
+    world.set_box("post", make_T(p=[0, 0, -10.0]), [0.01] * 3)
+    assert checker._first_move_collision(x0, validator, None) is None
+    mid = validator.space.split((validator.space.join(home) + x0) / 2)
+    p_mid = robot.fk(Arm.LEFT, mid[Arm.LEFT])[:3, 3]
+    world.set_box("post", make_T(p=p_mid), [0.03] * 3)
+    hit = checker._first_move_collision(x0, validator, None)
+    assert hit is not None and "post" in hit and any(n.startswith("left_") for n in hit), hit

@@ -195,6 +195,11 @@ class TrajectoryChecker:
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
             if k == 0 and validator.valid(x0):  # the robot moves straight from its start joints
                 x0 = _or(self._first_move_branch(keyposes, joints, validator, q_start), x0)
+                hit = self._first_move_collision(x0, validator, q_start)
+                if hit is not None:
+                    return _fail(keyposes, "collision", "first-move", f"start -> keypose 0: {'-'.join(hit)}",
+                                 0, _arm_of([hit]), "the straight joint move from the start joints collides "
+                                 "on every IK branch of keypose 0 that keeps the approach")
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             # the grasp contacts of the motion itself: only where the TCP moves straight
@@ -224,6 +229,19 @@ class TrajectoryChecker:
             for i, kp in enumerate(keyposes)
         ]
         return Validated(True, with_joints, dense, dense_grip, planned, "", "", "")
+
+    def _first_move_collision(self, x0: np.ndarray, validator, q_start) -> tuple[str, str] | None:
+        """The first colliding pair on the straight joint move from the start joints
+        (``q_start``, default home) to the stacked keypose-0 configuration ``x0``, which the
+        robot makes before the episode's path begins; None when the move is free."""
+        space = validator.space
+        start = {a: (np.asarray(q_start[a.value], float) if q_start else self.robot.home(a)) for a in ARMS}
+        path = interpolate(space.join(start), x0, validator.planner.resolution)
+        i = first_invalid(path, validator.valid)
+        if i < 0:
+            return None
+        rep = validator.world.check(space.split(path[i]))
+        return rep.pairs[0] if rep.pairs else ("tilt-limit", "")
 
     def _first_move_branch(self, keyposes, joints, validator, q_start) -> np.ndarray | None:
         """The straight joint move from the start joints (``q_start``, default home) to keypose
