@@ -114,3 +114,26 @@ def test_a_colliding_goal_gives_way_to_a_free_solution_of_the_same_pose(builtin_
     assert world.is_free({Arm.LEFT: chosen["left"], Arm.RIGHT: chosen["right"]})
     assert np.allclose(robot.fk("left", chosen["left"]), T, atol=1e-3)
     assert np.array_equal(chosen["right"], start["right"])
+
+
+def test_the_first_branch_is_chosen_for_the_keyposes_that_follow(builtin_scene):
+    """ALOHA's ViperX holding a horizontal pinch: the pose beside the mug (``later``) has one
+    IK solution within the wrist's limits, and the first pose's solution nearest home lies on
+    the other wrist branch, so the nearest chain turns the wrist through a half turn with the
+    bottle in the hand. The first keypose's other branch, reached by a free move from home,
+    takes its place: the chain through the later pose then turns no joint past
+    ``branch_jump``."""
+    from bidemosyn.twin.executor import branch_ahead, chain_jumps
+
+    scene = builtin_scene("pouring", "aloha")
+    cfg, robot = ExecutorConfig(), ik_solver(scene).robot
+    start = _start(scene)
+    first = robot.fk("left", np.array([-0.13, 0.5, 0.21, -1.66, -1.67, 0.86]))
+    later = robot.fk("left", np.array([-0.43, 0.77, -0.05, 1.28, 1.89, -2.34]))
+    kps = [_both(scene, first, scene.tcp_pose("right")), _both(scene, later, scene.tcp_pose("right"), 1, 0)]
+    goal = {a: solve_ik(scene, a, kps[0].arm(a).T_world_tcp, start[a]).q for a in start}
+    assert chain_jumps(scene, "left", goal["left"], [later], cfg.branch_jump)[0] == 1  # the nearest flips the wrist
+    chosen = branch_ahead(scene, start, goal, kps, {"left": 0, "right": 0}, cfg)
+    assert chain_jumps(scene, "left", chosen["left"], [later], cfg.branch_jump)[0] == 0
+    assert np.allclose(robot.fk("left", chosen["left"]), first, atol=1e-3)
+    assert np.array_equal(chosen["right"], goal["right"])

@@ -225,6 +225,75 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     return goal
 
 
+def chain_jumps(scene: Scene, arm: str, q0: np.ndarray, targets: Sequence[np.ndarray], jump: float) -> tuple[int, float]:
+    """How a straight-joint chain from ``q0`` (n,) through ``targets`` (T_world_tcp (4, 4) each,
+    IK nearest the previous joints) fares: (the moves that change branch, turning two or more
+    joints farther than ``jump`` rad (a wrist flip turns the forearm, the wrist and the tool
+    roll together; a task's twist turns the last joint alone), or that have no IK solution,
+    counted; total joint travel, rad, max-norm)."""
+    n, total, q = 0, 0.0, np.asarray(q0, float)
+    for T in targets:
+        ik = solve_ik(scene, arm, T, q)
+        if not ik.ok:
+            n += 1
+            continue
+        step = float(np.max(np.abs(ik.q - q)))
+        n += int(np.count_nonzero(np.abs(ik.q - q) > jump)) >= 2
+        total += step
+        q = ik.q
+    return n, total
+
+
+def branch_ahead(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, np.ndarray], keyposes: Sequence[Keypose],
+                 grip: dict[str, int], config: ExecutorConfig) -> dict[str, np.ndarray]:
+    """The goal joints {arm: (n,)} of the first keypose of ``keyposes``, chosen for what follows.
+
+    A 6-joint arm can hold a pose on two wrist branches, and a later keypose may be reachable
+    on one only (a wrist joint at its limit): the nearest solution there flips the wrist
+    through a half turn on a straight joint move with an object in the hand. Where the chain
+    of nearest solutions from ``goal`` through the later keyposes (:func:`chain_jumps`) changes
+    branch on some move (joints turning farther than ``config.branch_jump``), the arm's other solutions of the
+    first keypose (up to ``config.branch_alternatives``) are tried; one whose straight move
+    from ``start`` keeps the robot clear of itself, the table and the task objects
+    (:class:`~.clearance.ObjectClearance`) and whose chain has fewer
+    such moves replaces it (the fewest, then the least joint travel). Else ``goal`` stays."""
+    world, robot = collision_world(scene), ik_solver(scene).robot
+    res = check_resolution(robot)
+    goal = dict(goal)
+    for a in goal:
+        ahead = [kp.arm(a).T_world_tcp for kp in keyposes[1:]]
+        best = (*chain_jumps(scene, a, goal[a], ahead, config.branch_jump), goal[a])
+        if best[0] == 0:
+            continue
+        for b in goal:
+            world.set_gripper(Arm(b), float(grip[b]))
+        idx, tried, objects = scene.arms[a], [goal[a]], None
+
+        def new_and_free(q: np.ndarray) -> bool:
+            return (all(np.abs(q - t).max() >= SAME_BRANCH for t in tried)
+                    and world.is_free({Arm(b): (q if b == a else goal[b]) for b in goal}))
+
+        for _ in range(config.branch_alternatives):
+            r = _branch_solver(scene).solve(Arm(a), keyposes[0].arm(a).T_world_tcp, start[a], is_free=new_and_free)
+            if not r.success:
+                break
+            q = np.asarray(r.q, float)
+            tried.append(q)
+            if np.any(q < idx.lower - 1e-6) or np.any(q > idx.upper + 1e-6):
+                continue
+            if first_invalid(interpolate(start[a], q, res), lambda x: world.is_free({Arm(a): x})) >= 0:
+                continue
+            if objects is None:
+                objects = ObjectClearance(scene, robot, exclude="")
+            if not objects.segment_clear(a, start[a], q, grip[a], max(1, int(np.ceil(np.abs(q - start[a]).max() / res)))):
+                continue
+            n, total = chain_jumps(scene, a, q, ahead, config.branch_jump)
+            if (n, total) < best[:2]:
+                best = (n, total, q)
+        goal[a] = best[2]
+    return goal
+
+
 def execute(
     scene: Scene,
     keyposes: Sequence[Keypose],
@@ -282,6 +351,8 @@ def execute(
         has_via = via is not None and k < len(via) and via[k] is not None and len(via[k])
         if not own_joints and not has_via:  # a validated dataset keeps its own branches
             goal = choose_branches(scene, q_cmd, goal, {a: kp.arm(a).T_world_tcp for a in arms}, grip, cfg)
+            if k == 0:
+                goal = branch_ahead(scene, q_cmd, goal, keyposes, grip, cfg)
         path = _polyline(q_cmd, goal, arms, via[k] if via is not None and k < len(via) else None)
         steps = np.max(np.abs(np.diff(path, axis=0)), axis=1) if len(path) > 1 else np.zeros(1)
         arc = np.concatenate([[0.0], np.cumsum(steps)])
