@@ -225,12 +225,15 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     return goal
 
 
-def chain_jumps(scene: Scene, arm: str, q0: np.ndarray, targets: Sequence[np.ndarray], jump: float) -> tuple[int, float]:
+def chain_jumps(scene: Scene, arm: str, q0: np.ndarray, targets: Sequence[np.ndarray], jump: float,
+                is_free: Callable[[np.ndarray], bool] | None = None) -> tuple[int, float]:
     """How a straight-joint chain from ``q0`` (n,) through ``targets`` (T_world_tcp (4, 4) each,
     IK nearest the previous joints) fares: (the moves that change branch, turning two or more
     joints farther than ``jump`` rad (a wrist flip turns the forearm, the wrist and the tool
     roll together; a task's twist turns the last joint alone), or that have no IK solution,
-    counted; total joint travel, rad, max-norm)."""
+    counted, and with ``is_free`` (joints (n,) -> bool) the moves whose straight joint line
+    (checked every :func:`~bidemosyn.robot.path.check_resolution` rad) leaves it; total joint
+    travel, rad, max-norm)."""
     n, total, q = 0, 0.0, np.asarray(q0, float)
     for T in targets:
         ik = solve_ik(scene, arm, T, q)
@@ -238,7 +241,8 @@ def chain_jumps(scene: Scene, arm: str, q0: np.ndarray, targets: Sequence[np.nda
             n += 1
             continue
         step = float(np.max(np.abs(ik.q - q)))
-        n += int(np.count_nonzero(np.abs(ik.q - q) > jump)) >= 2
+        n += int(np.count_nonzero(np.abs(ik.q - q) > jump)) >= 2 or (
+            is_free is not None and first_invalid(interpolate(q, ik.q, check_resolution(ik_solver(scene).robot)), is_free) >= 0)
         total += step
         q = ik.q
     return n, total
@@ -256,17 +260,23 @@ def branch_ahead(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, np.
     first keypose (up to ``config.branch_alternatives``) are tried; one whose straight move
     from ``start`` keeps the robot clear of itself, the table and the task objects
     (:class:`~.clearance.ObjectClearance`) and whose chain has fewer
-    such moves replaces it (the fewest, then the least joint travel). Else ``goal`` stays."""
+    such moves, counting those whose straight line meets the robot itself or the table (with
+    the grippers as they are at the start), replaces it (the fewest, then the least joint
+    travel). Else ``goal`` stays."""
     world, robot = collision_world(scene), ik_solver(scene).robot
     res = check_resolution(robot)
     goal = dict(goal)
     for a in goal:
         ahead = [kp.arm(a).T_world_tcp for kp in keyposes[1:]]
-        best = (*chain_jumps(scene, a, goal[a], ahead, config.branch_jump), goal[a])
-        if best[0] == 0:
+        if chain_jumps(scene, a, goal[a], ahead, config.branch_jump)[0] == 0:
             continue
         for b in goal:
             world.set_gripper(Arm(b), float(grip[b]))
+
+        def arm_free(q: np.ndarray, a: str = a) -> bool:
+            return world.is_free({Arm(a): q})
+
+        best = (*chain_jumps(scene, a, goal[a], ahead, config.branch_jump, arm_free), goal[a])
         idx, tried, objects = scene.arms[a], [goal[a]], None
 
         def new_and_free(q: np.ndarray) -> bool:
@@ -287,7 +297,7 @@ def branch_ahead(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, np.
                 objects = ObjectClearance(scene, robot, exclude="")
             if not objects.segment_clear(a, start[a], q, grip[a], max(1, int(np.ceil(np.abs(q - start[a]).max() / res)))):
                 continue
-            n, total = chain_jumps(scene, a, q, ahead, config.branch_jump)
+            n, total = chain_jumps(scene, a, q, ahead, config.branch_jump, arm_free)
             if (n, total) < best[:2]:
                 best = (n, total, q)
         goal[a] = best[2]
