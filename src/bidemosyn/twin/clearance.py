@@ -19,7 +19,7 @@ import numpy as np
 from ..demo import Arm
 from ..robot.collision import CollisionWorld
 from ..robot.obstacles import Obstacle
-from .scene import Scene
+from .scene_model import Scene
 
 SEGMENT_STEPS = 8   # joint-space samples per keypose segment (the executor moves in straight joint lines)
 _CORNERS = np.array(list(itertools.product((-1, 1), repeat=3)), float)

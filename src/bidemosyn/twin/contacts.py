@@ -15,7 +15,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from .scene import Scene
+from .scene_model import Scene
 from ..errors import ConfigError
 
 

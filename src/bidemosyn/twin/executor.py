@@ -26,7 +26,7 @@ from ..robot.model import RobotModel
 from ..robot.path import check_resolution, first_invalid, interpolate
 from .clearance import ObjectClearance
 from .contacts import CollisionLimits, ContactClassifier
-from .scene import Scene
+from .scene_model import Scene
 from ..errors import ConfigError
 
 

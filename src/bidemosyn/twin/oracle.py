@@ -23,6 +23,7 @@ from .clearance import ObjectClearance
 from .executor import ExecutionResult, collision_world, execute, ik_solver
 from .sampler import SceneSpec
 from .scene import Scene, build_scene
+from .symmetry import SYMMETRY_YAWS_DEG, symmetry_yaws
 from .tasks import get_task
 from .tasks.base import Anchor, Script, Task
 
@@ -43,7 +44,6 @@ def demo_reference(task_name: str, platform: str = "primary") -> DemoReference:
     return DemoReference(task.script(scene), {n: scene.object_pose(n) for n in scene.objects}, scene.instances)
 
 
-SYMMETRY_YAWS_DEG = (0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0, 120.0, -120.0, 180.0)
 
 
 def retarget(task: Task, ref: DemoReference, scene: Scene) -> list[Keypose]:
@@ -96,21 +96,6 @@ def _feasible_yaw(task: Task, ref: DemoReference, scene: Scene, name: str) -> fl
         if ok:
             return float(np.deg2rad(deg))
     return 0.0
-
-
-def symmetry_yaws(instance: Any, opening: float, margin: float = 0.002) -> tuple[float, ...]:
-    """The candidate yaws (deg) of ``SYMMETRY_YAWS_DEG`` for an axial instance: all of them
-    when its cross-section, turned any way, fits between fingers opened ``opening`` (m) with
-    ``margin`` to spare (round ones, and polygons whose circumradius fits); else only the
-    multiples of 360/sides, which map the polygon onto itself (a square bottle turned by
-    30 deg spans its diagonal, wider than the open gripper)."""
-    sides = int(getattr(instance, "sides", 0) or 0)
-    if sides == 0:
-        return SYMMETRY_YAWS_DEG
-    circumradius = min(instance.size[:2]) / 2 / np.cos(np.pi / sides)
-    if circumradius + margin <= opening / 2:
-        return SYMMETRY_YAWS_DEG
-    return tuple(d for d in SYMMETRY_YAWS_DEG if abs(d * sides / 360 - round(d * sides / 360)) < 1e-9)
 
 
 def task_anchor(name: str) -> Any:

@@ -184,7 +184,7 @@ class _HandOff:
         about its axis by the first of the oracle's yaws (:func:`~bidemosyn.twin.oracle.symmetry_yaws`)
         at which the arms reach every keypose clear of themselves, as the oracle re-targets
         them; one list per cell where some yaw does."""
-        from ..oracle import symmetry_yaws
+        from ..symmetry import symmetry_yaws
 
         obj = next(o for o in task.objects if o.name == name)
         T_obj = scene.object_pose(name)
