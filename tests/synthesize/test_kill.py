@@ -145,6 +145,8 @@ def test_kill_nine_at_ten_moments_then_resume(pouring6, tmp_path, seed):
         outcomes.append((moment, "worker killed" if killed_worker else proc.returncode))
         if moment in ("shard_rename", "torn_line", "format_swap", "report"):
             assert proc.returncode == -signal.SIGKILL, f"{moment}: the moment was not reached:\n{err}"
+        elif killed_worker and proc.returncode == 0:  # killed after its last task: the run is whole
+            assert sorted(r["capture"] for r in _lines(out)) == names, (moment, "a capture was lost", err)
         elif killed_worker:  # the parent notices, keeps what is done and says to resume
             assert proc.returncode == 2 and "--resume" in err, (moment, proc.returncode, err)
         else:
