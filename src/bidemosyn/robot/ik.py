@@ -35,6 +35,8 @@ SINGULAR_MARGIN = 1e-3
 smallest singular value at least ``(1 + SINGULAR_MARGIN)`` times the threshold, far beyond
 the rounding of either computation, so it never decides otherwise than the SVD."""
 REASONS = ("ok", "unreachable", "joint-limit", "singular", "collision")
+SAME_BRANCH = 1e-2  # rad: IK solutions closer than this in every joint are the same one (joint space: scale-free)
+BRANCH_SEEDS = 32  # IK seeds searched for another branch of a pose (the reference, home, fixed random ones)
 
 
 class IKResult(NamedTuple):
@@ -428,3 +430,21 @@ def _columns(adr: np.ndarray) -> slice | np.ndarray:
     if len(adr) and np.all(np.diff(adr) == 1):
         return slice(int(adr[0]), int(adr[-1]) + 1)
     return adr
+
+
+def other_solutions(solver: "IKSolver", arm: Arm, T_world_tcp: np.ndarray, q_ref: np.ndarray,
+                    known: list[np.ndarray], count: int, is_free: Callable[[np.ndarray], bool]) -> Iterator[np.ndarray]:
+    """Up to ``count`` more IK solutions (n,) of ``T_world_tcp`` (4, 4), one per search of
+    ``solver`` (its seed order from ``q_ref``): each passes ``is_free`` (joints -> bool) and
+    lies :data:`SAME_BRANCH` or more from every solution in ``known``, to which it is then
+    appended (so the next search finds yet another branch). Stops at a search that finds none."""
+    def new_and_free(q: np.ndarray) -> bool:
+        return all(np.abs(q - t).max() >= SAME_BRANCH for t in known) and is_free(q)
+
+    for _ in range(count):
+        res = solver.solve(arm, T_world_tcp, q_ref, is_free=new_and_free)
+        if not res.success:
+            return
+        q = np.asarray(res.q, float)
+        known.append(q)
+        yield q

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..demo import Arm, Keypose
 from ..robot.collision import CollisionWorld
-from ..robot.ik import IKConfig, IKSolver
+from ..robot.ik import BRANCH_SEEDS, SAME_BRANCH, IKConfig, IKSolver, other_solutions
 from ..robot.model import RobotModel
 from ..robot.path import check_resolution, first_invalid, interpolate
 from .clearance import ObjectClearance
@@ -101,8 +101,6 @@ class ArmIK(NamedTuple):
 _SOLVERS: dict[str, Any] = {}
 _BRANCH_SOLVERS: dict[str, Any] = {}
 _WORLDS: dict[str, Any] = {}
-BRANCH_SEEDS = 32  # IK seeds searched for another branch (the reference, home, fixed random ones)
-SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one
 
 
 def ik_solver(scene: Scene) -> Any:
@@ -183,27 +181,16 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
     for a in sorted(movers, key=lambda b: -travel(goal[b], b)):  # the arm that moves most first
         idx = scene.arms[a]
         nearest = goal[a]
-        tried = [goal[a]]
         cands = []
         for ref in (start[a], robot.home(Arm(a))):
             r = ik_solver(scene).solve(Arm(a), targets[a], ref)
             if r.success:
                 cands.append(np.asarray(r.q, float))
-
-        def new(q: np.ndarray) -> bool:
-            return all(np.abs(q - t).max() >= SAME_BRANCH for t in tried + cands)
-
-        def new_and_free(q: np.ndarray) -> bool:  # a goal that collides can have no free move
-            return new(q) and world.is_free({Arm(b): (q if b == a else goal[b]) for b in arms})
-
-        for _ in range(config.branch_alternatives):
-            r = solver.solve(Arm(a), targets[a], start[a], is_free=new_and_free)
-            if not r.success:
-                break
-            cands.append(np.asarray(r.q, float))
+        cands += list(other_solutions(solver, Arm(a), targets[a], start[a], [nearest, *cands], config.branch_alternatives,
+                                      _ends_free(world, a, goal)))  # a goal that collides can have no free move
         best = None
         for q in sorted(cands, key=lambda c: travel(c, a)):
-            if np.any(q < idx.lower - 1e-6) or np.any(q > idx.upper + 1e-6):
+            if not _within_limits(idx, q):
                 continue
             if travel(q, a) >= travel(goal[a], a) and free(goal):
                 continue
@@ -211,11 +198,8 @@ def choose_branches(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, 
                 continue
             if objects is None:
                 objects = ObjectClearance(scene, robot, exclude="")
-
-            def clear(qa: np.ndarray) -> bool:
-                return objects.segment_clear(a, start[a], qa, grip[a], max(1, int(np.ceil(travel(qa, a) / res))))
-
-            if clear(q) or not clear(nearest):
+            if _clear_of_objects(objects, a, start[a], q, grip[a], res) or not _clear_of_objects(
+                    objects, a, start[a], nearest, grip[a], res):
                 best = q
                 break
         if best is not None:
@@ -277,31 +261,39 @@ def branch_ahead(scene: Scene, start: dict[str, np.ndarray], goal: dict[str, np.
             return world.is_free({Arm(a): q})
 
         best = (*chain_jumps(scene, a, goal[a], ahead, config.branch_jump, arm_free), goal[a])
-        idx, tried, objects = scene.arms[a], [goal[a]], None
-
-        def new_and_free(q: np.ndarray) -> bool:
-            return (all(np.abs(q - t).max() >= SAME_BRANCH for t in tried)
-                    and world.is_free({Arm(b): (q if b == a else goal[b]) for b in goal}))
-
-        for _ in range(config.branch_alternatives):
-            r = _branch_solver(scene).solve(Arm(a), keyposes[0].arm(a).T_world_tcp, start[a], is_free=new_and_free)
-            if not r.success:
-                break
-            q = np.asarray(r.q, float)
-            tried.append(q)
-            if np.any(q < idx.lower - 1e-6) or np.any(q > idx.upper + 1e-6):
+        idx, objects = scene.arms[a], None
+        for q in other_solutions(_branch_solver(scene), Arm(a), keyposes[0].arm(a).T_world_tcp, start[a], [goal[a]],
+                                 config.branch_alternatives, _ends_free(world, a, goal)):
+            if not _within_limits(idx, q):
                 continue
-            if first_invalid(interpolate(start[a], q, res), lambda x: world.is_free({Arm(a): x})) >= 0:
+            if first_invalid(interpolate(start[a], q, res), arm_free) >= 0:
                 continue
             if objects is None:
                 objects = ObjectClearance(scene, robot, exclude="")
-            if not objects.segment_clear(a, start[a], q, grip[a], max(1, int(np.ceil(np.abs(q - start[a]).max() / res)))):
+            if not _clear_of_objects(objects, a, start[a], q, grip[a], res):
                 continue
             n, total = chain_jumps(scene, a, q, ahead, config.branch_jump, arm_free)
             if (n, total) < best[:2]:
                 best = (n, total, q)
         goal[a] = best[2]
     return goal
+
+
+def _ends_free(world: CollisionWorld, arm: str, goal: dict[str, np.ndarray]) -> Callable[[np.ndarray], bool]:
+    """Whether ``arm`` at joints q, the other arms at their ``goal``, is clear of the robot
+    itself and the table."""
+    return lambda q: world.is_free({Arm(b): (q if b == arm else goal[b]) for b in goal})
+
+
+def _within_limits(idx: Any, q: np.ndarray) -> bool:
+    """``q`` (n,) inside the arm's joint limits (``idx.lower``, ``idx.upper``), to 1e-6."""
+    return not (np.any(q < idx.lower - 1e-6) or np.any(q > idx.upper + 1e-6))
+
+
+def _clear_of_objects(objects: ObjectClearance, arm: str, q0: np.ndarray, q1: np.ndarray, grip: int, res: float) -> bool:
+    """The straight joint move ``q0`` -> ``q1`` keeps ``arm`` clear of the task objects,
+    checked every ``res`` rad of the largest joint's travel."""
+    return objects.segment_clear(arm, q0, q1, grip, max(1, int(np.ceil(np.abs(q1 - q0).max() / res))))
 
 
 def execute(

@@ -22,12 +22,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..demo import ARMS, Arm, Keypose
-from ..robot.ik import IKResult
+from ..robot.ik import SAME_BRANCH, IKResult, other_solutions
 from ..robot.path import RESOLUTION, first_invalid, interpolate
 from ..robot.regions import gripper_size
 
 BRANCH_ALTERNATIVES = 6  # other IK solutions tried per moving arm
-SAME_BRANCH = 1e-2  # rad: solutions closer than this in every joint are the same one (joint space: scale-free)
 
 
 def motion_deviation(q: np.ndarray, q_prev: np.ndarray, demo_motion: np.ndarray) -> float:
@@ -80,24 +79,16 @@ def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.nd
     for a in ARMS:
         if stands_still(keyposes, k + 1, a):
             continue
-        tried = [base[a.value]]
 
         def stacked(q: np.ndarray, a: Arm = a) -> np.ndarray:
             return space.join({b: (q if b == a else base[b.value]) for b in ARMS})
 
-        def new_and_free(q: np.ndarray) -> bool:
-            return all(np.abs(q - t).max() >= SAME_BRANCH for t in tried) and validator.valid(stacked(q))
-
-        for _ in range(BRANCH_ALTERNATIVES):
-            res = checker.branch_ik.solve(a, keyposes[k + 1].arm(a).T_world_tcp, q_ref=joints[k][a.value],
-                                          is_free=new_and_free)
-            if not res.success:
-                break
-            tried.append(res.q)
-            x1 = stacked(res.q)
+        for q in other_solutions(checker.branch_ik, a, keyposes[k + 1].arm(a).T_world_tcp, joints[k][a.value],
+                                 [base[a.value]], BRANCH_ALTERNATIVES, lambda q: validator.valid(stacked(q))):
+            x1 = stacked(q)
             if first_invalid(interpolate(x0, x1, validator.planner.resolution), validator.valid) < 0:
                 before = list(joints)
-                joints[k + 1] = {**base, a.value: res.q}
+                joints[k + 1] = {**base, a.value: q}
                 checker.resolve_from(keyposes, joints, k + 1)
                 if approach_stays(checker.robot, keyposes, joints, k + 1, a):
                     return x1

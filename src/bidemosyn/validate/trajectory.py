@@ -24,7 +24,7 @@ from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv, make_T
 from ..robot.collision import CollisionWorld
-from ..robot.ik import IKConfig, IKSolver
+from ..robot.ik import BRANCH_SEEDS, IKConfig, IKSolver
 from ..robot.ik_cache import CachedIK
 from ..robot.obstacles import Obstacle
 from ..robot.path import check_resolution, first_invalid, interpolate
@@ -42,7 +42,6 @@ JOINT_SPEED = 1.0  # rad/s: timing of the dense trajectory (joint space; it time
 PLAN_CHECKS = 6000  # validity checks per blocked segment: a load-independent, repeatable budget
 PLAN_TIMEOUT = 5.0  # s: only a guard; the check budget ends planning first
 DENSE_DT = 0.05  # s
-BRANCH_SEEDS = 32  # IK seeds searched for a collision-free branch when the continuous one collides
 
 
 class Validated(NamedTuple):
@@ -193,13 +192,14 @@ class TrajectoryChecker:
             x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             if k == 0 and not validator.valid(x0):  # another IK branch may be free
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
-            if k == 0 and validator.valid(x0):  # the robot moves straight from its start joints
-                x0 = _or(self._first_move_branch(keyposes, joints, validator, q_start), x0)
-                hit = self._first_move_collision(x0, validator, q_start)
-                if hit is not None:
+            if k == 0 and validator.valid(x0) and (hit := self._first_move_collision(x0, validator, q_start)):
+                # the robot moves straight from its start joints: another IK branch may free that move
+                x0b = self._first_move_branch(keyposes, joints, validator, q_start)
+                if x0b is None:
                     return _fail(keyposes, "collision", "first-move", f"start -> keypose 0: {'-'.join(hit)}",
                                  0, _arm_of([hit]), "the straight joint move from the start joints collides "
                                  "on every IK branch of keypose 0 that keeps the approach")
+                x0 = x0b
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             # the grasp contacts of the motion itself: only where the TCP moves straight
@@ -234,14 +234,16 @@ class TrajectoryChecker:
         """The first colliding pair on the straight joint move from the start joints
         (``q_start``, default home) to the stacked keypose-0 configuration ``x0``, which the
         robot makes before the episode's path begins; None when the move is free."""
-        space = validator.space
-        start = {a: (np.asarray(q_start[a.value], float) if q_start else self.robot.home(a)) for a in ARMS}
-        path = interpolate(space.join(start), x0, validator.planner.resolution)
+        path = interpolate(validator.space.join(self._start_joints(q_start)), x0, validator.planner.resolution)
         i = first_invalid(path, validator.valid)
         if i < 0:
             return None
-        rep = validator.world.check(space.split(path[i]))
+        rep = validator.world.check(validator.space.split(path[i]))
         return rep.pairs[0] if rep.pairs else ("tilt-limit", "")
+
+    def _start_joints(self, q_start: Mapping[str, np.ndarray] | None) -> dict[Arm, np.ndarray]:
+        """{arm: (n,)} the joints the robot starts from: ``q_start``, default home."""
+        return {a: (np.asarray(q_start[a.value], float) if q_start else self.robot.home(a)) for a in ARMS}
 
     def _first_move_branch(self, keyposes, joints, validator, q_start) -> np.ndarray | None:
         """The straight joint move from the start joints (``q_start``, default home) to keypose
@@ -251,7 +253,7 @@ class TrajectoryChecker:
         from it (:meth:`resolve_from`). Updates ``joints`` in place and returns the stacked
         keypose-0 configuration; None when the move is free already or no branch frees it."""
         space = validator.space
-        start = {a: (np.asarray(q_start[a.value], float) if q_start else self.robot.home(a)) for a in ARMS}
+        start = self._start_joints(q_start)
         xs = space.join(start)
         res_rad = validator.planner.resolution
         q = {a.value: np.asarray(joints[0][a.value]) for a in ARMS}
