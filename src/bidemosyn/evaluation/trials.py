@@ -22,7 +22,6 @@ from ..synthesize.pipeline import object_cloud
 from ..synthesize.run import build_synthesizer
 from ..twin.executor import execute
 from ..twin.oracle import demo_reference, retarget
-from ..twin.render import render_capture
 from ..twin.sampler import sample_scenes
 from ..twin.scene import build_scene
 from ..twin.sensors import SensorModel, sense_capture
@@ -108,7 +107,7 @@ def run_trials(task_name: str, predictor: Predictor, *, trials: int, split: str,
         scene = build_scene(task, spec.instances, spec.placement, platform=platform)
         truth = {n: scene.object_pose(n) for n in scene.objects}
         meta = spec.meta(task, platform, seed)
-        capture = render_capture(scene, meta) if sensor is None else sense_capture(scene, sensor, meta)
+        capture = sense_capture(scene, sensor, meta)
         start = Keypose(0.0, *(ArmState(scene.tcp_pose(a.value), 0, scene.joints(a.value)) for a in ARMS))
         try:
             est = perceive(capture, specs, "classic", workcell=wc, seed=seed)

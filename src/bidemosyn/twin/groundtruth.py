@@ -15,7 +15,6 @@ from ..readers import read_json, write_json_atomic
 from ..capture import save_capture
 from ..errors import InputError
 from ..geometry import T_to_pose7
-from .render import render_capture
 from .scene import ObjectPlacement, Scene
 from .sensors import SensorModel, sense_capture
 
@@ -34,7 +33,7 @@ def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any],
     """Render the scene and write a complete twin capture dir (with ``gt.json``). With a
     ``sensor`` the capture is what that model records (:func:`~.sensors.sense_capture`, the
     model and its parameters in ``meta.json``); without one, the clean render."""
-    capture = render_capture(scene, meta) if sensor is None else sense_capture(scene, sensor, meta)
+    capture = sense_capture(scene, sensor, meta)
     d = save_capture(capture, directory)
     write_json_atomic(d / "gt.json", ground_truth(scene))
     return d

@@ -15,13 +15,16 @@ if TYPE_CHECKING:
     from ..scene_model import Scene
 
 
-def sense_capture(scene: "Scene", sensor: SensorModel, meta: dict[str, Any] | None = None) -> Capture:
+def sense_capture(scene: "Scene", sensor: SensorModel | None, meta: dict[str, Any] | None = None) -> Capture:
     """A :class:`Capture` of the scene as it is now through ``sensor``, seeded by
-    :func:`~.base.seed_from_meta` (the meta's scene ``seed`` and ``index``)."""
+    :func:`~.base.seed_from_meta` (the meta's scene ``seed`` and ``index``); with no sensor,
+    the clean render (:func:`~..render.render_capture`, no ``meta["sensor"]``)."""
     import mujoco
 
-    from ..render import camera_model
+    from ..render import camera_model, render_capture
 
+    if sensor is None:
+        return render_capture(scene, meta)
     meta = dict(meta or {})
     seed = seed_from_meta(meta)
     mujoco.mj_forward(scene.model, scene.data)
