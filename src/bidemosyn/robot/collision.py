@@ -235,21 +235,21 @@ class CollisionWorld:
         n = self.data.ncon
         if n == 0:
             return True
-        g = self.data.contact.geom[:n]
-        ok = self._allowed_mat[g[:, 0], g[:, 1]]
+        ok = self._allowed_rows(n)
         if ok.all():
             return True
-        if self._touch_mat is not None:
-            ok |= self._touches_table(g, n)
-            if ok.all():
-                return True
         regions = self._regions_now
         return bool(regions) and all(regions.allows(self.model, self.data, int(i)) for i in np.flatnonzero(~ok))
 
-    def _touches_table(self, g: np.ndarray, n: int) -> np.ndarray:
-        """(n,) bool: the contacts ``g`` (n, 2) of a carried object with the table that are
-        no deeper than ``place_depth``."""
-        return self._touch_mat[g[:, 0], g[:, 1]] & (self.data.contact.dist[:n] >= -self._place_depth)
+    def _allowed_rows(self, n: int) -> np.ndarray:
+        """(n,) bool: the last check's first ``n`` contacts that the allowed pairs' table
+        allows, or that are a carried object's touch of the table no deeper than
+        ``place_depth`` (contact regions not consulted)."""
+        g = self.data.contact.geom[:n]
+        ok = self._allowed_mat[g[:, 0], g[:, 1]]
+        if self._touch_mat is not None and not ok.all():
+            ok |= self._touch_mat[g[:, 0], g[:, 1]] & (self.data.contact.dist[:n] >= -self._place_depth)
+        return ok
 
     def check(self, q: dict[Arm, np.ndarray]) -> CollisionReport:
         """Like :meth:`is_free`, naming the colliding body pairs."""
@@ -319,11 +319,7 @@ class CollisionWorld:
         n = d.ncon
         if n == 0:
             return []
-        g = d.contact.geom[:n]
-        ok = self._allowed_mat[g[:, 0], g[:, 1]]
-        if self._touch_mat is not None:
-            ok = ok | self._touches_table(g, n)
-        return [int(i) for i in np.flatnonzero(~ok) if not self._regions_now.allows(m, d, int(i))]
+        return [int(i) for i in np.flatnonzero(~self._allowed_rows(n)) if not self._regions_now.allows(m, d, int(i))]
 
     def _collide(self) -> None:
         """Kinematics (carried objects placed with their grippers) and contacts at the qpos."""
@@ -349,7 +345,7 @@ class CollisionWorld:
         return [carry_view(self.model, self.data, a, self.robot.arms[a].tcp_site, self._obj_qadr[held[0]], held[1])
                 for a, held in self.attached.items() if held is not None]
 
-    def _table_touch_table(self, carried: frozenset[str]) -> np.ndarray | None:
+    def _carried_table_pairs(self, carried: frozenset[str]) -> np.ndarray | None:
         """(ngeom, ngeom) bool, read-only: the geom pairs of a ``carried`` object and the
         table, whose contacts count up to ``place_depth``; None when nothing is carried."""
         if not carried:
@@ -438,7 +434,7 @@ class CollisionWorld:
         for a, held in self.attached.items():
             if held is not None:
                 allowed |= {frozenset((self._obj_body[held[0]], b)) for b in self._gripper_bodies[a]}
-        self._touch_mat = self._table_touch_table(frozenset(h[0] for h in self.attached.values() if h is not None))
+        self._touch_mat = self._carried_table_pairs(frozenset(h[0] for h in self.attached.values() if h is not None))
         key = frozenset(allowed)
         mat = self._allowed_mats.get(key)
         if mat is None:  # a validation meets the same few contact rules again and again
