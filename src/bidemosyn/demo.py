@@ -81,6 +81,10 @@ class Keypose:
     right: ArmState
 
     def arm(self, arm: Arm | str) -> ArmState:
+        if arm is Arm.LEFT:  # the members first: this runs hundreds of times per capture
+            return self.left
+        if arm is Arm.RIGHT:
+            return self.right
         return self.left if Arm(arm) is Arm.LEFT else self.right
 
 

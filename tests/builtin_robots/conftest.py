@@ -50,9 +50,11 @@ def assert_check_figures(name: str) -> None:
     """The robot check protocol on a small sample meets its targets (timings loosely: the
     machine is shared)."""
     from bidemosyn.robot.check import run_check
+    from bidemosyn.robot.workspace_reach import ReachConfig
 
     load_or_skip(name)
-    r = run_check(name, samples=40, seed=0)
+    r = run_check(name, samples=40, seed=0, reach=ReachConfig(spacing_m=0.1))
     assert r.ik_success >= 0.99
+    assert r.reach.either_share == 1.0 and all(a.own_half_share == 1.0 for a in r.reach.arms.values())
     assert r.n_plan >= 3 and r.plan_success >= 0.9
     assert r.ik_ms_median < 5 and r.plan_ms_median < 1000

@@ -20,6 +20,7 @@ def register(app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print only the JSON figures on stdout."),
     ) -> None:
         """Measure IK success and speed, trajectory validation and planning times (the ``robot check`` protocol)."""
+        import numpy as np
         from rich.progress import Progress
 
         from ..robot.check import run_check
@@ -47,4 +48,16 @@ def register(app: typer.Typer) -> None:
         table.add_row("validation median (8 keyposes)", f"{report.validate_ms_median:.2f} ms", str(report.n_validate), "<= 10 ms")
         table.add_row("planning median (blocked)", f"{report.plan_ms_median:.1f} ms", str(report.n_plan), "<= 100 ms")
         table.add_row("planning success", f"{report.plan_success:.1%}", str(report.n_plan), "")
+        if report.reach is not None:
+            for arm, r in report.reach.arms.items():
+                table.add_row(f"{arm.value} arm: own half of the workspace reached top-down", f"{r.own_half_share:.0%}",
+                              str(len(r.points_xy)), "100%")
+            table.add_row("workspace reached by either arm", f"{report.reach.either_share:.0%}", "", "100%")
         Console().print(table)
+        for arm, r in (report.reach.arms.items() if report.reach is not None else ()):
+            box = r.missed_box()
+            if box is not None:
+                lo, hi = np.round(box[0], 3).tolist(), np.round(box[1], 3).tolist()
+                err_console.print(f"warning: the {arm.value} arm misses {1 - r.own_half_share:.0%} of its own half of the "
+                                  f"workspace top-down (missed points within x, y {lo} .. {hi}); objects placed there "
+                                  "are out of its reach: shrink or move workcell.yaml's 'workspace', or move the arm")

@@ -8,6 +8,7 @@ Public API::
     world = CollisionWorld(robot, [Obstacle.box("mug", T_world_mug, half)])
     out = TrajectoryValidator(world).validate(waypoints)  # straight checks, RRT-Connect if blocked
     hook = make_collision_free_hook(workcell)            # for bidemosyn.deconstruct
+    reach = workspace_reach(robot, world)                # WorkspaceReach: each arm's half, top-down
 """
 
 from .check import CheckReport, run_check
@@ -19,9 +20,11 @@ from .obstacles import Obstacle
 from .path import RESOLUTION, DualArmSpace, interpolate
 from .plan import PlannerConfig, PlanResult, plan
 from .validate import SegmentResult, TrajectoryValidator, ValidationResult
+from .workspace_reach import ArmReach, ReachConfig, WorkspaceReach, down_pose, workspace_reach
 
 __all__ = [
-    "RESOLUTION", "REASONS", "ArmModel", "CheckReport", "CollisionReport", "CollisionWorld", "DualArmSpace",
-    "IKConfig", "IKResult", "IKSolver", "Obstacle", "PlanResult", "PlannerConfig", "RobotModel", "SegmentResult",
-    "TrajectoryValidator", "ValidationResult", "interpolate", "make_collision_free_hook", "plan", "run_check",
+    "RESOLUTION", "REASONS", "ArmModel", "ArmReach", "CheckReport", "CollisionReport", "CollisionWorld", "DualArmSpace",
+    "IKConfig", "IKResult", "IKSolver", "Obstacle", "PlanResult", "PlannerConfig", "ReachConfig", "RobotModel", "SegmentResult",
+    "TrajectoryValidator", "ValidationResult", "WorkspaceReach", "down_pose", "interpolate", "make_collision_free_hook",
+    "plan", "run_check", "workspace_reach",
 ]

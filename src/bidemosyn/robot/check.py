@@ -7,6 +7,8 @@
   segment is free; the figure is the time of one full validation at the fixed resolution.
 * Planning: instances of the named blocked scenes (``scenes.BLOCKED_SCENES``) for both arms;
   the figure is the time of one RRT-Connect plan with shortcutting.
+* Workspace reach: the share of its own half of the workspace each arm reaches top-down,
+  and of the whole workspace some arm reaches (:mod:`.workspace_reach`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from .model import RobotModel
 from .plan import plan
 from .scenes import BLOCKED_SCENES, blocked_scene, tcp_walk
 from .validate import TrajectoryValidator
+from .workspace_reach import ReachConfig, WorkspaceReach, workspace_reach
 
 POS_TOL, ROT_TOL = 1e-3, np.deg2rad(0.5)
 
@@ -41,24 +44,30 @@ class CheckReport(NamedTuple):
     n_validate: int
     n_plan: int
     plan_success: float
+    reach: WorkspaceReach | None = None  # None when not probed
 
-    def summary(self) -> dict[str, float | None]:
+    def summary(self) -> dict[str, float | dict[str, float] | None]:
         """The figures of the CLI's JSON output (``plan_success``: share of blocked scenes
-        planned); a median of no measured case is None (JSON null), never NaN."""
+        planned; ``workspace_reach``: :meth:`~.workspace_reach.WorkspaceReach.summary`); a median of
+        no measured case is None (JSON null), never NaN."""
         figures = {"ik_success": self.ik_success, "ik_ms_median": self.ik_ms_median,
                    "validate_ms_median": self.validate_ms_median, "plan_ms_median": self.plan_ms_median,
                    "plan_success": self.plan_success}
-        return {k: (round(v, 4) if np.isfinite(v) else None) for k, v in figures.items()}
+        out: dict = {k: (round(v, 4) if np.isfinite(v) else None) for k, v in figures.items()}
+        if self.reach is not None:
+            out["workspace_reach"] = self.reach.summary()
+        return out
 
 
 Progress = Callable[[str, int, int], None]
 
 
 def run_check(
-    workcell: Workcell | str | Path | RobotModel, samples: int = 200, seed: int = 0, progress: Progress | None = None
+    workcell: Workcell | str | Path | RobotModel, samples: int = 200, seed: int = 0, progress: Progress | None = None,
+    reach: ReachConfig | None = ReachConfig(),
 ) -> CheckReport:
     """Run the protocol with ``samples`` IK targets (and samples // 10, at least 5,
-    trajectories and blocked scenes)."""
+    trajectories and blocked scenes), and the workspace-reach probe unless ``reach`` is None."""
     robot = workcell if isinstance(workcell, RobotModel) else RobotModel.from_workcell(workcell)
     rng = np.random.default_rng(seed)
     tick = progress or (lambda stage, i, n: None)
@@ -68,6 +77,9 @@ def run_check(
     n_more = max(5, samples // 10)
     val_ms = _validation_figures(robot, ik, world, rng, n_more, tick)
     plan_ms, plan_ok = _planning_figures(robot, ik, rng, n_more, tick)
+    tick("workspace reach", 0, 1)
+    reached = workspace_reach(robot, world, reach) if reach is not None else None
+    tick("workspace reach", 1, 1)
     return CheckReport(
         ik_success=float(np.mean(ok)) if ok else 0.0,
         ik_ms_median=_median(ik_ms),
@@ -77,6 +89,7 @@ def run_check(
         n_validate=len(val_ms),
         n_plan=len(plan_ms),
         plan_success=float(np.mean(plan_ok)) if plan_ok else 0.0,
+        reach=reached,
     )
 
 
