@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import tempfile
 import time
@@ -34,7 +35,7 @@ def run_task(task_name: str, root: Path, count: int | None, split: str, align: b
     from bidemosyn.workcell import load_workcell
 
     task = get_task(task_name)
-    safe = f"{platform}_{task_name}".replace("+", "_")
+    safe = f"{platform_label(platform)}_{task_name}"
     demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}_captures"
     if not demo.exists():
         write_demo(task, demo, platform=platform)
@@ -53,6 +54,13 @@ def run_task(task_name: str, root: Path, count: int | None, split: str, align: b
             "accept_rate": rep["accepted"] / max(rep["captures"], 1), "replayed": replay["episodes"],
             "replay_succeeded": replay["succeeded"], "replay_rate": replay["rate"], "rejected": rep["rejected"],
             "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
+
+
+def platform_label(platform: str) -> str:
+    """A file-name-safe label of the workcell ``platform`` (a name or a workcell.yaml path): its name."""
+    from bidemosyn.workcell import load_workcell
+
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", load_workcell(platform).name)
 
 
 def run_tasks(names: Sequence[str], run: Callable[[str], dict], platform: str = "primary",
@@ -102,7 +110,7 @@ def main() -> None:
                      lambda name: run_task(name, args.root, args.count, args.split, align, args.workers, args.seed,
                                            args.platform),
                      args.platform, lambda row: print(row_line(row, args.split, align), flush=True))
-    (args.root / f"summary_{args.platform}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
+    (args.root / f"summary_{platform_label(args.platform)}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
         json.dumps(rows, indent=1))
     if any(row.get("failed") for row in rows):
         sys.exit(1)
