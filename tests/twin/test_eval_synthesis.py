@@ -48,3 +48,11 @@ def test_programming_errors_still_raise(eval_synthesis):
 
     with pytest.raises(KeyError):
         eval_synthesis.run_tasks(["plugpen"], run)
+
+
+def test_platform_label_of_a_name_and_of_a_workcell_path(eval_synthesis):
+    from bidemosyn.workcell import builtin_workcells
+
+    assert eval_synthesis.platform_label("primary") == "primary"
+    label = eval_synthesis.platform_label(str(builtin_workcells()["humanoid"]))
+    assert label == "humanoid" and "/" not in label
