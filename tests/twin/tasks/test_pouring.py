@@ -185,3 +185,43 @@ def test_the_bottle_turns_with_a_turned_pinch_in_the_demo_and_in_every_sampled_s
     assert turn == pytest.approx(toward - np.pi / 2) and turn != 0.0
     assert scene.placement["bottle"].yaw == pytest.approx(turn) and scene.placement["mug"].yaw == 0.0
     assert all(s.placement["bottle"].yaw == pytest.approx(turn) for s in sample_scenes(task, wc, count=3, seed=0))
+
+
+def test_pitched_turns_only_a_horizontal_approach_down_about_its_tcp():
+    from bidemosyn.geometry import make_T
+    from bidemosyn.twin.tasks.poses import down, side
+    from bidemosyn.twin.tasks.pouring import pitched
+
+    T = side("left", np.array([0.1, 0.2, 0.3]), np.pi / 2)
+    P = pitched(T, 30.0)
+    np.testing.assert_allclose(P[:3, 3], T[:3, 3])
+    np.testing.assert_allclose(P[:3, 2], [0.0, np.cos(np.deg2rad(30.0)), -np.sin(np.deg2rad(30.0))], atol=1e-12)
+    np.testing.assert_allclose(P[:3, 0], T[:3, 0], atol=1e-12)  # the fingers still close across the approach, horizontally
+    assert pitched(T, 0.0) is T
+    top = down("left", np.array([0.0, 0.0, 0.2]))
+    assert pitched(top, 30.0) is top
+    assert pitched(make_T(p=[0.0, 0.0, 0.0]), 30.0)[2, 2] == 1.0  # z up: not horizontal either
+
+
+def test_the_first_keypose_points_down_where_a_horizontal_one_is_blocked(make_scene, builtin_scene):
+    """On the primary the first keypose keeps the reference's horizontal pinch (no cell
+    blocks it). ALOHA's left wrist reaches the horizontal pinch high above the bottle in few
+    cells and its home stands above the bottle: pointed down, the first keypose and the move
+    on to the next are blocked in fewer cells than the horizontal one at its best lift."""
+    from bidemosyn.twin.tasks.pouring import FirstMoveCheck, first_move_lift, first_move_pitch, pitched
+
+    task = get_task("pouring")
+    scene = make_scene("pouring")
+    script = task.script(scene)
+    assert first_move_pitch(scene, task, script, "left", 0.0) == (0.0, 0.0)
+    aloha = builtin_scene("pouring", "aloha")
+    raw = task._fitted(aloha, (0.0, 0.0))
+    lift = first_move_lift(aloha, task, raw, "left")
+    deg, dz = first_move_pitch(aloha, task, raw, "left", lift)
+    assert deg > 0
+    check = FirstMoveCheck(aloha, task, raw, "left")
+    T0 = raw.keyposes[0].left.T_world_tcp
+    assert check.blocked(pitched(T0, deg), dz, then_next=True) < check.blocked(T0, lift, then_next=True)
+    first = task.script(aloha).keyposes[0].left.T_world_tcp
+    assert first[2, 2] == pytest.approx(-np.sin(np.deg2rad(deg)), abs=1e-9)  # the approach points down
+    assert first[2, 3] == pytest.approx(T0[2, 3] + dz, abs=1e-9)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ...demo import Arm
-from ...geometry import T_inv, make_T, rot_y, rot_z, transform_points
+from ...geometry import T_inv, axis_angle_to_R, make_T, rot_y, rot_z, transform_points
 from ...robot.primitives import HANDLE_WIDTH
 from ..grid import Grid
 from ..objects import Bottle, Mug, add_particles, bottle_fill, get_instance
@@ -41,6 +41,7 @@ POUR_FROM = 7      # the keyposes from here on pour (the mug hovers, the bottle 
 FIRST_LIFT = (0.12, 0.10)  # m: each arm's first keypose stands this far above its grasp (left, right)
 FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raised to keep its move clear
 FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
+FIRST_PITCHES_DEG = (15.0, 30.0, 45.0)  # deg a horizontal first keypose may point down where no lift clears every cell
 PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
 
 
@@ -206,16 +207,18 @@ class Pouring(Task):
         (:class:`ArmClearance`; a hand wide along its closing axis), those poses rise."""
         script = self._fitted(scene, (0.0, 0.0))
         lift = tuple(first_move_lift(scene, self, script, arm) for arm in ("left", "right"))
-        return self._fitted(scene, lift) if any(lift) else script
+        pitch, lift_left = first_move_pitch(scene, self, script, "left", lift[0])
+        lift = (lift_left, lift[1])
+        return self._fitted(scene, lift, pitch) if any(lift) or pitch else script
 
-    def _fitted(self, scene: Scene, lift: tuple[float, float]) -> Script:
-        script = self._script(scene, MUG_HOVER, lift)
+    def _fitted(self, scene: Scene, lift: tuple[float, float], pitch: float = 0.0) -> Script:
+        script = self._script(scene, MUG_HOVER, lift, pitch)
         low = min(hand_low(scene, "left", k.left.T_world_tcp) for k in script.keyposes[POUR_FROM:])
         if low < scene.workcell.table_height + HAND_CLEAR:
-            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift)
+            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift, pitch)
         return fit_gripper(scene, script)
 
-    def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0)) -> Script:
+    def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0), pitch: float = 0.0) -> Script:
         mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
         b, m = scene.instance("bottle"), scene.instance("mug")
@@ -251,7 +254,7 @@ class Pouring(Task):
 
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [
-            kp(0.0, lifted(backed(gl, 0.07), FIRST_LIFT[0] + lift[0]), 0, lifted(gr, FIRST_LIFT[1] + lift[1]), 0),
+            kp(0.0, pitched(lifted(backed(gl, 0.07), FIRST_LIFT[0] + lift[0]), pitch), 0, lifted(gr, FIRST_LIFT[1] + lift[1]), 0),
             kp(1.5, lifted(backed(gl, 0.08), 0.02), 0, lifted(gr, 0.06), 0),
             kp(2.0, backed(gl, 0.035), 0, lifted(gr, 0.03), 0),
             kp(2.5, gl, 0, gr, 0),
@@ -319,48 +322,107 @@ def _ik_solver(scene: Scene) -> Any:
     return _SOLVERS[key]
 
 
-def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float:
-    """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which
-    ``arm``'s first keypose of ``script`` must rise so that the straight joint-space move from
-    the arm's home to it (what a position-controlled arm does; the dense path of a dataset
-    starts at that keypose) keeps the arm clear of the table and of its object, a box of the
-    instance's size, with the object and the keypose moved together (Eq. 11) onto every
-    cell centre of the object's side of the grid (IK nearest home, as the executor solves
-    it): the lowest lift that clears every cell, else the lowest that clears the most; 0
-    where the move is clear already."""
-    from ...robot.collision import CollisionWorld
-    from ...robot.obstacles import Obstacle
+class FirstMoveCheck:
+    """The cells of ``arm``'s object side where a first keypose of ``script`` is blocked: with
+    the object (a box of the instance's size) and the keyposes moved together (Eq. 11) onto
+    every cell centre of the object's side of the grid, the keypose has no IK solution
+    nearest home (as the executor solves it), or the straight joint-space move from home to
+    it (what a position-controlled arm does; a dataset's validated path starts at that
+    keypose) touches the table or the box; with ``then_next``, also where the next keypose
+    (IK nearest the first) cannot be reached, or the straight move on to it touches them."""
 
-    obj = next(o for o in task.objects if o.arm.value == arm)
-    half = np.asarray(scene.instance(obj.name).size, float) / 2
-    T_obj = scene.object_pose(obj.name)
-    solver = _ik_solver(scene)
-    world = CollisionWorld(solver.robot, [Obstacle.box(obj.name, T_obj, half)])
-    world.set_gripper(Arm(arm), 0.0)
-    home, T_first = scene.joints(arm), script.keyposes[0].arm(arm).T_world_tcp
-    shifts = [np.array([c[0] - T_obj[0, 3], c[1] - T_obj[1, 3], 0.0])
-              for c in task.grid.centres(scene.workcell.workspace, obj.side)]
-    samples = np.linspace(0.0, 1.0, FIRST_MOVE_SAMPLES + 1)[1:]
+    def __init__(self, scene: Scene, task: Task, script: Script, arm: str):
+        from ...robot.collision import CollisionWorld
+        from ...robot.obstacles import Obstacle
 
-    def hits(q: np.ndarray) -> bool:
-        return any(obj.name in pair or "table" in pair for pair in world.check({Arm(arm): q}).pairs)
+        obj = next(o for o in task.objects if o.arm.value == arm)
+        self.arm, self.name = Arm(arm), obj.name
+        self.half = np.asarray(scene.instance(obj.name).size, float) / 2
+        self.T_obj = scene.object_pose(obj.name)
+        self.solver = _ik_solver(scene)
+        self.world = CollisionWorld(self.solver.robot, [Obstacle.box(obj.name, self.T_obj, self.half)])
+        self.world.set_gripper(self.arm, 0.0)
+        self.home = scene.joints(arm)
+        self.T_next = script.keyposes[1].arm(arm).T_world_tcp
+        self.shifts = [np.array([c[0] - self.T_obj[0, 3], c[1] - self.T_obj[1, 3], 0.0])
+                       for c in task.grid.centres(scene.workcell.workspace, obj.side)]
+        self.samples = np.linspace(0.0, 1.0, FIRST_MOVE_SAMPLES + 1)[1:]
 
-    def blocked(lift: float) -> int:  # the cells whose first move is out of reach or touches the object or the table
+    def _hits(self, q0: np.ndarray, q1: np.ndarray) -> bool:
+        return any(any(self.name in pair or "table" in pair for pair in self.world.check({self.arm: q0 + s * (q1 - q0)}).pairs)
+                   for s in self.samples)
+
+    def blocked(self, T_first: np.ndarray, lift: float, then_next: bool = False) -> int:
+        """How many cells block ``T_first`` (4, 4) raised by ``lift`` m."""
         n = 0
-        for d in shifts:
-            world.set_box(obj.name, make_T(T_obj[:3, :3], T_obj[:3, 3] + d), half)
-            res = solver.solve(arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), home)
+        for d in self.shifts:
+            self.world.set_box(self.name, make_T(self.T_obj[:3, :3], self.T_obj[:3, 3] + d), self.half)
+            res = self.solver.solve(self.arm, make_T(T_first[:3, :3], T_first[:3, 3] + d + [0.0, 0.0, lift]), self.home)
             q = np.asarray(res.q, float)
-            n += not res.success or any(hits(home + s * (q - home)) for s in samples)
+            if not res.success or self._hits(self.home, q):
+                n += 1
+            elif then_next:
+                nxt = self.solver.solve(self.arm, make_T(self.T_next[:3, :3], self.T_next[:3, 3] + d), q)
+                n += not nxt.success or self._hits(q, np.asarray(nxt.q, float))
         return n
 
-    best = (blocked(0.0), 0.0)
-    for lift in np.arange(FIRST_LIFT_STEP, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP):
+
+def _lifts() -> np.ndarray:
+    return np.arange(FIRST_LIFT_STEP, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP)
+
+
+def first_move_lift(scene: Scene, task: Task, script: Script, arm: str) -> float:
+    """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which
+    ``arm``'s first keypose of ``script`` must rise so that it is blocked in no cell of its
+    object's side (:class:`FirstMoveCheck`): the lowest lift that clears every cell, else the
+    lowest that clears the most; 0 where the move is clear already."""
+    check = FirstMoveCheck(scene, task, script, arm)
+    T_first = script.keyposes[0].arm(arm).T_world_tcp
+    best = (check.blocked(T_first, 0.0), 0.0)
+    for lift in _lifts():
         if best[0] == 0:
             break
-        best = min(best, (blocked(float(lift)), float(lift)))
+        best = min(best, (check.blocked(T_first, float(lift)), float(lift)))
     return best[1]
 
+
+def pitched(T_world_tcp: np.ndarray, deg: float) -> np.ndarray:
+    """``T_world_tcp`` (4, 4) with a horizontal approach (TCP z) turned ``deg`` down toward the
+    table, about the horizontal axis across it, at the same TCP point; ``T_world_tcp`` itself
+    at 0 deg or where its approach is not horizontal."""
+    z = T_world_tcp[:3, 2]
+    across = np.cross(z, [0.0, 0.0, 1.0])
+    if not deg or abs(z[2]) > 1e-6 or np.linalg.norm(across) < 1e-9:
+        return T_world_tcp
+    R = axis_angle_to_R(-np.deg2rad(deg) * across / np.linalg.norm(across))
+    return make_T(R @ T_world_tcp[:3, :3], T_world_tcp[:3, 3])
+
+
+def first_move_pitch(scene: Scene, task: Task, script: Script, arm: str, lift: float) -> tuple[float, float]:
+    """(deg, m): how far ``arm``'s first keypose of ``script``, a horizontal approach raised by
+    ``lift`` (:func:`first_move_lift`), points down (:func:`pitched`) and how far it is
+    raised instead, so that it is blocked, together with the move on to the next keypose
+    (:class:`FirstMoveCheck` ``then_next``), in the fewest cells. A 6-joint arm's wrist reaches
+    a horizontal approach only low near its base, and the move from a home above the object
+    down to a low pose sweeps the open fingers through it (ALOHA: the horizontal first
+    keypose is blocked in 9 of 18 cells at its best lift, pointing 45 deg down in 3):
+    of ``FIRST_PITCHES_DEG`` and the lifts of :func:`first_move_lift`, the pair that blocks
+    the fewest cells replaces (0, ``lift``) where it blocks fewer; (0, ``lift``) where that
+    is blocked nowhere or the approach is not horizontal."""
+    T_first = script.keyposes[0].arm(arm).T_world_tcp
+    if pitched(T_first, 1.0) is T_first:
+        return 0.0, lift
+    check = FirstMoveCheck(scene, task, script, arm)
+    best = (check.blocked(T_first, lift, then_next=True), 0.0, lift)
+    for deg in FIRST_PITCHES_DEG:
+        if best[0] == 0:
+            break
+        T = pitched(T_first, deg)
+        for dz in [0.0, *_lifts()]:
+            best = min(best, (check.blocked(T, float(dz), then_next=True), deg, float(dz)))
+            if best[0] == 0:
+                break
+    return best[1], best[2]
 
 
 class ArmClearance:
