@@ -42,6 +42,7 @@ FIRST_LIFT = (0.12, 0.10)  # m: each arm's first keypose stands this far above i
 FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raised to keep its move clear
 FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
 FIRST_PITCHES_DEG = (15.0, 30.0, 45.0)  # deg a horizontal first keypose may point down where no lift clears every cell
+FIRST_PITCH_LIFT_EVERY = 2  # the lifts tried with each pitch: every second of first_move_lift's (10 mm apart)
 PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
 
 
@@ -368,6 +369,7 @@ class FirstMoveCheck:
 
 
 def _lifts() -> np.ndarray:
+    """The lifts (m) after 0 that a first keypose is tried at: every ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``."""
     return np.arange(FIRST_LIFT_STEP, FIRST_LIFT_MAX + 1e-9, FIRST_LIFT_STEP)
 
 
@@ -406,7 +408,7 @@ def first_move_pitch(scene: Scene, task: Task, script: Script, arm: str, lift: f
     a horizontal approach only low near its base, and the move from a home above the object
     down to a low pose sweeps the open fingers through it (ALOHA: the horizontal first
     keypose is blocked in 9 of 18 cells at its best lift, pointing 45 deg down in 3):
-    of ``FIRST_PITCHES_DEG`` and the lifts of :func:`first_move_lift`, the pair that blocks
+    of ``FIRST_PITCHES_DEG`` and every ``FIRST_PITCH_LIFT_EVERY``-th lift of :func:`first_move_lift`'s, the pair that blocks
     the fewest cells replaces (0, ``lift``) where it blocks fewer; (0, ``lift``) where that
     is blocked nowhere or the approach is not horizontal."""
     T_first = script.keyposes[0].arm(arm).T_world_tcp
@@ -418,7 +420,7 @@ def first_move_pitch(scene: Scene, task: Task, script: Script, arm: str, lift: f
         if best[0] == 0:
             break
         T = pitched(T_first, deg)
-        for dz in [0.0, *_lifts()]:
+        for dz in [0.0, *_lifts()[FIRST_PITCH_LIFT_EVERY - 1::FIRST_PITCH_LIFT_EVERY]]:
             best = min(best, (check.blocked(T, float(dz), then_next=True), deg, float(dz)))
             if best[0] == 0:
                 break
