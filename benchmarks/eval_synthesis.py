@@ -2,13 +2,16 @@
 
 For each task: the twin's scripted demo, N captures over the grid (or every cell with
 ``--cells all``), ``bidemosyn synthesize`` (or ``--no-align``), then every accepted demo
-replayed in the twin scene of its capture. Prints one row per task.
+replayed in the twin scene of its capture. Prints one row per task. With ``--distractors N``
+every capture also holds N objects of other categories around the task objects
+(:mod:`bidemosyn.twin.distractors`), which the validator must avoid and the replay
+simulates.
 
 A task that cannot be synthesized at all (its scripted demo fails in the twin, or the demo
 does not validate on its own observation) is recorded as failed, with the error, and the
 other tasks still run; the exit status is then 1.
 
-    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] [--platform NAME]
+    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] [--platform NAME] [--distractors 3]
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from pathlib import Path
 
 
 def run_task(task_name: str, root: Path, count: int | None, split: str, align: bool, workers: int, seed: int,
-             platform: str = "primary") -> dict:
+             platform: str = "primary", distractors: int = 0) -> dict:
     from bidemosyn.synthesize import SynthesisConfig, synthesize
     from bidemosyn.twin.demo_writer import write_demo
     from bidemosyn.twin.groundtruth import write_capture_dir
@@ -35,21 +38,24 @@ def run_task(task_name: str, root: Path, count: int | None, split: str, align: b
 
     task = get_task(task_name)
     safe = f"{platform}_{task_name}".replace("+", "_")
-    demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}_captures"
+    clutter = f"_d{distractors}" if distractors else ""
+    demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}{clutter}_captures"
     if not demo.exists():
         write_demo(task, demo, platform=platform)
     if not caps.exists():
-        specs = sample_scenes(task, load_workcell(platform), split, count=count, all_cells=count is None, seed=seed)
+        specs = sample_scenes(task, load_workcell(platform), split, count=count, all_cells=count is None, seed=seed,
+                              distractors=distractors)
         for spec in specs:
-            scene = build_scene(task, spec.instances, spec.placement, platform=platform)
+            scene = build_scene(task, spec.instances, spec.placement, platform=platform, distractors=spec.distractors)
             write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, platform, seed))
-    out = root / f"{safe}_{split}_{'align' if align else 'noalign'}_ds"
+    out = root / f"{safe}_{split}{clutter}_{'align' if align else 'noalign'}_ds"
     t = time.perf_counter()
     rep = synthesize([demo], caps, out, formats=("zarr",), workers=workers, config=SynthesisConfig(align=align, seed=seed),
                      progress=False).to_json()
     wall = time.perf_counter() - t
     replay = replay_dataset(out, caps).to_json() if rep["accepted"] else {"episodes": 0, "succeeded": 0, "rate": 0.0, "failures": []}
-    return {"task": task_name, "platform": platform, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
+    return {"task": task_name, "platform": platform, "split": split, "align": align, "distractors": distractors,
+            "captures": rep["captures"], "accepted": rep["accepted"],
             "accept_rate": rep["accepted"] / max(rep["captures"], 1), "replayed": replay["episodes"],
             "replay_succeeded": replay["succeeded"], "replay_rate": replay["rate"], "rejected": rep["rejected"],
             "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
@@ -94,15 +100,17 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--platform", default="primary", help="workcell name or path the twin runs on")
+    ap.add_argument("--distractors", type=int, default=0, help="objects of other categories in every capture")
     ap.add_argument("--root", type=Path, default=Path(tempfile.gettempdir()) / "bidemosyn_eval_synthesis")
     args = ap.parse_args()
     args.root.mkdir(parents=True, exist_ok=True)
     align = not args.no_align
     rows = run_tasks(args.tasks.split(","),
                      lambda name: run_task(name, args.root, args.count, args.split, align, args.workers, args.seed,
-                                           args.platform),
+                                           args.platform, args.distractors),
                      args.platform, lambda row: print(row_line(row, args.split, align), flush=True))
-    (args.root / f"summary_{args.platform}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
+    clutter = f"_d{args.distractors}" if args.distractors else ""
+    (args.root / f"summary_{args.platform}_{args.split}{clutter}_{'align' if align else 'noalign'}.json").write_text(
         json.dumps(rows, indent=1))
     if any(row.get("failed") for row in rows):
         sys.exit(1)

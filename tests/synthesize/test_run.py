@@ -70,7 +70,7 @@ def test_accepted_demos_succeed_in_the_twin(dataset, twin_pouring):
             cap = twin_pouring[1] / ep.capture
             res = replay_episode(task, cap, episode_keyposes(ep.tcp_pose, ep.gripper))
             if not res.success:
-                _, inst, place, _ = scene_args_from_capture(cap)
+                _, inst, place, *_ = scene_args_from_capture(cap)
                 scene = build_scene(task, inst, place)
                 oracle = execute(scene, retarget(task, demo_reference("pouring"), scene))
                 assert not (oracle.ok and task.check_success(scene)), f"{ep.capture}: oracle succeeds, replay {res}"

@@ -12,7 +12,7 @@ from .common import emit_json, err_console, handle_errors
 
 def register(app: typer.Typer) -> None:
     """Add ``eval`` to the ``twin`` sub-app (which must be registered first)."""
-    from .twin import twin_app
+    from .twin import DISTRACTORS, SENSOR, twin_app
 
     @twin_app.command("eval")
     @handle_errors
@@ -23,8 +23,8 @@ def register(app: typer.Typer) -> None:
         split: str = typer.Option("id", "--split", help="id or ood instances."),
         seed: int = typer.Option(0, "--seed"),
         platform: str = typer.Option("primary", "--platform", help="primary or humanoid (or a workcell path)."),
-        sensor: str = typer.Option("ideal", "--sensor", help="Sensor model of each trial's capture: ideal (the "
-                                   "clean render), d435 or stereo (docs/sensors.md)."),
+        sensor: str = SENSOR,
+        distractors: int = DISTRACTORS,
         baseline: Optional[str] = typer.Option(None, "--baseline", help="'align': perceive, align and execute, no policy."),
         demo: Optional[Path] = typer.Option(None, "--demo", help="Demo dir for --baseline align."),
         json_out: bool = typer.Option(False, "--json"),
@@ -51,7 +51,7 @@ def register(app: typer.Typer) -> None:
         with Progress(f"eval {task}", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console) as bar:
             job = bar.add_task("", total=trials)
             outcomes = run_trials(task, predictor, trials=trials, split=split, seed=seed, platform=platform,
-                                  sensor=model, progress=lambda: bar.advance(job))
+                                  sensor=model, distractors=distractors, progress=lambda: bar.advance(job))
         doc = summary(task, split, outcomes)
         if json_out:
             emit_json(doc)

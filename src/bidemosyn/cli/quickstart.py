@@ -25,6 +25,8 @@ from .common import emit_json, err_console, handle_errors
 
 
 def register(app: typer.Typer) -> None:
+    from .twin import DISTRACTORS, SENSOR
+
     @app.command()
     @handle_errors
     def quickstart(
@@ -35,12 +37,12 @@ def register(app: typer.Typer) -> None:
         replay: int = typer.Option(30, "--replay", min=0, help="Accepted demos to replay in the twin."),
         workers: int = typer.Option(2, "--workers", min=1, help="Synthesis worker processes."),
         seed: int = typer.Option(0, "--seed", help="Seed of every random choice."),
-        sensor: str = typer.Option("ideal", "--sensor", help="Sensor model of the demo's observation and the "
-                                   "captures: ideal (the clean render), d435 or stereo (docs/sensors.md)."),
+        sensor: str = SENSOR,
+        distractors: int = DISTRACTORS,
         json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
     ) -> None:
         """Run the main job on the twin: demo -> captures -> synthesis -> replay."""
-        summary = run_quickstart(task, output_dir(out), captures, replay, workers, seed, sensor)
+        summary = run_quickstart(task, output_dir(out), captures, replay, workers, seed, sensor, distractors)
         if json_out:
             emit_json(summary)
 
@@ -70,7 +72,7 @@ def output_dir(out: Path | None) -> Path:
 
 
 def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int,
-                   sensor: str = "ideal") -> dict:
+                   sensor: str = "ideal", distractors: int = 0) -> dict:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from ..rendering import check_rendering
@@ -92,7 +94,8 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     err_console.print(f"[bold]1/4[/] recording the scripted {task.name} demo in the twin")
     write_demo(task, out / "demo", sensor=model)
     wc = load_workcell("primary")
-    specs = sample_scenes(task, wc, "id", count=max_captures, seed=seed)  # cells, orientations, instances
+    specs = sample_scenes(task, wc, "id", count=max_captures, seed=seed,  # cells, orientations, instances
+                          distractors=distractors)
     cap_dir = out / "captures"
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console)
     err_console.print(f"[bold]2/4[/] capturing {len(specs)} re-placed scenes")
@@ -100,7 +103,7 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     with bar:
         job = bar.add_task("capture", total=len(specs))
         for spec in specs:
-            scene = build_scene(task, spec.instances, spec.placement)
+            scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
             write_capture_dir(scene, cap_dir / f"{task.name}_id_{spec.index:04d}", spec.meta(task, "primary", seed), model)
             bar.advance(job)
     t_cap = time.perf_counter() - t_cap
@@ -113,6 +116,7 @@ def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, 
     summary = {
         "task": task.name,
         "sensor": sensor,
+        "distractors": distractors,
         "captures": rep["captures"],
         "accepted": rep["accepted"],
         "accept_rate": rep["accepted"] / max(rep["captures"], 1),

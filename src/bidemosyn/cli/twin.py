@@ -16,6 +16,8 @@ TASK = typer.Option(..., "--task", help="plugpen, pouring, unscrew, inserting, p
 PLATFORM = typer.Option("primary", "--platform", help="workcell name or path (primary)")
 SENSOR = typer.Option("ideal", "--sensor", help="sensor model of the captures: ideal (the clean render), d435 "
                       "or stereo (docs/sensors.md)")
+DISTRACTORS = typer.Option(0, "--distractors", min=0, help="objects of other categories (carton, can, cup, paper "
+                           "ball, tool) placed around the task objects in each capture (docs/tasks.md)")
 
 
 def sensor_model(name: str):
@@ -37,7 +39,8 @@ def _progress(total: int, label: str):
                     console=err_console, transient=True)
 
 
-def _specs(task_name: str, platform: str, split: str, count: Optional[int], cells: Optional[str], seed: int):
+def _specs(task_name: str, platform: str, split: str, count: Optional[int], cells: Optional[str], seed: int,
+           distractors: int = 0):
     from ..errors import InputError
     from ..workcell import load_workcell
     from ..twin.sampler import sample_scenes
@@ -48,7 +51,8 @@ def _specs(task_name: str, platform: str, split: str, count: Optional[int], cell
         raise InputError(f"--cells accepts only 'all', got {cells!r}")
     task.objects[0].split(split)  # validates the split name
     wc = load_workcell(platform)
-    return task, sample_scenes(task, wc, split, count=count, all_cells=cells == "all", seed=seed)
+    return task, sample_scenes(task, wc, split, count=count, all_cells=cells == "all", seed=seed,
+                               distractors=distractors)
 
 
 @twin_app.command()
@@ -73,24 +77,26 @@ def capture(task: str = TASK, out: Path = typer.Option(..., "--out", help="folde
             cells: Optional[str] = typer.Option(None, "--cells", help="'all': every grid cell x orientation"),
             split: str = typer.Option("id", "--split", help="id or ood instances"),
             seed: int = typer.Option(0, "--seed"), platform: str = PLATFORM, sensor: str = SENSOR,
-            json: bool = typer.Option(False, "--json")) -> None:
+            distractors: int = DISTRACTORS, json: bool = typer.Option(False, "--json")) -> None:
     """Render one capture dir (rgb, depth, camera, meta, gt, robot_state) per sampled scene."""
     from ..twin.groundtruth import write_capture_dir
     from ..twin.scene import build_scene
 
     model = sensor_model(sensor)
-    task_obj, specs = _specs(task, platform, split, count, cells, seed)
+    task_obj, specs = _specs(task, platform, split, count, cells, seed, distractors)
     out.mkdir(parents=True, exist_ok=True)
     written = []
     with _progress(len(specs), f"capture {task}") as bar:
         job = bar.add_task("", total=len(specs))
         for spec in specs:
-            scene = build_scene(task_obj, spec.instances, spec.placement, platform=platform)
+            scene = build_scene(task_obj, spec.instances, spec.placement, platform=platform,
+                                distractors=spec.distractors)
             name = f"{task}_{split}_{spec.index:04d}"
             write_capture_dir(scene, out / name, spec.meta(task_obj, platform, seed), model)
             written.append(name)
             bar.advance(job)
-    emit_summary({"task": task, "split": split, "sensor": sensor, "captures": len(written), "out": str(out)}, json, f"wrote {len(written)} captures to {out}")
+    emit_summary({"task": task, "split": split, "sensor": sensor, "distractors": distractors, "captures": len(written),
+                  "out": str(out)}, json, f"wrote {len(written)} captures to {out}")
 
 
 @twin_app.command()
@@ -101,13 +107,13 @@ def oracle(task: str = TASK, split: str = typer.Option("id", "--split"),
            map_path: Optional[Path] = typer.Option(None, "--map", help="write the success-map PNG here (a new "
                                                    "file; default: no figure)"),
            unchanged: bool = typer.Option(False, "--unchanged", help="replay the demo unchanged (negative control)"),
-           json: bool = typer.Option(False, "--json")) -> None:
+           distractors: int = DISTRACTORS, json: bool = typer.Option(False, "--json")) -> None:
     """Execute the demo re-targeted with ground-truth poses over every grid cell (or N scenes)."""
     from ..twin.oracle import success_map, sweep
 
     if map_path is not None:
         new_file(map_path, "--map")  # before the sweep: fail in a second, not after minutes
-    task_obj, specs = _specs(task, platform, split, count, None if count else "all", seed)
+    task_obj, specs = _specs(task, platform, split, count, None if count else "all", seed, distractors)
     with _progress(len(specs), f"oracle {task}") as bar:
         job = bar.add_task("", total=len(specs))
         report = sweep(task_obj, specs, unchanged=unchanged, platform=platform,
@@ -116,7 +122,7 @@ def oracle(task: str = TASK, split: str = typer.Option("id", "--split"),
         new_file(map_path, "--map").parent.mkdir(parents=True, exist_ok=True)
         success_map(report, task_obj, str(map_path))
     summary = report.to_json() | {"split": split, "map": None if map_path is None else str(map_path),
-                                  "unchanged": unchanged}
+                                  "unchanged": unchanged, "distractors": distractors}
     if json:
         emit_json(summary)
     else:

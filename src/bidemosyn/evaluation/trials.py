@@ -95,16 +95,17 @@ class _Rejected(Exception):
 
 def run_trials(task_name: str, predictor: Predictor, *, trials: int, split: str, seed: int, platform: str = "primary",
                tolerances: FailureTolerances = FailureTolerances(), progress: Callable[[], None] | None = None,
-               sensor: SensorModel | None = None) -> list[Outcome]:
+               sensor: SensorModel | None = None, distractors: int = 0) -> list[Outcome]:
     """``trials`` scenes of ``task_name`` sampled with ``seed``, one outcome each; each
-    capture is recorded through ``sensor`` (default: the clean render)."""
+    capture is recorded through ``sensor`` (default: the clean render), with ``distractors``
+    objects of other categories around the task objects (:mod:`~bidemosyn.twin.distractors`)."""
     task = get_task(task_name)
     wc = load_workcell(platform)
     specs = object_specs_of(task)
     ref = demo_reference(task_name, platform)
     out = []
-    for spec in sample_scenes(task, wc, split, count=trials, seed=seed):
-        scene = build_scene(task, spec.instances, spec.placement, platform=platform)
+    for spec in sample_scenes(task, wc, split, count=trials, seed=seed, distractors=distractors):
+        scene = build_scene(task, spec.instances, spec.placement, platform=platform, distractors=spec.distractors)
         truth = {n: scene.object_pose(n) for n in scene.objects}
         meta = spec.meta(task, platform, seed)
         capture = sense_capture(scene, sensor, meta)

@@ -34,6 +34,10 @@ class CategoryPrior(NamedTuple):
     aspect: tuple[float, float] = (0.0, np.inf)
 
 
+LYING_ASPECT = 0.8
+"""The largest ``h / l`` of a lying cap, marker or pen (unitless): its height is its diameter,
+at most 0.8 of its length (a marker's cap: 22 mm across, 46 mm long, 0.48)."""
+
 GENERIC = CategoryPrior("generic", "none", "upright", (0.005, 0.005, 0.005), (0.6, 0.6, 0.5))
 
 CATEGORIES: dict[str, CategoryPrior] = {
@@ -43,9 +47,10 @@ CATEGORIES: dict[str, CategoryPrior] = {
     "cup": CategoryPrior("cylinder", "axial", "upright", (0.04, 0.04, 0.04), (0.13, 0.13, 0.18)),
     "can": CategoryPrior("cylinder", "axial", "upright", (0.04, 0.04, 0.05), (0.12, 0.12, 0.25)),
     "mug": CategoryPrior("mug", "none", "upright", (0.06, 0.04, 0.05), (0.18, 0.13, 0.16), (0.0, 1.2)),
-    "cap": CategoryPrior("cylinder", "none", "lying", (0.02, 0.008, 0.008), (0.09, 0.04, 0.04)),
-    "marker": CategoryPrior("cylinder", "none", "lying", (0.06, 0.008, 0.008), (0.2, 0.04, 0.04)),
-    "pen": CategoryPrior("cylinder", "none", "lying", (0.06, 0.006, 0.006), (0.2, 0.03, 0.03)),
+    # a lying cylinder is longer than it is high: h / l below LYING_ASPECT (a ball, a cube is not)
+    "cap": CategoryPrior("cylinder", "none", "lying", (0.02, 0.008, 0.008), (0.09, 0.04, 0.04), (0.0, LYING_ASPECT)),
+    "marker": CategoryPrior("cylinder", "none", "lying", (0.06, 0.008, 0.008), (0.2, 0.04, 0.04), (0.0, LYING_ASPECT)),
+    "pen": CategoryPrior("cylinder", "none", "lying", (0.06, 0.006, 0.006), (0.2, 0.03, 0.03), (0.0, LYING_ASPECT)),
     "box": CategoryPrior("box", "none", "upright", (0.02, 0.02, 0.01), (0.4, 0.4, 0.3)),
     # a (capped) bottle lying on its side: x along its axis, towards the thinner end (the cap)
     "lying bottle": CategoryPrior("cylinder", "axial", "lying", (0.08, 0.03, 0.03), (0.35, 0.14, 0.14)),

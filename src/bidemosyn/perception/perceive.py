@@ -1,8 +1,10 @@
-"""From a capture to per-object estimates: segment, lift to 3-D, estimate pose and box."""
+"""From a capture to per-object estimates: segment, lift to 3-D, estimate pose and box; and,
+with :func:`perceive_scene`, the other objects on the table as obstacles (:mod:`.obstacles`)."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -11,6 +13,7 @@ from ..capture import Capture
 from ..errors import InputError
 from .cloud import Plane, SceneCloud, auto_stride, pixels_to_world, scene_cloud
 from .config import DEFAULT_CONFIG, PerceptionConfig
+from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
 from .pose import MIN_POINTS, estimate_pose, table_frame
 from .robot_mask import robot_masker
@@ -99,11 +102,27 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     return ObjectPoints(p, capture.rgb[v, u], refined, occ)
 
 
+class PerceivedScene(NamedTuple):
+    """What :func:`perceive_scene` finds: ``objects`` (name -> :class:`ObjectEstimate`, in
+    the order of the specs) and ``obstacles``, the objects on the table no prompt names."""
+
+    objects: dict[str, ObjectEstimate]
+    obstacles: list[TableObstacle]
+
+
 def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
-             reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None, stride: int | None = None,
-             seed: int = 0, max_points: int = 3000, denoise: bool = True, config: PerceptionConfig | None = None,
-             **segmenter_options: Any) -> dict[str, ObjectEstimate]:
-    """Perceive every object of ``specs`` in ``capture``.
+             reference: Mapping[str, ObjectEstimate] | None = None, **options: Any) -> dict[str, ObjectEstimate]:
+    """Perceive every object of ``specs`` in ``capture``: :func:`perceive_scene` without the
+    obstacles (same arguments)."""
+    return perceive_scene(capture, specs, segmenter, reference, obstacles=None, **options).objects
+
+
+def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Segmenter = "classic",
+                   reference: Mapping[str, ObjectEstimate] | None = None, *, workcell: Any = None,
+                   stride: int | None = None, seed: int = 0, max_points: int = 3000, denoise: bool = True,
+                   config: PerceptionConfig | None = None, obstacles: ObstacleConfig | None = DEFAULT_OBSTACLES,
+                   **segmenter_options: Any) -> PerceivedScene:
+    """Perceive every object of ``specs`` in ``capture``, and the other objects on the table.
 
     Args:
         capture: the RGB-D frame.
@@ -119,9 +138,12 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
         denoise: median-filter the depth (3x3) when the table shows noise above
             ``config.denoise_k`` (sigma at 1 m); the estimates' masks and colours are unchanged.
         config: camera- and table-independent settings (:class:`~.config.PerceptionConfig`).
+        obstacles: how the objects no prompt names are found (:class:`~.obstacles.ObstacleConfig`);
+            None: not looked for.
 
     Returns:
-        name -> :class:`ObjectEstimate`, in the order of ``specs``.
+        :class:`PerceivedScene`: name -> :class:`ObjectEstimate` in the order of ``specs``,
+        and the obstacles.
 
     Raises:
         InputError: an object is not found or its mask has too few valid 3-D points (the
@@ -131,6 +153,9 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
     if len(set(names)) != len(names):
         raise InputError(f"object names must be unique, got {names}")
     cfg = config or DEFAULT_CONFIG
+    if reference is not None:  # what the demo saw of each object ranks look-alike candidates
+        specs = [replace(s, size=tuple(float(v) for v in reference[s.name].size)) if s.name in reference else s
+                 for s in specs]
     centre, size = _workspace(workcell)
     if stride is None:
         stride = auto_stride(capture, workspace_center=centre, workspace_size=size, config=cfg)
@@ -171,7 +196,10 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
         out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident)
-    return out
+    if obstacles is None:
+        return PerceivedScene(out, [])
+    robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
+    return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles))
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

@@ -45,6 +45,9 @@ class ObjectSpec:
         origin: "center" (box centre on the axis) or "contact" (the point where the
             object touches the table, as the paper's collection tool does for cups and
             bottles; upright objects only).
+        size: (3,) the oriented-box size ``l, w, h`` (m) of the same object in the demo, or
+            None: a segmenter may rank candidates that fit the category alike by it (a
+            screwdriver and a marker both lie like a marker).
     """
 
     name: str
@@ -55,6 +58,7 @@ class ObjectSpec:
     rests: str = "upright"
     shape: str | None = None
     origin: str = "center"
+    size: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.name:

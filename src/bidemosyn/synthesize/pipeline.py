@@ -28,7 +28,7 @@ from ..dataset import Episode, Rejection, fps_sample
 from ..demo import ARMS, ArmState, Keypose
 from ..errors import BiDemoSynError, ConfigError, InputError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
-from ..perception import perceive
+from ..perception.perceive import perceive_scene
 from ..perception.collision_shape import collision_boxes
 from ..perception.plausible import implausible_size
 from ..robot import RobotModel
@@ -41,6 +41,11 @@ SYMMETRY_TURNS = tuple(np.deg2rad([0, 30, -30, 60, -60, 90, -90, 135, -135, 180]
 """Turns (rad) about an axially symmetric object's axis tried, in order, when the demo's
 grasp does not validate: the object looks the same, so every turn is an equally true pose
 (the twin's oracle makes the same choice)."""
+
+
+CLUTTER_PREFIX = "clutter_"
+"""Collision-world names of the objects on the table that no prompt names: ``clutter_<i>_<j>``
+is slice j of object i (largest first), an obstacle that nothing may touch."""
 
 
 LAMBDA_RETRY = 0.8
@@ -139,9 +144,13 @@ class Synthesizer:
         seed = self.seeds[0]
         seg = self.config.segmenter or (seed.spec.segmenter if seed.spec is not None else "classic")
         try:
-            est = perceive(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell, seed=self.config.seed)
+            seen = perceive_scene(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell,
+                                  seed=self.config.seed)
         except BiDemoSynError as exc:
             return clock.reject("perceive", "object-not-found", str(exc), meta=meta)
+        est = seen.objects
+        clutter = {f"{CLUTTER_PREFIX}{i}_{j}": (b.T_world_obj, b.size)
+                   for i, o in enumerate(seen.obstacles) for j, b in enumerate(o.parts)}
         if (why := implausible_size(est, seed.estimates)) is not None:
             return clock.reject("perceive", "implausible-size", why, meta=meta)
         poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in est.items()}
@@ -174,7 +183,7 @@ class Synthesizer:
                 plain.setdefault((params.lam, turn), keyposes)
             else:
                 keyposes = identity_alignment(seed.demo.keyposes)
-            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start, seed.demo.keyposes)
+            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start, seed.demo.keyposes, obstacles=clutter)
             if res.ok:
                 break
             first = first or res

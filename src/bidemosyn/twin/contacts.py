@@ -5,6 +5,9 @@ an arm against itself (other than its two fingers),
 fingers pressing the table hard, and an arm link (not a finger) pushing an object hard.
 An open gripper's finger pushing an object hard counts too; while a gripper is closed, its
 hand (fingers, housing, flange) may touch objects: that is the grasp and what it carries.
+Distractors (objects no prompt names, which nothing grasps) may not be touched at all: any
+contact of the robot (``arm-distractor``) or of a task object (``object-distractor``) with
+one is a collision.
 """
 
 from __future__ import annotations
@@ -60,6 +63,9 @@ class ContactClassifier:
         root = m.body_rootid[m.geom_bodyid]
         object_roots = {m.body(h.body).id for h in scene.objects.values()}
         self.is_object = np.array([r in object_roots for r in root])
+        clutter_roots = {m.body(h.body).id for h in scene.distractors.values()}
+        self.is_distractor = np.array([r in clutter_roots for r in root])
+        self._clutter = bool(clutter_roots)
         self.table = scene.table_geom
         self._force = np.zeros(6)
 
@@ -72,6 +78,9 @@ class ContactClassifier:
             g1, g2 = int(c.geom[0]), int(c.geom[1])
             s1, s2 = self.side[g1], self.side[g2]
             if not s1 and not s2:
+                if self._clutter and ((self.is_distractor[g1] and self.is_object[g2])
+                                      or (self.is_distractor[g2] and self.is_object[g1])):
+                    return self._hit("object-distractor", g1, g2, i)
                 continue
             if s1 and s2:
                 if s1 != s2:
@@ -87,6 +96,8 @@ class ContactClassifier:
                 mujoco.mj_contactForce(m, d, i, self._force)
                 if self._force[0] > self.limits.finger_table:
                     return self._hit("finger-table", arm_g, other, i)
+            elif self._clutter and self.is_distractor[other]:
+                return self._hit("arm-distractor", arm_g, other, i)
             elif self.is_object[other]:
                 if self.hand[arm_g] and self.side[arm_g] not in open_arms:
                     continue  # a closed hand touching objects: the grasp (or what it carries)

@@ -1,7 +1,9 @@
 """Twin-only ground truth and capture dirs: ``gt.json``, ``meta.json``, ``robot_state.json``.
 
 ``gt.json`` = ``{"objects": {name: {"pose": pose7, "instance": str, "size": [l, w, h]}}}``,
-recorded after the objects have settled. The synthesis pipeline never reads it.
+recorded after the objects have settled, plus, in a scene with distractors,
+``"distractors": {name: {"pose", "instance", "size", "colour"}}``. The synthesis pipeline
+never reads it.
 """
 
 from __future__ import annotations
@@ -15,17 +17,25 @@ from ..readers import read_json, write_json_atomic
 from ..capture import save_capture
 from ..errors import InputError
 from ..geometry import T_to_pose7
+from .distractors import Distractor, distractors_from_meta
 from .scene import ObjectPlacement, Scene
 from .sensors import SensorModel, sense_capture
 
 
 def ground_truth(scene: Scene) -> dict[str, Any]:
     """The ``gt.json`` document of the scene as it is now."""
-    return {"objects": {
+    doc: dict[str, Any] = {"objects": {
         name: {"pose": T_to_pose7(scene.object_pose(name)).tolist(), "instance": h.instance.name,
                "size": [float(v) for v in h.instance.size]}
         for name, h in scene.objects.items()
     }}
+    if scene.distractors:
+        doc["distractors"] = {
+            name: {"pose": T_to_pose7(scene.body_pose(h.body)).tolist(), "instance": h.instance.name,
+                   "size": [float(v) for v in h.instance.size], "colour": h.instance.colour}
+            for name, h in scene.distractors.items()
+        }
+    return doc
 
 
 def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any],
@@ -41,12 +51,14 @@ def write_capture_dir(scene: Scene, directory: str | Path, meta: dict[str, Any],
 
 class SceneArgs(NamedTuple):
     """What rebuilds a twin scene: the ``task`` name, ``instances`` (object -> instance name),
-    ``placement`` (object -> :class:`~.scene.ObjectPlacement`) and the ``platform`` (workcell)."""
+    ``placement`` (object -> :class:`~.scene.ObjectPlacement`), the ``platform`` (workcell)
+    and the ``distractors`` around the task objects."""
 
     task: str
     instances: dict[str, str]
     placement: dict[str, ObjectPlacement]
     platform: str
+    distractors: tuple[Distractor, ...] = ()
 
 
 def scene_args_from_meta(meta: dict[str, Any], where: Path | None = None) -> SceneArgs:
@@ -56,7 +68,7 @@ def scene_args_from_meta(meta: dict[str, Any], where: Path | None = None) -> Sce
         raise InputError(f"not a twin capture's meta: missing {', '.join(missing)}", where)
     placement = {n: ObjectPlacement(*map(float, v)) for n, v in meta["placement"].items()}
     return SceneArgs(str(meta["task"]), {n: str(v) for n, v in meta["instances"].items()}, placement,
-                     str(meta.get("platform", "primary")))
+                     str(meta.get("platform", "primary")), distractors_from_meta(meta.get("distractors"), where))
 
 
 def scene_args_from_capture(directory: str | Path) -> SceneArgs:

@@ -138,8 +138,9 @@ class OracleReport:
 
 def run_scene(task: Task, spec: SceneSpec, keyposes_for: Callable[[Scene], Sequence[Keypose]],
               platform: str = "primary") -> ExecutionResult:
-    """Build the scene of ``spec``, execute ``keyposes_for(scene)`` and check success."""
-    scene = build_scene(task, spec.instances, spec.placement, platform=platform)
+    """Build the scene of ``spec`` (its distractors included), execute ``keyposes_for(scene)``
+    and check success."""
+    scene = build_scene(task, spec.instances, spec.placement, platform=platform, distractors=spec.distractors)
     res = execute(scene, keyposes_for(scene))
     return res._replace(success=res.ok and task.check_success(scene))
 

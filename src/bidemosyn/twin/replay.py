@@ -1,7 +1,7 @@
 """Replay synthesized episodes in the scenes of their captures (``twin replay``).
 
-A twin capture's ``meta.json`` (instances and placement; ``gt.json`` as a fallback) rebuilds
-the exact scene; the episode's keyposes are executed and the task's checker judges the result.
+A twin capture's ``meta.json`` (instances, placement and distractors; ``gt.json`` as a
+fallback) rebuilds the exact scene, its distractors as physical bodies; the episode's keyposes are executed and the task's checker judges the result.
 A stored episode is replayed as it was validated: each keypose's IK is solved nearest to the
 episode's own joints there (the validated IK branch), and the moves between keyposes follow
 the episode's dense joint trajectory (planned detours included), all under the twin's physics
@@ -22,7 +22,7 @@ from ..demo import ArmState, Keypose
 from ..errors import InputError
 from ..geometry import pose7_to_T
 from .executor import ExecutionResult, execute
-from .groundtruth import scene_args_from_capture, scene_args_from_meta
+from .groundtruth import SceneArgs, scene_args_from_capture, scene_args_from_meta
 from .scene import build_scene
 from .tasks import get_task
 from .tasks.base import Task
@@ -33,16 +33,17 @@ def replay_episode(task: Task | str, capture_dir: str | Path, keyposes: Sequence
     """Execute ``keyposes`` (with ``via`` joint points per keypose, see
     :func:`episode_via`) in the twin scene of ``capture_dir``; ``success`` is set on the result."""
     task = get_task(task) if isinstance(task, str) else task
-    name, instances, placement, platform = scene_args_from_capture(capture_dir)
-    if name != task.name:
-        raise InputError(f"capture is of task {name!r}, not {task.name!r}", Path(capture_dir) / "meta.json", "task")
-    return _execute_judged(task, instances, placement, platform, keyposes, via)
+    args = scene_args_from_capture(capture_dir)
+    if args.task != task.name:
+        raise InputError(f"capture is of task {args.task!r}, not {task.name!r}", Path(capture_dir) / "meta.json", "task")
+    return _execute_judged(task, args, keyposes, via)
 
 
-def _execute_judged(task: Task, instances, placement, platform, keyposes: Sequence[Keypose],
+def _execute_judged(task: Task, args: SceneArgs, keyposes: Sequence[Keypose],
                     via: Sequence[np.ndarray | None] | None) -> ExecutionResult:
-    """Build the scene, execute ``keyposes`` along ``via`` and set ``success`` from the task's checker."""
-    scene = build_scene(task, instances, placement, platform=platform)
+    """Build the scene of ``args`` (its distractors included), execute ``keyposes`` along
+    ``via`` and set ``success`` from the task's checker."""
+    scene = build_scene(task, args.instances, args.placement, platform=args.platform, distractors=args.distractors)
     res = execute(scene, keyposes, via=via)
     return res._replace(success=res.ok and task.check_success(scene))
 
@@ -131,10 +132,10 @@ def replay_dataset(dataset: str | Path, captures: str | Path | None = None,
         for i in range(n):
             ep = ds.episode(i)
             if captures is not None:
-                name, instances, placement, platform = scene_args_from_capture(Path(captures) / ep.capture)
+                args = scene_args_from_capture(Path(captures) / ep.capture)
             else:
-                name, instances, placement, platform = scene_args_from_meta(ep.meta or {}, Path(dataset))
-            report.add(name, ep.capture, _execute_judged(get_task(name), instances, placement, platform, *episode_plan(ep)))
+                args = scene_args_from_meta(ep.meta or {}, Path(dataset))
+            report.add(args.task, ep.capture, _execute_judged(get_task(args.task), args, *episode_plan(ep)))
             if progress is not None:
                 progress(i + 1, n)
     return report

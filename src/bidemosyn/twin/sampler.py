@@ -3,7 +3,10 @@
 Only what a camera can observe varies (DESIGN.md, "Capture dir"): the table position and,
 for tasks that randomise orientation, the yaw about the vertical. Every scene turns an object
 by the task's :meth:`~.tasks.base.Task.placement_yaw` on the workcell, as the demo does. Positions jitter by at
-most ``jitter`` metres around the cell centre (the paper's positional tolerance).
+most ``jitter`` metres around the cell centre (the paper's positional tolerance). With
+``distractors`` N, each scene also gets N objects of other categories around the task
+objects (:mod:`.distractors`), drawn from their own seed stream: the task objects'
+instances and placements are the same with and without them.
 """
 
 from __future__ import annotations
@@ -14,12 +17,15 @@ import numpy as np
 
 from ..errors import InputError
 from ..workcell import Workcell
+from .distractors import DEFAULT_DISTRACTORS, Distractor, DistractorConfig, distractors_meta, sample_distractors
 from .scene import ObjectPlacement
 from .tasks.base import Task
+from .tasks.object_fit import fitted_instances
 
 
 class SceneSpec(NamedTuple):
-    """One sampled scene: per object its grid cell, orientation index, instance and placement."""
+    """One sampled scene: per object its grid cell, orientation index, instance and
+    placement; the ``distractors`` around them (none by default)."""
 
     index: int
     cells: dict[str, int]
@@ -27,6 +33,7 @@ class SceneSpec(NamedTuple):
     instances: dict[str, str]
     placement: dict[str, ObjectPlacement]
     split: str
+    distractors: tuple[Distractor, ...] = ()
 
     @property
     def cell(self) -> int:
@@ -34,13 +41,17 @@ class SceneSpec(NamedTuple):
         return next(iter(self.cells.values()))
 
     def meta(self, task: Task, platform: str, seed: int) -> dict[str, Any]:
-        return {
+        """The capture's ``meta.json`` document (``distractors`` only where there are some)."""
+        doc = {
             "task": task.name, "platform": platform, "split": self.split, "seed": seed, "index": self.index,
             "cell": self.cells if len(self.cells) > 1 else self.cell, "grid": [task.grid.rows, task.grid.cols],
             "orientation": next(iter(self.orientations.values())),
             "orientations": self.orientations, "instances": self.instances,
             "placement": {n: [p.x, p.y, p.yaw] for n, p in self.placement.items()},
         }
+        if self.distractors:
+            doc["distractors"] = distractors_meta(self.distractors)
+        return doc
 
 
 def sample_scenes(
@@ -51,9 +62,12 @@ def sample_scenes(
     all_cells: bool = False,
     seed: int = 0,
     jitter: float = 0.005,
+    distractors: int = 0,
+    distractor_config: DistractorConfig = DEFAULT_DISTRACTORS,
 ) -> list[SceneSpec]:
     """Scenes of ``task``: every cell (x every orientation) with ``all_cells``, else ``count``
-    scenes with cells, orientations and instances drawn uniformly from the ``split``."""
+    scenes with cells, orientations and instances drawn uniformly from the ``split``; each
+    with ``distractors`` objects of other categories (:func:`~.distractors.sample_distractors`)."""
     if all_cells == (count is not None):
         raise InputError("give exactly one of --count N or --cells all")
     if count is not None and count < 1:
@@ -80,5 +94,10 @@ def sample_scenes(
             xy = centres[o.name][cells[o.name]] + rng.uniform(-jitter, jitter, 2)
             yaw = o.demo.yaw + turns[o.name] + np.deg2rad(task.orientations_deg[ors[o.name]])
             place[o.name] = ObjectPlacement(float(xy[0]), float(xy[1]), float(yaw))
-        out.append(SceneSpec(i, cells, ors, inst, place, split))
+        clutter: tuple[Distractor, ...] = ()
+        if distractors:
+            built = fitted_instances(task, workcell, inst)
+            clutter = sample_distractors(workcell, distractors, {n: (built[n], place[n]) for n in inst}, seed, i,
+                                         distractor_config)
+        out.append(SceneSpec(i, cells, ors, inst, place, split, clutter))
     return out

@@ -13,8 +13,8 @@ into the grippers' range where not.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -29,6 +29,9 @@ from .tasks import Task, get_task
 from .tasks.object_fit import fitted_instances
 from .thread import find_thread
 
+if TYPE_CHECKING:
+    from .distractors import Distractor
+
 
 def build_scene(
     task: "Task | str",
@@ -37,6 +40,7 @@ def build_scene(
     *,
     platform: str = "primary",
     settle: bool = True,
+    distractors: "Sequence[Distractor]" = (),
 ) -> Scene:
     """Compose, compile and settle a scene of ``task``.
 
@@ -45,6 +49,8 @@ def build_scene(
         instances: object name -> instance name (default: the task's default instances).
         placement: object name -> :class:`ObjectPlacement` (default: the demo placement).
         platform: workcell name or path.
+        distractors: objects no prompt names (:mod:`.distractors`), added as free bodies at
+            their placements, resting on the table; ``Scene.distractors`` holds them.
     """
     task = get_task(task) if isinstance(task, str) else task
     wc = load_workcell(platform)
@@ -65,13 +71,15 @@ def build_scene(
         if inst.category != obj.category:
             raise InputError(f"instance {inst.name!r} is a {inst.category}, object {obj.name!r} needs a {obj.category}")
         handles[obj.name] = add_object(spec, obj.name, inst, resting_pose(wc, inst, places[obj.name]))
+    clutter = {d.name: add_object(spec, d.name, d.instance, resting_pose(wc, d.instance, d.placement))
+               for d in distractors}
     if spec.compiler.inertiagrouprange[0] > 0:  # the robot file takes inertia from other geom groups only
-        for name, h in handles.items():
+        for name, h in (handles | clutter).items():
             give_own_inertia(spec, name, h.instance)
     particle_names = task.add_extras(spec, wc, handles, places)
     model = spec.compile()
     data = mujoco.MjData(model)
-    scene = Scene(task.name, wc, model, data, handles, places, arm_indices(model, wc))
+    scene = Scene(task.name, wc, model, data, handles, places, arm_indices(model, wc), distractors=clutter)
     if uses_generated_servos(wc):
         set_arm_servos(model, wc, scene.arms)
     scene.particles = np.array([model.body(n).id for n in particle_names], int)

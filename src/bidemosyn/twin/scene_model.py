@@ -49,7 +49,8 @@ class ArmIndex:
 @dataclass
 class Scene:
     """A compiled twin scene. ``objects`` maps task object names to handles, ``particles``
-    holds liquid body ids, ``threads`` the threads of capped bottles."""
+    holds liquid body ids, ``threads`` the threads of capped bottles, ``distractors`` the
+    handles of the objects no prompt names (:mod:`.distractors`)."""
 
     task: str
     workcell: Workcell
@@ -63,6 +64,7 @@ class Scene:
     table_geom: int = -1
     robot: Any = None
     hooks: list = field(default_factory=list)  # per-step object physics, fn(scene) (e.g. a pump)
+    distractors: dict[str, ObjectHandle] = field(default_factory=dict)
 
     @property
     def instances(self) -> dict[str, str]:

@@ -3,7 +3,8 @@
 IK for every keypose of both arms (nearest to the previous solution, so the motion stays
 continuous, or on the demo's branch where the demo has joints:
 :func:`.branches.follow_demo`), then every keypose-to-keypose segment in a collision world
-holding the arms, the grippers, the table and the perceived objects as oriented boxes (one world per worker,
+holding the arms, the grippers, the table, the perceived objects as oriented boxes and the
+other objects on the table as obstacles nothing may touch (one world per worker,
 its boxes moved and resized for every capture, so nothing is recompiled). Grasped objects ride
 with their gripper between a close and the next open; a gripper may touch the objects its
 arm acts on only while it grasps them (from the last approach to the retreat after the
@@ -159,11 +160,13 @@ class TrajectoryChecker:
         objects: Mapping[str, CollisionShape | tuple[np.ndarray, np.ndarray]],
         q_start: Mapping[str, np.ndarray] | None = None,
         demo: Sequence[Keypose] | None = None,
+        obstacles: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
     ) -> Validated:
         """Validate ``keyposes``; ``objects`` maps name -> :class:`~bidemosyn.perception.collision_shape.CollisionShape`
         (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box.
         ``demo``: the demo keyposes they were adapted from (their joints keep the demo's IK
-        branch, :meth:`solve_ik`)."""
+        branch, :meth:`solve_ik`). ``obstacles``: name -> (T_world_obj (4, 4), box size (3,)
+        metres) of the other objects on the table, which nothing may touch and nothing grasps."""
         ik = self.solve_ik(keyposes, q_start, demo)
         if not ik.ok:
             return _fail(keyposes, "ik", ik.reason, ik.detail, ik.keypose, ik.arm, ik.measured)
@@ -171,10 +174,11 @@ class TrajectoryChecker:
         names = tuple(sorted(objects))
         acted = {arm: sorted(o for o in objs if o in objects) for arm, objs in acted_objects(deco).items()}
         allow = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
-        world, validator = self._world(names, tuple(allow))
+        clutter = obstacles or {}
+        world, validator = self._world(names + tuple(sorted(clutter)), tuple(allow))
         for a in ARMS:
             world.detach(a)
-        for n, (T, size, *shape) in objects.items():  # shape: a collision shape, default box
+        for n, (T, size, *shape) in (dict(objects) | dict(clutter)).items():  # shape: a collision shape, default box
             world.set_object(n, T, shape[0] if shape else "box", np.maximum(np.asarray(size, float) / 2, 0.002))
         space = validator.space
         held: dict[str, str | None] = {"left": None, "right": None}

@@ -49,8 +49,14 @@ class ClassicConfig:
         max_cost: a cluster whose size cost exceeds this matches no object (the colour word
             ranks clusters but never excludes one: lighting, a top face under a lamp seen
             from straight above, moves a paint's colour far from its word's).
-        zone_weight: cost per 5 cm an object lies inside the other arm's half.
+        zone_weight: cost per 5 cm an object lies inside the other arm's half (where the
+            objects are the two arms' objects: an object alone may lie anywhere).
         color_weight: weight of the prompt's colour word.
+        reference_weight: weight of the summed absolute log ratios between a cluster's
+            size and the object's size in the demo (``ObjectSpec.size``, where given): it
+            ranks clusters that fit the category alike (a can and a bottle, a screwdriver
+            and a marker) and never gates one; the split decisions compare the costs
+            without it.
         workspace_center_x: x of the line between the left and right halves (m).
         split_color_scale: metres per CIE Lab unit in the 2-means features of a split.
         split_min_color: a split is kept only if its parts' median colours differ (see
@@ -70,6 +76,7 @@ class ClassicConfig:
     max_cost: float = 1.0
     zone_weight: float = 1.0
     color_weight: float = 1.0
+    reference_weight: float = 0.5
     workspace_center_x: float = 0.0
     split_color_scale: float = 0.001
     split_min_color: float = 15.0
@@ -203,6 +210,7 @@ class ClassicSegmenter:
         match = np.zeros((len(specs), len(clusters)))
         zone = np.zeros_like(match)
         size = np.zeros_like(match)
+        halves = {s.arm for s in specs} >= {"left", "right"}  # the workspace halves hold the two arms' objects
         for i, spec in enumerate(specs):
             prior = category_prior(spec.category)
             col = prompt_color(spec.prompt)
@@ -211,17 +219,29 @@ class ClassicSegmenter:
                 match[i, j] = size[i, j] = size_cost(c.size, prior)
                 if col_lab is not None:
                     match[i, j] += cfg.color_weight * min(color_distance(c.lab, col_lab) / 60.0, 2.0)
-                if spec.arm is not None:
+                if spec.arm is not None and halves:
                     dx = c.xy[0] - cfg.workspace_center_x
                     wrong = max(dx, 0.0) if spec.arm == "left" else max(-dx, 0.0)
                     zone[i, j] = cfg.zone_weight * wrong / 0.05
         return match, zone, size
 
+    def _reference_costs(self, specs: Sequence[ObjectSpec], clusters: list[Cluster]) -> np.ndarray:
+        """(S, C) ``reference_weight`` x summed |log| ratios of each cluster's size (l >= w, h)
+        to the object's demo size (its horizontal sides sorted alike); 0 without a size."""
+        out = np.zeros((len(specs), len(clusters)))
+        for i, spec in enumerate(specs):
+            if spec.size is None or not clusters:
+                continue
+            ref = np.maximum(np.array([max(spec.size[:2]), min(spec.size[:2]), spec.size[2]], float), 1e-4)
+            sizes = np.maximum(np.array([c.size for c in clusters], float), 1e-4)
+            out[i] = self.config.reference_weight * np.abs(np.log(sizes / ref)).sum(axis=1)
+        return out
+
     def _assign(self, specs, clusters):
         match, zone, size = self._costs(specs, clusters)
         total = match + zone
         big = 1e6
-        cost = np.where(size <= self.config.max_cost, total, big)
+        cost = np.where(size <= self.config.max_cost, total + self._reference_costs(specs, clusters), big)
         rows, cols = min_cost_assignment(cost)
         pairs = {int(r): int(c) for r, c in zip(rows, cols) if cost[r, c] < big}
         score = sum(total[r, c] for r, c in pairs.items()) + big * (len(specs) - len(pairs))

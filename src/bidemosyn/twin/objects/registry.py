@@ -17,6 +17,7 @@ from .base import OBJECT_FRICTION, Builder, Instance, ObjectHandle, rgba
 from .bottle import BOTTLES, build_bottle
 from .capped_bottle import CAPPED_BOTTLES, LYING_BOTTLES, build_capped_bottle, build_lying_bottle
 from .capped_flask import CAPPED_FLASKS, build_capped_flask
+from .clutter import CANS, CARTONS, CLUTTER_CUPS, PAPER_BALLS, TOOLS, build_can, build_carton, build_paper_ball, build_tool
 from .cup import CUPS, build_cup
 from .marker import MARKER_CAPS, MARKERS, build_marker, build_marker_cap
 from .mug import MUGS, build_mug
@@ -34,17 +35,23 @@ BUILDERS: dict[str, Builder] = {
     "pump_bottle": build_pump_bottle,
     "capped_flask": build_capped_flask,
     "lying_bottle": build_lying_bottle,
+    "carton": build_carton,
+    "can": build_can,
+    "paper_ball": build_paper_ball,
+    "tool": build_tool,
 }
 """Category -> the builder that adds an instance's geoms to its free body."""
 
 DENSITY: dict[str, float] = {  # kg/m^3 of each category's geoms (a cap or pump head sets its own)
     "marker": 700.0, "marker_cap": 700.0, "bottle": 900.0, "mug": 900.0, "capped_bottle": 350.0,
     "spoon": 700.0, "cup": 700.0, "pump_bottle": 500.0, "capped_flask": 700.0, "lying_bottle": 350.0,
+    "carton": 300.0, "can": 400.0, "paper_ball": 150.0, "tool": 900.0,
 }
 
 _ALL: tuple[Instance, ...] = (
     *MARKERS, *MARKER_CAPS, *BOTTLES, *MUGS, *CAPPED_BOTTLES,
     *SPOONS, *CUPS, *PUMP_BOTTLES, *CAPPED_FLASKS, *LYING_BOTTLES,
+    *CARTONS, *CANS, *CLUTTER_CUPS, *PAPER_BALLS, *TOOLS,
 )
 INSTANCES: dict[str, Instance] = {i.name: i for i in _ALL}
 """Instance name -> instance, for every category."""

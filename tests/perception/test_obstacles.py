@@ -1,0 +1,115 @@
+"""The objects on the table that no prompt names: found beside the task objects (not in
+their place), bounded by boxes that hold them, none on a clean table; and look-alike
+distractors are not taken for the task objects."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from bidemosyn.capture import load_capture
+from bidemosyn.errors import ConfigError
+from bidemosyn.geometry import T_inv, pose7_to_T, transform_points
+from bidemosyn.perception import ObjectSpec
+from bidemosyn.perception.obstacles import ObstacleConfig
+from bidemosyn.perception.perceive import perceive_scene
+from bidemosyn.twin.distractors import Distractor
+from bidemosyn.twin.groundtruth import write_capture_dir
+from bidemosyn.twin.objects import get_instance
+from bidemosyn.twin.sampler import sample_scenes
+from bidemosyn.twin.scene import ObjectPlacement, build_scene
+from bidemosyn.twin.tasks import get_task
+from bidemosyn.workcell import load_workcell
+
+pytest.importorskip("mujoco")
+
+
+def _specs(task):
+    return [ObjectSpec(o.name, o.prompt, o.category, o.arm.value, o.symmetry, o.rests) for o in task.objects]
+
+
+def _body_points(scene, body: str) -> np.ndarray:
+    """(N, 3) world points on the outline of a body's geoms: box corners, cylinder rims."""
+    import mujoco
+
+    m, d = scene.model, scene.data
+    out = []
+    for g in np.flatnonzero(m.geom_bodyid == m.body(body).id):
+        size = m.geom_size[g]
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            local = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * size
+        else:  # a cylinder: its two rims
+            a = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+            local = np.concatenate([np.stack([size[0] * np.cos(a), size[0] * np.sin(a), np.full(24, z)], 1)
+                                    for z in (-size[1], size[1])])
+        out.append(local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g])
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("task_name", ["pouring", "plugpen"])
+def test_each_distractor_is_one_obstacle_whose_box_holds_it(tmp_path, task_name):
+    task, wc = get_task(task_name), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=6, distractors=3)[0]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    cap = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 6))
+    gt = json.loads((cap / "gt.json").read_text())
+    seen = perceive_scene(load_capture(cap), _specs(task), "classic", workcell=wc)
+    for name, est in seen.objects.items():  # the task objects, not the clutter
+        assert np.linalg.norm(est.T_world_obj[:2, 3] - np.array(gt["objects"][name]["pose"][:2])) < 0.02
+    assert len(seen.obstacles) == 3
+    for name, d in gt["distractors"].items():
+        T_world_d = pose7_to_T(np.array(d["pose"]))
+        hits = [o for o in seen.obstacles if np.linalg.norm(o.T_world_obj[:2, 3] - T_world_d[:2, 3]) < 0.03]
+        assert len(hits) == 1, name
+        o = hits[0]
+        # the true geometry: inside its box, and inside the union of its slices, up to 5 mm
+        # (the sides the camera does not see)
+        true = _body_points(scene, name)
+        p = transform_points(T_inv(o.T_world_obj), true)
+        assert np.all(np.abs(p) <= o.size / 2 + 0.005), (name, np.abs(p).max(axis=0), o.size / 2)
+        inside = np.zeros(len(true), bool)
+        for part in o.parts:
+            inside |= np.all(np.abs(transform_points(T_inv(part.T_world_obj), true)) <= part.size / 2 + 0.005, axis=1)
+        assert inside.all(), (name, true[~inside])
+        assert sum(np.prod(b.size) for b in o.parts) <= np.prod(o.size) * 1.3  # slices hug it, the box holds them
+        assert o.T_world_obj[2, 3] - o.size[2] / 2 == pytest.approx(wc.table_height, abs=0.003)  # down to the table
+
+
+def test_a_clean_table_has_no_obstacles(tmp_path):
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=6)[0]
+    scene = build_scene(task, spec.instances, spec.placement)
+    cap = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 6))
+    seen = perceive_scene(load_capture(cap), _specs(task), "classic", workcell=wc)
+    assert seen.obstacles == [] and set(seen.objects) == {"bottle", "mug"}
+
+
+def test_a_look_alike_lying_beside_the_marker_is_not_taken_for_it(tmp_path):
+    """A screwdriver lies like a marker and a paper ball fits a cap's size range: the demo's
+    sizes and a lying object's length pick the task objects."""
+    from bidemosyn.synthesize.seed import load_seed
+    from bidemosyn.twin.demo_writer import write_demo
+
+    task, wc = get_task("plugpen"), load_workcell("primary")
+    write_demo(task, tmp_path / "demo")
+    seed = load_seed(tmp_path / "demo", workcell=wc)
+    base = build_scene(task)
+    m, c = (base.object_pose(n)[:3, 3] for n in ("marker", "cap"))
+    clutter = (Distractor("distractor_0", get_instance("screwdriver"), ObjectPlacement(float(m[0]), float(m[1] - 0.08))),
+               Distractor("distractor_1", get_instance("paper_ball_small"),
+                          ObjectPlacement(float(c[0]), float(c[1] - 0.07))))
+    scene = build_scene(task, distractors=clutter)
+    cap = write_capture_dir(scene, tmp_path / "cap", {"task": "plugpen"})
+    seen = perceive_scene(load_capture(cap), seed.object_specs, "classic", seed.estimates, workcell=wc)
+    for name in ("marker", "cap"):
+        assert np.linalg.norm(seen.objects[name].points.mean(axis=0)[:2] - scene.object_pose(name)[:2, 3]) < 0.02
+    assert len(seen.obstacles) == 2
+
+
+def test_obstacle_settings_are_checked_with_their_names():
+    with pytest.raises(ConfigError, match="claimed_reach"):
+        ObstacleConfig(claimed_reach=0.0)
+    with pytest.raises(ConfigError, match="margin"):
+        ObstacleConfig(margin=-0.001)

@@ -1,0 +1,148 @@
+"""Distractors: sampled on the workspace around the task objects (a stated gap, seeded, one
+in a task object's colour), built as physical bodies, recorded in meta.json and gt.json,
+rebuilt from a capture, and any touch of one is a collision in the twin."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from bidemosyn.errors import InputError
+from bidemosyn.twin.distractors import (
+    DistractorConfig, distractors_from_meta, distractors_meta, footprint, footprint_gap, sample_distractors,
+)
+from bidemosyn.twin.objects import get_instance
+from bidemosyn.twin.objects.clutter import CLUTTER
+from bidemosyn.twin.sampler import sample_scenes
+from bidemosyn.twin.scene import ObjectPlacement, build_scene
+from bidemosyn.twin.tasks import get_task
+from bidemosyn.twin.tasks.object_fit import fitted_instances
+from bidemosyn.workcell import load_workcell
+
+
+def _task_objects(task, wc, spec):
+    built = fitted_instances(task, wc, spec.instances)
+    return {n: (built[n], spec.placement[n]) for n in spec.instances}
+
+
+def test_footprint_gap_is_the_distance_between_turned_boxes():
+    a = footprint((0.1, 0.1), ObjectPlacement(0.0, 0.0, 0.0))
+    assert footprint_gap(a, footprint((0.1, 0.1), ObjectPlacement(0.15, 0.0, 0.0))) == pytest.approx(0.05)
+    assert footprint_gap(a, footprint((0.1, 0.1), ObjectPlacement(0.05, 0.05, 0.3))) == 0.0  # overlap
+    turned = footprint((0.1, 0.1), ObjectPlacement(0.2, 0.0, np.pi / 4))  # a corner points at a
+    assert footprint_gap(a, turned) == pytest.approx(0.2 - 0.05 - 0.05 * np.sqrt(2))
+    cross = footprint((0.3, 0.02), ObjectPlacement(0.0, 0.0, np.pi / 2))  # no corner inside the other
+    assert footprint_gap(footprint((0.3, 0.02), ObjectPlacement(0.0, 0.0, 0.0)), cross) == 0.0
+
+
+@pytest.mark.parametrize("task_name", ["pouring", "unscrew", "plugpen"])
+def test_distractors_keep_the_gap_stay_on_the_workspace_and_one_shares_a_task_colour(task_name):
+    task, wc = get_task(task_name), load_workcell("primary")
+    cfg = DistractorConfig()
+    (cx, cy), (sx, sy) = wc.workspace.center, wc.workspace.size
+    for spec in sample_scenes(task, wc, "id", count=8, seed=4, distractors=3):
+        objs = _task_objects(task, wc, spec)
+        ds = spec.distractors
+        assert [d.name for d in ds] == ["distractor_0", "distractor_1", "distractor_2"]
+        assert len({d.instance.category for d in ds}) == 3  # three different kinds
+        fps = [footprint(d.instance.size, d.placement) for d in ds]
+        for i, fp in enumerate(fps):
+            assert np.all(np.abs(fp[:, 0] - cx) <= sx / 2 + 1e-9) and np.all(np.abs(fp[:, 1] - cy) <= sy / 2 + 1e-9)
+            for inst, place in objs.values():
+                assert footprint_gap(fp, footprint(inst.size, place)) >= cfg.min_gap
+            for other in fps[i + 1:]:
+                assert footprint_gap(fp, other) >= cfg.min_gap
+        assert {d.instance.colour for d in ds} & {inst.colour for inst, _ in objs.values()}
+
+
+def test_distractors_are_seeded_and_leave_the_task_objects_as_they_were():
+    task, wc = get_task("pouring"), load_workcell("primary")
+    clean = sample_scenes(task, wc, "id", count=5, seed=2)
+    a = sample_scenes(task, wc, "id", count=5, seed=2, distractors=2)
+    b = sample_scenes(task, wc, "id", count=5, seed=2, distractors=2)
+    assert [s.distractors for s in a] == [s.distractors for s in b]
+    assert [s.distractors for s in a] != [s.distractors for s in sample_scenes(task, wc, "id", count=5, seed=3,
+                                                                              distractors=2)]
+    for c, d in zip(clean, a):
+        assert (c.instances, c.placement, c.cells) == (d.instances, d.placement, d.cells)
+        assert "distractors" not in c.meta(task, "primary", 2)
+        assert c.meta(task, "primary", 2).items() <= d.meta(task, "primary", 2).items()
+
+
+def test_a_full_workspace_is_an_error_naming_the_distractor():
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=0)[0]
+    with pytest.raises(InputError, match="no room for distractor"):
+        sample_distractors(wc, 60, _task_objects(task, wc, spec), 0, 0)
+    with pytest.raises(InputError, match="0 or more"):
+        sample_distractors(wc, -1, _task_objects(task, wc, spec), 0, 0)
+
+
+def test_every_clutter_kind_names_instances_of_categories_no_task_uses():
+    task_categories = {o.category for name in ("pouring", "unscrew", "plugpen") for o in get_task(name).objects}
+    for kind, pool in CLUTTER.items():
+        assert pool and all(get_instance(i.name) is i for i in pool)
+        assert all(i.category not in task_categories for i in pool), kind
+
+
+def test_meta_round_trip_keeps_instance_colour_and_placement():
+    task, wc = get_task("plugpen"), load_workcell("primary")
+    ds = sample_scenes(task, wc, "id", count=1, seed=1, distractors=4)[0].distractors
+    back = distractors_from_meta(json.loads(json.dumps(distractors_meta(ds))))
+    assert back == ds
+    with pytest.raises(InputError, match="distractor 'distractor_0'"):
+        distractors_from_meta({"distractor_0": {"instance": "can_soda", "placement": [0, 0]}})
+    with pytest.raises(InputError, match="colour"):
+        distractors_from_meta({"distractor_0": {"instance": "can_soda", "colour": "gold", "placement": [0, 0, 0]}})
+
+
+def test_a_scene_with_distractors_settles_them_on_the_table_and_records_them(tmp_path):
+    from bidemosyn.twin.groundtruth import ground_truth, scene_args_from_capture, write_capture_dir
+
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=5, distractors=5)[0]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    gt = ground_truth(scene)
+    assert set(gt["distractors"]) == {d.name for d in spec.distractors}
+    for d in spec.distractors:
+        pose = np.asarray(gt["distractors"][d.name]["pose"])
+        assert np.hypot(pose[0] - d.placement.x, pose[1] - d.placement.y) < 0.01  # it rests where it was put
+        assert pose[2] == pytest.approx(wc.table_height + d.instance.size[2] / 2, abs=0.006)
+        assert gt["distractors"][d.name]["colour"] == d.instance.colour
+    clean = build_scene(task, spec.instances, spec.placement)
+    for n in spec.instances:  # the task objects settle as without the clutter
+        assert np.allclose(scene.object_pose(n), clean.object_pose(n), atol=1e-3)
+    assert "distractors" not in ground_truth(clean)
+    d = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 5))
+    assert scene_args_from_capture(d).distractors == spec.distractors
+
+
+def test_touching_a_distractor_is_a_collision():
+    from bidemosyn.twin.contacts import ContactClassifier
+    from bidemosyn.twin.distractors import Distractor
+
+    task = get_task("pouring")
+    scene = build_scene(task)
+    bottle = scene.objects["bottle"]
+    p = scene.object_pose("bottle")[:3, 3]
+    r = bottle.instance.size[0] / 2
+    can = get_instance("can_soda")
+    touching = Distractor("distractor_0", can, ObjectPlacement(float(p[0] + r + can.radius - 0.001), float(p[1])))
+    scene = build_scene(task, distractors=(touching,), settle=False)
+    scene.step(5)
+    hit = ContactClassifier(scene).first_collision()
+    assert hit is not None and hit.kind == "object-distractor", hit
+    apart = Distractor("distractor_0", can, ObjectPlacement(float(p[0] + r + can.radius + 0.03), float(p[1])))
+    scene = build_scene(task, distractors=(apart,))
+    assert ContactClassifier(scene).first_collision() is None
+    # the distractor moved into the left hand: the arm's contact is a collision
+    import mujoco
+
+    m, d = scene.model, scene.data
+    adr = int(m.jnt_qposadr[m.body("distractor_0").jntadr[0]])
+    d.qpos[adr: adr + 3] = scene.tcp_pose("left")[:3, 3]
+    mujoco.mj_forward(m, d)
+    hit = ContactClassifier(scene).first_collision()
+    assert hit is not None and hit.kind == "arm-distractor", hit
