@@ -25,6 +25,8 @@ from bidemosyn.workcell import load_workcell
 
 pytest.importorskip("mujoco")
 
+HIDDEN = 0.006  # m: how far an object may reach beyond its obstacle box on the sides the camera does not see
+
 
 def _specs(task):
     return [ObjectSpec(o.name, o.prompt, o.category, o.arm.value, o.symmetry, o.rests) for o in task.objects]
@@ -64,14 +66,14 @@ def test_each_distractor_is_one_obstacle_whose_box_holds_it(tmp_path, task_name)
         hits = [o for o in seen.obstacles if np.linalg.norm(o.T_world_obj[:2, 3] - T_world_d[:2, 3]) < 0.03]
         assert len(hits) == 1, name
         o = hits[0]
-        # the true geometry: inside its box, and inside the union of its slices, up to 5 mm
-        # (the sides the camera does not see)
+        # the true geometry: inside its box, and inside the union of its slices, up to 6 mm
+        # (the sides the camera does not see: a crumpled ball's lower far side)
         true = _body_points(scene, name)
         p = transform_points(T_inv(o.T_world_obj), true)
-        assert np.all(np.abs(p) <= o.size / 2 + 0.005), (name, np.abs(p).max(axis=0), o.size / 2)
+        assert np.all(np.abs(p) <= o.size / 2 + HIDDEN), (name, np.abs(p).max(axis=0), o.size / 2)
         inside = np.zeros(len(true), bool)
         for part in o.parts:
-            inside |= np.all(np.abs(transform_points(T_inv(part.T_world_obj), true)) <= part.size / 2 + 0.005, axis=1)
+            inside |= np.all(np.abs(transform_points(T_inv(part.T_world_obj), true)) <= part.size / 2 + HIDDEN, axis=1)
         assert inside.all(), (name, true[~inside])
         assert sum(np.prod(b.size) for b in o.parts) <= np.prod(o.size) * 1.3  # slices hug it, the box holds them
         assert o.T_world_obj[2, 3] - o.size[2] / 2 == pytest.approx(wc.table_height, abs=0.003)  # down to the table

@@ -146,3 +146,59 @@ def test_touching_a_distractor_is_a_collision():
     mujoco.mj_forward(m, d)
     hit = ContactClassifier(scene).first_collision()
     assert hit is not None and hit.kind == "arm-distractor", hit
+
+
+def test_the_distractors_option_is_shared_by_every_command_that_renders_captures(tmp_path):
+    from typer.testing import CliRunner
+
+    from bidemosyn.cli import app
+
+    runner = CliRunner()
+    out = tmp_path / "caps"
+    res = runner.invoke(app, ["twin", "capture", "--task", "plugpen", "--out", str(out), "--count", "1",
+                              "--distractors", "2", "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["distractors"] == 2
+    (d,) = out.iterdir()
+    meta, gt = (json.loads((d / f).read_text()) for f in ("meta.json", "gt.json"))
+    assert set(meta["distractors"]) == set(gt["distractors"]) == {"distractor_0", "distractor_1"}
+    bad = runner.invoke(app, ["twin", "capture", "--task", "plugpen", "--out", str(tmp_path / "b"), "--count", "1",
+                              "--distractors", "-1"])
+    assert bad.exit_code == 2 and "--distractors" in bad.output
+    for command in (["twin", "oracle"], ["twin", "eval"], ["quickstart"]):
+        text = runner.invoke(app, [*command, "--help"], terminal_width=200).output
+        assert "--distractors" in text, command
+        assert ("--sensor" in text) == (command != ["twin", "oracle"]), command  # the oracle renders no capture
+
+
+def test_the_validator_keeps_every_keypose_clear_of_the_clutter(twin_pouring):
+    """An episode that validates in its capture is rejected once a clutter box stands where
+    its left gripper goes, naming the box; the same box far away changes nothing."""
+    from bidemosyn.align import ObjectPose
+    from bidemosyn.capture import load_capture
+    from bidemosyn.demo import ARMS, Arm
+    from bidemosyn.geometry import make_T
+    from bidemosyn.perception.collision_shape import collision_boxes
+    from bidemosyn.perception.perceive import perceive_scene
+    from bidemosyn.synthesize.config import SynthesisConfig
+    from bidemosyn.synthesize.pipeline import Synthesizer
+    from bidemosyn.synthesize.seed import load_seed
+
+    demo, caps = twin_pouring
+    wc = load_workcell("primary")
+    seed = load_seed(demo, workcell=wc)
+    synth = Synthesizer([seed], wc, SynthesisConfig())
+    cap = sorted(caps.iterdir())[0]
+    ep = synth.run(cap)
+    assert hasattr(ep, "keyposes"), ep
+    seen = perceive_scene(load_capture(cap), seed.object_specs, "classic", seed.estimates, workcell=wc)
+    assert seen.obstacles == []  # a clean table
+    poses = {n: ObjectPose(e.T_world_obj, e.size) for n, e in seen.objects.items()}
+    shapes = collision_boxes(seed.object_specs, poses, {n: e.points for n, e in seen.objects.items()}).shapes
+    q0 = {a.value: ep.start.arm(a).joints for a in ARMS}
+    far = {"clutter_0_0": (make_T(p=[0.0, 0.0, -5.0]), np.array([0.05, 0.05, 0.05]))}
+    assert synth.checker.check(ep.keyposes, seed.deco, shapes, q0, ep.keyposes, obstacles=far).ok
+    T_tcp = ep.keyposes[1].arm(Arm.LEFT).T_world_tcp
+    near = {"clutter_0_0": (make_T(p=T_tcp[:3, 3]), np.array([0.04, 0.04, 0.04]))}
+    res = synth.checker.check(ep.keyposes, seed.deco, shapes, q0, ep.keyposes, obstacles=near)
+    assert not res.ok and "clutter_0_0" in res.detail, res

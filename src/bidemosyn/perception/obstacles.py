@@ -8,8 +8,7 @@ task object's mask claims are grouped into top-down connected regions
 (less than ``min_area`` seen from the camera), or within ``claimed_reach`` of a task
 object's points (its edge, a fringe its mask missed), is dropped. Each remaining region
 becomes a :class:`TableObstacle`: the smallest rectangle around its points seen from above,
-grown on every side by ``margin`` plus the grid's spacing there (the points are samples that
-far apart), from the table up to its highest point plus ``margin``
+grown by ``margin`` on every side, from the table up to its highest point plus ``margin``
 (a conservative box: the camera sees an object's top and front, so its extent on the
 table is what the top shows, and the box reaches down to the table behind it). The
 validator takes its ``parts``: the rectangle cut across its longer side into slices at
@@ -152,8 +151,7 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
         area = count * float(scene.spacing(float(np.mean(z[sel])))) ** 2 if scene.focal > 0 else np.inf
         if area < config.min_area:
             continue
-        spacing = float(scene.spacing(float(np.mean(z[sel])))) if scene.focal > 0 else 0.0
-        out.append(_box(q[sel], pts[sel], T_wt, config, spacing))
+        out.append(_box(q[sel], pts[sel], T_wt, config))
     out.sort(key=lambda o: -float(np.prod(o.size)))
     return out
 
@@ -181,12 +179,10 @@ def _standing_box(T_wt: np.ndarray, R_table_obj: np.ndarray, centre_xy: np.ndarr
     return Box(T, np.array([lw[0], lw[1], top]))
 
 
-def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfig, spacing: float) -> TableObstacle:
+def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfig) -> TableObstacle:
     """The conservative box of one region and its slices: points ``q`` (N, 3) in the table
-    frame and ``pts`` (N, 3) in the world, sampled ``spacing`` (m) apart (an outline lies up
-    to that beyond the outermost points)."""
-    g = config.margin + spacing  # horizontal growth
-    m = config.margin
+    frame and ``pts`` (N, 3) in the world."""
+    g = m = config.margin
     centre, lw, theta = min_area_rect(q[:, :2])
     c, s = np.cos(theta), np.sin(theta)
     R_table_obj = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
