@@ -115,3 +115,22 @@ def test_obstacle_settings_are_checked_with_their_names():
         ObstacleConfig(claimed_reach=0.0)
     with pytest.raises(ConfigError, match="margin"):
         ObstacleConfig(margin=-0.001)
+
+
+def test_the_workspace_half_costs_only_where_both_arms_have_an_object():
+    """An object alone (unscrew's bottle, acted on by the left arm) may lie anywhere; of two
+    objects, the left arm's belongs in the left half. Demo sizes rank look-alikes."""
+    from bidemosyn.perception.segment.classic import ClassicSegmenter, Cluster
+
+    seg = ClassicSegmenter()
+    right = Cluster(np.arange(3), np.array([0.2, 0.0]), np.array([0.06, 0.06, 0.2]), np.zeros(3))
+    can = Cluster(np.arange(3), np.array([-0.1, 0.0]), np.array([0.066, 0.066, 0.115]), np.zeros(3))
+    bottle = ObjectSpec("bottle", "bottle", "bottle", arm="left")
+    _, zone, _ = seg._costs([bottle], [right, can])
+    assert not zone.any()
+    _, zone, _ = seg._costs([bottle, ObjectSpec("mug", "mug", "mug", arm="right")], [right, can])
+    assert zone[0, 0] > 0 and zone[0, 1] == 0
+    sized = ObjectSpec("bottle", "bottle", "bottle", arm="left", size=(0.06, 0.06, 0.2))
+    pairs, _, _ = seg._assign([sized], [can, right])
+    assert pairs == {0: 1}  # both fit a bottle's prior: the one the size of the demo's bottle
+    assert seg._assign([bottle], [can, right])[0] == {0: 0}  # without sizes: the first
