@@ -10,6 +10,7 @@ success from physical state. Failures get one of the paper's five types
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import NamedTuple
 
 from ..demo import ARMS, ArmState, Keypose
@@ -56,6 +57,15 @@ def object_specs_of(task) -> list:
     return [ObjectSpec(o.name, o.prompt, o.category, o.arm.value, o.symmetry, o.rests) for o in task.objects]
 
 
+def demo_sized(specs: list, task, platform: str, workcell, seed: int) -> list:
+    """``specs`` with the sizes (``ObjectSpec.size``) perceived in the demo's scene (its
+    clean render): among distractors the segmenter then takes the object like the demo's
+    rather than a look-alike (docs/perception.md, *Segmenters*)."""
+    demo = perceive(sense_capture(build_scene(task, platform=platform), None, {"task": task.name}), specs, "classic",
+                    workcell=workcell, seed=seed)
+    return [replace(s, size=tuple(float(v) for v in demo[s.name].size)) for s in specs]
+
+
 def policy_predictor(run_dir, points: int = 1024, state_platform: str = "primary") -> Predictor:
     """The trained policy: cloud + start state in, K world-frame keyposes out.
 
@@ -98,10 +108,14 @@ def run_trials(task_name: str, predictor: Predictor, *, trials: int, split: str,
                sensor: SensorModel | None = None, distractors: int = 0) -> list[Outcome]:
     """``trials`` scenes of ``task_name`` sampled with ``seed``, one outcome each; each
     capture is recorded through ``sensor`` (default: the clean render), with ``distractors``
-    objects of other categories around the task objects (:mod:`~bidemosyn.twin.distractors`)."""
+    objects of other categories around the task objects (:mod:`~bidemosyn.twin.distractors`);
+    with distractors the specs carry the demo scene's perceived sizes (:func:`demo_sized`),
+    as synthesis's carry its demo's."""
     task = get_task(task_name)
     wc = load_workcell(platform)
     specs = object_specs_of(task)
+    if distractors:
+        specs = demo_sized(specs, task, platform, wc, seed)
     ref = demo_reference(task_name, platform)
     out = []
     for spec in sample_scenes(task, wc, split, count=trials, seed=seed, distractors=distractors):
