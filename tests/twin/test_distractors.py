@@ -202,3 +202,16 @@ def test_the_validator_keeps_every_keypose_clear_of_the_clutter(twin_pouring):
     near = {"clutter_0_0": (make_T(p=T_tcp[:3, 3]), np.array([0.04, 0.04, 0.04]))}
     res = synth.checker.check(ep.keyposes, seed.deco, shapes, q0, ep.keyposes, obstacles=near)
     assert not res.ok and "clutter_0_0" in res.detail, res
+
+
+def test_a_capture_without_placement_rebuilds_its_distractors_from_gt(tmp_path):
+    from bidemosyn.twin.groundtruth import scene_args_from_capture, write_capture_dir
+
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=5, distractors=2)[0]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    d = write_capture_dir(scene, tmp_path / "cap", {"task": "pouring"})
+    args = scene_args_from_capture(d)
+    assert [(a.name, a.instance) for a in args.distractors] == [(b.name, b.instance) for b in spec.distractors]
+    for a, b in zip(args.distractors, spec.distractors):
+        assert np.hypot(a.placement.x - b.placement.x, a.placement.y - b.placement.y) < 0.01

@@ -170,7 +170,7 @@ def distractors_from_meta(doc: Any, where: Any = None) -> tuple[Distractor, ...]
         try:
             inst = get_instance(str(d["instance"]))
             x, y, yaw = (float(v) for v in d["placement"])
-            colour = str(d.get("colour", inst.colour))
+            colour = str(d.get("colour") or inst.colour)
             if colour not in COLOURS:
                 raise ValueError(f"colour {colour!r} is not one of {sorted(COLOURS)}")
         except (KeyError, TypeError, ValueError) as exc:

@@ -84,9 +84,16 @@ def scene_args_from_capture(directory: str | Path) -> SceneArgs:
     if not isinstance(objects, dict):
         raise InputError("expected an 'objects' mapping", d / "gt.json", "objects")
     instances = {n: str(o["instance"]) for n, o in objects.items()}
-    placement = {}  # no placement recorded: use the settled poses (position and yaw about z)
-    for n, o in objects.items():
-        x, y, _, qw, qx, qy, qz = o["pose"]
-        placement[n] = ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
-    return SceneArgs(str(meta["task"]), instances, placement, str(meta.get("platform", "primary")))
+    placement = {n: _settled_placement(o["pose"]) for n, o in objects.items()}  # no placement recorded
+    clutter = gt.get("distractors") or {}
+    distractors = distractors_from_meta(
+        {n: {"instance": o["instance"], "colour": o.get("colour"), "placement": list(_settled_placement(o["pose"]))}
+         for n, o in clutter.items()}, d / "gt.json")
+    return SceneArgs(str(meta["task"]), instances, placement, str(meta.get("platform", "primary")), distractors)
+
+
+def _settled_placement(pose7: Any) -> ObjectPlacement:
+    """The placement (position and yaw about z) of a settled pose ``[x, y, z, qw, qx, qy, qz]``."""
+    x, y, _, qw, qx, qy, qz = (float(v) for v in pose7)
+    return ObjectPlacement(x, y, float(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))))
 
