@@ -53,3 +53,37 @@ def test_the_first_move_from_the_start_joints_is_checked():
     world.set_box("post", make_T(p=p_mid), [0.03] * 3)
     hit = checker._first_move_collision(x0, validator, None)
     assert hit is not None and "post" in hit and any(n.startswith("left_") for n in hit), hit
+
+
+def test_the_dense_path_passes_through_every_keypose_joints_after_a_first_move_branch(monkeypatch):
+    """Keypose 0's branch choice for the first move re-solves the later keyposes from it; the
+    segment into keypose 1 goes to their new joints, so that the dense trajectory passes
+    through the joints stored with every keypose (the twin's replay follows it keypose by
+    keypose)."""
+    import numpy as np
+
+    from bidemosyn.deconstruct import deconstruct
+    from bidemosyn.demo import ARMS
+    from bidemosyn.robot import RobotModel
+    from bidemosyn.validate.trajectory import TrajectoryChecker
+    from tests.factories import DemoBuilder
+
+    b = DemoBuilder([("bottle", "left")], task="test")
+    b.move("left", dp=(0.05, 0.05, -0.05)).move("left", dp=(0.05, 0.0, 0.0)).move("left", dp=(0.0, 0.05, 0.05))
+    demo = b.build()
+    robot = RobotModel.from_workcell("primary")
+    checker = TrajectoryChecker(robot)
+
+    def turned_branch(self, keyposes, joints, validator, q_start):  # a branch whose re-solve moves keypose 1
+        for k in range(1, len(joints)):
+            joints[k] = {**joints[k], "left": joints[k]["left"] + np.eye(robot.arms[ARMS[0]].n)[-1] * 0.1}
+        return validator.space.join({a: joints[0][a.value] for a in ARMS})
+
+    monkeypatch.setattr(TrajectoryChecker, "_first_move_collision", lambda self, x0, validator, q_start: ("a", "b"))
+    monkeypatch.setattr(TrajectoryChecker, "_first_move_branch", turned_branch)
+    res = checker.check(demo.keyposes, deconstruct(demo), {})
+    assert res.ok, (res.stage, res.reason, res.detail)
+    dense = np.asarray(res.dense, float)
+    for kp in res.keyposes:
+        x = np.concatenate([kp.arm(a).joints for a in ARMS])
+        assert np.abs(dense - x).max(axis=1).min() < 1e-5

@@ -189,7 +189,6 @@ class TrajectoryChecker:
             for a in ARMS:
                 world.limit_tilt(a, None)
             x0 = space.join({a: joints[k][a.value] for a in ARMS})
-            x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             if k == 0 and not validator.valid(x0):  # another IK branch may be free
                 x0 = _or(self._free_branch(keyposes, joints, 0, validator, q_start), x0)
             if k == 0 and validator.valid(x0) and (hit := self._first_move_collision(x0, validator, q_start)):
@@ -200,6 +199,8 @@ class TrajectoryChecker:
                                  0, _arm_of([hit]), "the straight joint move from the start joints collides "
                                  "on every IK branch of keypose 0 that keeps the approach")
                 x0 = x0b
+            # after keypose 0's branch choice, which re-solves the later keyposes from it
+            x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             # the grasp contacts of the motion itself: only where the TCP moves straight
