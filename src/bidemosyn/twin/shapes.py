@@ -107,3 +107,14 @@ def in_bore(xy: np.ndarray, sides: int, inradius: float) -> np.ndarray:
     th = 2 * np.pi * np.arange(sides) / sides
     normals = np.stack([np.cos(th), np.sin(th)], axis=1)  # (sides, 2)
     return (np.asarray(xy, dtype=float).reshape(-1, 2) @ normals.T).max(axis=1) < inradius
+
+
+def prism_width(sides: int, inradius: float, angle: float) -> float:
+    """Metres across an ``add_prism`` cross-section along the direction at ``angle`` (rad) in
+    its shape frame: ``2 * inradius`` for a cylinder (``sides == 0``) and across a regular
+    polygon's faces (normal to the angles ``2 pi k / sides``), up to its corner-to-corner
+    width between them."""
+    if sides == 0:
+        return 2.0 * inradius
+    corners = np.pi / sides + 2 * np.pi * np.arange(sides) / sides
+    return float(2.0 * inradius / np.cos(np.pi / sides) * np.max(np.cos(angle - corners)))

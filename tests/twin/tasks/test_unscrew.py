@@ -125,3 +125,40 @@ def test_aloha_right_arm_waits_beyond_the_workspace_edge(builtin_scene):
     paths = check.placements(scene, task, script, U.FIRST_HOLD_KEYPOSE, "bottle")
     q_wait = check.solver.solve(U.Arm.RIGHT, wait, check.home[U.Arm.RIGHT]).q
     assert check.clear_of(paths, script, U.Arm.RIGHT, np.asarray(q_wait)) == len(paths) > 0
+
+
+def test_prism_width_runs_from_across_the_faces_to_across_the_corners():
+    from bidemosyn.twin.shapes import prism_width
+
+    assert prism_width(0, 0.02, 0.7) == pytest.approx(0.04)
+    assert prism_width(4, 0.024, 0.0) == pytest.approx(0.048)
+    assert prism_width(4, 0.024, np.pi / 4) == pytest.approx(0.048 * np.sqrt(2))
+    assert prism_width(4, 0.024, np.deg2rad(30)) == pytest.approx(0.024 * (np.cos(np.pi / 6) + np.sin(np.pi / 6)) * 2)
+    assert prism_width(8, 0.03, np.pi / 8) == pytest.approx(0.06 / np.cos(np.pi / 8))
+    assert prism_width(8, 0.03, np.pi / 2) == pytest.approx(0.06)
+
+
+@pytest.mark.parametrize("platform, turned", [("primary", False), ("baxter", True)])
+def test_a_square_bottle_stands_face_on_to_a_pinch_it_would_not_fit_across(builtin_scene, platform, turned):
+    """The 48 mm square bottle pinched 30 deg off its faces spans 65.6 mm: the primary holds
+    up to 75 mm and keeps the bottle as placed; Baxter's left gripper holds 52.7 mm, so the
+    bottle stands turned until its faces meet the pinch."""
+    from bidemosyn.twin.objects.capped_bottle import CappedBottle
+    from bidemosyn.twin.shapes import prism_width
+    from bidemosyn.twin.tasks.object_fit import arm_grasp_range
+
+    task = get_task("unscrew")
+    scene = builtin_scene("unscrew", platform)
+    wc = scene.workcell
+    turn = task.placement_yaw(wc, "bottle")
+    assert (turn != 0.0) is turned
+    most = arm_grasp_range(wc, "left").most
+    closing = np.deg2rad(U.APPROACH_DEG + 90)
+    for name in ("cbottle_square", "cbottle_octo", "cbottle_round"):
+        b = U.fitted_instances(task, wc, {"bottle": name})["bottle"]
+        assert isinstance(b, CappedBottle)
+        assert prism_width(b.sides, b.radius, closing - turn) <= most + 1e-9
+    square = U.fitted_instances(task, wc, {"bottle": "cbottle_square"})["bottle"]
+    assert (prism_width(4, square.radius, closing) > most) is turned
+    T = scene.object_pose("bottle")  # the demo's bottle stands turned too
+    assert np.arctan2(T[1, 0], T[0, 0]) == pytest.approx(turn, abs=0.02)

@@ -31,9 +31,10 @@ from ...geometry import T_inv, make_T, rot_x, rot_z, transform_points
 from ..grid import Grid
 from ..objects import CAP_GAP, CappedBottle
 from ..scene_model import ObjectPlacement, Scene
+from ..shapes import prism_width
 from ..thread import engaged, turns
 from .base import Anchor, Script, Task, TaskObject
-from .object_fit import fitted_instances
+from .object_fit import arm_grasp_range, fitted_instances
 from .pouring import first_move_lift
 from .poses import WORLD, at, backed, down, fit_gripper, gripper, hand_low, kp, lifted, palm_points, side, tip_offset
 
@@ -56,6 +57,25 @@ SEGMENT_SAMPLES = 4      # joint-space points checked inside each hand-off move 
 WAIT_STEP, WAIT_BEYOND = 0.02, 0.10  # m: waiting points tried past the workspace edge (step, farthest)
 WAIT_RISES = (0.0, 0.05, 0.10)  # m: heights above home at which the waiting points are tried
 SAME_BRANCH_RAD = 0.5    # rad: arrival configurations closer than this in every joint count as one branch
+
+
+_PLACEMENT_YAWS: dict[str, float] = {}
+
+
+def pinch_facing_yaw(task: Task, workcell) -> float:
+    """The bottle turn (rad) of :meth:`Unscrew.placement_yaw` on ``workcell``."""
+    obj = task.objects[0]
+    bottles = [fitted_instances(task, workcell, {obj.name: n})[obj.name] for n in dict.fromkeys(obj.id + obj.ood)]
+    most = arm_grasp_range(workcell, obj.arm.value).most
+    closing = np.deg2rad(APPROACH_DEG + 90.0)
+
+    def excess(turn: float) -> float:  # m: the widest span past what the gripper holds
+        return max(prism_width(b.sides, b.radius, closing - turn) - most for b in bottles)
+
+    facing = {float((closing + np.pi / b.sides) % (2 * np.pi / b.sides) - np.pi / b.sides) for b in bottles if b.sides}
+    turns = sorted({0.0} | facing, key=lambda t: (abs(t), t))
+    fits = [t for t in turns if excess(t) <= 0.0]
+    return fits[0] if fits else min(turns, key=excess)
 
 
 def cap_seat(b: CappedBottle) -> np.ndarray:
@@ -347,6 +367,19 @@ class Unscrew(Task):
     grid = Grid(rows=6, cols=6)
     success_rule = (f"thread run out after {N_TWISTS} x {TWIST_DEG:.0f} deg counter-clockwise "
                     f"(+-{TURN_TOL_DEG:.0f} deg) and cap >= {LIFT_OFF * 1000:.0f} mm off its seat")
+
+    def placement_yaw(self, workcell, name):
+        """The bottle's turn on ``workcell`` (rad, cached per workcell file), in the demo and in
+        every sampled scene: 0 where every instance of the task's splits, fitted to the
+        gripper, spans no more along the left pinch's closing axis (world yaw
+        ``APPROACH_DEG + 90``) than the left gripper holds (:func:`~.object_fit.arm_grasp_range`);
+        else the smallest turn that puts a face of a polygonal bottle across that axis at which
+        they all fit (or span the least past it). A 48 mm square bottle pinched 30 deg off its
+        faces spans 65.6 mm: it fits the twin's 80 mm grippers, not Baxter's 57.7 mm."""
+        key = str(workcell.path)
+        if key not in _PLACEMENT_YAWS:
+            _PLACEMENT_YAWS[key] = pinch_facing_yaw(self, workcell)
+        return _PLACEMENT_YAWS[key]
 
     def grasps(self, instances):
         """The left hand round the bottle and the right hand across its cap."""
