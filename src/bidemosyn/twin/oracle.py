@@ -54,7 +54,8 @@ def retarget(task: Task, ref: DemoReference, scene: Scene) -> list[Keypose]:
     ``SYMMETRY_YAWS_DEG`` for which the arm's object-anchored keyposes are reachable and free
     of self-collision, and the motion through them (the straight joint-space segments the
     executor follows) keeps clear of the scene's other objects (:mod:`.clearance`); 0 (plain
-    Eq. 11) when it is, or when none is."""
+    Eq. 11) when it is, or when none is. The task then adjusts the keyposes that depend on
+    how the earlier ones were re-targeted (:meth:`~.tasks.base.Task.retargeted`)."""
     yaw = {o.name: _feasible_yaw(task, ref, scene, o.name) for o in task.objects if o.symmetry == "axial"}
     out = []
     for k, (anc_l, anc_r) in zip(ref.script.keyposes, ref.script.anchors):
@@ -64,7 +65,7 @@ def retarget(task: Task, ref: DemoReference, scene: Scene) -> list[Keypose]:
             st = k.arm(arm)
             states.append(ArmState(T @ st.T_world_tcp, st.gripper))
         out.append(Keypose(k.t, states[0], states[1]))
-    return out
+    return task.retargeted(out, ref.script, scene)
 
 
 def _anchor_T(task: Task, ref: DemoReference, scene: Scene, anc: Any, yaw: float) -> np.ndarray:

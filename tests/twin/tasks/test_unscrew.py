@@ -162,3 +162,76 @@ def test_a_square_bottle_stands_face_on_to_a_pinch_it_would_not_fit_across(built
     assert (prism_width(4, square.radius, closing) > most) is turned
     T = scene.object_pose("bottle")  # the demo's bottle stands turned too
     assert np.arctan2(T[1, 0], T[0, 0]) == pytest.approx(turn, abs=0.02)
+
+
+# --- the carry and hold turned with the grasp (unscrew_carry) ----------------------------
+
+from bidemosyn.twin.tasks import unscrew_carry as C  # noqa: E402
+
+
+def test_a_turn_about_the_bottle_axis_keeps_the_axis_and_turns_the_hand(make_scene):
+    from bidemosyn.geometry import make_T, rot_z, transform_points
+
+    scene = make_scene("unscrew")
+    script = get_task("unscrew").script(scene)
+    held = [k for k, an in enumerate(script.anchors) if an[0] == C.held_anchor("bottle")]
+    assert held[0] == U.FIRST_HOLD_KEYPOSE and held[-1] == len(script.keyposes) - 1
+    axis = np.array([0.03, -0.05])
+    turned = C.turned_about(script.keyposes, held, axis, np.deg2rad(-60))
+    for k in range(len(script.keyposes)):
+        a, b = script.keyposes[k].left.T_world_tcp, turned[k].left.T_world_tcp
+        assert np.array_equal(script.keyposes[k].right.T_world_tcp, turned[k].right.T_world_tcp)
+        if k not in held:
+            assert np.array_equal(a, b)
+            continue
+        assert C.grasp_turn(turned, script, k) == pytest.approx(np.deg2rad(-60))
+        p = np.array([[axis[0], axis[1], 0.2]])  # a point on the axis, carried by the hand, stays
+        assert np.allclose(transform_points(b @ np.linalg.inv(a), p), p)
+        assert np.allclose(b, make_T(p=[*axis, 0]) @ make_T(rot_z(np.deg2rad(-60))) @ make_T(p=[-axis[0], -axis[1], 0]) @ a)
+
+
+def test_the_base_rim_rides_with_the_hand_from_the_grasp(make_scene):
+    """At the demo's grasp the rim of the bottle's base is on the table; 3 cm higher (the
+    lift), 3 cm above it."""
+    scene = make_scene("unscrew")
+    script = get_task("unscrew").script(scene)
+    grasp = next(k for k, kp in enumerate(script.keyposes) if kp.left.gripper)
+    goals = C.executor_goals(scene, script.keyposes, grasp + 2)
+    assert goals is not None
+    rim = C.base_rim_in_hand(scene, script.keyposes[grasp].left.T_world_tcp, "bottle")
+    q_grasp, q_lift = goals[grasp]["left"], goals[grasp + 1]["left"]
+    assert C.lowest_on_move(scene, "left", q_grasp, q_grasp, rim) == pytest.approx(0.0, abs=2e-3)
+    assert C.lowest_on_move(scene, "left", q_lift, q_lift, rim) == pytest.approx(0.03, abs=2e-3)
+    assert C.lowest_on_move(scene, "left", q_grasp, q_lift, rim) == pytest.approx(0.0, abs=2e-3)
+
+
+def test_the_demo_keeps_its_carry_in_its_own_scene(make_scene):
+    scene = make_scene("unscrew")
+    task = get_task("unscrew")
+    script = task.script(scene)
+    assert C.grasp_turn(script.keyposes, script, U.FIRST_HOLD_KEYPOSE - 1) == pytest.approx(0.0, abs=1e-12)
+    out = C.turned_carry(scene, list(script.keyposes), script, "bottle", U._HandOff.of(scene).feasible)
+    assert all(np.array_equal(a.left.T_world_tcp, b.left.T_world_tcp) for a, b in zip(out, script.keyposes))
+
+
+@pytest.mark.parametrize("platform", ["primary", "baxter"])
+def test_the_approach_comes_down_beside_the_bottle_within_half_the_fingers_margin(builtin_scene, platform):
+    """The reference's fingers have 9 mm to either side of the bottle and keep the 3 cm
+    approach lift; Baxter's 2.5 mm, across which that lift's joint move strays 1.9 mm: its
+    approach comes in lower."""
+    scene, task = builtin_scene("unscrew", platform), get_task("unscrew")
+    T_b, b = scene.object_pose("bottle"), scene.instance("bottle")
+    pitch, z = U.grasp_pitch(scene, T_b, b)
+    gl = U.left_grasp([T_b[0, 3], T_b[1, 3], scene.workcell.table_height + z], tip_offset(scene, "left"), pitch)
+
+    def build(h):
+        return task._script(scene, T_b, b, gl, U.at(scene, U.HOLD_XY), scene.tcp_pose("right"), approach_lift=h)
+
+    margin = U.side_margin(scene, b)
+    lift = U.approach_lift(scene, build, T_b, b)
+    assert U.approach_drift(scene, build(lift), U.APPROACH_KEYPOSE, T_b) <= margin / 2
+    if platform == "primary":
+        assert margin == pytest.approx(0.009, abs=1e-4) and lift == U.APPROACH_LIFT
+    else:
+        assert margin == pytest.approx(0.0025, abs=1e-4) and 0 < lift < U.APPROACH_LIFT
+        assert U.approach_drift(scene, build(U.APPROACH_LIFT), U.APPROACH_KEYPOSE, T_b) > margin / 2

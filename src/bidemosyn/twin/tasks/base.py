@@ -151,3 +151,10 @@ class Task(ABC):
 
             return scene.object_pose(anchor.name) @ T_inv(demo_gt[anchor.name])
         raise ValueError(f"task {self.name}: unknown anchor kind {anchor.kind!r}")
+
+    def retargeted(self, keyposes: list[Keypose], script: Script, scene: Scene) -> list[Keypose]:
+        """The oracle's ``keyposes`` for ``scene`` (``script``'s, each moved by its anchor's
+        :meth:`retarget_anchor`), as the task finally executes them: unchanged unless the
+        task's later keyposes depend on how the earlier ones were re-targeted (unscrew's
+        carry turned with its grasp)."""
+        return keyposes

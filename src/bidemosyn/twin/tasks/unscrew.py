@@ -37,6 +37,7 @@ from .base import Anchor, Script, Task, TaskObject
 from .object_fit import arm_grasp_range, fitted_instances
 from .pouring import first_move_lift
 from .poses import WORLD, at, backed, down, fit_gripper, gripper, hand_low, kp, lifted, palm_points, side, tip_offset
+from .unscrew_carry import HELD, held_anchor, turned_carry
 
 HOLD_XY = np.array([-0.03, -0.02])
 HOLD_LIFT = 0.02
@@ -57,6 +58,47 @@ SEGMENT_SAMPLES = 4      # joint-space points checked inside each hand-off move 
 WAIT_STEP, WAIT_BEYOND = 0.02, 0.10  # m: waiting points tried past the workspace edge (step, farthest)
 WAIT_RISES = (0.0, 0.05, 0.10)  # m: heights above home at which the waiting points are tried
 SAME_BRANCH_RAD = 0.5    # rad: arrival configurations closer than this in every joint count as one branch
+APPROACH_LIFT = 0.03     # m: the approach's first keypose above the line of the grasp's approach
+APPROACH_LIFT_STEP = 0.005  # m: lower approaches tried in these steps where the fingers' margin is narrow
+APPROACH_KEYPOSE = 2     # the keypose the approach reaches beside the bottle (backed 3 cm from the grasp)
+
+
+def approach_drift(scene: Scene, script: Script, k: int, T_world_bottle: np.ndarray) -> float:
+    """Metres the left TCP strays, across the pinch (the fingers' closing axis), from the
+    vertical plane through the bottle's axis along the approach on the executor's straight
+    joint move into keypose ``k`` of ``script`` (:func:`~.unscrew_carry.executor_goals`); inf
+    where a keypose is out of reach."""
+    from ...robot.path import check_resolution, interpolate
+    from ..executor import ik_solver
+    from .unscrew_carry import executor_goals
+
+    goals = executor_goals(scene, script.keyposes, k + 1)
+    if goals is None:
+        return float("inf")
+    robot = ik_solver(scene).robot
+    across = script.keyposes[k].left.T_world_tcp[:3, gripper(scene, "left").axis]  # the closing axis
+    c = T_world_bottle[:3, 3]
+    return max(abs(float((robot.fk(Arm.LEFT, q)[:3, 3] - c)[:2] @ across[:2]))
+               for q in interpolate(goals[k - 1]["left"], goals[k]["left"], check_resolution(robot)))
+
+
+def approach_lift(scene: Scene, build: Callable[[float], Script], T_world_bottle: np.ndarray, b: CappedBottle) -> float:
+    """Metres (``APPROACH_LIFT`` or less, in ``APPROACH_LIFT_STEP`` steps) the approach's first
+    keypose stands above the grasp's line in the script ``build(lift)``: the highest at which
+    the move down beside the bottle strays across the pinch (:func:`approach_drift`) by at most
+    half the fingers' margin (:func:`side_margin`); 0 where none does. The reference's fingers
+    have 9 mm to either side of the bottle, Baxter's 2.5 mm."""
+    lifts = np.arange(APPROACH_LIFT, 0.0, -APPROACH_LIFT_STEP)
+    for h in lifts:
+        if approach_drift(scene, build(float(h)), APPROACH_KEYPOSE, T_world_bottle) <= side_margin(scene, b) / 2:
+            return float(h)
+    return 0.0
+
+
+def side_margin(scene: Scene, b: CappedBottle) -> float:
+    """Metres between each open left finger and the bottle's body when the pinch is
+    centred: half the measured opening less the bottle's width."""
+    return (gripper(scene, "left").opening - float(b.grasp_width)) / 2
 
 
 _PLACEMENT_YAWS: dict[str, float] = {}
@@ -394,11 +436,14 @@ class Unscrew(Task):
         ready = scene.tcp_pose("right")
         check = _HandOff.of(scene)
         draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready)
+        lift = approach_lift(scene, lambda h: self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready, approach_lift=h),
+                             T_b, b)
+        draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready, approach_lift=lift)
         first_lift = first_move_lift(scene, self, draft, "left")  # the move from home clears the bottle
-        draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready, first_lift)
+        draft = self._script(scene, T_b, b, gl, at(scene, HOLD_XY), ready, first_lift, lift)
         placements = check.placements(scene, self, draft, FIRST_HOLD_KEYPOSE, "bottle")
         wait = waiting_pose(scene, "right", placements, draft)
-        build = lambda xy: self._script(scene, T_b, b, gl, xy, wait, first_lift)  # noqa: E731
+        build = lambda xy: self._script(scene, T_b, b, gl, xy, wait, first_lift, lift)  # noqa: E731
         # the hand-off must also fit the other instances, whose caps sit higher or lower in the hand
         cap_dz = tuple(sorted({0.0} | {float(cap_seat(fitted_instances(self, scene.workcell, {"bottle": n})["bottle"])[2]
                                               - cap_seat(b)[2]) for n in self.objects[0].id}))
@@ -406,10 +451,11 @@ class Unscrew(Task):
         return build(hold_point(scene, build, cap_dz, arrivals))
 
     def _script(self, scene: Scene, T_b: np.ndarray, b: CappedBottle, gl: np.ndarray, hold_xy: np.ndarray,
-                wait: np.ndarray, first_lift: float = 0.0) -> Script:
+                wait: np.ndarray, first_lift: float = 0.0, approach_lift: float = APPROACH_LIFT) -> Script:
         """The demo with the left grasp ``gl`` (4, 4), the bottle held at ``hold_xy`` (2,), the
-        right arm waiting at ``wait`` (4, 4, its own tool frame) until the hand-off and the left
-        arm's first keypose ``first_lift`` (m) higher (:func:`~.pouring.first_move_lift`)."""
+        right arm waiting at ``wait`` (4, 4, its own tool frame) until the hand-off, the left
+        arm's first keypose ``first_lift`` (m) higher (:func:`~.pouring.first_move_lift`) and
+        its second ``approach_lift`` (m) above the approach's line."""
         # the bottle at the hold point: same height above the table as now, plus HOLD_LIFT
         B_hold = make_T(T_b[:3, :3], [hold_xy[0], hold_xy[1], T_b[2, 3] + HOLD_LIFT])
         hold = B_hold @ T_inv(T_b) @ gl
@@ -417,7 +463,7 @@ class Unscrew(Task):
         cap_w = transform_points(B_hold, cap_seat(b))
         rise = b.pitch * TWIST_DEG / 360
         ready = scene.tcp_pose("right")
-        obj, carried = Anchor("object", "bottle"), Anchor("carried", "bottle")
+        obj, carried, held = Anchor("object", "bottle"), Anchor("carried", "bottle"), held_anchor("bottle")
         ks, an = [], []
 
         def add(t, left, lg, right, rg, la, ra):
@@ -425,26 +471,26 @@ class Unscrew(Task):
             an.append((la, ra))
 
         add(0.0, lifted(backed(gl, 0.12), 0.12 + first_lift), 0, ready, 0, obj, WORLD)
-        add(1.5, lifted(backed(gl, 0.07), 0.03), 0, ready, 0, obj, WORLD)
+        add(1.5, lifted(backed(gl, 0.07), approach_lift), 0, ready, 0, obj, WORLD)
         add(2.0, backed(gl, 0.03), 0, ready, 0, obj, WORLD)
         add(2.5, gl, 0, ready, 0, obj, WORLD)
         add(3.5, gl, 1, ready, 0, obj, WORLD)
         add(4.5, lifted(gl, 0.03), 1, ready, 0, obj, WORLD)
-        add(6.5, carry, 1, ready, 0, WORLD, WORLD)
+        add(6.5, carry, 1, ready, 0, held, WORLD)
         t = 7.5
         grip_up = CAP_GRIP_UP + tip_offset(scene, "right")  # the finger tips as far down the cap as the reference's
         grip = lambda k, yaw: down("right", cap_w + [0, 0, grip_up + k * rise], np.deg2rad(yaw))  # noqa: E731
-        add(t, hold, 1, lifted(grip(0, CAP_YAW_DEG), 0.06), 0, WORLD, carried)
-        add(t := t + 1.5, hold, 1, grip(0, CAP_YAW_DEG), 0, WORLD, carried)
-        add(t := t + 1.0, hold, 1, grip(0, CAP_YAW_DEG), 1, WORLD, carried)
+        add(t, hold, 1, lifted(grip(0, CAP_YAW_DEG), 0.06), 0, held, carried)
+        add(t := t + 1.5, hold, 1, grip(0, CAP_YAW_DEG), 0, held, carried)
+        add(t := t + 1.0, hold, 1, grip(0, CAP_YAW_DEG), 1, held, carried)
         for k in range(N_TWISTS):
             twisted = grip(k + 1, CAP_YAW_DEG + TWIST_DEG)
-            add(t := t + 1.5, hold, 1, twisted, 1, WORLD, carried)
+            add(t := t + 1.5, hold, 1, twisted, 1, held, carried)
             if k < N_TWISTS - 1:
-                add(t := t + 1.0, hold, 1, twisted, 0, WORLD, carried)
-                add(t := t + 1.5, hold, 1, grip(k + 1, CAP_YAW_DEG), 0, WORLD, carried)
-                add(t := t + 1.0, hold, 1, grip(k + 1, CAP_YAW_DEG), 1, WORLD, carried)
-        add(t + 2.0, hold, 1, lifted(grip(N_TWISTS, CAP_YAW_DEG + TWIST_DEG), 0.06), 1, WORLD, carried)
+                add(t := t + 1.0, hold, 1, twisted, 0, held, carried)
+                add(t := t + 1.5, hold, 1, grip(k + 1, CAP_YAW_DEG), 0, held, carried)
+                add(t := t + 1.0, hold, 1, grip(k + 1, CAP_YAW_DEG), 1, held, carried)
+        add(t + 2.0, hold, 1, lifted(grip(N_TWISTS, CAP_YAW_DEG + TWIST_DEG), 0.06), 1, held, carried)
         script = fit_gripper(scene, Script(ks, an))
         if np.array_equal(wait, ready):
             return script
@@ -462,9 +508,16 @@ class Unscrew(Task):
         return bool(np.linalg.norm(off) >= LIFT_OFF and off[2] > -0.005)
 
     def retarget_anchor(self, anchor, demo_gt, scene, demo_instances):
+        if anchor.kind == HELD:  # the demo's world pose, turned with the grasp by retargeted()
+            return np.eye(4)
         if anchor.kind != "carried":
             return super().retarget_anchor(anchor, demo_gt, scene, demo_instances)
         # The bottle reaches the demo's hold pose (upright, same yaw); its cap sits higher or
         # lower by the difference of the instances' cap seats.
         bD, bC = fitted_instances(self, scene.workcell, demo_instances)["bottle"], scene.instance("bottle")
         return make_T(p=cap_seat(bC) - cap_seat(bD))
+
+    def retargeted(self, keyposes, script, scene):
+        """The left arm's carry and hold turned about the bottle's axis with its grasp where
+        the demo's would swing the bottle into the table (:func:`~.unscrew_carry.turned_carry`)."""
+        return turned_carry(scene, keyposes, script, "bottle", _HandOff.of(scene).feasible)
