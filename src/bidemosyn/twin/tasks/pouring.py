@@ -44,6 +44,7 @@ FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the firs
 FIRST_PITCHES_DEG = (15.0, 30.0, 45.0)  # deg a horizontal first keypose may point down where no lift clears every cell
 FIRST_PITCH_LIFT_EVERY = 2  # the lifts tried with each pitch: every second of first_move_lift's (10 mm apart)
 PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
+POUR_SHIFT_STEP, POUR_SHIFT_MAX = 0.01, 0.12  # m: how the pour point moves toward the left arm where that arm cannot reach the pour
 
 
 def bottle_grasp(p_axis: np.ndarray, along_y: float = 1.0, toward: float | None = None) -> np.ndarray:
@@ -78,6 +79,55 @@ def pour_tilt(toward: float | None, deg: float) -> np.ndarray:
     phi = toward - np.pi / 2  # world y turned onto the approach axis
     sense = 1.0 if np.sin(toward) >= 0 else -1.0
     return rot_z(phi) @ rot_y(sense * np.deg2rad(deg)) @ rot_z(-phi)
+
+
+def _toward_left(scene: Scene) -> float:
+    """+1 or -1: the world-x direction from the workspace centre toward the left arm's base."""
+    base_x = scene.body_pose(scene.workcell.arms["left"].base_body)[0, 3]
+    return 1.0 if base_x > scene.workcell.workspace.center[0] else -1.0
+
+
+def pour_reached(scene: Scene, script: Script) -> int:
+    """How many of the carry and pour keyposes of ``script`` (in the arms' own tool frames)
+    the arms reach clear of themselves and the table, their grippers closed: the left arm's
+    from the lifted bottle (keypose ``POUR_FROM`` - 2) on, each solved nearest the one before
+    (the first nearest home), and the right arm's hovering mug (nearest home)."""
+    from ...robot.collision import CollisionWorld
+
+    solver = _ik_solver(scene)
+    world = CollisionWorld(solver.robot)
+    world.set_gripper(Arm.LEFT, 1.0)
+    world.set_gripper(Arm.RIGHT, 1.0)
+    n, q = 0, scene.joints("left")
+    for k in script.keyposes[POUR_FROM - 2:]:
+        res = solver.solve(Arm.LEFT, k.left.T_world_tcp, q, is_free=lambda q_: world.is_free({Arm.LEFT: q_}))
+        if not res.success:
+            continue
+        n, q = n + 1, np.asarray(res.q, float)
+    res = solver.solve(Arm.RIGHT, script.keyposes[POUR_FROM].right.T_world_tcp, scene.joints("right"),
+                       is_free=lambda q_: world.is_free({Arm.RIGHT: q_}))
+    return n + bool(res.success)
+
+
+def pour_shift(scene: Scene, task: "Pouring", script: Script) -> float:
+    """Metres (0, or a multiple of ``POUR_SHIFT_STEP`` up to ``POUR_SHIFT_MAX``) by which the
+    pour point (``MUG_TARGET``, where the mug hovers and the bottle tilts) moves toward the
+    left arm's base so that both arms reach the carry and the pour (:func:`pour_reached`):
+    0 where ``script`` reaches them all; else the smallest shift that does, or the one that
+    reaches the most. The bottle's horizontal pinch puts the left wrist ``Gripper.flange``
+    behind the TCP, across the arm's reach: a small arm (a UR3, 0.5 m reach, TCP 0.24 m from
+    its last joint) reaches the pinch only up to 0.39 m from its base, short of the
+    reference's pour point."""
+    total = len(script.keyposes) - (POUR_FROM - 2) + 1
+    best = (pour_reached(scene, script), 0.0)
+    if best[0] == total:
+        return 0.0
+    for shift in np.arange(POUR_SHIFT_STEP, POUR_SHIFT_MAX + 1e-9, POUR_SHIFT_STEP):
+        n = pour_reached(scene, task._fitted(scene, (0.0, 0.0), 0.0, float(shift)))
+        best = max(best, (n, -float(shift)))
+        if n == total:
+            break
+    return abs(best[1])
 
 
 _TOWARDS: dict[tuple[str, float], float | None] = {}
@@ -207,20 +257,26 @@ class Pouring(Task):
         the left arm waiting upright or tilted 60 deg would touch the hovering mug
         (:class:`ArmClearance`; a hand wide along its closing axis), those poses rise."""
         script = self._fitted(scene, (0.0, 0.0))
+        shift = pour_shift(scene, self, script)
+        if shift:
+            script = self._fitted(scene, (0.0, 0.0), 0.0, shift)
         lift = tuple(first_move_lift(scene, self, script, arm) for arm in ("left", "right"))
         pitch, lift_left = first_move_pitch(scene, self, script, "left", lift[0])
         lift = (lift_left, lift[1])
-        return self._fitted(scene, lift, pitch) if any(lift) or pitch else script
+        return self._fitted(scene, lift, pitch, shift) if any(lift) or pitch else script
 
-    def _fitted(self, scene: Scene, lift: tuple[float, float], pitch: float = 0.0) -> Script:
-        script = self._script(scene, MUG_HOVER, lift, pitch)
+    def _fitted(self, scene: Scene, lift: tuple[float, float], pitch: float = 0.0, shift: float = 0.0) -> Script:
+        script = self._script(scene, MUG_HOVER, lift, pitch, shift)
         low = min(hand_low(scene, "left", k.left.T_world_tcp) for k in script.keyposes[POUR_FROM:])
         if low < scene.workcell.table_height + HAND_CLEAR:
-            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift, pitch)
+            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift, pitch, shift)
         return fit_gripper(scene, script)
 
-    def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0), pitch: float = 0.0) -> Script:
+    def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0), pitch: float = 0.0,
+                shift: float = 0.0) -> Script:
         mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
+        if shift:  # toward the left arm (:func:`pour_shift`)
+            mug_target = mug_target + [_toward_left(scene) * shift, 0.0]
         T_b, T_m = scene.object_pose("bottle"), scene.object_pose("mug")
         b, m = scene.instance("bottle"), scene.instance("mug")
         scale = b.height / get_instance(scene.instances["bottle"]).height  # 1.0 unless fitted to the gripper
