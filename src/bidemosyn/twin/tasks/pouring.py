@@ -43,8 +43,7 @@ FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raise
 FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
 FIRST_PITCHES_DEG = (15.0, 30.0, 45.0)  # deg a horizontal first keypose may point down where no lift clears every cell
 FIRST_PITCH_LIFT_EVERY = 2  # the lifts tried with each pitch: every second of first_move_lift's (10 mm apart)
-PINCH_YAWS_DEG = (0.0, 45.0, 60.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
-PINCH_KEEP_FRACTION = 0.85  # the side pinch along y is kept where it reaches this fraction of the bottle side's cell centres
+PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
 POUR_SHIFT_STEP, POUR_SHIFT_MAX = 0.01, 0.12  # m: how the pour point moves toward the left arm where that arm cannot reach the pour
 
 
@@ -175,15 +174,12 @@ def workcell_view(workcell: Any) -> WorkcellView:
 def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
     """World yaw (rad) of the bottle pinch's approach, ``z_grasp`` m above the table, or None
     for the side pinch of :func:`~.poses.approach_y` (along +y or -y): None where the left arm
-    reaches that pinch without collision (IK nearest home, the robot against itself and the
-    table) for a bottle at its demo placement and at ``PINCH_KEEP_FRACTION`` of the cell
-    centres of the bottle's side of the grid; else, of the approaches turned by
-    ``PINCH_YAWS_DEG`` toward the arm's own side of the table, the first that reaches the most
-    cell centres, the side pinch kept where none reaches more. The torso of an arm mounted
-    close behind the workspace leaves no room for the forearm (Baxter's: the demo placement
-    is missed); a small arm's wrist, ``Gripper.flange`` behind the TCP, is out of reach of
-    the pinches in the rows nearest the camera (a UR3's side pinch reaches 12 of 18 cells,
-    turned 60 deg all 18). Cached per workcell file and height."""
+    reaches that pinch of a bottle at its demo placement without collision (IK nearest home,
+    the robot against itself and the table); else, of the approaches turned by ``PINCH_YAWS_DEG``
+    toward the arm's own side of the table (where the torso of an arm mounted close behind
+    the workspace leaves no room for the forearm: Baxter's), the first that reaches the most
+    cell centres of the bottle's side of the grid, the side pinch kept where none reaches
+    more. Cached per workcell file and height."""
     key = (str(scene.workcell.path), round(float(z_grasp), 6))
     if key in _TOWARDS:
         return _TOWARDS[key]
@@ -207,10 +203,10 @@ def pinch_toward(scene: Scene, task: Task, z_grasp: float) -> float | None:
         return n
 
     demo = task.object("bottle").demo
-    cells = task.grid.centres(view.workcell.workspace, task.object("bottle").side)
-    if reached(yaws[0], at(view, [demo.x, demo.y])[None]) and reached(yaws[0], cells) >= PINCH_KEEP_FRACTION * len(cells):
+    if reached(yaws[0], at(view, [demo.x, demo.y])[None]):
         _TOWARDS[key] = None
         return None
+    cells = task.grid.centres(view.workcell.workspace, task.object("bottle").side)
     best = max((reached(toward, cells), -i) for i, toward in enumerate(yaws))
     _TOWARDS[key] = float(yaws[-best[1]]) if best[1] else None
     return _TOWARDS[key]
