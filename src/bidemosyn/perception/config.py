@@ -33,6 +33,11 @@ class PerceptionConfig:
         occlusion_margin: how much closer (m) than an object a neighbour must be to occlude it.
         occlusion_ring_cells: width of the ring inspected for occluders, in grid strides
             (2 strides: about 7 mm at ``grid_spacing``).
+        flying_band_px: widest band (camera pixels) of flying pixels along a depth edge
+            that :mod:`.flying_pixels` removes (stereo and ToF mixed pixels: 1-2 px).
+        flying_incidence_deg: the steepest angle (degrees) between a surface's normal and
+            the viewing ray whose depth is trusted; a depth step steeper than such a surface
+            gives on both sides of a pixel marks it as flying.
         support_reach: how far beyond an object's footprint (m) the surface it stands on
             (the table, or the top of what lies beneath it) is looked for.
     """
@@ -50,6 +55,8 @@ class PerceptionConfig:
     occlusion_margin: float = 0.01
     occlusion_ring_cells: int = 2
     support_reach: float = 0.03
+    flying_band_px: int = 2
+    flying_incidence_deg: float = 80.0
 
     def __post_init__(self) -> None:
         for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
@@ -58,6 +65,11 @@ class PerceptionConfig:
                 raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.depth_max <= self.depth_min:
             raise ConfigError(f"PerceptionConfig.depth_max must exceed depth_min, got {self.depth_max}", "depth_max")
+        if self.flying_band_px < 1:
+            raise ConfigError("PerceptionConfig.flying_band_px must be >= 1", "flying_band_px")
+        if not 0 < self.flying_incidence_deg < 90:
+            raise ConfigError(f"PerceptionConfig.flying_incidence_deg must be in (0, 90), got {self.flying_incidence_deg}",
+                              "flying_incidence_deg")
         if self.occlusion_ring_cells < 1:
             raise ConfigError("PerceptionConfig.occlusion_ring_cells must be >= 1", "occlusion_ring_cells")
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
@@ -11,6 +12,7 @@ from ..capture import Capture
 from ..errors import InputError
 from .cloud import Plane, SceneCloud, auto_stride, pixels_to_world, scene_cloud
 from .config import DEFAULT_CONFIG, PerceptionConfig
+from .flying_pixels import flying_pixels
 from .occlusion import occluded_outline
 from .pose import MIN_POINTS, estimate_pose, table_frame
 from .robot_mask import robot_masker
@@ -85,6 +87,11 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
             scene.plane.height(p) > support + scene.min_height(capture.depth[v, u], floor=min_height))
+    if scene.flying:  # the sensor mixes depths at edges: the object's own pixels at full resolution
+        pad = cfg.flying_band_px
+        r0, c0 = max(0, int(rows[0]) - pad), max(0, int(cols[0]) - pad)
+        region = capture.depth[r0: int(rows[-1]) + 1 + pad, c0: int(cols[-1]) + 1 + pad]
+        keep &= ~flying_pixels(region, 1, scene.focal, scene.noise_k, cfg)[v - r0, u - c0]
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
@@ -135,7 +142,10 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
     if stride is None:
         stride = auto_stride(capture, workspace_center=centre, workspace_size=size, config=cfg)
     scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed, config=cfg)
-    if denoise and scene.noise_k > cfg.denoise_k:
+    if denoise and scene.noise_k > cfg.denoise_k:  # flying pixels out first: a median would smooth them into a skirt
+        if scene.flying:
+            fly = flying_pixels(capture.depth, 1, scene.focal, scene.noise_k, cfg)
+            capture = dataclasses.replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth))
         capture = denoised(capture, 3)
         scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed,
                             config=cfg)
