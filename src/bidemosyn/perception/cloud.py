@@ -13,7 +13,6 @@ import numpy as np
 from ..capture import Camera, Capture
 from ..errors import InputError
 from .config import DEFAULT_CONFIG, PerceptionConfig
-from .flying_pixels import flying_pixels
 from .order_stats import median
 
 DEPTH_RANGE = DEFAULT_CONFIG.depth_range  # metres; depth outside is invalid
@@ -46,8 +45,6 @@ class SceneCloud(NamedTuple):
             (cheaper to read than a strided view of the full image); None if not given.
         focal: the camera's focal length (pixels, mean of fx and fy); 0 if unknown.
         config: the settings it was made with.
-        flying: how many grid points :func:`~.flying_pixels.flying_pixels` found on no
-            surface (made invalid); 0 on a sensor without mixed pixels at depth edges.
     """
 
     stride: int
@@ -60,7 +57,6 @@ class SceneCloud(NamedTuple):
     depth: np.ndarray | None = None
     focal: float = 0.0
     config: PerceptionConfig = DEFAULT_CONFIG
-    flying: int = 0
 
     def spacing(self, depth) -> np.ndarray | float:
         """Metres between neighbouring grid points at camera depth ``depth`` (m): the
@@ -274,12 +270,4 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     near = np.abs(res) < config.noise_band  # table points (objects are far above)
     noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
     focal = focal_length(capture.camera)
-    fly = flying_pixels(d, stride, focal, noise_k, config)  # on no surface: invalid
-    n_fly = int(np.count_nonzero(fly))
-    if n_fly:
-        valid &= ~fly
-        inws &= ~fly
-        pts[fly] = np.nan
-        height[fly] = np.nan
-        d[fly] = np.nan
-    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d, focal, config, n_fly)
+    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d, focal, config)

@@ -65,10 +65,11 @@ def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.nd
 COVER_TOL = 0.003  # m: a round fit whose own points stick out farther than this is no circle
 OUTSIDE_TOL = 0.005  # m: a point this far outside its object's collision shape is not covered by it
 OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes the shape untrustworthy
+NOISE_SIGMAS = 3.0  # the tolerances grow by this many sigmas of the depth noise: one point in 700 scatters farther
 
 
 def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
-                   outside: np.ndarray | None = None) -> CollisionShape:
+                   outside: np.ndarray | None = None, depth_sigma: float = 0.0) -> CollisionShape:
     """The collision shape of :func:`collision_shape` checked against the object's own
     observed points (N, 3) (world, m). An upright ``cylinder`` or ``box`` that leaves more
     than ``OUTSIDE_SHARE`` of them out by ``COVER_TOL`` (a square cup whose box takes its
@@ -82,19 +83,22 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, poin
     each side. A ``mug`` whose cup leaves them out becomes a ``mug_box`` (a square cup:
     the twin's square mug, which the estimator fits as a prism, its box on the cup and
     handle). Every other shape is unchanged. ``outside``: the points'
-    :func:`outside_distances` from this shape when the caller has them (not recomputed)."""
+    :func:`outside_distances` from this shape when the caller has them (not recomputed).
+    ``depth_sigma`` (m): the depth noise at the object, which widens ``COVER_TOL`` by
+    ``NOISE_SIGMAS`` sigmas (noisy points stick out of any true shape)."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
     if shape not in ("cylinder", "box", "mug") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
         return CollisionShape(T, size, shape)  # refitted only upright: its footprint is what the camera sees from above
     if outside is None:
         outside = outside_distances(T, size, shape, points_world)
-    if float(np.mean(outside > COVER_TOL)) <= OUTSIDE_SHARE:
+    cover = COVER_TOL + NOISE_SIGMAS * depth_sigma
+    if float(np.mean(outside > cover)) <= OUTSIDE_SHARE:
         return CollisionShape(T, size, shape)
     if shape == "mug":  # a square cup: its corners stick out of the round one by 41 % of its half width
         return CollisionShape(T, size, "mug_box")
     p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
     c, lw, x = _footprint(p[:, :2])
-    if float(np.percentile(np.linalg.norm(p[:, :2] - c, axis=1), 99)) <= lw[0] / 2 + COVER_TOL:
+    if float(np.percentile(np.linalg.norm(p[:, :2] - c, axis=1), 99)) <= lw[0] / 2 + cover:
         d = float(lw[0]) + 2 * ROUND_MARGIN
         return CollisionShape(T @ np.array([[1, 0, 0, c[0]], [0, 1, 0, c[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]]),
                               np.array([d, d, size[2]]), shape)
@@ -154,22 +158,25 @@ class CollisionBoxes:
 
 
 def shape_mismatch(name: str, box: CollisionShape, points: np.ndarray,
-                   outside: np.ndarray | None = None) -> str | None:
+                   outside: np.ndarray | None = None, depth_sigma: float = 0.0) -> str | None:
     """Why the validator cannot trust object ``name``, or None: a collision shape ``box``
     that leaves more than ``OUTSIDE_SHARE`` of the object's own observed ``points`` (N, 3)
     out by over ``OUTSIDE_TOL`` comes from a wrong pose (a mug right in front of the camera
     whose handle direction is 50-70 degrees off): validated against it, a grasp of the real
     object is not checked. ``outside``: the points' ``outside_distances`` from ``box`` when
-    the caller has them."""
-    share = outside_share(*box, points) if outside is None or len(points) == 0 else float(np.mean(outside > OUTSIDE_TOL))
+    the caller has them; ``depth_sigma`` (m), the depth noise at the object, widens
+    ``OUTSIDE_TOL`` by ``NOISE_SIGMAS`` sigmas."""
+    tol = OUTSIDE_TOL + NOISE_SIGMAS * depth_sigma
+    share = outside_share(*box, points, tol) if outside is None or len(points) == 0 else float(np.mean(outside > tol))
     if share <= OUTSIDE_SHARE:
         return None
-    return (f"object '{name}': {share:.0%} of its points lie more than {OUTSIDE_TOL * 1000:.0f} mm outside "
+    return (f"object '{name}': {share:.0%} of its points lie more than {tol * 1000:.0f} mm outside "
             f"its collision shape ({box[2]}); expected at most {OUTSIDE_SHARE:.0%}")
 
 
 def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any],
-                    points: Mapping[str, np.ndarray] | None = None) -> CollisionBoxes:
+                    points: Mapping[str, np.ndarray] | None = None,
+                    depth_sigma: Mapping[str, float] | None = None) -> CollisionBoxes:
     """What each object fills (:class:`CollisionBoxes`: name -> :class:`CollisionShape`), from
     its shape model and resting state (``perception.collision_shape``), checked against
     its observed ``points`` (N, 3) world when given (``covering_shape``,
@@ -186,8 +193,9 @@ def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any]
         if points is not None and n in points and shape != "spout":
             first = shapes[n]
             outside = outside_distances(*first, points[n])  # both checks' distances, measured once
-            shapes[n] = covering_shape(*first, points[n], outside)
+            sigma = (depth_sigma or {}).get(n, 0.0)
+            shapes[n] = covering_shape(*first, points[n], outside, sigma)
             same = (shapes[n].shape == first.shape and np.array_equal(shapes[n].T_world_shape, first.T_world_shape)
                     and np.array_equal(shapes[n].size, first.size))
-            out.mismatch[n] = shape_mismatch(n, shapes[n], points[n], outside if same else None)
+            out.mismatch[n] = shape_mismatch(n, shapes[n], points[n], outside if same else None, sigma)
     return out

@@ -56,7 +56,7 @@ class PerceptionConfig:
     occlusion_ring_cells: int = 2
     support_reach: float = 0.03
     flying_band_px: int = 2
-    flying_incidence_deg: float = 80.0
+    flying_incidence_deg: float = 75.0
 
     def __post_init__(self) -> None:
         for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",

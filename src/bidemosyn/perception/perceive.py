@@ -87,11 +87,10 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
             scene.plane.height(p) > support + scene.min_height(capture.depth[v, u], floor=min_height))
-    if scene.flying:  # the sensor mixes depths at edges: the object's own pixels at full resolution
-        pad = cfg.flying_band_px
-        r0, c0 = max(0, int(rows[0]) - pad), max(0, int(cols[0]) - pad)
-        region = capture.depth[r0: int(rows[-1]) + 1 + pad, c0: int(cols[-1]) + 1 + pad]
-        keep &= ~flying_pixels(region, 1, scene.focal, scene.noise_k, cfg)[v - r0, u - c0]
+    pad = cfg.flying_band_px + 1  # the object's pixels on no surface (mixed at its depth edges) are not its points
+    r0, c0 = max(0, int(rows[0]) - pad), max(0, int(cols[0]) - pad)
+    region = capture.depth[r0: int(rows[-1]) + 1 + pad, c0: int(cols[-1]) + 1 + pad]
+    keep &= ~flying_pixels(region, 1, scene.focal, scene.noise_k, cfg)[v - r0, u - c0]
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
@@ -143,10 +142,8 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
         stride = auto_stride(capture, workspace_center=centre, workspace_size=size, config=cfg)
     scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed, config=cfg)
     if denoise and scene.noise_k > cfg.denoise_k:  # flying pixels out first: a median would smooth them into a skirt
-        if scene.flying:
-            fly = flying_pixels(capture.depth, 1, scene.focal, scene.noise_k, cfg)
-            capture = dataclasses.replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth))
-        capture = denoised(capture, 3)
+        fly = flying_pixels(capture.depth, 1, scene.focal, scene.noise_k, cfg)
+        capture = denoised(dataclasses.replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth)), 3)
         scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed,
                             config=cfg)
     seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
@@ -179,5 +176,6 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                 kw["occluded"] = occ
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
-        out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident)
+        out[spec.name] = ObjectEstimate(res.T_world_obj, res.size, pts, cols, mask, res.axis_confident,
+                                        float(scene.noise_k * depth * depth))
     return out

@@ -87,6 +87,8 @@ class ObjectEstimate(NamedTuple):
         mask: (H, W) bool image mask.
         axis_confident: False when the x-axis sign came from the reference or a canonical
             rule rather than the object's own shape.
+        depth_sigma: sigma (m) of the depth noise at the object's distance, measured on
+            the table (0: noise-free depth): how far its points scatter off its surface.
     """
 
     T_world_obj: np.ndarray
@@ -95,3 +97,4 @@ class ObjectEstimate(NamedTuple):
     colors: np.ndarray
     mask: np.ndarray
     axis_confident: bool = True
+    depth_sigma: float = 0.0
