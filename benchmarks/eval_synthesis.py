@@ -8,7 +8,11 @@ A task that cannot be synthesized at all (its scripted demo fails in the twin, o
 does not validate on its own observation) is recorded as failed, with the error, and the
 other tasks still run; the exit status is then 1.
 
-    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] [--platform NAME]
+``--sensor`` records the demo's observation and the captures through a twin sensor model
+(``ideal``, ``d435``, ``stereo``: docs/sensors.md).
+
+    MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] \
+        [--platform NAME] [--sensor d435]
 """
 
 from __future__ import annotations
@@ -23,33 +27,35 @@ from pathlib import Path
 
 
 def run_task(task_name: str, root: Path, count: int | None, split: str, align: bool, workers: int, seed: int,
-             platform: str = "primary") -> dict:
+             platform: str = "primary", sensor: str = "ideal") -> dict:
     from bidemosyn.synthesize import SynthesisConfig, synthesize
     from bidemosyn.twin.demo_writer import write_demo
     from bidemosyn.twin.groundtruth import write_capture_dir
     from bidemosyn.twin.replay import replay_dataset
     from bidemosyn.twin.sampler import sample_scenes
     from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.sensors import make_sensor
     from bidemosyn.twin.tasks import get_task
     from bidemosyn.workcell import load_workcell
 
     task = get_task(task_name)
-    safe = f"{platform}_{task_name}".replace("+", "_")
+    model = None if sensor == "ideal" else make_sensor(sensor)
+    safe = f"{platform}_{task_name}".replace("+", "_") + ("" if model is None else f"_{sensor}")
     demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}_captures"
     if not demo.exists():
-        write_demo(task, demo, platform=platform)
+        write_demo(task, demo, platform=platform, sensor=model)
     if not caps.exists():
         specs = sample_scenes(task, load_workcell(platform), split, count=count, all_cells=count is None, seed=seed)
         for spec in specs:
             scene = build_scene(task, spec.instances, spec.placement, platform=platform)
-            write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, platform, seed))
+            write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, platform, seed), model)
     out = root / f"{safe}_{split}_{'align' if align else 'noalign'}_ds"
     t = time.perf_counter()
     rep = synthesize([demo], caps, out, formats=("zarr",), workers=workers, config=SynthesisConfig(align=align, seed=seed),
                      progress=False).to_json()
     wall = time.perf_counter() - t
     replay = replay_dataset(out, caps).to_json() if rep["accepted"] else {"episodes": 0, "succeeded": 0, "rate": 0.0, "failures": []}
-    return {"task": task_name, "platform": platform, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
+    return {"task": task_name, "platform": platform, "sensor": sensor, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
             "accept_rate": rep["accepted"] / max(rep["captures"], 1), "replayed": replay["episodes"],
             "replay_succeeded": replay["succeeded"], "replay_rate": replay["rate"], "rejected": rep["rejected"],
             "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
@@ -78,7 +84,7 @@ def run_tasks(names: Sequence[str], run: Callable[[str], dict], platform: str = 
 
 def row_line(row: dict, split: str, align: bool) -> str:
     """One printed line of a task's row."""
-    head = f"{row['platform']:10s} {row['task']:18s} {split:3s} {'align' if align else 'no-align':8s}"
+    head = f"{row['platform']:10s} {row.get('sensor', 'ideal'):6s} {row['task']:18s} {split:3s} {'align' if align else 'no-align':8s}"
     if row.get("failed"):
         return f"{head} FAILED ({row['error']}): {row['reason']}"
     return (f"{head} accepted {row['accepted']}/{row['captures']} ({row['accept_rate']:.1%})"
@@ -94,15 +100,16 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--platform", default="primary", help="workcell name or path the twin runs on")
+    ap.add_argument("--sensor", default="ideal", help="twin sensor model of the demo observation and captures")
     ap.add_argument("--root", type=Path, default=Path(tempfile.gettempdir()) / "bidemosyn_eval_synthesis")
     args = ap.parse_args()
     args.root.mkdir(parents=True, exist_ok=True)
     align = not args.no_align
     rows = run_tasks(args.tasks.split(","),
                      lambda name: run_task(name, args.root, args.count, args.split, align, args.workers, args.seed,
-                                           args.platform),
+                                           args.platform, args.sensor),
                      args.platform, lambda row: print(row_line(row, args.split, align), flush=True))
-    (args.root / f"summary_{args.platform}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
+    (args.root / f"summary_{args.platform}_{args.sensor}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
         json.dumps(rows, indent=1))
     if any(row.get("failed") for row in rows):
         sys.exit(1)

@@ -54,3 +54,30 @@ def test_occluded_outline_marks_only_the_hidden_side():
     occ = occluded_outline(depth, mask)
     assert occ[25:35, 49].all()  # the cut side
     assert not occ[25:35, 20].any() and not occ[20, 25:40].any()  # own edges against the table
+
+
+def _outlined(hole_px: int):
+    """An object on a table with a hole ``hole_px`` wide beside its right edge."""
+    depth = np.full((60, 80), 1.2, np.float32)
+    mask = np.zeros((60, 80), bool)
+    mask[20:40, 20:50] = True
+    depth[mask] = 1.1
+    depth[15:45, 50: 50 + hole_px] = np.nan
+    return depth, mask
+
+
+def test_a_thin_hole_along_an_edge_is_no_occluder():
+    depth, mask = _outlined(2)  # a sensor's edge holes: steep or flying pixels removed
+    assert occluded_outline(depth, mask)[25:35, 49].all()  # any hole counts by default
+    assert not occluded_outline(depth, mask, min_hole=5).any()
+    wide, mask = _outlined(12)  # something in front, with no depth of its own
+    assert occluded_outline(wide, mask, min_hole=5)[25:35, 49].all()
+
+
+def test_the_object_s_own_rejected_pixels_are_no_occluder():
+    depth, mask = _outlined(0)
+    kept = mask.copy()
+    kept[:, 46:50] = False  # its right edge's depths were rejected (noise, flying pixels)
+    depth[20:40, 46:50] = 1.05  # nearer than its farthest depth by more than the margin
+    assert occluded_outline(depth, kept)[25:35, 45].all()
+    assert not occluded_outline(depth, kept, own=mask & ~kept).any()

@@ -255,3 +255,24 @@ def test_horizontal_faces_are_found_from_heights_alone():
     face = horizontal_faces(np.concatenate([wall, shoulder]), 0.19)
     assert face[300:].all()
     assert face[:300].mean() < 0.05  # only the wall points next to the shoulder's height
+
+
+def test_mug_handle_direction_survives_a_veil_of_stray_points(render):
+    """Flying pixels and noise left behind a cup's far rim scatter thinly over a wide arc
+    beyond its wall; the handle packs its points into one direction."""
+    cap = render(pouring(mug_yaw=0.3))
+    scene = scene_cloud(cap)
+    gt = cap.meta["gt"]["mug"]
+    pts = object_points(cap, scene, gt["mask"]).points
+    T = gt["T_world_obj"]
+    axis = T[:3, 3] - T[:3, 0] * (gt["size"][0] - gt["size"][1]) / 2  # the cup's axis
+    rng = np.random.default_rng(0)
+    n = len(pts) // 12
+    ang = 0.3 + rng.uniform(np.radians(25), np.radians(130), n)
+    reach = gt["size"][1] / 2 + rng.uniform(0.01, 0.045, n)
+    veil = np.stack([axis[0] + reach * np.cos(ang), axis[1] + reach * np.sin(ang),
+                     rng.uniform(0.01, gt["size"][2] * 0.9, n)], axis=1)
+    res = estimate_pose(np.concatenate([pts, veil]), ObjectSpec("mug", "mug", "mug"), scene.plane,
+                        cap.camera.T_world_camera[:3, 3], noise_k=0.0015)
+    yaw = np.degrees(np.arctan2(res.T_world_obj[1, 0], res.T_world_obj[0, 0]))
+    assert abs(yaw - np.degrees(0.3)) < 4.0 and res.axis_confident

@@ -8,7 +8,8 @@ its true edge.
 
 Along an image axis, such a pixel sits between two surfaces and belongs to neither: the
 pixels ``band`` entries before and after it (past a band up to that wide) lie on surfaces,
-each continuing less steeply than ``config.flying_incidence_deg`` from the viewing ray, and
+each continuing less steeply than ``config.flying_incidence_deg`` from the viewing ray (a
+hole beside the band, where the sensor returned nothing, is looked past), and
 the pixel's depth differs from both by more than such a surface changes over that distance,
 plus ``config.noise_sigmas`` sigmas of the depth noise measured on the table. A point on a
 steep wall is kept: the wall goes on steeply beside it.
@@ -40,20 +41,33 @@ def flying_pixels(depth: np.ndarray, pixel_step: int, focal: float, noise_k: flo
     noise = np.float32(config.noise_sigmas * math.sqrt(2.0) * noise_k) * z * z  # of a difference of two depths
     flat = z * per_entry + noise
     steep = z * (per_entry * lag) + noise
+    reach = lag + config.flying_band_px + 1  # the farthest entry a side's surface is looked for at
     with np.errstate(invalid="ignore"):
         for axis in (0, 1):
             n = d.shape[axis]
-            if n <= 2 * lag + 2:
+            if n <= 2 * reach + 2:
                 continue
 
             def at(offset: int) -> np.ndarray:
                 sl = [slice(None)] * 2
-                sl[axis] = slice(lag + 1 + offset, n - lag - 1 + offset)
+                sl[axis] = slice(reach + offset, n - reach + offset)
                 return z[tuple(sl)]
 
-            c, a, a2, b, b2 = at(0), at(-lag), at(-lag - 1), at(lag), at(lag + 1)
+            def side(sign: int) -> tuple[np.ndarray, np.ndarray]:
+                """The first valid entry ``lag`` or more entries away on one side (a hole
+                next to the band is skipped, up to ``flying_band_px`` entries), and the
+                entry beyond it."""
+                near, beyond = at(sign * lag), at(sign * (lag + 1))
+                for extra in range(1, config.flying_band_px + 1):
+                    hole = ~np.isfinite(near)
+                    near = np.where(hole, at(sign * (lag + extra)), near)
+                    beyond = np.where(hole, at(sign * (lag + extra + 1)), beyond)
+                return near, beyond
+
+            c = at(0)
+            (a, a2), (b, b2) = side(-1), side(1)
             mid = [slice(None)] * 2
-            mid[axis] = slice(lag + 1, n - lag - 1)
+            mid[axis] = slice(reach, n - reach)
             s, f = steep[tuple(mid)], flat[tuple(mid)]
             before, after = c - a, b - c
             out[tuple(mid)] |= ((before * after > 0) & (np.abs(before) > s) & (np.abs(after) > s)

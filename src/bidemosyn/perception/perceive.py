@@ -96,7 +96,8 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     refined[v, u] = True
     box = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)  # holds the refined mask too
     occ = occluded_outline(capture.depth, refined, box=box, ring=cfg.occlusion_ring_cells * scene.stride,
-                           margin=cfg.occlusion_margin)[v, u]
+                           margin=cfg.occlusion_margin, own=mask & ~refined & np.isfinite(capture.depth),
+                           min_hole=2 * cfg.flying_band_px + 1)[v, u]
     if len(p) > max_points:
         sel = np.zeros(len(p), bool)
         sel[np.linspace(0, len(p) - 1, max_points).astype(int)] = True

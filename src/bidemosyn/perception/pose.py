@@ -49,6 +49,9 @@ FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal 
 FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
 EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
 STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
+HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
+HANDLE_SPAN_DEG = 60.0  # a handle's bar, seen from the cup's axis, lies within this angle of its densest direction
+NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the depth noise
 
 
 class PoseResult(NamedTuple):
@@ -314,14 +317,16 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     else:
         rel = xy - c
         dist = np.linalg.norm(rel, axis=1)
-        handle = (dist > r + 0.006) & (dist < r + 0.08) & (h > bottom + 0.004)
+        reach = HANDLE_REACH + NOISE_SIGMAS * face_sigma
+        handle = (dist > r + reach) & (dist < r + 0.08) & (h > bottom + 0.004)
+        handle &= _near_densest_direction(rel, handle)
         if handle.sum() >= MIN_POINTS:
             v = np.mean(rel[handle] / dist[handle, None], axis=0)
             if np.linalg.norm(v) > 0.3:
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid_off = float(np.mean(percentile(ang, [5, 95])))
+                mid_off = float(median(ang)) if face_sigma > 0 else float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
@@ -330,6 +335,22 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     if ref_size is not None:
         size[0] = max(float(ref_size[0]), 2 * r)
     return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
+
+
+def _near_densest_direction(rel: np.ndarray, sel: np.ndarray) -> np.ndarray:
+    """(N,) bool: the points ``sel`` of ``rel`` (N, 2) (offsets from an axis, m) that lie
+    within ``HANDLE_SPAN_DEG`` of the direction holding most of them (the densest of
+    ``EDGE_SECTORS`` sectors around the axis). The veil of a depth edge and stray noise
+    scatter thinly over every direction; a handle packs its points into one."""
+    out = np.zeros(len(rel), bool)
+    if not sel.any():
+        return out
+    ang = np.arctan2(rel[sel, 1], rel[sel, 0])
+    sector = np.minimum(np.floor((ang + np.pi) / (2 * np.pi) * EDGE_SECTORS).astype(int), EDGE_SECTORS - 1)
+    peak = (int(np.argmax(np.bincount(sector, minlength=EDGE_SECTORS))) + 0.5) / EDGE_SECTORS * 2 * np.pi - np.pi
+    off = (ang - peak + np.pi) % (2 * np.pi) - np.pi
+    out[np.flatnonzero(sel)] = np.abs(off) <= np.radians(HANDLE_SPAN_DEG)
+    return out
 
 
 def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
