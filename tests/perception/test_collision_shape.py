@@ -206,3 +206,28 @@ def test_collision_boxes_are_typed_shapes_and_mismatches():
     assert isinstance(boxes, CollisionBoxes) and isinstance(boxes.shapes["mug"], CollisionShape)
     T, box, kind = boxes.shapes["mug"]  # still a tuple
     assert kind == boxes.shapes["mug"].shape and boxes.mismatch == {"mug": None}
+
+
+def test_stray_points_of_noisy_depth_are_no_mismatch():
+    """Under depth noise, flying pixels and noisy table points left in a mask lie alone
+    outside the shape; a real piece of the object outside it (a turned handle) is a patch."""
+    T = make_T(p=[0.0, 0.0, 0.09])
+    a = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+    pts = np.array([[0.03 * np.cos(t), 0.03 * np.sin(t), 0.09 + z] for t in a for z in np.linspace(-0.08, 0.08, 30)])
+    rng = np.random.default_rng(0)
+    n = int(0.04 * len(pts))  # alone: one every 2 degrees, 1-6 cm out, at any height
+    ang = np.linspace(0.0, np.pi, n)
+    reach = 0.03 + rng.uniform(0.01, 0.06, n)
+    stray = np.stack([reach * np.cos(ang), reach * np.sin(ang), rng.uniform(0.01, 0.17, n)], axis=1)
+    cloud = np.concatenate([pts, stray])
+    shape = collision_shape("cylinder", "upright", T, np.array([0.06, 0.06, 0.18]))
+    assert shape_mismatch("bottle", shape, cloud) is not None  # noise-free depth: every point counts
+    assert shape_mismatch("bottle", shape, cloud, depth_sigma=0.0015) is None
+    assert covering_shape(*shape, cloud, depth_sigma=0.0015) == shape
+
+    size = np.array([0.126, 0.094, 0.085])
+    T_true = make_T(p=[0.06, -0.25, 0.0425])
+    axis = T_true[:3, 3] + T_true[:3, 0] * (-0.063 + 0.047)
+    T_wrong = make_T(rot_z(np.deg2rad(60)), axis) @ make_T(p=[0.063 - 0.047, 0.0, 0.0])
+    wrong = collision_shape("mug", "upright", T_wrong, size)
+    assert shape_mismatch("mug", wrong, _mug_points(T_true), depth_sigma=0.0015) is not None

@@ -66,6 +66,25 @@ COVER_TOL = 0.003  # m: a round fit whose own points stick out farther than this
 OUTSIDE_TOL = 0.005  # m: a point this far outside its object's collision shape is not covered by it
 OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes the shape untrustworthy
 NOISE_SIGMAS = 3.0  # the tolerances grow by this many sigmas of the depth noise: one point in 700 scatters farther
+PATCH_NEIGHBOURS = 3  # an outside point with fewer outside neighbours than this within the tolerance is a stray
+
+
+def stray_points(points_world: np.ndarray, outside: np.ndarray, tol: float) -> np.ndarray:
+    """(N,) bool: the points (N, 3) (world, m) farther than ``tol`` (m) outside their shape
+    (``outside``, (N,) m) that belong to no patch of such points: fewer than
+    ``PATCH_NEIGHBOURS`` others lie within ``tol`` of them. What really sticks out of a
+    shape (a square corner, a handle) is a piece of surface, sampled densely; a depth
+    sensor's flying pixels and noisy table points left in a mask lie alone."""
+    out = np.asarray(outside) > tol
+    stray = np.zeros(len(out), bool)
+    if out.sum() == 0:
+        return stray
+    from scipy.spatial import cKDTree
+
+    p = np.asarray(points_world, float)[out]
+    counts = np.array([len(n) for n in cKDTree(p).query_ball_point(p, tol)]) - 1
+    stray[np.flatnonzero(out)] = counts < PATCH_NEIGHBOURS
+    return stray
 
 
 def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
@@ -85,18 +104,20 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, poin
     handle). Every other shape is unchanged. ``outside``: the points'
     :func:`outside_distances` from this shape when the caller has them (not recomputed).
     ``depth_sigma`` (m): the depth noise at the object, which widens ``COVER_TOL`` by
-    ``NOISE_SIGMAS`` sigmas (noisy points stick out of any true shape)."""
+    ``NOISE_SIGMAS`` sigmas (noisy points stick out of any true shape); with noise
+    (``depth_sigma`` > 0), stray points (:func:`stray_points`) neither count nor shape the refit."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
     if shape not in ("cylinder", "box", "mug") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
         return CollisionShape(T, size, shape)  # refitted only upright: its footprint is what the camera sees from above
     if outside is None:
         outside = outside_distances(T, size, shape, points_world)
     cover = COVER_TOL + NOISE_SIGMAS * depth_sigma
-    if float(np.mean(outside > cover)) <= OUTSIDE_SHARE:
+    stray = stray_points(points_world, outside, cover) if depth_sigma > 0 else np.zeros(len(outside), bool)
+    if float(np.mean((outside > cover) & ~stray)) <= OUTSIDE_SHARE:
         return CollisionShape(T, size, shape)
     if shape == "mug":  # a square cup: its corners stick out of the round one by 41 % of its half width
         return CollisionShape(T, size, "mug_box")
-    p = (np.asarray(points_world, float) - T[:3, 3]) @ T[:3, :3]  # shape frame
+    p = (np.asarray(points_world, float)[~stray] - T[:3, 3]) @ T[:3, :3]  # shape frame
     c, lw, x = _footprint(p[:, :2])
     if float(np.percentile(np.linalg.norm(p[:, :2] - c, axis=1), 99)) <= lw[0] / 2 + cover:
         d = float(lw[0]) + 2 * ROUND_MARGIN
@@ -165,9 +186,17 @@ def shape_mismatch(name: str, box: CollisionShape, points: np.ndarray,
     whose handle direction is 50-70 degrees off): validated against it, a grasp of the real
     object is not checked. ``outside``: the points' ``outside_distances`` from ``box`` when
     the caller has them; ``depth_sigma`` (m), the depth noise at the object, widens
-    ``OUTSIDE_TOL`` by ``NOISE_SIGMAS`` sigmas."""
+    ``OUTSIDE_TOL`` by ``NOISE_SIGMAS`` sigmas; with noise (``depth_sigma`` > 0) stray
+    points (:func:`stray_points`) do not count."""
     tol = OUTSIDE_TOL + NOISE_SIGMAS * depth_sigma
-    share = outside_share(*box, points, tol) if outside is None or len(points) == 0 else float(np.mean(outside > tol))
+    if len(points) == 0:
+        return None
+    if outside is None:
+        outside = outside_distances(*box, points)
+    counted = outside > tol
+    if depth_sigma > 0:
+        counted &= ~stray_points(points, outside, tol)
+    share = float(np.mean(counted))
     if share <= OUTSIDE_SHARE:
         return None
     return (f"object '{name}': {share:.0%} of its points lie more than {tol * 1000:.0f} mm outside "

@@ -178,8 +178,8 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
-        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident,
-                                        float(scene.noise_k * depth * depth))
+        sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
+        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma)
     return out
 
 

@@ -88,7 +88,8 @@ class ObjectEstimate(NamedTuple):
         axis_confident: False when the x-axis sign came from the reference or a canonical
             rule rather than the object's own shape.
         depth_sigma: sigma (m) of the depth noise at the object's distance, measured on
-            the table (0: noise-free depth): how far its points scatter off its surface.
+            the table; 0 where the depth is noise-free (the table's noise at most
+            ``PerceptionConfig.denoise_k``): how far its points scatter off its surface.
     """
 
     T_world_obj: np.ndarray
