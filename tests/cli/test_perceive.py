@@ -76,3 +76,22 @@ def test_perceive_unknown_segmenter_lists_names(render, tmp_path):
     save_synthetic(obs, tmp_path / "cap")
     res = CliRunner().invoke(app, ["perceive", str(tmp_path / "cap"), "--demo", str(demo), "--segmenter", "nope"])
     assert res.exit_code == 2 and "classic" in res.output and "florence2-sam2" in res.output
+
+
+def test_perceive_exits_2_naming_stage_and_reason_on_ambiguous_orientation(render, tmp_path, monkeypatch):
+    import bidemosyn.perception.orientation as orientation
+
+    seen = {}
+
+    def ambiguous(est, config=None):
+        seen["objects"] = sorted(est)  # the capture's own estimates reach the check
+        return "object 'mug': its shape argues against the axis sign taken from the demo"
+
+    monkeypatch.setattr(orientation, "ambiguous_orientation", ambiguous)
+    obs = render(pouring())
+    demo = _demo_dir(tmp_path, obs)
+    save_synthetic(render(pouring(mug_xy=(0.1, 0.12))), tmp_path / "cap")
+    res = CliRunner().invoke(app, ["perceive", str(tmp_path / "cap"), "--demo", str(demo), "--json"])
+    assert res.exit_code == 2, res.output
+    assert "perceive" in res.output and "ambiguous-orientation" in res.output and "'mug'" in res.output
+    assert seen["objects"] == ["bottle", "mug"]

@@ -27,6 +27,7 @@ def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None
     from ..errors import InputError
     from ..geometry import T_to_pose7
     from ..perception import align, perceive
+    from ..perception.orientation import ambiguous_orientation
     from ..perception.segment import segmenter_names
     from ..perception.specs import specs_from_demo
     from ..workcell import load_named_workcell
@@ -53,6 +54,8 @@ def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None
     options = {"weights": weights} if weights is not None else {}
     demo_est = perceive(observation, specs, name, workcell=wc, **options)
     est = perceive(capture, specs, name, reference=demo_est, workcell=wc, **options)
+    if (why := ambiguous_orientation(est)) is not None:
+        raise InputError(f"stage perceive, reason ambiguous-orientation: {why}", Path(capture_dir))
     doc = {"objects": {n: {"pose": T_to_pose7(e.T_world_obj).tolist(), "size": e.size.tolist(),
                            "points": int(len(e.points)),
                            "T_demo_capture": align(demo_est[n], e).tolist()} for n, e in est.items()}}

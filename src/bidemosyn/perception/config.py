@@ -40,6 +40,10 @@ class PerceptionConfig:
             gives on both sides of a pixel marks it as flying.
         support_reach: how far beyond an object's footprint (m) the surface it stands on
             (the table, or the top of what lies beneath it) is looked for.
+        sign_sigmas: the evidence for an axis sign read from a lying object's shape, in
+            standard errors of its cue (bootstrapped over the object's points): a cue
+            below it decides nothing, and one this strong against the sign chosen without
+            it (from the demo or a rule) makes the orientation ambiguous.
     """
 
     depth_min: float = 0.05
@@ -57,10 +61,11 @@ class PerceptionConfig:
     support_reach: float = 0.03
     flying_band_px: int = 2
     flying_incidence_deg: float = 75.0
+    sign_sigmas: float = 3.0
 
     def __post_init__(self) -> None:
         for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
-                     "occlusion_margin", "support_reach"):
+                     "occlusion_margin", "support_reach", "sign_sigmas"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.depth_max <= self.depth_min:

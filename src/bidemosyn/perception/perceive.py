@@ -160,7 +160,8 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
             raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         ref = None if reference is None else reference.get(spec.name)
-        kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k)
+        kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
+                  sign_sigmas=cfg.sign_sigmas)
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
         # what it stands on: the table, or the top of what lies beneath it (then the pose is
@@ -178,8 +179,9 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
+        support = res.axis_support if confident == res.axis_confident else 0.0  # the reference's sign rests on no cue
         sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
-        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma)
+        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma, support)
     return out
 
 

@@ -49,18 +49,22 @@ FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal 
 FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
 EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
 STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
+BOOTSTRAP_RESAMPLES = 16  # resamples of an object's points that measure its sign cue's standard error
 HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
 HANDLE_SPAN_DEG = 60.0  # a handle's bar, seen from the cup's axis, lies within this angle of its densest direction
 NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the depth noise
 
 
 class PoseResult(NamedTuple):
-    """``T_world_obj`` (4, 4), ``size`` (3,) and whether the x-axis sign came from the
-    object's own shape (``axis_confident``)."""
+    """``T_world_obj`` (4, 4), ``size`` (3,), whether the x-axis sign came from the
+    object's own shape (``axis_confident``), and ``axis_support``: the object's own shape
+    cue for that sign, in standard errors of the cue (positive: for it, negative: against
+    it, 0: no cue measured; see :func:`sign_cue_support`)."""
 
     T_world_obj: np.ndarray
     size: np.ndarray
     axis_confident: bool
+    axis_support: float = 0.0
 
 
 def table_frame(plane: Plane) -> np.ndarray:
@@ -253,7 +257,7 @@ def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
 
-def _lying_cylinder(q, R_ref_t, occ, ref_size):
+def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0):
     xy, h = q[:, :2], q[:, 2]
     mu = xy.mean(axis=0)
     evals, evecs = np.linalg.eigh(np.cov((xy - mu).T))
@@ -274,17 +278,44 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size):
     top = float(np.percentile(h, 99.5))
     r = min(r, top)  # never float above the top
     centre = ((t0 + t1) / 2) * a + u0 * b
-    contrast, skew = end_contrast(t, h), profile_skew(t, h)
-    # the ends' contrast first; the silhouette's third moment when they are alike; two
-    # weak cues that agree count as one strong cue
-    cue = contrast if abs(contrast) >= SKEW_MIN else skew if abs(skew) >= SKEW_MIN else \
-        (contrast + skew if contrast * skew > 0 else 0.0)
-    s, confident = _pick_sign(a, cue, R_ref_t)
-    if abs(cue) < SKEW_MIN and cut0 != cut1:  # the visible end is not the thin one: it is hidden
+    cue = end_cue(t, h)
+    se = cue_standard_error(t, h) if sign_sigmas > 0 else 0.0
+    strong = abs(cue) >= SKEW_MIN and abs(cue) >= sign_sigmas * se  # a cue the noise cannot fake
+    s, confident = _pick_sign(a, cue if strong else 0.0, R_ref_t)
+    if not strong and cut0 != cut1:  # the visible end is not the thin one: it is hidden
         s, confident = (1.0 if cut1 else -1.0), False
+    support = sign_cue_support(s * cue, se)
     a, b = s * a, s * b
     R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
-    return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident
+    return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident, support
+
+
+def end_cue(t: np.ndarray, h: np.ndarray) -> float:
+    """A lying object's shape cue for its axis sign, from its points' positions ``t`` (N,)
+    along the axis and heights ``h`` (N,): the ends' contrast first; the silhouette's third
+    moment when they are alike; two weak cues that agree count as one strong cue. Positive:
+    the thin end (a marker's tip, a cap's open end) lies at +t."""
+    contrast, skew = end_contrast(t, h), profile_skew(t, h)
+    return contrast if abs(contrast) >= SKEW_MIN else skew if abs(skew) >= SKEW_MIN else \
+        (contrast + skew if contrast * skew > 0 else 0.0)
+
+
+def cue_standard_error(t: np.ndarray, h: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES) -> float:
+    """Standard error of :func:`end_cue` on these points: its spread over ``resamples``
+    bootstrap resamples of the points (a fixed seed: the same points give the same
+    figure). It grows with the depth noise and shrinks with the number of points."""
+    rng = np.random.default_rng(0)
+    n = len(t)
+    vals = [end_cue(t[i], h[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
+    return float(np.std(vals))
+
+
+def sign_cue_support(signed_cue: float, se: float) -> float:
+    """A cue for the chosen sign (``signed_cue``: positive for it) in standard errors
+    ``se``; a cue on noise-free points (``se`` 0) counts as certain (+-inf), no cue as 0."""
+    if signed_cue == 0:
+        return 0.0
+    return signed_cue / se if se > 0 else float(np.copysign(np.inf, signed_cue))
 
 
 def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -462,7 +493,7 @@ def _rests_from_points(q: np.ndarray, sigma: float = 0.0) -> str:
 
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
-                  ref_size: np.ndarray | None = None, noise_k: float = 0.0) -> PoseResult:
+                  ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -477,6 +508,9 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             boxes and generic objects are measured on their top face's points rather than
             the noisiest ones (round shapes keep the 99.5th percentile: a rim or a domed
             top is no flat face).
+        sign_sigmas: a lying round object's sign cue counts only where it exceeds this
+            many of its standard errors (:func:`cue_standard_error`); 0: the cue alone
+            decides (:func:`~.perceive.perceive` passes ``PerceptionConfig.sign_sigmas``).
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -490,6 +524,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
     sigma = float(noise_k) * float(median(np.sum((pts - np.asarray(camera_position, float)) ** 2, axis=1)))
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
+    support = 0.0
     if shape == "mug" and rests == "upright":
         c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
@@ -500,7 +535,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
-        p, R, size, confident = _lying_cylinder(q, R_ref_t, occ, ref_size)
+        p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t, sigma)
         confident = False
@@ -515,4 +550,4 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     T = np.eye(4)
     T[:3, :3] = T_wt[:3, :3] @ R
     T[:3, 3] = T_wt[:3, :3] @ p + T_wt[:3, 3]
-    return PoseResult(T, np.asarray(size, float), bool(confident))
+    return PoseResult(T, np.asarray(size, float), bool(confident), float(support))

@@ -90,6 +90,9 @@ class ObjectEstimate(NamedTuple):
         depth_sigma: sigma (m) of the depth noise at the object's distance, measured on
             the table; 0 where the depth is noise-free (the table's noise at most
             ``PerceptionConfig.denoise_k``): how far its points scatter off its surface.
+        axis_support: the object's own shape cue for its x-axis sign, in standard errors
+            of the cue (positive: for it, negative: against it, 0: none measured or none
+            comparable: the reference's own sign rests on no cue).
     """
 
     T_world_obj: np.ndarray
@@ -99,3 +102,4 @@ class ObjectEstimate(NamedTuple):
     mask: np.ndarray
     axis_confident: bool = True
     depth_sigma: float = 0.0
+    axis_support: float = 0.0

@@ -30,6 +30,7 @@ from ..errors import BiDemoSynError, ConfigError, InputError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
 from ..perception import perceive
 from ..perception.collision_shape import collision_boxes
+from ..perception.orientation import ambiguous_orientation
 from ..perception.plausible import implausible_size
 from ..robot import RobotModel
 from ..validate.trajectory import DENSE_DT, TrajectoryChecker
@@ -144,6 +145,8 @@ class Synthesizer:
             return clock.reject("perceive", "object-not-found", str(exc), meta=meta)
         if (why := implausible_size(est, seed.estimates)) is not None:
             return clock.reject("perceive", "implausible-size", why, meta=meta)
+        if (why := ambiguous_orientation(est)) is not None:
+            return clock.reject("perceive", "ambiguous-orientation", why, meta=meta)
         poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in est.items()}
         if len(self.seeds) > 1:
             seed = self.seeds[select_seed(self.seeds, poses)]
