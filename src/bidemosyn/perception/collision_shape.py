@@ -12,6 +12,7 @@ import numpy as np
 
 from ..robot.primitives import shape_primitives
 from .categories import category_prior
+from .isolated import PATCH_NEIGHBOURS, isolated_points
 from .pose import _footprint  # the estimator's own robust footprint rectangle
 from .spec import ObjectSpec
 
@@ -66,24 +67,16 @@ COVER_TOL = 0.003  # m: a round fit whose own points stick out farther than this
 OUTSIDE_TOL = 0.005  # m: a point this far outside its object's collision shape is not covered by it
 OUTSIDE_SHARE = 0.02  # share of an object's points outside its shape that makes the shape untrustworthy
 NOISE_SIGMAS = 3.0  # the tolerances grow by this many sigmas of the depth noise: one point in 700 scatters farther
-PATCH_NEIGHBOURS = 3  # an outside point with fewer outside neighbours than this within the tolerance is a stray
-
-
 def stray_points(points_world: np.ndarray, outside: np.ndarray, tol: float) -> np.ndarray:
     """(N,) bool: the points (N, 3) (world, m) farther than ``tol`` (m) outside their shape
     (``outside``, (N,) m) that belong to no patch of such points: fewer than
     ``PATCH_NEIGHBOURS`` others lie within ``tol`` of them. What really sticks out of a
     shape (a square corner, a handle) is a piece of surface, sampled densely; a depth
-    sensor's flying pixels and noisy table points left in a mask lie alone."""
+    sensor's flying pixels and noisy table points left in a mask lie alone
+    (:func:`~.isolated.isolated_points`)."""
     out = np.asarray(outside) > tol
     stray = np.zeros(len(out), bool)
-    if out.sum() == 0:
-        return stray
-    from scipy.spatial import cKDTree
-
-    p = np.asarray(points_world, float)[out]
-    counts = np.array([len(n) for n in cKDTree(p).query_ball_point(p, tol)]) - 1
-    stray[np.flatnonzero(out)] = counts < PATCH_NEIGHBOURS
+    stray[np.flatnonzero(out)] = isolated_points(np.asarray(points_world, float)[out], tol)
     return stray
 
 

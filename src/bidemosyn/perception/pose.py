@@ -32,6 +32,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
+from .isolated import isolated_points
 from .order_stats import median, percentile
 from .spec import ObjectSpec
 
@@ -348,9 +349,13 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     else:
         rel = xy - c
         dist = np.linalg.norm(rel, axis=1)
-        reach = HANDLE_REACH + NOISE_SIGMAS * face_sigma
+        ray = np.array([c[0] - cam_t[0], c[1] - cam_t[1], (bottom + top) / 2 - cam_t[2]])
+        sigma_h = face_sigma * float(np.linalg.norm(ray[:2]) / max(np.linalg.norm(ray), 1e-9))  # noise is along the ray
+        reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
         handle = (dist > r + reach) & (dist < r + 0.08) & (h > bottom + 0.004)
         handle &= _near_densest_direction(rel, handle)
+        if face_sigma > 0 and handle.any():  # under noise: the handle is a patch, its veil points lie alone
+            handle[np.flatnonzero(handle)] = ~isolated_points(q[handle], reach)
         if handle.sum() >= MIN_POINTS:
             v = np.mean(rel[handle] / dist[handle, None], axis=0)
             if np.linalg.norm(v) > 0.3:
