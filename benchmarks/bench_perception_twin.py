@@ -5,9 +5,11 @@ and captures of id and ood instances. The metric applies the estimated and the t
 ``T_demo_capture`` (from gt.json, which only this evaluation reads) to the demo's grasp TCP
 pose of each object (the acting arm's TCP at its first gripper close) and compares.
 Conditions: clean, stereo-like depth noise (sigma = k z^2), 20% of each object occluded.
+``--sensor d435|stereo`` records the demo's observation and the captures through that twin
+sensor model (docs/sensors.md); "clean" is then the sensor's own capture.
 
     OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception_twin.py \\
-        --root DIR --count 24
+        --root DIR --count 24 [--sensor d435]
 """
 
 from __future__ import annotations
@@ -41,15 +43,15 @@ def _cli(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "bidemosyn", *args], check=True, env=env, stdout=subprocess.DEVNULL)
 
 
-def make(root: Path, count: int, seed: int) -> None:
+def make(root: Path, count: int, seed: int, sensor: str = "ideal") -> None:
     for task in TASKS:
         if not (root / task / "demo").is_dir():
-            _cli("twin", "demo", "--task", task, "--out", str(root / task / "demo"))
+            _cli("twin", "demo", "--task", task, "--out", str(root / task / "demo"), "--sensor", sensor)
         for split in ("id", "ood"):
             out = root / task / f"captures_{split}"
             if not out.is_dir():
                 _cli("twin", "capture", "--task", task, "--out", str(out), "--count", str(count), "--split", split,
-                     "--seed", str(seed))
+                     "--seed", str(seed), "--sensor", sensor)
 
 
 def _gt(d: Path) -> dict[str, np.ndarray]:
@@ -86,7 +88,12 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
         for i, cdir in enumerate(caps):
             cap = load_capture(cdir)
             gt = _gt(cdir)
-            clean = perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
+            try:
+                clean = perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
+            except Exception as exc:  # a failure is a result (a sensor's capture may not segment)
+                for cond in fails:
+                    fails[cond].append(f"{cdir.name}: {exc}")
+                continue
             t0, c0 = time.perf_counter(), time.process_time()
             perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
             times.append((time.perf_counter() - t0) * 1000 / len(specs))
@@ -136,9 +143,11 @@ def main() -> None:
     ap.add_argument("--count", type=int, default=24, help="captures per task and split when making them")
     ap.add_argument("--noise-k", type=float, default=0.002, help="depth noise sigma = k * z^2 (k in 1/m)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sensor", default="ideal", help="twin sensor model of the demo observation and captures "
+                    "(ideal, d435, stereo); use one --root per sensor")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    make(args.root, args.count, args.seed)
+    make(args.root, args.count, args.seed, args.sensor)
     res = run(args.root, args.noise_k, args.seed)
     if args.json:
         print(json.dumps(res, indent=1))

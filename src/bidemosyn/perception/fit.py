@@ -167,14 +167,15 @@ def profile_skew(t: np.ndarray, h: np.ndarray, *, bin_size: float = 0.004) -> fl
 
 def end_contrast(t: np.ndarray, h: np.ndarray, *, fraction: float = 0.2, bin_size: float = 0.004) -> float:
     """Shape asymmetry between the two ends of an axis, in [-1, 1]: the relative
-    difference of the silhouette height over the first and last ``fraction`` of the
-    length. Positive when the +t end is lower (a marker's tip, a cap's open end)."""
+    difference of the silhouette's median height over the first and last ``fraction`` of
+    the length (the median: a depth sensor's stray points past an end make a bin or two
+    far lower). Positive when the +t end is lower (a marker's tip, a cap's open end)."""
     if len(t) < 3:
         return 0.0
     _, top = height_profile(t, h, bin_size)
     n = max(1, int(round(fraction * len(top))))
-    lo, hi = np.nanmean(top[:n]) if np.any(np.isfinite(top[:n])) else np.nan, \
-        np.nanmean(top[-n:]) if np.any(np.isfinite(top[-n:])) else np.nan
+    lo, hi = np.nanmedian(top[:n]) if np.any(np.isfinite(top[:n])) else np.nan, \
+        np.nanmedian(top[-n:]) if np.any(np.isfinite(top[-n:])) else np.nan
     if not (np.isfinite(lo) and np.isfinite(hi)) or max(lo, hi) <= 0:
         return 0.0
     return float((lo - hi) / max(lo, hi))
