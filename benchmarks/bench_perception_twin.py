@@ -81,7 +81,12 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
         specs, seg = specs_from_demo(demo)
         wc = load_workcell(demo.workcell)
         obs = load_capture(demo.observation_dir)
-        demo_est = perceive(obs, specs, seg or "classic", workcell=wc, seed=seed)
+        try:
+            demo_est = perceive(obs, specs, seg or "classic", workcell=wc, seed=seed)
+        except Exception as exc:  # the demo's own observation does not perceive: every capture fails
+            for cond in fails:
+                fails[cond].append(f"{task} demo: {exc}")
+            continue
         gt_demo = _gt(demo.observation_dir)
         grasps = _grasps(demo)
         caps = sorted(p for s in ("id", "ood") for p in (root / task / f"captures_{s}").iterdir() if p.is_dir())

@@ -179,7 +179,8 @@ def perceive(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str | Seg
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
-        support = res.axis_support if confident == res.axis_confident else 0.0  # the reference's sign rests on no cue
+        # a cue means nothing against a reference whose own sign rests on no cue (the demo saw none)
+        support = 0.0 if ref is not None and not ref.axis_confident else res.axis_support
         sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
         out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma, support)
     return out
