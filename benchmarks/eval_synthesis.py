@@ -108,7 +108,9 @@ def main() -> None:
     rows = run_tasks(args.tasks.split(","),
                      lambda name: run_task(name, args.root, args.count, args.split, align, args.workers, args.seed,
                                            args.platform, args.sensor),
-                     args.platform, lambda row: print(row_line(row, args.split, align), flush=True))
+                     args.platform,
+                     lambda row: print(row_line(dict(row, sensor=args.sensor), args.split, align), flush=True))
+    rows = [dict(row, sensor=args.sensor) for row in rows]
     (args.root / f"summary_{args.platform}_{args.sensor}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
         json.dumps(rows, indent=1))
     if any(row.get("failed") for row in rows):
