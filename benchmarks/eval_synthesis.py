@@ -2,23 +2,26 @@
 
 For each task: the twin's scripted demo, N captures over the grid (or every cell with
 ``--cells all``), ``bidemosyn synthesize`` (or ``--no-align``), then every accepted demo
-replayed in the twin scene of its capture. Prints one row per task.
+replayed in the twin scene of its capture. Prints one row per task. With ``--distractors N``
+every capture also holds N objects of other categories around the task objects
+(:mod:`bidemosyn.twin.distractors`), which the validator must avoid and the replay
+simulates.
 
 A task that cannot be synthesized at all (its scripted demo fails in the twin, or the demo
 does not validate on its own observation) is recorded as failed, with the error, and the
-other tasks still run; the exit status is then 1.
-
-``--sensor`` records the demo's observation and the captures through a twin sensor model
-(``ideal``, ``d435``, ``stereo``: docs/sensors.md).
+other tasks still run; the exit status is then 1. ``--sensor`` records the demo's
+observation and the captures through a twin sensor model (``ideal``, ``d435``, ``stereo``:
+docs/sensors.md).
 
     MUJOCO_GL=egl python benchmarks/eval_synthesis.py --tasks pouring,plugpen,unscrew [--count 40] [--no-align] \
-        [--platform NAME] [--sensor d435]
+        [--platform NAME] [--distractors 3] [--sensor d435]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import tempfile
 import time
@@ -27,7 +30,7 @@ from pathlib import Path
 
 
 def run_task(task_name: str, root: Path, count: int | None, split: str, align: bool, workers: int, seed: int,
-             platform: str = "primary", sensor: str = "ideal") -> dict:
+             platform: str = "primary", distractors: int = 0, sensor: str = "ideal") -> dict:
     from bidemosyn.synthesize import SynthesisConfig, synthesize
     from bidemosyn.twin.demo_writer import write_demo
     from bidemosyn.twin.groundtruth import write_capture_dir
@@ -40,25 +43,36 @@ def run_task(task_name: str, root: Path, count: int | None, split: str, align: b
 
     task = get_task(task_name)
     model = None if sensor == "ideal" else make_sensor(sensor)
-    safe = f"{platform}_{task_name}".replace("+", "_") + ("" if model is None else f"_{sensor}")
-    demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}_captures"
+    safe = f"{platform_label(platform)}_{task_name}" + ("" if model is None else f"_{sensor}")
+    clutter = f"_d{distractors}" if distractors else ""
+    demo, caps = root / f"{safe}_demo", root / f"{safe}_{split}{clutter}_captures"
     if not demo.exists():
         write_demo(task, demo, platform=platform, sensor=model)
     if not caps.exists():
-        specs = sample_scenes(task, load_workcell(platform), split, count=count, all_cells=count is None, seed=seed)
+        specs = sample_scenes(task, load_workcell(platform), split, count=count, all_cells=count is None, seed=seed,
+                              distractors=distractors)
         for spec in specs:
-            scene = build_scene(task, spec.instances, spec.placement, platform=platform)
+            scene = build_scene(task, spec.instances, spec.placement, platform=platform, distractors=spec.distractors)
             write_capture_dir(scene, caps / f"{safe}_{spec.index:04d}", spec.meta(task, platform, seed), model)
-    out = root / f"{safe}_{split}_{'align' if align else 'noalign'}_ds"
+    out = root / f"{safe}_{split}{clutter}_{'align' if align else 'noalign'}_ds"
     t = time.perf_counter()
     rep = synthesize([demo], caps, out, formats=("zarr",), workers=workers, config=SynthesisConfig(align=align, seed=seed),
                      progress=False).to_json()
     wall = time.perf_counter() - t
     replay = replay_dataset(out, caps).to_json() if rep["accepted"] else {"episodes": 0, "succeeded": 0, "rate": 0.0, "failures": []}
-    return {"task": task_name, "platform": platform, "sensor": sensor, "split": split, "align": align, "captures": rep["captures"], "accepted": rep["accepted"],
+    return {"task": task_name, "platform": platform, "sensor": sensor, "split": split, "align": align,
+            "distractors": distractors,
+            "captures": rep["captures"], "accepted": rep["accepted"],
             "accept_rate": rep["accepted"] / max(rep["captures"], 1), "replayed": replay["episodes"],
             "replay_succeeded": replay["succeeded"], "replay_rate": replay["rate"], "rejected": rep["rejected"],
             "synthesis_s": round(wall, 1), "replay_failures": replay["failures"][:5], "dataset": str(out)}
+
+
+def platform_label(platform: str) -> str:
+    """A file-name-safe label of the workcell ``platform`` (a name or a workcell.yaml path): its name."""
+    from bidemosyn.workcell import load_workcell
+
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", load_workcell(platform).name)
 
 
 def run_tasks(names: Sequence[str], run: Callable[[str], dict], platform: str = "primary",
@@ -100,6 +114,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--platform", default="primary", help="workcell name or path the twin runs on")
+    ap.add_argument("--distractors", type=int, default=0, help="objects of other categories in every capture")
     ap.add_argument("--sensor", default="ideal", help="twin sensor model of the demo observation and captures")
     ap.add_argument("--root", type=Path, default=Path(tempfile.gettempdir()) / "bidemosyn_eval_synthesis")
     args = ap.parse_args()
@@ -107,11 +122,13 @@ def main() -> None:
     align = not args.no_align
     rows = run_tasks(args.tasks.split(","),
                      lambda name: run_task(name, args.root, args.count, args.split, align, args.workers, args.seed,
-                                           args.platform, args.sensor),
+                                           args.platform, args.distractors, args.sensor),
                      args.platform,
                      lambda row: print(row_line(dict(row, sensor=args.sensor), args.split, align), flush=True))
     rows = [dict(row, sensor=args.sensor) for row in rows]
-    (args.root / f"summary_{args.platform}_{args.sensor}_{args.split}_{'align' if align else 'noalign'}.json").write_text(
+    clutter = f"_d{args.distractors}" if args.distractors else ""
+    sensed = "" if args.sensor == "ideal" else f"_{args.sensor}"
+    (args.root / f"summary_{platform_label(args.platform)}{sensed}_{args.split}{clutter}_{'align' if align else 'noalign'}.json").write_text(
         json.dumps(rows, indent=1))
     if any(row.get("failed") for row in rows):
         sys.exit(1)
