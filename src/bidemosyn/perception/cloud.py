@@ -269,4 +269,5 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     res, z = height.ravel()[noise_rows], d.ravel()[noise_rows]
     near = np.abs(res) < config.noise_band  # table points (objects are far above)
     noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
-    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d, focal_length(capture.camera), config)
+    focal = focal_length(capture.camera)
+    return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d, focal, config)

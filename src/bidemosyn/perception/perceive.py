@@ -13,6 +13,7 @@ from ..capture import Capture
 from ..errors import InputError
 from .cloud import Plane, SceneCloud, auto_stride, pixels_to_world, scene_cloud
 from .config import DEFAULT_CONFIG, PerceptionConfig
+from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
 from .pose import MIN_POINTS, estimate_pose, table_frame
@@ -88,12 +89,17 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
             scene.plane.height(p) > support + scene.min_height(capture.depth[v, u], floor=min_height))
+    pad = cfg.flying_band_px + 1  # the object's pixels on no surface (mixed at its depth edges) are not its points
+    r0, c0 = max(0, int(rows[0]) - pad), max(0, int(cols[0]) - pad)
+    region = capture.depth[r0: int(rows[-1]) + 1 + pad, c0: int(cols[-1]) + 1 + pad]
+    keep &= ~flying_pixels(region, 1, scene.focal, scene.noise_k, cfg)[v - r0, u - c0]
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
     box = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)  # holds the refined mask too
     occ = occluded_outline(capture.depth, refined, box=box, ring=cfg.occlusion_ring_cells * scene.stride,
-                           margin=cfg.occlusion_margin)[v, u]
+                           margin=cfg.occlusion_margin, own=mask & ~refined & np.isfinite(capture.depth),
+                           min_hole=2 * cfg.flying_band_px + 1)[v, u]
     if len(p) > max_points:
         sel = np.zeros(len(p), bool)
         sel[np.linspace(0, len(p) - 1, max_points).astype(int)] = True
@@ -160,8 +166,9 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     if stride is None:
         stride = auto_stride(capture, workspace_center=centre, workspace_size=size, config=cfg)
     scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed, config=cfg)
-    if denoise and scene.noise_k > cfg.denoise_k:
-        capture = denoised(capture, 3)
+    if denoise and scene.noise_k > cfg.denoise_k:  # flying pixels out first: a median would smooth them into a skirt
+        fly = flying_pixels(capture.depth, 1, scene.focal, scene.noise_k, cfg)
+        capture = denoised(replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth)), 3)
         scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed,
                             config=cfg)
     seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
@@ -177,7 +184,8 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
             raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         ref = None if reference is None else reference.get(spec.name)
-        kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k)
+        kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
+                  sign_sigmas=cfg.sign_sigmas)
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
         # what it stands on: the table, or the top of what lies beneath it (then the pose is
@@ -195,7 +203,10 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
-        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident)
+        # a cue means nothing against a reference whose own sign rests on no cue (the demo saw none)
+        support = 0.0 if ref is not None and not ref.axis_confident else res.axis_support
+        sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
+        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma, support)
     if obstacles is None:
         return PerceivedScene(out, [])
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)

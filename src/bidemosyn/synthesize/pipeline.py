@@ -30,6 +30,7 @@ from ..errors import BiDemoSynError, ConfigError, InputError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
 from ..perception.perceive import perceive_scene
 from ..perception.collision_shape import collision_boxes
+from ..perception.orientation import ambiguous_orientation
 from ..perception.plausible import implausible_size
 from ..robot import RobotModel
 from ..validate.trajectory import DENSE_DT, TrajectoryChecker
@@ -153,6 +154,8 @@ class Synthesizer:
                    for i, o in enumerate(seen.obstacles) for j, b in enumerate(o.parts)}
         if (why := implausible_size(est, seed.estimates)) is not None:
             return clock.reject("perceive", "implausible-size", why, meta=meta)
+        if (why := ambiguous_orientation(est)) is not None:
+            return clock.reject("perceive", "ambiguous-orientation", why, meta=meta)
         poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in est.items()}
         if len(self.seeds) > 1:
             seed = self.seeds[select_seed(self.seeds, poses)]
@@ -166,7 +169,8 @@ class Synthesizer:
         if (why := self._no_start_joints(capture, seed)) is not None:
             return clock.reject("load", "no-start-joints", why, objects, meta)
         q_start = self._start_joints(capture, seed)
-        boxes = collision_boxes(seed.object_specs, poses, {n: e.points for n, e in est.items()})
+        boxes = collision_boxes(seed.object_specs, poses, {n: e.points for n, e in est.items()},
+                                {n: e.depth_sigma for n, e in est.items()})
         if (bad := next((m for m in boxes.mismatch.values() if m), None)) is not None:
             return clock.reject("perceive", "shape-mismatch", bad, objects, meta)
         first = None  # the plain alignment's failure names the cause; later retries' may not
