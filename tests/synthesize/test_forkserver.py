@@ -60,3 +60,23 @@ def test_the_fork_servers_exit_module_ends_the_process_at_once(tmp_path):
     assert done.stdout == "flushed"
     assert not marker.exists()
     assert forkserver.EXIT_MODULE == "bidemosyn.synthesize.forkserver_exit"
+
+
+def test_the_fork_servers_preload_starts_no_thread():
+    """Workers are forked from the fork server: a thread there (OpenCV's, a BLAS pool) could
+    hold a lock at the fork and deadlock the worker. pyarrow's jemalloc keeps a background
+    thread, which jemalloc's own fork handlers make safe."""
+    import subprocess
+    import sys
+
+    modules = forkserver.PRELOAD + forkserver.FINALIZE_PRELOAD
+    code = (
+        "import importlib, os\n"
+        f"for m in {list(modules)!r}: importlib.import_module(m)\n"
+        "for t in os.listdir('/proc/self/task'):\n"
+        "    if int(t) != os.getpid(): print(open(f'/proc/self/task/{t}/comm').read().strip())\n"
+    )
+    env = {**__import__("os").environ, **{v: "1" for v in forkserver.THREAD_VARS}}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 0, done.stderr
+    assert [name for name in done.stdout.split() if name != "jemalloc_bg_thd"] == []

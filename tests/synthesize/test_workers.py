@@ -1,4 +1,5 @@
-"""Workers start from the parent's seeds: no seed perception, no GL context, no SciPy."""
+"""Workers start from the parent's seeds: no seed perception, no GL context, no import on
+a capture (the fork server preloaded them)."""
 
 from __future__ import annotations
 
@@ -9,14 +10,16 @@ from bidemosyn.synthesize.run import _load_seeds, check_seeds
 from bidemosyn.synthesize.workers import WorkerPool
 
 
-def _probe(capture: str) -> tuple[str, int, bool, bool]:
+def _probe(capture: str) -> tuple[str, int, list[str], bool, bool]:
     """Runs in a worker: one capture, then what the worker had to open or import."""
     from bidemosyn.perception import robot_mask
     from bidemosyn.synthesize import workers
 
+    before = set(sys.modules)
     item = workers._work(capture)
+    imported = sorted(set(sys.modules) - before)
     renderers = sum(len(m._renderers) for m in robot_mask._MASKERS.values())
-    return type(item).__name__, renderers, "scipy.optimize" in sys.modules, workers._WORKER is not None
+    return type(item).__name__, renderers, imported, "scipy.optimize" in sys.modules, workers._WORKER is not None
 
 
 def test_workers_reuse_the_parents_seeds_and_mask_render(twin_pouring):
@@ -36,5 +39,7 @@ def test_workers_reuse_the_parents_seeds_and_mask_render(twin_pouring):
     assert all(ready for *_, ready in outcomes)
     assert sum(kind == "PreparedEpisode" for kind, *_ in outcomes) >= 3
     # the captures share the demo frame's camera and joints: the render came with the seeds
-    assert all(renderers == 0 for _, renderers, _, _ in outcomes)
-    assert not any(scipy for _, _, scipy, _ in outcomes)  # the segmenter's assignment needs no SciPy
+    assert all(renderers == 0 for _, renderers, *_ in outcomes)
+    # a worker's first capture imports nothing (scipy.spatial: 0.35 s of CPU per worker)
+    assert [imported for _, _, imported, *_ in outcomes] == [[] for _ in outcomes]
+    assert not any(scipy for *_, scipy, _ in outcomes)  # the segmenter's assignment needs no SciPy optimiser

@@ -17,9 +17,13 @@ PRELOAD = (
     "numpy", "cv2", "imagecodecs", "mujoco", "fpsample", "bidemosyn.synthesize.pipeline",
     "bidemosyn.synthesize.seed", "bidemosyn.perception", "bidemosyn.perception.segment.classic",
     "bidemosyn.perception.occlusion", "bidemosyn.perception.specs", "bidemosyn.robot", "bidemosyn.dataset",
+    "numpy.ma", "scipy.spatial", "imagecodecs._png",
 )
 """Modules the fork server imports before forking the workers: everything a worker imports
-on its captures, so that no worker imports anything itself."""
+on its captures, so that no worker imports anything itself (``scipy.spatial``, about 0.35 s
+of CPU, would otherwise be imported by each worker on its first capture). Imports only:
+the fork server runs no pipeline code, since a first OpenCV call starts threads, and a
+process forked from a threaded one can deadlock."""
 
 FINALIZE_PRELOAD = ("pyarrow", "pyarrow.parquet", "h5py", "zarr")
 """The format writers' imports (~0.4 s of CPU), preloaded as well when the fork server
