@@ -276,3 +276,24 @@ def test_mug_handle_direction_survives_a_veil_of_stray_points(render):
                         cap.camera.T_world_camera[:3, 3], noise_k=0.0015)
     yaw = np.degrees(np.arctan2(res.T_world_obj[1, 0], res.T_world_obj[0, 0]))
     assert abs(yaw - np.degrees(0.3)) < 4.0 and res.axis_confident
+
+
+@pytest.mark.parametrize("mug_xy,yaw", [((0.16, -0.04), 0.0), ((0.2, 0.15), 0.0), ((0.16, -0.04), 2.5)])
+def test_mug_handle_direction_on_millimetre_depth(render, mug_xy, yaw):
+    """A depth image in whole millimetres (a capture's depth.png) measures a depth noise of
+    its quantization (k about 0.3 mm/m^2), below ``PerceptionConfig.denoise_k``: no sensor's
+    veil. The handle's direction is then the middle of its points' angular extent; their
+    median follows the side of the handle the camera sees (1.2-3 deg off)."""
+    from dataclasses import replace
+
+    from bidemosyn.perception.config import DEFAULT_CONFIG
+
+    cap = render(pouring(mug_xy=mug_xy, mug_yaw=yaw))
+    cap = replace(cap, depth=(np.round(cap.depth * 1000) / 1000).astype(np.float32))
+    scene = scene_cloud(cap)
+    assert 0 < scene.noise_k < DEFAULT_CONFIG.denoise_k
+    pts = object_points(cap, scene, cap.meta["gt"]["mug"]["mask"]).points
+    res = estimate_pose(pts, ObjectSpec("mug", "mug", "mug"), scene.plane, cap.camera.T_world_camera[:3, 3],
+                        noise_k=scene.noise_k, clean_k=DEFAULT_CONFIG.denoise_k)
+    err = np.degrees(np.arctan2(res.T_world_obj[1, 0], res.T_world_obj[0, 0])) - np.degrees(yaw)
+    assert abs((err + 180) % 360 - 180) < 1.0 and res.axis_confident

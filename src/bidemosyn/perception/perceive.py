@@ -185,7 +185,7 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         ref = None if reference is None else reference.get(spec.name)
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
-                  sign_sigmas=cfg.sign_sigmas)
+                  sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
         # what it stands on: the table, or the top of what lies beneath it (then the pose is

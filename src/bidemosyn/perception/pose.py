@@ -331,12 +331,16 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
     angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
     the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
+    ``veil``: the depth is a noisy sensor's (flying pixels trail every outline), so the
+    handle's lone points are dropped and its direction is its points' median angle; on
+    clean depth (``face_sigma`` only the depth's quantization) the median follows the
+    visible side of a partly seen handle, and the middle of its extent is kept.
     """
     c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     xy, h = q[:, :2], q[:, 2]
@@ -354,7 +358,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
         reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
         handle = (dist > r + reach) & (dist < r + 0.08) & (h > bottom + 0.004)
         handle &= _near_densest_direction(rel, handle)
-        if face_sigma > 0 and handle.any():  # under noise: the handle is a patch, its veil points lie alone
+        if veil and handle.any():  # under noise: the handle is a patch, its veil points lie alone
             handle[np.flatnonzero(handle)] = ~isolated_points(q[handle], reach)
         if handle.sum() >= MIN_POINTS:
             v = np.mean(rel[handle] / dist[handle, None], axis=0)
@@ -362,7 +366,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid_off = float(median(ang)) if face_sigma > 0 else float(np.mean(percentile(ang, [5, 95])))
+                mid_off = float(median(ang)) if veil else float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
@@ -498,7 +502,8 @@ def _rests_from_points(q: np.ndarray, sigma: float = 0.0) -> str:
 
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
-                  ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0) -> PoseResult:
+                  ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
+                  clean_k: float = 0.0) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -516,6 +521,10 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         sign_sigmas: a lying round object's sign cue counts only where it exceeds this
             many of its standard errors (:func:`cue_standard_error`); 0: the cue alone
             decides (:func:`~.perceive.perceive` passes ``PerceptionConfig.sign_sigmas``).
+        clean_k: the depth noise ``k`` (m^-1) up to which the depth counts as clean (a
+            depth image's quantization, no sensor's veil of flying pixels): a mug's handle
+            is then read without the veil's rules (:func:`~.perceive.perceive` passes
+            ``PerceptionConfig.denoise_k``; 0: any measured noise is a sensor's).
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -531,7 +540,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     support = 0.0
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
+        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma,
+                                                  veil=float(noise_k) > float(clean_k))
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
