@@ -297,3 +297,32 @@ def test_mug_handle_direction_on_millimetre_depth(render, mug_xy, yaw):
                         noise_k=scene.noise_k, clean_k=DEFAULT_CONFIG.denoise_k)
     err = np.degrees(np.arctan2(res.T_world_obj[1, 0], res.T_world_obj[0, 0])) - np.degrees(yaw)
     assert abs((err + 180) % 360 - 180) < 1.0 and res.axis_confident
+
+
+def test_square_bottle_with_half_its_top_hidden_keeps_its_footprint(tmp_path):
+    """A square bottle whose rim shows only on the camera's side (the far half hidden, as
+    by a gripper above it or seen from afar at 3 mm a pixel) gives a rim outline half the
+    bottle wide; the bottle's own points stick out of that outline, so the footprint of all
+    its points is the square (the outline alone gave a 47 mm box 7 mm off, or a circle)."""
+    from bidemosyn.perception import ObjectSpec, perceive
+    from bidemosyn.perception.pose import table_frame
+    from bidemosyn.twin.scene import ObjectPlacement
+
+    bottle = ObjectSpec("bottle", "bottle", "bottle", "left", "axial")
+    mug = ObjectSpec("mug", "mug", "mug", "right")
+    est, gt = _perceive_twin(tmp_path, "pouring", {"bottle": "bottle_square", "mug": "mug_round"},
+                             {"bottle": ObjectPlacement(-0.2, 0.1, np.radians(30)),
+                              "mug": ObjectPlacement(0.19, 0.03, 0.0)}, [bottle, mug])
+    e, T_true = est["bottle"], gt["bottle"]
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception.cloud import scene_cloud
+
+    cap = load_capture(tmp_path / "cap")
+    cam = cap.camera.T_world_camera[:3, 3]
+    pts = e.points
+    top = pts[:, 2] > np.percentile(pts[:, 2], 99.5) - 0.006
+    far = (pts[:, :2] - T_true[:2, 3]) @ (T_true[:2, 3] - cam[:2]) > 0
+    kept = pts[~(top & far)]
+    res = estimate_pose(kept, bottle, scene_cloud(cap).plane, cam)
+    assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.002
+    assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.003)

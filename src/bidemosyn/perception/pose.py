@@ -49,6 +49,7 @@ SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's
 FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal face's points lie (clean depth)
 FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
 EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
+OUTLINE_OUT_SHARE = 0.05  # share of a prism's points beyond SQUARE_TOL outside a rectangle that makes it no outline of its footprint
 STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
 BOOTSTRAP_RESAMPLES = 16  # resamples of an object's points that measure its sign cue's standard error
 HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
@@ -229,18 +230,29 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
         # maybe not round (a square or octagonal prism): the outline of its widest face (a
         # shoulder's edge), or else the top outline, fully visible from above, gives a
-        # rectangle; it wins if the wall fits it better than the circle
+        # rectangle, and then the footprint of all its points (a top partly hidden by the
+        # robot or seen edge-on from afar leaves only part of its outline); the first that
+        # the object's points do not stick out of (a cup's: not tested, its handle does)
+        # and that the wall fits better than the circle wins
         tb = xy[top_band]
         tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
         if len(edge_band):
             reach = [float(median(np.linalg.norm(edge_xy[edge_band == k] - c, axis=1))) for k in range(edge_band.max() + 1)]
             tb = edge_xy[edge_band == int(np.argmax(reach))]
-        if len(tb) >= MIN_POINTS:
-            rc, rsize, theta = min_area_rect(tb)
+        outlines = [lambda: min_area_rect(tb)] if len(tb) >= MIN_POINTS else []
+        if not hollow:  # a cup's handle joins its wall below the rim: its points are no footprint
+            outlines.append(lambda: _footprint_rect(xy))
+        for outline in outlines:
+            rc, rsize, theta = outline()
             ax = np.array([np.cos(theta), np.sin(theta)])
             d = fit_xy - rc
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
+            if not hollow:
+                d = xy - rc
+                out = np.maximum(np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2)
+                if float(np.mean(out > SQUARE_TOL)) > OUTLINE_OUT_SHARE:
+                    continue  # a partial outline (a top partly hidden or cut): the body sticks out of it
             if float(median(rect_res)) < float(median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
@@ -317,6 +329,13 @@ def sign_cue_support(signed_cue: float, se: float) -> float:
     if signed_cue == 0:
         return 0.0
     return signed_cue / se if se > 0 else float(np.copysign(np.inf, signed_cue))
+
+
+def _footprint_rect(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`_footprint` of points (N, 2) as :func:`~.fit.min_area_rect` gives a rectangle:
+    centre (2,), size (2,) long side first, the long side's angle (rad)."""
+    c, size, x = _footprint(xy)
+    return c, size, float(np.arctan2(x[1], x[0]))
 
 
 def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
