@@ -80,3 +80,75 @@ def test_a_detour_may_not_bring_a_lifted_object_back_to_the_table():
     assert not returns_to_table(validator, np.stack([high, near, high]))  # carried from the air: may touch
     world.detach(Arm.LEFT)
     assert not returns_to_table(validator, np.stack([low, high, near, high]))  # nothing carried
+
+
+def _lifted_cube_world():
+    from bidemosyn.demo import Arm
+    from bidemosyn.geometry import make_T, rot_x
+    from bidemosyn.robot import RobotModel
+    from bidemosyn.robot.collision import CollisionWorld
+    from bidemosyn.robot.ik import IKSolver
+    from bidemosyn.robot.obstacles import Obstacle
+    from bidemosyn.robot.validate import TrajectoryValidator
+    from bidemosyn.workcell import load_workcell
+
+    wc = load_workcell("primary")
+    robot = RobotModel.from_workcell(wc)
+    world = CollisionWorld(robot, [Obstacle.box("a", make_T(p=[0, 0, -5.0]), [0.04] * 3)])
+    validator = TrajectoryValidator(world)
+    ik = IKSolver(robot)
+    world.set_gripper(Arm.LEFT, 1.0)
+    # an 80 mm cube centred on the TCP, round the fingers, upright while the TCP points down
+    world.attach(Arm.LEFT, "a", make_T(rot_x(np.pi)))
+    T_home = robot.fk(Arm.LEFT, robot.home(Arm.LEFT))
+
+    def at(dx: float, height: float, R=None) -> np.ndarray:
+        """Stacked joints with the cube's bottom ``height`` (m) above the table (``R``: the TCP turned)."""
+        T = T_home.copy()
+        if R is not None:
+            T[:3, :3] = T[:3, :3] @ R
+        T[0, 3] += dx
+        T[2, 3] = wc.table_height + 0.04 + height
+        res = ik.solve(Arm.LEFT, T, robot.home(Arm.LEFT))
+        assert res.success
+        return validator.space.join({Arm.LEFT: res.q, Arm.RIGHT: robot.home(Arm.RIGHT)})
+
+    return wc, world, validator, at
+
+
+def test_a_detour_keeps_an_object_carried_in_the_air_off_the_table():
+    """A plan between two poses that both hold the carried object above the table's
+    ``plan_clearance`` keeps it there (a hovering mug lowered onto the table on the way
+    leaves the fingers); a detour from the table (a lift-off) may touch it."""
+    from bidemosyn.validate.detour import before_plan, carried_heights
+
+    wc, world, validator, at = _lifted_cube_world()
+    clearance = wc.validation.plan_clearance
+    low, high, near = at(0.0, 0.0), at(0.0, 0.15), at(0.05, clearance / 2)
+    assert carried_heights(validator, high)["a"] == pytest.approx(0.15, abs=0.002)
+    assert validator.valid(near)
+    before_plan(validator, [], np.stack([high, high]))
+    assert not validator.valid(near)  # kept clearance off the table on this plan
+    world.keep_off_table()
+    world.set_clearance(0.0)
+    assert validator.valid(near)
+    before_plan(validator, [], np.stack([low, high]))
+    assert validator.valid(near)  # a lift-off's object starts on the table
+    world.keep_off_table()
+    world.set_clearance(0.0)
+
+
+def test_a_carried_object_tilts_on_a_motion_no_more_than_at_its_ends_plus_a_margin():
+    """A straight joint move that rolls a carried object over on the way (a wrist turning
+    a full turn through its range) spills it: its tilt is bounded by its ends' tilts plus
+    ``CARRY_TILT_MARGIN``."""
+    from bidemosyn.geometry import rot_y
+    from bidemosyn.validate.detour import CARRY_TILT_MARGIN, limit_carried_tilts
+
+    wc, world, validator, at = _lifted_cube_world()
+    up, side = at(0.0, 0.15), at(0.0, 0.15, rot_y(np.pi / 2))
+    slight = at(0.0, 0.15, rot_y(CARRY_TILT_MARGIN / 2))
+    limit_carried_tilts(world, validator.space, up, up)
+    assert validator.valid(slight) and not validator.valid(side)
+    limit_carried_tilts(world, validator.space, up, side)  # a pour tilts it on purpose
+    assert validator.valid(side)

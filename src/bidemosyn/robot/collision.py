@@ -104,6 +104,7 @@ class CollisionWorld:
         self._table_geoms = np.isin(m.geom_bodyid, sorted(static))  # (ngeom,) the fixed scene's geoms
         self._touch_mat: np.ndarray | None = None  # carried object x table geom pairs, allowed up to place_depth
         self._touch_mats: dict[frozenset[str], np.ndarray] = {}
+        self._off_table: frozenset[str] = frozenset()  # carried objects whose table touches count (keep_off_table)
         self._allowed_now: set[frozenset[int]] = set()  # allow_for_now's pairs
         self._forbidden_now: set[frozenset[int]] = set()  # forbid_for_now's pairs
         self._allowed_mats: dict[frozenset, np.ndarray] = {}  # allowed body pairs -> their geom table
@@ -191,6 +192,15 @@ class CollisionWorld:
             self.data.qpos[a.gripper_qpos_adr] = gq
 
     # -- queries -----------------------------------------------------------------------------
+    def keep_off_table(self, names: tuple[str, ...] | list[str] | frozenset[str] = ()) -> None:
+        """Until the next call, the carried objects ``names`` may not touch the table (within
+        the clearance of :meth:`set_clearance`): a carried object otherwise may, up to
+        ``place_depth`` (a placing, a lift-off). An empty call clears them."""
+        off = frozenset(names)
+        if off != self._off_table:
+            self._off_table = off
+            self._refresh_allowed()
+
     def limit_tilt(self, arm: Arm, max_tilt: float | None) -> None:
         """While ``arm`` carries an object, configurations that tilt the object's z axis more
         than ``max_tilt`` (rad) from world up are not free (a carried container must not
@@ -434,7 +444,8 @@ class CollisionWorld:
         for a, held in self.attached.items():
             if held is not None:
                 allowed |= {frozenset((self._obj_body[held[0]], b)) for b in self._gripper_bodies[a]}
-        self._touch_mat = self._carried_table_pairs(frozenset(h[0] for h in self.attached.values() if h is not None))
+        self._touch_mat = self._carried_table_pairs(
+            frozenset(h[0] for h in self.attached.values() if h is not None) - self._off_table)
         key = frozenset(allowed)
         mat = self._allowed_mats.get(key)
         if mat is None:  # a validation meets the same few contact rules again and again

@@ -1,15 +1,19 @@
 """What a planned detour may not do that its straight segment may (synthesis validation).
 
-A colliding straight segment is re-planned (RRT-Connect). The plan is a motion the demo
-never made, so three rules of the straight motion are tightened on it: a carried object may
-tilt at most ``CARRY_TILT_MARGIN`` more than on the straight segment (a full bottle stays
-upright), the task objects may not touch each other unless they touch at the detour's
+A colliding straight segment is re-planned (RRT-Connect). A carried object may tilt at most
+``CARRY_TILT_MARGIN`` more than at the segment's ends, on the straight segment (a wrist
+rolling a full turn through its range spills the bottle it pinches) and on a plan (a full
+bottle stays upright). The plan is a motion the demo never made, so two more rules of the
+straight motion are tightened on it: the task objects may not touch each other unless they touch at the detour's
 ends (a pour, an insertion), and the detour keeps the workcell's ``validation.plan_clearance`` from the objects'
 shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape is only
 an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm), so a plan that
 grazes the shape can hit the real object.
 
-A carried object may touch the table (a placing, a lift-off), but a detour that lifts it
+A carried object may touch the table (a placing, a lift-off), but not on a detour whose
+ends both hold it more than ``plan_clearance`` above the table: the plan keeps it that high
+(a plan that lowered a hovering mug onto the table beside the pour pulled it out of the
+fingers). A detour that lifts it
 off the table and above ``plan_clearance`` may not bring it back within ``plan_clearance``
 of the table and lift it again (:func:`returns_to_table`): such a plan drags the object, and the fingers
 round it, along the table top (a Panda turning its wrist onto another IK branch right after
@@ -41,19 +45,50 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
 
     _limit_tilts(world, validator.space, states)
     world.forbid_for_now(object_pairs)
-    world.set_clearance(world.robot.workcell.validation.plan_clearance)
+    clearance = world.robot.workcell.validation.plan_clearance
+    world.set_clearance(clearance)
+    ends = [carried_heights(validator, x) for x in (states[0], states[-1])]
+    world.keep_off_table([n for n, h in ends[0].items() if h > clearance and ends[1].get(n, 0.0) > clearance])
     if not ends_free():
+        world.keep_off_table()
         world.set_clearance(0.0)
     if not ends_free():
         world.forbid_for_now()
 
 
+def carried_heights(validator, x: np.ndarray) -> dict[str, float]:
+    """{name: metres} the lowest corner of each carried object's box (as the world carries
+    it) above the table top at the stacked joints ``x`` (dim,)."""
+    world = validator.world
+    robot = world.robot
+    corners = np.array([[cx, cy, cz] for cx in (-1, 1) for cy in (-1, 1) for cz in (-1, 1)], float)
+    out = {}
+    for a in ARMS:
+        held = world.attached[a]
+        if held is None:
+            continue
+        name, T_tcp_obj = held
+        box = corners * np.asarray(world.obstacles[name].half_size, float)
+        T = robot.fk(a, validator.space.split(x)[a]) @ T_tcp_obj
+        out[name] = float(transform_points(T, box)[:, 2].min()) - robot.workcell.table_height
+    return out
+
+
 def _limit_tilts(world, space, states: np.ndarray) -> None:
     """Before a plan replaces the straight segment ``states`` (M, dim), bound each carried
-    object's tilt to ``CARRY_TILT_MARGIN`` beyond the largest tilt of the straight motion:
-    a detour carries a full bottle upright as the demo did, instead of tipping it over."""
+    object's tilt as on the straight segment (:func:`limit_carried_tilts` of its ends): a
+    detour carries a full bottle upright as the demo did, instead of tipping it over."""
+    limit_carried_tilts(world, space, states[0], states[-1])
+
+
+def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray) -> None:
+    """Bound each carried object's tilt on the motion between ``x0`` and ``x1`` (dim,) to
+    ``CARRY_TILT_MARGIN`` beyond the larger of its tilts at the two ends. The demo's
+    motions tilt a container from one keypose's tilt to the next (a pour); a straight
+    joint move that rolls it through more on the way spills it (a wrist turning a full
+    turn onto the other end of its range, rolling a pinched bottle upside down and back)."""
     most: dict = {}
-    for x in states:
+    for x in (x0, x1):
         for a, t in world.carried_tilt(space.split(x)).items():
             most[a] = max(most.get(a, 0.0), t)
     for a, t in most.items():

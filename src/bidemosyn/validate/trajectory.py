@@ -33,7 +33,7 @@ from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
 from .branches import SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight
-from .detour import before_plan, returns_to_table
+from .detour import before_plan, limit_carried_tilts, returns_to_table
 from .grasp_window import grasp_contacts
 
 if TYPE_CHECKING:
@@ -211,8 +211,10 @@ class TrajectoryChecker:
             grasp = grasp_contacts(keyposes, k, acted, self.gaps, lambda a: tcp_straight(
                 self.robot, a, joints[k][a.value], joints[k + 1][a.value]), held)
             world.allow_for_now(grasp.pairs + insert, grasp.regions)
+            limit_carried_tilts(world, space, x0, x1)
             seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
             world.forbid_for_now()
+            world.keep_off_table()
             world.set_clearance(0.0)
             if seg.free and seg.planned and returns_to_table(validator, seg.path):
                 seg = seg._replace(free=False, reason="detour-returns-to-table")
