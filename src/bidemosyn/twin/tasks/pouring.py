@@ -43,6 +43,7 @@ FIRST_LIFT_STEP, FIRST_LIFT_MAX = 0.005, 0.15  # m: how a first keypose is raise
 FIRST_MOVE_SAMPLES = 20  # joint-space samples of the move from home to the first keypose
 FIRST_PITCHES_DEG = (15.0, 30.0, 45.0)  # deg a horizontal first keypose may point down where no lift clears every cell
 FIRST_PITCH_LIFT_EVERY = 2  # the lifts tried with each pitch: every second of first_move_lift's (10 mm apart)
+SECOND_PITCH_SHARE = 0.5  # the second keypose points down by this share of the first's pitch: the hand turns level in two equal steps
 PINCH_YAWS_DEG = (0.0, 45.0)  # deg from the arm's own side (+x for the left arm): the other approaches tried, in order
 POUR_SHIFT_STEP, POUR_SHIFT_MAX = 0.01, 0.12  # m: how the pour point moves toward the left arm where that arm cannot reach the pour
 
@@ -312,7 +313,7 @@ class Pouring(Task):
         ob, om = Anchor("object", "bottle"), Anchor("object", "mug")
         keyposes = [
             kp(0.0, pitched(lifted(backed(gl, 0.07), FIRST_LIFT[0] + lift[0]), pitch), 0, lifted(gr, FIRST_LIFT[1] + lift[1]), 0),
-            kp(1.5, lifted(backed(gl, 0.08), 0.02), 0, lifted(gr, 0.06), 0),
+            kp(1.5, pitched(lifted(backed(gl, 0.08), 0.02), SECOND_PITCH_SHARE * pitch), 0, lifted(gr, 0.06), 0),
             kp(2.0, backed(gl, 0.035), 0, lifted(gr, 0.03), 0),
             kp(2.5, gl, 0, gr, 0),
             kp(3.5, gl, 1, gr, 1),
