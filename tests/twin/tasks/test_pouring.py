@@ -225,3 +225,36 @@ def test_the_first_keypose_points_down_where_a_horizontal_one_is_blocked(make_sc
     first = task.script(aloha).keyposes[0].left.T_world_tcp
     assert first[2, 2] == pytest.approx(-np.sin(np.deg2rad(deg)), abs=1e-9)  # the approach points down
     assert first[2, 3] == pytest.approx(T0[2, 3] + dz, abs=1e-9)
+
+
+def test_the_second_keypose_turns_half_way_down_with_a_pitched_first(make_scene, builtin_scene):
+    """The hand turns from the pitched first keypose to the level approach in two equal
+    steps: on ALOHA a level second keypose is out of the wrist's reach in the row nearest
+    the camera (the executor's IK then flips the wrist onto the other branch, which the
+    carry cannot leave without sweeping the fingers through the table); half way down it is
+    reached, on the first keypose's branch, in more cells. On the primary both are level."""
+    from bidemosyn.geometry import make_T
+    from bidemosyn.twin.executor import ExecutorConfig
+    from bidemosyn.twin.tasks.pouring import SECOND_PITCH_SHARE, _ik_solver
+
+    task = get_task("pouring")
+    primary = task.script(make_scene("pouring")).keyposes
+    assert primary[1].left.T_world_tcp[2, 2] == pytest.approx(0.0, abs=1e-9)
+    aloha = builtin_scene("pouring", "aloha")
+    kps = task.script(aloha).keyposes
+    T0, T1, T2 = (kps[i].left.T_world_tcp for i in range(3))
+    pitch0, pitch1 = (np.degrees(np.arcsin(-T[2, 2])) for T in (T0, T1))
+    assert pitch0 > 0 and pitch1 == pytest.approx(SECOND_PITCH_SHARE * pitch0, abs=1e-6)
+    solver, home, T_obj = _ik_solver(aloha), aloha.joints("left"), aloha.object_pose("bottle")
+    jump = ExecutorConfig().branch_jump
+
+    def reached(T_second: np.ndarray) -> int:
+        n = 0
+        for c in task.grid.centres(aloha.workcell.workspace, "left"):
+            d = np.array([c[0] - T_obj[0, 3], c[1] - T_obj[1, 3], 0.0])
+            r0 = solver.solve("left", make_T(T0[:3, :3], T0[:3, 3] + d), home)
+            r1 = solver.solve("left", make_T(T_second[:3, :3], T_second[:3, 3] + d), np.asarray(r0.q))
+            n += bool(r0.success and r1.success and np.max(np.abs(np.asarray(r1.q) - np.asarray(r0.q))) < jump)
+        return n
+
+    assert reached(T1) > reached(make_T(T2[:3, :3], T1[:3, 3]))
