@@ -116,25 +116,28 @@ def _lifted_cube_world():
     return wc, world, validator, at
 
 
-def test_a_detour_keeps_an_object_carried_in_the_air_off_the_table():
+def test_a_detour_carries_an_object_held_in_the_air_no_lower_than_its_lower_end():
     """A plan between two poses that both hold the carried object above the table's
-    ``plan_clearance`` keeps it there (a hovering mug lowered onto the table on the way
-    leaves the fingers); a detour from the table (a lift-off) may touch it."""
+    ``plan_clearance`` goes no lower than the lower of the two (a hovering mug lowered onto
+    the table on the way leaves the fingers); a detour from the table (a lift-off) may
+    touch it."""
+    from bidemosyn.demo import Arm
     from bidemosyn.validate.detour import before_plan, carried_heights
 
     wc, world, validator, at = _lifted_cube_world()
     clearance = wc.validation.plan_clearance
-    low, high, near = at(0.0, 0.0), at(0.0, 0.15), at(0.05, clearance / 2)
+    low, mid, high, dip = at(0.0, 0.0), at(0.0, 0.05), at(0.0, 0.15), at(0.05, 0.03)
     assert carried_heights(validator, high)["a"] == pytest.approx(0.15, abs=0.002)
-    assert validator.valid(near)
-    before_plan(validator, [], np.stack([high, high]))
-    assert not validator.valid(near)  # kept clearance off the table on this plan
-    world.keep_off_table()
+    assert validator.valid(dip)
+    before_plan(validator, [], np.stack([high, mid]))
+    assert validator.valid(mid) and validator.valid(high)  # its own ends pass
+    assert not validator.valid(dip)  # below the lower end on this plan
+    assert ("a", "height-limit") in world.check(validator.space.split(dip)).pairs
+    world.limit_height(Arm.LEFT, None)
     world.set_clearance(0.0)
-    assert validator.valid(near)
+    assert validator.valid(dip)
     before_plan(validator, [], np.stack([low, high]))
-    assert validator.valid(near)  # a lift-off's object starts on the table
-    world.keep_off_table()
+    assert validator.valid(dip)  # a lift-off's object starts on the table
     world.set_clearance(0.0)
 
 

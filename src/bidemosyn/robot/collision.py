@@ -98,13 +98,13 @@ class CollisionWorld:
         self._stack_adr = np.concatenate([robot.arms[a].qpos_adr for a in ARMS])
         self.attached: dict[Arm, tuple[str, np.ndarray] | None] = {a: None for a in ARMS}
         self._tilt_limit: dict[Arm, float | None] = {a: None for a in ARMS}
+        self._height_limit: dict[Arm, float | None] = {a: None for a in ARMS}
         self._gripper_q = {a: None for a in ARMS}
         self._regions_now = ContactRegions()
         self._place_depth = float(robot.workcell.validation.place_depth)
         self._table_geoms = np.isin(m.geom_bodyid, sorted(static))  # (ngeom,) the fixed scene's geoms
         self._touch_mat: np.ndarray | None = None  # carried object x table geom pairs, allowed up to place_depth
         self._touch_mats: dict[frozenset[str], np.ndarray] = {}
-        self._off_table: frozenset[str] = frozenset()  # carried objects whose table touches count (keep_off_table)
         self._allowed_now: set[frozenset[int]] = set()  # allow_for_now's pairs
         self._forbidden_now: set[frozenset[int]] = set()  # forbid_for_now's pairs
         self._allowed_mats: dict[frozenset, np.ndarray] = {}  # allowed body pairs -> their geom table
@@ -192,21 +192,29 @@ class CollisionWorld:
             self.data.qpos[a.gripper_qpos_adr] = gq
 
     # -- queries -----------------------------------------------------------------------------
-    def keep_off_table(self, names: tuple[str, ...] | list[str] | frozenset[str] = ()) -> None:
-        """Until the next call, the carried objects ``names`` may not touch the table (within
-        the clearance of :meth:`set_clearance`): a carried object otherwise may, up to
-        ``place_depth`` (a placing, a lift-off). An empty call clears them."""
-        off = frozenset(names)
-        if off != self._off_table:
-            self._off_table = off
-            self._refresh_allowed()
-
     def limit_tilt(self, arm: Arm, max_tilt: float | None) -> None:
         """While ``arm`` carries an object, configurations that tilt the object's z axis more
         than ``max_tilt`` (rad) from world up are not free (a carried container must not
         spill on a planned detour); ``None`` lifts the limit."""
         self._tilt_limit[Arm(arm)] = None if max_tilt is None else float(max_tilt)
         self._tilt_checks = self._limited_tilts()
+
+    def limit_height(self, arm: Arm, min_z: float | None) -> None:
+        """While ``arm`` carries an object, configurations that put the lowest corner of the
+        object's box below world height ``min_z`` (m) are not free (a planned detour that
+        must not lower a hovering object onto the table); ``None`` lifts the limit."""
+        self._height_limit[Arm(arm)] = None if min_z is None else float(min_z)
+        self._height_checks = self._limited_heights()
+
+    def _limited_heights(self) -> list[tuple[Arm, np.ndarray, np.ndarray, np.ndarray, float]]:
+        """(arm, views of its carried object's qpos position and quaternion, its box's half
+        sizes (3,), the lowest height allowed) per carried object with a :meth:`limit_height`."""
+        out = []
+        for c in self._carry:
+            lim, held = self._height_limit[c.arm], self.attached[c.arm]
+            if lim is not None and held is not None:
+                out.append((c.arm, c.qpos_pos, c.qpos_quat, np.asarray(self.obstacles[held[0]].half_size, float), lim))
+        return out
 
     def carried_tilt(self, q: dict[Arm, np.ndarray]) -> dict[Arm, float]:
         """{arm: angle (rad) between its carried object's z axis and world up} at ``q``,
@@ -216,7 +224,8 @@ class CollisionWorld:
 
     def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
         """True when the arms at ``q`` ({arm: (n,)}, others at home) touch nothing forbidden
-        and no carried object tilts beyond its :meth:`limit_tilt`."""
+        and no carried object tilts beyond its :meth:`limit_tilt` or reaches below its
+        :meth:`limit_height`."""
         self._pose(q)
         return self._tilts_allowed() and self._contacts_allowed()
 
@@ -224,8 +233,23 @@ class CollisionWorld:
         """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
         return [a for a, quat, cos_lim in self._tilt_checks if up_cos(quat) < cos_lim]
 
+    def _below_height(self) -> list[Arm]:
+        """The arms whose carried object's box reaches below its :meth:`limit_height` at the last pose."""
+        out = []
+        for a, pos, quat, half, lim in self._height_checks:
+            w, x, y, z = (float(v) for v in quat)
+            reach = abs(2 * (x * z - w * y)) * half[0] + abs(2 * (y * z + w * x)) * half[1] \
+                + abs(1 - 2 * (x * x + y * y)) * half[2]  # the box's extent below its centre
+            if float(pos[2]) - reach < lim:
+                out.append(a)
+        return out
+
+    def _over_limits(self) -> list[Arm]:
+        """The arms whose carried object is beyond its tilt or height limit at the last pose."""
+        return self._over_tilt() + self._below_height()
+
     def _tilts_allowed(self) -> bool:
-        return not self._tilt_checks or not self._over_tilt()
+        return (not self._tilt_checks or not self._over_tilt()) and (not self._height_checks or not self._below_height())
 
     def _limited_tilts(self) -> list[tuple[Arm, np.ndarray, float]]:
         """(arm, view of its carried object's qpos quaternion, cosine of the tilt limit) per
@@ -270,6 +294,7 @@ class CollisionWorld:
             bad.append((c.dist, (self._label(c.geom[0]), self._label(c.geom[1]))))
         bad.sort()
         bad += [(0.0, (self.attached[a][0], "tilt-limit")) for a in self._over_tilt()]  # no contact to name
+        bad += [(0.0, (self.attached[a][0], "height-limit")) for a in self._below_height()]
         pairs = tuple(dict.fromkeys(p for _, p in bad))
         return CollisionReport(not pairs, pairs, max(0.0, -float(bad[0][0])) if bad else 0.0)
 
@@ -281,7 +306,7 @@ class CollisionWorld:
             g = self.data.contact.geom[i]
             if self._label(int(g[0])).startswith(prefix) or self._label(int(g[1])).startswith(prefix):
                 return True
-        return any(self.attached[a][0].startswith(prefix) for a in self._over_tilt())
+        return any(self.attached[a][0].startswith(prefix) for a in self._over_limits())
 
     def _hand_reach(self, arm: Arm) -> float:
         """Metres from ``arm``'s TCP to the farthest point of its hand's geoms (bounding spheres)."""
@@ -302,7 +327,7 @@ class CollisionWorld:
         another IK branch can free this pose."""
         arm = Arm(arm)
         self._pose(q)
-        if any(a == arm for a in self._over_tilt()):
+        if any(a == arm for a in self._over_limits()):
             return False
         m, d = self.model, self.data
         hand = set(self._hand_fixed[arm])
@@ -444,8 +469,7 @@ class CollisionWorld:
         for a, held in self.attached.items():
             if held is not None:
                 allowed |= {frozenset((self._obj_body[held[0]], b)) for b in self._gripper_bodies[a]}
-        self._touch_mat = self._carried_table_pairs(
-            frozenset(h[0] for h in self.attached.values() if h is not None) - self._off_table)
+        self._touch_mat = self._carried_table_pairs(frozenset(h[0] for h in self.attached.values() if h is not None))
         key = frozenset(allowed)
         mat = self._allowed_mats.get(key)
         if mat is None:  # a validation meets the same few contact rules again and again
@@ -455,6 +479,7 @@ class CollisionWorld:
         self._allowed_mat = mat
         self._carry = self._carry_views()
         self._tilt_checks = self._limited_tilts()
+        self._height_checks = self._limited_heights()
 
 
 def _last_joint_body(m: mujoco.MjModel, arm) -> int:

@@ -10,9 +10,9 @@ shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape
 an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm), so a plan that
 grazes the shape can hit the real object.
 
-A carried object may touch the table (a placing, a lift-off), but not on a detour whose
-ends both hold it more than ``plan_clearance`` above the table: the plan keeps it that high
-(a plan that lowered a hovering mug onto the table beside the pour pulled it out of the
+A carried object may touch the table (a placing, a lift-off), but on a detour whose ends
+both hold it more than ``plan_clearance`` above the table it goes no lower than the lower
+end (a plan that lowered a hovering mug onto the table beside the pour pulled it out of the
 fingers). A detour that lifts it
 off the table and above ``plan_clearance`` may not bring it back within ``plan_clearance``
 of the table and lift it again (:func:`returns_to_table`): such a plan drags the object, and the fingers
@@ -29,6 +29,7 @@ from ..demo import ARMS
 from ..geometry import transform_points
 from ..robot.path import interpolate
 
+HEIGHT_TOL = 1e-6  # m: rounding of an end's own height, which must pass its own limit
 CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
@@ -47,13 +48,31 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
     world.forbid_for_now(object_pairs)
     clearance = world.robot.workcell.validation.plan_clearance
     world.set_clearance(clearance)
-    ends = [carried_heights(validator, x) for x in (states[0], states[-1])]
-    world.keep_off_table([n for n, h in ends[0].items() if h > clearance and ends[1].get(n, 0.0) > clearance])
+    _limit_heights(validator, states, clearance)
     if not ends_free():
-        world.keep_off_table()
+        for a in ARMS:
+            world.limit_height(a, None)
         world.set_clearance(0.0)
     if not ends_free():
         world.forbid_for_now()
+
+
+def _limit_heights(validator, states: np.ndarray, clearance: float) -> None:
+    """Before a plan replaces the straight segment ``states`` (M, dim): a carried object
+    that both ends hold more than ``clearance`` (m) above the table goes no lower than the
+    lower of its two end heights on the detour. A plan is free to dip; a hovering mug,
+    which the fingers let hang lower than the validator carries it, then meets the table
+    and turns in the hand."""
+    world = validator.world
+    ends = [carried_heights(validator, x) for x in (states[0], states[-1])]
+    table = world.robot.workcell.table_height
+    for a in ARMS:
+        held = world.attached[a]
+        if held is None:
+            continue
+        low = min(ends[0][held[0]], ends[1][held[0]])
+        if low > clearance:
+            world.limit_height(a, table + low - HEIGHT_TOL)
 
 
 def carried_heights(validator, x: np.ndarray) -> dict[str, float]:

@@ -214,7 +214,8 @@ class TrajectoryChecker:
             limit_carried_tilts(world, space, x0, x1)
             seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
             world.forbid_for_now()
-            world.keep_off_table()
+            for a in ARMS:
+                world.limit_height(a, None)
             world.set_clearance(0.0)
             if seg.free and seg.planned and returns_to_table(validator, seg.path):
                 seg = seg._replace(free=False, reason="detour-returns-to-table")
