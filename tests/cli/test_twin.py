@@ -29,7 +29,8 @@ def test_capture_writes_only_capture_dirs_with_meta_and_ground_truth(tmp_path):
         assert set(cap.robot_joints) == {"left", "right"}
         gt = json.loads((d / "gt.json").read_text())["objects"]["bottle"]
         assert len(gt["pose"]) == 7 and len(gt["size"]) == 3 and gt["instance"].startswith("cbottle")
-        assert np.isfinite(cap.depth).mean() > 0.99
+        assert cap.meta["sensor"]["name"] == "d435"  # the default: a depth camera's holes
+        assert 0.9 < np.isfinite(cap.depth).mean() < 1.0
 
 
 def test_demo_writes_a_loadable_demo_dir_with_observation_and_task_yaml(tmp_path):

@@ -12,7 +12,7 @@ from .common import emit_json, err_console, handle_errors
 
 def register(app: typer.Typer) -> None:
     """Add ``eval`` to the ``twin`` sub-app (which must be registered first)."""
-    from .twin import DISTRACTORS, SENSOR, twin_app
+    from .twin import DISTRACTORS, EVAL_SENSOR, twin_app
 
     @twin_app.command("eval")
     @handle_errors
@@ -23,7 +23,7 @@ def register(app: typer.Typer) -> None:
         split: str = typer.Option("id", "--split", help="id or ood instances."),
         seed: int = typer.Option(0, "--seed"),
         platform: str = typer.Option("primary", "--platform", help="primary or humanoid (or a workcell path)."),
-        sensor: str = SENSOR,
+        sensor: str = EVAL_SENSOR,
         distractors: int = DISTRACTORS,
         baseline: Optional[str] = typer.Option(None, "--baseline", help="'align': perceive, align and execute, no policy."),
         demo: Optional[Path] = typer.Option(None, "--demo", help="Demo dir for --baseline align."),

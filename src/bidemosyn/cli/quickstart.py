@@ -1,5 +1,8 @@
 """``bidemosyn quickstart``: the main job on the twin's default task.
 
+Every image comes through ``--sensor`` (default ``d435``, a RealSense D435's depth noise,
+holes and flying pixels; ``ideal`` for the clean render).
+
 1. the twin records the scripted one-shot demo (``bidemosyn twin demo``);
 2. it captures ``--captures`` re-placed scenes drawn over the task's grid cells,
    orientations and id instances (``twin capture --count``);
@@ -22,6 +25,7 @@ import numpy as np
 import typer
 
 from .common import emit_json, err_console, handle_errors
+from .twin import DEFAULT_SENSOR
 
 
 def register(app: typer.Typer) -> None:
@@ -72,7 +76,7 @@ def output_dir(out: Path | None) -> Path:
 
 
 def run_quickstart(task_name: str, out: Path, max_captures: int, n_replay: int, workers: int, seed: int,
-                   sensor: str = "ideal", distractors: int = 0) -> dict:
+                   sensor: str = DEFAULT_SENSOR, distractors: int = 0) -> dict:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from ..rendering import check_rendering

@@ -14,8 +14,13 @@ twin_app = typer.Typer(name="twin", help="The MuJoCo twin: scripted demos, captu
 
 TASK = typer.Option(..., "--task", help="plugpen, pouring, unscrew, inserting, pressing, reorient, reorient+unscrew or unscrew+pouring")
 PLATFORM = typer.Option("primary", "--platform", help="workcell name or path (primary)")
-SENSOR = typer.Option("ideal", "--sensor", help="sensor model of the captures: ideal (the clean render), d435 "
-                      "or stereo (docs/sensors.md)")
+DEFAULT_SENSOR = "d435"
+"""The sensor of ``twin demo``, ``twin capture`` and ``quickstart`` unless ``--sensor`` says
+otherwise: a first run sees a depth camera's noise, holes and flying pixels."""
+SENSOR_HELP = "sensor model of the captures: d435 (a RealSense D435), stereo or ideal (the clean render; docs/sensors.md)"
+SENSOR = typer.Option(DEFAULT_SENSOR, "--sensor", help=SENSOR_HELP)
+EVAL_SENSOR = typer.Option("ideal", "--sensor", help=SENSOR_HELP)
+"""``twin eval``'s: a policy's observations render clean unless the sensor is named."""
 DISTRACTORS = typer.Option(0, "--distractors", min=0, help="objects of other categories (carton, can, cup, paper "
                            "ball, tool) placed around the task objects in each capture (docs/tasks.md)")
 
