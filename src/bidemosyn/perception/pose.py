@@ -54,6 +54,10 @@ BOOTSTRAP_RESAMPLES = 16  # resamples of an object's points that measure its sig
 HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
 HANDLE_SPAN_DEG = 60.0  # a handle's bar, seen from the cup's axis, lies within this angle of its densest direction
 NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the depth noise
+PRISM_SIDES = (6, 8)  # regular prisms whose wall a circle fits within ROUND_TOL (an octagon's corners stick out by 8 %)
+PRISM_FIT_RATIO = 0.5  # a regular polygon replaces the circle where its wall residual is below this share of the circle's
+PRISM_BODY = 0.9  # the wall bands fitted as a polygon: circles of at least this share of the widest (not a neck or cap)
+PRISM_YAW_STEPS = 90  # yaws tried per polygon, over one face's turn (0.5 deg for an octagon)
 
 
 class PoseResult(NamedTuple):
@@ -183,6 +187,49 @@ def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) 
     return np.concatenate(out_xy), np.concatenate(out_band)
 
 
+class PrismFit(NamedTuple):
+    """A regular polygon fitted to an upright object's wall (:func:`prism_fit`): ``sides``,
+    ``inradius`` (m, the half width across its faces), ``yaw`` (rad, of a face's normal in the
+    table frame) and ``residual`` (m, the median distance of the points from its outline)."""
+
+    sides: int
+    inradius: float
+    yaw: float
+    residual: float
+
+
+def prism_fit(xy: np.ndarray, c: np.ndarray, sides: int, steps: int = PRISM_YAW_STEPS) -> PrismFit:
+    """The regular ``sides``-gon centred on ``c`` (2,) that fits the wall points ``xy`` (N, 2)
+    (table frame, m) best: for each of ``steps`` yaws over one face's turn, every point's
+    distance along the nearest face normal (the polygon's support function) and the
+    inradius their median; the yaw of the smallest median deviation from it wins."""
+    rel = np.asarray(xy, float) - np.asarray(c, float)
+    best = PrismFit(sides, 0.0, 0.0, np.inf)
+    for yaw in np.arange(steps) * (2 * np.pi / sides) / steps:
+        ang = yaw + 2 * np.pi * np.arange(sides) / sides
+        s = np.max(rel @ np.stack([np.cos(ang), np.sin(ang)]), axis=1)
+        a = float(median(s))
+        res = float(median(np.abs(s - a)))
+        if res < best.residual:
+            best = PrismFit(sides, a, float(yaw), res)
+    return best
+
+
+def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarray, band: np.ndarray) -> float | None:
+    """The inradius (m) of the regular prism (:data:`PRISM_SIDES`) whose outline fits the
+    wall's body bands (circles of at least ``PRISM_BODY`` of the widest, radius ``r``) better
+    than their circles by ``PRISM_FIT_RATIO``, or None (round). A circle fits an octagon's
+    wall within ``ROUND_TOL`` (0.5 mm on a 52.7 mm bottle) and lies between its faces and its
+    corners (54 mm across); across its faces, where a side pinch holds it, it is 52.7 mm."""
+    body = radii[band] >= PRISM_BODY * r
+    if body.sum() < MIN_POINTS:
+        return None
+    xy = fit_xy[body]
+    circle = float(median(np.abs(np.linalg.norm(xy - c, axis=1) - radii[band][body])))
+    best = min((prism_fit(xy, c, n) for n in PRISM_SIDES), key=lambda f: f.residual)
+    return best.inradius if best.residual < PRISM_FIT_RATIO * circle else None
+
+
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
@@ -243,6 +290,11 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             rect_res = np.abs(np.maximum(dx, dy))
             if float(median(rect_res)) < float(median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
+    if not hollow and (a := _prism_inradius(fit_xy, c, r, radii, band)) is not None:
+        # a regular prism (an octagonal bottle): its width across the faces, the round shape's
+        # radius (the collision cylinder's margin covers an octagon's corners but 8 % of it)
+        r = a
+        footprint = np.array([2 * r, 2 * r])
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
         c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
         ring = np.linalg.norm(xy[top_band][w > 0] - c, axis=1)  # not a handle level with the rim
