@@ -276,3 +276,40 @@ def test_mug_handle_direction_survives_a_veil_of_stray_points(render):
                         cap.camera.T_world_camera[:3, 3], noise_k=0.0015)
     yaw = np.degrees(np.arctan2(res.T_world_obj[1, 0], res.T_world_obj[0, 0]))
     assert abs(yaw - np.degrees(0.3)) < 4.0 and res.axis_confident
+
+
+def test_prism_fit_tells_an_octagon_from_a_circle():
+    """``prism_fit``: an octagon's wall fits its outline far better than a circle, and the
+    fit finds its width across the faces and the faces' yaw; a circle's wall does not."""
+    from bidemosyn.perception.pose import PRISM_FIT_RATIO, _prism_inradius, prism_fit
+
+    rng = np.random.default_rng(0)
+    a, yaw = 0.026, np.radians(15.0)
+    t = np.linspace(-np.pi / 2, np.pi / 2, 400)  # the half facing the camera
+    rho = a / np.cos((t - yaw + np.pi / 8) % (np.pi / 4) - np.pi / 8)  # the octagon's outline
+    c = np.array([0.1, -0.2])
+    octagon = c + np.stack([rho * np.cos(t), rho * np.sin(t)], 1) + rng.normal(0, 1e-4, (len(t), 2))
+    fit = prism_fit(octagon, c, 8)
+    assert fit.inradius == pytest.approx(a, abs=3e-4)
+    assert abs((fit.yaw - yaw + np.pi / 8) % (np.pi / 4) - np.pi / 8) < np.radians(1.5)
+    circle_r = float(np.median(np.linalg.norm(octagon - c, axis=1)))
+    band = np.zeros(len(t), int)
+    assert _prism_inradius(octagon, c, circle_r, np.array([circle_r]), band) == pytest.approx(a, abs=3e-4)
+    round_ = c + 0.027 * np.stack([np.cos(t), np.sin(t)], 1) + rng.normal(0, 1e-4, (len(t), 2))
+    assert prism_fit(round_, c, 8).residual > PRISM_FIT_RATIO * 1e-4
+    assert _prism_inradius(round_, c, 0.027, np.array([0.027]), band) is None
+
+
+def test_an_octagonal_bottle_is_as_wide_as_across_its_faces(tmp_path):
+    """An octagonal capped bottle, which a circle fits within ``ROUND_TOL``, is perceived as
+    wide as across its faces (a side pinch's width), a round one as its diameter."""
+    from bidemosyn.perception import ObjectSpec
+    from bidemosyn.twin.objects import get_instance
+    from bidemosyn.twin.scene import ObjectPlacement
+
+    spec = ObjectSpec("bottle", "bottle", "capped_bottle", "left", "axial", "upright")
+    for name in ("cbottle_octo", "cbottle_round"):
+        est, _ = _perceive_twin(tmp_path / name, "unscrew", {"bottle": name},
+                                {"bottle": ObjectPlacement(0.15, -0.01, 0.0)}, [spec])
+        width = 2 * get_instance(name).radius  # the inradius: across the faces
+        assert est["bottle"].size[0] == pytest.approx(width, abs=0.0015), name
