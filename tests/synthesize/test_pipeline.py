@@ -208,3 +208,54 @@ def test_hold_against_the_mug_keeps_the_turn_in_the_hand(tmp_path):
     assert isinstance(ep, Episode), f"rejected: {ep.stage} {ep.reason} {ep.detail}"
     assert ep.meta.get("symmetry_turn_in_hand") is True
     assert _replays("unscrew+pouring", cap, ep)
+
+
+def test_a_carry_that_tips_the_object_gives_way_to_the_turn_in_the_hand(unscrew_square, monkeypatch):
+    """An alignment that validates with a carry tipping the object beyond
+    ``SynthesisConfig.carry_tilt`` is kept only as the last resort: the same turn kept in
+    the hand is tried next, then the other alignments in their order; where every one tips
+    it, the first is taken and its tilt recorded (``carry_tilt_deg``)."""
+    import bidemosyn.synthesize.pipeline as pipeline
+    from bidemosyn.dataset import Episode
+    from bidemosyn.demo import ArmState, Keypose
+    from bidemosyn.validate.trajectory import Validated
+
+    syn, caps = unscrew_square
+    ep = syn.run(caps[1])
+    assert isinstance(ep, Episode)
+    done = Validated(True, ep.keyposes, ep.dense_joints, ep.dense_gripper, 0, "", "", "")
+    in_hand: list[bool] = []
+    align = pipeline.align_keyposes
+
+    def recording_align(*args, **kwargs):
+        in_hand.append(kwargs.get("carry_objects") is not None)
+        return align(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "align_keyposes", recording_align)
+
+    class Stub:
+        """Every alignment validates; a plain one tips the carried object by 1 rad."""
+
+        def __init__(self, tips_in_hand: bool):
+            self.tips_in_hand, self.tried = tips_in_hand, []
+
+        def __getattr__(self, name):
+            return getattr(syn.checker, name)
+
+        def check(self, keyposes, *args, **kwargs):
+            self.tried.append(in_hand[-1])
+            return done._replace(carry_tilt=1.0 if self.tips_in_hand or not in_hand[-1] else 0.0)
+
+    stub = Stub(tips_in_hand=False)
+    res = pipeline.Synthesizer(syn.seeds, syn.workcell, syn.config, checker=stub).run(caps[1])
+    assert isinstance(res, Episode)
+    assert stub.tried == [False, False, True]  # turn 0 (nothing to keep in the hand), 30° plain, 30° in the hand
+    assert res.meta["symmetry_turn_deg"] == 30.0 and res.meta["symmetry_turn_in_hand"] is True
+    assert "carry_tilt_deg" not in res.meta
+
+    in_hand.clear()
+    stub = Stub(tips_in_hand=True)
+    res = pipeline.Synthesizer(syn.seeds, syn.workcell, syn.config, checker=stub).run(caps[1])
+    assert isinstance(res, Episode)
+    assert len(stub.tried) == len(syn._alignments(syn.seeds[0]))  # each alignment once
+    assert "symmetry_turn_deg" not in res.meta and res.meta["carry_tilt_deg"] == pytest.approx(57.3, abs=0.1)

@@ -87,3 +87,44 @@ def test_the_dense_path_passes_through_every_keypose_joints_after_a_first_move_b
     for kp in res.keyposes:
         x = np.concatenate([kp.arm(a).joints for a in ARMS])
         assert np.abs(dense - x).max(axis=1).min() < 1e-5
+
+
+def test_carry_tilt_is_measured_beyond_the_segment_ends():
+    """``_tilt_beyond_ends``: how far a carried object tips over on a joint path beyond its
+    tilt at the path's two ends (0 when nothing is carried)."""
+    import numpy as np
+
+    from bidemosyn.demo import Arm
+    from bidemosyn.geometry import make_T
+    from bidemosyn.robot import RobotModel
+    from bidemosyn.robot.collision import CollisionWorld
+    from bidemosyn.robot.obstacles import Obstacle
+    from bidemosyn.robot.path import RESOLUTION
+    from bidemosyn.robot.validate import TrajectoryValidator
+    from bidemosyn.validate.trajectory import _tilt_beyond_ends
+    from bidemosyn.workcell import load_workcell
+
+    robot = RobotModel.from_workcell(load_workcell("primary"))
+    world = CollisionWorld(robot, [Obstacle.box("a", make_T(p=[0, 0, -5.0]), [0.01] * 3)])
+    space = TrajectoryValidator(world).space
+    q = {a: robot.home(a) for a in Arm}
+    x0 = space.join(q)
+    tipped = None
+    for j in range(robot.arms[Arm.LEFT].n):
+        qj = q[Arm.LEFT].copy()
+        qj[j] += 0.8
+        x = space.join({Arm.LEFT: qj, Arm.RIGHT: q[Arm.RIGHT]})
+        T_tcp = robot.fk(Arm.LEFT, q[Arm.LEFT])
+        T_tcp_obj = np.eye(4)
+        T_tcp_obj[:3, :3] = T_tcp[:3, :3].T  # the object upright at home
+        world.attach(Arm.LEFT, "a", T_tcp_obj)
+        if world.carried_tilt(space.split(x))[Arm.LEFT] > 0.3:
+            tipped = x
+            break
+    assert tipped is not None
+    most = world.carried_tilt(space.split(tipped))[Arm.LEFT]
+    assert _tilt_beyond_ends(world, space, np.stack([x0, x0]), RESOLUTION) == pytest.approx(0.0, abs=1e-9)
+    assert _tilt_beyond_ends(world, space, np.stack([x0, tipped, x0]), RESOLUTION) == pytest.approx(most, abs=1e-6)
+    assert _tilt_beyond_ends(world, space, np.stack([x0, tipped]), RESOLUTION) == pytest.approx(0.0, abs=1e-9)
+    world.detach(Arm.LEFT)
+    assert _tilt_beyond_ends(world, space, np.stack([x0, tipped, x0]), RESOLUTION) == 0.0

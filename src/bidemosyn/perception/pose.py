@@ -218,7 +218,9 @@ def prism_fit(xy: np.ndarray, c: np.ndarray, sides: int, steps: int = PRISM_YAW_
 def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarray, band: np.ndarray) -> float | None:
     """The inradius (m) of the regular prism (:data:`PRISM_SIDES`) whose outline fits the
     wall's body bands (circles of at least ``PRISM_BODY`` of the widest, radius ``r``) better
-    than their circles by ``PRISM_FIT_RATIO``, or None (round). A circle fits an octagon's
+    than their circles by ``PRISM_FIT_RATIO``, and from whose circles they stray at least
+    that share of what the polygon's own outline does (:func:`polygon_circle_residual`),
+    or None (round). A circle fits an octagon's
     wall within ``ROUND_TOL`` (0.5 mm on a 52.7 mm bottle) and lies between its faces and its
     corners (54 mm across); across its faces, where a side pinch holds it, it is 52.7 mm."""
     body = radii[band] >= PRISM_BODY * r
@@ -227,7 +229,22 @@ def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarr
     xy = fit_xy[body]
     circle = float(median(np.abs(np.linalg.norm(xy - c, axis=1) - radii[band][body])))
     best = min((prism_fit(xy, c, n) for n in PRISM_SIDES), key=lambda f: f.residual)
-    return best.inradius if best.residual < PRISM_FIT_RATIO * circle else None
+    if not best.residual < PRISM_FIT_RATIO * circle:
+        return None
+    # the wall must stray from its circle as that polygon would: a round wall whose circle fit
+    # is a little rough (0.3 mm on the twin's 66 mm round bottle) is no hexagon (1 mm)
+    return best.inradius if circle > PRISM_FIT_RATIO * polygon_circle_residual(xy, c, best) else None
+
+
+def polygon_circle_residual(xy: np.ndarray, c: np.ndarray, fit: PrismFit) -> float:
+    """Metres: the median distance from their circle of the points of the polygon ``fit``'s
+    outline seen in the directions of the points ``xy`` (N, 2) from ``c`` (2,): how far a
+    wall of that shape strays from a circle fitted to it."""
+    rel = np.asarray(xy, float) - np.asarray(c, float)
+    normals = fit.yaw + 2 * np.pi * np.arange(fit.sides) / fit.sides
+    off = np.abs((np.arctan2(rel[:, 1], rel[:, 0])[:, None] - normals + np.pi) % (2 * np.pi) - np.pi).min(axis=1)
+    rho = fit.inradius / np.cos(off)
+    return float(median(np.abs(rho - median(rho))))
 
 
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
