@@ -220,9 +220,9 @@ def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarr
     wall's body bands (circles of at least ``PRISM_BODY`` of the widest, radius ``r``) better
     than their circles by ``PRISM_FIT_RATIO``, and from whose circles they stray at least
     that share of what the polygon's own outline does (:func:`polygon_circle_residual`),
-    or None (round). A circle fits an octagon's
-    wall within ``ROUND_TOL`` (0.5 mm on a 52.7 mm bottle) and lies between its faces and its
-    corners (54 mm across); across its faces, where a side pinch holds it, it is 52.7 mm."""
+    or None (round). A circle fits an octagon's wall within ``ROUND_TOL`` (0.5 mm on a bottle
+    52.7 mm across its faces) and lies between its faces and its corners (54 mm across);
+    across its faces, where a side pinch holds it, it is 52.7 mm."""
     body = radii[band] >= PRISM_BODY * r
     if body.sum() < MIN_POINTS:
         return None
@@ -308,8 +308,9 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             if float(median(rect_res)) < float(median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
     if not hollow and (a := _prism_inradius(fit_xy, c, r, radii, band)) is not None:
-        # a regular prism (an octagonal bottle): its width across the faces, the round shape's
-        # radius (the collision cylinder's margin covers an octagon's corners but 8 % of it)
+        # a regular prism (an octagonal bottle): its width across the faces is the round
+        # shape's; the collision cylinder's ROUND_MARGIN covers its corners but for what sticks
+        # out farther (an octagon's corners lie 8 % of the inradius out: 2.2 mm on 52.7 mm)
         r = a
         footprint = np.array([2 * r, 2 * r])
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge

@@ -9,7 +9,9 @@ singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect whe
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
 validation are timed together (``align+validate``): for an axially symmetric object the
 pipeline retries turns about its axis until one validates, then every turn with
-``LAMBDA_RETRY``, then (with both λ) the turns kept in the hand; a rejection reports the
+``LAMBDA_RETRY``, then (with both λ) the turns kept in the hand; an alignment whose carry
+tips the object over (``SynthesisConfig.carry_tilt``) is taken only where none that follows
+it (the same turn kept in the hand first) carries within the bound. A rejection reports the
 plain alignment's failure (turn 0, configured λ).
 """
 
