@@ -57,7 +57,8 @@ NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the 
 PRISM_SIDES = (6, 8)  # regular prisms whose wall a circle fits within ROUND_TOL (an octagon's corners stick out by 8 %)
 PRISM_FIT_RATIO = 0.5  # a regular polygon replaces the circle where its wall residual is below this share of the circle's
 PRISM_BODY = 0.9  # the wall bands fitted as a polygon: circles of at least this share of the widest (not a neck or cap)
-PRISM_YAW_STEPS = 90  # yaws tried per polygon, over one face's turn (0.5 deg for an octagon)
+PRISM_YAW_STEPS = 45  # yaws tried per polygon, over one face's turn (1 deg for an octagon)
+PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread over them (the medians barely move)
 
 
 class PoseResult(NamedTuple):
@@ -201,18 +202,19 @@ class PrismFit(NamedTuple):
 def prism_fit(xy: np.ndarray, c: np.ndarray, sides: int, steps: int = PRISM_YAW_STEPS) -> PrismFit:
     """The regular ``sides``-gon centred on ``c`` (2,) that fits the wall points ``xy`` (N, 2)
     (table frame, m) best: for each of ``steps`` yaws over one face's turn, every point's
-    distance along the nearest face normal (the polygon's support function) and the
-    inradius their median; the yaw of the smallest median deviation from it wins."""
+    distance along the nearest face normal (the polygon's support function: ``rho cos``
+    of its angle to that normal) and the inradius their median; the yaw of the smallest
+    median deviation from it wins (the first of equal ones)."""
     rel = np.asarray(xy, float) - np.asarray(c, float)
-    best = PrismFit(sides, 0.0, 0.0, np.inf)
-    for yaw in np.arange(steps) * (2 * np.pi / sides) / steps:
-        ang = yaw + 2 * np.pi * np.arange(sides) / sides
-        s = np.max(rel @ np.stack([np.cos(ang), np.sin(ang)]), axis=1)
-        a = float(median(s))
-        res = float(median(np.abs(s - a)))
-        if res < best.residual:
-            best = PrismFit(sides, a, float(yaw), res)
-    return best
+    rho, theta = np.hypot(rel[:, 0], rel[:, 1]), np.arctan2(rel[:, 1], rel[:, 0])
+    face = 2 * np.pi / sides
+    yaws = np.arange(steps) * face / steps
+    # along the nearest face normal: rho cos(angle to it), that angle within half a face's turn
+    s = rho * np.cos((theta - yaws[:, None] + face / 2) % face - face / 2)  # (steps, N)
+    a = np.median(s, axis=1)
+    res = np.median(np.abs(s - a[:, None]), axis=1)
+    i = int(np.argmin(res))
+    return PrismFit(sides, float(a[i]), float(yaws[i]), float(res[i]))
 
 
 def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarray, band: np.ndarray) -> float | None:
@@ -226,8 +228,9 @@ def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarr
     body = radii[band] >= PRISM_BODY * r
     if body.sum() < MIN_POINTS:
         return None
-    xy = fit_xy[body]
-    circle = float(median(np.abs(np.linalg.norm(xy - c, axis=1) - radii[band][body])))
+    pick = np.flatnonzero(body)[:: -(-int(body.sum()) // PRISM_POINTS)]  # every k-th: at most PRISM_POINTS
+    xy = fit_xy[pick]
+    circle = float(median(np.abs(np.linalg.norm(xy - c, axis=1) - radii[band][pick])))
     best = min((prism_fit(xy, c, n) for n in PRISM_SIDES), key=lambda f: f.residual)
     if not best.residual < PRISM_FIT_RATIO * circle:
         return None
