@@ -49,6 +49,7 @@ SQUARE_TOL = 0.004  # m: footprint sides closer than this (about the footprint's
 FACE_SLAB = 0.002  # m: half-thickness of the height slab in which a horizontal face's points lie (clean depth)
 FACE_DENSITY = 4.0  # a face's points per metre of height, over the object's average, at least
 EDGE_SECTORS = 36  # directions around the axis in which a face's outer edge is sampled
+OUTLINE_OUT_SHARE = 0.05  # share of a prism's points beyond SQUARE_TOL outside a rectangle that makes it no outline of its footprint
 STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
 BOOTSTRAP_RESAMPLES = 16  # resamples of an object's points that measure its sign cue's standard error
 HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
@@ -296,18 +297,29 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     if float(median(res)) > ROUND_TOL and top_band.sum() >= MIN_POINTS:
         # maybe not round (a square or octagonal prism): the outline of its widest face (a
         # shoulder's edge), or else the top outline, fully visible from above, gives a
-        # rectangle; it wins if the wall fits it better than the circle
+        # rectangle, and then the footprint of all its points (a top partly hidden by the
+        # robot or seen edge-on from afar leaves only part of its outline); the first that
+        # the object's points do not stick out of (a cup's: not tested, its handle does)
+        # and that the wall fits better than the circle wins
         tb = xy[top_band]
         tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
         if len(edge_band):
             reach = [float(median(np.linalg.norm(edge_xy[edge_band == k] - c, axis=1))) for k in range(edge_band.max() + 1)]
             tb = edge_xy[edge_band == int(np.argmax(reach))]
-        if len(tb) >= MIN_POINTS:
-            rc, rsize, theta = min_area_rect(tb)
+        outlines = [lambda: min_area_rect(tb)] if len(tb) >= MIN_POINTS else []
+        if not hollow:  # a cup's handle joins its wall below the rim: its points are no footprint
+            outlines.append(lambda: _footprint_rect(xy))
+        for outline in outlines:
+            rc, rsize, theta = outline()
             ax = np.array([np.cos(theta), np.sin(theta)])
             d = fit_xy - rc
             dx, dy = np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2
             rect_res = np.abs(np.maximum(dx, dy))
+            if not hollow:
+                d = xy - rc
+                out = np.maximum(np.abs(d @ ax) - rsize[0] / 2, np.abs(d @ np.array([-ax[1], ax[0]])) - rsize[1] / 2)
+                if float(np.mean(out > SQUARE_TOL)) > OUTLINE_OUT_SHARE:
+                    continue  # a partial outline (a top partly hidden or cut): the body sticks out of it
             if float(median(rect_res)) < float(median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
     if not hollow and (a := _prism_inradius(fit_xy, c, r, radii, band)) is not None:
@@ -392,6 +404,13 @@ def sign_cue_support(signed_cue: float, se: float) -> float:
     return signed_cue / se if se > 0 else float(np.copysign(np.inf, signed_cue))
 
 
+def _footprint_rect(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`_footprint` of points (N, 2) as :func:`~.fit.min_area_rect` gives a rectangle:
+    centre (2,), size (2,) long side first, the long side's angle (rad)."""
+    c, size, x = _footprint(xy)
+    return c, size, float(np.arctan2(x[1], x[0]))
+
+
 def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Oriented footprint of points (N, 2): centre (2,), size (2,) long side first and the
     long side's direction (2,); the rectangle's orientation comes from the minimum-area
@@ -404,12 +423,16 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
     angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
     the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
+    ``veil``: the depth is a noisy sensor's (flying pixels trail every outline), so the
+    handle's lone points are dropped and its direction is its points' median angle; on
+    clean depth (``face_sigma`` only the depth's quantization) the median follows the
+    visible side of a partly seen handle, and the middle of its extent is kept.
     """
     c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     xy, h = q[:, :2], q[:, 2]
@@ -427,7 +450,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
         reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
         handle = (dist > r + reach) & (dist < r + 0.08) & (h > bottom + 0.004)
         handle &= _near_densest_direction(rel, handle)
-        if face_sigma > 0 and handle.any():  # under noise: the handle is a patch, its veil points lie alone
+        if veil and handle.any():  # under noise: the handle is a patch, its veil points lie alone
             handle[np.flatnonzero(handle)] = ~isolated_points(q[handle], reach)
         if handle.sum() >= MIN_POINTS:
             v = np.mean(rel[handle] / dist[handle, None], axis=0)
@@ -435,7 +458,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
                 # the middle of the handle's angular extent: its visible side may be partial
                 ang = np.arctan2(rel[handle, 1], rel[handle, 0]) - np.arctan2(v[1], v[0])
                 ang = (ang + np.pi) % (2 * np.pi) - np.pi
-                mid_off = float(median(ang)) if face_sigma > 0 else float(np.mean(percentile(ang, [5, 95])))
+                mid_off = float(median(ang)) if veil else float(np.mean(percentile(ang, [5, 95])))
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
@@ -571,7 +594,8 @@ def _rests_from_points(q: np.ndarray, sigma: float = 0.0) -> str:
 
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
-                  ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0) -> PoseResult:
+                  ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
+                  clean_k: float = 0.0) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -589,6 +613,10 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         sign_sigmas: a lying round object's sign cue counts only where it exceeds this
             many of its standard errors (:func:`cue_standard_error`); 0: the cue alone
             decides (:func:`~.perceive.perceive` passes ``PerceptionConfig.sign_sigmas``).
+        clean_k: the depth noise ``k`` (m^-1) up to which the depth counts as clean (a
+            depth image's quantization, no sensor's veil of flying pixels): a mug's handle
+            is then read without the veil's rules (:func:`~.perceive.perceive` passes
+            ``PerceptionConfig.denoise_k``; 0: any measured noise is a sensor's).
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -604,7 +632,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     support = 0.0
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
+        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma,
+                                                  veil=float(noise_k) > float(clean_k))
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
