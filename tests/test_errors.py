@@ -8,9 +8,7 @@ def test_a_bad_setting_is_a_config_error_and_still_a_value_error():
     from bidemosyn.errors import BiDemoSynError, ConfigError
     from bidemosyn.synthesize import SynthesisConfig
 
-    for make, setting in ((lambda: AlignParams(lam=3.0), "lam"), (lambda: SynthesisConfig(points=4), "points"),
-                          (lambda: SynthesisConfig(carry_tilt=0.0), "carry_tilt"),
-                          (lambda: SynthesisConfig(carry_tilt=float("nan")), "carry_tilt")):
+    for make, setting in ((lambda: AlignParams(lam=3.0), "lam"), (lambda: SynthesisConfig(points=4), "points")):
         with pytest.raises(ConfigError) as info:
             make()
         assert isinstance(info.value, ValueError) and isinstance(info.value, BiDemoSynError)

@@ -157,9 +157,8 @@ def test_train_keeps_its_flag_names():
 def test_synthesize_and_dataset_build_options_come_from_their_configs():
     text = _help(["synthesize"])
     assert _flags(SynthesisConfig, flags={"lam": "--lambda"}) == {
-        "lam": "--lambda", "align": "--align", "points": "--points", "seed": "--seed", "segmenter": "--segmenter",
-        "carry_tilt": "--carry-tilt"}
-    for flag in ("--lambda", "--no-align", "--points", "--seed", "--segmenter", "--carry-tilt", "--formats", "--workers"):
+        "lam": "--lambda", "align": "--align", "points": "--points", "seed": "--seed", "segmenter": "--segmenter"}
+    for flag in ("--lambda", "--no-align", "--points", "--seed", "--segmenter", "--formats", "--workers"):
         assert f" {flag} " in text, flag
     assert "[default: 1024]" in text and "[default: 1.0]" in text
     for args in (["synthesize"], ["dataset", "build"]):

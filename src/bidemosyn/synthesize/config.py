@@ -22,15 +22,6 @@ class SynthesisConfig:
         points: points per episode cloud (FPS).
         seed: seed of every random choice (perception RANSAC, FPS, planning).
         segmenter: perception backend, or None for the task spec's.
-        carry_tilt: radians. An alignment whose validated path tilts a carried object by
-            more than this beyond its tilt at both ends of a segment (the validator's
-            ``carry_tilt``) tips it over on the way: a grasp turned about a bottle's axis
-            whose carry turns the hand back to the demo's world pose changes the arm's IK
-            branch with the bottle in the hand (Baxter, turned by -60°: the wrist turns by
-            4.6 rad, the bottle tips by 67° and slips in the hand). The pipeline then goes
-            on through the other alignments, the same turn kept in the hand first, and takes
-            the first that carries within it, else that one. The default is the validator's
-            ``CARRY_TILT_MARGIN``, what a planned detour may add to a straight segment's tilt.
     """
 
     lam: float = field(default=1.0, metadata={"help": "λ of Eq. 12 (instance offsets), unitless, in [0, 2]."})
@@ -39,9 +30,6 @@ class SynthesisConfig:
     points: int = field(default=1024, metadata={"help": f"Points per episode cloud, 16 to {MAX_POINTS}."})
     seed: int = field(default=0, metadata={"help": "Seed of every random choice."})
     segmenter: str | None = field(default=None, metadata={"help": "Perception backend (default: the task spec's)."})
-    carry_tilt: float = field(default=math.radians(10.0), metadata={
-        "help": "Radians: an alignment whose carry tilts the object by more than this beyond its tilt at the "
-                "segment's ends is taken only where no other alignment carries within it."})
 
     def __post_init__(self) -> None:
         from ..align.types import AlignParams  # the align package is heavy to import
@@ -57,10 +45,6 @@ class SynthesisConfig:
                               f"points per episode cloud, got {self.points!r}", "points")
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise ConfigError(f"--seed (SynthesisConfig.seed) must be an integer >= 0, got {self.seed!r}", "seed")
-        if (not isinstance(self.carry_tilt, (int, float)) or isinstance(self.carry_tilt, bool)
-                or not math.isfinite(self.carry_tilt) or self.carry_tilt <= 0):
-            raise ConfigError(f"--carry-tilt (SynthesisConfig.carry_tilt) must be a positive number of radians, "
-                              f"got {self.carry_tilt!r}", "carry_tilt")
         if self.segmenter is not None:
             from ..perception.segment import segmenter_names
 

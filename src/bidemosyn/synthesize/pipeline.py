@@ -9,9 +9,7 @@ singularity), ``collision`` / ``plan`` (collision-free segments, RRT-Connect whe
 straight one collides), ``sample`` (the episode's object point cloud). Alignment and
 validation are timed together (``align+validate``): for an axially symmetric object the
 pipeline retries turns about its axis until one validates, then every turn with
-``LAMBDA_RETRY``, then (with both λ) the turns kept in the hand; an alignment whose carry
-tips the object over (``SynthesisConfig.carry_tilt``) is taken only where none that follows
-it (the same turn kept in the hand first) carries within the bound. A rejection reports the
+``LAMBDA_RETRY``, then (with both λ) the turns kept in the hand; a rejection reports the
 plain alignment's failure (turn 0, configured λ).
 """
 
@@ -177,38 +175,22 @@ class Synthesizer:
             return clock.reject("perceive", "shape-mismatch", bad, objects, meta)
         first = None  # the plain alignment's failure names the cause; later retries' may not
         plain: dict[tuple[float, float], list] = {}  # (λ, turn) -> keyposes with the turned frame carried
-        queue = self._alignments(seed)
-        tried: set[tuple[float, float, bool]] = set()
-        fallback = None  # the first alignment that validates with a carry that tips the object beyond carry_tilt
-        while queue:
-            params, turn, in_hand = queue.pop(0)
-            if (params.lam, turn, in_hand) in tried:
-                continue
-            tried.add((params.lam, turn, in_hand))
+        for params, turn, in_hand in self._alignments(seed):
             if self.config.align:
                 try:
                     keyposes = align_keyposes(seed.demo.keyposes, seed.deco, seed.poses, _turned(seed, poses, turn), params,
                                               carry_objects=poses if in_hand else None)
                 except KeyError as exc:
                     return clock.reject("align", "missing-anchor", str(exc), objects, meta)
-                if in_hand and (params.lam, turn) in plain and _same_tcps(keyposes, plain[(params.lam, turn)]):
-                    continue  # nothing carried turns: the same keyposes were validated already
+                if in_hand and _same_tcps(keyposes, plain[(params.lam, turn)]):
+                    continue  # nothing carried turns: the same keyposes failed already
                 plain.setdefault((params.lam, turn), keyposes)
             else:
                 keyposes = identity_alignment(seed.demo.keyposes)
             res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start, seed.demo.keyposes, obstacles=clutter)
-            if res.ok and res.carry_tilt <= self.config.carry_tilt:
+            if res.ok:
                 break
-            if res.ok:  # the carry tips the object over on the way: look on, the turn kept in the hand first
-                fallback = fallback or (res, params, turn, in_hand)
-                if turn and not in_hand:
-                    queue.insert(0, (params, turn, True))
-                continue
             first = first or res
-        else:
-            if fallback is not None:
-                res, params, turn, in_hand = fallback
-                meta["carry_tilt_deg"] = round(float(np.degrees(res.carry_tilt)), 1)
         clock.lap("align+validate")
         if not res.ok:
             return clock.reject(first.stage, first.reason, first.detail, objects, meta)

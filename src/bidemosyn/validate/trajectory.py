@@ -50,11 +50,7 @@ class Validated(NamedTuple):
     (T, 2) commands at ``DENSE_DT``; ``planned`` counts segments re-planned by RRT-Connect.
     On failure ``stage`` and ``reason`` say why and ``detail`` adds context; ``keypose``
     (index, -1 for a motion between two) and ``arm`` (``left``, ``right`` or "") say where,
-    and ``measured`` gives the measured value against the threshold that rejected it.
-    ``carry_tilt`` (rad): the most that a carried object tilts on one segment beyond the
-    larger of its tilts at the segment's two keyposes (0 when nothing is carried): a carry
-    that changes the arm's IK branch with the object in the hand can tip it far over on the
-    way between two upright ends."""
+    and ``measured`` gives the measured value against the threshold that rejected it."""
 
     ok: bool
     keyposes: list[Keypose]
@@ -67,22 +63,6 @@ class Validated(NamedTuple):
     keypose: int = -1
     arm: str = ""
     measured: str = ""
-    carry_tilt: float = 0.0
-
-
-def _tilt_beyond_ends(world, space, path: np.ndarray, resolution: float) -> float:
-    """Radians: the most that an object carried along the joint ``path`` (P, dim) tilts from
-    world up beyond the larger of its tilts at the path's two ends (0 when nothing is
-    carried), checked every ``resolution`` rad of joint motion."""
-    ends = [world.carried_tilt(space.split(x)) for x in (path[0], path[-1])]
-    if not ends[0]:
-        return 0.0
-    states = np.concatenate([interpolate(path[i], path[i + 1], resolution)[:-1] for i in range(len(path) - 1)])
-    most = 0.0
-    for x in states:
-        for a, t in world.carried_tilt(space.split(x)).items():
-            most = max(most, t - max(ends[0][a], ends[1][a]))
-    return most
 
 
 class KeyposeIK(NamedTuple):
@@ -203,7 +183,7 @@ class TrajectoryChecker:
         space = validator.space
         held: dict[str, str | None] = {"left": None, "right": None}
         pose = {n: v[0] for n, v in objects.items()}
-        paths, grips, planned, carry_tilt = [], [], 0, 0.0
+        paths, grips, planned = [], [], 0
         for k in range(len(keyposes) - 1):
             for a in ARMS:
                 world.set_gripper(a, min(keyposes[k].arm(a).gripper, keyposes[k + 1].arm(a).gripper))
@@ -247,7 +227,6 @@ class TrajectoryChecker:
                 return _fail(keyposes, stage, seg.reason, f"segment {k}->{k + 1}: {pairs}",
                              k + seg.end if seg.end >= 0 else -1, _arm_of(seg.pairs), self._measured(seg))
             planned += int(seg.planned)
-            carry_tilt = max(carry_tilt, _tilt_beyond_ends(world, space, seg.path, validator.planner.resolution))
             paths.append(seg.path if not paths else seg.path[1:])
             grips.append([[keyposes[k + 1].arm(a).gripper for a in ARMS]] * (len(seg.path) - (0 if k == 0 else 1)))
             self._update_attachments(world, keyposes, k + 1, deco, held, pose)
@@ -257,7 +236,7 @@ class TrajectoryChecker:
             Keypose(kp.t, *(ArmState(kp.arm(a).T_world_tcp, kp.arm(a).gripper, joints[i][a.value]) for a in ARMS))
             for i, kp in enumerate(keyposes)
         ]
-        return Validated(True, with_joints, dense, dense_grip, planned, "", "", "", carry_tilt=carry_tilt)
+        return Validated(True, with_joints, dense, dense_grip, planned, "", "", "")
 
     def _first_move_collision(self, x0: np.ndarray, validator, q_start) -> tuple[str, str] | None:
         """The first colliding pair on the straight joint move from the start joints
