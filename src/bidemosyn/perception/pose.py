@@ -55,6 +55,11 @@ BOOTSTRAP_RESAMPLES = 16  # resamples of an object's points that measure its sig
 HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
 HANDLE_SPAN_DEG = 60.0  # a handle's bar, seen from the cup's axis, lies within this angle of its densest direction
 NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the depth noise
+PRISM_SIDES = (6, 8)  # regular prisms whose wall a circle fits within ROUND_TOL (an octagon's corners stick out by 8 %)
+PRISM_FIT_RATIO = 0.5  # a regular polygon replaces the circle where its wall residual is below this share of the circle's
+PRISM_BODY = 0.9  # the wall bands fitted as a polygon: circles of at least this share of the widest (not a neck or cap)
+PRISM_YAW_STEPS = 45  # yaws tried per polygon, over one face's turn (1 deg for an octagon)
+PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread over them (the medians barely move)
 
 
 class PoseResult(NamedTuple):
@@ -184,6 +189,68 @@ def _face_edges(xy: np.ndarray, h: np.ndarray, face: np.ndarray, c: np.ndarray) 
     return np.concatenate(out_xy), np.concatenate(out_band)
 
 
+class PrismFit(NamedTuple):
+    """A regular polygon fitted to an upright object's wall (:func:`prism_fit`): ``sides``,
+    ``inradius`` (m, the half width across its faces), ``yaw`` (rad, of a face's normal in the
+    table frame) and ``residual`` (m, the median distance of the points from its outline)."""
+
+    sides: int
+    inradius: float
+    yaw: float
+    residual: float
+
+
+def prism_fit(xy: np.ndarray, c: np.ndarray, sides: int, steps: int = PRISM_YAW_STEPS) -> PrismFit:
+    """The regular ``sides``-gon centred on ``c`` (2,) that fits the wall points ``xy`` (N, 2)
+    (table frame, m) best: for each of ``steps`` yaws over one face's turn, every point's
+    distance along the nearest face normal (the polygon's support function: ``rho cos``
+    of its angle to that normal) and the inradius their median; the yaw of the smallest
+    median deviation from it wins (the first of equal ones)."""
+    rel = np.asarray(xy, float) - np.asarray(c, float)
+    rho, theta = np.hypot(rel[:, 0], rel[:, 1]), np.arctan2(rel[:, 1], rel[:, 0])
+    face = 2 * np.pi / sides
+    yaws = np.arange(steps) * face / steps
+    # along the nearest face normal: rho cos(angle to it), that angle within half a face's turn
+    s = rho * np.cos((theta - yaws[:, None] + face / 2) % face - face / 2)  # (steps, N)
+    a = np.median(s, axis=1)
+    res = np.median(np.abs(s - a[:, None]), axis=1)
+    i = int(np.argmin(res))
+    return PrismFit(sides, float(a[i]), float(yaws[i]), float(res[i]))
+
+
+def _prism_inradius(fit_xy: np.ndarray, c: np.ndarray, r: float, radii: np.ndarray, band: np.ndarray) -> float | None:
+    """The inradius (m) of the regular prism (:data:`PRISM_SIDES`) whose outline fits the
+    wall's body bands (circles of at least ``PRISM_BODY`` of the widest, radius ``r``) better
+    than their circles by ``PRISM_FIT_RATIO``, and from whose circles they stray at least
+    that share of what the polygon's own outline does (:func:`polygon_circle_residual`),
+    or None (round). A circle fits an octagon's wall within ``ROUND_TOL`` (0.5 mm on a bottle
+    52.7 mm across its faces) and lies between its faces and its corners (54 mm across);
+    across its faces, where a side pinch holds it, it is 52.7 mm."""
+    body = radii[band] >= PRISM_BODY * r
+    if body.sum() < MIN_POINTS:
+        return None
+    pick = np.flatnonzero(body)[:: -(-int(body.sum()) // PRISM_POINTS)]  # every k-th: at most PRISM_POINTS
+    xy = fit_xy[pick]
+    circle = float(median(np.abs(np.linalg.norm(xy - c, axis=1) - radii[band][pick])))
+    best = min((prism_fit(xy, c, n) for n in PRISM_SIDES), key=lambda f: f.residual)
+    if not best.residual < PRISM_FIT_RATIO * circle:
+        return None
+    # the wall must stray from its circle as that polygon would: a round wall whose circle fit
+    # is a little rough (0.3 mm on the twin's 66 mm round bottle) is no hexagon (1 mm)
+    return best.inradius if circle > PRISM_FIT_RATIO * polygon_circle_residual(xy, c, best) else None
+
+
+def polygon_circle_residual(xy: np.ndarray, c: np.ndarray, fit: PrismFit) -> float:
+    """Metres: the median distance from their circle of the points of the polygon ``fit``'s
+    outline seen in the directions of the points ``xy`` (N, 2) from ``c`` (2,): how far a
+    wall of that shape strays from a circle fitted to it."""
+    rel = np.asarray(xy, float) - np.asarray(c, float)
+    normals = fit.yaw + 2 * np.pi * np.arange(fit.sides) / fit.sides
+    off = np.abs((np.arctan2(rel[:, 1], rel[:, 0])[:, None] - normals + np.pi) % (2 * np.pi) - np.pi).min(axis=1)
+    rho = fit.inradius / np.cos(off)
+    return float(median(np.abs(rho - median(rho))))
+
+
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
@@ -255,6 +322,12 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
                     continue  # a partial outline (a top partly hidden or cut): the body sticks out of it
             if float(median(rect_res)) < float(median(res)):
                 return rc, float(rsize[1]) / 2, bottom, top, rsize
+    if not hollow and (a := _prism_inradius(fit_xy, c, r, radii, band)) is not None:
+        # a regular prism (an octagonal bottle): its width across the faces is the round
+        # shape's; the collision cylinder's ROUND_MARGIN covers its corners but for what sticks
+        # out farther (an octagon's corners lie 8 % of the inradius out: 2.2 mm on 52.7 mm)
+        r = a
+        footprint = np.array([2 * r, 2 * r])
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
         c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
         ring = np.linalg.norm(xy[top_band][w > 0] - c, axis=1)  # not a handle level with the rim
