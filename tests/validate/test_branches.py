@@ -142,3 +142,35 @@ def test_follow_demo_keeps_the_nearest_solution_unless_another_follows_the_demo_
     # the nearest failed, the demo's branch has a solution
     failed = _nearest(PREV, success=False)
     assert follow_demo(_FixedIK(FLIPPED), Arm.RIGHT, np.eye(4), failed, PREV, DEMO_PREV, DEMO_HERE).success
+
+
+@pytest.mark.parametrize("past, kept", [(2e-4, False), (0.02, True)])
+def test_a_hinge_just_past_its_limit_stops_there_instead_of_turning_a_full_turn(past, kept):
+    """ALOHA's wrist rotate spans -pi..pi. A pose whose wrist angle lies ``past`` beyond +pi,
+    solved from an angle below it, comes back from the solver one turn the other way, near
+    -pi (a full turn of the hand, with a carried mug in it): :func:`unturned` takes the angle at
+    the limit where the pose there is within the IK's rotation tolerance, and keeps the turned
+    solution where it is not."""
+    pytest.importorskip("gym_aloha", reason="gym-aloha (extra 'aloha') is not installed")
+    from bidemosyn.demo import Arm
+    from bidemosyn.robot.ik import IKConfig
+    from bidemosyn.validate.branches import unturned
+
+    robot = _robot("aloha")
+    a = robot.arms[Arm.RIGHT]
+    j = a.n - 1
+    assert a.hinge[j] and a.upper[j] == pytest.approx(np.pi, abs=1e-4)
+    prev = a.home.copy()
+    prev[j] = a.upper[j] - 0.3
+    target = prev.copy()
+    target[j] = a.upper[j] + past
+    T = robot.fk(Arm.RIGHT, target)
+    turned = target.copy()
+    turned[j] -= 2 * np.pi
+    res = unturned(robot, IKConfig(), Arm.RIGHT, T, _nearest(turned), prev)
+    if kept:
+        assert res.q[j] == pytest.approx(turned[j])
+    else:
+        assert res.q[j] == pytest.approx(a.upper[j]) and res.rot_error <= IKConfig().rot_tol
+        assert np.abs(res.q - prev).max() < 0.31
+    assert unturned(robot, IKConfig(), Arm.RIGHT, T, _nearest(turned, success=False), prev).q[j] == pytest.approx(turned[j])

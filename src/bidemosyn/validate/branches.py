@@ -64,6 +64,34 @@ def follow_demo(ik, arm: Arm, T_world_tcp: np.ndarray, nearest: IKResult, q_prev
     return nearest
 
 
+def unturned(robot, config, arm: Arm, T_world_tcp: np.ndarray, res: IKResult, q_prev: np.ndarray) -> IKResult:
+    """``res`` (a solution of ``T_world_tcp`` (4, 4) solved nearest ``q_prev`` (n,)), or the
+    same solution without a hinge's full turn: where a hinge lies more than half a turn
+    from ``q_prev`` (the solver, stepping past the limit, took the same angle one turn the
+    other way), that hinge taken at its angle nearest ``q_prev``, clamped to its limits,
+    replaces it when the pose there is still within the IK tolerances (``config``'s
+    ``pos_tol`` m, ``rot_tol`` rad). A pose whose hinge angle lies just past a limit is
+    then reached at the limit, as the arm would stop there, instead of by turning that
+    joint a full turn (ALOHA's wrist, ±pi: a carried mug spun a whole turn in the hand)."""
+    if not res.success:
+        return res
+    a = robot.arms[Arm(arm)]
+    q, prev = np.asarray(res.q, float), np.asarray(q_prev, float)
+    turned = a.hinge & (np.abs(q - prev) > np.pi)
+    if not turned.any():
+        return res
+    near = q.copy()
+    near[turned] -= 2 * np.pi * np.round((q[turned] - prev[turned]) / (2 * np.pi))
+    near = np.minimum(np.maximum(near, a.lower), a.upper)
+    T = robot.fk(Arm(arm), near)
+    T_t = np.asarray(T_world_tcp, float)
+    ep = float(np.linalg.norm(T[:3, 3] - T_t[:3, 3]))
+    er = float(np.arccos(np.clip((np.trace(T[:3, :3].T @ T_t[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)))
+    if ep <= config.pos_tol and er <= config.rot_tol:
+        return res._replace(q=near, pos_error=ep, rot_error=er)
+    return res
+
+
 def branch_around(checker, keyposes: list[Keypose], joints: list[dict[str, np.ndarray]], k: int, validator) -> np.ndarray | None:
     """Segment ``k`` -> ``k + 1`` collides and no plan went around it: for an arm that moves
     there, up to :data:`BRANCH_ALTERNATIVES` other collision-free IK solutions of keypose

@@ -32,7 +32,7 @@ from ..robot.path import check_resolution, first_invalid, interpolate
 from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
-from .branches import SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight
+from .branches import SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight, unturned
 from .detour import before_plan, limit_carried_tilts, returns_to_table
 from .grasp_window import grasp_contacts
 
@@ -144,6 +144,7 @@ class TrajectoryChecker:
                     # (an arm at rest keeps its solution: another one is a motion the demo never made)
                     res = follow_demo(self.demo_ik, a, kp.arm(a).T_world_tcp, res, prev[a.value],
                                       demo_joints[k - 1][a.value] if k > 0 else None, demo_joints[k][a.value])
+                res = unturned(self.robot, self.ik.solver.config, a, kp.arm(a).T_world_tcp, res, prev[a.value])
                 if not res.success:
                     return KeyposeIK(None, res.reason,
                                      f"{a.value} arm at keypose {k}: {res.reason} (pos err {res.pos_error:.4f} m)",
@@ -351,6 +352,8 @@ class TrajectoryChecker:
         for j in range(k + 1, len(keyposes)):
             for a in ARMS:
                 res = self.ik.solve(a, keyposes[j].arm(a).T_world_tcp, q_ref=joints[j - 1][a.value])
+                res = unturned(self.robot, self.ik.solver.config, a, keyposes[j].arm(a).T_world_tcp, res,
+                               joints[j - 1][a.value])
                 if res.success:
                     joints[j] = {**joints[j], a.value: res.q}
 
