@@ -25,14 +25,14 @@ from ..deconstruct import WORLD, Deconstruction
 from ..demo import ARMS, Arm, ArmState, Keypose
 from ..geometry import T_inv, make_T
 from ..robot.collision import CollisionWorld
-from ..robot.ik import BRANCH_SEEDS, IKConfig, IKSolver
+from ..robot.ik import BRANCH_SEEDS, IKConfig, IKSolver, other_solutions
 from ..robot.ik_cache import CachedIK
 from ..robot.obstacles import Obstacle
 from ..robot.path import check_resolution, first_invalid, interpolate
 from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
-from .branches import SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight, unturned
+from .branches import BRANCH_ALTERNATIVES, SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight, unturned
 from .detour import before_plan, limit_carried_tilts, returns_to_table
 from .grasp_window import grasp_contacts
 
@@ -171,7 +171,12 @@ class TrajectoryChecker:
         ik = self.solve_ik(keyposes, q_start, demo)
         if not ik.ok:
             return _fail(keyposes, "ik", ik.reason, ik.detail, ik.keypose, ik.arm, ik.measured)
-        joints = ik.joints
+        return self._check(keyposes, deco, objects, q_start, obstacles, ik.joints, earlier=True)
+
+    def _check(self, keyposes, deco, objects, q_start, obstacles, joints, earlier: bool) -> Validated:
+        """:meth:`check` with the keyposes' joints solved; with ``earlier``, a keypose whose
+        colliding branch no other branch of its own frees may restart the check once from an
+        earlier branch switch (:meth:`_earlier_branch`)."""
         names = tuple(sorted(objects))
         acted = {arm: sorted(o for o in objs if o in objects) for arm, objs in acted_objects(deco).items()}
         allow = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
@@ -208,6 +213,9 @@ class TrajectoryChecker:
             x1 = space.join({a: joints[k + 1][a.value] for a in ARMS})
             if not validator.valid(x1):
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
+            if earlier and not validator.valid(x1) and (moved := self._earlier_branch(keyposes, joints, k + 1, validator,
+                                                                                      q_start)) is not None:
+                return self._check(keyposes, deco, objects, q_start, obstacles, moved, earlier=False)
             # the grasp contacts of the motion itself: only where the TCP moves straight
             grasp = grasp_contacts(keyposes, k, acted, self.gaps, lambda a: tcp_straight(
                 self.robot, a, joints[k][a.value], joints[k + 1][a.value]), held)
@@ -332,6 +340,51 @@ class TrajectoryChecker:
             joints[:] = before  # the branch swings back before the grasp: no approach
             return None
         return space.join({a: q[a.value] for a in ARMS})
+
+    def _earlier_branch(self, keyposes, joints, k, validator, q_start) -> list[dict[str, np.ndarray]] | None:
+        """Keypose ``k``'s configuration collides and no other IK branch of keypose ``k``
+        alone frees it without leaving its approach (:meth:`_free_branch`): for a colliding
+        arm that moves there, another branch (up to :data:`~.branches.BRANCH_ALTERNATIVES`,
+        ``branch_ik``'s seed order) at an earlier keypose ``j`` of the same gripper state
+        (the first of them first: keypose 0 is reached from the start joints), free there,
+        with that arm's later keyposes re-solved from it nearest the one before
+        (:meth:`solve_ik`), where every keypose from ``j`` to ``k`` is then free for that arm
+        and the approach stays straight from each of them (:func:`~.branches.approach_stays`). Collisions are
+        judged in the collision world of the segment into ``k``. Returns the new joints (a
+        copy; the whole check restarts from them), or None."""
+        space, world = validator.space, validator.world
+        start = self._start_joints(q_start)
+
+        def hits(a: Arm, qs: dict[str, np.ndarray]) -> bool:
+            x = space.join({b: np.asarray(qs[b.value]) for b in ARMS})
+            return not validator.within_limits(x) or world.touches({b: np.asarray(qs[b.value]) for b in ARMS}, f"{a.value}_")
+
+        for a in ARMS:
+            if stands_still(keyposes, k, a) or not hits(a, joints[k]):
+                continue
+            g = keyposes[k].arm(a).gripper
+            j0 = k
+            while j0 > 0 and keyposes[j0 - 1].arm(a).gripper == g:
+                j0 -= 1
+            for j in range(j0, k):
+                prev = np.asarray(joints[j - 1][a.value]) if j > 0 else start[a]
+                for qa in other_solutions(self.branch_ik, a, keyposes[j].arm(a).T_world_tcp, prev,
+                                          [np.asarray(joints[j][a.value])], BRANCH_ALTERNATIVES,
+                                          lambda qa, j=j, a=a: not hits(a, {**joints[j], a.value: qa})):
+                    trial = [dict(js) for js in joints]
+                    trial[j][a.value] = qa
+                    for i in range(j + 1, len(keyposes)):
+                        T = keyposes[i].arm(a).T_world_tcp
+                        res = self.ik.solve(a, T, q_ref=trial[i - 1][a.value])
+                        res = unturned(self.robot, self.ik.solver.config, a, T, res, trial[i - 1][a.value])
+                        if not res.success:
+                            break
+                        trial[i][a.value] = res.q
+                    else:
+                        if (not any(hits(a, trial[i]) for i in range(j, k + 1))
+                                and all(approach_stays(self.robot, keyposes, trial, i, a) for i in range(j, k + 1))):
+                            return trial
+        return None
 
     def _measured(self, seg) -> str:
         """A failed segment's measured value against its threshold."""
