@@ -174,3 +174,38 @@ def test_a_hinge_just_past_its_limit_stops_there_instead_of_turning_a_full_turn(
         assert res.q[j] == pytest.approx(a.upper[j]) and res.rot_error <= IKConfig().rot_tol
         assert np.abs(res.q - prev).max() < 0.31
     assert unturned(robot, IKConfig(), Arm.RIGHT, T, _nearest(turned, success=False), prev).q[j] == pytest.approx(turned[j])
+
+
+def test_an_approach_blocked_at_its_end_switches_branch_at_its_start(tmp_path, monkeypatch):
+    """Baxter, pouring, a mug in the row nearest the torso: on the demo's IK branch the right
+    elbow rests on the torso at the pinch above the handle, and the free branches of that
+    keypose alone leave the straight approach. The branch switched at the approach's first
+    keypose (reached from the start joints) comes down straight and is accepted; without
+    that switch the capture is rejected at the pinch."""
+    from bidemosyn.dataset import Rejection
+    from bidemosyn.errors import MissingExtraError
+    from bidemosyn.synthesize import SynthesisConfig
+    from bidemosyn.synthesize.run import build_synthesizer
+    from bidemosyn.twin.demo_writer import write_demo
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.validate.trajectory import TrajectoryChecker
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pouring")
+    try:
+        wc = load_workcell("baxter")
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    spec = sample_scenes(task, wc, "id", count=10, seed=0)[3]
+    assert spec.placement["mug"].x < 0.1  # the cells nearest the torso
+    write_demo(task, tmp_path / "demo", platform="baxter")
+    write_capture_dir(build_scene(task, spec.instances, spec.placement, platform="baxter"), tmp_path / "cap", {})
+    syn = build_synthesizer([tmp_path / "demo"], SynthesisConfig())
+    res = syn.run(tmp_path / "cap")
+    assert not isinstance(res, Rejection), (res.stage, res.reason, res.detail)
+    monkeypatch.setattr(TrajectoryChecker, "_earlier_branch", lambda self, *args: None)
+    res = syn.run(tmp_path / "cap")
+    assert isinstance(res, Rejection) and res.reason == "keypose-collision" and "right" in res.detail
