@@ -264,22 +264,17 @@ class Pouring(Task):
         lift = tuple(first_move_lift(scene, self, script, arm) for arm in ("left", "right"))
         pitch, lift_left = first_move_pitch(scene, self, script, "left", lift[0])
         lift = (lift_left, lift[1])
-        if any(lift) or pitch:
-            script = self._fitted(scene, lift, pitch, shift)
-        wait = wait_lift(scene, self, script)
-        return self._fitted(scene, lift, pitch, shift, wait) if wait else script
+        return self._fitted(scene, lift, pitch, shift) if any(lift) or pitch else script
 
-    def _fitted(self, scene: Scene, lift: tuple[float, float], pitch: float = 0.0, shift: float = 0.0,
-                wait: float = 0.0) -> Script:
-        script = self._script(scene, MUG_HOVER, lift, pitch, shift, wait)
+    def _fitted(self, scene: Scene, lift: tuple[float, float], pitch: float = 0.0, shift: float = 0.0) -> Script:
+        script = self._script(scene, MUG_HOVER, lift, pitch, shift)
         low = min(hand_low(scene, "left", k.left.T_world_tcp) for k in script.keyposes[POUR_FROM:])
         if low < scene.workcell.table_height + HAND_CLEAR:
-            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift, pitch, shift,
-                                  wait)
+            script = self._script(scene, MUG_HOVER + scene.workcell.table_height + HAND_CLEAR - low, lift, pitch, shift)
         return fit_gripper(scene, script)
 
     def _script(self, scene: Scene, hover: float, lift: tuple[float, float] = (0.0, 0.0), pitch: float = 0.0,
-                shift: float = 0.0, wait: float = 0.0) -> Script:
+                shift: float = 0.0) -> Script:
         mug_target = at(scene, MUG_TARGET)  # relative to the workspace centre on the table
         if shift:  # toward the left arm (:func:`pour_shift`)
             mug_target = mug_target + [_toward_left(scene) * shift, 0.0]
@@ -302,7 +297,6 @@ class Pouring(Task):
         upright = bottle_at(0.0)  # waiting beside the mug, clear of its rim, before tilting
         upright[2, 3] += UPRIGHT_UP
         upright[0, 3] -= UPRIGHT_BACK
-        upright[2, 3] += wait  # :func:`wait_lift`
         tcp = lambda B: B @ in_hand  # noqa: E731
         # right: pinch the handle from above, lift, bring the cup axis to the pour point, hover
         p_handle = transform_points(T_m, handle_grasp_point(m))
@@ -488,87 +482,6 @@ def first_move_pitch(scene: Scene, task: Task, script: Script, arm: str, lift: f
             if best[0] == 0:
                 break
     return best[1], best[2]
-
-
-def hovering_mugs(scene: Scene, task: Task, script: Script) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(T_world_mug (4, 4), half extents (3,)) of every mug instance of the task's splits,
-    fitted to the workcell, as the right hand of ``script`` (fitted to the gripper) holds it
-    at the hover: pinched where the script pinches the demo's mug, which Eq. 11 keeps in the
-    mug's frame. The hover is a world keypose, so a mug larger than the demo's reaches farther
-    from the handle toward the pouring hand."""
-    obj = task.object("mug")
-    T_world_mug = scene.object_pose("mug")
-    pinch = next(k for k in script.keyposes if k.right.gripper)  # where the right hand closes on the handle
-    T_mug_tcp = T_inv(T_world_mug) @ pinch.right.T_world_tcp
-    T_hover = script.keyposes[POUR_FROM].right.T_world_tcp
-    demo = dict(task.default_instances())
-    out = []
-    for name in dict.fromkeys(obj.id + obj.ood):
-        m = fitted_instances(task, scene.workcell, {**demo, "mug": name})["mug"]
-        out.append((T_hover @ T_inv(T_mug_tcp), np.asarray(m.size, float) / 2))
-    return out
-
-
-class WaitMoveCheck:
-    """The cells of the bottle's side where the left arm's straight joint move into the upright
-    wait beside the hovering mug (keypose ``POUR_FROM``, a world keypose) meets a mug: with the
-    bottle-anchored keyposes before it moved with the bottle onto every cell centre (Eq. 11),
-    each solved nearest the one before from home (as the executor moves), the move from the
-    lifted bottle to the wait, raised by a lift, is sampled, gripper closed, against every mug
-    instance hovering in the right hand (:func:`hovering_mugs`, the cup and handle block
-    shape of the validator's mug, ``robot.obstacles``)."""
-
-    def __init__(self, scene: Scene, task: Task, script: Script):
-        from ...robot.collision import CollisionWorld
-        from ...robot.obstacles import Obstacle
-
-        self.solver = _ik_solver(scene)
-        boxes = [Obstacle.box(f"mug_{i}", T, h, shape="mug") for i, (T, h) in enumerate(hovering_mugs(scene, task, script))]
-        self.names = {b.name for b in boxes}
-        self.world = CollisionWorld(self.solver.robot, boxes)
-        self.world.set_gripper(Arm.LEFT, 1.0)
-        T_b = scene.object_pose("bottle")
-        self.shifts = [np.array([c[0] - T_b[0, 3], c[1] - T_b[1, 3], 0.0])
-                       for c in task.grid.centres(scene.workcell.workspace, task.object("bottle").side)]
-        self.home = scene.joints("left")
-        self.carried = [k.left.T_world_tcp for k in script.keyposes[:POUR_FROM]]
-        self.T_wait = script.keyposes[POUR_FROM].left.T_world_tcp
-        self.samples = np.linspace(0.0, 1.0, FIRST_MOVE_SAMPLES + 1)[1:]
-        self.starts = []
-        for d in self.shifts:
-            q, ok = self.home, True
-            for T in self.carried:
-                res = self.solver.solve(Arm.LEFT, make_T(T[:3, :3], T[:3, 3] + d), q)
-                ok, q = ok and bool(res.success), np.asarray(res.q, float)
-            self.starts.append(q if ok else None)
-
-    def blocked(self, lift: float) -> int:
-        """How many cells block the wait raised by ``lift`` m (cells whose carry the arm does
-        not reach are left to the other rules)."""
-        n = 0
-        for q0 in self.starts:
-            if q0 is None:
-                continue
-            res = self.solver.solve(Arm.LEFT, lifted(self.T_wait, lift), q0)
-            q1 = np.asarray(res.q, float)
-            n += not res.success or any(
-                any(name in self.names for pair in self.world.check({Arm.LEFT: q0 + t * (q1 - q0)}).pairs for name in pair)
-                for t in self.samples)
-        return n
-
-
-def wait_lift(scene: Scene, task: Task, script: Script) -> float:
-    """Metres (0, or a multiple of ``FIRST_LIFT_STEP`` up to ``FIRST_LIFT_MAX``) by which the
-    upright wait of ``script`` rises so that the left arm's move into it keeps clear of the
-    hovering mug in every cell (:class:`WaitMoveCheck`): the lowest lift that blocks the
-    fewest cells; 0 where the move is clear already."""
-    check = WaitMoveCheck(scene, task, script)
-    best = (check.blocked(0.0), 0.0)
-    for lift in _lifts():
-        if best[0] == 0:
-            break
-        best = min(best, (check.blocked(float(lift)), float(lift)))
-    return best[1]
 
 
 class ArmClearance:
