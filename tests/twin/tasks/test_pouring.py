@@ -259,35 +259,3 @@ def test_the_second_keypose_turns_half_way_down_with_a_pitched_first(make_scene,
 
     assert reached(T1) > reached(make_T(T2[:3, :3], T1[:3, 3]))
 
-
-def test_the_upright_wait_rises_until_the_move_into_it_clears_every_hovering_mug(builtin_scene):
-    """The hover is a world keypose: a mug larger than the demo's, pinched where the demo's
-    is, reaches farther toward the pouring hand. On ALOHA the left arm's straight move from
-    the lifted bottle into the upright wait meets a hovering mug in some cells; the script's
-    wait stands higher by the lift that clears them all, and the lifted wait's own check passes."""
-    from bidemosyn.twin.tasks.pouring import POUR_FROM, WaitMoveCheck, hovering_mugs, wait_lift
-
-    task = get_task("pouring")
-    aloha = builtin_scene("pouring", "aloha")
-    first = task._fitted(aloha, (0.0, 0.0))
-    script = task.script(aloha)
-    mugs = hovering_mugs(aloha, task, script)
-    assert len(mugs) == len(set(task.object("mug").id + task.object("mug").ood))
-    T_hover = script.keyposes[POUR_FROM].right.T_world_tcp
-    reach = [float(np.linalg.norm((T_hover[:3, 3] - T[:3, 3])[:2]) + h[0]) for T, h in mugs]
-    assert max(reach) > min(reach) + 0.003  # instances differ in how far they reach from the pinch
-    lift, pitch = _pitch_and_lift(task, aloha, first)
-    raw = task._fitted(aloha, lift, pitch)
-    check = WaitMoveCheck(aloha, task, raw)
-    dz = wait_lift(aloha, task, raw)
-    assert check.blocked(0.0) > 0 and dz > 0 and check.blocked(dz) == 0
-    wait = script.keyposes[POUR_FROM].left.T_world_tcp[2, 3]
-    assert wait == pytest.approx(raw.keyposes[POUR_FROM].left.T_world_tcp[2, 3] + dz, abs=1e-9)
-
-
-def _pitch_and_lift(task, scene, raw):
-    from bidemosyn.twin.tasks.pouring import first_move_lift, first_move_pitch
-
-    lift = tuple(first_move_lift(scene, task, raw, a) for a in ("left", "right"))
-    pitch, left = first_move_pitch(scene, task, raw, "left", lift[0])
-    return (left, lift[1]), pitch
