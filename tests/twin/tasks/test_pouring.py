@@ -258,4 +258,3 @@ def test_the_second_keypose_turns_half_way_down_with_a_pitched_first(make_scene,
         return n
 
     assert reached(T1) > reached(make_T(T2[:3, :3], T1[:3, 3]))
-
