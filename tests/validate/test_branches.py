@@ -142,3 +142,70 @@ def test_follow_demo_keeps_the_nearest_solution_unless_another_follows_the_demo_
     # the nearest failed, the demo's branch has a solution
     failed = _nearest(PREV, success=False)
     assert follow_demo(_FixedIK(FLIPPED), Arm.RIGHT, np.eye(4), failed, PREV, DEMO_PREV, DEMO_HERE).success
+
+
+@pytest.mark.parametrize("past, kept", [(2e-4, False), (0.02, True)])
+def test_a_hinge_just_past_its_limit_stops_there_instead_of_turning_a_full_turn(past, kept):
+    """ALOHA's wrist rotate spans -pi..pi. A pose whose wrist angle lies ``past`` beyond +pi,
+    solved from an angle below it, comes back from the solver one turn the other way, near
+    -pi (a full turn of the hand, with a carried mug in it): :func:`unturned` takes the angle at
+    the limit where the pose there is within the IK's rotation tolerance, and keeps the turned
+    solution where it is not."""
+    pytest.importorskip("gym_aloha", reason="gym-aloha (extra 'aloha') is not installed")
+    from bidemosyn.demo import Arm
+    from bidemosyn.robot.ik import IKConfig
+    from bidemosyn.validate.branches import unturned
+
+    robot = _robot("aloha")
+    a = robot.arms[Arm.RIGHT]
+    j = a.n - 1
+    assert a.hinge[j] and a.upper[j] == pytest.approx(np.pi, abs=1e-4)
+    prev = a.home.copy()
+    prev[j] = a.upper[j] - 0.3
+    target = prev.copy()
+    target[j] = a.upper[j] + past
+    T = robot.fk(Arm.RIGHT, target)
+    turned = target.copy()
+    turned[j] -= 2 * np.pi
+    res = unturned(robot, IKConfig(), Arm.RIGHT, T, _nearest(turned), prev)
+    if kept:
+        assert res.q[j] == pytest.approx(turned[j])
+    else:
+        assert res.q[j] == pytest.approx(a.upper[j]) and res.rot_error <= IKConfig().rot_tol
+        assert np.abs(res.q - prev).max() < 0.31
+    assert unturned(robot, IKConfig(), Arm.RIGHT, T, _nearest(turned, success=False), prev).q[j] == pytest.approx(turned[j])
+
+
+def test_an_approach_blocked_at_its_end_switches_branch_at_its_start(tmp_path, monkeypatch):
+    """Baxter, pouring, a mug in the row nearest the torso: on the demo's IK branch the right
+    elbow rests on the torso at the pinch above the handle, and the free branches of that
+    keypose alone leave the straight approach. The branch switched at the approach's first
+    keypose (reached from the start joints) comes down straight and is accepted; without
+    that switch the capture is rejected at the pinch."""
+    from bidemosyn.dataset import Rejection
+    from bidemosyn.errors import MissingExtraError
+    from bidemosyn.synthesize import SynthesisConfig
+    from bidemosyn.synthesize.run import build_synthesizer
+    from bidemosyn.twin.demo_writer import write_demo
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.validate.trajectory import TrajectoryChecker
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task("pouring")
+    try:
+        wc = load_workcell("baxter")
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    spec = sample_scenes(task, wc, "id", count=10, seed=0)[3]
+    assert spec.placement["mug"].x < 0.1  # the cells nearest the torso
+    write_demo(task, tmp_path / "demo", platform="baxter")
+    write_capture_dir(build_scene(task, spec.instances, spec.placement, platform="baxter"), tmp_path / "cap", {})
+    syn = build_synthesizer([tmp_path / "demo"], SynthesisConfig())
+    res = syn.run(tmp_path / "cap")
+    assert not isinstance(res, Rejection), (res.stage, res.reason, res.detail)
+    monkeypatch.setattr(TrajectoryChecker, "_earlier_branch", lambda self, *args: None)
+    res = syn.run(tmp_path / "cap")
+    assert isinstance(res, Rejection) and res.reason == "keypose-collision" and "right" in res.detail
