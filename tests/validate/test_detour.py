@@ -43,33 +43,10 @@ def test_objects_may_touch_on_a_detour_only_where_they_touch_at_its_ends():
 
 def test_a_detour_may_not_bring_a_lifted_object_back_to_the_table():
     from bidemosyn.demo import Arm
-    from bidemosyn.geometry import make_T
-    from bidemosyn.robot import RobotModel
-    from bidemosyn.robot.collision import CollisionWorld
-    from bidemosyn.robot.ik import IKSolver
-    from bidemosyn.robot.obstacles import Obstacle
-    from bidemosyn.robot.validate import TrajectoryValidator
     from bidemosyn.validate.detour import returns_to_table
-    from bidemosyn.workcell import load_workcell
 
-    wc = load_workcell("primary")
-    robot = RobotModel.from_workcell(wc)
-    world = CollisionWorld(robot, [Obstacle.box("a", make_T(p=[0, 0, -5.0]), [0.01] * 3)])
-    validator = TrajectoryValidator(world)
-    ik = IKSolver(robot)
-    half = 0.01
-    world.attach(Arm.LEFT, "a", make_T(p=[0.0, 0.0, 0.0]))  # a 20 mm cube centred on the TCP
-    T_home = robot.fk(Arm.LEFT, robot.home(Arm.LEFT))
+    wc, world, validator, at = _lifted_cube_world(half=0.01, fingers_round=False)  # a 20 mm cube on the TCP
     clearance = wc.validation.plan_clearance
-
-    def at(dx: float, height: float) -> np.ndarray:
-        """Stacked joints with the cube's bottom ``height`` (m) above the table."""
-        T = T_home.copy()
-        T[0, 3] += dx
-        T[2, 3] = wc.table_height + half + height
-        res = ik.solve(Arm.LEFT, T, robot.home(Arm.LEFT))
-        assert res.success
-        return validator.space.join({Arm.LEFT: res.q, Arm.RIGHT: robot.home(Arm.RIGHT)})
 
     low, high, mid = at(0.0, 0.0), at(0.0, 0.15), at(0.05, 0.05)
     near = at(0.05, clearance / 2)
@@ -82,7 +59,11 @@ def test_a_detour_may_not_bring_a_lifted_object_back_to_the_table():
     assert not returns_to_table(validator, np.stack([low, high, near, high]))  # nothing carried
 
 
-def _lifted_cube_world():
+def _lifted_cube_world(half: float = 0.04, fingers_round: bool = True):
+    """(workcell, world, validator, at) with a cube of half size ``half`` (m) carried by the
+    primary's left arm, centred on its TCP: ``fingers_round``, the gripper open round it and the
+    cube turned upright while the TCP points down; ``at(dx, height, R)`` the stacked joints
+    with the cube's bottom ``height`` (m) above the table."""
     from bidemosyn.demo import Arm
     from bidemosyn.geometry import make_T, rot_x
     from bidemosyn.robot import RobotModel
@@ -94,12 +75,12 @@ def _lifted_cube_world():
 
     wc = load_workcell("primary")
     robot = RobotModel.from_workcell(wc)
-    world = CollisionWorld(robot, [Obstacle.box("a", make_T(p=[0, 0, -5.0]), [0.04] * 3)])
+    world = CollisionWorld(robot, [Obstacle.box("a", make_T(p=[0, 0, -5.0]), [half] * 3)])
     validator = TrajectoryValidator(world)
     ik = IKSolver(robot)
-    world.set_gripper(Arm.LEFT, 1.0)
-    # an 80 mm cube centred on the TCP, round the fingers, upright while the TCP points down
-    world.attach(Arm.LEFT, "a", make_T(rot_x(np.pi)))
+    if fingers_round:
+        world.set_gripper(Arm.LEFT, 1.0)
+    world.attach(Arm.LEFT, "a", make_T(rot_x(np.pi)) if fingers_round else make_T(p=[0.0, 0.0, 0.0]))
     T_home = robot.fk(Arm.LEFT, robot.home(Arm.LEFT))
 
     def at(dx: float, height: float, R=None) -> np.ndarray:
@@ -108,7 +89,7 @@ def _lifted_cube_world():
         if R is not None:
             T[:3, :3] = T[:3, :3] @ R
         T[0, 3] += dx
-        T[2, 3] = wc.table_height + 0.04 + height
+        T[2, 3] = wc.table_height + half + height
         res = ik.solve(Arm.LEFT, T, robot.home(Arm.LEFT))
         assert res.success
         return validator.space.join({Arm.LEFT: res.q, Arm.RIGHT: robot.home(Arm.RIGHT)})

@@ -75,19 +75,26 @@ def _limit_heights(validator, states: np.ndarray, clearance: float) -> None:
             world.limit_height(a, table + low - HEIGHT_TOL)
 
 
+_BOX_CORNERS = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+
+
+def _carried_boxes(world):
+    """(arm, name, T_tcp_obj (4, 4), box corners (8, 3) in the object frame, m) of each
+    object an arm carries."""
+    for a in ARMS:
+        held = world.attached[a]
+        if held is not None:
+            name, T_tcp_obj = held
+            yield a, name, T_tcp_obj, _BOX_CORNERS * np.asarray(world.obstacles[name].half_size, float)
+
+
 def carried_heights(validator, x: np.ndarray) -> dict[str, float]:
     """{name: metres} the lowest corner of each carried object's box (as the world carries
     it) above the table top at the stacked joints ``x`` (dim,)."""
     world = validator.world
     robot = world.robot
-    corners = np.array([[cx, cy, cz] for cx in (-1, 1) for cy in (-1, 1) for cz in (-1, 1)], float)
     out = {}
-    for a in ARMS:
-        held = world.attached[a]
-        if held is None:
-            continue
-        name, T_tcp_obj = held
-        box = corners * np.asarray(world.obstacles[name].half_size, float)
+    for a, name, T_tcp_obj, box in _carried_boxes(world):
         T = robot.fk(a, validator.space.split(x)[a]) @ T_tcp_obj
         out[name] = float(transform_points(T, box)[:, 2].min()) - robot.workcell.table_height
     return out
@@ -127,13 +134,7 @@ def returns_to_table(validator, path: np.ndarray) -> bool:
     table = robot.workcell.table_height
     states = np.concatenate([interpolate(path[i], path[i + 1], validator.planner.resolution)[:-1]
                              for i in range(len(path) - 1)] + [path[-1:]])
-    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
-    for a in ARMS:
-        held = world.attached[a]
-        if held is None:
-            continue
-        name, T_tcp_obj = held
-        box = corners * np.asarray(world.obstacles[name].half_size, float)
+    for a, _, T_tcp_obj, box in _carried_boxes(world):
         h = np.array([transform_points(robot.fk(a, validator.space.split(x)[a]) @ T_tcp_obj, box)[:, 2].min()
                       for x in states]) - table
         above = np.flatnonzero(h > clearance)
