@@ -136,3 +136,24 @@ def test_a_carried_object_tilts_on_a_motion_no_more_than_at_its_ends_plus_a_marg
     assert validator.valid(slight) and not validator.valid(side)
     limit_carried_tilts(world, validator.space, up, side)  # a pour tilts it on purpose
     assert validator.valid(side)
+
+
+def test_only_the_named_objects_keep_level():
+    """``names`` (the objects that rest upright, containers) are the ones bounded: a lying
+    marker may roll on the way, and a detour planned for it is not held to its ends' tilt."""
+    from bidemosyn.geometry import rot_y
+    from bidemosyn.validate.detour import before_plan, limit_carried_tilts
+
+    wc, world, validator, at = _lifted_cube_world()
+    up, side = at(0.0, 0.15), at(0.0, 0.15, rot_y(np.pi / 2))
+    limit_carried_tilts(world, validator.space, up, up, names={"mug"})
+    assert validator.valid(side)  # "a" is not named: free to turn
+    limit_carried_tilts(world, validator.space, up, up, names={"a"})
+    assert not validator.valid(side)
+    from bidemosyn.demo import Arm
+
+    world.limit_tilt(Arm.LEFT, None)
+    before_plan(validator, [], np.stack([up, up]), keep_level=frozenset())
+    assert validator.valid(side)
+    before_plan(validator, [], np.stack([up, up]))  # None: every carried object
+    assert not validator.valid(side)

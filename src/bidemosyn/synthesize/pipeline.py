@@ -187,7 +187,8 @@ class Synthesizer:
                 plain.setdefault((params.lam, turn), keyposes)
             else:
                 keyposes = identity_alignment(seed.demo.keyposes)
-            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start, seed.demo.keyposes, obstacles=clutter)
+            res = self.checker.check(keyposes, seed.deco, boxes.shapes, q_start, seed.demo.keyposes, obstacles=clutter,
+                                     keep_level=seed.upright_objects)
             if res.ok:
                 break
             first = first or res

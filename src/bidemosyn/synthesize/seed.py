@@ -59,6 +59,12 @@ class Seed:
     def name(self) -> str:
         return self.demo.path.name if self.demo.path is not None else self.demo.task
 
+    @property
+    def upright_objects(self) -> frozenset[str]:
+        """The objects that rest upright (``rests: upright``): containers, whose tilt the
+        validator bounds while they are carried; a lying object may roll on the way."""
+        return frozenset(s.name for s in self.object_specs if s.rests == "upright")
+
 
 def load_seed(demo_dir: str | Path, *, segmenter: str | None = None, workcell=None, seed: int = 0, checker=None) -> Seed:
     """Load, deconstruct and perceive a demo dir. Its ``observation/`` capture is required.
@@ -109,7 +115,7 @@ def validate_seed(seed: Seed, checker) -> None:
     against its threshold."""
     boxes = collision_boxes(seed.object_specs, seed.poses, seed.points)
     q0 = start_joints(checker.robot, seed.observation_joints, seed)
-    res = checker.check(seed.demo.keyposes, seed.deco, boxes.shapes, q0)
+    res = checker.check(seed.demo.keyposes, seed.deco, boxes.shapes, q0, keep_level=seed.upright_objects)
     if res.ok:
         return
     where = f"keypose {res.keypose}" if res.keypose >= 0 else "a motion"

@@ -23,6 +23,8 @@ and a finger along the table).
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import numpy as np
 
 from ..demo import ARMS
@@ -33,9 +35,10 @@ HEIGHT_TOL = 1e-6  # m: rounding of an end's own height, which must pass its own
 CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
-def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarray) -> None:
-    """Before a plan replaces the straight segment ``states`` (M, dim): the carried objects'
-    tilt bound (:func:`_limit_tilts`), and the task objects may not touch each other on the
+def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarray,
+                keep_level: Collection[str] | None = None) -> None:
+    """Before a plan replaces the straight segment ``states`` (M, dim): the tilt bound of
+    the carried objects in ``keep_level`` (None: every one; :func:`_limit_tilts`), and the task objects may not touch each other on the
     detour unless they touch at its ends (a pour, an insertion). The demo brings them
     together on its own straight motion; a detour is a motion the demo never made, and one
     that pushes a carried object into the other turns both in the grippers."""
@@ -44,7 +47,7 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
     def ends_free() -> bool:
         return validator.valid(states[0]) and validator.valid(states[-1])
 
-    _limit_tilts(world, validator.space, states)
+    _limit_tilts(world, validator.space, states, keep_level)
     world.forbid_for_now(object_pairs)
     clearance = world.robot.workcell.validation.plan_clearance
     world.set_clearance(clearance)
@@ -100,16 +103,17 @@ def carried_heights(validator, x: np.ndarray) -> dict[str, float]:
     return out
 
 
-def _limit_tilts(world, space, states: np.ndarray) -> None:
+def _limit_tilts(world, space, states: np.ndarray, names: Collection[str] | None = None) -> None:
     """Before a plan replaces the straight segment ``states`` (M, dim), bound each carried
     object's tilt as on the straight segment (:func:`limit_carried_tilts` of its ends): a
     detour carries a full bottle upright as the demo did, instead of tipping it over."""
-    limit_carried_tilts(world, space, states[0], states[-1])
+    limit_carried_tilts(world, space, states[0], states[-1], names)
 
 
-def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray) -> None:
+def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray, names: Collection[str] | None = None) -> None:
     """Bound each carried object's tilt on the motion between ``x0`` and ``x1`` (dim,) to
-    ``CARRY_TILT_MARGIN`` beyond the larger of its tilts at the two ends. The demo's
+    ``CARRY_TILT_MARGIN`` beyond the larger of its tilts at the two ends; with ``names``,
+    only those objects' (the ones that rest upright), the others free to turn. The demo's
     motions tilt a container from one keypose's tilt to the next (a pour); a straight
     joint move that rolls it through more on the way spills it (a wrist turning a full
     turn onto the other end of its range, rolling a pinched bottle upside down and back)."""
@@ -118,7 +122,9 @@ def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray) -> None:
         for a, t in world.carried_tilt(space.split(x)).items():
             most[a] = max(most.get(a, 0.0), t)
     for a, t in most.items():
-        world.limit_tilt(a, t + CARRY_TILT_MARGIN)
+        held = world.attached[a]
+        if names is None or (held is not None and held[0] in names):
+            world.limit_tilt(a, t + CARRY_TILT_MARGIN)
 
 
 def returns_to_table(validator, path: np.ndarray) -> bool:

@@ -14,7 +14,7 @@ task objects may touch each other (insertion, pouring).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -162,18 +162,23 @@ class TrajectoryChecker:
         q_start: Mapping[str, np.ndarray] | None = None,
         demo: Sequence[Keypose] | None = None,
         obstacles: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
+        keep_level: Collection[str] | None = None,
     ) -> Validated:
         """Validate ``keyposes``; ``objects`` maps name -> :class:`~bidemosyn.perception.collision_shape.CollisionShape`
         (``CollisionBoxes.shapes``), or a plain (T_world_obj (4, 4), box size (3,) metres) for a box.
         ``demo``: the demo keyposes they were adapted from (their joints keep the demo's IK
         branch, :meth:`solve_ik`). ``obstacles``: name -> (T_world_obj (4, 4), box size (3,)
-        metres) of the other objects on the table, which nothing may touch and nothing grasps."""
+        metres) of the other objects on the table, which nothing may touch and nothing grasps.
+        ``keep_level``: the objects whose tilt every motion bounds while they are carried
+        (:func:`~bidemosyn.validate.detour.limit_carried_tilts`: a container that rests
+        upright spills; a lying marker may roll on the way); None: every carried object."""
         ik = self.solve_ik(keyposes, q_start, demo)
         if not ik.ok:
             return _fail(keyposes, "ik", ik.reason, ik.detail, ik.keypose, ik.arm, ik.measured)
-        return self._check(keyposes, deco, objects, q_start, obstacles, ik.joints, earlier=True)
+        return self._check(keyposes, deco, objects, q_start, obstacles, ik.joints, earlier=True, keep_level=keep_level)
 
-    def _check(self, keyposes, deco, objects, q_start, obstacles, joints, earlier: bool) -> Validated:
+    def _check(self, keyposes, deco, objects, q_start, obstacles, joints, earlier: bool,
+               keep_level: Collection[str] | None = None) -> Validated:
         """:meth:`check` with the keyposes' joints solved; with ``earlier``, a keypose whose
         colliding branch no other branch of its own frees may restart the check once from an
         earlier branch switch (:meth:`_earlier_branch`)."""
@@ -215,13 +220,14 @@ class TrajectoryChecker:
                 x1 = _or(self._free_branch(keyposes, joints, k + 1, validator, joints[k]), x1)
             if earlier and not validator.valid(x1) and (moved := self._earlier_branch(keyposes, joints, k + 1, validator,
                                                                                       q_start)) is not None:
-                return self._check(keyposes, deco, objects, q_start, obstacles, moved, earlier=False)
+                return self._check(keyposes, deco, objects, q_start, obstacles, moved, earlier=False,
+                                   keep_level=keep_level)
             # the grasp contacts of the motion itself: only where the TCP moves straight
             grasp = grasp_contacts(keyposes, k, acted, self.gaps, lambda a: tcp_straight(
                 self.robot, a, joints[k][a.value], joints[k + 1][a.value]), held)
             world.allow_for_now(grasp.pairs + insert, grasp.regions)
-            limit_carried_tilts(world, space, x0, x1)
-            seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
+            limit_carried_tilts(world, space, x0, x1, keep_level)
+            seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states, keep_level))
             world.forbid_for_now()
             for a in ARMS:
                 world.limit_height(a, None)
