@@ -231,3 +231,31 @@ def test_stray_points_of_noisy_depth_are_no_mismatch():
     T_wrong = make_T(rot_z(np.deg2rad(60)), axis) @ make_T(p=[0.063 - 0.047, 0.0, 0.0])
     wrong = collision_shape("mug", "upright", T_wrong, size)
     assert shape_mismatch("mug", wrong, _mug_points(T_true), depth_sigma=0.0015) is not None
+
+
+def test_a_lying_objects_box_is_not_refitted_to_its_footprint():
+    """A lying marker's box is z-up like an upright one's, but its footprint is its side: a
+    circle around it would be as wide as the marker is long (135 mm across a 17 mm marker,
+    in the open fingers' path beside it). Its noisy points stick out of the box by more
+    than ``COVER_TOL``; the box stays the estimate's."""
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.collision_shape import collision_boxes
+    from bidemosyn.perception.spec import ObjectSpec
+
+    r, length = 0.0085, 0.135
+    T = make_T(p=[0.0, 0.0, r])
+    size = np.array([length, 2 * r, 2 * r])
+    rng = np.random.default_rng(0)
+    t = rng.uniform(-length / 2, length / 2, 400)
+    ang = rng.uniform(0.0, np.pi, 400)
+    pts = np.stack([t, r * np.cos(ang), r + r * np.sin(ang)], axis=1) + rng.normal(0.0, 0.003, (400, 3))
+    for rests in ("lying", "any"):
+        spec = ObjectSpec(name="marker", prompt="marker", category="marker", rests=rests)
+        boxes = collision_boxes([spec], {"marker": SimpleNamespace(T_world_obj=T, size=size)}, {"marker": pts})
+        kind = boxes.shapes["marker"].shape
+        assert kind == "box" and np.allclose(boxes.shapes["marker"].size, size), rests
+    # the same points and box, upright (a box standing on its end is seen from above): refitted
+    spec = ObjectSpec(name="block", prompt="block", category="box", rests="upright")
+    boxes = collision_boxes([spec], {"block": SimpleNamespace(T_world_obj=T, size=size)}, {"block": pts})
+    assert not np.allclose(boxes.shapes["block"].size, size)

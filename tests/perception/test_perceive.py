@@ -78,3 +78,33 @@ def test_a_capture_sign_cue_follows_a_reference_that_had_none(render, plugpen_sp
     assert np.allclose(est.T_world_obj[:3, 2], own.T_world_obj[:3, 2]) and np.linalg.det(est.T_world_obj[:3, :3]) > 0
     seen = perceive(cap, plugpen_specs, reference={"marker": turned})["marker"]  # the demo's sign from the same cue
     assert seen.axis_confident and seen.T_world_obj[:3, 0] @ T[:3, 0] > 0.99
+
+
+def test_denoised_ignores_invalid_pixels_and_keeps_a_valid_majority():
+    """The median of a window is taken over its valid depths only: a hole's border keeps its
+    surface's depth (invalid pixels read as 0 would make it one of the window's lowest
+    depths, nearer the camera), and a pixel whose window is mostly invalid is dropped."""
+    from bidemosyn.capture import Camera
+
+    rng = np.random.default_rng(0)
+    depth = (1.4 + rng.normal(0.0, 0.006, (60, 80))).astype(np.float32)
+    depth[20:40, 30:50] = np.nan  # a hole
+    depth[5, 5] = np.nan  # one invalid pixel
+    cam = Camera(80, 60, np.array([[100.0, 0, 40], [0, 100.0, 30], [0, 0, 1]]), np.eye(4))
+    cap = Capture(np.zeros((60, 80, 3), np.uint8), depth, cam, {}, None)
+    f = denoised(cap, 3).depth
+    assert np.isnan(f[20:40, 30:50]).all() and np.isnan(f[5, 5])  # invalid stays invalid
+    win = np.lib.stride_tricks.sliding_window_view(np.pad(depth, 1, constant_values=np.nan), (3, 3))
+    valid = np.isfinite(depth)
+    n = np.isfinite(win).sum(axis=(2, 3))
+    with np.errstate(all="ignore"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            ref = np.nanmedian(win.reshape(60, 80, 9), axis=2)
+    keep = valid & (n >= 5)
+    assert np.array_equal(np.isfinite(f), keep)  # the image corners (4 valid of 9) are dropped too
+    assert np.allclose(f[keep], ref[keep], atol=1e-7)
+    rim = keep & (n < 9)  # along the hole: unbiased, as far from the camera as elsewhere
+    assert abs(float(np.mean(f[rim] - 1.4))) < 0.0015

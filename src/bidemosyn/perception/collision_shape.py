@@ -48,9 +48,7 @@ def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.nd
     T, size = np.array(T_world_obj, float), np.asarray(size, float)
     if origin == "contact":
         T[:3, 3] += T[:3, 2] * size[2] / 2
-    if rests == "any":
-        rests = "lying" if size[0] > 1.3 * size[2] else "upright"
-    if rests != "upright":
+    if resolved_rests(rests, size) != "upright":
         return CollisionShape(T, size, "box")
     if shape == "spout" and size[0] > size[1]:
         T[:3, 3] -= T[:3, 0] * (size[0] - size[1]) / 2  # the body's axis
@@ -61,6 +59,14 @@ def collision_shape(shape: str, rests: str, T_world_obj: np.ndarray, size: np.nd
         grow = 2 * ROUND_MARGIN  # the cup's diameter; the same centre keeps the cup's axis
         return CollisionShape(T, size + [grow, grow, 0.0], "mug")
     return CollisionShape(T, size, "box")
+
+
+def resolved_rests(rests: str, size: np.ndarray) -> str:
+    """``rests`` ("upright", "lying" or "any") of an object whose box has sides ``size``
+    (3,) (m): "any" is "lying" where the box is much longer than tall."""
+    if rests == "any":
+        return "lying" if float(size[0]) > 1.3 * float(size[2]) else "upright"
+    return rests
 
 
 COVER_TOL = 0.003  # m: a round fit whose own points stick out farther than this is no circle
@@ -201,8 +207,12 @@ def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any]
                     depth_sigma: Mapping[str, float] | None = None) -> CollisionBoxes:
     """What each object fills (:class:`CollisionBoxes`: name -> :class:`CollisionShape`), from
     its shape model and resting state (``perception.collision_shape``), checked against
-    its observed ``points`` (N, 3) world when given (``covering_shape``,
-    :func:`shape_mismatch`; not a ``spout`` object, whose shape is its body's column)."""
+    its observed ``points`` (N, 3) world when given (:func:`shape_mismatch`; not a ``spout``
+    object, whose shape is its body's column). Only an upright object's shape is refitted to
+    its points' footprint (:func:`covering_shape`): a lying object's box is z-up as well, but
+    its footprint is its side, not a top view of its cross-section (the footprint circle of a
+    lying marker would be as wide as it is long). ``depth_sigma``: name -> the depth noise
+    (m) at the object (:attr:`~.spec.ObjectEstimate.depth_sigma`), 0 where absent."""
     specs = {s.name: s for s in object_specs}
     out = CollisionBoxes()
     shapes = out.shapes
@@ -216,7 +226,8 @@ def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any]
             first = shapes[n]
             outside = outside_distances(*first, points[n])  # both checks' distances, measured once
             sigma = (depth_sigma or {}).get(n, 0.0)
-            shapes[n] = covering_shape(*first, points[n], outside, sigma)
+            if resolved_rests(rests, p.size) == "upright":
+                shapes[n] = covering_shape(*first, points[n], outside, sigma)
             same = (shapes[n].shape == first.shape and np.array_equal(shapes[n].T_world_shape, first.T_world_shape)
                     and np.array_equal(shapes[n].size, first.size))
             out.mismatch[n] = shape_mismatch(n, shapes[n], points[n], outside if same else None, sigma)

@@ -29,13 +29,34 @@ DENOISE_K = DEFAULT_CONFIG.denoise_k  # depth noise (sigma at 1 m, metres) above
 
 
 def denoised(capture: Capture, ksize: int = 5) -> Capture:
-    """A copy of ``capture`` with its depth median-filtered (``ksize`` 3 or 5); invalid
-    pixels stay invalid."""
+    """A copy of ``capture`` with its depth median-filtered over ``ksize`` x ``ksize``
+    windows (3 or 5): each valid pixel takes the median of the valid depths in its window, and
+    stays valid only where they are the window's majority. Invalid pixels (holes, flying
+    pixels taken out) take no part: were they read as a depth of 0 (an image filter's
+    fill), a window holding a few of them would return one of its lowest valid depths, a
+    point nearer the camera than the surface (along a hole's or a removed edge's border, a
+    lying marker's top rose by 10 mm under 6 mm of depth noise). Invalid pixels stay invalid."""
     import cv2
 
-    d = np.nan_to_num(capture.depth, nan=0.0).astype(np.float32)
-    f = cv2.medianBlur(d, ksize)
-    f = np.where((f > 0) & np.isfinite(capture.depth), f, np.nan).astype(np.float32)
+    if ksize not in (3, 5):
+        raise ValueError(f"ksize must be 3 or 5, got {ksize}")
+    d = np.asarray(capture.depth, np.float32)
+    valid = np.isfinite(d) & (d > 0)
+    f = cv2.medianBlur(np.where(valid, d, np.float32(0.0)), ksize)  # exact where the whole window is valid
+    r, H, W = ksize // 2, d.shape[0], d.shape[1]
+    border = valid & (cv2.erode(valid.astype(np.uint8), np.ones((ksize, ksize), np.uint8),
+                                borderType=cv2.BORDER_CONSTANT, borderValue=0) == 0)
+    v, u = np.nonzero(border)  # valid pixels with an invalid one (or the image's edge) in their window
+    pad = np.pad(np.where(valid, d, np.float32(np.inf)), r, constant_values=np.inf)
+    win = np.stack([pad[v + i, u + j] for i in range(ksize) for j in range(ksize)])
+    win.sort(axis=0)  # invalid (+inf) last
+    n = np.count_nonzero(np.isfinite(win), axis=0)
+    last = ksize * ksize - 1
+    cols = np.arange(len(v))
+    lo, hi = win[np.clip((n - 1) // 2, 0, last), cols], win[np.clip(n // 2, 0, last), cols]
+    with np.errstate(invalid="ignore"):
+        f[v, u] = np.where(2 * n > ksize * ksize, np.where(n % 2 == 1, lo, (lo + hi) / 2), np.nan)
+    f = np.where(valid, f, np.nan).astype(np.float32)
     return Capture(capture.rgb, f, capture.camera, capture.meta, capture.robot_joints, capture.path)
 
 

@@ -107,7 +107,8 @@ def validate_seed(seed: Seed, checker) -> None:
     (``ik``: ``unreachable`` / ``singular`` / ``joint-limit``; ``collision``:
     ``keypose-collision`` / ``collision``; ``plan``: ``no-path``) and the measured value
     against its threshold."""
-    boxes = collision_boxes(seed.object_specs, seed.poses, seed.points)
+    boxes = collision_boxes(seed.object_specs, seed.poses, seed.points,
+                            {n: e.depth_sigma for n, e in seed.estimates.items()})
     q0 = start_joints(checker.robot, seed.observation_joints, seed)
     res = checker.check(seed.demo.keyposes, seed.deco, boxes.shapes, q0)
     if res.ok:
