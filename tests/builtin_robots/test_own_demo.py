@@ -12,6 +12,12 @@ from .conftest import load_or_skip
 
 PLATFORMS = ("primary", "aloha", "baxter", "panda-pair", "ur5-pair")
 TASKS = ("plugpen", "pouring", "unscrew")  # the scripts fitted to a measured gripper (docs/robots.md)
+D435_FAILING = {  # (platform, task) -> why its d435 demo does not validate on its own observation (docs/robots.md)
+    ("aloha", "pouring"): "the mug's handle, a thin bar, is mostly holes and flying pixels under d435: the mug's "
+                          "box has no handle and the right fingers meet the cup",
+    ("baxter", "pouring"): "the mug's box under d435 is 4.8 mm longer than its own (its handle's reach): a right "
+                           "finger tip 2 mm into it",
+}
 
 
 @pytest.mark.slow
@@ -28,10 +34,8 @@ def test_the_twins_demo_validates_on_its_own_observation(request, tmp_path, plat
 
     if platform != "primary":
         load_or_skip(platform)
-        if sensor == "d435":  # runs, and reports whether it passes
-            request.applymarker(pytest.mark.xfail(
-                reason="the d435 model's noise at these cameras' 1.3-1.5 m inflates perceived heights "
-                       "(docs/results.md, Known weak points)", strict=False))
+    if sensor == "d435" and (platform, task) in D435_FAILING:  # runs, and reports whether it passes
+        request.applymarker(pytest.mark.xfail(reason=D435_FAILING[(platform, task)], strict=False))
     write_demo(get_task(task), tmp_path / "demo", platform=platform, sensor=make_sensor(sensor))
     check = check_seeds([tmp_path / "demo"])
     seeds = _load_seeds([tmp_path / "demo"], SynthesisConfig(), check)  # raises InputError naming the check
