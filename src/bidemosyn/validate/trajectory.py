@@ -365,9 +365,13 @@ class TrajectoryChecker:
             x = space.join({b: np.asarray(qs[b.value]) for b in ARMS})
             return not validator.within_limits(x) or world.touches({b: np.asarray(qs[b.value]) for b in ARMS}, f"{a.value}_")
 
+        tol = self.ik.solver.config  # keypose k is re-solved by this IK, within its tolerances
         for a in ARMS:
             if stands_still(keyposes, k, a) or not hits(a, joints[k]):
                 continue
+            if world.hand_bound({b: np.asarray(joints[k][b.value]) for b in ARMS}, a,
+                                tol.pos_tol + tol.rot_tol * world.hand_reach[a]):
+                continue  # its hand itself is in the way at keypose k: no earlier branch moves it
             g = keyposes[k].arm(a).gripper
             j0 = k
             while j0 > 0 and keyposes[j0 - 1].arm(a).gripper == g:
