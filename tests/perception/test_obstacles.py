@@ -134,3 +134,23 @@ def test_the_workspace_half_costs_only_where_both_arms_have_an_object():
     pairs, _, _ = seg._assign([sized], [can, right])
     assert pairs == {0: 1}  # both fit a bottle's prior: the one the size of the demo's bottle
     assert seg._assign([bottle], [can, right])[0] == {0: 0}  # without sizes: the first
+
+
+def test_a_mugs_handle_missed_by_its_mask_is_no_obstacle(tmp_path):
+    """Under d435 noise a mug's handle can fall out of the mug's mask; its points lie inside
+    the mug's estimated box, so they are the mug's, not an object of their own (quickstart
+    scene 56 of seed 0: a 31 x 43 x 82 mm obstacle beside the mug)."""
+    from bidemosyn.synthesize import SynthesisConfig
+    from bidemosyn.synthesize.run import build_synthesizer
+    from bidemosyn.twin.demo_writer import write_demo
+    from bidemosyn.twin.sensors import make_sensor
+
+    task, wc = get_task("pouring"), load_workcell("primary")
+    write_demo(task, tmp_path / "demo", sensor=make_sensor("d435"))
+    seed = build_synthesizer([tmp_path / "demo"], SynthesisConfig()).seeds[0]
+    spec = sample_scenes(task, wc, "id", count=200, seed=0)[56]
+    scene = build_scene(task, spec.instances, spec.placement)
+    cap = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 0), make_sensor("d435"))
+    seen = perceive_scene(load_capture(cap), seed.object_specs, "classic", reference=seed.estimates, workcell=wc)
+    assert set(seen.objects) == {"bottle", "mug"}
+    assert seen.obstacles == []

@@ -108,7 +108,8 @@ def _claimed_grid(masks: Iterable[np.ndarray], stride: int, shape: tuple[int, in
 
 
 def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.ndarray], robot: Any = None,
-                    config: ObstacleConfig = DEFAULT_OBSTACLES) -> list[TableObstacle]:
+                    config: ObstacleConfig = DEFAULT_OBSTACLES,
+                    boxes: Iterable[tuple[np.ndarray, np.ndarray]] = ()) -> list[TableObstacle]:
     """The unclaimed objects on the table (see the module doc).
 
     Args:
@@ -117,6 +118,9 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
         claimed: the task objects' masks (H, W) bool.
         robot: a :class:`~.robot_mask.RobotMasker` or None (then nothing is masked as robot).
         config: the thresholds (:class:`ObstacleConfig`).
+        boxes: the task objects' estimated boxes, (T_world_obj (4, 4), size (3,) m): a
+            region with a point inside one, grown by ``claimed_reach``, is part of that
+            object (a mug's handle whose pixels its mask missed), not an obstacle.
 
     Returns:
         the obstacles, largest first.
@@ -141,7 +145,7 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
     cell = max(float(scene.spacing(float(percentile(z, 90)))) * 0.75, 0.004) if scene.focal > 0 else 0.004
     labels, n = top_down_components(q[:, :2], cell)
     own = np.flatnonzero((fg & mine).ravel())
-    near = _near_claimed(q[:, :2], scene, own, T_wt, config.claimed_reach)
+    near = _near_claimed(q[:, :2], scene, own, T_wt, config.claimed_reach) | _in_boxes(pts, boxes, config.claimed_reach)
     out = []
     for k in range(1, n):
         sel = labels == k
@@ -154,6 +158,17 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
         out.append(_box(q[sel], pts[sel], T_wt, config))
     out.sort(key=lambda o: -float(np.prod(o.size)))
     return out
+
+
+def _in_boxes(pts: np.ndarray, boxes: Iterable[tuple[np.ndarray, np.ndarray]], grow: float) -> np.ndarray:
+    """(N,) bool: which world points ``pts`` (N, 3) lie inside one of ``boxes`` ((T_world_obj
+    (4, 4), size (3,) m) each), every side grown by ``grow`` (m)."""
+    inside = np.zeros(len(pts), bool)
+    for T, size in boxes:
+        T = np.asarray(T, float)
+        local = (pts - T[:3, 3]) @ T[:3, :3]
+        inside |= np.all(np.abs(local) <= np.asarray(size, float) / 2 + grow, axis=1)
+    return inside
 
 
 def _near_claimed(xy: np.ndarray, scene: SceneCloud, own: np.ndarray, T_wt: np.ndarray, reach: float) -> np.ndarray:

@@ -231,7 +231,8 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     if obstacles is None:
         return PerceivedScene(out, [])
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
-    return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles))
+    boxes = [(e.T_world_obj, e.size) for e in out.values()]
+    return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes))
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:
