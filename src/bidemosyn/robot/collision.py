@@ -227,7 +227,7 @@ class CollisionWorld:
         and no carried object tilts beyond its :meth:`limit_tilt` or reaches below its
         :meth:`limit_height`."""
         self._pose(q)
-        return self._tilts_allowed() and self._contacts_allowed()
+        return self._limits_allowed() and self._contacts_allowed()
 
     def _over_tilt(self) -> list[Arm]:
         """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
@@ -248,13 +248,13 @@ class CollisionWorld:
         """The arms whose carried object is beyond its tilt or height limit at the last pose."""
         return self._over_tilt() + self._below_height()
 
-    def _tilts_allowed(self) -> bool:
+    def _limits_allowed(self) -> bool:
         return (not self._tilt_checks or not self._over_tilt()) and (not self._height_checks or not self._below_height())
 
     def _limited_tilts(self) -> list[tuple[Arm, np.ndarray, float]]:
         """(arm, view of its carried object's qpos quaternion, cosine of the tilt limit) per
         carried object with a :meth:`limit_tilt` below half a turn: what
-        :meth:`_tilts_allowed` tests per check (a tilt beyond the limit has a smaller cosine)."""
+        :meth:`_limits_allowed` tests per check (a tilt beyond the limit has a smaller cosine)."""
         return [(c.arm, c.qpos_quat, math.cos(lim)) for c in self._carry
                 if (lim := self._tilt_limit[c.arm]) is not None and lim < math.pi]
 
@@ -263,7 +263,7 @@ class CollisionWorld:
         path validation and planning: one qpos write, kinematics, collision)."""
         self.data.qpos[self._stack_adr] = x
         self._collide()
-        return self._tilts_allowed() and self._contacts_allowed()
+        return self._limits_allowed() and self._contacts_allowed()
 
     def _contacts_allowed(self) -> bool:
         n = self.data.ncon

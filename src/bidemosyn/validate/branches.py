@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..demo import ARMS, Arm, Keypose
+from ..geometry import rotation_angle
 from ..robot.ik import SAME_BRANCH, IKResult, other_solutions
 from ..robot.path import RESOLUTION, first_invalid, interpolate
 from ..robot.regions import gripper_size
@@ -86,7 +87,7 @@ def unturned(robot, config, arm: Arm, T_world_tcp: np.ndarray, res: IKResult, q_
     T = robot.fk(Arm(arm), near)
     T_t = np.asarray(T_world_tcp, float)
     ep = float(np.linalg.norm(T[:3, 3] - T_t[:3, 3]))
-    er = float(np.arccos(np.clip((np.trace(T[:3, :3].T @ T_t[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)))
+    er = rotation_angle(T[:3, :3].T @ T_t[:3, :3])
     if ep <= config.pos_tol and er <= config.rot_tol:
         return res._replace(q=near, pos_error=ep, rot_error=er)
     return res

@@ -38,7 +38,8 @@ CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned deto
 def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarray,
                 keep_level: Collection[str] | None = None) -> None:
     """Before a plan replaces the straight segment ``states`` (M, dim): the tilt bound of
-    the carried objects in ``keep_level`` (None: every one; :func:`_limit_tilts`), and the task objects may not touch each other on the
+    the carried objects in ``keep_level`` (None: every one), as on the straight segment
+    (:func:`limit_carried_tilts` of its ends: a detour carries a full bottle upright), and the task objects may not touch each other on the
     detour unless they touch at its ends (a pour, an insertion). The demo brings them
     together on its own straight motion; a detour is a motion the demo never made, and one
     that pushes a carried object into the other turns both in the grippers."""
@@ -47,7 +48,7 @@ def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarr
     def ends_free() -> bool:
         return validator.valid(states[0]) and validator.valid(states[-1])
 
-    _limit_tilts(world, validator.space, states, keep_level)
+    limit_carried_tilts(world, validator.space, states[0], states[-1], keep_level)
     world.forbid_for_now(object_pairs)
     clearance = world.robot.workcell.validation.plan_clearance
     world.set_clearance(clearance)
@@ -101,13 +102,6 @@ def carried_heights(validator, x: np.ndarray) -> dict[str, float]:
         T = robot.fk(a, validator.space.split(x)[a]) @ T_tcp_obj
         out[name] = float(transform_points(T, box)[:, 2].min()) - robot.workcell.table_height
     return out
-
-
-def _limit_tilts(world, space, states: np.ndarray, names: Collection[str] | None = None) -> None:
-    """Before a plan replaces the straight segment ``states`` (M, dim), bound each carried
-    object's tilt as on the straight segment (:func:`limit_carried_tilts` of its ends): a
-    detour carries a full bottle upright as the demo did, instead of tipping it over."""
-    limit_carried_tilts(world, space, states[0], states[-1], names)
 
 
 def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray, names: Collection[str] | None = None) -> None:
