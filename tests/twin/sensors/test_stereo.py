@@ -8,7 +8,7 @@ import pytest
 from bidemosyn.errors import ConfigError
 from bidemosyn.twin.render import camera_model, render_capture
 from bidemosyn.twin.sensors import make_sensor, sense_capture
-from bidemosyn.twin.sensors.stereo import StereoConfig, match_pair
+from bidemosyn.twin.sensors.stereo import StereoConfig, match_pair, right_consistent
 from bidemosyn.twin.sensors.stereo_pair import StereoPair, render_pair
 
 from .conftest import pinhole_K
@@ -72,3 +72,51 @@ def test_baseline_outside_50_to_120_mm_is_an_error():
     with pytest.raises(ConfigError, match="baseline_m"):
         StereoConfig(baseline_m=0.2)
     assert StereoConfig(baseline_m=0.12).disparity_range(500.0)[1] % 16 == 0
+
+
+def test_right_consistent_keeps_pairs_that_agree_and_drops_the_rest():
+    disp_left = np.array([[np.nan, 2.0, 2.0, 2.0, 2.0, 2.0]], np.float32)
+    disp_right = np.full((1, 6), 2.0, np.float32)
+    disp_right[0, 1] = 4.0  # left pixel 3 matched right pixel 1, which matches elsewhere
+    ok = right_consistent(disp_left, disp_right, 1.0)
+    assert ok.tolist() == [[False, False, True, False, True, True]]  # pixel 1 matches outside the image
+
+
+def _square_pair(cfg: StereoConfig, f: float, d_back: int, d_front: int):
+    """A textured background plane at disparity ``d_back`` and a textured square in front of
+    it at ``d_front`` (px); the left and right images and the true left disparity."""
+    import cv2
+
+    H, W = 160, 320
+    rng = np.random.default_rng(3)
+    back = cv2.GaussianBlur((rng.random((H, W + 64)) * 255).astype(np.uint8), (0, 0), 1.0)
+    front = cv2.GaussianBlur((rng.random((H, W + 64)) * 255).astype(np.uint8), (0, 0), 1.0)
+    u0, u1, v0, v1 = 170, 250, 40, 120  # the square in the left image
+    left, right = back[:, 32:32 + W].copy(), back[:, 32 + d_back:32 + d_back + W].copy()
+    left[v0:v1, u0:u1] = front[v0:v1, u0:u1]
+    right[v0:v1, u0 - d_front:u1 - d_front] = front[v0:v1, u0:u1]
+    truth = np.full((H, W), float(d_back))
+    truth[v0:v1, u0:u1] = d_front
+    rgb_l, rgb_r = (np.repeat(im[..., None], 3, axis=-1) for im in (left, right))
+    depth = np.full((H, W), f * cfg.baseline_m / d_back, np.float32)
+    return StereoPair(rgb_l, depth, rgb_r, depth), truth
+
+
+def test_right_view_check_turns_fattened_foreground_into_holes():
+    # SGBM's block straddles the square's edge and gives background pixels beside it the
+    # square's disparity; the right view's own disparity there is the background's
+    f = 300.0
+    base = dict(projector=False, read_noise_e=0.0, min_depth_m=0.3, max_depth_m=2.0)
+    fattened = {}
+    for check in (-1.0, 1.0):
+        cfg = StereoConfig(right_check_px=check, **base)
+        pair, truth = _square_pair(cfg, f, 12, 28)
+        res = match_pair(pair, pinhole_K(*truth.shape[::-1], f), cfg, np.random.default_rng(1))
+        wrong = np.isfinite(res.disparity) & (truth == 12) & (np.abs(res.disparity - 28) < 3)
+        fattened[check] = int(wrong.sum())
+        if check > 0:  # what stays lies within the block's half width of the square (both views fatten it)
+            near = np.zeros_like(wrong)
+            near[40 - 2:120 + 2, 170 - 2:250 + 2] = True
+            assert not np.any(wrong & ~near)
+    assert fattened[-1.0] > 40  # the matcher alone fattens the square
+    assert fattened[1.0] < 0.75 * fattened[-1.0]

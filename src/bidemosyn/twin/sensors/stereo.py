@@ -45,6 +45,11 @@ class StereoConfig:
         disp12_max_diff_px: largest left-right disparity disagreement (px) kept.
         speckle_window_px: largest connected disparity blob (px) removed as a speckle.
         speckle_range_px: disparity variation (px) within one blob.
+        prefilter_cap: SGBM's clip (DN) of the prefiltered image's x derivative (OpenCV's
+            stereo sample: 63).
+        right_check_px: largest disagreement (px) between a left disparity and the right
+            view's own disparity at the pixel it matched (a second SGBM pass, on the mirrored
+            pair); a pixel beyond it is a hole. Negative: no right-view check.
         mode: OpenCV SGBM mode, ``sgbm`` (5 directions), ``3way`` (faster) or ``hh`` (8 directions).
         projector: an infrared dot projector at the left eye (active stereo); off: passive.
         pattern_blur_px: Gaussian sigma (px) of the projected dots.
@@ -64,6 +69,8 @@ class StereoConfig:
     disp12_max_diff_px: int = 1
     speckle_window_px: int = 100
     speckle_range_px: int = 2
+    prefilter_cap: int = 63
+    right_check_px: float = 1.0
     mode: str = "3way"
     projector: bool = True
     pattern_blur_px: float = 0.8
@@ -126,12 +133,44 @@ def match_pair(pair: StereoPair, K: np.ndarray, config: StereoConfig, rng: np.ra
         minDisparity=d_min, numDisparities=n_disp, blockSize=config.block_size_px,
         P1=config.p1_per_px * area, P2=config.p2_per_px * area, disp12MaxDiff=config.disp12_max_diff_px,
         uniquenessRatio=config.uniqueness_pct, speckleWindowSize=config.speckle_window_px,
-        speckleRange=config.speckle_range_px, mode=getattr(cv2, _MODES[config.mode]))
+        speckleRange=config.speckle_range_px, preFilterCap=config.prefilter_cap, mode=getattr(cv2, _MODES[config.mode]))
     disp = sgbm.compute(left, right).astype(np.float32) / 16.0  # fixed point, 4 fractional bits
     disp[disp < max(d_min, 1)] = np.nan
+    if config.right_check_px >= 0:
+        disp[~right_consistent(disp, right_disparity(sgbm, left, right), config.right_check_px,
+                                          d_min + n_disp)] = np.nan
     depth = (f * config.baseline_m / disp).astype(np.float32)
     rgb = add_rgb_noise(pair.rgb_left, config.full_well_e, config.read_noise_e, rng)
     return StereoResult(rgb, depth, disp)
+
+
+def right_disparity(sgbm: Any, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """(H, W) float32 disparity (px) of the right view: right pixel ``u`` matches left pixel
+    ``u + d``. The same matcher on the mirrored pair (the mirrored right image as the
+    reference) gives it; below ``minDisparity``: no match (NaN). Its rightmost
+    ``minDisparity + numDisparities`` columns are never searched (the mirror of the left
+    view's leftmost columns)."""
+    d = sgbm.compute(np.ascontiguousarray(right[:, ::-1]), np.ascontiguousarray(left[:, ::-1]))
+    d = d[:, ::-1].astype(np.float32) / 16.0
+    d[d < max(sgbm.getMinDisparity(), 1)] = np.nan
+    return d
+
+
+def right_consistent(disp_left: np.ndarray, disp_right: np.ndarray, tol_px: float, unsearched: int = 0) -> np.ndarray:
+    """(H, W) bool: left pixels whose disparity ``disp_left`` (H, W) px (NaN: none) agrees
+    within ``tol_px`` with ``disp_right`` (H, W) (:func:`right_disparity`) at the right pixel
+    it matched, ``round(u - d)``. Foreground fattened over the background beside it (the
+    block straddling the edge) fails: its right pixel sees the background. A left pixel
+    that matched one of the right view's last ``unsearched`` columns (which the right
+    view's matcher never searches) keeps its disparity unchecked."""
+    H, W = disp_left.shape
+    u = np.arange(W, dtype=np.float32)[None, :]
+    with np.errstate(invalid="ignore"):
+        ur = np.rint(u - disp_left)
+        inside = (ur >= 0) & (ur < W)  # False where NaN
+        col = np.where(inside, ur, 0).astype(np.intp)
+        dr = np.take_along_axis(disp_right, col, axis=1)
+        return inside & ((np.abs(dr - disp_left) <= tol_px) | (col >= W - unsearched))
 
 
 class StereoSensor:
