@@ -7,7 +7,10 @@ matching (:mod:`.projector`; off: passive stereo). Both matching images get imag
 SGBM gives the left disparity ``d`` (px), and the depth is ``z = f * B / d`` in the left eye,
 which is the capture camera: the depth is registered to the capture's RGB as it comes out
 (the reprojection into the capture frame is the identity). Holes (occlusions, no texture,
-failed uniqueness or left-right checks) and noise arise from the matching itself.
+failed uniqueness or left-right checks) and noise arise from the matching itself. Besides
+SGBM's own check, the right view is matched on its own (:func:`right_disparity`) and a left
+disparity it does not confirm is a hole (:func:`right_consistent`): foreground fattened over
+the background beside it, and wrong matches.
 The disparity search range follows from the depth range: ``minDisparity = floor(f B /
 max_depth_m)`` and ``numDisparities`` the multiple of 16 that reaches ``f B / min_depth_m``.
 """
