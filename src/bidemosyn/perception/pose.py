@@ -251,6 +251,16 @@ def polygon_circle_residual(xy: np.ndarray, c: np.ndarray, fit: PrismFit) -> flo
     return float(median(np.abs(rho - median(rho))))
 
 
+def top_band_depth(sigma: float) -> float:
+    """How far (m) below an upright object's top (the 99.5th percentile of its heights) its
+    top band reaches: ``TOP_BAND``, or ``NOISE_SIGMAS`` sigma of the depth noise ``sigma``
+    (m) where that is deeper. Under noise that percentile sits about 2.6 sigma above the top
+    face, and a 6 mm band holds only the noise's upper tail: a few of a mug's rim points,
+    whose circle put the demo's mug 11 mm toward the camera under ``stereo`` (5-7 mm of
+    noise) and turned its handle's direction, read from that centre, by 10.7 degrees."""
+    return max(TOP_BAND, NOISE_SIGMAS * float(sigma))
+
+
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
@@ -258,14 +268,15 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
     through the opening, pulls the wall's circle in and toward the camera. Horizontal faces
     (a shoulder, the floor) are no wall: their outer edges join the fit as circles of their
-    own (``face_sigma``: the depth noise (m) the faces are found under)."""
+    own (``face_sigma``: the depth noise (m) the faces are found under). The top band
+    (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ, sigma)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
         near_top = h > top - 0.01
         if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
             top = bottom + float(ref_size[2])
-    top_band = h >= top - TOP_BAND
+    top_band = h >= top - top_band_depth(face_sigma)
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     body = np.ones(len(h), bool)
     if hollow and top_band.sum() >= MIN_POINTS:

@@ -120,3 +120,35 @@ def test_right_view_check_turns_fattened_foreground_into_holes():
             assert not np.any(wrong & ~near)
     assert fattened[-1.0] > 40  # the matcher alone fattens the square
     assert fattened[1.0] < 0.75 * fattened[-1.0]
+
+
+def test_the_pouring_demos_mug_perceives_on_its_stereo_observation(pouring_scene, monkeypatch):
+    """The demo's observation through ``stereo``: under its 5-7 mm of depth noise the mug's
+    top (the 99.5th percentile of its heights) sits above its rim, and a 6 mm top band held
+    a few of the rim's noisiest points, whose circle put the mug 11 mm toward the camera
+    and its handle's direction, read from that centre, 10.7 degrees off. The band
+    ``NOISE_SIGMAS`` sigma deep (``pose.top_band_depth``) holds the rim."""
+    from scipy.spatial.transform import Rotation
+
+    import bidemosyn.perception.pose as pose
+    from bidemosyn.perception import ObjectSpec, perceive
+    from bidemosyn.twin.groundtruth import ground_truth
+    from bidemosyn.workcell import load_workcell
+
+    cap = sense_capture(pouring_scene, make_sensor("stereo"), {})
+    gt = ground_truth(pouring_scene)["objects"]["mug"]["pose"]
+    x_true = Rotation.from_quat([gt[4], gt[5], gt[6], gt[3]]).as_matrix()[:, 0]
+    specs = [ObjectSpec("bottle", "bottle", "bottle", arm="left", symmetry="axial"),
+             ObjectSpec("mug", "mug", "mug", arm="right")]
+
+    def mug_errors():
+        e = perceive(cap, specs, workcell=load_workcell("primary"))["mug"]
+        x = e.T_world_obj[:3, 0]
+        yaw = np.degrees(abs(np.arctan2(x[1], x[0]) - np.arctan2(x_true[1], x_true[0])))
+        return 1000 * float(np.linalg.norm(e.T_world_obj[:2, 3] - np.asarray(gt[:2]))), float(yaw)
+
+    pos_mm, yaw_deg = mug_errors()
+    assert pos_mm < 5.0 and yaw_deg < 3.0, (pos_mm, yaw_deg)
+    monkeypatch.setattr(pose, "top_band_depth", lambda sigma: pose.TOP_BAND)
+    pos_mm, yaw_deg = mug_errors()
+    assert pos_mm > 8.0 and yaw_deg > 6.0, (pos_mm, yaw_deg)
