@@ -363,4 +363,3 @@ def test_square_bottle_with_half_its_top_hidden_keeps_its_footprint(tmp_path):
     res = estimate_pose(kept, bottle, scene_cloud(cap).plane, cam)
     assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.002
     assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.003)
-
