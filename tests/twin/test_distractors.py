@@ -19,6 +19,7 @@ from bidemosyn.twin.sampler import sample_scenes
 from bidemosyn.twin.scene import ObjectPlacement, build_scene
 from bidemosyn.twin.tasks import get_task
 from bidemosyn.twin.tasks.object_fit import fitted_instances
+from bidemosyn.twin.work_zone import held_footprints, work_zone
 from bidemosyn.workcell import load_workcell
 
 
@@ -55,6 +56,44 @@ def test_distractors_keep_the_gap_stay_on_the_workspace_and_one_shares_a_task_co
             for other in fps[i + 1:]:
                 assert footprint_gap(fp, other) >= cfg.min_gap
         assert {d.instance.colour for d in ds} & {inst.colour for inst, _ in objs.values()}
+        for zone in work_zone(task, wc):
+            assert all(footprint_gap(fp, zone) >= cfg.min_gap for fp in fps)
+
+
+def test_the_work_zone_lies_under_the_objects_the_demo_holds_in_the_world():
+    """Pouring holds the mug and the bottle over the pour point (the workspace's middle)
+    in every scene; plugpen's world-placed meeting holds the pen and the cap."""
+    wc = load_workcell("primary")
+    task = get_task("pouring")
+    scene = build_scene(task)
+    zone = held_footprints(task, scene)
+    assert len(zone) == len(work_zone(task, wc)) and all(np.allclose(a, b) for a, b in zip(zone, work_zone(task, wc)))
+    mug = scene.instance("mug")
+    assert len(zone) >= 2
+    (cx, cy) = wc.workspace.center
+    for fp in zone:
+        assert fp.shape[1] == 2 and len(fp) >= 4
+        middle = fp.mean(axis=0)
+        assert abs(middle[0] - cx) < 0.15 and abs(middle[1] - cy) < 0.15
+    widest = max(float(np.ptp(fp[:, 0])) for fp in zone)
+    assert widest >= min(mug.size[:2]) - 1e-3  # a whole object's box, not a point
+    # a footprint where the objects start is no part of it: they start in their grid cells
+    for name in ("bottle", "mug"):
+        T = scene.object_pose(name)
+        start = footprint(scene.instance(name).size, ObjectPlacement(T[0, 3], T[1, 3], 0.0))
+        assert not all(footprint_gap(start, fp) == 0.0 for fp in zone)
+    assert len(held_footprints(get_task("plugpen"), build_scene("plugpen"))) >= 2
+
+
+def test_a_distractor_is_drawn_off_a_keep_out_footprint():
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=0)[0]
+    objs = _task_objects(task, wc, spec)
+    free = sample_distractors(wc, 3, objs, 0, 0)
+    blocked = [footprint(d.instance.size, d.placement) for d in free[:1]]
+    moved = sample_distractors(wc, 3, objs, 0, 0, keep_out=blocked)
+    assert footprint_gap(footprint(moved[0].instance.size, moved[0].placement), blocked[0]) >= DistractorConfig().min_gap
+    assert moved[0].instance == free[0].instance  # the same kinds, drawn elsewhere
 
 
 def test_distractors_are_seeded_and_leave_the_task_objects_as_they_were():

@@ -5,8 +5,9 @@ the task objects, which no prompt names.
 (carton, can, cup, paper ball, tool; a sixth starts the kinds again), an instance of each
 kind, a yaw and a position on the workcell's workspace (the rectangle the task objects
 are sampled on, so never fixed coordinates), each footprint (its box turned by its yaw)
-at least :attr:`DistractorConfig.min_gap` from every task object's footprint and from
-every other distractor's. One of them takes the colour of a task object, so colour alone
+at least :attr:`DistractorConfig.min_gap` from every task object's footprint, from
+every other distractor's and from the task's work zone (:mod:`.work_zone`: the table under
+the objects that the demo holds in place in the world). One of them takes the colour of a task object, so colour alone
 never tells the task objects from the clutter. The choice depends only on the scene's
 seed, its index and the task objects' instances and placement.
 
@@ -104,9 +105,12 @@ def footprint_gap(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def sample_distractors(workcell: Workcell, count: int, task_objects: Mapping[str, tuple[Instance, ObjectPlacement]],
-                       seed: int, index: int, config: DistractorConfig = DEFAULT_DISTRACTORS) -> tuple[Distractor, ...]:
+                       seed: int, index: int, config: DistractorConfig = DEFAULT_DISTRACTORS,
+                       keep_out: Sequence[np.ndarray] = ()) -> tuple[Distractor, ...]:
     """``count`` distractors for scene ``index`` of a run seeded ``seed`` (see the module
-    doc); ``task_objects`` maps each task object to its instance (as built) and placement.
+    doc); ``task_objects`` maps each task object to its instance (as built) and placement;
+    ``keep_out``: convex footprints (K, 2) (world x, y, m) that no distractor comes within
+    ``config.min_gap`` of (the task's work zone).
 
     Raises:
         InputError: ``count`` is negative, or the workspace has no room for another
@@ -120,6 +124,7 @@ def sample_distractors(workcell: Workcell, count: int, task_objects: Mapping[str
     kinds = list(CLUTTER)
     order = [kinds[int(k)] for k in rng.permutation(len(kinds))]
     taken = [footprint(inst.size, place) for inst, place in task_objects.values()]
+    taken += [np.asarray(z, float) for z in keep_out]
     colours = sorted({inst.colour for inst, _ in task_objects.values()})
     same_colour = int(rng.integers(count))  # the distractor painted like a task object
     shared = colours[int(rng.integers(len(colours)))] if colours else None
@@ -147,8 +152,8 @@ def sample_distractors(workcell: Workcell, count: int, task_objects: Mapping[str
                 break
         else:
             raise InputError(f"no room for distractor {i} ({inst.name}) at least {config.min_gap:.3f} m from the "
-                             f"task objects and the other distractors after {config.tries} draws; use fewer "
-                             "distractors")
+                             f"task objects, the other distractors and the task's work zone after {config.tries} "
+                             "draws; use fewer distractors")
     return tuple(out)
 
 

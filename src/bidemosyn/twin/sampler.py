@@ -21,6 +21,7 @@ from .distractors import DEFAULT_DISTRACTORS, Distractor, DistractorConfig, dist
 from .scene import ObjectPlacement
 from .tasks.base import Task
 from .tasks.object_fit import fitted_instances
+from .work_zone import work_zone
 
 
 class SceneSpec(NamedTuple):
@@ -67,7 +68,8 @@ def sample_scenes(
 ) -> list[SceneSpec]:
     """Scenes of ``task``: every cell (x every orientation) with ``all_cells``, else ``count``
     scenes with cells, orientations and instances drawn uniformly from the ``split``; each
-    with ``distractors`` objects of other categories (:func:`~.distractors.sample_distractors`)."""
+    with ``distractors`` objects of other categories (:func:`~.distractors.sample_distractors`),
+    off the task's work zone (:func:`~.work_zone.work_zone`)."""
     if all_cells == (count is not None):
         raise InputError("give exactly one of --count N or --cells all")
     if count is not None and count < 1:
@@ -86,6 +88,7 @@ def sample_scenes(
         for _ in range(count or 0):
             jobs.append(({o.name: int(rng.integers(grid.cells)) for o in task.objects},
                          {o.name: int(rng.integers(n_or)) for o in task.objects}))
+    zone = work_zone(task, workcell) if distractors else ()
     out = []
     for i, (cells, ors) in enumerate(jobs):
         inst = {n: str(pool[int(rng.integers(len(pool)))]) for n, pool in pools.items()}
@@ -98,6 +101,6 @@ def sample_scenes(
         if distractors:
             built = fitted_instances(task, workcell, inst)
             clutter = sample_distractors(workcell, distractors, {n: (built[n], place[n]) for n in inst}, seed, i,
-                                         distractor_config)
+                                         distractor_config, keep_out=zone)
         out.append(SceneSpec(i, cells, ors, inst, place, split, clutter))
     return out
