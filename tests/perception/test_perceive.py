@@ -108,3 +108,25 @@ def test_denoised_ignores_invalid_pixels_and_keeps_a_valid_majority():
     assert np.allclose(f[keep], ref[keep], atol=1e-7)
     rim = keep & (n < 9)  # along the hole: unbiased, as far from the camera as elsewhere
     assert abs(float(np.mean(f[rim] - 1.4))) < 0.0015
+
+
+def test_mask_pixels_of_a_taller_neighbour_between_grid_samples_are_not_the_objects():
+    """A mask drawn on the stride grid covers whole cells; along its edge those hold pixels of
+    the surface beside it. A taller neighbour's (a can's rim in front of a mug) stand above
+    every grid sample of the mask and are dropped; the object's own pixels are kept."""
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.perceive import _above_samples
+
+    scene = SimpleNamespace(stride=2, min_height=lambda d: np.full(np.shape(d), 0.004, np.float32))
+    v, u = np.divmod(np.arange(36), 6)  # a 6x6 pixel mask
+    h = np.full(36, 0.090)
+    h[(v == 5) & (u % 2 == 1)] = 0.115  # the neighbour's rim on the last row, between grid columns
+    depth = np.ones((6, 6), np.float32)
+    keep = np.ones(36, bool)
+    above = _above_samples(h, keep, v, u, scene, depth)
+    assert above.sum() == 3 and np.all(h[above] == 0.115)
+    h2 = h.copy()
+    h2[(v == 5) & (u % 2 == 1)] = 0.093  # within the noise of the grid's top: the object's own
+    assert not _above_samples(h2, keep, v, u, scene, depth).any()
+    assert not _above_samples(h, keep, v, u, SimpleNamespace(stride=1, min_height=scene.min_height), depth).any()

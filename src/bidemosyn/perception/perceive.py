@@ -93,6 +93,22 @@ class ObjectPoints(NamedTuple):
     occluded: np.ndarray
 
 
+def _above_samples(h: np.ndarray, keep: np.ndarray, v: np.ndarray, u: np.ndarray, scene: SceneCloud,
+                   depth: np.ndarray) -> np.ndarray:
+    """(N,) bool: the mask pixels (rows ``v``, columns ``u``, heights ``h`` (N,) m) that stand
+    higher than every kept pixel of the segmentation grid in the mask (``keep``) by more than
+    the table noise there: a mask drawn on the grid and widened to whole grid cells covers, along
+    its edge, pixels of the surface next to it; those of a taller neighbour (a can in front of a
+    mug: its rim) would make the object that tall."""
+    s = scene.stride
+    on_grid = keep & (v % s == 0) & (u % s == 0)
+    if s <= 1 or not on_grid.any():
+        return np.zeros(len(h), bool)
+    top = float(h[on_grid].max()) + float(scene.min_height(depth[v[on_grid], u[on_grid]]).max())
+    with np.errstate(invalid="ignore"):
+        return h > top
+
+
 def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_points: int = 3000,
                   min_height: float | None = None, support: float = 0.0) -> ObjectPoints:
     """The points of a mask; at most ``max_points``, evenly spread over it (the occluded
@@ -107,13 +123,15 @@ def object_points(capture: Capture, scene: SceneCloud, mask: np.ndarray, *, max_
     v, u = np.nonzero(mask[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1])
     v, u = v + rows[0], u + cols[0]
     p = pixels_to_world(capture.depth, capture.camera, v, u, cfg.depth_range)
+    h = scene.plane.height(p)
     with np.errstate(invalid="ignore"):
         keep = np.all(np.isfinite(p), axis=1) & (
-            scene.plane.height(p) > support + scene.min_height(capture.depth[v, u], floor=min_height))
+            h > support + scene.min_height(capture.depth[v, u], floor=min_height))
     pad = cfg.flying_band_px + 1  # the object's pixels on no surface (mixed at its depth edges) are not its points
     r0, c0 = max(0, int(rows[0]) - pad), max(0, int(cols[0]) - pad)
     region = capture.depth[r0: int(rows[-1]) + 1 + pad, c0: int(cols[-1]) + 1 + pad]
     keep &= ~flying_pixels(region, 1, scene.focal, scene.noise_k, cfg)[v - r0, u - c0]
+    keep &= ~_above_samples(h, keep, v, u, scene, capture.depth)
     v, u, p = v[keep], u[keep], p[keep]
     refined = np.zeros(mask.shape, bool)
     refined[v, u] = True
