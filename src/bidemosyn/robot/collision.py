@@ -218,8 +218,12 @@ class CollisionWorld:
 
     def carried_tilt(self, q: dict[Arm, np.ndarray]) -> dict[Arm, float]:
         """{arm: angle (rad) between its carried object's z axis and world up} at ``q``,
-        for the arms that carry an object."""
-        self._pose(q)
+        for the arms that carry an object (kinematics only: no contacts are computed)."""
+        if not self._carry:
+            return {}
+        self._write_q(q)
+        mujoco.mj_kinematics(self.model, self.data)
+        place_carried(self._carry)
         return {c.arm: tilt(c.qpos_quat) for c in self._carry}
 
     def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
@@ -262,6 +266,15 @@ class CollisionWorld:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
         path validation and planning: one qpos write, kinematics, collision)."""
         self.data.qpos[self._stack_adr] = x
+        if self._carry and (self._tilt_checks or self._height_checks):  # the limits first: they need no contacts
+            m, d = self.model, self.data
+            mujoco.mj_kinematics(m, d)
+            place_carried(self._carry)
+            if not self._limits_allowed():
+                return False
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_collision(m, d)
+            return self._contacts_allowed()
         self._collide()
         return self._limits_allowed() and self._contacts_allowed()
 
@@ -365,7 +378,8 @@ class CollisionWorld:
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
 
-    def _pose(self, q: dict[Arm, np.ndarray]) -> None:
+    def _write_q(self, q: dict[Arm, np.ndarray]) -> None:
+        """The arms' joints ``q`` (others at home) and the grippers' set openings into qpos."""
         d = self.data
         for a in ARMS:
             arm = self.robot.arms[a]
@@ -373,6 +387,9 @@ class CollisionWorld:
             gq = self._gripper_q[a]
             if gq is not None:
                 d.qpos[arm.gripper_qpos_adr] = gq
+
+    def _pose(self, q: dict[Arm, np.ndarray]) -> None:
+        self._write_q(q)
         self._collide()
 
     def _carry_views(self) -> list[CarryView]:
