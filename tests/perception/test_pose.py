@@ -363,3 +363,38 @@ def test_square_bottle_with_half_its_top_hidden_keeps_its_footprint(tmp_path):
     res = estimate_pose(kept, bottle, scene_cloud(cap).plane, cam)
     assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.002
     assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.003)
+
+
+def test_square_bottle_footprint_leaves_out_the_table_behind_its_foot(tmp_path):
+    """Near the table, depth noise and flying pixels of the table behind an object pass for its
+    points, out where their rays meet the table (a d435 capture: 2 % of a square bottle's
+    points, 5-10 mm high, 70 mm behind it). The footprint of all its points comes from its body
+    above the foot (``FOOT_BODY``): still the 60 mm square, not a 100 x 75 mm box 20 mm off."""
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception import ObjectSpec
+    from bidemosyn.perception.cloud import scene_cloud
+    from bidemosyn.twin.scene import ObjectPlacement
+
+    bottle = ObjectSpec("bottle", "bottle", "bottle", "left", "axial")
+    mug = ObjectSpec("mug", "mug", "mug", "right")
+    est, gt = _perceive_twin(tmp_path, "pouring", {"bottle": "bottle_square", "mug": "mug_round"},
+                             {"bottle": ObjectPlacement(-0.2, 0.1, np.radians(30)),
+                              "mug": ObjectPlacement(0.19, 0.03, 0.0)}, [bottle, mug])
+    e, T_true = est["bottle"], gt["bottle"]
+    cap = load_capture(tmp_path / "cap")
+    cam = cap.camera.T_world_camera[:3, 3]
+    pts = e.points
+    top = pts[:, 2] > np.percentile(pts[:, 2], 99.5) - 0.006
+    away = T_true[:2, 3] - cam[:2]
+    away /= np.linalg.norm(away)
+    far = (pts[:, :2] - T_true[:2, 3]) @ away > 0
+    kept = pts[~(top & far)]  # the top outline partial: the all-points footprint decides
+    rng = np.random.default_rng(0)
+    n = int(0.02 * len(kept)) + 1
+    side = np.array([-away[1], away[0]])
+    stray = T_true[:2, 3] + 0.07 * away + rng.uniform(-0.04, 0.02, (n, 1)) * side
+    table_z = float(np.percentile(pts[:, 2], 0.5)) - 0.005  # about the table's height under the bottle
+    stray = np.column_stack([stray, table_z + rng.uniform(0.005, 0.010, n)])
+    res = estimate_pose(np.concatenate([kept, stray]), bottle, scene_cloud(cap).plane, cam)
+    assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.003
+    assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.004)

@@ -57,6 +57,7 @@ HANDLE_SPAN_DEG = 60.0  # a handle's bar, seen from the cup's axis, lies within 
 NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the depth noise
 PRISM_SIDES = (6, 8)  # regular prisms whose wall a circle fits within ROUND_TOL (an octagon's corners stick out by 8 %)
 PRISM_FIT_RATIO = 0.5  # a regular polygon replaces the circle where its wall residual is below this share of the circle's
+FOOT_BODY = 0.25  # share of an upright object's height below which its points are left out of its all-points footprint
 PRISM_BODY = 0.9  # the wall bands fitted as a polygon: circles of at least this share of the widest (not a neck or cap)
 PRISM_YAW_STEPS = 45  # yaws tried per polygon, over one face's turn (1 deg for an octagon)
 PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread over them (the medians barely move)
@@ -308,7 +309,10 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             tb = edge_xy[edge_band == int(np.argmax(reach))]
         outlines = [lambda: min_area_rect(tb)] if len(tb) >= MIN_POINTS else []
         if not hollow:  # a cup's handle joins its wall below the rim: its points are no footprint
-            outlines.append(lambda: _footprint_rect(xy))
+            # from the body above its foot: near the table, the depth noise and the flying pixels
+            # of the table behind the object pass for points of it, out to where the ray meets the table
+            upper = h >= bottom + FOOT_BODY * (top - bottom)
+            outlines.append(lambda: _footprint_rect(xy[upper] if upper.sum() >= MIN_POINTS else xy))
         for outline in outlines:
             rc, rsize, theta = outline()
             ax = np.array([np.cos(theta), np.sin(theta)])
