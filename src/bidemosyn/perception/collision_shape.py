@@ -86,8 +86,45 @@ def stray_points(points_world: np.ndarray, outside: np.ndarray, tol: float) -> n
     return stray
 
 
+RAY_STEP = 0.002  # m between the samples of a viewing ray tested against a shape (:func:`hidden_points`)
+
+
+def hidden_points(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
+                  outside: np.ndarray, tol: float, camera_position: np.ndarray | None) -> np.ndarray:
+    """(N,) bool: the points (N, 3) (world, m) farther than ``tol`` (m) outside the shape
+    (``outside``, (N,) m) whose viewing ray from ``camera_position`` (3,) passes through the
+    shape, or within ``tol`` of it, on its way to them: the object stands in front of them on
+    that ray. A depth sensor's flying pixels along the object's far edge (a rim seen from
+    above) and the noisy table just behind it lie on such rays, their depths mixed between
+    the object's and what is behind it; a surface really sticking out of the shape is seen
+    on rays that stay clear of it. None when ``camera_position`` is None."""
+    out = np.asarray(outside) > tol
+    hidden = np.zeros(len(out), bool)
+    if camera_position is None or not out.any():
+        return hidden
+    p = np.asarray(points_world, float)[out]
+    toward = np.asarray(camera_position, float) - p
+    toward /= np.maximum(np.linalg.norm(toward, axis=1, keepdims=True), 1e-9)
+    reach = float(np.linalg.norm(size)) + tol  # beyond it, a ray sample is past the shape
+    steps = np.arange(tol, reach + RAY_STEP, RAY_STEP)
+    samples = p[:, None, :] + steps[None, :, None] * toward[:, None, :]  # (M, S, 3)
+    near = outside_distances(T_world_shape, size, shape, samples.reshape(-1, 3)) <= tol
+    hidden[np.flatnonzero(out)] = near.reshape(len(p), len(steps)).any(axis=1)
+    return hidden
+
+
+def _unseen(T_world_shape, size, shape, points_world, outside, tol, depth_sigma, camera_position) -> np.ndarray:
+    """(N,) bool: with depth noise (``depth_sigma`` > 0), the points outside the shape by
+    over ``tol`` that no seen surface explains: :func:`stray_points` or :func:`hidden_points`."""
+    if not depth_sigma > 0:
+        return np.zeros(len(outside), bool)
+    return (stray_points(points_world, outside, tol)
+            | hidden_points(T_world_shape, size, shape, points_world, outside, tol, camera_position))
+
+
 def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, points_world: np.ndarray,
-                   outside: np.ndarray | None = None, depth_sigma: float = 0.0) -> CollisionShape:
+                   outside: np.ndarray | None = None, depth_sigma: float = 0.0,
+                   camera_position: np.ndarray | None = None) -> CollisionShape:
     """The collision shape of :func:`collision_shape` checked against the object's own
     observed points (N, 3) (world, m). An upright ``cylinder`` or ``box`` that leaves more
     than ``OUTSIDE_SHARE`` of them out by ``COVER_TOL`` (a square cup whose box takes its
@@ -104,14 +141,15 @@ def covering_shape(T_world_shape: np.ndarray, size: np.ndarray, shape: str, poin
     :func:`outside_distances` from this shape when the caller has them (not recomputed).
     ``depth_sigma`` (m): the depth noise at the object, which widens ``COVER_TOL`` by
     ``NOISE_SIGMAS`` sigmas (noisy points stick out of any true shape); with noise
-    (``depth_sigma`` > 0), stray points (:func:`stray_points`) neither count nor shape the refit."""
+    (``depth_sigma`` > 0), stray points (:func:`stray_points`) and points the shape hides
+    from ``camera_position`` (:func:`hidden_points`) neither count nor shape the refit."""
     T, size = np.asarray(T_world_shape, float), np.asarray(size, float)
     if shape not in ("cylinder", "box", "mug") or len(points_world) < 20 or abs(T[2, 2]) < 0.99:
         return CollisionShape(T, size, shape)  # refitted only upright: its footprint is what the camera sees from above
     if outside is None:
         outside = outside_distances(T, size, shape, points_world)
     cover = COVER_TOL + NOISE_SIGMAS * depth_sigma
-    stray = stray_points(points_world, outside, cover) if depth_sigma > 0 else np.zeros(len(outside), bool)
+    stray = _unseen(T, size, shape, points_world, outside, cover, depth_sigma, camera_position)
     if float(np.mean((outside > cover) & ~stray)) <= OUTSIDE_SHARE:
         return CollisionShape(T, size, shape)
     if shape == "mug":  # a square cup: its corners stick out of the round one by 41 % of its half width
@@ -178,7 +216,8 @@ class CollisionBoxes:
 
 
 def shape_mismatch(name: str, box: CollisionShape, points: np.ndarray,
-                   outside: np.ndarray | None = None, depth_sigma: float = 0.0) -> str | None:
+                   outside: np.ndarray | None = None, depth_sigma: float = 0.0,
+                   camera_position: np.ndarray | None = None) -> str | None:
     """Why the validator cannot trust object ``name``, or None: a collision shape ``box``
     that leaves more than ``OUTSIDE_SHARE`` of the object's own observed ``points`` (N, 3)
     out by over ``OUTSIDE_TOL`` comes from a wrong pose (a mug right in front of the camera
@@ -186,15 +225,14 @@ def shape_mismatch(name: str, box: CollisionShape, points: np.ndarray,
     object is not checked. ``outside``: the points' ``outside_distances`` from ``box`` when
     the caller has them; ``depth_sigma`` (m), the depth noise at the object, widens
     ``OUTSIDE_TOL`` by ``NOISE_SIGMAS`` sigmas; with noise (``depth_sigma`` > 0) stray
-    points (:func:`stray_points`) do not count."""
+    points (:func:`stray_points`) and points the shape hides from ``camera_position``
+    (:func:`hidden_points`) do not count."""
     tol = OUTSIDE_TOL + NOISE_SIGMAS * depth_sigma
     if len(points) == 0:
         return None
     if outside is None:
         outside = outside_distances(*box, points)
-    counted = outside > tol
-    if depth_sigma > 0:
-        counted &= ~stray_points(points, outside, tol)
+    counted = (outside > tol) & ~_unseen(*box, points, outside, tol, depth_sigma, camera_position)
     share = float(np.mean(counted))
     if share <= OUTSIDE_SHARE:
         return None
@@ -204,7 +242,8 @@ def shape_mismatch(name: str, box: CollisionShape, points: np.ndarray,
 
 def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any],
                     points: Mapping[str, np.ndarray] | None = None,
-                    depth_sigma: Mapping[str, float] | None = None) -> CollisionBoxes:
+                    depth_sigma: Mapping[str, float] | None = None,
+                    camera_position: np.ndarray | None = None) -> CollisionBoxes:
     """What each object fills (:class:`CollisionBoxes`: name -> :class:`CollisionShape`), from
     its shape model and resting state (``perception.collision_shape``), checked against
     its observed ``points`` (N, 3) world when given (:func:`shape_mismatch`; not a ``spout``
@@ -212,7 +251,9 @@ def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any]
     its points' footprint (:func:`covering_shape`): a lying object's box is z-up as well, but
     its footprint is its side, not a top view of its cross-section (the footprint circle of a
     lying marker would be as wide as it is long). ``depth_sigma``: name -> the depth noise
-    (m) at the object (:attr:`~.spec.ObjectEstimate.depth_sigma`), 0 where absent."""
+    (m) at the object (:attr:`~.spec.ObjectEstimate.depth_sigma`), 0 where absent;
+    ``camera_position`` (3,) (world, m): where the points were seen from (see
+    :func:`hidden_points`), None if unknown."""
     specs = {s.name: s for s in object_specs}
     out = CollisionBoxes()
     shapes = out.shapes
@@ -227,8 +268,9 @@ def collision_boxes(object_specs: Sequence[ObjectSpec], poses: Mapping[str, Any]
             outside = outside_distances(*first, points[n])  # both checks' distances, measured once
             sigma = (depth_sigma or {}).get(n, 0.0)
             if resolved_rests(rests, p.size) == "upright":
-                shapes[n] = covering_shape(*first, points[n], outside, sigma)
+                shapes[n] = covering_shape(*first, points[n], outside, sigma, camera_position)
             same = (shapes[n].shape == first.shape and np.array_equal(shapes[n].T_world_shape, first.T_world_shape)
                     and np.array_equal(shapes[n].size, first.size))
-            out.mismatch[n] = shape_mismatch(n, shapes[n], points[n], outside if same else None, sigma)
+            out.mismatch[n] = shape_mismatch(n, shapes[n], points[n], outside if same else None, sigma,
+                                             camera_position)
     return out

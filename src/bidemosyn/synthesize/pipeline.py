@@ -170,7 +170,7 @@ class Synthesizer:
             return clock.reject("load", "no-start-joints", why, objects, meta)
         q_start = self._start_joints(capture, seed)
         boxes = collision_boxes(seed.object_specs, poses, {n: e.points for n, e in est.items()},
-                                {n: e.depth_sigma for n, e in est.items()})
+                                {n: e.depth_sigma for n, e in est.items()}, capture.camera.T_world_camera[:3, 3])
         if (bad := next((m for m in boxes.mismatch.values() if m), None)) is not None:
             return clock.reject("perceive", "shape-mismatch", bad, objects, meta)
         first = None  # the plain alignment's failure names the cause; later retries' may not

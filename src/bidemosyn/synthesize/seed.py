@@ -44,6 +44,7 @@ class Seed:
         observation_joints: the joints of the first frame (``observation/robot_state.json``),
             {arm: (n,)}, or None.
         points: the demo's perceived object points {name: (N, 3)}.
+        camera_position: (3,) world position (m) of the camera that saw them.
     """
 
     demo: Demonstration
@@ -54,6 +55,7 @@ class Seed:
     poses: dict[str, ObjectPose]
     observation_joints: dict | None = None
     points: dict | None = None
+    camera_position: np.ndarray | None = None
 
     @property
     def name(self) -> str:
@@ -86,7 +88,7 @@ def load_seed(demo_dir: str | Path, *, segmenter: str | None = None, workcell=No
     estimates = perceive(observation, specs, seg, workcell=workcell, seed=seed)
     poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in estimates.items()}
     out = Seed(demo, spec, deco, specs, estimates, poses, observation.robot_joints,
-               {n: e.points for n, e in estimates.items()})
+               {n: e.points for n, e in estimates.items()}, np.asarray(observation.camera.T_world_camera)[:3, 3])
     if checker is not None:
         validate_seed(out, checker)
     return out
@@ -114,7 +116,7 @@ def validate_seed(seed: Seed, checker) -> None:
     ``keypose-collision`` / ``collision``; ``plan``: ``no-path``) and the measured value
     against its threshold."""
     boxes = collision_boxes(seed.object_specs, seed.poses, seed.points,
-                            {n: e.depth_sigma for n, e in seed.estimates.items()})
+                            {n: e.depth_sigma for n, e in seed.estimates.items()}, seed.camera_position)
     q0 = start_joints(checker.robot, seed.observation_joints, seed)
     res = checker.check(seed.demo.keyposes, seed.deco, boxes.shapes, q0, keep_level=seed.upright_objects)
     if res.ok:
