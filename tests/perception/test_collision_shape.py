@@ -259,3 +259,26 @@ def test_a_lying_objects_box_is_not_refitted_to_its_footprint():
     spec = ObjectSpec(name="block", prompt="block", category="box", rests="upright")
     boxes = collision_boxes([spec], {"block": SimpleNamespace(T_world_obj=T, size=size)}, {"block": pts})
     assert not np.allclose(boxes.shapes["block"].size, size)
+
+
+def test_points_behind_an_objects_edge_on_its_viewing_rays_are_hidden_not_outside():
+    """Flying pixels along a cup's far rim edge lie on rays that graze the rim: below it and
+    outside the cup, but the cup stands in front of them as the camera looks. A surface
+    sticking out on the camera's side is seen on a ray that stays clear of the shape."""
+    from bidemosyn.perception.collision_shape import hidden_points, outside_distances
+
+    T = np.eye(4)
+    T[:3, 3] = [0.0, 0.0, 0.045]  # a 90 mm cup of radius 46 mm on the table
+    size = np.array([0.092, 0.092, 0.09])
+    cam = np.array([0.0, -0.1, 1.0])  # above, a little toward -y
+    rim = np.array([0.0, 0.046, 0.09])  # the rim's far edge
+    ray = (rim - cam) / np.linalg.norm(rim - cam)
+    behind = np.array([rim + t * ray for t in (0.07, 0.08, 0.09)])  # on past the edge, down toward the table
+    near = np.array([[0.0, -0.062, 0.03], [0.0, -0.065, 0.06]])  # outside on the camera's side
+    pts = np.concatenate([behind, near])
+    out = outside_distances(T, size, "cylinder", pts)
+    tol = 0.009
+    assert np.all(out > tol)
+    hidden = hidden_points(T, size, "cylinder", pts, out, tol, cam)
+    assert hidden.tolist() == [True, True, True, False, False]
+    assert not hidden_points(T, size, "cylinder", pts, out, tol, None).any()
