@@ -330,6 +330,12 @@ class CollisionWorld:
             return 0.0
         return float(np.max(np.linalg.norm(d.geom_xpos[g] - tcp, axis=1) + m.geom_rbound[g]))
 
+    def ik_margin(self, arm: Arm, pos_tol: float, rot_tol: float) -> float:
+        """Metres: how far a point of ``arm``'s hand may move between two IK solutions of one
+        TCP pose, each within ``pos_tol`` (m) and ``rot_tol`` (rad): ``pos_tol`` plus
+        ``rot_tol`` x :attr:`hand_reach` (the margin of :meth:`hand_bound`)."""
+        return float(pos_tol) + float(rot_tol) * self.hand_reach[Arm(arm)]
+
     def hand_bound(self, q: dict[Arm, np.ndarray], arm: Arm, margin: float) -> bool:
         """True when ``arm`` at ``q`` touches something forbidden and every such contact pairs
         a body fixed to its hand (the bodies below its last joint, and what it carries) with

@@ -330,7 +330,7 @@ class TrajectoryChecker:
             if stands_still(keyposes, k, a):
                 return None  # an arm standing still keeps its configuration
             tol = self.branch_ik.config
-            if world.hand_bound({b: q[b.value] for b in ARMS}, a, tol.pos_tol + tol.rot_tol * world.hand_reach[a]):
+            if world.hand_bound({b: q[b.value] for b in ARMS}, a, world.ik_margin(a, tol.pos_tol, tol.rot_tol)):
                 return None  # its hand itself is in the way: every IK branch of this pose keeps it there
             ref = np.asarray(q_prev[a.value]) if q_prev is not None else self.robot.home(a)
             res = self.branch_ik.solve(a, keyposes[k].arm(a).T_world_tcp, q_ref=ref, is_free=is_free)
@@ -370,7 +370,7 @@ class TrajectoryChecker:
             if stands_still(keyposes, k, a) or not hits(a, joints[k]):
                 continue
             if world.hand_bound({b: np.asarray(joints[k][b.value]) for b in ARMS}, a,
-                                tol.pos_tol + tol.rot_tol * world.hand_reach[a]):
+                                world.ik_margin(a, tol.pos_tol, tol.rot_tol)):
                 continue  # its hand itself is in the way at keypose k: no earlier branch moves it
             g = keyposes[k].arm(a).gripper
             j0 = k
