@@ -97,3 +97,42 @@ def test_robot_arms_are_masked_out(render, tmp_path):
 def test_config_validation():
     with pytest.raises(ValueError, match="cell"):
         ClassicConfig(cell=0)
+
+
+def _wall(centre, radius, top, n_h=30, n_a=60):
+    """Points (N, 3) of an upright cylinder's wall and top, world metres."""
+    a = np.linspace(0, 2 * np.pi, n_a, endpoint=False)
+    h = np.linspace(0.004, top, n_h)
+    A, H = np.meshgrid(a, h)
+    wall = np.stack([centre[0] + radius * np.cos(A).ravel(), centre[1] + radius * np.sin(A).ravel(), H.ravel()], 1)
+    r = np.linspace(0, radius, 8)
+    R, A2 = np.meshgrid(r, a)
+    cap = np.stack([centre[0] + (R * np.cos(A2)).ravel(), centre[1] + (R * np.sin(A2)).ravel(),
+                    np.full(R.size, top)], 1)
+    return np.concatenate([wall, cap])
+
+
+def test_one_colour_cluster_of_two_bodies_joined_low_splits_above_the_foot():
+    """A bottle and a mug of one colour 15 mm apart, joined by low noise points between them
+    (a depth camera's veil near the table), split into the two bodies; one body whose parts
+    join high up (a cup with its handle) stays whole."""
+    from bidemosyn.perception.segment.classic import _describe, _split_above_foot
+
+    rng = np.random.default_rng(0)
+    bottle, mug = _wall((0.0, 0.0), 0.033, 0.16), _wall((0.093, 0.0), 0.045, 0.09)
+    bridge = np.column_stack([rng.uniform(0.033, 0.048, 40), rng.uniform(-0.01, 0.01, 40), rng.uniform(0.004, 0.015, 40)])
+    pts = np.concatenate([bottle, mug, bridge])
+    lab = np.zeros((len(pts), 3), np.float32)
+    c = _describe(np.arange(len(pts)), pts, pts[:, 2], lab)
+    parts = _split_above_foot(c, pts, lab, pts[:, 2], 20, 0.004)
+    assert len(parts) == 2
+    by_x = sorted(parts, key=lambda p: p.xy[0])
+    assert abs(by_x[0].xy[0]) < 0.005 and abs(by_x[1].xy[0] - 0.093) < 0.005
+    assert by_x[0].size[2] > 0.15 and by_x[1].size[2] < 0.1
+    bar = np.column_stack([np.full(200, 0.06), rng.uniform(-0.01, 0.01, 200), rng.uniform(0.03, 0.075, 200)])
+    arms = np.column_stack([rng.uniform(0.045, 0.06, 100), rng.uniform(-0.01, 0.01, 100),
+                            np.repeat([0.03, 0.075], 50)])  # where the handle joins the cup
+    handle = np.concatenate([bar, arms])
+    cup = np.concatenate([_wall((0.0, 0.0), 0.045, 0.09), handle])
+    one = _describe(np.arange(len(cup)), cup, cup[:, 2], np.zeros((len(cup), 3), np.float32))
+    assert _split_above_foot(one, cup, np.zeros((len(cup), 3), np.float32), cup[:, 2], 20, 0.004) == [one]

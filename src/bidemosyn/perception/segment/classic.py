@@ -129,6 +129,38 @@ class Cluster(NamedTuple):
     lab: np.ndarray
 
 
+FOOT_SHARE = 0.25  # share of a cluster's height below which its points may be a bridge between two bodies
+
+
+def _split_above_foot(c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray, min_count: int,
+                      cell: float) -> list[Cluster]:
+    """Two bodies of one colour that only their low points join (a bottle and a mug 1-2 cm
+    apart, bridged by a depth camera's noise and flying pixels near the table): the points
+    above the lowest ``FOOT_SHARE`` of the cluster's height, joined top-down as the
+    clustering joins them (cells of ``cell`` m), fall apart into two regions of at least
+    ``min_count`` points each; every point of the cluster then goes to the region nearest to
+    it seen from above. Else ``[c]``: one body (a mug's handle joins its cup high up)."""
+    idx = c.index
+    h = height[idx]
+    high = np.flatnonzero(h > FOOT_SHARE * float(c.size[2]))
+    if len(high) < 2 * min_count:
+        return [c]
+    label, n = top_down_components(pts[idx[high], :2], cell)
+    counts = np.bincount(label, minlength=n)
+    big = [k for k in np.argsort(counts)[::-1] if k > 0 and counts[k] >= min_count]
+    if len(big) < 2:
+        return [c]
+    from scipy.spatial import cKDTree
+
+    seeds = [high[label == k] for k in big[:2]]
+    dist = [cKDTree(pts[idx[sd], :2]).query(pts[idx, :2])[0] for sd in seeds]
+    nearer = np.asarray(dist[1] < dist[0])
+    parts = [idx[~nearer], idx[nearer]]
+    if min(len(p) for p in parts) < min_count:
+        return [c]
+    return [_describe(p, pts, height, lab) for p in parts]
+
+
 def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.ndarray) -> Cluster:
     p = pts[index]
     xy = p[:, :2]
@@ -248,7 +280,7 @@ class ClassicSegmenter:
         return pairs, score, match
 
     def _split(self, c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray, min_count: int,
-               ) -> list[Cluster]:
+               cell: float = 0.0) -> list[Cluster]:
         feat = np.concatenate([pts[c.index], lab[c.index] * self.config.split_color_scale], axis=1)
         labels = kmeans2(feat, seed=self.config.seed)
         parts = [c.index[labels == k] for k in (0, 1)]
@@ -256,7 +288,8 @@ class ClassicSegmenter:
             return [c]
         out = [_describe(p, pts, height, lab) for p in parts]
         if not colours_differ(out[0].lab, out[1].lab, self.config.split_min_color):
-            return [c]  # one colour: more likely one object than two touching ones
+            # one colour: one object, unless only its low points join two bodies
+            return _split_above_foot(c, pts, lab, height, min_count, cell) if cell > 0 else [c]
         # two paints: each point goes to the part of the nearer colour. The 2-means on
         # position cuts straight through a stack (a bottle's foot goes with the crate it
         # stands on); the colours follow the objects' own outlines.
@@ -280,7 +313,8 @@ class ClassicSegmenter:
                 break
             best = None
             for j in sorted(set(pairs.values())):
-                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, z[clusters[j].index]))
+                zj = z[clusters[j].index]
+                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, zj), self.cell_size(scene, zj))
                 if len(parts) < 2:
                     continue
                 trial = clusters[:j] + parts + clusters[j + 1:]
@@ -303,7 +337,8 @@ class ClassicSegmenter:
                 break
             best = None
             for j in range(len(clusters)):
-                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, z[clusters[j].index]))
+                zj = z[clusters[j].index]
+                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, zj), self.cell_size(scene, zj))
                 if len(parts) < 2:
                     continue
                 trial = clusters[:j] + parts + clusters[j + 1:]
