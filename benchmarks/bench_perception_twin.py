@@ -6,7 +6,8 @@ and captures of id and ood instances. The metric applies the estimated and the t
 pose of each object (the acting arm's TCP at its first gripper close) and compares.
 Conditions: clean, stereo-like depth noise (sigma = k z^2), 20% of each object occluded.
 ``--sensor d435|stereo`` records the demo's observation and the captures through that twin
-sensor model (docs/sensors.md); "clean" is then the sensor's own capture.
+sensor model (docs/sensors.md); "clean" is then the sensor's own capture. ``--distractors N``
+puts N objects of other categories in every capture (the demo has none).
 
     OPENBLAS_NUM_THREADS=1 MUJOCO_GL=egl PYTHONPATH=src python benchmarks/bench_perception_twin.py \\
         --root DIR --count 24 [--sensor d435]
@@ -43,7 +44,7 @@ def _cli(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "bidemosyn", *args], check=True, env=env, stdout=subprocess.DEVNULL)
 
 
-def make(root: Path, count: int, seed: int, sensor: str = "ideal") -> None:
+def make(root: Path, count: int, seed: int, sensor: str = "ideal", distractors: int = 0) -> None:
     for task in TASKS:
         if not (root / task / "demo").is_dir():
             _cli("twin", "demo", "--task", task, "--out", str(root / task / "demo"), "--sensor", sensor)
@@ -51,7 +52,7 @@ def make(root: Path, count: int, seed: int, sensor: str = "ideal") -> None:
             out = root / task / f"captures_{split}"
             if not out.is_dir():
                 _cli("twin", "capture", "--task", task, "--out", str(out), "--count", str(count), "--split", split,
-                     "--seed", str(seed), "--sensor", sensor)
+                     "--seed", str(seed), "--sensor", sensor, "--distractors", str(distractors))
 
 
 def _gt(d: Path) -> dict[str, np.ndarray]:
@@ -150,9 +151,11 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--sensor", default="ideal", help="twin sensor model of the demo observation and captures "
                     "(ideal, d435, stereo); use one --root per sensor")
+    ap.add_argument("--distractors", type=int, default=0, help="objects of other categories in every capture "
+                    "(twin capture --distractors); use one --root per count")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    make(args.root, args.count, args.seed, args.sensor)
+    make(args.root, args.count, args.seed, args.sensor, args.distractors)
     res = run(args.root, args.noise_k, args.seed)
     if args.json:
         print(json.dumps(res, indent=1))
