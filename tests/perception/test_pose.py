@@ -1,3 +1,5 @@
+from typing import NamedTuple
+
 import numpy as np
 import pytest
 
@@ -336,40 +338,18 @@ def test_mug_handle_direction_on_millimetre_depth(render, mug_xy, yaw):
     assert abs((err + 180) % 360 - 180) < 1.0 and res.axis_confident
 
 
-def test_square_bottle_with_half_its_top_hidden_keeps_its_footprint(tmp_path):
-    """A square bottle whose rim shows only on the camera's side (the far half hidden, as
-    by a gripper above it or seen from afar at 3 mm a pixel) gives a rim outline half the
-    bottle wide; the bottle's own points stick out of that outline, so the footprint of all
-    its points is the square (the outline alone gave a 47 mm box 7 mm off, or a circle)."""
-    from bidemosyn.perception import ObjectSpec, perceive
-    from bidemosyn.perception.pose import table_frame
-    from bidemosyn.twin.scene import ObjectPlacement
+class _HalfTop(NamedTuple):
+    """A twin square bottle's points with the far half of its top left out."""
 
-    bottle = ObjectSpec("bottle", "bottle", "bottle", "left", "axial")
-    mug = ObjectSpec("mug", "mug", "mug", "right")
-    est, gt = _perceive_twin(tmp_path, "pouring", {"bottle": "bottle_square", "mug": "mug_round"},
-                             {"bottle": ObjectPlacement(-0.2, 0.1, np.radians(30)),
-                              "mug": ObjectPlacement(0.19, 0.03, 0.0)}, [bottle, mug])
-    e, T_true = est["bottle"], gt["bottle"]
-    from bidemosyn.capture import load_capture
-    from bidemosyn.perception.cloud import scene_cloud
-
-    cap = load_capture(tmp_path / "cap")
-    cam = cap.camera.T_world_camera[:3, 3]
-    pts = e.points
-    top = pts[:, 2] > np.percentile(pts[:, 2], 99.5) - 0.006
-    far = (pts[:, :2] - T_true[:2, 3]) @ (T_true[:2, 3] - cam[:2]) > 0
-    kept = pts[~(top & far)]
-    res = estimate_pose(kept, bottle, scene_cloud(cap).plane, cam)
-    assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.002
-    assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.003)
+    kept: np.ndarray  # (N, 3) world
+    T_true: np.ndarray  # (4, 4)
+    plane: object
+    cam: np.ndarray  # (3,)
+    away: np.ndarray  # (2,) unit, from the camera toward the bottle, seen from above
+    spec: object
 
 
-def test_square_bottle_footprint_leaves_out_the_table_behind_its_foot(tmp_path):
-    """Near the table, depth noise and flying pixels of the table behind an object pass for its
-    points, out where their rays meet the table (a d435 capture: 2 % of a square bottle's
-    points, 5-10 mm high, 70 mm behind it). The footprint of all its points comes from its body
-    above the foot (``FOOT_BODY``): still the 60 mm square, not a 100 x 75 mm box 20 mm off."""
+def _square_bottle_half_top(tmp_path) -> _HalfTop:
     from bidemosyn.capture import load_capture
     from bidemosyn.perception import ObjectSpec
     from bidemosyn.perception.cloud import scene_cloud
@@ -386,15 +366,34 @@ def test_square_bottle_footprint_leaves_out_the_table_behind_its_foot(tmp_path):
     pts = e.points
     top = pts[:, 2] > np.percentile(pts[:, 2], 99.5) - 0.006
     away = T_true[:2, 3] - cam[:2]
-    away /= np.linalg.norm(away)
+    away = away / np.linalg.norm(away)
     far = (pts[:, :2] - T_true[:2, 3]) @ away > 0
-    kept = pts[~(top & far)]  # the top outline partial: the all-points footprint decides
+    return _HalfTop(pts[~(top & far)], T_true, scene_cloud(cap).plane, cam, away, bottle)
+
+
+def test_square_bottle_with_half_its_top_hidden_keeps_its_footprint(tmp_path):
+    """A square bottle whose rim shows only on the camera's side (the far half hidden, as
+    by a gripper above it or seen from afar at 3 mm a pixel) gives a rim outline half the
+    bottle wide; the bottle's own points stick out of that outline, so the footprint of all
+    its points is the square (the outline alone gave a 47 mm box 7 mm off, or a circle)."""
+    b = _square_bottle_half_top(tmp_path)
+    res = estimate_pose(b.kept, b.spec, b.plane, b.cam)
+    assert np.linalg.norm(res.T_world_obj[:2, 3] - b.T_true[:2, 3]) < 0.002
+    assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.003)
+
+
+def test_square_bottle_footprint_leaves_out_the_table_behind_its_foot(tmp_path):
+    """Near the table, depth noise and flying pixels of the table behind an object pass for its
+    points, out where their rays meet the table (a d435 capture: 2 % of a square bottle's
+    points, 5-10 mm high, 70 mm behind it). The footprint of all its points comes from its body
+    above the foot (``FOOT_BODY``): still the 60 mm square, not a 100 x 75 mm box 20 mm off."""
+    b = _square_bottle_half_top(tmp_path)  # the top outline partial: the all-points footprint decides
     rng = np.random.default_rng(0)
-    n = int(0.02 * len(kept)) + 1
-    side = np.array([-away[1], away[0]])
-    stray = T_true[:2, 3] + 0.07 * away + rng.uniform(-0.04, 0.02, (n, 1)) * side
-    table_z = float(np.percentile(pts[:, 2], 0.5)) - 0.005  # about the table's height under the bottle
+    n = int(0.02 * len(b.kept)) + 1
+    side = np.array([-b.away[1], b.away[0]])
+    stray = b.T_true[:2, 3] + 0.07 * b.away + rng.uniform(-0.04, 0.02, (n, 1)) * side
+    table_z = float(np.percentile(b.kept[:, 2], 0.5)) - 0.005  # about the table's height under the bottle
     stray = np.column_stack([stray, table_z + rng.uniform(0.005, 0.010, n)])
-    res = estimate_pose(np.concatenate([kept, stray]), bottle, scene_cloud(cap).plane, cam)
-    assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.003
+    res = estimate_pose(np.concatenate([b.kept, stray]), b.spec, b.plane, b.cam)
+    assert np.linalg.norm(res.T_world_obj[:2, 3] - b.T_true[:2, 3]) < 0.003
     assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.004)
