@@ -117,7 +117,7 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                     T_true = gt[s.name] @ T_inv(gt_demo[s.name])
                     G = grasps.get(s.name, gt_demo[s.name])
                     pe, re = grasp_error(align(demo_est[s.name], est[s.name]), T_true, G)
-                    rows[cond].append((task, s.name, cdir.name.split("_")[1], pe, re))
+                    rows[cond].append((task, s.name, cdir.name.split("_")[1], pe, re, cdir.name))
             print(f"\r{task}: {i + 1}/{len(caps)}", end="", file=sys.stderr)
         print(file=sys.stderr)
     out = {}
@@ -138,6 +138,8 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                 "rot_deg_median": float(np.median(qq[qq <= 90])) if np.any(qq <= 90) else None,
                 "flip_pct": 100.0 * float(np.mean(qq > 90))}
         out[cond]["failure_examples"] = fails[cond][:3]
+        out[cond]["worst"] = [{"capture": x[5], "object": x[1], "pos_mm": x[3], "rot_deg": x[4]}
+                              for x in sorted(r, key=lambda x: -x[3])[:5]]
     out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)),
                                   "cpu_median": float(np.median(cpu)), "cpu_p95": float(np.percentile(cpu, 95))}
     return out
@@ -170,6 +172,7 @@ def main() -> None:
                   f"rot med {rm} deg, flips {o['flip_pct']:.1f}%")
         for f in r["failure_examples"]:
             print(f"   failure: {f}")
+        print("   worst: " + ", ".join(f"{w['capture']} {w['object']} {w['pos_mm']:.0f} mm" for w in r["worst"]))
     s = res["speed_ms_per_object"]
     print(f"speed per object, one BLAS thread: wall {s['median']:.1f} ms median, {s['p95']:.1f} ms p95; "
           f"CPU time {s['cpu_median']:.1f} ms median, {s['cpu_p95']:.1f} ms p95")
