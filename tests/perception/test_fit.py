@@ -85,36 +85,3 @@ def test_empty_band_radius_is_nan():
     band = np.where(np.arange(200) < 100, 0, 2)
     c, radii, _ = concentric_circles(xy, band)
     assert np.allclose(c, [0.1, 0.0], atol=1e-9) and np.isnan(radii[1]) and np.allclose(radii[[0, 2]], 0.03)
-
-
-def test_silhouette_half_angle_holds_under_depth_error_along_the_rays():
-    """A round object's camera-facing wall, its depth bent by +-8 mm along each point's ray
-    and a few outline pixels mixed with the table behind it: the tangent lines' half
-    angle, and the radius ``D sin(angle)``, come out within 1 mm, where the extremes of the
-    azimuths and a circle fitted to the bent wall do not."""
-    from bidemosyn.perception.fit import concentric_circles, silhouette_half_angle
-
-    rng = np.random.default_rng(0)
-    eye, c, R = np.array([0.0, -0.35]), np.array([0.12, 0.3]), 0.031
-    D = float(np.linalg.norm(c - eye))
-    a_true = np.arcsin(R / D)
-    u = (c - eye) / D
-    az = rng.uniform(-a_true, a_true, 1500)  # pixels are evenly spaced in azimuth
-    rays = np.stack([u[0] * np.cos(az) - u[1] * np.sin(az), u[0] * np.sin(az) + u[1] * np.cos(az)], 1)
-    # the ray's first hit on the circle: |eye + t ray - c| = R
-    b = rays @ (eye - c)
-    t = -b - np.sqrt(np.maximum(b * b - (D * D - R * R), 0.0))
-    bend = 0.008 * np.sin(az / a_true * np.pi)  # a structured depth error along each ray
-    xy = eye + (t + bend)[:, None] * rays
-    mixed = 40  # outline pixels on one side, a little outside the tangent and farther back
-    az_m = a_true + rng.uniform(0.0, 0.3, mixed) * a_true
-    rays_m = np.stack([u[0] * np.cos(az_m) - u[1] * np.sin(az_m), u[0] * np.sin(az_m) + u[1] * np.cos(az_m)], 1)
-    xy = np.concatenate([xy, eye + (D + rng.uniform(0.0, 0.05, mixed))[:, None] * rays_m])
-    a = silhouette_half_angle(xy, eye)
-    assert a is not None and abs(D * np.sin(a) - R) < 0.001
-    rel = xy - eye
-    extremes = np.arctan2(u[0] * rel[:, 1] - u[1] * rel[:, 0], rel @ u)
-    assert abs(D * np.sin((extremes.max() - extremes.min()) / 2) - R) > 0.002
-    _, radii, _ = concentric_circles(xy, np.zeros(len(xy), int))
-    assert abs(float(radii[0]) - R) > 0.002
-    assert silhouette_half_angle(xy[:10], eye) is None

@@ -180,29 +180,3 @@ def end_contrast(t: np.ndarray, h: np.ndarray, *, fraction: float = 0.2, bin_siz
         return 0.0
     return float((lo - hi) / max(lo, hi))
 
-
-def silhouette_half_angle(xy: np.ndarray, eye: np.ndarray, *, tail: float = 0.05) -> float | None:
-    """Half the angle (rad) between the two tangent lines from ``eye`` (2,), the camera's
-    top-down position, to a vertical round object whose camera-facing points seen from
-    above are ``xy`` (N, 2).
-
-    A point's depth moves it along its own ray, which keeps its azimuth about ``eye``, so
-    the angle holds under depth error that bends the wall. Camera pixels are evenly spaced
-    in azimuth, so the points' azimuths spread evenly between the tangent lines: their
-    ``tail`` and ``1 - tail`` quantiles lie ``tail`` of the span inside them, and the span
-    comes from those quantiles rather than from the extremes, which a few pixels mixed with
-    the background along the outline push out. The radius of the object whose axis lies
-    ``D`` from ``eye`` is ``D sin(angle)``. None: fewer than 20 points, or no angle in
-    (0, 90) degrees."""
-    rel = np.asarray(xy, float) - np.asarray(eye, float)
-    if len(rel) < 20:
-        return None
-    u0 = np.mean(rel, axis=0)
-    norm = float(np.linalg.norm(u0))
-    if norm <= 0:
-        return None
-    u0 /= norm
-    az = np.arctan2(u0[0] * rel[:, 1] - u0[1] * rel[:, 0], rel @ u0)
-    lo, hi = np.quantile(az, [tail, 1.0 - tail])
-    a = float(hi - lo) / (2.0 * (1.0 - 2.0 * tail))
-    return a if 0.0 < a < np.pi / 2 else None

@@ -31,8 +31,7 @@ import numpy as np
 
 from .categories import category_prior
 from .cloud import Plane
-from .fit import (concentric_circles, end_contrast, min_area_rect, profile_skew, silhouette_half_angle, tangent_circle,
-                  weighted_skew)
+from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
 from .isolated import isolated_points
 from .order_stats import median, percentile
 from .spec import ObjectSpec
@@ -263,8 +262,7 @@ def top_band_depth(sigma: float) -> float:
     return max(TOP_BAND, NOISE_SIGMAS * float(sigma))
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0,
-                      silhouette=False):
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
     """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
     object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
     centre of the rim (the top band, whole from above) and the radius at least the rim's
@@ -272,10 +270,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     through the opening, pulls the wall's circle in and toward the camera. Horizontal faces
     (a shoulder, the floor) are no wall: their outer edges join the fit as circles of their
     own (``face_sigma``: the depth noise (m) the faces are found under). The top band
-    (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep. ``silhouette`` (a
-    sensor's depth noise): a round, solid object's radius is its distance from the camera
-    times the sine of its silhouette's half angle (:func:`~.fit.silhouette_half_angle`),
-    not the bent wall's circle."""
+    (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ, sigma)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
@@ -348,15 +343,6 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
         # out farther (an octagon's corners lie 8 % of the inradius out: 2.2 mm on 52.7 mm)
         r = a
         footprint = np.array([2 * r, 2 * r])
-    elif not hollow and silhouette:
-        # under noise the wall is bent (a stereo matcher's pixel locking: the circle came out
-        # up to 11 mm narrow or wide); the tangent lines from the camera to the body's bands
-        # (not a neck or cap) give the radius about the fitted axis
-        eye = cam_t[:2]
-        a = silhouette_half_angle(fit_xy[radii[band] >= PRISM_BODY * r], eye)
-        if a is not None:
-            r = float(np.linalg.norm(c - eye)) * float(np.sin(a))
-            footprint = np.array([2 * r, 2 * r])
     if hollow and top_band.sum() >= MIN_POINTS:  # round: the rim, whole from above, gives centre and outer edge
         c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
         ring = np.linalg.norm(xy[top_band][w > 0] - c, axis=1)  # not a handle level with the rim
@@ -365,10 +351,9 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     return c, r, bottom, top, footprint
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, silhouette=False):
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma,
-                                                     silhouette=silhouette)
+    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -669,8 +654,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
-        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma,
-                                                      silhouette=float(noise_k) > float(clean_k))
+        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas)
