@@ -5,7 +5,11 @@ copies, generated grippers) is rendered from the capture's camera at the recorde
 state (MuJoCo segmentation + depth). A pixel belongs to the robot when a robot geom (a
 geom of a body under a world child that carries an arm joint, or of a body named
 ``left_``/``right_``) is visible there and the capture's depth is not clearly in front of it (an object between the
-camera and the arm stays the object's). A render costs ~0.1 s at full size, so results are
+camera and the arm stays the object's). The fingers' positions are not recorded, so they are
+rendered at evenly spaced positions over their ranges; where the renders differ (the
+fingers' sweep), a pixel whose depth lies clearly behind the farthest of them shows what lies
+past the sweep (a bottle's cap beside a waiting gripper's closed fingers, seen where the open
+fingers would be): no finger is there. A render costs ~0.1 s at full size, so results are
 cached per (camera, joint state, stride).
 """
 
@@ -15,7 +19,7 @@ from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -25,6 +29,18 @@ from ..robot.loading import load_spec
 from ..workcell import Workcell, load_workcell
 
 PREFIXES = ("left_", "right_")
+
+
+class RobotDepth(NamedTuple):
+    """The robot's rendered depth (h, w) float32 (m, NaN where no robot geom is visible)
+    with its fingers at evenly spaced positions over their ranges
+    (:attr:`RobotMasker.sweep_positions`): ``near`` the nearest of the renders, ``far`` the
+    farthest of those that show the robot, and ``sweep`` (h, w) bool where they differ (the
+    robot in some renders only, or at different depths: the fingers' sweep)."""
+
+    near: np.ndarray
+    far: np.ndarray
+    sweep: np.ndarray
 _CAM = "_bidemosyn_capture_cam"
 
 
@@ -35,15 +51,20 @@ class RobotMasker:
         model: an MJCF file of the robot, or an uncompiled ``mujoco.MjSpec`` of it.
         arm_joints: arm name -> joint names, in the order of ``robot_state.json``.
         finger_joints: arm name -> its gripper's finger joints. ``robot_state.json`` holds no
-            finger positions, so the fingers are rendered at both ends of their ranges and
-            the mask is the union: whatever the gripper's opening, its fingers are masked.
+            finger positions, so the fingers are rendered over their ranges (``sweep_step``)
+            and the mask is the union: whatever the gripper's opening, its fingers are masked.
         prefixes: body-name prefixes that mark robot bodies.
         cache_size: number of renders kept.
+        sweep_step: the farthest (m) any finger geom moves between two consecutive renders
+            of the fingers' sweep: the fingers are rendered at ``ceil(travel / sweep_step) + 1``
+            evenly spaced positions over their ranges (``travel``: the farthest a finger
+            geom moves from one end to the other, from the model), at least both ends, so
+            that a finger at any opening lies near one of them.
     """
 
     def __init__(self, model: str | Path | Any, arm_joints: Mapping[str, Sequence[str]],
                  finger_joints: Mapping[str, Sequence[str]] | None = None,
-                 prefixes: Sequence[str] = PREFIXES, cache_size: int = 64):
+                 prefixes: Sequence[str] = PREFIXES, cache_size: int = 64, sweep_step: float = 0.02):
         import mujoco
 
         if isinstance(model, mujoco.MjSpec):
@@ -77,6 +98,7 @@ class RobotMasker:
                     raise InputError(f"finger joint '{n}' is not in the robot model", self.model_path)
                 if m.jnt_limited[jid]:
                     self._fingers.append((int(m.jnt_qposadr[jid]), *map(float, m.jnt_range[jid])))
+        self.sweep_positions = self._sweep_positions(sweep_step)
         # the robot: every body under the world's child that carries an arm joint (its base,
         # a shared torso), whatever the model names it, and bodies named with a robot prefix
         roots = set()
@@ -95,6 +117,34 @@ class RobotMasker:
         self._cache_size = cache_size
         self._renderers: dict[tuple[int, int], object] = {}
 
+    def _sweep_positions(self, step: float) -> int:
+        """How many finger positions the sweep is rendered at: the farthest a geom of a
+        finger's body (or of a body under it) moves between the ranges' two ends, over
+        ``step``, plus one; at least 2 (the ends). 1 without fingers."""
+        import mujoco
+
+        if not self._fingers:
+            return 1
+        m, d = self.model, mujoco.MjData(self.model)
+        moved = np.zeros(m.nbody, bool)
+        adrs = {f[0] for f in self._fingers}
+        for j in range(m.njnt):
+            if int(m.jnt_qposadr[j]) in adrs:
+                moved[m.jnt_bodyid[j]] = True
+        for b in range(1, m.nbody):
+            moved[b] |= moved[m.body_parentid[b]]
+        geoms = np.flatnonzero(moved[m.geom_bodyid])
+        if len(geoms) == 0:
+            return 2
+        ends = []
+        for end in (1, 2):
+            for f in self._fingers:
+                d.qpos[f[0]] = f[end]
+            mujoco.mj_kinematics(m, d)
+            ends.append(d.geom_xpos[geoms].copy())
+        travel = float(np.max(np.linalg.norm(ends[1] - ends[0], axis=1)))
+        return max(2, int(np.ceil(travel / step - 1e-9)) + 1)  # 1e-9: rounding of the kinematics
+
     def _renderer(self, w: int, h: int):
         import mujoco
 
@@ -112,7 +162,13 @@ class RobotMasker:
 
     def render(self, camera: Camera, joints: Mapping[str, Sequence[float]], stride: int = 1) -> np.ndarray:
         """Depth (h, w) float32 of the robot's visible surface on the capture's stride grid,
-        NaN where no robot geom is visible. Cached per (camera, joints, stride)."""
+        NaN where no robot geom is visible: the nearest over the fingers' sweep. Cached per
+        (camera, joints, stride)."""
+        return self.render_range(camera, joints, stride).near
+
+    def render_range(self, camera: Camera, joints: Mapping[str, Sequence[float]], stride: int = 1) -> "RobotDepth":
+        """:class:`RobotDepth` of the robot on the capture's stride grid, its fingers over
+        their sweep. Cached per (camera, joints, stride)."""
         import mujoco
 
         key = (np.asarray(camera.K).tobytes(), np.asarray(camera.T_world_camera).tobytes(), stride,
@@ -136,14 +192,20 @@ class RobotMasker:
         m.cam_fovy[cid] = np.degrees(2 * np.arctan((camera.height / 2) / camera.K[1, 1]))
         r = self._renderer(w, h)
         if self._fingers:
-            out = None
-            for end in (1, 2):  # the fingers at the low, then the high end of their ranges
+            near = far = None
+            for t in np.linspace(0.0, 1.0, self.sweep_positions):  # from the low to the high end of the ranges
                 for f in self._fingers:
-                    d.qpos[f[0]] = f[end]
+                    d.qpos[f[0]] = f[1] + t * (f[2] - f[1])
                 part = self._robot_depth(r, cid)
-                out = part if out is None else np.fmin(out, part)
+                near = part if near is None else np.fmin(near, part)
+                far = part if far is None else np.fmax(far, part)
+                seen = np.isfinite(part) if t == 0.0 else seen & np.isfinite(part)
+            with np.errstate(invalid="ignore"):
+                sweep = ~((near == far) & seen) & np.isfinite(near)
+            out = RobotDepth(near, far, sweep)
         else:
-            out = self._robot_depth(r, cid)
+            near = self._robot_depth(r, cid)
+            out = RobotDepth(near, near, np.zeros(near.shape, bool))
         self._cache[key] = out
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
@@ -172,13 +234,16 @@ class RobotMasker:
     def mask(self, camera: Camera, joints: Mapping[str, Sequence[float]], depth_grid: np.ndarray,
              stride: int = 1, tolerance: float = 0.02, dilate: int = 2) -> np.ndarray:
         """(h, w) bool: robot pixels on the stride grid, where the capture's depth
-        ``depth_grid`` (h, w) is not more than ``tolerance`` in front of the robot."""
+        ``depth_grid`` (h, w) is not more than ``tolerance`` (m) in front of the robot and, in
+        the fingers' sweep, not more than ``tolerance`` behind the farthest of its renders; then
+        grown by ``dilate`` grid cells (the render's silhouette against the capture's)."""
         import cv2
 
-        rd = self.render(camera, joints, stride)
-        rd = rd[: depth_grid.shape[0], : depth_grid.shape[1]]
+        h, w = depth_grid.shape[:2]
+        rd = self.render_range(camera, joints, stride)
+        near, far, sweep = rd.near[:h, :w], rd.far[:h, :w], rd.sweep[:h, :w]
         with np.errstate(invalid="ignore"):
-            robot = np.isfinite(rd) & ~(depth_grid < rd - tolerance)
+            robot = np.isfinite(near) & ~(depth_grid < near - tolerance) & ~(sweep & (depth_grid > far + tolerance))
         if dilate:  # 0/1 bytes in and out: viewed as uint8 and back as bool, no conversion passes
             robot = cv2.dilate(robot.view(np.uint8), np.ones((2 * dilate + 1,) * 2, np.uint8)).view(bool)
         return robot
@@ -210,9 +275,9 @@ def robot_masker(workcell: Workcell) -> RobotMasker:
     return _MASKERS[key]
 
 
-RenderEntry = tuple[tuple, tuple, np.ndarray]
+RenderEntry = tuple[tuple, tuple, RobotDepth]
 """(masker key: workcell file, arm joints and finger joints, render key: camera, stride and joint state,
-robot depth (h, w) float32)."""
+the robot's :class:`RobotDepth`)."""
 
 
 def cached_renders() -> list[RenderEntry]:
