@@ -63,3 +63,69 @@ def test_ambiguous_orientation_names_the_object_and_its_evidence():
     assert ambiguous_orientation({"pen": _estimate_of(False, -2.0)}, cfg) is None  # within the noise
     assert ambiguous_orientation({"pen": _estimate_of(True, -4.0)}, cfg) is None  # read from the pen itself
     assert ambiguous_orientation({"pen": _estimate_of(False, 0.0)}, cfg) is None  # no cue at all
+
+
+def _cap_points(yaw: float, seed: int = 0, n: int = 60, noise: float = 0.0025, veil: int = 15) -> np.ndarray:
+    """A lying cap (50 x 22 mm) turned ``yaw`` about z, seen by a noisy stereo camera at
+    1.4 m: ``n`` points of its upper half with ``noise`` (m) and, beside one long side, a
+    row of ``veil`` flying pixels 8-12 mm high (between its top and the table beyond)."""
+    rng = np.random.default_rng(seed)
+    t = rng.uniform(-0.025, 0.025, n)
+    phi = rng.uniform(-np.pi / 2, np.pi / 2, n)
+    r = 0.011
+    p = np.stack([t, r * np.sin(phi), r + r * np.cos(phi)], axis=1) + rng.normal(0.0, noise, (n, 3))
+    v = np.stack([rng.uniform(-0.025, 0.025, veil), np.full(veil, 0.02) + rng.normal(0, 0.002, veil),
+                  rng.uniform(0.008, 0.012, veil)], axis=1)
+    p = np.concatenate([p, v])
+    return p @ rot_z(yaw)[:3, :3].T
+
+
+def test_a_few_noisy_points_and_a_veil_keep_a_lying_caps_axis():
+    """On noisy depth a lying cap's axis is the direction about which its points fit a
+    lying cylinder's cross-section: the principal axis of its points turns toward the
+    veil of flying pixels beside it (tens of degrees), the cross-section's does not."""
+    from bidemosyn.perception.fit import lying_axis
+
+    pca_deg, fit_deg = [], []
+    for seed in range(12):
+        yaw = 0.4 * seed
+        q = _cap_points(yaw, seed) @ rot_z(-yaw)[:3, :3].T  # in the cap's frame: the axis is x
+        xy, h = q[:, :2], q[:, 2]
+        pca = np.linalg.eigh(np.cov((xy - xy.mean(axis=0)).T))[1][:, 1]
+        fit = lying_axis(xy, h, 0.011, 0.0025)
+        pca_deg.append(np.degrees(np.arccos(min(abs(pca[0]), 1.0))))
+        fit_deg.append(np.degrees(np.arccos(min(abs(fit[0]), 1.0))))
+    assert np.mean(pca_deg) > 10.0 and np.mean(fit_deg) < 7.0, (pca_deg, fit_deg)
+    assert max(fit_deg) < 13.0 < max(pca_deg)
+    # estimate_pose takes it on noisy depth (noise above clean_k: 2.5 mm at the cap's 1.06 m)
+    # with the demo's cap size, and the principal axis on clean depth
+    spec, ref_size = ObjectSpec("cap", "cap", "cap", rests="lying"), np.array([0.05, 0.022, 0.022])
+    off = {}
+    for k in (0.0022, 0.0):
+        err = []
+        for seed in range(12):
+            yaw = 0.4 * seed
+            res = estimate_pose(_cap_points(yaw, seed), spec, TABLE, CAMERA, make_T(rot_z(yaw), [0.0, 0.0, 0.011]),
+                                ref_size=ref_size, noise_k=k, clean_k=0.0006)
+            err.append(np.degrees(np.arccos(min(abs(res.T_world_obj[:3, 0] @ rot_z(yaw)[:3, 0]), 1.0))))
+        off[k] = np.mean(err)
+    assert off[0.0022] < 7.0 < 10.0 < off[0.0], off
+
+
+def test_holes_all_round_a_short_cap_cut_neither_end():
+    """A stereo camera's holes over a dark cap border every part of it: its ends are no
+    more occluded than its middle, so neither counts as cut and the sign follows the demo
+    (the end the holes happen to border more would flip it)."""
+    pts = _pen_points(0.0, 0.0002, n=400) * np.array([0.4, 1.0, 1.0])  # 48 mm long, the demo's 60
+    middle = np.abs(pts[:, 0]) < 0.017
+    ends = [np.flatnonzero(pts[:, 0] < -0.019)[:8], np.flatnonzero(pts[:, 0] > 0.019)[:3]]
+    pts = np.concatenate([pts[middle], pts[ends[0]], pts[ends[1]], [[-0.024, 0.0, 0.008], [0.024, 0.0, 0.008]]])
+    occ = np.ones(len(pts), bool)  # every point borders a hole: 9 of them at the -x end, 4 at the +x end
+    for ref_yaw, sign in ((0.0, 1.0), (np.pi, -1.0)):
+        res = estimate_pose(pts, SPEC, TABLE, CAMERA, make_T(rot_z(ref_yaw), [0.0, 0.0, 0.008]),
+                            occluded=occ, ref_size=np.array([0.06, 0.016, 0.016]), sign_sigmas=3.0)
+        assert res.T_world_obj[0, 0] * sign > 0.99, ref_yaw
+    one_end = pts[:, 0] < -0.018  # an occluder at the -x end only: that end is cut, the pen runs on past it
+    res = estimate_pose(pts, SPEC, TABLE, CAMERA, make_T(rot_z(np.pi), [0.0, 0.0, 0.008]),
+                        occluded=one_end, ref_size=np.array([0.06, 0.016, 0.016]), sign_sigmas=3.0)
+    assert abs(res.size[0] - 0.06) < 1e-6

@@ -119,6 +119,53 @@ def tangent_circle(u: np.ndarray, h: np.ndarray, *, iterations: int = 8,
     return u0 + m, r
 
 
+def lying_axis(xy: np.ndarray, h: np.ndarray, radius: float, scale: float, *, initial: np.ndarray | None = None,
+               keep_within: float = 1.0, max_points: int = 256, coarse_deg: float = 2.0, fine_deg: float = 0.25,
+               offset_step: float = 0.001) -> np.ndarray:
+    """The horizontal axis direction (2,) of a cylinder of ``radius`` (m) lying on the plane
+    ``h = 0`` whose surface the points ``xy`` (N, 2), ``h`` (N,) are on: the direction about
+    which the points' cross-section fits the circle tangent to the plane best.
+
+    For each direction (every ``coarse_deg`` over half a turn, then every ``fine_deg``
+    around the best) and each offset of the circle's centre across it (steps of ``scale``
+    within ``1.5 radius`` of the points' median), every point's distance from that circle,
+    over ``3 scale``, squared and capped at 1, is summed; the smallest sum wins. Capped, a
+    point off the surface (a flying pixel between the cylinder's top and the table beyond,
+    a table point raised by noise beside it) costs the same at any direction, so it pulls
+    none, where the points' horizontal principal axis turns toward such a veil or, with
+    few points (a 50 x 22 mm cap at 1.4 m from a stereo camera: 60-80 of them, half its
+    pixels holes), follows their scatter. ``scale``: the points' noise (m), above 0; at
+    most ``max_points`` points are used, evenly spread over them; ``offset_step``: the
+    centre offsets' step (m). ``initial`` (2,), a direction found otherwise (the points'
+    principal axis), is kept unless the best direction's sum is lower by more than
+    ``keep_within`` (one point off the surface: a few noisy points fit many directions
+    almost alike)."""
+    xy, h = np.asarray(xy, float), np.asarray(h, float)
+    if len(xy) > max_points:
+        keep = np.linspace(0, len(xy) - 1, max_points).astype(int)
+        xy, h = xy[keep], h[keep]
+    rel = xy - median(xy, axis=0)
+    offsets = np.arange(-1.5 * radius, 1.5 * radius + offset_step / 2, offset_step)
+    dh2 = (h - radius) ** 2
+
+    def costs(yaws: np.ndarray) -> np.ndarray:
+        across = rel @ np.stack([-np.sin(yaws), np.cos(yaws)])  # (N, Y) offsets across each direction
+        d = np.abs(np.sqrt((across[:, :, None] - offsets) ** 2 + dh2[:, None, None]) - radius)
+        c = np.minimum(d / (3.0 * scale), 1.0)
+        return (c * c).sum(axis=0).min(axis=1)
+
+    coarse = np.deg2rad(np.arange(0.0, 180.0, coarse_deg))
+    best = float(coarse[int(np.argmin(costs(coarse)))])
+    fine = best + np.deg2rad(np.arange(-coarse_deg, coarse_deg + fine_deg / 2, fine_deg))
+    fine_costs = costs(fine)
+    if initial is not None:
+        start = np.array([float(np.arctan2(initial[1], initial[0]))])
+        if float(costs(start)[0]) - float(fine_costs.min()) <= keep_within:
+            return np.asarray(initial, float) / float(np.linalg.norm(initial))
+    yaw = float(fine[int(np.argmin(fine_costs))])
+    return np.array([np.cos(yaw), np.sin(yaw)])
+
+
 def min_area_rect(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Smallest rectangle around 2-D points (N, 2): centre (2,), size (2,) with
     ``size[0] >= size[1]``, and the angle (rad) of the longer side."""

@@ -8,8 +8,9 @@ the top of the object beneath it: :mod:`.support`):
 
 - ``cylinder`` upright: concentric circle fit of the near-side wall (horizontal faces,
   such as a shoulder, join it with their outer edges), height from the plane to the top.
-- ``cylinder`` lying: horizontal PCA gives the axis, a circle tangent to the table gives
-  the cross-section; the axis sign comes from the silhouette's third moment.
+- ``cylinder`` lying: horizontal PCA gives the axis (on noisy depth, the direction about
+  which the points fit the cross-section: :func:`~.fit.lying_axis`), a circle tangent to
+  the table gives the cross-section; the axis sign comes from the silhouette's third moment.
 - ``mug``: an upright cylinder whose x axis points to the handle.
 - ``spout``: an upright cylinder (a pump bottle) whose x axis points to its spout.
 - ``box``: minimum-area rectangle of the footprint.
@@ -31,7 +32,8 @@ import numpy as np
 
 from .categories import category_prior
 from .cloud import Plane
-from .fit import concentric_circles, end_contrast, min_area_rect, profile_skew, tangent_circle, weighted_skew
+from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
+                  weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
 from .spec import ObjectSpec
@@ -343,19 +345,31 @@ def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
 
-def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0):
+def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0, noise=0.0):
+    """A lying round object. Its axis is the points' horizontal principal axis; on noisy
+    depth (``noise``: the depth noise (m) at the object, 0 on clean depth) the direction
+    about which the points fit a lying cylinder's cross-section clearly better
+    (:func:`~.fit.lying_axis`, the radius the demo's or else the tangent circle's about
+    the principal axis)."""
     xy, h = q[:, :2], q[:, 2]
     mu = xy.mean(axis=0)
     evals, evecs = np.linalg.eigh(np.cov((xy - mu).T))
     a = evecs[:, 1]
+    if noise > 0:
+        radius = float(ref_size[1]) / 2 if ref_size is not None else tangent_circle(xy @ np.array([-a[1], a[0]]), h)[1]
+        a = lying_axis(xy, h, radius, noise, initial=a)
     b = np.array([-a[1], a[0]])
     t, u = xy @ a, xy @ b
     t0, t1 = percentile(t, [0.3, 99.7])
     cut0 = cut1 = False
     if ref_size is not None and ref_size[0] > t1 - t0 + 0.003:  # shorter than the demo's: hidden end?
         end0, end1 = t < t0 + 0.006, t > t1 - 0.006
-        cut0 = occ[end0].sum() >= max(5, 0.08 * end0.sum())  # enough of the end borders an occluder
-        cut1 = occ[end1].sum() >= max(5, 0.08 * end1.sum())
+        # enough of the end borders an occluder, beyond the share of the middle's points that
+        # do (a stereo camera's holes all over a dark cap border every part of it alike)
+        middle = ~end0 & ~end1
+        share = float(occ[middle].mean()) if middle.any() else 0.0
+        cut0 = occ[end0].sum() - share * end0.sum() >= max(5, 0.08 * end0.sum())
+        cut1 = occ[end1].sum() - share * end1.sum() >= max(5, 0.08 * end1.sum())
         if cut1 and not cut0:
             t1 = t0 + float(ref_size[0])
         elif cut0 and not cut1:
@@ -615,7 +629,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             decides (:func:`~.perceive.perceive` passes ``PerceptionConfig.sign_sigmas``).
         clean_k: the depth noise ``k`` (m^-1) up to which the depth counts as clean (a
             depth image's quantization, no sensor's veil of flying pixels): a mug's handle
-            is then read without the veil's rules (:func:`~.perceive.perceive` passes
+            is then read without the veil's rules, and a lying round object's axis is its
+            points' principal axis (:func:`~.perceive.perceive` passes
             ``PerceptionConfig.denoise_k``; 0: any measured noise is a sensor's).
     """
     pts = np.asarray(points, float)
@@ -642,7 +657,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
-        p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas)
+        p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,
+                                                         noise=sigma if float(noise_k) > float(clean_k) else 0.0)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t, sigma)
         confident = False
