@@ -85,3 +85,21 @@ def test_empty_band_radius_is_nan():
     band = np.where(np.arange(200) < 100, 0, 2)
     c, radii, _ = concentric_circles(xy, band)
     assert np.allclose(c, [0.1, 0.0], atol=1e-9) and np.isnan(radii[1]) and np.allclose(radii[[0, 2]], 0.03)
+
+
+def test_lying_axis_finds_the_cylinder_and_keeps_a_direction_as_good():
+    from bidemosyn.perception.fit import lying_axis
+
+    rng = np.random.default_rng(2)
+    t, phi, r = rng.uniform(-0.025, 0.025, 200), rng.uniform(-1.3, 1.3, 200), 0.011
+    yaw = 0.6
+    local = np.stack([t, r * np.sin(phi)], axis=1)
+    c, s = np.cos(yaw), np.sin(yaw)
+    xy = local @ np.array([[c, s], [-s, c]]) + [0.1, -0.2]
+    h = r + r * np.cos(phi) + rng.normal(0, 0.0003, 200)
+    a = lying_axis(xy, h, r, 0.001)
+    assert abs(abs(a @ [c, s]) - 1.0) < 1e-4  # within 1 degree
+    off = np.array([np.cos(yaw + 0.35), np.sin(yaw + 0.35)])
+    assert abs(abs(lying_axis(xy, h, r, 0.001, initial=off) @ [c, s]) - 1.0) < 1e-4  # 20 degrees off: replaced
+    near = np.array([np.cos(yaw + 0.002), np.sin(yaw + 0.002)])
+    assert np.allclose(lying_axis(xy, h, r, 0.001, initial=2 * near), near)  # as good: kept (unit length)
