@@ -127,16 +127,15 @@ def lying_axis(xy: np.ndarray, h: np.ndarray, radius: float, scale: float, *, in
     which the points' cross-section fits the circle tangent to the plane best.
 
     For each direction (every ``coarse_deg`` over half a turn, then every ``fine_deg``
-    around the best) and each offset of the circle's centre across it (steps of ``scale``
-    within ``1.5 radius`` of the points' median), every point's distance from that circle,
+    around the best) and each offset of the circle's centre across it (steps of
+    ``offset_step``, m, within ``1.5 radius`` of the points' median), every point's distance from that circle,
     over ``3 scale``, squared and capped at 1, is summed; the smallest sum wins. Capped, a
     point off the surface (a flying pixel between the cylinder's top and the table beyond,
     a table point raised by noise beside it) costs the same at any direction, so it pulls
     none, where the points' horizontal principal axis turns toward such a veil or, with
-    few points (a 50 x 22 mm cap at 1.4 m from a stereo camera: 60-80 of them, half its
+    few points (a 50 x 22 mm cap at 1.4 m from a stereo camera: 26-200 of them, most of its
     pixels holes), follows their scatter. ``scale``: the points' noise (m), above 0; at
-    most ``max_points`` points are used, evenly spread over them; ``offset_step``: the
-    centre offsets' step (m). ``initial`` (2,), a direction found otherwise (the points'
+    most ``max_points`` points are used, evenly spread over them. ``initial`` (2,), a direction found otherwise (the points'
     principal axis), is kept unless the best direction's sum is lower by more than
     ``keep_within`` (one point off the surface: a few noisy points fit many directions
     almost alike)."""

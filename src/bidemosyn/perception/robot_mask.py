@@ -29,6 +29,7 @@ from ..robot.loading import load_spec
 from ..workcell import Workcell, load_workcell
 
 PREFIXES = ("left_", "right_")
+_CAM = "_bidemosyn_capture_cam"
 
 
 class RobotDepth(NamedTuple):
@@ -41,7 +42,6 @@ class RobotDepth(NamedTuple):
     near: np.ndarray
     far: np.ndarray
     sweep: np.ndarray
-_CAM = "_bidemosyn_capture_cam"
 
 
 class RobotMasker:
