@@ -225,4 +225,3 @@ def end_contrast(t: np.ndarray, h: np.ndarray, *, fraction: float = 0.2, bin_siz
     if not (np.isfinite(lo) and np.isfinite(hi)) or max(lo, hi) <= 0:
         return 0.0
     return float((lo - hi) / max(lo, hi))
-
