@@ -116,6 +116,7 @@ class RobotMasker:
         self._cache: OrderedDict = OrderedDict()
         self._cache_size = cache_size
         self._renderers: dict[tuple[int, int], object] = {}
+        self._last_mask: tuple | None = None  # (render, depth grid, options, mask) of the last mask call
 
     def _sweep_positions(self, step: float) -> int:
         """How many finger positions the sweep is rendered at: the farthest a geom of a
@@ -236,16 +237,23 @@ class RobotMasker:
         """(h, w) bool: robot pixels on the stride grid, where the capture's depth
         ``depth_grid`` (h, w) is not more than ``tolerance`` (m) in front of the robot and, in
         the fingers' sweep, not more than ``tolerance`` behind the farthest of its renders; then
-        grown by ``dilate`` grid cells (the render's silhouette against the capture's)."""
+        grown by ``dilate`` grid cells (the render's silhouette against the capture's).
+        Read-only: the segmenter and the obstacle finder ask for the same mask of one
+        capture, and the second gets the first's."""
         import cv2
 
         h, w = depth_grid.shape[:2]
         rd = self.render_range(camera, joints, stride)
+        last = self._last_mask
+        if last is not None and last[0] is rd and last[1] is depth_grid and last[2] == (stride, tolerance, dilate):
+            return last[3]
         near, far, sweep = rd.near[:h, :w], rd.far[:h, :w], rd.sweep[:h, :w]
         with np.errstate(invalid="ignore"):
             robot = np.isfinite(near) & ~(depth_grid < near - tolerance) & ~(sweep & (depth_grid > far + tolerance))
         if dilate:  # 0/1 bytes in and out: viewed as uint8 and back as bool, no conversion passes
             robot = cv2.dilate(robot.view(np.uint8), np.ones((2 * dilate + 1,) * 2, np.uint8)).view(bool)
+        robot.flags.writeable = False
+        self._last_mask = (rd, depth_grid, (stride, tolerance, dilate), robot)  # holds both: no id is reused
         return robot
 
     def close(self) -> None:
