@@ -253,7 +253,10 @@ class CollisionWorld:
         return self._over_tilt() + self._below_height()
 
     def _limits_allowed(self) -> bool:
-        return (not self._tilt_checks or not self._over_tilt()) and (not self._height_checks or not self._below_height())
+        for _, quat, cos_lim in self._tilt_checks:  # :meth:`_over_tilt` without its list: per check
+            if up_cos(quat) < cos_lim:
+                return False
+        return not self._height_checks or not self._below_height()
 
     def _limited_tilts(self) -> list[tuple[Arm, np.ndarray, float]]:
         """(arm, view of its carried object's qpos quaternion, cosine of the tilt limit) per
