@@ -125,3 +125,26 @@ def write_twin_pouring(root, count: int, seed: int, keep=None):
             scene = build_scene(task, spec.instances, spec.placement)
             write_capture_dir(scene, root / "captures" / f"pouring_id_{spec.index:04d}", spec.meta(task, "primary", seed))
     return root / "demo", root / "captures"
+
+
+def twin_scene_capture(task_name: str, platform: str, index: int, out, seed: int = 0, count: int = 10):
+    """Scene ``index`` of the twin's ``count`` sampled id scenes (``seed``) of ``task_name``
+    on the built-in ``platform``, written as a capture dir at ``out``; returns its scene
+    spec. Skips the test when the platform's extra is not installed."""
+    import pytest
+
+    from bidemosyn.errors import MissingExtraError
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    task = get_task(task_name)
+    try:
+        wc = load_workcell(platform)
+    except MissingExtraError as exc:
+        pytest.skip(str(exc))
+    spec = sample_scenes(task, wc, "id", count=count, seed=seed)[index]
+    write_capture_dir(build_scene(task, spec.instances, spec.placement, platform=platform), out, {})
+    return spec

@@ -10,7 +10,6 @@ import json
 import numpy as np
 import pytest
 
-from bidemosyn.errors import MissingExtraError
 from bidemosyn.perception.robot_mask import RobotDepth, robot_masker
 
 
@@ -43,22 +42,13 @@ def baxter_capped_bottle_under_the_gripper(tmp_path_factory):
     """The capture of Baxter's unscrew scene whose octagonal bottle, in the row nearest the
     torso, stands under the waiting right gripper: the cap shows beside its closed fingers,
     where the open ones would be."""
-    from bidemosyn.twin.groundtruth import write_capture_dir
-    from bidemosyn.twin.sampler import sample_scenes
-    from bidemosyn.twin.scene import build_scene
-    from bidemosyn.twin.tasks import get_task
     from bidemosyn.workcell import load_workcell
+    from tests.factories import twin_scene_capture
 
-    task = get_task("unscrew")
-    try:
-        wc = load_workcell("baxter")
-    except MissingExtraError as exc:
-        pytest.skip(str(exc))
-    spec = sample_scenes(task, wc, "id", count=10, seed=0)[8]
-    assert spec.instances["bottle"] == "cbottle_octo"
     out = tmp_path_factory.mktemp("baxter") / "cap"
-    write_capture_dir(build_scene(task, spec.instances, spec.placement, platform="baxter"), out, {})
-    return wc, out
+    spec = twin_scene_capture("unscrew", "baxter", 8, out)
+    assert spec.instances["bottle"] == "cbottle_octo"
+    return load_workcell("baxter"), out
 
 
 def test_a_cap_beside_the_waiting_fingers_keeps_the_bottle_its_height(baxter_capped_bottle_under_the_gripper):

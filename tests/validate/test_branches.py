@@ -183,26 +183,17 @@ def test_an_approach_blocked_at_its_end_switches_branch_at_its_start(tmp_path, m
     keypose (reached from the start joints) comes down straight and is accepted; without
     that switch the capture is rejected at the pinch."""
     from bidemosyn.dataset import Rejection
-    from bidemosyn.errors import MissingExtraError
     from bidemosyn.synthesize import SynthesisConfig
     from bidemosyn.synthesize.run import build_synthesizer
     from bidemosyn.twin.demo_writer import write_demo
-    from bidemosyn.twin.groundtruth import write_capture_dir
-    from bidemosyn.twin.sampler import sample_scenes
-    from bidemosyn.twin.scene import build_scene
     from bidemosyn.twin.tasks import get_task
     from bidemosyn.validate.trajectory import TrajectoryChecker
-    from bidemosyn.workcell import load_workcell
+    from tests.factories import twin_scene_capture
 
-    task = get_task("pouring")
-    try:
-        wc = load_workcell("baxter")
-    except MissingExtraError as exc:
-        pytest.skip(str(exc))
-    spec = sample_scenes(task, wc, "id", count=10, seed=0)[3]
+    spec = twin_scene_capture("pouring", "baxter", 3, tmp_path / "cap")
     assert spec.placement["mug"].x < 0.1  # the cells nearest the torso
+    task = get_task("pouring")
     write_demo(task, tmp_path / "demo", platform="baxter")
-    write_capture_dir(build_scene(task, spec.instances, spec.placement, platform="baxter"), tmp_path / "cap", {})
     syn = build_synthesizer([tmp_path / "demo"], SynthesisConfig())
     res = syn.run(tmp_path / "cap")
     assert not isinstance(res, Rejection), (res.stage, res.reason, res.detail)
