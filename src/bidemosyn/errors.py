@@ -36,6 +36,13 @@ class InputError(BiDemoSynError):
         super().__init__(f"{prefix}: {message}" if prefix else message)
 
 
+class AmbiguousObjectError(InputError):
+    """A capture shows two candidates for one object that perception cannot tell apart (a
+    same-colour distractor about as like the demo's object as the object's own, partly
+    hidden, view): choosing either could put the object elsewhere. Synthesis records it as
+    ``perceive / ambiguous-object``."""
+
+
 class ConfigError(BiDemoSynError, ValueError):
     """A setting or argument has an invalid value (a config dataclass's field, a function's
     or the command line's argument). The message names the setting and says what was

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..errors import InputError
+from ..errors import AmbiguousObjectError, InputError
 from .common import emit_json, handle_errors, new_file
 
 
@@ -53,7 +53,10 @@ def run_perceive(capture_dir: Path, demo_dir: Path, segmenter: str | None = None
     check_robot_joints(observation, wc)
     options = {"weights": weights} if weights is not None else {}
     demo_est = perceive(observation, specs, name, workcell=wc, **options)
-    est = perceive(capture, specs, name, reference=demo_est, workcell=wc, **options)
+    try:
+        est = perceive(capture, specs, name, reference=demo_est, workcell=wc, **options)
+    except AmbiguousObjectError as exc:
+        raise InputError(f"stage perceive, reason ambiguous-object: {exc}") from exc
     if (why := ambiguous_orientation(est)) is not None:
         raise InputError(f"stage perceive, reason ambiguous-orientation: {why}", Path(capture_dir))
     doc = {"objects": {n: {"pose": T_to_pose7(e.T_world_obj).tolist(), "size": e.size.tolist(),

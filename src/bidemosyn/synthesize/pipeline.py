@@ -26,7 +26,7 @@ from ..align import AlignParams, ObjectPose, T_demo_capture, align_keyposes, ide
 from ..capture import check_robot_joints, load_capture
 from ..dataset import Episode, Rejection, fps_sample
 from ..demo import ARMS, ArmState, Keypose
-from ..errors import BiDemoSynError, ConfigError, InputError
+from ..errors import AmbiguousObjectError, BiDemoSynError, ConfigError, InputError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
 from ..perception.perceive import perceive_scene
 from ..perception.collision_shape import collision_boxes
@@ -147,6 +147,8 @@ class Synthesizer:
         try:
             seen = perceive_scene(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell,
                                   seed=self.config.seed)
+        except AmbiguousObjectError as exc:
+            return clock.reject("perceive", "ambiguous-object", str(exc), meta=meta)
         except BiDemoSynError as exc:
             return clock.reject("perceive", "object-not-found", str(exc), meta=meta)
         est = seen.objects

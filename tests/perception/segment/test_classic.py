@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from bidemosyn.errors import InputError, UnknownNameError
+from bidemosyn.errors import ConfigError, InputError, UnknownNameError
 from bidemosyn.perception import ObjectSpec, make_segmenter, perceive, scene_cloud, segmenter_names
 from bidemosyn.perception.segment.classic import ClassicConfig, ClassicSegmenter
 from bidemosyn.perception.synthetic import SceneObject
@@ -136,3 +136,30 @@ def test_one_colour_cluster_of_two_bodies_joined_low_splits_above_the_foot():
     cup = np.concatenate([_wall((0.0, 0.0), 0.045, 0.09), handle])
     one = _describe(np.arange(len(cup)), cup, cup[:, 2], np.zeros((len(cup), 3), np.float32))
     assert _split_above_foot(one, cup, np.zeros((len(cup), 3), np.float32), cup[:, 2], 20, 0.004) == [one]
+
+
+def test_two_candidates_alike_for_one_object_are_an_ambiguous_capture():
+    """A cluster no other object takes, elsewhere on the table, that matches an object within
+    ``ambiguity_margin`` of its chosen one (a same-colour can beside a partly hidden bottle)
+    makes the capture ambiguous; a clearly worse one, or one at the same place, does not."""
+    from bidemosyn.errors import AmbiguousObjectError
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.segment.classic import Cluster
+
+    seg = ClassicSegmenter()
+    cap = SimpleNamespace(path=None)
+    spec = ObjectSpec("bottle", "bottle", "bottle", size=(0.066, 0.066, 0.16))
+    lab = np.zeros(3, np.float32)
+
+    def cluster(x, size):
+        return Cluster(np.arange(3), np.array([x, 0.0]), np.array(size, float), lab)
+
+    bottle = cluster(0.0, (0.07, 0.07, 0.15))
+    alike = cluster(0.3, (0.063, 0.063, 0.172))  # another reading of the same sizes, 30 cm away
+    seg._check_unambiguous([spec], [bottle, cluster(0.3, (0.066, 0.066, 0.09))], {0: 0}, cap)  # a can: clearly worse
+    seg._check_unambiguous([spec], [bottle, cluster(0.01, (0.066, 0.066, 0.16))], {0: 0}, cap)  # the same place
+    with pytest.raises(AmbiguousObjectError, match="two candidates"):
+        seg._check_unambiguous([spec], [bottle, alike], {0: 0}, cap)
+    with pytest.raises(ConfigError, match="ambiguity_margin"):
+        ClassicConfig(ambiguity_margin=-1)

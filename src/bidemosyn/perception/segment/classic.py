@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...capture import Capture
-from ...errors import ConfigError, InputError
+from ...errors import AmbiguousObjectError, ConfigError, InputError
 from ..categories import category_prior, prompt_color, size_cost
 from ..cloud import SceneCloud
 from ..order_stats import median, percentile
@@ -67,6 +67,13 @@ class ClassicConfig:
             two objects in one cluster (one standing on the other) against a sliver of one of
             them, split off by the other's shadow, that passes for it.
         seed: seed of the 2-means splits.
+        ambiguity_margin: an object whose best unchosen cluster (one no other object takes)
+            costs less than this more than its chosen one, and lies apart from it, has two
+            candidates that perception cannot tell apart: the capture is rejected
+            (:class:`~bidemosyn.errors.AmbiguousObjectError`). Same units as ``split_gain``;
+            0.03 is the reference cost of a 2 % error in each of the three sizes (0.5 x 3 x
+            0.02), about what depth noise and a partial view leave in a cluster's extents:
+            a difference below it is no evidence.
     """
 
     min_height: float = 0.005
@@ -82,13 +89,15 @@ class ClassicConfig:
     split_min_color: float = 15.0
     split_gain: float = 0.05
     seed: int = 0
+    ambiguity_margin: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("min_height", "cell", "max_cost", "min_area"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"ClassicConfig.{name} must be > 0, got {getattr(self, name)}", name)
-        if self.split_gain < 0:
-            raise ConfigError(f"ClassicConfig.split_gain must be >= 0, got {self.split_gain}", "split_gain")
+        for name in ("split_gain", "ambiguity_margin"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"ClassicConfig.{name} must be >= 0, got {getattr(self, name)}", name)
         if self.min_points < 3:
             raise ConfigError(f"ClassicConfig.min_points must be >= 3, got {self.min_points}", "min_points")
 
@@ -127,6 +136,17 @@ class Cluster(NamedTuple):
     xy: np.ndarray
     size: np.ndarray
     lab: np.ndarray
+
+
+def _largest_region(index: np.ndarray, pts: np.ndarray, cell: float) -> np.ndarray:
+    """The grid points ``index`` of the largest region they form top-down (cells of
+    ``cell`` m, joined as the clustering joins them)."""
+    if len(index) == 0:
+        return index
+    label, n = top_down_components(pts[index, :2], cell)
+    if n <= 2:  # one region (labels run 1 .. n - 1)
+        return index
+    return index[label == int(np.argmax(np.bincount(label)[1:])) + 1]
 
 
 FOOT_SHARE = 0.25  # share of a cluster's height below which its points may be a bridge between two bodies
@@ -298,6 +318,8 @@ class ClassicSegmenter:
             d = np.stack([_color_distances(pl, o.lab) for o in out], axis=1)
             labels = np.argmin(d, axis=1)
             parts = [c.index[labels == k] for k in (0, 1)]
+            if cell > 0:  # a part is one body: its points of that colour elsewhere (shading, a label) are not
+                parts = [_largest_region(p, pts, cell) for p in parts]
             if min(len(p) for p in parts) < min_count:
                 return [c]
             out = [_describe(p, pts, height, lab) for p in parts]
@@ -305,14 +327,16 @@ class ClassicSegmenter:
 
     def _split_merged(self, specs, clusters, score, pairs, pts, lab, height, scene, z):
         """Every object has a cluster, but one of them may hold two objects (a mug standing on
-        a book, whose visible rest then passes for the book): a matched cluster is split when
-        that lowers the total cost by more than ``config.split_gain``. Every cost is at least
-        0, so a total already below ``split_gain`` cannot drop by more: no split is tried."""
+        a book, whose visible rest then passes for the book), or an object may have taken
+        another's cluster while its own, joined to a distractor, went unmatched: a cluster is
+        split when that lowers the total cost by more than ``config.split_gain``. Every cost
+        is at least 0, so a total already below ``split_gain`` cannot drop by more: no split
+        is tried."""
         for _ in range(len(specs)):
             if score < self.config.split_gain:
                 break
             best = None
-            for j in sorted(set(pairs.values())):
+            for j in range(len(clusters)):
                 zj = z[clusters[j].index]
                 parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, zj), self.cell_size(scene, zj))
                 if len(parts) < 2:
@@ -356,7 +380,29 @@ class ClassicSegmenter:
             names = ", ".join(f"'{s.name}' ({s.category})" for s in missing)
             raise InputError(f"classic segmenter: no point cluster matches object {names}; clusters found: {desc}",
                              capture.path)
+        self._check_unambiguous(specs, clusters, pairs, capture)
         return self._masks(capture, scene, clusters, pairs, specs)
+
+    def _check_unambiguous(self, specs, clusters, pairs, capture) -> None:
+        """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when an object's best
+        unchosen cluster, apart from its chosen one (their footprints' centres farther apart
+        than the chosen one's half length), costs less than ``config.ambiguity_margin`` more."""
+        match, zone, size = self._costs(specs, clusters)
+        cost = np.where(size <= self.config.max_cost, match + zone + self._reference_costs(specs, clusters), np.inf)
+        taken = set(pairs.values())
+        for i, j in pairs.items():
+            c = clusters[j]
+            for k, other in enumerate(clusters):
+                if k in taken or not cost[i, k] < cost[i, j] + self.config.ambiguity_margin:
+                    continue
+                if np.linalg.norm(other.xy - c.xy) <= max(float(c.size[0]), float(other.size[0])) / 2:
+                    continue  # the same place: either gives the object there
+                raise AmbiguousObjectError(
+                    f"object '{specs[i].name}': two candidates match it alike (costs {cost[i, j]:.3f} and "
+                    f"{cost[i, k]:.3f}, within {self.config.ambiguity_margin:g}): "
+                    f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at "
+                    f"({c.xy[0]:.2f}, {c.xy[1]:.2f}) and {other.size[0] * 100:.0f}x{other.size[1] * 100:.0f}x"
+                    f"{other.size[2] * 100:.0f} cm at ({other.xy[0]:.2f}, {other.xy[1]:.2f})", capture.path)
 
     def _masks(self, capture, scene, clusters, pairs, specs) -> dict[str, np.ndarray]:
         import cv2
