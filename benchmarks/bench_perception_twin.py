@@ -5,7 +5,9 @@ and captures of id and ood instances. The metric applies the estimated and the t
 ``T_demo_capture`` (from gt.json, which only this evaluation reads) to the demo's grasp TCP
 pose of each object (the acting arm's TCP at its first gripper close) and compares.
 Conditions: clean, stereo-like depth noise (sigma = k z^2), 20% of each object occluded.
-``--sensor d435|stereo`` records the demo's observation and the captures through that twin
+A capture that synthesis rejects as ``ambiguous-orientation`` (or whose perception raises,
+e.g. ``ambiguous-object``) counts in ``fail``, not in the errors: the figures are those of
+the estimates synthesis accepts. ``--sensor d435|stereo`` records the demo's observation and the captures through that twin
 sensor model (docs/sensors.md); "clean" is then the sensor's own capture. ``--distractors N``
 puts N objects of other categories in every capture (the demo has none).
 
@@ -33,6 +35,7 @@ from bidemosyn.demo import load_demo  # noqa: E402
 from bidemosyn.geometry import T_inv, pose7_to_T  # noqa: E402
 from perception_metrics import CONDITIONS, grasp_error, noisy, occluded, print_condition_row, print_condition_row_header  # noqa: E402
 from bidemosyn.perception import align, perceive  # noqa: E402
+from bidemosyn.perception.orientation import ambiguous_orientation  # noqa: E402
 from bidemosyn.perception.specs import specs_from_demo  # noqa: E402
 from bidemosyn.workcell import load_workcell  # noqa: E402
 
@@ -112,6 +115,9 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                                                                  workcell=wc, seed=seed)
                 except Exception as exc:  # a failure is a result
                     fails[cond].append(f"{cdir.name}: {exc}")
+                    continue
+                if (why := ambiguous_orientation(est)) is not None:  # rejected by synthesis too: not accepted
+                    fails[cond].append(f"{cdir.name}: ambiguous-orientation: {why}")
                     continue
                 for s in specs:
                     T_true = gt[s.name] @ T_inv(gt_demo[s.name])
