@@ -55,6 +55,7 @@ OUTLINE_OUT_SHARE = 0.05  # share of a prism's points beyond SQUARE_TOL outside 
 STRAY_SHARE = 0.1  # share of a box's points above its top face that are not the box's own
 BOOTSTRAP_RESAMPLES = 16  # resamples of an object's points that measure its sign cue's standard error
 HANDLE_REACH = 0.006  # m: a handle's points lie farther than this outside the cup's circle (clean depth)
+HANDLE_MAX_REACH = 0.08  # m: a handle's points lie within this of the cup's wall
 HANDLE_SPAN_DEG = 60.0  # a handle's bar, seen from the cup's axis, lies within this angle of its densest direction
 NOISE_SIGMAS = 3.0  # a noise-widened distance grows by this many sigmas of the depth noise
 PRISM_SIDES = (6, 8)  # regular prisms whose wall a circle fits within ROUND_TOL (an octagon's corners stick out by 8 %)
@@ -264,9 +265,23 @@ def top_band_depth(sigma: float) -> float:
     return max(TOP_BAND, NOISE_SIGMAS * float(sigma))
 
 
+class UprightFit(NamedTuple):
+    """An upright round or prism object (:func:`_upright_cylinder`), table frame: axis ``c``
+    (2,, m; a prism's outline centre), radius ``r`` (m; a prism's half width across its
+    narrow side), ``bottom`` and ``top`` heights (m), ``footprint`` (2,, m, long side first)
+    and ``yaw`` (rad): the direction of the footprint's long side where its outline is a
+    rectangle, NaN where it is round (a circle, a regular prism's inradius)."""
+
+    c: np.ndarray
+    r: float
+    bottom: float
+    top: float
+    footprint: np.ndarray
+    yaw: float = float("nan")
+
+
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
-    """Axis ``c`` (2,), radius, bottom, top and footprint (2,) of an upright round or prism
-    object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
+    """:class:`UprightFit` of an upright round or prism object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
     centre of the rim (the top band, whole from above) and the radius at least the rim's
     outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
     through the opening, pulls the wall's circle in and toward the camera. Horizontal faces
@@ -282,11 +297,12 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     top_band = h >= top - top_band_depth(face_sigma)
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     body = np.ones(len(h), bool)
+    rim_c, rim = None, 0.0
     if hollow and top_band.sum() >= MIN_POINTS:
         # the rim, whole from above, gives the axis guess and the body's reach: a handle on
         # the camera's side is no wall (it would take a third of the wall's points)
         c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
-        rim = float(percentile(np.linalg.norm(xy[top_band][w > 0] - c, axis=1), RIM_OUTER_PCT))
+        rim_c, rim = c, float(percentile(np.linalg.norm(xy[top_band][w > 0] - c, axis=1), RIM_OUTER_PCT))
         body = np.linalg.norm(xy - c, axis=1) <= rim + HANDLE_GAP
     face = horizontal_faces(h, top - bottom, face_sigma) & ~top_band
     radii = np.array([np.nan])
@@ -316,7 +332,10 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
         # the object's points do not stick out of (a cup's: not tested, its handle does)
         # and that the wall fits better than the circle wins
         tb = xy[top_band]
-        tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
+        if rim_c is not None:  # a cup's rim: around the rim's own centre, out to its outer edge (a prism's corners)
+            tb = tb[np.linalg.norm(tb - rim_c, axis=1) <= rim + HANDLE_GAP]
+        else:
+            tb = tb[np.linalg.norm(tb - c, axis=1) < r + 0.004]
         if len(edge_band):
             reach = [float(median(np.linalg.norm(edge_xy[edge_band == k] - c, axis=1))) for k in range(edge_band.max() + 1)]
             tb = edge_xy[edge_band == int(np.argmax(reach))]
@@ -338,7 +357,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
                 if float(np.mean(out > SQUARE_TOL)) > OUTLINE_OUT_SHARE:
                     continue  # a partial outline (a top partly hidden or cut): the body sticks out of it
             if float(median(rect_res)) < float(median(res)):
-                return rc, float(rsize[1]) / 2, bottom, top, rsize
+                return UprightFit(rc, float(rsize[1]) / 2, bottom, top, rsize, float(theta))
     if not hollow and (a := _prism_inradius(fit_xy, c, r, radii, band)) is not None:
         # a regular prism (an octagonal bottle): its width across the faces is the round
         # shape's; the collision cylinder's ROUND_MARGIN covers its corners but for what sticks
@@ -350,12 +369,12 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
         ring = np.linalg.norm(xy[top_band][w > 0] - c, axis=1)  # not a handle level with the rim
         r = max(r, float(percentile(ring, RIM_OUTER_PCT)))
         footprint = np.array([2 * r, 2 * r])
-    return c, r, bottom, top, footprint
+    return UprightFit(c, r, bottom, top, footprint)
 
 
 def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
     """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+    c, r, bottom, top, footprint, _ = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -463,21 +482,24 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
     """
-    c, r, bottom, top, footprint = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
+    fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
+    c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
-    if footprint[0] != footprint[1] or abs(footprint[0] - 2 * r) > 1e-9:  # a prism
-        cb, lw, x = _footprint(xy)
-        offset = float((cb - c) @ x)
-        if lw[0] > 1.12 * lw[1] and abs(offset) > 0.004:
-            return cb, bottom, top, _frame(np.sign(offset) * x), np.array([lw[0], lw[1], top - bottom]), True
+    ray = np.array([c[0] - cam_t[0], c[1] - cam_t[1], (bottom + top) / 2 - cam_t[2]])
+    sigma_h = face_sigma * float(np.linalg.norm(ray[:2]) / max(np.linalg.norm(ray), 1e-9))  # noise is along the ray
+    reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
+    if np.isfinite(fit.yaw):  # a prism cup: its rim's rectangle, the handle sticking out of one of its sides
+        found = _prism_handle(q, fit, reach, veil)
+        if found is not None:
+            x_t, length, width = found
+            centre = c + x_t * (length - float(footprint[0] if abs(x_t @ _unit(fit.yaw)) > 0.5 else footprint[1])) / 2
+            return centre, bottom, top, _frame(x_t), np.array([length, width, top - bottom]), True
+        r = float(footprint[0]) / 2
     else:
         rel = xy - c
         dist = np.linalg.norm(rel, axis=1)
-        ray = np.array([c[0] - cam_t[0], c[1] - cam_t[1], (bottom + top) / 2 - cam_t[2]])
-        sigma_h = face_sigma * float(np.linalg.norm(ray[:2]) / max(np.linalg.norm(ray), 1e-9))  # noise is along the ray
-        reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
-        handle = (dist > r + reach) & (dist < r + 0.08) & (h > bottom + 0.004)
+        handle = (dist > r + reach) & (dist < r + HANDLE_MAX_REACH) & (h > bottom + 0.004)
         handle &= _near_densest_direction(rel, handle)
         if veil and handle.any():  # under noise: the handle is a patch, its veil points lie alone
             handle[np.flatnonzero(handle)] = ~isolated_points(q[handle], reach)
@@ -496,6 +518,37 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     if ref_size is not None:
         size[0] = max(float(ref_size[0]), 2 * r)
     return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
+
+
+def _unit(angle: float) -> np.ndarray:
+    """(2,) the unit vector at ``angle`` (rad) in the table plane."""
+    return np.array([np.cos(angle), np.sin(angle)])
+
+
+def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> tuple[np.ndarray, float, float] | None:
+    """A prism cup's handle: the points (N, 3, table frame) of its body above its foot
+    (``FOOT_BODY``: near the table, depth noise and the table's flying pixels behind the cup
+    pass for its points) that stick out of one side of the rim's rectangle ``fit`` by more
+    than ``reach`` (m), within that side's span, and (``veil``) not alone. The side holding
+    most of them, if at least ``MIN_POINTS``, is the handle's. Returns its direction (2,),
+    the footprint's length along it (the cup's width across that side plus the handle's
+    95th-percentile reach, m) and its width across (the cup's), or None (no handle seen)."""
+    xy, h = q[:, :2], q[:, 2]
+    upper = h >= fit.bottom + FOOT_BODY * (fit.top - fit.bottom)
+    rel = xy - fit.c
+    best = None
+    for k in range(4):
+        d = _unit(fit.yaw + k * np.pi / 2)
+        half_along, half_across = (fit.footprint[0] / 2, fit.footprint[1] / 2) if k % 2 == 0 else \
+            (fit.footprint[1] / 2, fit.footprint[0] / 2)
+        out = rel @ d - half_along
+        across = np.abs(rel @ np.array([-d[1], d[0]]))
+        sel = upper & (out > reach) & (out < HANDLE_MAX_REACH) & (across <= half_across)
+        if veil and sel.any():  # under noise: the handle is a patch, its veil points lie alone
+            sel[np.flatnonzero(sel)] = ~isolated_points(q[sel], reach)
+        if sel.sum() >= MIN_POINTS and (best is None or sel.sum() > best[0]):
+            best = (int(sel.sum()), d, 2 * half_along + float(percentile(out[sel], 95)), 2 * half_across)
+    return None if best is None else best[1:]
 
 
 def _near_densest_direction(rel: np.ndarray, sel: np.ndarray) -> np.ndarray:
@@ -526,7 +579,7 @@ def _spout(q, cam_t, R_ref_t, occ, ref_size, sigma=0.0):
     counts, _ = np.histogram(h, edges) if len(edges) > 1 else (np.zeros(1), edges)
     face = edges[int(np.argmax(counts)) + 1] if counts.any() else top
     body = h <= face + 0.001
-    c, r, _, _, _ = _upright_cylinder(q[body], cam_t, occ[body], None)
+    c, r, _, _, _, _ = _upright_cylinder(q[body], cam_t, occ[body], None)
     rel = q[:, :2] - c
     dist = np.linalg.norm(rel, axis=1)
     out = (dist > SPOUT_REACH * r + 0.006) & (h > face + 0.004)  # above the body: never its corners
