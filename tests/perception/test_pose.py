@@ -397,3 +397,33 @@ def test_square_bottle_footprint_leaves_out_the_table_behind_its_foot(tmp_path):
     res = estimate_pose(np.concatenate([b.kept, stray]), b.spec, b.plane, b.cam)
     assert np.linalg.norm(res.T_world_obj[:2, 3] - b.T_true[:2, 3]) < 0.003
     assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.004)
+
+
+@pytest.mark.parametrize("xy,yaw", [((0.17, 0.055), 0.0), ((0.2, -0.02), 0.5)])
+def test_square_mug_under_d435_noise_keeps_its_box(tmp_path, xy, yaw):
+    """A square mug (84 mm cup, handle to 114 mm) in a d435 capture: the rim's rectangle is
+    taken around the rim's own circle (the near wall's circle, fitted to a flat face, sits
+    7-9 mm toward the camera and cut the far side of the rim off: an 87 x 58 mm outline), and
+    the handle is what sticks out of one of its sides above the foot (near the table, the
+    table's flying pixels behind the cup reach 70-96 mm out). The box is the mug's within a
+    few mm, x toward the handle."""
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception import perceive
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.scene import ObjectPlacement, build_scene
+    from bidemosyn.twin.sensors import make_sensor
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    from bidemosyn.geometry import pose7_to_T
+
+    scene = build_scene(get_task("pouring"), {"bottle": "bottle_round", "mug": "mug_square"},
+                        {"bottle": ObjectPlacement(-0.2, 0.1, 0.0), "mug": ObjectPlacement(xy[0], xy[1], yaw)})
+    write_capture_dir(scene, tmp_path / "cap", {}, make_sensor("d435"))
+    specs = [ObjectSpec("bottle", "bottle", "bottle", "left", "axial"), ObjectSpec("mug", "mug", "mug", "right")]
+    est = perceive(load_capture(tmp_path / "cap"), specs, "classic", workcell=load_workcell("primary"))["mug"]
+    gt = json.loads((tmp_path / "cap" / "gt.json").read_text())["objects"]["mug"]
+    T_true = pose7_to_T(np.array(gt["pose"]))
+    assert np.linalg.norm(est.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.004
+    assert np.all(np.abs(est.size - np.array(gt["size"])) < 0.005), est.size
+    assert est.T_world_obj[:3, 0] @ T_true[:3, 0] > np.cos(np.radians(5)) and est.axis_confident
