@@ -281,10 +281,13 @@ class UprightFit(NamedTuple):
 
 
 def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
-    """:class:`UprightFit` of an upright round or prism object, fitted to its camera-facing wall. ``hollow`` (a mug) and round: the axis is the
-    centre of the rim (the top band, whole from above) and the radius at least the rim's
-    outer edge; seen steeply from above, the wall shows little, and the cup's floor, seen
-    through the opening, pulls the wall's circle in and toward the camera. Horizontal faces
+    """:class:`UprightFit` of an upright round or prism object, fitted to its camera-facing
+    wall. ``hollow`` (a mug) and round: the axis is the centre of the rim (the top band,
+    whole from above) and the radius at least the rim's outer edge; a hollow prism's top
+    outline is the rim's points around the rim's own circle (the near wall's circle, fitted
+    to a flat face, sits toward the camera and cuts the rim's far side and corners off).
+    Seen steeply from above, the wall shows little, and the cup's floor, seen through the
+    opening, pulls the wall's circle in and toward the camera. Horizontal faces
     (a shoulder, the floor) are no wall: their outer edges join the fit as circles of their
     own (``face_sigma``: the depth noise (m) the faces are found under). The top band
     (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
@@ -475,8 +478,9 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
-    angular extent. Prism cup (square, octagonal): the footprint's long side, signed toward
-    the end farther from the cup's axis. Hidden handle: the demo's yaw and box length.
+    angular extent. Prism cup (a rectangular rim outline: square): the handle is what sticks
+    out of one side of the rim's rectangle above the foot (:func:`_prism_handle`); x points
+    out of that side. Hidden handle: the demo's yaw and box length.
     ``veil``: the depth is a noisy sensor's (flying pixels trail every outline), so the
     handle's lone points are dropped and its direction is its points' median angle; on
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
@@ -490,11 +494,10 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     sigma_h = face_sigma * float(np.linalg.norm(ray[:2]) / max(np.linalg.norm(ray), 1e-9))  # noise is along the ray
     reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
     if np.isfinite(fit.yaw):  # a prism cup: its rim's rectangle, the handle sticking out of one of its sides
-        found = _prism_handle(q, fit, reach, veil)
-        if found is not None:
-            x_t, length, width = found
-            centre = c + x_t * (length - float(footprint[0] if abs(x_t @ _unit(fit.yaw)) > 0.5 else footprint[1])) / 2
-            return centre, bottom, top, _frame(x_t), np.array([length, width, top - bottom]), True
+        hd = _prism_handle(q, fit, reach, veil)
+        if hd is not None:
+            return (c + hd.x * (hd.length - hd.cup) / 2, bottom, top, _frame(hd.x),
+                    np.array([hd.length, hd.width, top - bottom]), True)
         r = float(footprint[0]) / 2
     else:
         rel = xy - c
@@ -525,14 +528,25 @@ def _unit(angle: float) -> np.ndarray:
     return np.array([np.cos(angle), np.sin(angle)])
 
 
-def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> tuple[np.ndarray, float, float] | None:
+class PrismHandle(NamedTuple):
+    """A prism cup's handle (:func:`_prism_handle`), table frame: ``x`` (2,) the unit
+    direction out of the cup's side it sticks out of, ``length`` (m) the footprint along
+    ``x`` (the cup's width across that side plus the handle's reach), ``width`` (m) across
+    it (the cup's) and ``cup`` (m) the cup's own width along ``x``."""
+
+    x: np.ndarray
+    length: float
+    width: float
+    cup: float
+
+
+def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> PrismHandle | None:
     """A prism cup's handle: the points (N, 3, table frame) of its body above its foot
     (``FOOT_BODY``: near the table, depth noise and the table's flying pixels behind the cup
     pass for its points) that stick out of one side of the rim's rectangle ``fit`` by more
     than ``reach`` (m), within that side's span, and (``veil``) not alone. The side holding
-    most of them, if at least ``MIN_POINTS``, is the handle's. Returns its direction (2,),
-    the footprint's length along it (the cup's width across that side plus the handle's
-    95th-percentile reach, m) and its width across (the cup's), or None (no handle seen)."""
+    most of them, if at least ``MIN_POINTS``, is the handle's; its reach is their 95th
+    percentile. None: no handle seen."""
     xy, h = q[:, :2], q[:, 2]
     upper = h >= fit.bottom + FOOT_BODY * (fit.top - fit.bottom)
     rel = xy - fit.c
@@ -547,8 +561,9 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> t
         if veil and sel.any():  # under noise: the handle is a patch, its veil points lie alone
             sel[np.flatnonzero(sel)] = ~isolated_points(q[sel], reach)
         if sel.sum() >= MIN_POINTS and (best is None or sel.sum() > best[0]):
-            best = (int(sel.sum()), d, 2 * half_along + float(percentile(out[sel], 95)), 2 * half_across)
-    return None if best is None else best[1:]
+            best = (int(sel.sum()), PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
+                                                2 * half_across, 2 * half_along))
+    return None if best is None else best[1]
 
 
 def _near_densest_direction(rel: np.ndarray, sel: np.ndarray) -> np.ndarray:
