@@ -342,7 +342,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
         if len(edge_band):
             reach = [float(median(np.linalg.norm(edge_xy[edge_band == k] - c, axis=1))) for k in range(edge_band.max() + 1)]
             tb = edge_xy[edge_band == int(np.argmax(reach))]
-        outlines = [lambda: min_area_rect(tb)] if len(tb) >= MIN_POINTS else []
+        outlines = [lambda: (_footprint_rect if rim_c is not None else min_area_rect)(tb)] if len(tb) >= MIN_POINTS else []
         if not hollow:  # a cup's handle joins its wall below the rim: its points are no footprint
             # from the body above its foot: near the table, the depth noise and the flying pixels
             # of the table behind the object pass for points of it, out to where the ray meets the table
