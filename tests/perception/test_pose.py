@@ -399,7 +399,7 @@ def test_square_bottle_footprint_leaves_out_the_table_behind_its_foot(tmp_path):
     assert np.all(np.abs(np.sort(res.size[:2]) - 0.06) < 0.004)
 
 
-@pytest.mark.parametrize("xy,yaw", [((0.17, 0.055), 0.0), ((0.2, -0.02), 0.5)])
+@pytest.mark.parametrize("xy,yaw", [((0.17, 0.055), 0.0), ((0.2, -0.02), 0.5), ((0.25, 0.0), 2.0)])
 def test_square_mug_under_d435_noise_keeps_its_box(tmp_path, xy, yaw):
     """A square mug (84 mm cup, handle to 114 mm) in a d435 capture: the rim's rectangle is
     taken around the rim's own circle (the near wall's circle, fitted to a flat face, sits
