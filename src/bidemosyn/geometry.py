@@ -226,6 +226,18 @@ def transform_points(T_a_b: ArrayLike, p_b: ArrayLike) -> Array:
     return np.asarray(p_b, float) @ T[:3, :3].T + T[:3, 3]
 
 
+BOX_CORNER_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+"""(8, 3) the signs of a box's eight corners along its axes, x slowest."""
+
+
+def box_corners(centre: ArrayLike, half_size: ArrayLike, R_world_box: ArrayLike, p_world_box: ArrayLike) -> Array:
+    """The eight corners (8, 3) (world) of a box of half sides ``half_size`` (3,) centred at
+    ``centre`` (3,) in its own frame, that frame at ``R_world_box`` (3, 3), ``p_world_box`` (3,)
+    (in :data:`BOX_CORNER_SIGNS` order)."""
+    local = np.asarray(centre, float) + np.asarray(half_size, float) * BOX_CORNER_SIGNS
+    return local @ np.asarray(R_world_box, float).T + np.asarray(p_world_box, float)
+
+
 def pose7_to_T(pose: ArrayLike) -> Array:
     """4x4 transform from ``[x, y, z, qw, qx, qy, qz]``."""
     pose = np.asarray(pose, float)

@@ -255,6 +255,14 @@ def polygon_circle_residual(xy: np.ndarray, c: np.ndarray, fit: PrismFit) -> flo
     return float(median(np.abs(rho - median(rho))))
 
 
+def above_foot(h: np.ndarray, bottom: float, top: float) -> np.ndarray:
+    """(N,) bool: the points of heights ``h`` (N,) (m) above an upright object's foot, the
+    lowest ``FOOT_BODY`` of its height from ``bottom`` to ``top``: near the table, a depth
+    camera's noise and the flying pixels of the table behind the object pass for its points,
+    out to where their rays meet the table."""
+    return h >= bottom + FOOT_BODY * (top - bottom)
+
+
 def top_band_depth(sigma: float) -> float:
     """How far (m) below an upright object's top (the 99.5th percentile of its heights) its
     top band reaches: ``TOP_BAND``, or ``NOISE_SIGMAS`` sigma of the depth noise ``sigma``
@@ -344,9 +352,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             tb = edge_xy[edge_band == int(np.argmax(reach))]
         outlines = [lambda: (_footprint_rect if rim_c is not None else min_area_rect)(tb)] if len(tb) >= MIN_POINTS else []
         if not hollow:  # a cup's handle joins its wall below the rim: its points are no footprint
-            # from the body above its foot: near the table, the depth noise and the flying pixels
-            # of the table behind the object pass for points of it, out to where the ray meets the table
-            upper = h >= bottom + FOOT_BODY * (top - bottom)
+            upper = above_foot(h, bottom, top)
             outlines.append(lambda: _footprint_rect(xy[upper] if upper.sum() >= MIN_POINTS else xy))
         for outline in outlines:
             rc, rsize, theta = outline()
@@ -548,7 +554,7 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> P
     most of them, if at least ``MIN_POINTS``, is the handle's; its reach is their 95th
     percentile. None: no handle seen."""
     xy, h = q[:, :2], q[:, 2]
-    upper = h >= fit.bottom + FOOT_BODY * (fit.top - fit.bottom)
+    upper = above_foot(h, fit.bottom, fit.top)
     rel = xy - fit.c
     best = None
     for k in range(4):

@@ -222,8 +222,7 @@ class CollisionWorld:
         if not self._carry:
             return {}
         self._write_q(q)
-        mujoco.mj_kinematics(self.model, self.data)
-        place_carried(self._carry)
+        self._place_carried()
         return {c.arm: tilt(c.qpos_quat) for c in self._carry}
 
     def is_free(self, q: dict[Arm, np.ndarray]) -> bool:
@@ -269,17 +268,12 @@ class CollisionWorld:
         """:meth:`is_free` for a stacked ``[q_left, q_right]`` vector (the fast path of
         path validation and planning: one qpos write, kinematics, collision)."""
         self.data.qpos[self._stack_adr] = x
-        if self._carry and (self._tilt_checks or self._height_checks):  # the limits first: they need no contacts
-            m, d = self.model, self.data
-            mujoco.mj_kinematics(m, d)
-            place_carried(self._carry)
+        if self._carry:  # the carry limits first: they need no contacts (without a carry there are none)
+            self._place_carried()
             if not self._limits_allowed():
                 return False
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_collision(m, d)
-            return self._contacts_allowed()
-        self._collide()
-        return self._limits_allowed() and self._contacts_allowed()
+        self._contacts()
+        return self._contacts_allowed()
 
     def _contacts_allowed(self) -> bool:
         n = self.data.ncon
@@ -380,12 +374,19 @@ class CollisionWorld:
 
     def _collide(self) -> None:
         """Kinematics (carried objects placed with their grippers) and contacts at the qpos."""
-        m, d = self.model, self.data
         if self._carry:
-            mujoco.mj_kinematics(m, d)
-            place_carried(self._carry)
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_collision(m, d)
+            self._place_carried()
+        self._contacts()
+
+    def _place_carried(self) -> None:
+        """Kinematics at the qpos, and each carried object's qpos set to follow its gripper."""
+        mujoco.mj_kinematics(self.model, self.data)
+        place_carried(self._carry)
+
+    def _contacts(self) -> None:
+        """Kinematics (with the carried objects where they were placed) and the contacts."""
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_collision(self.model, self.data)
 
     def _write_q(self, q: dict[Arm, np.ndarray]) -> None:
         """The arms' joints ``q`` (others at home) and the grippers' set openings into qpos."""

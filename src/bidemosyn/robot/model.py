@@ -10,6 +10,7 @@ import numpy as np
 
 from ..demo import ARMS, Arm
 from ..errors import InputError
+from ..geometry import box_corners
 from ..workcell import Workcell, load_workcell
 from .loading import compile_spec, load_spec
 
@@ -235,9 +236,7 @@ def collision_geoms(m: mujoco.MjModel, bodies) -> list[int]:
 
 def geom_corners(m: mujoco.MjModel, d: mujoco.MjData, g: int) -> np.ndarray:
     """(8, 3) world corners of geom ``g``'s bounding box (``geom_aabb``, geom frame) after kinematics."""
-    c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-    local = c + h * np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-    return local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+    return box_corners(m.geom_aabb[g, :3], m.geom_aabb[g, 3:], d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g])
 
 
 def finger_centre(m: mujoco.MjModel, d: mujoco.MjData, body: int) -> np.ndarray:

@@ -11,18 +11,16 @@ Evaluation only: the synthesis pipeline never sees these poses.
 
 from __future__ import annotations
 
-import itertools
-
 import mujoco
 import numpy as np
 
 from ..demo import Arm
 from ..robot.collision import CollisionWorld
+from ..robot.model import geom_corners
 from ..robot.obstacles import Obstacle
 from .scene_model import Scene
 
 SEGMENT_STEPS = 8   # joint-space samples per keypose segment (the executor moves in straight joint lines)
-_CORNERS = np.array(list(itertools.product((-1, 1), repeat=3)), float)
 
 
 def object_hull_points(scene: Scene, name: str) -> np.ndarray:
@@ -35,9 +33,7 @@ def object_hull_points(scene: Scene, name: str) -> np.ndarray:
     for g in range(m.ngeom):
         if int(m.geom_bodyid[g]) not in bodies or (m.geom_contype[g] & 1) == 0:
             continue  # visual geoms, and the bit-1-only collisions of liquid particles
-        centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-        local = centre + _CORNERS * half
-        pts.append(local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g])
+        pts.append(geom_corners(m, d, g))
     if not pts:
         raise ValueError(f"clearance: object {name!r} has no collision geoms")
     return np.concatenate(pts)

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import make_T, rot_z
+from ..robot.model import geom_corners
 from ..workcell import Workcell
 from .objects import Instance, ObjectHandle
 from .thread import Thread, update_thread
@@ -160,10 +161,7 @@ def _measured_table_shift(spec: Any, top: np.ndarray, tol: float = 1e-3) -> tupl
     d = mujoco.MjData(m)
     mujoco.mj_kinematics(m, d)
     g = m.geom("table").id
-    centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half + centre
-    R = d.geom_xmat[g].reshape(3, 3)
-    world = corners @ R.T + d.geom_xpos[g]
+    world = geom_corners(m, d, g)
     lo, hi = world.min(axis=0), world.max(axis=0)
     shift = top - np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2]])
     if np.all(np.abs(shift) <= tol):

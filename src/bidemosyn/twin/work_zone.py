@@ -18,6 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..geometry import T_inv, box_corners
 from ..workcell import Workcell
 from .tasks.base import Task
 
@@ -29,14 +30,6 @@ def _hull(points: np.ndarray) -> np.ndarray:
     return cv2.convexHull(np.asarray(points, np.float32)).reshape(-1, 2).astype(float)
 
 
-def _box_corners(size: np.ndarray, T_world_obj: np.ndarray) -> np.ndarray:
-    """The eight corners (8, 3) (world, m) of a box of extents ``size`` (3,) centred on the
-    origin of ``T_world_obj`` (4, 4), its edges along that frame's axes."""
-    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-    local = signs * np.asarray(size, float) / 2
-    return local @ T_world_obj[:3, :3].T + T_world_obj[:3, 3]
-
-
 def held_footprints(task: Task, scene) -> tuple[np.ndarray, ...]:
     """The footprints (K, 2) of the objects held at the world-placed keyposes of ``task``'s
     script on ``scene`` (see the module doc). An arm holds an object from the keypose its
@@ -44,7 +37,7 @@ def held_footprints(task: Task, scene) -> tuple[np.ndarray, ...]:
     script = task.script(scene)
     out = []
     for side in ("left", "right"):
-        held, T_tcp_obj, size = None, None, None
+        held, T_tcp_obj, half = None, None, None
         was_closed = False
         for k, anchors in zip(script.keyposes, script.anchors):
             state = getattr(k, side)
@@ -52,14 +45,14 @@ def held_footprints(task: Task, scene) -> tuple[np.ndarray, ...]:
             closed = state.gripper > 0
             if closed and not was_closed and anchor.kind == "object" and anchor.name in scene.objects:
                 held = anchor.name
-                T_tcp_obj = np.linalg.inv(state.T_world_tcp) @ scene.object_pose(held)
-                size = np.asarray(scene.instance(held).size, float)
+                T_tcp_obj = T_inv(state.T_world_tcp) @ scene.object_pose(held)
+                half = np.asarray(scene.instance(held).size, float) / 2
             elif not closed:
                 held = None
             was_closed = closed
             if held is not None and not (anchor.kind == "object" and anchor.name == held):
-                corners = _box_corners(size, state.T_world_tcp @ T_tcp_obj)
-                out.append(_hull(corners[:, :2]))
+                T = state.T_world_tcp @ T_tcp_obj
+                out.append(_hull(box_corners(np.zeros(3), half, T[:3, :3], T[:3, 3])[:, :2]))
     return tuple(out)
 
 

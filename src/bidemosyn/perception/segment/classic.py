@@ -27,6 +27,7 @@ from ...errors import AmbiguousObjectError, ConfigError, InputError
 from ..categories import category_prior, prompt_color, size_cost
 from ..cloud import SceneCloud
 from ..order_stats import median, percentile
+from ..pose import above_foot
 from ..top_down_components import top_down_components
 from ..robot_mask import RobotMasker
 from ..spec import ObjectSpec
@@ -149,20 +150,17 @@ def _largest_region(index: np.ndarray, pts: np.ndarray, cell: float) -> np.ndarr
     return index[label == int(np.argmax(np.bincount(label)[1:])) + 1]
 
 
-FOOT_SHARE = 0.25  # share of a cluster's height below which its points may be a bridge between two bodies
-
-
 def _split_above_foot(c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray, min_count: int,
                       cell: float) -> list[Cluster]:
     """Two bodies of one colour that only their low points join (a bottle and a mug 1-2 cm
     apart, bridged by a depth camera's noise and flying pixels near the table): the points
-    above the lowest ``FOOT_SHARE`` of the cluster's height, joined top-down as the
-    clustering joins them (cells of ``cell`` m), fall apart into two regions of at least
+    above the cluster's foot (:func:`~..pose.above_foot`: its lowest ``FOOT_BODY``), joined
+    top-down as the clustering joins them (cells of ``cell`` m), fall apart into two regions of at least
     ``min_count`` points each; every point of the cluster then goes to the region nearest to
     it seen from above. Else ``[c]``: one body (a mug's handle joins its cup high up)."""
     idx = c.index
     h = height[idx]
-    high = np.flatnonzero(h > FOOT_SHARE * float(c.size[2]))
+    high = np.flatnonzero(above_foot(h, 0.0, float(c.size[2])))  # it rests on the table: its height is its top
     if len(high) < 2 * min_count:
         return [c]
     label, n = top_down_components(pts[idx[high], :2], cell)
@@ -289,15 +287,22 @@ class ClassicSegmenter:
             out[i] = self.config.reference_weight * np.abs(np.log(sizes / ref)).sum(axis=1)
         return out
 
-    def _assign(self, specs, clusters):
+    def _cost_matrices(self, specs, clusters, big: float) -> tuple[np.ndarray, np.ndarray]:
+        """(S, C) match + zone cost (the score's) and (S, C) assignment cost: that plus the
+        reference cost, ``big`` where the size gate fails."""
         match, zone, size = self._costs(specs, clusters)
         total = match + zone
+        return total, np.where(size <= self.config.max_cost, total + self._reference_costs(specs, clusters), big)
+
+    def _assign(self, specs, clusters):
+        """``(pairs, score, cost)``: object index -> cluster index, their summed match and
+        zone costs (``big`` per object left out), and the (S, C) assignment cost."""
         big = 1e6
-        cost = np.where(size <= self.config.max_cost, total + self._reference_costs(specs, clusters), big)
+        total, cost = self._cost_matrices(specs, clusters, big)
         rows, cols = min_cost_assignment(cost)
         pairs = {int(r): int(c) for r, c in zip(rows, cols) if cost[r, c] < big}
         score = sum(total[r, c] for r, c in pairs.items()) + big * (len(specs) - len(pairs))
-        return pairs, score, match
+        return pairs, score, cost
 
     def _split(self, c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.ndarray, min_count: int,
                cell: float = 0.0) -> list[Cluster]:
@@ -325,6 +330,12 @@ class ClassicSegmenter:
             out = [_describe(p, pts, height, lab) for p in parts]
         return out
 
+    def _split_at(self, c: Cluster, pts, lab, height, scene: SceneCloud, z: np.ndarray) -> list[Cluster]:
+        """:meth:`_split` with the smallest cluster and the clustering cell at ``c``'s camera
+        depths (``z``: the grid's depths, flat)."""
+        zc = z[c.index]
+        return self._split(c, pts, lab, height, self.min_count(scene, zc), self.cell_size(scene, zc))
+
     def _split_merged(self, specs, clusters, score, pairs, pts, lab, height, scene, z):
         """Every object has a cluster, but one of them may hold two objects (a mug standing on
         a book, whose visible rest then passes for the book), or an object may have taken
@@ -337,8 +348,7 @@ class ClassicSegmenter:
                 break
             best = None
             for j in range(len(clusters)):
-                zj = z[clusters[j].index]
-                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, zj), self.cell_size(scene, zj))
+                parts = self._split_at(clusters[j], pts, lab, height, scene, z)
                 if len(parts) < 2:
                     continue
                 trial = clusters[:j] + parts + clusters[j + 1:]
@@ -355,14 +365,13 @@ class ClassicSegmenter:
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
         z = scene.grid_depth(capture).ravel()
-        pairs, score, match = self._assign(specs, clusters)
+        pairs, score, _ = self._assign(specs, clusters)
         for _ in range(len(specs)):
             if len(pairs) == len(specs):
                 break
             best = None
             for j in range(len(clusters)):
-                zj = z[clusters[j].index]
-                parts = self._split(clusters[j], pts, lab, height, self.min_count(scene, zj), self.cell_size(scene, zj))
+                parts = self._split_at(clusters[j], pts, lab, height, scene, z)
                 if len(parts) < 2:
                     continue
                 trial = clusters[:j] + parts + clusters[j + 1:]
@@ -386,9 +395,8 @@ class ClassicSegmenter:
     def _check_unambiguous(self, specs, clusters, pairs, capture) -> None:
         """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when an object's best
         unchosen cluster, apart from its chosen one (their footprints' centres farther apart
-        than the chosen one's half length), costs less than ``config.ambiguity_margin`` more."""
-        match, zone, size = self._costs(specs, clusters)
-        cost = np.where(size <= self.config.max_cost, match + zone + self._reference_costs(specs, clusters), np.inf)
+        than half the longer of the two), costs less than ``config.ambiguity_margin`` more."""
+        _, cost = self._cost_matrices(specs, clusters, np.inf)
         taken = set(pairs.values())
         for i, j in pairs.items():
             c = clusters[j]
