@@ -140,7 +140,8 @@ def test_a_carried_object_tilts_on_a_motion_no_more_than_at_its_ends_plus_a_marg
 
 def test_only_the_named_objects_keep_level():
     """``names`` (the objects that rest upright, containers) are the ones bounded: a lying
-    marker may roll on the way, and a detour planned for it is not held to its ends' tilt."""
+    marker may roll on the way, and a detour planned for it is not held to its ends' tilt (the straight segment's bound,
+    which :func:`before_plan` leaves in place)."""
     from bidemosyn.geometry import rot_y
     from bidemosyn.validate.detour import before_plan, limit_carried_tilts
 
@@ -152,8 +153,8 @@ def test_only_the_named_objects_keep_level():
     assert not validator.valid(side)
     from bidemosyn.demo import Arm
 
-    world.limit_tilt(Arm.LEFT, None)
-    before_plan(validator, [], np.stack([up, up]), keep_level=frozenset())
-    assert validator.valid(side)
-    before_plan(validator, [], np.stack([up, up]))  # None: every carried object
+    before_plan(validator, [], np.stack([up, up]))  # the straight segment's bound holds on the plan
     assert not validator.valid(side)
+    world.limit_tilt(Arm.LEFT, None)
+    before_plan(validator, [], np.stack([up, up]))  # it sets no tilt bound of its own
+    assert validator.valid(side)

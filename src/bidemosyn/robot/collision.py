@@ -16,6 +16,7 @@ other contact is filtered by the allowed-contact rules:
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from typing import NamedTuple
 
 import mujoco
@@ -232,9 +233,14 @@ class CollisionWorld:
         self._pose(q)
         return self._limits_allowed() and self._contacts_allowed()
 
+    def _tilted(self) -> Iterator[Arm]:
+        """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose
+        (a generator: :meth:`_limits_allowed` stops at the first)."""
+        return (a for a, quat, cos_lim in self._tilt_checks if up_cos(quat) < cos_lim)
+
     def _over_tilt(self) -> list[Arm]:
         """The arms whose carried object tilts beyond its :meth:`limit_tilt` at the last pose."""
-        return [a for a, quat, cos_lim in self._tilt_checks if up_cos(quat) < cos_lim]
+        return list(self._tilted())
 
     def _below_height(self) -> list[Arm]:
         """The arms whose carried object's box reaches below its :meth:`limit_height` at the last pose."""
@@ -252,9 +258,8 @@ class CollisionWorld:
         return self._over_tilt() + self._below_height()
 
     def _limits_allowed(self) -> bool:
-        for _, quat, cos_lim in self._tilt_checks:  # :meth:`_over_tilt` without its list: per check
-            if up_cos(quat) < cos_lim:
-                return False
+        if next(self._tilted(), None) is not None:
+            return False
         return not self._height_checks or not self._below_height()
 
     def _limited_tilts(self) -> list[tuple[Arm, np.ndarray, float]]:

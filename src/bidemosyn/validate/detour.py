@@ -28,27 +28,26 @@ from collections.abc import Collection
 import numpy as np
 
 from ..demo import ARMS
-from ..geometry import transform_points
+from ..geometry import BOX_CORNER_SIGNS, transform_points
 from ..robot.path import interpolate
 
 HEIGHT_TOL = 1e-6  # m: rounding of an end's own height, which must pass its own limit
 CARRY_TILT_MARGIN = float(np.deg2rad(10.0))  # rad: how much more a planned detour may tilt a carried object than the straight segment it replaces
 
 
-def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarray,
-                keep_level: Collection[str] | None = None) -> None:
-    """Before a plan replaces the straight segment ``states`` (M, dim): the tilt bound of
-    the carried objects in ``keep_level`` (None: every one), as on the straight segment
-    (:func:`limit_carried_tilts` of its ends: a detour carries a full bottle upright), and the task objects may not touch each other on the
-    detour unless they touch at its ends (a pour, an insertion). The demo brings them
-    together on its own straight motion; a detour is a motion the demo never made, and one
-    that pushes a carried object into the other turns both in the grippers."""
+def before_plan(validator, object_pairs: list[tuple[str, str]], states: np.ndarray) -> None:
+    """Before a plan replaces the straight segment ``states`` (M, dim): the task objects may
+    not touch each other on the detour unless they touch at its ends (a pour, an
+    insertion). The demo brings them together on its own straight motion; a detour is a
+    motion the demo never made, and one that pushes a carried object into the other turns
+    both in the grippers. The carried objects' tilt bound of the straight segment
+    (:func:`limit_carried_tilts` of its ends, set before the segment is checked) holds on
+    the plan too: a detour carries a full bottle upright."""
     world = validator.world
 
     def ends_free() -> bool:
         return validator.valid(states[0]) and validator.valid(states[-1])
 
-    limit_carried_tilts(world, validator.space, states[0], states[-1], keep_level)
     world.forbid_for_now(object_pairs)
     clearance = world.robot.workcell.validation.plan_clearance
     world.set_clearance(clearance)
@@ -79,9 +78,6 @@ def _limit_heights(validator, states: np.ndarray, clearance: float) -> None:
             world.limit_height(a, table + low - HEIGHT_TOL)
 
 
-_BOX_CORNERS = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
-
-
 def _carried_boxes(world):
     """(arm, name, T_tcp_obj (4, 4), box corners (8, 3) in the object frame, m) of each
     object an arm carries."""
@@ -89,7 +85,7 @@ def _carried_boxes(world):
         held = world.attached[a]
         if held is not None:
             name, T_tcp_obj = held
-            yield a, name, T_tcp_obj, _BOX_CORNERS * np.asarray(world.obstacles[name].half_size, float)
+            yield a, name, T_tcp_obj, BOX_CORNER_SIGNS * np.asarray(world.obstacles[name].half_size, float)
 
 
 def carried_heights(validator, x: np.ndarray) -> dict[str, float]:

@@ -227,7 +227,7 @@ class TrajectoryChecker:
                 self.robot, a, joints[k][a.value], joints[k + 1][a.value]), held)
             world.allow_for_now(grasp.pairs + insert, grasp.regions)
             limit_carried_tilts(world, space, x0, x1, keep_level)
-            seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states, keep_level))
+            seg = validator.segment(x0, x1, before_plan=lambda states: before_plan(validator, allow, states))
             world.forbid_for_now()
             for a in ARMS:
                 world.limit_height(a, None)

@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ...demo import Arm, ArmState, Keypose
-from ...geometry import make_T, rot_x, rot_y, rot_z
+from ...geometry import make_T, rot_x, rot_y, rot_z, rotation_angle
 from .base import Anchor, Script
 
 # x_tcp, y_tcp, z_tcp as columns; fingers close along world y for yaw 0
@@ -294,11 +294,6 @@ def _tools(scene: Any, arm: str) -> tuple[np.ndarray, ...]:
     raise ValueError(f"{arm} arm: its fingers close along the TCP's approach axis (z); no script can use it")
 
 
-def _turn(R_a: np.ndarray, R_b: np.ndarray) -> float:
-    """The angle (rad) of the rotation between two (3, 3) rotations."""
-    return float(np.arccos(np.clip((np.trace(R_a.T @ R_b) - 1) / 2, -1.0, 1.0)))
-
-
 def fit_gripper(scene: Any, script: Script) -> Script:
     """``script`` (written for fingers closing along the TCP's x) for the scene's grippers: each
     arm's poses are turned about their own z so that its fingers close along the script's x,
@@ -312,7 +307,7 @@ def fit_gripper(scene: Any, script: Script) -> Script:
         cands = _tools(scene, a)
         moved = [k.arm(a).T_world_tcp for k in script.keyposes if not np.array_equal(k.arm(a).T_world_tcp, here[a])]
         tools[a] = None if not cands or not moved else \
-            min(cands, key=lambda C: _turn(here[a][:3, :3], (moved[0] @ C)[:3, :3]))
+            min(cands, key=lambda C: rotation_angle(here[a][:3, :3].T @ (moved[0] @ C)[:3, :3]))
     if all(t is None for t in tools.values()):
         return script
 
