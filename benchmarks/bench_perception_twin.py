@@ -40,6 +40,7 @@ from bidemosyn.perception.specs import specs_from_demo  # noqa: E402
 from bidemosyn.workcell import load_workcell  # noqa: E402
 
 TASKS = ("pouring", "plugpen", "unscrew")
+SPLITS = ("id", "ood")
 
 
 def _cli(*args: str) -> None:
@@ -75,6 +76,22 @@ def _grasps(demo) -> dict[str, np.ndarray]:
     return out
 
 
+def _summary(rows: list[tuple]) -> dict:
+    """Position (mm) and rotation (deg) median and p95 and the flip share (%) of the rows
+    ``(task, object, split, pos_mm, rot_deg, capture)``; rotations over 90 deg are flips,
+    left out of the rotation percentiles. NaN where there are none."""
+    p = np.array([x[3] for x in rows], float)
+    q = np.array([x[4] for x in rows], float)
+    ok = q <= 90
+
+    def pct(a: np.ndarray, k: float) -> float:
+        return float(np.percentile(a, k)) if len(a) else float("nan")
+
+    return {"objects": len(rows), "pos_mm_median": pct(p, 50), "pos_mm_p95": pct(p, 95),
+            "rot_deg_median": pct(q[ok], 50), "rot_deg_p95": pct(q[ok], 95),
+            "flip_pct": 100.0 * float(np.mean(~ok)) if len(q) else float("nan")}
+
+
 def run(root: Path, noise_k: float, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     rows: dict[str, list] = {"clean": [], "noise": [], "occluded": []}
@@ -89,19 +106,20 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
             demo_est = perceive(obs, specs, seg or "classic", workcell=wc, seed=seed)
         except Exception as exc:  # the demo's own observation does not perceive: every capture fails
             for cond in fails:
-                fails[cond].append(f"{task} demo: {exc}")
+                fails[cond] += [(task, split, f"{task} demo: {exc}") for split in SPLITS]
             continue
         gt_demo = _gt(demo.observation_dir)
         grasps = _grasps(demo)
-        caps = sorted(p for s in ("id", "ood") for p in (root / task / f"captures_{s}").iterdir() if p.is_dir())
+        caps = sorted(p for s in SPLITS for p in (root / task / f"captures_{s}").iterdir() if p.is_dir())
         for i, cdir in enumerate(caps):
+            split = cdir.parent.name.removeprefix("captures_")
             cap = load_capture(cdir)
             gt = _gt(cdir)
             try:
                 clean = perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
             except Exception as exc:  # a failure is a result (a sensor's capture may not segment)
                 for cond in fails:
-                    fails[cond].append(f"{cdir.name}: {exc}")
+                    fails[cond].append((task, split, f"{cdir.name}: {exc}"))
                 continue
             t0, c0 = time.perf_counter(), time.process_time()
             perceive(cap, specs, seg or "classic", reference=demo_est, workcell=wc, seed=seed)
@@ -114,27 +132,25 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                     est = clean if cond == "clean" else perceive(c, specs, seg or "classic", reference=demo_est,
                                                                  workcell=wc, seed=seed)
                 except Exception as exc:  # a failure is a result
-                    fails[cond].append(f"{cdir.name}: {exc}")
+                    fails[cond].append((task, split, f"{cdir.name}: {exc}"))
                     continue
                 if (why := ambiguous_orientation(est)) is not None:  # rejected by synthesis too: not accepted
-                    fails[cond].append(f"{cdir.name}: ambiguous-orientation: {why}")
+                    fails[cond].append((task, split, f"{cdir.name}: ambiguous-orientation: {why}"))
                     continue
                 for s in specs:
                     T_true = gt[s.name] @ T_inv(gt_demo[s.name])
                     G = grasps.get(s.name, gt_demo[s.name])
                     pe, re = grasp_error(align(demo_est[s.name], est[s.name]), T_true, G)
-                    rows[cond].append((task, s.name, cdir.name.split("_")[1], pe, re, cdir.name))
+                    rows[cond].append((task, s.name, split, pe, re, cdir.name))
             print(f"\r{task}: {i + 1}/{len(caps)}", end="", file=sys.stderr)
         print(file=sys.stderr)
     out = {}
     for cond, r in rows.items():
-        p = np.array([x[3] for x in r])
-        q = np.array([x[4] for x in r])
-        ok = q <= 90
-        out[cond] = {"objects": len(r), "failures": len(fails[cond]),
-                     "pos_mm_median": float(np.median(p)), "pos_mm_p95": float(np.percentile(p, 95)),
-                     "rot_deg_median": float(np.median(q[ok])), "rot_deg_p95": float(np.percentile(q[ok], 95)),
-                     "flip_pct": 100.0 * float(np.mean(~ok))}
+        out[cond] = dict(_summary(r), failures=len(fails[cond]))
+        out[cond]["per_task_split"] = {
+            f"{task}/{split}": dict(_summary([x for x in r if (x[0], x[2]) == (task, split)]),
+                                    failures=sum(f[:2] == (task, split) for f in fails[cond]))
+            for task in TASKS for split in SPLITS}
         out[cond]["per_object"] = {}
         for key in sorted({(x[0], x[1]) for x in r}):
             sel = [x for x in r if (x[0], x[1]) == key]
@@ -143,7 +159,7 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                 "n": len(sel), "pos_mm_median": float(np.median(pp)), "pos_mm_p95": float(np.percentile(pp, 95)),
                 "rot_deg_median": float(np.median(qq[qq <= 90])) if np.any(qq <= 90) else None,
                 "flip_pct": 100.0 * float(np.mean(qq > 90))}
-        out[cond]["failure_examples"] = fails[cond][:3]
+        out[cond]["failure_examples"] = [f[2] for f in fails[cond][:3]]
         out[cond]["worst"] = [{"capture": x[5], "object": x[1], "pos_mm": x[3], "rot_deg": x[4]}
                               for x in sorted(r, key=lambda x: -x[3])[:5]]
     out["speed_ms_per_object"] = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)),
