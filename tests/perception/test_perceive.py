@@ -130,3 +130,20 @@ def test_mask_pixels_of_a_taller_neighbour_between_grid_samples_are_not_the_obje
     h2[(v == 5) & (u % 2 == 1)] = 0.093  # within the noise of the grid's top: the object's own
     assert not _above_samples(h2, keep, v, u, scene, depth).any()
     assert not _above_samples(h, keep, v, u, SimpleNamespace(stride=1, min_height=scene.min_height), depth).any()
+
+
+def test_the_demo_estimate_gives_its_box_and_its_seen_extents():
+    """With a reference, each spec carries the demo's fitted box and the extents of the
+    demo's visible points, heights above the capture's table plane."""
+    from bidemosyn.perception.cloud import Plane
+    from bidemosyn.perception.perceive import _as_seen
+    from bidemosyn.perception.spec import ObjectEstimate
+
+    rng = np.random.default_rng(0)
+    pts = np.c_[rng.uniform(-0.03, 0.03, 500), rng.uniform(-0.01, 0.0, 500), rng.uniform(0.72, 0.90, 500)]
+    ref = ObjectEstimate(np.eye(4), np.array([0.06, 0.06, 0.18]), pts, np.zeros((500, 3), np.uint8),
+                         np.zeros((4, 4), bool))
+    spec = _as_seen(ObjectSpec("bottle", "bottle", "bottle"), ref, Plane(np.array([0.0, 0.0, 1.0]), 0.72))
+    assert spec.size == pytest.approx((0.06, 0.06, 0.18))
+    l, w, h = spec.seen_size
+    assert l == pytest.approx(0.06, abs=0.003) and w == pytest.approx(0.01, abs=0.002) and h == pytest.approx(0.18, abs=0.003)

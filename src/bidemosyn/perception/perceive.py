@@ -19,6 +19,7 @@ from .occlusion import occluded_outline
 from .pose import MIN_POINTS, estimate_pose, table_frame
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
+from .seen_size import seen_size
 from .segment.classic import ClassicConfig
 from .spec import ObjectEstimate, ObjectSpec
 from .support import support_of
@@ -198,13 +199,12 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     if len(set(names)) != len(names):
         raise InputError(f"object names must be unique, got {names}")
     cfg = config or DEFAULT_CONFIG
-    if reference is not None:  # what the demo saw of each object ranks look-alike candidates
-        specs = [replace(s, size=tuple(float(v) for v in reference[s.name].size)) if s.name in reference else s
-                 for s in specs]
     centre, size = _workspace(workcell)
     if stride is None:
         stride = auto_stride(capture, workspace_center=centre, workspace_size=size, config=cfg)
     scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed, config=cfg)
+    if reference is not None:  # what the demo saw of each object ranks look-alike candidates
+        specs = [_as_seen(s, reference[s.name], scene.plane) if s.name in reference else s for s in specs]
     if denoise and scene.noise_k > cfg.denoise_k:  # flying pixels out first: a median would smooth them into a skirt
         fly = flying_pixels(capture.depth, 1, scene.focal, scene.noise_k, cfg)
         capture = denoised(replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth)), 3)
@@ -251,6 +251,16 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
     boxes = [(e.T_world_obj, e.size) for e in out.values()]
     return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes))
+
+
+def _as_seen(spec: ObjectSpec, ref: ObjectEstimate, plane: Plane) -> ObjectSpec:
+    """``spec`` with the demo's estimate ``ref`` of it: its box size and the extents of its
+    visible points (heights above ``plane``, the table the camera sees now: the same table
+    in the world frame)."""
+    pts = np.asarray(ref.points, float).reshape(-1, 3)
+    seen = seen_size(pts[:, :2], plane.height(pts)) if len(pts) >= 3 else None
+    return replace(spec, size=tuple(float(v) for v in ref.size),
+                   seen_size=None if seen is None else tuple(float(v) for v in seen))
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

@@ -48,6 +48,10 @@ class ObjectSpec:
         size: (3,) the oriented-box size ``l, w, h`` (m) of the same object in the demo, or
             None: a segmenter may rank candidates that fit the category alike by it (a
             screwdriver and a marker both lie like a marker).
+        seen_size: (3,) ``l >= w, h`` (m), the extents of the demo's visible points of the
+            object (:func:`~.seen_size.seen_size`), or None: what a cluster of the same
+            object measures (an upright cylinder's cluster is about its radius deep, its
+            fitted box its diameter), which ranks candidates in place of ``size``.
     """
 
     name: str
@@ -59,6 +63,7 @@ class ObjectSpec:
     shape: str | None = None
     origin: str = "center"
     size: tuple[float, float, float] | None = None
+    seen_size: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.name:

@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -163,3 +165,35 @@ def test_two_candidates_alike_for_one_object_are_an_ambiguous_capture():
         seg._check_unambiguous([spec], [bottle, alike], {0: 0}, cap)
     with pytest.raises(ConfigError, match="ambiguity_margin"):
         ClassicConfig(ambiguity_margin=-1)
+
+
+def test_seen_size_of_an_upright_cylinder_is_its_visible_half():
+    """A cluster holds the visible surface: the front half of an upright cylinder is its
+    diameter wide and about its radius deep, whatever its fitted box says."""
+    from bidemosyn.perception.seen_size import seen_size
+
+    r, height = 0.03, 0.2
+    a = np.linspace(np.pi, 2 * np.pi, 200)  # the half facing a camera on -y
+    z = np.linspace(0.0, height, 50)
+    A, Z = np.meshgrid(a, z)
+    xy = np.stack([r * np.cos(A).ravel(), r * np.sin(A).ravel()], axis=1)
+    size = seen_size(xy, Z.ravel())
+    assert size[0] == pytest.approx(2 * r, abs=0.003) and size[1] == pytest.approx(r, abs=0.003)
+    assert size[2] == pytest.approx(height, abs=0.003)
+
+
+def test_clusters_are_ranked_against_what_the_demo_saw_of_the_object():
+    """A tall ood bottle (its cluster 5.2 x 3.7 x 21.7 cm: the front half of a 5.6 cm
+    cylinder) against a same-size can (6.3 x 6.4 x 11.7 cm: its top face seen) for a demo
+    bottle fitted as 6.2 x 6.2 x 18.2 cm, whose own visible points spanned 5.8 x 5.3 x 18 cm:
+    against the fitted box the can is the nearer, against the demo's view the bottle."""
+    from bidemosyn.perception.segment.classic import Cluster
+
+    bottle, can = (Cluster(np.arange(3), np.zeros(2), np.array(s), np.zeros(3))
+                   for s in ((0.052, 0.037, 0.217), (0.063, 0.064, 0.117)))
+    spec = ObjectSpec("bottle", "bottle", "capped bottle", size=(0.062, 0.062, 0.182))
+    seg = ClassicSegmenter()
+    box = seg._reference_costs([spec], [bottle, can])[0]
+    assert box[1] < box[0]
+    seen = seg._reference_costs([replace(spec, seen_size=(0.058, 0.053, 0.18))], [bottle, can])[0]
+    assert seen[0] < seen[1]

@@ -30,6 +30,7 @@ from ..order_stats import median, percentile
 from ..pose import above_foot
 from ..top_down_components import top_down_components
 from ..robot_mask import RobotMasker
+from ..seen_size import seen_size
 from ..spec import ObjectSpec
 from .assign import min_cost_assignment
 from .kmeans import kmeans2, rgb_to_lab
@@ -180,18 +181,8 @@ def _split_above_foot(c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.n
 
 
 def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.ndarray) -> Cluster:
-    p = pts[index]
-    xy = p[:, :2]
-    mu = xy.mean(axis=0)
-    if len(xy) >= 3:
-        _, vec = np.linalg.eigh(np.cov((xy - mu).T))
-        proj = (xy - mu) @ vec[:, ::-1]
-        lo, hi = percentile(proj, [1, 99], axis=0)
-        lw = hi - lo
-    else:
-        lw = np.zeros(2)
-    h = float(percentile(height[index], 99))  # it rests on the table: its top is its height
-    return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0))
+    xy = pts[index, :2]
+    return Cluster(index, xy.mean(axis=0), seen_size(xy, height[index]), median(lab[index], axis=0))
 
 
 class ClassicSegmenter:
@@ -277,12 +268,15 @@ class ClassicSegmenter:
 
     def _reference_costs(self, specs: Sequence[ObjectSpec], clusters: list[Cluster]) -> np.ndarray:
         """(S, C) ``reference_weight`` x summed |log| ratios of each cluster's size (l >= w, h)
-        to the object's demo size (its horizontal sides sorted alike); 0 without a size."""
+        to the object's size in the demo (its horizontal sides sorted alike): the extents
+        the demo's view measured of it (``ObjectSpec.seen_size``, like with like: both
+        views' visible points), else its box (``ObjectSpec.size``); 0 without either."""
         out = np.zeros((len(specs), len(clusters)))
         for i, spec in enumerate(specs):
-            if spec.size is None or not clusters:
+            demo = spec.seen_size if spec.seen_size is not None else spec.size
+            if demo is None or not clusters:
                 continue
-            ref = np.maximum(np.array([max(spec.size[:2]), min(spec.size[:2]), spec.size[2]], float), 1e-4)
+            ref = np.maximum(np.array([max(demo[:2]), min(demo[:2]), demo[2]], float), 1e-4)
             sizes = np.maximum(np.array([c.size for c in clusters], float), 1e-4)
             out[i] = self.config.reference_weight * np.abs(np.log(sizes / ref)).sum(axis=1)
         return out
