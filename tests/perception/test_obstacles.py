@@ -154,3 +154,24 @@ def test_a_mugs_handle_missed_by_its_mask_is_no_obstacle(tmp_path):
     seen = perceive_scene(load_capture(cap), seed.object_specs, "classic", reference=seed.estimates, workcell=wc)
     assert set(seen.objects) == {"bottle", "mug"}
     assert seen.obstacles == []
+
+
+def test_a_thin_rim_under_depth_noise_stays_inside_its_obstacle(tmp_path):
+    """Under ``d435`` the median filter lowers a white espresso cup's thin rim ring into the
+    cup's hole behind it (7 mm low): the obstacle's top comes from the unfiltered depth too,
+    and holds the rim, which an arm link passing over it would otherwise graze."""
+    from bidemosyn.twin.sensors import make_sensor
+
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=20, seed=0, distractors=3)[16]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    cap = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 0), sensor=make_sensor("d435"))
+    gt = json.loads((cap / "gt.json").read_text())
+    cup = next(n for n, d in gt["distractors"].items() if d["instance"] == "cup_espresso")
+    demo = write_capture_dir(build_scene(task), tmp_path / "demo", {})
+    ref = perceive_scene(load_capture(demo), _specs(task), "classic", workcell=wc, obstacles=None).objects
+    seen = perceive_scene(load_capture(cap), _specs(task), "classic", reference=ref, workcell=wc)
+    T_world_cup = pose7_to_T(np.array(gt["distractors"][cup]["pose"]))
+    o = min(seen.obstacles, key=lambda o: np.linalg.norm(o.T_world_obj[:2, 3] - T_world_cup[:2, 3]))
+    top = o.T_world_obj[2, 3] + o.size[2] / 2
+    assert _body_points(scene, cup)[:, 2].max() <= top

@@ -49,6 +49,11 @@ class ObstacleConfig:
         top_percentile: the percentile of a region's heights taken as its top (a few
             flying pixels above an object do not raise it).
         slice_length: metres, the longest slice of a region along its longer side.
+
+    Where the depth was median-filtered, each point's height for the tops is the higher of
+    the filtered and the unfiltered depth's: the filter lowers a thin rim into what lies
+    behind it (a white espresso cup's rim ring 7 mm low under ``d435``), and the unfiltered
+    depth's noise errs upward as often, which an obstacle may.
     """
 
     min_height: float = 0.005
@@ -109,7 +114,8 @@ def _claimed_grid(masks: Iterable[np.ndarray], stride: int, shape: tuple[int, in
 
 def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.ndarray], robot: Any = None,
                     config: ObstacleConfig = DEFAULT_OBSTACLES,
-                    boxes: Iterable[tuple[np.ndarray, np.ndarray]] = ()) -> list[TableObstacle]:
+                    boxes: Iterable[tuple[np.ndarray, np.ndarray]] = (),
+                    raw: SceneCloud | None = None) -> list[TableObstacle]:
     """The unclaimed objects on the table (see the module doc).
 
     Args:
@@ -121,6 +127,8 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
         boxes: the task objects' estimated boxes, (T_world_obj (4, 4), size (3,) m): a
             region with a point inside one, grown by ``claimed_reach``, is part of that
             object (a mug's handle whose pixels its mask missed), not an obstacle.
+        raw: the scene cloud of the depth before its median filter (same grid), or None:
+            each point's height for the regions' tops is the higher of the two.
 
     Returns:
         the obstacles, largest first.
@@ -142,6 +150,9 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
     pts = scene.points.reshape(-1, 3)[idx].astype(np.float64)
     q = (pts - T_wt[:3, 3]) @ T_wt[:3, :3]
     z = depth.ravel()[idx]
+    tops = q[:, 2]  # the filter's lowered rims: the unfiltered depth's heights where higher
+    if raw is not None:
+        tops = np.fmax(tops, scene.plane.height(raw.points.reshape(-1, 3)[idx].astype(np.float64)))
     cell = max(float(scene.spacing(float(percentile(z, 90)))) * 0.75, 0.004) if scene.focal > 0 else 0.004
     labels, n = top_down_components(q[:, :2], cell)
     own = np.flatnonzero((fg & mine).ravel())
@@ -155,7 +166,7 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
         area = count * float(scene.spacing(float(np.mean(z[sel])))) ** 2 if scene.focal > 0 else np.inf
         if area < config.min_area:
             continue
-        out.append(_box(q[sel], pts[sel], T_wt, config))
+        out.append(_box(q[sel], pts[sel], T_wt, config, tops[sel]))
     out.sort(key=lambda o: -float(np.prod(o.size)))
     return out
 
@@ -194,14 +205,17 @@ def _standing_box(T_wt: np.ndarray, R_table_obj: np.ndarray, centre_xy: np.ndarr
     return Box(T, np.array([lw[0], lw[1], top]))
 
 
-def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfig) -> TableObstacle:
+def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfig,
+         tops: np.ndarray | None = None) -> TableObstacle:
     """The conservative box of one region and its slices: points ``q`` (N, 3) in the table
-    frame and ``pts`` (N, 3) in the world."""
+    frame and ``pts`` (N, 3) in the world; ``tops`` (N,) the heights (m) its tops are taken
+    from (None: ``q``'s own)."""
+    h_top = q[:, 2] if tops is None else tops
     g = m = config.margin
     centre, lw, theta = min_area_rect(q[:, :2])
     c, s = np.cos(theta), np.sin(theta)
     R_table_obj = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    top = max(float(percentile(q[:, 2], config.top_percentile)) + m, 2 * m)
+    top = max(float(percentile(h_top, config.top_percentile)) + m, 2 * m)
     whole = _standing_box(T_wt, R_table_obj, centre, lw + 2 * g, top)
     local = (q[:, :2] - centre) @ R_table_obj[:2, :2]  # along (x) and across (y) the longer side
     n = max(1, int(np.ceil(lw[0] / config.slice_length)))
@@ -212,7 +226,7 @@ def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfi
         sel = k == i
         if np.count_nonzero(sel) >= 3:
             lo, hi = float(local[sel, 1].min()), float(local[sel, 1].max())
-            h = max(float(percentile(q[sel, 2], config.top_percentile)) + m, 2 * m)
+            h = max(float(percentile(h_top[sel], config.top_percentile)) + m, 2 * m)
         else:  # no points seen there: the whole width and height
             lo, hi, h = -lw[1] / 2, lw[1] / 2, top
         x0, x1 = edges[i] - (g if i == 0 else 0.0), edges[i + 1] + (g if i == n - 1 else 0.0)  # slices tile the box

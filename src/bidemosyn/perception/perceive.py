@@ -205,11 +205,16 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed, config=cfg)
     if reference is not None:  # what the demo saw of each object ranks look-alike candidates
         specs = [_as_seen(s, reference[s.name], scene.plane) if s.name in reference else s for s in specs]
+    raw = None  # the depth before the median filter, flying pixels out: the obstacles' tops
     if denoise and scene.noise_k > cfg.denoise_k:  # flying pixels out first: a median would smooth them into a skirt
         fly = flying_pixels(capture.depth, 1, scene.focal, scene.noise_k, cfg)
-        capture = denoised(replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth)), 3)
+        unfiltered = replace(capture, depth=np.where(fly, np.float32(np.nan), capture.depth))
+        capture = denoised(unfiltered, 3)
         scene = scene_cloud(capture, workspace_center=centre, workspace_size=size, stride=stride, seed=seed,
                             config=cfg)
+        if obstacles is not None:
+            raw = scene_cloud(unfiltered, workspace_center=centre, workspace_size=size, stride=stride, seed=seed,
+                              config=cfg)
     seg = build_segmenter(segmenter, workcell, seed=seed, **segmenter_options) if isinstance(segmenter, str) \
         else segmenter
     masks = seg.segment(capture, specs, scene)
@@ -250,7 +255,7 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
         return PerceivedScene(out, [])
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
     boxes = [(e.T_world_obj, e.size) for e in out.values()]
-    return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes))
+    return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes, raw))
 
 
 def _as_seen(spec: ObjectSpec, ref: ObjectEstimate, plane: Plane) -> ObjectSpec:
