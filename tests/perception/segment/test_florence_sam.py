@@ -150,3 +150,67 @@ def test_missing_transformers_names_the_extra(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", fake)
     with pytest.raises(MissingExtraError, match=r"bidemosyn\[vfm\]"):
         florence_sam._import()
+
+
+def _force_masks(model, targets: list[tuple[np.ndarray, np.ndarray]]):
+    """Make SAM2 answer each box with the mask of the nearest target ``(box (4,) px, mask
+    (H, W) bool)``: its logits at the decoder's resolution, the first of its masks scored best."""
+    F = torch.nn.functional
+
+    def hook(_module, _args, kwargs, out):
+        box = kwargs["input_boxes"][0, 0].numpy() / model.config.prompt_encoder_config.image_size
+        H, W = targets[0][1].shape
+        box = box * np.array([W, H, W, H])
+        _, mask = min(targets, key=lambda t: np.abs(t[0] - box).sum())
+        h, w = out.pred_masks.shape[-2:]
+        logits = F.interpolate(torch.from_numpy(mask.astype(np.float32))[None, None], size=(h, w), mode="area")[0, 0]
+        out.pred_masks[...] = (logits * 20.0 - 10.0).to(out.pred_masks.dtype)
+        out.iou_scores[...] = torch.tensor([1.0, 0.0, 0.0])[: out.iou_scores.shape[-1]]
+        return out
+
+    return model.register_forward_hook(hook, with_kwargs=True)
+
+
+def test_its_masks_feed_the_same_pose_code_on_a_cluttered_twin_capture(weights, tmp_path):
+    """A twin pouring capture with 3 distractors through the florence2-sam2 segmenter whose
+    networks (tiny, random) are made to answer each prompt with the object's box and its
+    box with the object's mask (here the classic segmenter's): its estimates are the classic
+    path's and the distractors are its obstacles, through the same pose and obstacle code."""
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception.perceive import perceive_scene
+    from bidemosyn.twin.groundtruth import write_capture_dir
+    from bidemosyn.twin.sampler import sample_scenes
+    from bidemosyn.twin.scene import build_scene
+    from bidemosyn.twin.tasks import get_task
+    from bidemosyn.workcell import load_workcell
+
+    d, vocab = weights
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=1, seed=6, distractors=3)[0]
+    cap = load_capture(write_capture_dir(build_scene(task, spec.instances, spec.placement,
+                                                     distractors=spec.distractors), tmp_path / "cap", {}))
+    specs = [ObjectSpec(o.name, o.prompt, o.category, o.arm.value, o.symmetry, o.rests) for o in task.objects]
+    classic = perceive_scene(cap, specs, "classic", workcell=wc)
+    H, W = cap.rgb.shape[:2]
+    targets, answer = [], []
+    for s in specs:
+        ys, xs = np.nonzero(classic.objects[s.name].mask)
+        box = np.array([xs.min(), ys.min(), xs.max(), ys.max()], float)
+        targets.append((box, classic.objects[s.name].mask))
+        q = [int(round(1000 * v / n)) for v, n in zip(box, (W, H, W, H))]
+        answer += [vocab["<s>"], vocab["bottle"]] + [vocab[f"<loc_{k}>"] for k in q] + [vocab["</s>"]]
+    seg = make_segmenter("florence2-sam2", weights=d, max_new_tokens=12,
+                         workspace_center_x=wc.workspace.center[0])
+    handles = [_force(seg.detector.model, answer), _force_masks(seg.masker.model, targets)]
+    try:
+        vfm = perceive_scene(cap, specs, seg, workcell=wc)
+    finally:
+        for h in handles:
+            h.remove()
+    for s in specs:
+        a, b = vfm.objects[s.name], classic.objects[s.name]
+        assert np.linalg.norm(a.T_world_obj[:3, 3] - b.T_world_obj[:3, 3]) < 0.01, s.name
+        # the tiny SAM2's masks are upsampled from its decoder's 32 x 32 grid: a mug's thin
+        # handle comes out shorter than in the classic mask
+        assert np.allclose(a.size, b.size, atol=0.015), s.name
+    assert len(vfm.obstacles) == len(classic.obstacles) == 3
