@@ -28,7 +28,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 
 
-OUTPUT_OPTIONS = {"out": "--out", "viz": "--viz"}
+OUTPUT_OPTIONS = {"out": "--out", "viz": "--viz", "png": "--png", "rrd": "--rrd"}
 """Command parameters that name what a command writes: an OS error without a file name is
 reported against them."""
 

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import typer
 
 from ..dataset.writer import WriterConfig
-from .common import EXIT_INPUT, emit_json, emit_summary, err_console, handle_errors
+from .common import EXIT_INPUT, emit_json, emit_summary, err_console, handle_errors, new_file
 from .options import FIELDS, config_options
 
 
@@ -63,6 +63,47 @@ def register(app: typer.Typer) -> None:
             return
         err_console.print(f"{len(result.problems)} problem(s) in {directory}", highlight=False)
         raise typer.Exit(EXIT_INPUT)
+
+    @group.command("view")
+    @handle_errors
+    def view(
+        directory: Path = typer.Argument(..., help="dataset dir (holds episodes.jsonl and a built format)"),
+        episode: int = typer.Option(0, "--episode", help="episode index in the dataset (0 = the first accepted capture)"),
+        captures: Optional[Path] = typer.Option(None, "--captures", help="folder of the capture dirs the dataset "
+                                                "was synthesized from (default: the one dataset.json records)"),
+        png: Optional[Path] = typer.Option(None, "--png", help="write the capture image with the episode drawn on "
+                                           "it here (a new file)"),
+        rrd: Optional[Path] = typer.Option(None, "--rrd", help="write a Rerun recording of the episode here (a new "
+                                           "file; extra 'viz')"),
+        as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+    ) -> None:
+        """Draw one episode on the image of its capture (TCP paths, keyposes with gripper
+        state, perceived object frames) and/or write it as a Rerun recording (the capture's
+        point cloud, keypose frames, paths, object boxes and the robot along the path)."""
+        from ..dataset.view import episode_png, load_episode_view, write_png
+
+        if png is None and rrd is None:
+            from ..errors import InputError
+
+            raise InputError("nothing to write: give --png OUT.png and/or --rrd OUT.rrd")
+        for path, option in ((png, "--png"), (rrd, "--rrd")):
+            if path is not None:
+                new_file(path, option)  # before any work: an existing file is refused at once
+        if rrd is not None:
+            from ..dataset.view_rrd import _rerun
+
+            _rerun()  # a missing extra is named before the episode is loaded
+        v = load_episode_view(directory, episode, captures)
+        written: dict[str, str] = {}
+        if png is not None:
+            written["png"] = str(write_png(episode_png(v), png))
+        if rrd is not None:
+            from ..dataset.view_rrd import episode_rrd
+
+            written["rrd"] = str(episode_rrd(v, rrd, directory))
+        emit_summary({"episode": episode, "capture": v.capture.name, "capture_dir": str(v.capture.path),
+                      "dense": v.dense, **written}, as_json,
+                     f"episode {episode} ({v.capture.name}): wrote {', '.join(written.values())}")
 
     @group.command("build")
     @handle_errors

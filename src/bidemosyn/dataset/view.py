@@ -116,9 +116,8 @@ def load_episode_view(dataset: str | Path, index: int = 0, captures: str | Path 
     with open_dataset(dataset, format) as ds:
         n = len(ds)
         if not 0 <= index < n:
-            raise InputError(f"episode {index} out of range: the dataset has {n} episode(s) (0..{n - 1})"
-                             if n else f"episode {index} out of range: the dataset has no episode", dataset,
-                             "--episode")
+            have = f"the dataset has {n} episode(s), 0..{n - 1}" if n else "the dataset has no episode"
+            raise InputError(f"episode {index} (--episode) out of range: {have}", dataset)
         ep = ds.episode(index)
     capture = load_capture(find_capture_dir(dataset, ep.capture, captures))
     workcell = dataset_info(dataset).get("workcell")

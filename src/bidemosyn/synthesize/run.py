@@ -143,6 +143,7 @@ def synthesize(
         "workcell": str(check.workcell.path),
         "base_poses": _base_poses(check.workcell),
         "seeds": [str(Path(d).resolve()) for d in demo_dirs],
+        "captures_dir": str(Path(captures_dir).resolve()),
         "align": config.align,
         "lambda": config.lam,
         "seed": config.seed,
