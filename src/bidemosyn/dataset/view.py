@@ -302,6 +302,9 @@ def publish_new_file(path: Path, write) -> Path:
     tmp = Path(name)
     try:
         write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # the mode of a file opened for writing, not mkstemp's 0600
         try:
             os.link(tmp, path)  # fails with FileExistsError instead of replacing
         except FileExistsError:
