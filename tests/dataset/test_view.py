@@ -10,19 +10,20 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from bidemosyn.cli import app
-from bidemosyn.dataset.view import ARM_COLOURS, episode_png, legend_box, load_episode_view, project
+from bidemosyn.dataset.view import (ARM_COLOURS, episode_png, legend_box, load_episode_view, project,
+                                    view_of_episode)
 
 
 @pytest.fixture(scope="module")
 def twin_dataset(tmp_path_factory):
-    """(dataset dir, captures dir): the twin's pouring demo synthesized on 2 id scenes (zarr)."""
+    """(dataset dir, captures dir): the twin's pouring demo synthesized on 2 id scenes (zarr, LeRobot)."""
     from tests.factories import write_twin_pouring
 
     from bidemosyn.synthesize.run import synthesize
 
     root = tmp_path_factory.mktemp("view")
     demo, captures = write_twin_pouring(root, count=2, seed=3)
-    report = synthesize([demo], captures, root / "ds", formats=("zarr",), progress=False)
+    report = synthesize([demo], captures, root / "ds", formats=("zarr", "lerobot"), progress=False)
     assert report.accepted >= 1
     return root / "ds", captures
 
@@ -111,3 +112,38 @@ def test_rrd_loads_back_with_the_episodes_entities(twin_dataset, tmp_path):
     assert {f"world/objects/{n}/box" for n in v.T_world_obj} <= entities
     steps = sum(c.num_rows for c in chunks if c.entity_path.lstrip("/") == "world/robot/left/links")
     assert steps == len(v.dense_joints)  # the robot posed at every dense step
+
+
+def test_an_episode_in_memory_gives_the_datasets_picture(twin_dataset):
+    from bidemosyn.dataset import Episode, open_dataset
+    from bidemosyn.demo import ArmState, Keypose
+    from bidemosyn.geometry import pose7_to_T
+
+    ds, captures = twin_dataset
+    v = load_episode_view(ds, 1, captures)
+    with open_dataset(ds) as r:
+        ep = r.episode(1)
+    kps = [Keypose(float(k), *(ArmState(pose7_to_T(ep.tcp_pose[k, i]), int(ep.gripper[k, i]), ep.joints[k, i])
+                               for i in range(2))) for k in range(len(ep.tcp_pose))]
+    mem = Episode(ep.capture, "pouring", ep.point_cloud, kps, ep.dense_joints.reshape(len(ep.dense_joints), -1),
+                  ep.dense_gripper, ep.dense_dt, ep.objects)
+    w = view_of_episode(mem, v.capture, json.loads((ds / "dataset.json").read_text())["workcell"], index=1)
+    assert np.array_equal(episode_png(w), episode_png(v))
+
+
+def test_a_format_without_a_dense_path_draws_the_keyposes(twin_dataset, tmp_path):
+    ds, captures = twin_dataset
+    v = load_episode_view(ds, 0, captures, format="lerobot")
+    assert not v.dense and v.dense_joints is None and v.T_world_obj == {}  # LeRobot keeps no dense path, no objects
+    assert np.allclose(v.p_world_tcp["left"], v.T_world_tcp[:, 0, :3, 3])
+    assert episode_png(v).shape == v.capture.rgb.shape
+
+
+def test_rrd_without_rerun_names_the_extra(twin_dataset, tmp_path, monkeypatch):
+    import sys
+
+    ds, captures = twin_dataset
+    monkeypatch.setitem(sys.modules, "rerun", None)  # import rerun raises ImportError
+    res = view(ds, "--captures", captures, "--rrd", tmp_path / "x.rrd")
+    assert res.exit_code == 2 and "bidemosyn[viz]" in res.output and "rerun-sdk" in res.output
+    assert not (tmp_path / "x.rrd").exists()

@@ -100,7 +100,7 @@ def register(app: typer.Typer) -> None:
         if rrd is not None:
             from ..dataset.view_rrd import episode_rrd
 
-            written["rrd"] = str(episode_rrd(v, rrd, directory))
+            written["rrd"] = str(episode_rrd(v, rrd, directory / "dataset.json"))
         emit_summary({"episode": episode, "capture": v.capture.name, "capture_dir": str(v.capture.path),
                       "dense": v.dense, **written}, as_json,
                      f"episode {episode} ({v.capture.name}): wrote {', '.join(written.values())}")

@@ -3,6 +3,7 @@
 >>> view = load_episode_view("runs/pouring", 0, captures="captures/")
 >>> img = episode_png(view)                  # (H, W, 3) uint8, the capture's size
 >>> write_png(img, "episode0.png")           # refuses an existing file
+>>> img = episode_png(view_of_episode(episode, capture, "primary"))   # an Episode still in memory
 
 The picture shows both arms' adapted TCP paths (the dense trajectory's TCP positions by
 forward kinematics, one colour per arm), the keyposes (a filled disc where the gripper is
@@ -19,7 +20,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -27,6 +28,9 @@ from ..capture import Camera, Capture, load_capture
 from ..demo import ARMS
 from ..errors import InputError
 from ..geometry import T_inv, pose7_to_T
+
+if TYPE_CHECKING:
+    from .episode import Episode
 
 ARM_COLOURS = {"left": (255, 140, 0), "right": (0, 190, 255)}
 """RGB colour of each arm's path and keyposes."""
@@ -120,30 +124,54 @@ def load_episode_view(dataset: str | Path, index: int = 0, captures: str | Path 
             raise InputError(f"episode {index} (--episode) out of range: {have}", dataset)
         ep = ds.episode(index)
     capture = load_capture(find_capture_dir(dataset, ep.capture, captures))
-    workcell = dataset_info(dataset).get("workcell")
-    tcp = np.asarray(ep.tcp_pose, float)
+    info_path = Path(dataset) / "dataset.json"
+    return episode_view(index, capture, ep.tcp_pose, ep.gripper, ep.joints, ep.dense_joints, ep.objects or {},
+                        ep.point_cloud, dataset_info(dataset).get("workcell"), info_path)
+
+
+def view_of_episode(episode: "Episode", capture: Capture, workcell: str | Path, index: int = 0) -> EpisodeView:
+    """The view of an :class:`~bidemosyn.dataset.episode.Episode` still in memory (the one
+    just saved, say) on its ``capture``; ``workcell`` is the workcell's name or file."""
+    from .episode import episode_arrays
+
+    a = episode_arrays(episode)
+    return episode_view(index, capture, a.tcp_pose, a.gripper, a.joints, a.dense_joints, episode.objects,
+                        a.point_cloud, str(workcell), None)
+
+
+def episode_view(index: int, capture: Capture, tcp_pose: np.ndarray, gripper: np.ndarray, joints: np.ndarray,
+                 dense_joints: np.ndarray | None, objects: dict[str, Any], point_cloud: np.ndarray,
+                 workcell: str | None, source: Path | None) -> EpisodeView:
+    """An :class:`EpisodeView` from an episode's arrays: ``tcp_pose`` (K, 2, 7) world pose7,
+    ``gripper`` (K, 2), ``joints`` (K, 2, J), ``dense_joints`` (T, 2, J) or None, ``objects``
+    ``{name: {"pose": pose7, ...}}``, ``point_cloud`` (P, 6). The dense path's TCP positions
+    come from forward kinematics on ``workcell``; ``source`` (the file that records it, e.g.
+    ``dataset.json``) is named by the errors."""
+    tcp = np.asarray(tcp_pose, float)
     T_world_tcp = np.stack([np.stack([pose7_to_T(p) for p in row]) for row in tcp])
-    dense = ep.dense_joints is not None and len(ep.dense_joints) > 0
+    dense = dense_joints is not None and len(dense_joints) > 0
     if dense:
-        robot = robot_model(workcell, Path(dataset) / "dataset.json")
-        path = {a.value: robot.tcp_positions(a, np.asarray(ep.dense_joints[:, i], float)) for i, a in enumerate(ARMS)}
+        dj = np.asarray(dense_joints, float)
+        robot = robot_model(workcell, source)
+        path = {a.value: robot.tcp_positions(a, dj[:, i]) for i, a in enumerate(ARMS)}
     else:
+        dj = None
         path = {a.value: T_world_tcp[:, i, :3, 3].copy() for i, a in enumerate(ARMS)}
-    objects = {}
-    for name, obj in (ep.objects or {}).items():
+    T_world_obj = {}
+    for name, obj in objects.items():
         try:
-            objects[str(name)] = pose7_to_T(np.asarray(obj["pose"], float))
+            T_world_obj[str(name)] = pose7_to_T(np.asarray(obj["pose"], float))
         except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"episode {index}: object pose not readable ({exc})", dataset,
+            raise InputError(f"episode {index}: object pose not readable ({exc})", source,
                              f"objects.{name}.pose") from None
-    return EpisodeView(index, capture, path, dense, T_world_tcp, np.asarray(ep.gripper, float),
-                       np.asarray(ep.joints, float), None if not dense else np.asarray(ep.dense_joints, float),
-                       objects, np.asarray(ep.point_cloud, float), workcell)
+    return EpisodeView(index, capture, path, dense, T_world_tcp, np.asarray(gripper, float),
+                       np.asarray(joints, float), dj, T_world_obj, np.asarray(point_cloud, float), workcell)
 
 
-def robot_model(workcell: str | None, info_path: Path):
-    """The :class:`~bidemosyn.robot.model.RobotModel` of the workcell ``dataset.json``
-    records; an :class:`InputError` naming that field when there is none or it does not load."""
+def robot_model(workcell: str | None, info_path: Path | None):
+    """The :class:`~bidemosyn.robot.model.RobotModel` of ``workcell`` (the one
+    ``info_path``, e.g. ``dataset.json``, records); an :class:`InputError` naming that file's
+    field ``workcell`` when there is none or it does not load."""
     from ..errors import BiDemoSynError
     from ..robot import RobotModel
 

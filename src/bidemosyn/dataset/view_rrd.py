@@ -13,7 +13,7 @@ Entities (world frame, metres; z up):
 - ``world/robot/{left,right}/links`` and ``.../frames`` on the ``step`` timeline (one step
   per dense step, or per keypose without a dense trajectory): the arm's link origins joined
   parent to child, and each link's frame axes, from MuJoCo forward kinematics at the
-  stored joints (the workcell ``dataset.json`` records).
+  stored joints (on the episode's workcell).
 """
 
 from __future__ import annotations
@@ -107,16 +107,17 @@ def object_boxes(view: EpisodeView) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def episode_rrd(view: EpisodeView, path: str | Path, dataset: str | Path, stride: int = 2,
+def episode_rrd(view: EpisodeView, path: str | Path, source: str | Path | None = None, stride: int = 2,
                 axis_length: float = AXIS_LENGTH_M) -> Path:
     """Write the recording of ``view`` (see the module doc) at ``path``, atomically; an
-    existing ``path`` is never overwritten (:class:`~bidemosyn.errors.InputError`).
-    ``dataset`` is the dataset dir (its ``dataset.json`` names the workcell)."""
+    existing ``path`` is never overwritten (:class:`~bidemosyn.errors.InputError`). The
+    robot comes from ``view.workcell``; ``source`` (the ``dataset.json`` that records it)
+    is what a workcell that does not load is reported against."""
     rr = _rerun()
     from ..perception.cloud import backproject
 
     path = Path(path)
-    robot = robot_model(view.workcell, Path(dataset) / "dataset.json")
+    robot = robot_model(view.workcell, None if source is None else Path(source))
     q = view.dense_joints if view.dense_joints is not None else view.joints  # (S, 2, J)
     links = {a.value: link_poses(robot, a, q[:, i]) for i, a in enumerate(ARMS)}
     cap = view.capture
