@@ -147,3 +147,22 @@ def test_rrd_without_rerun_names_the_extra(twin_dataset, tmp_path, monkeypatch):
     res = view(ds, "--captures", captures, "--rrd", tmp_path / "x.rrd")
     assert res.exit_code == 2 and "bidemosyn[viz]" in res.output and "rerun-sdk" in res.output
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_projection_through_k_and_t_world_camera():
+    from bidemosyn.capture import Camera, Capture
+    from bidemosyn.dataset.view import EpisodeView
+    from bidemosyn.geometry import make_T
+
+    K = np.array([[500.0, 0, 320], [0, 500.0, 240], [0, 0, 1]])
+    cam = Camera(640, 480, K, make_T(np.diag([1.0, -1.0, -1.0]), [0, 0, 1.0]))  # 1 m above, looking down
+    pr = project(cam, [[0.1, 0.0, 0.0], [0.0, 0.2, 0.5], [0.0, 0.0, 2.0]])
+    assert np.allclose(pr.uv[:2], [[370, 240], [320, 40]]) and pr.visible.tolist() == [True, True, False]
+    cap = Capture(np.zeros((480, 640, 3), np.uint8), np.full((480, 640), np.nan, np.float32), cam)
+    path = np.array([[0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [0.0, 0.0, 1.0 - 1e-9]])  # the last one at the lens
+    T = np.tile(np.eye(4), (1, 2, 1, 1))
+    T[0, :, :3, 3] = [0.3, 0.3, 0.0]
+    v = EpisodeView(0, cap, {"left": path, "right": path[:2] * [-1, 1, 1]}, True, T, np.zeros((1, 2)),
+                    np.zeros((1, 2, 6)), None, {}, np.zeros((0, 6)), None)
+    img = episode_png(v)
+    assert tuple(img[240, 370]) == ARM_COLOURS["left"] and tuple(img[240, 270]) == ARM_COLOURS["right"]

@@ -203,8 +203,14 @@ def project(camera: Camera, p_world: np.ndarray) -> Projection:
     return Projection(uv, z, z > 1e-6)
 
 
+PIXEL_LIMIT = 1 << 15
+"""Pixel coordinates are clipped to +-this before drawing (a point near the camera plane
+projects arbitrarily far; OpenCV takes 32-bit coordinates)."""
+
+
 def _px(uv: np.ndarray) -> tuple[int, int]:
-    return int(round(float(uv[0]))), int(round(float(uv[1])))
+    u, v = np.clip(np.round(np.asarray(uv, float)), -PIXEL_LIMIT, PIXEL_LIMIT)
+    return int(u), int(v)
 
 
 def episode_png(view: EpisodeView, axis_length: float = AXIS_LENGTH_M) -> np.ndarray:
