@@ -82,17 +82,19 @@ def register(app: typer.Typer) -> None:
         point cloud, keypose frames, paths, object boxes and the robot along the path)."""
         from ..dataset.view import episode_png, load_episode_view, write_png
 
-        if png is None and rrd is None:
-            from ..errors import InputError
+        from ..errors import InputError
 
+        if png is None and rrd is None:
             raise InputError("nothing to write: give --png OUT.png and/or --rrd OUT.rrd")
+        if png is not None and rrd is not None and png.absolute() == rrd.absolute():
+            raise InputError("--png and --rrd name the same file: give two paths", png)
         for path, option in ((png, "--png"), (rrd, "--rrd")):
             if path is not None:
                 new_file(path, option)  # before any work: an existing file is refused at once
         if rrd is not None:
-            from ..dataset.view_rrd import _rerun
+            from ..dataset.view_rrd import require_rerun
 
-            _rerun()  # a missing extra is named before the episode is loaded
+            require_rerun()  # a missing extra is named before the episode is loaded
         v = load_episode_view(directory, episode, captures)
         written: dict[str, str] = {}
         if png is not None:

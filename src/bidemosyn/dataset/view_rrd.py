@@ -36,7 +36,9 @@ RRD_ENTITIES = (
 """The entities every recording holds (plus ``world/objects/<name>`` and its ``box`` per object)."""
 
 
-def _rerun():
+def require_rerun():
+    """The ``rerun`` module; a :class:`~bidemosyn.errors.MissingExtraError` naming the
+    ``viz`` extra when rerun-sdk does not import."""
     try:
         import rerun as rr
     except ImportError:
@@ -113,7 +115,7 @@ def episode_rrd(view: EpisodeView, path: str | Path, source: str | Path | None =
     existing ``path`` is never overwritten (:class:`~bidemosyn.errors.InputError`). The
     robot comes from ``view.workcell``; ``source`` (the ``dataset.json`` that records it)
     is what a workcell that does not load is reported against."""
-    rr = _rerun()
+    rr = require_rerun()
     from ..perception.cloud import backproject
 
     path = Path(path)
