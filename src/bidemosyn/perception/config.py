@@ -44,6 +44,15 @@ class PerceptionConfig:
             standard errors of its cue (bootstrapped over the object's points): a cue
             below it decides nothing, and one this strong against the sign chosen without
             it (from the demo or a rule) makes the orientation ambiguous.
+        shallow_sigmas: an object whose expected height (the demo's, else its category's)
+            is below this many sigmas of the depth noise at its depth is shallow: its relief
+            cannot be told from the table's noise, so it is found by colour and posed from
+            its silhouette (:mod:`.shallow`).
+        colour_sigmas: a colour farther than this many robust standard deviations of the
+            table's own chromaticity (CIE a*, b*, measured in each capture) is no table.
+        min_colour: the smallest chromaticity distance (CIE a*, b* units) from the table's
+            that counts as another colour (a noise-free render has no spread; 15 units
+            tell two paints apart, as ``ClassicConfig.split_min_color``).
     """
 
     depth_min: float = 0.05
@@ -62,10 +71,14 @@ class PerceptionConfig:
     flying_band_px: int = 2
     flying_incidence_deg: float = 75.0
     sign_sigmas: float = 3.0
+    shallow_sigmas: float = 5.0
+    colour_sigmas: float = 6.0
+    min_colour: float = 15.0
 
     def __post_init__(self) -> None:
         for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
-                     "occlusion_margin", "support_reach", "sign_sigmas"):
+                     "occlusion_margin", "support_reach", "sign_sigmas", "shallow_sigmas",
+                     "colour_sigmas", "min_colour"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.depth_max <= self.depth_min:

@@ -16,10 +16,12 @@ from .config import DEFAULT_CONFIG, PerceptionConfig
 from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
+from .categories import category_prior
 from .pose import MIN_POINTS, estimate_pose, table_frame
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .segment.classic import ClassicConfig
+from .shallow import expected_height, is_shallow, relief_limit, silhouette_pose, surface_points, table_colour
 from .spec import ObjectEstimate, ObjectSpec
 from .support import support_of
 
@@ -218,11 +220,15 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     for spec in specs:
         if spec.name not in masks:
             raise InputError(f"object '{spec.name}': the {seg.name} segmenter returned no mask", capture.path)
+        ref = None if reference is None else reference.get(spec.name)
+        shallow = _shallow_estimate(capture, scene, spec, masks[spec.name], ref)
+        if shallow is not None:
+            out[spec.name] = shallow
+            continue
         pts, cols, mask, occ = object_points(capture, scene, masks[spec.name], max_points=max_points)
         if len(pts) < MIN_POINTS:
             raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
-        ref = None if reference is None else reference.get(spec.name)
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
                   sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
         T_ref = None if ref is None else ref.T_world_obj
@@ -251,6 +257,54 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
     boxes = [(e.T_world_obj, e.size) for e in out.values()]
     return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes))
+
+
+def _shallow_estimate(capture: Capture, scene: SceneCloud, spec: ObjectSpec, mask: np.ndarray,
+                      ref: ObjectEstimate | None) -> ObjectEstimate | None:
+    """The estimate of a shallow lying round object (:mod:`.shallow`) from its mask's pixels
+    of another colour than the table's, or None where the object is not one (upright, not
+    round, or tall enough for the depth at its pixels). The object lies on the table plane."""
+    prior = category_prior(spec.category)
+    shape = spec.shape or prior.shape
+    if spec.rests != "lying" or shape not in ("cylinder", "mug", "spout"):
+        return None
+    v, u = np.nonzero(mask)
+    z = capture.depth[v, u]
+    z = z[np.isfinite(z) & (z > 0)]
+    if len(z) == 0 or not is_shallow(spec, relief_limit(scene, float(np.median(z)))):
+        return None
+    table = table_colour(capture, scene)
+    if table is None:
+        return None
+    keep = table.differs(capture.rgb[v, u])
+    v, u = v[keep], u[keep]
+    if len(v) < MIN_POINTS:
+        raise InputError(f"object '{spec.name}': its mask has {len(v)} pixels of another colour than the table "
+                         f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
+    T_wt = table_frame(scene.plane)
+    R_ref_t = None if ref is None else T_wt[:3, :3].T @ np.asarray(ref.T_world_obj, float)[:3, :3]
+    radius = None if ref is None else float(ref.size[1]) / 2
+    cfg = scene.config
+    pose = silhouette_pose(capture, scene.plane, T_wt, v, u, radius, expected_height(spec) / 2, R_ref_t,
+                           cfg.sign_sigmas)
+    T = np.eye(4)
+    T[:3, :3] = T_wt[:3, :3] @ pose.R_table_obj
+    T[:3, 3] = T_wt[:3, :3] @ pose.centre + T_wt[:3, 3]
+    if spec.origin == "contact":
+        T[:3, 3] -= T_wt[:3, 2] * pose.centre[2]  # the contact line's middle
+    pts, idx = surface_points(capture, T_wt, pose)
+    if len(pts) < MIN_POINTS:  # the footprint itself, on the axis plane
+        fp = pose.footprint
+        pts = np.column_stack([fp.xy, np.full(len(fp.xy), fp.height)]) @ T_wt[:3, :3].T + T_wt[:3, 3]
+        idx = np.arange(len(pts))
+    refined = np.zeros(mask.shape, bool)
+    refined[v, u] = True
+    T, confident = _sign_as_reference(T, pose.axis_confident, ref)
+    support = 0.0 if ref is not None and not ref.axis_confident else pose.axis_support
+    cam_pos = np.asarray(capture.camera.T_world_camera, float)[:3, 3]
+    depth = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
+    sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
+    return ObjectEstimate(T, pose.size, pts, capture.rgb[v[idx], u[idx]], refined, confident, sigma, support)
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

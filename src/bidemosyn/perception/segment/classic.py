@@ -12,6 +12,12 @@
 4. An object left without a cluster splits a cluster in two (2-means on position and
    colour) when that lowers the total cost and the parts differ in colour: touching or
    stacked objects separate.
+
+Where an object is shallow (:mod:`..shallow`: its expected height within
+``PerceptionConfig.shallow_sigmas`` of the depth noise), the workspace points whose colour
+is not the table's join the foreground of step 1, and a cluster lower than that relief
+limit has an unobserved height: its size cost takes the height nearest the object's
+expected one up to the limit.
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ from ..order_stats import median, percentile
 from ..pose import above_foot
 from ..top_down_components import top_down_components
 from ..robot_mask import RobotMasker
+from ..shallow import colour_foreground, expected_height, is_shallow, relief_limit, table_colour, workspace_depth
 from ..spec import ObjectSpec
 from .assign import min_cost_assignment
 from .kmeans import kmeans2, rgb_to_lab
@@ -131,12 +138,22 @@ def _color_distances(lab: np.ndarray, ref: np.ndarray) -> np.ndarray:
 
 
 class Cluster(NamedTuple):
-    """A group of grid points: ``index`` (M,) flat grid indices, and its description."""
+    """A group of grid points: ``index`` (M,) flat grid indices, and its description;
+    ``relief`` (m): the height below which its height is not observed (the depth's relief
+    limit where shallow objects are looked for, else 0)."""
 
     index: np.ndarray
     xy: np.ndarray
     size: np.ndarray
     lab: np.ndarray
+    relief: float = 0.0
+
+    def size_for(self, height: float) -> np.ndarray:
+        """(3,) its size with, where its height is not observed (below ``relief``), the
+        height ``height`` (m) clipped to what it may be (its observed height to ``relief``)."""
+        if self.size[2] >= self.relief:
+            return self.size
+        return np.array([self.size[0], self.size[1], min(max(height, float(self.size[2])), self.relief)])
 
 
 def _largest_region(index: np.ndarray, pts: np.ndarray, cell: float) -> np.ndarray:
@@ -176,10 +193,10 @@ def _split_above_foot(c: Cluster, pts: np.ndarray, lab: np.ndarray, height: np.n
     parts = [idx[~nearer], idx[nearer]]
     if min(len(p) for p in parts) < min_count:
         return [c]
-    return [_describe(p, pts, height, lab) for p in parts]
+    return [_describe(p, pts, height, lab, c.relief) for p in parts]
 
 
-def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.ndarray) -> Cluster:
+def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.ndarray, relief: float = 0.0) -> Cluster:
     p = pts[index]
     xy = p[:, :2]
     mu = xy.mean(axis=0)
@@ -191,7 +208,7 @@ def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.nd
     else:
         lw = np.zeros(2)
     h = float(percentile(height[index], 99))  # it rests on the table: its top is its height
-    return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0))
+    return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0), relief)
 
 
 class ClassicSegmenter:
@@ -204,20 +221,31 @@ class ClassicSegmenter:
         self.config = config or ClassicConfig(**kwargs)
         self.robot = robot
 
-    def foreground(self, capture: Capture, scene: SceneCloud) -> np.ndarray:
-        """(h, w) bool grid of object candidates."""
+    def relief(self, capture: Capture, scene: SceneCloud, specs: Sequence[ObjectSpec]) -> float:
+        """The relief limit (m, :func:`~..shallow.relief_limit`) at the workspace's median
+        depth where one of ``specs`` is shallow there, else 0 (no colour foreground)."""
+        limit = relief_limit(scene, workspace_depth(capture, scene))
+        return limit if any(is_shallow(s, limit) for s in specs) else 0.0
+
+    def foreground(self, capture: Capture, scene: SceneCloud, colour: bool = False) -> np.ndarray:
+        """(h, w) bool grid of object candidates; ``colour``: also the workspace points whose
+        colour is not the table's (:func:`~..shallow.colour_foreground`)."""
         depth = scene.grid_depth(capture)
         with np.errstate(invalid="ignore"):
             thresh = scene.min_height(depth, floor=self.config.min_height)
             fg = scene.in_workspace & (scene.height > thresh)
+        table = table_colour(capture, scene) if colour else None
+        if table is not None:
+            fg |= colour_foreground(capture, scene, table)
         if self.robot is not None and capture.robot_joints:
             fg &= ~self.robot.mask(capture.camera, capture.robot_joints, depth, stride=scene.stride)
         return fg
 
-    def clusters(self, capture: Capture, scene: SceneCloud) -> tuple[list[Cluster], np.ndarray]:
-        """Clusters of the foreground and the grid's (M, 3) Lab colours (flat index)."""
-        cfg = self.config
-        fg = self.foreground(capture, scene).ravel()
+    def clusters(self, capture: Capture, scene: SceneCloud, relief: float = 0.0) -> tuple[list[Cluster], np.ndarray]:
+        """Clusters of the foreground and the grid's (M, 3) Lab colours (flat index);
+        ``relief`` (m) > 0: shallow objects are looked for (colour foreground, clusters
+        below the relief limit at their depth have no observed height)."""
+        fg = self.foreground(capture, scene, colour=relief > 0).ravel()
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
         s = scene.stride
@@ -235,7 +263,8 @@ class ClassicSegmenter:
         for k in range(1, n):
             members = idx[order[bounds[k - 1]: bounds[k]]]
             if len(members) >= self.min_count(scene, z[members]):
-                out.append(_describe(members, pts, height, lab))
+                lim = relief_limit(scene, float(median(z[members]))) if relief > 0 else 0.0
+                out.append(_describe(members, pts, height, lab, lim))
         return out, lab
 
     def cell_size(self, scene: SceneCloud, depth: np.ndarray) -> float:
@@ -265,8 +294,9 @@ class ClassicSegmenter:
             prior = category_prior(spec.category)
             col = prompt_color(spec.prompt)
             col_lab = None if col is None else rgb_to_lab(np.array([col], np.uint8))[0]
+            h = expected_height(spec)
             for j, c in enumerate(clusters):
-                match[i, j] = size[i, j] = size_cost(c.size, prior)
+                match[i, j] = size[i, j] = size_cost(c.size_for(h), prior)
                 if col_lab is not None:
                     match[i, j] += cfg.color_weight * min(color_distance(c.lab, col_lab) / 60.0, 2.0)
                 if spec.arm is not None and halves:
@@ -283,7 +313,7 @@ class ClassicSegmenter:
             if spec.size is None or not clusters:
                 continue
             ref = np.maximum(np.array([max(spec.size[:2]), min(spec.size[:2]), spec.size[2]], float), 1e-4)
-            sizes = np.maximum(np.array([c.size for c in clusters], float), 1e-4)
+            sizes = np.maximum(np.array([c.size_for(float(spec.size[2])) for c in clusters], float), 1e-4)
             out[i] = self.config.reference_weight * np.abs(np.log(sizes / ref)).sum(axis=1)
         return out
 
@@ -311,7 +341,7 @@ class ClassicSegmenter:
         parts = [c.index[labels == k] for k in (0, 1)]
         if min(len(p) for p in parts) < min_count:
             return [c]
-        out = [_describe(p, pts, height, lab) for p in parts]
+        out = [_describe(p, pts, height, lab, c.relief) for p in parts]
         if not colours_differ(out[0].lab, out[1].lab, self.config.split_min_color):
             # one colour: one object, unless only its low points join two bodies
             return _split_above_foot(c, pts, lab, height, min_count, cell) if cell > 0 else [c]
@@ -327,7 +357,7 @@ class ClassicSegmenter:
                 parts = [_largest_region(p, pts, cell) for p in parts]
             if min(len(p) for p in parts) < min_count:
                 return [c]
-            out = [_describe(p, pts, height, lab) for p in parts]
+            out = [_describe(p, pts, height, lab, c.relief) for p in parts]
         return out
 
     def _split_at(self, c: Cluster, pts, lab, height, scene: SceneCloud, z: np.ndarray) -> list[Cluster]:
@@ -361,7 +391,7 @@ class ClassicSegmenter:
         return clusters, score, pairs
 
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
-        clusters, lab = self.clusters(capture, scene)
+        clusters, lab = self.clusters(capture, scene, self.relief(capture, scene, specs))
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
         z = scene.grid_depth(capture).ravel()
