@@ -237,6 +237,13 @@ def auto_stride(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     return max(1, int(round(config.grid_spacing * focal_length(cam) / float(median(z)))))
 
 
+def _heights(pts: np.ndarray, plane: Plane) -> np.ndarray:
+    """(h, w) float32 heights above ``plane`` of the grid's points (h, w, 3)."""
+    height = pts @ plane.normal.astype(np.float32)
+    height -= np.float32(plane.offset)
+    return height
+
+
 def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.0, 0.0),
                 workspace_size: tuple[float, float] = (0.675, 0.615), margin: float = 0.03,
                 stride: int | None = 2, seed: int = 0, plane: Plane | None = None,
@@ -244,7 +251,10 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     """Back-project ``capture`` on a stride grid (None: :func:`auto_stride`), crop to the
     workspace rectangle (plus ``margin``) and estimate the table plane from the cropped
     points (unless given): the plane may lie at any height and tilt up to
-    ``config.plane_max_tilt_deg`` from ``config.plane_up``."""
+    ``config.plane_max_tilt_deg`` from ``config.plane_up``. The depth noise is measured on the
+    plane's residuals; where ``config.plane_noise_sigmas`` sigmas of it (at the workspace's
+    median depth) exceed ``config.plane_threshold``, the plane is fitted again with that
+    inlier band."""
     if stride is None:
         stride = auto_stride(capture, workspace_center=workspace_center, workspace_size=workspace_size,
                              margin=margin, config=config)
@@ -258,16 +268,23 @@ def scene_cloud(capture: Capture, *, workspace_center: tuple[float, float] = (0.
     if n_in < 50:
         raise InputError(f"capture {capture.name}: fewer than 50 valid depth points inside the workspace; "
                          "check camera.json (K, T_world_camera) and the workcell's workspace", capture.path)
-    if plane is None:
+    fitted = plane is None
+    if fitted:
         # in-workspace points are finite (valid depth, finite x and y): no gather of all of them
         plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=rows, threshold=config.plane_threshold,
                           up=np.asarray(config.plane_up, float), max_tilt_deg=config.plane_max_tilt_deg)
-    height = pts @ plane.normal.astype(np.float32)  # float32 (h, w)
-    height -= np.float32(plane.offset)
+    height = _heights(pts, plane)
     step = max(1, n_in // 6000)  # a few thousand points measure the noise
     noise_rows = rows[::step]
     res, z = height.ravel()[noise_rows], d.ravel()[noise_rows]
     near = np.abs(res) < config.noise_band  # table points (objects are far above)
     noise_k = float(1.4826 * median(np.abs(res[near]) / z[near] ** 2)) if near.sum() > 50 else 0.0
+    band = config.plane_noise_sigmas * noise_k * float(median(z)) ** 2 if len(z) else 0.0
+    if fitted and band > config.plane_threshold:
+        # noise wider than the inlier band: a band of it (a stereo matcher's pixel locking lays
+        # the table's depth in bands) would hold the plane, a few millimetres off the table
+        plane = fit_plane(pts.reshape(-1, 3), seed=seed, rows=rows, threshold=band,
+                          up=np.asarray(config.plane_up, float), max_tilt_deg=config.plane_max_tilt_deg)
+        height = _heights(pts, plane)
     focal = focal_length(capture.camera)
     return SceneCloud(stride, pts, valid, height, inws, plane, noise_k, d, focal, config)

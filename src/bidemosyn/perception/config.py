@@ -23,6 +23,10 @@ class PerceptionConfig:
             depth; the stride is ``round(grid_spacing * f / depth)`` pixels, at least 1
             (2 px on the 960x540 twin camera 1 m above the table).
         plane_threshold: RANSAC inlier distance (m) of the table plane fit.
+        plane_noise_sigmas: where this many sigmas of the depth noise measured on the table
+            exceed ``plane_threshold``, the plane is fitted again with that band as its
+            inlier distance (a narrower band holds one of a stereo matcher's depth bands,
+            2-4 mm off the table).
         plane_up: (3,) world direction the table normal is expected near.
         plane_max_tilt_deg: largest table tilt (degrees) from ``plane_up``.
         noise_band: points within this distance (m) of the plane measure the depth noise.
@@ -59,6 +63,7 @@ class PerceptionConfig:
     depth_max: float = 5.0
     grid_spacing: float = 0.0035
     plane_threshold: float = 0.004
+    plane_noise_sigmas: float = 2.0
     plane_up: tuple[float, float, float] = (0.0, 0.0, 1.0)
     plane_max_tilt_deg: float = 30.0
     noise_band: float = 0.015
@@ -76,7 +81,8 @@ class PerceptionConfig:
     min_colour: float = 15.0
 
     def __post_init__(self) -> None:
-        for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
+        for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "plane_noise_sigmas", "min_height",
+                     "noise_sigmas",
                      "occlusion_margin", "support_reach", "sign_sigmas", "shallow_sigmas",
                      "colour_sigmas", "min_colour"):
             if getattr(self, name) <= 0:

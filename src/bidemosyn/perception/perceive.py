@@ -283,7 +283,7 @@ def _shallow_estimate(capture: Capture, scene: SceneCloud, spec: ObjectSpec, mas
                          f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
     T_wt = table_frame(scene.plane)
     R_ref_t = None if ref is None else T_wt[:3, :3].T @ np.asarray(ref.T_world_obj, float)[:3, :3]
-    radius = None if ref is None else float(ref.size[1]) / 2
+    radius = None if ref is None else float(ref.size[1]) / 2  # a prism's width from above depends on its roll
     cfg = scene.config
     pose = silhouette_pose(capture, scene.plane, T_wt, v, u, radius, expected_height(spec) / 2, R_ref_t,
                            cfg.sign_sigmas)
