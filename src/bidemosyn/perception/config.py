@@ -76,7 +76,7 @@ class PerceptionConfig:
     flying_band_px: int = 2
     flying_incidence_deg: float = 75.0
     sign_sigmas: float = 3.0
-    shallow_sigmas: float = 5.0
+    shallow_sigmas: float = 6.0
     colour_sigmas: float = 6.0
     min_colour: float = 15.0
 

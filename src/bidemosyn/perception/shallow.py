@@ -107,6 +107,34 @@ def colour_foreground(capture: Capture, scene: SceneCloud, table: TableColour) -
     return fg
 
 
+def holes_on_plane(capture: Capture, scene: SceneCloud) -> SceneCloud:
+    """``scene`` with its invalid grid points (depth holes) where their viewing rays meet the
+    table plane (height 0, camera depth along the ray), in the workspace where that lies
+    within the workspace points' extent; they stay invalid (``valid``). A hole over a
+    shallow object (a dark paint that returns little of a projector's pattern, a matcher's
+    failed check) is then no gap in its colour foreground."""
+    hole = ~scene.valid
+    if not hole.any() or not scene.in_workspace.any():
+        return scene
+    r, c = np.nonzero(hole)
+    s = scene.stride
+    o, d = pixel_rays(capture, (r * s).astype(float), (c * s).astype(float))
+    n = np.asarray(scene.plane.normal, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (scene.plane.offset - o @ n) / (d @ n)  # d has unit camera z: t is the camera depth
+    p = o + t[:, None] * d
+    xy = scene.points[scene.in_workspace][:, :2]
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    lo_d, hi_d = scene.config.depth_range
+    with np.errstate(invalid="ignore"):
+        inside = (t > lo_d) & (t < hi_d) & np.all((p[:, :2] >= lo) & (p[:, :2] <= hi), axis=1)
+    r, c, p, t = r[inside], c[inside], p[inside], t[inside]
+    points, height, ws = scene.points.copy(), scene.height.copy(), scene.in_workspace.copy()
+    depth = np.array(scene.depth if scene.depth is not None else capture.depth[::s, ::s], np.float32)
+    points[r, c], height[r, c], ws[r, c], depth[r, c] = p, 0.0, True, t
+    return scene._replace(points=points, height=height, in_workspace=ws, depth=depth)
+
+
 class Footprint(NamedTuple):
     """A silhouette on a horizontal plane: ``xy`` (N, 2) table-frame points (m) where the
     pixels' rays meet the plane at ``height`` (m) above the table, ``pitch`` (m) the mean

@@ -3,6 +3,8 @@ smoothed into it by the matcher, they are found by colour and posed from their s
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -70,3 +72,19 @@ def test_without_the_shallow_rule_the_marker_and_cap_are_not_segmented(plugpen_s
     cap, _ = plugpen_stereo
     with pytest.raises(InputError, match="no point cluster matches"):
         perceive(cap, SPECS, workcell=load_workcell("primary"), config=PerceptionConfig(shallow_sigmas=0.1))
+
+
+def test_a_depth_hole_over_the_marker_is_no_gap_in_its_silhouette(plugpen_stereo):
+    """A fifth of the marker loses its depth (a dark paint, a failed match): its colour still
+    shows, the holes meet the table plane, and the marker keeps its length and centre."""
+    cap, gt = plugpen_stereo
+    wc = load_workcell("primary")
+    est = perceive(cap, SPECS, workcell=wc)
+    v, u = np.nonzero(est["marker"].mask)
+    cut = u >= np.quantile(u, 0.8)
+    depth = cap.depth.copy()
+    depth[v[cut], u[cut]] = np.nan
+    holed = perceive(replace(cap, depth=depth), SPECS, reference=est, workcell=wc)
+    T_true = pose7_to_T(np.asarray(gt["marker"]["pose"]))
+    assert np.linalg.norm(holed["marker"].T_world_obj[:3, 3] - T_true[:3, 3]) < 0.004
+    assert holed["marker"].size[0] == pytest.approx(est["marker"].size[0], abs=0.004)

@@ -15,9 +15,9 @@
 
 Where an object is shallow (:mod:`..shallow`: its expected height within
 ``PerceptionConfig.shallow_sigmas`` of the depth noise), the workspace points whose colour
-is not the table's join the foreground of step 1, and a cluster lower than that relief
-limit has an unobserved height: its size cost takes the height nearest the object's
-expected one up to the limit.
+is not the table's join the foreground of step 1 (depth holes taken where their rays meet
+the table plane), and a cluster lower than that relief limit has an unobserved height: its
+size cost takes the height nearest the object's expected one up to the limit.
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ from ..order_stats import median, percentile
 from ..pose import above_foot
 from ..top_down_components import top_down_components
 from ..robot_mask import RobotMasker
-from ..shallow import colour_foreground, expected_height, is_shallow, relief_limit, table_colour, workspace_depth
+from ..shallow import (colour_foreground, expected_height, holes_on_plane, is_shallow, relief_limit, table_colour,
+                       workspace_depth)
 from ..spec import ObjectSpec
 from .assign import min_cost_assignment
 from .kmeans import kmeans2, rgb_to_lab
@@ -391,7 +392,10 @@ class ClassicSegmenter:
         return clusters, score, pairs
 
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
-        clusters, lab = self.clusters(capture, scene, self.relief(capture, scene, specs))
+        relief = self.relief(capture, scene, specs)
+        if relief > 0:  # a depth hole over a shallow object is no gap in its colour
+            scene = holes_on_plane(capture, scene)
+        clusters, lab = self.clusters(capture, scene, relief)
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
         z = scene.grid_depth(capture).ravel()
