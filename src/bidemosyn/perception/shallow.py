@@ -107,15 +107,41 @@ def colour_foreground(capture: Capture, scene: SceneCloud, table: TableColour) -
     return fg
 
 
-def holes_on_plane(capture: Capture, scene: SceneCloud) -> SceneCloud:
-    """``scene`` with its invalid grid points (depth holes) where their viewing rays meet the
-    table plane (height 0, camera depth along the ray), in the workspace where that lies
-    within the workspace points' extent; they stay invalid (``valid``). A hole over a
-    shallow object (a dark paint that returns little of a projector's pattern, a matcher's
-    failed check) is then no gap in its colour foreground."""
+def beside_taller(scene: SceneCloud, relief: float) -> np.ndarray:
+    """(h, w) bool grid: the points within ``flying_band_px`` camera pixels (at least one grid
+    cell) of a point higher than ``relief`` (m) above the table, and those points. A taller
+    object's outline pixels carry its colour at the depth of the surface behind it (the
+    matching window straddles the edge): a colour there is no shallow object."""
+    import cv2
+
+    with np.errstate(invalid="ignore"):
+        tall = scene.valid & (scene.height > relief)
+    reach = max(1, int(np.ceil(scene.config.flying_band_px / scene.stride)))
+    kernel = np.ones((2 * reach + 1, 2 * reach + 1), np.uint8)
+    return cv2.dilate(tall.view(np.uint8), kernel).view(bool)
+
+
+def holes_on_plane(capture: Capture, scene: SceneCloud, relief: float) -> SceneCloud:
+    """``scene`` with its depth holes (invalid grid points) that only points lower than
+    ``relief`` (m) above the table border (8-connected regions of holes) where their viewing
+    rays meet the table plane (height 0, camera depth along the ray), in the workspace where
+    that lies within the workspace points' extent; they stay invalid (``valid``). A hole over
+    a shallow object (a dark paint that returns little of a projector's pattern, a matcher's
+    failed check) is then no gap in its colour foreground; a hole beside or on a taller
+    object (the strip the other eye does not see, a dark gripper) is left out: its ray's
+    point on the table would lie behind that object."""
+    import cv2
+
     hole = ~scene.valid
     if not hole.any() or not scene.in_workspace.any():
         return scene
+    n_labels, label = cv2.connectedComponents(hole.view(np.uint8), connectivity=8)
+    with np.errstate(invalid="ignore"):
+        high = scene.valid & ~(scene.height < relief)
+    near_high = cv2.dilate(high.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & hole
+    keep = np.ones(n_labels, bool)
+    keep[np.unique(label[near_high])] = False
+    hole &= keep[label]
     r, c = np.nonzero(hole)
     s = scene.stride
     o, d = pixel_rays(capture, (r * s).astype(float), (c * s).astype(float))

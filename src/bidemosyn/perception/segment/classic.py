@@ -36,7 +36,7 @@ from ..order_stats import median, percentile
 from ..pose import above_foot
 from ..top_down_components import top_down_components
 from ..robot_mask import RobotMasker
-from ..shallow import (colour_foreground, expected_height, holes_on_plane, is_shallow, relief_limit, table_colour,
+from ..shallow import (beside_taller, colour_foreground, expected_height, holes_on_plane, is_shallow, relief_limit, table_colour,
                        workspace_depth)
 from ..spec import ObjectSpec
 from .assign import min_cost_assignment
@@ -228,16 +228,17 @@ class ClassicSegmenter:
         limit = relief_limit(scene, workspace_depth(capture, scene))
         return limit if any(is_shallow(s, limit) for s in specs) else 0.0
 
-    def foreground(self, capture: Capture, scene: SceneCloud, colour: bool = False) -> np.ndarray:
-        """(h, w) bool grid of object candidates; ``colour``: also the workspace points whose
-        colour is not the table's (:func:`~..shallow.colour_foreground`)."""
+    def foreground(self, capture: Capture, scene: SceneCloud, relief: float = 0.0) -> np.ndarray:
+        """(h, w) bool grid of object candidates; ``relief`` (m) > 0: also the workspace points
+        whose colour is not the table's (:func:`~..shallow.colour_foreground`), but for those
+        beside a point higher than ``relief`` (:func:`~..shallow.beside_taller`)."""
         depth = scene.grid_depth(capture)
         with np.errstate(invalid="ignore"):
             thresh = scene.min_height(depth, floor=self.config.min_height)
             fg = scene.in_workspace & (scene.height > thresh)
-        table = table_colour(capture, scene) if colour else None
+        table = table_colour(capture, scene) if relief > 0 else None
         if table is not None:
-            fg |= colour_foreground(capture, scene, table)
+            fg |= colour_foreground(capture, scene, table) & ~beside_taller(scene, relief)
         if self.robot is not None and capture.robot_joints:
             fg &= ~self.robot.mask(capture.camera, capture.robot_joints, depth, stride=scene.stride)
         return fg
@@ -246,7 +247,7 @@ class ClassicSegmenter:
         """Clusters of the foreground and the grid's (M, 3) Lab colours (flat index);
         ``relief`` (m) > 0: shallow objects are looked for (colour foreground, clusters
         below the relief limit at their depth have no observed height)."""
-        fg = self.foreground(capture, scene, colour=relief > 0).ravel()
+        fg = self.foreground(capture, scene, relief).ravel()
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
         s = scene.stride
@@ -394,7 +395,7 @@ class ClassicSegmenter:
     def segment(self, capture: Capture, specs: Sequence[ObjectSpec], scene: SceneCloud) -> dict[str, np.ndarray]:
         relief = self.relief(capture, scene, specs)
         if relief > 0:  # a depth hole over a shallow object is no gap in its colour
-            scene = holes_on_plane(capture, scene)
+            scene = holes_on_plane(capture, scene, relief)
         clusters, lab = self.clusters(capture, scene, relief)
         pts = scene.points.reshape(-1, 3)
         height = scene.height.ravel()
