@@ -88,3 +88,26 @@ def test_a_depth_hole_over_the_marker_is_no_gap_in_its_silhouette(plugpen_stereo
     T_true = pose7_to_T(np.asarray(gt["marker"]["pose"]))
     assert np.linalg.norm(holed["marker"].T_world_obj[:3, 3] - T_true[:3, 3]) < 0.004
     assert holed["marker"].size[0] == pytest.approx(est["marker"].size[0], abs=0.004)
+
+
+def test_a_taller_objects_outline_is_no_shallow_object(plugpen_stereo, monkeypatch):
+    """Seed 0's 11th id scene with 3 distractors: the matcher puts a red can's far rim at the
+    depth of the table behind it, a red patch on the table the size of the cap. Beside a
+    point taller than the relief limit a colour is left out of the foreground."""
+    import bidemosyn.perception.segment.classic as classic
+    from bidemosyn.errors import AmbiguousObjectError
+    from bidemosyn.twin.sampler import sample_scenes
+
+    task, wc = get_task("plugpen"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=20, seed=0, distractors=3)[10]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    cap = sense_capture(scene, make_sensor("stereo"), spec.meta(task, "primary", 0))
+    gt = ground_truth(scene)["objects"]
+    demo = perceive(plugpen_stereo[0], SPECS, workcell=wc)
+    est = perceive(cap, SPECS, reference=demo, workcell=wc)
+    for name in ("marker", "cap"):
+        T_true = pose7_to_T(np.asarray(gt[name]["pose"]))
+        assert np.linalg.norm(est[name].T_world_obj[:3, 3] - T_true[:3, 3]) < 0.004, name
+    monkeypatch.setattr(classic, "beside_taller", lambda scene, relief: np.zeros(scene.valid.shape, bool))
+    with pytest.raises(AmbiguousObjectError):
+        perceive(cap, SPECS, reference=demo, workcell=wc)
