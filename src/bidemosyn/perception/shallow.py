@@ -14,7 +14,7 @@ depth (:func:`relief_limit`). Then:
   least ``min_colour`` CIE units, is an object candidate whatever its height.
 - **Silhouette pose** (:func:`silhouette_pose`): a lying round object's top-down footprint is
   its mask pixels' viewing rays met with the horizontal plane through its axis (its radius
-  above the table). The footprint gives the axis (principal direction), the centre and the
+  above the table). The footprint gives the axis (its smallest rectangle's long side), the centre and the
   length (each end corrected for the end face's projection); the radius is the demo's, or on
   the demo itself half the footprint's width corrected for the viewing angle; the height is
   the radius, from the table plane, not from the bent depth. The axis sign comes from the
@@ -31,6 +31,7 @@ import numpy as np
 from ..capture import Capture
 from .categories import category_prior
 from .cloud import Plane, SceneCloud
+from .fit import min_area_rect
 from .order_stats import median, percentile
 from .pose import SKEW_MIN, _pick_sign, cue_standard_error, end_cue, sign_cue_support
 from .segment.kmeans import rgb_to_lab
@@ -212,10 +213,22 @@ class SilhouettePose(NamedTuple):
     footprint: Footprint
 
 
-def _axis(xy: np.ndarray) -> np.ndarray:
+def footprint_axis(xy: np.ndarray) -> np.ndarray:
+    """The long side's direction (2,) of the smallest rectangle around a lying object's
+    footprint (N, 2), without its points beyond the 0.5-99.5th percentiles along and across
+    its principal axis (a stray pixel would turn the rectangle). Its long sides are the
+    silhouette's, parallel to the axis; the principal axis follows the end faces'
+    projections, sheared across the axis when the camera looks at them obliquely (a 46 mm
+    square cap turned 30 degrees: 5-9 degrees off)."""
     mu = xy.mean(axis=0)
     _, vec = np.linalg.eigh(np.cov((xy - mu).T))
-    return vec[:, 1]
+    proj = (xy - mu) @ vec
+    lo, hi = percentile(proj, [0.5, 99.5], axis=0)
+    inner = np.all((proj >= lo) & (proj <= hi), axis=1)
+    if np.count_nonzero(inner) < 3:
+        return vec[:, 1]
+    _, _, theta = min_area_rect(xy[inner])
+    return np.array([np.cos(theta), np.sin(theta)])
 
 
 def silhouette_pose(capture: Capture, plane: Plane, T_world_table: np.ndarray, v: np.ndarray, u: np.ndarray,
@@ -230,7 +243,7 @@ def silhouette_pose(capture: Capture, plane: Plane, T_world_table: np.ndarray, v
     r = float(radius if radius is not None else guess_radius)
     for _ in range(1 if radius is not None else iterations):
         fp = footprint(capture, plane, T_world_table, v, u, r)
-        a = _axis(fp.xy)
+        a = footprint_axis(fp.xy)
         b = np.array([-a[1], a[0]])
         t, w = fp.xy @ a, fp.xy @ b
         (w0, w1) = percentile(w, [0.5, 99.5])
@@ -242,7 +255,7 @@ def silhouette_pose(capture: Capture, plane: Plane, T_world_table: np.ndarray, v
         cos_t = (cam[2] - r) / np.hypot(off, cam[2] - r)
         r = max(0.5 * (w1 - w0 + fp.pitch) * cos_t, 1e-3)
     fp = footprint(capture, plane, T_world_table, v, u, r) if radius is None else fp
-    a = _axis(fp.xy)
+    a = footprint_axis(fp.xy)
     b = np.array([-a[1], a[0]])
     t, w = fp.xy @ a, fp.xy @ b
     (t0, t1), (w0, w1) = percentile(t, [0.5, 99.5]), percentile(w, [0.5, 99.5])
