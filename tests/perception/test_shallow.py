@@ -5,10 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bidemosyn.capture import Capture
 from bidemosyn.perception import ObjectSpec
 from bidemosyn.perception.cloud import scene_cloud
 from bidemosyn.perception.pose import table_frame
 from bidemosyn.perception.segment.classic import Cluster
+from bidemosyn.perception.segment.kmeans import rgb_to_lab
 from bidemosyn.perception.shallow import (colour_foreground, expected_height, is_shallow, silhouette_pose,
                                           surface_points, table_colour)
 from bidemosyn.perception.synthetic import CONDITIONS, SceneRenderer
@@ -87,3 +89,19 @@ def test_a_cluster_below_the_relief_limit_has_no_observed_height():
     assert c.size_for(0.001)[2] == pytest.approx(0.005)  # at least what is seen
     tall = c._replace(relief=0.0)
     assert np.array_equal(tall.size_for(0.017), tall.size)
+
+
+def test_the_silhouette_keeps_its_parts_and_drops_stray_pixels():
+    from bidemosyn.perception.shallow import TableColour, silhouette_pixels
+
+    rgb = np.full((60, 80, 3), (225, 205, 170), np.uint8)  # a beige table
+    rgb[10:20, 10:40] = (200, 30, 30)  # a red body
+    rgb[10:20, 42:60] = (200, 30, 30)  # its far part, beyond a thin occluder of the table's colour
+    rgb[50, 70] = rgb[51, 71] = (40, 40, 40)  # two stray dark pixels
+    cap = Capture(rgb, np.full((60, 80), 1.0, np.float32), _capture("twin_960x540").camera)
+    table = TableColour(rgb_to_lab(np.array([[225, 205, 170]], np.uint8))[0, 1:].astype(float), 15.0)
+    mask = np.zeros((60, 80), bool)
+    mask[5:55, 5:75] = True
+    v, u = silhouette_pixels(cap, mask, table)
+    assert len(v) == 10 * 30 + 10 * 18
+    assert u.max() == 59 and v.max() == 19

@@ -21,7 +21,8 @@ from .pose import MIN_POINTS, estimate_pose, table_frame
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .segment.classic import ClassicConfig
-from .shallow import expected_height, is_shallow, relief_limit, silhouette_pose, surface_points, table_colour
+from .shallow import (expected_height, is_shallow, relief_limit, silhouette_pixels, silhouette_pose, surface_points,
+                      table_colour)
 from .spec import ObjectEstimate, ObjectSpec
 from .support import support_of
 
@@ -276,8 +277,7 @@ def _shallow_estimate(capture: Capture, scene: SceneCloud, spec: ObjectSpec, mas
     table = table_colour(capture, scene)
     if table is None:
         return None
-    keep = table.differs(capture.rgb[v, u])
-    v, u = v[keep], u[keep]
+    v, u = silhouette_pixels(capture, mask, table)
     if len(v) < MIN_POINTS:
         raise InputError(f"object '{spec.name}': its mask has {len(v)} pixels of another colour than the table "
                          f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)

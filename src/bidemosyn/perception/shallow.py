@@ -162,6 +162,35 @@ def holes_on_plane(capture: Capture, scene: SceneCloud, relief: float) -> SceneC
     return scene._replace(points=points, height=height, in_workspace=ws, depth=depth)
 
 
+SILHOUETTE_PART = 0.1  # a silhouette's parts: 8-connected pixel regions of at least this share of the largest
+
+
+def silhouette_pixels(capture: Capture, mask: np.ndarray, table: TableColour) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (N,) and columns (N,) of a shallow object's silhouette: the pixels of ``mask``
+    (H, W) whose colour is not the table's, in the 8-connected regions of at least
+    ``SILHOUETTE_PART`` of the largest one's pixels (an object split by a thin occluder keeps
+    both parts; a few stray pixels of another colour, a dark gripper's mismatched depth that
+    the clustering joined to the object, are no part of it)."""
+    import cv2
+
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return np.zeros(0, int), np.zeros(0, int)
+    r0, c0 = int(rows[0]), int(cols[0])
+    sub = mask[r0: int(rows[-1]) + 1, c0: int(cols[-1]) + 1]
+    v, u = np.nonzero(sub)
+    other = table.differs(capture.rgb[v + r0, u + c0])
+    own = np.zeros(sub.shape, np.uint8)
+    own[v[other], u[other]] = 1
+    n, label, stats, _ = cv2.connectedComponentsWithStats(own, connectivity=8)
+    if n <= 1:
+        return np.zeros(0, int), np.zeros(0, int)
+    area = stats[1:, cv2.CC_STAT_AREA]
+    keep = np.concatenate([[False], area >= SILHOUETTE_PART * area.max()])
+    v, u = np.nonzero(keep[label])
+    return v + r0, u + c0
+
+
 class Footprint(NamedTuple):
     """A silhouette on a horizontal plane: ``xy`` (N, 2) table-frame points (m) where the
     pixels' rays meet the plane at ``height`` (m) above the table, ``pitch`` (m) the mean

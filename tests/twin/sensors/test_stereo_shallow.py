@@ -92,22 +92,32 @@ def test_a_depth_hole_over_the_marker_is_no_gap_in_its_silhouette(plugpen_stereo
 
 def test_a_taller_objects_outline_is_no_shallow_object(plugpen_stereo, monkeypatch):
     """Seed 0's 11th id scene with 3 distractors: the matcher puts a red can's far rim at the
-    depth of the table behind it, a red patch on the table the size of the cap. Beside a
-    point taller than the relief limit a colour is left out of the foreground."""
+    depth of the table behind it, a red patch on the table the size of the cap (which
+    matched the cap as well as the cap did). Beside a point taller than the relief limit a
+    colour is left out of the foreground."""
     import bidemosyn.perception.segment.classic as classic
-    from bidemosyn.errors import AmbiguousObjectError
+    from bidemosyn.perception.perceive import build_segmenter
     from bidemosyn.twin.sampler import sample_scenes
 
     task, wc = get_task("plugpen"), load_workcell("primary")
     spec = sample_scenes(task, wc, "id", count=20, seed=0, distractors=3)[10]
     scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
     cap = sense_capture(scene, make_sensor("stereo"), spec.meta(task, "primary", 0))
-    gt = ground_truth(scene)["objects"]
+    truth = ground_truth(scene)
     demo = perceive(plugpen_stereo[0], SPECS, workcell=wc)
     est = perceive(cap, SPECS, reference=demo, workcell=wc)
     for name in ("marker", "cap"):
-        T_true = pose7_to_T(np.asarray(gt[name]["pose"]))
+        T_true = pose7_to_T(np.asarray(truth["objects"][name]["pose"]))
         assert np.linalg.norm(est[name].T_world_obj[:3, 3] - T_true[:3, 3]) < 0.004, name
+    can = next(np.asarray(d["pose"][:2]) for d in truth["distractors"].values() if d["instance"].startswith("can"))
+    ws = wc.workspace
+    cloud = scene_cloud(cap, workspace_center=tuple(ws.center), workspace_size=tuple(ws.size))
+
+    def flat_beside_can() -> int:
+        seg = build_segmenter("classic", wc)
+        clusters, _ = seg.clusters(cap, cloud, seg.relief(cap, cloud, SPECS))
+        return sum(1 for c in clusters if np.linalg.norm(c.xy - can) < 0.12 and c.size[2] < 0.005)
+
+    assert flat_beside_can() == 0
     monkeypatch.setattr(classic, "beside_taller", lambda scene, relief: np.zeros(scene.valid.shape, bool))
-    with pytest.raises(AmbiguousObjectError):
-        perceive(cap, SPECS, reference=demo, workcell=wc)
+    assert flat_beside_can() == 1
