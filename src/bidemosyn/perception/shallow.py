@@ -11,13 +11,16 @@ depth (:func:`relief_limit`). Then:
   whose chromaticity (CIE a*, b*; lightness is left out, shadows and shading change it) lies
   farther from the table's own than ``colour_sigmas`` robust standard deviations of the
   table's chromaticity (measured on the table plane's points of the same capture), and at
-  least ``min_colour`` CIE units, is an object candidate whatever its height.
+  least ``min_colour`` CIE units, is an object candidate whatever its height, unless it lies
+  beside a taller point (:func:`beside_taller`); depth holes that only low points border
+  count where their rays meet the table plane (:func:`holes_on_plane`).
 - **Silhouette pose** (:func:`silhouette_pose`): a lying round object's top-down footprint is
-  its mask pixels' viewing rays met with the horizontal plane through its axis (its radius
-  above the table). The footprint gives the axis (its smallest rectangle's long side), the centre and the
-  length (each end corrected for the end face's projection); the radius is the demo's, or on
-  the demo itself half the footprint's width corrected for the viewing angle; the height is
-  the radius, from the table plane, not from the bent depth. The axis sign comes from the
+  its silhouette pixels' (:func:`silhouette_pixels`) viewing rays met with the horizontal
+  plane through its axis (its radius above the table). The footprint gives the axis (its
+  smallest rectangle's long side, :func:`footprint_axis`), the centre and the length (each
+  end corrected for the end face's projection); the radius is the demo's, or on the demo
+  itself half the footprint's width corrected for the viewing angle; the height is the
+  radius, from the table plane, not from the bent depth. The axis sign comes from the
   silhouette's width profile (the thinner end, :func:`~.pose.end_cue`) where that cue is
   strong against its standard error, else from the demo's estimate.
 """
