@@ -273,20 +273,17 @@ def silhouette_pose(capture: Capture, plane: Plane, T_world_table: np.ndarray, v
     none); ``sign_sigmas``: the standard errors a sign cue needs."""
     cam = (np.asarray(capture.camera.T_world_camera, float)[:3, 3] - T_world_table[:3, 3]) @ T_world_table[:3, :3]
     r = float(radius if radius is not None else guess_radius)
-    for _ in range(1 if radius is not None else iterations):
+    for _ in range(0 if radius is not None else iterations):
         fp = footprint(capture, plane, T_world_table, v, u, r)
         a = footprint_axis(fp.xy)
         b = np.array([-a[1], a[0]])
-        t, w = fp.xy @ a, fp.xy @ b
-        (w0, w1) = percentile(w, [0.5, 99.5])
-        if radius is not None:
-            break
+        w0, w1 = percentile(fp.xy @ b, [0.5, 99.5])
         # the sides' tangent rays meet the axis plane r / cos(theta) from the axis
-        c = ((w0 + w1) / 2) * b + float(np.mean(t)) * a
+        c = ((w0 + w1) / 2) * b + float(np.mean(fp.xy @ a)) * a
         off = abs(float((cam[:2] - c) @ b))
         cos_t = (cam[2] - r) / np.hypot(off, cam[2] - r)
         r = max(0.5 * (w1 - w0 + fp.pitch) * cos_t, 1e-3)
-    fp = footprint(capture, plane, T_world_table, v, u, r) if radius is None else fp
+    fp = footprint(capture, plane, T_world_table, v, u, r)
     a = footprint_axis(fp.xy)
     b = np.array([-a[1], a[0]])
     t, w = fp.xy @ a, fp.xy @ b
