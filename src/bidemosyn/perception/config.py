@@ -23,6 +23,10 @@ class PerceptionConfig:
             depth; the stride is ``round(grid_spacing * f / depth)`` pixels, at least 1
             (2 px on the 960x540 twin camera 1 m above the table).
         plane_threshold: RANSAC inlier distance (m) of the table plane fit.
+        plane_noise_sigmas: where this many sigmas of the depth noise measured on the table
+            exceed ``plane_threshold``, the plane is fitted again with that band as its
+            inlier distance (a narrower band holds one of a stereo matcher's depth bands,
+            2-4 mm off the table).
         plane_up: (3,) world direction the table normal is expected near.
         plane_max_tilt_deg: largest table tilt (degrees) from ``plane_up``.
         noise_band: points within this distance (m) of the plane measure the depth noise.
@@ -44,12 +48,22 @@ class PerceptionConfig:
             standard errors of its cue (bootstrapped over the object's points): a cue
             below it decides nothing, and one this strong against the sign chosen without
             it (from the demo or a rule) makes the orientation ambiguous.
+        shallow_sigmas: an object whose expected height (the demo's, else its category's)
+            is below this many sigmas of the depth noise at its depth is shallow: its relief
+            cannot be told from the table's noise, so it is found by colour and posed from
+            its silhouette (:mod:`.shallow`).
+        colour_sigmas: a colour farther than this many robust standard deviations of the
+            table's own chromaticity (CIE a*, b*, measured in each capture) is no table.
+        min_colour: the smallest chromaticity distance (CIE a*, b* units) from the table's
+            that counts as another colour (a noise-free render has no spread; 15 units
+            tell two paints apart, as ``ClassicConfig.split_min_color``).
     """
 
     depth_min: float = 0.05
     depth_max: float = 5.0
     grid_spacing: float = 0.0035
     plane_threshold: float = 0.004
+    plane_noise_sigmas: float = 2.0
     plane_up: tuple[float, float, float] = (0.0, 0.0, 1.0)
     plane_max_tilt_deg: float = 30.0
     noise_band: float = 0.015
@@ -62,10 +76,15 @@ class PerceptionConfig:
     flying_band_px: int = 2
     flying_incidence_deg: float = 75.0
     sign_sigmas: float = 3.0
+    shallow_sigmas: float = 6.0
+    colour_sigmas: float = 6.0
+    min_colour: float = 15.0
 
     def __post_init__(self) -> None:
-        for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "min_height", "noise_sigmas",
-                     "occlusion_margin", "support_reach", "sign_sigmas"):
+        for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "plane_noise_sigmas", "min_height",
+                     "noise_sigmas",
+                     "occlusion_margin", "support_reach", "sign_sigmas", "shallow_sigmas",
+                     "colour_sigmas", "min_colour"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.depth_max <= self.depth_min:
