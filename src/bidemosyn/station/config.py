@@ -1,0 +1,96 @@
+"""The collection station's settings: the one source of its defaults and of its CLI help."""
+
+from __future__ import annotations
+
+import ipaddress
+import math
+from dataclasses import dataclass, field
+
+from ..errors import ConfigError
+
+SOURCES = ("twin", "folder")
+SENSORS = ("ideal", "d435", "stereo")
+
+
+@dataclass(frozen=True)
+class StationConfig:
+    """Settings of a station run (``bidemosyn station``).
+
+    Attributes:
+        source: where captures come from: ``twin`` (the MuJoCo twin's scene) or ``folder``.
+        host, port: the address the web page is served on (loopback unless ``--host`` says otherwise).
+        sensor: the twin source's sensor model.
+        watch: the folder source's folder of capture dirs.
+        grid: cells of each object's zone, ``ROWSxCOLS`` (rows along world y).
+        feed_fps: frames per second pushed to the page.
+        still_s: seconds the scene must stand still before auto mode runs a cycle.
+        still_diff: mean absolute change (0-255 grey levels) between two feed frames below
+            which the scene stands still.
+        poll_s: seconds between two looks at the watched folder.
+        jpeg_quality: JPEG quality of the feed frames (1-100).
+        formats: dataset formats built when the station stops.
+    """
+
+    source: str = field(default="twin", metadata={"help": "Capture source: twin (the MuJoCo twin's scene) or folder."})
+    host: str = field(default="127.0.0.1", metadata={
+        "help": "Address to serve the page on; anything but 127.0.0.1 must be given explicitly."})
+    port: int = field(default=8765, metadata={"help": "TCP port of the page, 1-65535 (0: any free port)."})
+    sensor: str = field(default="d435", metadata={"help": "Twin source's sensor model: ideal, d435 or stereo."})
+    watch: str | None = field(default=None, metadata={
+        "help": "Folder source: the folder another driver writes capture dirs into (default: RUN_DIR/incoming)."})
+    grid: str | None = field(default=None, metadata={
+        "help": "Cells of each object's zone, ROWSxCOLS (rows along world y); default: the twin task's grid, "
+                "else 4x3."})
+    feed_fps: float = field(default=10.0, metadata={"help": "Feed frames per second pushed to the page, 1-30."})
+    still_s: float = field(default=1.0, metadata={
+        "help": "Seconds the scene must stand still before auto mode runs a cycle, 0-60."})
+    still_diff: float = field(default=2.0, metadata={
+        "help": "Mean absolute change between two feed frames (grey levels, 0-255) below which the scene is still."})
+    poll_s: float = field(default=0.2, metadata={"help": "Seconds between two looks at the watched folder, 0.01-10."})
+    jpeg_quality: int = field(default=80, metadata={"help": "JPEG quality of the feed frames, 1-100."})
+    formats: tuple[str, ...] = field(default=("zarr", "lerobot", "hdf5"), metadata={
+        "help": "Dataset formats built when the station stops: zarr, lerobot, hdf5."})
+
+    def __post_init__(self) -> None:
+        if self.source not in SOURCES:
+            raise ConfigError(f"--source must be one of {', '.join(SOURCES)}, got {self.source!r}", "source")
+        if self.sensor not in SENSORS:
+            raise ConfigError(f"--sensor must be one of {', '.join(SENSORS)}, got {self.sensor!r}", "sensor")
+        try:
+            ipaddress.ip_address(self.host)
+        except ValueError:
+            if self.host != "localhost":
+                raise ConfigError(f"--host must be an IP address or localhost, got {self.host!r}", "host") from None
+        _number(self.port, "port", 0, 65535, integer=True)
+        _number(self.feed_fps, "feed_fps", 1, 30)
+        _number(self.still_s, "still_s", 0, 60)
+        _number(self.still_diff, "still_diff", 0, 255)
+        _number(self.poll_s, "poll_s", 0.01, 10)
+        _number(self.jpeg_quality, "jpeg_quality", 1, 100, integer=True)
+        if self.grid is not None:
+            grid_shape(self.grid)
+        from ..dataset.writer import WriterConfig
+
+        WriterConfig(formats=self.formats)  # an unknown or empty format is an error naming the field
+
+
+def grid_shape(text: str) -> tuple[int, int]:
+    """``"6x3"`` -> ``(6, 3)``; anything else is a :class:`ConfigError` naming ``--grid``."""
+    parts = str(text).lower().split("x")
+    try:
+        rows, cols = (int(p) for p in parts)
+    except ValueError:
+        raise ConfigError(f"--grid must be ROWSxCOLS (for example 6x3), got {text!r}", "grid") from None
+    if not (1 <= rows <= 64 and 1 <= cols <= 64):
+        raise ConfigError(f"--grid rows and columns must be 1 to 64, got {text!r}", "grid")
+    return rows, cols
+
+
+def _number(value: object, name: str, low: float, high: float, integer: bool = False) -> None:
+    flag = "--" + name.replace("_", "-")
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok and integer:
+        ok = value == int(value)
+    if not ok or not low <= value <= high:
+        kind = "an integer" if integer else "a number"
+        raise ConfigError(f"{flag} (StationConfig.{name}) must be {kind} from {low:g} to {high:g}, got {value!r}", name)

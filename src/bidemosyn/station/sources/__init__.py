@@ -1,0 +1,6 @@
+"""Capture sources of the station: the protocol (:mod:`.base`), the twin's scene
+(:mod:`.twin`) and a watched folder (:mod:`.folder`)."""
+
+from .base import Frame, Grab, Source, can_place
+
+__all__ = ["Frame", "Grab", "Source", "can_place"]
