@@ -24,6 +24,7 @@ def _register() -> None:
     from .train import register as register_policy
     from .quickstart import register as register_quickstart
     from .robot import register as register_robot
+    from .station import register as register_station
     from .synthesize import register as register_synthesize
     from .twin import register as register_twin
 
@@ -32,6 +33,7 @@ def _register() -> None:
     register_perception(app)
     register_synthesize(app)
     register_dataset(app)
+    register_station(app)
     register_demo(app)
     register_policy(app)
     register_robot(app)

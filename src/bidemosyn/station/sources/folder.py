@@ -39,13 +39,16 @@ def _extra_files(capture: Capture) -> dict:
 
 
 class FolderSource:
-    """Watches ``folder`` (created if missing) every ``poll_s`` seconds."""
+    """Watches ``folder`` (an existing folder) every ``poll_s`` seconds."""
 
     kind = "folder"
 
     def __init__(self, folder: str | Path, poll_s: float = 0.2, size: tuple[int, int] = (640, 480)):
         self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
+        if not self.folder.is_dir():
+            from ...errors import InputError
+
+            raise InputError("the folder to watch for capture dirs does not exist", self.folder, "--watch")
         self.poll_s = poll_s
         self._lock = threading.Lock()
         self._seen: set[str] = set()
