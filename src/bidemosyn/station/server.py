@@ -117,7 +117,7 @@ class Server:
 
         self.station = station
         config = uvicorn.Config(build_app(station), host=host, port=port, log_level="warning", lifespan="off",
-                                ws_max_size=1 << 16)
+                                ws_max_size=1 << 16, ws="websockets-sansio")
         self.server = uvicorn.Server(config)
 
     @property

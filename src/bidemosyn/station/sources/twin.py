@@ -24,6 +24,18 @@ from ...errors import InputError, UnknownNameError
 from .base import Frame, Grab
 
 
+def _release_gl() -> None:
+    """Free the twin renderer's cached contexts (:mod:`bidemosyn.twin.render` keeps one per
+    image size for the process); the next render creates them again on its own thread."""
+    from ...twin import render
+
+    for r in list(render._RENDERER.values()):
+        if r.con is not None:
+            r.con.free()
+        r.gl.free()
+    render._RENDERER.clear()
+
+
 class TwinSource:
     """The twin's scene of ``task`` on ``platform`` (a workcell name or path), captured
     through sensor model ``sensor`` (``ideal``, ``d435``, ``stereo``); ``seed`` seeds the
@@ -146,7 +158,13 @@ class TwinSource:
         self._pool.submit(job).result()
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True)
+        """Free the twin's OpenGL contexts on the thread they are current in, then stop it:
+        a context left current in a finished thread cannot be made current in another
+        (a second source in the same process would render nothing)."""
+        try:
+            self._pool.submit(_release_gl).result()
+        finally:
+            self._pool.shutdown(wait=True)
 
     def describe(self) -> dict[str, Any]:
         return {"kind": self.kind, "task": self.task.name, "platform": self.platform, "sensor": self.sensor.describe()}

@@ -43,6 +43,8 @@ function onSetup(msg) {
   $("task").textContent = `${msg.task} · ${msg.source} source · grid ${msg.grid[0]}x${msg.grid[1]} per zone · ${msg.out}`;
   $("place-next").hidden = !msg.can_place;
   buildCoverage();
+  updateCoverage();
+  draw();
 }
 
 function onState(msg) {
