@@ -1,0 +1,181 @@
+"""The station's parts: settings and binding default, request validation, zones, coverage,
+and one cycle through synthesize's pipeline and writer (the same acceptance as synthesize)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+
+from bidemosyn.capture import Camera
+from bidemosyn.errors import ConfigError
+from bidemosyn.geometry import make_T
+from bidemosyn.station.config import StationConfig, grid_shape
+from bidemosyn.station.coverage import Coverage, coverage_from_records
+from bidemosyn.station.requests import RequestError, parse_command
+from bidemosyn.station.zones import object_zones, project, table_point
+from bidemosyn.workcell import Rect
+
+WS = Rect((0.0, 0.0), (0.6, 0.6))
+
+
+def _zones(rows=2, cols=3):
+    return object_zones(WS, {"a": "left", "b": "right"}, {"left": -0.5, "right": 0.5}, rows, cols)
+
+
+def test_the_server_binds_to_loopback_unless_told():
+    from bidemosyn.station.server import Server
+
+    assert StationConfig().host == "127.0.0.1"
+    pytest.importorskip("uvicorn")
+    assert Server(None).server.config.host == "127.0.0.1"  # the app only reads the station per request
+
+
+@pytest.mark.parametrize("kwargs, field", [({"port": 70000}, "port"), ({"host": "example.org"}, "host"),
+                                           ({"source": "camera"}, "source"), ({"feed_fps": 0}, "feed_fps"),
+                                           ({"grid": "3by4"}, "grid"), ({"sensor": "kinect"}, "sensor")])
+def test_bad_settings_name_their_field(kwargs, field):
+    with pytest.raises(ConfigError) as exc:
+        StationConfig(**kwargs)
+    assert exc.value.setting == field or field in str(exc.value)
+
+
+def test_grid_shape():
+    assert grid_shape("6x3") == (6, 3)
+    with pytest.raises(ConfigError, match="--grid"):
+        grid_shape("0x3")
+
+
+@pytest.mark.parametrize("raw, field", [
+    ("not json", "body"), ("[1]", "body"), ({"type": "explode"}, "type"), ({"type": "save", "x": 1}, "x"),
+    ({"type": "auto", "on": "yes"}, "on"), ({"type": "move", "object": "c", "u": 1, "v": 1}, "object"),
+    ({"type": "move", "object": "a", "u": float("nan"), "v": 1}, "u"), ({"type": "move", "object": "a", "u": 1, "v": 900}, "v"),
+    ({"type": "move", "object": "a", "u": 1, "v": 1, "yaw_deg": True}, "yaw_deg"), ("x" * 5000, "body"),
+])
+def test_bad_commands_are_refused_naming_the_field(raw, field):
+    with pytest.raises(RequestError) as exc:
+        parse_command(raw, ["a", "b"], (640, 480))
+    assert exc.value.field == field
+    assert f"field '{field}'" in exc.value.to_json()["message"]
+
+
+def test_good_commands_parse():
+    cmd = parse_command('{"type": "move", "object": "a", "u": 10, "v": 20.5}', ["a"], (640, 480))
+    assert (cmd.type, cmd.object, cmd.u, cmd.v, cmd.yaw_deg) == ("move", "a", 10.0, 20.5, None)
+    assert parse_command({"type": "auto", "on": True}, ["a"], (640, 480)).on is True
+
+
+def test_zones_halve_the_workspace_by_arm_and_number_cells_row_major():
+    z = _zones()
+    assert z["a"].side == "left" and z["b"].side == "right"
+    assert z["a"].rect.center[0] < 0 < z["b"].rect.center[0]
+    for c in range(z["a"].cells):
+        assert z["a"].cell_of(z["a"].centre(c)) == c
+    assert z["a"].cell_of([0.2, 0.0]) is None  # in the other half
+    assert z["a"].cell_of(z["a"].centre(0))  == 0 and z["a"].centre(1)[0] > z["a"].centre(0)[0]  # x inner
+    one = object_zones(WS, {"a": "left"}, {"left": -0.5, "right": 0.5}, 2, 2)
+    assert one["a"].side == "all" and one["a"].rect == WS
+
+
+def test_a_pixel_goes_back_to_its_table_point():
+    R = np.array([[1.0, 0, 0], [0, -1, 0], [0, 0, -1]])  # looking straight down
+    cam = Camera(640, 480, np.array([[500.0, 0, 319.5], [0, 500, 239.5], [0, 0, 1]]), make_T(R, [0.0, 0.0, 1.0]))
+    p = np.array([0.1, -0.05, 0.02])
+    uv = project(cam, p)[0]
+    assert np.allclose(table_point(cam, uv, 0.02), p, atol=1e-9)
+
+
+def test_coverage_marks_cells_and_suggests_the_next():
+    z = _zones()
+    cov = coverage_from_records(z, [
+        {"capture": "c1", "accepted": True, "meta": {"cell": {"a": 0, "b": 0}}},
+        {"capture": "c2", "accepted": False, "stage": "ik", "reason": "unreachable", "meta": {"cell": {"a": 1, "b": 1}}},
+    ])
+    assert cov.accepted == {"a": {0}, "b": {0}}
+    assert cov.rejected["a"] == {1: "ik: unreachable"}
+    assert cov.counts == {"accepted": 1, "rejected": 1}
+    assert cov.suggest().cells == {"a": 2, "b": 2}  # untried before rejected
+    assert not cov.is_new({"a": 0, "b": 0}) and cov.is_new({"a": 0, "b": 3}) and not cov.is_new({"a": None, "b": 3})
+    cov.add({"capture": "c3", "accepted": True, "meta": {"cell": 1}})  # one index for every object
+    assert 1 in cov.accepted["a"] and 1 not in cov.rejected["a"]
+    full = Coverage(object_zones(WS, {"a": "left"}, {}, 1, 1))
+    full.add({"accepted": True, "meta": {"cell": 0}})
+    assert full.suggest() is None
+
+
+def test_a_station_cycle_is_synthesize_on_the_same_capture(twin_pouring, tmp_path):
+    """Two cycles from the folder source: capture dirs under RUN_DIR/captures with their
+    cells, journal lines like synthesize's; synthesize over those captures accepts the same."""
+    from bidemosyn.station.cycle import run_cycle
+    from bidemosyn.station.dataset_run import DatasetRun
+    from bidemosyn.station.sources.folder import FolderSource
+    from bidemosyn.synthesize import synthesize
+
+    demo, captures = twin_pouring
+    watch = tmp_path / "watch"
+    watch.mkdir()
+    run = DatasetRun(demo, tmp_path / "run", StationConfig(formats=("zarr",)))
+    src = FolderSource(watch, poll_s=0.01)
+    assert src.grab() is None
+    results = []
+    for cap in sorted(captures.iterdir())[:2]:
+        shutil.copytree(cap, watch / cap.name)
+        src._last_poll = 0.0
+        grab = src.grab()
+        assert grab.capture.name == cap.name
+        results.append(run_cycle(run, grab, src.kind))
+    run.finalize()
+    lines = [json.loads(s) for s in (tmp_path / "run" / "episodes.jsonl").read_text().splitlines()]
+    assert [r.capture for r in results] == [c.name for c in sorted(captures.iterdir())[:2]]
+    for res, line in zip(results, lines):
+        assert line["capture"] == res.capture and line["accepted"] == res.accepted
+        assert line["meta"]["grid"] == [6, 3] and line["meta"]["cell"] == res.cells
+        assert (tmp_path / "run" / "captures" / res.capture / "gt.json").is_file()
+    report = synthesize([demo], tmp_path / "run" / "captures", tmp_path / "again", formats=("zarr",), progress=False)
+    again = [json.loads(s) for s in (tmp_path / "again" / "episodes.jsonl").read_text().splitlines()]
+    assert {r["capture"]: r["accepted"] for r in again} == {r["capture"]: r["accepted"] for r in lines}
+    assert report.to_json()["accepted"] == sum(r.accepted for r in results)
+    with pytest.raises(Exception, match="--resume"):
+        DatasetRun(demo, tmp_path / "run", StationConfig(formats=("zarr",)))  # a run is never overwritten
+
+
+class _Stub:
+    objects, size = ["a"], (640, 480)
+
+    class config:
+        feed_fps = 5.0
+
+    def command(self, cmd):
+        return {"type": "ok", "command": cmd.type}
+
+
+def test_the_http_api_refuses_bad_input_with_400_naming_the_field():
+    pytest.importorskip("uvicorn")
+    from bidemosyn.station.server import Server
+
+    server = Server(_Stub(), "127.0.0.1", 0).start()
+    try:
+        def post(body: bytes):
+            req = urllib.request.Request(f"http://127.0.0.1:{server.port}/api/command", data=body, method="POST")
+            try:
+                with urllib.request.urlopen(req, timeout=10) as r:
+                    return r.status, json.loads(r.read())
+            except urllib.error.HTTPError as e:
+                return e.code, json.loads(e.read())
+
+        assert post(b'{"type": "save"}') == (200, {"type": "ok", "command": "save"})
+        code, doc = post(b'{"type": "move", "object": "a", "u": -5, "v": 1}')
+        assert code == 400 and doc["field"] == "u"
+        with urllib.request.urlopen(f"http://127.0.0.1:{server.port}/", timeout=10) as r:
+            assert b"<canvas id=\"feed\"" in r.read()
+        try:
+            urllib.request.urlopen(f"http://127.0.0.1:{server.port}/static/..%2Fstation.py", timeout=10)
+            raise AssertionError("a file outside the page was served")
+        except urllib.error.HTTPError as e:
+            assert e.code == 404
+    finally:
+        server.stop()
