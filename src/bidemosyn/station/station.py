@@ -264,9 +264,10 @@ class Station:
         if grab is None:
             return
         with self._lock:
-            version, view, _ = self._view
             if self._first_cycle is None:
                 self._first_cycle = t0
+        view = self._view_of(grab.version)
+        version = grab.version if view is not None else -1
         res = run_cycle(self.run, grab, self.source.kind, view if version == grab.version else None)
         with self._lock:
             self._cycled.add(grab.version)
@@ -274,6 +275,20 @@ class Station:
             self._session_accepted += int(res.accepted)
             self._cycle_times.append(time.monotonic() - t0)
             self.state_version += 1
+
+    def _view_of(self, version: int, timeout: float = 10.0) -> SceneView | None:
+        """The watch thread's perception of feed ``version``, waited for while it is being
+        computed (the cycle then perceives the scene once, not twice); None if it does not come."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not self._stop.is_set():
+            with self._lock:
+                v, view, _ = self._view
+                if v == version:
+                    return view
+                if v > version:
+                    return None
+            time.sleep(0.01)
+        return None
 
     def idle(self) -> bool:
         """True when no cycle runs and none waits."""

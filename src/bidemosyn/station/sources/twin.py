@@ -50,6 +50,7 @@ class TwinSource:
         self.platform, self.seed = platform, seed
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="twin")
         self._lock = threading.Lock()
+        self._grab_lock = threading.Lock()
         self._version = 0
         self._frame: Frame | None = None
         self._grab: Grab | None = None
@@ -124,14 +125,15 @@ class TwinSource:
     def grab(self) -> Grab:
         """A capture of the scene through the sensor model; the same one again while the
         scene has not changed."""
-        with self._lock:
-            cached = self._grab if self._grab is not None and self._grab.version == self._version else None
-        if cached is not None:
-            return cached
-        grab = self._pool.submit(self._sense).result()
-        with self._lock:
-            self._grab = grab
-        return grab
+        with self._grab_lock:  # two callers of one scene share one capture
+            with self._lock:
+                cached = self._grab if self._grab is not None and self._grab.version == self._version else None
+            if cached is not None:
+                return cached
+            grab = self._pool.submit(self._sense).result()
+            with self._lock:
+                self._grab = grab
+            return grab
 
     def place(self, name: str, x: float, y: float, yaw_deg: float | None = None) -> None:
         """Object ``name`` at world ``x, y`` (m), ``yaw_deg`` from the demo's yaw (None: kept); settled."""
