@@ -7,7 +7,7 @@ The station and its web server run in this process; the operator posts its comma
 view of the feed). Targets: a cycle <= 1 s, the feed >= 5 frames/s while a cycle runs,
 100 demos in <= 3 minutes.
 
-    MUJOCO_GL=egl OPENBLAS_NUM_THREADS=1 python benchmarks/bench_station.py --root ROOT [--n 100] [--sensor d435]
+    MUJOCO_GL=egl OPENBLAS_NUM_THREADS=1 python benchmarks/bench_station.py --root ROOT [--n 100] [--sensor d435] [--grid 10x10]
 """
 
 from __future__ import annotations
@@ -70,6 +70,7 @@ def main() -> None:
     ap.add_argument("--task", default="pouring")
     ap.add_argument("--n", type=int, default=100, help="demos the scripted operator collects")
     ap.add_argument("--sensor", default="d435")
+    ap.add_argument("--grid", default="10x10", help="cells of each zone (100 cells: one demo each for N=100)")
     args = ap.parse_args()
 
     from bidemosyn.station.config import StationConfig
@@ -84,7 +85,7 @@ def main() -> None:
     out = args.root / "station_run"
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.perf_counter()
-    st = Station(demo, out, StationConfig(port=0, sensor=args.sensor, formats=("zarr",)))
+    st = Station(demo, out, StationConfig(port=0, sensor=args.sensor, grid=args.grid, formats=("zarr",)))
     server = Server(st, "127.0.0.1", 0).start()
     startup = time.perf_counter() - t0
     feed = FeedCounter(server.port, st)
@@ -108,7 +109,7 @@ def main() -> None:
     t1 = time.perf_counter()
     report = st.close(finalize=True)
     doc = {
-        "task": args.task, "sensor": args.sensor, "demos": len(results),
+        "task": args.task, "sensor": args.sensor, "grid": args.grid, "demos": len(results),
         "accepted": int(sum(r["accepted"] for r in results)),
         "startup_s": round(startup, 2), "collect_s": round(wall, 1),
         "per_demo_s": round(wall / max(len(results), 1), 3),

@@ -179,3 +179,16 @@ def test_the_http_api_refuses_bad_input_with_400_naming_the_field():
             assert e.code == 404
     finally:
         server.stop()
+
+
+@pytest.mark.parametrize("args, field", [(["--port", "70000"], "--port"), (["--source", "camera"], "--source"),
+                                         (["--host", "example.org"], "--host")])
+def test_the_command_refuses_bad_options_before_any_work(tmp_path, args, field):
+    from typer.testing import CliRunner
+
+    from bidemosyn.cli import app
+
+    res = CliRunner().invoke(app, ["station", "--demo", str(tmp_path / "none"), "--out", str(tmp_path / "run"), *args])
+    assert res.exit_code == 2, res.output
+    assert field in res.output
+    assert not (tmp_path / "run").exists()

@@ -5,14 +5,16 @@ once (JPEG), tells whether the scene stands still, perceives each new scene (the
 the sidebar) and, in auto mode, queues a cycle when the scene has stood still for
 ``still_s`` with every object inside its zone and one in an uncollected cell. The *cycle*
 thread runs the queued cycles one after the other: a Save pressed while a cycle runs waits
-in the queue. The web server only reads the latest JPEG and state, so the feed goes on
-while a cycle runs.
+in the queue. Both hand their perception to one *perception* thread (perception renders the
+robot mask with an OpenGL context, current in one thread only), which also loaded the seeds.
+The web server only reads the latest JPEG and state, so the feed goes on while a cycle runs.
 """
 
 from __future__ import annotations
 
 import queue
 import threading
+from concurrent.futures import Future, ThreadPoolExecutor
 import time
 from pathlib import Path
 from typing import Any
@@ -58,7 +60,15 @@ class Station:
     def __init__(self, demo_dir: str | Path, out_dir: str | Path, config: StationConfig = StationConfig(),
                  resume: bool = False, synthesis: SynthesisConfig = SynthesisConfig(), source: Source | None = None):
         self.config, self.out_dir = config, Path(out_dir)
-        self.run = DatasetRun(demo_dir, out_dir, config, resume, synthesis, {"source": config.source})
+        # perception renders the robot mask with an OpenGL context current in one thread only:
+        # the seeds, every view and every cycle perceive on this one thread
+        self._perception = ThreadPoolExecutor(max_workers=1, thread_name_prefix="station-perception")
+        try:
+            self.run = self._perception.submit(DatasetRun, demo_dir, out_dir, config, resume, synthesis,
+                                               {"source": config.source}).result()
+        except BaseException:
+            self._perception.shutdown()
+            raise
         try:
             self.source = source or make_source(config, self.run, self.out_dir)
         except BaseException:
@@ -74,6 +84,7 @@ class Station:
         self._jpeg: tuple[int, bytes] = (-1, b"")
         self._frames = 0
         self._view: tuple[int, SceneView, Grab | None] = (-1, SceneView({}, "no capture yet"), None)
+        self._pending: tuple[int, Grab, Future] | None = None
         self._camera = None
         self._still_since: float | None = None
         self._prev_small: np.ndarray | None = None
@@ -216,15 +227,19 @@ class Station:
             with self._lock:
                 self._jpeg = (frame.version, buf.tobytes())
                 self.state_version += 1
-        if self._view[0] != frame.version:
+        if self._pending is not None and self._pending[2].done():
+            version, grab, job = self._pending
+            self._pending = None
+            with self._lock:
+                self._camera = grab.capture.camera
+                self._view = (version, job.result(), grab)
+                self.state_version += 1
+        if self._view[0] != frame.version and (self._pending is None or self._pending[0] != frame.version):
             grab = self.source.grab()
-            if grab is not None:
-                view = view_scene(grab.capture, self.run.seed, self.run.workcell, self.run.zones, self.segmenter,
-                                  self.run.synthesis.seed)
-                with self._lock:
-                    self._camera = grab.capture.camera
-                    self._view = (grab.version, view, grab)
-                    self.state_version += 1
+            if grab is not None and self._pending is None:
+                job = self._perception.submit(view_scene, grab.capture, self.run.seed, self.run.workcell,
+                                              self.run.zones, self.segmenter, self.run.synthesis.seed)
+                self._pending = (grab.version, grab, job)
         if self.auto:
             self._maybe_auto()
 
@@ -268,7 +283,8 @@ class Station:
                 self._first_cycle = t0
         view = self._view_of(grab.version)
         version = grab.version if view is not None else -1
-        res = run_cycle(self.run, grab, self.source.kind, view if version == grab.version else None)
+        res = self._perception.submit(run_cycle, self.run, grab, self.source.kind,
+                                      view if version == grab.version else None).result()
         with self._lock:
             self._cycled.add(grab.version)
             self._last, self._last_at = res, time.monotonic()
@@ -316,7 +332,10 @@ class Station:
         for t in self._threads:
             t.join(timeout=30)
         self.source.close()
-        if finalize:
-            return self.run.finalize({"station": {"source": self.source.kind}})
-        self.run.close()
-        return None
+        try:
+            if finalize:
+                return self.run.finalize({"station": {"source": self.source.kind}})
+            self.run.close()
+            return None
+        finally:
+            self._perception.shutdown(wait=True)

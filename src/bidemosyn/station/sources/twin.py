@@ -59,7 +59,12 @@ class TwinSource:
 
     # ------------------------------------------------------------------ the twin thread
     def _init(self, sensor: str) -> None:
+        from ...twin import render
         from ...twin.sensors import make_sensor
+
+        # a context the process's renderer cached on another thread may still be current
+        # there: this thread renders with contexts of its own (the old ones stay with their thread)
+        render._RENDERER.clear()
         from ...workcell import load_workcell
 
         self.sensor = make_sensor(sensor)
