@@ -1,7 +1,7 @@
 """The station's page in a real browser (headless Chromium through selenium): the feed
 updates, the overlay and sidebar show the objects, a dragged object lands in a new cell,
-Save crosses it and adds an episode, Place next adds another, and a restart with --resume
-keeps the cells.
+Save crosses it and adds an episode, Place next and the keyboard's Save add another, a
+restart with --resume keeps the cells, and auto mode collects the next placement alone.
 
 ``BIDEMOSYN_STATION_SCREENSHOT=PATH`` saves a screenshot of the page there (docs/figures)."""
 
@@ -144,9 +144,14 @@ def test_the_page_collects_and_a_resume_keeps_the_cells(twin_pouring, tmp_path):
                        "return [setup && Object.keys(setup.zones), state && state.coverage, "
                        "document.getElementById('coverage').innerHTML.slice(0, 300)]"))
         assert _text(driver, "accepted") == "2"
+        body = driver.find_element(By.TAG_NAME, "body")
+        body.send_keys("a")  # auto mode: a cycle once the placed scene stands still in new cells
+        _until(lambda: driver.execute_script("return state && state.auto"), what="auto mode on")
+        body.send_keys("n")
+        _until(lambda: _text(driver, "accepted") == "3", what="the auto cycle")
     finally:
         driver.quit()
         server.stop()
         st.close(finalize=False)
-    assert (out / "zarr").is_dir() and len(list((out / "captures").iterdir())) == 2
+    assert (out / "zarr").is_dir() and len(list((out / "captures").iterdir())) == 3
     shutil.rmtree(out / "captures")

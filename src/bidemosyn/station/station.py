@@ -96,6 +96,7 @@ class Station:
         self._session_accepted = 0
         self._cycle_times: list[float] = []
         self.auto = False
+        self._error: str | None = None
         self.state_version = 0
         self._threads = [threading.Thread(target=self._watch, name="station-watch", daemon=True),
                          threading.Thread(target=self._cycles, name="station-cycle", daemon=True)]
@@ -134,7 +135,7 @@ class Station:
                 "counters": {**counts, "total": counts["accepted"] + counts["rejected"], "queued": self._queue.qsize(),
                              "running": self._running, "per_minute": round(rate, 1)},
                 "last": last, "last_age_s": round(time.monotonic() - self._last_at, 2) if last else None,
-                "suggestion": suggestion,
+                "suggestion": suggestion, "error": self._error,
             }
 
     def _suggestion_json(self) -> dict[str, Any] | None:
@@ -205,6 +206,9 @@ class Station:
                 self._watch_once(cv2)
             except Exception as exc:  # the feed goes on; the page shows what failed
                 err_console.print(f"station feed: {exc}")
+                with self._lock:
+                    self._error = f"feed: {exc}"
+                    self.state_version += 1
                 self._stop.wait(0.5)
             self._stop.wait(max(0.0, period - (time.monotonic() - t0)))
 
@@ -268,6 +272,8 @@ class Station:
                 self._cycle_once()
             except Exception as exc:
                 err_console.print(f"station cycle: {exc}")
+                with self._lock:
+                    self._error = f"cycle: {exc}"
             finally:
                 with self._lock:
                     self._running = False

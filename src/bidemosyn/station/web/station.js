@@ -78,7 +78,7 @@ function onState(msg) {
     }
     tbody.appendChild(tr);
   }
-  $("perception").textContent = msg.view.error ? `perception: ${msg.view.error}` : "";
+  $("perception").textContent = (msg.view.error ? `perception: ${msg.view.error}` : "") + (msg.error ? ` station ${msg.error}` : "");
   const s = msg.suggestion;
   $("suggestion").textContent = s ? Object.entries(s.cells).map(([n, c]) => `${n}: cell ${c}`).join(", ") + `, yaw ${s.yaw_deg} deg from the demo's` : "every cell collected";
   updateCoverage();
