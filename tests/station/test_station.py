@@ -170,6 +170,13 @@ def test_the_http_api_refuses_bad_input_with_400_naming_the_field():
         assert post(b'{"type": "save"}') == (200, {"type": "ok", "command": "save"})
         code, doc = post(b'{"type": "move", "object": "a", "u": -5, "v": 1}')
         assert code == 400 and doc["field"] == "u"
+        req = urllib.request.Request(f"http://127.0.0.1:{server.port}/api/command", data=b'{"type": "save"}',
+                                     method="POST", headers={"Origin": "http://evil.example"})
+        try:
+            urllib.request.urlopen(req, timeout=10)
+            raise AssertionError("a command from another site was accepted")
+        except urllib.error.HTTPError as e:
+            assert e.code == 403 and json.loads(e.read())["field"] == "origin"
         with urllib.request.urlopen(f"http://127.0.0.1:{server.port}/", timeout=10) as r:
             assert b"<canvas id=\"feed\"" in r.read()
         try:

@@ -9,6 +9,7 @@ appends its journal line, exactly as ``bidemosyn synthesize`` does.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Any, NamedTuple
 
 from .dataset_run import DatasetRun
@@ -65,8 +66,6 @@ def run_cycle(run: DatasetRun, grab: Grab, kind: str, view: SceneView | None = N
     t = lap("view", t)
     cap = grab.capture
     meta = capture_meta(run, cap.meta, view, kind)
-    from dataclasses import replace
-
     name = run.new_name(grab.name)
     path = run.write_capture(replace(cap, meta=meta), name, grab.files)
     t = lap("save", t)

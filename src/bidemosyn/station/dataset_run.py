@@ -64,11 +64,12 @@ class DatasetRun:
     def _zones(self, robot) -> dict[str, Zone]:
         sides: dict[str, str] = {}
         rows_cols = grid_shape(self.config.grid) if self.config.grid else None
-        try:
-            from ..twin.tasks import get_task
+        from ..errors import UnknownNameError
+        from ..twin.tasks import get_task
 
+        try:
             twin_task = get_task(self.task)
-        except Exception:  # not a twin task: the zones follow the demo's arms
+        except UnknownNameError:  # not a twin task: the zones follow the demo's arms
             twin_task = None
         if twin_task is not None:
             sides = {o.name: o.side for o in twin_task.objects}

@@ -4,7 +4,8 @@ Routes: ``/`` the page, ``/static/...`` its script and style (package data, no b
 step), ``/ws`` the WebSocket (binary messages: feed JPEGs at ``feed_fps``; text messages:
 ``setup`` once, ``state`` whenever it changes and every second, ``ok`` / ``error`` replies to
 commands), ``POST /api/command`` (a command as JSON; 400 with the field named when invalid)
-and ``GET /api/state``. It binds to 127.0.0.1 unless ``host`` says otherwise.
+and ``GET /api/state``. It binds to 127.0.0.1 unless ``host`` says otherwise, and refuses
+commands and WebSockets whose ``Origin`` is another site's.
 """
 
 from __future__ import annotations
@@ -28,6 +29,15 @@ def _starlette():
         import uvicorn  # noqa: F401
     except ImportError as exc:
         raise MissingExtraError(exc.name or "starlette", "station", "bidemosyn station") from None
+
+
+def same_origin(headers) -> bool:
+    """True unless the request names an ``Origin`` other than the page's own host: another
+    site open in the operator's browser may not drive the station."""
+    from urllib.parse import urlsplit
+
+    origin = headers.get("origin")
+    return origin is None or urlsplit(origin).netloc == headers.get("host")
 
 
 def _web(name: str) -> bytes:
@@ -65,6 +75,9 @@ def build_app(station: Station):
             return {"type": "error", "field": getattr(exc, "field", None) or "type", "message": str(exc)}
 
     async def api_command(request: Request) -> Response:
+        if not same_origin(request.headers):
+            return JSONResponse({"type": "error", "field": "origin", "message": "field 'origin': commands come "
+                                 "from the station's own page only"}, status_code=403)
         body = await request.body()
         reply = await run_command(body)
         return JSONResponse(reply, status_code=400 if reply["type"] == "error" else 200)
@@ -73,6 +86,9 @@ def build_app(station: Station):
         return JSONResponse({**station.state(), "setup": station.setup(), "frames": station.frames()})
 
     async def ws(socket: WebSocket) -> None:
+        if not same_origin(socket.headers):
+            await socket.close(code=1008)
+            return
         await socket.accept()
         period = 1.0 / station.config.feed_fps
         sent_state, sent_setup, last_state_t = -1, None, 0.0

@@ -86,6 +86,7 @@ class Station:
         self._view: tuple[int, SceneView, Grab | None] = (-1, SceneView({}, "no capture yet"), None)
         self._pending: tuple[int, Grab, Future] | None = None
         self._camera = None
+        self._overlay: tuple[object, dict] = (None, {})
         self._still_since: float | None = None
         self._prev_small: np.ndarray | None = None
         self._cycled: set[int] = set()
@@ -112,7 +113,9 @@ class Station:
     def setup(self) -> dict[str, Any]:
         """What the page needs once: image size, objects, zones' cells in pixels, source."""
         camera = self._camera
-        zones = zone_overlay(self.run.zones, camera, self.run.workcell.table_height) if camera is not None else {}
+        if camera is not None and self._overlay[0] is not camera:
+            self._overlay = (camera, zone_overlay(self.run.zones, camera, self.run.workcell.table_height))
+        zones = self._overlay[1] if camera is not None else {}
         return {"type": "setup", "width": self.size[0], "height": self.size[1], "objects": self.objects,
                 "zones": zones, "task": self.run.task, "grid": self.run.grid, "source": self.source.kind,
                 "can_place": can_place(self.source), "feed_fps": self.config.feed_fps,
