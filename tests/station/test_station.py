@@ -199,3 +199,34 @@ def test_the_command_refuses_bad_options_before_any_work(tmp_path, args, field):
     assert res.exit_code == 2, res.output
     assert field in res.output
     assert not (tmp_path / "run").exists()
+
+
+def test_the_folder_source_feeds_the_station_and_auto_collects_each_new_scene(twin_pouring, tmp_path):
+    """Capture dirs renamed into RUN_DIR/incoming: the station perceives each one and, in auto
+    mode, runs one cycle per new scene in uncollected cells."""
+    import time
+
+    from bidemosyn.station.requests import Command
+    from bidemosyn.station.station import Station
+
+    demo, captures = twin_pouring
+    out = tmp_path / "run"
+    st = Station(demo, out, StationConfig(source="folder", still_s=0.0, poll_s=0.05, formats=("zarr",)))
+    try:
+        assert st.command(Command("auto", on=True))["on"] is True
+        with pytest.raises(RequestError, match="cannot move"):
+            st.command(Command("place_next"))
+        names = [c.name for c in sorted(captures.iterdir())[:2]]
+        for name in names:
+            shutil.copytree(captures / name, out / "incoming" / f".part-{name}")
+            (out / "incoming" / f".part-{name}").rename(out / "incoming" / name)
+            end = time.monotonic() + 60
+            while time.monotonic() < end and st.state()["counters"]["total"] < names.index(name) + 1:
+                time.sleep(0.05)
+        assert st.wait_idle(60)
+        state = st.state()
+    finally:
+        st.close(finalize=False)
+    lines = [json.loads(s) for s in (out / "episodes.jsonl").read_text().splitlines()]
+    assert [r["capture"] for r in lines] == names  # one cycle per scene, under the driver's names
+    assert state["counters"]["total"] == 2 and set(state["view"]["objects"]) == {"bottle", "mug"}

@@ -15,7 +15,6 @@ from typing import Any
 from ..dataset import DatasetWriter
 from ..dataset.journal import read_journal
 from ..demo import ARMS, load_demo
-from ..errors import InputError
 from ..geometry import T_to_pose7
 from ..synthesize.config import SynthesisConfig
 from ..synthesize.run import build_synthesizer, check_seeds, run_identity
