@@ -73,6 +73,7 @@ class Station:
             self.source = source or make_source(config, self.run, self.out_dir)
         except BaseException:
             self.run.close()
+            self._perception.shutdown()
             raise
         self.objects = list(self.run.zones)
         cam = self.run.workcell.camera
