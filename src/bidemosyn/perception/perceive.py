@@ -16,9 +16,10 @@ from .config import DEFAULT_CONFIG, PerceptionConfig
 from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
-from .pose import MIN_POINTS, estimate_pose, table_frame
+from .pose import MIN_POINTS, estimate_pose, table_frame, upright_round
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
+from .silhouette import object_outline
 from .segment.classic import ClassicConfig
 from .spec import ObjectEstimate, ObjectSpec
 from .support import support_of
@@ -225,6 +226,9 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
         ref = None if reference is None else reference.get(spec.name)
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
                   sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
+        if scene.noise_k > cfg.denoise_k and upright_round(spec):  # noisy depth: the colour outline's rays too
+            kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos)
+            kw["occlusion_margin"] = cfg.occlusion_margin
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
         # what it stands on: the table, or the top of what lies beneath it (then the pose is
@@ -251,6 +255,21 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
     boxes = [(e.T_world_obj, e.size) for e in out.values()]
     return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes))
+
+
+def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray], name: str, pts: np.ndarray,
+             cam_pos: np.ndarray):
+    """The rays through the colour outline of object ``name`` (:func:`~.silhouette.object_outline`):
+    its silhouette may reach below its mask by the table's noise floor at its depth (the foot
+    the mask misses) and the flying band; the other objects' masks cut it."""
+    others = np.zeros(masks[name].shape, bool)
+    for other, m in masks.items():
+        if other != name:
+            others |= m
+    rng = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
+    reach = float(scene.min_height(rng)) + (2 * scene.config.flying_band_px + 1) * rng / max(scene.focal, 1e-9)
+    return object_outline(capture.rgb, capture.depth, capture.camera.K, capture.camera.T_world_camera,
+                          masks[name], others, rng, scene.focal, reach)
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

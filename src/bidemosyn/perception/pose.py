@@ -36,6 +36,7 @@ from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, p
                   weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
+from .silhouette import OutlineRays, fit_upright
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -381,9 +382,57 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     return UprightFit(c, r, bottom, top, footprint)
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
-    """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint, _ = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+def upright_round(spec: ObjectSpec) -> bool:
+    """Whether ``spec`` may be an upright round object (shape ``cylinder``, resting upright
+    or either way): the one whose axis and radius its colour outline can refine
+    (:func:`with_outline`)."""
+    return (spec.shape or category_prior(spec.category).shape) == "cylinder" and spec.rests in ("upright", "any")
+
+
+class OutlineBlend(NamedTuple):
+    """An upright round object's axis ``c`` (2,, table frame, m) and radius ``r`` (m) from
+    its depth fit and its outline's (:func:`with_outline`), and the outline's weight (0-1)."""
+
+    c: np.ndarray
+    r: float
+    weight: float
+
+
+def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
+                 margin: float) -> OutlineBlend:
+    """The axis and radius of a round upright ``fit`` (its depth fit) combined with those its
+    colour ``outline`` gives (:func:`~.silhouette.fit_upright`), each weighted by the inverse
+    square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
+    wall's depth is bent by about that much), a pixel's width at the object for the outline.
+    Clean depth keeps the depth fit; on a stereo camera's depth (sigma 5-7 mm, a pixel
+    2 mm) the outline carries most of the weight. The outline is left out where it
+    disagrees with the depth fit by more than ``NOISE_SIGMAS`` of their joint error (a
+    silhouette joined to a neighbour of the same colour), and where it is not determined
+    (:func:`~.silhouette.fit_upright` None). ``margin`` (m): an outline ray whose outside
+    neighbour lies this much in front of where it grazes the object is an occluder's."""
+    none = OutlineBlend(fit.c, fit.r, 0.0)
+    if outline is None or not np.isnan(fit.yaw) or sigma <= 0:
+        return none
+    sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma))
+    if sil is None:
+        return none
+    joint = float(np.hypot(sigma, outline.pixel_m))
+    if np.linalg.norm(sil.c - fit.c) > NOISE_SIGMAS * joint or abs(sil.r - fit.r) > NOISE_SIGMAS * joint:
+        return none
+    w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
+    return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w))
+
+
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
+    """An upright round or prism object: its yaw is unobservable and follows the reference;
+    ``outline``: the rays of its colour outline (:func:`with_outline`)."""
+    fit = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+    c, r, bottom, top, footprint, _ = fit
+    if outline is not None:
+        blend = with_outline(fit, outline, T_wt, face_sigma, margin)
+        if blend.weight > 0:
+            c, r = blend.c, blend.r
+            footprint = np.array([2 * r, 2 * r])
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -698,7 +747,8 @@ def _rests_from_points(q: np.ndarray, sigma: float = 0.0) -> str:
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
                   ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
-                  clean_k: float = 0.0) -> PoseResult:
+                  clean_k: float = 0.0, outline: OutlineRays | None = None,
+                  occlusion_margin: float = 0.01) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -721,6 +771,12 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             is then read without the veil's rules, and a lying round object's axis is its
             points' principal axis (:func:`~.perceive.perceive` passes
             ``PerceptionConfig.denoise_k``; 0: any measured noise is a sensor's).
+        outline: the rays through the object's colour outline
+            (:func:`~.silhouette.object_outline`): an upright round object's axis and
+            radius combine its depth fit with theirs where the depth is noisy (above
+            ``clean_k``; :func:`with_outline`); None: the depth fit alone.
+        occlusion_margin: how much nearer (m) than the object an outline ray's outside
+            neighbour must lie to be an occluder (widened to ``NOISE_SIGMAS`` of the noise).
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -743,7 +799,9 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
-        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
+        c, bottom, top, R, size, confident = _upright(
+            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, T_wt=T_wt, margin=occlusion_margin,
+            outline=outline if shape == "cylinder" and float(noise_k) > float(clean_k) else None)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,

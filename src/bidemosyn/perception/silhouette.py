@@ -1,0 +1,237 @@
+"""An upright object's centre and radius from its colour silhouette and the table plane.
+
+A stereo camera's depth bends an upright object's wall: SGBM's matching block mixes the
+outline's pixels with the table behind and pulls the middle of the front toward the camera,
+so a circle fitted to the wall's points sits too near and is too small. The colour image's
+outline is sharp, and the table plane, fitted to thousands of points, is accurate. The rays
+through an upright round object's outline graze it: the rays of its left and right sides
+pass its axis at its radius, and those of its lower outline meet the table on its
+footprint's near edge. Together they fix the axis and the radius without the depth along
+the rays (:func:`fit_upright`).
+
+- :func:`colour_silhouette`: the pixels around an object's mask whose colour is the
+  object's (a Gaussian of its mask's inner pixels) rather than the background's (clusters
+  of the ring outside the mask): the mask, drawn from depth, misses the object's foot (the
+  points within the noise floor of the table) and spreads over the background beside it.
+- :func:`outline_rays`: the rays through the silhouette's outline, between each outline
+  pixel and its outside neighbour, with that neighbour's depth along the ray. An outline
+  pixel next to another object's mask or the image's edge is no outline of the object.
+- :func:`fit_upright`: Gauss-Newton on the rays' grazing distances from an upright
+  cylinder (Tukey re-weighting), the rays whose outside neighbour lies in front of the
+  object (an occluder) left out.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .order_stats import median
+
+BACKGROUND_CLUSTERS = 3  # colour clusters of the ring around an object (table, floor, a shadow)
+COLOUR_NOISE_DN = 2.0  # DN: a colour's noise floor (8-bit), added to every class's spread
+BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline is its body's (a neck, cap above)
+MIN_RAYS = 20  # outline rays a fit needs, at least
+MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
+ITERATIONS = 8
+
+
+class OutlineRays(NamedTuple):
+    """The rays through an object's colour outline: ``origin`` (3,) the camera centre,
+    world frame; ``dirs`` (M, 3) unit directions, world frame; ``range_out`` (M,) metres
+    along each ray to the outside neighbour's depth (NaN: no depth there); ``pixel_m``
+    metres per pixel at the object's depth."""
+
+    origin: np.ndarray
+    dirs: np.ndarray
+    range_out: np.ndarray
+    pixel_m: float
+
+
+class UprightOutlineFit(NamedTuple):
+    """:func:`fit_upright`'s result, table frame: axis ``c`` (2,) m, radius ``r`` m, and the
+    rays that carried it: ``n_side`` (2,) on the left and right sides, ``n_foot`` on the
+    lower outline (met the table)."""
+
+    c: np.ndarray
+    r: float
+    n_side: tuple[int, int]
+    n_foot: int
+
+
+def _gaussian(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Mean (3,), inverse covariance (3, 3) and log-determinant of colours ``x`` (N, 3)."""
+    mu = x.mean(axis=0)
+    cov = np.cov((x - mu).T) + COLOUR_NOISE_DN ** 2 * np.eye(3) if len(x) > 3 else COLOUR_NOISE_DN ** 2 * np.eye(3)
+    return mu, np.linalg.inv(cov), float(np.linalg.slogdet(cov)[1])
+
+
+def _log_likelihood(x: np.ndarray, g: tuple[np.ndarray, np.ndarray, float]) -> np.ndarray:
+    mu, inv, logdet = g
+    d = x - mu
+    return -0.5 * (np.einsum("ij,jk,ik->i", d, inv, d) + logdet)
+
+
+def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, margin_px: int) -> np.ndarray:
+    """(H, W) bool: the object's silhouette near its ``mask`` (H, W): the pixels within
+    ``margin_px`` of it, not in ``others`` (H, W, the other objects' masks), whose colour is
+    likelier the object's than any background cluster's (the clusters of the ring from
+    ``margin_px`` to twice that outside the mask), connected to the mask's inner
+    pixels (the mask eroded by a pixel), holes filled. Empty where the mask has too few
+    inner pixels or the ring too few background pixels."""
+    import cv2
+
+    out = np.zeros(mask.shape, bool)
+    m8 = mask.astype(np.uint8)
+    inner = cv2.erode(m8, np.ones((3, 3), np.uint8)).astype(bool)
+    def grown(px: int) -> np.ndarray:
+        return cv2.dilate(m8, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * px + 1, 2 * px + 1))).astype(bool)
+
+    near = grown(margin_px)
+    ring = grown(2 * margin_px) & ~near & ~others
+    if inner.sum() < MIN_RAYS or ring.sum() < BACKGROUND_CLUSTERS * MIN_RAYS:
+        return out
+    rows, cols = np.flatnonzero(near.any(axis=1)), np.flatnonzero(near.any(axis=0))  # the ring lies outside
+    r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    img = np.asarray(rgb[r0:r1, c0:c1], np.float64).reshape(-1, 3)
+    obj = _gaussian(np.asarray(rgb[inner], np.float64))
+    bg = np.asarray(rgb[ring], np.float32)
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
+    cv2.setRNGSeed(0)
+    _, lab, _ = cv2.kmeans(bg, BACKGROUND_CLUSTERS, None, crit, 2, cv2.KMEANS_PP_CENTERS)
+    lab = lab.ravel()
+    ll_bg = np.full(len(img), -np.inf)
+    for j in range(BACKGROUND_CLUSTERS):
+        if np.count_nonzero(lab == j) > 3:
+            ll_bg = np.maximum(ll_bg, _log_likelihood(img, _gaussian(bg[lab == j].astype(np.float64))))
+    fg = (_log_likelihood(img, obj) > ll_bg).reshape(r1 - r0, c1 - c0)
+    fg &= near[r0:r1, c0:c1] & ~others[r0:r1, c0:c1]
+    n, comp = cv2.connectedComponents(fg.astype(np.uint8), connectivity=4)
+    keep = np.unique(comp[inner[r0:r1, c0:c1] & fg])
+    keep = keep[keep > 0]
+    if len(keep) == 0:
+        return out
+    sil = np.isin(comp, keep).astype(np.uint8)
+    # holes filled: the background reached from the crop's border is all that is not the object
+    flood = np.pad(1 - sil, 1, constant_values=1)
+    cv2.floodFill(flood, None, (0, 0), 2)
+    out[r0:r1, c0:c1] = flood[1:-1, 1:-1] != 2
+    return out
+
+
+def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
+                 others: np.ndarray, pixel_m: float) -> OutlineRays:
+    """The rays through ``silhouette``'s (H, W) outline: for every silhouette pixel and each
+    of its 4 neighbours outside it, the ray through the middle of their shared edge, and
+    that neighbour's ``depth`` (H, W, m, camera z) as a range along the ray. Neighbours in
+    ``others`` (H, W) or on the image's border give no ray: there the outline is cut."""
+    H, W = silhouette.shape
+    K = np.asarray(K, float)
+    T = np.asarray(T_world_camera, float)
+    us, vs, ro = [], [], []
+    for dv, du in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+        shifted = np.zeros_like(silhouette)
+        sv, su = slice(max(dv, 0), H + min(dv, 0)), slice(max(du, 0), W + min(du, 0))
+        tv, tu = slice(max(-dv, 0), H + min(-dv, 0)), slice(max(-du, 0), W + min(-du, 0))
+        shifted[tv, tu] = silhouette[sv, su]  # shifted[v, u] = silhouette[v + dv, u + du]
+        v, u = np.nonzero(silhouette & ~shifted)
+        vo, uo = v + dv, u + du
+        ok = (vo >= 1) & (vo < H - 1) & (uo >= 1) & (uo < W - 1)
+        v, u, vo, uo = v[ok], u[ok], vo[ok], uo[ok]
+        ok = ~others[vo, uo]
+        v, u, vo, uo = v[ok], u[ok], vo[ok], uo[ok]
+        us.append(u + du / 2)
+        vs.append(v + dv / 2)
+        ro.append(depth[vo, uo].astype(np.float64))
+    u, v, z_out = np.concatenate(us), np.concatenate(vs), np.concatenate(ro)
+    x = (u - K[0, 2]) / K[0, 0]
+    y = (v - K[1, 2]) / K[1, 1]
+    d_cam = np.stack([x, y, np.ones_like(x)], axis=1)
+    norm = np.linalg.norm(d_cam, axis=1)
+    dirs = (d_cam / norm[:, None]) @ T[:3, :3].T
+    with np.errstate(invalid="ignore"):
+        range_out = np.where(np.isfinite(z_out) & (z_out > 0), z_out * norm, np.nan)
+    return OutlineRays(T[:3, 3].copy(), dirs, range_out, float(pixel_m))
+
+
+def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per ray (origin ``o`` (3,), directions ``d`` (M, 3), table frame) and an upright
+    cylinder standing on z = 0 (axis ``c`` (2,), radius ``r``): the signed distance (M,)
+    by which the ray misses it (negative: it passes through), the height (M,) of the ray's
+    closest horizontal approach to the axis, and the range (M,) along the ray where it
+    grazes (its closest approach, or where it meets the table first)."""
+    dxy = d[:, :2]
+    n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
+    rel = c - o[:2]
+    t_s = (dxy @ rel) / n2
+    z_s = o[2] + t_s * d[:, 2]
+    foot = z_s < 0  # it meets the table before it comes closest to the axis
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
+    t = np.where(foot, t0, t_s)
+    p = o[:2] + t[:, None] * dxy
+    res = np.linalg.norm(p - c, axis=1) - r
+    return res, z_s, t
+
+
+def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
+                occlusion_margin: float) -> UprightOutlineFit | None:
+    """The axis and radius of an upright round object standing on the table plane
+    (``T_world_table`` (4, 4), z up, z = 0 on it) whose outline ``rays`` graze it, from the
+    depth fit's guess ``c0`` (2,, table frame) and ``r0`` (m); ``top`` (m): its height. Only
+    the rays that graze its lower ``BODY_SHARE`` count (a neck or cap is narrower), and only
+    those whose outside neighbour does not lie ``occlusion_margin`` (m) in front of where
+    they graze (an occluder's edge is no outline of the object). None: too few rays, or
+    the sides and foot not all seen."""
+    R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
+    o = (rays.origin - p) @ R
+    d = rays.dirs @ R
+    c, r = np.asarray(c0, float).copy(), float(r0)
+    res, z_s, t = _grazing(o, d, c, r)
+    with np.errstate(invalid="ignore"):
+        use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
+    if use.sum() < MIN_RAYS:
+        return None
+    o, d = o, d[use]
+    scale = max(rays.pixel_m, 1e-4)
+    w = np.ones(len(d))
+    eps = 1e-5
+    for _ in range(ITERATIONS):
+        res, _, _ = _grazing(o, d, c, r)
+        s = max(1.4826 * float(median(np.abs(res))), scale)
+        w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
+        J = np.stack([(_grazing(o, d, c + [eps, 0.0], r)[0] - res) / eps,
+                      (_grazing(o, d, c + [0.0, eps], r)[0] - res) / eps,
+                      np.full(len(d), -1.0)], axis=1)
+        JW = J * w[:, None]
+        step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(3), -JW.T @ res)
+        c, r = c + step[:2], max(r + float(step[2]), 1e-3)
+        if np.max(np.abs(step)) < 1e-6:
+            break
+    res, z_s, _ = _grazing(o, d, c, r)
+    good = w > 0
+    foot = good & (z_s < 0)
+    # the sides: the rays that graze the wall, left and right of the view of the axis
+    view = c - o[:2]
+    side = np.sign(d[:, 0] * view[1] - d[:, 1] * view[0])
+    n_left = int(np.count_nonzero(good & ~foot & (side > 0)))
+    n_right = int(np.count_nonzero(good & ~foot & (side < 0)))
+    if min(n_left, n_right, int(foot.sum())) < MIN_SIDE_RAYS:
+        return None
+    return UprightOutlineFit(c, r, (n_left, n_right), int(foot.sum()))
+
+
+def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
+                   mask: np.ndarray, others: np.ndarray, range_m: float, focal: float,
+                   reach_m: float) -> OutlineRays | None:
+    """The outline rays (:func:`outline_rays`) of the colour silhouette of an object whose
+    depth ``mask`` (H, W) lies ``range_m`` (m) from the camera (focal length ``focal``, px);
+    ``reach_m`` (m): how far the silhouette may reach beyond the mask (the foot the depth
+    mask misses: the table's noise floor there, plus its flying band). None: no silhouette."""
+    pixel_m = range_m / max(focal, 1e-9)
+    margin = int(np.ceil(reach_m / pixel_m)) + 1
+    sil = colour_silhouette(rgb, mask, others, margin)
+    if sil.sum() < MIN_RAYS:
+        return None
+    return outline_rays(sil, depth, K, T_world_camera, others, pixel_m)
