@@ -390,12 +390,14 @@ def upright_round(spec: ObjectSpec) -> bool:
 
 
 class OutlineBlend(NamedTuple):
-    """An upright round object's axis ``c`` (2,, table frame, m) and radius ``r`` (m) from
-    its depth fit and its outline's (:func:`with_outline`), and the outline's weight (0-1)."""
+    """An upright round object's axis ``c`` (2,, table frame, m) and radius ``r`` (m; a
+    square's half width) from its depth fit and its outline's (:func:`with_outline`), the
+    outline's weight (0-1) and its ``footprint`` (2,, m)."""
 
     c: np.ndarray
     r: float
     weight: float
+    footprint: np.ndarray
 
 
 def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
@@ -405,22 +407,24 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
     wall's depth is bent by about that much), a pixel's width at the object for the outline.
     Clean depth keeps the depth fit; on a stereo camera's depth (sigma 5-7 mm, a pixel
-    2 mm) the outline carries most of the weight. The outline is left out where it
-    disagrees with the depth fit by more than ``NOISE_SIGMAS`` of their joint error (a
-    silhouette joined to a neighbour of the same colour), and where it is not determined
+    2 mm) the outline carries most of the weight. The outline is left out where its axis
+    lies outside the depth fit's circle or its radius differs by more than ``NOISE_SIGMAS``
+    of their joint error, either with ``NOISE_SIGMAS`` of it to spare (a silhouette
+    joined to a neighbour of the same colour), and where it is not determined
     (:func:`~.silhouette.fit_upright` None). ``margin`` (m): an outline ray whose outside
     neighbour lies this much in front of where it grazes the object is an occluder's."""
-    none = OutlineBlend(fit.c, fit.r, 0.0)
+    none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint)
     if outline is None or not np.isnan(fit.yaw) or sigma <= 0:
         return none
     sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma))
     if sil is None:
         return none
     joint = float(np.hypot(sigma, outline.pixel_m))
-    if np.linalg.norm(sil.c - fit.c) > NOISE_SIGMAS * joint or abs(sil.r - fit.r) > NOISE_SIGMAS * joint:
+    if np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint or abs(sil.r - fit.r) > NOISE_SIGMAS * joint:
         return none
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
-    return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w))
+    r = (1 - w) * fit.r + w * sil.r
+    return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, r, float(w), np.array([2 * r, 2 * r]))
 
 
 def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
@@ -431,8 +435,7 @@ def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_w
     if outline is not None:
         blend = with_outline(fit, outline, T_wt, face_sigma, margin)
         if blend.weight > 0:
-            c, r = blend.c, blend.r
-            footprint = np.array([2 * r, 2 * r])
+            c, r, footprint = blend.c, blend.r, blend.footprint
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 

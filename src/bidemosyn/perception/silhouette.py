@@ -35,6 +35,8 @@ BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline 
 MIN_RAYS = 20  # outline rays a fit needs, at least
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
+SQUARE_YAWS = 3  # starting yaws of the square fit, over a quarter turn
+SQUARE_FIT_RATIO = 0.5  # a square's outline replaces the circle where the rays miss it by less than this share
 
 
 class OutlineRays(NamedTuple):
@@ -50,12 +52,16 @@ class OutlineRays(NamedTuple):
 
 
 class UprightOutlineFit(NamedTuple):
-    """:func:`fit_upright`'s result, table frame: axis ``c`` (2,) m, radius ``r`` m, and the
-    rays that carried it: ``n_side`` (2,) on the left and right sides, ``n_foot`` on the
-    lower outline (met the table)."""
+    """:func:`fit_upright`'s result, table frame: axis ``c`` (2,) m; ``r`` m, the radius of
+    a round object or the half width of a square one (across its faces); ``yaw`` (rad) of
+    a square's face normal, NaN for a round one; the median distance (m) by which the rays
+    miss the fitted outline (``residual``); and the rays that carried it: ``n_side`` (2,)
+    on the left and right sides, ``n_foot`` on the lower outline (met the table)."""
 
     c: np.ndarray
     r: float
+    yaw: float
+    residual: float
     n_side: tuple[int, int]
     n_foot: int
 
@@ -125,7 +131,7 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
     """The rays through ``silhouette``'s (H, W) outline: for every silhouette pixel and each
     of its 4 neighbours outside it, the ray through the middle of their shared edge, and
     that neighbour's ``depth`` (H, W, m, camera z) as a range along the ray. Neighbours in
-    ``others`` (H, W) or on the image's border give no ray: there the outline is cut."""
+    ``others`` (H, W) or beyond the image give no ray: there the outline is cut."""
     H, W = silhouette.shape
     K = np.asarray(K, float)
     T = np.asarray(T_world_camera, float)
@@ -137,7 +143,7 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
         shifted[tv, tu] = silhouette[sv, su]  # shifted[v, u] = silhouette[v + dv, u + du]
         v, u = np.nonzero(silhouette & ~shifted)
         vo, uo = v + dv, u + du
-        ok = (vo >= 1) & (vo < H - 1) & (uo >= 1) & (uo < W - 1)
+        ok = (vo >= 0) & (vo < H) & (uo >= 0) & (uo < W)
         v, u, vo, uo = v[ok], u[ok], vo[ok], uo[ok]
         ok = ~others[vo, uo]
         v, u, vo, uo = v[ok], u[ok], vo[ok], uo[ok]
@@ -155,12 +161,35 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
     return OutlineRays(T[:3, 3].copy(), dirs, range_out, float(pixel_m))
 
 
-def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _support(n: np.ndarray, r: float, yaw: float) -> np.ndarray:
+    """(M,) the support function of the footprint in directions ``n`` (M, 2) (unit): ``r``
+    for a circle (``yaw`` NaN), ``r (|cos| + |sin|)`` of the angle to a face normal for a
+    square of half width ``r``."""
+    if np.isnan(yaw):
+        return np.full(len(n), r)
+    a = np.arctan2(n[:, 1], n[:, 0]) - yaw
+    return r * (np.abs(np.cos(a)) + np.abs(np.sin(a)))
+
+
+def _footprint_sdf(p: np.ndarray, c: np.ndarray, r: float, yaw: float) -> np.ndarray:
+    """(M,) signed distance (m) of points ``p`` (M, 2) from the footprint: a circle of radius
+    ``r`` (``yaw`` NaN) or a square of half width ``r`` whose face normal lies at ``yaw``."""
+    rel = p - c
+    if np.isnan(yaw):
+        return np.linalg.norm(rel, axis=1) - r
+    cs, sn = np.cos(yaw), np.sin(yaw)
+    q = np.abs(np.stack([rel @ [cs, sn], rel @ [-sn, cs]], axis=1)) - r
+    return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+
+
+def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float,
+             yaw: float = float("nan")) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per ray (origin ``o`` (3,), directions ``d`` (M, 3), table frame) and an upright
-    cylinder standing on z = 0 (axis ``c`` (2,), radius ``r``): the signed distance (M,)
-    by which the ray misses it (negative: it passes through), the height (M,) of the ray's
-    closest horizontal approach to the axis, and the range (M,) along the ray where it
-    grazes (its closest approach, or where it meets the table first)."""
+    prism standing on z = 0 (axis ``c`` (2,), footprint :func:`_footprint_sdf` of ``r`` and
+    ``yaw``): the signed distance (M,) by which the ray misses it (negative: it passes
+    through), the height (M,) of the ray's closest horizontal approach to the axis, and the
+    range (M,) along the ray where it grazes (that approach, or where it meets the table
+    first: then the miss is the table point's distance from the footprint)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     rel = c - o[:2]
@@ -170,46 +199,69 @@ def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float) -> tuple[np.
     with np.errstate(divide="ignore", invalid="ignore"):
         t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
     t = np.where(foot, t0, t_s)
-    p = o[:2] + t[:, None] * dxy
-    res = np.linalg.norm(p - c, axis=1) - r
+    near = o[:2] + t_s[:, None] * dxy - c  # the line's closest point to the axis, from the axis
+    dist = np.maximum(np.linalg.norm(near, axis=1), 1e-12)
+    res = dist - _support(near / dist[:, None], r, yaw)
+    if foot.any():
+        res[foot] = _footprint_sdf(o[:2] + t0[foot, None] * dxy[foot], c, r, yaw)
     return res, z_s, t
+
+
+def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, square: bool, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """Tukey-weighted Gauss-Newton of the parameters ``x`` (``cx, cy, r`` and, for a
+    square, its ``yaw``) on the rays' misses; returns ``x`` and the final weights (M,)."""
+    eps = 1e-5
+    w = np.ones(len(d))
+
+    def miss(v: np.ndarray) -> np.ndarray:
+        return _grazing(o, d, v[:2], float(v[2]), float(v[3]) if square else float("nan"))[0]
+
+    for _ in range(ITERATIONS):
+        res = miss(x)
+        s = max(1.4826 * float(median(np.abs(res))), scale)
+        w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
+        J = np.stack([(miss(x + eps * e) - res) / eps for e in np.eye(len(x))], axis=1)
+        JW = J * w[:, None]
+        step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(len(x)), -JW.T @ res)
+        x = x + step
+        x[2] = max(float(x[2]), 1e-3)
+        if np.max(np.abs(step)) < 1e-6:
+            break
+    return x, w
 
 
 def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
                 occlusion_margin: float) -> UprightOutlineFit | None:
-    """The axis and radius of an upright round object standing on the table plane
-    (``T_world_table`` (4, 4), z up, z = 0 on it) whose outline ``rays`` graze it, from the
-    depth fit's guess ``c0`` (2,, table frame) and ``r0`` (m); ``top`` (m): its height. Only
-    the rays that graze its lower ``BODY_SHARE`` count (a neck or cap is narrower), and only
-    those whose outside neighbour does not lie ``occlusion_margin`` (m) in front of where
-    they graze (an occluder's edge is no outline of the object). None: too few rays, or
-    the sides and foot not all seen."""
+    """The axis and footprint of an upright round or square object standing on the table
+    plane (``T_world_table`` (4, 4), z up, z = 0 on it) whose outline ``rays`` graze it,
+    from the depth fit's guess ``c0`` (2,, table frame) and ``r0`` (m); ``top`` (m): its
+    height. Only the rays that graze its lower ``BODY_SHARE`` count (a neck or cap is
+    narrower), and only those whose outside neighbour does not lie ``occlusion_margin`` (m)
+    in front of where they graze (an occluder's edge is no outline of the object). A circle
+    and a square (from ``SQUARE_YAWS`` yaws) are fitted; the square wins where the rays
+    miss it by less than ``SQUARE_FIT_RATIO`` of what they miss the circle by. None: too
+    few rays, or the sides and foot not all seen."""
     R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
     o = (rays.origin - p) @ R
     d = rays.dirs @ R
-    c, r = np.asarray(c0, float).copy(), float(r0)
-    res, z_s, t = _grazing(o, d, c, r)
+    _, z_s, t = _grazing(o, d, np.asarray(c0, float), float(r0))
     with np.errstate(invalid="ignore"):
         use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
     if use.sum() < MIN_RAYS:
         return None
-    o, d = o, d[use]
+    d = d[use]
     scale = max(rays.pixel_m, 1e-4)
-    w = np.ones(len(d))
-    eps = 1e-5
-    for _ in range(ITERATIONS):
-        res, _, _ = _grazing(o, d, c, r)
-        s = max(1.4826 * float(median(np.abs(res))), scale)
-        w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
-        J = np.stack([(_grazing(o, d, c + [eps, 0.0], r)[0] - res) / eps,
-                      (_grazing(o, d, c + [0.0, eps], r)[0] - res) / eps,
-                      np.full(len(d), -1.0)], axis=1)
-        JW = J * w[:, None]
-        step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(3), -JW.T @ res)
-        c, r = c + step[:2], max(r + float(step[2]), 1e-3)
-        if np.max(np.abs(step)) < 1e-6:
-            break
-    res, z_s, _ = _grazing(o, d, c, r)
+    x, w = _gauss_newton(o, d, np.array([c0[0], c0[1], r0], float), False, scale)
+    best = (float(median(np.abs(_grazing(o, d, x[:2], float(x[2]))[0]))), x, w, float("nan"))
+    circle = best[0]
+    for k in range(SQUARE_YAWS):
+        xs, ws = _gauss_newton(o, d, np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS]), True, scale)
+        m = float(median(np.abs(_grazing(o, d, xs[:2], float(xs[2]), float(xs[3]))[0])))
+        if m < SQUARE_FIT_RATIO * circle and m < best[0]:
+            best = (m, xs, ws, float(xs[3]) % (np.pi / 2))
+    m, x, w, yaw = best
+    c, r = x[:2], float(x[2])
+    _, z_s, _ = _grazing(o, d, c, r, yaw)
     good = w > 0
     foot = good & (z_s < 0)
     # the sides: the rays that graze the wall, left and right of the view of the axis
@@ -219,7 +271,7 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     n_right = int(np.count_nonzero(good & ~foot & (side < 0)))
     if min(n_left, n_right, int(foot.sum())) < MIN_SIDE_RAYS:
         return None
-    return UprightOutlineFit(c, r, (n_left, n_right), int(foot.sum()))
+    return UprightOutlineFit(c, r, yaw, m, (n_left, n_right), int(foot.sum()))
 
 
 def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
@@ -228,10 +280,34 @@ def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_ca
     """The outline rays (:func:`outline_rays`) of the colour silhouette of an object whose
     depth ``mask`` (H, W) lies ``range_m`` (m) from the camera (focal length ``focal``, px);
     ``reach_m`` (m): how far the silhouette may reach beyond the mask (the foot the depth
-    mask misses: the table's noise floor there, plus its flying band). None: no silhouette."""
+    mask misses: the table's noise floor there, plus its flying band). The work is done on
+    the crop around the mask that holds the ring (the intrinsics ``K`` shifted to it); the
+    crop stops at the image's edges, which cut the outline. None: no silhouette."""
     pixel_m = range_m / max(focal, 1e-9)
     margin = int(np.ceil(reach_m / pixel_m)) + 1
-    sil = colour_silhouette(rgb, mask, others, margin)
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return None
+    H, W = mask.shape
+    pad = 2 * margin + 1
+    r0, r1 = max(0, int(rows[0]) - pad), min(H, int(rows[-1]) + 1 + pad)
+    c0, c1 = max(0, int(cols[0]) - pad), min(W, int(cols[-1]) + 1 + pad)
+    crop = (slice(r0, r1), slice(c0, c1))
+    others_c = np.array(others[crop], bool)
+    # the image's edge: where the crop is cut by it, its border is no outline (outline_rays drops it)
+    K_c = np.array(K, float)
+    K_c[0, 2] -= c0
+    K_c[1, 2] -= r0
+    sil = colour_silhouette(rgb[crop], mask[crop], others_c, margin)
     if sil.sum() < MIN_RAYS:
         return None
-    return outline_rays(sil, depth, K, T_world_camera, others, pixel_m)
+    cut = np.zeros(sil.shape, bool)  # the crop's border at the image's edge: cut, not outline
+    if r0 == 0:
+        cut[0] = True
+    if r1 == H:
+        cut[-1] = True
+    if c0 == 0:
+        cut[:, 0] = True
+    if c1 == W:
+        cut[:, -1] = True
+    return outline_rays(sil, depth[crop], K_c, T_world_camera, others_c | cut, pixel_m)
