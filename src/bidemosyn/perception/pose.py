@@ -383,10 +383,10 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
 
 
 def upright_round(spec: ObjectSpec) -> bool:
-    """Whether ``spec`` may be an upright round object (shape ``cylinder``, resting upright
-    or either way): the one whose axis and radius its colour outline can refine
+    """Whether ``spec`` may be an upright round object (shape ``cylinder`` or ``mug``, resting
+    upright or either way): the one whose axis and radius its colour outline can refine
     (:func:`with_outline`)."""
-    return (spec.shape or category_prior(spec.category).shape) == "cylinder" and spec.rests in ("upright", "any")
+    return (spec.shape or category_prior(spec.category).shape) in ("cylinder", "mug") and spec.rests in ("upright", "any")
 
 
 class OutlineBlend(NamedTuple):
@@ -532,7 +532,7 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=None, T_wt=None, margin=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
@@ -543,8 +543,14 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     handle's lone points are dropped and its direction is its points' median angle; on
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
+    ``outline``: the rays of its colour outline, which refine a round cup's axis and radius
+    (:func:`with_outline`; the handle's rays miss the cup and carry no weight).
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
+    if outline is not None:
+        blend = with_outline(fit, outline, T_wt, face_sigma, margin)
+        if blend.weight > 0:
+            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint)
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
@@ -795,8 +801,9 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     support = 0.0
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma,
-                                                  veil=float(noise_k) > float(clean_k))
+        c, bottom, top, R, size, confident = _mug(
+            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, veil=float(noise_k) > float(clean_k),
+            outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
