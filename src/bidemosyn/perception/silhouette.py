@@ -31,11 +31,14 @@ from .order_stats import median
 
 BACKGROUND_CLUSTERS = 3  # colour clusters of the ring around an object (table, floor, a shadow)
 COLOUR_NOISE_DN = 2.0  # DN: a colour's noise floor (8-bit), added to every class's spread
+EDGE_CONTRAST_DN = 10 * COLOUR_NOISE_DN  # DN: object and background colours this far apart give an edge's subpixel place
 BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline is its body's (a neck, cap above)
 MIN_RAYS = 20  # outline rays a fit needs, at least
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
-SQUARE_YAWS = 3  # starting yaws of the square fit, over a quarter turn
+STEP_TOL = 1e-5  # m (rad for a yaw): a Gauss-Newton step this small ends the fit (a hundredth of a millimetre)
+SQUARE_YAWS = 2  # starting yaws of the square fit, over a quarter turn
+ROUND_PX = 0.25  # pixels: an outline a circle fits within this (median miss) is round; no square is tried
 SQUARE_FIT_RATIO = 0.5  # a square's outline replaces the circle where the rays miss it by less than this share
 
 
@@ -126,12 +129,37 @@ def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, mar
     return out
 
 
+def edge_offset(rgb: np.ndarray, v: np.ndarray, u: np.ndarray, dv: int, du: int) -> np.ndarray:
+    """(M,) where the object's edge lies (px) from the centre of each outline pixel (rows
+    ``v``, columns ``u``) toward its outside neighbour one step ``(dv, du)`` away: each
+    pixel's colour is a mix of the object's (the pixel a step inside) and the
+    background's (two steps outside), and the share of the object, ``a``, in the outline
+    pixel and ``b`` in its neighbour put a straight edge at ``a + b - 0.5`` (0.5: between
+    the two pixels, where both are pure). Where the two colours differ by less than
+    ``EDGE_CONTRAST_DN`` (or a step falls off the image) the edge lies halfway."""
+    H, W = rgb.shape[:2]
+    vi, ui = np.clip(v - dv, 0, H - 1), np.clip(u - du, 0, W - 1)
+    vb, ub = np.clip(v + 2 * dv, 0, H - 1), np.clip(u + 2 * du, 0, W - 1)
+    f, b = rgb[vi, ui].astype(np.float64), rgb[vb, ub].astype(np.float64)
+    fb = f - b
+    n2 = np.sum(fb * fb, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share_in = np.clip(np.sum((rgb[v, u] - b) * fb, axis=1) / n2, 0.0, 1.0)
+        share_out = np.clip(np.sum((rgb[np.clip(v + dv, 0, H - 1), np.clip(u + du, 0, W - 1)] - b) * fb, axis=1) / n2,
+                            0.0, 1.0)
+    off = share_in + share_out - 0.5
+    inside = (v - dv >= 0) & (v - dv < H) & (u - du >= 0) & (u - du < W) & \
+        (v + 2 * dv >= 0) & (v + 2 * dv < H) & (u + 2 * du >= 0) & (u + 2 * du < W)
+    return np.where(inside & (n2 >= EDGE_CONTRAST_DN ** 2), off, 0.5)
+
+
 def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
-                 others: np.ndarray, pixel_m: float) -> OutlineRays:
+                 others: np.ndarray, pixel_m: float, rgb: np.ndarray | None = None) -> OutlineRays:
     """The rays through ``silhouette``'s (H, W) outline: for every silhouette pixel and each
-    of its 4 neighbours outside it, the ray through the middle of their shared edge, and
-    that neighbour's ``depth`` (H, W, m, camera z) as a range along the ray. Neighbours in
-    ``others`` (H, W) or beyond the image give no ray: there the outline is cut."""
+    of its 4 neighbours outside it, the ray through their shared edge (at the colour edge
+    between them, :func:`edge_offset`, where ``rgb`` (H, W, 3) is given; else halfway),
+    and that neighbour's ``depth`` (H, W, m, camera z) as a range along the ray. Neighbours
+    in ``others`` (H, W) or beyond the image give no ray: there the outline is cut."""
     H, W = silhouette.shape
     K = np.asarray(K, float)
     T = np.asarray(T_world_camera, float)
@@ -147,8 +175,9 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
         v, u, vo, uo = v[ok], u[ok], vo[ok], uo[ok]
         ok = ~others[vo, uo]
         v, u, vo, uo = v[ok], u[ok], vo[ok], uo[ok]
-        us.append(u + du / 2)
-        vs.append(v + dv / 2)
+        off = edge_offset(rgb, v, u, dv, du) if rgb is not None else np.full(len(v), 0.5)
+        us.append(u + du * off)
+        vs.append(v + dv * off)
         ro.append(depth[vo, uo].astype(np.float64))
     u, v, z_out = np.concatenate(us), np.concatenate(vs), np.concatenate(ro)
     x = (u - K[0, 2]) / K[0, 0]
@@ -207,6 +236,23 @@ def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float,
     return res, z_s, t
 
 
+def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(M, 3) the derivatives of :func:`_grazing`'s misses of a circle by ``cx, cy, r``: a
+    miss is the distance from ``c`` of a point (the ray's closest approach to the axis, or
+    where it meets the table) minus ``r``, and that point's own move with ``c`` changes the
+    distance only to second order (it is the nearest on its line) or not at all (the table
+    point does not depend on ``c``)."""
+    dxy = d[:, :2]
+    n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
+    t_s = (dxy @ (c - o[:2])) / n2
+    z_s = o[2] + t_s * d[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(z_s < 0, np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf), t_s)
+    rel = o[:2] + t[:, None] * dxy - c
+    u = rel / np.maximum(np.linalg.norm(rel, axis=1), 1e-12)[:, None]
+    return np.concatenate([-u, -np.ones((len(d), 1))], axis=1)
+
+
 def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, square: bool, scale: float) -> tuple[np.ndarray, np.ndarray]:
     """Tukey-weighted Gauss-Newton of the parameters ``x`` (``cx, cy, r`` and, for a
     square, its ``yaw``) on the rays' misses; returns ``x`` and the final weights (M,)."""
@@ -220,12 +266,13 @@ def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, square: bool, sca
         res = miss(x)
         s = max(1.4826 * float(median(np.abs(res))), scale)
         w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
-        J = np.stack([(miss(x + eps * e) - res) / eps for e in np.eye(len(x))], axis=1)
+        J = np.stack([(miss(x + eps * e) - res) / eps for e in np.eye(len(x))], axis=1) if square else \
+            _circle_jacobian(o, d, x[:2])
         JW = J * w[:, None]
         step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(len(x)), -JW.T @ res)
         x = x + step
         x[2] = max(float(x[2]), 1e-3)
-        if np.max(np.abs(step)) < 1e-6:
+        if np.max(np.abs(step)) < STEP_TOL:
             break
     return x, w
 
@@ -238,8 +285,9 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     height. Only the rays that graze its lower ``BODY_SHARE`` count (a neck or cap is
     narrower), and only those whose outside neighbour does not lie ``occlusion_margin`` (m)
     in front of where they graze (an occluder's edge is no outline of the object). A circle
-    and a square (from ``SQUARE_YAWS`` yaws) are fitted; the square wins where the rays
-    miss it by less than ``SQUARE_FIT_RATIO`` of what they miss the circle by. None: too
+    is fitted and, where the rays miss it by more than ``ROUND_PX`` pixels (median), a
+    square (from ``SQUARE_YAWS`` yaws), which wins where the rays miss it by less than
+    ``SQUARE_FIT_RATIO`` of what they miss the circle by. None: too
     few rays, or the sides and foot not all seen."""
     R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
     o = (rays.origin - p) @ R
@@ -254,7 +302,7 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     x, w = _gauss_newton(o, d, np.array([c0[0], c0[1], r0], float), False, scale)
     best = (float(median(np.abs(_grazing(o, d, x[:2], float(x[2]))[0]))), x, w, float("nan"))
     circle = best[0]
-    for k in range(SQUARE_YAWS):
+    for k in range(SQUARE_YAWS if circle > ROUND_PX * scale else 0):
         xs, ws = _gauss_newton(o, d, np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS]), True, scale)
         m = float(median(np.abs(_grazing(o, d, xs[:2], float(xs[2]), float(xs[3]))[0])))
         if m < SQUARE_FIT_RATIO * circle and m < best[0]:
@@ -310,4 +358,4 @@ def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_ca
         cut[:, 0] = True
     if c1 == W:
         cut[:, -1] = True
-    return outline_rays(sil, depth[crop], K_c, T_world_camera, others_c | cut, pixel_m)
+    return outline_rays(sil, depth[crop], K_c, T_world_camera, others_c | cut, pixel_m, np.asarray(rgb[crop]))
