@@ -407,10 +407,11 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
     wall's depth is bent by about that much), a pixel's width at the object for the outline.
     Clean depth keeps the depth fit; on a stereo camera's depth (sigma 5-7 mm, a pixel
-    2 mm) the outline carries most of the weight. The outline is left out where its axis
-    lies outside the depth fit's circle or its radius differs by more than ``NOISE_SIGMAS``
-    of their joint error, either with ``NOISE_SIGMAS`` of it to spare (a silhouette
-    joined to a neighbour of the same colour), and where it is not determined
+    2 mm) the outline carries most of the weight. The outline is left out where its rays
+    miss it by more than a pixel (median: no outline of one round or square body, such as a
+    silhouette joined to a neighbour of the same colour), where its axis lies outside the
+    depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, and where it is
+    not determined
     (:func:`~.silhouette.fit_upright` None). ``margin`` (m): an outline ray whose outside
     neighbour lies this much in front of where it grazes the object is an occluder's."""
     none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint)
@@ -420,7 +421,7 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     if sil is None:
         return none
     joint = float(np.hypot(sigma, outline.pixel_m))
-    if np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint or abs(sil.r - fit.r) > NOISE_SIGMAS * joint:
+    if sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
         return none
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
     r = (1 - w) * fit.r + w * sil.r

@@ -36,6 +36,7 @@ BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline 
 MIN_RAYS = 20  # outline rays a fit needs, at least
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
+SELECT_PASSES = 3  # fits of an outline, each on the rays that the one before says graze its body
 STEP_TOL = 1e-5  # m (rad for a yaw): a Gauss-Newton step this small ends the fit (a hundredth of a millimetre)
 SQUARE_YAWS = 2  # starting yaws of the square fit, over a quarter turn
 ROUND_PX = 0.25  # pixels: an outline a circle fits within this (median miss) is round; no square is tried
@@ -211,29 +212,40 @@ def _footprint_sdf(p: np.ndarray, c: np.ndarray, r: float, yaw: float) -> np.nda
     return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
 
 
+def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float) -> np.ndarray:
+    """(M, 2) the footprint's point farthest along each direction ``n`` (M, 2) (unit): on a
+    circle (``yaw`` NaN) ``c + r n``, on a square its corner on that side."""
+    if np.isnan(yaw):
+        return c + r * n
+    ax = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])  # rows: the face normals
+    signs = np.where(n @ ax.T >= 0, 1.0, -1.0)
+    return c + r * (signs @ ax)
+
+
 def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float,
              yaw: float = float("nan")) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per ray (origin ``o`` (3,), directions ``d`` (M, 3), table frame) and an upright
     prism standing on z = 0 (axis ``c`` (2,), footprint :func:`_footprint_sdf` of ``r`` and
     ``yaw``): the signed distance (M,) by which the ray misses it (negative: it passes
-    through), the height (M,) of the ray's closest horizontal approach to the axis, and the
-    range (M,) along the ray where it grazes (that approach, or where it meets the table
-    first: then the miss is the table point's distance from the footprint)."""
+    through), the height (M,) at which it passes the footprint's outline (the support point
+    of its line's side, :func:`_support_point`), and the range (M,) along the ray where it
+    grazes: there, or where it meets the table first (below z = 0 there: then the miss is
+    the table point's distance from the footprint)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
-    rel = c - o[:2]
-    t_s = (dxy @ rel) / n2
-    z_s = o[2] + t_s * d[:, 2]
-    foot = z_s < 0  # it meets the table before it comes closest to the axis
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
-    t = np.where(foot, t0, t_s)
+    t_s = (dxy @ (c - o[:2])) / n2
     near = o[:2] + t_s[:, None] * dxy - c  # the line's closest point to the axis, from the axis
     dist = np.maximum(np.linalg.norm(near, axis=1), 1e-12)
-    res = dist - _support(near / dist[:, None], r, yaw)
+    n = near / dist[:, None]
+    res = dist - _support(n, r, yaw)
+    t_g = t_s if np.isnan(yaw) else np.sum((_support_point(n, c, r, yaw) - o[:2]) * dxy, axis=1) / n2
+    z_g = o[2] + t_g * d[:, 2]
+    foot = z_g < 0  # it meets the table before it passes the outline
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
     if foot.any():
         res[foot] = _footprint_sdf(o[:2] + t0[foot, None] * dxy[foot], c, r, yaw)
-    return res, z_s, t
+    return res, z_g, np.where(foot, t0, t_g)
 
 
 def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -288,18 +300,26 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     is fitted and, where the rays miss it by more than ``ROUND_PX`` pixels (median), a
     square (from ``SQUARE_YAWS`` yaws), which wins where the rays miss it by less than
     ``SQUARE_FIT_RATIO`` of what they miss the circle by. None: too
-    few rays, or the sides and foot not all seen."""
+    few rays, or the sides and foot not all seen. Which rays graze the lower body depends
+    on where the body is: they are selected again from each fit's result, up to
+    ``SELECT_PASSES`` times, until the fit moves by less than a pixel."""
     R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
     o = (rays.origin - p) @ R
     d = rays.dirs @ R
-    _, z_s, t = _grazing(o, d, np.asarray(c0, float), float(r0))
-    with np.errstate(invalid="ignore"):
-        use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
-    if use.sum() < MIN_RAYS:
-        return None
-    d = d[use]
     scale = max(rays.pixel_m, 1e-4)
-    x, w = _gauss_newton(o, d, np.array([c0[0], c0[1], r0], float), False, scale)
+    x = np.array([c0[0], c0[1], r0], float)
+    for _ in range(SELECT_PASSES):  # which rays graze the body depends on where it is: select again
+        _, z_s, t = _grazing(o, d, x[:2], float(x[2]))
+        with np.errstate(invalid="ignore"):
+            use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
+        if use.sum() < MIN_RAYS:
+            return None
+        x_new, w = _gauss_newton(o, d[use], x, False, scale)
+        moved = float(np.max(np.abs(x_new - x)))
+        x = x_new
+        if moved < scale:
+            break
+    d = d[use]
     best = (float(median(np.abs(_grazing(o, d, x[:2], float(x[2]))[0]))), x, w, float("nan"))
     circle = best[0]
     for k in range(SQUARE_YAWS if circle > ROUND_PX * scale else 0):
