@@ -392,16 +392,18 @@ def upright_round(spec: ObjectSpec) -> bool:
 class OutlineBlend(NamedTuple):
     """An upright round object's axis ``c`` (2,, table frame, m) and radius ``r`` (m; a
     square's half width) from its depth fit and its outline's (:func:`with_outline`), the
-    outline's weight (0-1) and its ``footprint`` (2,, m)."""
+    outline's weight (0-1), the blended ``footprint`` (2,, m) and the outline's ``yaw``
+    (rad: a square's face normal; NaN: round)."""
 
     c: np.ndarray
     r: float
     weight: float
     footprint: np.ndarray
+    yaw: float = float("nan")
 
 
 def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
-                 margin: float) -> OutlineBlend:
+                 margin: float, prism: bool = True) -> OutlineBlend:
     """The axis and radius of a round upright ``fit`` (its depth fit) combined with those its
     colour ``outline`` gives (:func:`~.silhouette.fit_upright`), each weighted by the inverse
     square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
@@ -412,20 +414,25 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     silhouette joined to a neighbour of the same colour), where its axis lies outside the
     depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, and where it is
     not determined
-    (:func:`~.silhouette.fit_upright` None). ``margin`` (m): an outline ray whose outside
-    neighbour lies this much in front of where it grazes the object is an occluder's."""
-    none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint)
-    if outline is None or not np.isnan(fit.yaw) or sigma <= 0:
+    (:func:`~.silhouette.fit_upright` None). The outline tells a round footprint from a
+    square one itself (the depth fit's rectangle under such noise can be a square bottle's
+    80 mm wide); the blended footprint is the two footprints' blend, long side first.
+    ``prism`` False: the outline is a circle (no square is fitted). ``margin`` (m): an outline ray whose
+    outside neighbour lies this much in front of where it grazes the object is an
+    occluder's."""
+    none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint, fit.yaw)
+    if outline is None or sigma <= 0:
         return none
-    sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma))
+    sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma),
+                      squares=prism)
     if sil is None:
         return none
     joint = float(np.hypot(sigma, outline.pixel_m))
     if sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
         return none
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
-    r = (1 - w) * fit.r + w * sil.r
-    return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, r, float(w), np.array([2 * r, 2 * r]))
+    return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w),
+                        (1 - w) * np.asarray(fit.footprint, float) + w * sil.footprint, sil.yaw)
 
 
 def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
@@ -545,13 +552,16 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
     ``outline``: the rays of its colour outline, which refine a round cup's axis and radius
-    (:func:`with_outline`; the handle's rays miss the cup and carry no weight).
+    (:func:`with_outline`; the handle's rays miss the cup and carry no weight). Where the
+    outline is round, the cup is, though the depth's rim outline were a rectangle (under a
+    stereo camera's noise an octagonal cup's rim can pass for one 127 mm across); where it
+    is a square, the depth's rim rectangle is kept.
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
         blend = with_outline(fit, outline, T_wt, face_sigma, margin)
-        if blend.weight > 0:
-            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint)
+        if blend.weight > 0 and np.isnan(blend.yaw):  # round: its circle (a rim taken for a rectangle too)
+            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint, yaw=float("nan"))
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])

@@ -36,6 +36,7 @@ BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline 
 MIN_RAYS = 20  # outline rays a fit needs, at least
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
+FLANK_DEG = 45.0  # a ray grazing an object this far round from the camera's view of its axis is on its flank
 SELECT_PASSES = 3  # fits of an outline, each on the rays that the one before says graze its body
 STEP_TOL = 1e-5  # m (rad for a yaw): a Gauss-Newton step this small ends the fit (a hundredth of a millimetre)
 SQUARE_YAWS = 2  # starting yaws of the square fit, over a quarter turn
@@ -57,10 +58,12 @@ class OutlineRays(NamedTuple):
 
 class UprightOutlineFit(NamedTuple):
     """:func:`fit_upright`'s result, table frame: axis ``c`` (2,) m; ``r`` m, the radius of
-    a round object or the half width of a square one (across its faces); ``yaw`` (rad) of
-    a square's face normal, NaN for a round one; the median distance (m) by which the rays
-    miss the fitted outline (``residual``); and the rays that carried it: ``n_side`` (2,)
-    on the left and right sides, ``n_foot`` on the lower outline (met the table)."""
+    a round object or the half width of a square one; ``yaw`` (rad, within a quarter turn)
+    of a square's face normal, NaN for a round footprint; the median distance (m)
+    by which the rays miss the fitted outline (``residual``); the rays that carried it:
+    ``n_side`` (2,) on the left and right flanks (``FLANK_DEG`` round from the camera's
+    view of the axis), ``n_foot`` on the lower outline (met the table); and the
+    ``footprint`` (2,, m, long side first)."""
 
     c: np.ndarray
     r: float
@@ -68,6 +71,7 @@ class UprightOutlineFit(NamedTuple):
     residual: float
     n_side: tuple[int, int]
     n_foot: int
+    footprint: np.ndarray
 
 
 def _gaussian(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -191,61 +195,74 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
     return OutlineRays(T[:3, 3].copy(), dirs, range_out, float(pixel_m))
 
 
-def _support(n: np.ndarray, r: float, yaw: float) -> np.ndarray:
+def _support(n: np.ndarray, r: float, yaw: float, r2: float | None = None) -> np.ndarray:
     """(M,) the support function of the footprint in directions ``n`` (M, 2) (unit): ``r``
-    for a circle (``yaw`` NaN), ``r (|cos| + |sin|)`` of the angle to a face normal for a
-    square of half width ``r``."""
+    for a circle (``yaw`` NaN); for a rectangle of half widths ``r`` along its face normal
+    at ``yaw`` and ``r2`` (default ``r``: a square) across it, ``r |cos| + r2 |sin|`` of
+    the angle to that normal."""
     if np.isnan(yaw):
         return np.full(len(n), r)
     a = np.arctan2(n[:, 1], n[:, 0]) - yaw
-    return r * (np.abs(np.cos(a)) + np.abs(np.sin(a)))
+    return r * np.abs(np.cos(a)) + (r if r2 is None else r2) * np.abs(np.sin(a))
 
 
-def _footprint_sdf(p: np.ndarray, c: np.ndarray, r: float, yaw: float) -> np.ndarray:
+def _axes(yaw: float) -> np.ndarray:
+    """(2, 2) rows: the rectangle's face normals, at ``yaw`` and a quarter turn on."""
+    return np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
+
+
+def _footprint_sdf(p: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float | None = None) -> np.ndarray:
     """(M,) signed distance (m) of points ``p`` (M, 2) from the footprint: a circle of radius
-    ``r`` (``yaw`` NaN) or a square of half width ``r`` whose face normal lies at ``yaw``."""
+    ``r`` (``yaw`` NaN) or a rectangle of half widths ``r`` and ``r2`` (:func:`_support`)."""
     rel = p - c
     if np.isnan(yaw):
         return np.linalg.norm(rel, axis=1) - r
-    cs, sn = np.cos(yaw), np.sin(yaw)
-    q = np.abs(np.stack([rel @ [cs, sn], rel @ [-sn, cs]], axis=1)) - r
+    q = np.abs(rel @ _axes(yaw).T) - np.array([r, r if r2 is None else r2])
     return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
 
 
-def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float) -> np.ndarray:
+def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float | None = None) -> np.ndarray:
     """(M, 2) the footprint's point farthest along each direction ``n`` (M, 2) (unit): on a
-    circle (``yaw`` NaN) ``c + r n``, on a square its corner on that side."""
+    circle (``yaw`` NaN) ``c + r n``, on a rectangle its corner on that side."""
     if np.isnan(yaw):
         return c + r * n
-    ax = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])  # rows: the face normals
-    signs = np.where(n @ ax.T >= 0, 1.0, -1.0)
-    return c + r * (signs @ ax)
+    ax = _axes(yaw)
+    signs = np.where(n @ ax.T >= 0, 1.0, -1.0) * np.array([r, r if r2 is None else r2])
+    return c + signs @ ax
 
 
-def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float,
-             yaw: float = float("nan")) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float, yaw: float = float("nan"),
+             r2: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per ray (origin ``o`` (3,), directions ``d`` (M, 3), table frame) and an upright
-    prism standing on z = 0 (axis ``c`` (2,), footprint :func:`_footprint_sdf` of ``r`` and
-    ``yaw``): the signed distance (M,) by which the ray misses it (negative: it passes
-    through), the height (M,) at which it passes the footprint's outline (the support point
-    of its line's side, :func:`_support_point`), and the range (M,) along the ray where it
-    grazes: there, or where it meets the table first (below z = 0 there: then the miss is
-    the table point's distance from the footprint)."""
+    prism standing on z = 0 (axis ``c`` (2,), footprint :func:`_footprint_sdf` of ``r``,
+    ``yaw`` and ``r2``): the signed distance (M,) by which the ray misses it (negative: it
+    passes through), the height (M,) at which it passes the footprint's outline (the
+    support point of its line's side, :func:`_support_point`), and the range (M,) along
+    the ray where it grazes: there, or where it meets the table first (below z = 0 there:
+    then the miss is the table point's distance from the footprint)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t_s = (dxy @ (c - o[:2])) / n2
     near = o[:2] + t_s[:, None] * dxy - c  # the line's closest point to the axis, from the axis
     dist = np.maximum(np.linalg.norm(near, axis=1), 1e-12)
     n = near / dist[:, None]
-    res = dist - _support(n, r, yaw)
-    t_g = t_s if np.isnan(yaw) else np.sum((_support_point(n, c, r, yaw) - o[:2]) * dxy, axis=1) / n2
+    res = dist - _support(n, r, yaw, r2)
+    t_g = t_s if np.isnan(yaw) else np.sum((_support_point(n, c, r, yaw, r2) - o[:2]) * dxy, axis=1) / n2
     z_g = o[2] + t_g * d[:, 2]
     foot = z_g < 0  # it meets the table before it passes the outline
     with np.errstate(divide="ignore", invalid="ignore"):
         t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
     if foot.any():
-        res[foot] = _footprint_sdf(o[:2] + t0[foot, None] * dxy[foot], c, r, yaw)
+        res[foot] = _footprint_sdf(o[:2] + t0[foot, None] * dxy[foot], c, r, yaw, r2)
     return res, z_g, np.where(foot, t0, t_g)
+
+
+def _misses(o: np.ndarray, d: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_grazing` of the parameters ``x``: ``cx, cy, r`` (a circle) or ``cx, cy, r,
+    yaw`` (a square)."""
+    if len(x) == 3:
+        return _grazing(o, d, x[:2], float(x[2]))
+    return _grazing(o, d, x[:2], float(x[2]), float(x[3]))
 
 
 def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -265,21 +282,18 @@ def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
     return np.concatenate([-u, -np.ones((len(d), 1))], axis=1)
 
 
-def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, square: bool, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    """Tukey-weighted Gauss-Newton of the parameters ``x`` (``cx, cy, r`` and, for a
-    square, its ``yaw``) on the rays' misses; returns ``x`` and the final weights (M,)."""
+def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """Tukey-weighted Gauss-Newton of the parameters ``x`` (:func:`_misses`: a circle's or a
+    square's) on the rays' misses; returns ``x`` and the final weights (M,)."""
     eps = 1e-5
     w = np.ones(len(d))
-
-    def miss(v: np.ndarray) -> np.ndarray:
-        return _grazing(o, d, v[:2], float(v[2]), float(v[3]) if square else float("nan"))[0]
-
+    x = np.asarray(x, float).copy()
     for _ in range(ITERATIONS):
-        res = miss(x)
+        res = _misses(o, d, x)[0]
         s = max(1.4826 * float(median(np.abs(res))), scale)
         w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
-        J = np.stack([(miss(x + eps * e) - res) / eps for e in np.eye(len(x))], axis=1) if square else \
-            _circle_jacobian(o, d, x[:2])
+        J = _circle_jacobian(o, d, x[:2]) if len(x) == 3 else \
+            np.stack([(_misses(o, d, x + eps * e)[0] - res) / eps for e in np.eye(len(x))], axis=1)
         JW = J * w[:, None]
         step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(len(x)), -JW.T @ res)
         x = x + step
@@ -290,17 +304,19 @@ def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, square: bool, sca
 
 
 def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
-                occlusion_margin: float) -> UprightOutlineFit | None:
+                occlusion_margin: float, squares: bool = True) -> UprightOutlineFit | None:
     """The axis and footprint of an upright round or square object standing on the table
     plane (``T_world_table`` (4, 4), z up, z = 0 on it) whose outline ``rays`` graze it,
     from the depth fit's guess ``c0`` (2,, table frame) and ``r0`` (m); ``top`` (m): its
     height. Only the rays that graze its lower ``BODY_SHARE`` count (a neck or cap is
     narrower), and only those whose outside neighbour does not lie ``occlusion_margin`` (m)
     in front of where they graze (an occluder's edge is no outline of the object). A circle
-    is fitted and, where the rays miss it by more than ``ROUND_PX`` pixels (median), a
-    square (from ``SQUARE_YAWS`` yaws), which wins where the rays miss it by less than
-    ``SQUARE_FIT_RATIO`` of what they miss the circle by. None: too
-    few rays, or the sides and foot not all seen. Which rays graze the lower body depends
+    is fitted and, where the rays miss it by more than ``ROUND_PX`` pixels (median) and
+    ``squares`` holds, a square (from ``SQUARE_YAWS`` yaws), which wins where the rays miss
+    it by less than ``SQUARE_FIT_RATIO`` of what they miss the circle by. (A rectangle's
+    second half width, along the view, is held only by the corners' tangents, and drifts:
+    4 mm on a square bottle seen face on.) None: too
+    few rays, or the flanks and foot not all seen. Which rays graze the lower body depends
     on where the body is: they are selected again from each fit's result, up to
     ``SELECT_PASSES`` times, until the fit moves by less than a pixel."""
     R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
@@ -314,32 +330,45 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
             use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
         if use.sum() < MIN_RAYS:
             return None
-        x_new, w = _gauss_newton(o, d[use], x, False, scale)
+        x_new, w = _gauss_newton(o, d[use], x, scale)
         moved = float(np.max(np.abs(x_new - x)))
         x = x_new
         if moved < scale:
             break
     d = d[use]
-    best = (float(median(np.abs(_grazing(o, d, x[:2], float(x[2]))[0]))), x, w, float("nan"))
-    circle = best[0]
-    for k in range(SQUARE_YAWS if circle > ROUND_PX * scale else 0):
-        xs, ws = _gauss_newton(o, d, np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS]), True, scale)
-        m = float(median(np.abs(_grazing(o, d, xs[:2], float(xs[2]), float(xs[3]))[0])))
+    circle = float(median(np.abs(_misses(o, d, x)[0])))
+    best = (circle, x, w)
+    for k in range(SQUARE_YAWS if squares and circle > ROUND_PX * scale else 0):
+        x0 = np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])
+        xs, ws = _gauss_newton(o, d, x0, scale)
+        m = float(median(np.abs(_misses(o, d, xs)[0])))
         if m < SQUARE_FIT_RATIO * circle and m < best[0]:
-            best = (m, xs, ws, float(xs[3]) % (np.pi / 2))
-    m, x, w, yaw = best
-    c, r = x[:2], float(x[2])
-    _, z_s, _ = _grazing(o, d, c, r, yaw)
+            best = (m, xs, ws)
+    m, x, w = best
+    _, z_s, _ = _misses(o, d, x)
+    c = x[:2]
+    if len(x) == 3:
+        r, yaw, footprint = float(x[2]), float("nan"), np.array([2 * x[2], 2 * x[2]])
+    else:
+        r, yaw = float(x[2]), float(x[3]) % (np.pi / 2)
+        footprint = np.array([2 * r, 2 * r])
     good = w > 0
     foot = good & (z_s < 0)
-    # the sides: the rays that graze the wall, left and right of the view of the axis
-    view = c - o[:2]
-    side = np.sign(d[:, 0] * view[1] - d[:, 1] * view[0])
-    n_left = int(np.count_nonzero(good & ~foot & (side > 0)))
-    n_right = int(np.count_nonzero(good & ~foot & (side < 0)))
+    # the flanks: rays that graze it more than FLANK_DEG to the left or right of the camera's
+    # view of the axis (where they pass nearest to it, or meet the table)
+    dxy = d[:, :2]
+    t_s = (dxy @ (c - o[:2])) / np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
+    t0 = np.where(d[:, 2] < 0, -o[2] / np.where(d[:, 2] < 0, d[:, 2], -1.0), t_s)
+    at = o[:2] + np.where(z_s < 0, t0, t_s)[:, None] * dxy - c
+    at /= np.maximum(np.linalg.norm(at, axis=1), 1e-12)[:, None]
+    view = (o[:2] - c) / max(float(np.linalg.norm(o[:2] - c)), 1e-12)
+    across = view[0] * at[:, 1] - view[1] * at[:, 0]
+    flank = np.sin(np.radians(FLANK_DEG))
+    n_left = int(np.count_nonzero(good & (across > flank)))
+    n_right = int(np.count_nonzero(good & (across < -flank)))
     if min(n_left, n_right, int(foot.sum())) < MIN_SIDE_RAYS:
         return None
-    return UprightOutlineFit(c, r, yaw, m, (n_left, n_right), int(foot.sum()))
+    return UprightOutlineFit(c, r, yaw, m, (n_left, n_right), int(foot.sum()), footprint)
 
 
 def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
