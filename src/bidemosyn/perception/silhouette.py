@@ -40,7 +40,6 @@ FLANK_DEG = 45.0  # a ray grazing an object this far round from the camera's vie
 SELECT_PASSES = 3  # fits of an outline, each on the rays that the one before says graze its body
 STEP_TOL = 1e-5  # m (rad for a yaw): a Gauss-Newton step this small ends the fit (a hundredth of a millimetre)
 SQUARE_YAWS = 2  # starting yaws of the square fit, over a quarter turn
-ROUND_PX = 0.25  # pixels: an outline a circle fits within this (median miss) is round; no square is tried
 SQUARE_FIT_RATIO = 0.5  # a square's outline replaces the circle where the rays miss it by less than this share
 
 
@@ -311,9 +310,10 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     height. Only the rays that graze its lower ``BODY_SHARE`` count (a neck or cap is
     narrower), and only those whose outside neighbour does not lie ``occlusion_margin`` (m)
     in front of where they graze (an occluder's edge is no outline of the object). A circle
-    is fitted and, where the rays miss it by more than ``ROUND_PX`` pixels (median) and
-    ``squares`` holds, a square (from ``SQUARE_YAWS`` yaws), which wins where the rays miss
-    it by less than ``SQUARE_FIT_RATIO`` of what they miss the circle by. (A rectangle's
+    is fitted and, where ``squares`` holds, a square (from ``SQUARE_YAWS`` yaws), which
+    wins where the rays miss it by less than ``SQUARE_FIT_RATIO`` of what they miss the
+    circle by (a circle through a 48 mm square bottle's corners misses its outline's rays
+    by a quarter pixel, as little as a round bottle's does). (A rectangle's
     second half width, along the view, is held only by the corners' tangents, and drifts:
     4 mm on a square bottle seen face on.) None: too
     few rays, or the flanks and foot not all seen. Which rays graze the lower body depends
@@ -338,7 +338,7 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     d = d[use]
     circle = float(median(np.abs(_misses(o, d, x)[0])))
     best = (circle, x, w)
-    for k in range(SQUARE_YAWS if squares and circle > ROUND_PX * scale else 0):
+    for k in range(SQUARE_YAWS if squares else 0):
         x0 = np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])
         xs, ws = _gauss_newton(o, d, x0, scale)
         m = float(median(np.abs(_misses(o, d, xs)[0])))
