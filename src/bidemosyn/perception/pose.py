@@ -552,16 +552,15 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
     ``outline``: the rays of its colour outline, which refine a round cup's axis and radius
-    (:func:`with_outline`; the handle's rays miss the cup and carry no weight). Where the
-    outline is round, the cup is, though the depth's rim outline were a rectangle (under a
-    stereo camera's noise an octagonal cup's rim can pass for one 127 mm across); where it
-    is a square, the depth's rim rectangle is kept.
+    (:func:`with_outline`, a circle: a handle would pass for a square's corner; the
+    handle's rays miss the cup and carry no weight). A cup whose rim outline is a rectangle
+    keeps it (the handle is read from its sides).
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
-        blend = with_outline(fit, outline, T_wt, face_sigma, margin)
-        if blend.weight > 0 and np.isnan(blend.yaw):  # round: its circle (a rim taken for a rectangle too)
-            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint, yaw=float("nan"))
+        blend = with_outline(fit, outline, T_wt, face_sigma, margin, prism=False) if np.isnan(fit.yaw) else None
+        if blend is not None and blend.weight > 0:
+            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint)
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])

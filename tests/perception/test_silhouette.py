@@ -1,0 +1,159 @@
+"""An upright object's axis and footprint from its colour outline (perception.silhouette)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bidemosyn.perception.pose import UprightFit, with_outline
+from bidemosyn.perception.silhouette import (OutlineRays, colour_silhouette, edge_offset, fit_upright,
+                                             object_outline, outline_rays)
+
+W, H, F = 480, 360, 700.0
+K = np.array([[F, 0.0, W / 2], [0.0, F, H / 2], [0.0, 0.0, 1.0]])
+
+
+def _look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """T_world_camera (4, 4), OpenCV axes (z forward, y down), camera at ``eye``."""
+    z = target - eye
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, y, z], axis=1)
+    T[:3, 3] = eye
+    return T
+
+
+T_WC = _look_at(np.array([0.0, -0.75, 0.85]), np.array([0.0, 0.0, 0.05]))
+
+
+def _rays_world() -> tuple[np.ndarray, np.ndarray]:
+    """Per pixel (H, W, 3) unit world directions of the rays through the pixel centres."""
+    v, u = np.mgrid[0:H, 0:W].astype(float)
+    d = np.stack([(u - K[0, 2]) / F, (v - K[1, 2]) / F, np.ones_like(u)], axis=-1)
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    return T_WC[:3, 3], d @ T_WC[:3, :3].T
+
+
+def _prism_hits(c: np.ndarray, r: float, top: float, yaw: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Ray-cast silhouette (H, W) bool and depth (H, W, m, camera z; the table z = 0
+    elsewhere) of an upright cylinder (``yaw`` None) or square prism (half width ``r``)
+    standing on z = 0 at ``c`` (2,)."""
+    o, d = _rays_world()
+    if yaw is None:  # cylinder: quadratic in the horizontal plane, then the top disc
+        p = o[:2] - c
+        a = d[..., 0] ** 2 + d[..., 1] ** 2
+        b = 2 * (d[..., 0] * p[0] + d[..., 1] * p[1])
+        disc = b * b - 4 * a * (p @ p - r * r)
+        with np.errstate(invalid="ignore"):
+            t_side = (-b - np.sqrt(disc)) / (2 * a)
+        z_side = o[2] + t_side * d[..., 2]
+        side = (disc > 0) & (z_side >= 0) & (z_side <= top)
+        t_top = (top - o[2]) / d[..., 2]
+        q = o[:2] + t_top[..., None] * d[..., :2] - c
+        cap = np.sum(q * q, axis=-1) <= r * r
+        t = np.where(side, t_side, np.where(cap, t_top, np.inf))
+    else:  # square prism: slabs in its own frame
+        R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1.0]])
+        ol = R.T @ (o - np.array([c[0], c[1], 0.0]))
+        dl = d @ R
+        lo, hi = np.array([-r, -r, 0.0]), np.array([r, r, top])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1, t2 = (lo - ol) / dl, (hi - ol) / dl
+        tn = np.nanmax(np.minimum(t1, t2), axis=-1)
+        tf = np.nanmin(np.maximum(t1, t2), axis=-1)
+        t = np.where((tn <= tf) & (tf > 0), tn, np.inf)
+    hit = np.isfinite(t)
+    t_table = -o[2] / d[..., 2]
+    z_cam = d @ T_WC[:3, 2]  # the camera z of a unit ray
+    depth = np.where(hit, t, t_table) * z_cam
+    return hit, depth.astype(np.float32)
+
+
+def _outline(hit: np.ndarray, depth: np.ndarray, others: np.ndarray | None = None) -> OutlineRays:
+    others = np.zeros(hit.shape, bool) if others is None else others
+    return outline_rays(hit, depth, K, T_WC, others, pixel_m=float(np.median(depth[hit])) / F)
+
+
+def test_round_axis_and_radius_from_the_outline():
+    c, r = np.array([0.03, 0.05]), 0.033
+    hit, depth = _prism_hits(c, r, 0.16)
+    # a depth fit 8 mm toward the camera and 4 mm too small, as SGBM's bent walls give
+    fit = fit_upright(_outline(hit, depth), np.eye(4), c + [0.0, -0.008], r - 0.004, 0.16, 0.01)
+    assert fit is not None and np.isnan(fit.yaw)
+    assert np.linalg.norm(fit.c - c) < 1.5e-3 and abs(fit.r - r) < 1.5e-3
+    assert min(fit.n_side) >= 5 and fit.n_foot >= 5
+
+
+def test_square_footprint_from_the_outline():
+    c, a = np.array([-0.04, 0.02]), 0.024
+    hit, depth = _prism_hits(c, a, 0.17, yaw=0.3)
+    fit = fit_upright(_outline(hit, depth), np.eye(4), c + [0.0, -0.006], 0.03, 0.17, 0.01)
+    assert fit is not None and np.isfinite(fit.yaw)
+    assert np.linalg.norm(fit.c - c) < 1.5e-3 and abs(fit.r - a) < 1.5e-3
+    assert abs(((fit.yaw - 0.3) + np.pi / 4) % (np.pi / 2) - np.pi / 4) < np.radians(3)
+    circle = fit_upright(_outline(hit, depth), np.eye(4), c, 0.03, 0.17, 0.01, squares=False)
+    assert circle is not None and circle.residual > 2 * fit.residual  # no circle is the square's outline
+
+
+def test_a_cut_flank_is_no_outline():
+    c, r = np.array([0.03, 0.05]), 0.033
+    hit, depth = _prism_hits(c, r, 0.16)
+    cols = np.flatnonzero(hit.any(axis=0))
+    others = np.zeros(hit.shape, bool)
+    others[:, : (cols[0] + cols[-1]) // 2] = True  # another object's mask over the left half
+    assert fit_upright(_outline(hit, depth, others), np.eye(4), c, r, 0.16, 0.01) is None
+    # an occluder in front of the left flank (its depth 10 cm nearer than the object)
+    near = np.where(others & ~hit, depth - 0.1, depth).astype(np.float32)
+    cut = fit_upright(_outline(hit, near), np.eye(4), c, r, 0.16, 0.01)
+    whole = fit_upright(_outline(hit, depth), np.eye(4), c, r, 0.16, 0.01)
+    assert cut is None or min(cut.n_side) < min(whole.n_side) / 2
+
+
+def test_colour_silhouette_finds_the_foot_the_mask_misses():
+    c, r = np.array([0.03, 0.05]), 0.033
+    hit, _ = _prism_hits(c, r, 0.16)
+    rng = np.random.default_rng(0)
+    rgb = np.where(hit[..., None], np.array([20, 130, 130]), np.array([235, 215, 180])).astype(float)
+    rgb = np.clip(rgb + rng.normal(0, 2, rgb.shape), 0, 255).astype(np.uint8)
+    rows = np.flatnonzero(hit.any(axis=1))
+    mask = hit.copy()
+    mask[rows[-1] - 8:] = False  # the depth mask misses the foot
+    mask[rows[0]: rows[0] + 20, np.flatnonzero(hit.any(axis=0))[-1] + 1: np.flatnonzero(hit.any(axis=0))[-1] + 4] = True
+    sil = colour_silhouette(rgb, mask, np.zeros(hit.shape, bool), 12)
+    assert np.count_nonzero(sil != hit) <= 3
+
+
+def test_edge_offset_places_a_mixed_pixel_edge():
+    rgb = np.zeros((1, 8, 3), np.uint8)
+    rgb[0, :4] = 200  # object, pixels 0-3
+    rgb[0, 4] = 60  # 30 % object: the edge lies 0.3 px into pixel 4
+    off = edge_offset(rgb, np.array([0, 0]), np.array([3, 2]), 0, 1)
+    assert off[0] == pytest.approx(0.8, abs=1e-6)  # from pixel 3's centre
+    flat = np.full((1, 8, 3), 100, np.uint8)
+    assert edge_offset(flat, np.array([0]), np.array([3]), 0, 1)[0] == 0.5  # no contrast: halfway
+
+
+def test_object_outline_crops_and_keeps_image_coordinates():
+    c, r = np.array([0.03, 0.05]), 0.033
+    hit, depth = _prism_hits(c, r, 0.16)
+    rgb = np.where(hit[..., None], np.array([20, 130, 130]), np.array([235, 215, 180])).astype(np.uint8)
+    rays = object_outline(rgb, depth, K, T_WC, hit, np.zeros(hit.shape, bool), float(np.median(depth[hit])), F, 0.01)
+    full = _outline(hit, depth)
+    assert rays is not None and len(rays.dirs) == len(full.dirs)
+    assert np.allclose(np.sort(rays.dirs, axis=0), np.sort(full.dirs, axis=0), atol=1e-9)
+
+
+def test_with_outline_weights_by_the_depth_noise():
+    c, r = np.array([0.03, 0.05]), 0.033
+    hit, depth = _prism_hits(c, r, 0.16)
+    rays = _outline(hit, depth)
+    fit = UprightFit(c + [0.0, -0.006], r - 0.003, 0.0, 0.16, np.array([2 * (r - 0.003)] * 2))
+    clean = with_outline(fit, rays, np.eye(4), 0.0, 0.01)
+    assert clean.weight == 0 and np.allclose(clean.c, fit.c)  # noise-free depth: the depth fit
+    noisy = with_outline(fit, rays, np.eye(4), 0.006, 0.01)  # 6 mm: a stereo camera's at 1 m
+    assert noisy.weight > 0.8
+    assert np.linalg.norm(noisy.c - c) < np.linalg.norm(fit.c - c) / 3
+    assert abs(noisy.r - r) < 1.5e-3
