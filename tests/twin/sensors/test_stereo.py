@@ -127,7 +127,8 @@ def test_the_pouring_demos_mug_perceives_on_its_stereo_observation(pouring_scene
     top (the 99.5th percentile of its heights) sits above its rim, and a 6 mm top band held
     a few of the rim's noisiest points, whose circle put the mug 11 mm toward the camera
     and its handle's direction, read from that centre, 10.7 degrees off. The band
-    ``NOISE_SIGMAS`` sigma deep (``pose.top_band_depth``) holds the rim."""
+    ``NOISE_SIGMAS`` sigma deep (``pose.top_band_depth``) holds the rim, and the colour
+    outline's circle (``pose.with_outline``) holds the cup's axis even with the 6 mm band."""
     from scipy.spatial.transform import Rotation
 
     import bidemosyn.perception.pose as pose
@@ -151,4 +152,7 @@ def test_the_pouring_demos_mug_perceives_on_its_stereo_observation(pouring_scene
     assert pos_mm < 5.0 and yaw_deg < 3.0, (pos_mm, yaw_deg)
     monkeypatch.setattr(pose, "top_band_depth", lambda sigma: pose.TOP_BAND)
     pos_mm, yaw_deg = mug_errors()
+    assert pos_mm < 5.0 and yaw_deg < 3.0, (pos_mm, yaw_deg)
+    monkeypatch.setattr(pose, "with_outline", lambda fit, *a, **k: pose.OutlineBlend(fit.c, fit.r, 0.0, fit.footprint))
+    pos_mm, yaw_deg = mug_errors()  # the depth fit alone, on the 6 mm band
     assert pos_mm > 8.0 and yaw_deg > 6.0, (pos_mm, yaw_deg)
