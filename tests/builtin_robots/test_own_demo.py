@@ -13,8 +13,6 @@ from .conftest import load_or_skip
 PLATFORMS = ("primary", "aloha", "baxter", "panda-pair", "ur5-pair")
 TASKS = ("plugpen", "pouring", "unscrew")  # the scripts fitted to a measured gripper (docs/robots.md)
 D435_FAILING = {  # (platform, task) -> why its d435 demo does not validate on its own observation (docs/robots.md)
-    ("aloha", "pouring"): "the mug's handle, a thin bar, is mostly holes and flying pixels under d435: the mug's "
-                          "box has no handle and the right fingers meet the cup",
     ("baxter", "pouring"): "the mug's box under d435 is 4.8 mm longer than its own (its handle's reach): a right "
                            "finger tip 2 mm into it",
 }
