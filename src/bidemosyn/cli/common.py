@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import typer
+from rich.markup import escape
 
 from ..console import err_console
 from ..errors import BiDemoSynError, InputError
@@ -28,7 +29,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 
 
-OUTPUT_OPTIONS = {"out": "--out", "viz": "--viz"}
+OUTPUT_OPTIONS = {"out": "--out", "viz": "--viz", "png": "--png", "rrd": "--rrd"}
 """Command parameters that name what a command writes: an OS error without a file name is
 reported against them."""
 
@@ -72,8 +73,8 @@ def handle_errors(fn: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
-        except BiDemoSynError as exc:
-            err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        except BiDemoSynError as exc:  # escaped: "pip install 'bidemosyn[viz]'" is text, not markup
+            err_console.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
             raise typer.Exit(EXIT_INPUT) from None
         except (typer.Exit, typer.Abort, KeyboardInterrupt):
             raise
