@@ -17,10 +17,11 @@ from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
 from .categories import category_prior
-from .pose import MIN_POINTS, estimate_pose, table_frame
+from .pose import MIN_POINTS, estimate_pose, table_frame, upright_round
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .seen_size import seen_size
+from .silhouette import object_outline
 from .segment.classic import ClassicConfig
 from .shallow import (expected_height, is_shallow, relief_limit, silhouette_pixels, silhouette_pose, surface_points,
                       table_colour)
@@ -237,6 +238,9 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
                   sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
+        if scene.noise_k > cfg.denoise_k and upright_round(spec):  # noisy depth: the colour outline's rays too
+            kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos)
+            kw["occlusion_margin"] = cfg.occlusion_margin
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
         # what it stands on: the table, or the top of what lies beneath it (then the pose is
@@ -320,6 +324,21 @@ def _shallow_estimate(capture: Capture, scene: SceneCloud, spec: ObjectSpec, mas
     depth = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
     sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
     return ObjectEstimate(T, pose.size, pts, capture.rgb[v[idx], u[idx]], refined, confident, sigma, support)
+
+
+def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray], name: str, pts: np.ndarray,
+             cam_pos: np.ndarray):
+    """The rays through the colour outline of object ``name`` (:func:`~.silhouette.object_outline`):
+    its silhouette may reach below its mask by the table's noise floor at its depth (the foot
+    the mask misses) and the flying band; the other objects' masks cut it."""
+    others = np.zeros(masks[name].shape, bool)
+    for other, m in masks.items():
+        if other != name:
+            others |= m
+    rng = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
+    reach = float(scene.min_height(rng)) + (2 * scene.config.flying_band_px + 1) * rng / max(scene.focal, 1e-9)
+    return object_outline(capture.rgb, capture.depth, capture.camera.K, capture.camera.T_world_camera,
+                          masks[name], others, rng, scene.focal, reach)
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

@@ -36,6 +36,7 @@ from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, p
                   weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
+from .silhouette import OutlineRays, fit_upright
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -381,9 +382,68 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     return UprightFit(c, r, bottom, top, footprint)
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0):
-    """An upright round or prism object: its yaw is unobservable and follows the reference."""
-    c, r, bottom, top, footprint, _ = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+def upright_round(spec: ObjectSpec) -> bool:
+    """Whether ``spec`` may be an upright round object (shape ``cylinder`` or ``mug``, resting
+    upright or either way): the one whose axis and radius its colour outline can refine
+    (:func:`with_outline`)."""
+    return (spec.shape or category_prior(spec.category).shape) in ("cylinder", "mug") and spec.rests in ("upright", "any")
+
+
+class OutlineBlend(NamedTuple):
+    """An upright round object's axis ``c`` (2,, table frame, m) and radius ``r`` (m; a
+    square's half width) from its depth fit and its outline's (:func:`with_outline`), the
+    outline's weight (0-1), the blended ``footprint`` (2,, m) and the outline's ``yaw``
+    (rad: a square's face normal; NaN: round)."""
+
+    c: np.ndarray
+    r: float
+    weight: float
+    footprint: np.ndarray
+    yaw: float = float("nan")
+
+
+def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
+                 margin: float, prism: bool = True) -> OutlineBlend:
+    """The axis and radius of a round upright ``fit`` (its depth fit) combined with those its
+    colour ``outline`` gives (:func:`~.silhouette.fit_upright`), each weighted by the inverse
+    square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
+    wall's depth is bent by about that much), a pixel's width at the object for the outline.
+    Clean depth keeps the depth fit; on a stereo camera's depth (sigma 5-7 mm, a pixel
+    2 mm) the outline carries most of the weight. The outline is left out where its rays
+    miss it by more than a pixel (median: no outline of one round or square body, such as a
+    silhouette joined to a neighbour of the same colour), where its axis lies outside the
+    depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, and where it is
+    not determined
+    (:func:`~.silhouette.fit_upright` None). The outline tells a round footprint from a
+    square one itself (the depth fit's rectangle under such noise can be a square bottle's
+    80 mm wide); the blended footprint is the two footprints' blend, long side first.
+    ``prism`` False: the outline is a circle (no square is fitted). ``margin`` (m): an outline ray whose
+    outside neighbour lies this much in front of where it grazes the object is an
+    occluder's."""
+    none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint, fit.yaw)
+    if outline is None or sigma <= 0:
+        return none
+    sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma),
+                      squares=prism)
+    if sil is None:
+        return none
+    joint = float(np.hypot(sigma, outline.pixel_m))
+    if sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
+        return none
+    w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
+    return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w),
+                        (1 - w) * np.asarray(fit.footprint, float) + w * sil.footprint, sil.yaw)
+
+
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
+    """An upright round or prism object: its yaw is unobservable and follows the reference;
+    ``outline``: the rays of its colour outline (:func:`with_outline`)."""
+    fit = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+    c, r, bottom, top, footprint, _ = fit
+    if outline is not None:
+        blend = with_outline(fit, outline, T_wt, face_sigma, margin)
+        if blend.weight > 0:
+            c, r, footprint = blend.c, blend.r, blend.footprint
     size = np.array([footprint[0], footprint[1], top - bottom])
     return c, bottom, top, _frame(_yaw_from_ref(R_ref_t)), size, True
 
@@ -480,7 +540,7 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=None, T_wt=None, margin=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
@@ -491,8 +551,16 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False):
     handle's lone points are dropped and its direction is its points' median angle; on
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
+    ``outline``: the rays of its colour outline, which refine a round cup's axis and radius
+    (:func:`with_outline`, a circle: a handle would pass for a square's corner; the
+    handle's rays miss the cup and carry no weight). A cup whose rim outline is a rectangle
+    keeps it (the handle is read from its sides).
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
+    if outline is not None:
+        blend = with_outline(fit, outline, T_wt, face_sigma, margin, prism=False) if np.isnan(fit.yaw) else None
+        if blend is not None and blend.weight > 0:
+            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint)
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
@@ -698,7 +766,8 @@ def _rests_from_points(q: np.ndarray, sigma: float = 0.0) -> str:
 def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_position: np.ndarray,
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
                   ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
-                  clean_k: float = 0.0) -> PoseResult:
+                  clean_k: float = 0.0, outline: OutlineRays | None = None,
+                  occlusion_margin: float = 0.01) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -721,6 +790,12 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             is then read without the veil's rules, and a lying round object's axis is its
             points' principal axis (:func:`~.perceive.perceive` passes
             ``PerceptionConfig.denoise_k``; 0: any measured noise is a sensor's).
+        outline: the rays through the object's colour outline
+            (:func:`~.silhouette.object_outline`): an upright round object's axis and
+            radius combine its depth fit with theirs where the depth is noisy (above
+            ``clean_k``; :func:`with_outline`); None: the depth fit alone.
+        occlusion_margin: how much nearer (m) than the object an outline ray's outside
+            neighbour must lie to be an occluder (widened to ``NOISE_SIGMAS`` of the noise).
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -736,14 +811,17 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     support = 0.0
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma,
-                                                  veil=float(noise_k) > float(clean_k))
+        c, bottom, top, R, size, confident = _mug(
+            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, veil=float(noise_k) > float(clean_k),
+            outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
-        c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
+        c, bottom, top, R, size, confident = _upright(
+            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, T_wt=T_wt, margin=occlusion_margin,
+            outline=outline if shape == "cylinder" and float(noise_k) > float(clean_k) else None)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
         p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,
