@@ -20,10 +20,10 @@ def make_capture(h=24, w=32):
     return Capture(rgb, depth, Camera(w, h, K, T), meta={"cell": 3}, robot_joints={"left": np.zeros(6)})
 
 
-@pytest.mark.parametrize("fmt", ["png", "npy"])
-def test_round_trip(tmp_path, fmt):
+@pytest.mark.parametrize("fmt, level", [("png", None), ("npy", None), ("png", 1)])
+def test_round_trip(tmp_path, fmt, level):
     cap = make_capture()
-    d = save_capture(cap, tmp_path / "c", depth_format=fmt)
+    d = save_capture(cap, tmp_path / "c", depth_format=fmt, png_level=level)
     back = load_capture(d)
     assert np.array_equal(back.rgb, cap.rgb)
     assert np.isnan(back.depth[0, 0]) and np.allclose(back.depth[1:, 1:], 0.8, atol=1e-3)

@@ -132,15 +132,33 @@ def check_robot_joints(capture: Capture, workcell: Any) -> None:
                              f"got {len(q)}", rs, f"joints.{arm}")
 
 
-def save_capture(capture: Capture, directory: str | Path, *, depth_format: str = "png") -> Path:
-    """Write a capture dir. ``depth_format`` is ``png`` (uint16 mm) or ``npy`` (float32 m)."""
+def _save_png(path: Path, image: np.ndarray, level: int | None) -> None:
+    """``image`` (H, W, 3) uint8 RGB or (H, W) uint16 as a PNG: by PIL, or by OpenCV at zlib
+    ``level`` (the same pixels; level 1 writes a few times faster than PIL's default)."""
+    if level is None:
+        Image.fromarray(image).save(path)
+        return
+    import cv2
+
+    ok, data = cv2.imencode(".png", image[:, :, ::-1] if image.ndim == 3 else image,
+                            [cv2.IMWRITE_PNG_COMPRESSION, int(level)])
+    if not ok:
+        raise OSError(f"{path}: OpenCV could not encode the PNG")
+    with open(path, "wb") as f:
+        f.write(data.tobytes())
+
+
+def save_capture(capture: Capture, directory: str | Path, *, depth_format: str = "png",
+                 png_level: int | None = None) -> Path:
+    """Write a capture dir. ``depth_format`` is ``png`` (uint16 mm) or ``npy`` (float32 m);
+    ``png_level``: the PNGs' zlib level, written by OpenCV (None: PIL's default)."""
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(np.ascontiguousarray(capture.rgb, dtype=np.uint8)).save(d / "rgb.png")
+    _save_png(d / "rgb.png", np.ascontiguousarray(capture.rgb, dtype=np.uint8), png_level)
     depth = np.asarray(capture.depth, dtype=np.float32)
     if depth_format == "png":
         mm = np.where(np.isfinite(depth), np.round(depth * DEPTH_PNG_SCALE), 0)
-        Image.fromarray(np.clip(mm, 0, 65535).astype(np.uint16)).save(d / "depth.png")
+        _save_png(d / "depth.png", np.clip(mm, 0, 65535).astype(np.uint16), png_level)
     elif depth_format == "npy":
         np.save(d / "depth.npy", depth)
     else:
