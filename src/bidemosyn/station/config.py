@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 from ..errors import ConfigError
 
-SOURCES = ("twin", "folder")
+SOURCES = ("twin", "folder", "realsense")
 SENSORS = ("ideal", "d435", "stereo")
 
 
@@ -17,10 +17,14 @@ class StationConfig:
     """Settings of a station run (``bidemosyn station``).
 
     Attributes:
-        source: where captures come from: ``twin`` (the MuJoCo twin's scene) or ``folder``.
+        source: where captures come from: ``twin`` (the MuJoCo twin's scene), ``folder`` or
+            ``realsense`` (an Intel RealSense camera).
         host, port: the address the web page is served on (loopback unless ``--host`` says otherwise).
         sensor: the twin source's sensor model.
         watch: the folder source's folder of capture dirs.
+        calibration: the RealSense source's calibration file (``T_world_camera``, m).
+        serial: the RealSense source's device serial number (default: the calibration's, else
+            the only device plugged in).
         grid: cells of each object's zone, ``ROWSxCOLS`` (rows along world y).
         feed_fps: frames per second pushed to the page.
         still_s: seconds the scene must stand still before auto mode runs a cycle.
@@ -31,13 +35,18 @@ class StationConfig:
         formats: dataset formats built when the station stops.
     """
 
-    source: str = field(default="twin", metadata={"help": "Capture source: twin (the MuJoCo twin's scene) or folder."})
+    source: str = field(default="twin", metadata={
+        "help": "Capture source: twin (the MuJoCo twin's scene), folder or realsense (a RealSense camera)."})
     host: str = field(default="127.0.0.1", metadata={
         "help": "Address to serve the page on; anything but 127.0.0.1 must be given explicitly."})
     port: int = field(default=8765, metadata={"help": "TCP port of the page, 1-65535 (0: any free port)."})
     sensor: str = field(default="d435", metadata={"help": "Twin source's sensor model: ideal, d435 or stereo."})
     watch: str | None = field(default=None, metadata={
         "help": "Folder source: the folder another driver writes capture dirs into (default: RUN_DIR/incoming)."})
+    calibration: str | None = field(default=None, metadata={
+        "help": "RealSense source: the calibration file (YAML or JSON) with the camera's T_world_camera (m)."})
+    serial: str | None = field(default=None, metadata={
+        "help": "RealSense source: the device's serial number (default: the calibration's, else the only one)."})
     grid: str | None = field(default=None, metadata={
         "help": "Cells of each object's zone, ROWSxCOLS (rows along world y); default: the twin task's grid, "
                 "else 4x3."})
@@ -54,6 +63,9 @@ class StationConfig:
     def __post_init__(self) -> None:
         if self.source not in SOURCES:
             raise ConfigError(f"--source must be one of {', '.join(SOURCES)}, got {self.source!r}", "source")
+        if self.source == "realsense" and not self.calibration:
+            raise ConfigError("--source realsense needs --calibration FILE (the camera's T_world_camera; "
+                              "docs/station.md)", "calibration")
         if self.sensor not in SENSORS:
             raise ConfigError(f"--sensor must be one of {', '.join(SENSORS)}, got {self.sensor!r}", "sensor")
         try:

@@ -45,9 +45,14 @@ def make_source(config: StationConfig, run: DatasetRun, out_dir: Path) -> Source
         from .sources.twin import TwinSource
 
         return TwinSource(run.task, run.demo.workcell, config.sensor, seed=run.synthesis.seed)
+    cam = run.workcell.camera
+    if config.source == "realsense":
+        from .sources.realsense import RealSenseConfig, RealSenseSource
+
+        return RealSenseSource(config.calibration, RealSenseConfig(width=cam.width, height=cam.height),
+                               serial=config.serial)
     from .sources.folder import FolderSource
 
-    cam = run.workcell.camera
     folder = Path(config.watch) if config.watch else out_dir / INCOMING
     if not config.watch:
         folder.mkdir(exist_ok=True)
