@@ -182,6 +182,21 @@ def test_the_calibration_serial_must_match_the_device(rs, tmp_path):
         rig.source(cal, serial="1")
 
 
+def test_a_bad_robot_state_file_names_its_field(tmp_path):
+    from bidemosyn.station.sources.realsense import joints_from_file
+
+    p = tmp_path / "robot_state.json"
+    read = joints_from_file(p)
+    with pytest.raises(InputError):
+        read()
+    p.write_text(json.dumps({"joints": {"left": [0.1, "x"]}}))
+    with pytest.raises(InputError) as exc:
+        read()
+    assert exc.value.field == "joints.left" and exc.value.path == p
+    p.write_text(json.dumps({"joints": {"left": [0.1, 0.2]}}))
+    assert np.allclose(read()["left"], [0.1, 0.2])
+
+
 def test_no_device_plugged_in_is_an_error_naming_serial(rs):
     from bidemosyn.station.sources.realsense import find_device
 
@@ -243,7 +258,11 @@ def test_a_station_cycle_on_an_injected_twin_capture(rs, twin_pouring, tmp_path)
     unit = 0.0001
     units = np.where(np.isfinite(twin.depth), np.round(twin.depth / unit), 0).astype(np.uint16)
     rig = Rig(rs, twin.camera.K, twin.camera.K, size=(twin.camera.width, twin.camera.height), depth_unit_m=unit)
-    src = rig.source(Calibration(twin.camera.T_world_camera, None, tmp_path / "cal.yaml"))
+    from bidemosyn.station.sources.realsense import joints_from_file
+
+    state = sorted(captures.iterdir())[0] / "robot_state.json"
+    src = rig.source(Calibration(twin.camera.T_world_camera, None, tmp_path / "cal.yaml"),
+                     joints=joints_from_file(state))
     try:
         rig.inject(units, twin.rgb)
         grab = src.grab()
@@ -265,7 +284,10 @@ def test_a_station_cycle_on_an_injected_twin_capture(rs, twin_pouring, tmp_path)
     assert back.meta["station"] == {"source": "realsense"} and back.meta["realsense"]["serial"] == "012345678901"
     assert np.array_equal(back.rgb, twin.rgb)
     assert np.allclose(back.depth[ok], twin.depth[ok], atol=0.0006)  # depth.png holds millimetres
+    assert back.robot_joints.keys() == twin.robot_joints.keys()
+    assert all(np.allclose(back.robot_joints[a], twin.robot_joints[a]) for a in twin.robot_joints)
     line = json.loads((tmp_path / "run" / "episodes.jsonl").read_text().splitlines()[0])
+    assert res.accepted, res  # the folder source's cycle accepts this capture too
     assert line["capture"] == res.capture
     from typer.testing import CliRunner
 
@@ -284,3 +306,19 @@ def test_the_command_needs_a_calibration_for_realsense(tmp_path):
                                    "--source", "realsense"])
     assert res.exit_code == 2, res.output
     assert "--calibration" in res.output
+
+
+def test_the_command_checks_the_calibration_and_the_device_before_any_work(rs, tmp_path):
+    from typer.testing import CliRunner
+
+    from bidemosyn.cli import app
+
+    if len(rs.context().query_devices()):
+        pytest.skip("a RealSense device is plugged in")
+    base = ["station", "--demo", str(tmp_path / "none"), "--out", str(tmp_path / "run"), "--source", "realsense"]
+    res = CliRunner().invoke(app, [*base, "--calibration", str(tmp_path / "cal.yaml")])
+    assert res.exit_code == 2 and "cal.yaml" in res.output and "not found" in res.output, res.output
+    (tmp_path / "cal.yaml").write_text(json.dumps(GOOD))
+    res = CliRunner().invoke(app, [*base, "--calibration", str(tmp_path / "cal.yaml")])
+    assert res.exit_code == 2 and "no RealSense device found" in res.output, res.output
+    assert not (tmp_path / "run").exists()

@@ -38,6 +38,11 @@ def register(app: typer.Typer) -> None:
             synth = SynthesisConfig(**synthesis)
         except ValueError as exc:
             raise InputError(str(exc)) from None
+        if config.source == "realsense":  # the file, the extra and the device before any work
+            from ..station.sources.realsense import find_device, load_calibration
+
+            cal = load_calibration(config.calibration)
+            find_device(config.serial or cal.serial)
         st = Station(demo, out, config, resume=resume, synthesis=synth)
         server = None
         try:

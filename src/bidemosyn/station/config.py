@@ -25,6 +25,8 @@ class StationConfig:
         calibration: the RealSense source's calibration file (``T_world_camera``, m).
         serial: the RealSense source's device serial number (default: the calibration's, else
             the only device plugged in).
+        robot_state: the RealSense source's ``robot_state.json`` that the robot's driver keeps
+            current; each capture records its joints (rad).
         grid: cells of each object's zone, ``ROWSxCOLS`` (rows along world y).
         feed_fps: frames per second pushed to the page.
         still_s: seconds the scene must stand still before auto mode runs a cycle.
@@ -47,6 +49,9 @@ class StationConfig:
         "help": "RealSense source: the calibration file (YAML or JSON) with the camera's T_world_camera (m)."})
     serial: str | None = field(default=None, metadata={
         "help": "RealSense source: the device's serial number (default: the calibration's, else the only one)."})
+    robot_state: str | None = field(default=None, metadata={
+        "help": "RealSense source: a robot_state.json the robot's driver keeps current; each capture records "
+                "its joints."})
     grid: str | None = field(default=None, metadata={
         "help": "Cells of each object's zone, ROWSxCOLS (rows along world y); default: the twin task's grid, "
                 "else 4x3."})

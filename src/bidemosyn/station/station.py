@@ -47,10 +47,11 @@ def make_source(config: StationConfig, run: DatasetRun, out_dir: Path) -> Source
         return TwinSource(run.task, run.demo.workcell, config.sensor, seed=run.synthesis.seed)
     cam = run.workcell.camera
     if config.source == "realsense":
-        from .sources.realsense import RealSenseConfig, RealSenseSource
+        from .sources.realsense import RealSenseConfig, RealSenseSource, joints_from_file
 
+        joints = joints_from_file(config.robot_state) if config.robot_state else None
         return RealSenseSource(config.calibration, RealSenseConfig(width=cam.width, height=cam.height),
-                               serial=config.serial)
+                               serial=config.serial, joints=joints)
     from .sources.folder import FolderSource
 
     folder = Path(config.watch) if config.watch else out_dir / INCOMING

@@ -27,7 +27,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple, Protocol
+from typing import Any, Callable, Mapping, NamedTuple, Protocol
 
 import numpy as np
 
@@ -342,6 +342,28 @@ class SyncerReader:
                 pass
 
 
+# ---------------------------------------------------------------------- robot joints
+JointReader = Callable[[], Mapping[str, Any]]
+"""Returns the arms' joint positions now: arm name -> joint angles (rad)."""
+
+
+def joints_from_file(path: str | Path) -> JointReader:
+    """A :data:`JointReader` over a ``robot_state.json`` (docs/formats.md) that the robot's
+    driver keeps current (rewritten atomically); read again at every grab. A missing or
+    malformed file is an :class:`InputError` naming it and the field."""
+    from ...readers import as_array, read_json, require
+
+    p = Path(path)
+
+    def read() -> dict[str, np.ndarray]:
+        data = require(read_json(p), "joints", p, "")
+        if not isinstance(data, dict) or not data:
+            raise InputError("expected an object mapping arm name to joint list (rad)", p, "joints")
+        return {str(k): as_array(v, (None,), p, f"joints.{k}") for k, v in data.items()}
+
+    return read
+
+
 # ---------------------------------------------------------------------- the source
 class RGBD(NamedTuple):
     """One aligned frame: ``rgb`` (H, W, 3) uint8, ``depth_units`` (H, W) uint16 (the depth
@@ -370,13 +392,16 @@ class RealSenseSource:
     """A RealSense device posed by the calibration file ``calibration`` (a path or a
     :class:`Calibration`). ``serial`` picks the device (default: the calibration's serial,
     else the only one plugged in); ``reader`` replaces the device's pipeline (tests feed a
-    :class:`SyncerReader` over an ``rs.software_device``)."""
+    :class:`SyncerReader` over an ``rs.software_device``); ``joints`` reads the arms' joint
+    angles (rad) at each grab (the robot's driver; None: captures record no joints, and the
+    pipeline then takes the arms at rest, which puts their real bodies into the clutter)."""
 
     kind = "realsense"
 
     def __init__(self, calibration: str | Path | Calibration, config: RealSenseConfig = RealSenseConfig(),
-                 serial: str | None = None, reader: FrameReader | None = None):
+                 serial: str | None = None, reader: FrameReader | None = None, joints: JointReader | None = None):
         rs = _rs()
+        self.joints = joints
         self.calibration = calibration if isinstance(calibration, Calibration) else load_calibration(calibration)
         self.config = config
         cal = self.calibration
@@ -444,11 +469,14 @@ class RealSenseSource:
         return Frame(f.rgb, version)
 
     def grab(self) -> Grab:
-        """A fresh aligned frame as a capture (no robot joints: none are read)."""
+        """A fresh aligned frame as a capture, with the arms' joints read right after it."""
         f, version = self._next()
+        joints = None
+        if self.joints is not None:
+            joints = {str(k): np.asarray(v, dtype=np.float64) for k, v in self.joints().items()}
         meta = {"realsense": {"serial": self.serial, "frame_number": f.frame_number, "timestamp_ms": f.timestamp_ms,
                               "depth_scale_m": self.depth_scale_m, "calibration": self.calibration.path.name}}
-        return Grab(Capture(f.rgb, f.depth_m, self.camera(f.intrinsics), meta), version)
+        return Grab(Capture(f.rgb, f.depth_m, self.camera(f.intrinsics), meta, joints), version)
 
     def close(self) -> None:
         self.reader.close()
