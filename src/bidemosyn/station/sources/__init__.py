@@ -1,5 +1,5 @@
 """Capture sources of the station: the protocol (:mod:`.base`), the twin's scene
-(:mod:`.twin`) and a watched folder (:mod:`.folder`)."""
+(:mod:`.twin`), a watched folder (:mod:`.folder`) and a RealSense camera (:mod:`.realsense`)."""
 
 from .base import Frame, Grab, Source, can_place
 

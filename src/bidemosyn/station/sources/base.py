@@ -2,8 +2,8 @@
 
 A source gives the live feed (:meth:`Source.frame`) and, on a cycle, one capture of the scene
 as it stands (:meth:`Source.grab`). A source that can move objects itself (the twin) also
-implements :meth:`Source.place`. A RealSense source would implement ``frame`` from the
-colour stream and ``grab`` from one aligned colour + depth frame.
+implements :meth:`Source.place`. The RealSense source takes ``frame`` from the colour stream
+and ``grab`` from one aligned colour + depth frame.
 """
 
 from __future__ import annotations
