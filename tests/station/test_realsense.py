@@ -322,3 +322,35 @@ def test_the_command_checks_the_calibration_and_the_device_before_any_work(rs, t
     res = CliRunner().invoke(app, [*base, "--calibration", str(tmp_path / "cal.yaml")])
     assert res.exit_code == 2 and "no RealSense device found" in res.output, res.output
     assert not (tmp_path / "run").exists()
+
+
+def test_the_feed_version_changes_with_the_scene_only(rs):
+    K = _K(50.0, 50.0, 32.0, 24.0)
+    rig = Rig(rs, K, K)
+    units = np.full((H, W), 1500, np.uint16)
+    a = np.full((H, W, 3), 100, np.uint8)
+    b = a.copy()
+    b[:, : W // 2] = 200  # half the image changes
+    src = rig.source()
+    try:
+        versions = []
+        for rgb in (a, a + 1, b):  # one grey level of noise is the same scene
+            rig.inject(units, rgb)
+            versions.append(src.frame().version)
+        rig.inject(units, b)
+        grab = src.grab()
+    finally:
+        src.close()
+    assert versions[0] == versions[1] and versions[2] == versions[1] + 1
+    assert grab.version == versions[2] and grab.capture.robot_joints is None
+
+
+def test_a_missing_pyrealsense2_names_the_extra(monkeypatch):
+    import sys
+
+    from bidemosyn.errors import MissingExtraError
+    from bidemosyn.station.sources.realsense import _rs
+
+    monkeypatch.setitem(sys.modules, "pyrealsense2", None)
+    with pytest.raises(MissingExtraError, match=r"bidemosyn\[realsense\]"):
+        _rs()
