@@ -31,3 +31,25 @@ def test_object_centres_project_onto_their_own_pixels_at_their_depth(make_scene,
         assert p_cam[2] - half - 0.01 < cap.depth[v, u] <= p_cam[2] + 0.01
     table = cap.depth[520, 480]  # bottom middle of the image: the table's front edge region
     assert np.isfinite(table) and 0.8 < table < 2.5
+
+
+def test_a_thread_renders_with_contexts_of_its_own(make_scene):
+    """An OpenGL context is current in one thread only: a renderer made in a thread that
+    ended without releasing it is not reused by the next thread, which renders the same."""
+    import threading
+
+    from bidemosyn.twin import render
+
+    scene = make_scene("pouring")
+    out = {}
+
+    def other():
+        out["rgb"], out["depth"] = render.render_rgbd(scene)  # left current in this thread
+
+    t = threading.Thread(target=other)
+    t.start()
+    t.join()
+    rgb, depth = render.render_rgbd(scene)
+    assert np.array_equal(rgb, out["rgb"]) and np.array_equal(np.isnan(depth), np.isnan(out["depth"]))
+    render.release_renderers()
+    assert render.render_rgbd(scene)[0].shape == rgb.shape  # made again after a release

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 import os
+import threading
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -115,7 +116,7 @@ class RobotMasker:
         self.robot_geom = np.append(robot_body[m.geom_bodyid], False)  # index -1 -> False
         self._cache: OrderedDict = OrderedDict()
         self._cache_size = cache_size
-        self._renderers: dict[tuple[int, int], object] = {}
+        self._thread = threading.local()  # each thread's renderers: a GL context is current in one thread
         self._last_mask: tuple | None = None  # (render, depth grid, options, mask) of the last mask call
 
     def _sweep_positions(self, step: float) -> int:
@@ -256,7 +257,16 @@ class RobotMasker:
         self._last_mask = (rd, depth_grid, (stride, tolerance, dilate), robot)  # holds both: no id is reused
         return robot
 
+    @property
+    def _renderers(self) -> dict[tuple[int, int], Any]:
+        """This thread's renderers by image size (made on first use)."""
+        cache = getattr(self._thread, "renderers", None)
+        if cache is None:
+            cache = self._thread.renderers = {}
+        return cache
+
     def close(self) -> None:
+        """Free this thread's renderers."""
         for r in self._renderers.values():
             r.close()
         self._renderers.clear()

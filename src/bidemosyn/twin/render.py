@@ -8,6 +8,7 @@ image centre in pixel-centre coordinates, ``((W - 1) / 2, (H - 1) / 2)``.
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 import numpy as np
@@ -32,7 +33,7 @@ def camera_model(scene: Scene) -> Camera:
 
 
 class _Renderer:
-    """One offscreen GL context for the process; one ``MjrContext`` for the current model."""
+    """One offscreen GL context (of one thread); one ``MjrContext`` for the current model."""
 
     def __init__(self, width: int, height: int):
         import mujoco
@@ -89,16 +90,37 @@ class _Renderer:
 
 SHADOWS = False     # cast shadows: about 2.5x the render time on a CPU rasteriser (Mesa llvmpipe)
 SHADOW_SIZE = 1024  # shadow map texels when SHADOWS is on
-_RENDERER: dict[tuple[int, int], _Renderer] = {}
+_THREAD = threading.local()  # each thread's renderers: an OpenGL context is current in one thread only
+
+
+def _renderers() -> dict[tuple[int, int], _Renderer]:
+    """This thread's renderers by image size (made on first use)."""
+    cache = getattr(_THREAD, "renderers", None)
+    if cache is None:
+        cache = _THREAD.renderers = {}
+    return cache
 
 
 def render_rgbd(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """(H, W, 3) uint8 RGB and (H, W) float32 depth in metres (NaN: no surface)."""
+    """(H, W, 3) uint8 RGB and (H, W) float32 depth in metres (NaN: no surface), by this
+    thread's renderer of the camera's image size."""
     cfg = scene.workcell.camera
     key = (cfg.width, cfg.height)
-    if key not in _RENDERER:
-        _RENDERER[key] = _Renderer(*key)
-    return _RENDERER[key].render(scene.model, scene.data, cfg.name)
+    cache = _renderers()
+    if key not in cache:
+        cache[key] = _Renderer(*key)
+    return cache[key].render(scene.model, scene.data, cfg.name)
+
+
+def release_renderers() -> None:
+    """Free this thread's renderers and their OpenGL contexts: a context left current in a
+    thread that ends stays bound to it (a thread that stops rendering calls this first)."""
+    cache = _renderers()
+    for r in cache.values():
+        if r.con is not None:
+            r.con.free()
+        r.gl.free()
+    cache.clear()
 
 
 def render_capture(scene: Scene, meta: dict[str, Any] | None = None) -> Capture:

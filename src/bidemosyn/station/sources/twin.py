@@ -25,15 +25,10 @@ from .base import Frame, Grab
 
 
 def _release_gl() -> None:
-    """Free the twin renderer's cached contexts (:mod:`bidemosyn.twin.render` keeps one per
-    image size for the process); the next render creates them again on its own thread."""
+    """Free the twin renderer's contexts of this thread (:func:`bidemosyn.twin.render.release_renderers`)."""
     from ...twin import render
 
-    for r in list(render._RENDERER.values()):
-        if r.con is not None:
-            r.con.free()
-        r.gl.free()
-    render._RENDERER.clear()
+    render.release_renderers()
 
 
 class TwinSource:
@@ -59,12 +54,8 @@ class TwinSource:
 
     # ------------------------------------------------------------------ the twin thread
     def _init(self, sensor: str) -> None:
-        from ...twin import render
         from ...twin.sensors import make_sensor
 
-        # a context the process's renderer cached on another thread may still be current
-        # there: this thread renders with contexts of its own (the old ones stay with their thread)
-        render._RENDERER.clear()
         from ...workcell import load_workcell
 
         self.sensor = make_sensor(sensor)
