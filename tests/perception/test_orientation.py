@@ -129,3 +129,40 @@ def test_holes_all_round_a_short_cap_cut_neither_end():
     res = estimate_pose(pts, SPEC, TABLE, CAMERA, make_T(rot_z(np.pi), [0.0, 0.0, 0.008]),
                         occluded=one_end, ref_size=np.array([0.06, 0.016, 0.016]), sign_sigmas=3.0)
     assert abs(res.size[0] - 0.06) < 1e-6
+
+
+def _cut_pen(hide: str) -> tuple[np.ndarray, np.ndarray]:
+    """A pen whose +x fifth is its tip (half as thick), with its last fifth at the ``hide``
+    end ("tip" or "back") cut off by an occluder: the points (N, 3) left and which of them
+    border the occluder (N,) bool."""
+    pts = _pen_points(0.5, 0.0002)
+    side = 1.0 if hide == "tip" else -1.0
+    pts = pts[pts[:, 0] * side < 0.036]
+    return pts, pts[:, 0] * side > 0.03
+
+
+def _cut_estimate(hide: str, ref_yaw: float):
+    pts, occ = _cut_pen(hide)
+    return estimate_pose(pts, SPEC, TABLE, CAMERA, make_T(rot_z(ref_yaw), [0.0, 0.0, 0.008]), occluded=occ,
+                         ref_size=np.array([0.12, 0.016, 0.016]), sign_sigmas=3.0)
+
+
+def test_a_hidden_tip_gives_no_sign_evidence_and_the_capture_is_ambiguous():
+    """With its tip hidden, a pen's two visible ends are both its body: no end cue, and the
+    far side of its points is the occluder's cut, no end. The sign follows the demo, either
+    way, and the estimate says the end was hidden, which the orientation check rejects."""
+    for ref_yaw, sign in ((0.0, 1.0), (np.pi, -1.0)):
+        res = _cut_estimate("tip", ref_yaw)
+        assert not res.axis_confident and res.axis_hidden, ref_yaw
+        assert res.T_world_obj[0, 0] * sign > 0.99 and abs(res.size[0] - 0.12) < 1e-6
+        est = ObjectEstimate(res.T_world_obj, res.size, np.zeros((0, 3)), np.zeros((0, 3), np.uint8),
+                             np.zeros((2, 2), bool), res.axis_confident, 0.0, res.axis_support, res.axis_hidden)
+        assert "hidden" in ambiguous_orientation({"pen": est})
+
+
+def test_a_visible_tip_decides_the_sign_with_the_other_end_hidden():
+    """With the back end hidden, the visible tip alone is a strong cue: the sign is read
+    from the pen, against a demo pointing the other way, and nothing is ambiguous."""
+    res = _cut_estimate("back", np.pi)
+    assert res.axis_confident and not res.axis_hidden and res.T_world_obj[0, 0] > 0.99 and res.axis_support > 3.0
+    assert abs(res.size[0] - 0.12) < 1e-6

@@ -242,10 +242,13 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
         T, confident = _sign_as_reference(res.T_world_obj, res.axis_confident, ref)
-        # a cue means nothing against a reference whose own sign rests on no cue (the demo saw none)
-        support = 0.0 if ref is not None and not ref.axis_confident else res.axis_support
+        # a cue means nothing against a reference whose own sign rests on no cue (the demo saw
+        # none), and a hidden end then hides no evidence either
+        comparable = ref is None or ref.axis_confident
+        support = res.axis_support if comparable else 0.0
         sigma = float(scene.noise_k * depth * depth) if scene.noise_k > cfg.denoise_k else 0.0
-        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma, support)
+        out[spec.name] = ObjectEstimate(T, res.size, pts, cols, mask, confident, sigma, support,
+                                        res.axis_hidden and comparable and not confident)
     if obstacles is None:
         return PerceivedScene(out, [])
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)

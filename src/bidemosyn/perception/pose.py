@@ -68,14 +68,17 @@ PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread 
 
 class PoseResult(NamedTuple):
     """``T_world_obj`` (4, 4), ``size`` (3,), whether the x-axis sign came from the
-    object's own shape (``axis_confident``), and ``axis_support``: the object's own shape
+    object's own shape (``axis_confident``), ``axis_support``: the object's own shape
     cue for that sign, in standard errors of the cue (positive: for it, negative: against
-    it, 0: no cue measured; see :func:`sign_cue_support`)."""
+    it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
+    a lying object is hidden (occluded) and its visible end's cue did not decide the sign,
+    so the capture shows too little of the object to check a sign taken from the reference."""
 
     T_world_obj: np.ndarray
     size: np.ndarray
     axis_confident: bool
     axis_support: float = 0.0
+    axis_hidden: bool = False
 
 
 def table_frame(plane: Plane) -> np.ndarray:
@@ -421,16 +424,34 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0, noise=0.0):
     top = float(np.percentile(h, 99.5))
     r = min(r, top)  # never float above the top
     centre = ((t0 + t1) / 2) * a + u0 * b
-    cue = end_cue(t, h)
-    se = cue_standard_error(t, h) if sign_sigmas > 0 else 0.0
+    hidden = bool(cut0 or cut1)  # an end's cue region is occluded: it gives no evidence
+    visible = 0 if cut0 and cut1 else (-1 if cut1 else 1) if hidden else None
+
+    def cue_of(tt: np.ndarray, hh: np.ndarray) -> float:
+        return end_cue(tt, hh) if visible is None else visible_end_cue(tt, hh, visible)
+
+    cue = cue_of(t, h)
+    se = cue_standard_error(t, h, cue=cue_of) if sign_sigmas > 0 else 0.0
     strong = abs(cue) >= SKEW_MIN and abs(cue) >= sign_sigmas * se  # a cue the noise cannot fake
     s, confident = _pick_sign(a, cue if strong else 0.0, R_ref_t)
-    if not strong and cut0 != cut1:  # the visible end is not the thin one: it is hidden
-        s, confident = (1.0 if cut1 else -1.0), False
     support = sign_cue_support(s * cue, se)
     a, b = s * a, s * b
     R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
-    return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident, support
+    size = np.array([t1 - t0, 2 * r, max(top, 2 * r)])
+    return np.array([centre[0], centre[1], r]), R, size, confident, support, hidden and not strong
+
+
+def visible_end_cue(t: np.ndarray, h: np.ndarray, visible: int) -> float:
+    """A lying object's sign cue where one end is hidden: ``visible`` is the end that is
+    seen (+1: the +t end, -1: the -t end; 0: neither). The far side of the points is then
+    where the occluder cuts the object, no end, and the silhouette's third moment is that of
+    a cut profile: neither is evidence. Only the seen end being the thin one is: the end
+    contrast (:func:`~.fit.end_contrast`, positive: the +t end lower) where it makes the
+    visible end the lower, else 0."""
+    if visible == 0:
+        return 0.0
+    contrast = end_contrast(t, h)
+    return contrast if contrast * visible > 0 else 0.0
 
 
 def end_cue(t: np.ndarray, h: np.ndarray) -> float:
@@ -443,13 +464,15 @@ def end_cue(t: np.ndarray, h: np.ndarray) -> float:
         (contrast + skew if contrast * skew > 0 else 0.0)
 
 
-def cue_standard_error(t: np.ndarray, h: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES) -> float:
-    """Standard error of :func:`end_cue` on these points: its spread over ``resamples``
-    bootstrap resamples of the points (a fixed seed: the same points give the same
-    figure). It grows with the depth noise and shrinks with the number of points."""
+def cue_standard_error(t: np.ndarray, h: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES,
+                       cue=end_cue) -> float:
+    """Standard error of ``cue`` (``(t, h) -> float``, default :func:`end_cue`) on these
+    points: its spread over ``resamples`` bootstrap resamples of the points (a fixed seed:
+    the same points give the same figure). It grows with the depth noise and shrinks with
+    the number of points."""
     rng = np.random.default_rng(0)
     n = len(t)
-    vals = [end_cue(t[i], h[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
+    vals = [cue(t[i], h[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
     return float(np.std(vals))
 
 
@@ -734,7 +757,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
     sigma = float(noise_k) * float(median(np.sum((pts - np.asarray(camera_position, float)) ** 2, axis=1)))
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
-    support = 0.0
+    support, hidden = 0.0, False
     if shape == "mug" and rests == "upright":
         c, bottom, top, R, size, confident = _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma,
                                                   veil=float(noise_k) > float(clean_k))
@@ -746,7 +769,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
-        p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,
+        p, R, size, confident, support, hidden = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,
                                                          noise=sigma if float(noise_k) > float(clean_k) else 0.0)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t, sigma)
@@ -762,4 +785,4 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     T = np.eye(4)
     T[:3, :3] = T_wt[:3, :3] @ R
     T[:3, 3] = T_wt[:3, :3] @ p + T_wt[:3, 3]
-    return PoseResult(T, np.asarray(size, float), bool(confident), float(support))
+    return PoseResult(T, np.asarray(size, float), bool(confident), float(support), bool(hidden))

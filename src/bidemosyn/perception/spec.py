@@ -97,6 +97,9 @@ class ObjectEstimate(NamedTuple):
         axis_support: the object's own shape cue for its x-axis sign, in standard errors
             of the cue (positive: for it, negative: against it, 0: none measured or none
             comparable: the reference's own sign rests on no cue).
+        axis_hidden: an end of the (lying) object is hidden and its visible end's cue did
+            not decide the sign, where the reference's sign rests on a cue: the capture
+            shows too little of the object to check a sign taken from the reference.
     """
 
     T_world_obj: np.ndarray
@@ -107,3 +110,4 @@ class ObjectEstimate(NamedTuple):
     axis_confident: bool = True
     depth_sigma: float = 0.0
     axis_support: float = 0.0
+    axis_hidden: bool = False

@@ -163,3 +163,39 @@ def test_two_candidates_alike_for_one_object_are_an_ambiguous_capture():
         seg._check_unambiguous([spec], [bottle, alike], {0: 0}, cap)
     with pytest.raises(ConfigError, match="ambiguity_margin"):
         ClassicConfig(ambiguity_margin=-1)
+
+
+def test_a_low_choice_with_a_taller_candidate_is_an_ambiguous_capture():
+    """An object whose chosen cluster is lower than ``min_height_share`` of its demo height
+    (a cup taken for a bottle, or a bottle whose top is hidden) while another cluster is
+    nearer that height makes the capture ambiguous, whatever the costs: one no other object
+    takes (a can chosen over a taller bottle half hidden beside an arm) or one another
+    object takes but that is larger than that object (a bottle and a mug of one paint in
+    one cluster). A low choice with no such candidate, or one not that low, is kept."""
+    from bidemosyn.errors import AmbiguousObjectError
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.segment.classic import Cluster
+
+    seg = ClassicSegmenter()
+    cap = SimpleNamespace(path=None)
+    bottle = ObjectSpec("bottle", "bottle", "bottle", size=(0.066, 0.066, 0.16))
+    mug = ObjectSpec("mug", "mug", "mug", size=(0.128, 0.088, 0.088))
+    lab = np.zeros(3, np.float32)
+
+    def cluster(x, size):
+        return Cluster(np.arange(3), np.array([x, 0.0]), np.array(size, float), lab)
+
+    cup = cluster(-0.25, (0.075, 0.073, 0.089))
+    merged = cluster(0.0, (0.195, 0.092, 0.158))  # the bottle beside the mug, one cluster
+    with pytest.raises(AmbiguousObjectError, match="'bottle'.*cluster of 'mug'"):
+        seg._check_unambiguous([bottle, mug], [cup, merged], {0: 0, 1: 1}, cap)
+    seg._check_unambiguous([bottle, mug], [cup, cluster(0.0, (0.125, 0.09, 0.087))], {0: 0, 1: 1}, cap)  # the mug alone
+    tall = cluster(0.3, (0.052, 0.039, 0.217))  # a taller bottle, half of it hidden
+    can = cluster(-0.1, (0.064, 0.063, 0.105))
+    with pytest.raises(AmbiguousObjectError, match="no other object takes"):
+        seg._check_unambiguous([bottle], [can, tall], {0: 0}, cap)
+    seg._check_unambiguous([bottle], [can], {0: 0}, cap)  # no other candidate: a partly hidden bottle
+    seg._check_unambiguous([bottle], [cluster(-0.1, (0.066, 0.066, 0.13)), tall], {0: 0}, cap)  # 0.81 of it
+    with pytest.raises(ConfigError, match="min_height_share"):
+        ClassicConfig(min_height_share=0.0)

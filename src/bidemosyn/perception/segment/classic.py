@@ -75,6 +75,14 @@ class ClassicConfig:
             0.03 is the reference cost of a 2 % error in each of the three sizes (0.5 x 3 x
             0.02), about what depth noise and a partial view leave in a cluster's extents:
             a difference below it is no evidence.
+        min_height_share: an object whose chosen cluster is lower than this share of its
+            demo height (``ObjectSpec.size``) shows at most that share of it: its top is
+            hidden, or the cluster is another object. Where another cluster's height is
+            nearer the demo's (one no other object takes, apart from the chosen one, or one
+            larger than its own object's demo size by ``1 / min_height_share`` on a side:
+            two objects in one cluster), the capture is ambiguous whatever the costs. 0.7:
+            hiding more than the 20 % of an object's pixels that perception must tolerate,
+            from the top down, seen obliquely.
     """
 
     min_height: float = 0.005
@@ -91,6 +99,7 @@ class ClassicConfig:
     split_gain: float = 0.05
     seed: int = 0
     ambiguity_margin: float = 0.03
+    min_height_share: float = 0.7
 
     def __post_init__(self) -> None:
         for name in ("min_height", "cell", "max_cost", "min_area"):
@@ -99,6 +108,9 @@ class ClassicConfig:
         for name in ("split_gain", "ambiguity_margin"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"ClassicConfig.{name} must be >= 0, got {getattr(self, name)}", name)
+        if not 0 < self.min_height_share <= 1:
+            raise ConfigError(f"ClassicConfig.min_height_share must be in (0, 1], got {self.min_height_share}",
+                              "min_height_share")
         if self.min_points < 3:
             raise ConfigError(f"ClassicConfig.min_points must be >= 3, got {self.min_points}", "min_points")
 
@@ -192,6 +204,22 @@ def _describe(index: np.ndarray, pts: np.ndarray, height: np.ndarray, lab: np.nd
         lw = np.zeros(2)
     h = float(percentile(height[index], 99))  # it rests on the table: its top is its height
     return Cluster(index, mu, np.array([lw[0], lw[1], h]), median(lab[index], axis=0))
+
+
+def _apart(a: Cluster, b: Cluster) -> bool:
+    """Whether two clusters' footprint centres lie farther apart than half the longer of
+    the two (else they are one place: either gives the object there)."""
+    return bool(np.linalg.norm(b.xy - a.xy) > max(float(a.size[0]), float(b.size[0])) / 2)
+
+
+def _sorted_size(size) -> np.ndarray:
+    """(3,) a size as a cluster gives it: the longer horizontal side, the shorter, the height."""
+    s = np.asarray(size, float)
+    return np.array([max(s[0], s[1]), min(s[0], s[1]), s[2]])
+
+
+def _fmt_cm(c: Cluster) -> str:
+    return f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at ({c.xy[0]:.2f}, {c.xy[1]:.2f})"
 
 
 class ClassicSegmenter:
@@ -395,15 +423,18 @@ class ClassicSegmenter:
     def _check_unambiguous(self, specs, clusters, pairs, capture) -> None:
         """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when an object's best
         unchosen cluster, apart from its chosen one (their footprints' centres farther apart
-        than half the longer of the two), costs less than ``config.ambiguity_margin`` more."""
+        than half the longer of the two), costs less than ``config.ambiguity_margin`` more,
+        or when its chosen cluster is too low for it and another is nearer its demo height
+        (:meth:`_short_choice`)."""
         _, cost = self._cost_matrices(specs, clusters, np.inf)
         taken = set(pairs.values())
         for i, j in pairs.items():
             c = clusters[j]
+            self._short_choice(specs, clusters, pairs, i, cost, capture)
             for k, other in enumerate(clusters):
                 if k in taken or not cost[i, k] < cost[i, j] + self.config.ambiguity_margin:
                     continue
-                if np.linalg.norm(other.xy - c.xy) <= max(float(c.size[0]), float(other.size[0])) / 2:
+                if not _apart(c, other):
                     continue  # the same place: either gives the object there
                 raise AmbiguousObjectError(
                     f"object '{specs[i].name}': two candidates match it alike (costs {cost[i, j]:.3f} and "
@@ -411,6 +442,42 @@ class ClassicSegmenter:
                     f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at "
                     f"({c.xy[0]:.2f}, {c.xy[1]:.2f}) and {other.size[0] * 100:.0f}x{other.size[1] * 100:.0f}x"
                     f"{other.size[2] * 100:.0f} cm at ({other.xy[0]:.2f}, {other.xy[1]:.2f})", capture.path)
+
+    def _short_choice(self, specs, clusters, pairs, i: int, cost: np.ndarray, capture) -> None:
+        """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when object ``i``'s chosen
+        cluster is lower than ``config.min_height_share`` of its demo height while another
+        cluster's height is nearer that height: one that passes the object's size gate
+        (``cost`` (S, C) finite), that no other object takes and that lies apart from the
+        chosen one, or one that another object takes but that is larger than that object's
+        demo size by ``1 / min_height_share`` on a side (two objects in one cluster, a bottle
+        and a mug of one paint that no split separated). A partly hidden object and a smaller
+        object in its place look alike to the costs; their heights tell them apart only where
+        the top is seen."""
+        share = self.config.min_height_share
+        spec, c = specs[i], clusters[pairs[i]]
+        if spec.size is None or not c.size[2] < share * float(spec.size[2]):
+            return
+        h_ref = float(spec.size[2])
+        owner = {k: m for m, k in pairs.items()}
+        for k, other in enumerate(clusters):
+            if k == pairs[i] or not np.isfinite(cost[i, k]):
+                continue
+            if not abs(np.log(max(float(other.size[2]), 1e-4) / h_ref)) < abs(np.log(max(float(c.size[2]), 1e-4) / h_ref)):
+                continue
+            m = owner.get(k)
+            if m is None:
+                if not _apart(c, other):
+                    continue
+                why = "a cluster no other object takes"
+            else:
+                own = specs[m].size
+                if own is None or not np.any(_sorted_size(other.size) * share > _sorted_size(own)):
+                    continue
+                why = f"the cluster of '{specs[m].name}', larger than its demo size"
+            raise AmbiguousObjectError(
+                f"object '{spec.name}': its chosen cluster ({_fmt_cm(c)}) is lower than {share:g} of its demo "
+                f"height ({h_ref * 100:.0f} cm), and {why} ({_fmt_cm(other)}) is nearer that height: "
+                "a hidden top or another object", capture.path)
 
     def _masks(self, capture, scene, clusters, pairs, specs) -> dict[str, np.ndarray]:
         import cv2
