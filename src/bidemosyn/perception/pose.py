@@ -769,8 +769,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         c, bottom, top, R, size, confident = _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
-        p, R, size, confident, support, hidden = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,
-                                                         noise=sigma if float(noise_k) > float(clean_k) else 0.0)
+        p, R, size, confident, support, hidden = _lying_cylinder(
+            q, R_ref_t, occ, ref_size, sign_sigmas, noise=sigma if float(noise_k) > float(clean_k) else 0.0)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t, sigma)
         confident = False

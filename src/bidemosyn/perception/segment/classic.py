@@ -219,6 +219,7 @@ def _sorted_size(size) -> np.ndarray:
 
 
 def _fmt_cm(c: Cluster) -> str:
+    """A cluster's size (cm) and footprint centre (m), as the error messages name it."""
     return f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at ({c.xy[0]:.2f}, {c.xy[1]:.2f})"
 
 
@@ -439,9 +440,7 @@ class ClassicSegmenter:
                 raise AmbiguousObjectError(
                     f"object '{specs[i].name}': two candidates match it alike (costs {cost[i, j]:.3f} and "
                     f"{cost[i, k]:.3f}, within {self.config.ambiguity_margin:g}): "
-                    f"{c.size[0] * 100:.0f}x{c.size[1] * 100:.0f}x{c.size[2] * 100:.0f} cm at "
-                    f"({c.xy[0]:.2f}, {c.xy[1]:.2f}) and {other.size[0] * 100:.0f}x{other.size[1] * 100:.0f}x"
-                    f"{other.size[2] * 100:.0f} cm at ({other.xy[0]:.2f}, {other.xy[1]:.2f})", capture.path)
+                    f"{_fmt_cm(c)} and {_fmt_cm(other)}", capture.path)
 
     def _short_choice(self, specs, clusters, pairs, i: int, cost: np.ndarray, capture) -> None:
         """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when object ``i``'s chosen
@@ -458,11 +457,13 @@ class ClassicSegmenter:
         if spec.size is None or not c.size[2] < share * float(spec.size[2]):
             return
         h_ref = float(spec.size[2])
+
+        def off(cluster: Cluster) -> float:  # |log| ratio of a cluster's height to the demo's
+            return abs(float(np.log(max(float(cluster.size[2]), 1e-4) / h_ref)))
+
         owner = {k: m for m, k in pairs.items()}
         for k, other in enumerate(clusters):
-            if k == pairs[i] or not np.isfinite(cost[i, k]):
-                continue
-            if not abs(np.log(max(float(other.size[2]), 1e-4) / h_ref)) < abs(np.log(max(float(c.size[2]), 1e-4) / h_ref)):
+            if k == pairs[i] or not np.isfinite(cost[i, k]) or not off(other) < off(c):
                 continue
             m = owner.get(k)
             if m is None:
