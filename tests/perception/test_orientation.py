@@ -10,6 +10,8 @@ from bidemosyn.perception.config import PerceptionConfig
 from bidemosyn.perception.orientation import ambiguous_orientation
 from bidemosyn.perception.spec import ObjectEstimate
 
+from tests.perception.perception_scenes import plugpen
+
 TABLE = Plane(np.array([0.0, 0.0, 1.0]), 0.0)
 CAMERA = np.array([0.0, -0.35, 1.0])
 SPEC = ObjectSpec("pen", "pen", "pen", rests="lying")
@@ -166,3 +168,40 @@ def test_a_visible_tip_decides_the_sign_with_the_other_end_hidden():
     res = _cut_estimate("back", np.pi)
     assert res.axis_confident and not res.axis_hidden and res.T_world_obj[0, 0] > 0.99 and res.axis_support > 3.0
     assert abs(res.size[0] - 0.12) < 1e-6
+
+
+def _hide_end(cap, mask: np.ndarray, axis_world: np.ndarray, share: float, tip: bool):
+    """``cap`` with the ``share`` of ``mask``'s pixels farthest along (``tip``) or against
+    the object's x axis ``axis_world`` (3,) without depth: an occluder over that end."""
+    from dataclasses import replace
+
+    from bidemosyn.perception.cloud import pixels_to_world
+
+    v, u = np.nonzero(mask)
+    p = pixels_to_world(cap.depth, cap.camera, v, u, (0.05, 5.0))
+    along = (p @ axis_world) * (1.0 if tip else -1.0)
+    cut = np.isfinite(along) & (along >= np.nanquantile(along, 1.0 - share))
+    depth = cap.depth.copy()
+    depth[v[cut], u[cut]] = np.nan
+    return replace(cap, depth=depth)
+
+
+def test_a_hidden_marker_tip_makes_the_capture_ambiguous_unless_the_demo_saw_no_cue(render, plugpen_specs):
+    """With the marker's tip behind an occluder, `perceive` reports its sign as taken from
+    the demo with an end hidden, and the orientation check rejects the capture; with its
+    back end hidden, the tip decides. A demo whose own sign rests on no cue hides nothing."""
+    from bidemosyn.perception import perceive
+
+    cap = render(plugpen())
+    demo = perceive(cap, plugpen_specs)
+    assert demo["marker"].axis_confident
+    x = demo["marker"].T_world_obj[:3, 0]
+    hidden = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=True), plugpen_specs, reference=demo)
+    assert hidden["marker"].axis_hidden and not hidden["marker"].axis_confident
+    assert "'marker'" in ambiguous_orientation(hidden) and "hidden" in ambiguous_orientation(hidden)
+    back = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=False), plugpen_specs, reference=demo)
+    assert back["marker"].axis_confident and not back["marker"].axis_hidden
+    assert back["marker"].T_world_obj[:3, 0] @ x > 0.99
+    by_convention = dict(demo, marker=demo["marker"]._replace(axis_confident=False))
+    again = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=True), plugpen_specs, reference=by_convention)
+    assert not again["marker"].axis_hidden and ambiguous_orientation(again) is None
