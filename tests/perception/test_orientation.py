@@ -133,33 +133,34 @@ def test_holes_all_round_a_short_cap_cut_neither_end():
     assert abs(res.size[0] - 0.06) < 1e-6
 
 
-def _cut_pen(hide: str) -> tuple[np.ndarray, np.ndarray]:
-    """A pen whose +x fifth is its tip (half as thick), with its last fifth at the ``hide``
-    end ("tip" or "back") cut off by an occluder: the points (N, 3) left and which of them
-    border the occluder (N,) bool."""
-    pts = _pen_points(0.5, 0.0002)
+def _cut_pen(hide: str, tip_drop: float = 0.5, noise: float = 0.0002) -> tuple[np.ndarray, np.ndarray]:
+    """A pen whose +x fifth is its tip (``tip_drop`` thinner), with its last fifth at the
+    ``hide`` end ("tip" or "back") cut off by an occluder: the points (N, 3) left and which
+    of them border the occluder (N,) bool."""
+    pts = _pen_points(tip_drop, noise)
     side = 1.0 if hide == "tip" else -1.0
     pts = pts[pts[:, 0] * side < 0.036]
     return pts, pts[:, 0] * side > 0.03
 
 
-def _cut_estimate(hide: str, ref_yaw: float):
-    pts, occ = _cut_pen(hide)
+def _cut_estimate(hide: str, ref_yaw: float, tip_drop: float = 0.5):
+    pts, occ = _cut_pen(hide, tip_drop)
     return estimate_pose(pts, SPEC, TABLE, CAMERA, make_T(rot_z(ref_yaw), [0.0, 0.0, 0.008]), occluded=occ,
                          ref_size=np.array([0.12, 0.016, 0.016]), sign_sigmas=3.0)
 
 
-def test_a_hidden_tip_gives_no_sign_evidence_and_the_capture_is_ambiguous():
-    """With its tip hidden, a pen's two visible ends are both its body: no end cue, and the
-    far side of its points is the occluder's cut, no end. The sign follows the demo, either
-    way, and the estimate says the end was hidden, which the orientation check rejects."""
-    for ref_yaw, sign in ((0.0, 1.0), (np.pi, -1.0)):
+def _as_estimate(res) -> ObjectEstimate:
+    return ObjectEstimate(res.T_world_obj, res.size, np.zeros((0, 3)), np.zeros((0, 3), np.uint8),
+                          np.zeros((2, 2), bool), res.axis_confident, 0.0, res.axis_support, res.axis_hidden)
+
+
+def test_a_visible_end_as_high_as_the_middle_puts_the_thin_end_behind_the_occluder():
+    """With its tip hidden, a pen's visible end is as high as its middle: it is not the thin
+    end, so the hidden one is, whichever way the demo points; the length is the demo's."""
+    for ref_yaw in (0.0, np.pi):
         res = _cut_estimate("tip", ref_yaw)
-        assert not res.axis_confident and res.axis_hidden, ref_yaw
-        assert res.T_world_obj[0, 0] * sign > 0.99 and abs(res.size[0] - 0.12) < 1e-6
-        est = ObjectEstimate(res.T_world_obj, res.size, np.zeros((0, 3)), np.zeros((0, 3), np.uint8),
-                             np.zeros((2, 2), bool), res.axis_confident, 0.0, res.axis_support, res.axis_hidden)
-        assert "hidden" in ambiguous_orientation({"pen": est})
+        assert res.axis_confident and not res.axis_hidden and res.T_world_obj[0, 0] > 0.99, ref_yaw
+        assert abs(res.size[0] - 0.12) < 1e-6 and ambiguous_orientation({"pen": _as_estimate(res)}) is None
 
 
 def test_a_visible_tip_decides_the_sign_with_the_other_end_hidden():
@@ -168,6 +169,18 @@ def test_a_visible_tip_decides_the_sign_with_the_other_end_hidden():
     res = _cut_estimate("back", np.pi)
     assert res.axis_confident and not res.axis_hidden and res.T_world_obj[0, 0] > 0.99 and res.axis_support > 3.0
     assert abs(res.size[0] - 0.12) < 1e-6
+
+
+def test_a_faintly_thinner_visible_end_with_the_other_hidden_is_ambiguous():
+    """A visible end clearly lower than the middle but by less than a cue that decides (a
+    faint tip, 8 % thinner) is neither the thin end for sure nor level with the middle: the
+    sign follows the demo, either way, the estimate says an end was hidden, and the
+    orientation check rejects the capture. The far side, the occluder's cut, is no end."""
+    for ref_yaw, sign in ((0.0, 1.0), (np.pi, -1.0)):
+        res = _cut_estimate("back", ref_yaw, tip_drop=0.08)
+        assert not res.axis_confident and res.axis_hidden, ref_yaw
+        assert res.T_world_obj[0, 0] * sign > 0.99
+        assert "hidden" in ambiguous_orientation({"pen": _as_estimate(res)})
 
 
 def _hide_end(cap, mask: np.ndarray, axis_world: np.ndarray, share: float, tip: bool):
@@ -186,22 +199,23 @@ def _hide_end(cap, mask: np.ndarray, axis_world: np.ndarray, share: float, tip: 
     return replace(cap, depth=depth)
 
 
-def test_a_hidden_marker_tip_makes_the_capture_ambiguous_unless_the_demo_saw_no_cue(render, plugpen_specs):
-    """With the marker's tip behind an occluder, `perceive` reports its sign as taken from
-    the demo with an end hidden, and the orientation check rejects the capture; with its
-    back end hidden, the tip decides. A demo whose own sign rests on no cue hides nothing."""
+def test_a_hidden_marker_end_signs_it_from_the_end_in_view(render, plugpen_specs):
+    """With the marker's tip behind an occluder, its visible back end is as high as its
+    middle and the tip is taken to be the hidden end; with its back end hidden, the tip in
+    view decides. Either way the sign is the demo's own and nothing is ambiguous, and a
+    demo whose own sign rests on no cue sets the sign (`_sign_as_reference`)."""
     from bidemosyn.perception import perceive
 
     cap = render(plugpen())
     demo = perceive(cap, plugpen_specs)
     assert demo["marker"].axis_confident
     x = demo["marker"].T_world_obj[:3, 0]
-    hidden = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=True), plugpen_specs, reference=demo)
-    assert hidden["marker"].axis_hidden and not hidden["marker"].axis_confident
-    assert "'marker'" in ambiguous_orientation(hidden) and "hidden" in ambiguous_orientation(hidden)
-    back = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=False), plugpen_specs, reference=demo)
-    assert back["marker"].axis_confident and not back["marker"].axis_hidden
-    assert back["marker"].T_world_obj[:3, 0] @ x > 0.99
-    by_convention = dict(demo, marker=demo["marker"]._replace(axis_confident=False))
+    for tip in (True, False):
+        est = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=tip), plugpen_specs, reference=demo)
+        assert est["marker"].axis_confident and not est["marker"].axis_hidden, tip
+        assert est["marker"].T_world_obj[:3, 0] @ x > 0.99 and ambiguous_orientation(est) is None
+    flipped = demo["marker"].T_world_obj.copy()
+    flipped[:3, :2] *= -1.0
+    by_convention = dict(demo, marker=demo["marker"]._replace(T_world_obj=flipped, axis_confident=False))
     again = perceive(_hide_end(cap, demo["marker"].mask, x, 0.25, tip=True), plugpen_specs, reference=by_convention)
-    assert not again["marker"].axis_hidden and ambiguous_orientation(again) is None
+    assert not again["marker"].axis_hidden and again["marker"].T_world_obj[:3, 0] @ x < -0.99

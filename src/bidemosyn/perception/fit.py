@@ -211,6 +211,24 @@ def profile_skew(t: np.ndarray, h: np.ndarray, *, bin_size: float = 0.004) -> fl
     return weighted_skew(c, np.nan_to_num(np.clip(top, 0, None)) ** 2)
 
 
+def visible_end_contrast(t: np.ndarray, h: np.ndarray, visible: int, *, fraction: float = 0.2,
+                         bin_size: float = 0.004) -> float:
+    """How much lower the silhouette is at the ``visible`` end of an axis (+1: the +t end,
+    -1: the -t end) than along its middle (the bins between the two end ``fraction``s), as
+    a share of the middle's median height: 0 for an end as high as the middle, positive for
+    a thinner one. The other end, where an occluder cuts the object, takes no part (its
+    heights fall toward the cut)."""
+    if len(t) < 3:
+        return 0.0
+    _, top = height_profile(t, h, bin_size)
+    n = max(1, int(round(fraction * len(top))))
+    end, mid = (top[-n:] if visible > 0 else top[:n]), top[n: len(top) - n]
+    if not (np.any(np.isfinite(end)) and np.any(np.isfinite(mid))):
+        return 0.0
+    body = float(np.nanmedian(mid))
+    return float((body - np.nanmedian(end)) / body) if body > 0 else 0.0
+
+
 def end_contrast(t: np.ndarray, h: np.ndarray, *, fraction: float = 0.2, bin_size: float = 0.004) -> float:
     """Shape asymmetry between the two ends of an axis, in [-1, 1]: the relative
     difference of the silhouette's median height over the first and last ``fraction`` of

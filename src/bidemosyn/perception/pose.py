@@ -33,7 +33,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
-                  weighted_skew)
+                  visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
 from .spec import ObjectSpec
@@ -425,33 +425,28 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0, noise=0.0):
     r = min(r, top)  # never float above the top
     centre = ((t0 + t1) / 2) * a + u0 * b
     hidden = bool(cut0 or cut1)  # an end's cue region is occluded: it gives no evidence
-    visible = 0 if cut0 and cut1 else (-1 if cut1 else 1) if hidden else None
-
-    def cue_of(tt: np.ndarray, hh: np.ndarray) -> float:
-        return end_cue(tt, hh) if visible is None else visible_end_cue(tt, hh, visible)
-
-    cue = cue_of(t, h)
-    se = cue_standard_error(t, h, cue=cue_of) if sign_sigmas > 0 else 0.0
+    visible = 0 if cut0 and cut1 else (-1 if cut1 else 1)  # the end seen (in t), 0: neither
+    level = False
+    if not hidden:
+        cue = end_cue(t, h)
+        se = cue_standard_error(t, h) if sign_sigmas > 0 else 0.0
+    else:
+        contrast = visible_end_contrast(t, h, visible) if visible else 0.0
+        se = cue_standard_error(t, h, cue=lambda tt, hh: visible_end_contrast(tt, hh, visible)) \
+            if sign_sigmas > 0 and visible else 0.0
+        cue = visible * contrast if contrast > 0 else 0.0  # only a thin end seen is evidence for it
     strong = abs(cue) >= SKEW_MIN and abs(cue) >= sign_sigmas * se  # a cue the noise cannot fake
     s, confident = _pick_sign(a, cue if strong else 0.0, R_ref_t)
+    if hidden and visible and not strong and contrast <= sign_sigmas * se:
+        # the visible end is as high as the middle, within the noise: not the thin end, so
+        # the hidden one is (for an object that has one: perceive keeps this only where
+        # the demo's own sign rests on a cue)
+        s, confident, level = float(-visible), True, True
     support = sign_cue_support(s * cue, se)
     a, b = s * a, s * b
     R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
     size = np.array([t1 - t0, 2 * r, max(top, 2 * r)])
-    return np.array([centre[0], centre[1], r]), R, size, confident, support, hidden and not strong
-
-
-def visible_end_cue(t: np.ndarray, h: np.ndarray, visible: int) -> float:
-    """A lying object's sign cue where one end is hidden: ``visible`` is the end that is
-    seen (+1: the +t end, -1: the -t end; 0: neither). The far side of the points is then
-    where the occluder cuts the object, no end, and the silhouette's third moment is that of
-    a cut profile: neither is evidence. Only the seen end being the thin one is: the end
-    contrast (:func:`~.fit.end_contrast`, positive: the +t end lower) where it makes the
-    visible end the lower, else 0."""
-    if visible == 0:
-        return 0.0
-    contrast = end_contrast(t, h)
-    return contrast if contrast * visible > 0 else 0.0
+    return np.array([centre[0], centre[1], r]), R, size, confident, support, hidden and not (strong or level)
 
 
 def end_cue(t: np.ndarray, h: np.ndarray) -> float:
