@@ -7,8 +7,9 @@ or a canonical rule. Where the capture's cue, too weak or too noisy to decide, s
 the other way by ``PerceptionConfig.sign_sigmas`` standard errors, the chosen sign may be
 a flip: the capture is rejected (``perceive / ambiguous-orientation``) rather than
 synthesized with a flipped axis. So it is where an end of the object is hidden
-(``axis_hidden``: an occluder cuts it) and the visible end alone does not decide: the end
-that would show the cue is not seen, and nothing checks the sign taken from the demo.
+(``axis_hidden``: an occluder cuts it) and the visible end neither decides (a thin end in
+view) nor lies level with the middle (the thin end hidden): nothing checks the sign taken
+from the demo.
 """
 
 from __future__ import annotations
@@ -30,8 +31,8 @@ def ambiguous_orientation(estimates: Mapping[str, ObjectEstimate], config: Perce
         if not e.axis_confident and e.axis_hidden:
             return (f"object '{name}': an end of it is hidden and its visible end's cue "
                     f"({e.axis_support:.1f} standard errors) is too weak to decide the axis sign; "
-                    f"expected a cue of at least {sigmas:g} standard errors at the visible end, "
-                    "or both ends in view")
+                    f"expected a visible end thinner than the middle by at least {sigmas:g} standard "
+                    "errors, one level with it, or both ends in view")
         if not e.axis_confident and e.axis_support <= -sigmas:
             return (f"object '{name}': its shape argues against the axis sign taken from the demo "
                     f"({-e.axis_support:.1f} standard errors of its end cue, too weak to decide); "

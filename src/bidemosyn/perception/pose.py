@@ -71,8 +71,9 @@ class PoseResult(NamedTuple):
     object's own shape (``axis_confident``), ``axis_support``: the object's own shape
     cue for that sign, in standard errors of the cue (positive: for it, negative: against
     it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
-    a lying object is hidden (occluded) and its visible end's cue did not decide the sign,
-    so the capture shows too little of the object to check a sign taken from the reference."""
+    a lying object is hidden (occluded) and its visible end neither decided the sign nor
+    lies level with its middle (the hidden end then being the thin one), so the capture
+    shows too little of the object to check a sign taken from the reference."""
 
     T_world_obj: np.ndarray
     size: np.ndarray

@@ -97,9 +97,10 @@ class ObjectEstimate(NamedTuple):
         axis_support: the object's own shape cue for its x-axis sign, in standard errors
             of the cue (positive: for it, negative: against it, 0: none measured or none
             comparable: the reference's own sign rests on no cue).
-        axis_hidden: an end of the (lying) object is hidden and its visible end's cue did
-            not decide the sign, where the reference's sign rests on a cue: the capture
-            shows too little of the object to check a sign taken from the reference.
+        axis_hidden: an end of the (lying) object is hidden and its visible end neither
+            decided the sign nor lies level with its middle, where the reference's sign
+            rests on a cue: the capture shows too little of the object to check a sign
+            taken from the reference.
     """
 
     T_world_obj: np.ndarray
