@@ -438,10 +438,12 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0, noise=0.0):
         cue = visible * contrast if contrast > 0 else 0.0  # only a thin end seen is evidence for it
     strong = abs(cue) >= SKEW_MIN and abs(cue) >= sign_sigmas * se  # a cue the noise cannot fake
     s, confident = _pick_sign(a, cue if strong else 0.0, R_ref_t)
-    if hidden and visible and not strong and contrast <= sign_sigmas * se:
-        # the visible end is as high as the middle, within the noise: not the thin end, so
-        # the hidden one is (for an object that has one: perceive keeps this only where
-        # the demo's own sign rests on a cue)
+    if hidden and visible and not strong and contrast <= se:
+        # the visible end is as high as the middle, within one standard error: not the thin
+        # end, so the hidden one is (for an object that has one: perceive keeps this only
+        # where the demo's own sign rests on a cue). A weak contrast beyond that is no such
+        # evidence: under a depth sensor a thin end in view can look only 2.5 standard
+        # errors lower than the middle, and a thick one up to 4.
         s, confident, level = float(-visible), True, True
     support = sign_cue_support(s * cue, se)
     a, b = s * a, s * b
