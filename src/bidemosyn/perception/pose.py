@@ -33,7 +33,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
-                  weighted_skew)
+                  visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
 from .silhouette import OutlineRays, fit_upright
@@ -69,14 +69,18 @@ PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread 
 
 class PoseResult(NamedTuple):
     """``T_world_obj`` (4, 4), ``size`` (3,), whether the x-axis sign came from the
-    object's own shape (``axis_confident``), and ``axis_support``: the object's own shape
+    object's own shape (``axis_confident``), ``axis_support``: the object's own shape
     cue for that sign, in standard errors of the cue (positive: for it, negative: against
-    it, 0: no cue measured; see :func:`sign_cue_support`)."""
+    it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
+    a lying object is hidden (occluded) and its visible end neither decided the sign nor
+    lies level with its middle (the hidden end then being the thin one), so the capture
+    shows too little of the object to check a sign taken from the reference."""
 
     T_world_obj: np.ndarray
     size: np.ndarray
     axis_confident: bool
     axis_support: float = 0.0
+    axis_hidden: bool = False
 
 
 def table_frame(plane: Plane) -> np.ndarray:
@@ -481,16 +485,31 @@ def _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas=0.0, noise=0.0):
     top = float(np.percentile(h, 99.5))
     r = min(r, top)  # never float above the top
     centre = ((t0 + t1) / 2) * a + u0 * b
-    cue = end_cue(t, h)
-    se = cue_standard_error(t, h) if sign_sigmas > 0 else 0.0
+    hidden = bool(cut0 or cut1)  # an end's cue region is occluded: it gives no evidence
+    visible = 0 if cut0 and cut1 else (-1 if cut1 else 1)  # the end seen (in t), 0: neither
+    level = False
+    if not hidden:
+        cue = end_cue(t, h)
+        se = cue_standard_error(t, h) if sign_sigmas > 0 else 0.0
+    else:
+        contrast = visible_end_contrast(t, h, visible) if visible else 0.0
+        se = cue_standard_error(t, h, cue=lambda tt, hh: visible_end_contrast(tt, hh, visible)) \
+            if sign_sigmas > 0 and visible else 0.0
+        cue = visible * contrast if contrast > 0 else 0.0  # only a thin end seen is evidence for it
     strong = abs(cue) >= SKEW_MIN and abs(cue) >= sign_sigmas * se  # a cue the noise cannot fake
     s, confident = _pick_sign(a, cue if strong else 0.0, R_ref_t)
-    if not strong and cut0 != cut1:  # the visible end is not the thin one: it is hidden
-        s, confident = (1.0 if cut1 else -1.0), False
+    if hidden and visible and not strong and contrast <= se:
+        # the visible end is as high as the middle, within one standard error: not the thin
+        # end, so the hidden one is (for an object that has one: perceive keeps this only
+        # where the demo's own sign rests on a cue). A weak contrast beyond that is no such
+        # evidence: under a depth sensor a thin end in view can look only 2.5 standard
+        # errors lower than the middle, and a thick one up to 4.
+        s, confident, level = float(-visible), True, True
     support = sign_cue_support(s * cue, se)
     a, b = s * a, s * b
     R = np.stack([[a[0], a[1], 0.0], [b[0], b[1], 0.0], [0.0, 0.0, 1.0]], axis=1)
-    return np.array([centre[0], centre[1], r]), R, np.array([t1 - t0, 2 * r, max(top, 2 * r)]), confident, support
+    size = np.array([t1 - t0, 2 * r, max(top, 2 * r)])
+    return np.array([centre[0], centre[1], r]), R, size, confident, support, hidden and not (strong or level)
 
 
 def end_cue(t: np.ndarray, h: np.ndarray) -> float:
@@ -503,13 +522,15 @@ def end_cue(t: np.ndarray, h: np.ndarray) -> float:
         (contrast + skew if contrast * skew > 0 else 0.0)
 
 
-def cue_standard_error(t: np.ndarray, h: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES) -> float:
-    """Standard error of :func:`end_cue` on these points: its spread over ``resamples``
-    bootstrap resamples of the points (a fixed seed: the same points give the same
-    figure). It grows with the depth noise and shrinks with the number of points."""
+def cue_standard_error(t: np.ndarray, h: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES,
+                       cue=end_cue) -> float:
+    """Standard error of ``cue`` (``(t, h) -> float``, default :func:`end_cue`) on these
+    points: its spread over ``resamples`` bootstrap resamples of the points (a fixed seed:
+    the same points give the same figure). It grows with the depth noise and shrinks with
+    the number of points."""
     rng = np.random.default_rng(0)
     n = len(t)
-    vals = [end_cue(t[i], h[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
+    vals = [cue(t[i], h[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
     return float(np.std(vals))
 
 
@@ -809,7 +830,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     occ = np.zeros(len(pts), bool) if occluded is None else np.asarray(occluded, bool)
     sigma = float(noise_k) * float(median(np.sum((pts - np.asarray(camera_position, float)) ** 2, axis=1)))
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
-    support = 0.0
+    support, hidden = 0.0, False
     if shape == "mug" and rests == "upright":
         c, bottom, top, R, size, confident = _mug(
             q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, veil=float(noise_k) > float(clean_k),
@@ -824,8 +845,8 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             outline=outline if shape == "cylinder" and float(noise_k) > float(clean_k) else None)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
-        p, R, size, confident, support = _lying_cylinder(q, R_ref_t, occ, ref_size, sign_sigmas,
-                                                         noise=sigma if float(noise_k) > float(clean_k) else 0.0)
+        p, R, size, confident, support, hidden = _lying_cylinder(
+            q, R_ref_t, occ, ref_size, sign_sigmas, noise=sigma if float(noise_k) > float(clean_k) else 0.0)
     elif shape == "box":
         c, bottom, top, R, size = _box(q, R_ref_t, sigma)
         confident = False
@@ -840,4 +861,4 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     T = np.eye(4)
     T[:3, :3] = T_wt[:3, :3] @ R
     T[:3, 3] = T_wt[:3, :3] @ p + T_wt[:3, 3]
-    return PoseResult(T, np.asarray(size, float), bool(confident), float(support))
+    return PoseResult(T, np.asarray(size, float), bool(confident), float(support), bool(hidden))
