@@ -231,5 +231,13 @@ def test_a_low_choice_with_a_taller_candidate_is_an_ambiguous_capture():
         seg._check_unambiguous([bottle], [can, tall], {0: 0}, cap)
     seg._check_unambiguous([bottle], [can], {0: 0}, cap)  # no other candidate: a partly hidden bottle
     seg._check_unambiguous([bottle], [cluster(-0.1, (0.066, 0.066, 0.13)), tall], {0: 0}, cap)  # 0.81 of it
+    # a lying cap half a disparity pixel high: its cluster's height (below its relief
+    # limit) is not observed, and a taller screwdriver beside it is no evidence
+    pen_cap = ObjectSpec("cap", "cap", "cap", rests="lying", size=(0.05, 0.022, 0.022))
+    low = Cluster(np.arange(3), np.array([0.05, 0.2]), np.array([0.05, 0.03, 0.014]), lab, relief=0.02)
+    tool = cluster(0.2, (0.04, 0.03, 0.03))
+    seg._check_unambiguous([pen_cap], [low, tool], {0: 0}, cap)
+    with pytest.raises(AmbiguousObjectError, match="'cap'"):  # where its height is observed it is judged
+        seg._check_unambiguous([pen_cap], [low._replace(relief=0.0), tool], {0: 0}, cap)
     with pytest.raises(ConfigError, match="min_height_share"):
         ClassicConfig(min_height_share=0.0)

@@ -480,10 +480,11 @@ class ClassicSegmenter:
         demo size by ``1 / min_height_share`` on a side (two objects in one cluster, a bottle
         and a mug of one paint that no split separated). A partly hidden object and a smaller
         object in its place look alike to the costs; their heights tell them apart only where
-        the top is seen."""
+        the top is seen; a cluster lower than its relief limit has no observed height (a
+        marker half a disparity pixel high) and is not judged by it."""
         share = self.config.min_height_share
         spec, c = specs[i], clusters[pairs[i]]
-        if spec.size is None or not c.size[2] < share * float(spec.size[2]):
+        if spec.size is None or not c.size[2] < share * float(spec.size[2]) or c.size[2] < c.relief:
             return
         h_ref = float(spec.size[2])
 
