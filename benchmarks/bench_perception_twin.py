@@ -5,9 +5,10 @@ and captures of id and ood instances. The metric applies the estimated and the t
 ``T_demo_capture`` (from gt.json, which only this evaluation reads) to the demo's grasp TCP
 pose of each object (the acting arm's TCP at its first gripper close) and compares.
 Conditions: clean, stereo-like depth noise (sigma = k z^2), 20% of each object occluded.
-A capture that synthesis rejects as ``ambiguous-orientation`` (or whose perception raises,
-e.g. ``ambiguous-object``) counts in ``fail``, not in the errors: the figures are those of
-the estimates synthesis accepts. ``--sensor d435|stereo`` records the demo's observation and the captures through that twin
+A capture that synthesis rejects at its perception checks (``implausible-size``,
+``ambiguous-orientation``, ``shape-mismatch``; or whose perception raises, e.g.
+``ambiguous-object``) counts in ``fail``, not in the errors: the figures are those of the
+estimates synthesis goes on with. ``--sensor d435|stereo`` records the demo's observation and the captures through that twin
 sensor model (docs/sensors.md); "clean" is then the sensor's own capture. ``--distractors N``
 puts N objects of other categories in every capture (the demo has none).
 
@@ -35,7 +36,10 @@ from bidemosyn.demo import load_demo  # noqa: E402
 from bidemosyn.geometry import T_inv, pose7_to_T  # noqa: E402
 from perception_metrics import CONDITIONS, grasp_error, noisy, occluded, print_condition_row, print_condition_row_header  # noqa: E402
 from bidemosyn.perception import align, perceive  # noqa: E402
+from bidemosyn.align.types import ObjectPose  # noqa: E402
+from bidemosyn.perception.collision_shape import collision_boxes  # noqa: E402
 from bidemosyn.perception.orientation import ambiguous_orientation  # noqa: E402
+from bidemosyn.perception.plausible import implausible_size  # noqa: E402
 from bidemosyn.perception.specs import specs_from_demo  # noqa: E402
 from bidemosyn.workcell import load_workcell  # noqa: E402
 
@@ -74,6 +78,22 @@ def _grasps(demo) -> dict[str, np.ndarray]:
                 out[obj.name] = st.T_world_tcp
                 break
     return out
+
+
+def perception_rejection(est: dict, demo_est: dict, specs: list, capture) -> str | None:
+    """``reason: why`` where synthesis rejects the estimates ``est`` at its perception checks
+    (the pipeline's order: ``implausible-size`` against the demo's estimates ``demo_est``,
+    ``ambiguous-orientation``, ``shape-mismatch`` of the collision shapes against the
+    points), else None: the figures count the estimates synthesis goes on with."""
+    if (why := implausible_size(est, demo_est)) is not None:
+        return f"implausible-size: {why}"
+    if (why := ambiguous_orientation(est)) is not None:
+        return f"ambiguous-orientation: {why}"
+    poses = {n: ObjectPose(e.T_world_obj, np.asarray(e.size)) for n, e in est.items()}
+    boxes = collision_boxes(specs, poses, {n: e.points for n, e in est.items()},
+                            {n: e.depth_sigma for n, e in est.items()}, capture.camera.T_world_camera[:3, 3])
+    bad = next((m for m in boxes.mismatch.values() if m), None)
+    return None if bad is None else f"shape-mismatch: {bad}"
 
 
 def _summary(rows: list[tuple]) -> dict:
@@ -134,8 +154,8 @@ def run(root: Path, noise_k: float, seed: int) -> dict:
                 except Exception as exc:  # a failure is a result
                     fails[cond].append((task, split, f"{cdir.name}: {exc}"))
                     continue
-                if (why := ambiguous_orientation(est)) is not None:  # rejected by synthesis too: not accepted
-                    fails[cond].append((task, split, f"{cdir.name}: ambiguous-orientation: {why}"))
+                if (why := perception_rejection(est, demo_est, specs, cap)) is not None:  # synthesis rejects it too
+                    fails[cond].append((task, split, f"{cdir.name}: {why}"))
                     continue
                 for s in specs:
                     T_true = gt[s.name] @ T_inv(gt_demo[s.name])
