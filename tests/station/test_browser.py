@@ -149,9 +149,15 @@ def test_the_page_collects_and_a_resume_keeps_the_cells(twin_pouring, tmp_path):
         _until(lambda: driver.execute_script("return state && state.auto"), what="auto mode on")
         body.send_keys("n")
         _until(lambda: _text(driver, "accepted") == "3", what="the auto cycle")
+        body.send_keys("a")  # auto off: no cycle starts after this one
+        _until(lambda: driver.execute_script("return state && !state.auto"), what="auto mode off")
     finally:
         driver.quit()
         server.stop()
-        st.close(finalize=False)
-    assert (out / "zarr").is_dir() and len(list((out / "captures").iterdir())) == 3
+        st.close(finalize=False)  # waits for a cycle still running
+    lines = (out / "episodes.jsonl").read_text().splitlines()
+    # every capture is in the dataset, accepted or rejected (an auto cycle may have started
+    # before auto mode went off)
+    assert (out / "zarr").is_dir() and len(list((out / "captures").iterdir())) == len([s for s in lines if s.strip()])
+    assert len(_accepted_lines(out)) >= 3
     shutil.rmtree(out / "captures")
