@@ -1,6 +1,6 @@
 """Dataset writing speed: per-episode cost of ``add``, cost of ``finalize``, FPS sampling.
 
-    PYTHONPATH=src /work/venv/bin/python benchmarks/bench_dataset.py [--episodes 400] [--json]
+    PYTHONPATH=src python benchmarks/bench_dataset.py [--episodes 400] [--json]
 
 Synthetic episodes of K=10 keyposes, P=1024 points, J=6 joints, T=200 dense steps. The
 pipeline must reach 30 accepted demos/s with 2 workers, i.e. 33 ms per demo in the parent,

@@ -1,6 +1,6 @@
 """Policy benchmark: training throughput, inference latency, projected training time.
 
-    PYTHONPATH=src /work/venv/bin/python benchmarks/bench_policy.py [--schedule fast|paper]
+    PYTHONPATH=src python benchmarks/bench_policy.py [--schedule fast|paper]
         [--steps 10] [--calls 30] [--policies dp3,equibot] [--json]
 
 For each policy at the schedule's defaults: optimiser steps on a synthetic DP3 batch with

@@ -1,6 +1,6 @@
 """Offline keypose errors of a trained run on DP3 datasets (integrated actions vs tcp_pose).
 
-    PYTHONPATH=src /work/venv/bin/python benchmarks/eval_policy_offline.py RUN_DIR DATASET [DATASET ...]
+    PYTHONPATH=src python benchmarks/eval_policy_offline.py RUN_DIR DATASET [DATASET ...]
         [--weights ema|model] [--seed 0]
 
 Make held-out synthetic sets with ``bidemosyn.policy.synthetic.write_synthetic_dp3`` (another

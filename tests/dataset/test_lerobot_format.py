@@ -59,7 +59,8 @@ def test_other_point_counts_still_write_every_row(tmp_path):
     assert np.array_equal(got, col.cloud_rows())
 
 
-LEROBOT_PYTHON = Path(os.environ.get("BIDEMOSYN_LEROBOT_PYTHON", "/work/venv-lerobot/bin/python"))
+LEROBOT_PYTHON = Path(os.environ.get("BIDEMOSYN_LEROBOT_PYTHON",
+                                     Path(__file__).resolve().parents[2] / ".venv-lerobot" / "bin" / "python"))
 
 
 _LOAD = """
