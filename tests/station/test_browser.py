@@ -1,6 +1,6 @@
 """The station's page in a real browser (headless Chromium through selenium): the feed
 updates, the overlay and sidebar show the objects, a dragged object lands in a new cell,
-Save crosses it and adds an episode, Place next and the keyboard's Save add another, a
+Save crosses it, adds an episode and shows its picture, Place next and the keyboard's Save add another, a
 restart with --resume keeps the cells, and auto mode collects the next placement alone.
 
 ``BIDEMOSYN_STATION_SCREENSHOT=PATH`` saves a screenshot of the page there (docs/figures)."""
@@ -119,6 +119,11 @@ def test_the_page_collects_and_a_resume_keeps_the_cells(twin_pouring, tmp_path):
         _until(lambda: "accepted" in _class(driver, f"cov-bottle-{target}"), what="the cell crossed")
         assert len(_accepted_lines(out)) == 1
         assert _accepted_lines(out)[0]["meta"]["cell"]["bottle"] == target
+        shown = _until(lambda: driver.execute_script(  # the saved episode's picture beside the feed
+            "const f = document.getElementById('last-figure'), i = document.getElementById('last-picture');"
+            "return !f.hidden && i.complete && i.naturalWidth === setup.width ? i.dataset.capture : null"),
+            what="the last save's picture")
+        assert shown == _accepted_lines(out)[0]["capture"]
 
         driver.find_element(By.ID, "place-next").click()
         time.sleep(0.3)

@@ -107,7 +107,7 @@ def test_coverage_marks_cells_and_suggests_the_next():
     assert full.suggest() is None
 
 
-def test_a_station_cycle_is_synthesize_on_the_same_capture(twin_pouring, tmp_path):
+def test_a_station_cycle_is_synthesize_on_the_same_capture(twin_pouring, tmp_path, monkeypatch):
     """Two cycles from the folder source: capture dirs under RUN_DIR/captures with their
     cells, journal lines like synthesize's; synthesize over those captures accepts the same."""
     from bidemosyn.station.cycle import run_cycle
@@ -115,10 +115,20 @@ def test_a_station_cycle_is_synthesize_on_the_same_capture(twin_pouring, tmp_pat
     from bidemosyn.station.sources.folder import FolderSource
     from bidemosyn.synthesize import synthesize
 
+    from bidemosyn.synthesize import pipeline
+
     demo, captures = twin_pouring
     watch = tmp_path / "watch"
     watch.mkdir()
     run = DatasetRun(demo, tmp_path / "run", StationConfig(formats=("zarr",)))
+    perceived = []
+    real = pipeline.perceive_scene
+
+    def counting(capture, *args, **kwargs):
+        perceived.append(capture.name)
+        return real(capture, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "perceive_scene", counting)
     src = FolderSource(watch, poll_s=0.01)
     assert src.grab() is None
     results = []
@@ -128,6 +138,9 @@ def test_a_station_cycle_is_synthesize_on_the_same_capture(twin_pouring, tmp_pat
         grab = src.grab()
         assert grab.capture.name == cap.name
         results.append(run_cycle(run, grab, src.kind))
+    monkeypatch.setattr(pipeline, "perceive_scene", real)
+    assert len(perceived) == 2  # one perception per cycle: the cells, the page's view and the pipeline's
+    assert all(r.view is not None and r.view.cells() == r.cells for r in results)
     run.finalize()
     lines = [json.loads(s) for s in (tmp_path / "run" / "episodes.jsonl").read_text().splitlines()]
     assert [r.capture for r in results] == [c.name for c in sorted(captures.iterdir())[:2]]
@@ -138,6 +151,8 @@ def test_a_station_cycle_is_synthesize_on_the_same_capture(twin_pouring, tmp_pat
     report = synthesize([demo], tmp_path / "run" / "captures", tmp_path / "again", formats=("zarr",), progress=False)
     again = [json.loads(s) for s in (tmp_path / "again" / "episodes.jsonl").read_text().splitlines()]
     assert {r["capture"]: r["accepted"] for r in again} == {r["capture"]: r["accepted"] for r in lines}
+    keys = ("accepted", "stage", "reason", "digest", "dense_digest", "meta", "objects")
+    assert [{k: r.get(k) for k in keys} for r in again] == [{k: r.get(k) for k in keys} for r in lines]
     assert report.to_json()["accepted"] == sum(r.accepted for r in results)
     with pytest.raises(Exception, match="--resume"):
         DatasetRun(demo, tmp_path / "run", StationConfig(formats=("zarr",)))  # a run is never overwritten
@@ -230,3 +245,61 @@ def test_the_folder_source_feeds_the_station_and_auto_collects_each_new_scene(tw
     lines = [json.loads(s) for s in (out / "episodes.jsonl").read_text().splitlines()]
     assert [r["capture"] for r in lines] == names  # one cycle per scene, under the driver's names
     assert state["counters"]["total"] == 2 and set(state["view"]["objects"]) == {"bottle", "mug"}
+
+
+def test_the_page_shows_the_last_cycle_as_dataset_view_draws_it(twin_pouring, tmp_path):
+    """After a Save, GET /api/last.png is episode_png(view_of_episode(...)) of the saved
+    episode on its saved capture, and the state carries its version."""
+    import cv2
+
+    pytest.importorskip("uvicorn")
+    from bidemosyn.capture import load_capture
+    from bidemosyn.dataset import Episode
+    from bidemosyn.dataset.view import episode_png, view_of_episode
+    from bidemosyn.station.requests import Command
+    from bidemosyn.station.server import Server
+    from bidemosyn.station.station import Station
+
+    demo, _ = twin_pouring
+    out = tmp_path / "run"
+    st = Station(demo, out, StationConfig(sensor="ideal", formats=("zarr",)))
+    server = None
+    try:
+        assert st.picture()[0] == 0 and st.state()["picture"] == {"version": 0, "capture": None}
+        server = Server(st, "127.0.0.1", 0).start()
+        with pytest.raises(urllib.error.HTTPError) as none_yet:
+            urllib.request.urlopen(f"http://127.0.0.1:{server.port}/api/last.png", timeout=10)
+        assert none_yet.value.code == 404
+        st.command(Command("save"))
+        assert st.wait_idle(60)
+        version, capture, png = st.picture()
+        assert version == 1 and st.state()["picture"] == {"version": 1, "capture": capture}
+        with urllib.request.urlopen(f"http://127.0.0.1:{server.port}/api/last.png", timeout=10) as r:
+            assert r.headers["Content-Type"] == "image/png" and r.read() == png
+        line = json.loads((out / "episodes.jsonl").read_text().splitlines()[-1])
+        assert line["capture"] == capture and line["accepted"]
+        saved = load_capture(out / "captures" / capture)
+        episode = st.run.synth.run(out / "captures" / capture)  # the pipeline is seeded: the same episode
+        assert isinstance(episode, Episode)
+        expected = episode_png(view_of_episode(episode, saved, st.run.workcell.path))
+        shown = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
+        assert shown.shape == expected.shape and np.array_equal(shown, expected)
+        assert not np.array_equal(shown, saved.rgb)  # the paths and frames are drawn on it
+    finally:
+        if server is not None:
+            server.stop()
+        st.close(finalize=False)
+
+
+def test_a_rejection_s_picture_is_its_capture_with_stage_and_reason():
+    from bidemosyn.capture import Capture
+    from bidemosyn.dataset import Rejection
+    from bidemosyn.station.picture import cycle_picture
+
+    rgb = np.full((540, 960, 3), 200, np.uint8)
+    cam = Camera(960, 540, np.array([[500.0, 0, 479.5], [0, 500, 269.5], [0, 0, 1]]), make_T(np.eye(3), [0, 0, 1.0]))
+    cap = Capture(rgb, np.ones((540, 960), np.float32), cam)
+    img = cycle_picture(Rejection("c1", "collision", "first-move", "the left gripper hits the bottle"), cap, "primary")
+    assert img.shape == rgb.shape and img.dtype == np.uint8
+    assert np.array_equal(img[200:], rgb[200:])  # the capture below the banner
+    assert (img[:40] < 200).any() and (img[:40, :, 0] > img[:40, :, 2]).any()  # darkened, the text in orange

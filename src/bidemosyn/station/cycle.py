@@ -1,26 +1,35 @@
 """One station cycle: capture -> perceive -> align -> validate -> save.
 
-The capture is written as a capture dir under ``RUN_DIR/captures`` with its cells in
-``meta.json`` (``grid``, ``cell``), then :meth:`Synthesizer.run` (synthesize's own per-capture
-pipeline) turns it into an episode or a rejection, and the dataset writer stores it and
-appends its journal line, exactly as ``bidemosyn synthesize`` does.
+The capture is written as a capture dir under ``RUN_DIR/captures`` (under a hidden name),
+read back as the pipeline reads it and perceived once: that perception gives the objects'
+cells (``grid``, ``cell`` in ``meta.json``, written before the dir is renamed into place),
+the page's view of the scene and the pipeline's perceive stage. :meth:`Synthesizer.run`
+(synthesize's own per-capture pipeline) then turns it into an episode or a rejection, and
+the dataset writer stores it and appends its journal line, exactly as ``bidemosyn
+synthesize`` does on the same dir.
 """
 
 from __future__ import annotations
 
+import shutil
 import time
 from dataclasses import replace
 from typing import Any, NamedTuple
 
+from ..capture import Capture, load_capture
+from ..errors import BiDemoSynError
 from .dataset_run import DatasetRun
-from .detect import SceneView, view_scene
+from .detect import SceneView, view_of_perception
 from .sources.base import Grab
 
 
 class CycleResult(NamedTuple):
     """What one cycle did: the ``capture`` dir name, ``accepted``, the rejection's ``stage``,
-    ``reason`` and ``detail``, the objects' ``cells`` and ``timing_ms`` per step (``grab``,
-    ``view``, ``save``, ``pipeline``, ``write``, ``total``)."""
+    ``reason`` and ``detail``, the objects' ``cells`` and ``timing_ms`` per step (``save``:
+    the capture dir written and read back, ``perceive``, ``pipeline``, ``write``, ``total``).
+    Not in :meth:`to_json`: the pipeline's ``outcome`` (the
+    :class:`~bidemosyn.dataset.Episode` or :class:`~bidemosyn.dataset.Rejection` handed to
+    the writer), the ``saved`` capture as the pipeline read it, and the page's ``view`` of it."""
 
     capture: str
     accepted: bool
@@ -29,9 +38,15 @@ class CycleResult(NamedTuple):
     detail: str
     cells: dict[str, int]
     timing_ms: dict[str, float]
+    outcome: Any = None
+    saved: Capture | None = None
+    view: SceneView | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return self._asdict()
+        doc = self._asdict()
+        for key in ("outcome", "saved", "view"):
+            doc.pop(key)
+        return doc
 
 
 def capture_meta(run: DatasetRun, meta: dict[str, Any], view: SceneView, kind: str) -> dict[str, Any]:
@@ -48,9 +63,11 @@ def capture_meta(run: DatasetRun, meta: dict[str, Any], view: SceneView, kind: s
     return doc
 
 
-def run_cycle(run: DatasetRun, grab: Grab, kind: str, view: SceneView | None = None) -> CycleResult:
-    """Save ``grab`` as a new capture dir of ``run``, run the pipeline on it and store the
-    outcome. ``view`` is the capture's perception for the cells (computed when None)."""
+def run_cycle(run: DatasetRun, grab: Grab, kind: str) -> CycleResult:
+    """Save ``grab`` as a new capture dir of ``run``, perceive it once, run the pipeline on
+    it with that perception and store the outcome."""
+    from .capture_dir import publish_capture_dir, stage_capture_dir
+
     t0 = time.perf_counter()
     timing: dict[str, float] = {}
 
@@ -59,17 +76,25 @@ def run_cycle(run: DatasetRun, grab: Grab, kind: str, view: SceneView | None = N
         timing[step] = round((now - since) * 1000, 1)
         return now
 
-    t = t0
-    if view is None:
-        seg = run.synthesis.segmenter or (run.seed.spec.segmenter if run.seed.spec is not None else "classic")
-        view = view_scene(grab.capture, run.seed, run.workcell, run.zones, seg, run.synthesis.seed)
-    t = lap("view", t)
     cap = grab.capture
-    meta = capture_meta(run, cap.meta, view, kind)
     name = run.new_name(grab.name)
-    path = run.write_capture(replace(cap, meta=meta), name, grab.files)
-    t = lap("save", t)
-    item = run.synth.run(path)
+    final = run.captures / name
+    tmp = stage_capture_dir(cap, final, grab.files)
+    try:
+        loaded = load_capture(tmp)  # the pixels and depth (mm) the pipeline reads
+        t = lap("save", t0)
+        try:
+            seen = run.synth.perceive(loaded)
+            view = view_of_perception(seen, loaded, run.seed, run.zones)
+        except BiDemoSynError as exc:  # the pipeline perceives again and records the rejection
+            seen, view = None, SceneView({}, str(exc))
+        t = lap("perceive", t)
+        meta = capture_meta(run, cap.meta, view, kind)
+        path = publish_capture_dir(tmp, final, meta)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)  # never a half-made capture dir left behind
+        raise
+    item = run.synth.run(path, seen=seen)
     t = lap("pipeline", t)
     record = run.writer.add(item)
     run.coverage.add(record)
@@ -77,4 +102,5 @@ def run_cycle(run: DatasetRun, grab: Grab, kind: str, view: SceneView | None = N
     timing["total"] = round((time.perf_counter() - t0) * 1000, 1)
     cells = {n: c for n, c in view.cells().items() if c is not None}
     return CycleResult(name, bool(record["accepted"]), record.get("stage"), record.get("reason"),
-                       str(record.get("detail") or ""), cells, timing)
+                       str(record.get("detail") or ""), cells, timing, item, replace(loaded, meta=meta, path=path),
+                       view)

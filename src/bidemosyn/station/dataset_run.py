@@ -18,7 +18,6 @@ from ..demo import ARMS, load_demo
 from ..geometry import T_to_pose7
 from ..synthesize.config import SynthesisConfig
 from ..synthesize.run import build_synthesizer, check_seeds, run_identity
-from .capture_dir import write_capture_dir
 from .config import StationConfig, grid_shape
 from .coverage import Coverage, coverage_from_records
 from .zones import Zone, object_zones
@@ -94,10 +93,6 @@ class DatasetRun:
             self._next += 1
             if name not in done and not (self.captures / name).exists():
                 return name
-
-    def write_capture(self, capture, name: str, files: dict[str, Any]) -> Path:
-        """The capture dir ``captures/<name>`` (:func:`~.capture_dir.write_capture_dir`)."""
-        return write_capture_dir(capture, self.captures / name, files)
 
     def finalize(self, extra: dict[str, Any] | None = None):
         """Build the formats, ``report.json`` and figures (synthesize's finalize)."""

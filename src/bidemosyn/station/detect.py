@@ -105,6 +105,12 @@ def view_scene(capture: Capture, seed: Any, workcell: Any, zones: Mapping[str, Z
                               seed=rng_seed)
     except BiDemoSynError as exc:
         return SceneView({}, str(exc))
+    return view_of_perception(seen, capture, seed, zones)
+
+
+def view_of_perception(seen: Any, capture: Capture, seed: Any, zones: Mapping[str, Zone]) -> SceneView:
+    """The :class:`SceneView` of a perception already made (``seen``: the
+    :class:`~bidemosyn.perception.perceive.PerceivedScene` of ``capture``)."""
     out = {}
     axial = {s.name for s in seed.object_specs if s.symmetry == "axial"}
     for name, est in seen.objects.items():

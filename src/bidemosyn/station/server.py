@@ -85,6 +85,13 @@ def build_app(station: Station):
     async def api_state(request: Request) -> Response:
         return JSONResponse({**station.state(), "setup": station.setup(), "frames": station.frames()})
 
+    async def api_last_png(request: Request) -> Response:
+        version, capture, png = station.picture()
+        if not png:
+            return JSONResponse({"error": "no cycle yet", "field": "path"}, status_code=404)
+        return Response(png, media_type="image/png", headers={
+            "Cache-Control": "no-store", "X-Picture-Version": str(version), "X-Capture": capture or ""})
+
     async def ws(socket: WebSocket) -> None:
         if not same_origin(socket.headers):
             await socket.close(code=1008)
@@ -120,7 +127,7 @@ def build_app(station: Station):
             reader.cancel()
 
     routes = [Route("/", index), Route("/static/{name}", static), Route("/api/command", api_command, methods=["POST"]),
-              Route("/api/state", api_state), WebSocketRoute("/ws", ws)]
+              Route("/api/state", api_state), Route("/api/last.png", api_last_png), WebSocketRoute("/ws", ws)]
     return Starlette(routes=routes)
 
 

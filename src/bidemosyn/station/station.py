@@ -7,7 +7,12 @@ the sidebar) and, in auto mode, queues a cycle when the scene has stood still fo
 thread runs the queued cycles one after the other: a Save pressed while a cycle runs waits
 in the queue. Both hand their perception to one *perception* thread (perception renders the
 robot mask with an OpenGL context, current in one thread only), which also loaded the seeds.
-The web server only reads the latest JPEG and state, so the feed goes on while a cycle runs.
+A cycle perceives its capture once, and that perception is also the page's view of the
+scene: the watch thread starts no perception of its own while a cycle is queued or runs. The
+*picture* thread draws each cycle's outcome (the episode as ``bidemosyn dataset view``
+draws it, or the capture with the rejection's stage and reason) as a PNG for the page.
+The web server only reads the latest JPEG, picture and state, so the feed goes on while a
+cycle runs.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from .config import StationConfig
 from .cycle import CycleResult, run_cycle
 from .dataset_run import DatasetRun
 from .detect import SceneView, view_scene
+from .picture import cycle_picture, png_bytes
 from .requests import Command, RequestError
 from .sources.base import Grab, Source, can_place
 from .zones import project, table_point, zone_overlay
@@ -69,17 +75,22 @@ class Station:
         # perception renders the robot mask with an OpenGL context current in one thread only:
         # the seeds, every view and every cycle perceive on this one thread
         self._perception = ThreadPoolExecutor(max_workers=1, thread_name_prefix="station-perception")
+        self._pictures = ThreadPoolExecutor(max_workers=1, thread_name_prefix="station-picture")
+        self._picture: tuple[int, str | None, bytes] = (0, None, b"")
+        self._picture_job: Future | None = None
         try:
             self.run = self._perception.submit(DatasetRun, demo_dir, out_dir, config, resume, synthesis,
                                                {"source": config.source}).result()
         except BaseException:
             self._perception.shutdown()
+            self._pictures.shutdown()
             raise
         try:
             self.source = source or make_source(config, self.run, self.out_dir)
         except BaseException:
             self.run.close()
             self._perception.shutdown()
+            self._pictures.shutdown()
             raise
         self.objects = list(self.run.zones)
         cam = self.run.workcell.camera
@@ -117,6 +128,12 @@ class Station:
         with self._lock:
             return self._jpeg
 
+    def picture(self) -> tuple[int, str | None, bytes]:
+        """(picture version, capture name, PNG bytes) of the last cycle's picture; version 0
+        and no bytes before the first cycle."""
+        with self._lock:
+            return self._picture
+
     def setup(self) -> dict[str, Any]:
         """What the page needs once: image size, objects, zones' cells in pixels, source."""
         camera = self._camera
@@ -146,6 +163,7 @@ class Station:
                              "running": self._running, "per_minute": round(rate, 1)},
                 "last": last, "last_age_s": round(time.monotonic() - self._last_at, 2) if last else None,
                 "suggestion": suggestion, "error": self._error,
+                "picture": {"version": self._picture[0], "capture": self._picture[1]},
             }
 
     def _suggestion_json(self) -> dict[str, Any] | None:
@@ -246,9 +264,12 @@ class Station:
             self._pending = None
             with self._lock:
                 self._camera = grab.capture.camera
-                self._view = (version, job.result(), grab)
+                if version >= self._view[0]:  # a cycle may have shown a newer scene meanwhile
+                    self._view = (version, job.result(), grab)
                 self.state_version += 1
-        if self._view[0] != frame.version and (self._pending is None or self._pending[0] != frame.version):
+        cycling = self._running or not self._queue.empty()  # the cycle's perception becomes the view
+        if (not cycling and self._view[0] != frame.version
+                and (self._pending is None or self._pending[0] != frame.version)):
             grab = self.source.grab()
             if grab is not None and self._pending is None:
                 job = self._perception.submit(view_scene, grab.capture, self.run.seed, self.run.workcell,
@@ -297,35 +318,37 @@ class Station:
         with self._lock:
             if self._first_cycle is None:
                 self._first_cycle = t0
-        view = self._view_of(grab.version)
-        version = grab.version if view is not None else -1
-        res = self._perception.submit(run_cycle, self.run, grab, self.source.kind,
-                                      view if version == grab.version else None).result()
+        res = self._perception.submit(run_cycle, self.run, grab, self.source.kind).result()
         with self._lock:
             self._cycled.add(grab.version)
             self._last, self._last_at = res, time.monotonic()
             self._session_accepted += int(res.accepted)
             self._cycle_times.append(time.monotonic() - t0)
+            if res.view is not None and grab.version >= self._view[0]:  # the page's view of this scene
+                self._camera = grab.capture.camera
+                self._view = (grab.version, res.view, grab)
+            self.state_version += 1
+            self._picture_job = self._pictures.submit(self._draw_picture, res)
+
+    def _draw_picture(self, res: CycleResult) -> None:
+        """The picture of ``res`` (:func:`~.picture.cycle_picture`) as the page's PNG."""
+        try:
+            png = png_bytes(cycle_picture(res.outcome, res.saved, self.run.workcell.path))
+        except Exception as exc:  # the station goes on; the page says what failed
+            err_console.print(f"station picture: {exc}")
+            with self._lock:
+                self._error = f"picture: {exc}"
+                self.state_version += 1
+            return
+        with self._lock:
+            self._picture = (self._picture[0] + 1, res.capture, png)
             self.state_version += 1
 
-    def _view_of(self, version: int, timeout: float = 10.0) -> SceneView | None:
-        """The watch thread's perception of feed ``version``, waited for while it is being
-        computed (the cycle then perceives the scene once, not twice); None if it does not come."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not self._stop.is_set():
-            with self._lock:
-                v, view, _ = self._view
-                if v == version:
-                    return view
-                if v > version:
-                    return None
-            time.sleep(0.01)
-        return None
-
     def idle(self) -> bool:
-        """True when no cycle runs and none waits."""
+        """True when no cycle runs, none waits and the last one's picture is drawn."""
         with self._lock:
-            return not self._running and self._queue.empty()
+            job = self._picture_job
+            return not self._running and self._queue.empty() and (job is None or job.done())
 
     def wait_idle(self, timeout: float = 60.0) -> bool:
         end = time.monotonic() + timeout
@@ -354,4 +377,5 @@ class Station:
             self.run.close()
             return None
         finally:
+            self._pictures.shutdown(wait=True)
             self._perception.shutdown(wait=True)

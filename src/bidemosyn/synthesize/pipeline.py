@@ -28,7 +28,7 @@ from ..dataset import Episode, Rejection, fps_sample
 from ..demo import ARMS, ArmState, Keypose
 from ..errors import AmbiguousObjectError, BiDemoSynError, ConfigError, InputError
 from ..geometry import T_to_pose7, make_T, rot_x, rot_z
-from ..perception.perceive import perceive_scene
+from ..perception.perceive import PerceivedScene, perceive_scene
 from ..perception.collision_shape import collision_boxes
 from ..perception.orientation import ambiguous_orientation
 from ..perception.plausible import implausible_size
@@ -120,8 +120,10 @@ class Synthesizer:
         self.checker = checker or make_checker(workcell, config)
         self.align_params = AlignParams(lam=config.lam)
 
-    def run(self, capture_dir: str | Path):
-        """An :class:`~bidemosyn.dataset.Episode` or a :class:`~bidemosyn.dataset.Rejection`."""
+    def run(self, capture_dir: str | Path, seen: PerceivedScene | None = None):
+        """An :class:`~bidemosyn.dataset.Episode` or a :class:`~bidemosyn.dataset.Rejection`.
+        ``seen``: :meth:`perceive`'s result on this very capture (the station perceives it
+        once, for its page and the pipeline); None: perceived here."""
         clock = _Clock(Path(capture_dir).name)
         try:
             capture = load_capture(capture_dir)
@@ -130,23 +132,29 @@ class Synthesizer:
         except OSError as exc:  # a file that vanished or cannot be read while the run goes on
             return clock.reject("load", "unreadable-capture", f"{exc.filename or capture_dir}: {exc.strerror or exc}")
         clock.lap("load")
-        return self._run_loaded(capture, clock)
+        return self._run_loaded(capture, clock, seen)
 
     def run_capture(self, capture):
         """Like :meth:`run` for a capture already in memory (``twin eval``'s baseline)."""
         return self._run_loaded(capture, _Clock(capture.name))
 
-    def _run_loaded(self, capture, clock: "_Clock"):
+    def perceive(self, capture) -> PerceivedScene:
+        """The pipeline's perception of ``capture`` (the first seed's objects and reference,
+        the run's segmenter and seed); raises what :func:`perceive_scene` raises."""
+        seed = self.seeds[0]
+        seg = self.config.segmenter or (seed.spec.segmenter if seed.spec is not None else "classic")
+        return perceive_scene(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell,
+                              seed=self.config.seed)
+
+    def _run_loaded(self, capture, clock: "_Clock", seen: PerceivedScene | None = None):
         meta = dict(capture.meta)
         try:
             check_robot_joints(capture, self.workcell)
         except InputError as exc:
             return clock.reject("load", "bad-robot-state", str(exc), meta=meta)
         seed = self.seeds[0]
-        seg = self.config.segmenter or (seed.spec.segmenter if seed.spec is not None else "classic")
         try:
-            seen = perceive_scene(capture, seed.object_specs, seg, reference=seed.estimates, workcell=self.workcell,
-                                  seed=self.config.seed)
+            seen = seen if seen is not None else self.perceive(capture)
         except AmbiguousObjectError as exc:
             return clock.reject("perceive", "ambiguous-object", str(exc), meta=meta)
         except BiDemoSynError as exc:

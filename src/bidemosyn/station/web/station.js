@@ -4,7 +4,7 @@ const canvas = document.getElementById("feed");
 const ctx = canvas.getContext("2d");
 const $ = (id) => document.getElementById(id);
 let setup = null, state = null, image = null, socket = null;
-let frames = 0, frameTimes = [], drag = null, flash = null, lastCapture = null;
+let frames = 0, frameTimes = [], drag = null, flash = null, lastCapture = null, pictureVersion = 0;
 
 function connect() {
   socket = new WebSocket(`ws://${location.host}/ws`);
@@ -63,6 +63,15 @@ function onState(msg) {
       if (lastCapture !== null || (msg.last_age_s !== null && msg.last_age_s < 2)) flash = {cells: l.cells, ok: l.accepted, t: performance.now()};
       lastCapture = l.capture;
     }
+  }
+  const pic = msg.picture;
+  if (pic && pic.version && pic.version !== pictureVersion) {  // the last cycle's picture, as dataset view draws it
+    pictureVersion = pic.version;
+    const img = $("last-picture");
+    img.onload = () => { $("last-figure").hidden = false; };
+    img.src = `/api/last.png?v=${pic.version}`;
+    img.dataset.version = String(pic.version); img.dataset.capture = pic.capture || "";
+    $("last-caption").textContent = `${pic.capture}: the last cycle's ${msg.last && msg.last.capture === pic.capture && !msg.last.accepted ? "rejection" : "episode"}`;
   }
   const tbody = document.querySelector("#objects tbody");
   tbody.innerHTML = "";
