@@ -141,7 +141,7 @@ def test_the_page_collects_and_a_resume_keeps_the_cells(twin_pouring, tmp_path):
 
     st, server = _start(demo, out, resume=True)
     try:
-        assert {c for c in st.run.coverage.accepted["bottle"]} == cells
+        assert set(st.run.coverage.collected_cells("bottle")) == cells
         driver.get(f"http://127.0.0.1:{server.port}/")
         for c in cells:
             _until(lambda: "accepted" in _class(driver, f"cov-bottle-{c}"),

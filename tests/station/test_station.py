@@ -89,19 +89,52 @@ def test_a_pixel_goes_back_to_its_table_point():
     assert np.allclose(table_point(cam, uv, 0.02), p, atol=1e-9)
 
 
+def test_coverage_goes_through_every_cell_at_every_yaw():
+    """With a yaw set the pairs (cell, yaw) are collected; an object with the demo's yaw only
+    (an axial one) shares its pair across the other's yaws."""
+    from bidemosyn.station.coverage import yaw_index
+
+    z = _zones(1, 2)
+    yaws = {"a": (-15.0, 0.0, 15.0), "b": (0.0,)}
+    cov = coverage_from_records(z, [], yaws)
+    assert [yaw_index(yaws["a"], d) for d in (-16.0, 2.0, 9.0, 40.0, None)] == [0, 1, 2, None, None]
+    assert cov.suggest() == ({"a": 0, "b": 0}, {"a": -15.0, "b": 0.0})
+    seen = []
+    while (sug := cov.suggest()) is not None and len(seen) < 10:
+        seen.append((sug.cells["a"], sug.yaws_deg["a"]))
+        cov.add({"accepted": True, "meta": {"cell": sug.cells, "yaw_deg": sug.yaws_deg}})
+    assert sorted(seen) == [(c, y) for c in (0, 1) for y in yaws["a"]]  # every pair once
+    assert seen[:2] == [(0, -15.0), (1, -15.0)]  # cells no object has collected first
+    assert cov.to_json()["accepted"] == {"a": [0, 1], "b": [0, 1]}
+    assert cov.to_json()["pairs"]["a"] == [[0, -15.0], [0, 0.0], [0, 15.0], [1, -15.0], [1, 0.0], [1, 15.0]]
+    part = coverage_from_records(z, [{"accepted": True, "meta": {"cell": 0, "yaw_deg": {"a": 15.0}}},
+                                     {"accepted": True, "meta": {"cell": 1}}], yaws)  # no yaw: not a pair of a
+    assert part.accepted == {"a": {(0, 2)}, "b": {(0, 0), (1, 0)}} and part.to_json()["accepted"]["a"] == []
+    assert part.is_new(part.pairs({"a": 0, "b": 0}, {"a": 1.0})) and not part.is_new(part.pairs({"a": 0, "b": 0}, {"a": 14.0}))
+    assert not part.is_new(part.pairs({"a": 0, "b": 0}, {"a": 60.0}))  # off the yaws
+    with pytest.raises(ConfigError, match="--yaws"):
+        StationConfig(yaws="-30,zero")
+    from bidemosyn.station.config import yaw_set
+
+    assert yaw_set("-30,0,30") == (-30.0, 0.0, 30.0)
+
+
 def test_coverage_marks_cells_and_suggests_the_next():
     z = _zones()
     cov = coverage_from_records(z, [
         {"capture": "c1", "accepted": True, "meta": {"cell": {"a": 0, "b": 0}}},
         {"capture": "c2", "accepted": False, "stage": "ik", "reason": "unreachable", "meta": {"cell": {"a": 1, "b": 1}}},
     ])
-    assert cov.accepted == {"a": {0}, "b": {0}}
-    assert cov.rejected["a"] == {1: "ik: unreachable"}
+    assert cov.accepted == {"a": {(0, 0)}, "b": {(0, 0)}}  # (cell, yaw index): the demo's yaw only
+    assert cov.rejected["a"] == {(1, 0): "ik: unreachable"}
     assert cov.counts == {"accepted": 1, "rejected": 1}
-    assert cov.suggest().cells == {"a": 2, "b": 2}  # untried before rejected
-    assert not cov.is_new({"a": 0, "b": 0}) and cov.is_new({"a": 0, "b": 3}) and not cov.is_new({"a": None, "b": 3})
+    assert cov.suggest() == ({"a": 2, "b": 2}, {"a": 0.0, "b": 0.0})  # untried before rejected
+    pairs = lambda cells: cov.pairs(cells, {"a": 33.0, "b": -50.0})  # noqa: E731  any yaw is the demo's
+    assert not cov.is_new(pairs({"a": 0, "b": 0})) and cov.is_new(pairs({"a": 0, "b": 3}))
+    assert not cov.is_new(pairs({"a": None, "b": 3}))
     cov.add({"capture": "c3", "accepted": True, "meta": {"cell": 1}})  # one index for every object
-    assert 1 in cov.accepted["a"] and 1 not in cov.rejected["a"]
+    assert (1, 0) in cov.accepted["a"] and (1, 0) not in cov.rejected["a"]
+    assert cov.to_json()["accepted"] == {"a": [0, 1], "b": [0, 1]}
     full = Coverage(object_zones(WS, {"a": "left"}, {}, 1, 1))
     full.add({"accepted": True, "meta": {"cell": 0}})
     assert full.suggest() is None
@@ -303,3 +336,30 @@ def test_a_rejection_s_picture_is_its_capture_with_stage_and_reason():
     assert img.shape == rgb.shape and img.dtype == np.uint8
     assert np.array_equal(img[200:], rgb[200:])  # the capture below the banner
     assert (img[:40] < 200).any() and (img[:40, :, 0] > img[:40, :, 2]).any()  # darkened, the text in orange
+
+
+def test_place_next_goes_through_the_yaws_and_the_journal_records_them(twin_pouring, tmp_path):
+    """--yaws 0,30 on pouring: the mug (not axial) is suggested at each yaw of its cell in
+    turn, each capture's meta records the yaw it was perceived at, the bottle (axial) keeps
+    the demo's yaw."""
+    from bidemosyn.station.requests import Command
+    from bidemosyn.station.station import Station
+
+    demo, _ = twin_pouring
+    out = tmp_path / "run"
+    st = Station(demo, out, StationConfig(sensor="ideal", grid="1x1", yaws="0,30", formats=("zarr",)))
+    try:
+        assert st.run.yaws_deg == {"bottle": (0.0,), "mug": (0.0, 30.0)}
+        for want in (0.0, 30.0):
+            reply = st.command(Command("place_next"))
+            assert reply["cells"] == {"bottle": 0, "mug": 0} and reply["yaws_deg"] == {"bottle": 0.0, "mug": want}
+            st.command(Command("save"))
+            assert st.wait_idle(60)
+        lines = [json.loads(s) for s in (out / "episodes.jsonl").read_text().splitlines()]
+        assert [r["meta"]["yaw_deg"] for r in lines] == [{"bottle": 0.0, "mug": 0.0}, {"bottle": 0.0, "mug": 30.0}]
+        cov = st.state()["coverage"]
+        assert cov["yaws_deg"] == {"bottle": [0.0], "mug": [0.0, 30.0]}
+        done = {(c, y) for c, y in cov["pairs"]["mug"]} | {(int(c), None) for c in cov["rejected"]["mug"]}
+        assert (0, 0.0) in done and ((0, 30.0) in done or (0, None) in done)  # both pairs tried
+    finally:
+        st.close(finalize=False)

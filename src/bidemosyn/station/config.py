@@ -28,6 +28,9 @@ class StationConfig:
         robot_state: the RealSense source's ``robot_state.json`` that the robot's driver keeps
             current; each capture records its joints (rad).
         grid: cells of each object's zone, ``ROWSxCOLS`` (rows along world y).
+        yaws: yaw offsets (degrees from the demo's yaw) collected in every cell, comma-separated
+            (default: the twin task's orientations, else the demo's yaw only); an axially
+            symmetric object keeps the demo's yaw.
         feed_fps: frames per second pushed to the page.
         still_s: seconds the scene must stand still before auto mode runs a cycle.
         still_diff: mean absolute change (0-255 grey levels) between two feed frames below
@@ -55,6 +58,9 @@ class StationConfig:
     grid: str | None = field(default=None, metadata={
         "help": "Cells of each object's zone, ROWSxCOLS (rows along world y); default: the twin task's grid, "
                 "else 4x3."})
+    yaws: str | None = field(default=None, metadata={
+        "help": "Yaw offsets (degrees from the demo's yaw) to collect in every cell, comma-separated, e.g. "
+                "-30,0,30; default: the twin task's orientations, else the demo's yaw only."})
     feed_fps: float = field(default=10.0, metadata={"help": "Feed frames per second pushed to the page, 1-30."})
     still_s: float = field(default=1.0, metadata={
         "help": "Seconds the scene must stand still before auto mode runs a cycle, 0-60."})
@@ -86,6 +92,8 @@ class StationConfig:
         _number(self.jpeg_quality, "jpeg_quality", 1, 100, integer=True)
         if self.grid is not None:
             grid_shape(self.grid)
+        if self.yaws is not None:
+            yaw_set(self.yaws)
         from ..dataset.writer import WriterConfig
 
         WriterConfig(formats=self.formats)  # an unknown or empty format is an error naming the field
@@ -101,6 +109,25 @@ def grid_shape(text: str) -> tuple[int, int]:
     if not (1 <= rows <= 64 and 1 <= cols <= 64):
         raise ConfigError(f"--grid rows and columns must be 1 to 64, got {text!r}", "grid")
     return rows, cols
+
+
+MAX_YAWS = 36
+"""Most yaw offsets ``--yaws`` may list."""
+
+
+def yaw_set(text: str) -> tuple[float, ...]:
+    """``"-30,0,30"`` -> ``(-30.0, 0.0, 30.0)`` (degrees, each in [-180, 180], distinct, at most
+    :data:`MAX_YAWS`); anything else is a :class:`ConfigError` naming ``--yaws``."""
+    try:
+        yaws = tuple(float(p) for p in str(text).split(","))
+    except ValueError:
+        raise ConfigError(f"--yaws must be degrees separated by commas (for example -30,0,30), got {text!r}",
+                          "yaws") from None
+    if not all(math.isfinite(y) and -180.0 <= y <= 180.0 for y in yaws):
+        raise ConfigError(f"--yaws: every yaw must be degrees from -180 to 180, got {text!r}", "yaws")
+    if len(set(yaws)) != len(yaws) or len(yaws) > MAX_YAWS:
+        raise ConfigError(f"--yaws: at most {MAX_YAWS} distinct yaws, got {text!r}", "yaws")
+    return yaws
 
 
 def _number(value: object, name: str, low: float, high: float, integer: bool = False) -> None:

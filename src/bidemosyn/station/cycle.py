@@ -50,8 +50,9 @@ class CycleResult(NamedTuple):
 
 
 def capture_meta(run: DatasetRun, meta: dict[str, Any], view: SceneView, kind: str) -> dict[str, Any]:
-    """The capture's ``meta.json``: the source's meta, the grid and each object's cell (an
-    object outside its zone has none), and the source kind."""
+    """The capture's ``meta.json``: the source's meta, the grid, each object's cell (an
+    object outside its zone has none) and ``yaw_deg``, the yaw of its set (degrees from the
+    demo's) it stands at (an object off its yaws has none), and the source kind."""
     cells = {n: c for n, c in view.cells().items() if c is not None}
     doc = dict(meta)
     doc["grid"] = run.grid
@@ -59,6 +60,12 @@ def capture_meta(run: DatasetRun, meta: dict[str, Any], view: SceneView, kind: s
         doc["cell"] = next(iter(cells.values())) if len(run.zones) == 1 else cells
     else:
         doc.pop("cell", None)
+    pairs = run.coverage.pairs(view.cells(), view.yaw_devs())
+    yaws = {n: run.yaws_deg[n][p[1]] for n, p in pairs.items() if p is not None}
+    if yaws:
+        doc["yaw_deg"] = yaws
+    else:
+        doc.pop("yaw_deg", None)
     doc["station"] = {"source": kind}
     return doc
 

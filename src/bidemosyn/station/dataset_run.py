@@ -18,8 +18,8 @@ from ..demo import ARMS, load_demo
 from ..geometry import T_to_pose7
 from ..synthesize.config import SynthesisConfig
 from ..synthesize.run import build_synthesizer, check_seeds, run_identity
-from .config import StationConfig, grid_shape
-from .coverage import Coverage, coverage_from_records
+from .config import StationConfig, grid_shape, yaw_set
+from .coverage import DEMO_YAW, Coverage, coverage_from_records
 from .zones import Zone, object_zones
 
 CAPTURES = "captures"
@@ -54,8 +54,9 @@ class DatasetRun:
         self.captures = self.out_dir / CAPTURES
         self.captures.mkdir(exist_ok=True)
         self.zones = self._zones(robot)
+        self.yaws_deg = self._yaws()
         records = read_journal(self.out_dir / "episodes.jsonl").records
-        self.coverage: Coverage = coverage_from_records(self.zones, records)
+        self.coverage: Coverage = coverage_from_records(self.zones, records, self.yaws_deg)
         self._next = 1 + max([_index(r["capture"]) for r in records] +
                              [_index(p.name) for p in self.captures.iterdir()] + [0])
 
@@ -76,6 +77,22 @@ class DatasetRun:
         arms = {o.name: o.arm.value for o in self.demo.objects}
         base_x = {a.value: float(robot.arms[a].T_world_base[0, 3]) for a in ARMS}
         return object_zones(self.workcell.workspace, arms, base_x, rows, cols, sides)
+
+    def _yaws(self) -> dict[str, tuple[float, ...]]:
+        """Per object its yaw offsets (degrees from the demo's yaw): ``--yaws``, else the twin
+        task's orientations, else the demo's yaw only; the demo's yaw only for an axially
+        symmetric object (its yaw is free)."""
+        yaws = yaw_set(self.config.yaws) if self.config.yaws else None
+        if yaws is None:
+            from ..errors import UnknownNameError
+            from ..twin.tasks import get_task
+
+            try:
+                yaws = tuple(float(y) for y in get_task(self.task).orientations_deg)
+            except UnknownNameError:
+                yaws = DEMO_YAW
+        axial = {s.name for s in self.seed.object_specs if s.symmetry == "axial"}
+        return {n: DEMO_YAW if n in axial else yaws for n in self.zones}
 
     @property
     def grid(self) -> list[int]:

@@ -62,6 +62,10 @@ class SceneView(NamedTuple):
     def cells(self) -> dict[str, int | None]:
         return {n: d.cell for n, d in self.objects.items()}
 
+    def yaw_devs(self) -> dict[str, float]:
+        """Per object its yaw about world z minus the demo's, degrees."""
+        return {n: d.yaw_dev_deg for n, d in self.objects.items()}
+
     def to_json(self) -> dict[str, Any]:
         return {"objects": {n: d.to_json() for n, d in self.objects.items()}, "error": self.error}
 

@@ -170,12 +170,12 @@ class Station:
         sug = self.run.coverage.suggest()
         if sug is None or self._camera is None:
             return None
-        out = {"cells": sug.cells, "yaw_deg": sug.yaw_deg, "objects": {}}
+        out = {"cells": sug.cells, "yaws_deg": sug.yaws_deg, "objects": {}}
         z = self.run.workcell.table_height
         for name, cell in sug.cells.items():
             xy = self.run.zones[name].centre(cell)
             T = self.run.seed.poses[name].T_world_obj
-            yaw = float(np.arctan2(T[1, 0], T[0, 0])) + np.deg2rad(sug.yaw_deg)
+            yaw = float(np.arctan2(T[1, 0], T[0, 0])) + np.deg2rad(sug.yaws_deg[name])
             length = 0.05
             pts = np.array([[xy[0], xy[1], z], [xy[0] + length * np.cos(yaw), xy[1] + length * np.sin(yaw), z]])
             uv = project(self._camera, pts)
@@ -204,10 +204,10 @@ class Station:
             sug = self.run.coverage.suggest()
             if sug is None:
                 raise RequestError("every cell is collected; nothing to suggest", "type")
-            places = {n: (*self.run.zones[n].centre(c), sug.yaw_deg) for n, c in sug.cells.items()}
+            places = {n: (*self.run.zones[n].centre(c), sug.yaws_deg[n]) for n, c in sug.cells.items()}
             self.source.place_all(places)
             self._touch()
-            return {"type": "ok", "command": "place_next", "cells": sug.cells}
+            return {"type": "ok", "command": "place_next", "cells": sug.cells, "yaws_deg": sug.yaws_deg}
         camera = self._camera
         if camera is None:
             raise RequestError("no feed image yet to place the object on", "u")
@@ -283,7 +283,8 @@ class Station:
             version, view, grab = self._view
             still = self._still_since is not None and time.monotonic() - self._still_since >= self.config.still_s
             ready = (grab is not None and still and version == self._jpeg[0] and version not in self._cycled
-                     and not self._running and self._queue.empty() and self.run.coverage.is_new(view.cells()))
+                     and not self._running and self._queue.empty() and self.run.coverage.is_new(
+                         self.run.coverage.pairs(view.cells(), view.yaw_devs())))
             if ready:
                 self._cycled.add(version)
         if ready:

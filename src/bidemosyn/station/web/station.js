@@ -89,7 +89,7 @@ function onState(msg) {
   }
   $("perception").textContent = (msg.view.error ? `perception: ${msg.view.error}` : "") + (msg.error ? ` station ${msg.error}` : "");
   const s = msg.suggestion;
-  $("suggestion").textContent = s ? Object.entries(s.cells).map(([n, c]) => `${n}: cell ${c}`).join(", ") + `, yaw ${s.yaw_deg} deg from the demo's` : "every cell collected";
+  $("suggestion").textContent = s ? Object.entries(s.cells).map(([n, c]) => `${n}: cell ${c}, yaw ${s.yaws_deg[n]} deg`).join("; ") + " (yaw from the demo's)" : "every cell and yaw collected";
   updateCoverage();
   draw();
 }
@@ -116,12 +116,15 @@ function updateCoverage() {
   for (const [name, z] of Object.entries(setup.zones)) {
     const here = state.view.objects[name] ? state.view.objects[name].cell : null;
     const next = state.suggestion ? state.suggestion.cells[name] : null;
+    const yaws = cov.yaws_deg[name] || [0], pairs = cov.pairs[name] || [];
     for (let i = 0; i < z.rows * z.cols; i++) {
       const td = $(`cov-${name}-${i}`); if (!td) continue;
       const acc = cov.accepted[name].includes(i), rej = cov.rejected[name][String(i)];
-      td.className = acc ? "accepted" : (rej ? "rejected" : "");
-      td.textContent = acc ? "✕" : (rej ? "!" : String(i));
-      td.title = acc ? `cell ${i}: collected` : (rej ? `cell ${i}: rejected, ${rej}` : `cell ${i}`);
+      const done = pairs.filter((p) => p[0] === i).map((p) => p[1]);  // yaws collected in this cell
+      td.className = acc ? "accepted" : (rej ? "rejected" : (done.length ? "partial" : ""));
+      td.textContent = acc ? "✕" : (rej ? "!" : (done.length ? `${done.length}/${yaws.length}` : String(i)));
+      td.title = acc ? `cell ${i}: collected` : (rej ? `cell ${i}: rejected, ${rej}` : `cell ${i}`) +
+        (yaws.length > 1 && !acc ? ` (yaws collected: ${done.length ? done.join(", ") : "none"} of ${yaws.join(", ")} deg)` : "");
       if (rej && !acc) notes.push(`${name} cell ${i}: ${rej}`);
       if (i === here) td.classList.add("here");
       if (i === next) td.classList.add("next");
