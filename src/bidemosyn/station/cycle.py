@@ -18,6 +18,7 @@ from typing import Any, NamedTuple
 
 from ..capture import Capture, load_capture
 from ..errors import BiDemoSynError
+from ..readers import read_json
 from .dataset_run import DatasetRun
 from .detect import SceneView, view_of_perception
 from .sources.base import Grab
@@ -26,7 +27,8 @@ from .sources.base import Grab
 class CycleResult(NamedTuple):
     """What one cycle did: the ``capture`` dir name, ``accepted``, the rejection's ``stage``,
     ``reason`` and ``detail``, the objects' ``cells`` and ``timing_ms`` per step (``save``:
-    the capture dir written and read back, ``perceive``, ``pipeline``, ``write``, ``total``).
+    the capture dir written and read back, ``perceive``, ``pipeline``, ``write``, ``total``;
+    the station adds ``grab``, the source's capture, and ``wait``, for the perception thread).
     Not in :meth:`to_json`: the pipeline's ``outcome`` (the
     :class:`~bidemosyn.dataset.Episode` or :class:`~bidemosyn.dataset.Rejection` handed to
     the writer), the ``saved`` capture as the pipeline read it, and the page's ``view`` of it."""
@@ -72,7 +74,7 @@ def capture_meta(run: DatasetRun, meta: dict[str, Any], view: SceneView, kind: s
 
 def run_cycle(run: DatasetRun, grab: Grab, kind: str) -> CycleResult:
     """Save ``grab`` as a new capture dir of ``run``, perceive it once, run the pipeline on
-    it with that perception and store the outcome."""
+    it (the capture as read back, that perception) and store the outcome."""
     from .capture_dir import publish_capture_dir, stage_capture_dir
 
     t0 = time.perf_counter()
@@ -101,7 +103,8 @@ def run_cycle(run: DatasetRun, grab: Grab, kind: str) -> CycleResult:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)  # never a half-made capture dir left behind
         raise
-    item = run.synth.run(path, seen=seen)
+    saved = replace(loaded, meta=read_json(path / "meta.json"), path=path)  # as load_capture(path) reads it
+    item = run.synth.run_capture(saved, seen=seen)
     t = lap("pipeline", t)
     record = run.writer.add(item)
     run.coverage.add(record)
@@ -109,5 +112,4 @@ def run_cycle(run: DatasetRun, grab: Grab, kind: str) -> CycleResult:
     timing["total"] = round((time.perf_counter() - t0) * 1000, 1)
     cells = {n: c for n, c in view.cells().items() if c is not None}
     return CycleResult(name, bool(record["accepted"]), record.get("stage"), record.get("reason"),
-                       str(record.get("detail") or ""), cells, timing, item, replace(loaded, meta=meta, path=path),
-                       view)
+                       str(record.get("detail") or ""), cells, timing, item, saved, view)

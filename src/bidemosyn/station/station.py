@@ -316,10 +316,19 @@ class Station:
         grab = self.source.grab()
         if grab is None:
             return
+        t_grab = time.monotonic()
         with self._lock:
             if self._first_cycle is None:
                 self._first_cycle = t0
-        res = self._perception.submit(run_cycle, self.run, grab, self.source.kind).result()
+
+        def cycle() -> CycleResult:
+            started = time.monotonic()
+            res = run_cycle(self.run, grab, self.source.kind)
+            res.timing_ms["grab"] = round((t_grab - t0) * 1000, 1)
+            res.timing_ms["wait"] = round((started - t_grab) * 1000, 1)  # for the perception thread
+            return res
+
+        res = self._perception.submit(cycle).result()
         with self._lock:
             self._cycled.add(grab.version)
             self._last, self._last_at = res, time.monotonic()

@@ -134,9 +134,10 @@ class Synthesizer:
         clock.lap("load")
         return self._run_loaded(capture, clock, seen)
 
-    def run_capture(self, capture):
-        """Like :meth:`run` for a capture already in memory (``twin eval``'s baseline)."""
-        return self._run_loaded(capture, _Clock(capture.name))
+    def run_capture(self, capture, seen: PerceivedScene | None = None):
+        """Like :meth:`run` for a capture already in memory (``twin eval``'s baseline, the
+        station's capture as read back from its dir); ``seen`` as for :meth:`run`."""
+        return self._run_loaded(capture, _Clock(capture.name), seen)
 
     def perceive(self, capture) -> PerceivedScene:
         """The pipeline's perception of ``capture`` (the first seed's objects and reference,
