@@ -105,6 +105,7 @@ def main() -> None:
     feed.join(timeout=5)
     cycles = np.array(st.cycle_times())
     stages = {k: float(np.median([r["timing_ms"][k] for r in results])) for k in results[0]["timing_ms"]}
+    stages_p95 = {k: float(np.percentile([r["timing_ms"][k] for r in results], 95)) for k in results[0]["timing_ms"]}
     server.stop()
     t1 = time.perf_counter()
     report = st.close(finalize=True)
@@ -116,7 +117,7 @@ def main() -> None:
         "projected_100_s": round(100 * wall / max(len(results), 1), 1),
         "cycle_s": {"median": round(float(np.median(cycles)), 3), "p95": round(float(np.percentile(cycles, 95)), 3),
                     "max": round(float(cycles.max()), 3)},
-        "cycle_steps_ms_median": stages,
+        "cycle_steps_ms_median": stages, "cycle_steps_ms_p95": stages_p95,
         "feed_fps": {"all": round(feed.rate(), 1), "while_cycle_runs": round(feed.rate(busy=True), 1)},
         "finalize_s": round(time.perf_counter() - t1, 2), "dataset_accepted": report.to_json()["accepted"],
     }
