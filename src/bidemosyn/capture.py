@@ -12,6 +12,8 @@ Layout (docs/formats.md):
 
 from __future__ import annotations
 
+import json
+
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -157,8 +159,7 @@ def save_capture(capture: Capture, directory: str | Path, *, depth_format: str =
     _save_png(d / "rgb.png", np.ascontiguousarray(capture.rgb, dtype=np.uint8), png_level)
     depth = np.asarray(capture.depth, dtype=np.float32)
     if depth_format == "png":
-        mm = np.where(np.isfinite(depth), np.round(depth * DEPTH_PNG_SCALE), 0)
-        _save_png(d / "depth.png", np.clip(mm, 0, 65535).astype(np.uint16), png_level)
+        _save_png(d / "depth.png", depth_png_mm(depth), png_level)
     elif depth_format == "npy":
         np.save(d / "depth.npy", depth)
     else:
@@ -170,6 +171,30 @@ def save_capture(capture: Capture, directory: str | Path, *, depth_format: str =
         joints = {k: np.asarray(v).tolist() for k, v in capture.robot_joints.items()}
         write_json_atomic(d / "robot_state.json", {"joints": joints})
     return d
+
+
+def depth_png_mm(depth: np.ndarray) -> np.ndarray:
+    """(H, W) uint16 of ``depth.png``: depth (metres) rounded to whole millimetres, clipped to
+    65535, 0 where there is none (NaN, inf)."""
+    depth = np.asarray(depth, dtype=np.float32)
+    mm = np.where(np.isfinite(depth), np.round(depth * DEPTH_PNG_SCALE), 0)
+    return np.clip(mm, 0, 65535).astype(np.uint16)
+
+
+def as_saved(capture: Capture, path: Path | None = None) -> Capture:
+    """``capture`` as :func:`load_capture` reads it back from the dir :func:`save_capture`
+    writes with ``depth.png``, without the round trip: depth (metres, float32) in whole
+    millimetres and NaN where there is none, the camera, ``meta`` and joints (rad) through
+    their JSON text; ``path``: the dir it stands for."""
+    camera = Camera.from_json(json.loads(json.dumps(capture.camera.to_json())), path)
+    meta = json.loads(json.dumps(capture.meta)) if capture.meta else {}
+    joints = None
+    if capture.robot_joints is not None:
+        joints = {k: np.asarray(json.loads(json.dumps(np.asarray(v).tolist())), dtype=float)
+                  for k, v in capture.robot_joints.items()}
+    rgb = np.array(capture.rgb, dtype=np.uint8, order="C")
+    return Capture(rgb=rgb, depth=_mm_to_m(depth_png_mm(capture.depth)), camera=camera, meta=meta,
+                   robot_joints=joints, path=path)
 
 
 def _imread(path: Path, flags: int) -> np.ndarray:

@@ -363,3 +363,25 @@ def test_place_next_goes_through_the_yaws_and_the_journal_records_them(twin_pour
         assert (0, 0.0) in done and ((0, 30.0) in done or (0, None) in done)  # both pairs tried
     finally:
         st.close(finalize=False)
+
+
+def test_a_capture_as_saved_is_the_capture_read_back(tmp_path):
+    """as_saved gives load_capture(save_capture(...))'s arrays exactly: millimetre depth, NaN
+    where none, the camera and joints through JSON."""
+    from bidemosyn.capture import Capture, as_saved, load_capture, save_capture
+
+    rng = np.random.default_rng(0)
+    depth = rng.uniform(0.3, 1.7, (48, 64)).astype(np.float32)
+    depth[0, :5] = np.nan
+    depth[1, 0] = 80.0  # beyond 65.535 m: clipped
+    cam = Camera(64, 48, np.array([[50.1234567, 0, 31.7], [0, 50.7654321, 23.3], [0, 0, 1]]),
+                 make_T(np.eye(3), [0.1, -0.2, 1.0 / 3.0]))
+    cap = Capture(rng.integers(0, 255, (48, 64, 3), dtype=np.uint8), depth, cam, {"a": (1, 2.5)},
+                  {"left": np.array([0.1, 1 / 3, -2.0])})
+    back = load_capture(save_capture(cap, tmp_path / "c", png_level=1))
+    mine = as_saved(cap, tmp_path / "c")
+    assert np.array_equal(mine.rgb, back.rgb) and mine.rgb.dtype == back.rgb.dtype
+    assert mine.depth.dtype == back.depth.dtype and np.array_equal(mine.depth, back.depth, equal_nan=True)
+    assert np.array_equal(mine.camera.K, back.camera.K) and np.array_equal(mine.camera.T_world_camera, back.camera.T_world_camera)
+    assert mine.meta == back.meta and mine.path == back.path
+    assert np.array_equal(mine.robot_joints["left"], back.robot_joints["left"])
