@@ -237,7 +237,7 @@ def test_the_http_api_refuses_bad_input_with_400_naming_the_field():
 
 
 @pytest.mark.parametrize("args, field", [(["--port", "70000"], "--port"), (["--source", "camera"], "--source"),
-                                         (["--host", "example.org"], "--host")])
+                                         (["--host", "example.org"], "--host"), (["--yaws", "ten"], "--yaws")])
 def test_the_command_refuses_bad_options_before_any_work(tmp_path, args, field):
     from typer.testing import CliRunner
 
@@ -385,3 +385,21 @@ def test_a_capture_as_saved_is_the_capture_read_back(tmp_path):
     assert np.array_equal(mine.camera.K, back.camera.K) and np.array_equal(mine.camera.T_world_camera, back.camera.T_world_camera)
     assert mine.meta == back.meta and mine.path == back.path
     assert np.array_equal(mine.robot_joints["left"], back.robot_joints["left"])
+
+
+def test_the_yaws_come_from_the_twin_task_or_yaws_and_axial_objects_keep_the_demo_s():
+    from types import SimpleNamespace
+
+    from bidemosyn.station.dataset_run import DatasetRun
+
+    specs = [SimpleNamespace(name="cup", symmetry="axial"), SimpleNamespace(name="marker", symmetry="none")]
+
+    def yaws(task, config=StationConfig()):
+        fake = SimpleNamespace(task=task, config=config, seed=SimpleNamespace(object_specs=specs),
+                               zones={"cup": None, "marker": None})
+        return DatasetRun._yaws(fake)
+
+    assert yaws("inserting") == {"cup": (0.0,), "marker": (-30.0, -15.0, 0.0, 15.0, 30.0)}
+    assert yaws("pouring") == {"cup": (0.0,), "marker": (0.0,)}
+    assert yaws("not-a-twin-task") == {"cup": (0.0,), "marker": (0.0,)}
+    assert yaws("not-a-twin-task", StationConfig(yaws="-20,20")) == {"cup": (0.0,), "marker": (-20.0, 20.0)}
