@@ -62,6 +62,10 @@ class SceneView(NamedTuple):
     def cells(self) -> dict[str, int | None]:
         return {n: d.cell for n, d in self.objects.items()}
 
+    def yaw_devs(self) -> dict[str, float]:
+        """Per object its yaw about world z minus the demo's, degrees."""
+        return {n: d.yaw_dev_deg for n, d in self.objects.items()}
+
     def to_json(self) -> dict[str, Any]:
         return {"objects": {n: d.to_json() for n, d in self.objects.items()}, "error": self.error}
 
@@ -105,6 +109,12 @@ def view_scene(capture: Capture, seed: Any, workcell: Any, zones: Mapping[str, Z
                               seed=rng_seed)
     except BiDemoSynError as exc:
         return SceneView({}, str(exc))
+    return view_of_perception(seen, capture, seed, zones)
+
+
+def view_of_perception(seen: Any, capture: Capture, seed: Any, zones: Mapping[str, Zone]) -> SceneView:
+    """The :class:`SceneView` of a perception already made (``seen``: the
+    :class:`~bidemosyn.perception.perceive.PerceivedScene` of ``capture``)."""
     out = {}
     axial = {s.name for s in seed.object_specs if s.symmetry == "axial"}
     for name, est in seen.objects.items():
