@@ -41,7 +41,7 @@ def test_png_draws_each_arms_path_where_its_tcps_project(twin_dataset, tmp_path)
     img = np.asarray(Image.open(out).convert("RGB"))
     assert img.shape == v.capture.rgb.shape and v.dense
     assert np.array_equal(img, episode_png(v))  # the CLI writes the library's picture
-    x0, y0, x1, y1 = legend_box(img.shape)
+    x0, y0, x1, y1 = legend_box(img.shape, 1, f"episode {v.index}: {v.capture.name}")
     marks = [project(v.capture.camera, v.T_world_tcp[:, i, :3, 3]).uv for i in range(2)]
     objects = project(v.capture.camera, np.stack([T[:3, 3] for T in v.T_world_obj.values()])).uv
     checked = hits = 0

@@ -282,20 +282,25 @@ def _text(img: np.ndarray, text: str, org: tuple[int, int], scale: float, s: int
 LEGEND_ORIGIN_PX = (8, 8)
 
 
-def legend_box(img_shape: tuple[int, ...], s: int = 1) -> tuple[int, int, int, int]:
-    """(x0, y0, x1, y1) pixels of the legend's box in the top-left corner."""
+def legend_box(img_shape: tuple[int, ...], s: int = 1, title: str = "") -> tuple[int, int, int, int]:
+    """(x0, y0, x1, y1) pixels of the legend's box in the top-left corner: 250 px wide (at
+    ``s`` 1), or as wide as its ``title`` line is, within the image."""
+    import cv2
+
     x0, y0 = (v * s for v in LEGEND_ORIGIN_PX)
-    return x0, y0, x0 + 250 * s, y0 + 100 * s
+    (w, _), _ = cv2.getTextSize(title, cv2.FONT_HERSHEY_SIMPLEX, 0.45 * s, 3 * s) if title else ((0, 0), 0)
+    return x0, y0, min(int(img_shape[1]), x0 + max(250 * s, int(w) + 12 * s)), y0 + 100 * s
 
 
 def _legend(img: np.ndarray, view: EpisodeView, s: int) -> None:
     import cv2
 
-    x0, y0, x1, y1 = legend_box(img.shape, s)
+    title = f"episode {view.index}: {view.capture.name}"
+    x0, y0, x1, y1 = legend_box(img.shape, s, title)
     box = img[y0:y1, x0:x1].astype(np.float32)
     img[y0:y1, x0:x1] = (0.35 * box).astype(np.uint8)
     path = "dense TCP path" if view.dense else "TCP path (keyposes)"
-    _text(img, f"episode {view.index}: {view.capture.name}", (x0 + 6 * s, y0 + 16 * s), 0.45 * s, s)
+    _text(img, title, (x0 + 6 * s, y0 + 16 * s), 0.45 * s, s)
     for row, arm in enumerate(ARM_COLOURS):
         y = y0 + (34 + 18 * row) * s
         cv2.line(img, (x0 + 8 * s, y - 4 * s), (x0 + 34 * s, y - 4 * s), ARM_COLOURS[arm], 2 * s, cv2.LINE_8)

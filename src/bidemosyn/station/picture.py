@@ -20,14 +20,15 @@ BANNER_RGB = (255, 140, 0)
 """Colour of a rejection's banner text (RGB)."""
 
 
-def cycle_picture(outcome, capture: Capture, workcell: str | Path) -> np.ndarray:
+def cycle_picture(outcome, capture: Capture, workcell: str | Path, index: int = 0) -> np.ndarray:
     """(H, W, 3) uint8 RGB at the capture's size: ``episode_png`` of an accepted
-    :class:`~bidemosyn.dataset.Episode`, else :func:`rejection_png` of the
+    :class:`~bidemosyn.dataset.Episode` (``index``: its place among the dataset's
+    episodes, as ``dataset view --episode`` counts), else :func:`rejection_png` of the
     :class:`~bidemosyn.dataset.Rejection`; ``workcell``: the workcell's name or file."""
     from ..dataset.view import episode_png, view_of_episode
 
     if isinstance(outcome, Episode):
-        return episode_png(view_of_episode(outcome, capture, workcell))
+        return episode_png(view_of_episode(outcome, capture, workcell, index))
     return rejection_png(capture, outcome.stage, outcome.reason, outcome.detail)
 
 

@@ -338,12 +338,14 @@ class Station:
                 self._camera = grab.capture.camera
                 self._view = (grab.version, res.view, grab)
             self.state_version += 1
-            self._picture_job = self._pictures.submit(self._draw_picture, res)
+            index = max(self.run.coverage.counts["accepted"] - 1, 0)  # this episode's, when accepted
+            self._picture_job = self._pictures.submit(self._draw_picture, res, index)
 
-    def _draw_picture(self, res: CycleResult) -> None:
-        """The picture of ``res`` (:func:`~.picture.cycle_picture`) as the page's PNG."""
+    def _draw_picture(self, res: CycleResult, index: int = 0) -> None:
+        """The picture of ``res`` (:func:`~.picture.cycle_picture`; ``index``: its episode's
+        place in the dataset) as the page's PNG."""
         try:
-            png = png_bytes(cycle_picture(res.outcome, res.saved, self.run.workcell.path))
+            png = png_bytes(cycle_picture(res.outcome, res.saved, self.run.workcell.path, index))
         except Exception as exc:  # the station goes on; the page says what failed
             err_console.print(f"station picture: {exc}")
             with self._lock:
