@@ -13,6 +13,7 @@ import numpy as np
 
 from ..capture import Capture
 from ..errors import BiDemoSynError
+from ..geometry import wrap_deg
 from .zones import Zone, project
 
 OUTLINE_POINTS = 64
@@ -75,12 +76,6 @@ def yaw(T_world_obj: np.ndarray) -> float:
     return math.atan2(float(T_world_obj[1, 0]), float(T_world_obj[0, 0]))
 
 
-def wrap_deg(a: float) -> float:
-    """Degrees wrapped into (-180, 180]."""
-    a = (a + 180.0) % 360.0 - 180.0
-    return 180.0 if a == -180.0 else a
-
-
 def mask_outline(mask: np.ndarray) -> np.ndarray:
     """(N, 2) pixels of the largest outer contour of a boolean mask, at most
     :data:`OUTLINE_POINTS` vertices; empty for an empty mask."""
@@ -98,15 +93,13 @@ def mask_outline(mask: np.ndarray) -> np.ndarray:
     return c.reshape(-1, 2).astype(float)
 
 
-def view_scene(capture: Capture, seed: Any, workcell: Any, zones: Mapping[str, Zone], segmenter: str,
-               rng_seed: int = 0) -> SceneView:
-    """Perceive ``capture`` with the seed demo's object specs and reference (as the pipeline
-    does) and measure every object against the demo."""
-    from ..perception.perceive import perceive_scene
-
+def view_scene(capture: Capture, synth: Any, zones: Mapping[str, Zone]) -> SceneView:
+    """Perceive ``capture`` as the pipeline does (``synth``: the
+    :class:`~bidemosyn.synthesize.Synthesizer`, its :meth:`perceive`) and measure every
+    object against its first seed demo."""
+    seed = synth.seeds[0]
     try:
-        seen = perceive_scene(capture, seed.object_specs, segmenter, reference=seed.estimates, workcell=workcell,
-                              seed=rng_seed)
+        seen = synth.perceive(capture)
     except BiDemoSynError as exc:
         return SceneView({}, str(exc))
     return view_of_perception(seen, capture, seed, zones)

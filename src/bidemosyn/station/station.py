@@ -95,7 +95,6 @@ class Station:
         self.objects = list(self.run.zones)
         cam = self.run.workcell.camera
         self.size = (cam.width, cam.height)
-        self.segmenter = synthesis.segmenter or (self.run.seed.spec.segmenter if self.run.seed.spec else "classic")
         self._lock = threading.Lock()
         self._queue: queue.Queue[str] = queue.Queue()
         self._stop = threading.Event()
@@ -272,8 +271,7 @@ class Station:
                 and (self._pending is None or self._pending[0] != frame.version)):
             grab = self.source.grab()
             if grab is not None and self._pending is None:
-                job = self._perception.submit(view_scene, grab.capture, self.run.seed, self.run.workcell,
-                                              self.run.zones, self.segmenter, self.run.synthesis.seed)
+                job = self._perception.submit(view_scene, grab.capture, self.run.synth, self.run.zones)
                 self._pending = (grab.version, grab, job)
         if self.auto:
             self._maybe_auto()
