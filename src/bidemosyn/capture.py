@@ -13,14 +13,14 @@ Layout (docs/formats.md):
 from __future__ import annotations
 
 import json
-
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from PIL import Image
 
+from .geometry import T_inv
 from .readers import as_array, as_transform, read_bytes, read_json, require, write_json_atomic
 from .errors import InputError
 
@@ -92,6 +92,26 @@ class Capture:
     @property
     def name(self) -> str:
         return self.path.name if self.path is not None else "<memory>"
+
+
+class Projection(NamedTuple):
+    """Pixels of world points: ``uv`` (N, 2) float pixel coordinates, ``z`` (N,) depth (m)
+    along the optical axis, ``visible`` (N,) True in front of the camera."""
+
+    uv: np.ndarray
+    z: np.ndarray
+    visible: np.ndarray
+
+
+def project(camera: Camera, p_world: np.ndarray) -> Projection:
+    """Project (N, 3) world points through ``camera`` (``K``, ``T_world_camera``, OpenCV axes)."""
+    p_world = np.asarray(p_world, float).reshape(-1, 3)
+    T_camera_world = T_inv(np.asarray(camera.T_world_camera, float))
+    p_cam = p_world @ T_camera_world[:3, :3].T + T_camera_world[:3, 3]
+    z = p_cam[:, 2]
+    uvw = p_cam @ np.asarray(camera.K, float).T
+    uv = uvw[:, :2] / np.where(np.abs(z) > 1e-9, z, 1e-9)[:, None]
+    return Projection(uv, z, z > 1e-6)
 
 
 def load_capture(directory: str | Path) -> Capture:

@@ -170,6 +170,12 @@ def R_to_axis_angle(R: ArrayLike) -> Array:
     return xyz / s * angle
 
 
+def wrap_deg(a: float) -> float:
+    """An angle in degrees wrapped into (-180, 180]."""
+    a = (a + 180.0) % 360.0 - 180.0
+    return 180.0 if a == -180.0 else a
+
+
 def rotation_angle(R: ArrayLike) -> float:
     """Geodesic angle (rad, in [0, pi]) of a rotation matrix."""
     c = (np.trace(np.asarray(R, float)) - 1.0) / 2.0

@@ -24,10 +24,10 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from ..capture import Camera, Capture, load_capture
+from ..capture import Capture, load_capture, project
 from ..demo import ARMS
 from ..errors import InputError
-from ..geometry import T_inv, pose7_to_T
+from ..geometry import pose7_to_T
 
 if TYPE_CHECKING:
     from .episode import Episode
@@ -181,26 +181,6 @@ def robot_model(workcell: str | None, info_path: Path | None):
         return RobotModel.from_workcell(workcell)
     except BiDemoSynError as exc:
         raise InputError(f"the workcell {workcell!r} does not load ({exc})", info_path, "workcell") from None
-
-
-class Projection(NamedTuple):
-    """Pixels of world points: ``uv`` (N, 2) float pixel coordinates, ``z`` (N,) depth (m)
-    along the optical axis, ``visible`` (N,) True in front of the camera."""
-
-    uv: np.ndarray
-    z: np.ndarray
-    visible: np.ndarray
-
-
-def project(camera: Camera, p_world: np.ndarray) -> Projection:
-    """Project (N, 3) world points through ``camera`` (``K``, ``T_world_camera``, OpenCV axes)."""
-    p_world = np.asarray(p_world, float).reshape(-1, 3)
-    T_camera_world = T_inv(np.asarray(camera.T_world_camera, float))
-    p_cam = p_world @ T_camera_world[:3, :3].T + T_camera_world[:3, 3]
-    z = p_cam[:, 2]
-    uvw = p_cam @ np.asarray(camera.K, float).T
-    uv = uvw[:, :2] / np.where(np.abs(z) > 1e-9, z, 1e-9)[:, None]
-    return Projection(uv, z, z > 1e-6)
 
 
 PIXEL_LIMIT = 1 << 15

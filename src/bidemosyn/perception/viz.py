@@ -8,18 +8,14 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from ..capture import Capture
-from ..geometry import T_inv
+from ..capture import Capture, project
 from .spec import ObjectEstimate
 
 PALETTE = np.array([[255, 80, 80], [80, 200, 255], [255, 210, 60], [160, 100, 255], [80, 255, 140], [255, 120, 220]])
 
 
 def _project(capture: Capture, p_world: np.ndarray) -> np.ndarray:
-    T_cw = T_inv(capture.camera.T_world_camera)
-    p = p_world @ T_cw[:3, :3].T + T_cw[:3, 3]
-    uv = p @ np.asarray(capture.camera.K).T
-    return uv[:, :2] / np.maximum(uv[:, 2:3], 1e-6)
+    return project(capture.camera, p_world).uv
 
 
 def overlay(capture: Capture, estimates: Mapping[str, ObjectEstimate], axis_length: float = 0.06) -> np.ndarray:

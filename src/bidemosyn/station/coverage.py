@@ -16,6 +16,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
+from ..geometry import wrap_deg
 from .zones import Zone
 
 DEMO_YAW = (0.0,)
@@ -28,12 +29,6 @@ class Suggestion(NamedTuple):
 
     cells: dict[str, int]
     yaws_deg: dict[str, float]
-
-
-def wrap_deg(a: float) -> float:
-    """Degrees wrapped into (-180, 180]."""
-    a = (a + 180.0) % 360.0 - 180.0
-    return 180.0 if a == -180.0 else a
 
 
 def yaw_index(yaws_deg: tuple[float, ...], yaw_dev_deg: float | None) -> int | None:

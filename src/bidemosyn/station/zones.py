@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..capture import Camera
+from ..capture import Camera, project as project_points
 from ..workcell import Rect
 
 
@@ -89,14 +89,10 @@ def _arm_side(arm: str, base_x: Mapping[str, float], cx: float) -> str:
 
 
 def project(camera: Camera, p_world: np.ndarray) -> np.ndarray:
-    """Pixels (N, 2) (u right, v down) of world points (N, 3); NaN behind the camera."""
-    p = np.atleast_2d(np.asarray(p_world, float))
-    T = np.linalg.inv(camera.T_world_camera)
-    p_cam = p @ T[:3, :3].T + T[:3, 3]
-    uvw = p_cam @ np.asarray(camera.K, float).T
-    out = uvw[:, :2] / uvw[:, 2:3]
-    out[p_cam[:, 2] <= 1e-6] = np.nan
-    return out
+    """Pixels (N, 2) (u right, v down) of world points (N, 3) (:func:`bidemosyn.capture.project`);
+    NaN behind the camera."""
+    proj = project_points(camera, p_world)
+    return np.where(proj.visible[:, None], proj.uv, np.nan)
 
 
 def table_point(camera: Camera, uv: Sequence[float], z_table: float) -> np.ndarray | None:
