@@ -427,3 +427,33 @@ def test_square_mug_under_d435_noise_keeps_its_box(tmp_path, xy, yaw):
     assert np.linalg.norm(est.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.004
     assert np.all(np.abs(est.size - np.array(gt["size"])) < 0.005), est.size
     assert est.T_world_obj[:3, 0] @ T_true[:3, 0] > np.cos(np.radians(5)) and est.axis_confident
+
+
+def test_capped_square_bottle_with_its_cap_cut_keeps_its_footprint(tmp_path):
+    """An occluder that cuts a capped square bottle's cap from the side leaves the cap's top
+    next to it: the hidden-top rule then gives the bottle the demo's taller height, but the
+    top band, the faces and the foot are measured from the highest points seen (the top band
+    measured from the demo's height held no point, and the footprint collapsed to the cap's
+    18 mm)."""
+    from bidemosyn.capture import load_capture
+    from bidemosyn.perception import ObjectSpec
+    from bidemosyn.perception.cloud import scene_cloud
+    from bidemosyn.twin.scene import ObjectPlacement
+
+    spec = ObjectSpec("bottle", "bottle", "capped_bottle", "left", "axial", "upright")
+    est, gt = _perceive_twin(tmp_path, "unscrew", {"bottle": "cbottle_square"},
+                             {"bottle": ObjectPlacement(0.15, -0.01, 0.0)}, [spec])
+    e, T_true = est["bottle"], gt["bottle"]
+    cap = load_capture(tmp_path / "cap")
+    plane = scene_cloud(cap).plane
+    cam = cap.camera.T_world_camera[:3, 3]
+    h = plane.height(e.points)
+    top = float(np.percentile(h, 99.5))
+    side = np.array([-(T_true[1, 3] - cam[1]), T_true[0, 3] - cam[0]])  # across the view, seen from above
+    rel = (e.points[:, :2] - T_true[:2, 3]) @ (side / np.linalg.norm(side))
+    occ = (h > top - 0.01) & (rel > 0.002)  # the cap's side away from the cut
+    res = estimate_pose(e.points[~((h > top - 0.01) & (rel < -0.002))], spec, plane, cam, e.T_world_obj,
+                        occluded=occ[~((h > top - 0.01) & (rel < -0.002))], ref_size=np.array([0.062, 0.062, top + 0.01]))
+    assert res.size[2] == pytest.approx(top + 0.01, abs=0.002)  # the hidden-top rule took the demo's height
+    assert np.all(np.abs(res.size[:2] - 0.048) < 0.004), res.size
+    assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.004

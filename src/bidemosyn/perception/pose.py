@@ -306,11 +306,12 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ, sigma)
+    seen_top = top  # the highest points seen: the top band, the faces and the foot are measured from it
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
         near_top = h > top - 0.01
         if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
             top = bottom + float(ref_size[2])
-    top_band = h >= top - top_band_depth(face_sigma)
+    top_band = h >= seen_top - top_band_depth(face_sigma)
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     body = np.ones(len(h), bool)
     rim_c, rim = None, 0.0
@@ -320,7 +321,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
         c, _, w = concentric_circles(xy[top_band], np.zeros(int(top_band.sum()), int))
         rim_c, rim = c, float(percentile(np.linalg.norm(xy[top_band][w > 0] - c, axis=1), RIM_OUTER_PCT))
         body = np.linalg.norm(xy - c, axis=1) <= rim + HANDLE_GAP
-    face = horizontal_faces(h, top - bottom, face_sigma) & ~top_band
+    face = horizontal_faces(h, seen_top - bottom, face_sigma) & ~top_band
     radii = np.array([np.nan])
     for _ in range(2):
         d = cam_t[:2] - c
@@ -357,7 +358,7 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             tb = edge_xy[edge_band == int(np.argmax(reach))]
         outlines = [lambda: (_footprint_rect if rim_c is not None else min_area_rect)(tb)] if len(tb) >= MIN_POINTS else []
         if not hollow:  # a cup's handle joins its wall below the rim: its points are no footprint
-            upper = above_foot(h, bottom, top)
+            upper = above_foot(h, bottom, seen_top)
             outlines.append(lambda: _footprint_rect(xy[upper] if upper.sum() >= MIN_POINTS else xy))
         for outline in outlines:
             rc, rsize, theta = outline()
