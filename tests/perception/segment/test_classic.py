@@ -241,3 +241,38 @@ def test_a_low_choice_with_a_taller_candidate_is_an_ambiguous_capture():
         seg._check_unambiguous([pen_cap], [low._replace(relief=0.0), tool], {0: 0}, cap)
     with pytest.raises(ConfigError, match="min_height_share"):
         ClassicConfig(min_height_share=0.0)
+
+
+def test_pieces_that_together_match_an_object_are_an_ambiguous_capture():
+    """A cup whose rim an occluder cuts into arcs leaves pieces no object takes, each too
+    small for it; a smaller cup elsewhere is then chosen. The pieces together match the
+    demo's cup better: the capture is ambiguous. Pieces of nothing like it (too far apart
+    to be one object, or together no better) keep the choice."""
+    from bidemosyn.errors import AmbiguousObjectError
+    from types import SimpleNamespace
+
+    from bidemosyn.perception.segment.classic import _describe
+
+    seg = ClassicSegmenter()
+    cap = SimpleNamespace(path=None)
+    mug = ObjectSpec("mug", "mug", "mug", size=(0.119, 0.09, 0.102), seen_size=(0.104, 0.089, 0.101))
+    rng = np.random.default_rng(0)
+
+    def ring(centre, radius, height, a0, a1, n=300):
+        a = rng.uniform(a0, a1, n)
+        return np.column_stack([centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a),
+                                rng.uniform(0.0, height, n)])
+
+    arcs = [ring((0.06, -0.25), 0.045, 0.1, a0, a0 + np.radians(80)) for a0 in np.radians([0, 120, 240])]
+    small = ring((0.27, -0.1), 0.03, 0.075, 0.0, 2 * np.pi)
+    pts = np.concatenate(arcs + [small])
+    lab = np.zeros((len(pts), 3), np.float32)
+    height = pts[:, 2]
+    bounds = np.cumsum([0] + [len(p) for p in arcs + [small]])
+    clusters = [_describe(np.arange(bounds[k], bounds[k + 1]), pts, height, lab) for k in range(4)]
+    grid = (pts, height, lab)
+    with pytest.raises(AmbiguousObjectError, match="3 pieces"):
+        seg._check_unambiguous([mug], clusters, {0: 3}, cap, grid)
+    seg._check_unambiguous([mug], clusters, {0: 3}, cap)  # without the grid: not looked for
+    far = [clusters[3]] + [c._replace(xy=c.xy + 0.3 * k) for k, c in enumerate(clusters[:3])]
+    seg._check_unambiguous([mug], far, {0: 0}, cap, grid)  # no two pieces together

@@ -447,20 +447,24 @@ class ClassicSegmenter:
             names = ", ".join(f"'{s.name}' ({s.category})" for s in missing)
             raise InputError(f"classic segmenter: no point cluster matches object {names}; clusters found: {desc}",
                              capture.path)
-        self._check_unambiguous(specs, clusters, pairs, capture)
+        self._check_unambiguous(specs, clusters, pairs, capture, (pts, height, lab))
         return self._masks(capture, scene, clusters, pairs, specs)
 
-    def _check_unambiguous(self, specs, clusters, pairs, capture) -> None:
+    def _check_unambiguous(self, specs, clusters, pairs, capture, grid=None) -> None:
         """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when an object's best
         unchosen cluster, apart from its chosen one (their footprints' centres farther apart
         than half the longer of the two), costs less than ``config.ambiguity_margin`` more,
-        or when its chosen cluster is too low for it and another is nearer its demo height
-        (:meth:`_short_choice`)."""
+        when its chosen cluster is too low for it and another is nearer its demo height
+        (:meth:`_short_choice`), or when unchosen pieces together match it alike
+        (:meth:`_pieces_choice`; ``grid``: the grid's flat ``(points, heights, Lab colours)``
+        they are described from, None: not looked for)."""
         _, cost = self._cost_matrices(specs, clusters, np.inf)
         taken = set(pairs.values())
         for i, j in pairs.items():
             c = clusters[j]
             self._short_choice(specs, clusters, pairs, i, cost, capture)
+            if grid is not None:
+                self._pieces_choice(specs, clusters, pairs, i, cost, capture, *grid)
             for k, other in enumerate(clusters):
                 if k in taken or not cost[i, k] < cost[i, j] + self.config.ambiguity_margin:
                     continue
@@ -470,6 +474,39 @@ class ClassicSegmenter:
                     f"object '{specs[i].name}': two candidates match it alike (costs {cost[i, j]:.3f} and "
                     f"{cost[i, k]:.3f}, within {self.config.ambiguity_margin:g}): "
                     f"{_fmt_cm(c)} and {_fmt_cm(other)}", capture.path)
+
+    def _pieces_choice(self, specs, clusters, pairs, i: int, cost: np.ndarray, capture, pts: np.ndarray,
+                       height: np.ndarray, lab: np.ndarray) -> None:
+        """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when clusters no object
+        takes, lying together apart from object ``i``'s chosen cluster, match it as one
+        cluster within ``config.ambiguity_margin`` of that choice: an occluder that cuts
+        an object's view (a hollow cup's rim into arcs) leaves pieces, each too small for
+        it, and a smaller object elsewhere then passes for it. The pieces lie within half
+        the object's longest demo side, widened by ``1 / min_height_share`` (the share of
+        it a view may hide), of the piece they gather around, and their union spans at
+        most that widened side."""
+        spec = specs[i]
+        if spec.size is None:
+            return
+        reach = max(float(spec.size[0]), float(spec.size[1])) / self.config.min_height_share
+        chosen = clusters[pairs[i]]
+        taken = set(pairs.values())
+        free = [k for k in range(len(clusters)) if k not in taken]
+        for k in free:
+            group = [m for m in free if np.linalg.norm(clusters[m].xy - clusters[k].xy) <= reach / 2]
+            if len(group) < 2:
+                continue
+            union = _describe(np.concatenate([clusters[m].index for m in group]), pts, height, lab,
+                              max(clusters[m].relief for m in group))
+            if union.size[0] > reach or not _apart(chosen, union):
+                continue
+            _, c_union = self._cost_matrices([spec], [union], np.inf)
+            if c_union[0, 0] < cost[i, pairs[i]] + self.config.ambiguity_margin:
+                raise AmbiguousObjectError(
+                    f"object '{spec.name}': {len(group)} pieces no other object takes together match it "
+                    f"({_fmt_cm(union)}, cost {c_union[0, 0]:.3f}) alike its chosen cluster ({_fmt_cm(chosen)}, "
+                    f"cost {cost[i, pairs[i]]:.3f}, within {self.config.ambiguity_margin:g}): an object cut by an "
+                    "occluder or another object", capture.path)
 
     def _short_choice(self, specs, clusters, pairs, i: int, cost: np.ndarray, capture) -> None:
         """Raise :class:`~bidemosyn.errors.AmbiguousObjectError` when object ``i``'s chosen
