@@ -158,3 +158,24 @@ def test_only_the_named_objects_keep_level():
     world.limit_tilt(Arm.LEFT, None)
     before_plan(validator, [], np.stack([up, up]))  # it sets no tilt bound of its own
     assert validator.valid(side)
+
+
+def test_no_detour_replaces_a_segment_that_pours():
+    """A carried upright object tilted more than ``CARRY_TILT_MARGIN`` at either end of a
+    segment is being poured (:func:`pours`): only the straight segment keeps its stream where
+    the demo poured it. Upright at both ends (within the margin) a detour may carry it; a
+    lying object (not named) never pours."""
+    from bidemosyn.demo import Arm
+    from bidemosyn.geometry import rot_y
+    from bidemosyn.validate.detour import CARRY_TILT_MARGIN, pours
+
+    wc, world, validator, at = _lifted_cube_world()
+    up, slight = at(0.0, 0.15), at(0.0, 0.15, rot_y(CARRY_TILT_MARGIN / 2))
+    tilted = at(0.0, 0.15, rot_y(2 * CARRY_TILT_MARGIN))
+    space = validator.space
+    assert not pours(world, space, up, slight)
+    assert pours(world, space, up, tilted) and pours(world, space, tilted, up)
+    assert pours(world, space, tilted, tilted, names={"a"})
+    assert not pours(world, space, tilted, tilted, names={"mug"})  # "a" is not an upright object
+    world.detach(Arm.LEFT)
+    assert not pours(world, space, tilted, tilted)  # nothing carried

@@ -10,6 +10,12 @@ shapes unless its ends are closer: a plan hugs the shapes it avoids, and a shape
 an estimate (an octagonal mug's corners stick out of its cylinder by 2 mm), so a plan that
 grazes the shape can hit the real object.
 
+A carried upright object (a container) that either end of the segment tilts more than
+``CARRY_TILT_MARGIN`` from upright is being poured: its contents stream from its mouth,
+and only the demo's own motion, the straight segment, keeps the stream where the demo
+poured it (:func:`pours`). No detour replaces such a segment: a plan that swings a tilted
+bottle round a wrist flip empties it beside the mug.
+
 A carried object may touch the table (a placing, a lift-off), but on a detour whose ends
 both hold it more than ``plan_clearance`` above the table it goes no lower than the lower
 end (a plan that lowered a hovering mug onto the table beside the pour pulled it out of the
@@ -115,6 +121,19 @@ def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray, names: Col
         held = world.attached[a]
         if names is None or (held is not None and held[0] in names):
             world.limit_tilt(a, t + CARRY_TILT_MARGIN)
+
+
+def pours(world, space, x0: np.ndarray, x1: np.ndarray, names: Collection[str] | None = None) -> bool:
+    """True when an object carried between the stacked joints ``x0`` and ``x1`` (dim,) (with
+    ``names``, one of those: the objects that rest upright) is tilted more than
+    ``CARRY_TILT_MARGIN`` from world up at either end: a container the demo pours from
+    there, whose segment no detour may replace."""
+    for x in (x0, x1):
+        for a, t in world.carried_tilt(space.split(x)).items():
+            held = world.attached[a]
+            if t > CARRY_TILT_MARGIN and (names is None or (held is not None and held[0] in names)):
+                return True
+    return False
 
 
 def returns_to_table(validator, path: np.ndarray) -> bool:

@@ -33,7 +33,7 @@ from ..robot.plan import PlannerConfig
 from ..robot.regions import gripper_gap, gripper_size
 from ..robot.validate import TrajectoryValidator
 from .branches import BRANCH_ALTERNATIVES, SAME_BRANCH, approach_stays, branch_around, follow_demo, stands_still, tcp_straight, unturned
-from .detour import before_plan, limit_carried_tilts, returns_to_table
+from .detour import before_plan, limit_carried_tilts, pours, returns_to_table
 from .grasp_window import grasp_contacts
 
 if TYPE_CHECKING:
@@ -234,6 +234,8 @@ class TrajectoryChecker:
             world.set_clearance(0.0)
             if seg.free and seg.planned and returns_to_table(validator, seg.path):
                 seg = seg._replace(free=False, reason="detour-returns-to-table")
+            if seg.free and seg.planned and pours(world, space, x0, x1, keep_level):
+                seg = seg._replace(free=False, reason="detour-while-pouring")
             if not seg.free and seg.planned and (x1b := branch_around(self, keyposes, joints, k, validator)) is not None:
                 seg = seg._replace(free=True, path=np.stack([x0, x1b]), planned=False, reason="ok")  # no plan: a branch goes straight
             if not seg.free:
