@@ -175,3 +175,27 @@ def test_a_thin_rim_under_depth_noise_stays_inside_its_obstacle(tmp_path):
     o = min(seen.obstacles, key=lambda o: np.linalg.norm(o.T_world_obj[:2, 3] - T_world_cup[:2, 3]))
     top = o.T_world_obj[2, 3] + o.size[2] / 2
     assert _body_points(scene, cup)[:, 2].max() <= top
+
+
+def test_a_can_joined_to_the_mugs_outline_is_still_an_obstacle(tmp_path):
+    """Under ``stereo`` a soda can standing in front of the mug joins the mug's points
+    through a few mixed pixels: those points are the mug's, and the rest of the can's region
+    is an obstacle of its own whose box holds the can (scene 9 of the seed-0 id captures with
+    3 distractors: dropped whole, the mug carried into it on replay)."""
+    from bidemosyn.twin.sensors import make_sensor
+
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=20, seed=0, distractors=3)[9]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    cap = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 0), sensor=make_sensor("stereo"))
+    gt = json.loads((cap / "gt.json").read_text())
+    can = next(n for n, d in gt["distractors"].items() if d["instance"] == "can_soda")
+    demo = write_capture_dir(build_scene(task), tmp_path / "demo", {})
+    ref = perceive_scene(load_capture(demo), _specs(task), "classic", workcell=wc, obstacles=None).objects
+    seen = perceive_scene(load_capture(cap), _specs(task), "classic", reference=ref, workcell=wc)
+    T_world_can = pose7_to_T(np.array(gt["distractors"][can]["pose"]))
+    assert seen.obstacles
+    o = min(seen.obstacles, key=lambda o: np.linalg.norm(o.T_world_obj[:2, 3] - T_world_can[:2, 3]))
+    assert np.linalg.norm(o.T_world_obj[:2, 3] - T_world_can[:2, 3]) < 0.02
+    local = transform_points(T_inv(o.T_world_obj), _body_points(scene, can))
+    assert np.all(np.abs(local) <= o.size / 2 + HIDDEN)

@@ -5,8 +5,12 @@ scene's points above the table (the foreground the classic segmenter clusters: i
 workspace, higher than the table-noise floor, the robot's own pixels masked out) that no
 task object's mask claims are grouped into top-down connected regions
 (:func:`~.top_down_components.top_down_components`). A region too small to be an object
-(less than ``min_area`` seen from the camera), or within ``claimed_reach`` of a task
-object's points (its edge, a fringe its mask missed), is dropped. Each remaining region
+(less than ``min_area`` seen from the camera) is dropped; its points within
+``claimed_reach`` of a task object's points (its edge, a fringe its mask missed) or inside
+a task object's box are that object's, and a region whose other points cover less than
+``min_area`` is that object's fringe. What is left of a region beside a task object is an
+object of its own (a can in front of the mug, its outline joined to the mug's through a few
+mixed pixels), bounded by its own points. Each remaining region
 becomes a :class:`TableObstacle`: the smallest rectangle around its points seen from above,
 grown by ``margin`` on every side, from the table up to its highest point plus ``margin``
 (a conservative box: the camera sees an object's top and front, so its extent on the
@@ -42,8 +46,8 @@ class ObstacleConfig:
             the scene's noise floor, as for the task objects).
         min_area: m^2, the smallest region kept, as seen from the camera (a grid point
             covers ``(stride * depth / f)^2``).
-        claimed_reach: metres: a region with a point this close (seen from above) to a task
-            object's points is part of that object, not an obstacle.
+        claimed_reach: metres: a point this close (seen from above) to a task object's
+            points is part of that object, not of an obstacle.
         margin: metres added to every side and to the top of an obstacle's box (the
             points are a sample of its surface).
         top_percentile: the percentile of a region's heights taken as its top (a few
@@ -125,8 +129,8 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
         robot: a :class:`~.robot_mask.RobotMasker` or None (then nothing is masked as robot).
         config: the thresholds (:class:`ObstacleConfig`).
         boxes: the task objects' estimated boxes, (T_world_obj (4, 4), size (3,) m): a
-            region with a point inside one, grown by ``claimed_reach``, is part of that
-            object (a mug's handle whose pixels its mask missed), not an obstacle.
+            point inside one, grown by ``claimed_reach``, is part of that object (a mug's
+            handle whose pixels its mask missed), not of an obstacle.
         raw: the scene cloud of the depth before its median filter (same grid), or None:
             each point's height for the regions' tops is the higher of the two.
 
@@ -159,9 +163,9 @@ def table_obstacles(capture: Capture, scene: SceneCloud, claimed: Iterable[np.nd
     near = _near_claimed(q[:, :2], scene, own, T_wt, config.claimed_reach) | _in_boxes(pts, boxes, config.claimed_reach)
     out = []
     for k in range(1, n):
-        sel = labels == k
+        sel = (labels == k) & ~near  # a task object's own fringe out: what is left stands beside it
         count = int(np.count_nonzero(sel))
-        if count < 3 or np.any(near[sel]):
+        if count < 3:
             continue
         area = count * float(scene.spacing(float(np.mean(z[sel])))) ** 2 if scene.focal > 0 else np.inf
         if area < config.min_area:
