@@ -77,6 +77,9 @@ def test_each_distractor_is_one_obstacle_whose_box_holds_it(tmp_path, task_name)
         assert inside.all(), (name, true[~inside])
         assert sum(np.prod(b.size) for b in o.parts) <= np.prod(o.size) * 1.3  # slices hug it, the box holds them
         assert o.T_world_obj[2, 3] - o.size[2] / 2 == pytest.approx(wc.table_height, abs=0.003)  # down to the table
+        # its top is the sampled top (no margin over it: the room an arm passes over)
+        top = o.T_world_obj[2, 3] + o.size[2] / 2
+        assert top <= d["pose"][2] + d["size"][2] / 2 + 0.002, (name, top)
 
 
 def test_a_clean_table_has_no_obstacles(tmp_path):
@@ -115,6 +118,8 @@ def test_obstacle_settings_are_checked_with_their_names():
         ObstacleConfig(claimed_reach=0.0)
     with pytest.raises(ConfigError, match="margin"):
         ObstacleConfig(margin=-0.001)
+    with pytest.raises(ConfigError, match="top_margin"):
+        ObstacleConfig(top_margin=-0.001)
 
 
 def test_the_workspace_half_costs_only_where_both_arms_have_an_object():

@@ -12,12 +12,12 @@ a task object's box are that object's, and a region whose other points cover les
 object of its own (a can in front of the mug, its outline joined to the mug's through a few
 mixed pixels), bounded by its own points. Each remaining region
 becomes a :class:`TableObstacle`: the smallest rectangle around its points seen from above,
-grown by ``margin`` on every side, from the table up to its highest point plus ``margin``
-(a conservative box: the camera sees an object's top and front, so its extent on the
+grown by ``margin`` on every side, from the table up to its highest point plus
+``top_margin`` (a conservative box: the camera sees an object's top and front, so its extent on the
 table is what the top shows, and the box reaches down to the table behind it). The
 validator takes its ``parts``: the rectangle cut across its longer side into slices at
 most ``slice_length`` long, each as wide as its own points and as high as its own highest
-point (plus ``margin``): a screwdriver's thin shaft is not as high as its handle.
+point (plus ``top_margin``): a screwdriver's thin shaft is not as high as its handle.
 """
 
 from __future__ import annotations
@@ -48,8 +48,13 @@ class ObstacleConfig:
             covers ``(stride * depth / f)^2``).
         claimed_reach: metres: a point this close (seen from above) to a task object's
             points is part of that object, not of an obstacle.
-        margin: metres added to every side and to the top of an obstacle's box (the
-            points are a sample of its surface).
+        margin: metres added to every side of an obstacle's box (the points are a sample
+            of its surface: its outline lies between its outermost samples and the next).
+        top_margin: metres added to the top of an obstacle's box. The top percentile of
+            the sampled heights already bounds the top: a flat or rounded top is sampled to
+            within a fraction of a millimetre at the grid's spacing, and depth noise only
+            raises the percentile; more closes the room an arm link passes over (a wrist
+            carrying a bottle 4 mm above a 5 mm margin over an espresso cup's rim).
         top_percentile: the percentile of a region's heights taken as its top (a few
             flying pixels above an object do not raise it).
         slice_length: metres, the longest slice of a region along its longer side.
@@ -64,6 +69,7 @@ class ObstacleConfig:
     min_area: float = 2.5e-4
     claimed_reach: float = 0.01
     margin: float = 0.005
+    top_margin: float = 0.0
     top_percentile: float = 99.0
     slice_length: float = 0.03
 
@@ -71,8 +77,9 @@ class ObstacleConfig:
         for name in ("min_height", "min_area", "claimed_reach", "slice_length"):
             if not getattr(self, name) > 0:
                 raise ConfigError(f"ObstacleConfig.{name} must be > 0, got {getattr(self, name)}", name)
-        if not self.margin >= 0:
-            raise ConfigError(f"ObstacleConfig.margin must be >= 0 metres, got {self.margin}", "margin")
+        for name in ("margin", "top_margin"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"ObstacleConfig.{name} must be >= 0 metres, got {getattr(self, name)}", name)
         if not 50.0 <= self.top_percentile <= 100.0:
             raise ConfigError(f"ObstacleConfig.top_percentile must be in [50, 100], got {self.top_percentile}",
                               "top_percentile")
@@ -95,7 +102,7 @@ class TableObstacle(NamedTuple):
     Attributes:
         T_world_obj: (4, 4) its box's centre and axes (z the table normal, x the longer
             horizontal side).
-        size: (3,) box extents ``l, w, h`` along x, y, z (m), margin included.
+        size: (3,) box extents ``l, w, h`` along x, y, z (m), margins included.
         points: (N, 3) world points of its visible surface.
         parts: the slices of that box (:class:`Box`), each fitted to its own points; their
             union holds the points.
@@ -215,11 +222,11 @@ def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfi
     frame and ``pts`` (N, 3) in the world; ``tops`` (N,) the heights (m) its tops are taken
     from (None: ``q``'s own)."""
     h_top = q[:, 2] if tops is None else tops
-    g = m = config.margin
+    g, m = config.margin, config.top_margin
     centre, lw, theta = min_area_rect(q[:, :2])
     c, s = np.cos(theta), np.sin(theta)
     R_table_obj = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    top = max(float(percentile(h_top, config.top_percentile)) + m, 2 * m)
+    top = max(float(percentile(h_top, config.top_percentile)) + m, 2 * g)
     whole = _standing_box(T_wt, R_table_obj, centre, lw + 2 * g, top)
     local = (q[:, :2] - centre) @ R_table_obj[:2, :2]  # along (x) and across (y) the longer side
     n = max(1, int(np.ceil(lw[0] / config.slice_length)))
@@ -230,7 +237,7 @@ def _box(q: np.ndarray, pts: np.ndarray, T_wt: np.ndarray, config: ObstacleConfi
         sel = k == i
         if np.count_nonzero(sel) >= 3:
             lo, hi = float(local[sel, 1].min()), float(local[sel, 1].max())
-            h = max(float(percentile(h_top[sel], config.top_percentile)) + m, 2 * m)
+            h = max(float(percentile(h_top[sel], config.top_percentile)) + m, 2 * g)
         else:  # no points seen there: the whole width and height
             lo, hi, h = -lw[1] / 2, lw[1] / 2, top
         x0, x1 = edges[i] - (g if i == 0 else 0.0), edges[i + 1] + (g if i == n - 1 else 0.0)  # slices tile the box
