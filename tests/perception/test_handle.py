@@ -74,3 +74,24 @@ def test_only_a_wall_sticking_out_is_an_ambiguous_orientation():
     why = ambiguous_orientation({"mug": e})
     assert why is not None and "handle" in why
     assert ambiguous_orientation({"mug": e._replace(axis_hidden=False)}) is None
+
+
+def test_clearly_best_needs_the_best_count_beyond_the_seconds_noise():
+    from bidemosyn.perception.handle import clearly_best
+
+    assert clearly_best([]) and clearly_best([30])
+    assert clearly_best([84, 10, 3])  # 74 > 2 sqrt(94)
+    assert not clearly_best([40, 30])  # 10 < 2 sqrt(70)
+
+
+def test_two_sides_holding_handles_alike_are_ambiguous():
+    """Two narrow bars of as many points out of two sides: neither side is clearly the
+    handle's, so none is taken and the direction is ambiguous."""
+    rng = np.random.default_rng(3)
+    wall, fit = _square_cup(rng)
+    bars = [_strip(rng, 0.048, 0.072, -0.006, 0.006, 0.03, 0.08, 60),
+            _strip(rng, -0.006, 0.006, 0.048, 0.072, 0.03, 0.08, 55)]
+    hd, ambiguous = _prism_handle(np.vstack([wall] + bars), fit, 0.006, False, max_width=0.02)
+    assert hd is None and ambiguous
+    hd, ambiguous = _prism_handle(np.vstack([wall, bars[0]]), fit, 0.006, False, max_width=0.02)
+    assert hd is not None and hd.x[0] > 0.99 and not ambiguous

@@ -7,6 +7,8 @@ spans the cup's side (44-79 mm). The demo's own estimate measures the handle
 (:func:`seen_handle_width`); a capture's candidate is a handle where its points' width
 across the candidate's direction stays within that width, scaled by the cup's width against
 the demo's cup, widened by the depth noise on both edges (:func:`handle_width_limit`).
+Of several handle-like candidates, the best must hold clearly more points than the second
+(:func:`clearly_best`); otherwise the handle's direction is ambiguous.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from .order_stats import percentile
 WIDTH_PCT = (5.0, 95.0)  # percentiles of the points' offsets across the handle that bound its width
 NOISE_SIGMAS = 3.0  # each edge of a handle seen through depth noise moves out by this many sigmas
 MIN_POINTS = 20
+RIVAL_SIGMAS = 2.0  # the best candidate's count exceeds the second's by this many standard errors of their difference
 
 
 def seen_handle_width(points_obj: np.ndarray, size: np.ndarray, reach: float) -> float | None:
@@ -53,3 +56,14 @@ def across_width(rel: np.ndarray, direction: np.ndarray) -> float:
     u = np.asarray(rel, float) @ np.array([-d[1], d[0]])
     lo, hi = percentile(u, list(WIDTH_PCT))
     return float(hi - lo)
+
+
+def clearly_best(counts: list[int]) -> bool:
+    """Whether the largest of the candidates' point ``counts`` exceeds the second by at
+    least ``RIVAL_SIGMAS`` standard errors of their difference (counts of points scatter
+    like Poisson counts: the difference's standard error is the square root of their sum).
+    True for fewer than two candidates."""
+    if len(counts) < 2:
+        return True
+    a, b = sorted(counts, reverse=True)[:2]
+    return a - b >= RIVAL_SIGMAS * float(np.sqrt(a + b))

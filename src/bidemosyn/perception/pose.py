@@ -32,7 +32,7 @@ import numpy as np
 
 from .categories import category_prior
 from .cloud import Plane
-from .handle import across_width, handle_width_limit
+from .handle import across_width, clearly_best, handle_width_limit
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
                   visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
@@ -75,7 +75,8 @@ class PoseResult(NamedTuple):
     it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
     a lying object is hidden (occluded) and its visible end neither decided the sign nor
     lies level with its middle (the hidden end then being the thin one), or a mug's handle
-    search found only a wall sticking out of its cut rim outline (:func:`_prism_handle`), so
+    search found no clear handle (:func:`_prism_handle`: only a wall sticking out of its cut
+    rim outline, or two sides holding handles alike), so
     the capture shows too little of the object to check a sign taken from the reference."""
 
     T_world_obj: np.ndarray
@@ -589,7 +590,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     Returns the centre (2,), bottom, top, rotation (3, 3, table frame), size (3,), whether
     the handle was seen, and whether its direction is ambiguous: no handle was taken, yet a
     wall stuck out of the rim's rectangle (the outline is cut, so the handle may be hidden
-    with it: the demo's yaw would be a guess).
+    with it: the demo's yaw would be a guess), or two of its sides held handles alike.
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
@@ -606,7 +607,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     wall = False
     if np.isfinite(fit.yaw):  # a prism cup: its rim's rectangle, the handle sticking out of one of its sides
         limit = handle_width_limit(ref_handle_width, ref_cup, float(np.max(footprint)), sigma_h)
-        hd, wall = _prism_handle(q, fit, reach, veil, limit)
+        hd, wall = _prism_handle(q, fit, reach, veil, limit)  # wall: no handle, its direction ambiguous
         if hd is not None:
             return (c + hd.x * (hd.length - hd.cup) / 2, bottom, top, _frame(hd.x),
                     np.array([hd.length, hd.width, top - bottom]), True, False)
@@ -661,12 +662,14 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
     spanning more than ``max_width`` (m) across it are a wall, no handle
     (:func:`~.handle.handle_width_limit`: the rectangle of a rim cut short by an occluder
     leaves its wall sticking out). The side holding most of the others, if at least
-    ``MIN_POINTS``, is the handle's; its reach is their 95th percentile. Returns the handle
-    (None: no handle seen) and whether a wall was seen sticking out."""
+    ``MIN_POINTS`` and clearly more than the second such side (:func:`~.handle.clearly_best`),
+    is the handle's; its reach is their 95th percentile. Returns the handle (None: no handle
+    taken) and whether its direction is ambiguous: two sides hold handles alike, or none
+    does and a wall was seen sticking out."""
     xy, h = q[:, :2], q[:, 2]
     upper = above_foot(h, fit.bottom, fit.top)
     rel = xy - fit.c
-    best, wall = None, False
+    best, wall, counts = None, False, []
     for k in range(4):
         d = _unit(fit.yaw + k * np.pi / 2)
         half_along, half_across = (fit.footprint[0] / 2, fit.footprint[1] / 2) if k % 2 == 0 else \
@@ -679,9 +682,13 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
         if sel.sum() >= MIN_POINTS and across_width(rel[sel], d) > max_width:
             wall = True
             continue
+        if sel.sum() >= MIN_POINTS:
+            counts.append(int(sel.sum()))
         if sel.sum() >= MIN_POINTS and (best is None or sel.sum() > best[0]):
             best = (int(sel.sum()), PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
                                                 2 * half_across, 2 * half_along))
+    if not clearly_best(counts):
+        return None, True
     return (None if best is None else best[1]), wall
 
 
@@ -843,7 +850,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             neighbour must lie to be an occluder (widened to ``NOISE_SIGMAS`` of the noise).
         ref_handle_width: a mug's handle width (m) in the demo's estimate
             (:func:`~.handle.seen_handle_width`): a wider candidate is a wall, no handle;
-            where no handle is then taken, the pose's ``axis_hidden`` is True.
+            where no clear handle is then taken, the pose's ``axis_hidden`` is True.
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
