@@ -95,3 +95,19 @@ def test_two_sides_holding_handles_alike_are_ambiguous():
     assert hd is None and ambiguous
     hd, ambiguous = _prism_handle(np.vstack([wall, bars[0]]), fit, 0.006, False, max_width=0.02)
     assert hd is not None and hd.x[0] > 0.99 and not ambiguous
+
+
+def test_the_demos_handle_width_is_read_from_its_estimate(render):
+    """The synthetic mug's handle bar is 12 mm across: its demo estimate's handle points
+    span about that (5th-95th percentile: 0.9 of it); a bottle has no handle width."""
+    from bidemosyn.perception import perceive
+    from bidemosyn.perception.perceive import _handle_width
+    from bidemosyn.perception.spec import ObjectSpec
+
+    from tests.perception.perception_scenes import pouring
+
+    specs = [ObjectSpec("bottle", "bottle", "bottle", symmetry="axial"), ObjectSpec("mug", "mug", "mug")]
+    est = perceive(render(pouring(mug_yaw=0.6)), specs)
+    w = _handle_width(specs[1], est["mug"])
+    assert w is not None and 0.008 <= w <= 0.013, w
+    assert _handle_width(specs[0], est["bottle"]) is None
