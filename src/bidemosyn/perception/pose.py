@@ -408,7 +408,7 @@ class OutlineBlend(NamedTuple):
 
 
 def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
-                 margin: float, prism: bool = True) -> OutlineBlend:
+                 margin: float, prism: bool = True, over_top: bool = False) -> OutlineBlend:
     """The axis and radius of a round upright ``fit`` (its depth fit) combined with those its
     colour ``outline`` gives (:func:`~.silhouette.fit_upright`), each weighted by the inverse
     square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
@@ -422,14 +422,16 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     (:func:`~.silhouette.fit_upright` None). The outline tells a round footprint from a
     square one itself (the depth fit's rectangle under such noise can be a square bottle's
     80 mm wide); the blended footprint is the two footprints' blend, long side first.
-    ``prism`` False: the outline is a circle (no square is fitted). ``margin`` (m): an outline ray whose
+    ``prism`` False: the outline is a circle (no square is fitted). ``over_top``: the object
+    is as wide at its top as below (a cup), and where its walls are not seen the rays over
+    its top count (:func:`~.silhouette.fit_upright`). ``margin`` (m): an outline ray whose
     outside neighbour lies this much in front of where it grazes the object is an
     occluder's."""
     none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint, fit.yaw)
     if outline is None or sigma <= 0:
         return none
     sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma),
-                      squares=prism)
+                      squares=prism, over_top=over_top)
     if sil is None:
         return none
     joint = float(np.hypot(sigma, outline.pixel_m))
@@ -438,6 +440,26 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
     return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w),
                         (1 - w) * np.asarray(fit.footprint, float) + w * sil.footprint, sil.yaw)
+
+
+def cup_with_outline(fit: UprightFit, blend: OutlineBlend) -> UprightFit:
+    """A cup's depth ``fit`` (:func:`_upright_cylinder`, hollow) combined with its outline's
+    ``blend`` (:func:`with_outline`): axis, radius and footprint blended by their weights;
+    the footprint's shape (round, or a rectangle with its yaw) is that of the source with
+    the larger weight, and where both are rectangles their yaws are blended too (within a
+    quarter turn: a square's sides look alike). Under a stereo camera's depth (the outline's
+    weight about 0.9) a square cup's rim rectangle, fitted to rim points spread over a
+    centimetre and more, lost to the wall's circles or came out 3-4 degrees and 3-4 mm off;
+    the outline's square holds it within a pixel. The outline's square is one: its rays
+    miss it by less than half of what they miss its circle by (:func:`~.silhouette.fit_upright`),
+    which a handle, a few rays off both, does not change."""
+    if blend.weight <= 0:
+        return fit
+    w = blend.weight
+    yaw = blend.yaw if w > 0.5 else fit.yaw  # the shape of the source with the larger weight
+    if np.isfinite(blend.yaw) and np.isfinite(fit.yaw):
+        yaw = fit.yaw + w * ((blend.yaw - fit.yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4)
+    return fit._replace(c=blend.c, r=blend.r, footprint=np.sort(blend.footprint)[::-1], yaw=float(yaw))
 
 
 def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
@@ -573,16 +595,13 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     handle's lone points are dropped and its direction is its points' median angle; on
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
-    ``outline``: the rays of its colour outline, which refine a round cup's axis and radius
-    (:func:`with_outline`, a circle: a handle would pass for a square's corner; the
-    handle's rays miss the cup and carry no weight). A cup whose rim outline is a rectangle
-    keeps it (the handle is read from its sides).
+    ``outline``: the rays of its colour outline, which refine the cup's axis, radius and
+    footprint, round or square (:func:`cup_with_outline`; the handle's rays miss the cup
+    and carry no weight). A square cup's handle is read from its sides.
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
-        blend = with_outline(fit, outline, T_wt, face_sigma, margin, prism=False) if np.isnan(fit.yaw) else None
-        if blend is not None and blend.weight > 0:
-            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint)
+        fit = cup_with_outline(fit, with_outline(fit, outline, T_wt, face_sigma, margin, over_top=True))
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])

@@ -231,14 +231,16 @@ def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float
 
 
 def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float, yaw: float = float("nan"),
-             r2: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             r2: float | None = None, top: float = float("inf")) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per ray (origin ``o`` (3,), directions ``d`` (M, 3), table frame) and an upright
     prism standing on z = 0 (axis ``c`` (2,), footprint :func:`_footprint_sdf` of ``r``,
     ``yaw`` and ``r2``): the signed distance (M,) by which the ray misses it (negative: it
     passes through), the height (M,) at which it passes the footprint's outline (the
     support point of its line's side, :func:`_support_point`), and the range (M,) along
     the ray where it grazes: there, or where it meets the table first (below z = 0 there:
-    then the miss is the table point's distance from the footprint)."""
+    then the miss is the table point's distance from the footprint), or where it crosses
+    the prism's ``top`` (m) first (above it there: then the miss is that point's distance
+    from the footprint, the top face's outline)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t_s = (dxy @ (c - o[:2])) / n2
@@ -253,46 +255,54 @@ def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float, yaw: float =
         t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
     if foot.any():
         res[foot] = _footprint_sdf(o[:2] + t0[foot, None] * dxy[foot], c, r, yaw, r2)
-    return res, z_g, np.where(foot, t0, t_g)
+    over = z_g > top  # it passes above the top where it passes the outline: it grazes the top face's edge
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = np.where(d[:, 2] < 0, (top - o[2]) / d[:, 2], np.inf)
+    if over.any():
+        res[over] = _footprint_sdf(o[:2] + t1[over, None] * dxy[over], c, r, yaw, r2)
+    return res, z_g, np.where(foot, t0, np.where(over, t1, t_g))
 
 
-def _misses(o: np.ndarray, d: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _misses(o: np.ndarray, d: np.ndarray, x: np.ndarray, top: float = float("inf")) -> tuple[np.ndarray, np.ndarray,
+                                                                                               np.ndarray]:
     """:func:`_grazing` of the parameters ``x``: ``cx, cy, r`` (a circle) or ``cx, cy, r,
-    yaw`` (a square)."""
+    yaw`` (a square); ``top`` (m): the height over which a ray grazes the top face's edge."""
     if len(x) == 3:
-        return _grazing(o, d, x[:2], float(x[2]))
-    return _grazing(o, d, x[:2], float(x[2]), float(x[3]))
+        return _grazing(o, d, x[:2], float(x[2]), top=top)
+    return _grazing(o, d, x[:2], float(x[2]), float(x[3]), top=top)
 
 
-def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
+def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray, top: float = float("inf")) -> np.ndarray:
     """(M, 3) the derivatives of :func:`_grazing`'s misses of a circle by ``cx, cy, r``: a
     miss is the distance from ``c`` of a point (the ray's closest approach to the axis, or
-    where it meets the table) minus ``r``, and that point's own move with ``c`` changes the
-    distance only to second order (it is the nearest on its line) or not at all (the table
-    point does not depend on ``c``)."""
+    where it meets the table or crosses the ``top``) minus ``r``, and that point's own move
+    with ``c`` changes the distance only to second order (it is the nearest on its line) or
+    not at all (the table's and the top's points do not depend on ``c``)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t_s = (dxy @ (c - o[:2])) / n2
     z_s = o[2] + t_s * d[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(z_s < 0, np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf), t_s)
+        t = np.where(z_s > top, np.where(d[:, 2] < 0, (top - o[2]) / d[:, 2], np.inf), t)
     rel = o[:2] + t[:, None] * dxy - c
     u = rel / np.maximum(np.linalg.norm(rel, axis=1), 1e-12)[:, None]
     return np.concatenate([-u, -np.ones((len(d), 1))], axis=1)
 
 
-def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
+def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float,
+                  top: float = float("inf")) -> tuple[np.ndarray, np.ndarray]:
     """Tukey-weighted Gauss-Newton of the parameters ``x`` (:func:`_misses`: a circle's or a
     square's) on the rays' misses; returns ``x`` and the final weights (M,)."""
     eps = 1e-5
     w = np.ones(len(d))
     x = np.asarray(x, float).copy()
     for _ in range(ITERATIONS):
-        res = _misses(o, d, x)[0]
+        res = _misses(o, d, x, top)[0]
         s = max(1.4826 * float(median(np.abs(res))), scale)
         w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
-        J = _circle_jacobian(o, d, x[:2]) if len(x) == 3 else \
-            np.stack([(_misses(o, d, x + eps * e)[0] - res) / eps for e in np.eye(len(x))], axis=1)
+        J = _circle_jacobian(o, d, x[:2], top) if len(x) == 3 else \
+            np.stack([(_misses(o, d, x + eps * e, top)[0] - res) / eps for e in np.eye(len(x))], axis=1)
         JW = J * w[:, None]
         step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(len(x)), -JW.T @ res)
         x = x + step
@@ -303,7 +313,7 @@ def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float) -> 
 
 
 def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
-                occlusion_margin: float, squares: bool = True) -> UprightOutlineFit | None:
+                occlusion_margin: float, squares: bool = True, over_top: bool = False) -> UprightOutlineFit | None:
     """The axis and footprint of an upright round or square object standing on the table
     plane (``T_world_table`` (4, 4), z up, z = 0 on it) whose outline ``rays`` graze it,
     from the depth fit's guess ``c0`` (2,, table frame) and ``r0`` (m); ``top`` (m): its
@@ -318,34 +328,52 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     4 mm on a square bottle seen face on.) None: too
     few rays, or the flanks and foot not all seen. Which rays graze the lower body depends
     on where the body is: they are selected again from each fit's result, up to
-    ``SELECT_PASSES`` times, until the fit moves by less than a pixel."""
+    ``SELECT_PASSES`` times, until the fit moves by less than a pixel.
+
+    ``over_top``: the object is as wide at its top as below (a cup, no neck or cap); where
+    its flanks' walls are not seen, the fit is made again on all its rays, those that pass
+    over its ``top`` grazing the top face's edge there (:func:`_grazing`). Seen steeply from
+    above, a cup's walls hide under its rim and its outline is the rim's; an error ``dh``
+    in ``top`` moves those rays' crossing by ``dh`` times the tangent of their angle from
+    the table's normal, small where the view is steep enough to hide the walls."""
+    fit = _fit_rays(rays, T_world_table, c0, r0, top, occlusion_margin, squares, float("inf"))
+    if fit is None and over_top:
+        fit = _fit_rays(rays, T_world_table, c0, r0, top, occlusion_margin, squares, top)
+    return fit
+
+
+def _fit_rays(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
+              occlusion_margin: float, squares: bool, face: float) -> UprightOutlineFit | None:
+    """:func:`fit_upright` on the rays that graze the lower ``BODY_SHARE`` of the object
+    (``face`` infinite) or on all of them, those over the top face at height ``face`` (m)
+    grazing its edge."""
     R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
     o = (rays.origin - p) @ R
     d = rays.dirs @ R
     scale = max(rays.pixel_m, 1e-4)
     x = np.array([c0[0], c0[1], r0], float)
     for _ in range(SELECT_PASSES):  # which rays graze the body depends on where it is: select again
-        _, z_s, t = _grazing(o, d, x[:2], float(x[2]))
+        _, z_s, t = _grazing(o, d, x[:2], float(x[2]), top=face)
         with np.errstate(invalid="ignore"):
-            use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
+            use = ((z_s < BODY_SHARE * top) | np.isfinite(face)) & ~(rays.range_out < t - occlusion_margin)
         if use.sum() < MIN_RAYS:
             return None
-        x_new, w = _gauss_newton(o, d[use], x, scale)
+        x_new, w = _gauss_newton(o, d[use], x, scale, face)
         moved = float(np.max(np.abs(x_new - x)))
         x = x_new
         if moved < scale:
             break
     d = d[use]
-    circle = float(median(np.abs(_misses(o, d, x)[0])))
+    circle = float(median(np.abs(_misses(o, d, x, face)[0])))
     best = (circle, x, w)
     for k in range(SQUARE_YAWS if squares else 0):
         x0 = np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])
-        xs, ws = _gauss_newton(o, d, x0, scale)
-        m = float(median(np.abs(_misses(o, d, xs)[0])))
+        xs, ws = _gauss_newton(o, d, x0, scale, face)
+        m = float(median(np.abs(_misses(o, d, xs, face)[0])))
         if m < SQUARE_FIT_RATIO * circle and m < best[0]:
             best = (m, xs, ws)
     m, x, w = best
-    _, z_s, _ = _misses(o, d, x)
+    _, z_s, t_at = _misses(o, d, x, face)
     c = x[:2]
     if len(x) == 3:
         r, yaw, footprint = float(x[2]), float("nan"), np.array([2 * x[2], 2 * x[2]])
@@ -355,11 +383,11 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     good = w > 0
     foot = good & (z_s < 0)
     # the flanks: rays that graze it more than FLANK_DEG to the left or right of the camera's
-    # view of the axis (where they pass nearest to it, or meet the table)
+    # view of the axis (where they pass nearest to it, or meet the table, or cross the top)
     dxy = d[:, :2]
     t_s = (dxy @ (c - o[:2])) / np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t0 = np.where(d[:, 2] < 0, -o[2] / np.where(d[:, 2] < 0, d[:, 2], -1.0), t_s)
-    at = o[:2] + np.where(z_s < 0, t0, t_s)[:, None] * dxy - c
+    at = o[:2] + np.where(z_s < 0, t0, np.where(z_s > face, t_at, t_s))[:, None] * dxy - c
     at /= np.maximum(np.linalg.norm(at, axis=1), 1e-12)[:, None]
     view = (o[:2] - c) / max(float(np.linalg.norm(o[:2] - c)), 1e-12)
     across = view[0] * at[:, 1] - view[1] * at[:, 0]
