@@ -34,6 +34,7 @@ COLOUR_NOISE_DN = 2.0  # DN: a colour's noise floor (8-bit), added to every clas
 EDGE_CONTRAST_DN = 10 * COLOUR_NOISE_DN  # DN: object and background colours this far apart give an edge's subpixel place
 BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline is its body's (a neck, cap above)
 MIN_RAYS = 20  # outline rays a fit needs, at least
+CLOSE_PX = 2  # px: gaps in a silhouette up to twice this wide are closed before its holes are filled
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
 FLANK_DEG = 45.0  # a ray grazing an object this far round from the camera's view of its axis is on its flank
@@ -126,6 +127,10 @@ def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, mar
     if len(keep) == 0:
         return out
     sil = np.isin(comp, keep).astype(np.uint8)
+    # a gap of a few pixels in its outer ring (a shaded corner of a cup's rim, whose colour fell
+    # to the background) would open its inside to the background and give it an inner outline
+    sil = cv2.morphologyEx(sil, cv2.MORPH_CLOSE, np.ones((2 * CLOSE_PX + 1,) * 2, np.uint8))
+    sil &= ~others[r0:r1, c0:c1]
     # holes filled: the background reached from the crop's border is all that is not the object
     flood = np.pad(1 - sil, 1, constant_values=1)
     cv2.floodFill(flood, None, (0, 0), 2)
