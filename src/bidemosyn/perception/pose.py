@@ -36,7 +36,7 @@ from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, p
                   visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
-from .silhouette import OutlineRays, fit_upright
+from .silhouette import OutlineRays, fit_upright, outside_share
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -64,6 +64,7 @@ PRISM_FIT_RATIO = 0.5  # a regular polygon replaces the circle where its wall re
 FOOT_BODY = 0.25  # share of an upright object's height below which its points are left out of its all-points footprint
 PRISM_BODY = 0.9  # the wall bands fitted as a polygon: circles of at least this share of the widest (not a neck or cap)
 PRISM_YAW_STEPS = 45  # yaws tried per polygon, over one face's turn (1 deg for an octagon)
+OUTLINE_POINTS_OUT = 0.5  # share of an object's points outside its outline's footprint that makes it a part's outline
 PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread over them (the medians barely move)
 
 
@@ -408,7 +409,8 @@ class OutlineBlend(NamedTuple):
 
 
 def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
-                 margin: float, prism: bool = True, over_top: bool = False) -> OutlineBlend:
+                 margin: float, prism: bool = True, over_top: bool = False,
+                 points: np.ndarray | None = None) -> OutlineBlend:
     """The axis and radius of a round upright ``fit`` (its depth fit) combined with those its
     colour ``outline`` gives (:func:`~.silhouette.fit_upright`), each weighted by the inverse
     square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
@@ -417,9 +419,15 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     2 mm) the outline carries most of the weight. The outline is left out where its rays
     miss it by more than a pixel (median: no outline of one round or square body, such as a
     silhouette joined to a neighbour of the same colour), where its axis lies outside the
-    depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, and where it is
+    depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, where it is
     not determined
-    (:func:`~.silhouette.fit_upright` None). The outline tells a round footprint from a
+    (:func:`~.silhouette.fit_upright` None), and where most of the object's own ``points``
+    ((N, 3), table frame; above its foot, :func:`above_foot`) lie outside its footprint by
+    more than a pixel and ``NOISE_SIGMAS`` sigma (``OUTLINE_POINTS_OUT``: the outline of a
+    part of it, such as a cup's floor seen through its opening, whose square's rays missed it
+    by 0.05 mm with 70 % of the cup's points outside it; a cup's handle holds a tenth of
+    them, and correct outlines leave out at most 15 %). A square that fails so is fitted
+    again as a circle (a square fitted to two faces of an octagonal cup left 60 % out). The outline tells a round footprint from a
     square one itself (the depth fit's rectangle under such noise can be a square bottle's
     80 mm wide); the blended footprint is the two footprints' blend, long side first.
     ``prism`` False: the outline is a circle (no square is fitted). ``over_top``: the object
@@ -430,8 +438,19 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint, fit.yaw)
     if outline is None or sigma <= 0:
         return none
-    sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma),
-                      squares=prism, over_top=over_top)
+    args = (outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma))
+    sil = fit_upright(*args, squares=prism, over_top=over_top)
+    if sil is not None and points is not None:
+        q = np.asarray(points, float)
+        body = q[above_foot(q[:, 2], fit.bottom, fit.top), :2]
+        tol = outline.pixel_m + NOISE_SIGMAS * sigma
+
+        def contains(f) -> bool:
+            return outside_share(f, body, tol) <= OUTLINE_POINTS_OUT
+
+        if not contains(sil):
+            sil = fit_upright(*args, squares=False, over_top=over_top) if np.isfinite(sil.yaw) else None
+            sil = sil if sil is not None and contains(sil) else None
     if sil is None:
         return none
     joint = float(np.hypot(sigma, outline.pixel_m))
@@ -601,7 +620,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
-        fit = cup_with_outline(fit, with_outline(fit, outline, T_wt, face_sigma, margin, over_top=True))
+        fit = cup_with_outline(fit, with_outline(fit, outline, T_wt, face_sigma, margin, over_top=True, points=q))
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])

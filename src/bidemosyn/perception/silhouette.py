@@ -225,6 +225,14 @@ def _footprint_sdf(p: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float
     return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
 
 
+def outside_share(fit: UprightOutlineFit, xy: np.ndarray, tol: float) -> float:
+    """The share (0-1) of the points ``xy`` (N, 2, table frame, m) that lie more than ``tol``
+    (m) outside ``fit``'s footprint (0 for no points)."""
+    if len(xy) == 0:
+        return 0.0
+    return float(np.mean(_footprint_sdf(np.asarray(xy, float), fit.c, fit.r, fit.yaw) > tol))
+
+
 def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float | None = None) -> np.ndarray:
     """(M, 2) the footprint's point farthest along each direction ``n`` (M, 2) (unit): on a
     circle (``yaw`` NaN) ``c + r n``, on a rectangle its corner on that side."""
