@@ -457,3 +457,17 @@ def test_capped_square_bottle_with_its_cap_cut_keeps_its_footprint(tmp_path):
     assert res.size[2] == pytest.approx(top + 0.01, abs=0.002)  # the hidden-top rule took the demo's height
     assert np.all(np.abs(res.size[:2] - 0.048) < 0.004), res.size
     assert np.linalg.norm(res.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.004
+
+
+def test_cup_with_outline_takes_the_heavier_sources_shape():
+    from bidemosyn.perception.pose import OutlineBlend, UprightFit, cup_with_outline
+    round_fit = UprightFit(np.array([0.0, 0.0]), 0.05, 0.0, 0.1, np.array([0.1, 0.1]))
+    square = OutlineBlend(np.array([0.001, 0.0]), 0.042, 0.9, np.array([0.084, 0.084]), 0.3)
+    out = cup_with_outline(round_fit, square)
+    assert out.yaw == pytest.approx(0.3) and np.allclose(out.footprint, 0.084)  # a stereo camera's outline wins
+    light = cup_with_outline(round_fit, square._replace(weight=0.3))
+    assert np.isnan(light.yaw)  # the depth fit's round shape wins
+    rect_fit = round_fit._replace(yaw=0.05, footprint=np.array([0.084, 0.082]))
+    both = cup_with_outline(rect_fit, square._replace(yaw=1.55))  # 1.55 rad: -0.021 rad a quarter turn on
+    assert both.yaw == pytest.approx(0.05 + 0.9 * (1.55 - np.pi / 2 - 0.05))
+    assert cup_with_outline(round_fit, square._replace(weight=0.0)) is round_fit

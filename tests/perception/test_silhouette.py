@@ -29,19 +29,20 @@ def _look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
 T_WC = _look_at(np.array([0.0, -0.75, 0.85]), np.array([0.0, 0.0, 0.05]))
 
 
-def _rays_world() -> tuple[np.ndarray, np.ndarray]:
+def _rays_world(T: np.ndarray = T_WC) -> tuple[np.ndarray, np.ndarray]:
     """Per pixel (H, W, 3) unit world directions of the rays through the pixel centres."""
     v, u = np.mgrid[0:H, 0:W].astype(float)
     d = np.stack([(u - K[0, 2]) / F, (v - K[1, 2]) / F, np.ones_like(u)], axis=-1)
     d /= np.linalg.norm(d, axis=-1, keepdims=True)
-    return T_WC[:3, 3], d @ T_WC[:3, :3].T
+    return T[:3, 3], d @ T[:3, :3].T
 
 
-def _prism_hits(c: np.ndarray, r: float, top: float, yaw: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _prism_hits(c: np.ndarray, r: float, top: float, yaw: float | None = None,
+                T: np.ndarray = T_WC) -> tuple[np.ndarray, np.ndarray]:
     """Ray-cast silhouette (H, W) bool and depth (H, W, m, camera z; the table z = 0
     elsewhere) of an upright cylinder (``yaw`` None) or square prism (half width ``r``)
-    standing on z = 0 at ``c`` (2,)."""
-    o, d = _rays_world()
+    standing on z = 0 at ``c`` (2,), seen by the camera ``T`` (T_world_camera)."""
+    o, d = _rays_world(T)
     if yaw is None:  # cylinder: quadratic in the horizontal plane, then the top disc
         p = o[:2] - c
         a = d[..., 0] ** 2 + d[..., 1] ** 2
@@ -67,14 +68,14 @@ def _prism_hits(c: np.ndarray, r: float, top: float, yaw: float | None = None) -
         t = np.where((tn <= tf) & (tf > 0), tn, np.inf)
     hit = np.isfinite(t)
     t_table = -o[2] / d[..., 2]
-    z_cam = d @ T_WC[:3, 2]  # the camera z of a unit ray
+    z_cam = d @ T[:3, 2]  # the camera z of a unit ray
     depth = np.where(hit, t, t_table) * z_cam
     return hit, depth.astype(np.float32)
 
 
-def _outline(hit: np.ndarray, depth: np.ndarray, others: np.ndarray | None = None) -> OutlineRays:
+def _outline(hit: np.ndarray, depth: np.ndarray, others: np.ndarray | None = None, T: np.ndarray = T_WC) -> OutlineRays:
     others = np.zeros(hit.shape, bool) if others is None else others
-    return outline_rays(hit, depth, K, T_WC, others, pixel_m=float(np.median(depth[hit])) / F)
+    return outline_rays(hit, depth, K, T, others, pixel_m=float(np.median(depth[hit])) / F)
 
 
 def test_round_axis_and_radius_from_the_outline():
@@ -157,3 +158,74 @@ def test_with_outline_weights_by_the_depth_noise():
     assert noisy.weight > 0.8
     assert np.linalg.norm(noisy.c - c) < np.linalg.norm(fit.c - c) / 3
     assert abs(noisy.r - r) < 1.5e-3
+
+
+T_ABOVE = _look_at(np.array([0.02, -0.04, 0.95]), np.array([0.03, 0.02, 0.0]))  # nearly straight down
+
+
+def test_a_cup_seen_from_above_is_fitted_over_its_rim():
+    c, a, top, yaw = np.array([0.03, 0.01]), 0.042, 0.095, 0.2
+    hit, depth = _prism_hits(c, a, top, yaw=yaw, T=T_ABOVE)
+    rays = _outline(hit, depth, T=T_ABOVE)
+    guess = c + [0.004, -0.006]
+    fit = fit_upright(rays, np.eye(4), guess, 0.05, top, 0.01, over_top=True)
+    assert fit is not None and np.isfinite(fit.yaw)
+    assert np.linalg.norm(fit.c - c) < 1.5e-3 and abs(fit.r - a) < 1.5e-3
+    assert abs(((fit.yaw - yaw) + np.pi / 4) % (np.pi / 2) - np.pi / 4) < np.radians(2)
+    # a top read 12 mm high (a stereo camera's) moves the rim's rays by about 12 mm x tan(6 deg)
+    high = fit_upright(rays, np.eye(4), guess, 0.05, top + 0.012, 0.01, over_top=True)
+    assert high is not None and np.linalg.norm(high.c - c) < 2.5e-3 and abs(high.r - a) < 2.5e-3
+
+
+def _cup_points(c: np.ndarray, a: float, top: float) -> np.ndarray:
+    """(N, 3) points on a square cup's walls (half width ``a``) from 3 cm up to ``top``."""
+    g = np.linspace(-a, a, 25)
+    xy = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2) + c
+    rim = xy[np.max(np.abs(xy - c), axis=1) > a - 0.005]
+    return np.concatenate([np.c_[rim, np.full(len(rim), z)] for z in np.linspace(0.03, top, 8)])
+
+
+def test_with_outline_takes_a_cup_over_its_rim_where_its_walls_give_none():
+    c, a, top, yaw = np.array([0.03, 0.01]), 0.042, 0.095, 0.2
+    hit, depth = _prism_hits(c, a, top, yaw=yaw, T=T_ABOVE)
+    rays = _outline(hit, depth, T=T_ABOVE)
+    fit = UprightFit(c + [0.004, -0.006], 0.05, 0.0, top, np.array([0.1, 0.1]))
+    assert fit_upright(rays, np.eye(4), fit.c, fit.r, top, 0.01) is None  # no flank's wall in view
+    body = with_outline(fit, rays, np.eye(4), 0.006, 0.01, points=_cup_points(c, a, top))
+    cup = with_outline(fit, rays, np.eye(4), 0.006, 0.01, over_top=True, points=_cup_points(c, a, top))
+    assert body.weight == 0
+    assert cup.weight > 0.8 and np.isfinite(cup.yaw)
+    assert abs(((cup.yaw - yaw) + np.pi / 4) % (np.pi / 2) - np.pi / 4) < np.radians(2)
+    assert np.linalg.norm(cup.c - c) < 2e-3
+
+
+def test_colour_silhouette_closes_a_gap_in_its_ring():
+    """A cup from above: a red rim and floor, its inner wall in shade along two sides (the
+    colour of the dark floor beyond the table, a background cluster), and that shade cutting
+    through the rim's corner in a two-pixel gap. The silhouette is the whole cup, not a rim
+    whose inside the gap opens to the background (an inner outline)."""
+    rng = np.random.default_rng(0)
+    rgb = np.full((120, 120, 3), (235, 215, 180), float)
+    rgb[:, 100:] = (60, 60, 60)  # the floor beyond the table's edge, in the ring
+    cup = np.zeros((120, 120), bool)
+    cup[30:90, 30:90] = True
+    rgb[cup] = (230, 60, 50)
+    rgb[34:40, 34:86] = (62, 58, 58)  # the inner wall in shade, along the far side
+    rgb[34:86, 80:86] = (62, 58, 58)  # and the right
+    rgb[30:34, 82:84] = (62, 58, 58)  # the gap through the rim's corner
+    rgb = np.clip(rgb + rng.normal(0, 2, rgb.shape), 0, 255).astype(np.uint8)
+    sil = colour_silhouette(rgb, cup, np.zeros(cup.shape, bool), 10)
+    assert np.count_nonzero(sil != cup) <= 10
+
+
+def test_with_outline_leaves_out_the_outline_of_a_part():
+    """A cup's floor seen through its opening has a clean square outline of its own; most of
+    the cup's points lie outside it."""
+    c, a, top = np.array([0.03, 0.01]), 0.042, 0.095
+    hit, depth = _prism_hits(c, a - 0.012, 0.02, yaw=0.0)  # the floor's square, 12 mm in
+    rays = _outline(hit, depth)
+    points = _cup_points(c, a, top)
+    fit = UprightFit(c, a, 0.0, top, np.array([2 * a, 2 * a]), 0.0)
+    # sigma 1.5 mm, a d435's: the points' tolerance is a pixel and 3 sigma
+    assert with_outline(fit, rays, np.eye(4), 0.0015, 0.01).weight > 0.3  # without the points: taken
+    assert with_outline(fit, rays, np.eye(4), 0.0015, 0.01, points=points).weight == 0

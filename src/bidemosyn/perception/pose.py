@@ -431,30 +431,35 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     square one itself (the depth fit's rectangle under such noise can be a square bottle's
     80 mm wide); the blended footprint is the two footprints' blend, long side first.
     ``prism`` False: the outline is a circle (no square is fitted). ``over_top``: the object
-    is as wide at its top as below (a cup), and where its walls are not seen the rays over
-    its top count (:func:`~.silhouette.fit_upright`). ``margin`` (m): an outline ray whose
+    is as wide at its top as below (a cup), and where its lower body's rays do not determine
+    a fit (its flanks' walls hidden under its rim, seen steeply from above) the fit on all
+    its rays, those over its top grazing the rim, is tried (:func:`~.silhouette.fit_upright`).
+    ``margin`` (m): an outline ray whose
     outside neighbour lies this much in front of where it grazes the object is an
     occluder's."""
     none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint, fit.yaw)
     if outline is None or sigma <= 0:
         return none
     args = (outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma))
-    sil = fit_upright(*args, squares=prism, over_top=over_top)
-    if sil is not None and points is not None:
+    joint = float(np.hypot(sigma, outline.pixel_m))
+    body = None
+    if points is not None:
         q = np.asarray(points, float)
         body = q[above_foot(q[:, 2], fit.bottom, fit.top), :2]
-        tol = outline.pixel_m + NOISE_SIGMAS * sigma
 
-        def contains(f) -> bool:
-            return outside_share(f, body, tol) <= OUTLINE_POINTS_OUT
+    def accepted(f) -> bool:
+        if f is None or f.residual > outline.pixel_m or np.linalg.norm(f.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
+            return False
+        return body is None or outside_share(f, body, outline.pixel_m + NOISE_SIGMAS * sigma) <= OUTLINE_POINTS_OUT
 
-        if not contains(sil):
-            sil = fit_upright(*args, squares=False, over_top=over_top) if np.isfinite(sil.yaw) else None
-            sil = sil if sil is not None and contains(sil) else None
-    if sil is None:
-        return none
-    joint = float(np.hypot(sigma, outline.pixel_m))
-    if sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
+    top_face = False
+    sil = fit_upright(*args, squares=prism)
+    if sil is None and over_top:  # its flanks not seen: a cup's walls hidden under its rim
+        top_face = True
+        sil = fit_upright(*args, squares=prism, over_top=True)
+    if sil is not None and not accepted(sil) and np.isfinite(sil.yaw):
+        sil = fit_upright(*args, squares=False, over_top=top_face)  # a square fitted to a part: the circle
+    if not accepted(sil):
         return none
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
     return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w),

@@ -343,16 +343,14 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     on where the body is: they are selected again from each fit's result, up to
     ``SELECT_PASSES`` times, until the fit moves by less than a pixel.
 
-    ``over_top``: the object is as wide at its top as below (a cup, no neck or cap); where
-    its flanks' walls are not seen, the fit is made again on all its rays, those that pass
-    over its ``top`` grazing the top face's edge there (:func:`_grazing`). Seen steeply from
-    above, a cup's walls hide under its rim and its outline is the rim's; an error ``dh``
-    in ``top`` moves those rays' crossing by ``dh`` times the tangent of their angle from
-    the table's normal, small where the view is steep enough to hide the walls."""
-    fit = _fit_rays(rays, T_world_table, c0, r0, top, occlusion_margin, squares, float("inf"))
-    if fit is None and over_top:
-        fit = _fit_rays(rays, T_world_table, c0, r0, top, occlusion_margin, squares, top)
-    return fit
+    ``over_top``: the object is as wide at its top as below (a cup, no neck or cap), and the
+    fit is made on all its rays, those that pass over its ``top`` grazing the top face's
+    edge there (:func:`_grazing`). Seen steeply from above, a cup's walls hide under its rim
+    and its outline is the rim's; an error ``dh`` in ``top`` moves those rays' crossing by
+    ``dh`` times the tangent of their angle from the table's normal, small where the view
+    is that steep (:func:`~.pose.with_outline` tries it where the lower body's rays do not
+    determine a fit)."""
+    return _fit_rays(rays, T_world_table, c0, r0, top, occlusion_margin, squares, top if over_top else float("inf"))
 
 
 def _fit_rays(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
