@@ -447,9 +447,7 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
         q = np.asarray(points, float)
         body = q[above_foot(q[:, 2], fit.bottom, fit.top), :2]
 
-    def accepted(f) -> bool:
-        if f is None or f.residual > outline.pixel_m or np.linalg.norm(f.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
-            return False
+    def contains(f) -> bool:  # the object's own points lie within its footprint, most of them
         return body is None or outside_share(f, body, outline.pixel_m + NOISE_SIGMAS * sigma) <= OUTLINE_POINTS_OUT
 
     top_face = False
@@ -457,9 +455,10 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     if sil is None and over_top:  # its flanks not seen: a cup's walls hidden under its rim
         top_face = True
         sil = fit_upright(*args, squares=prism, over_top=True)
-    if sil is not None and not accepted(sil) and np.isfinite(sil.yaw):
-        sil = fit_upright(*args, squares=False, over_top=top_face)  # a square fitted to a part: the circle
-    if not accepted(sil):
+    if sil is not None and not contains(sil):
+        sil = fit_upright(*args, squares=False, over_top=top_face) if np.isfinite(sil.yaw) else None
+        sil = sil if sil is not None and contains(sil) else None  # a square fitted to a part: the circle
+    if sil is None or sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
         return none
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
     return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w),
