@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bidemosyn.perception.pose import UprightFit, with_outline
-from bidemosyn.perception.silhouette import (OutlineRays, colour_silhouette, edge_offset, fit_upright,
+from bidemosyn.perception.silhouette import (CLOSE_PX, OutlineRays, colour_silhouette, edge_offset, fit_upright,
                                              object_outline, outline_rays)
 
 W, H, F = 480, 360, 700.0
@@ -214,7 +214,8 @@ def test_colour_silhouette_closes_a_gap_in_its_ring():
     rgb[34:86, 80:86] = (62, 58, 58)  # and the right
     rgb[30:34, 82:84] = (62, 58, 58)  # the gap through the rim's corner
     rgb = np.clip(rgb + rng.normal(0, 2, rgb.shape), 0, 255).astype(np.uint8)
-    sil = colour_silhouette(rgb, cup, np.zeros(cup.shape, bool), 10)
+    assert np.count_nonzero(colour_silhouette(rgb, cup, np.zeros(cup.shape, bool), 10) != cup) > 100  # open
+    sil = colour_silhouette(rgb, cup, np.zeros(cup.shape, bool), 10, CLOSE_PX)
     assert np.count_nonzero(sil != cup) <= 10
 
 

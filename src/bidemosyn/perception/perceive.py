@@ -21,7 +21,7 @@ from .pose import MIN_POINTS, estimate_pose, table_frame, upright_round
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .seen_size import seen_size
-from .silhouette import object_outline
+from .silhouette import CLOSE_PX, object_outline
 from .segment.classic import ClassicConfig
 from .shallow import (expected_height, is_shallow, relief_limit, silhouette_pixels, silhouette_pose, surface_points,
                       table_colour)
@@ -239,7 +239,8 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
                   sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
         if scene.noise_k > cfg.denoise_k and upright_round(spec):  # noisy depth: the colour outline's rays too
-            kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos)
+            kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos,
+                                     cup=(spec.shape or category_prior(spec.category).shape) == "mug")
             kw["occlusion_margin"] = cfg.occlusion_margin
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
@@ -330,10 +331,11 @@ def _shallow_estimate(capture: Capture, scene: SceneCloud, spec: ObjectSpec, mas
 
 
 def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray], name: str, pts: np.ndarray,
-             cam_pos: np.ndarray):
+             cam_pos: np.ndarray, cup: bool = False):
     """The rays through the colour outline of object ``name`` (:func:`~.silhouette.object_outline`):
     its silhouette may reach below its mask by the table's noise floor at its depth (the foot
-    the mask misses) and the flying band; the other objects' masks cut it."""
+    the mask misses) and the flying band; the other objects' masks cut it. A ``cup``'s
+    silhouette has its gaps closed (:data:`~.silhouette.CLOSE_PX`: a shaded rim corner)."""
     others = np.zeros(masks[name].shape, bool)
     for other, m in masks.items():
         if other != name:
@@ -341,7 +343,7 @@ def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray
     rng = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
     reach = float(scene.min_height(rng)) + (2 * scene.config.flying_band_px + 1) * rng / max(scene.focal, 1e-9)
     return object_outline(capture.rgb, capture.depth, capture.camera.K, capture.camera.T_world_camera,
-                          masks[name], others, rng, scene.focal, reach)
+                          masks[name], others, rng, scene.focal, reach, CLOSE_PX if cup else 0)
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

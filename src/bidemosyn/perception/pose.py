@@ -682,9 +682,12 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> P
     """A prism cup's handle: the points (N, 3, table frame) of its body above its foot
     (``FOOT_BODY``: near the table, depth noise and the table's flying pixels behind the cup
     pass for its points) that stick out of one side of the rim's rectangle ``fit`` by more
-    than ``reach`` (m), within that side's span, and (``veil``) not alone. The side holding
-    most of them, if at least ``MIN_POINTS``, is the handle's; its reach is their 95th
-    percentile. None: no handle seen."""
+    than ``reach`` (m), within that side's span, and (``veil``) not alone. Of the sides
+    holding at least ``MIN_POINTS`` of them, the handle's is the one whose points pack
+    densest across it (per metre of their 5th-95th percentile spread): a handle is a bar,
+    and the depth a stereo matcher fills in between the cup and an object in front of it
+    spreads over the side (83 points over 47 mm against the handle's 77 over 16 mm); its
+    reach is their 95th percentile. None: no handle seen."""
     xy, h = q[:, :2], q[:, 2]
     upper = above_foot(h, fit.bottom, fit.top)
     rel = xy - fit.c
@@ -698,9 +701,12 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> P
         sel = upper & (out > reach) & (out < HANDLE_MAX_REACH) & (across <= half_across)
         if veil and sel.any():  # under noise: the handle is a patch, its veil points lie alone
             sel[np.flatnonzero(sel)] = ~isolated_points(q[sel], reach)
-        if sel.sum() >= MIN_POINTS and (best is None or sel.sum() > best[0]):
-            best = (int(sel.sum()), PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
-                                                2 * half_across, 2 * half_along))
+        if sel.sum() >= MIN_POINTS:
+            lo, hi = percentile(rel[sel] @ np.array([-d[1], d[0]]), [5, 95])
+            packed = float(sel.sum()) / max(float(hi - lo), 1e-3)  # points per metre across the side
+            if best is None or packed > best[0]:
+                best = (packed, PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
+                                            2 * half_across, 2 * half_along))
     return None if best is None else best[1]
 
 

@@ -34,7 +34,7 @@ COLOUR_NOISE_DN = 2.0  # DN: a colour's noise floor (8-bit), added to every clas
 EDGE_CONTRAST_DN = 10 * COLOUR_NOISE_DN  # DN: object and background colours this far apart give an edge's subpixel place
 BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline is its body's (a neck, cap above)
 MIN_RAYS = 20  # outline rays a fit needs, at least
-CLOSE_PX = 2  # px: gaps in a silhouette up to twice this wide are closed before its holes are filled
+CLOSE_PX = 2  # px: gaps in a cup's silhouette up to twice this wide are closed before its holes are filled
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
 FLANK_DEG = 45.0  # a ray grazing an object this far round from the camera's view of its axis is on its flank
@@ -87,13 +87,15 @@ def _log_likelihood(x: np.ndarray, g: tuple[np.ndarray, np.ndarray, float]) -> n
     return -0.5 * (np.einsum("ij,jk,ik->i", d, inv, d) + logdet)
 
 
-def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, margin_px: int) -> np.ndarray:
+def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, margin_px: int,
+                      close_px: int = 0) -> np.ndarray:
     """(H, W) bool: the object's silhouette near its ``mask`` (H, W): the pixels within
     ``margin_px`` of it, not in ``others`` (H, W, the other objects' masks), whose colour is
     likelier the object's than any background cluster's (the clusters of the ring from
     ``margin_px`` to twice that outside the mask), connected to the mask's inner
-    pixels (the mask eroded by a pixel), holes filled. Empty where the mask has too few
-    inner pixels or the ring too few background pixels."""
+    pixels (the mask eroded by a pixel), its gaps up to ``2 close_px`` pixels wide closed
+    (:data:`CLOSE_PX` for a cup), holes filled. Empty where the mask has too few inner
+    pixels or the ring too few background pixels."""
     import cv2
 
     out = np.zeros(mask.shape, bool)
@@ -129,8 +131,9 @@ def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, mar
     sil = np.isin(comp, keep).astype(np.uint8)
     # a gap of a few pixels in its outer ring (a shaded corner of a cup's rim, whose colour fell
     # to the background) would open its inside to the background and give it an inner outline
-    sil = cv2.morphologyEx(sil, cv2.MORPH_CLOSE, np.ones((2 * CLOSE_PX + 1,) * 2, np.uint8))
-    sil &= ~others[r0:r1, c0:c1]
+    if close_px > 0:
+        sil = cv2.morphologyEx(sil, cv2.MORPH_CLOSE, np.ones((2 * close_px + 1,) * 2, np.uint8))
+        sil &= ~others[r0:r1, c0:c1]
     # holes filled: the background reached from the crop's border is all that is not the object
     flood = np.pad(1 - sil, 1, constant_values=1)
     cv2.floodFill(flood, None, (0, 0), 2)
@@ -375,13 +378,17 @@ def _fit_rays(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: 
         if moved < scale:
             break
     d = d[use]
-    circle = float(median(np.abs(_misses(o, d, x, face)[0])))
+    miss = np.abs(_misses(o, d, x, face)[0])
+    circle, held = float(median(miss)), int(np.count_nonzero(miss < scale))
     best = (circle, x, w)
     for k in range(SQUARE_YAWS if squares else 0):
         x0 = np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])
         xs, ws = _gauss_newton(o, d, x0, scale, face)
-        m = float(median(np.abs(_misses(o, d, xs, face)[0])))
-        if m < SQUARE_FIT_RATIO * circle and m < best[0]:
+        miss = np.abs(_misses(o, d, xs, face)[0])
+        m = float(median(miss))
+        # closer to the rays, and to more of them: a square through a part of the outline
+        # (two faces of an octagon) misses the rest, which the circle holds
+        if m < SQUARE_FIT_RATIO * circle and m < best[0] and np.count_nonzero(miss < scale) > held:
             best = (m, xs, ws)
     m, x, w = best
     _, z_s, t_at = _misses(o, d, x, face)
@@ -412,13 +419,14 @@ def _fit_rays(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: 
 
 def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
                    mask: np.ndarray, others: np.ndarray, range_m: float, focal: float,
-                   reach_m: float) -> OutlineRays | None:
+                   reach_m: float, close_px: int = 0) -> OutlineRays | None:
     """The outline rays (:func:`outline_rays`) of the colour silhouette of an object whose
     depth ``mask`` (H, W) lies ``range_m`` (m) from the camera (focal length ``focal``, px);
     ``reach_m`` (m): how far the silhouette may reach beyond the mask (the foot the depth
     mask misses: the table's noise floor there, plus its flying band). The work is done on
     the crop around the mask that holds the ring (the intrinsics ``K`` shifted to it); the
-    crop stops at the image's edges, which cut the outline. None: no silhouette."""
+    crop stops at the image's edges, which cut the outline. ``close_px``: the silhouette's
+    gaps closed (:func:`colour_silhouette`). None: no silhouette."""
     pixel_m = range_m / max(focal, 1e-9)
     margin = int(np.ceil(reach_m / pixel_m)) + 1
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
@@ -434,7 +442,7 @@ def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_ca
     K_c = np.array(K, float)
     K_c[0, 2] -= c0
     K_c[1, 2] -= r0
-    sil = colour_silhouette(rgb[crop], mask[crop], others_c, margin)
+    sil = colour_silhouette(rgb[crop], mask[crop], others_c, margin, close_px)
     if sil.sum() < MIN_RAYS:
         return None
     cut = np.zeros(sil.shape, bool)  # the crop's border at the image's edge: cut, not outline
