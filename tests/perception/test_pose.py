@@ -471,3 +471,17 @@ def test_cup_with_outline_takes_the_heavier_sources_shape():
     both = cup_with_outline(rect_fit, square._replace(yaw=1.55))  # 1.55 rad: -0.021 rad a quarter turn on
     assert both.yaw == pytest.approx(0.05 + 0.9 * (1.55 - np.pi / 2 - 0.05))
     assert cup_with_outline(round_fit, square._replace(weight=0.0)) is round_fit
+
+
+def test_a_square_cups_handle_is_the_side_its_points_pack_densest_across():
+    """The depth a stereo matcher fills in between a cup and an object in front of it sticks
+    out of the front side over its width; the handle is a bar, its points packed across."""
+    from bidemosyn.perception.pose import UprightFit, _prism_handle
+    rng = np.random.default_rng(0)
+    fit = UprightFit(np.array([0.0, 0.0]), 0.042, 0.0, 0.095, np.array([0.084, 0.084]), 0.0)
+    cup = np.c_[rng.uniform(-0.042, 0.042, (400, 2)), rng.uniform(0.0, 0.095, 400)]
+    bar = np.c_[rng.uniform(0.062, 0.072, 60), rng.uniform(-0.006, 0.006, 60), rng.uniform(0.03, 0.09, 60)]
+    fill = np.c_[rng.uniform(-0.03, 0.03, 80), rng.uniform(-0.075, -0.055, 80), rng.uniform(0.03, 0.09, 80)]
+    hd = _prism_handle(np.concatenate([cup, bar, fill]), fit, 0.01, veil=False)
+    assert hd is not None and hd.x @ np.array([1.0, 0.0]) > 0.99  # toward the bar, not the wider, fuller fill
+    assert hd.length == pytest.approx(0.084 + 0.03, abs=0.004)

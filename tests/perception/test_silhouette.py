@@ -230,3 +230,33 @@ def test_with_outline_leaves_out_the_outline_of_a_part():
     # sigma 1.5 mm, a d435's: the points' tolerance is a pixel and 3 sigma
     assert with_outline(fit, rays, np.eye(4), 0.0015, 0.01).weight > 0.3  # without the points: taken
     assert with_outline(fit, rays, np.eye(4), 0.0015, 0.01, points=points).weight == 0
+
+
+def _polygon_hits(c: np.ndarray, a: float, top: float, sides: int, yaw: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Ray-cast silhouette and depth (as :func:`_prism_hits`) of an upright regular prism of
+    ``sides`` faces, inradius ``a``, a face normal at ``yaw``."""
+    o, d = _rays_world()
+    normals = [np.array([np.cos(yaw + 2 * np.pi * k / sides), np.sin(yaw + 2 * np.pi * k / sides), 0.0])
+               for k in range(sides)] + [np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -1.0])]
+    offsets = [a + n[:2] @ c for n in normals[:sides]] + [top, 0.0]
+    t_in, t_out = np.full(d.shape[:2], -np.inf), np.full(d.shape[:2], np.inf)
+    for n, off in zip(normals, offsets):
+        dn, on = d @ n, o @ n
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (off - on) / dn
+        t_in = np.where(dn < 0, np.maximum(t_in, t), t_in)
+        t_out = np.where(dn > 0, np.minimum(t_out, t), t_out)
+    hit = (t_in <= t_out) & (t_out > 0)
+    t_table = -o[2] / d[..., 2]
+    depth = np.where(hit, t_in, t_table) * (d @ T_WC[:3, 2])
+    return hit, depth.astype(np.float32)
+
+
+def test_an_octagons_outline_is_no_square():
+    """A square can pass close to a part of an octagonal cup's outline (two of its faces)
+    with most of the rays far off; it must hold more of them than the circle does."""
+    c, a = np.array([0.03, 0.05]), 0.047
+    hit, depth = _polygon_hits(c, a, 0.085, 8, yaw=np.radians(10))
+    fit = fit_upright(_outline(hit, depth), np.eye(4), c + [0.0, -0.006], 0.05, 0.085, 0.01)
+    assert fit is not None and np.isnan(fit.yaw)
+    assert np.linalg.norm(fit.c - c) < 2.5e-3 and a < fit.r < a / np.cos(np.pi / 8)
