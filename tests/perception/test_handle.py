@@ -49,12 +49,13 @@ def _square_cup(rng, half=0.042, cut=0.0):
 
 def test_a_wall_sticking_out_of_a_cut_rim_is_no_handle():
     """The rim rectangle cut 25 mm short on its +y side: the wall beyond it sticks out of
-    that side, 84 mm across and with more points than the 12 mm handle on +x. Without a
-    width limit the wall wins (a quarter-turn flip); with the demo's handle width it is a
-    wall, and the handle's side wins."""
+    that side, 84 mm across and with ten times the points of the 12 mm handle on +x,
+    packed denser across the side than the handle's few. Without a width limit the wall
+    wins (a quarter-turn flip); with the demo's handle width it is a wall, and the
+    handle's side wins."""
     rng = np.random.default_rng(1)
     wall, fit = _square_cup(rng, cut=0.025)
-    bar = _strip(rng, 0.048, 0.072, -0.006, 0.006, 0.03, 0.08, 120)
+    bar = _strip(rng, 0.048, 0.072, -0.006, 0.006, 0.03, 0.08, 30)
     q = np.vstack([wall, bar])
     hd, _ = _prism_handle(q, fit, 0.006, False)
     assert hd is not None and abs(hd.x[1]) > 0.99  # the wall, out of the +y side
@@ -79,9 +80,10 @@ def test_only_a_wall_sticking_out_is_an_ambiguous_orientation():
 def test_clearly_best_needs_the_best_count_beyond_the_seconds_noise():
     from bidemosyn.perception.handle import clearly_best
 
-    assert clearly_best([]) and clearly_best([30])
-    assert clearly_best([84, 10, 3])  # 74 > 2 sqrt(94)
-    assert not clearly_best([40, 30])  # 10 < 2 sqrt(70)
+    assert clearly_best(30, [])
+    assert clearly_best(84, [10, 3])  # 74 > 2 sqrt(94)
+    assert not clearly_best(40, [30])  # 10 < 2 sqrt(70)
+    assert not clearly_best(20, [60])  # the densest side holds fewer points than another
 
 
 def test_two_sides_holding_handles_alike_are_ambiguous():

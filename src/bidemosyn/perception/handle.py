@@ -7,8 +7,8 @@ spans the cup's side (44-79 mm). The demo's own estimate measures the handle
 (:func:`seen_handle_width`); a capture's candidate is a handle where its points' width
 across the candidate's direction stays within that width, scaled by the cup's width against
 the demo's cup, widened by the depth noise on both edges (:func:`handle_width_limit`).
-Of several handle-like candidates, the best must hold clearly more points than the second
-(:func:`clearly_best`); otherwise the handle's direction is ambiguous.
+The chosen one of several handle-like candidates must hold clearly more points than each
+other (:func:`clearly_best`); otherwise the handle's direction is ambiguous.
 """
 
 from __future__ import annotations
@@ -58,12 +58,12 @@ def across_width(rel: np.ndarray, direction: np.ndarray) -> float:
     return float(hi - lo)
 
 
-def clearly_best(counts: list[int]) -> bool:
-    """Whether the largest of the candidates' point ``counts`` exceeds the second by at
-    least ``RIVAL_SIGMAS`` standard errors of their difference (counts of points scatter
-    like Poisson counts: the difference's standard error is the square root of their sum).
-    True for fewer than two candidates."""
-    if len(counts) < 2:
+def clearly_best(best: int, others: list[int]) -> bool:
+    """Whether the chosen candidate's point count ``best`` exceeds each of the ``others``'
+    by at least ``RIVAL_SIGMAS`` standard errors of their difference (counts of points
+    scatter like Poisson counts: the difference's standard error is the square root of
+    their sum). True without others."""
+    if not others:
         return True
-    a, b = sorted(counts, reverse=True)[:2]
-    return a - b >= RIVAL_SIGMAS * float(np.sqrt(a + b))
+    b = max(others)
+    return best - b >= RIVAL_SIGMAS * float(np.sqrt(best + b))

@@ -37,7 +37,7 @@ from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, p
                   visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
 from .order_stats import median, percentile
-from .silhouette import OutlineRays, fit_upright
+from .silhouette import OutlineRays, fit_upright, outside_share
 from .spec import ObjectSpec
 
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
@@ -65,6 +65,7 @@ PRISM_FIT_RATIO = 0.5  # a regular polygon replaces the circle where its wall re
 FOOT_BODY = 0.25  # share of an upright object's height below which its points are left out of its all-points footprint
 PRISM_BODY = 0.9  # the wall bands fitted as a polygon: circles of at least this share of the widest (not a neck or cap)
 PRISM_YAW_STEPS = 45  # yaws tried per polygon, over one face's turn (1 deg for an octagon)
+OUTLINE_POINTS_OUT = 0.5  # share of an object's points outside its outline's footprint that makes it a part's outline
 PRISM_POINTS = 256  # wall points a polygon is fitted to at most, evenly spread over them (the medians barely move)
 
 
@@ -411,7 +412,8 @@ class OutlineBlend(NamedTuple):
 
 
 def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np.ndarray, sigma: float,
-                 margin: float, prism: bool = True) -> OutlineBlend:
+                 margin: float, prism: bool = True, over_top: bool = False,
+                 points: np.ndarray | None = None) -> OutlineBlend:
     """The axis and radius of a round upright ``fit`` (its depth fit) combined with those its
     colour ``outline`` gives (:func:`~.silhouette.fit_upright`), each weighted by the inverse
     square of its error: the depth noise ``sigma`` (m) at the object for the depth fit (the
@@ -420,27 +422,70 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
     2 mm) the outline carries most of the weight. The outline is left out where its rays
     miss it by more than a pixel (median: no outline of one round or square body, such as a
     silhouette joined to a neighbour of the same colour), where its axis lies outside the
-    depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, and where it is
+    depth fit's circle by more than ``NOISE_SIGMAS`` of their joint error, where it is
     not determined
-    (:func:`~.silhouette.fit_upright` None). The outline tells a round footprint from a
+    (:func:`~.silhouette.fit_upright` None), and where most of the object's own ``points``
+    ((N, 3), table frame; above its foot, :func:`above_foot`) lie outside its footprint by
+    more than a pixel and ``NOISE_SIGMAS`` sigma (``OUTLINE_POINTS_OUT``: the outline of a
+    part of it, such as a cup's floor seen through its opening, whose square's rays missed it
+    by 0.05 mm with 70 % of the cup's points outside it; a cup's handle holds a tenth of
+    them, and correct outlines leave out at most 15 %). A square that fails so is fitted
+    again as a circle (a square fitted to two faces of an octagonal cup left 60 % out). The outline tells a round footprint from a
     square one itself (the depth fit's rectangle under such noise can be a square bottle's
     80 mm wide); the blended footprint is the two footprints' blend, long side first.
-    ``prism`` False: the outline is a circle (no square is fitted). ``margin`` (m): an outline ray whose
+    ``prism`` False: the outline is a circle (no square is fitted). ``over_top``: the object
+    is as wide at its top as below (a cup), and where its lower body's rays do not determine
+    a fit (its flanks' walls hidden under its rim, seen steeply from above) the fit on all
+    its rays, those over its top grazing the rim, is tried (:func:`~.silhouette.fit_upright`).
+    ``margin`` (m): an outline ray whose
     outside neighbour lies this much in front of where it grazes the object is an
     occluder's."""
     none = OutlineBlend(fit.c, fit.r, 0.0, fit.footprint, fit.yaw)
     if outline is None or sigma <= 0:
         return none
-    sil = fit_upright(outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma),
-                      squares=prism)
-    if sil is None:
-        return none
+    args = (outline, T_world_table, fit.c, fit.r, fit.top - fit.bottom, max(margin, NOISE_SIGMAS * sigma))
     joint = float(np.hypot(sigma, outline.pixel_m))
-    if sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
+    body = None
+    if points is not None:
+        q = np.asarray(points, float)
+        body = q[above_foot(q[:, 2], fit.bottom, fit.top), :2]
+
+    def contains(f) -> bool:  # the object's own points lie within its footprint, most of them
+        return body is None or outside_share(f, body, outline.pixel_m + NOISE_SIGMAS * sigma) <= OUTLINE_POINTS_OUT
+
+    top_face = False
+    sil = fit_upright(*args, squares=prism)
+    if sil is None and over_top:  # its flanks not seen: a cup's walls hidden under its rim
+        top_face = True
+        sil = fit_upright(*args, squares=prism, over_top=True)
+    if sil is not None and not contains(sil):
+        sil = fit_upright(*args, squares=False, over_top=top_face) if np.isfinite(sil.yaw) else None
+        sil = sil if sil is not None and contains(sil) else None  # a square fitted to a part: the circle
+    if sil is None or sil.residual > outline.pixel_m or np.linalg.norm(sil.c - fit.c) > fit.r + NOISE_SIGMAS * joint:
         return none
     w = sigma ** 2 / (sigma ** 2 + outline.pixel_m ** 2)
     return OutlineBlend((1 - w) * np.asarray(fit.c) + w * sil.c, (1 - w) * fit.r + w * sil.r, float(w),
                         (1 - w) * np.asarray(fit.footprint, float) + w * sil.footprint, sil.yaw)
+
+
+def cup_with_outline(fit: UprightFit, blend: OutlineBlend) -> UprightFit:
+    """A cup's depth ``fit`` (:func:`_upright_cylinder`, hollow) combined with its outline's
+    ``blend`` (:func:`with_outline`): axis, radius and footprint blended by their weights;
+    the footprint's shape (round, or a rectangle with its yaw) is that of the source with
+    the larger weight, and where both are rectangles their yaws are blended too (within a
+    quarter turn: a square's sides look alike). Under a stereo camera's depth (the outline's
+    weight about 0.9) a square cup's rim rectangle, fitted to rim points spread over a
+    centimetre and more, lost to the wall's circles or came out 3-4 degrees and 3-4 mm off;
+    the outline's square holds it within a pixel. The outline's square is one: its rays
+    miss it by less than half of what they miss its circle by (:func:`~.silhouette.fit_upright`),
+    which a handle, a few rays off both, does not change."""
+    if blend.weight <= 0:
+        return fit
+    w = blend.weight
+    yaw = blend.yaw if w > 0.5 else fit.yaw  # the shape of the source with the larger weight
+    if np.isfinite(blend.yaw) and np.isfinite(fit.yaw):
+        yaw = fit.yaw + w * ((blend.yaw - fit.yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4)
+    return fit._replace(c=blend.c, r=blend.r, footprint=np.sort(blend.footprint)[::-1], yaw=float(yaw))
 
 
 def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
@@ -577,10 +622,9 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     handle's lone points are dropped and its direction is its points' median angle; on
     clean depth (``face_sigma`` only the depth's quantization) the median follows the
     visible side of a partly seen handle, and the middle of its extent is kept.
-    ``outline``: the rays of its colour outline, which refine a round cup's axis and radius
-    (:func:`with_outline`, a circle: a handle would pass for a square's corner; the
-    handle's rays miss the cup and carry no weight). A cup whose rim outline is a rectangle
-    keeps it (the handle is read from its sides).
+    ``outline``: the rays of its colour outline, which refine the cup's axis, radius and
+    footprint, round or square (:func:`cup_with_outline`; the handle's rays miss the cup
+    and carry no weight). A square cup's handle is read from its sides.
     ``ref_handle_width``: the demo's handle's width across its direction (m,
     :func:`~.handle.seen_handle_width`); a prism cup's side whose points span more than
     that, scaled to this cup and widened by the noise (:func:`~.handle.handle_width_limit`),
@@ -594,9 +638,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
-        blend = with_outline(fit, outline, T_wt, face_sigma, margin, prism=False) if np.isnan(fit.yaw) else None
-        if blend is not None and blend.weight > 0:
-            fit = fit._replace(c=blend.c, r=blend.r, footprint=blend.footprint)
+        fit = cup_with_outline(fit, with_outline(fit, outline, T_wt, face_sigma, margin, over_top=True, points=q))
     c, r, bottom, top, footprint = fit.c, fit.r, fit.bottom, fit.top, fit.footprint
     xy, h = q[:, :2], q[:, 2]
     size = np.array([footprint[0], footprint[1], top - bottom])
@@ -661,11 +703,14 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
     than ``reach`` (m), within that side's span, and (``veil``) not alone. A side's points
     spanning more than ``max_width`` (m) across it are a wall, no handle
     (:func:`~.handle.handle_width_limit`: the rectangle of a rim cut short by an occluder
-    leaves its wall sticking out). The side holding most of the others, if at least
-    ``MIN_POINTS`` and clearly more than the second such side (:func:`~.handle.clearly_best`),
-    is the handle's; its reach is their 95th percentile. Returns the handle (None: no handle
-    taken) and whether its direction is ambiguous: two sides hold handles alike, or none
-    does and a wall was seen sticking out."""
+    leaves its wall sticking out). Of the other sides holding at least ``MIN_POINTS`` of
+    them, the handle's is the one whose points pack densest across it (per metre of their
+    5th-95th percentile spread): a handle is a bar, and the depth a stereo matcher fills in
+    between the cup and an object in front of it spreads over the side (83 points over
+    47 mm against the handle's 77 over 16 mm), if it holds clearly more points than each
+    of them (:func:`~.handle.clearly_best`); its reach is their 95th percentile. Returns
+    the handle (None: no handle taken) and whether its direction is ambiguous: two sides
+    hold handles alike, or none does and a wall was seen sticking out."""
     xy, h = q[:, :2], q[:, 2]
     upper = above_foot(h, fit.bottom, fit.top)
     rel = xy - fit.c
@@ -684,12 +729,18 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
             continue
         if sel.sum() >= MIN_POINTS:
             counts.append(int(sel.sum()))
-        if sel.sum() >= MIN_POINTS and (best is None or sel.sum() > best[0]):
-            best = (int(sel.sum()), PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
-                                                2 * half_across, 2 * half_along))
-    if not clearly_best(counts):
+            lo, hi = percentile(rel[sel] @ np.array([-d[1], d[0]]), [5, 95])
+            packed = float(sel.sum()) / max(float(hi - lo), 1e-3)  # points per metre across the side
+            if best is None or packed > best[0]:
+                best = (packed, PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
+                                            2 * half_across, 2 * half_along), int(sel.sum()))
+    if best is None:
+        return None, wall
+    others = list(counts)
+    others.remove(best[2])
+    if not clearly_best(best[2], others):
         return None, True
-    return (None if best is None else best[1]), wall
+    return best[1], wall
 
 
 def _near_densest_direction(rel: np.ndarray, sel: np.ndarray) -> np.ndarray:
