@@ -707,8 +707,9 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
     them, the handle's is the one whose points pack densest across it (per metre of their
     5th-95th percentile spread): a handle is a bar, and the depth a stereo matcher fills in
     between the cup and an object in front of it spreads over the side (83 points over
-    47 mm against the handle's 77 over 16 mm), if it holds clearly more points than each
-    of them (:func:`~.handle.clearly_best`); its reach is their 95th percentile. Returns
+    47 mm against the handle's 77 over 16 mm), if (``max_width`` known: the others are
+    handle-like too) it holds clearly more points than each of them
+    (:func:`~.handle.clearly_best`); its reach is their 95th percentile. Returns
     the handle (None: no handle taken) and whether its direction is ambiguous: two sides
     hold handles alike, or none does and a wall was seen sticking out."""
     xy, h = q[:, :2], q[:, 2]
@@ -738,7 +739,7 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
         return None, wall
     others = list(counts)
     others.remove(best[2])
-    if not clearly_best(best[2], others):
+    if np.isfinite(max_width) and not clearly_best(best[2], others):  # the others are handle-like too
         return None, True
     return best[1], wall
 
