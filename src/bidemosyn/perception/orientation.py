@@ -10,8 +10,10 @@ synthesized with a flipped axis. So it is where an end of the object is hidden
 (``axis_hidden``: an occluder cuts it) and the visible end neither decides (a thin end in
 view) nor lies level with the middle (the thin end hidden): nothing checks the sign taken
 from the demo. So it is, too, where a mug's handle search found only a wall sticking out
-of its cut rim outline and no handle, or two sides holding handles alike (:mod:`.handle`):
-the handle may be hidden with the cut, and the yaw would be a guess.
+of its cut rim outline and no handle, or two sides holding handles alike (:mod:`.handle`),
+or no handle and its wall facing the camera well inside its fitted circle
+(:mod:`.front_wall`: the circle swallowed the handle): the handle may be hidden with the
+cut, and the yaw would be a guess.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ def ambiguous_orientation(estimates: Mapping[str, ObjectEstimate], config: Perce
     for name, e in estimates.items():
         if not e.axis_confident and e.axis_hidden:
             return (f"object '{name}': the part of it that shows its axis sign is hidden (a lying "
-                    "object's end, or a mug's handle where only a wall or two handles alike stick out) and "
+                    "object's end, or a mug's handle where only a wall or two handles alike stick out, or none does and its wall lies inside its circle) and "
                     f"its visible cue ({e.axis_support:.1f} standard errors) is too weak to decide the axis "
                     f"sign; expected a visible end thinner than the middle by at least {sigmas:g} standard "
                     "errors, one level with it, both ends in view, or a handle as narrow as the demo's")

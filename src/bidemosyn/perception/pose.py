@@ -33,6 +33,7 @@ import numpy as np
 from .categories import category_prior
 from .cloud import Plane
 from .handle import across_width, clearly_best, handle_width_limit
+from .front_wall import front_wall_inside
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
                   visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
@@ -672,6 +673,9 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
                 return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True, False
+    # no handle seen: the wall facing the camera well inside the circle (more than a handle's
+    # reach) is a circle that swallowed what should stick out of it (the handle)
+    wall |= front_wall_inside(q[above_foot(h, bottom, top)], c, r, cam_t, MIN_POINTS) > reach
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
         size[0] = max(float(ref_size[0]), 2 * r)
