@@ -635,7 +635,10 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     Returns the centre (2,), bottom, top, rotation (3, 3, table frame), size (3,), whether
     the handle was seen, and whether its direction is ambiguous: no handle was taken, yet a
     wall stuck out of the rim's rectangle (the outline is cut, so the handle may be hidden
-    with it: the demo's yaw would be a guess), or two of its sides held handles alike.
+    with it: the demo's yaw would be a guess), or two of its sides held handles alike, or
+    none was found and the wall facing the camera lies inside the fitted circle by more than
+    the handle's reach (:func:`~.front_wall.front_wall_inside`: the circle swallowed the
+    handle, its axis off toward it).
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
