@@ -95,6 +95,10 @@ class ValidationLimits:
             body of the scene): a grasp or a placing keypose sets a perceived object down
             within perception's resting-height error; a path that takes it deeper carries it
             through the table.
+        arm_clearance: metres. How far the two arms' bodies keep from each other on every
+            checked state: the links of a position-controlled arm follow its joint path only
+            to within its servo lag, and a grasp or a twist pushes both arms through the
+            object they hold, so two arms that pass each other closer than this touch.
         ik_rot_weight: metres per radian. Weights the orientation error against the position
             error inside the IK descent; it shapes the path to a solution, never which poses
             count as solved (the IK tolerances decide).
@@ -105,6 +109,7 @@ class ValidationLimits:
     plan_clearance: float = 0.005
     contact_depth: float = 0.001
     place_depth: float = 0.005
+    arm_clearance: float = 0.005
     ik_rot_weight: float = 0.3
 
     def __post_init__(self) -> None:

@@ -302,3 +302,41 @@ def test_a_hand_in_the_table_is_bound_to_its_pose_but_a_link_on_an_obstacle_is_n
     assert not blocked.is_free({Arm.LEFT: above})
     assert not blocked.hand_bound({Arm.LEFT: above}, Arm.LEFT, 1e-3)
     assert world.hand_reach[Arm.LEFT] > 0.02
+
+
+def test_an_arm_clearance_keeps_the_arms_apart_but_not_from_the_table(primary: RobotModel) -> None:
+    """With ``arm_clearance`` the right hand 3 mm from the left one is not free, 8 mm is; the
+    left hand 3 mm above the table and 3 mm above an obstacle stays free (the margin counts
+    between the arms only), and a clearance set for a detour still counts for obstacles."""
+    box = Obstacle.box("block", make_T(np.eye(3), [-0.2, 0.0, 0.03]), [0.06, 0.06, 0.03])
+    plain = CollisionWorld(primary, [box])
+    kept = CollisionWorld(primary, [box], arm_clearance=0.005)
+    ql = _q(primary, Arm.LEFT, [0.0, 0.0, 0.15])
+
+    def first_free(world: CollisionWorld, pose) -> float:
+        """The smallest offset (m) of ``pose(offset)`` at which ``world`` is free, within 0.1 mm."""
+        lo, hi = 0.0, 0.25
+        assert not world.is_free(pose(lo)) and world.is_free(pose(hi))
+        for _ in range(14):
+            mid = (lo + hi) / 2
+            lo, hi = (lo, mid) if world.is_free(pose(mid)) else (mid, hi)
+        return hi
+
+    def beside(dy: float) -> dict[Arm, np.ndarray]:  # the right TCP dy beside the left one
+        return {Arm.LEFT: ql, Arm.RIGHT: _q(primary, Arm.RIGHT, [0.0, 0.02 + dy, 0.15])}
+
+    touch = first_free(plain, beside)
+    assert kept.is_free(beside(touch + 0.008)) and not kept.is_free(beside(touch + 0.003))
+    assert plain.is_free(beside(touch + 0.003))
+
+    def above_box(dz: float) -> dict[Arm, np.ndarray]:
+        return {Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, 0.06 + dz])}
+
+    def above_table(dz: float) -> dict[Arm, np.ndarray]:
+        return {Arm.LEFT: _q(primary, Arm.LEFT, [-0.45, 0.25, -0.03 + dz])}
+
+    for pose in (above_box, above_table):
+        h = first_free(plain, pose)
+        assert kept.is_free(pose(h + 0.003))
+    kept.set_clearance(0.005)
+    assert not kept.is_free(above_box(first_free(plain, above_box) + 0.003))

@@ -11,6 +11,10 @@ other contact is filtered by the allowed-contact rules:
 * a carried object may touch partners named in ``allow`` (insertion), and the table no
   deeper than the workcell's ``validation.place_depth`` (a grasp, a placing keypose): a
   path that carries it through the table is not free.
+
+With an ``arm_clearance`` the two arms' bodies (links and grippers) count as colliding when
+they come closer than it to each other (a MuJoCo margin on one arm's geoms; the contacts
+that margin adds between that arm and anything but the other arm are ignored).
 """
 
 from __future__ import annotations
@@ -51,6 +55,8 @@ class CollisionWorld:
             ``table`` (every fixed scene body), ``<arm>_gripper`` (e.g. ``left_gripper``,
             the TCP body and below) or ``<arm>_arm`` (every body of that arm).
         margin: geoms closer than this (m) already count as colliding.
+        arm_clearance: metres the bodies of one arm keep from those of the other (0: only
+            touching collides); pairs that ``allow`` names are still allowed.
     """
 
     def __init__(
@@ -59,6 +65,7 @@ class CollisionWorld:
         obstacles: tuple[Obstacle, ...] | list[Obstacle] = (),
         allow: tuple[tuple[str, str], ...] | list[tuple[str, str]] = (),
         margin: float = 0.0,
+        arm_clearance: float = 0.0,
     ):
         self.robot = robot
         names = [o.name for o in obstacles]
@@ -120,6 +127,22 @@ class CollisionWorld:
             if {b1, b2} <= robot_all | self._table_bodies:
                 self._allowed_static.add(frozenset((b1, b2)))
         self._refresh_allowed()
+        self._set_arm_clearance(float(arm_clearance))
+
+    def _set_arm_clearance(self, clearance: float) -> None:
+        """Give the first arm's geoms a margin of ``clearance`` (m) (a pair's margin is the
+        larger of its two geoms'), and keep the margins every other pair counts
+        (:meth:`_allowed_rows` ignores the contacts that margin adds to them)."""
+        m = self.model
+        self.arm_clearance = clearance
+        self._base_margin = m.geom_margin.copy()  # (ngeom,) m: the margins without the arm clearance
+        self._arm_pairs: np.ndarray | None = None
+        if clearance <= 0:
+            return
+        first, second = (np.isin(m.geom_bodyid, sorted(self._robot_bodies[a])) for a in ARMS)
+        self._arm_pairs = (first[:, None] & second[None, :]) | (second[:, None] & first[None, :])
+        m.geom_margin[first] = np.maximum(m.geom_margin[first], clearance)
+        self._margins_in_effect(True)
 
     # -- state -------------------------------------------------------------------------------
     def attach(self, arm: Arm, name: str, T_tcp_obj: np.ndarray) -> None:
@@ -174,7 +197,8 @@ class CollisionWorld:
         contact), until the next call: a planned detour keeps that far from them."""
         for g in self._obj_geoms.values():
             self.model.geom_margin[g] = clearance
-        self._margins_in_effect(clearance > 0 or self._margin > 0)
+            self._base_margin[g] = clearance
+        self._margins_in_effect(clearance > 0 or self._margin > 0 or self.arm_clearance > 0)
 
     def _margins_in_effect(self, on: bool) -> None:
         """MuJoCo's midphase prunes geom pairs with bounding volumes built at compile time,
@@ -296,6 +320,9 @@ class CollisionWorld:
         ``place_depth`` (contact regions not consulted)."""
         g = self.data.contact.geom[:n]
         ok = self._allowed_mat[g[:, 0], g[:, 1]]
+        if self._arm_pairs is not None and not ok.all():  # a contact of the arm clearance's margin alone
+            base = np.maximum(self._base_margin[g[:, 0]], self._base_margin[g[:, 1]])
+            ok |= ~self._arm_pairs[g[:, 0], g[:, 1]] & (self.data.contact.dist[:n] >= base)
         if self._touch_mat is not None and not ok.all():
             ok |= self._touch_mat[g[:, 0], g[:, 1]] & (self.data.contact.dist[:n] >= -self._place_depth)
         return ok

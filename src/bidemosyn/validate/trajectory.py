@@ -123,7 +123,8 @@ class TrajectoryChecker:
         key = (names, allow)
         if key not in self._worlds:
             far = [Obstacle.box(n, make_T(p=[0, 0, -10.0 - i]), [0.01] * 3) for i, n in enumerate(names)]
-            world = CollisionWorld(self.robot, far, allow=list(allow))
+            world = CollisionWorld(self.robot, far, allow=list(allow),
+                                   arm_clearance=self.robot.workcell.validation.arm_clearance)
             self._worlds[key] = (world, TrajectoryValidator(world, self.planner))
         return self._worlds[key]
 
