@@ -42,6 +42,7 @@ from .spec import ObjectSpec
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
+CLOSED_CORE_SHARE = 0.75  # a closed top: this share of the points round its axis in its top band (closed_top)
 TOP_NOISE_SIGMAS = 5.0  # the top face: points within this many depth-noise sigmas below the 99.5th percentile
 ROUND_TOL = 0.0008
 HANDLE_GAP = 0.004  # m: a hollow object's wall lies within this of its rim's outer edge (a handle beyond)
@@ -145,6 +146,32 @@ def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -
         if len(band) >= MIN_POINTS:
             top = float(median(band))
     return 0.0, top
+
+
+def closed_top(xy: np.ndarray, h: np.ndarray, sigma: float) -> bool:
+    """Whether an upright object's top is a closed face (a cap, a lid) rather than a rim
+    round an opening, from its points' table-frame ``xy`` (N, 2) and heights ``h`` (N,)
+    under depth noise ``sigma`` (m). The top band is the points within
+    ``TOP_NOISE_SIGMAS`` sigma below the 99.5th percentile of the heights; the top is closed
+    when more than half of the points within half the band's radius of its centre (its
+    90th percentile distance from the band's median) lie in it, and the disc within a
+    quarter of that radius holds at least a quarter of its area share of those points (a
+    quarter of them, quartered), at least three quarters of them in the band. A closed
+    face spreads its points over the axis, and its noise leaves 1 % of them below the band
+    (2.4 sigma below the face); through an opening the points round the axis are the inside,
+    far below the rim (a mug's floor), or none (a bottle's neck, whose rim lies within half
+    the radius of a band that reaches its shoulder)."""
+    if sigma <= 0 or len(h) < MIN_POINTS:
+        return False
+    band = h >= float(percentile(h, 99.5)) - TOP_NOISE_SIGMAS * sigma
+    if band.sum() < MIN_POINTS:
+        return False
+    r = np.linalg.norm(xy - median(xy[band], axis=0), axis=1)
+    radius = float(percentile(r[band], 90.0))
+    inner, core = r <= radius / 2, r <= radius / 4
+    n_inner, n_core = int(inner.sum()), int(core.sum())
+    return (n_inner >= MIN_POINTS and float(band[inner].mean()) > 0.5
+            and n_core > 0 and n_core >= n_inner / 16 and float(band[core].mean()) >= CLOSED_CORE_SHARE)
 
 
 def horizontal_faces(h: np.ndarray, extent: float, sigma: float = 0.0) -> np.ndarray:
@@ -305,6 +332,10 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     own (``face_sigma``: the depth noise (m) the faces are found under). The top band
     (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
     xy, h = q[:, :2], q[:, 2]
+    if sigma <= 0 and not hollow and top_band_depth(face_sigma) > TOP_BAND and closed_top(xy, h, face_sigma):
+        # noise deeper than the top band: a closed top is a flat face, its height its own
+        # points' median rather than the noise's upper tail (2.6 sigma above it)
+        sigma = face_sigma
     bottom, top = _heights(h, occ, sigma)
     if ref_size is not None and ref_size[2] > top - bottom + 0.003:
         near_top = h > top - 0.01
