@@ -427,3 +427,56 @@ def test_square_mug_under_d435_noise_keeps_its_box(tmp_path, xy, yaw):
     assert np.linalg.norm(est.T_world_obj[:2, 3] - T_true[:2, 3]) < 0.004
     assert np.all(np.abs(est.size - np.array(gt["size"])) < 0.005), est.size
     assert est.T_world_obj[:3, 0] @ T_true[:3, 0] > np.cos(np.radians(5)) and est.axis_confident
+
+
+def _capped_bottle_cloud(rng: np.random.Generator, sigma: float, open_top: bool = False) -> np.ndarray:
+    """(N, 3) points of an upright bottle at the origin as a camera in front and above sees
+    it: the near half of a 31 mm body wall up to 150 mm, its shoulder ring, a 15 mm neck
+    and cap up to 185 mm whose top is a filled disc (``open_top``: a 12 mm opening whose
+    inside shows 60 mm down), heights with Gaussian noise ``sigma`` (m)."""
+    def ring(n, r0, r1, z0, z1, near=False):
+        a = rng.uniform(-np.pi, 0.0, n) if near else rng.uniform(-np.pi, np.pi, n)
+        r = np.sqrt(rng.uniform(r0 ** 2, r1 ** 2, n))
+        return np.c_[r * np.cos(a), r * np.sin(a), rng.uniform(z0, z1, n)]
+
+    parts = [ring(900, 0.031, 0.031, 0.002, 0.150, near=True), ring(300, 0.015, 0.031, 0.150, 0.150),
+             ring(200, 0.015, 0.015, 0.150, 0.185, near=True)]
+    if open_top:
+        parts += [ring(120, 0.012, 0.015, 0.185, 0.185), ring(150, 0.0, 0.012, 0.125, 0.125)]
+    else:
+        parts.append(ring(400, 0.0, 0.015, 0.185, 0.185))
+    pts = np.concatenate(parts)
+    pts[:, 2] += rng.normal(0.0, sigma, len(pts))
+    return pts
+
+
+def test_a_closed_top_under_noise_is_measured_on_its_face_not_the_noise_tail():
+    """Under 5 mm of depth noise a capped bottle's top comes from its cap's face (within one
+    sigma of 185 mm, the cap's wall in the band pulling it a little down), not from the
+    99.5th percentile 2.6 sigma above it; an open neck keeps
+    the percentile (its rim is no face over the axis), and so does depth whose noise lies
+    within the top band."""
+    from bidemosyn.perception.cloud import Plane
+    from bidemosyn.perception.pose import closed_top
+
+    rng = np.random.default_rng(0)
+    spec = ObjectSpec("bottle", "capped_bottle", "capped bottle", symmetry="axial")
+    plane, cam = Plane(np.array([0.0, 0.0, 1.0]), 0.0), np.array([0.0, -0.6, 0.8])
+    sigma = 0.005
+    pts = _capped_bottle_cloud(rng, sigma)
+
+    def noise_k(cloud: np.ndarray, s: float) -> float:  # sigma(z) = k z^2 that is s at the points' median distance
+        return s / float(np.median(np.sum((cloud - cam) ** 2, axis=1)))
+
+    k = noise_k(pts, sigma)
+    assert closed_top(pts[:, :2], pts[:, 2], sigma)
+    assert np.percentile(pts[:, 2], 99.5) > 0.185 + 2 * sigma
+    res = estimate_pose(pts, spec, plane, cam, noise_k=k)
+    top = res.T_world_obj[2, 3] + res.size[2] / 2
+    assert abs(top - 0.185) < sigma
+    opened = _capped_bottle_cloud(rng, sigma, open_top=True)
+    assert not closed_top(opened[:, :2], opened[:, 2], sigma)
+    assert not closed_top(pts[:, :2], pts[:, 2], 0.0)
+    quiet = _capped_bottle_cloud(rng, 0.0015)  # 3 sigma within the 6 mm top band: the percentile
+    res = estimate_pose(quiet, spec, plane, cam, noise_k=noise_k(quiet, 0.0015))
+    assert res.T_world_obj[2, 3] + res.size[2] / 2 == pytest.approx(np.percentile(quiet[:, 2], 99.5), abs=1e-6)
