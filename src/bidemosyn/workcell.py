@@ -95,10 +95,11 @@ class ValidationLimits:
             body of the scene): a grasp or a placing keypose sets a perceived object down
             within perception's resting-height error; a path that takes it deeper carries it
             through the table.
-        arm_clearance: metres. How far the two arms' bodies keep from each other on every
-            checked state: the links of a position-controlled arm follow its joint path only
-            to within its servo lag, and a grasp or a twist pushes both arms through the
-            object they hold, so two arms that pass each other closer than this touch.
+        arm_clearance: metres. How far a link of one arm keeps from any body of the other
+            on every checked state (hand to hand excepted: a bimanual task brings the hands
+            close on purpose): the links of a position-controlled arm follow its joint path
+            only to within its servo lag, and a grasp or a twist pushes both arms through
+            the object they hold, so an arm that passes the other closer than this touches it.
         ik_rot_weight: metres per radian. Weights the orientation error against the position
             error inside the IK descent; it shapes the path to a solution, never which poses
             count as solved (the IK tolerances decide).

@@ -304,18 +304,20 @@ def test_a_hand_in_the_table_is_bound_to_its_pose_but_a_link_on_an_obstacle_is_n
     assert world.hand_reach[Arm.LEFT] > 0.02
 
 
-def test_an_arm_clearance_keeps_the_arms_apart_but_not_from_the_table(primary: RobotModel) -> None:
-    """With ``arm_clearance`` the right hand 3 mm from the left one is not free, 8 mm is; the
-    left hand 3 mm above the table and 3 mm above an obstacle stays free (the margin counts
-    between the arms only), and a clearance set for a detour still counts for obstacles."""
+def test_an_arm_clearance_keeps_a_link_from_the_other_arm_but_not_from_the_table(primary: RobotModel) -> None:
+    """With ``arm_clearance`` the right hand 3 mm beside the left arm's forearm is not free, 15
+    mm is; two hands 3 mm apart are no clearance pair (a bimanual task brings them close), and so
+    do the left hand 3 mm above the table and 3 mm above an obstacle (the margin counts
+    between the arms only); a clearance set for a detour still counts for obstacles."""
     box = Obstacle.box("block", make_T(np.eye(3), [-0.2, 0.0, 0.03]), [0.06, 0.06, 0.03])
     plain = CollisionWorld(primary, [box])
     kept = CollisionWorld(primary, [box], arm_clearance=0.005)
     ql = _q(primary, Arm.LEFT, [0.0, 0.0, 0.15])
 
-    def first_free(world: CollisionWorld, pose) -> float:
-        """The smallest offset (m) of ``pose(offset)`` at which ``world`` is free, within 0.1 mm."""
-        lo, hi = 0.0, 0.25
+    def first_free(world: CollisionWorld, pose, hi: float = 0.25) -> float:
+        """The smallest offset (m, below ``hi``) of ``pose(offset)`` at which ``world`` is
+        free, within 0.1 mm."""
+        lo = 0.0
         assert not world.is_free(pose(lo)) and world.is_free(pose(hi))
         for _ in range(14):
             mid = (lo + hi) / 2
@@ -326,8 +328,20 @@ def test_an_arm_clearance_keeps_the_arms_apart_but_not_from_the_table(primary: R
         return {Arm.LEFT: ql, Arm.RIGHT: _q(primary, Arm.RIGHT, [0.0, 0.02 + dy, 0.15])}
 
     touch = first_free(plain, beside)
-    assert kept.is_free(beside(touch + 0.008)) and not kept.is_free(beside(touch + 0.003))
-    assert plain.is_free(beside(touch + 0.003))
+    hand = ("link6", "finger")  # the primary arm's bodies below its last joint
+    near = kept.check(beside(touch + 0.003)).pairs  # hand beside hand: the wrists' links may count, never the hands
+    assert not any(any(h in a for h in hand) and any(h in b for h in hand) for a, b in near), near
+    plain.is_free({Arm.LEFT: ql})
+    p_link = plain.data.xpos[plain.model.body("left_link4").id].copy()  # the left forearm's origin, world frame
+
+    def at_link(dy: float) -> dict[Arm, np.ndarray]:  # the right TCP dy beside the left forearm
+        return {Arm.LEFT: ql, Arm.RIGHT: _q(primary, Arm.RIGHT, p_link + [0.0, dy, 0.0])}
+
+    touch = first_free(plain, at_link, 0.1)
+    rep = plain.check(at_link(touch - 0.001))
+    assert any("left_link" in a or "left_link" in b for a, b in rep.pairs), rep.pairs
+    assert kept.is_free(at_link(touch + 0.015)) and not kept.is_free(at_link(touch + 0.003))  # an oblique approach
+    assert plain.is_free(at_link(touch + 0.003))
 
     def above_box(dz: float) -> dict[Arm, np.ndarray]:
         return {Arm.LEFT: _q(primary, Arm.LEFT, [-0.2, 0.0, 0.06 + dz])}

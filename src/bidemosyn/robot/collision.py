@@ -12,9 +12,12 @@ other contact is filtered by the allowed-contact rules:
   deeper than the workcell's ``validation.place_depth`` (a grasp, a placing keypose): a
   path that carries it through the table is not free.
 
-With an ``arm_clearance`` the two arms' bodies (links and grippers) count as colliding when
-they come closer than it to each other (a MuJoCo margin on one arm's geoms; the contacts
-that margin adds between that arm and anything but the other arm are ignored).
+With an ``arm_clearance`` the two arms count as colliding when a link of one comes closer
+than it to any body of the other (a MuJoCo margin on the arms' geoms; the contacts that
+margin adds elsewhere are ignored). The two hands (the bodies below each arm's last joint:
+wrist flange, gripper, fingers) keep only the contact rule between them: a bimanual
+task brings the hands close on purpose (fingers twisting a cap 7 mm from the hand that holds
+the bottle), where each stands as precisely as its TCP.
 """
 
 from __future__ import annotations
@@ -55,8 +58,9 @@ class CollisionWorld:
             ``table`` (every fixed scene body), ``<arm>_gripper`` (e.g. ``left_gripper``,
             the TCP body and below) or ``<arm>_arm`` (every body of that arm).
         margin: geoms closer than this (m) already count as colliding.
-        arm_clearance: metres the bodies of one arm keep from those of the other (0: only
-            touching collides); pairs that ``allow`` names are still allowed.
+        arm_clearance: metres a link of one arm keeps from any body of the other, hand to
+            hand excepted (0: only touching collides); pairs that ``allow`` names are still
+            allowed.
     """
 
     def __init__(
@@ -130,9 +134,10 @@ class CollisionWorld:
         self._set_arm_clearance(float(arm_clearance))
 
     def _set_arm_clearance(self, clearance: float) -> None:
-        """Give the first arm's geoms a margin of ``clearance`` (m) (a pair's margin is the
-        larger of its two geoms'), and keep the margins every other pair counts
-        (:meth:`_allowed_rows` ignores the contacts that margin adds to them)."""
+        """Give the first arm's geoms a margin of ``clearance`` (m) (a pair's margin is the larger
+        of its two geoms'): it counts between a link of one arm and a body of the other; the
+        other pairs keep their own margins (:meth:`_allowed_rows` ignores the contacts the
+        clearance adds to them)."""
         m = self.model
         self.arm_clearance = clearance
         self._base_margin = m.geom_margin.copy()  # (ngeom,) m: the margins without the arm clearance
@@ -140,7 +145,9 @@ class CollisionWorld:
         if clearance <= 0:
             return
         first, second = (np.isin(m.geom_bodyid, sorted(self._robot_bodies[a])) for a in ARMS)
-        self._arm_pairs = (first[:, None] & second[None, :]) | (second[:, None] & first[None, :])
+        hands = [np.isin(m.geom_bodyid, sorted(self._hand_fixed[a])) for a in ARMS]  # below the last joint
+        pairs = first[:, None] & second[None, :] & ~(hands[0][:, None] & hands[1][None, :])
+        self._arm_pairs = pairs | pairs.T
         m.geom_margin[first] = np.maximum(m.geom_margin[first], clearance)
         self._margins_in_effect(True)
 
