@@ -17,7 +17,7 @@ from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
 from .categories import category_prior
-from .pose import MIN_POINTS, estimate_pose, table_frame, upright_round
+from .pose import MIN_POINTS, estimate_pose, reference_closed_top, table_frame, upright_round
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .seen_size import seen_size
@@ -238,6 +238,8 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
                   sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
+        if ref is not None and upright_round(spec):  # a capture measures its top as its demo's was
+            kw["ref_closed"] = reference_closed_top(ref.T_world_obj, ref.size, ref.points, ref.depth_sigma)
         if scene.noise_k > cfg.denoise_k and upright_round(spec):  # noisy depth: the colour outline's rays too
             kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos)
             kw["occlusion_margin"] = cfg.occlusion_margin

@@ -174,6 +174,18 @@ def closed_top(xy: np.ndarray, h: np.ndarray, sigma: float) -> bool:
             and n_core > 0 and n_core >= n_inner / 16 and float(band[core].mean()) >= CLOSED_CORE_SHARE)
 
 
+def reference_closed_top(T_world_obj: np.ndarray, size: np.ndarray, points: np.ndarray, sigma: float) -> bool:
+    """:func:`closed_top` of a reference estimate (the demo's): its points (N, 3, world) in
+    its own frame (``T_world_obj`` (4, 4), centred on its box of ``size`` (3,)), heights
+    from its bottom, under its depth noise ``sigma`` (m). A capture of the same object
+    follows it: an upper tail of fattened depth over a capture's cap can hide its face from
+    the capture's own test, and the two tops must be measured alike for their difference
+    to hold."""
+    T = np.asarray(T_world_obj, float)
+    q = (np.asarray(points, float) - T[:3, 3]) @ T[:3, :3]
+    return closed_top(q[:, :2], q[:, 2] + float(size[2]) / 2, sigma)
+
+
 def horizontal_faces(h: np.ndarray, extent: float, sigma: float = 0.0) -> np.ndarray:
     """(N,) bool: points on a horizontal face (a shoulder, a floor seen through an opening,
     a step), found from their heights ``h`` (N,) alone: a face packs many points into one
@@ -320,7 +332,8 @@ class UprightFit(NamedTuple):
     yaw: float = float("nan")
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0,
+                      ref_closed=None):
     """:class:`UprightFit` of an upright round or prism object, fitted to its camera-facing
     wall. ``hollow`` (a mug) and round: the axis is the centre of the rim (the top band,
     whole from above) and the radius at least the rim's outer edge; a hollow prism's top
@@ -332,7 +345,8 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     own (``face_sigma``: the depth noise (m) the faces are found under). The top band
     (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
     xy, h = q[:, :2], q[:, 2]
-    if sigma <= 0 and not hollow and top_band_depth(face_sigma) > TOP_BAND and closed_top(xy, h, face_sigma):
+    closed = closed_top(xy, h, face_sigma) if ref_closed is None else ref_closed  # a capture follows its demo
+    if sigma <= 0 and not hollow and top_band_depth(face_sigma) > TOP_BAND and closed:
         # noise deeper than the top band: a closed top is a flat face, its height its own
         # points' median rather than the noise's upper tail (2.6 sigma above it)
         sigma = face_sigma
@@ -470,10 +484,11 @@ def with_outline(fit: UprightFit, outline: OutlineRays | None, T_world_table: np
                         (1 - w) * np.asarray(fit.footprint, float) + w * sil.footprint, sil.yaw)
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0, ref_closed=None):
     """An upright round or prism object: its yaw is unobservable and follows the reference;
-    ``outline``: the rays of its colour outline (:func:`with_outline`)."""
-    fit = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+    ``outline``: the rays of its colour outline (:func:`with_outline`); ``ref_closed``:
+    whether the reference's top is closed (:func:`reference_closed_top`), None: no reference."""
+    fit = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma, ref_closed=ref_closed)
     c, r, bottom, top, footprint, _ = fit
     if outline is not None:
         blend = with_outline(fit, outline, T_wt, face_sigma, margin)
@@ -819,7 +834,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
                   ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
                   clean_k: float = 0.0, outline: OutlineRays | None = None,
-                  occlusion_margin: float = 0.01) -> PoseResult:
+                  occlusion_margin: float = 0.01, ref_closed: bool | None = None) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -848,6 +863,11 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             ``clean_k``; :func:`with_outline`); None: the depth fit alone.
         occlusion_margin: how much nearer (m) than the object an outline ray's outside
             neighbour must lie to be an occluder (widened to ``NOISE_SIGMAS`` of the noise).
+        ref_closed: whether the reference's top is closed (:func:`reference_closed_top`):
+            an upright round or prism object's top is measured as the reference's was, a
+            closed one's (:func:`closed_top`) or not, whatever this capture's own points
+            say (one object, measured alike in the demo and every capture); None (the demo
+            itself): its own points decide.
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -872,7 +892,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
         c, bottom, top, R, size, confident = _upright(
-            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, T_wt=T_wt, margin=occlusion_margin,
+            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, T_wt=T_wt, margin=occlusion_margin, ref_closed=ref_closed,
             outline=outline if shape == "cylinder" and float(noise_k) > float(clean_k) else None)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
