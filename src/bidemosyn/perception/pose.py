@@ -345,16 +345,16 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     own (``face_sigma``: the depth noise (m) the faces are found under). The top band
     (:func:`top_band_depth`) is at least ``NOISE_SIGMAS`` sigma deep."""
     xy, h = q[:, :2], q[:, 2]
-    closed = closed_top(xy, h, face_sigma) if ref_closed is None else ref_closed  # a capture follows its demo
-    if sigma <= 0 and not hollow and top_band_depth(face_sigma) > TOP_BAND and closed:
+    bottom, top = _heights(h, occ, sigma)
+    near_top = h > top - 0.01
+    if ref_size is not None and ref_size[2] > top - bottom + 0.003 and \
+            occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
+        top = bottom + float(ref_size[2])
+    elif sigma <= 0 and not hollow and top_band_depth(face_sigma) > TOP_BAND and (
+            closed_top(xy, h, face_sigma) if ref_closed is None else ref_closed):  # a capture follows its demo
         # noise deeper than the top band: a closed top is a flat face, its height its own
         # points' median rather than the noise's upper tail (2.6 sigma above it)
-        sigma = face_sigma
-    bottom, top = _heights(h, occ, sigma)
-    if ref_size is not None and ref_size[2] > top - bottom + 0.003:
-        near_top = h > top - 0.01
-        if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
-            top = bottom + float(ref_size[2])
+        top = _heights(h, occ, face_sigma)[1]
     top_band = h >= top - top_band_depth(face_sigma)
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     body = np.ones(len(h), bool)
