@@ -174,6 +174,21 @@ def closed_top(xy: np.ndarray, h: np.ndarray, sigma: float) -> bool:
             and n_core > 0 and n_core >= n_inner / 16 and float(band[core].mean()) >= CLOSED_CORE_SHARE)
 
 
+def closed_top_height(xy: np.ndarray, h: np.ndarray, sigma: float) -> float | None:
+    """The height (m) of a closed top's face: the median height of the top band's points
+    (within ``TOP_NOISE_SIGMAS`` sigma below the 99.5th percentile of ``h`` (N,)) that lie
+    within half the band's radius of its centre (table-frame ``xy`` (N, 2)), where a
+    closed face covers the axis and no wall stands (a cap's wall and a neck below it would
+    pull a median of the whole band down); None where fewer than ``MIN_POINTS`` lie there
+    (a dark cap the depth barely sees): no face measured."""
+    band = h >= float(percentile(h, 99.5)) - TOP_NOISE_SIGMAS * sigma
+    if band.sum() < MIN_POINTS:
+        return None
+    r = np.linalg.norm(xy - median(xy[band], axis=0), axis=1)
+    face = band & (r <= float(percentile(r[band], 90.0)) / 2)
+    return float(median(h[face])) if face.sum() >= MIN_POINTS else None
+
+
 def reference_closed_top(T_world_obj: np.ndarray, size: np.ndarray, points: np.ndarray, sigma: float) -> bool:
     """:func:`closed_top` of a reference estimate (the demo's): its points (N, 3, world) in
     its own frame (``T_world_obj`` (4, 4), centred on its box of ``size`` (3,)), heights
@@ -354,7 +369,8 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
             closed_top(xy, h, face_sigma) if ref_closed is None else ref_closed):  # a capture follows its demo
         # noise deeper than the top band: a closed top is a flat face, its height its own
         # points' median rather than the noise's upper tail (2.6 sigma above it)
-        top = _heights(h, occ, face_sigma)[1]
+        face = closed_top_height(xy, h, face_sigma)
+        top = top if face is None else face
     top_band = h >= top - top_band_depth(face_sigma)
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     body = np.ones(len(h), bool)
