@@ -67,9 +67,11 @@ def test_validation_thresholds_load_with_defaults_and_in_their_units(tmp_path):
     v = load_workcell(p).validation
     assert (v.min_singular_value, v.check_sweep) == (0.005, 0.06)
     assert (v.plan_clearance, v.contact_depth, v.ik_rot_weight) == (0.005, 0.001, 0.3)
-    p.write_text(WORKCELL + "validation: {plan_clearance: 0.01, contact_depth: 0.002, ik_rot_weight: 0.5}\n")
+    assert v.arm_clearance == 0.005
+    p.write_text(WORKCELL + "validation: {plan_clearance: 0.01, contact_depth: 0.002, ik_rot_weight: 0.5, "
+                 "arm_clearance: 0.008}\n")
     v = load_workcell(p).validation
-    assert (v.plan_clearance, v.contact_depth, v.ik_rot_weight) == (0.01, 0.002, 0.5)
+    assert (v.plan_clearance, v.contact_depth, v.ik_rot_weight, v.arm_clearance) == (0.01, 0.002, 0.5, 0.008)
     p.write_text(WORKCELL + "validation: {plan_clearance: abc}\n")
     with pytest.raises(InputError, match="validation.plan_clearance"):
         load_workcell(p)

@@ -87,3 +87,15 @@ def test_the_dense_path_passes_through_every_keypose_joints_after_a_first_move_b
     for kp in res.keyposes:
         x = np.concatenate([kp.arm(a).joints for a in ARMS])
         assert np.abs(dense - x).max(axis=1).min() < 1e-5
+
+
+def test_the_checkers_worlds_keep_the_workcells_arm_clearance():
+    """Every collision world of the checker keeps ``validation.arm_clearance`` between the
+    arms: a keypose whose arms pass a few millimetres apart (unscrew's left forearm by the
+    twisting hand, 0.4 mm in an accepted episode that collided in the replay) is not free."""
+    from bidemosyn.robot import RobotModel
+    from bidemosyn.validate.trajectory import TrajectoryChecker
+
+    robot = RobotModel.from_workcell("primary")
+    world, _ = TrajectoryChecker(robot)._world(("bottle",), ())
+    assert world.arm_clearance == robot.workcell.validation.arm_clearance > 0
