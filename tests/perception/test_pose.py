@@ -480,3 +480,32 @@ def test_a_closed_top_under_noise_is_measured_on_its_face_not_the_noise_tail():
     quiet = _capped_bottle_cloud(rng, 0.0015)  # 3 sigma within the 6 mm top band: the percentile
     res = estimate_pose(quiet, spec, plane, cam, noise_k=noise_k(quiet, 0.0015))
     assert res.T_world_obj[2, 3] + res.size[2] / 2 == pytest.approx(np.percentile(quiet[:, 2], 99.5), abs=1e-6)
+
+
+def test_a_capture_measures_its_top_as_its_demo_did():
+    """``ref_closed`` (the demo's top, :func:`reference_closed_top` of its estimate) decides
+    for a capture: a closed demo makes a capture's face count even under a tail of
+    fattened depth above its cap that fails the capture's own test, an open demo keeps
+    the percentile for a capture whose own points look closed."""
+    from bidemosyn.perception.cloud import Plane
+    from bidemosyn.perception.pose import closed_top, reference_closed_top
+
+    rng = np.random.default_rng(1)
+    spec = ObjectSpec("bottle", "capped_bottle", "capped bottle", symmetry="axial")
+    plane, cam, sigma = Plane(np.array([0.0, 0.0, 1.0]), 0.0), np.array([0.0, -0.6, 0.8]), 0.005
+    pts = _capped_bottle_cloud(rng, sigma)
+    k = sigma / float(np.median(np.sum((pts - cam) ** 2, axis=1)))
+    demo = estimate_pose(pts, spec, plane, cam, noise_k=k)
+    assert reference_closed_top(demo.T_world_obj, demo.size, pts, sigma)
+    tail = np.c_[rng.uniform(-0.012, 0.012, (150, 2)), 0.185 + rng.uniform(0.005, 0.03, 150)]  # above the cap
+    fattened = np.concatenate([pts, tail])
+    assert not closed_top(fattened[:, :2], fattened[:, 2], sigma)
+
+    def top(res) -> float:
+        return float(res.T_world_obj[2, 3] + res.size[2] / 2)
+
+    own = top(estimate_pose(fattened, spec, plane, cam, demo.T_world_obj, noise_k=k))
+    followed = top(estimate_pose(fattened, spec, plane, cam, demo.T_world_obj, noise_k=k, ref_closed=True))
+    assert followed < own - 0.01
+    opened = top(estimate_pose(pts, spec, plane, cam, demo.T_world_obj, noise_k=k, ref_closed=False))
+    assert opened == pytest.approx(float(np.percentile(pts[:, 2], 99.5)), abs=1e-6)
