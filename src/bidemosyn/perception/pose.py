@@ -195,7 +195,10 @@ def reference_closed_top(T_world_obj: np.ndarray, size: np.ndarray, points: np.n
     from its bottom, under its depth noise ``sigma`` (m). A capture of the same object
     follows it: an upper tail of fattened depth over a capture's cap can hide its face from
     the capture's own test, and the two tops must be measured alike for their difference
-    to hold."""
+    to hold. False where the reference's noise lies within the top band (its top was then
+    the percentile, closed or not)."""
+    if top_band_depth(sigma) <= TOP_BAND:
+        return False
     T = np.asarray(T_world_obj, float)
     q = (np.asarray(points, float) - T[:3, 3]) @ T[:3, :3]
     return closed_top(q[:, :2], q[:, 2] + float(size[2]) / 2, sigma)
