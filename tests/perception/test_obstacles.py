@@ -77,6 +77,9 @@ def test_each_distractor_is_one_obstacle_whose_box_holds_it(tmp_path, task_name)
         assert inside.all(), (name, true[~inside])
         assert sum(np.prod(b.size) for b in o.parts) <= np.prod(o.size) * 1.3  # slices hug it, the box holds them
         assert o.T_world_obj[2, 3] - o.size[2] / 2 == pytest.approx(wc.table_height, abs=0.003)  # down to the table
+        # its top is the sampled top (no margin over it: the room an arm passes over)
+        top = o.T_world_obj[2, 3] + o.size[2] / 2
+        assert top <= d["pose"][2] + d["size"][2] / 2 + 0.002, (name, top)
 
 
 def test_a_clean_table_has_no_obstacles(tmp_path):
@@ -115,6 +118,8 @@ def test_obstacle_settings_are_checked_with_their_names():
         ObstacleConfig(claimed_reach=0.0)
     with pytest.raises(ConfigError, match="margin"):
         ObstacleConfig(margin=-0.001)
+    with pytest.raises(ConfigError, match="top_margin"):
+        ObstacleConfig(top_margin=-0.001)
 
 
 def test_the_workspace_half_costs_only_where_both_arms_have_an_object():
@@ -175,3 +180,27 @@ def test_a_thin_rim_under_depth_noise_stays_inside_its_obstacle(tmp_path):
     o = min(seen.obstacles, key=lambda o: np.linalg.norm(o.T_world_obj[:2, 3] - T_world_cup[:2, 3]))
     top = o.T_world_obj[2, 3] + o.size[2] / 2
     assert _body_points(scene, cup)[:, 2].max() <= top
+
+
+def test_a_can_joined_to_the_mugs_outline_is_still_an_obstacle(tmp_path):
+    """Under ``stereo`` a soda can standing in front of the mug joins the mug's points
+    through a few mixed pixels: those points are the mug's, and the rest of the can's region
+    is an obstacle of its own whose box holds the can (scene 9 of the seed-0 id captures with
+    3 distractors: dropped whole, the mug carried into it on replay)."""
+    from bidemosyn.twin.sensors import make_sensor
+
+    task, wc = get_task("pouring"), load_workcell("primary")
+    spec = sample_scenes(task, wc, "id", count=20, seed=0, distractors=3)[9]
+    scene = build_scene(task, spec.instances, spec.placement, distractors=spec.distractors)
+    cap = write_capture_dir(scene, tmp_path / "cap", spec.meta(task, "primary", 0), sensor=make_sensor("stereo"))
+    gt = json.loads((cap / "gt.json").read_text())
+    can = next(n for n, d in gt["distractors"].items() if d["instance"] == "can_soda")
+    demo = write_capture_dir(build_scene(task), tmp_path / "demo", {})
+    ref = perceive_scene(load_capture(demo), _specs(task), "classic", workcell=wc, obstacles=None).objects
+    seen = perceive_scene(load_capture(cap), _specs(task), "classic", reference=ref, workcell=wc)
+    T_world_can = pose7_to_T(np.array(gt["distractors"][can]["pose"]))
+    assert seen.obstacles
+    o = min(seen.obstacles, key=lambda o: np.linalg.norm(o.T_world_obj[:2, 3] - T_world_can[:2, 3]))
+    assert np.linalg.norm(o.T_world_obj[:2, 3] - T_world_can[:2, 3]) < 0.02
+    local = transform_points(T_inv(o.T_world_obj), _body_points(scene, can))
+    assert np.all(np.abs(local) <= o.size / 2 + HIDDEN)
