@@ -34,6 +34,7 @@ COLOUR_NOISE_DN = 2.0  # DN: a colour's noise floor (8-bit), added to every clas
 EDGE_CONTRAST_DN = 10 * COLOUR_NOISE_DN  # DN: object and background colours this far apart give an edge's subpixel place
 BODY_SHARE = 0.6  # the lower share of an upright object's height whose outline is its body's (a neck, cap above)
 MIN_RAYS = 20  # outline rays a fit needs, at least
+CLOSE_PX = 2  # px: gaps in a cup's silhouette up to twice this wide are closed before its holes are filled
 MIN_SIDE_RAYS = 5  # rays each of the two sides and the foot must hold for the fit to be determined
 ITERATIONS = 8
 FLANK_DEG = 45.0  # a ray grazing an object this far round from the camera's view of its axis is on its flank
@@ -86,13 +87,15 @@ def _log_likelihood(x: np.ndarray, g: tuple[np.ndarray, np.ndarray, float]) -> n
     return -0.5 * (np.einsum("ij,jk,ik->i", d, inv, d) + logdet)
 
 
-def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, margin_px: int) -> np.ndarray:
+def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, margin_px: int,
+                      close_px: int = 0) -> np.ndarray:
     """(H, W) bool: the object's silhouette near its ``mask`` (H, W): the pixels within
     ``margin_px`` of it, not in ``others`` (H, W, the other objects' masks), whose colour is
     likelier the object's than any background cluster's (the clusters of the ring from
     ``margin_px`` to twice that outside the mask), connected to the mask's inner
-    pixels (the mask eroded by a pixel), holes filled. Empty where the mask has too few
-    inner pixels or the ring too few background pixels."""
+    pixels (the mask eroded by a pixel), its gaps up to ``2 close_px`` pixels wide closed
+    (:data:`CLOSE_PX` for a cup), holes filled. Empty where the mask has too few inner
+    pixels or the ring too few background pixels."""
     import cv2
 
     out = np.zeros(mask.shape, bool)
@@ -126,6 +129,11 @@ def colour_silhouette(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray, mar
     if len(keep) == 0:
         return out
     sil = np.isin(comp, keep).astype(np.uint8)
+    # a gap of a few pixels in its outer ring (a shaded corner of a cup's rim, whose colour fell
+    # to the background) would open its inside to the background and give it an inner outline
+    if close_px > 0:
+        sil = cv2.morphologyEx(sil, cv2.MORPH_CLOSE, np.ones((2 * close_px + 1,) * 2, np.uint8))
+        sil &= ~others[r0:r1, c0:c1]
     # holes filled: the background reached from the crop's border is all that is not the object
     flood = np.pad(1 - sil, 1, constant_values=1)
     cv2.floodFill(flood, None, (0, 0), 2)
@@ -220,6 +228,14 @@ def _footprint_sdf(p: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float
     return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
 
 
+def outside_share(fit: UprightOutlineFit, xy: np.ndarray, tol: float) -> float:
+    """The share (0-1) of the points ``xy`` (N, 2, table frame, m) that lie more than ``tol``
+    (m) outside ``fit``'s footprint (0 for no points)."""
+    if len(xy) == 0:
+        return 0.0
+    return float(np.mean(_footprint_sdf(np.asarray(xy, float), fit.c, fit.r, fit.yaw) > tol))
+
+
 def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float | None = None) -> np.ndarray:
     """(M, 2) the footprint's point farthest along each direction ``n`` (M, 2) (unit): on a
     circle (``yaw`` NaN) ``c + r n``, on a rectangle its corner on that side."""
@@ -231,14 +247,16 @@ def _support_point(n: np.ndarray, c: np.ndarray, r: float, yaw: float, r2: float
 
 
 def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float, yaw: float = float("nan"),
-             r2: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             r2: float | None = None, top: float = float("inf")) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per ray (origin ``o`` (3,), directions ``d`` (M, 3), table frame) and an upright
     prism standing on z = 0 (axis ``c`` (2,), footprint :func:`_footprint_sdf` of ``r``,
     ``yaw`` and ``r2``): the signed distance (M,) by which the ray misses it (negative: it
     passes through), the height (M,) at which it passes the footprint's outline (the
     support point of its line's side, :func:`_support_point`), and the range (M,) along
     the ray where it grazes: there, or where it meets the table first (below z = 0 there:
-    then the miss is the table point's distance from the footprint)."""
+    then the miss is the table point's distance from the footprint), or where it crosses
+    the prism's ``top`` (m) first (above it there: then the miss is that point's distance
+    from the footprint, the top face's outline)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t_s = (dxy @ (c - o[:2])) / n2
@@ -253,46 +271,54 @@ def _grazing(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: float, yaw: float =
         t0 = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
     if foot.any():
         res[foot] = _footprint_sdf(o[:2] + t0[foot, None] * dxy[foot], c, r, yaw, r2)
-    return res, z_g, np.where(foot, t0, t_g)
+    over = z_g > top  # it passes above the top where it passes the outline: it grazes the top face's edge
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = np.where(d[:, 2] < 0, (top - o[2]) / d[:, 2], np.inf)
+    if over.any():
+        res[over] = _footprint_sdf(o[:2] + t1[over, None] * dxy[over], c, r, yaw, r2)
+    return res, z_g, np.where(foot, t0, np.where(over, t1, t_g))
 
 
-def _misses(o: np.ndarray, d: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _misses(o: np.ndarray, d: np.ndarray, x: np.ndarray, top: float = float("inf")) -> tuple[np.ndarray, np.ndarray,
+                                                                                               np.ndarray]:
     """:func:`_grazing` of the parameters ``x``: ``cx, cy, r`` (a circle) or ``cx, cy, r,
-    yaw`` (a square)."""
+    yaw`` (a square); ``top`` (m): the height over which a ray grazes the top face's edge."""
     if len(x) == 3:
-        return _grazing(o, d, x[:2], float(x[2]))
-    return _grazing(o, d, x[:2], float(x[2]), float(x[3]))
+        return _grazing(o, d, x[:2], float(x[2]), top=top)
+    return _grazing(o, d, x[:2], float(x[2]), float(x[3]), top=top)
 
 
-def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray) -> np.ndarray:
+def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray, top: float = float("inf")) -> np.ndarray:
     """(M, 3) the derivatives of :func:`_grazing`'s misses of a circle by ``cx, cy, r``: a
     miss is the distance from ``c`` of a point (the ray's closest approach to the axis, or
-    where it meets the table) minus ``r``, and that point's own move with ``c`` changes the
-    distance only to second order (it is the nearest on its line) or not at all (the table
-    point does not depend on ``c``)."""
+    where it meets the table or crosses the ``top``) minus ``r``, and that point's own move
+    with ``c`` changes the distance only to second order (it is the nearest on its line) or
+    not at all (the table's and the top's points do not depend on ``c``)."""
     dxy = d[:, :2]
     n2 = np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t_s = (dxy @ (c - o[:2])) / n2
     z_s = o[2] + t_s * d[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(z_s < 0, np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf), t_s)
+        t = np.where(z_s > top, np.where(d[:, 2] < 0, (top - o[2]) / d[:, 2], np.inf), t)
     rel = o[:2] + t[:, None] * dxy - c
     u = rel / np.maximum(np.linalg.norm(rel, axis=1), 1e-12)[:, None]
     return np.concatenate([-u, -np.ones((len(d), 1))], axis=1)
 
 
-def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
+def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float,
+                  top: float = float("inf")) -> tuple[np.ndarray, np.ndarray]:
     """Tukey-weighted Gauss-Newton of the parameters ``x`` (:func:`_misses`: a circle's or a
     square's) on the rays' misses; returns ``x`` and the final weights (M,)."""
     eps = 1e-5
     w = np.ones(len(d))
     x = np.asarray(x, float).copy()
     for _ in range(ITERATIONS):
-        res = _misses(o, d, x)[0]
+        res = _misses(o, d, x, top)[0]
         s = max(1.4826 * float(median(np.abs(res))), scale)
         w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
-        J = _circle_jacobian(o, d, x[:2]) if len(x) == 3 else \
-            np.stack([(_misses(o, d, x + eps * e)[0] - res) / eps for e in np.eye(len(x))], axis=1)
+        J = _circle_jacobian(o, d, x[:2], top) if len(x) == 3 else \
+            np.stack([(_misses(o, d, x + eps * e, top)[0] - res) / eps for e in np.eye(len(x))], axis=1)
         JW = J * w[:, None]
         step = np.linalg.solve(JW.T @ J + 1e-9 * np.eye(len(x)), -JW.T @ res)
         x = x + step
@@ -303,7 +329,7 @@ def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float) -> 
 
 
 def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
-                occlusion_margin: float, squares: bool = True) -> UprightOutlineFit | None:
+                occlusion_margin: float, squares: bool = True, over_top: bool = False) -> UprightOutlineFit | None:
     """The axis and footprint of an upright round or square object standing on the table
     plane (``T_world_table`` (4, 4), z up, z = 0 on it) whose outline ``rays`` graze it,
     from the depth fit's guess ``c0`` (2,, table frame) and ``r0`` (m); ``top`` (m): its
@@ -318,34 +344,54 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     4 mm on a square bottle seen face on.) None: too
     few rays, or the flanks and foot not all seen. Which rays graze the lower body depends
     on where the body is: they are selected again from each fit's result, up to
-    ``SELECT_PASSES`` times, until the fit moves by less than a pixel."""
+    ``SELECT_PASSES`` times, until the fit moves by less than a pixel.
+
+    ``over_top``: the object is as wide at its top as below (a cup, no neck or cap), and the
+    fit is made on all its rays, those that pass over its ``top`` grazing the top face's
+    edge there (:func:`_grazing`). Seen steeply from above, a cup's walls hide under its rim
+    and its outline is the rim's; an error ``dh`` in ``top`` moves those rays' crossing by
+    ``dh`` times the tangent of their angle from the table's normal, small where the view
+    is that steep (:func:`~.pose.with_outline` tries it where the lower body's rays do not
+    determine a fit)."""
+    return _fit_rays(rays, T_world_table, c0, r0, top, occlusion_margin, squares, top if over_top else float("inf"))
+
+
+def _fit_rays(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: float, top: float,
+              occlusion_margin: float, squares: bool, face: float) -> UprightOutlineFit | None:
+    """:func:`fit_upright` on the rays that graze the lower ``BODY_SHARE`` of the object
+    (``face`` infinite) or on all of them, those over the top face at height ``face`` (m)
+    grazing its edge."""
     R, p = np.asarray(T_world_table, float)[:3, :3], np.asarray(T_world_table, float)[:3, 3]
     o = (rays.origin - p) @ R
     d = rays.dirs @ R
     scale = max(rays.pixel_m, 1e-4)
     x = np.array([c0[0], c0[1], r0], float)
     for _ in range(SELECT_PASSES):  # which rays graze the body depends on where it is: select again
-        _, z_s, t = _grazing(o, d, x[:2], float(x[2]))
+        _, z_s, t = _grazing(o, d, x[:2], float(x[2]), top=face)
         with np.errstate(invalid="ignore"):
-            use = (z_s < BODY_SHARE * top) & ~(rays.range_out < t - occlusion_margin)
+            use = ((z_s < BODY_SHARE * top) | np.isfinite(face)) & ~(rays.range_out < t - occlusion_margin)
         if use.sum() < MIN_RAYS:
             return None
-        x_new, w = _gauss_newton(o, d[use], x, scale)
+        x_new, w = _gauss_newton(o, d[use], x, scale, face)
         moved = float(np.max(np.abs(x_new - x)))
         x = x_new
         if moved < scale:
             break
     d = d[use]
-    circle = float(median(np.abs(_misses(o, d, x)[0])))
+    miss = np.abs(_misses(o, d, x, face)[0])
+    circle, held = float(median(miss)), int(np.count_nonzero(miss < scale))
     best = (circle, x, w)
     for k in range(SQUARE_YAWS if squares else 0):
         x0 = np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])
-        xs, ws = _gauss_newton(o, d, x0, scale)
-        m = float(median(np.abs(_misses(o, d, xs)[0])))
-        if m < SQUARE_FIT_RATIO * circle and m < best[0]:
+        xs, ws = _gauss_newton(o, d, x0, scale, face)
+        miss = np.abs(_misses(o, d, xs, face)[0])
+        m = float(median(miss))
+        # closer to the rays, and to more of them: a square through a part of the outline
+        # (two faces of an octagon) misses the rest, which the circle holds
+        if m < SQUARE_FIT_RATIO * circle and m < best[0] and np.count_nonzero(miss < scale) > held:
             best = (m, xs, ws)
     m, x, w = best
-    _, z_s, _ = _misses(o, d, x)
+    _, z_s, t_at = _misses(o, d, x, face)
     c = x[:2]
     if len(x) == 3:
         r, yaw, footprint = float(x[2]), float("nan"), np.array([2 * x[2], 2 * x[2]])
@@ -355,11 +401,11 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     good = w > 0
     foot = good & (z_s < 0)
     # the flanks: rays that graze it more than FLANK_DEG to the left or right of the camera's
-    # view of the axis (where they pass nearest to it, or meet the table)
+    # view of the axis (where they pass nearest to it, or meet the table, or cross the top)
     dxy = d[:, :2]
     t_s = (dxy @ (c - o[:2])) / np.maximum(np.sum(dxy * dxy, axis=1), 1e-12)
     t0 = np.where(d[:, 2] < 0, -o[2] / np.where(d[:, 2] < 0, d[:, 2], -1.0), t_s)
-    at = o[:2] + np.where(z_s < 0, t0, t_s)[:, None] * dxy - c
+    at = o[:2] + np.where(z_s < 0, t0, np.where(z_s > face, t_at, t_s))[:, None] * dxy - c
     at /= np.maximum(np.linalg.norm(at, axis=1), 1e-12)[:, None]
     view = (o[:2] - c) / max(float(np.linalg.norm(o[:2] - c)), 1e-12)
     across = view[0] * at[:, 1] - view[1] * at[:, 0]
@@ -373,13 +419,14 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
 
 def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
                    mask: np.ndarray, others: np.ndarray, range_m: float, focal: float,
-                   reach_m: float) -> OutlineRays | None:
+                   reach_m: float, close_px: int = 0) -> OutlineRays | None:
     """The outline rays (:func:`outline_rays`) of the colour silhouette of an object whose
     depth ``mask`` (H, W) lies ``range_m`` (m) from the camera (focal length ``focal``, px);
     ``reach_m`` (m): how far the silhouette may reach beyond the mask (the foot the depth
     mask misses: the table's noise floor there, plus its flying band). The work is done on
     the crop around the mask that holds the ring (the intrinsics ``K`` shifted to it); the
-    crop stops at the image's edges, which cut the outline. None: no silhouette."""
+    crop stops at the image's edges, which cut the outline. ``close_px``: the silhouette's
+    gaps closed (:func:`colour_silhouette`). None: no silhouette."""
     pixel_m = range_m / max(focal, 1e-9)
     margin = int(np.ceil(reach_m / pixel_m)) + 1
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
@@ -395,7 +442,7 @@ def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_ca
     K_c = np.array(K, float)
     K_c[0, 2] -= c0
     K_c[1, 2] -= r0
-    sil = colour_silhouette(rgb[crop], mask[crop], others_c, margin)
+    sil = colour_silhouette(rgb[crop], mask[crop], others_c, margin, close_px)
     if sil.sum() < MIN_RAYS:
         return None
     cut = np.zeros(sil.shape, bool)  # the crop's border at the image's edge: cut, not outline
