@@ -13,10 +13,10 @@ other contact is filtered by the allowed-contact rules:
   path that carries it through the table is not free.
 
 With an ``arm_clearance`` the two arms count as colliding when a link of one comes closer
-than it to any body of the other (a MuJoCo margin on the arms' geoms; the contacts that
+than it to any body of the other (a MuJoCo margin on one arm's geoms; the contacts that
 margin adds elsewhere are ignored). The two hands (the bodies below each arm's last joint:
 wrist flange, gripper, fingers) keep only the contact rule between them: a bimanual
-task brings the hands close on purpose (fingers twisting a cap 7 mm from the hand that holds
+task brings the hands close on purpose (fingers twisting a cap 7.5 mm from the hand that holds
 the bottle), where each stands as precisely as its TCP.
 """
 
