@@ -564,6 +564,6 @@ def test_a_square_cups_handle_is_the_side_its_points_pack_densest_across():
     cup = np.c_[rng.uniform(-0.042, 0.042, (400, 2)), rng.uniform(0.0, 0.095, 400)]
     bar = np.c_[rng.uniform(0.062, 0.072, 60), rng.uniform(-0.006, 0.006, 60), rng.uniform(0.03, 0.09, 60)]
     fill = np.c_[rng.uniform(-0.03, 0.03, 80), rng.uniform(-0.075, -0.055, 80), rng.uniform(0.03, 0.09, 80)]
-    hd, _ = _prism_handle(np.concatenate([cup, bar, fill]), fit, 0.01, veil=False)
+    hd = _prism_handle(np.concatenate([cup, bar, fill]), fit, 0.01, veil=False)
     assert hd is not None and hd.x @ np.array([1.0, 0.0]) > 0.99  # toward the bar, not the wider, fuller fill
     assert hd.length == pytest.approx(0.084 + 0.03, abs=0.004)

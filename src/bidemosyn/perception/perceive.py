@@ -17,8 +17,7 @@ from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
 from .categories import category_prior
-from .handle import seen_handle_width
-from .pose import HANDLE_REACH, MIN_POINTS, NOISE_SIGMAS, estimate_pose, reference_closed_top, table_frame, upright_round
+from .pose import MIN_POINTS, estimate_pose, reference_closed_top, table_frame, upright_round
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .seen_size import seen_size
@@ -238,7 +237,7 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
             raise InputError(f"object '{spec.name}': its mask has {len(pts)} valid 3-D points above the table "
                              f"(need {MIN_POINTS}); the mask is empty or misses the object", capture.path)
         kw = dict(occluded=occ, ref_size=None if ref is None else ref.size, noise_k=scene.noise_k,
-                  sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k, ref_handle_width=_handle_width(spec, ref))
+                  sign_sigmas=cfg.sign_sigmas, clean_k=cfg.denoise_k)
         if ref is not None and upright_round(spec):  # a capture measures its top as its demo's was
             kw["ref_closed"] = reference_closed_top(ref.T_world_obj, ref.size, ref.points, ref.depth_sigma)
         if scene.noise_k > cfg.denoise_k and upright_round(spec):  # noisy depth: the colour outline's rays too
@@ -274,17 +273,6 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
     robot = getattr(seg, "robot", None) or (robot_masker(workcell) if workcell is not None else None)
     boxes = [(e.T_world_obj, e.size) for e in out.values()]
     return PerceivedScene(out, table_obstacles(capture, scene, masks.values(), robot, obstacles, boxes, raw))
-
-
-def _handle_width(spec: ObjectSpec, ref: ObjectEstimate | None) -> float | None:
-    """Metres: the handle's width across its direction in the demo's estimate ``ref`` of
-    a mug (:func:`~.handle.seen_handle_width`, its points in its own frame), or None (no
-    mug, no reference, or its handle not seen)."""
-    if ref is None or not ref.axis_confident or (spec.shape or category_prior(spec.category).shape) != "mug":
-        return None
-    T = np.asarray(ref.T_world_obj, float)
-    local = (np.asarray(ref.points, float).reshape(-1, 3) - T[:3, 3]) @ T[:3, :3]
-    return seen_handle_width(local, np.asarray(ref.size, float), HANDLE_REACH + NOISE_SIGMAS * ref.depth_sigma)
 
 
 def _as_seen(spec: ObjectSpec, ref: ObjectEstimate, plane: Plane) -> ObjectSpec:

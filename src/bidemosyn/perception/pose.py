@@ -32,7 +32,6 @@ import numpy as np
 
 from .categories import category_prior
 from .cloud import Plane
-from .handle import across_width, clearly_best, handle_width_limit
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
                   visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
@@ -76,10 +75,8 @@ class PoseResult(NamedTuple):
     cue for that sign, in standard errors of the cue (positive: for it, negative: against
     it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
     a lying object is hidden (occluded) and its visible end neither decided the sign nor
-    lies level with its middle (the hidden end then being the thin one), or a mug's handle
-    search found no clear handle (:func:`_prism_handle`: only a wall sticking out of its cut
-    rim outline, or two sides holding handles alike), so
-    the capture shows too little of the object to check a sign taken from the reference."""
+    lies level with its middle (the hidden end then being the thin one), so the capture
+    shows too little of the object to check a sign taken from the reference."""
 
     T_world_obj: np.ndarray
     size: np.ndarray
@@ -675,8 +672,7 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=None, T_wt=None, margin=0.0,
-         ref_handle_width=None):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=None, T_wt=None, margin=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
@@ -690,16 +686,6 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     ``outline``: the rays of its colour outline, which refine the cup's axis, radius and
     footprint, round or square (:func:`cup_with_outline`; the handle's rays miss the cup
     and carry no weight). A square cup's handle is read from its sides.
-    ``ref_handle_width``: the demo's handle's width across its direction (m,
-    :func:`~.handle.seen_handle_width`); a prism cup's side whose points span more than
-    that, scaled to this cup and widened by the noise (:func:`~.handle.handle_width_limit`),
-    is a wall sticking out of the rim's rectangle (cut short by an occluder), no handle.
-    (A round cup's candidate keeps the densest direction: a square cup fitted by a circle
-    leaves its corners' points beside a real handle, as wide as a wall.)
-    Returns the centre (2,), bottom, top, rotation (3, 3, table frame), size (3,), whether
-    the handle was seen, and whether its direction is ambiguous: no handle was taken, yet a
-    wall stuck out of the rim's rectangle (the outline is cut, so the handle may be hidden
-    with it: the demo's yaw would be a guess), or two of its sides held handles alike.
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
@@ -710,14 +696,11 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     ray = np.array([c[0] - cam_t[0], c[1] - cam_t[1], (bottom + top) / 2 - cam_t[2]])
     sigma_h = face_sigma * float(np.linalg.norm(ray[:2]) / max(np.linalg.norm(ray), 1e-9))  # noise is along the ray
     reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
-    ref_cup = float(ref_size[1]) if ref_size is not None else 0.0
-    wall = False
     if np.isfinite(fit.yaw):  # a prism cup: its rim's rectangle, the handle sticking out of one of its sides
-        limit = handle_width_limit(ref_handle_width, ref_cup, float(np.max(footprint)), sigma_h)
-        hd, wall = _prism_handle(q, fit, reach, veil, limit)  # wall: no handle, its direction ambiguous
+        hd = _prism_handle(q, fit, reach, veil)
         if hd is not None:
             return (c + hd.x * (hd.length - hd.cup) / 2, bottom, top, _frame(hd.x),
-                    np.array([hd.length, hd.width, top - bottom]), True, False)
+                    np.array([hd.length, hd.width, top - bottom]), True)
         r = float(footprint[0]) / 2
     else:
         rel = xy - c
@@ -736,11 +719,11 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
-                return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True, False
+                return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
         size[0] = max(float(ref_size[0]), 2 * r)
-    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False, wall
+    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
 
 
 def _unit(angle: float) -> np.ndarray:
@@ -760,27 +743,20 @@ class PrismHandle(NamedTuple):
     cup: float
 
 
-def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
-                  max_width: float = float("inf")) -> tuple[PrismHandle | None, bool]:
+def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> PrismHandle | None:
     """A prism cup's handle: the points (N, 3, table frame) of its body above its foot
     (``FOOT_BODY``: near the table, depth noise and the table's flying pixels behind the cup
     pass for its points) that stick out of one side of the rim's rectangle ``fit`` by more
-    than ``reach`` (m), within that side's span, and (``veil``) not alone. A side's points
-    spanning more than ``max_width`` (m) across it are a wall, no handle
-    (:func:`~.handle.handle_width_limit`: the rectangle of a rim cut short by an occluder
-    leaves its wall sticking out). Of the other sides holding at least ``MIN_POINTS`` of
-    them, the handle's is the one whose points pack densest across it (per metre of their
-    5th-95th percentile spread): a handle is a bar, and the depth a stereo matcher fills in
-    between the cup and an object in front of it spreads over the side (83 points over
-    47 mm against the handle's 77 over 16 mm), if (``max_width`` known: the others are
-    handle-like too) it holds clearly more points than each of them
-    (:func:`~.handle.clearly_best`); its reach is their 95th percentile. Returns
-    the handle (None: no handle taken) and whether its direction is ambiguous: two sides
-    hold handles alike, or none does and a wall was seen sticking out."""
+    than ``reach`` (m), within that side's span, and (``veil``) not alone. Of the sides
+    holding at least ``MIN_POINTS`` of them, the handle's is the one whose points pack
+    densest across it (per metre of their 5th-95th percentile spread): a handle is a bar,
+    and the depth a stereo matcher fills in between the cup and an object in front of it
+    spreads over the side (83 points over 47 mm against the handle's 77 over 16 mm); its
+    reach is their 95th percentile. None: no handle seen."""
     xy, h = q[:, :2], q[:, 2]
     upper = above_foot(h, fit.bottom, fit.top)
     rel = xy - fit.c
-    best, wall, counts = None, False, []
+    best = None
     for k in range(4):
         d = _unit(fit.yaw + k * np.pi / 2)
         half_along, half_across = (fit.footprint[0] / 2, fit.footprint[1] / 2) if k % 2 == 0 else \
@@ -790,23 +766,13 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
         sel = upper & (out > reach) & (out < HANDLE_MAX_REACH) & (across <= half_across)
         if veil and sel.any():  # under noise: the handle is a patch, its veil points lie alone
             sel[np.flatnonzero(sel)] = ~isolated_points(q[sel], reach)
-        if sel.sum() >= MIN_POINTS and across_width(rel[sel], d) > max_width:
-            wall = True
-            continue
         if sel.sum() >= MIN_POINTS:
-            counts.append(int(sel.sum()))
             lo, hi = percentile(rel[sel] @ np.array([-d[1], d[0]]), [5, 95])
             packed = float(sel.sum()) / max(float(hi - lo), 1e-3)  # points per metre across the side
             if best is None or packed > best[0]:
                 best = (packed, PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
-                                            2 * half_across, 2 * half_along), int(sel.sum()))
-    if best is None:
-        return None, wall
-    others = list(counts)
-    others.remove(best[2])
-    if np.isfinite(max_width) and not clearly_best(best[2], others):  # the others are handle-like too
-        return None, True
-    return best[1], wall
+                                            2 * half_across, 2 * half_along))
+    return None if best is None else best[1]
 
 
 def _near_densest_direction(rel: np.ndarray, sel: np.ndarray) -> np.ndarray:
@@ -936,8 +902,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
                   ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
                   clean_k: float = 0.0, outline: OutlineRays | None = None,
-                  occlusion_margin: float = 0.01, ref_handle_width: float | None = None,
-                  ref_closed: bool | None = None) -> PoseResult:
+                  occlusion_margin: float = 0.01, ref_closed: bool | None = None) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -966,9 +931,6 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             ``clean_k``; :func:`with_outline`); None: the depth fit alone.
         occlusion_margin: how much nearer (m) than the object an outline ray's outside
             neighbour must lie to be an occluder (widened to ``NOISE_SIGMAS`` of the noise).
-        ref_handle_width: a mug's handle width (m) in the demo's estimate
-            (:func:`~.handle.seen_handle_width`): a wider candidate is a wall, no handle;
-            where no clear handle is then taken, the pose's ``axis_hidden`` is True.
         ref_closed: whether the reference's top is closed (:func:`reference_closed_top`):
             an upright round or prism object's top is measured as the reference's was, a
             closed one's (:func:`closed_top`) or not, whatever this capture's own points
@@ -989,10 +951,9 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     support, hidden = 0.0, False
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident, hidden = _mug(
+        c, bottom, top, R, size, confident = _mug(
             q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, veil=float(noise_k) > float(clean_k),
-            outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin,
-            ref_handle_width=ref_handle_width)
+            outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
