@@ -99,3 +99,30 @@ def test_depth_decoders_agree(tmp_path, monkeypatch, fast):
     (tmp_path / "n.png").write_bytes(b"not a png")
     with pytest.raises(InputError, match="not a readable PNG"):
         _imread(tmp_path / "n.png", cv2.IMREAD_UNCHANGED)
+
+
+def test_pixel_rays_invert_project():
+    """A world point's pixel (``project``) and its camera depth give the point back along
+    ``pixel_rays``; the rays have unit camera z and their unit form unit length."""
+    from bidemosyn.capture import pixel_rays, project
+
+    cam = Camera(640, 480, np.array([[600.0, 0, 320], [0, 610.0, 240], [0, 0, 1]]), _T_world_camera_tilted())
+    rng = np.random.default_rng(0)
+    p_world = rng.uniform([-0.3, -0.3, 0.0], [0.3, 0.3, 0.2], (50, 3))
+    proj = project(cam, p_world)
+    rays = pixel_rays(cam.K, cam.T_world_camera, proj.uv[:, 1], proj.uv[:, 0])
+    np.testing.assert_allclose(rays.origin + proj.z[:, None] * rays.d_world, p_world, atol=1e-9)
+    z_cam = rays.d_world @ np.asarray(cam.T_world_camera)[:3, 2]
+    np.testing.assert_allclose(z_cam, 1.0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(rays.unit, axis=1), 1.0, atol=1e-12)
+
+
+def _T_world_camera_tilted() -> np.ndarray:
+    """A camera 1 m above the origin looking down and tilted 30 degrees about x."""
+    a = np.radians(30.0)
+    R_down = np.array([[1.0, 0, 0], [0, -1, 0], [0, 0, -1]])
+    R_tilt = np.array([[1.0, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    T = np.eye(4)
+    T[:3, :3] = R_tilt @ R_down
+    T[:3, 3] = [0.0, -0.3, 1.0]
+    return T

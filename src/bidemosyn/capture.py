@@ -114,6 +114,38 @@ def project(camera: Camera, p_world: np.ndarray) -> Projection:
     return Projection(uv, z, z > 1e-6)
 
 
+class PixelRays(NamedTuple):
+    """Viewing rays of pixels: ``origin`` (3,) the camera centre (world), ``d_world`` (N, 3)
+    the rays' directions (world), each scaled to unit camera z (a ray reaches camera depth
+    1 m at its length), and ``norm`` (N,) their lengths (m per metre of camera depth)."""
+
+    origin: np.ndarray
+    d_world: np.ndarray
+    norm: np.ndarray
+
+    @property
+    def unit(self) -> np.ndarray:
+        """(N, 3) the directions scaled to unit length."""
+        return self.d_world / self.norm[:, None]
+
+
+def ray_coords(K: np.ndarray, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The normalised image coordinates ``K^-1 [u, v, 1] = (x, y, 1)`` of pixels at row
+    ``v`` and column ``u`` (any matching shapes, float pixel coordinates)."""
+    K = np.asarray(K, float)
+    return (u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1]
+
+
+def pixel_rays(K: np.ndarray, T_world_camera: np.ndarray, v: np.ndarray, u: np.ndarray) -> PixelRays:
+    """The world viewing rays (:class:`PixelRays`) of pixels at rows ``v`` (N,) and columns
+    ``u`` (N,) (float pixel coordinates) of a camera with intrinsics ``K`` (3, 3) and pose
+    ``T_world_camera`` (4, 4), OpenCV axes."""
+    T = np.asarray(T_world_camera, float)
+    x, y = ray_coords(K, np.asarray(v, float).ravel(), np.asarray(u, float).ravel())
+    d_cam = np.stack([x, y, np.ones_like(x)], axis=1)
+    return PixelRays(T[:3, 3].copy(), d_cam @ T[:3, :3].T, np.linalg.norm(d_cam, axis=1))
+
+
 def load_capture(directory: str | Path) -> Capture:
     """Load and validate a capture dir; every problem raises :class:`InputError`."""
     d = Path(directory)

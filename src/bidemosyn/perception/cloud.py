@@ -10,7 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..capture import Camera, Capture
+from ..capture import Camera, Capture, ray_coords
 from ..errors import InputError
 from .config import DEFAULT_CONFIG, PerceptionConfig
 from .order_stats import median
@@ -75,11 +75,6 @@ class SceneCloud(NamedTuple):
         return np.maximum(floor, sigmas * self.noise_k * np.asarray(depth, np.float32) ** 2)
 
 
-def _rays(camera: Camera, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    K = np.asarray(camera.K, float)
-    return (u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1]
-
-
 def focal_length(camera: Camera) -> float:
     """The camera's focal length in pixels (mean of fx and fy)."""
     K = np.asarray(camera.K, float)
@@ -91,7 +86,7 @@ def pixels_to_world(depth: np.ndarray, camera: Camera, v: np.ndarray, u: np.ndar
     """World points (N, 3) of pixels (row ``v``, column ``u``), NaN where depth is invalid."""
     z = depth[v, u].astype(np.float64)
     z = np.where((z > depth_range[0]) & (z < depth_range[1]), z, np.nan)
-    x, y = _rays(camera, v.astype(np.float64), u.astype(np.float64))
+    x, y = ray_coords(camera.K, v.astype(np.float64), u.astype(np.float64))
     p_cam = np.stack([x * z, y * z, z], axis=-1)
     T = np.asarray(camera.T_world_camera, float)
     return p_cam @ T[:3, :3].T + T[:3, 3]
@@ -148,7 +143,7 @@ def _world_rays(camera: Camera, stride: int) -> tuple[np.ndarray, np.ndarray]:
     if hit is None:
         v = np.arange(0, camera.height, stride, dtype=np.float32)
         u = np.arange(0, camera.width, stride, dtype=np.float32)
-        x, y = _rays(camera, v[:, None], u[None, :])
+        x, y = ray_coords(camera.K, v[:, None], u[None, :])
         R = T[:3, :3]
         hit = (np.stack([R[k, 0] * x + R[k, 1] * y + R[k, 2] for k in range(3)]), T[:3, 3].copy())
         if len(_RAYS) >= 4:

@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..capture import Capture
+from ..capture import Capture, pixel_rays
 from .categories import category_prior
 from .cloud import Plane, SceneCloud
 from .fit import min_area_rect
@@ -148,7 +148,7 @@ def holes_on_plane(capture: Capture, scene: SceneCloud, relief: float) -> SceneC
     hole &= keep[label]
     r, c = np.nonzero(hole)
     s = scene.stride
-    o, d = pixel_rays(capture, (r * s).astype(float), (c * s).astype(float))
+    o, d = _rays(capture, (r * s).astype(float), (c * s).astype(float))
     n = np.asarray(scene.plane.normal, float)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (scene.plane.offset - o @ n) / (d @ n)  # d has unit camera z: t is the camera depth
@@ -206,20 +206,17 @@ class Footprint(NamedTuple):
     u: np.ndarray
 
 
-def pixel_rays(capture: Capture, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The camera centre (3,) and the rays (N, 3) world (unit z in the camera frame: a
-    ray reaches camera depth 1 m at its length) of pixels ``v``, ``u``."""
-    K = np.asarray(capture.camera.K, float)
-    T = np.asarray(capture.camera.T_world_camera, float)
-    d_cam = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(len(v))], axis=1)
-    return T[:3, 3].copy(), d_cam @ T[:3, :3].T
+def _rays(capture: Capture, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The camera centre (3,) and the world rays (N, 3), unit camera z, of pixels ``v``, ``u``."""
+    rays = pixel_rays(capture.camera.K, capture.camera.T_world_camera, v, u)
+    return rays.origin, rays.d_world
 
 
 def footprint(capture: Capture, plane: Plane, T_world_table: np.ndarray, v: np.ndarray, u: np.ndarray,
               height: float) -> Footprint:
     """The pixels ``v``, ``u`` met with the plane ``height`` (m) above ``plane``, in the table
     frame ``T_world_table`` (4, 4)."""
-    o, d = pixel_rays(capture, v.astype(float), u.astype(float))
+    o, d = _rays(capture, v.astype(float), u.astype(float))
     n = np.asarray(plane.normal, float)
     s = (plane.offset + height - o @ n) / (d @ n)
     p = o + s[:, None] * d
@@ -318,7 +315,7 @@ def surface_points(capture: Capture, T_world_table: np.ndarray, pose: Silhouette
     indices of their pixels in the footprint; rays that miss it (the silhouette's mixed
     outline pixels) give none."""
     fp = pose.footprint
-    o, d = pixel_rays(capture, fp.v.astype(float), fp.u.astype(float))
+    o, d = _rays(capture, fp.v.astype(float), fp.u.astype(float))
     R = T_world_table[:3, :3] @ pose.R_table_obj
     c = T_world_table[:3, :3] @ pose.centre + T_world_table[:3, 3]
     a = R[:, 0]

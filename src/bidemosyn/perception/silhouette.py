@@ -27,6 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..capture import pixel_rays
 from .order_stats import median
 
 BACKGROUND_CLUSTERS = 3  # colour clusters of the ring around an object (table, floor, a shadow)
@@ -165,8 +166,6 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
     and that neighbour's ``depth`` (H, W, m, camera z) as a range along the ray. Neighbours
     in ``others`` (H, W) or beyond the image give no ray: there the outline is cut."""
     H, W = silhouette.shape
-    K = np.asarray(K, float)
-    T = np.asarray(T_world_camera, float)
     us, vs, ro = [], [], []
     for dv, du in ((0, 1), (0, -1), (1, 0), (-1, 0)):
         shifted = np.zeros_like(silhouette)
@@ -184,14 +183,10 @@ def outline_rays(silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_wor
         vs.append(v + dv * off)
         ro.append(depth[vo, uo].astype(np.float64))
     u, v, z_out = np.concatenate(us), np.concatenate(vs), np.concatenate(ro)
-    x = (u - K[0, 2]) / K[0, 0]
-    y = (v - K[1, 2]) / K[1, 1]
-    d_cam = np.stack([x, y, np.ones_like(x)], axis=1)
-    norm = np.linalg.norm(d_cam, axis=1)
-    dirs = (d_cam / norm[:, None]) @ T[:3, :3].T
+    rays = pixel_rays(K, T_world_camera, v, u)
     with np.errstate(invalid="ignore"):
-        range_out = np.where(np.isfinite(z_out) & (z_out > 0), z_out * norm, np.nan)
-    return OutlineRays(T[:3, 3].copy(), dirs, range_out, float(pixel_m))
+        range_out = np.where(np.isfinite(z_out) & (z_out > 0), z_out * rays.norm, np.nan)
+    return OutlineRays(rays.origin, rays.unit, range_out, float(pixel_m))
 
 
 def _support(n: np.ndarray, r: float, yaw: float, r2: float | None = None) -> np.ndarray:

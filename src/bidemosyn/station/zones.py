@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..capture import Camera, project as project_points
+from ..capture import Camera, pixel_rays, project as project_points
 from ..workcell import Rect
 
 
@@ -98,10 +98,8 @@ def project(camera: Camera, p_world: np.ndarray) -> np.ndarray:
 def table_point(camera: Camera, uv: Sequence[float], z_table: float) -> np.ndarray | None:
     """The world point (3,) where the viewing ray through pixel ``uv`` meets the plane
     ``z = z_table`` (m); None where the ray does not reach it."""
-    K = np.asarray(camera.K, float)
-    ray_cam = np.linalg.solve(K, [float(uv[0]), float(uv[1]), 1.0])
-    R, o = camera.T_world_camera[:3, :3], camera.T_world_camera[:3, 3]
-    d = R @ ray_cam
+    rays = pixel_rays(camera.K, camera.T_world_camera, [float(uv[1])], [float(uv[0])])
+    o, d = rays.origin, rays.d_world[0]
     if abs(d[2]) < 1e-9:
         return None
     s = (z_table - o[2]) / d[2]
