@@ -32,7 +32,6 @@ import numpy as np
 
 from .categories import category_prior
 from .cloud import Plane
-from .handle import across_width, clearly_best, handle_width_limit
 from .front_wall import front_wall_inside
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
                   visible_end_contrast, weighted_skew)
@@ -44,6 +43,7 @@ from .spec import ObjectSpec
 SKEW_MIN = 0.15  # |third moment| (or |end contrast|) below this is no evidence for an axis sign
 TOP_BAND = 0.006  # top-face band excluded from wall fits (m)
 MIN_POINTS = 20
+CLOSED_CORE_SHARE = 0.75  # a closed top: this share of the points round its axis in its top band (closed_top)
 TOP_NOISE_SIGMAS = 5.0  # the top face: points within this many depth-noise sigmas below the 99.5th percentile
 ROUND_TOL = 0.0008
 HANDLE_GAP = 0.004  # m: a hollow object's wall lies within this of its rim's outer edge (a handle beyond)
@@ -76,10 +76,10 @@ class PoseResult(NamedTuple):
     cue for that sign, in standard errors of the cue (positive: for it, negative: against
     it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
     a lying object is hidden (occluded) and its visible end neither decided the sign nor
-    lies level with its middle (the hidden end then being the thin one), or a mug's handle
-    search found no clear handle (:func:`_prism_handle`: only a wall sticking out of its cut
-    rim outline, or two sides holding handles alike), so
-    the capture shows too little of the object to check a sign taken from the reference."""
+    lies level with its middle (the hidden end then being the thin one), or a mug's
+    handle search found no handle and its wall facing the camera lies inside its fitted
+    circle (:func:`_mug`), so the capture shows too little of the object to check a sign
+    taken from the reference."""
 
     T_world_obj: np.ndarray
     size: np.ndarray
@@ -150,6 +150,62 @@ def _heights(h: np.ndarray, occ: np.ndarray | None = None, sigma: float = 0.0) -
         if len(band) >= MIN_POINTS:
             top = float(median(band))
     return 0.0, top
+
+
+def closed_top(xy: np.ndarray, h: np.ndarray, sigma: float) -> bool:
+    """Whether an upright object's top is a closed face (a cap, a lid) rather than a rim
+    round an opening, from its points' table-frame ``xy`` (N, 2) and heights ``h`` (N,)
+    under depth noise ``sigma`` (m). The top band is the points within
+    ``TOP_NOISE_SIGMAS`` sigma below the 99.5th percentile of the heights; the top is closed
+    when more than half of the points within half the band's radius of its centre (its
+    90th percentile distance from the band's median) lie in it, and the disc within a
+    quarter of that radius holds at least a quarter of its area share of those points (a
+    quarter of them, quartered), at least three quarters of them in the band. A closed
+    face spreads its points over the axis, and its noise leaves 1 % of them below the band
+    (2.4 sigma below the face); through an opening the points round the axis are the inside,
+    far below the rim (a mug's floor), or none (a bottle's neck, whose rim lies within half
+    the radius of a band that reaches its shoulder)."""
+    if sigma <= 0 or len(h) < MIN_POINTS:
+        return False
+    band = h >= float(percentile(h, 99.5)) - TOP_NOISE_SIGMAS * sigma
+    if band.sum() < MIN_POINTS:
+        return False
+    r = np.linalg.norm(xy - median(xy[band], axis=0), axis=1)
+    radius = float(percentile(r[band], 90.0))
+    inner, core = r <= radius / 2, r <= radius / 4
+    n_inner, n_core = int(inner.sum()), int(core.sum())
+    return (n_inner >= MIN_POINTS and float(band[inner].mean()) > 0.5
+            and n_core > 0 and n_core >= n_inner / 16 and float(band[core].mean()) >= CLOSED_CORE_SHARE)
+
+
+def closed_top_height(xy: np.ndarray, h: np.ndarray, sigma: float) -> float | None:
+    """The height (m) of a closed top's face: the median height of the top band's points
+    (within ``TOP_NOISE_SIGMAS`` sigma below the 99.5th percentile of ``h`` (N,)) that lie
+    within half the band's radius of its centre (table-frame ``xy`` (N, 2)), where a
+    closed face covers the axis and no wall stands (a cap's wall and a neck below it would
+    pull a median of the whole band down); None where fewer than ``MIN_POINTS`` lie there
+    (a dark cap the depth barely sees): no face measured."""
+    band = h >= float(percentile(h, 99.5)) - TOP_NOISE_SIGMAS * sigma
+    if band.sum() < MIN_POINTS:
+        return None
+    r = np.linalg.norm(xy - median(xy[band], axis=0), axis=1)
+    face = band & (r <= float(percentile(r[band], 90.0)) / 2)
+    return float(median(h[face])) if face.sum() >= MIN_POINTS else None
+
+
+def reference_closed_top(T_world_obj: np.ndarray, size: np.ndarray, points: np.ndarray, sigma: float) -> bool:
+    """:func:`closed_top` of a reference estimate (the demo's): its points (N, 3, world) in
+    its own frame (``T_world_obj`` (4, 4), centred on its box of ``size`` (3,)), heights
+    from its bottom, under its depth noise ``sigma`` (m). A capture of the same object
+    follows it: an upper tail of fattened depth over a capture's cap can hide its face from
+    the capture's own test, and the two tops must be measured alike for their difference
+    to hold. False where the reference's noise lies within the top band (its top was then
+    the percentile, closed or not)."""
+    if top_band_depth(sigma) <= TOP_BAND:
+        return False
+    T = np.asarray(T_world_obj, float)
+    q = (np.asarray(points, float) - T[:3, 3]) @ T[:3, :3]
+    return closed_top(q[:, :2], q[:, 2] + float(size[2]) / 2, sigma)
 
 
 def horizontal_faces(h: np.ndarray, extent: float, sigma: float = 0.0) -> np.ndarray:
@@ -298,7 +354,8 @@ class UprightFit(NamedTuple):
     yaw: float = float("nan")
 
 
-def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0):
+def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sigma=0.0, face_sigma=0.0,
+                      ref_closed=None):
     """:class:`UprightFit` of an upright round or prism object, fitted to its camera-facing
     wall. ``hollow`` (a mug) and round: the axis is the centre of the rim (the top band,
     whole from above) and the radius at least the rim's outer edge; a hollow prism's top
@@ -312,10 +369,16 @@ def _upright_cylinder(q, cam_t, occ, ref_size, band_size=0.01, hollow=False, sig
     xy, h = q[:, :2], q[:, 2]
     bottom, top = _heights(h, occ, sigma)
     seen_top = top  # the highest points seen: the top band, the faces and the foot are measured from it
-    if ref_size is not None and ref_size[2] > top - bottom + 0.003:
-        near_top = h > top - 0.01
-        if occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
-            top = bottom + float(ref_size[2])
+    near_top = h > top - 0.01
+    if ref_size is not None and ref_size[2] > top - bottom + 0.003 and \
+            occ[near_top].sum() >= max(3, 0.3 * near_top.sum()):  # the top is hidden, not low
+        top = bottom + float(ref_size[2])
+    elif sigma <= 0 and not hollow and top_band_depth(face_sigma) > TOP_BAND and (
+            closed_top(xy, h, face_sigma) if ref_closed is None else ref_closed):  # a capture follows its demo
+        # noise deeper than the top band: a closed top is a flat face, its height its own
+        # points' median rather than the noise's upper tail (2.6 sigma above it)
+        face = closed_top_height(xy, h, face_sigma)
+        top = seen_top = top if face is None else face
     top_band = h >= seen_top - top_band_depth(face_sigma)
     c = median(xy[top_band], axis=0) if top_band.sum() >= 3 else median(xy, axis=0)
     body = np.ones(len(h), bool)
@@ -489,10 +552,11 @@ def cup_with_outline(fit: UprightFit, blend: OutlineBlend) -> UprightFit:
     return fit._replace(c=blend.c, r=blend.r, footprint=np.sort(blend.footprint)[::-1], yaw=float(yaw))
 
 
-def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0):
+def _upright(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, outline=None, T_wt=None, margin=0.0, ref_closed=None):
     """An upright round or prism object: its yaw is unobservable and follows the reference;
-    ``outline``: the rays of its colour outline (:func:`with_outline`)."""
-    fit = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma)
+    ``outline``: the rays of its colour outline (:func:`with_outline`); ``ref_closed``:
+    whether the reference's top is closed (:func:`reference_closed_top`), None: no reference."""
+    fit = _upright_cylinder(q, cam_t, occ, ref_size, face_sigma=face_sigma, ref_closed=ref_closed)
     c, r, bottom, top, footprint, _ = fit
     if outline is not None:
         blend = with_outline(fit, outline, T_wt, face_sigma, margin)
@@ -611,8 +675,7 @@ def _footprint(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ((t0 + t1) / 2) * x + ((u0 + u1) / 2) * y, np.array([t1 - t0, u1 - u0]), x
 
 
-def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=None, T_wt=None, margin=0.0,
-         ref_handle_width=None):
+def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=None, T_wt=None, margin=0.0):
     """A mug's frame is its footprint box (handle included) with x toward the handle.
 
     Round cup: the handle is what sticks out of the fitted circle; x is the middle of its
@@ -626,19 +689,11 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     ``outline``: the rays of its colour outline, which refine the cup's axis, radius and
     footprint, round or square (:func:`cup_with_outline`; the handle's rays miss the cup
     and carry no weight). A square cup's handle is read from its sides.
-    ``ref_handle_width``: the demo's handle's width across its direction (m,
-    :func:`~.handle.seen_handle_width`); a prism cup's side whose points span more than
-    that, scaled to this cup and widened by the noise (:func:`~.handle.handle_width_limit`),
-    is a wall sticking out of the rim's rectangle (cut short by an occluder), no handle.
-    (A round cup's candidate keeps the densest direction: a square cup fitted by a circle
-    leaves its corners' points beside a real handle, as wide as a wall.)
     Returns the centre (2,), bottom, top, rotation (3, 3, table frame), size (3,), whether
-    the handle was seen, and whether its direction is ambiguous: no handle was taken, yet a
-    wall stuck out of the rim's rectangle (the outline is cut, so the handle may be hidden
-    with it: the demo's yaw would be a guess), or two of its sides held handles alike, or
-    none was found and the wall facing the camera lies inside the fitted circle by more than
-    the handle's reach (:func:`~.front_wall.front_wall_inside`: the circle swallowed the
-    handle, its axis off toward it).
+    the handle was seen, and whether its direction is ambiguous: none was found and the wall
+    facing the camera lies inside the fitted circle by more than the handle's reach
+    (:func:`~.front_wall.front_wall_inside`: the circle swallowed the handle, its axis off
+    toward it), so the demo's yaw would be a guess.
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
@@ -649,11 +704,8 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     ray = np.array([c[0] - cam_t[0], c[1] - cam_t[1], (bottom + top) / 2 - cam_t[2]])
     sigma_h = face_sigma * float(np.linalg.norm(ray[:2]) / max(np.linalg.norm(ray), 1e-9))  # noise is along the ray
     reach = HANDLE_REACH + NOISE_SIGMAS * sigma_h
-    ref_cup = float(ref_size[1]) if ref_size is not None else 0.0
-    wall = False
     if np.isfinite(fit.yaw):  # a prism cup: its rim's rectangle, the handle sticking out of one of its sides
-        limit = handle_width_limit(ref_handle_width, ref_cup, float(np.max(footprint)), sigma_h)
-        hd, wall = _prism_handle(q, fit, reach, veil, limit)  # wall: no handle, its direction ambiguous
+        hd = _prism_handle(q, fit, reach, veil)
         if hd is not None:
             return (c + hd.x * (hd.length - hd.cup) / 2, bottom, top, _frame(hd.x),
                     np.array([hd.length, hd.width, top - bottom]), True, False)
@@ -678,11 +730,11 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
                 return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True, False
     # no handle seen: the wall facing the camera well inside the circle (more than a handle's
     # reach) is a circle that swallowed what should stick out of it (the handle)
-    wall |= front_wall_inside(q[above_foot(h, bottom, top)], c, r, cam_t, MIN_POINTS) > reach
+    swallowed = front_wall_inside(q[above_foot(h, bottom, top)], c, r, cam_t, MIN_POINTS) > reach
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
         size[0] = max(float(ref_size[0]), 2 * r)
-    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False, wall
+    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False, swallowed
 
 
 def _unit(angle: float) -> np.ndarray:
@@ -702,27 +754,20 @@ class PrismHandle(NamedTuple):
     cup: float
 
 
-def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
-                  max_width: float = float("inf")) -> tuple[PrismHandle | None, bool]:
+def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool) -> PrismHandle | None:
     """A prism cup's handle: the points (N, 3, table frame) of its body above its foot
     (``FOOT_BODY``: near the table, depth noise and the table's flying pixels behind the cup
     pass for its points) that stick out of one side of the rim's rectangle ``fit`` by more
-    than ``reach`` (m), within that side's span, and (``veil``) not alone. A side's points
-    spanning more than ``max_width`` (m) across it are a wall, no handle
-    (:func:`~.handle.handle_width_limit`: the rectangle of a rim cut short by an occluder
-    leaves its wall sticking out). Of the other sides holding at least ``MIN_POINTS`` of
-    them, the handle's is the one whose points pack densest across it (per metre of their
-    5th-95th percentile spread): a handle is a bar, and the depth a stereo matcher fills in
-    between the cup and an object in front of it spreads over the side (83 points over
-    47 mm against the handle's 77 over 16 mm), if (``max_width`` known: the others are
-    handle-like too) it holds clearly more points than each of them
-    (:func:`~.handle.clearly_best`); its reach is their 95th percentile. Returns
-    the handle (None: no handle taken) and whether its direction is ambiguous: two sides
-    hold handles alike, or none does and a wall was seen sticking out."""
+    than ``reach`` (m), within that side's span, and (``veil``) not alone. Of the sides
+    holding at least ``MIN_POINTS`` of them, the handle's is the one whose points pack
+    densest across it (per metre of their 5th-95th percentile spread): a handle is a bar,
+    and the depth a stereo matcher fills in between the cup and an object in front of it
+    spreads over the side (83 points over 47 mm against the handle's 77 over 16 mm); its
+    reach is their 95th percentile. None: no handle seen."""
     xy, h = q[:, :2], q[:, 2]
     upper = above_foot(h, fit.bottom, fit.top)
     rel = xy - fit.c
-    best, wall, counts = None, False, []
+    best = None
     for k in range(4):
         d = _unit(fit.yaw + k * np.pi / 2)
         half_along, half_across = (fit.footprint[0] / 2, fit.footprint[1] / 2) if k % 2 == 0 else \
@@ -732,23 +777,13 @@ def _prism_handle(q: np.ndarray, fit: UprightFit, reach: float, veil: bool,
         sel = upper & (out > reach) & (out < HANDLE_MAX_REACH) & (across <= half_across)
         if veil and sel.any():  # under noise: the handle is a patch, its veil points lie alone
             sel[np.flatnonzero(sel)] = ~isolated_points(q[sel], reach)
-        if sel.sum() >= MIN_POINTS and across_width(rel[sel], d) > max_width:
-            wall = True
-            continue
         if sel.sum() >= MIN_POINTS:
-            counts.append(int(sel.sum()))
             lo, hi = percentile(rel[sel] @ np.array([-d[1], d[0]]), [5, 95])
             packed = float(sel.sum()) / max(float(hi - lo), 1e-3)  # points per metre across the side
             if best is None or packed > best[0]:
                 best = (packed, PrismHandle(d, 2 * half_along + float(percentile(out[sel], 95)),
-                                            2 * half_across, 2 * half_along), int(sel.sum()))
-    if best is None:
-        return None, wall
-    others = list(counts)
-    others.remove(best[2])
-    if np.isfinite(max_width) and not clearly_best(best[2], others):  # the others are handle-like too
-        return None, True
-    return best[1], wall
+                                            2 * half_across, 2 * half_along))
+    return None if best is None else best[1]
 
 
 def _near_densest_direction(rel: np.ndarray, sel: np.ndarray) -> np.ndarray:
@@ -878,7 +913,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
                   T_ref_obj: np.ndarray | None = None, *, occluded: np.ndarray | None = None,
                   ref_size: np.ndarray | None = None, noise_k: float = 0.0, sign_sigmas: float = 0.0,
                   clean_k: float = 0.0, outline: OutlineRays | None = None,
-                  occlusion_margin: float = 0.01, ref_handle_width: float | None = None) -> PoseResult:
+                  occlusion_margin: float = 0.01, ref_closed: bool | None = None) -> PoseResult:
     """Pose and box of one object.
 
     Args:
@@ -907,9 +942,11 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
             ``clean_k``; :func:`with_outline`); None: the depth fit alone.
         occlusion_margin: how much nearer (m) than the object an outline ray's outside
             neighbour must lie to be an occluder (widened to ``NOISE_SIGMAS`` of the noise).
-        ref_handle_width: a mug's handle width (m) in the demo's estimate
-            (:func:`~.handle.seen_handle_width`): a wider candidate is a wall, no handle;
-            where no clear handle is then taken, the pose's ``axis_hidden`` is True.
+        ref_closed: whether the reference's top is closed (:func:`reference_closed_top`):
+            an upright round or prism object's top is measured as the reference's was, a
+            closed one's (:func:`closed_top`) or not, whatever this capture's own points
+            say (one object, measured alike in the demo and every capture); None (the demo
+            itself): its own points decide.
     """
     pts = np.asarray(points, float)
     if len(pts) < MIN_POINTS:
@@ -927,15 +964,14 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     if shape == "mug" and rests == "upright":
         c, bottom, top, R, size, confident, hidden = _mug(
             q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, veil=float(noise_k) > float(clean_k),
-            outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin,
-            ref_handle_width=ref_handle_width)
+            outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape == "spout" and rests == "upright":
         c, bottom, top, R, size, confident = _spout(q, cam_t, R_ref_t, occ, ref_size)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout") and rests == "upright":
         c, bottom, top, R, size, confident = _upright(
-            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, T_wt=T_wt, margin=occlusion_margin,
+            q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, T_wt=T_wt, margin=occlusion_margin, ref_closed=ref_closed,
             outline=outline if shape == "cylinder" and float(noise_k) > float(clean_k) else None)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])
     elif shape in ("cylinder", "mug", "spout"):
