@@ -9,9 +9,7 @@ a flip: the capture is rejected (``perceive / ambiguous-orientation``) rather th
 synthesized with a flipped axis. So it is where an end of the object is hidden
 (``axis_hidden``: an occluder cuts it) and the visible end neither decides (a thin end in
 view) nor lies level with the middle (the thin end hidden): nothing checks the sign taken
-from the demo. So it is, too, where a mug's handle search found no handle and its wall
-facing the camera lies well inside its fitted circle (:mod:`.front_wall`: the circle
-swallowed the handle): the handle may be hidden with the cut, and the yaw would be a guess.
+from the demo.
 """
 
 from __future__ import annotations
@@ -31,11 +29,10 @@ def ambiguous_orientation(estimates: Mapping[str, ObjectEstimate], config: Perce
     sigmas = (config or DEFAULT_CONFIG).sign_sigmas
     for name, e in estimates.items():
         if not e.axis_confident and e.axis_hidden:
-            return (f"object '{name}': the part of it that shows its axis sign is hidden (a lying "
-                    "object's end, or a mug's handle where its wall lies inside its fitted circle) and "
-                    f"its visible cue ({e.axis_support:.1f} standard errors) is too weak to decide the axis "
-                    f"sign; expected a visible end thinner than the middle by at least {sigmas:g} standard "
-                    "errors, one level with it, both ends in view, or a mug's handle in view")
+            return (f"object '{name}': an end of it is hidden and its visible end's cue "
+                    f"({e.axis_support:.1f} standard errors) is too weak to decide the axis sign; "
+                    f"expected a visible end thinner than the middle by at least {sigmas:g} standard "
+                    "errors, one level with it, or both ends in view")
         if not e.axis_confident and e.axis_support <= -sigmas:
             return (f"object '{name}': its shape argues against the axis sign taken from the demo "
                     f"({-e.axis_support:.1f} standard errors of its end cue, too weak to decide); "

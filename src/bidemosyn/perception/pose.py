@@ -32,7 +32,6 @@ import numpy as np
 
 from .categories import category_prior
 from .cloud import Plane
-from .front_wall import front_wall_inside
 from .fit import (concentric_circles, end_contrast, lying_axis, min_area_rect, profile_skew, tangent_circle,
                   visible_end_contrast, weighted_skew)
 from .isolated import isolated_points
@@ -76,10 +75,8 @@ class PoseResult(NamedTuple):
     cue for that sign, in standard errors of the cue (positive: for it, negative: against
     it, 0: no cue measured; see :func:`sign_cue_support`), and ``axis_hidden``: an end of
     a lying object is hidden (occluded) and its visible end neither decided the sign nor
-    lies level with its middle (the hidden end then being the thin one), or a mug's
-    handle search found no handle and its wall facing the camera lies inside its fitted
-    circle (:func:`_mug`), so the capture shows too little of the object to check a sign
-    taken from the reference."""
+    lies level with its middle (the hidden end then being the thin one), so the capture
+    shows too little of the object to check a sign taken from the reference."""
 
     T_world_obj: np.ndarray
     size: np.ndarray
@@ -689,11 +686,6 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
     ``outline``: the rays of its colour outline, which refine the cup's axis, radius and
     footprint, round or square (:func:`cup_with_outline`; the handle's rays miss the cup
     and carry no weight). A square cup's handle is read from its sides.
-    Returns the centre (2,), bottom, top, rotation (3, 3, table frame), size (3,), whether
-    the handle was seen, and whether its direction is ambiguous: none was found and the wall
-    facing the camera lies inside the fitted circle by more than the handle's reach
-    (:func:`~.front_wall.front_wall_inside`: the circle swallowed the handle, its axis off
-    toward it), so the demo's yaw would be a guess.
     """
     fit = _upright_cylinder(q, cam_t, occ, ref_size, hollow=True, face_sigma=face_sigma)
     if outline is not None:
@@ -708,7 +700,7 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
         hd = _prism_handle(q, fit, reach, veil)
         if hd is not None:
             return (c + hd.x * (hd.length - hd.cup) / 2, bottom, top, _frame(hd.x),
-                    np.array([hd.length, hd.width, top - bottom]), True, False)
+                    np.array([hd.length, hd.width, top - bottom]), True)
         r = float(footprint[0]) / 2
     else:
         rel = xy - c
@@ -727,14 +719,11 @@ def _mug(q, cam_t, R_ref_t, occ, ref_size, face_sigma=0.0, veil=False, outline=N
                 x_t = np.array([np.cos(np.arctan2(v[1], v[0]) + mid_off), np.sin(np.arctan2(v[1], v[0]) + mid_off)])
                 near = np.abs(ang - mid_off) < np.radians(30)  # stray points off the handle's line
                 size[0] = r + float(np.percentile(dist[handle][near] if near.any() else dist[handle], 95))
-                return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True, False
-    # no handle seen: the wall facing the camera well inside the circle (more than a handle's
-    # reach) is a circle that swallowed what should stick out of it (the handle)
-    swallowed = front_wall_inside(q[above_foot(h, bottom, top)], c, r, cam_t, MIN_POINTS) > reach
+                return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, True
     x_t = _yaw_from_ref(R_ref_t)
     if ref_size is not None:
         size[0] = max(float(ref_size[0]), 2 * r)
-    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False, swallowed
+    return c + x_t * (size[0] - 2 * r) / 2, bottom, top, _frame(x_t), size, False
 
 
 def _unit(angle: float) -> np.ndarray:
@@ -962,7 +951,7 @@ def estimate_pose(points: np.ndarray, spec: ObjectSpec, plane: Plane, camera_pos
     rests = spec.rests if spec.rests != "any" else _rests_from_points(q, sigma)
     support, hidden = 0.0, False
     if shape == "mug" and rests == "upright":
-        c, bottom, top, R, size, confident, hidden = _mug(
+        c, bottom, top, R, size, confident = _mug(
             q, cam_t, R_ref_t, occ, ref_size, face_sigma=sigma, veil=float(noise_k) > float(clean_k),
             outline=outline if float(noise_k) > float(clean_k) else None, T_wt=T_wt, margin=occlusion_margin)
         p = np.array([c[0], c[1], bottom if spec.origin == "contact" else (bottom + top) / 2])

@@ -103,9 +103,7 @@ class ObjectEstimate(NamedTuple):
             of the cue (positive: for it, negative: against it, 0: none measured or none
             comparable: the reference's own sign rests on no cue).
         axis_hidden: an end of the (lying) object is hidden and its visible end neither
-            decided the sign nor lies level with its middle, or a mug's handle search found
-            no handle and its wall facing the camera lies inside its fitted circle (the
-            circle swallowed the handle: :mod:`.front_wall`), where the reference's sign
+            decided the sign nor lies level with its middle, where the reference's sign
             rests on a cue: the capture shows too little of the object to check a sign
             taken from the reference.
     """
