@@ -57,6 +57,10 @@ class PerceptionConfig:
         min_colour: the smallest chromaticity distance (CIE a*, b* units) from the table's
             that counts as another colour (a noise-free render has no spread; 15 units
             tell two paints apart, as ``ClassicConfig.split_min_color``).
+        silhouette_min_share: unitless, a share of a cup's points: under noisy depth a cup's
+            points that its colour silhouette does not hold are left out
+            (:mod:`.silhouette_held`) where it holds at least this share of them; a
+            silhouette holding fewer missed the cup, and all its points are kept.
     """
 
     depth_min: float = 0.05
@@ -79,12 +83,13 @@ class PerceptionConfig:
     shallow_sigmas: float = 6.0
     colour_sigmas: float = 6.0
     min_colour: float = 15.0
+    silhouette_min_share: float = 0.5
 
     def __post_init__(self) -> None:
         for name in ("depth_min", "grid_spacing", "plane_threshold", "noise_band", "plane_noise_sigmas", "min_height",
                      "noise_sigmas",
                      "occlusion_margin", "support_reach", "sign_sigmas", "shallow_sigmas",
-                     "colour_sigmas", "min_colour"):
+                     "colour_sigmas", "min_colour", "silhouette_min_share"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"PerceptionConfig.{name} must be > 0, got {getattr(self, name)}", name)
         if self.depth_max <= self.depth_min:

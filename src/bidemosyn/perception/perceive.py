@@ -22,6 +22,7 @@ from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .seen_size import seen_size
 from .silhouette import CLOSE_PX, object_outline
+from .silhouette_held import below_agreed_top
 from .segment.classic import ClassicConfig
 from .shallow import (expected_height, is_shallow, relief_limit, silhouette_pixels, silhouette_pose, surface_points,
                       table_colour)
@@ -242,6 +243,8 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
             kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos,
                                      cup=(spec.shape or category_prior(spec.category).shape) == "mug")
             kw["occlusion_margin"] = cfg.occlusion_margin
+            pts, cols, occ = _silhouette_kept(kw["outline"], capture, scene, pts, cols, occ, cfg)
+            kw["occluded"] = occ
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
         # what it stands on: the table, or the top of what lies beneath it (then the pose is
@@ -255,6 +258,7 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
             on_pts = object_points(capture, scene, masks[spec.name], max_points=max_points, support=support.height)
             if len(on_pts.points) >= MIN_POINTS:
                 pts, cols, mask, occ = on_pts
+                pts, cols, occ = _silhouette_kept(kw.get("outline"), capture, scene, pts, cols, occ, cfg)
                 kw["occluded"] = occ
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
@@ -335,15 +339,32 @@ def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray
     """The rays through the colour outline of object ``name`` (:func:`~.silhouette.object_outline`):
     its silhouette may reach below its mask by the table's noise floor at its depth (the foot
     the mask misses) and the flying band; the other objects' masks cut it. A ``cup``'s
-    silhouette has its gaps closed (:data:`~.silhouette.CLOSE_PX`: a shaded rim corner)."""
+    silhouette has its gaps closed (:data:`~.silhouette.CLOSE_PX`: a shaded rim corner) and
+    comes with the rays (a cup is one colour: its top is the one its silhouette and depth
+    agree on, :func:`_silhouette_kept`); another object's is left out (a bottle's cap may
+    be another colour than its body)."""
     others = np.zeros(masks[name].shape, bool)
     for other, m in masks.items():
         if other != name:
             others |= m
     rng = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
     reach = float(scene.min_height(rng)) + (2 * scene.config.flying_band_px + 1) * rng / max(scene.focal, 1e-9)
-    return object_outline(capture.rgb, capture.depth, capture.camera.K, capture.camera.T_world_camera,
+    rays = object_outline(capture.rgb, capture.depth, capture.camera.K, capture.camera.T_world_camera,
                           masks[name], others, rng, scene.focal, reach, CLOSE_PX if cup else 0)
+    return rays if rays is None or cup else rays._replace(silhouette=None)
+
+
+def _silhouette_kept(outline, capture: Capture, scene: SceneCloud, pts: np.ndarray, cols: np.ndarray,
+                     occ: np.ndarray, cfg: PerceptionConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A cup's points (N, 3), colours and occlusion flags (N,) without those above the top
+    that its colour silhouette (kept with a cup's ``outline``) and its depth agree on
+    (:func:`~.silhouette_held.below_agreed_top`: the stereo fill's table pixels at the
+    rim's depth); unchanged without a silhouette (no outline, not a cup)."""
+    sil = None if outline is None else outline.silhouette
+    if sil is None or not sil.any():
+        return pts, cols, occ
+    keep = below_agreed_top(sil, capture.camera, pts, scene.plane.height(pts), cfg.silhouette_min_share, MIN_POINTS)
+    return pts[keep], cols[keep], occ[keep]
 
 
 def _sign_as_reference(T_world_obj: np.ndarray, confident: bool, ref: ObjectEstimate | None) -> tuple[np.ndarray, bool]:

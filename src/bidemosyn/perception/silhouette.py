@@ -48,12 +48,14 @@ class OutlineRays(NamedTuple):
     """The rays through an object's colour outline: ``origin`` (3,) the camera centre,
     world frame; ``dirs`` (M, 3) unit directions, world frame; ``range_out`` (M,) metres
     along each ray to the outside neighbour's depth (NaN: no depth there); ``pixel_m``
-    metres per pixel at the object's depth."""
+    metres per pixel at the object's depth; ``silhouette`` (H, W) bool, the colour
+    silhouette the rays bound (image frame; None where not kept)."""
 
     origin: np.ndarray
     dirs: np.ndarray
     range_out: np.ndarray
     pixel_m: float
+    silhouette: np.ndarray | None = None
 
 
 class UprightOutlineFit(NamedTuple):
@@ -426,7 +428,8 @@ def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_ca
     mask misses: the table's noise floor there, plus its flying band). The work is done on
     the crop around the mask that holds the ring (the intrinsics ``K`` shifted to it); the
     crop stops at the image's edges, which cut the outline. ``close_px``: the silhouette's
-    gaps closed (:func:`colour_silhouette`). None: no silhouette."""
+    gaps closed (:func:`colour_silhouette`). The silhouette (full frame) comes with the
+    rays (:attr:`OutlineRays.silhouette`). None: no silhouette."""
     pixel_m = range_m / max(focal, 1e-9)
     margin = int(np.ceil(reach_m / pixel_m)) + 1
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
@@ -454,4 +457,7 @@ def object_outline(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_ca
         cut[:, 0] = True
     if c1 == W:
         cut[:, -1] = True
-    return outline_rays(sil, depth[crop], K_c, T_world_camera, others_c | cut, pixel_m, np.asarray(rgb[crop]))
+    full = np.zeros((H, W), bool)
+    full[crop] = sil
+    rays = outline_rays(sil, depth[crop], K_c, T_world_camera, others_c | cut, pixel_m, np.asarray(rgb[crop]))
+    return rays._replace(silhouette=full)

@@ -1,0 +1,52 @@
+"""An upright object's points above the top its colour silhouette and depth agree on
+(perception.silhouette_held)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bidemosyn.capture import Camera
+from bidemosyn.perception.silhouette_held import below_agreed_top, held_by_silhouette
+
+W, H, F = 80, 60, 100.0
+K = np.array([[F, 0.0, W / 2], [0.0, F, H / 2], [0.0, 0.0, 1.0]])
+CAM = Camera(W, H, K, np.eye(4))  # camera at the origin looking along +z
+
+
+def _points(uv: np.ndarray, z: float = 1.0) -> np.ndarray:
+    """(N, 3) world points at depth ``z`` on the rays through pixels ``uv`` (N, 2)."""
+    return np.column_stack([(uv[:, 0] - K[0, 2]) * z / F, (uv[:, 1] - K[1, 2]) * z / F, np.full(len(uv), z)])
+
+
+def test_held_by_silhouette_reads_each_points_pixel():
+    sil = np.zeros((H, W), bool)
+    sil[20:40, 30:50] = True
+    uv = np.array([[35.0, 25.0], [10.0, 10.0], [49.4, 39.4], [50.6, 30.0], [-5.0, 30.0]])
+    assert held_by_silhouette(sil, CAM, _points(uv)).tolist() == [True, False, True, False, False]
+    behind = _points(uv[:1], z=-1.0)
+    assert not held_by_silhouette(sil, CAM, behind).any()
+
+
+def test_points_the_silhouette_misses_above_its_top_are_left_out():
+    sil = np.zeros((H, W), bool)
+    sil[20:40, 30:50] = True
+    rng = np.random.default_rng(0)
+    inside = np.column_stack([rng.uniform(31, 48, 200), rng.uniform(21, 38, 200)])
+    outside = np.column_stack([rng.uniform(52, 60, 40), rng.uniform(21, 38, 40)])
+    pts = _points(np.vstack([inside, outside]))
+    h = np.concatenate([rng.uniform(0.0, 0.095, 200),  # the object's own points, top 95 mm
+                        np.r_[rng.uniform(0.0, 0.09, 20), rng.uniform(0.1, 0.115, 20)]])  # the fill beside it
+    keep = below_agreed_top(sil, CAM, pts, h, 0.5, 20)
+    assert keep[:200].all()
+    assert keep[200:220].all()  # below the agreed top: kept (a face the silhouette missed)
+    assert not keep[220:].any()  # above it: the fill's table pixels
+    assert float(np.percentile(h[keep], 99.5)) < 0.096
+
+
+def test_a_silhouette_that_misses_the_object_changes_nothing():
+    sil = np.zeros((H, W), bool)
+    sil[20:25, 30:35] = True
+    rng = np.random.default_rng(1)
+    uv = np.column_stack([rng.uniform(31, 48, 200), rng.uniform(21, 38, 200)])
+    h = rng.uniform(0.0, 0.1, 200)
+    assert below_agreed_top(sil, CAM, _points(uv), h, 0.5, 20).all()
