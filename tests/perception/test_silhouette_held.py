@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from bidemosyn.capture import Camera
-from bidemosyn.perception.silhouette_held import below_agreed_top, held_by_silhouette
+from bidemosyn.perception.silhouette_held import agreed_top, held_by_silhouette
 
 W, H, F = 80, 60, 100.0
 K = np.array([[F, 0.0, W / 2], [0.0, F, H / 2], [0.0, 0.0, 1.0]])
@@ -27,7 +27,7 @@ def test_held_by_silhouette_reads_each_points_pixel():
     assert not held_by_silhouette(sil, CAM, behind).any()
 
 
-def test_points_the_silhouette_misses_above_its_top_are_left_out():
+def test_the_agreed_top_is_the_held_points_top():
     sil = np.zeros((H, W), bool)
     sil[20:40, 30:50] = True
     rng = np.random.default_rng(0)
@@ -36,17 +36,17 @@ def test_points_the_silhouette_misses_above_its_top_are_left_out():
     pts = _points(np.vstack([inside, outside]))
     h = np.concatenate([rng.uniform(0.0, 0.095, 200),  # the object's own points, top 95 mm
                         np.r_[rng.uniform(0.0, 0.09, 20), rng.uniform(0.1, 0.115, 20)]])  # the fill beside it
-    keep = below_agreed_top(sil, CAM, pts, h, 0.5, 20)
-    assert keep[:200].all()
-    assert keep[200:220].all()  # below the agreed top: kept (a face the silhouette missed)
-    assert not keep[220:].any()  # above it: the fill's table pixels
-    assert float(np.percentile(h[keep], 99.5)) < 0.096
+    top = agreed_top(sil, CAM, pts, h, 0.5, 20)
+    assert top is not None and abs(top - float(np.percentile(h[:200], 99.5))) < 1e-9
+    assert float(np.percentile(h, 99.5)) > 0.11  # the top all the points give
+    # no point the silhouette misses lies above the held top: nothing to agree on
+    assert agreed_top(sil, CAM, pts[:220], h[:220], 0.5, 20) is None
 
 
-def test_a_silhouette_that_misses_the_object_changes_nothing():
+def test_a_silhouette_that_misses_the_object_gives_no_top():
     sil = np.zeros((H, W), bool)
     sil[20:25, 30:35] = True
     rng = np.random.default_rng(1)
     uv = np.column_stack([rng.uniform(31, 48, 200), rng.uniform(21, 38, 200)])
     h = rng.uniform(0.0, 0.1, 200)
-    assert below_agreed_top(sil, CAM, _points(uv), h, 0.5, 20).all()
+    assert agreed_top(sil, CAM, _points(uv), h, 0.5, 20) is None

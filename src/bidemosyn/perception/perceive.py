@@ -17,12 +17,12 @@ from .flying_pixels import flying_pixels
 from .obstacles import DEFAULT_OBSTACLES, ObstacleConfig, TableObstacle, table_obstacles
 from .occlusion import occluded_outline
 from .categories import category_prior
-from .pose import MIN_POINTS, estimate_pose, table_frame, upright_round
+from .pose import MIN_POINTS, estimate_pose, table_frame, top_band_depth, upright_round
 from .robot_mask import robot_masker
 from .segment import Segmenter, make_segmenter
 from .seen_size import seen_size
 from .silhouette import CLOSE_PX, object_outline
-from .silhouette_held import below_agreed_top
+from .silhouette_held import agreed_top, held_by_silhouette
 from .segment.classic import ClassicConfig
 from .shallow import (expected_height, is_shallow, relief_limit, silhouette_pixels, silhouette_pose, surface_points,
                       table_colour)
@@ -243,7 +243,7 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
             kw["outline"] = _outline(capture, scene, masks, spec.name, pts, cam_pos,
                                      cup=(spec.shape or category_prior(spec.category).shape) == "mug")
             kw["occlusion_margin"] = cfg.occlusion_margin
-            pts, cols, occ = _silhouette_kept(kw["outline"], capture, scene, pts, cols, occ, cfg)
+            pts, cols, occ = _off_the_top_band(kw["outline"], capture, scene, pts, cols, occ, cam_pos, cfg)
             kw["occluded"] = occ
         T_ref = None if ref is None else ref.T_world_obj
         res = estimate_pose(pts, spec, scene.plane, cam_pos, T_ref, **kw)
@@ -258,7 +258,7 @@ def perceive_scene(capture: Capture, specs: Sequence[ObjectSpec], segmenter: str
             on_pts = object_points(capture, scene, masks[spec.name], max_points=max_points, support=support.height)
             if len(on_pts.points) >= MIN_POINTS:
                 pts, cols, mask, occ = on_pts
-                pts, cols, occ = _silhouette_kept(kw.get("outline"), capture, scene, pts, cols, occ, cfg)
+                pts, cols, occ = _off_the_top_band(kw.get("outline"), capture, scene, pts, cols, occ, cam_pos, cfg)
                 kw["occluded"] = occ
                 on = Plane(scene.plane.normal, scene.plane.offset + support.height)
                 res = estimate_pose(pts, spec, on, cam_pos, T_ref, **kw)
@@ -341,7 +341,7 @@ def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray
     the mask misses) and the flying band; the other objects' masks cut it. A ``cup``'s
     silhouette has its gaps closed (:data:`~.silhouette.CLOSE_PX`: a shaded rim corner) and
     comes with the rays (a cup is one colour: its top is the one its silhouette and depth
-    agree on, :func:`_silhouette_kept`); another object's is left out (a bottle's cap may
+    agree on, :func:`_off_the_top_band`); another object's is left out (a bottle's cap may
     be another colour than its body)."""
     others = np.zeros(masks[name].shape, bool)
     for other, m in masks.items():
@@ -354,16 +354,26 @@ def _outline(capture: Capture, scene: SceneCloud, masks: Mapping[str, np.ndarray
     return rays if rays is None or cup else rays._replace(silhouette=None)
 
 
-def _silhouette_kept(outline, capture: Capture, scene: SceneCloud, pts: np.ndarray, cols: np.ndarray,
-                     occ: np.ndarray, cfg: PerceptionConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A cup's points (N, 3), colours and occlusion flags (N,) without those above the top
-    that its colour silhouette (kept with a cup's ``outline``) and its depth agree on
-    (:func:`~.silhouette_held.below_agreed_top`: the stereo fill's table pixels at the
-    rim's depth); unchanged without a silhouette (no outline, not a cup)."""
+def _off_the_top_band(outline, capture: Capture, scene: SceneCloud, pts: np.ndarray, cols: np.ndarray,
+                      occ: np.ndarray, cam_pos: np.ndarray,
+                      cfg: PerceptionConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A cup's points (N, 3) (world, m), colours and occlusion flags (N,) without those its
+    colour silhouette (kept with a cup's ``outline``) does not hold above the bottom of its
+    top band: :func:`~.pose.top_band_depth` (under the depth noise at the cup) below the
+    top that silhouette and depth agree on (:func:`~.silhouette_held.agreed_top`). There a
+    stereo matcher's fill (table pixels at the rim's depth) would lift the cup's top and
+    shape its rim's fit; lower down they are kept (a shaded face the silhouette missed).
+    Unchanged without a silhouette (no outline, not a cup) or an agreed top."""
     sil = None if outline is None else outline.silhouette
     if sil is None or not sil.any():
         return pts, cols, occ
-    keep = below_agreed_top(sil, capture.camera, pts, scene.plane.height(pts), cfg.silhouette_min_share, MIN_POINTS)
+    h = scene.plane.height(pts)
+    top = agreed_top(sil, capture.camera, pts, h, cfg.silhouette_min_share, MIN_POINTS)
+    if top is None:
+        return pts, cols, occ
+    depth = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
+    band = top_band_depth(float(scene.noise_k * depth * depth))
+    keep = held_by_silhouette(sil, capture.camera, pts) | (h < top - band)
     return pts[keep], cols[keep], occ[keep]
 
 

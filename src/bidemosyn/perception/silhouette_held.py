@@ -3,11 +3,11 @@
 A stereo matcher fills a depth edge with the nearer side's disparity (SGBM's fill, mixed
 pixels): table pixels around a cup's rim take the rim's depth and become points above the
 table beside and over the cup, in the cup's depth mask but the table's colour. Their heights
-lift the cup's top (a top face 20 mm high, the cup's centre pulled toward them). The colour
-silhouette (:func:`~.silhouette.colour_silhouette`) holds the pixels whose colour is the
-object's; a point whose pixel it does not hold is one the depth and the colour disagree on,
-and above the top of the points it holds it is left out. Below that top such points are
-kept: a silhouette may miss a shaded face of the object itself.
+lift the cup's top (a top face 20 mm high) and, in its top band, they shape its rim's fit
+(the cup's centre pulled 16 mm toward them). The colour silhouette
+(:func:`~.silhouette.colour_silhouette`) holds the pixels whose colour is the object's; a
+point whose pixel it does not hold is one the depth and the colour disagree on, and the top
+is the one the points it holds reach (:func:`agreed_top`).
 """
 
 from __future__ import annotations
@@ -34,17 +34,17 @@ def held_by_silhouette(silhouette: np.ndarray, camera: Camera, points_world: np.
     return held
 
 
-def below_agreed_top(silhouette: np.ndarray, camera: Camera, points_world: np.ndarray, heights: np.ndarray,
-                     min_share: float, min_points: int) -> np.ndarray:
-    """(N,) bool: the points (N, 3) (world, m) to keep for an upright object's fit: all but
-    those the ``silhouette`` (H, W) does not hold (:func:`held_by_silhouette`) whose
-    ``heights`` (N,) (m above the surface it stands on) exceed ``TOP_PERCENTILE`` of the
-    held points' heights, the top that colour and depth agree on. All are kept where the
-    silhouette holds fewer than ``min_share`` (unitless) of them or ``min_points``: it
-    missed the object."""
+def agreed_top(silhouette: np.ndarray, camera: Camera, points_world: np.ndarray, heights: np.ndarray,
+               min_share: float, min_points: int) -> float | None:
+    """The top (m above the surface the object stands on) that an upright object's colour
+    ``silhouette`` (H, W) and its depth agree on: ``TOP_PERCENTILE`` of the heights
+    ``heights`` (N,) of the points (N, 3) (world, m) the silhouette holds
+    (:func:`held_by_silhouette`), where points it does not hold lie above it (else None:
+    nothing to lower). None too where it holds fewer than ``min_share`` (unitless) of the
+    points or ``min_points``: it missed the object."""
     held = held_by_silhouette(silhouette, camera, points_world)
-    keep = np.ones(len(held), bool)
     if held.all() or held.sum() < max(min_points, min_share * len(held)):
-        return keep
+        return None
     h = np.asarray(heights, float)
-    return held | (h <= float(np.percentile(h[held], TOP_PERCENTILE)))
+    top = float(np.percentile(h[held], TOP_PERCENTILE))
+    return top if bool(np.any(h[~held] > top)) else None
