@@ -119,3 +119,21 @@ def test_objects_brought_near_without_touching_meet_at_their_closest_points():
 def test_objects_that_stay_farther_apart_than_near_keep_their_origin():
     demo, deco, objs = _approach(0.025)
     assert contact_points(demo.keyposes, deco, objs) == {}
+
+
+def test_overlap_held_by_both_arms_is_the_contact():
+    """Both arms carry the objects into an overlap and hold it (a pause, as a bottle held
+    tilted over a mug pours), then one arm alone draws back within ``NEAR``: the held
+    overlap's centre is the contact, not the closest points of the move that draws back."""
+    b = DemoBuilder([("marker", "left"), ("cap", "right")], task="plugpen")
+    approach_grasp_lift(b, "left", (0.1, 0.0, -0.25))
+    approach_grasp_lift(b, "right", (-0.1, 0.0, -0.25))
+    tip = -0.23 + MARKER[0] / 2 + 0.1
+    b.both((0.1, 0, 0), (tip + CAP[0] / 2 - DEPTH - 0.25, 0, 0))  # both arms: straight into the overlap
+    b.pause()
+    b.move("right", dp=(DEPTH + 0.005, 0, 0))  # the right arm alone: 5 mm clear of the tip
+    demo = b.build()
+    objs = {"marker": ObjectPose(make_T(p=[-0.23, 0.0, 0.10]), MARKER), "cap": ObjectPose(make_T(p=[0.25, 0.0, 0.10]), CAP)}
+    pts = contact_points(demo.keyposes, deconstruct(demo), objs)
+    assert np.allclose(pts["marker"], [MARKER[0] / 2 - DEPTH / 2, 0, 0], atol=2e-3)
+    assert np.allclose(pts["cap"], [-CAP[0] / 2 + DEPTH / 2, 0, 0], atol=2e-3)

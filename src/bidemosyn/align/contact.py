@@ -13,8 +13,12 @@ Eq. 12's per-axis rule maps it onto the capture's instance
 (``p' = p + λ·Δsize/2·clip(p / (size_demo/2), -1, 1)``, the same rule the grasps follow),
 and carry compensation then keeps ``p'`` where ``p`` was: the object's frame is moved by
 ``p - p'``. Other carried objects keep their origin (offset 0). Overlaps reached otherwise
-are no contact: the boxes of a bottle tilted over a mug overlap after both arms carried
-them into place, and their intersection says nothing about where the mouth must be.
+are no contact, except at a relative pose the demo *holds* (:func:`_held_pose`: both arms
+carry, a motion brought them there and the next transition moves no arm): the boxes of a
+bottle held tilted over a mug while it pours intersect at its mouth's lower side and the
+mug's rim, and a pair that no insertion brings together meets at the centre of its largest
+held intersection (before any closest points below): a bottle taller than the demo's is
+drawn back along its tilted axis so that its mouth stays over the mug.
 
 Objects whose boxes never intersect at such keyposes but come within ``NEAR`` of each other
 meet at their *closest* points: at the keypose where the two boxes come nearest, the
@@ -117,8 +121,11 @@ def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
     nearest: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}
     touched: set[frozenset[str]] = set()  # pairs whose boxes intersect at some such keypose
     paths = carried_demo_paths(keyposes, deco, demo_objects)
+    held: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]] = {}  # the largest overlap of a held pose
     for k in range(1, len(paths)):
         poses = paths[k]
+        if _held_pose(deco, paths, k):
+            _held_overlap(paths[k], demo_objects, held)
         if insertion_arm(deco, k - 1, len(paths[k - 1]) == 2 and len(poses) == 2) is None:
             continue
         names = sorted(poses)
@@ -144,11 +151,36 @@ def _contact_points(keyposes: Sequence[Keypose], deco: Deconstruction,
                 c_big = T_big_small[:3, :3] @ c_small + T_big_small[:3, 3]
                 best[pair] = (frac, {small: c_small, big: c_big})
     out: dict[str, np.ndarray] = {}
-    apart = [v for pair, v in nearest.items() if pair not in touched]
-    for _, pts in list(best.values()) + apart:
+    poured = [v for pair, v in held.items() if pair not in touched]
+    apart = [v for pair, v in nearest.items() if pair not in touched and pair not in held]
+    for _, pts in list(best.values()) + poured + apart:
         for name, p in pts.items():
             out.setdefault(name, p)
     return out
+
+
+def _held_pose(deco: Deconstruction, paths: Sequence[Mapping[str, np.ndarray]], k: int) -> bool:
+    """Keypose ``k`` is a relative pose the demo holds: both arms carry an object, a motion
+    brought them there and the next transition moves no arm (a pause, as while a bottle
+    pours into a mug)."""
+    return (len(paths[k - 1]) == 2 and len(paths[k]) == 2 and k < len(deco.transitions)
+            and bool(deco.transitions[k - 1].arms) and not deco.transitions[k].arms)
+
+
+def _held_overlap(poses: Mapping[str, np.ndarray], demo_objects: Mapping[str, ObjectPose],
+                  held: dict[frozenset[str], tuple[float, dict[str, np.ndarray]]]) -> None:
+    """Record in ``held`` the centre of the two boxes' intersection at a held pose (each
+    object's frame) when it is the pair's largest one (at least ``MIN_FRACTION``)."""
+    a, b = sorted(poses)
+    small, big = (a, b) if np.prod(demo_objects[a].size) <= np.prod(demo_objects[b].size) else (b, a)
+    pts = _box_grid(demo_objects[small].size)
+    T_big_small = T_inv(poses[big]) @ poses[small]
+    inside = _inside(pts @ T_big_small[:3, :3].T + T_big_small[:3, 3], demo_objects[big].size)
+    pair, frac = frozenset((a, b)), float(inside.mean())
+    if frac < MIN_FRACTION or frac <= held.get(pair, (0.0, {}))[0]:
+        return
+    c_small = pts[inside].mean(axis=0)
+    held[pair] = (frac, {small: c_small, big: T_big_small[:3, :3] @ c_small + T_big_small[:3, 3]})
 
 
 def _closest(pts: np.ndarray, in_big: np.ndarray, big_size: np.ndarray) -> tuple[float, tuple[np.ndarray, np.ndarray]]:
