@@ -260,3 +260,36 @@ def test_an_octagons_outline_is_no_square():
     fit = fit_upright(_outline(hit, depth), np.eye(4), c + [0.0, -0.006], 0.05, 0.085, 0.01)
     assert fit is not None and np.isnan(fit.yaw)
     assert np.linalg.norm(fit.c - c) < 2.5e-3 and a < fit.r < a / np.cos(np.pi / 8)
+
+
+def _box_hits(lo: np.ndarray, hi: np.ndarray, T: np.ndarray = T_WC) -> np.ndarray:
+    """(H, W) range (m, along the unit ray; inf: a miss) of an axis-aligned box ``lo``-``hi`` (3,)."""
+    o, d = _rays_world(T)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (lo - o) / d, (hi - o) / d
+    tn = np.nanmax(np.minimum(t1, t2), axis=-1)
+    tf = np.nanmin(np.maximum(t1, t2), axis=-1)
+    return np.where((tn <= tf) & (tf > 0), tn, np.inf)
+
+
+def test_a_square_cups_handle_flank_does_not_widen_it():
+    """A square cup's handle hides part of one flank; below it that flank's body rays show.
+    The square grown out to the handle's outline leaves those rays passing through it and is
+    refused: the square of the body's own flanks is the outline's."""
+    c, a, top = np.array([0.12, 0.06]), 0.042, 0.095
+    hit, depth = _prism_hits(c, a, top, yaw=0.0)
+    o, d = _rays_world()
+    z_cam = d @ T_WC[:3, 2]
+    t_cup = np.where(hit, depth / z_cam, np.inf)
+    reach, bar, half_w = 0.03, 0.005, 0.006  # a handle of three bars, a hole between them
+    x0, x1 = c[0] + a, c[0] + a + reach
+    t = t_cup
+    for lo, hi in (([x1 - 2 * bar, -half_w, 0.012], [x1, half_w, top - 0.012]),
+                   ([x0, -half_w, 0.012], [x1, half_w, 0.022]), ([x0, -half_w, top - 0.022], [x1, half_w, top - 0.012])):
+        t = np.minimum(t, _box_hits(np.array([lo[0], c[1] + lo[1], lo[2]]), np.array([hi[0], c[1] + hi[1], hi[2]])))
+    both = np.isfinite(t)
+    depth = np.where(both, t * z_cam, depth).astype(np.float32)
+    # the depth fit's circle reaches into the handle, as a stereo camera's bent walls give
+    fit = fit_upright(_outline(both, depth), np.eye(4), c + [0.004, 0.0], 0.049, top, 0.01)
+    assert fit is not None and np.isfinite(fit.yaw)
+    assert abs(fit.r - a) < 1.5e-3 and np.linalg.norm(fit.c - c) < 2e-3

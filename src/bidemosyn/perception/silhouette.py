@@ -43,6 +43,7 @@ SELECT_PASSES = 3  # fits of an outline, each on the rays that the one before sa
 STEP_TOL = 1e-5  # m (rad for a yaw): a Gauss-Newton step this small ends the fit (a hundredth of a millimetre)
 SQUARE_YAWS = 2  # starting yaws of the square fit, over a quarter turn
 SQUARE_FIT_RATIO = 0.5  # a square's outline replaces the circle where the rays miss it by less than this share
+INSIDE_SIGMAS = 3.0  # a ray passing inside a fitted footprint by more than a pixel and this many sigmas of the misses contradicts it
 
 
 class OutlineRays(NamedTuple):
@@ -285,6 +286,16 @@ def _misses(o: np.ndarray, d: np.ndarray, x: np.ndarray, top: float = float("inf
     return _grazing(o, d, x[:2], float(x[2]), float(x[3]), top=top)
 
 
+def _through(misses: np.ndarray, pixel_m: float) -> int:
+    """How many of the rays whose ``misses`` (M,, m, :func:`_grazing`; negative: through it)
+    a fit leaves pass through its footprint by more than a pixel (``pixel_m``) and
+    ``INSIDE_SIGMAS`` sigmas of the misses (their median absolute value, scaled): an outline's
+    ray grazes or misses the object, so such rays contradict the fit (a square grown out to
+    a cup's handle on one flank leaves that flank's body rays 15 mm inside it)."""
+    sigma = 1.4826 * float(median(np.abs(misses)))
+    return int(np.count_nonzero(misses < -(pixel_m + INSIDE_SIGMAS * sigma)))
+
+
 def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray, top: float = float("inf")) -> np.ndarray:
     """(M, 3) the derivatives of :func:`_grazing`'s misses of a circle by ``cx, cy, r``: a
     miss is the distance from ``c`` of a point (the ray's closest approach to the axis, or
@@ -304,9 +315,12 @@ def _circle_jacobian(o: np.ndarray, d: np.ndarray, c: np.ndarray, top: float = f
 
 
 def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float,
-                  top: float = float("inf")) -> tuple[np.ndarray, np.ndarray]:
+                  top: float = float("inf"), hard_inside: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Tukey-weighted Gauss-Newton of the parameters ``x`` (:func:`_misses`: a circle's or a
-    square's) on the rays' misses; returns ``x`` and the final weights (M,)."""
+    square's) on the rays' misses; returns ``x`` and the final weights (M,).
+    ``hard_inside``: the rays that pass through the footprint keep their full weight (an
+    outline's ray cannot pass through its object; only those that miss it, such as a
+    handle's, are outliers)."""
     eps = 1e-5
     w = np.ones(len(d))
     x = np.asarray(x, float).copy()
@@ -314,6 +328,8 @@ def _gauss_newton(o: np.ndarray, d: np.ndarray, x: np.ndarray, scale: float,
         res = _misses(o, d, x, top)[0]
         s = max(1.4826 * float(median(np.abs(res))), scale)
         w = np.clip(1.0 - (res / (4.685 * s)) ** 2, 0.0, None) ** 2
+        if hard_inside:
+            w = np.where(res < 0, 1.0, w)
         J = _circle_jacobian(o, d, x[:2], top) if len(x) == 3 else \
             np.stack([(_misses(o, d, x + eps * e, top)[0] - res) / eps for e in np.eye(len(x))], axis=1)
         JW = J * w[:, None]
@@ -336,7 +352,10 @@ def fit_upright(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0
     is fitted and, where ``squares`` holds, a square (from ``SQUARE_YAWS`` yaws), which
     wins where the rays miss it by less than ``SQUARE_FIT_RATIO`` of what they miss the
     circle by (a circle through a 48 mm square bottle's corners misses its outline's rays
-    by a quarter pixel, as little as a round bottle's does). (A rectangle's
+    by a quarter pixel, as little as a round bottle's does). A winning square that
+    ``MIN_SIDE_RAYS`` or more of its rays pass through (:func:`_through`: grown out to a
+    cup's handle on one flank) is fitted again from there with those rays at full weight
+    and from the guess, and the best square they do not pass through replaces it. (A rectangle's
     second half width, along the view, is held only by the corners' tangents, and drifts:
     4 mm on a square bottle seen face on.) None: too
     few rays, or the flanks and foot not all seen. Which rays graze the lower body depends
@@ -378,14 +397,34 @@ def _fit_rays(rays: OutlineRays, T_world_table: np.ndarray, c0: np.ndarray, r0: 
     miss = np.abs(_misses(o, d, x, face)[0])
     circle, held = float(median(miss)), int(np.count_nonzero(miss < scale))
     best = (circle, x, w)
-    for k in range(SQUARE_YAWS if squares else 0):
-        x0 = np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])
+
+    def square(x0: np.ndarray, hard: bool = False) -> tuple[float, np.ndarray, np.ndarray, int, int]:
         xs, ws = _gauss_newton(o, d, x0, scale, face)
-        miss = np.abs(_misses(o, d, xs, face)[0])
-        m = float(median(miss))
+        if hard:  # grown out to a handle: in to the rays through it, then the plain fit from there
+            xs, ws = _gauss_newton(o, d, _gauss_newton(o, d, xs, scale, face, hard_inside=True)[0], scale, face)
+        signed = _misses(o, d, xs, face)[0]
+        miss = np.abs(signed)
+        return float(median(miss)), xs, ws, int(np.count_nonzero(miss < scale)), _through(signed, scale)
+
+    def fits(m: float, n_held: int) -> bool:
         # closer to the rays, and to more of them: a square through a part of the outline
         # (two faces of an octagon) misses the rest, which the circle holds
-        if m < SQUARE_FIT_RATIO * circle and m < best[0] and np.count_nonzero(miss < scale) > held:
+        return m < SQUARE_FIT_RATIO * circle and n_held > held
+
+    tried = [square(np.array([x[0], x[1], x[2] / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS]))
+             for k in range(SQUARE_YAWS if squares else 0)]
+    for m, xs, ws, n_held, _ in tried:
+        if fits(m, n_held) and m < best[0]:
+            best = (m, xs, ws)
+    won = [t for t in tried if t[1] is best[1]]
+    if won and won[0][4] >= MIN_SIDE_RAYS:
+        # its own rays pass through the square (one grown out to a handle's outline on a
+        # flank): the squares from there pulled in to them, and from the guess, that they do not
+        alt = [square(t[1], hard=True) for t in tried] + \
+            [square(np.array([c0[0], c0[1], r0 / np.sqrt(2), k * np.pi / 2 / SQUARE_YAWS])) for k in range(SQUARE_YAWS)]
+        alt = [t for t in alt if fits(t[0], t[3]) and t[4] < MIN_SIDE_RAYS]
+        if alt:
+            m, xs, ws, _, _ = min(alt, key=lambda t: t[0])
             best = (m, xs, ws)
     m, x, w = best
     _, z_s, t_at = _misses(o, d, x, face)
