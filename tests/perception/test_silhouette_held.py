@@ -36,11 +36,11 @@ def test_the_agreed_top_is_the_held_points_top():
     pts = _points(np.vstack([inside, outside]))
     h = np.concatenate([rng.uniform(0.0, 0.095, 200),  # the object's own points, top 95 mm
                         np.r_[rng.uniform(0.0, 0.09, 20), rng.uniform(0.1, 0.115, 20)]])  # the fill beside it
-    top = agreed_top(sil, CAM, pts, h, 0.5, 20)
+    top = agreed_top(held_by_silhouette(sil, CAM, pts), h, 0.5, 20)
     assert top is not None and abs(top - float(np.percentile(h[:200], 99.5))) < 1e-9
     assert float(np.percentile(h, 99.5)) > 0.11  # the top all the points give
     # no point the silhouette misses lies above the held top: nothing to agree on
-    assert agreed_top(sil, CAM, pts[:220], h[:220], 0.5, 20) is None
+    assert agreed_top(held_by_silhouette(sil, CAM, pts[:220]), h[:220], 0.5, 20) is None
 
 
 def test_a_silhouette_that_misses_the_object_gives_no_top():
@@ -49,7 +49,7 @@ def test_a_silhouette_that_misses_the_object_gives_no_top():
     rng = np.random.default_rng(1)
     uv = np.column_stack([rng.uniform(31, 48, 200), rng.uniform(21, 38, 200)])
     h = rng.uniform(0.0, 0.1, 200)
-    assert agreed_top(sil, CAM, _points(uv), h, 0.5, 20) is None
+    assert agreed_top(held_by_silhouette(sil, CAM, _points(uv)), h, 0.5, 20) is None
 
 
 def test_a_cups_fill_points_leave_its_top_band_only():

@@ -370,12 +370,13 @@ def _off_the_top_band(outline, capture: Capture, scene: SceneCloud, pts: np.ndar
     if sil is None or not sil.any():
         return pts, cols, occ
     h = scene.plane.height(pts)
-    top = agreed_top(sil, capture.camera, pts, h, cfg.silhouette_min_share, MIN_POINTS)
+    held = held_by_silhouette(sil, capture.camera, pts)
+    top = agreed_top(held, h, cfg.silhouette_min_share, MIN_POINTS)
     if top is None:
         return pts, cols, occ
     depth = float(np.median(np.linalg.norm(pts - cam_pos, axis=1)))
     band = top_band_depth(float(scene.noise_k * depth * depth))
-    keep = held_by_silhouette(sil, capture.camera, pts) | (h < top - band)
+    keep = held | (h < top - band)
     return pts[keep], cols[keep], occ[keep]
 
 

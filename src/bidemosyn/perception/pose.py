@@ -164,11 +164,10 @@ def closed_top(xy: np.ndarray, h: np.ndarray, sigma: float) -> bool:
     the radius of a band that reaches its shoulder)."""
     if sigma <= 0 or len(h) < MIN_POINTS:
         return False
-    band = h >= float(percentile(h, 99.5)) - TOP_NOISE_SIGMAS * sigma
-    if band.sum() < MIN_POINTS:
+    disc = _top_band_disc(xy, h, sigma)
+    if disc is None:
         return False
-    r = np.linalg.norm(xy - median(xy[band], axis=0), axis=1)
-    radius = float(percentile(r[band], 90.0))
+    band, r, radius = disc
     inner, core = r <= radius / 2, r <= radius / 4
     n_inner, n_core = int(inner.sum()), int(core.sum())
     return (n_inner >= MIN_POINTS and float(band[inner].mean()) > 0.5
@@ -182,12 +181,26 @@ def closed_top_height(xy: np.ndarray, h: np.ndarray, sigma: float) -> float | No
     closed face covers the axis and no wall stands (a cap's wall and a neck below it would
     pull a median of the whole band down); None where fewer than ``MIN_POINTS`` lie there
     (a dark cap the depth barely sees): no face measured."""
+    disc = _top_band_disc(xy, h, sigma)
+    if disc is None:
+        return None
+    band, r, radius = disc
+    face = band & (r <= radius / 2)
+    return float(median(h[face])) if face.sum() >= MIN_POINTS else None
+
+
+def _top_band_disc(xy: np.ndarray, h: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The top band of an upright object's points (table-frame ``xy`` (N, 2), heights ``h``
+    (N,)) under depth noise ``sigma`` (m), as :func:`closed_top` and
+    :func:`closed_top_height` read it: the band (N,) bool (within ``TOP_NOISE_SIGMAS`` sigma
+    below the 99.5th percentile of ``h``), every point's distance (N,) (m) from the band's
+    median ``xy``, and the band's radius (m, the 90th percentile of its points' distances);
+    None where fewer than ``MIN_POINTS`` lie in the band."""
     band = h >= float(percentile(h, 99.5)) - TOP_NOISE_SIGMAS * sigma
     if band.sum() < MIN_POINTS:
         return None
     r = np.linalg.norm(xy - median(xy[band], axis=0), axis=1)
-    face = band & (r <= float(percentile(r[band], 90.0)) / 2)
-    return float(median(h[face])) if face.sum() >= MIN_POINTS else None
+    return band, r, float(percentile(r[band], 90.0))
 
 
 def reference_closed_top(T_world_obj: np.ndarray, size: np.ndarray, points: np.ndarray, sigma: float) -> bool:

@@ -34,15 +34,14 @@ def held_by_silhouette(silhouette: np.ndarray, camera: Camera, points_world: np.
     return held
 
 
-def agreed_top(silhouette: np.ndarray, camera: Camera, points_world: np.ndarray, heights: np.ndarray,
-               min_share: float, min_points: int) -> float | None:
+def agreed_top(held: np.ndarray, heights: np.ndarray, min_share: float, min_points: int) -> float | None:
     """The top (m above the surface the object stands on) that an upright object's colour
-    ``silhouette`` (H, W) and its depth agree on: ``TOP_PERCENTILE`` of the heights
-    ``heights`` (N,) of the points (N, 3) (world, m) the silhouette holds
-    (:func:`held_by_silhouette`), where points it does not hold lie above it (else None:
-    nothing to lower). None too where it holds fewer than ``min_share`` (unitless) of the
-    points or ``min_points``: it missed the object."""
-    held = held_by_silhouette(silhouette, camera, points_world)
+    silhouette and its depth agree on: ``TOP_PERCENTILE`` of the heights ``heights`` (N,)
+    of the points its silhouette holds (``held`` (N,) bool, :func:`held_by_silhouette`),
+    where points it does not hold lie above it (else None: nothing to lower). None too
+    where it holds fewer than ``min_share`` (unitless) of the points or ``min_points``: it
+    missed the object."""
+    held = np.asarray(held, bool)
     if held.all() or held.sum() < max(min_points, min_share * len(held)):
         return None
     h = np.asarray(heights, float)
