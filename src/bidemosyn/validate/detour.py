@@ -113,14 +113,8 @@ def limit_carried_tilts(world, space, x0: np.ndarray, x1: np.ndarray, names: Col
     motions tilt a container from one keypose's tilt to the next (a pour); a straight
     joint move that rolls it through more on the way spills it (a wrist turning a full
     turn onto the other end of its range, rolling a pinched bottle upside down and back)."""
-    most: dict = {}
-    for x in (x0, x1):
-        for a, t in world.carried_tilt(space.split(x)).items():
-            most[a] = max(most.get(a, 0.0), t)
-    for a, t in most.items():
-        held = world.attached[a]
-        if names is None or (held is not None and held[0] in names):
-            world.limit_tilt(a, t + CARRY_TILT_MARGIN)
+    for a, t in _end_tilts(world, space, x0, x1, names).items():
+        world.limit_tilt(a, t + CARRY_TILT_MARGIN)
 
 
 def pours(world, space, x0: np.ndarray, x1: np.ndarray, names: Collection[str] | None = None) -> bool:
@@ -128,12 +122,18 @@ def pours(world, space, x0: np.ndarray, x1: np.ndarray, names: Collection[str] |
     ``names``, one of those: the objects that rest upright) is tilted more than
     ``CARRY_TILT_MARGIN`` from world up at either end: a container the demo pours from
     there, whose segment no detour may replace."""
+    return any(t > CARRY_TILT_MARGIN for t in _end_tilts(world, space, x0, x1, names).values())
+
+
+def _end_tilts(world, space, x0: np.ndarray, x1: np.ndarray, names: Collection[str] | None) -> dict:
+    """{arm: rad} the larger of the tilts from world up, at the stacked joints ``x0`` and
+    ``x1`` (dim,), of the object each arm carries; with ``names``, only those objects'."""
+    most: dict = {}
     for x in (x0, x1):
         for a, t in world.carried_tilt(space.split(x)).items():
-            held = world.attached[a]
-            if t > CARRY_TILT_MARGIN and (names is None or (held is not None and held[0] in names)):
-                return True
-    return False
+            most[a] = max(most.get(a, 0.0), t)
+    return {a: t for a, t in most.items()
+            if names is None or (world.attached[a] is not None and world.attached[a][0] in names)}
 
 
 def returns_to_table(validator, path: np.ndarray) -> bool:
